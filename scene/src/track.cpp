@@ -153,6 +153,7 @@ struct Layout {
   float paddock[2] = {};       // s range, inner side
   float paddock_depth = 0.0f;  // from barrier + 1 m
   std::vector<float> ground_k;  // natural terrain: (kx, kz, phase, amplitude) quadruples
+  float fallback_y = 0.0f;      // the flat ground beyond the terrain strips: under the lowest barrier foot
 };
 
 int side_index(int side) { return side > 0 ? 1 : 0; }
@@ -359,11 +360,21 @@ class TrackBuilder {
     // Sides: the infield is where the origin is.
     double inner = 0.0;
     float r_min = 1e30f;
+    // The fallback ground must lie under every part of the road: where the lap dips below it,
+    // a plane at a fixed height would roof the road over (and every probe there would be
+    // inside geometry). So it sits kFallbackDrop under the lowest barrier foot.
+    constexpr float kFallbackDrop = 1.0f;
+    float lowest = 0.0f;
     for (float s = 0.0f; s < L; s += 10.0f) {
       const TrackFrame f = line().frame(s);
       inner += static_cast<double>(dot(f.flat_right, -f.position));
       r_min = std::min(r_min, std::hypot(f.position.x, f.position.z));
     }
+    for (float s = 0.0f; s < L; s += 1.0f) {
+      const TrackFrame f = line().frame(s);
+      for (const float side : {-1.0f, 1.0f}) lowest = std::min(lowest, (f.position + f.right * (side * bo)).y);
+    }
+    lay_.fallback_y = lowest - kFallbackDrop;
     lay_.half_road = 0.5f * st_.road_width_m;
     lay_.barrier = bo;
     lay_.inner_side = inner > 0.0 ? 1 : -1;
@@ -415,7 +426,7 @@ class TrackBuilder {
     Vec3 p = f.position + f.flat_right * (static_cast<float>(side) * (lay_.barrier + d));
     const float width = lay_.width_side[side_index(side)];
     float y = lerp(yb - 0.05f, natural_ground(p.x, p.z), smoothstep(0.0f, 0.6f * width, d));
-    y = lerp(y, 0.0f, smoothstep(0.7f * width, width, d));  // meets the fallback ground
+    y = lerp(y, lay_.fallback_y + 0.02f, smoothstep(0.7f * width, width, d));  // meets the fallback ground
     y = lerp(y, yb - 0.3f, flatten(s, side, d));
     for (const TrackTunnel& t : w_.tunnels) {
       if (s >= t.s_begin && s <= t.s_end) {
@@ -512,7 +523,7 @@ class TrackBuilder {
       hi = max(hi, p);
     }
     const float m = st_.terrain_width_m + 300.0f;
-    const float y = -0.02f;
+    const float y = lay_.fallback_y;
     batches_.get("ground", kGround)
         .add_quad({lo.x - m, y, hi.z + m}, {hi.x + m, y, hi.z + m}, {hi.x + m, y, lo.z - m}, {lo.x - m, y, lo.z - m});
   }
