@@ -12,14 +12,10 @@ void sample_lighting_batch(const WorldLookup& lookup, std::span<const Vec3> posi
   assert(sh_out.size() == positions.size());
   assert(env_out.empty() || env_out.size() == positions.size());
   if (env_out.empty()) {
-    for (std::size_t k = 0; k < positions.size(); ++k) sh_out[k] = lookup.sample_sh(positions[k]);
+    for (std::size_t k = 0; k < positions.size(); ++k) lookup.sample_sh_to(positions[k], sh_out[k]);
     return;
   }
-  for (std::size_t k = 0; k < positions.size(); ++k) {
-    const LightingSample s = lookup.sample(positions[k]);
-    sh_out[k] = s.sh;
-    env_out[k] = s.environment;
-  }
+  for (std::size_t k = 0; k < positions.size(); ++k) lookup.sample_to(positions[k], sh_out[k], env_out[k]);
 }
 
 void sample_irradiance_sh_batch(const WorldLookup& lookup, std::span<const Vec3> positions,

@@ -64,6 +64,7 @@ struct Hit {
 
 // The 27 floats of a probe (RadianceSh is exactly 27 contiguous floats, sh.h).
 inline const float* floats(const RadianceSh* sh) { return sh->ch[0].c.data(); }
+inline float* floats(RadianceSh* sh) { return sh->ch[0].c.data(); }
 
 // acc[i] += sum_c w[c] base[offsets[c] + i] (or = when init: acc is then not read), portable
 // (SSE2 on x86-64, scalar elsewhere).
@@ -91,18 +92,15 @@ void accumulate_corners_portable(float* acc, const float* base, const std::uint3
 
 using AccumulateKernel = void (*)(float*, const float*, const std::uint32_t*, const float*, bool);
 
-AccumulateKernel pick_kernel() {
+// The kernel of a lookup built with (use_avx2) or without the AVX2 kernels (chosen when the
+// lookup is built, from cpu_features(), so tests can build one of each in one process).
+inline AccumulateKernel accumulate_kernel(bool use_avx2) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) return &detail::accumulate_corners_avx2;
+  if (use_avx2) return &detail::accumulate_corners_avx2;
+#else
+  (void)use_avx2;
 #endif
   return &accumulate_corners_portable;
-}
-
-// Chosen once (a function-local static, so also safe from other static initialisers); every
-// lookup in the process then uses the same kernel.
-AccumulateKernel accumulate_kernel() {
-  static const AccumulateKernel kernel = pick_kernel();
-  return kernel;
 }
 
 // acc += s * k * sum_c corner[c] * probe_c over all 27 coefficients (acc = ... when init).
@@ -333,7 +331,7 @@ struct WorldLookupImpl {
         const float scale = layer_size == 1 ? transmit : transmit * cover / layer_sum;
         if constexpr (Rec::kEnabled) rec.layer_light(scale);
         if (scale > 0.0f) {
-          const AccumulateKernel kernel = accumulate_kernel();
+          const AccumulateKernel kernel = accumulate_kernel(lk.use_avx2_);
           for (std::size_t k = 0; k < layer_size; ++k) {
             accumulate(probes_acc, layer[k], scale, kernel, !acc_ready);
             acc_ready = true;
@@ -421,46 +419,94 @@ struct WorldLookupImpl {
     }
   }
 
-  // The common case in few instructions: the topmost volume containing p covers it fully
-  // (fade and weight 1), no other volume of its priority contains p, the world has no
-  // overrides, and (for the environment) the volume names a map. The result is then that
-  // volume's interpolation alone, computed by exactly the operations run() would do (a layer of
-  // one volume has scale = transmit = 1), so both paths give the same bits. False: use run().
+  // The common cases in few instructions, for worlds without overrides: p outside every volume
+  // (the global probe), or p in exactly one volume that matters (in its fade region or not,
+  // with or without invalid probes), i.e. no other volume of its priority contains p and either
+  // it covers p fully (weight 1 and, for the environment, a map of its own) or no volume
+  // beneath it contains p. The result is computed by exactly the operations run() does for
+  // that case (a layer of one volume: scale = transmit = 1, then the global probe with weight
+  // 1 - w), so both paths give the same bits; out gets the 27 floats directly (no accumulator
+  // copy). False: use run().
   template <bool kEnv>
-  static bool fast_path(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* probes,
+  static bool fast_path(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                         EnvBlend* env) {
     if (lk.any_overrides_) return false;
     const auto& prepared = lk.prepared_;
+    const float* global = floats(&lk.world_->global_probe);
+    const std::size_t n = candidates.size();
     std::size_t i = 0;
-    Located loc{};
-    for (; i < candidates.size(); ++i) {
+    Located loc;  // filled by locate() before use
+    for (; i < n; ++i) {
       if (locate(prepared[candidates[i]], p, loc)) break;
     }
-    if (i == candidates.size() || loc.fade != 1.0f) return false;
-    const Prepared& v = prepared[candidates[i]];
-    if (kEnv && v.environment_map == kNoEnvironmentMap) return false;
-    for (std::size_t j = i + 1; j < candidates.size() && prepared[candidates[j]].priority == v.priority; ++j) {
-      Located other{};
-      if (locate(prepared[candidates[j]], p, other)) return false;  // a layer of two: normalise in run()
+    if (i == n) {
+      // run(): add_scaled(global, transmit = 1) into an empty accumulator, i.e. 1 * g.
+      std::memcpy(out, global, 27 * sizeof(float));
+      if constexpr (kEnv) {
+        *env = EnvBlend{};
+        env->count = 1;
+        env->maps[0] = {lk.world_->settings.global_environment_map, 1.0f};
+      }
+      return true;
     }
+    const Prepared& v = prepared[candidates[i]];
     Hit h;
     interpolate(v, loc, lk.inv_validity_fade_, h);
-    if (h.weight != 1.0f) return false;
-    accumulate(probes, h, 1.0f, accumulate_kernel(), true);
+    if (!(h.weight > 0.0f)) return false;  // all 8 probes invalid: what lies beneath shows through
+    const bool has_map = v.environment_map != kNoEnvironmentMap;
+    const bool covers = h.weight == 1.0f && (!kEnv || has_map);
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Prepared& o = prepared[candidates[j]];
+      // Lower priorities (the list is sorted) are hidden under a volume that covers fully.
+      if (covers && o.priority != v.priority) break;
+      Located other;
+      if (locate(o, p, other)) return false;  // a layer of two, or something showing through: run()
+    }
+    // run()'s flush of a one-volume layer: scale = transmit = 1, transmit then 1 - min(1, w).
+    const float global_scale = 1.0f - std::min(1.0f, h.weight);
+    const float* g = global_scale > 0.0f ? global : nullptr;
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+    if (lk.use_avx2_) {
+      alignas(16) float w[8];
+      const float f = 1.0f * h.k;
+      for (int c = 0; c < 8; ++c) w[c] = h.corner[c] * f;
+      detail::sample_corners_avx2(out, h.base, h.offsets, w, g, global_scale);
+    } else
+#endif
+    {
+      alignas(32) float acc[32];
+      accumulate(acc, h, 1.0f, &accumulate_corners_portable, true);
+      if (g != nullptr) add_scaled(acc, lk.world_->global_probe, global_scale);
+      std::memcpy(out, acc, 27 * sizeof(float));
+    }
     if constexpr (kEnv) {
-      *env = EnvBlend{};
-      env->count = 1;
-      env->maps[0] = {v.environment_map, 1.0f};
+      // run()'s environment layering for one volume, then the global map with the rest.
+      if (has_map && loc.fade == 1.0f) {
+        *env = EnvBlend{};
+        env->count = 1;
+        env->maps[0] = {v.environment_map, 1.0f};
+      } else {
+        EnvScratch scratch;
+        float env_transmit = 1.0f;
+        if (has_map) {
+          const float cover = std::min(1.0f, loc.fade);
+          const float scale = env_transmit * cover / loc.fade;
+          scratch.add(v.environment_map, scale * loc.fade);
+          env_transmit *= 1.0f - cover;
+        }
+        scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+        *env = scratch.finish();
+      }
     }
     return true;
   }
 
-  // The final 27 coefficients (probes and overrides) into probes[0..26]; probes holds 32 floats,
-  // 32-byte aligned.
+  // The final 27 coefficients (probes and overrides) into out[0..26] (any alignment).
   template <bool kEnv>
-  static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* probes,
+  static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                       EnvBlend* env) {
-    if (fast_path<kEnv>(lk, candidates, p, probes, env)) return;
+    if (fast_path<kEnv>(lk, candidates, p, out, env)) return;
+    alignas(32) float probes[32];
     float overrides[27];  // zeroed by run() when an override is met
     bool any_override = false;
     float global_weight = 0.0f;
@@ -469,6 +515,7 @@ struct WorldLookupImpl {
     if (any_override) {
       for (std::size_t k = 0; k < 27; ++k) probes[k] += overrides[k];
     }
+    std::memcpy(out, probes, 27 * sizeof(float));
   }
 };
 
@@ -526,6 +573,7 @@ WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& ind
   std::stable_sort(all_in_order_.begin(), all_in_order_.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return priorities[a] > priorities[b]; });
   inv_validity_fade_ = 1.0f / world.settings.validity_fade;
+  use_avx2_ = cpu_features().avx2;
 }
 
 WorldLookup::~WorldLookup() = default;
@@ -535,23 +583,29 @@ WorldLookup::WorldLookup(WorldLookup&&) noexcept = default;
 WorldLookup& WorldLookup::operator=(WorldLookup&&) noexcept = default;
 
 LightingSample WorldLookup::sample(const Vec3& p) const {
-  alignas(32) float probes[32];
-  EnvBlend env;
-  WorldLookupImpl::compute<true>(*this, index_.candidates(p), p, probes, &env);
-  return {to_sh(probes), env};
+  LightingSample s;
+  WorldLookupImpl::compute<true>(*this, index_.candidates(p), p, floats(&s.sh), &s.environment);
+  return s;
 }
 
 RadianceSh WorldLookup::sample_sh(const Vec3& p) const {
-  alignas(32) float probes[32];
-  WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, probes, nullptr);
-  return to_sh(probes);
+  RadianceSh sh;
+  WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, floats(&sh), nullptr);
+  return sh;
+}
+
+void WorldLookup::sample_to(const Vec3& p, RadianceSh& sh, EnvBlend& environment) const {
+  WorldLookupImpl::compute<true>(*this, index_.candidates(p), p, floats(&sh), &environment);
+}
+
+void WorldLookup::sample_sh_to(const Vec3& p, RadianceSh& sh) const {
+  WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, floats(&sh), nullptr);
 }
 
 LightingSample WorldLookup::sample_without_index(const Vec3& p) const {
-  alignas(32) float probes[32];
-  EnvBlend env;
-  WorldLookupImpl::compute<true>(*this, all_in_order_, p, probes, &env);
-  return {to_sh(probes), env};
+  LightingSample s;
+  WorldLookupImpl::compute<true>(*this, all_in_order_, p, floats(&s.sh), &s.environment);
+  return s;
 }
 
 SampleBreakdown WorldLookup::explain(const Vec3& p) const {

@@ -112,6 +112,10 @@ class WorldLookup {
   LightingSample sample(const Vec3& p) const;
   // Only the SH (skips the environment-map layering; same SH as sample()).
   RadianceSh sample_sh(const Vec3& p) const;
+  // sample() and sample_sh() written into the caller's storage (the same values, bit for bit),
+  // for loops that fill arrays: no temporary is built and copied.
+  void sample_to(const Vec3& p, RadianceSh& sh, EnvBlend& environment) const;
+  void sample_sh_to(const Vec3& p, RadianceSh& sh) const;
   // The same result as sample(), bit for bit, from a loop over every volume instead of the index
   // (O(volumes); for tests and tools).
   LightingSample sample_without_index(const Vec3& p) const;
@@ -134,6 +138,7 @@ class WorldLookup {
   std::vector<std::uint32_t> all_in_order_;     // every volume in lookup order (sample_without_index)
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
+  bool use_avx2_ = false;  // cpu_features().avx2 when the lookup was built
 };
 
 // The sample(world, point), on a prepared lookup.
