@@ -159,6 +159,33 @@ void BM_SampleSingleVolume(benchmark::State& state) {
 }
 BENCHMARK(BM_SampleSingleVolume);
 
+// The same points through sample_sh_to (the result written in place, as the batch calls do).
+void BM_SampleSingleVolumeInPlace(benchmark::State& state) {
+  const WorldLookup lk(single_world());
+  const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);
+  RadianceSh out;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    lk.sample_sh_to(pts[k++ & 4095], out);
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleSingleVolumeInPlace);
+
+// 16 points cycled over and over: their probes stay in L1, so this is the lookup's arithmetic
+// and latency chain without cache misses.
+void BM_SampleSingleVolumeHot(benchmark::State& state) {
+  const WorldLookup lk(single_world());
+  const std::vector<Vec3> pts = points_in(single_world(), 16, 3);
+  std::size_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(lk.sample_sh(pts[k++ & 15]));
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleSingleVolumeHot);
+
 void BM_SampleSingleVolumeWithEnv(benchmark::State& state) {
   const WorldLookup lk(single_world());
   const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);

@@ -22,25 +22,9 @@
 
 namespace probekit {
 
-// Per-volume data prepared for the lookup. The 4-lane arrays hold (x, y, z, pad) so the box
-// transform, fade and grid coordinates run as one SIMD lane per axis.
-struct WorldLookup::Prepared {
-  // u = col[0] p.x + col[1] p.y + col[2] p.z + col[3]: box-local unit coordinates (|u| < 1 inside).
-  alignas(16) float col[4][4];
-  alignas(16) float fade_scale[4];  // h_a / fade_a; (1 - |u_a|) fade_scale_a is the fade argument (pad: 1)
-  alignas(16) float grid_scale[4];  // (n_a - 1) / 2: grid coordinate g_a = (u_a + 1) grid_scale_a (pad: 0)
-  alignas(16) float grid_top[4];    // n_a - 1: g_a is clamped to [0, n_a - 1] (pad: 0)
-  alignas(16) float max_cell[4];    // n_a - 2 (0 for n_a = 1): the last cell's first probe, as float (pad: 0)
-  std::uint32_t step[3];            // probe index step per axis (0 for n_a = 1)
-  std::uint32_t corner_offset[8];   // corner c's offset from the cell's first probe, in floats
-  const float* probes = nullptr;    // the volume's probes as 27 floats each
-  const std::uint8_t* validity = nullptr;
-  std::int32_t priority = 0;
-  std::int32_t environment_map = kNoEnvironmentMap;
-  bool all_valid = true;
-  bool has_overrides = false;
-  bool has_area_lights = false;
-};
+// Per-volume data prepared for the lookup: the plain struct the kernels read
+// (world_lookup_kernels.h).
+struct WorldLookup::Prepared : detail::LookupVolume {};
 
 namespace {
 
@@ -433,6 +417,7 @@ struct WorldLookupImpl {
     if (lk.any_overrides_) return false;
     const auto& prepared = lk.prepared_;
     const float* global = floats(&lk.world_->global_probe);
+
     const std::size_t n = candidates.size();
     std::size_t i = 0;
     Located loc;  // filled by locate() before use
@@ -479,33 +464,57 @@ struct WorldLookupImpl {
       if (g != nullptr) add_scaled(acc, lk.world_->global_probe, global_scale);
       std::memcpy(out, acc, 27 * sizeof(float));
     }
-    if constexpr (kEnv) {
-      // run()'s environment layering for one volume, then the global map with the rest.
-      if (has_map && loc.fade == 1.0f) {
-        *env = EnvBlend{};
-        env->count = 1;
-        env->maps[0] = {v.environment_map, 1.0f};
-      } else {
-        EnvScratch scratch;
-        float env_transmit = 1.0f;
-        if (has_map) {
-          const float cover = std::min(1.0f, loc.fade);
-          const float scale = env_transmit * cover / loc.fade;
-          scratch.add(v.environment_map, scale * loc.fade);
-          env_transmit *= 1.0f - cover;
-        }
-        scratch.add(lk.world_->settings.global_environment_map, env_transmit);
-        *env = scratch.finish();
-      }
-    }
+    if constexpr (kEnv) one_volume_env(lk, v.environment_map, loc.fade, env);
     return true;
   }
 
+  // run()'s environment layering for one volume (map, possibly none) of fade f at the point,
+  // then the global map with the rest.
+  static void one_volume_env(const WorldLookup& lk, std::int32_t map, float f, EnvBlend* env) {
+    const bool has_map = map != kNoEnvironmentMap;
+    if (has_map && f == 1.0f) {
+      *env = EnvBlend{};
+      env->count = 1;
+      env->maps[0] = {map, 1.0f};
+      return;
+    }
+    EnvScratch scratch;
+    float env_transmit = 1.0f;
+    if (has_map) {
+      const float cover = std::min(1.0f, f);
+      const float scale = env_transmit * cover / f;
+      scratch.add(map, scale * f);
+      env_transmit *= 1.0f - cover;
+    }
+    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    *env = scratch.finish();
+  }
+
   // The final 27 coefficients (probes and overrides) into out[0..26] (any alignment).
+  // Kept small and inlined into the entry points: the commonest case (one volume, all its
+  // probes valid) in one AVX2 call, then the fast path, then the general rule out of line (its
+  // stack frame is large).
   template <bool kEnv>
   static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                       EnvBlend* env) {
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+    if (lk.use_avx2_ && !lk.any_overrides_) {
+      std::uint32_t vi = 0;
+      float fade = 0.0f;
+      if (detail::sample_one_volume_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
+                                         lk.inv_validity_fade_, floats(&lk.world_->global_probe), out, &vi, &fade)) {
+        if constexpr (kEnv) one_volume_env(lk, lk.prepared_[vi].environment_map, fade, env);
+        return;
+      }
+    }
+#endif
     if (fast_path<kEnv>(lk, candidates, p, out, env)) return;
+    general<kEnv>(lk, candidates, p, out, env);
+  }
+
+  template <bool kEnv>
+  [[gnu::noinline]] static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,
+                                        float* out, EnvBlend* env) {
     alignas(32) float probes[32];
     float overrides[27];  // zeroed by run() when an override is met
     bool any_override = false;

@@ -15,7 +15,7 @@ struct CornerSums {
   __m256 s[4];
 };
 
-inline CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
+[[gnu::always_inline]] inline CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
   __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps(), a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
   __m256 b0 = _mm256_setzero_ps(), b1 = _mm256_setzero_ps(), b2 = _mm256_setzero_ps(), b3 = _mm256_setzero_ps();
 #define PROBEKIT_CORNER(c, s0, s1, s2, s3)                          \
@@ -39,7 +39,114 @@ inline CornerSums corner_sums(const float* base, const std::uint32_t* offsets, c
   return {{_mm256_add_ps(a0, b0), _mm256_add_ps(a1, b1), _mm256_add_ps(a2, b2), _mm256_add_ps(a3, b3)}};
 }
 
+// world_lookup.cpp's locate(), operation for operation: false when p is not strictly inside the
+// box (also for NaN) or the fade is 0; else u (lanes x, y, z, 0) and the fade.
+inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, __m128& u_out, float& fade_out) {
+  const __m128 u = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(v.col[0]), px), _mm_mul_ps(_mm_load_ps(v.col[1]), py)),
+                              _mm_add_ps(_mm_mul_ps(_mm_load_ps(v.col[2]), pz), _mm_load_ps(v.col[3])));
+  const __m128 one = _mm_set1_ps(1.0f);
+  const __m128 a = _mm_andnot_ps(_mm_set1_ps(-0.0f), u);
+  if (_mm_movemask_ps(_mm_cmplt_ps(a, one)) != 0xf) return false;
+  const __m128 t = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(one, a), _mm_load_ps(v.fade_scale)), _mm_setzero_ps()), one);
+  const __m128 s = _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3.0f), _mm_add_ps(t, t)));
+  const __m128 s2 = _mm_mul_ps(s, _mm_shuffle_ps(s, s, _MM_SHUFFLE(2, 3, 0, 1)));
+  const float f = _mm_cvtss_f32(_mm_mul_ss(s2, _mm_movehl_ps(s2, s2)));
+  u_out = u;
+  fade_out = f;
+  return f > 0.0f;
+}
+
+[[gnu::always_inline]] inline void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
+                                              const float* g, float g_scale) {
+  CornerSums sums = corner_sums(base, offsets, w);
+  if (g != nullptr) {
+    // Product, then sum (no FMA: this file is built with -ffp-contract=off), as the portable
+    // add_scaled does it.
+    const __m256 s = _mm256_set1_ps(g_scale);
+    sums.s[0] = _mm256_add_ps(sums.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(g)));
+    sums.s[1] = _mm256_add_ps(sums.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(g + 8)));
+    sums.s[2] = _mm256_add_ps(sums.s[2], _mm256_mul_ps(s, _mm256_loadu_ps(g + 16)));
+    sums.s[3] = _mm256_add_ps(sums.s[3], _mm256_mul_ps(s, _mm256_loadu_ps(g + 19)));
+  }
+  // The last store overlaps the third by floats 19..23 with the same values, so exactly the 27
+  // floats are written without a masked store.
+  _mm256_storeu_ps(out, sums.s[0]);
+  _mm256_storeu_ps(out + 8, sums.s[1]);
+  _mm256_storeu_ps(out + 16, sums.s[2]);
+  _mm256_storeu_ps(out + 19, sums.s[3]);
+}
+
 }  // namespace
+
+bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
+                            float y, float z, bool need_map, float inv_validity_fade, const float* global, float* out,
+                            std::uint32_t* volume, float* fade) {
+  const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
+  std::size_t i = 0;
+  __m128 u = _mm_setzero_ps();
+  float f = 0.0f;
+  for (; i < count; ++i) {
+    if (locate_box(volumes[candidates[i]], px, py, pz, u, f)) break;
+  }
+  if (i == count) return false;
+  const LookupVolume& v = volumes[candidates[i]];
+  // world_lookup.cpp's interpolate().
+  const __m128 one = _mm_set1_ps(1.0f);
+  const __m128 g = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(u, one), _mm_load_ps(v.grid_scale)), _mm_setzero_ps()),
+                              _mm_load_ps(v.grid_top));
+  const __m128 cell = _mm_min_ps(_mm_cvtepi32_ps(_mm_cvttps_epi32(g)), _mm_load_ps(v.max_cell));
+  const __m128 fr = _mm_sub_ps(g, cell);
+  const __m128i ci = _mm_cvttps_epi32(cell);
+  const auto cx = static_cast<std::uint32_t>(_mm_cvtsi128_si32(ci));
+  const auto cy = static_cast<std::uint32_t>(_mm_extract_epi32(ci, 1));
+  const auto cz = static_cast<std::uint32_t>(_mm_extract_epi32(ci, 2));
+  const __m128 q = _mm_unpacklo_ps(_mm_sub_ps(one, fr), fr);
+  const __m128 r = _mm_unpackhi_ps(_mm_sub_ps(one, fr), fr);
+  const __m128 wxy = _mm_mul_ps(_mm_movelh_ps(q, q), _mm_shuffle_ps(q, q, _MM_SHUFFLE(3, 3, 2, 2)));
+  alignas(16) float corner[8];
+  _mm_store_ps(corner, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 0))));
+  _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
+  const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
+  // The volume's weight w and the factor k = w / V (interpolate(): invalid corners weigh 0, the
+  // rest are renormalised; all valid: V = 1, w = k = f).
+  float weight = f;
+  float k = f;
+  if (!v.all_valid) {
+    const std::uint8_t* valid = v.validity + base;
+    float sum = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      if (valid[v.corner_offset[c] / 27] == 0) corner[c] = 0.0f;
+      sum += corner[c];
+    }
+    if (!(sum > 0.0f)) return false;  // all 8 invalid: what lies beneath shows through
+    const float vs = sum * inv_validity_fade;
+    weight = f * (vs < 1.0f ? vs : 1.0f);
+    k = weight / sum;
+    if (!(weight > 0.0f)) return false;
+  }
+  // A volume covers fully where its weight is 1 (for the environment: and it has a map, else
+  // the environment layering looks further down). Any other volume of its priority containing
+  // p, or any volume beneath one that does not cover, needs the general rule.
+  const bool covers = weight == 1.0f && (!need_map || v.environment_map >= 0);
+  for (std::size_t j = i + 1; j < count; ++j) {
+    const LookupVolume& o = volumes[candidates[j]];
+    if (covers && o.priority != v.priority) break;
+    __m128 uo;
+    float fo;
+    if (locate_box(o, px, py, pz, uo, fo)) return false;
+  }
+  // accumulate(): weights corner * (s k) with s = 1.
+  const __m128 sk = _mm_set1_ps(1.0f * k);
+  alignas(32) float w[8];
+  _mm_store_ps(w, _mm_mul_ps(_mm_load_ps(corner), sk));
+  _mm_store_ps(w + 4, _mm_mul_ps(_mm_load_ps(corner + 4), sk));
+  // The global probe under the rest: transmit = 1 - min(1, w), as run() computes it.
+  const float global_scale = 1.0f - (weight < 1.0f ? weight : 1.0f);
+  corners_to(out, v.probes + base * 27, v.corner_offset, w, global_scale > 0.0f ? global : nullptr, global_scale);
+  *volume = candidates[i];
+  *fade = f;
+  return true;
+}
 
 void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {
   const CornerSums sums = corner_sums(base, offsets, w);
@@ -62,22 +169,7 @@ void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t*
 
 void sample_corners_avx2(float* out, const float* base, const std::uint32_t* offsets, const float* w, const float* g,
                          float g_scale) {
-  CornerSums sums = corner_sums(base, offsets, w);
-  if (g != nullptr) {
-    // Product, then sum (no FMA: this file is built with -ffp-contract=off), as the portable
-    // add_scaled does it.
-    const __m256 s = _mm256_set1_ps(g_scale);
-    sums.s[0] = _mm256_add_ps(sums.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(g)));
-    sums.s[1] = _mm256_add_ps(sums.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(g + 8)));
-    sums.s[2] = _mm256_add_ps(sums.s[2], _mm256_mul_ps(s, _mm256_loadu_ps(g + 16)));
-    sums.s[3] = _mm256_add_ps(sums.s[3], _mm256_mul_ps(s, _mm256_loadu_ps(g + 19)));
-  }
-  // The last store overlaps the third by floats 19..23 with the same values, so exactly the 27
-  // floats are written without a masked store.
-  _mm256_storeu_ps(out, sums.s[0]);
-  _mm256_storeu_ps(out + 8, sums.s[1]);
-  _mm256_storeu_ps(out + 16, sums.s[2]);
-  _mm256_storeu_ps(out + 19, sums.s[3]);
+  corners_to(out, base, offsets, w, g, g_scale);
 }
 
 }  // namespace probekit::detail
