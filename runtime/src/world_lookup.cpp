@@ -178,7 +178,8 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
 }
 
 // Fills the 8 probes, their trilinear weights, V, w and k for a located point.
-inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, Hit& h) {
+inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
+                        Hit& h) {
   std::uint32_t cell[3];
 #if defined(__SSE2__)
   const __m128 g = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
@@ -214,16 +215,18 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
   h.base = v.probes + base * 27;
   h.offsets = v.corner_offset;
   h.fade = loc.fade;
-  if (v.all_valid) {
+  // One byte tells which of the cell's 8 probes are valid; a cell with all 8 valid needs no
+  // renormalisation (V = 1 exactly, not the rounded sum of the weights).
+  const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
+  if (mask == 0xffu) {
     h.validity = 1.0f;
     h.weight = loc.fade;
     h.k = loc.fade;
     return;
   }
-  const std::uint8_t* valid = v.validity + base;
   float sum = 0.0f;
-  for (std::size_t c = 0; c < 8; ++c) {
-    if (valid[v.corner_offset[c] / 27] == 0) h.corner[c] = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    h.corner[c] = (mask >> c) & 1u ? h.corner[c] : 0.0f;
     sum += h.corner[c];
   }
   h.validity = sum;
@@ -381,7 +384,7 @@ struct WorldLookupImpl {
       }
       if (need_light && layer_size < kMaxVolumesPerLayer) {
         Hit& h = layer[layer_size];
-        interpolate(v, loc, lk.inv_validity_fade_, h);
+        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
         h.volume = vi;
         if constexpr (Rec::kEnabled) rec.volume(h);
         if (h.weight > 0.0f) {
@@ -436,7 +439,7 @@ struct WorldLookupImpl {
     }
     const Prepared& v = prepared[candidates[i]];
     Hit h;
-    interpolate(v, loc, lk.inv_validity_fade_, h);
+    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
     if (!(h.weight > 0.0f)) return false;  // all 8 probes invalid: what lies beneath shows through
     const bool has_map = v.environment_map != kNoEnvironmentMap;
     const bool covers = h.weight == 1.0f && (!kEnv || has_map);
@@ -502,7 +505,8 @@ struct WorldLookupImpl {
       std::uint32_t vi = 0;
       float fade = 0.0f;
       if (detail::sample_one_volume_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                         lk.inv_validity_fade_, floats(&lk.world_->global_probe), out, &vi, &fade)) {
+                                         lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), out,
+                                         &vi, &fade)) {
         if constexpr (kEnv) one_volume_env(lk, lk.prepared_[vi].environment_map, fade, env);
         return;
       }
@@ -567,10 +571,23 @@ WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& ind
           27u * ((corner & 1u) * pr.step[0] + ((corner >> 1) & 1u) * pr.step[1] + ((corner >> 2) & 1u) * pr.step[2]);
     }
     pr.probes = vol.probes.empty() ? nullptr : floats(vol.probes.data());
-    pr.validity = vol.validity.data();
+    pr.cell_valid_offset = static_cast<std::uint32_t>(cell_valid_.size());
     pr.priority = vol.priority;
     pr.environment_map = vol.environment_map;
     pr.all_valid = std::all_of(vol.validity.begin(), vol.validity.end(), [](std::uint8_t b) { return b != 0; });
+    if (!pr.all_valid) {
+      // Cell masks for every probe index (only cell-first probes are read; corners past the
+      // end, which no cell has, count as invalid).
+      const std::size_t count = vol.validity.size();
+      for (std::size_t b = 0; b < count; ++b) {
+        std::uint8_t mask = 0;
+        for (std::uint32_t corner = 0; corner < 8; ++corner) {
+          const std::size_t at = b + pr.corner_offset[corner] / 27u;
+          if (at < count && vol.validity[at] != 0) mask = static_cast<std::uint8_t>(mask | (1u << corner));
+        }
+        cell_valid_.push_back(mask);
+      }
+    }
     pr.has_overrides = !vol.overrides.empty();
     pr.has_area_lights = vol.overrides.has_area_lights();
     constant_overrides_[k] = constant_override_sh(vol.overrides);
@@ -598,9 +615,11 @@ LightingSample WorldLookup::sample(const Vec3& p) const {
 }
 
 RadianceSh WorldLookup::sample_sh(const Vec3& p) const {
-  RadianceSh sh;
-  WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, floats(&sh), nullptr);
-  return sh;
+  // Into raw floats, then one copy: a RadianceSh local would first be zeroed (its members have
+  // initialisers), which GCC does with a slow `rep stos`.
+  std::array<float, 27> raw;
+  WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, raw.data(), nullptr);
+  return std::bit_cast<RadianceSh>(raw);
 }
 
 void WorldLookup::sample_to(const Vec3& p, RadianceSh& sh, EnvBlend& environment) const {

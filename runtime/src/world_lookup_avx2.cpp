@@ -79,8 +79,8 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
 }  // namespace
 
 bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                            float y, float z, bool need_map, float inv_validity_fade, const float* global, float* out,
-                            std::uint32_t* volume, float* fade) {
+                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                            const float* global, float* out, std::uint32_t* volume, float* fade) {
   const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
   std::size_t i = 0;
   __m128 u = _mm_setzero_ps();
@@ -108,14 +108,14 @@ bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* ca
   _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
   const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
   // The volume's weight w and the factor k = w / V (interpolate(): invalid corners weigh 0, the
-  // rest are renormalised; all valid: V = 1, w = k = f).
+  // rest are renormalised; all 8 valid: V = 1, w = k = f).
   float weight = f;
   float k = f;
-  if (!v.all_valid) {
-    const std::uint8_t* valid = v.validity + base;
+  const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
+  if (mask != 0xffu) {
     float sum = 0.0f;
     for (int c = 0; c < 8; ++c) {
-      if (valid[v.corner_offset[c] / 27] == 0) corner[c] = 0.0f;
+      corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
       sum += corner[c];
     }
     if (!(sum > 0.0f)) return false;  // all 8 invalid: what lies beneath shows through

@@ -26,7 +26,10 @@ struct LookupVolume {
   std::uint32_t step[3];            // probe index step per axis (0 for n_a = 1)
   std::uint32_t corner_offset[8];   // corner c's offset from the cell's first probe, in floats
   const float* probes;              // the volume's probes as 27 floats each
-  const std::uint8_t* validity;
+  // Where this volume's cell masks start in the lookup's mask array: the byte at probe index b
+  // has bit c set when corner c of the cell whose first probe is b is valid (unused for
+  // all_valid volumes).
+  std::uint32_t cell_valid_offset;
   std::int32_t priority;
   std::int32_t environment_map;
   bool all_valid;
@@ -55,12 +58,13 @@ void sample_corners_avx2(float* out, const float* base, const std::uint32_t* off
 // with an environment map, as the environment layering then looks further down). Then
 // out[0..26] (any alignment) = its validity-renormalised trilinear interpolation times w, plus
 // (1 - w) times global when w is below 1; *volume = its index, *fade = its fade; true.
+// cell_valid: the lookup's mask array (LookupVolume::cell_valid_offset).
 // Every step is the portable path's (locate, interpolate, accumulate, add_scaled in
 // world_lookup.cpp) operation for operation, so the bits are the same. Otherwise false and
 // nothing is written: the caller runs the general code. The world has no overrides (the caller
 // checks).
 bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                            float y, float z, bool need_map, float inv_validity_fade, const float* global, float* out,
-                            std::uint32_t* volume, float* fade);
+                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                            const float* global, float* out, std::uint32_t* volume, float* fade);
 
 }  // namespace probekit::detail

@@ -136,6 +136,7 @@ class WorldLookup {
   std::vector<Prepared> prepared_;
   std::vector<RadianceSh> constant_overrides_;  // per volume: constant_override_sh()
   std::vector<std::uint32_t> all_in_order_;     // every volume in lookup order (sample_without_index)
+  std::vector<std::uint8_t> cell_valid_;        // per probe of volumes with invalid probes: its cell's validity bits
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
   bool use_avx2_ = false;  // cpu_features().avx2 when the lookup was built
