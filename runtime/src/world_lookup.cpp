@@ -516,6 +516,48 @@ struct WorldLookupImpl {
     general<kEnv>(lk, candidates, p, out, env);
   }
 
+  // Many points: in groups, first every point's one-volume decision and weights (prefetching its
+  // 8 probes), then every point's sum, so the probe reads of a group overlap instead of each
+  // waiting for the last. Points the one-volume pass declines take the usual paths. Same bits
+  // as compute() point by point.
+  template <bool kEnv>
+  static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
+    const std::size_t n = positions.size();
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+    if (lk.use_avx2_ && !lk.any_overrides_) {
+      constexpr std::size_t kGroup = 8;
+      detail::OneVolumeHit hits[kGroup];
+      bool found[kGroup];
+      const float* global = floats(&lk.world_->global_probe);
+      for (std::size_t start = 0; start < n; start += kGroup) {
+        const std::size_t m = std::min(kGroup, n - start);
+        for (std::size_t j = 0; j < m; ++j) {
+          const Vec3& p = positions[start + j];
+          const std::span<const std::uint32_t> c = lk.index_.candidates(p);
+          found[j] = detail::find_one_volume_avx2(lk.prepared_.data(), c.data(), c.size(), p.x, p.y, p.z, kEnv,
+                                                  lk.inv_validity_fade_, lk.cell_valid_.data(), global, true, &hits[j]);
+        }
+        for (std::size_t j = 0; j < m; ++j) {
+          const std::size_t k = start + j;
+          float* out = floats(&sh[k]);
+          EnvBlend* e = kEnv ? &env[k] : nullptr;
+          if (found[j]) {
+            detail::finish_one_volume_avx2(hits[j], out);
+            if constexpr (kEnv) one_volume_env(lk, lk.prepared_[hits[j].volume].environment_map, hits[j].fade, e);
+            continue;
+          }
+          const std::span<const std::uint32_t> c = lk.index_.candidates(positions[k]);
+          if (!fast_path<kEnv>(lk, c, positions[k], out, e)) general<kEnv>(lk, c, positions[k], out, e);
+        }
+      }
+      return;
+    }
+#endif
+    for (std::size_t k = 0; k < n; ++k) {
+      compute<kEnv>(lk, lk.index_.candidates(positions[k]), positions[k], floats(&sh[k]), kEnv ? &env[k] : nullptr);
+    }
+  }
+
   template <bool kEnv>
   [[gnu::noinline]] static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,
                                         float* out, EnvBlend* env) {
@@ -628,6 +670,17 @@ void WorldLookup::sample_to(const Vec3& p, RadianceSh& sh, EnvBlend& environment
 
 void WorldLookup::sample_sh_to(const Vec3& p, RadianceSh& sh) const {
   WorldLookupImpl::compute<false>(*this, index_.candidates(p), p, floats(&sh), nullptr);
+}
+
+void WorldLookup::sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
+                               std::span<EnvBlend> env_out) const {
+  assert(sh_out.size() == positions.size());
+  assert(env_out.empty() || env_out.size() == positions.size());
+  if (env_out.empty()) {
+    WorldLookupImpl::batch<false>(*this, positions, sh_out.data(), nullptr);
+  } else {
+    WorldLookupImpl::batch<true>(*this, positions, sh_out.data(), env_out.data());
+  }
 }
 
 LightingSample WorldLookup::sample_without_index(const Vec3& p) const {

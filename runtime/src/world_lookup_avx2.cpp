@@ -78,9 +78,9 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
 
 }  // namespace
 
-bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
-                            const float* global, float* out, std::uint32_t* volume, float* fade) {
+bool find_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
+                          float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                          const float* global, bool prefetch, OneVolumeHit* hit) {
   const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
   std::size_t i = 0;
   __m128 u = _mm_setzero_ps();
@@ -137,14 +137,43 @@ bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* ca
   }
   // accumulate(): weights corner * (s k) with s = 1.
   const __m128 sk = _mm_set1_ps(1.0f * k);
-  alignas(32) float w[8];
-  _mm_store_ps(w, _mm_mul_ps(_mm_load_ps(corner), sk));
-  _mm_store_ps(w + 4, _mm_mul_ps(_mm_load_ps(corner + 4), sk));
+  _mm_store_ps(hit->w, _mm_mul_ps(_mm_load_ps(corner), sk));
+  _mm_store_ps(hit->w + 4, _mm_mul_ps(_mm_load_ps(corner + 4), sk));
   // The global probe under the rest: transmit = 1 - min(1, w), as run() computes it.
   const float global_scale = 1.0f - (weight < 1.0f ? weight : 1.0f);
-  corners_to(out, v.probes + base * 27, v.corner_offset, w, global_scale > 0.0f ? global : nullptr, global_scale);
-  *volume = candidates[i];
-  *fade = f;
+  hit->base = v.probes + base * 27;
+  hit->offsets = v.corner_offset;
+  hit->global = global_scale > 0.0f ? global : nullptr;
+  hit->global_scale = global_scale;
+  hit->volume = candidates[i];
+  hit->fade = f;
+  if (prefetch) {
+    // Corners 2c and 2c + 1 are neighbours along x: 216 contiguous bytes, at most 5 lines.
+    for (int c = 0; c < 8; c += 2) {
+      const char* row = reinterpret_cast<const char*>(hit->base + v.corner_offset[c]);
+      const char* end = row + 2 * 27 * sizeof(float) - 1;
+      for (const char* line = row; line < end; line += 64) _mm_prefetch(line, _MM_HINT_T0);
+      _mm_prefetch(end, _MM_HINT_T0);
+    }
+  }
+  return true;
+}
+
+void finish_one_volume_avx2(const OneVolumeHit& hit, float* out) {
+  corners_to(out, hit.base, hit.offsets, hit.w, hit.global, hit.global_scale);
+}
+
+bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
+                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                            const float* global, float* out, std::uint32_t* volume, float* fade) {
+  OneVolumeHit hit;
+  if (!find_one_volume_avx2(volumes, candidates, count, x, y, z, need_map, inv_validity_fade, cell_valid, global, false,
+                            &hit)) {
+    return false;
+  }
+  corners_to(out, hit.base, hit.offsets, hit.w, hit.global, hit.global_scale);
+  *volume = hit.volume;
+  *fade = hit.fade;
   return true;
 }
 

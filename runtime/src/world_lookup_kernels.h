@@ -67,4 +67,22 @@ bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* ca
                             float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
                             const float* global, float* out, std::uint32_t* volume, float* fade);
 
+// sample_one_volume_avx2 in two halves, so a batch can find the probes of several points (and
+// prefetch them, with prefetch) before it reads them: find_one_volume_avx2 decides as above and
+// fills *hit (nothing is read from the probes); finish_one_volume_avx2 then writes the 27
+// floats. Together they give sample_one_volume_avx2's bits.
+struct OneVolumeHit {
+  alignas(16) float w[8];        // the corner weights, times the volume's k
+  const float* base;             // the cell's first probe
+  const std::uint32_t* offsets;  // the corners' offsets from base, in floats
+  const float* global;           // the global probe, or null where it takes no weight
+  float global_scale;
+  std::uint32_t volume;
+  float fade;
+};
+bool find_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
+                          float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                          const float* global, bool prefetch, OneVolumeHit* hit);
+void finish_one_volume_avx2(const OneVolumeHit& hit, float* out);
+
 }  // namespace probekit::detail

@@ -116,6 +116,13 @@ class WorldLookup {
   // for loops that fill arrays: no temporary is built and copied.
   void sample_to(const Vec3& p, RadianceSh& sh, EnvBlend& environment) const;
   void sample_sh_to(const Vec3& p, RadianceSh& sh) const;
+  // Many points at once: sh_out[k] (and env_out[k] when env_out is not empty) as sample_to /
+  // sample_sh_to of positions[k], bit for bit, but faster per point: the points are taken in
+  // small groups whose probe reads are issued (prefetched) before any is summed, so cache misses
+  // overlap. sh_out.size() == positions.size(); env_out.size() is that or 0 (asserted).
+  // Allocates nothing. batch_lighting.h builds on it.
+  void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
+                    std::span<EnvBlend> env_out = {}) const;
   // The same result as sample(), bit for bit, from a loop over every volume instead of the index
   // (O(volumes); for tests and tools).
   LightingSample sample_without_index(const Vec3& p) const;
