@@ -471,6 +471,35 @@ struct WorldLookupImpl {
     return true;
   }
 
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+  // run()'s environment layering for a top layer found by find_layer_avx2: the fades of its
+  // mapped volumes, in lookup order, normalised where they sum past one, then the global map
+  // with the rest.
+  static void layer_env(const WorldLookup& lk, const detail::LayerHit& hit, EnvBlend* env) {
+    if (hit.count == 1) {
+      one_volume_env(lk, lk.prepared_[hit.volume[0]].environment_map, hit.fade[0], env);
+      return;
+    }
+    float env_sum = 0.0f;
+    for (std::uint32_t k = 0; k < hit.count; ++k) {
+      if (lk.prepared_[hit.volume[k]].environment_map != kNoEnvironmentMap) env_sum += hit.fade[k];
+    }
+    EnvScratch scratch;
+    float env_transmit = 1.0f;
+    if (env_sum > 0.0f) {
+      const float cover = std::min(1.0f, env_sum);
+      const float scale = env_transmit * cover / env_sum;
+      for (std::uint32_t k = 0; k < hit.count; ++k) {
+        const std::int32_t map = lk.prepared_[hit.volume[k]].environment_map;
+        if (map != kNoEnvironmentMap) scratch.add(map, scale * hit.fade[k]);
+      }
+      env_transmit *= 1.0f - cover;
+    }
+    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    *env = scratch.finish();
+  }
+#endif
+
   // run()'s environment layering for one volume (map, possibly none) of fade f at the point,
   // then the global map with the rest.
   static void one_volume_env(const WorldLookup& lk, std::int32_t map, float f, EnvBlend* env) {
@@ -502,12 +531,12 @@ struct WorldLookupImpl {
                       EnvBlend* env) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     if (lk.use_avx2_ && !lk.any_overrides_) {
-      std::uint32_t vi = 0;
-      float fade = 0.0f;
-      if (detail::sample_one_volume_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                         lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), out,
-                                         &vi, &fade)) {
-        if constexpr (kEnv) one_volume_env(lk, lk.prepared_[vi].environment_map, fade, env);
+      detail::LayerHit hit;
+      if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), false,
+                                  &hit)) {
+        detail::finish_layer_avx2(hit, out);
+        if constexpr (kEnv) layer_env(lk, hit, env);
         return;
       }
     }
@@ -516,8 +545,8 @@ struct WorldLookupImpl {
     general<kEnv>(lk, candidates, p, out, env);
   }
 
-  // Many points: in groups, first every point's one-volume decision and weights (prefetching its
-  // 8 probes), then every point's sum, so the probe reads of a group overlap instead of each
+  // Many points: in groups, first every point's top-layer decision and weights (prefetching its
+  // probes), then every point's sums, so the probe reads of a group overlap instead of each
   // waiting for the last. Points the one-volume pass declines take the usual paths. Same bits
   // as compute() point by point.
   template <bool kEnv>
@@ -526,7 +555,7 @@ struct WorldLookupImpl {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     if (lk.use_avx2_ && !lk.any_overrides_) {
       constexpr std::size_t kGroup = 8;
-      detail::OneVolumeHit hits[kGroup];
+      detail::LayerHit hits[kGroup];
       bool found[kGroup];
       const float* global = floats(&lk.world_->global_probe);
       for (std::size_t start = 0; start < n; start += kGroup) {
@@ -534,16 +563,16 @@ struct WorldLookupImpl {
         for (std::size_t j = 0; j < m; ++j) {
           const Vec3& p = positions[start + j];
           const std::span<const std::uint32_t> c = lk.index_.candidates(p);
-          found[j] = detail::find_one_volume_avx2(lk.prepared_.data(), c.data(), c.size(), p.x, p.y, p.z, kEnv,
-                                                  lk.inv_validity_fade_, lk.cell_valid_.data(), global, true, &hits[j]);
+          found[j] = detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), p.x, p.y, p.z, kEnv,
+                                             lk.inv_validity_fade_, lk.cell_valid_.data(), global, true, &hits[j]);
         }
         for (std::size_t j = 0; j < m; ++j) {
           const std::size_t k = start + j;
           float* out = floats(&sh[k]);
           EnvBlend* e = kEnv ? &env[k] : nullptr;
           if (found[j]) {
-            detail::finish_one_volume_avx2(hits[j], out);
-            if constexpr (kEnv) one_volume_env(lk, lk.prepared_[hits[j].volume].environment_map, hits[j].fade, e);
+            detail::finish_layer_avx2(hits[j], out);
+            if constexpr (kEnv) layer_env(lk, hits[j], e);
             continue;
           }
           const std::span<const std::uint32_t> c = lk.index_.candidates(positions[k]);

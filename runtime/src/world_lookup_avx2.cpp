@@ -76,21 +76,12 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
   _mm256_storeu_ps(out + 19, sums.s[3]);
 }
 
-}  // namespace
-
-bool find_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                          float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
-                          const float* global, bool prefetch, OneVolumeHit* hit) {
-  const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
-  std::size_t i = 0;
-  __m128 u = _mm_setzero_ps();
-  float f = 0.0f;
-  for (; i < count; ++i) {
-    if (locate_box(volumes[candidates[i]], px, py, pz, u, f)) break;
-  }
-  if (i == count) return false;
-  const LookupVolume& v = volumes[candidates[i]];
-  // world_lookup.cpp's interpolate().
+// world_lookup.cpp's interpolate() for a located point: the corner weights (invalid corners 0),
+// the cell's first probe, the volume's weight w and k = w / V. False where w is 0 (all 8
+// invalid, or underflow).
+inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_validity_fade,
+                            const std::uint8_t* cell_valid, float* corner, const float*& base_out, float& weight_out,
+                            float& k_out) {
   const __m128 one = _mm_set1_ps(1.0f);
   const __m128 g = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(u, one), _mm_load_ps(v.grid_scale)), _mm_setzero_ps()),
                               _mm_load_ps(v.grid_top));
@@ -103,78 +94,128 @@ bool find_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* cand
   const __m128 q = _mm_unpacklo_ps(_mm_sub_ps(one, fr), fr);
   const __m128 r = _mm_unpackhi_ps(_mm_sub_ps(one, fr), fr);
   const __m128 wxy = _mm_mul_ps(_mm_movelh_ps(q, q), _mm_shuffle_ps(q, q, _MM_SHUFFLE(3, 3, 2, 2)));
-  alignas(16) float corner[8];
   _mm_store_ps(corner, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 0))));
   _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
   const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
-  // The volume's weight w and the factor k = w / V (interpolate(): invalid corners weigh 0, the
-  // rest are renormalised; all 8 valid: V = 1, w = k = f).
-  float weight = f;
-  float k = f;
+  base_out = v.probes + base * 27;
+  // All 8 valid: V = 1, w = k = f. Otherwise invalid corners weigh 0 and the rest are
+  // renormalised.
   const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
-  if (mask != 0xffu) {
-    float sum = 0.0f;
-    for (int c = 0; c < 8; ++c) {
-      corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
-      sum += corner[c];
+  if (mask == 0xffu) {
+    weight_out = f;
+    k_out = f;
+    return true;
+  }
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
+    sum += corner[c];
+  }
+  if (!(sum > 0.0f)) return false;
+  const float vs = sum * inv_validity_fade;
+  const float weight = f * (vs < 1.0f ? vs : 1.0f);
+  weight_out = weight;
+  k_out = weight / sum;
+  return weight > 0.0f;
+}
+
+}  // namespace
+
+bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
+                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
+                     bool prefetch, LayerHit* hit) {
+  const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
+  std::size_t i = 0;
+  __m128 u = _mm_setzero_ps();
+  float f = 0.0f;
+  for (; i < count; ++i) {
+    if (locate_box(volumes[candidates[i]], px, py, pz, u, f)) break;
+  }
+  if (i == count) return false;
+  const std::int32_t priority = volumes[candidates[i]].priority;
+  // The layer: every candidate of this priority containing p (run(): its light weights summed
+  // in lookup order, and the fades of those with a map for the environment).
+  alignas(16) float corner[kMaxLayerHit][8];
+  float k[kMaxLayerHit];
+  float layer_sum = 0.0f;
+  float env_sum = 0.0f;
+  std::uint32_t n = 0;
+  for (;;) {
+    if (n == kMaxLayerHit) return false;
+    const LookupVolume& v = volumes[candidates[i]];
+    float weight = 0.0f;
+    if (!interpolate_box(v, u, f, inv_validity_fade, cell_valid, corner[n], hit->base[n], weight, k[n])) return false;
+    hit->offsets[n] = v.corner_offset;
+    hit->volume[n] = candidates[i];
+    hit->fade[n] = f;
+    layer_sum += weight;
+    if (v.environment_map >= 0) env_sum += f;
+    ++n;
+    // The next candidate of this priority that contains p, if any.
+    for (++i; i < count && volumes[candidates[i]].priority == priority; ++i) {
+      if (locate_box(volumes[candidates[i]], px, py, pz, u, f)) break;
     }
-    if (!(sum > 0.0f)) return false;  // all 8 invalid: what lies beneath shows through
-    const float vs = sum * inv_validity_fade;
-    weight = f * (vs < 1.0f ? vs : 1.0f);
-    k = weight / sum;
-    if (!(weight > 0.0f)) return false;
+    if (i == count || volumes[candidates[i]].priority != priority) break;
   }
-  // A volume covers fully where its weight is 1 (for the environment: and it has a map, else
-  // the environment layering looks further down). Any other volume of its priority containing
-  // p, or any volume beneath one that does not cover, needs the general rule.
-  const bool covers = weight == 1.0f && (!need_map || v.environment_map >= 0);
-  for (std::size_t j = i + 1; j < count; ++j) {
-    const LookupVolume& o = volumes[candidates[j]];
-    if (covers && o.priority != v.priority) break;
-    __m128 uo;
-    float fo;
-    if (locate_box(o, px, py, pz, uo, fo)) return false;
+  // run()'s flush of the layer with transmit 1: cover = min(1, S), scale = 1 for one volume,
+  // else cover / S; what lies beneath gets 1 - cover. Where the layer covers fully (for the
+  // environment: its mapped fades too) nothing beneath matters; otherwise anything beneath that
+  // contains p needs the general rule.
+  const float cover = layer_sum < 1.0f ? layer_sum : 1.0f;
+  const bool covers = cover == 1.0f && (!need_map || env_sum >= 1.0f);
+  if (!covers) {
+    for (; i < count; ++i) {
+      __m128 uo;
+      float fo;
+      if (locate_box(volumes[candidates[i]], px, py, pz, uo, fo)) return false;
+    }
   }
-  // accumulate(): weights corner * (s k) with s = 1.
-  const __m128 sk = _mm_set1_ps(1.0f * k);
-  _mm_store_ps(hit->w, _mm_mul_ps(_mm_load_ps(corner), sk));
-  _mm_store_ps(hit->w + 4, _mm_mul_ps(_mm_load_ps(corner + 4), sk));
-  // The global probe under the rest: transmit = 1 - min(1, w), as run() computes it.
-  const float global_scale = 1.0f - (weight < 1.0f ? weight : 1.0f);
-  hit->base = v.probes + base * 27;
-  hit->offsets = v.corner_offset;
+  const float scale = n == 1 ? 1.0f : 1.0f * cover / layer_sum;
+  for (std::uint32_t h = 0; h < n; ++h) {
+    // accumulate(): weights corner * (scale k).
+    const __m128 sk = _mm_set1_ps(scale * k[h]);
+    _mm_store_ps(hit->w[h], _mm_mul_ps(_mm_load_ps(corner[h]), sk));
+    _mm_store_ps(hit->w[h] + 4, _mm_mul_ps(_mm_load_ps(corner[h] + 4), sk));
+    if (prefetch) {
+      // Corners 2c and 2c + 1 are neighbours along x: 216 contiguous bytes, at most 5 lines.
+      for (int c = 0; c < 8; c += 2) {
+        const char* row = reinterpret_cast<const char*>(hit->base[h] + hit->offsets[h][c]);
+        const char* end = row + 2 * 27 * sizeof(float) - 1;
+        for (const char* line = row; line < end; line += 64) _mm_prefetch(line, _MM_HINT_T0);
+        _mm_prefetch(end, _MM_HINT_T0);
+      }
+    }
+  }
+  const float global_scale = 1.0f * (1.0f - cover);
+  hit->count = n;
   hit->global = global_scale > 0.0f ? global : nullptr;
   hit->global_scale = global_scale;
-  hit->volume = candidates[i];
-  hit->fade = f;
-  if (prefetch) {
-    // Corners 2c and 2c + 1 are neighbours along x: 216 contiguous bytes, at most 5 lines.
-    for (int c = 0; c < 8; c += 2) {
-      const char* row = reinterpret_cast<const char*>(hit->base + v.corner_offset[c]);
-      const char* end = row + 2 * 27 * sizeof(float) - 1;
-      for (const char* line = row; line < end; line += 64) _mm_prefetch(line, _MM_HINT_T0);
-      _mm_prefetch(end, _MM_HINT_T0);
-    }
-  }
   return true;
 }
 
-void finish_one_volume_avx2(const OneVolumeHit& hit, float* out) {
-  corners_to(out, hit.base, hit.offsets, hit.w, hit.global, hit.global_scale);
-}
-
-bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
-                            const float* global, float* out, std::uint32_t* volume, float* fade) {
-  OneVolumeHit hit;
-  if (!find_one_volume_avx2(volumes, candidates, count, x, y, z, need_map, inv_validity_fade, cell_valid, global, false,
-                            &hit)) {
-    return false;
+void finish_layer_avx2(const LayerHit& hit, float* out) {
+  if (hit.count == 1) {
+    corners_to(out, hit.base[0], hit.offsets[0], hit.w[0], hit.global, hit.global_scale);
+    return;
   }
-  corners_to(out, hit.base, hit.offsets, hit.w, hit.global, hit.global_scale);
-  *volume = hit.volume;
-  *fade = hit.fade;
-  return true;
+  // accumulate() volume by volume: the first sum, then each next added to it, then the global
+  // probe's product added last.
+  CornerSums acc = corner_sums(hit.base[0], hit.offsets[0], hit.w[0]);
+  for (std::uint32_t h = 1; h < hit.count; ++h) {
+    const CornerSums next = corner_sums(hit.base[h], hit.offsets[h], hit.w[h]);
+    for (int j = 0; j < 4; ++j) acc.s[j] = _mm256_add_ps(acc.s[j], next.s[j]);
+  }
+  if (hit.global != nullptr) {
+    const __m256 s = _mm256_set1_ps(hit.global_scale);
+    acc.s[0] = _mm256_add_ps(acc.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global)));
+    acc.s[1] = _mm256_add_ps(acc.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 8)));
+    acc.s[2] = _mm256_add_ps(acc.s[2], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 16)));
+    acc.s[3] = _mm256_add_ps(acc.s[3], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 19)));
+  }
+  _mm256_storeu_ps(out, acc.s[0]);
+  _mm256_storeu_ps(out + 8, acc.s[1]);
+  _mm256_storeu_ps(out + 16, acc.s[2]);
+  _mm256_storeu_ps(out + 19, acc.s[3]);
 }
 
 void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {

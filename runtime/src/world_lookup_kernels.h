@@ -51,38 +51,34 @@ void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t*
 void sample_corners_avx2(float* out, const float* base, const std::uint32_t* offsets, const float* w, const float* g,
                          float g_scale);
 
-// The whole lookup for the commonest case, in one pass: the first of the candidate volumes
-// (indices into volumes, lookup order) that contains p has a valid probe in its cell, no other
-// candidate of its priority contains p, and either its weight w (world_lookup.h) is 1 or no
-// later candidate contains p (with need_map, a weight of 1 counts as covering only for a volume
-// with an environment map, as the environment layering then looks further down). Then
-// out[0..26] (any alignment) = its validity-renormalised trilinear interpolation times w, plus
-// (1 - w) times global when w is below 1; *volume = its index, *fade = its fade; true.
-// cell_valid: the lookup's mask array (LookupVolume::cell_valid_offset).
-// Every step is the portable path's (locate, interpolate, accumulate, add_scaled in
-// world_lookup.cpp) operation for operation, so the bits are the same. Otherwise false and
-// nothing is written: the caller runs the general code. The world has no overrides (the caller
-// checks).
-bool sample_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                            float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
-                            const float* global, float* out, std::uint32_t* volume, float* fade);
-
-// sample_one_volume_avx2 in two halves, so a batch can find the probes of several points (and
-// prefetch them, with prefetch) before it reads them: find_one_volume_avx2 decides as above and
-// fills *hit (nothing is read from the probes); finish_one_volume_avx2 then writes the 27
-// floats. Together they give sample_one_volume_avx2's bits.
-struct OneVolumeHit {
-  alignas(16) float w[8];        // the corner weights, times the volume's k
-  const float* base;             // the cell's first probe
-  const std::uint32_t* offsets;  // the corners' offsets from base, in floats
-  const float* global;           // the global probe, or null where it takes no weight
+// The whole lookup for the common cases, without the general layering: the candidates
+// (indices into volumes, lookup order) that contain p and share the priority of the first one
+// form the top layer (at most kMaxLayerHit volumes, each with a non-zero weight w: a valid probe
+// in its cell); either the layer covers p fully (its weights sum to at least 1 and, with
+// need_map, so do the fades of its volumes that have an environment map, as the environment
+// layering then looks further down) or no later candidate contains p. Then find_layer_avx2 fills
+// *hit (reading nothing from the probes; with prefetch, it prefetches the cells' probes) and
+// returns true; otherwise false, and the caller runs the general rule. finish_layer_avx2 then
+// writes out[0..26] (any alignment): the layer's validity-renormalised trilinear
+// interpolations, normalised where their weights sum past 1, plus the global probe with the
+// rest. Every step is the general path's operation (locate, interpolate, accumulate, add_scaled
+// in world_lookup.cpp, and the same summation order), so the bits are the same. The world has
+// no overrides (the caller checks). cell_valid: the lookup's mask array
+// (LookupVolume::cell_valid_offset).
+inline constexpr std::uint32_t kMaxLayerHit = 4;
+struct LayerHit {
+  alignas(16) float w[kMaxLayerHit][8];           // each volume's corner weights, times its scale k
+  const float* base[kMaxLayerHit];                // each volume's cell's first probe
+  const std::uint32_t* offsets[kMaxLayerHit];     // its corners' offsets from base, in floats
+  std::uint32_t volume[kMaxLayerHit];             // the volumes, in lookup order
+  float fade[kMaxLayerHit];                       // their fade weights f
+  std::uint32_t count;                            // volumes in the layer (1..kMaxLayerHit)
+  const float* global;                            // the global probe, or null where it takes no weight
   float global_scale;
-  std::uint32_t volume;
-  float fade;
 };
-bool find_one_volume_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x,
-                          float y, float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
-                          const float* global, bool prefetch, OneVolumeHit* hit);
-void finish_one_volume_avx2(const OneVolumeHit& hit, float* out);
+bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
+                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
+                     bool prefetch, LayerHit* hit);
+void finish_layer_avx2(const LayerHit& hit, float* out);
 
 }  // namespace probekit::detail

@@ -110,6 +110,20 @@ TEST(WorldLookupSimd, FastAndPortablePathsAgreeInEveryEncoding) {
         single += e.volumes.size() == 1 ? 1 : 0;
         several += e.volumes.size() > 1 ? 1 : 0;
       }
+      // The grouped, prefetching batch gives the per-point results, with and without the
+      // environment, in both lookups.
+      for (const WorldLookup* lk : {&fast, &portable}) {
+        std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
+        std::vector<EnvBlend> env(pts.size());
+        lk->sample_batch(pts, sh, env);
+        lk->sample_batch(pts, sh_only);
+        for (std::size_t k = 0; k < pts.size(); ++k) {
+          const LightingSample s = lk->sample(pts[k]);
+          ASSERT_EQ(sh[k], s.sh) << k;
+          ASSERT_EQ(env[k], s.environment) << k;
+          ASSERT_EQ(sh_only[k], s.sh) << k;
+        }
+      }
       // Both the one-volume cases and the layered ones were exercised.
       EXPECT_GT(single, 1000);
       EXPECT_GT(several, 300);
