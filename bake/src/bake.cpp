@@ -20,6 +20,7 @@
 
 #include "ftz_guard.h"
 #include "probekit/bake/rng.h"
+#include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/sh_lights.h"
 #include "probekit/runtime/sh_storage.h"
 
@@ -264,12 +265,13 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
     const std::uint64_t others = estimate.total() - estimate.embree_bytes;
     topts.memory_limit_bytes = settings_.memory_limit_bytes > others ? settings_.memory_limit_bytes - others : 1;
   }
-  auto tracer = Tracer::create(*inputs_.scene, topts);
-  if (!tracer.ok()) return tracer.error();
-  std::vector<PunctualLight> extra;
-  if (const auto sun = inputs_.sky.sun()) extra.push_back(*sun);
-  const LightSet lights(**tracer, extra);
-  const PathTracer path_tracer(**tracer, lights, inputs_.sky, settings_.path);
+  // The tracer, the lights (the scene's baked lights plus the sky's sun) and the path tracer,
+  // built as every tool after the bake builds them (traced_scene.h).
+  auto traced = TracedScene::create(*inputs_.scene, inputs_.sky, settings_.path, topts);
+  if (!traced.ok()) return traced.error();
+  const Tracer* tracer = &(*traced)->tracer();
+  const LightSet& lights = (*traced)->lights();
+  const PathTracer& path_tracer = (*traced)->paths();
   report.realtime_lights_skipped = lights.realtime_lights_skipped();
   report.punctual_lights = lights.punctual().size();
   report.emissive_triangles = lights.emitter_count();
@@ -385,8 +387,9 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
     result.world.volumes.push_back(std::move(vol));
   }
   report.repair_seconds = seconds_since(repair_start);
-  if (auto embree_error = (*tracer)->first_error()) return *embree_error;
-  report.embree_bytes = (*tracer)->embree_bytes();
+  if (auto embree_error = tracer->first_error()) return *embree_error;
+  report.embree_bytes = tracer->embree_bytes();
+  if (settings_.keep_traced_scene) result.traced_scene = std::move(*traced);
   report.total_seconds = seconds_since(start);
   if (auto status = validate_world(result.world, inputs_.scene->source); !status.ok()) return status.error();
   return result;
@@ -407,6 +410,9 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
     return Error{file, "volumes", "there is nothing to bake: the scene has no probe volumes and none were given (--volumes)"};
   }
   if (inputs.volumes.size() > kMaxVolumes) return Error{file, "volumes", "more than " + std::to_string(kMaxVolumes) + " volumes"};
+  if (!inputs.volume_keys.empty() && inputs.volume_keys.size() != inputs.volumes.size()) {
+    return Error{file, "volumes", "volume_keys must be empty or hold one key per volume"};
+  }
 
   std::vector<VolumeSetup> volumes;
   volumes.reserve(inputs.volumes.size());
@@ -422,7 +428,7 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
     if (total > kMaxWorldProbes) return Error{file, element, "the world would exceed " + std::to_string(kMaxWorldProbes) + " probes"};
     VolumeSetup setup;
     setup.volume = scene::to_probe_volume(d);
-    setup.index = v;
+    setup.index = inputs.volume_keys.empty() ? v : inputs.volume_keys[v];
     setup.first = total - count;
     setup.reach = volume_reach(setup.volume, settings.validity);
     volumes.push_back(std::move(setup));

@@ -20,6 +20,15 @@ const char* global_source_name(GlobalProbeSource s) {
   return "sky";
 }
 
+const char* global_envmap_name(GlobalEnvMapSource s) {
+  switch (s) {
+    case GlobalEnvMapSource::none: return "none";
+    case GlobalEnvMapSource::sky: return "sky";
+    case GlobalEnvMapSource::point: return "point";
+  }
+  return "none";
+}
+
 }  // namespace
 
 std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const BakeLogContext& c) {
@@ -88,8 +97,10 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
                    {"total", r.memory.total()}}},
                  {"embree_bytes", r.embree_bytes}};
   ordered_json volumes = ordered_json::array();
-  for (const VolumeReport& v : r.volumes) {
+  for (std::size_t k = 0; k < r.volumes.size(); ++k) {
+    const VolumeReport& v = r.volumes[k];
     ordered_json o;
+    if (!c.volume_indices.empty()) o["index"] = k < c.volume_indices.size() ? c.volume_indices[k] : 0;
     o["name"] = v.name;
     o["source"] = v.source;
     o["density"] = {v.density.x, v.density.y, v.density.z};
@@ -103,6 +114,51 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
     volumes.push_back(o);
   }
   j["volumes"] = volumes;
+  if (c.environment_maps == nullptr) {
+    j["environment_maps"] = nullptr;
+  } else {
+    const EnvMapBakeReport& e = *c.environment_maps;
+    const EnvMapBakeSettings& es = c.environment_map_settings;
+    ordered_json maps;
+    ordered_json msettings;
+    msettings["face_size"] = es.map.face_size;
+    msettings["samples_per_texel"] = es.map.samples_per_texel;
+    msettings["prefilter_samples"] = es.map.prefilter.samples;
+    msettings["pixels"] = es.map.pixel_type == io::ExrPixelType::float32 ? "float32" : "half";
+    msettings["global"] = global_envmap_name(es.global);
+    if (es.global == GlobalEnvMapSource::point) msettings["global_point"] = {es.global_point.x, es.global_point.y, es.global_point.z};
+    maps["settings"] = msettings;
+    maps["count"] = e.maps.size();
+    maps["rays"] = e.rays.total();
+    maps["seconds"] = e.seconds;
+    ordered_json list = ordered_json::array();
+    for (const EnvMapRecord& m : e.maps) {
+      ordered_json o;
+      o["index"] = m.index;
+      o["volume"] = m.volume < 0 ? ordered_json(nullptr) : ordered_json(m.volume);
+      std::string name = "global";
+      if (m.volume >= 0) {
+        const auto world_index = static_cast<std::uint64_t>(m.volume);
+        name.clear();
+        for (std::size_t k = 0; k < r.volumes.size(); ++k) {
+          const std::uint64_t index = c.volume_indices.empty() ? k : (k < c.volume_indices.size() ? c.volume_indices[k] : ~0ull);
+          if (index == world_index) name = r.volumes[k].name;
+        }
+      }
+      o["name"] = name;
+      o["reference"] = m.reference;
+      o["file"] = m.file.string();
+      o["capture_position"] = {m.capture_position.x, m.capture_position.y, m.capture_position.z};
+      o["rays"] = m.rays.total();
+      o["seconds"] = m.seconds;
+      o["bytes"] = m.write.bytes;
+      o["saturated_values"] = m.write.saturated_values;
+      list.push_back(o);
+    }
+    maps["maps"] = list;
+    j["environment_maps"] = maps;
+    j["timings"]["environment_map_seconds"] = e.seconds;
+  }
   return j.dump(2) + "\n";
 }
 

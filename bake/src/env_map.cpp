@@ -6,12 +6,14 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "ftz_guard.h"
 #include "preview_text.h"
@@ -307,53 +309,74 @@ std::string environment_map_file_name(const std::filesystem::path& world_file, s
   return world_file.stem().string() + ".env" + std::to_string(index) + ".exr";
 }
 
-Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std::span<const scene::VolumeDescription> volumes,
-                                                  ProbeWorld& world, const std::filesystem::path& world_file,
-                                                  const EnvMapBakeSettings& settings, const std::atomic<bool>* cancel) {
-  const auto start = std::chrono::steady_clock::now();
+Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene::VolumeDescription> volumes,
+                                                           const std::filesystem::path& world_file,
+                                                           const EnvMapBakeSettings& settings, std::size_t first_index) {
   const std::string file = world_file.string();
   if (Status s = validate_env_map_settings(settings.map); !s.ok()) return Error{file, s.error().element, s.error().message};
-  if (volumes.size() != world.volumes.size()) {
-    return Error{file, "environment maps", "the world has " + std::to_string(world.volumes.size()) + " volumes but " +
-                                               std::to_string(volumes.size()) + " descriptions were given"};
-  }
   if (settings.global == GlobalEnvMapSource::point && !is_finite(settings.global_point)) {
     return Error{file, "global environment map", "the capture point must be finite"};
   }
-  const std::filesystem::path folder = world_file.parent_path();
-
-  // Plan every map first, so the indices (and file names) do not depend on what fails.
-  struct Planned {
-    std::int64_t volume;
-    Vec3 position;
-  };
-  std::vector<Planned> planned;
+  std::vector<EnvMapPlanEntry> plan;
   for (std::size_t v = 0; v < volumes.size(); ++v) {
     if (!volumes[v].environment_map) continue;
     if (!is_finite(volumes[v].environment_capture_point)) {
       return Error{file, volumes[v].source.empty() ? "volumes[" + std::to_string(v) + "]" : volumes[v].source,
                    "the environment capture point must be finite"};
     }
-    planned.push_back({static_cast<std::int64_t>(v), volumes[v].environment_capture_point});
+    plan.push_back({static_cast<std::int64_t>(v), 0, volumes[v].environment_capture_point, {}});
   }
-  if (settings.global != GlobalEnvMapSource::none) planned.push_back({-1, settings.global_point});
-  const std::size_t first_index = world.environment_maps.size();
-  if (first_index + planned.size() > kMaxEnvironmentMaps) {
+  if (settings.global != GlobalEnvMapSource::none) plan.push_back({-1, 0, settings.global_point, {}});
+  if (first_index + plan.size() > kMaxEnvironmentMaps) {
     return Error{file, "environment maps", "more than " + std::to_string(kMaxEnvironmentMaps) + " maps"};
   }
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    plan[k].index = static_cast<std::int32_t>(first_index + k);
+    plan[k].reference = environment_map_file_name(world_file, plan[k].index);
+  }
+  return plan;
+}
 
+namespace {
+Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span<const EnvMapPlanEntry> maps,
+                                             const std::filesystem::path& folder, const EnvMapBakeSettings& settings,
+                                             const std::atomic<bool>* cancel);
+}  // namespace
+
+Result<EnvMapBakeReport> write_environment_maps(const PathTracer& tracer, std::span<const EnvMapPlanEntry> maps,
+                                                const std::filesystem::path& folder, const EnvMapBakeSettings& settings,
+                                                const std::atomic<bool>* cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  if (Status s = validate_env_map_settings(settings.map); !s.ok()) {
+    return Error{folder.string(), s.error().element, s.error().message};
+  }
+  // The captures and the prefilter run in an arena of the bake's thread count.
+  tbb::task_arena arena(settings.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(settings.threads));
+  std::optional<Result<EnvMapBakeReport>> out;
+  arena.execute([&] { out.emplace(write_maps_in_arena(tracer, maps, folder, settings, cancel)); });
+  if (out->ok()) (*out)->seconds = seconds_since(start);
+  return std::move(*out);
+}
+
+namespace {
+
+Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span<const EnvMapPlanEntry> maps,
+                                             const std::filesystem::path& folder, const EnvMapBakeSettings& settings,
+                                             const std::atomic<bool>* cancel) {
   EnvMapBakeReport report;
-  for (std::size_t k = 0; k < planned.size(); ++k) {
-    if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) return Error{file, "environment maps", kCancelledMessage};
+  for (const EnvMapPlanEntry& entry : maps) {
+    if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+      return Error{folder.string(), "environment maps", kCancelledMessage};
+    }
     const auto map_start = std::chrono::steady_clock::now();
     EnvMapRecord record;
-    record.volume = planned[k].volume;
-    record.index = static_cast<std::int32_t>(first_index + k);
-    record.reference = environment_map_file_name(world_file, record.index);
-    record.file = folder / record.reference;
+    record.volume = entry.volume;
+    record.index = entry.index;
+    record.reference = entry.reference;
+    record.file = folder / entry.reference;
+    record.capture_position = entry.position;
     const std::uint64_t key =
         hash_key({settings.seed, kEnvMapKeyTag, record.volume < 0 ? kGlobalProbeVolume : static_cast<std::uint64_t>(record.volume)});
-    record.capture_position = planned[k].position;
     Result<EnvMapWriteInfo> written = EnvMapWriteInfo{};
     if (record.volume < 0 && settings.global == GlobalEnvMapSource::sky) {
       // The sky is the same from everywhere: no capture, no parallax (global_point is recorded).
@@ -371,9 +394,30 @@ Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std:
     report.rays += record.rays;
     report.maps.push_back(std::move(record));
   }
+  return report;
+}
 
+}  // namespace
+
+Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std::span<const scene::VolumeDescription> volumes,
+                                                  ProbeWorld& world, const std::filesystem::path& world_file,
+                                                  const EnvMapBakeSettings& settings, const std::atomic<bool>* cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string file = world_file.string();
+  if (volumes.size() != world.volumes.size()) {
+    return Error{file, "environment maps", "the world has " + std::to_string(world.volumes.size()) + " volumes but " +
+                                               std::to_string(volumes.size()) + " descriptions were given"};
+  }
+  // Plan every map first, so the indices (and file names) do not depend on what fails.
+  auto plan = plan_environment_maps(volumes, world_file, settings, world.environment_maps.size());
+  if (!plan.ok()) return plan.error();
+  auto report = write_environment_maps(tracer, *plan, world_file.parent_path(), settings, cancel);
+  if (!report.ok()) {
+    if (is_cancelled(report.error())) return Error{file, "environment maps", kCancelledMessage};
+    return report.error();
+  }
   // Only now touch the world: a failure above leaves it as it was.
-  for (const EnvMapRecord& r : report.maps) {
+  for (const EnvMapRecord& r : report->maps) {
     world.environment_maps.push_back(EnvironmentMap{r.reference, r.capture_position});
     if (r.volume >= 0) {
       world.volumes[static_cast<std::size_t>(r.volume)].environment_map = r.index;
@@ -381,7 +425,7 @@ Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std:
       world.settings.global_environment_map = r.index;
     }
   }
-  report.seconds = seconds_since(start);
+  report->seconds = seconds_since(start);
   return report;
 }
 

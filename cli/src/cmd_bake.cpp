@@ -3,6 +3,7 @@
 // baker), probekit::runtime (the .probes writer); this file adds only the command line, the
 // progress display and Ctrl-C handling.
 #include <signal.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,7 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -25,6 +28,7 @@
 #include "probekit/bake/atlas.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
+#include "probekit/bake/env_map.h"
 #include "probekit/bake/light_rig.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
@@ -70,6 +74,10 @@ struct BakeOptions {
   unsigned threads = 0;
   std::string memory_limit = "8G";
   std::string progress = "auto";
+  std::string global_envmap = "sky";
+  int envmap_size = bake::kDefaultEnvMapFaceSize;
+  int envmap_samples = bake::EnvMapSettings{}.samples_per_texel;
+  bool no_envmaps = false;
 };
 
 // --- Ctrl-C: the first SIGINT asks the bake to stop (it finishes the probes in flight and
@@ -161,6 +169,12 @@ ShEncoding parse_encoding(const std::string& name) {
 std::string megabytes(std::uint64_t bytes) {
   char text[32];
   std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  return text;
+}
+
+std::string kibibytes(std::uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f KiB", static_cast<double>(bytes) / 1024.0);
   return text;
 }
 
@@ -290,6 +304,44 @@ bake::GlobalProbeSettings parse_global(const std::string& text) {
   throw UsageError("--global: '" + text + "' (use sky, rig:FILE.json or point:X,Y,Z)");
 }
 
+void parse_global_envmap(const std::string& text, bake::EnvMapBakeSettings& env) {
+  if (text == "none") {
+    env.global = bake::GlobalEnvMapSource::none;
+  } else if (text == "sky") {
+    env.global = bake::GlobalEnvMapSource::sky;
+  } else if (text.rfind("point:", 0) == 0) {
+    env.global = bake::GlobalEnvMapSource::point;
+    env.global_point = parse_point(text.substr(6), "--global-envmap point");
+  } else {
+    throw UsageError("--global-envmap: '" + text + "' (use none, sky or point:X,Y,Z)");
+  }
+}
+
+// A private folder beside the world where the environment maps are written first: they are
+// renamed into place only once every map is complete, so a failed or cancelled bake leaves the
+// maps of an earlier bake as they were. Removed (with anything left in it) when it goes out of
+// scope.
+class StagingFolder {
+ public:
+  StagingFolder(const fs::path& folder, const std::string& stem) {
+    std::string pattern = (folder / ("." + stem + ".envmaps-XXXXXX")).string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw ToolError(folder.string(), "cannot create a folder for the environment maps: " + std::string(std::strerror(errno)));
+    }
+    path_ = pattern;
+  }
+  ~StagingFolder() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 int run_bake(const BakeOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   // Everything that can be checked before the (long) bake is checked first.
@@ -327,6 +379,15 @@ int run_bake(const BakeOptions& o) {
     throw ToolError(o.atlas_dir, "the atlas folder does not exist");
   }
   settings.global = parse_global(o.global);
+  bake::EnvMapBakeSettings env;
+  env.map.face_size = o.envmap_size;
+  env.map.samples_per_texel = o.envmap_samples;
+  env.seed = settings.seed;
+  env.threads = settings.threads;
+  parse_global_envmap(o.global_envmap, env);
+  if (const auto status = bake::validate_env_map_settings(env.map); !status.ok()) {
+    throw UsageError(status.error().element + ": " + status.error().message);
+  }
 
   scene::ImportOptions import_options;
   import_options.strict = !o.lenient;
@@ -344,6 +405,10 @@ int run_bake(const BakeOptions& o) {
                                  ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
                                  : "no probe volumes to bake");
   }
+  bool any_volume_map = false;
+  for (const auto& v : inputs.volumes) any_volume_map = any_volume_map || v.environment_map;
+  const bool make_maps = !o.no_envmaps && (any_volume_map || env.global != bake::GlobalEnvMapSource::none);
+  settings.keep_traced_scene = make_maps;  // the maps reuse the bake's ray-tracing structure
   if (scene.report.warning_count() > 0) {
     std::fprintf(stderr, "probekit: warning: %s: %zu import warnings (first: %s: %s)\n", o.scene.c_str(),
                  scene.report.warning_count(),
@@ -382,6 +447,40 @@ int run_bake(const BakeOptions& o) {
   bake::BakeResult result = value_or_throw(std::move(*baked));
   const bake::BakeReport& report = result.report;
 
+  // Environment maps, before the world is written: a failure leaves no world that names missing
+  // maps, and Ctrl-C (checked before each map) leaves everything as it was.
+  std::optional<bake::EnvMapBakeReport> maps;
+  if (make_maps) {
+    const StagingFolder staging(out_dir, output.stem().string());
+    if (o.progress != "none") {
+      std::fprintf(stderr, "probekit bake: capturing environment maps (%d x %d faces, %d paths a texel)\n",
+                   env.map.face_size, env.map.face_size, env.map.samples_per_texel);
+    }
+    auto captured = bake::capture_environment_maps(result.traced_scene->paths(), inputs.volumes, result.world,
+                                                   staging.path() / output.filename(), env, &control.cancel);
+    if (control.cancel.load() || (!captured.ok() && bake::is_cancelled(captured.error()))) {
+      std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", o.output.c_str());
+      return 130;
+    }
+    if (!captured.ok()) {
+      Error e = captured.error();
+      // Name the file the user asked for, not its place in the staging folder.
+      const std::string staged = staging.path().string();
+      if (e.file.rfind(staged, 0) == 0) e.file = (out_dir / fs::path(e.file).filename()).string();
+      if (e.file.empty()) e.file = o.output;
+      throw ToolError(e);
+    }
+    maps.emplace(std::move(*captured));
+    for (bake::EnvMapRecord& m : maps->maps) {
+      const fs::path target = out_dir / m.reference;
+      std::error_code ec;
+      fs::rename(m.file, target, ec);
+      if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
+      m.file = target;
+    }
+  }
+  result.traced_scene.reset();  // the ray-tracing structure is no longer needed
+
   // Outputs: atlases, the world, then the log; each through a temporary file and a rename.
   const auto write_start = std::chrono::steady_clock::now();
   bake::BakeLogContext context;
@@ -402,6 +501,10 @@ int run_bake(const BakeOptions& o) {
   write_options.encoding = encoding;
   value_or_throw(write_probes_file(output, result.world, write_options));
   context.write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+  if (maps) {
+    context.environment_maps = &*maps;
+    context.environment_map_settings = env;
+  }
   if (!o.no_log) value_or_throw(bake::write_bake_log(log_path, report, settings, context));
 
   std::uint64_t found = 0, relocated = 0, filled = 0;
@@ -429,6 +532,24 @@ int run_bake(const BakeOptions& o) {
     std::fprintf(stderr, "probekit: warning: %llu cubemap values exceeded the 16F range and were clamped to 65504\n",
                  static_cast<unsigned long long>(report.saturated_values));
   }
+  if (maps) {
+    std::printf("environment maps: %zu in %.2f s, %llu rays (%d x %d faces, %d paths a texel)\n", maps->maps.size(),
+                maps->seconds, static_cast<unsigned long long>(maps->rays.total()), env.map.face_size, env.map.face_size,
+                env.map.samples_per_texel);
+    for (const bake::EnvMapRecord& m : maps->maps) {
+      std::string what = "global (sky)";
+      if (m.volume >= 0) {
+        const std::string& name = report.volumes[static_cast<std::size_t>(m.volume)].name;
+        what = "volume " + std::to_string(m.volume) + (name.empty() ? "" : " '" + name + "'");
+      } else if (env.global == bake::GlobalEnvMapSource::point) {
+        what = "global";
+      }
+      std::printf("  %s: %s at (%g, %g, %g), %llu rays, %.2f s, %s\n", m.file.string().c_str(), what.c_str(),
+                  static_cast<double>(m.capture_position.x), static_cast<double>(m.capture_position.y),
+                  static_cast<double>(m.capture_position.z), static_cast<unsigned long long>(m.rays.total()), m.seconds,
+                  kibibytes(m.write.bytes).c_str());
+    }
+  }
   std::printf("wrote %s (%s, %s)", o.output.c_str(), context.encoding.c_str(),
               megabytes(fs::file_size(output)).c_str());
   if (!o.no_log) std::printf(", log %s", log_path.string().c_str());
@@ -445,6 +566,8 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
               "invalid probes found and repaired, a JSON bake log beside it");
   cmd->footer(
       "Volumes come from the scene (glTF node extras) and from --volumes (docs/authoring-volumes.md).\n"
+      "Environment maps (reflection cubemaps, GGX-prefiltered mip-mapped OpenEXR) are written beside the world as\n"
+      "<world>.env<k>.exr: one per volume whose description sets environment_map, then the global one.\n"
       "Ctrl-C stops the bake cleanly: nothing is written and existing files are left as they were.\n"
       "Light units, quality settings and the invalid-probe rules: docs/baking.md.");
 
@@ -502,6 +625,18 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-relocate", o->no_relocate, "do not move invalid probes");
   cmd->add_flag("--no-fill", o->no_fill, "keep the captured light of invalid probes instead of filling from neighbours");
 
+  cmd->add_option("--global-envmap", o->global_envmap,
+                  "the global reflection map (outside every volume that has its own): sky (default: the sky alone), "
+                  "point:X,Y,Z (captured in the scene there), or none")
+      ->type_name("SOURCE");
+  cmd->add_option("--envmap-size", o->envmap_size,
+                  "environment-map face size of the sharpest level, a power of two (default 128)")
+      ->check(CLI::Range(1, bake::kMaxEnvMapFaceSize));
+  cmd->add_option("--envmap-samples", o->envmap_samples,
+                  "paths per environment-map texel (default 16; a square number is stratified)")
+      ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
+  cmd->add_flag("--no-envmaps", o->no_envmaps,
+                "capture no environment maps (neither the volumes' nor the global one)");
   cmd->add_option("--encoding", o->encoding, "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
       ->check(CLI::IsMember({"float32", "half", "compact32"}));
   cmd->add_option("--atlas", o->atlas_dir,

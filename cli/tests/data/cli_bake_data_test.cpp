@@ -29,23 +29,30 @@ TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {
   write_text(dir / "volumes.json",
              R"({"volumes": [{"name": "room", "centre": [0, 1, 0], "half_extents": [0.9, 0.9, 0.9], "density": [3, 3, 3]}]})");
   const std::string scene = probekit::testing::shared_path(kCornell).string();
-  std::string bytes[2];
+  std::string bytes[2], map_bytes[2];
   for (int t = 1; t <= 2; ++t) {
-    const fs::path world = dir / ("cornell" + std::to_string(t) + ".probes");
+    // Each in its own folder under the same name: the world names its environment maps by it.
+    const fs::path folder = dir / ("threads" + std::to_string(t));
+    fs::create_directories(folder);
+    const fs::path world = folder / "cornell.probes";
     const RunResult r = run_probekit({"bake", scene, "--volumes", (dir / "volumes.json").string(), "-o", world.string(),
                                       "--face-size", "8", "--samples", "2", "--threads", std::to_string(t), "--seed",
-                                      "7", "--progress", "none"});
+                                      "7", "--progress", "none", "--global-envmap", "point:0,1,0", "--envmap-size",
+                                      "16", "--envmap-samples", "4"});
     ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
     bytes[t - 1] = slurp(world);
-    const auto log = nlohmann::json::parse(slurp(dir / ("cornell" + std::to_string(t) + ".bake.json")));
+    map_bytes[t - 1] = slurp(folder / "cornell.env0.exr");
+    const auto log = nlohmann::json::parse(slurp(folder / "cornell.bake.json"));
     EXPECT_EQ(log["threads_used"], t);
     EXPECT_EQ(log["lights"]["emissive_triangles"], 2);
   }
   ASSERT_FALSE(bytes[0].empty());
   EXPECT_EQ(bytes[0], bytes[1]);
+  ASSERT_FALSE(map_bytes[0].empty());
+  EXPECT_TRUE(map_bytes[0] == map_bytes[1]) << "the global environment map differs between 1 and 2 threads";
 
   // The lookup reads the world, and the room is brighter under the lamp than by the floor.
-  auto world = read_probes_file(dir / "cornell1.probes");
+  auto world = read_probes_file(dir / "threads1" / "cornell.probes");
   ASSERT_TRUE(world.ok()) << world.error().to_string();
   const WorldLookup lookup(*world);
   const Vec3 up = eval_irradiance(lookup.sample({0.0f, 1.7f, 0.0f}).sh, {0, 1, 0});

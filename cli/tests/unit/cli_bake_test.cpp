@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli_runner.h"
+#include "probekit/bake/env_map.h"
 #include "probekit/runtime/probes_file.h"
 
 namespace probekit::cli::test {
@@ -42,7 +43,7 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
 
 // A closed 2 m box, faces pointing in, grey and emissive, and a volume node (a unit cube
 // scaled to half a metre) with a density of `density` per axis in its extras.
-std::string box_gltf(int density) {
+std::string box_gltf(int density, bool environment_map = false) {
   std::vector<float> positions;
   for (int i = 0; i < 8; ++i) {
     positions.push_back((i & 1) ? 1.0f : -1.0f);
@@ -84,7 +85,10 @@ std::string box_gltf(int density) {
   g["nodes"] = {{{"name", "room"}, {"mesh", 0}},
                 {{"name", "probes"},
                  {"scale", {0.5, 0.5, 0.5}},
-                 {"extras", {{"probekit_volume", true}, {"probekit_density", {density, density, density}}}}}};
+                 {"extras",
+                  {{"probekit_volume", true},
+                   {"probekit_density", {density, density, density}},
+                   {"probekit_environment_map", environment_map}}}}};
   g["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}, {"material", 0}}}}}};
   g["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}}},
                      {"emissiveFactor", {1.0, 1.0, 1.0}},
@@ -110,7 +114,8 @@ void write_text(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-const std::vector<std::string> kFast = {"--face-size", "4", "--samples", "1", "--bounces", "1", "--progress", "none"};
+const std::vector<std::string> kFast = {"--face-size", "4", "--samples", "1", "--bounces", "1", "--progress", "none",
+                                        "--envmap-size", "8", "--envmap-samples", "1"};
 
 std::vector<std::string> args(std::vector<std::string> a, bool fast = true) {
   if (fast) a.insert(a.end(), kFast.begin(), kFast.end());
@@ -122,7 +127,8 @@ TEST(CliBake, HelpExplainsEveryOption) {
   EXPECT_EQ(r.exit_code, 0);
   for (const char* option : {"--volumes", "--sky", "--face-size", "--samples", "--bounces", "--seed", "--threads",
                              "--encoding", "--memory-limit", "--atlas", "--log", "--global", "--indirect-only",
-                             "--backface-threshold", "--reach", "--max-relocation", "--progress"}) {
+                             "--backface-threshold", "--reach", "--max-relocation", "--progress", "--global-envmap",
+                             "--envmap-size", "--envmap-samples", "--no-envmaps"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
   EXPECT_NE(r.out.find("default"), std::string::npos);
@@ -156,6 +162,114 @@ TEST(CliBake, BakesAWorldWithLogAndAtlas) {
   EXPECT_TRUE(fs::exists(j["atlases"][0].get<std::string>()));
 }
 
+TEST(CliBake, WritesEnvironmentMapsTheWorldReferences) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2, true));
+  const fs::path world = dir / "box.probes";
+  const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string()}));
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  auto w = read_probes_file(world);
+  ASSERT_TRUE(w.ok()) << w.error().to_string();
+  // The volume's map first, the global (sky) map last; references relative to the world's folder.
+  ASSERT_EQ(w->environment_maps.size(), 2u);
+  EXPECT_EQ(w->environment_maps[0].path, "box.env0.exr");
+  EXPECT_EQ(w->environment_maps[1].path, "box.env1.exr");
+  EXPECT_EQ(w->volumes[0].environment_map, 0);
+  EXPECT_EQ(w->settings.global_environment_map, 1);
+  EXPECT_NEAR(w->environment_maps[0].capture_position.x, 0.0f, 1e-6f);
+  // The maps read back as 8, 4, 2, 1 cube chains. Inside the furnace every direction sees
+  // radiance 3 (emission 2 plus one bounce of half of it) on every level; the sky is black.
+  const auto room = bake::read_environment_map_exr(dir / "box.env0.exr");
+  ASSERT_TRUE(room.ok()) << room.error().to_string();
+  ASSERT_EQ(room->size(), 4u);
+  EXPECT_EQ((*room)[0].face_size(), 8);
+  for (const auto& level : *room) {
+    double sum = 0.0;
+    for (const float v : level.image.pixels) sum += v;
+    EXPECT_NEAR(sum / static_cast<double>(level.image.pixels.size()), 3.0, 0.5);
+  }
+  const auto sky = bake::read_environment_map_exr(dir / "box.env1.exr");
+  ASSERT_TRUE(sky.ok()) << sky.error().to_string();
+  for (const float v : (*sky)[0].image.pixels) EXPECT_EQ(v, 0.0f);
+  // The log lists them; the summary names them.
+  const auto j = nlohmann::json::parse(slurp(dir / "box.bake.json"));
+  ASSERT_TRUE(j["environment_maps"].is_object()) << j.dump(2);
+  EXPECT_EQ(j["environment_maps"]["count"], 2);
+  EXPECT_EQ(j["environment_maps"]["settings"]["face_size"], 8);
+  EXPECT_EQ(j["environment_maps"]["settings"]["global"], "sky");
+  const auto& maps = j["environment_maps"]["maps"];
+  ASSERT_EQ(maps.size(), 2u);
+  EXPECT_EQ(maps[0]["volume"], 0);
+  EXPECT_EQ(maps[0]["name"], "probes");
+  EXPECT_EQ(maps[0]["reference"], "box.env0.exr");
+  EXPECT_EQ(fs::path(maps[0]["file"].get<std::string>()), dir / "box.env0.exr");
+  EXPECT_GT(maps[0]["rays"].get<std::uint64_t>(), 0u);
+  EXPECT_TRUE(maps[1]["volume"].is_null());
+  EXPECT_EQ(maps[1]["rays"], 0);  // the sky map traces nothing
+  EXPECT_NE(r.out.find("environment maps: 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("box.env0.exr: volume 0 'probes'"), std::string::npos) << r.out;
+  // Nothing of the staging folder is left.
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+  }
+}
+
+TEST(CliBake, EnvironmentMapOptions) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2, true));
+  const std::string scene = (dir / "box.gltf").string();
+  {  // --no-envmaps: none at all, and the log says so.
+    const RunResult r = run_probekit(args({"bake", scene, "-o", (dir / "a.probes").string(), "--no-envmaps"}));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto w = read_probes_file(dir / "a.probes");
+    ASSERT_TRUE(w.ok());
+    EXPECT_TRUE(w->environment_maps.empty());
+    EXPECT_EQ(w->volumes[0].environment_map, kNoEnvironmentMap);
+    EXPECT_FALSE(fs::exists(dir / "a.env0.exr"));
+    EXPECT_TRUE(nlohmann::json::parse(slurp(dir / "a.bake.json"))["environment_maps"].is_null());
+  }
+  {  // A global map captured at a point, the volume's map, no other.
+    const RunResult r =
+        run_probekit(args({"bake", scene, "-o", (dir / "b.probes").string(), "--global-envmap", "point:0.1,0.2,0.3"}));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto w = read_probes_file(dir / "b.probes");
+    ASSERT_TRUE(w.ok());
+    ASSERT_EQ(w->environment_maps.size(), 2u);
+    EXPECT_NEAR(w->environment_maps[1].capture_position.z, 0.3f, 1e-6f);
+    const auto j = nlohmann::json::parse(slurp(dir / "b.bake.json"));
+    EXPECT_GT(j["environment_maps"]["maps"][1]["rays"].get<std::uint64_t>(), 0u);  // traced, unlike the sky
+  }
+  {  // --global-envmap none with a volume that asks for none: no maps.
+    write_text(dir / "plain.gltf", box_gltf(2, false));
+    const RunResult r = run_probekit(
+        args({"bake", (dir / "plain.gltf").string(), "-o", (dir / "c.probes").string(), "--global-envmap", "none"}));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto w = read_probes_file(dir / "c.probes");
+    ASSERT_TRUE(w.ok());
+    EXPECT_TRUE(w->environment_maps.empty());
+    EXPECT_EQ(w->settings.global_environment_map, kNoEnvironmentMap);
+  }
+}
+
+TEST(CliBake, AFailedEnvironmentMapWriteLeavesNoWorld) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2, true));
+  const fs::path world = dir / "box.probes";
+  write_text(world, "an earlier world");
+  // A folder where the first map should go: the map cannot be put in place.
+  fs::create_directories(dir / "box.env0.exr" / "in-the-way");
+  const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string()}));
+  EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+  EXPECT_NE(r.err.find("probekit: error: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("box.env0.exr"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(world), "an earlier world");
+  EXPECT_FALSE(fs::exists(dir / "box.bake.json"));
+  EXPECT_FALSE(fs::exists(dir / "box.env1.exr"));
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    EXPECT_NE(entry.path().filename().string().front(), '.') << "staging left behind: " << entry.path();
+  }
+}
+
 TEST(CliBake, UsageErrorsExitTwo) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   write_text(dir / "box.gltf", box_gltf(2));
@@ -168,6 +282,9 @@ TEST(CliBake, UsageErrorsExitTwo) {
            {"bake", scene, "-o", out, "--memory-limit", "lots"},  // not a size
            {"bake", scene, "-o", out, "--global", "moon"},        // unknown source
            {"bake", scene, "-o", out, "--global", "point:1,2"},   // two numbers
+           {"bake", scene, "-o", out, "--envmap-size", "48"},     // not a power of two
+           {"bake", scene, "-o", out, "--global-envmap", "moon"},  // unknown source
+           {"bake", scene, "-o", out, "--global-envmap", "point:1,x,2"},
        }) {
     const RunResult r = run_probekit(a);
     EXPECT_EQ(r.exit_code, 2) << a.back() << ": " << r.err;
@@ -266,6 +383,42 @@ TEST(CliBake, CtrlCStopsCleanlyAndWritesNothing) {
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     const std::string name = entry.path().filename().string();
     EXPECT_TRUE(name == "box.gltf" || name == "box.probes" || name == "stdout" || name == "stderr") << name;
+  }
+}
+
+TEST(CliBake, CtrlCDuringEnvironmentMapsWritesNothing) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2, true));
+  const fs::path world = dir / "box.probes";
+  write_text(world, "an earlier world");
+  write_text(dir / "box.env0.exr", "an earlier map");
+  const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
+  // Eight probes, then a 64^2 x 6 x 64-path map: the interrupt lands while it is captured, and
+  // the bake stops before the global map.
+  const pid_t pid = spawn_probekit({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--face-size", "4",
+                                    "--samples", "1", "--bounces", "1", "--envmap-size", "64", "--envmap-samples",
+                                    "64", "--progress", "lines"},
+                                   out, err);
+  ASSERT_GT(pid, 0);
+  const auto start = std::chrono::steady_clock::now();
+  while (slurp(err).find("capturing environment maps") == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << slurp(err);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err) << slurp(out);
+  EXPECT_EQ(slurp(world), "an earlier world");
+  EXPECT_EQ(slurp(dir / "box.env0.exr"), "an earlier map");
+  EXPECT_FALSE(fs::exists(dir / "box.env1.exr"));
+  EXPECT_FALSE(fs::exists(dir / "box.bake.json"));
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "box.gltf" || name == "box.probes" || name == "box.env0.exr" || name == "stdout" ||
+                name == "stderr")
+        << name;
   }
 }
 

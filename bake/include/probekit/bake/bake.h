@@ -31,12 +31,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "probekit/bake/capture.h"
 #include "probekit/bake/path_tracer.h"
 #include "probekit/bake/sky.h"
+#include "probekit/bake/traced_scene.h"
 #include "probekit/bake/validity.h"
 #include "probekit/runtime/error.h"
 #include "probekit/runtime/probe_world.h"
@@ -69,6 +71,7 @@ struct BakeSettings {
   std::uint64_t seed = 0;
   unsigned threads = 0;                 // 0: all allowed
   bool keep_cubemaps = false;           // return every probe's cubemap (for atlases)
+  bool keep_traced_scene = false;       // return the tracer, lights and path tracer (BakeResult)
   std::uint64_t memory_limit_bytes = kDefaultMemoryLimitBytes;  // 0: no limit
 };
 
@@ -77,6 +80,10 @@ struct BakeInputs {
   const scene::Scene* scene = nullptr;
   std::vector<scene::VolumeDescription> volumes;  // the scene's own and the sidecar's, in order
   Sky sky;
+  // Empty, or one key per volume: the volume index its random numbers are keyed by (probe_key).
+  // Empty keys volume v by v. A shard (shard.h) bakes a subset of a world's volumes under their
+  // indices in the whole list, so that every probe is computed exactly as in the single bake.
+  std::vector<std::uint64_t> volume_keys;
 };
 
 // Shared with a progress reporter or signal handler; all fields are atomics.
@@ -152,6 +159,9 @@ struct BakeResult {
   ProbeWorld world;
   BakeReport report;
   std::vector<VolumeCubemaps> cubemaps;  // one per volume when keep_cubemaps, else empty
+  // When keep_traced_scene: the scene as the bake traced it (Embree BVH, lights, path tracer),
+  // for the steps after the bake (environment maps) without building the BVH again.
+  std::unique_ptr<TracedScene> traced_scene;
 };
 
 // Checks ranges (face size, samples, bounces, thresholds ...) and that there is at least one

@@ -18,10 +18,19 @@
 //     "saturated_values": n,
 //     "memory": {"estimate_bytes": {"world", "cubemaps", "embree", "workspaces", "total"},
 //                "embree_bytes": n},
-//     "volumes": [{"name", "source", "density": [nx, ny, nz], "probes", "reach", "valid",
+//     "volumes": [{"index"? (shards only), "name", "source", "density": [nx, ny, nz], "probes", "reach", "valid",
 //                  "invalid": {"inside_geometry", "outside_world", "total"}, "relocated",
-//                  "filled", "unfilled"}]
+//                  "filled", "unfilled"}],
+//     "environment_maps": null (none were made: --no-envmaps) |
+//       {"settings": {"face_size", "samples_per_texel", "prefilter_samples", "pixels": "half" |
+//                     "float32", "global": "none" | "sky" | "point", "global_point"?},
+//        "count", "rays", "seconds",
+//        "maps": [{"index", "volume" (index, or null for the global map), "name" (the volume's,
+//                  or "global"), "reference" (as stored in the world), "file" (as written),
+//                  "capture_position": [x, y, z], "rays", "seconds", "bytes",
+//                  "saturated_values"}]}
 //   }
+// "timings" then also holds "environment_map_seconds".
 // Rays per second count every ray (closest hit and shadow) over the capture and repair time.
 #pragma once
 
@@ -31,6 +40,7 @@
 #include <vector>
 
 #include "probekit/bake/bake.h"
+#include "probekit/bake/env_map.h"
 #include "probekit/runtime/error.h"
 
 namespace probekit::bake {
@@ -46,6 +56,13 @@ struct BakeLogContext {
   std::string encoding = "float32";
   std::vector<std::string> atlases;
   double write_seconds = 0.0;
+  // Empty, or the world index of each volume of the report (a shard bakes some of the world's
+  // volumes, shard.h); each volume's record then carries "index", and map records name volumes
+  // by world index.
+  std::vector<std::uint64_t> volume_indices;
+  // The environment maps made after the bake (env_map.h), or null when none were asked for.
+  const EnvMapBakeReport* environment_maps = nullptr;
+  EnvMapBakeSettings environment_map_settings;
 };
 
 // The log text (pretty-printed, newline at the end).

@@ -112,6 +112,7 @@ struct EnvMapBakeSettings {
   GlobalEnvMapSource global = GlobalEnvMapSource::sky;
   Vec3 global_point{};
   std::uint64_t seed = 0;  // the bake's seed: maps are keyed by (seed, volume)
+  unsigned threads = 0;    // worker threads for write_environment_maps (0: all allowed); no effect on the bytes
 };
 
 struct EnvMapRecord {
@@ -134,7 +135,35 @@ struct EnvMapBakeReport {
 // The file name of map `index` of a world written to world_file: "<stem>.env<index>.exr".
 std::string environment_map_file_name(const std::filesystem::path& world_file, std::int32_t index);
 
-// The pipeline step (see "Pipeline"). volumes are the descriptions the bake used, in its order
+// One map of a bake's plan: which volume (or -1: the global map), its index in the world's list
+// (ProbeWorld::environment_maps), where it is captured, and its file name relative to the world's
+// folder (environment_map_file_name).
+struct EnvMapPlanEntry {
+  std::int64_t volume = -1;
+  std::int32_t index = 0;
+  Vec3 position{};
+  std::string reference;
+};
+
+// The maps a bake of `volumes` writes beside world_file, in world order: the volumes that ask for
+// one (in volume order), then the global map (unless GlobalEnvMapSource::none); indices start at
+// first_index (the maps the world already has). A pure function of its arguments, so every
+// process of a sharded bake (shard.h) plans the same maps under the same names. Errors: bad
+// settings, a non-finite capture point, more than kMaxEnvironmentMaps maps.
+Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene::VolumeDescription> volumes,
+                                                           const std::filesystem::path& world_file,
+                                                           const EnvMapBakeSettings& settings, std::size_t first_index = 0);
+
+// Captures, prefilters and writes the given maps (any subset of a plan, in any order) to
+// folder / reference, each through a temporary file and a rename. Touches no world. cancel as
+// for capture_environment_maps (checked before each map). A map's numbers are keyed by (seed,
+// volume), so a map is the same bytes whoever writes it.
+Result<EnvMapBakeReport> write_environment_maps(const PathTracer& tracer, std::span<const EnvMapPlanEntry> maps,
+                                                const std::filesystem::path& folder, const EnvMapBakeSettings& settings,
+                                                const std::atomic<bool>* cancel = nullptr);
+
+// The pipeline step (see "Pipeline"): plan_environment_maps, write_environment_maps, then the
+// references added to the world. volumes are the descriptions the bake used, in its order
 // (world.volumes[i] was baked from volumes[i]; a size mismatch is an Error). The maps are
 // written to world_file's folder; world gains their references (maps it already had are kept,
 // new ones appended). Volume maps come first in volume order, the global map last. cancel, when
