@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's first command: install what is missing, build the release preset, and run the
-# main job on the bundled example environment: project it to L2 spherical harmonics (printed as
-# a table) and render the irradiance those 27 numbers give, as a picture.
+# main job, `probekit demo`: generate the 3 km race track with its probe volumes, bake it, capture
+# its environment maps, verify the world against path tracing, render previews of probe-lit cars
+# and write an HTML report (docs/demo.md). Extra arguments go to `probekit demo` (e.g. --length 8000).
 # Safe to run again: setup installs nothing twice and the build is incremental.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,18 +11,7 @@ bash scripts/setup.sh
 cmake --preset release
 cmake --build --preset release --target probekit   # the program only: the tests build with scripts/test.sh
 
-probekit=build/release/probekit
-example=examples/sunny_sky.exr
-picture=out/sunny_sky_sh.png
-mkdir -p out
-
+out=out/demo
+build/release/probekit demo --out "$out" "$@"
 echo
-echo "== probekit sh project $example"
-"$probekit" sh project "$example"
-echo
-echo "== probekit sh render $example -o $picture"
-"$probekit" sh render "$example" -o "$picture"
-echo
-echo "demo: the picture is $(pwd)/$picture"
-echo "      left: irradiance for every surface normal (lat-long map, top = up);"
-echo "      right: a white sphere lit by the probe, seen from the front."
+echo "demo: open $(pwd)/$out/index.html"

@@ -15,6 +15,7 @@ constexpr Vec3 kBackground{0.07f, 0.07f, 0.08f};
 constexpr Vec3 kGrid{0.13f, 0.13f, 0.15f};
 constexpr Vec3 kValid{0.25f, 0.95f, 0.35f};
 constexpr Vec3 kInvalid{1.0f, 0.15f, 0.15f};
+constexpr Vec3 kMixed{1.0f, 0.7f, 0.1f};  // a column with valid and invalid probes
 constexpr int kLineSamples = 9;
 
 Vec3 lerp3(const Vec3& a, const Vec3& b, float t) { return a + (b - a) * t; }
@@ -93,6 +94,7 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
     const Aabb a = world_aabb(world.volumes[v].box);
     bounds = v == 0 ? a : Aabb{min(bounds.min, a.min), max(bounds.max, a.max)};
   }
+  if (settings.region) bounds = *settings.region;
   const float ex = std::max(bounds.max.x - bounds.min.x, 1e-3f), ez = std::max(bounds.max.z - bounds.min.z, 1e-3f);
   const float larger = std::max(ex, ez);
   const float margin = std::clamp(settings.margin, 0.0f, 1.0f) * larger;
@@ -168,8 +170,9 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
     }
   }
 
-  // Probes, when they are far enough apart to tell apart; invalid drawn last so a column with
-  // any invalid probe shows red.
+  // Probes, when they are far enough apart to tell apart. A pixel shows every probe in its
+  // vertical column: green when all of them are valid, red when all are invalid, amber when the
+  // column holds both (a road volume whose bottom layer lies under the asphalt).
   if (settings.draw_probes) {
     float spacing_px = INFINITY;
     for (const ProbeVolume& v : world.volumes) {
@@ -178,32 +181,42 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
         if (v.density[a] < 2) continue;
         const Vec3 step = r.column(a) * (2 * v.box.half_extents[a] / static_cast<float>(v.density[a] - 1));
         const float horizontal = std::sqrt(step.x * step.x + step.z * step.z);
+        // A mostly vertical axis stacks its probes in one column: it does not crowd the picture.
+        if (horizontal < 0.5f * length(step)) continue;
         if (horizontal > 1e-3f * mpp) spacing_px = std::min(spacing_px, horizontal / mpp);
       }
     }
     pic.probes_drawn = spacing_px >= 3.0f;
     if (pic.probes_drawn) {
       const int radius = spacing_px >= 16.0f ? 2 : (spacing_px >= 8.0f ? 1 : 0);
-      for (const bool pass_invalid : {false, true}) {
-        for (const ProbeVolume& v : world.volumes) {
-          for (std::uint32_t k = 0; k < v.density.z; ++k) {
-            for (std::uint32_t j = 0; j < v.density.y; ++j) {
-              for (std::uint32_t i = 0; i < v.density.x; ++i) {
-                const bool valid = v.is_valid(v.probe_index(i, j, k));
-                if (valid == pass_invalid) continue;
-                const Vec3 p = v.probe_position(i, j, k);
-                const int px = static_cast<int>(std::floor((p.x - pic.min_x) / mpp));
-                const int py = static_cast<int>(std::floor((p.z - pic.min_z) / mpp));
-                for (int dy = -radius; dy <= radius; ++dy) {
-                  for (int dx = -radius; dx <= radius; ++dx) {
-                    if (px + dx >= 0 && px + dx < width && py + dy >= 0 && py + dy < height) {
-                      pic.image.set(px + dx, py + dy, valid ? kValid : kInvalid);
-                    }
+      const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+      std::vector<std::uint32_t> valid_count(pixels, 0), invalid_count(pixels, 0);
+      for (const ProbeVolume& v : world.volumes) {
+        for (std::uint32_t k = 0; k < v.density.z; ++k) {
+          for (std::uint32_t j = 0; j < v.density.y; ++j) {
+            for (std::uint32_t i = 0; i < v.density.x; ++i) {
+              const bool valid = v.is_valid(v.probe_index(i, j, k));
+              const Vec3 p = v.probe_position(i, j, k);
+              const int px = static_cast<int>(std::floor((p.x - pic.min_x) / mpp));
+              const int py = static_cast<int>(std::floor((p.z - pic.min_z) / mpp));
+              for (int dy = -radius; dy <= radius; ++dy) {
+                for (int dx = -radius; dx <= radius; ++dx) {
+                  if (px + dx >= 0 && px + dx < width && py + dy >= 0 && py + dy < height) {
+                    const std::size_t cell = static_cast<std::size_t>(py + dy) * static_cast<std::size_t>(width) +
+                                           static_cast<std::size_t>(px + dx);
+                    (valid ? valid_count : invalid_count)[cell] += 1;
                   }
                 }
               }
             }
           }
+        }
+      }
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+          const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+          if (valid_count[cell] == 0 && invalid_count[cell] == 0) continue;
+          pic.image.set(x, y, invalid_count[cell] == 0 ? kValid : (valid_count[cell] == 0 ? kInvalid : kMixed));
         }
       }
     }

@@ -17,7 +17,12 @@ io::WorldPicture render_track_map(const TrackWorld& world, const VolumePlacement
   io::WorldPictureSettings settings;
   settings.max_size = max_size;
   settings.draw_probes = draw_probes;
-  io::WorldPicture pic = io::render_world_top_down(placement_world(placement), settings);
+  return render_track_map(world, placement_world(placement), settings);
+}
+
+io::WorldPicture render_track_map(const TrackWorld& world, const ProbeWorld& probes,
+                                  const io::WorldPictureSettings& settings) {
+  io::WorldPicture pic = io::render_world_top_down(probes, settings);
   auto plot = [&pic](const Vec3& p, const Vec3& colour) {
     const auto x = static_cast<int>(std::floor((p.x - pic.min_x) / pic.metres_per_pixel));
     const auto y = static_cast<int>(std::floor((p.z - pic.min_z) / pic.metres_per_pixel));

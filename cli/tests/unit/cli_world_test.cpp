@@ -18,7 +18,8 @@ using test::run_probekit;
 using test::slurp;
 
 std::filesystem::path example(const char* name) {
-  return std::filesystem::path(__FILE__).parent_path() / ".." / ".." / ".." / "examples" / "worlds" / name;
+  // From the configured source folder, not __FILE__: compiler caches may make __FILE__ relative.
+  return probekit::testing::source_dir() / "examples" / "worlds" / name;
 }
 
 TEST(CliWorld, ConvertBothWaysIsStable) {

@@ -10,7 +10,9 @@ namespace {
 ProbeWorld two_volumes() {
   ProbeWorld w;
   ProbeVolume a = make_probe_volume({{0, 0, 0}, Quat{}, {10, 2, 5}}, {3, 2, 3}, {4, 1, 2});
-  a.validity[a.probe_index(2, 1, 2)] = 0;  // corner (10, 2, 5): drawn red
+  a.validity[a.probe_index(2, 1, 2)] = 0;  // the column at corner (10, 5): both probes invalid, red
+  a.validity[a.probe_index(2, 0, 2)] = 0;
+  a.validity[a.probe_index(0, 1, 0)] = 0;  // the column at (-10, -5): one of two invalid, amber
   ProbeVolume b = make_probe_volume({{15, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.5f), {4, 2, 2}}, {2, 2, 2}, {1, 1, 1});
   b.priority = 1;
   w.volumes = {a, b};
@@ -27,7 +29,7 @@ Px pixel_of(const WorldPicture& p, float x, float z) {
 
 TEST(WorldPicture, VolumesFadesOutlinesAndProbesLandWhereTheyShould) {
   const ProbeWorld w = two_volumes();
-  const WorldPicture pic = render_world_top_down(w, {400, 0.05f, true});
+  const WorldPicture pic = render_world_top_down(w, {400, 0.05f, true, {}});
   EXPECT_EQ(pic.image.width, 400);
   EXPECT_GT(pic.image.height, 100);
   EXPECT_LT(pic.image.height, 250);  // the world is wider than deep
@@ -48,25 +50,52 @@ TEST(WorldPicture, VolumesFadesOutlinesAndProbesLandWhereTheyShould) {
   out.y = std::min(out.y, pic.image.height - 1);
   ASSERT_GE(out.y, 0);
   EXPECT_LT(pic.image.at(out.x, out.y).x, 0.2f);
-  // Probe dots: a valid one green, the invalid one red.
+  // Probe dots, one per column: all valid green, all invalid red, mixed amber.
   const Px valid = pixel_of(pic, 0.0f, 0.0f);
   EXPECT_GT(pic.image.at(valid.x, valid.y).y, 0.9f);
+  EXPECT_LT(pic.image.at(valid.x, valid.y).x, 0.5f);
   const Px bad = pixel_of(pic, 9.99f, 4.99f);
   EXPECT_GT(pic.image.at(bad.x, bad.y).x, 0.9f);
   EXPECT_LT(pic.image.at(bad.x, bad.y).y, 0.3f);
+  const Px mixed = pixel_of(pic, -9.99f, -4.99f);
+  EXPECT_GT(pic.image.at(mixed.x, mixed.y).x, 0.9f);
+  EXPECT_GT(pic.image.at(mixed.x, mixed.y).y, 0.5f);
+  EXPECT_LT(pic.image.at(mixed.x, mixed.y).z, 0.3f);
   // Deterministic.
-  EXPECT_EQ(render_world_top_down(w, {400, 0.05f, true}).image.pixels, pic.image.pixels);
+  EXPECT_EQ(render_world_top_down(w, {400, 0.05f, true, {}}).image.pixels, pic.image.pixels);
   // 8-bit conversion.
   const ImageRgb8 png = to_rgb8(pic.image);
   EXPECT_EQ(png.pixels.size(), pic.image.pixels.size());
 }
 
+TEST(WorldPicture, ARegionZoomsIn) {
+  const ProbeWorld w = two_volumes();
+  WorldPictureSettings zoom{200, 0.0f, true, Aabb{{-5, 0, -5}, {5, 0, 5}}};
+  const WorldPicture pic = render_world_top_down(w, zoom);
+  EXPECT_EQ(pic.image.width, 200);
+  EXPECT_EQ(pic.image.height, 200);
+  EXPECT_NEAR(pic.metres_per_pixel, 0.05f, 1e-4f);
+  EXPECT_NEAR(pic.min_x, -5.0f, 1e-3f);
+  EXPECT_NEAR(pic.min_z, -5.0f, 1e-3f);
+  // Volume a covers the whole region; its probe at the origin is a dot in the middle.
+  EXPECT_GT(pic.image.at(100, 100).y, 0.9f);
+}
+
+TEST(WorldPicture, TiltedVerticalAxesDoNotHideTheProbes) {
+  // A banked road volume: its up axis leans 8 degrees, so its layers are 0.3 m apart seen from
+  // above, but they are one column; the 4 m spacing along the road decides.
+  ProbeWorld w;
+  w.volumes.push_back(make_probe_volume({{0, 0, 0}, quat_from_axis_angle({0, 0, 1}, 0.14f), {10, 3, 20}}, {6, 4, 11},
+                                        {1, 1, 1}));
+  EXPECT_TRUE(render_world_top_down(w, {400, 0.05f, true, {}}).probes_drawn);
+}
+
 TEST(WorldPicture, DenseProbesAreLeftOut) {
   ProbeWorld w;
   w.volumes.push_back(make_probe_volume({{0, 0, 0}, Quat{}, {100, 1, 100}}, {150, 1, 150}, {1, 1, 1}));
-  EXPECT_FALSE(render_world_top_down(w, {200, 0.05f, true}).probes_drawn);
+  EXPECT_FALSE(render_world_top_down(w, {200, 0.05f, true, {}}).probes_drawn);
   ProbeWorld empty;
-  const WorldPicture p = render_world_top_down(empty, {64, 0.05f, true});
+  const WorldPicture p = render_world_top_down(empty, {64, 0.05f, true, {}});
   EXPECT_EQ(p.image.width, 64);
 }
 

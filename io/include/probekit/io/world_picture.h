@@ -1,7 +1,8 @@
 // A top-down picture of a probe world's volumes, so a person can see the layout: each volume's
 // footprint in its own colour, shaded by its fade weight (full colour in the inner box, fading
-// out to the outer box), outer and inner box outlines, and the probes as dots (green valid,
-// red invalid). Drawn by `probekit volumes render`.
+// out to the outer box), outer and inner box outlines, and the probes as dots: a dot stands for
+// every probe in its vertical column, green when all are valid, red when all are invalid, amber
+// when the column holds both. Drawn by `probekit volumes render` and the demo's maps.
 //
 // View: looking down -Y (glTF's up axis) with -Z at the top of the picture, so +X is to the
 // right and +Z is down. A pixel shows the whole vertical column above and below it: a volume
@@ -15,6 +16,7 @@
 // pixels * (volumes over a pixel) * 9 fade evaluations: a second or less for 1024 pixels across.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "probekit/io/image.h"
@@ -27,6 +29,9 @@ struct WorldPictureSettings {
   int max_size = 1024;    // pixels along the longer side, 16..8192
   float margin = 0.05f;   // empty border, as a fraction of the world's larger extent
   bool draw_probes = true;
+  // The part of the world to show (its x and z ranges; y is ignored): a zoomed view. Empty:
+  // the bounds of all volumes.
+  std::optional<Aabb> region;
 };
 
 struct WorldPicture {

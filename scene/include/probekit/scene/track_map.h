@@ -19,4 +19,9 @@ ProbeWorld placement_world(const VolumePlacement& placement);
 io::WorldPicture render_track_map(const TrackWorld& world, const VolumePlacement& placement, int max_size = 1024,
                                   bool draw_probes = true);
 
+// The same map over any world of the track, e.g. the baked one, whose probes show their
+// validity (red: invalid). settings as in world_picture.h; region gives a zoomed view.
+io::WorldPicture render_track_map(const TrackWorld& track, const ProbeWorld& world,
+                                  const io::WorldPictureSettings& settings);
+
 }  // namespace probekit::scene

@@ -1,0 +1,349 @@
+// The demo's phases (demo_pipeline.h): library calls in order, each timed.
+#include "demo_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "command_registry.h"
+#include "demo_report.h"
+#include "probekit/bake/bake_log.h"
+#include "probekit/bake/track_sky.h"
+#include "probekit/bake/traced_scene.h"
+#include "probekit/io/world_picture.h"
+#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/probes_file.h"
+#include "probekit/scene/track_export.h"
+#include "probekit/scene/track_map.h"
+
+namespace probekit::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void write_bytes(const fs::path& path, std::span<const std::uint8_t> bytes) {
+  if (const Status s = write_file_atomic(path, bytes); !s.ok()) throw ToolError(s.error());
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  write_bytes(path, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+void write_picture(const fs::path& path, const io::ImageRgb8& image) {
+  if (const Status s = io::write_png(path, image); !s.ok()) throw ToolError(s.error());
+}
+
+std::string machine_description() {
+  std::string model = "unknown CPU";
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) model = line.substr(colon + 2);
+      break;
+    }
+  }
+  return model + ", " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " hardware threads";
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+// A camera on the road at arc length s, 3 m up and 2 m left of the centreline, looking 24 m
+// ahead; three car-sized spheres (radius 0.9 m, 15 cm above the asphalt) ahead of it, in both
+// lanes. Cars are what a racing game lights with probes; spheres show every normal at once.
+struct PlaceSetup {
+  bake::PreviewCamera camera;
+  std::vector<Vec3> spheres;
+};
+
+constexpr float kCarRadius = 0.9f;
+
+PlaceSetup road_place(const scene::TrackCentreline& line, float s, float aspect) {
+  const scene::TrackFrame f = line.frame(s);
+  const scene::TrackFrame ahead = line.frame(s + 24.0f);
+  PlaceSetup p;
+  p.camera = bake::camera_look_at(f.position + f.up * 3.0f - f.right * 2.0f, ahead.position + ahead.up * 1.0f, 55.0f);
+  p.camera.aspect = aspect;
+  const float along[3] = {9.0f, 15.0f, 23.0f};
+  const float lateral[3] = {-3.0f, 3.0f, 0.0f};
+  for (int k = 0; k < 3; ++k) {
+    const scene::TrackFrame g = line.frame(s + along[k]);
+    p.spheres.push_back(g.position + g.right * lateral[k] + g.up * (kCarRadius + 0.15f));
+  }
+  return p;
+}
+
+// The four places: the start/finish gantry (emissive lights, grandstand), inside the first
+// tunnel (its own probes and environment map, light from the lamps and the mouths), the
+// overpass (a shadowed strip under the bridge), and the open road half a lap away.
+std::vector<std::pair<DemoPlace, PlaceSetup>> choose_places(const scene::TrackWorld& track, int count, float aspect) {
+  const scene::TrackCentreline& line = track.centreline;
+  const float L = line.length();
+  std::vector<std::pair<DemoPlace, PlaceSetup>> out;
+  auto add = [&](const char* name, const char* title, float s) {
+    DemoPlace place;
+    place.name = name;
+    place.title = title;
+    place.s = line.wrap(s);
+    place.picture = std::string("preview-") + name + ".png";
+    out.emplace_back(place, road_place(line, place.s, aspect));
+  };
+  add("start-finish", "Start/finish gantry", L - 26.0f);
+  const scene::TrackTunnel& t = track.tunnels.front();
+  add("tunnel", "Inside the tunnel", t.s_begin + std::min(30.0f, 0.35f * (t.s_end - t.s_begin)));
+  add("overpass", "Under the overpass", track.overpass.s - 18.0f);
+  add("open-road", "Open road, half a lap on", 0.5f * L);
+  out.resize(static_cast<std::size_t>(std::clamp(count, 1, 4)));
+  return out;
+}
+
+// A region of the map around a point, `half` metres each way.
+Aabb region_around(const Vec3& centre, float half) {
+  return Aabb{centre - Vec3{half, 0.0f, half}, centre + Vec3{half, 0.0f, half}};
+}
+
+std::vector<DemoValidity> validity_by_kind(const scene::VolumePlacement& placement, const bake::BakeReport& report,
+                                           const ProbeWorld& world) {
+  std::map<std::string, DemoValidity> by_kind;
+  std::vector<std::string> order;
+  for (std::size_t v = 0; v < placement.volumes.size(); ++v) {
+    const std::string kind = scene::placed_volume_kind_name(placement.kinds[v]);
+    if (!by_kind.count(kind)) order.push_back(kind);
+    DemoValidity& d = by_kind[kind];
+    d.kind = kind;
+    const bake::VolumeReport& r = report.volumes[v];
+    const ProbeVolume& pv = world.volumes[v];
+    d.volumes += 1;
+    d.probes += r.probes;
+    d.invalid_found += r.invalid_found();
+    d.relocated += r.relocated;
+    d.filled += r.filled + r.unfilled;
+    const bool chain = placement.kinds[v] == scene::PlacedVolumeKind::road || placement.kinds[v] == scene::PlacedVolumeKind::tunnel;
+    if (chain && d.invalid_by_layer.size() < pv.density.y) {
+      d.invalid_by_layer.resize(pv.density.y, 0);
+      d.probes_by_layer.resize(pv.density.y, 0);
+    }
+    for (std::uint32_t k = 0; k < pv.density.z; ++k) {
+      for (std::uint32_t j = 0; j < pv.density.y; ++j) {
+        for (std::uint32_t i = 0; i < pv.density.x; ++i) {
+          const bool valid = pv.is_valid(pv.probe_index(i, j, k));
+          if (!valid) d.invalid_in_world += 1;
+          if (chain) {
+            d.probes_by_layer[j] += 1;
+            if (!valid) d.invalid_by_layer[j] += 1;
+          }
+        }
+      }
+    }
+  }
+  std::vector<DemoValidity> out;
+  for (const std::string& k : order) out.push_back(by_kind[k]);
+  return out;
+}
+
+}  // namespace
+
+void validate_demo_settings(const DemoSettings& s) {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw UsageError(what);
+  };
+  need(std::isfinite(s.length_m) && s.length_m >= scene::kMinTrackLength && s.length_m <= scene::kMaxTrackLength,
+       "--length: the track length must be between " + std::to_string(static_cast<int>(scene::kMinTrackLength)) +
+           " and " + std::to_string(static_cast<int>(scene::kMaxTrackLength)) + " metres");
+  need(s.envmap_size >= 1 && s.envmap_size <= bake::kMaxEnvMapFaceSize && (s.envmap_size & (s.envmap_size - 1)) == 0,
+       "--envmap-size: a power of two from 1 to " + std::to_string(bake::kMaxEnvMapFaceSize));
+  need(s.envmap_samples >= 1 && s.envmap_samples <= 65536, "--envmap-samples: 1..65536");
+  need(s.verify_points >= 1 && s.verify_points <= bake::kMaxVerifyPoints, "--verify-points: out of range");
+  need(s.verify_normals >= 1 && s.verify_normals <= bake::kMaxVerifyNormals, "--verify-normals: out of range");
+  need(s.verify_samples >= 1 && s.verify_samples <= 1 << 20, "--verify-samples: 1..1048576");
+  need(s.preview_width >= 64 && s.preview_width <= bake::kMaxPreviewSize, "--preview-width: 64..8192");
+  need(s.preview_places >= 0 && s.preview_places <= 4, "--previews: 0..4");
+  need(s.map_size >= 64 && s.map_size <= 8192, "--map-size: 64..8192");
+  bake::BakeSettings b;
+  b.capture.face_size = s.face_size;
+  b.capture.samples_per_texel = s.samples_per_texel;
+  b.path.max_bounces = s.bounces;
+  if (const Status st = bake::validate_bake_settings(b); !st.ok()) {
+    throw UsageError(st.error().element + ": " + st.error().message);
+  }
+}
+
+DemoResult run_demo(const DemoSettings& settings, const std::function<void(const std::string&)>& progress) {
+  validate_demo_settings(settings);
+  const auto start = Clock::now();
+  DemoResult result;
+  result.settings = settings;
+  result.machine = machine_description();
+  result.date = utc_now();
+  const fs::path& dir = settings.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw ToolError(dir.string(), "cannot create the output folder");
+
+  char line[256];
+  auto phase_done = [&](const char* name, Clock::time_point t0, const std::string& what) {
+    result.phases.push_back({name, since(t0)});
+    std::snprintf(line, sizeof line, "%-9s %6.1f s  %s", name, result.phases.back().seconds, what.c_str());
+    progress(line);
+  };
+
+  // --- generate: the track, its volumes, the .glb.
+  auto t0 = Clock::now();
+  scene::TrackSettings ts;
+  ts.length_m = settings.length_m;
+  ts.seed = settings.seed;
+  const scene::TrackWorld track = value_or_throw(scene::generate_track(ts));
+  const scene::VolumePlacement placement = value_or_throw(scene::place_volumes(track));
+  write_bytes(dir / "track.glb", value_or_throw(scene::export_track_glb(track, placement)));
+  result.track = track.stats;
+  result.track_length_3d = track.centreline.length_3d();
+  result.triangles = track.scene.triangle_count();
+  result.volume_count = placement.volumes.size();
+  for (const scene::PlacedVolumeKind kind : {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel,
+                                             scene::PlacedVolumeKind::overpass_line, scene::PlacedVolumeKind::paddock_sheet,
+                                             scene::PlacedVolumeKind::garage_point}) {
+    result.volumes_by_kind.emplace_back(scene::placed_volume_kind_name(kind), placement.count(kind));
+  }
+  std::snprintf(line, sizeof line, "%.0f m track, %zu triangles, %zu volumes, %llu probes -> track.glb",
+                static_cast<double>(settings.length_m), result.triangles, result.volume_count,
+                static_cast<unsigned long long>(placement.probe_count()));
+  phase_done("generate", t0, line);
+
+  // --- bake.
+  t0 = Clock::now();
+  bake::BakeInputs inputs;
+  inputs.scene = &track.scene;
+  inputs.volumes = placement.volumes;
+  inputs.sky = bake::track_sky(track.sky);
+  bake::BakeSettings bs;
+  bs.capture.face_size = settings.face_size;
+  bs.capture.samples_per_texel = settings.samples_per_texel;
+  bs.path.max_bounces = settings.bounces;
+  bs.seed = settings.seed;
+  bs.threads = settings.threads;
+  // The global probe: the placement's analytic sky (hemisphere plus sun, no occlusion), what an
+  // object far from every volume sees.
+  bs.global.source = bake::GlobalProbeSource::light_rig;
+  bs.global.rig = placement.global_probe;
+  bake::BakeResult baked = value_or_throw(bake::bake(inputs, bs));
+  result.bake = baked.report;
+  std::snprintf(line, sizeof line, "%llu probes, %.0f probes/s, %.1f Mrays/s, %u threads",
+                static_cast<unsigned long long>(baked.report.probes), baked.report.probes_per_second(),
+                baked.report.rays_per_second() * 1e-6, baked.report.threads);
+  phase_done("bake", t0, line);
+
+  // --- environment maps (before the world is written: it names them).
+  t0 = Clock::now();
+  const auto traced = value_or_throw(bake::TracedScene::create(track.scene, inputs.sky, bs.path));
+  bake::EnvMapBakeSettings env;
+  env.seed = settings.seed;
+  env.global = bake::GlobalEnvMapSource::sky;
+  env.map.face_size = settings.envmap_size;
+  env.map.samples_per_texel = settings.envmap_samples;
+  const fs::path world_path = dir / "world.probes";
+  result.envmaps = value_or_throw(bake::capture_environment_maps(traced->paths(), inputs.volumes, baked.world, world_path, env));
+  std::snprintf(line, sizeof line, "%zu maps of %d^2 texels a face", result.envmaps.maps.size(), settings.envmap_size);
+  phase_done("envmaps", t0, line);
+
+  // --- write the world (and measure the other encodings).
+  t0 = Clock::now();
+  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
+    ProbesWriteOptions options;
+    options.encoding = e;
+    const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(baked.world, options));
+    result.encodings.push_back({sh_encoding_name(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
+    if (e == ShEncoding::float32) write_bytes(world_path, bytes);
+  }
+  bake::BakeLogContext context;
+  context.scene = (dir / "track.glb").string();
+  context.world = world_path.string();
+  if (const Status s = bake::write_bake_log(dir / "world.bake.json", baked.report, bs, context); !s.ok()) {
+    throw ToolError(s.error());
+  }
+  result.validity = validity_by_kind(placement, baked.report, baked.world);
+  phase_done("write", t0, "world.probes, world.bake.json");
+
+  // --- verify.
+  t0 = Clock::now();
+  bake::VerifySettings vs;
+  vs.points = settings.verify_points;
+  vs.normals = settings.verify_normals;
+  vs.reference_samples = settings.verify_samples;
+  vs.floor_face_size = settings.face_size;
+  vs.reject_outside_world = true;  // where a player can be
+  vs.seed = settings.seed;
+  result.verify = value_or_throw(bake::verify_world(traced->paths(), baked.world, vs));
+  write_picture(dir / "verify.png", bake::render_verify_figure(result.verify));
+  write_text(dir / "verify.json", bake::verify_report_json(result.verify));
+  std::snprintf(line, sizeof line, "world error median %.1f%%, p95 %.1f%% (L2 floor median %.1f%%), %u points",
+                100.0 * result.verify.world.median, 100.0 * result.verify.world.p95, 100.0 * result.verify.floor.median,
+                result.verify.points_used);
+  phase_done("verify", t0, line);
+
+  // --- previews.
+  t0 = Clock::now();
+  constexpr float kAspect = 16.0f / 9.0f;
+  const auto places = choose_places(track, settings.preview_places, kAspect);
+  for (std::size_t i = 0; i < places.size() && settings.preview_places > 0; ++i) {
+    DemoPlace place = places[i].first;
+    bake::PreviewSettings ps;
+    ps.width = settings.preview_width;
+    ps.height = static_cast<int>(std::lround(static_cast<float>(settings.preview_width) / kAspect));
+    ps.sphere_centres = places[i].second.spheres;
+    ps.sphere_radius = kCarRadius;
+    ps.closeup_size = std::clamp(settings.preview_width / 6, 32, 160);
+    ps.reference_face_size = 24;
+    ps.reference_samples_per_texel = 8;
+    ps.seed = settings.seed + i;
+    const bake::PreviewResult preview = value_or_throw(bake::render_preview(traced->paths(), baked.world, places[i].second.camera, ps));
+    write_picture(dir / place.picture, preview.image);
+    place.spheres = preview.spheres;
+    place.exposure = preview.exposure;
+    result.places.push_back(std::move(place));
+  }
+  std::snprintf(line, sizeof line, "%zu places", result.places.size());
+  phase_done("previews", t0, line);
+
+  // --- report: maps, HTML, JSON.
+  t0 = Clock::now();
+  {
+    io::WorldPictureSettings overview;
+    overview.max_size = settings.map_size;
+    const io::WorldPicture pic = scene::render_track_map(track, baked.world, overview);
+    write_picture(dir / "map.png", io::to_rgb8(pic.image));
+    result.maps.push_back({"overview", "map.png", pic.probes_drawn, pic.metres_per_pixel});
+    for (const DemoPlace& place : result.places) {
+      io::WorldPictureSettings zoom;
+      zoom.max_size = 480;
+      zoom.margin = 0.0f;
+      zoom.region = region_around(track.centreline.frame(place.s + 14.0f).position, 40.0f);
+      const io::WorldPicture z = scene::render_track_map(track, baked.world, zoom);
+      const std::string name = "map-" + place.name + ".png";
+      write_picture(dir / name, io::to_rgb8(z.image));
+      result.maps.push_back({place.name, name, z.probes_drawn, z.metres_per_pixel});
+    }
+  }
+  result.phases.push_back({"report", since(t0)});  // before the text, so it has every phase
+  result.phases.push_back({"total", since(start)});
+  write_text(dir / "index.html", demo_report_html(result));
+  write_text(dir / "demo.json", demo_report_json(result));
+  std::snprintf(line, sizeof line, "%-9s %6.1f s  index.html, demo.json, maps", "report", result.phases[result.phases.size() - 2].seconds);
+  progress(line);
+  return result;
+}
+
+}  // namespace probekit::cli

@@ -1,0 +1,108 @@
+// probekit demo end to end through the real program, on a short track at draft quality: every
+// phase runs, every file the report links exists, and the report's figures agree with the world
+// file and with each other.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <regex>
+#include <set>
+
+#include "cli_runner.h"
+
+namespace probekit::cli::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> small_demo(const fs::path& out) {
+  return {"demo", "--out", out.string(), "--length", "300", "--seed", "2", "--face-size", "4", "--samples", "1",
+          "--bounces", "1", "--envmap-size", "8", "--envmap-samples", "1", "--verify-points", "6", "--verify-normals",
+          "2", "--verify-samples", "16", "--preview-width", "128", "--previews", "2", "--threads", "2"};
+}
+
+TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  const fs::path out = dir / "demo";  // created by the demo
+  const RunResult r = run_probekit(small_demo(out));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* phase : {"generate", "bake", "envmaps", "verify", "previews", "report"}) {
+    EXPECT_NE(r.out.find(phase), std::string::npos) << phase;
+  }
+
+  // Every file the page links to (href and src) exists and is not empty.
+  const std::string html = slurp(out / "index.html");
+  ASSERT_FALSE(html.empty());
+  const std::regex link(R"re((?:src|href)="([^"#:]+)")re");
+  std::set<std::string> linked;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), link); it != std::sregex_iterator(); ++it) {
+    linked.insert((*it)[1].str());
+  }
+  for (const char* must : {"world.probes", "track.glb", "verify.png", "map.png", "preview-start-finish.png",
+                           "preview-tunnel.png", "demo.json", "world.bake.json"}) {
+    EXPECT_TRUE(linked.count(must)) << must << " is not linked from index.html";
+  }
+  for (const std::string& f : linked) {
+    ASSERT_TRUE(fs::exists(out / f)) << f;
+    EXPECT_GT(fs::file_size(out / f), 0u) << f;
+  }
+  EXPECT_EQ(slurp(out / "preview-tunnel.png").substr(1, 3), "PNG");
+
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "demo.json"));
+  EXPECT_EQ(j["format"], "probekit.demo");
+  // The figures agree with each other ...
+  std::uint64_t probes = 0, found = 0, relocated = 0, filled = 0, left_invalid = 0;
+  for (const auto& v : j["validity"]) {
+    probes += v["probes"].get<std::uint64_t>();
+    found += v["invalid_found"].get<std::uint64_t>();
+    relocated += v["relocated"].get<std::uint64_t>();
+    filled += v["filled"].get<std::uint64_t>();
+    left_invalid += v["invalid_in_world"].get<std::uint64_t>();
+  }
+  EXPECT_EQ(probes, j["bake"]["probes"].get<std::uint64_t>());
+  EXPECT_EQ(found, relocated + filled);
+  EXPECT_EQ(left_invalid, filled);  // relocated probes are valid again, filled ones keep their flag
+  EXPECT_GT(found, 0u);             // the layer under the asphalt is inside the ground
+  EXPECT_LT(found, probes / 2);
+  const double total = j["phases"]["total"].get<double>();
+  double parts = 0.0;
+  for (const auto& [name, seconds] : j["phases"].items()) {
+    if (name != "total") parts += seconds.get<double>();
+  }
+  EXPECT_LE(parts, total * 1.001 + 1e-3);
+  EXPECT_GT(j["verify"]["points"].get<int>(), 0);
+  EXPECT_EQ(j["previews"].size(), 2u);
+  // ... and with the world file.
+  const RunResult inspect = run_probekit({"inspect", (out / "world.probes").string(), "--json"});
+  ASSERT_EQ(inspect.exit_code, 0) << inspect.err;
+  const nlohmann::json info = nlohmann::json::parse(inspect.out);
+  EXPECT_EQ(info["probes"].get<std::uint64_t>(), probes) << inspect.out;
+  EXPECT_EQ(j["encodings"][0]["file_bytes"].get<std::uint64_t>(), fs::file_size(out / "world.probes"));
+  EXPECT_GE(j["envmaps"].size(), 2u);  // the tunnel's map and the sky's
+  for (const auto& m : j["envmaps"]) EXPECT_TRUE(fs::exists(out / m["file"].get<std::string>()));
+}
+
+TEST(CliDemo, RejectsBadSettingsWithUsageErrors) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"demo", "--out", (dir / "a").string(), "--length", "50"},
+        std::vector<std::string>{"demo", "--out", (dir / "b").string(), "--envmap-size", "48"},
+        std::vector<std::string>{"demo", "--out", (dir / "c").string(), "--previews", "9"}}) {
+    const RunResult r = run_probekit(args);
+    EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a" / "index.html"));
+  }
+}
+
+TEST(CliDemo, AnOutputPathThatIsAFileIsAnError) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  const fs::path file = dir / "taken";
+  { std::ofstream(file) << "x"; }
+  const RunResult r = run_probekit({"demo", "--out", file.string(), "--length", "300"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("taken"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace probekit::cli::test
