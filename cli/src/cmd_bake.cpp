@@ -30,6 +30,7 @@
 #include "probekit/bake/bake_log.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/light_rig.h"
+#include "probekit/bake/shard.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/runtime/probes_file.h"
@@ -78,6 +79,8 @@ struct BakeOptions {
   int envmap_size = bake::kDefaultEnvMapFaceSize;
   int envmap_samples = bake::EnvMapSettings{}.samples_per_texel;
   bool no_envmaps = false;
+  std::string shard;  // "I/N": bake one part of a distributed bake (shard.h)
+  std::string part;   // where the part goes (default: beside the world, <stem>.shard-I-of-N.part)
 };
 
 // --- Ctrl-C: the first SIGINT asks the bake to stop (it finishes the probes in flight and
@@ -342,6 +345,91 @@ class StagingFolder {
   fs::path path_;
 };
 
+// One shard of a distributed bake (--shard I/N): its volumes, its environment maps (beside the
+// final world, under the single bake's names), and its part file plus its own log; `probekit
+// merge` joins the parts (docs/distributed.md).
+int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path& part_path, const bake::BakeInputs& inputs,
+              const bake::BakeSettings& settings, const bake::EnvMapBakeSettings* env, ShEncoding encoding,
+              const fs::path& output, const fs::path& out_dir, bake::BakeControl& control,
+              std::chrono::steady_clock::time_point start) {
+  const bake::ShardAssignment assignment =
+      bake::assign_shards(inputs.volumes, spec.count, bake::shard_cost_model(settings, env));
+  const std::vector<std::uint32_t>& mine = assignment.volumes[spec.index];
+  std::uint64_t probes = 0;
+  for (const std::uint32_t v : mine) probes += inputs.volumes[v].density.count();
+  std::printf("shard %u of %u: %zu of %zu volumes, %llu probes%s\n", spec.index, spec.count, mine.size(),
+              inputs.volumes.size(), static_cast<unsigned long long>(probes),
+              assignment.global_map_shard == static_cast<std::int64_t>(spec.index) ? ", the global environment map" : "");
+  std::fflush(stdout);
+
+  const StagingFolder staging(out_dir, output.stem().string());
+  bake::ShardBakeOptions options;
+  options.shard = spec;
+  options.env = env;
+  options.encoding = encoding;
+  options.world_file = output;
+  options.map_folder = staging.path();
+  std::optional<Result<bake::ShardBakeResult>> baked;
+  {
+    const bool bar = o.progress == "bar" || (o.progress == "auto" && isatty(fileno(stderr)) != 0);
+    ProgressReporter progress(control, bar, o.progress != "none" && !mine.empty());
+    baked.emplace(bake::bake_shard(inputs, settings, options, &control));
+    progress.stop();
+  }
+  if (control.cancel.load() || (!baked->ok() && bake::is_cancelled(baked->error()))) {
+    std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", part_path.string().c_str());
+    return 130;
+  }
+  if (!baked->ok()) {
+    Error e = baked->error();
+    const std::string staged = staging.path().string();
+    if (e.file.rfind(staged, 0) == 0) e.file = (out_dir / fs::path(e.file).filename()).string();
+    throw ToolError(e);
+  }
+  bake::ShardBakeResult& result = **baked;
+  for (bake::EnvMapRecord& m : result.maps.maps) {
+    const fs::path target = out_dir / m.reference;
+    std::error_code ec;
+    fs::rename(m.file, target, ec);
+    if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
+    m.file = target;
+  }
+
+  bake::BakeLogContext context;
+  context.scene = o.scene;
+  if (!o.volumes.empty()) context.volumes_file = o.volumes;
+  context.world = output.string();
+  context.encoding = sh_encoding_name(encoding);
+  context.volume_indices = result.volume_indices;
+  if (env != nullptr) {
+    context.environment_maps = &result.maps;
+    context.environment_map_settings = *env;
+  }
+  result.part.log_json = bake::bake_log_json(result.report, settings, context);
+  value_or_throw(bake::write_shard_part_file(part_path, result.part));
+  fs::path log_path;
+  if (!o.no_log) {
+    log_path = o.log.empty() ? fs::path(part_path).replace_extension(".bake.json") : fs::path(o.log);
+    value_or_throw(bake::write_bake_log(log_path, result.report, settings, context));
+  }
+  const bake::BakeReport& report = result.report;
+  if (!mine.empty()) {
+    std::printf("baked %llu probes in %.2f s (%.1f probes/s, %.2f Mrays/s, %u threads); %llu rays\n",
+                static_cast<unsigned long long>(report.probes), report.total_seconds, report.probes_per_second(),
+                report.rays_per_second() * 1e-6, report.threads, static_cast<unsigned long long>(report.rays.total()));
+  }
+  for (const bake::EnvMapRecord& m : result.maps.maps) {
+    std::printf("  %s: %s, %llu rays, %.2f s\n", m.file.string().c_str(),
+                m.volume < 0 ? "global" : ("volume " + std::to_string(m.volume)).c_str(),
+                static_cast<unsigned long long>(m.rays.total()), m.seconds);
+  }
+  std::printf("wrote part %s (%s)", part_path.string().c_str(), megabytes(fs::file_size(part_path)).c_str());
+  if (!o.no_log) std::printf(", log %s", log_path.string().c_str());
+  std::printf(" in %.2f s in all; join the parts with probekit merge\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return 0;
+}
+
 int run_bake(const BakeOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   // Everything that can be checked before the (long) bake is checked first.
@@ -369,8 +457,23 @@ int run_bake(const BakeOptions& o) {
   const fs::path out_dir = output.has_parent_path() ? output.parent_path() : fs::path(".");
   if (!fs::is_directory(out_dir)) throw ToolError(o.output, "the folder " + out_dir.string() + " does not exist");
   if (fs::is_directory(output)) throw ToolError(o.output, "is a folder, not a world file");
+  std::optional<bake::ShardSpec> shard;
+  fs::path part_path;
+  if (!o.shard.empty()) {
+    auto spec = bake::parse_shard_spec(o.shard);
+    if (!spec.ok()) throw UsageError("--shard: " + spec.error().message);
+    shard = *spec;
+    part_path = !o.part.empty() ? fs::path(o.part)
+                                : out_dir / (output.stem().string() + ".shard-" + std::to_string(shard->index) + "-of-" +
+                                             std::to_string(shard->count) + ".part");
+    const fs::path part_dir = part_path.has_parent_path() ? part_path.parent_path() : fs::path(".");
+    if (!fs::is_directory(part_dir)) throw ToolError(part_path.string(), "the folder " + part_dir.string() + " does not exist");
+    if (!o.atlas_dir.empty()) throw UsageError("--atlas cannot be combined with --shard");
+  } else if (!o.part.empty()) {
+    throw UsageError("--part needs --shard I/N");
+  }
   fs::path log_path;
-  if (!o.no_log) {
+  if (!o.no_log && !shard) {
     log_path = o.log.empty() ? fs::path(output).replace_extension(".bake.json") : fs::path(o.log);
     const fs::path log_dir = log_path.has_parent_path() ? log_path.parent_path() : fs::path(".");
     if (!fs::is_directory(log_dir)) throw ToolError(log_path.string(), "the folder " + log_dir.string() + " does not exist");
@@ -421,6 +524,10 @@ int run_bake(const BakeOptions& o) {
   // whatever happens: each is a complete temporary file renamed into place.
   bake::BakeControl control;
   const SigintGuard sigint(control.cancel);
+  if (shard) {
+    return run_shard(o, *shard, part_path, inputs, settings, make_maps ? &env : nullptr, encoding, output, out_dir, control,
+                     start);
+  }
   std::optional<Result<bake::BakeResult>> baked;
   {
     const bake::MemoryEstimate estimate = bake::estimate_bake_memory(inputs, settings);
@@ -637,6 +744,13 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
   cmd->add_flag("--no-envmaps", o->no_envmaps,
                 "capture no environment maps (neither the volumes' nor the global one)");
+  cmd->add_option("--shard", o->shard,
+                  "I/N: bake only part I (0..N-1) of N, whole volumes balanced by cost, and write a part file for "
+                  "probekit merge (docs/distributed.md); maps of its volumes go beside the world (default: the whole bake)")
+      ->type_name("I/N");
+  cmd->add_option("--part", o->part,
+                  "with --shard: the part file to write (default: beside -o, <stem>.shard-I-of-N.part; its log "
+                  "<stem>.shard-I-of-N.bake.json)");
   cmd->add_option("--encoding", o->encoding, "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
       ->check(CLI::IsMember({"float32", "half", "compact32"}));
   cmd->add_option("--atlas", o->atlas_dir,
