@@ -186,6 +186,21 @@ void BM_SampleSingleVolumeHot(benchmark::State& state) {
 }
 BENCHMARK(BM_SampleSingleVolumeHot);
 
+// The same 4096 points through WorldLookup::sample_batch (grouped), SH only.
+void BM_SampleSingleVolumeBatch(benchmark::State& state) {
+  const WorldLookup lk(single_world());
+  const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);
+  std::vector<RadianceSh> out(pts.size());
+  for (auto _ : state) {
+    lk.sample_batch(pts, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleSingleVolumeBatch)->Unit(benchmark::kMicrosecond);
+
 void BM_SampleSingleVolumeWithEnv(benchmark::State& state) {
   const WorldLookup lk(single_world());
   const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);
@@ -207,6 +222,23 @@ void BM_SampleTrack500Scattered(benchmark::State& state) {
   state.counters["volumes"] = static_cast<double>(track().world.volumes.size());
 }
 BENCHMARK(BM_SampleTrack500Scattered);
+
+// The same scattered points through sample_batch (SH and environment), 4096 per call.
+void BM_SampleTrack500ScatteredBatch(benchmark::State& state) {
+  const WorldLookup lk(track().world);
+  const std::vector<Vec3> pts = track_objects(1 << 16, 0, 8047, 4);
+  std::vector<RadianceSh> sh(4096);
+  std::vector<EnvBlend> env(4096);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    lk.sample_batch(std::span<const Vec3>(pts).subspan((k++ & 15) * 4096, 4096), sh, env);
+    benchmark::DoNotOptimize(sh.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()) * 4096.0,
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleTrack500ScatteredBatch)->Unit(benchmark::kMicrosecond);
 
 // 4 players spread around the track, 2000 objects within 200 m of each: one frame's assignment
 // (SH and environment blend per object), as a game would do it.

@@ -533,8 +533,7 @@ struct WorldLookupImpl {
     if (lk.use_avx2_ && !lk.any_overrides_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), false,
-                                  &hit)) {
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), &hit)) {
         detail::finish_layer_avx2(hit, out);
         if constexpr (kEnv) layer_env(lk, hit, env);
         return;
@@ -545,9 +544,10 @@ struct WorldLookupImpl {
     general<kEnv>(lk, candidates, p, out, env);
   }
 
-  // Many points: in groups, first every point's top-layer decision and weights (prefetching its
-  // probes), then every point's sums, so the probe reads of a group overlap instead of each
-  // waiting for the last. Points the one-volume pass declines take the usual paths. Same bits
+  // Many points: in groups, first every point's top-layer decision and weights, then every
+  // point's sums, so the probe reads of a group are independent of the decisions still in flight
+  // and overlap. (Software prefetches of the probes were measured and cost more than they saved:
+  // docs/benchmarks.md, "Probe world".) Points the one-volume pass declines take the usual paths. Same bits
   // as compute() point by point.
   template <bool kEnv>
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
@@ -564,7 +564,7 @@ struct WorldLookupImpl {
           const Vec3& p = positions[start + j];
           const std::span<const std::uint32_t> c = lk.index_.candidates(p);
           found[j] = detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), p.x, p.y, p.z, kEnv,
-                                             lk.inv_validity_fade_, lk.cell_valid_.data(), global, true, &hits[j]);
+                                             lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j]);
         }
         for (std::size_t j = 0; j < m; ++j) {
           const std::size_t k = start + j;

@@ -123,7 +123,7 @@ inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_
 
 bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
                      float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
-                     bool prefetch, LayerHit* hit) {
+                     LayerHit* hit) {
   const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
   std::size_t i = 0;
   __m128 u = _mm_setzero_ps();
@@ -176,15 +176,6 @@ bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidate
     const __m128 sk = _mm_set1_ps(scale * k[h]);
     _mm_store_ps(hit->w[h], _mm_mul_ps(_mm_load_ps(corner[h]), sk));
     _mm_store_ps(hit->w[h] + 4, _mm_mul_ps(_mm_load_ps(corner[h] + 4), sk));
-    if (prefetch) {
-      // Corners 2c and 2c + 1 are neighbours along x: 216 contiguous bytes, at most 5 lines.
-      for (int c = 0; c < 8; c += 2) {
-        const char* row = reinterpret_cast<const char*>(hit->base[h] + hit->offsets[h][c]);
-        const char* end = row + 2 * 27 * sizeof(float) - 1;
-        for (const char* line = row; line < end; line += 64) _mm_prefetch(line, _MM_HINT_T0);
-        _mm_prefetch(end, _MM_HINT_T0);
-      }
-    }
   }
   const float global_scale = 1.0f * (1.0f - cover);
   hit->count = n;

@@ -57,8 +57,7 @@ void sample_corners_avx2(float* out, const float* base, const std::uint32_t* off
 // in its cell); either the layer covers p fully (its weights sum to at least 1 and, with
 // need_map, so do the fades of its volumes that have an environment map, as the environment
 // layering then looks further down) or no later candidate contains p. Then find_layer_avx2 fills
-// *hit (reading nothing from the probes; with prefetch, it prefetches the cells' probes) and
-// returns true; otherwise false, and the caller runs the general rule. finish_layer_avx2 then
+// *hit (reading nothing from the probes) and returns true; otherwise false, and the caller runs the general rule. finish_layer_avx2 then
 // writes out[0..26] (any alignment): the layer's validity-renormalised trilinear
 // interpolations, normalised where their weights sum past 1, plus the global probe with the
 // rest. Every step is the general path's operation (locate, interpolate, accumulate, add_scaled
@@ -78,7 +77,7 @@ struct LayerHit {
 };
 bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
                      float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
-                     bool prefetch, LayerHit* hit);
+                     LayerHit* hit);
 void finish_layer_avx2(const LayerHit& hit, float* out);
 
 }  // namespace probekit::detail

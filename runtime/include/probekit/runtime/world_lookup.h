@@ -118,8 +118,7 @@ class WorldLookup {
   void sample_sh_to(const Vec3& p, RadianceSh& sh) const;
   // Many points at once: sh_out[k] (and env_out[k] when env_out is not empty) as sample_to /
   // sample_sh_to of positions[k], bit for bit, but faster per point: the points are taken in
-  // small groups whose probe reads are issued (prefetched) before any is summed, so cache misses
-  // overlap. sh_out.size() == positions.size(); env_out.size() is that or 0 (asserted).
+  // small groups, all decided before any is summed, so their probe reads overlap. sh_out.size() == positions.size(); env_out.size() is that or 0 (asserted).
   // Allocates nothing. batch_lighting.h builds on it.
   void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                     std::span<EnvBlend> env_out = {}) const;
