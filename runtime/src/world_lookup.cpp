@@ -120,15 +120,6 @@ inline void add_scaled(float* acc, const RadianceSh& sh, float s, bool init = fa
 #endif
 }
 
-// acc[0..31] = 0 (acc 16-byte aligned).
-inline void zero32(float* acc) {
-#if defined(__SSE2__)
-  for (int j = 0; j < 8; ++j) _mm_store_ps(acc + 4 * j, _mm_setzero_ps());
-#else
-  std::fill(acc, acc + 32, 0.0f);
-#endif
-}
-
 // The first 27 floats as a RadianceSh, built without first zeroing one (bit_cast, not a
 // default-constructed RadianceSh that is then overwritten).
 inline RadianceSh to_sh(const float* acc) {
@@ -395,11 +386,9 @@ struct WorldLookupImpl {
     }
     flush();
     global_weight = transmit;
-    if (transmit > 0.0f) {
-      add_scaled(probes_acc, lk.world_->global_probe, transmit, !acc_ready);
-    } else if (!acc_ready) {
-      zero32(probes_acc);  // (not reached: transmit < 1 means a layer was accumulated)
-    }
+    // Added also with weight 0 (x + 0 g = x, the probes being finite), so the fast passes add it
+    // without a branch that depends on the fade and still give these bits.
+    add_scaled(probes_acc, lk.world_->global_probe, transmit, !acc_ready);
     if constexpr (kEnv) {
       scratch.add(lk.world_->settings.global_environment_map, env_transmit);
       *env = scratch.finish();
@@ -452,19 +441,18 @@ struct WorldLookupImpl {
     }
     // run()'s flush of a one-volume layer: scale = transmit = 1, transmit then 1 - min(1, w).
     const float global_scale = 1.0f - std::min(1.0f, h.weight);
-    const float* g = global_scale > 0.0f ? global : nullptr;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     if (lk.use_avx2_) {
       alignas(16) float w[8];
       const float f = 1.0f * h.k;
       for (int c = 0; c < 8; ++c) w[c] = h.corner[c] * f;
-      detail::sample_corners_avx2(out, h.base, h.offsets, w, g, global_scale);
+      detail::sample_corners_avx2(out, h.base, h.offsets, w, global, global_scale);
     } else
 #endif
     {
       alignas(32) float acc[32];
       accumulate(acc, h, 1.0f, &accumulate_corners_portable, true);
-      if (g != nullptr) add_scaled(acc, lk.world_->global_probe, global_scale);
+      add_scaled(acc, lk.world_->global_probe, global_scale);
       std::memcpy(out, acc, 27 * sizeof(float));
     }
     if constexpr (kEnv) one_volume_env(lk, v.environment_map, loc.fade, env);

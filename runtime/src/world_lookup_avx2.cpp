@@ -162,8 +162,8 @@ bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidate
   // environment: its mapped fades too) nothing beneath matters; otherwise anything beneath that
   // contains p needs the general rule.
   const float cover = layer_sum < 1.0f ? layer_sum : 1.0f;
-  const bool covers = cover == 1.0f && (!need_map || env_sum >= 1.0f);
-  if (!covers) {
+  // (Tested only where candidates remain: a branch on the fade itself would be unpredictable.)
+  if (i < count && !(cover == 1.0f && (!need_map || env_sum >= 1.0f))) {
     for (; i < count; ++i) {
       __m128 uo;
       float fo;
@@ -179,7 +179,7 @@ bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidate
   }
   const float global_scale = 1.0f * (1.0f - cover);
   hit->count = n;
-  hit->global = global_scale > 0.0f ? global : nullptr;
+  hit->global = global;
   hit->global_scale = global_scale;
   return true;
 }
@@ -196,7 +196,7 @@ void finish_layer_avx2(const LayerHit& hit, float* out) {
     const CornerSums next = corner_sums(hit.base[h], hit.offsets[h], hit.w[h]);
     for (int j = 0; j < 4; ++j) acc.s[j] = _mm256_add_ps(acc.s[j], next.s[j]);
   }
-  if (hit.global != nullptr) {
+  {
     const __m256 s = _mm256_set1_ps(hit.global_scale);
     acc.s[0] = _mm256_add_ps(acc.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global)));
     acc.s[1] = _mm256_add_ps(acc.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 8)));

@@ -72,7 +72,7 @@ struct LayerHit {
   std::uint32_t volume[kMaxLayerHit];             // the volumes, in lookup order
   float fade[kMaxLayerHit];                       // their fade weights f
   std::uint32_t count;                            // volumes in the layer (1..kMaxLayerHit)
-  const float* global;                            // the global probe, or null where it takes no weight
+  const float* global;                            // the global probe (added with global_scale, also 0)
   float global_scale;
 };
 bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
