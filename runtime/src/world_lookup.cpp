@@ -511,9 +511,9 @@ struct WorldLookupImpl {
   }
 
   // The final 27 coefficients (probes and overrides) into out[0..26] (any alignment).
-  // Kept small and inlined into the entry points: the commonest case (one volume, all its
-  // probes valid) in one AVX2 call, then the fast path, then the general rule out of line (its
-  // stack frame is large).
+  // Kept small and inlined into the entry points: the top-layer pass (world_lookup_kernels.h)
+  // in one AVX2 call, then the portable fast path, then the general rule out of line (its stack
+  // frame is large).
   template <bool kEnv>
   static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                       EnvBlend* env) {
@@ -535,8 +535,8 @@ struct WorldLookupImpl {
   // Many points: in groups, first every point's top-layer decision and weights, then every
   // point's sums, so the probe reads of a group are independent of the decisions still in flight
   // and overlap. (Software prefetches of the probes were measured and cost more than they saved:
-  // docs/benchmarks.md, "Probe world".) Points the one-volume pass declines take the usual paths. Same bits
-  // as compute() point by point.
+  // docs/benchmarks.md, "Probe world".) Points the top-layer pass declines take the usual paths.
+  // Same bits as compute() point by point.
   template <bool kEnv>
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
     const std::size_t n = positions.size();

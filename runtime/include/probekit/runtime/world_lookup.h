@@ -37,7 +37,10 @@
 // WorldLookup keeps a pointer to the world and pointers into its volumes: the world must outlive
 // the lookup and not change while it exists (rebuild the lookup after editing the world). The
 // world must pass validate_world() (asserted in debug builds). Lookups are const, allocate
-// nothing (except explain()), and are safe from any number of threads.
+// nothing (except explain()), and are safe from any number of threads. The lookup's own memory:
+// about 200 bytes per volume, the index (volume_index.h), and one byte per probe of each volume
+// that has invalid probes (which of a cell's 8 probes are valid). How the common cases are made
+// fast without changing a bit of the result: docs/probe-world.md, "Performance".
 #pragma once
 
 #include <array>
