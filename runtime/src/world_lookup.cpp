@@ -20,6 +20,15 @@
 #include <emmintrin.h>
 #endif
 
+// The general rule is kept out of line so the entry points' frames stay small.
+#if defined(__GNUC__) || defined(__clang__)
+#define PROBEKIT_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define PROBEKIT_NOINLINE __declspec(noinline)
+#else
+#define PROBEKIT_NOINLINE
+#endif
+
 namespace probekit {
 
 // Per-volume data prepared for the lookup: the plain struct the kernels read
@@ -576,7 +585,7 @@ struct WorldLookupImpl {
   }
 
   template <bool kEnv>
-  [[gnu::noinline]] static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,
+  PROBEKIT_NOINLINE static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,
                                         float* out, EnvBlend* env) {
     alignas(32) float probes[32];
     float overrides[27];  // zeroed by run() when an override is met
