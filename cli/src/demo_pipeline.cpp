@@ -1,6 +1,8 @@
 // The demo's phases (demo_pipeline.h): library calls in order, each timed.
 #include "demo_pipeline.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,7 +14,7 @@
 #include "command_registry.h"
 #include "demo_report.h"
 #include "probekit/bake/bake_log.h"
-#include "probekit/bake/track_sky.h"
+#include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/file_io.h"
@@ -27,6 +29,14 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// User + system CPU time of the process so far (all threads), seconds.
+double cpu_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(u.ru_utime) + seconds(u.ru_stime);
+}
 
 void write_bytes(const fs::path& path, std::span<const std::uint8_t> bytes) {
   if (const Status s = write_file_atomic(path, bytes); !s.ok()) throw ToolError(s.error());
@@ -195,8 +205,12 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   if (!fs::is_directory(dir)) throw ToolError(dir.string(), "cannot create the output folder");
 
   char line[256];
+  const double cpu_start = cpu_now();
+  double cpu_mark = cpu_start;
   auto phase_done = [&](const char* name, Clock::time_point t0, const std::string& what) {
-    result.phases.push_back({name, since(t0)});
+    const double cpu = cpu_now();
+    result.phases.push_back({name, since(t0), cpu - cpu_mark});
+    cpu_mark = cpu;
     std::snprintf(line, sizeof line, "%-9s %6.1f s  %s", name, result.phases.back().seconds, what.c_str());
     progress(line);
   };
@@ -337,8 +351,9 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
       result.maps.push_back({place.name, name, z.probes_drawn, z.metres_per_pixel});
     }
   }
-  result.phases.push_back({"report", since(t0)});  // before the text, so it has every phase
-  result.phases.push_back({"total", since(start)});
+  const double cpu_end = cpu_now();
+  result.phases.push_back({"report", since(t0), cpu_end - cpu_mark});  // before the text, so it has every phase
+  result.phases.push_back({"total", since(start), cpu_end - cpu_start});
   write_text(dir / "index.html", demo_report_html(result));
   write_text(dir / "demo.json", demo_report_json(result));
   std::snprintf(line, sizeof line, "%-9s %6.1f s  index.html, demo.json, maps", "report", result.phases[result.phases.size() - 2].seconds);

@@ -62,7 +62,8 @@ void validate_demo_settings(const DemoSettings& settings);
 
 struct DemoPhase {
   std::string name;
-  double seconds = 0.0;
+  double seconds = 0.0;      // wall clock
+  double cpu_seconds = 0.0;  // user + system time of the process (core-seconds: load-independent)
 };
 
 // A place along the track where a preview was rendered.

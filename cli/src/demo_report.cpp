@@ -110,13 +110,15 @@ std::string demo_report_html(const DemoResult& r) {
 
   // Phases.
   o << "<h2>Where the time went</h2>\n<table>\n";
-  h.row({"phase", "seconds", ""}, true);
+  h.row({"phase", "seconds", "core-seconds", ""}, true);
   const double total = std::max(phase_seconds(r, "total"), 1e-9);
   for (const DemoPhase& p : r.phases) {
     const double w = p.name == "total" ? 0.0 : 300.0 * p.seconds / total;
-    h.row({p.name, fmt("%.2f", p.seconds), "<span class=\"bar\" style=\"width:" + fmt("%.0f", w) + "px\"></span>"});
+    h.row({p.name, fmt("%.2f", p.seconds), fmt("%.1f", p.cpu_seconds),
+           "<span class=\"bar\" style=\"width:" + fmt("%.0f", w) + "px\"></span>"});
   }
-  o << "</table>\n";
+  o << "</table>\n<p class=\"muted\">Core-seconds: the CPU time of all threads, which does not depend on what else the "
+       "machine was doing; wall-clock seconds do.</p>\n";
 
   // Track.
   o << "<h2>The track</h2>\n<p>A closed circuit of " << fmt("%.0f", s.length_m) << " m in plan ("
@@ -142,7 +144,9 @@ std::string demo_report_html(const DemoResult& r) {
   h.row({"probes per second (first captures)", fmt("%.1f", b.probes_per_second())});
   h.row({"setup / capture / repair", fmt("%.2f s", b.setup_seconds) + " / " + fmt("%.2f s", b.capture_seconds) + " / " +
                                          fmt("%.2f s", b.repair_seconds)});
-  h.row({"core-seconds per km", fmt("%.0f", b.total_seconds * b.threads / std::max(km, 1e-9))});
+  double bake_cpu = 0.0;
+  for (const DemoPhase& p : r.phases) bake_cpu += p.name == "bake" ? p.cpu_seconds : 0.0;
+  h.row({"core-seconds per km (CPU time of the bake)", fmt("%.1f", bake_cpu / std::max(km, 1e-9))});
   h.row({"memory estimate / Embree measured", bytes(b.memory.total()) + " / " + bytes(b.embree_bytes)});
   o << "</table>\n";
 
@@ -262,9 +266,13 @@ std::string demo_report_json(const DemoResult& r) {
                    {"verify_points", s.verify_points}, {"verify_normals", s.verify_normals},
                    {"verify_samples", s.verify_samples}, {"preview_width", s.preview_width},
                    {"preview_places", s.preview_places}};
-  Json phases = Json::object();
-  for (const DemoPhase& p : r.phases) phases[p.name] = p.seconds;
-  j["phases"] = phases;
+  Json phases = Json::object(), cpu = Json::object();
+  for (const DemoPhase& p : r.phases) {
+    phases[p.name] = p.seconds;
+    cpu[p.name] = p.cpu_seconds;
+  }
+  j["phases"] = phases;  // wall-clock seconds
+  j["cpu_seconds"] = cpu;
   Json kinds = Json::object();
   for (const auto& [kind, n] : r.volumes_by_kind) kinds[kind] = n;
   j["track"] = {{"length_3d_m", r.track_length_3d}, {"triangles", r.triangles}, {"volumes", r.volume_count},

@@ -14,7 +14,8 @@ namespace probekit::cli {
 // encoding, environment maps, previews with per-car errors, and the maps.
 std::string demo_report_html(const DemoResult& result);
 
-// demo.json: {"format": "probekit.demo", "version": 1, "settings", "machine", "date", "phases",
+// demo.json: {"format": "probekit.demo", "version": 1, "settings", "machine", "date", "phases" (wall
+// seconds), "cpu_seconds" (core-seconds),
 // "track", "bake", "validity", "encodings", "envmaps", "verify", "previews", "maps"}.
 std::string demo_report_json(const DemoResult& result);
 

@@ -45,6 +45,7 @@ class SceneBuilder {
     compute_parents();
     if (auto s = build_materials(); !s) return s;
     auto roots = choose_roots();
+    if (auto s = read_scene_sky(); !s) return s;
     if (auto s = traverse(roots); !s) return s;
     update_bounds(scene_);
     return Ok{};
@@ -196,6 +197,32 @@ class SceneBuilder {
     texture.encoding = ColorEncoding::srgb;  // only base colour and emissive images are decoded
     scene_.textures.push_back(std::move(texture));
     return static_cast<std::int32_t>(scene_.textures.size() - 1);
+  }
+
+  // ---- the scene's sky (extras.probekit_sky of the imported scene) --------------------------
+
+  Status read_scene_sky() {
+    const Json* scenes = find_member(doc_, "scenes");
+    if (scenes == nullptr || !scenes->is_array() || scenes->empty()) return Ok{};
+    const std::size_t index = model_.defaultScene >= 0 ? static_cast<std::size_t>(model_.defaultScene) : 0;
+    if (index >= scenes->size()) return Ok{};
+    const Json* extras = find_member((*scenes)[index], "extras");
+    const Json* sky = extras != nullptr && extras->is_object() ? find_member(*extras, "probekit_sky") : nullptr;
+    if (sky == nullptr) return Ok{};
+    const JsonPath where{&file_, at("scenes", index) + ".extras.probekit_sky"};
+    if (!sky->is_object()) return where.error("must be an object");
+    SceneSky out;
+    for (const auto& [key, target] : {std::pair<const char*, Vec3*>{"sky_radiance", &out.sky_radiance},
+                                      std::pair<const char*, Vec3*>{"ground_radiance", &out.ground_radiance}}) {
+      const Json* value = find_member(*sky, key);
+      if (value == nullptr) return where.error(std::string("has no \"") + key + "\"");
+      auto v = read_vec3(*value, where.member(key));
+      if (!v) return v.error();
+      if (v->x < 0.0f || v->y < 0.0f || v->z < 0.0f) return where.member(key).error("a radiance cannot be negative");
+      *target = *v;
+    }
+    scene_.sky = out;
+    return Ok{};
   }
 
   // ---- traversal ----------------------------------------------------------------------------

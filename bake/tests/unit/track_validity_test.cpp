@@ -6,7 +6,7 @@
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/capture.h"
-#include "probekit/bake/track_sky.h"
+#include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_placement.h"

@@ -71,6 +71,8 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
     if (name != "total") parts += seconds.get<double>();
   }
   EXPECT_LE(parts, total * 1.001 + 1e-3);
+  EXPECT_GT(j["cpu_seconds"]["bake"].get<double>(), 0.0);
+  EXPECT_GE(j["cpu_seconds"]["total"].get<double>(), j["cpu_seconds"]["bake"].get<double>());
   EXPECT_GT(j["verify"]["points"].get<int>(), 0);
   EXPECT_EQ(j["previews"].size(), 2u);
   // ... and with the world file.

@@ -84,6 +84,35 @@ TEST(GltfExport, ContainerLayout) {
   EXPECT_EQ(doc["scenes"][0]["extras"]["probekit_sky"]["global_probe"], "sky");
 }
 
+// A minimal glTF whose default scene carries `sky` as extras.probekit_sky.
+std::string gltf_with_sky(const std::string& sky) {
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[],"extras":{"probekit_sky":)" + sky + "}}]}";
+}
+
+Result<Scene> import_text(const std::string& text) {
+  const std::vector<std::uint8_t> bytes(text.begin(), text.end());
+  return import_gltf_from_memory(bytes, "sky.gltf", no_resource_reader());
+}
+
+TEST(GltfExport, TheSceneSkyIsReadAndCheckedAsUntrustedInput) {
+  const Result<Scene> good = import_text(gltf_with_sky(R"({"sky_radiance":[0.2,0.3,0.4],"ground_radiance":[0,0,0.1]})"));
+  ASSERT_TRUE(good.ok()) << good.error().to_string();
+  ASSERT_TRUE(good->sky.has_value());
+  EXPECT_EQ(good->sky->sky_radiance, (Vec3{0.2f, 0.3f, 0.4f}));
+  EXPECT_EQ(good->sky->ground_radiance, (Vec3{0.0f, 0.0f, 0.1f}));
+  const Result<Scene> none = import_text(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[]}]})");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->sky.has_value());
+  for (const char* bad : {R"("blue")", R"({"sky_radiance":[1,1,1]})", R"({"sky_radiance":[1,1],"ground_radiance":[0,0,0]})",
+                          R"({"sky_radiance":[-1,1,1],"ground_radiance":[0,0,0]})",
+                          R"({"sky_radiance":[1,1,1],"ground_radiance":[0,"x",0]})"}) {
+    const Result<Scene> r = import_text(gltf_with_sky(bad));
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.error().to_string().find("probekit_sky"), std::string::npos) << r.error().to_string();
+    EXPECT_NE(r.error().to_string().find("sky.gltf"), std::string::npos) << r.error().to_string();
+  }
+}
+
 TEST(GltfExport, SameSeedSameBytesOtherSeedOtherBytes) {
   const Exported again = make(7);
   EXPECT_EQ(again.glb, shared().glb);
@@ -123,6 +152,10 @@ TEST(GltfExport, RoundTripThroughTheImporter) {
   EXPECT_EQ(b.lights[0].intensity, a.lights[0].intensity);
   ASSERT_EQ(b.cameras.size(), 1u);
   EXPECT_NEAR(dot(b.cameras[0].forward(), a.cameras[0].forward()), 1.0f, 1e-5f);
+  // The sky travels in the scene's extras, so `probekit bake track.glb` lights it like the demo.
+  ASSERT_TRUE(b.sky.has_value());
+  EXPECT_EQ(b.sky->sky_radiance, e.world.sky.sky_radiance);
+  EXPECT_EQ(b.sky->ground_radiance, e.world.sky.ground_radiance);
   // The volumes come back as they were placed.
   const std::vector<VolumeDescription>& va = e.placement.volumes;
   ASSERT_EQ(b.volumes.size(), va.size());

@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -164,6 +165,14 @@ struct ImportReport {
   std::size_t warning_count() const { return warnings.size() + dropped_warnings; }
 };
 
+// A sky the scene file describes for the baker: scenes[i].extras.probekit_sky (what
+// `probekit track --export` writes, track_export.h): a two-colour hemisphere, radiance above and
+// below the horizon, in the scene's light units. The sun, if any, is one of the scene's lights.
+struct SceneSky {
+  Vec3 sky_radiance{};
+  Vec3 ground_radiance{};
+};
+
 struct Scene {
   std::string source;  // the file (or memory name) it was imported from
   std::vector<Mesh> meshes;
@@ -172,6 +181,7 @@ struct Scene {
   std::vector<Light> lights;
   std::vector<Camera> cameras;
   std::vector<VolumeDescription> volumes;  // authored in the scene (node extras), in node order
+  std::optional<SceneSky> sky;             // the imported scene's extras.probekit_sky, when present
   Aabb bounds{};  // world bounds of all vertices
   ImportReport report;
 
