@@ -28,6 +28,7 @@
 #include "probekit/bake/atlas.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
+#include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/light_rig.h"
 #include "probekit/bake/shard.h"
@@ -52,7 +53,7 @@ struct BakeOptions {
   bool no_log = false;
   std::string atlas_dir;
   std::string encoding = "float32";
-  std::string sky = "none";
+  std::string sky = "auto";
   float sky_intensity = 1.0f;
   float sky_rotation = 0.0f;
   float sun_elevation = 45.0f;
@@ -276,7 +277,13 @@ class ProgressReporter {
   bool done_ = false;
 };
 
-bake::Sky load_sky(const BakeOptions& o) {
+bake::Sky load_sky(const BakeOptions& o, const scene::Scene& scene) {
+  if (o.sky == "auto") {
+    // The scene's own sky (extras.probekit_sky, as `probekit track --export` writes), else black.
+    if (!scene.sky) return bake::Sky{};
+    return bake::hemisphere_sky(scene.sky->sky_radiance * o.sky_intensity, scene.sky->ground_radiance * o.sky_intensity,
+                                "the scene's probekit_sky (two-colour hemisphere)");
+  }
   if (o.sky == "none") return bake::Sky{};
   if (o.sky == "analytic") {
     bake::AnalyticSkyParams p;
@@ -502,7 +509,7 @@ int run_bake(const BakeOptions& o) {
     std::vector<scene::VolumeDescription> extra = value_or_throw(scene::read_volumes_json(o.volumes));
     inputs.volumes.insert(inputs.volumes.end(), extra.begin(), extra.end());
   }
-  inputs.sky = load_sky(o);
+  inputs.sky = load_sky(o, scene);
   if (inputs.volumes.empty()) {
     throw ToolError(o.scene, o.no_scene_volumes || o.volumes.empty()
                                  ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
@@ -685,8 +692,9 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
   cmd->add_flag("--lenient", o->lenient, "repair glTF specification violations with warnings instead of failing");
 
   cmd->add_option("--sky", o->sky,
-                  "sky seen by rays that leave the scene: none (default, black), analytic (Preetham sky and sun), or an "
-                  "environment image (.exr/.hdr, lat-long or cube)");
+                  "sky seen by rays that leave the scene: auto (default: the sky the glTF's scene extras describe, as "
+                  "probekit track writes, else none), none (black), analytic (Preetham sky and sun), or an environment "
+                  "image (.exr/.hdr, lat-long or cube)");
   cmd->add_option("--sky-intensity", o->sky_intensity, "multiplies the sky's radiance (default 1)")
       ->check(CLI::Range(0.0f, 1e9f));
   cmd->add_option("--sky-rotation", o->sky_rotation, "turns an environment sky about +Y, degrees (default 0)")
