@@ -25,10 +25,10 @@
 #include <vector>
 
 #include "command_registry.h"
+#include "sky_option.h"
 #include "probekit/bake/atlas.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
-#include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/light_rig.h"
 #include "probekit/bake/shard.h"
@@ -278,24 +278,12 @@ class ProgressReporter {
 };
 
 bake::Sky load_sky(const BakeOptions& o, const scene::Scene& scene) {
-  if (o.sky == "auto") {
-    // The scene's own sky (extras.probekit_sky, as `probekit track --export` writes), else black.
-    if (!scene.sky) return bake::Sky{};
-    return bake::hemisphere_sky(scene.sky->sky_radiance * o.sky_intensity, scene.sky->ground_radiance * o.sky_intensity,
-                                "the scene's probekit_sky (two-colour hemisphere)");
-  }
-  if (o.sky == "none") return bake::Sky{};
-  if (o.sky == "analytic") {
-    bake::AnalyticSkyParams p;
-    p.sun_elevation_degrees = o.sun_elevation;
-    p.sun_azimuth_degrees = o.sun_azimuth;
-    p.turbidity = o.turbidity;
-    p.sun_illuminance = o.sun_illuminance;
-    p.sky_intensity = o.sky_intensity;
-    return value_or_throw(bake::Sky::analytic(p));
-  }
-  io::EnvironmentFile file = value_or_throw(io::read_environment(o.sky));
-  return value_or_throw(bake::Sky::environment(std::move(file.environment), o.sky_intensity, o.sky_rotation, o.sky));
+  bake::AnalyticSkyParams p;
+  p.sun_elevation_degrees = o.sun_elevation;
+  p.sun_azimuth_degrees = o.sun_azimuth;
+  p.turbidity = o.turbidity;
+  p.sun_illuminance = o.sun_illuminance;
+  return load_sky_option(o.sky, o.sky_intensity, o.sky_rotation, p, scene);
 }
 
 bake::GlobalProbeSettings parse_global(const std::string& text) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "command_registry.h"
+#include "sky_option.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/rng.h"
@@ -36,7 +37,7 @@ namespace fs = std::filesystem;
 // What the scene was baked with: the verification's references must see the same light. The
 // options and defaults are those of probekit bake.
 struct LightOptions {
-  std::string sky = "none";
+  std::string sky = "auto";
   float sky_intensity = 1.0f;
   float sky_rotation = 0.0f;
   float sun_elevation = 45.0f;
@@ -53,7 +54,7 @@ struct LightOptions {
 
 void add_light_options(CLI::App* cmd, LightOptions& o) {
   cmd->add_option("--sky", o.sky,
-                  "the sky the world was baked with: none (default), analytic, or an environment image (.exr/.hdr)");
+                  "the sky the world was baked with, as probekit bake: auto (default), none, analytic, or an environment image (.exr/.hdr)");
   cmd->add_option("--sky-intensity", o.sky_intensity, "as probekit bake (default 1)");
   cmd->add_option("--sky-rotation", o.sky_rotation, "as probekit bake, degrees (default 0)");
   cmd->add_option("--sun-elevation", o.sun_elevation, "analytic sky, as probekit bake (default 45)");
@@ -70,19 +71,13 @@ void add_light_options(CLI::App* cmd, LightOptions& o) {
   cmd->add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
 }
 
-bake::Sky load_sky(const LightOptions& o) {
-  if (o.sky == "none") return bake::Sky{};
-  if (o.sky == "analytic") {
-    bake::AnalyticSkyParams p;
-    p.sun_elevation_degrees = o.sun_elevation;
-    p.sun_azimuth_degrees = o.sun_azimuth;
-    p.turbidity = o.turbidity;
-    p.sun_illuminance = o.sun_illuminance;
-    p.sky_intensity = o.sky_intensity;
-    return value_or_throw(bake::Sky::analytic(p));
-  }
-  io::EnvironmentFile file = value_or_throw(io::read_environment(o.sky));
-  return value_or_throw(bake::Sky::environment(std::move(file.environment), o.sky_intensity, o.sky_rotation, o.sky));
+bake::Sky load_sky(const LightOptions& o, const scene::Scene& scene) {
+  bake::AnalyticSkyParams p;
+  p.sun_elevation_degrees = o.sun_elevation;
+  p.sun_azimuth_degrees = o.sun_azimuth;
+  p.turbidity = o.turbidity;
+  p.sun_illuminance = o.sun_illuminance;
+  return load_sky_option(o.sky, o.sky_intensity, o.sky_rotation, p, scene);
 }
 
 // A world from .json (by extension) or .probes (anything else: the reader names what is wrong).
@@ -112,7 +107,7 @@ std::unique_ptr<Loaded> load(const std::string& scene_path, const std::string& w
   ps.max_bounces = o.bounces;
   ps.russian_roulette_bounces = o.roulette;
   ps.sample_emitters = !o.no_emitter_sampling;
-  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o), ps));
+  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o, out->scene), ps));
   return out;
 }
 
@@ -263,7 +258,7 @@ void run_envmap(EnvMapOptions& o) {
   ps.max_bounces = o.light.bounces;
   ps.russian_roulette_bounces = o.light.roulette;
   ps.sample_emitters = !o.light.no_emitter_sampling;
-  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.light), ps));
+  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.light, out->scene), ps));
   bake::RayCounts rays;
   const io::EnvironmentImage cube = bake::capture_radiance_cube(out->traced->paths(), at, o.settings.face_size,
                                                                 o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
