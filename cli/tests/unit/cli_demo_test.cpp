@@ -85,6 +85,19 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
   for (const auto& m : j["envmaps"]) EXPECT_TRUE(fs::exists(out / m["file"].get<std::string>()));
 }
 
+TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  std::vector<std::string> one = small_demo(dir / "one"), two = small_demo(dir / "two");
+  two.back() = "1";  // --threads 1 against 2: the bake is deterministic across thread counts
+  ASSERT_EQ(run_probekit(one).exit_code, 0);
+  ASSERT_EQ(run_probekit(two).exit_code, 0);
+  for (const char* file : {"track.glb", "world.probes", "world.env0.exr", "preview-tunnel.png"}) {
+    const std::string a = slurp(dir / "one" / file), b = slurp(dir / "two" / file);
+    EXPECT_FALSE(a.empty()) << file;
+    EXPECT_TRUE(a == b) << file << " differs between two runs with the same seed";
+  }
+}
+
 TEST(CliDemo, RejectsBadSettingsWithUsageErrors) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   for (const std::vector<std::string>& args :
