@@ -222,8 +222,11 @@ void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint
   std::uint32_t i = 0, j = 0, k = 0;
   grid_indices(vol, local, i, j, k);
   const Vec3 origin = vol.probe_position(i, j, k);
-  const std::vector<Vec3> candidates =
-      relocation_candidates(record.stats, vol.box, cell_spacing(vol), settings_.validity.max_relocation);
+  RayCounts plan_rays;
+  const std::vector<Vec3> candidates = plan_relocation(tracer.tracer(), origin, record.stats, record.reason, vol.box,
+                                                       cell_spacing(vol), settings_.validity, plan_rays);
+  record.rays += plan_rays;
+  add_rays(plan_rays);
   CaptureSettings cs = settings_.capture;
   cs.reach = setup.reach;
   const float threshold = settings_.validity.back_face_threshold;

@@ -83,6 +83,71 @@ std::vector<Vec3> relocation_candidates(const CaptureStats& stats, const Oriente
   return out;
 }
 
+std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const CaptureStats& stats, InvalidReason reason,
+                                  const OrientedBox& box, const Vec3& spacing, const ValiditySettings& settings,
+                                  RayCounts& counts) {
+  std::vector<Vec3> candidates = relocation_candidates(stats, box, spacing, settings.max_relocation);
+  if (reason != InvalidReason::inside_geometry) {
+    if (candidates.size() > kMaxRelocationSurveys) candidates.resize(kMaxRelocationSurveys);
+    return candidates;
+  }
+  const bool slanted = stats.back_face_ratio() < kParallaxShare * settings.back_face_threshold;
+  const bool has_back = std::isfinite(stats.nearest_back);
+  // The first hit along a ray: 1 for the back of a single-sided surface, 0 for a front (or
+  // double-sided) one, -1 for none.
+  const auto first_side = [&](const Vec3& origin, const Vec3& dir, float tfar) {
+    Ray ray;
+    ray.origin = origin;
+    ray.direction = dir;
+    ray.tfar = tfar;
+    const Hit hit = tracer.intersect(ray);
+    ++counts.intersect;
+    if (!hit.valid()) return -1;
+    return !tracer.mesh_double_sided(hit.mesh) && dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
+  };
+  // The last surface the segment from p to p + c passes through: 1 for the back of a
+  // single-sided surface (the segment comes out of a solid), 0 for a front face (it goes into
+  // one), -1 for none. Surfaces after the first are found by restarting just past each hit,
+  // at most kMaxCrossings of them (a segment through more is treated as going in).
+  constexpr int kMaxCrossings = 8;
+  const auto last_side = [&](const Vec3& c) {
+    const float distance = length(c);
+    const Vec3 dir = c * (1.0f / distance);
+    int side = -1;
+    float t = 0.0f;
+    for (int crossings = 0; crossings < kMaxCrossings; ++crossings) {
+      Ray ray;
+      ray.origin = p;
+      ray.direction = dir;
+      ray.tnear = t;
+      ray.tfar = distance;
+      const Hit hit = tracer.intersect(ray);
+      ++counts.intersect;
+      if (!hit.valid()) return side;
+      // A double-sided surface (foliage, a fence) bounds no solid: passing it changes nothing.
+      if (!tracer.mesh_double_sided(hit.mesh)) side = dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
+      t = hit.t + 1e-4f * std::max(hit.t, 1e-2f);
+      if (!(t < distance)) return side;
+    }
+    return 0;
+  };
+  std::vector<Vec3> crossing, open;
+  for (const Vec3& c : candidates) {
+    const int side = last_side(c);
+    if (side == 1) {
+      crossing.push_back(c);
+    } else if (side == -1) {
+      // Still in the probe's pocket. Worth a survey when the probe only sees back faces at a
+      // slant, or when the candidate is no longer behind the surface the probe was nearest to
+      // (it has moved out from under a deck's edge, not along under it).
+      if (slanted || !has_back || first_side(p + c, stats.nearest_back_direction, kInfinity) != 1) open.push_back(c);
+    }
+  }
+  crossing.insert(crossing.end(), open.begin(), open.end());
+  if (crossing.size() > kMaxRelocationSurveys) crossing.resize(kMaxRelocationSurveys);
+  return crossing;
+}
+
 std::size_t fill_invalid_probes(const ProbeVolume& volume, std::span<RadianceSh> probes,
                                 std::span<const std::uint8_t> usable, const RadianceSh& fallback,
                                 std::size_t* unfilled) {

@@ -70,6 +70,86 @@ TEST(Validity, RelocationCandidatesStayWithinTheCellBound) {
   EXPECT_TRUE(relocation_candidates(s, box, spacing, 0.0f).empty());
 }
 
+// A road deck over the ground: two single-sided quads facing up, at y = 0 and y = 1. A probe
+// between them sees the deck's underside above it (back faces) and the ground below.
+scene::Scene deck_over_ground() {
+  scene::Scene s;
+  const auto m = add_material(s, {0.5f, 0.5f, 0.5f});
+  add_quad(s, m, {-20.0f, 0.0f, -20.0f}, {0.0f, 0.0f, 40.0f}, {40.0f, 0.0f, 0.0f});
+  add_quad(s, m, {-20.0f, 1.0f, -20.0f}, {0.0f, 0.0f, 40.0f}, {40.0f, 0.0f, 0.0f});
+  finish(s);
+  return s;
+}
+
+TEST(Validity, RelocationPlanKeepsOnlyCandidatesThatLeaveTheSolid) {
+  const scene::Scene s = deck_over_ground();
+  auto tracer = Tracer::create(s);
+  ASSERT_TRUE(tracer.ok());
+  const Tracer& t = **tracer;
+  const OrientedBox box{{0, 0, 0}, {}, {10, 10, 10}};
+  const Vec3 p{0.0f, 0.4f, 0.0f};
+  RayCounts rays;
+  const CaptureStats stats = survey_probe(t, p, 8, 100.0f, 7, rays);
+  ASSERT_EQ(classify_probe(stats, kDefaultBackFaceThreshold), InvalidReason::inside_geometry);
+  ValiditySettings settings;
+
+  // A 2 m cell: 45 % reaches 0.9 m up, through the deck at 0.6 m.
+  const Vec3 tall{4.0f, 2.0f, 4.0f};
+  RayCounts plan_rays;
+  const std::vector<Vec3> plan = plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, tall, settings, plan_rays);
+  const std::vector<Vec3> all = relocation_candidates(stats, box, tall, settings.max_relocation);
+  EXPECT_GE(plan_rays.intersect, all.size());  // a few rays per candidate
+  EXPECT_LE(plan_rays.intersect, 4 * all.size());
+  ASSERT_FALSE(plan.empty());
+  EXPECT_LE(plan.size(), kMaxRelocationSurveys);
+  for (const Vec3& c : plan) EXPECT_GT(p.y + c.y, 1.0f) << "a kept candidate passes through the deck";
+  // Nothing that was dropped would have been valid: every candidate left out stays under the
+  // deck or goes under the ground.
+  for (const Vec3& c : all) {
+    if (p.y + c.y > 1.0f) continue;
+    const CaptureStats cs = survey_probe(t, p + c, 8, 100.0f, 9, rays);
+    EXPECT_NE(classify_probe(cs, kDefaultBackFaceThreshold), InvalidReason::none);
+  }
+  // The first kept candidate is valid.
+  EXPECT_EQ(classify_probe(survey_probe(t, p + plan[0], 8, 100.0f, 9, rays), kDefaultBackFaceThreshold),
+            InvalidReason::none);
+
+  // A 1 m cell: 45 % reaches 0.45 m, short of the deck. No candidate can leave: no survey.
+  const Vec3 short_cell{4.0f, 1.0f, 4.0f};
+  EXPECT_TRUE(plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, short_cell, settings, plan_rays).empty());
+  for (const Vec3& c : relocation_candidates(stats, box, short_cell, settings.max_relocation)) {
+    const CaptureStats cs = survey_probe(t, p + c, 8, 100.0f, 9, rays);
+    EXPECT_NE(classify_probe(cs, kDefaultBackFaceThreshold), InvalidReason::none);
+  }
+
+  // Near the deck's edge, moving sideways out from under it is the way out: those candidates
+  // are kept, the ones that stay under the deck are not.
+  const Vec3 edge{18.6f, 0.4f, 0.0f};
+  const CaptureStats edge_stats = survey_probe(t, edge, 8, 100.0f, 7, rays);
+  ASSERT_EQ(classify_probe(edge_stats, kDefaultBackFaceThreshold), InvalidReason::inside_geometry);
+  ASSERT_GE(edge_stats.back_face_ratio(), kParallaxShare * kDefaultBackFaceThreshold);
+  const std::vector<Vec3> edge_plan =
+      plan_relocation(t, edge, edge_stats, InvalidReason::inside_geometry, box, short_cell, settings, plan_rays);
+  ASSERT_FALSE(edge_plan.empty());
+  for (const Vec3& c : edge_plan) EXPECT_GT(edge.x + c.x, 20.0f);
+
+  // A probe that sees back faces only a little above the threshold may still be saved by
+  // moving inside its pocket: then the open candidates are kept (after the crossing ones),
+  // but never those that go under the ground.
+  CaptureStats slanted = stats;
+  slanted.back_hits = static_cast<std::uint32_t>(0.3f * static_cast<float>(slanted.rays));
+  const std::vector<Vec3> open =
+      plan_relocation(t, p, slanted, InvalidReason::inside_geometry, box, short_cell, settings, plan_rays);
+  EXPECT_FALSE(open.empty());
+  for (const Vec3& c : open) EXPECT_GE(p.y + c.y, 0.0f);
+
+  // Outside the world: the candidates as they are, capped.
+  const std::vector<Vec3> outside =
+      plan_relocation(t, p, stats, InvalidReason::outside_world, box, tall, settings, plan_rays);
+  EXPECT_EQ(outside.size(), std::min(all.size(), kMaxRelocationSurveys));
+  for (std::size_t i = 0; i < outside.size(); ++i) EXPECT_EQ(outside[i], all[i]);
+}
+
 TEST(Validity, FillSpreadsRingByRingWithInverseSquareWeights) {
   ProbeVolume v = make_probe_volume({{0, 0, 0}, {}, {2.0f, 1.0f, 0.5f}}, {5, 1, 1}, {0.5f, 0.5f, 0.5f});
   // Probes 0 and 1 valid with c0 = 1 and 3; 2, 3 and 4 invalid.

@@ -21,6 +21,19 @@
 //     surveyed with survey_face_size^2 * 6 rays; the first valid one is captured in full, and if
 //     that capture is valid too the probe is valid again (it keeps its grid index; the world
 //     stores no offset).
+//     For a probe inside geometry, plan_relocation() first follows the segment from the grid
+//     point to each candidate and keeps only those that can leave the solid: a candidate whose
+//     segment last passes through the back of a surface (it comes out through a surface the
+//     probe is behind, or out of a barrier it went through) is kept; one whose segment last
+//     passes through a front face ends inside another solid (the ground under a road) and is
+//     dropped (double-sided surfaces bound no solid and are passed over); one whose segment
+//     meets nothing stays in the same open pocket, and is
+//     kept only when a second ray from it, towards the probe's nearest back face, no longer
+//     meets a back face (it has come out from under the edge of a deck, not moved along under
+//     it), or when the probe's back-face share is below kParallaxShare times the threshold (a
+//     slanted view of one wall's back, which moving may fix). A probe with nothing left is not
+//     surveyed at all: it goes to the fill. At most kMaxRelocationSurveys candidates are kept,
+//     the crossing ones first.
 //  2. Fill: a probe that no candidate saved takes the distance-weighted mean of its valid
 //     neighbours (26-neighbourhood, weight 1 / d^2), spreading ring by ring into larger invalid
 //     regions (each ring only reads the rings before it, so the order of probes does not
@@ -34,6 +47,7 @@
 #include <vector>
 
 #include "probekit/bake/capture.h"
+#include "probekit/bake/tracer.h"
 #include "probekit/runtime/probe_volume.h"
 #include "probekit/runtime/sh.h"
 
@@ -43,6 +57,11 @@ inline constexpr float kDefaultBackFaceThreshold = 0.25f;
 inline constexpr float kDefaultMaxRelocation = 0.45f;
 inline constexpr float kDefaultReachCells = 4.0f;
 inline constexpr int kDefaultSurveyFaceSize = 8;
+// plan_relocation(): candidates that stay in the probe's open pocket are tried only when its
+// back-face share is below this multiple of the threshold.
+inline constexpr float kParallaxShare = 1.5f;
+// plan_relocation(): the most candidates one probe surveys.
+inline constexpr std::size_t kMaxRelocationSurveys = 24;
 
 struct ValiditySettings {
   float back_face_threshold = kDefaultBackFaceThreshold;  // (0, 1]
@@ -71,6 +90,15 @@ float volume_reach(const ProbeVolume& volume, const ValiditySettings& settings);
 // spacing_a on each box axis. The list is a pure function of its inputs.
 std::vector<Vec3> relocation_candidates(const CaptureStats& stats, const OrientedBox& box, const Vec3& spacing,
                                         float max_relocation);
+
+// The candidates worth surveying for a probe at grid point p with first-capture stats `stats`
+// and classification `reason`, in survey order (see "For a probe inside geometry" above): for
+// inside_geometry, relocation_candidates() pruned and ordered with a few closest-hit rays
+// each (counted in counts.intersect); for outside_world, relocation_candidates() as it is (capped).
+// A pure function of the scene and its inputs (deterministic; safe from any thread).
+std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const CaptureStats& stats, InvalidReason reason,
+                                  const OrientedBox& box, const Vec3& spacing, const ValiditySettings& settings,
+                                  RayCounts& counts);
 
 // Fill, steps 2 and 3 above. usable[i] != 0 marks probes with good light (valid or relocated);
 // probes[] of the others are overwritten where a neighbour ring reaches them. Returns how many
