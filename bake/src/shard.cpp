@@ -233,9 +233,18 @@ std::uint64_t hash_settings(const BakeSettings& s, const EnvMapBakeSettings* env
   return h.value();
 }
 
-std::uint64_t map_paths(const EnvMapSettings& m) {
-  return std::uint64_t{6} * static_cast<std::uint64_t>(m.face_size) * static_cast<std::uint64_t>(m.face_size) *
+// The cost of a map in probe paths (shard.h, "Sharding"): its capture paths weigh 3 probe paths
+// each (a map's paths start at one point and spread over the whole scene; probe captures trace
+// in coherent batches), and its GGX prefilter 1/16 path a sample over the 4/3 N^2 x 6 texels of
+// the chain. Both weights were measured on the 1 km track (docs/distributed.md); they only move
+// the balance, never the bytes.
+std::uint64_t map_capture_cost(const EnvMapSettings& m) {
+  return std::uint64_t{3} * 6 * static_cast<std::uint64_t>(m.face_size) * static_cast<std::uint64_t>(m.face_size) *
          static_cast<std::uint64_t>(m.samples_per_texel);
+}
+std::uint64_t map_prefilter_cost(const EnvMapSettings& m) {
+  return std::uint64_t{8} * static_cast<std::uint64_t>(m.face_size) * static_cast<std::uint64_t>(m.face_size) *
+         static_cast<std::uint64_t>(std::max(m.prefilter.samples, 1)) / 16;
 }
 
 }  // namespace
@@ -267,9 +276,10 @@ ShardCostModel shard_cost_model(const BakeSettings& settings, const EnvMapBakeSe
   const auto face = static_cast<std::uint64_t>(std::max(settings.capture.face_size, 1));
   m.probe_paths = 6 * face * face * static_cast<std::uint64_t>(std::max(settings.capture.samples_per_texel, 1));
   if (env != nullptr) {
-    m.volume_map_paths = map_paths(env->map);
+    m.volume_map_paths = map_capture_cost(env->map) + map_prefilter_cost(env->map);
     m.global_map = env->global != GlobalEnvMapSource::none;
-    m.global_map_paths = env->global == GlobalEnvMapSource::point ? map_paths(env->map) : 0;
+    m.global_map_paths =
+        (env->global == GlobalEnvMapSource::point ? map_capture_cost(env->map) : 0) + map_prefilter_cost(env->map);
   }
   return m;
 }

@@ -5,12 +5,15 @@
 //
 // Sharding (assign_shards): whole volumes, never parts of one, because invalid-probe repair
 // (relocation within the cell, fill from valid neighbours) works inside a volume. The volumes are
-// balanced by their cost in primary paths (probes x 6 face^2 x samples, plus 6 N^2 x samples for
-// a volume's environment map) with the longest-processing-time greedy rule: jobs sorted by cost,
-// largest first, ties by volume index, each given to the least loaded shard (ties: the lowest
-// shard index). The global environment map is one more job (index V, after every volume; it
-// costs a capture at a point, nothing for the sky map). The rule uses integers only, so every
-// process computes the same assignment from the inputs and settings alone, with no coordinator.
+// balanced by their cost in probe paths (probes x 6 face^2 x samples, plus, for a volume's
+// environment map, 3 x 6 N^2 x samples for its capture and N^2 x prefilter samples / 2 for its GGX
+// prefilter: weights measured on the track, docs/distributed.md) with the longest-processing-time
+// greedy rule: jobs sorted by cost, largest first, ties by volume index, each given to the least
+// loaded shard (ties: the lowest shard index). The global environment map is one more job (index
+// V, after every volume; a capture at a point plus its prefilter, or the prefilter alone for the
+// sky map). Invalid-probe repair is not predicted (it depends on the geometry). The rule uses
+// integers only, so every process computes the same assignment from the inputs and settings
+// alone, with no coordinator.
 //
 // Why the parts merge into the single bake's bytes: bake() keys every random number by (seed,
 // volume index, probe, ...) and a shard bakes its volumes under their indices in the whole list
@@ -63,12 +66,12 @@ struct ShardSpec {
 // index must be below the count").
 Result<ShardSpec> parse_shard_spec(std::string_view text);
 
-// What a job costs, in primary paths (see "Sharding").
+// What a job costs, in probe paths (see "Sharding").
 struct ShardCostModel {
   std::uint64_t probe_paths = 0;       // per probe
   std::uint64_t volume_map_paths = 0;  // per volume that has an environment map (0: no maps)
   bool global_map = false;             // a global environment map is made
-  std::uint64_t global_map_paths = 0;  // its cost (0 for the sky map)
+  std::uint64_t global_map_paths = 0;  // its cost (the prefilter alone for the sky map)
 };
 
 // The model for a bake; env is null when no environment maps are made.

@@ -1,0 +1,23 @@
+# The merge step of k8s-bake-job.yaml: joins the 8 parts into /work/out/world.probes (byte-
+# identical to a single-process bake) and writes the merged log /work/out/world.bake.json.
+apiVersion: batch/v1
+kind: Job
+metadata:
+  name: probekit-merge
+spec:
+  backoffLimit: 1
+  template:
+    spec:
+      restartPolicy: Never
+      containers:
+        - name: merge
+          image: registry.example.com/probekit:latest
+          command: ["/bin/sh", "-c"]
+          args: ["probekit merge /work/out/world.shard-*-of-8.part -o /work/out/world.probes"]
+          resources:
+            requests: {cpu: "1", memory: 8Gi}
+          volumeMounts:
+            - {name: work, mountPath: /work}
+      volumes:
+        - name: work
+          persistentVolumeClaim: {claimName: probekit-work}
