@@ -9,7 +9,10 @@
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
+
+#include <tbb/global_control.h>
 
 #include "command_registry.h"
 #include "demo_report.h"
@@ -194,6 +197,9 @@ void validate_demo_settings(const DemoSettings& s) {
 
 DemoResult run_demo(const DemoSettings& settings, const std::function<void(const std::string&)>& progress) {
   validate_demo_settings(settings);
+  // --threads bounds every phase (the maps, verify and previews run on oneTBB's default arena).
+  std::optional<tbb::global_control> threads;
+  if (settings.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, settings.threads);
   const auto start = Clock::now();
   DemoResult result;
   result.settings = settings;
@@ -249,6 +255,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   bs.path.max_bounces = settings.bounces;
   bs.seed = settings.seed;
   bs.threads = settings.threads;
+  bs.keep_traced_scene = true;  // the maps, verify and previews trace the bake's own scene
   // The global probe: the placement's analytic sky (hemisphere plus sun, no occlusion), what an
   // object far from every volume sees.
   bs.global.source = bake::GlobalProbeSource::light_rig;
@@ -262,7 +269,8 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
 
   // --- environment maps (before the world is written: it names them).
   t0 = Clock::now();
-  const auto traced = value_or_throw(bake::TracedScene::create(track.scene, inputs.sky, bs.path));
+  const std::unique_ptr<bake::TracedScene> traced = std::move(baked.traced_scene);
+  if (!traced) throw ToolError("the bake returned no traced scene");
   bake::EnvMapBakeSettings env;
   env.seed = settings.seed;
   env.global = bake::GlobalEnvMapSource::sky;
