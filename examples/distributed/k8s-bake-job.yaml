@@ -25,7 +25,7 @@ spec:
           args:
             - >-
               probekit bake /work/in/track.glb -o /work/out/world.probes
-              --sky analytic --seed 1 --threads 0 --progress lines
+              --seed 1 --threads 0 --progress lines
               --shard "${JOB_COMPLETION_INDEX}/8"
           resources:
             requests: {cpu: "16", memory: 16Gi}

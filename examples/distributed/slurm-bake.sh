@@ -22,7 +22,7 @@ set -euo pipefail
 # settings: keep them in one place.
 N=${N:-${SLURM_ARRAY_TASK_COUNT:?set N, the shard count}}
 I=${SLURM_ARRAY_TASK_ID:?run as a Slurm array task}
-SETTINGS=(--sky analytic --seed 1 --threads "${SLURM_CPUS_PER_TASK:-0}" --progress lines)
+SETTINGS=(--seed 1 --threads "${SLURM_CPUS_PER_TASK:-0}" --progress lines)
 
 mkdir -p "$OUT"
 probekit bake "$SCENE" -o "$OUT/world.probes" "${SETTINGS[@]}" --shard "$I/$N"
