@@ -404,6 +404,18 @@ struct WorldLookupImpl {
     }
   }
 
+  // A point outside every volume: run() adds the global probe with transmit 1 into an empty
+  // accumulator (1 * g, i.e. g), and the global map takes the whole environment weight.
+  template <bool kEnv>
+  static void global_only(const WorldLookup& lk, float* out, EnvBlend* env) {
+    std::memcpy(out, floats(&lk.world_->global_probe), 27 * sizeof(float));
+    if constexpr (kEnv) {
+      *env = EnvBlend{};
+      env->count = 1;
+      env->maps[0] = {lk.world_->settings.global_environment_map, 1.0f};
+    }
+  }
+
   // The common cases in few instructions, for worlds without overrides: p outside every volume
   // (the global probe), or p in exactly one volume that matters (in its fade region or not,
   // with or without invalid probes), i.e. no other volume of its priority contains p and either
@@ -426,13 +438,7 @@ struct WorldLookupImpl {
       if (locate(prepared[candidates[i]], p, loc)) break;
     }
     if (i == n) {
-      // run(): add_scaled(global, transmit = 1) into an empty accumulator, i.e. 1 * g.
-      std::memcpy(out, global, 27 * sizeof(float));
-      if constexpr (kEnv) {
-        *env = EnvBlend{};
-        env->count = 1;
-        env->maps[0] = {lk.world_->settings.global_environment_map, 1.0f};
-      }
+      global_only<kEnv>(lk, out, env);
       return true;
     }
     const Prepared& v = prepared[candidates[i]];
@@ -553,27 +559,60 @@ struct WorldLookupImpl {
     if (lk.use_avx2_ && !lk.any_overrides_) {
       constexpr std::size_t kGroup = 8;
       detail::LayerHit hits[kGroup];
-      bool found[kGroup];
+      std::span<const std::uint32_t> cand[kGroup];
+      alignas(32) float xs[kGroup], ys[kGroup], zs[kGroup];
       const float* global = floats(&lk.world_->global_probe);
       for (std::size_t start = 0; start < n; start += kGroup) {
         const std::size_t m = std::min(kGroup, n - start);
+        // The lanes whose only candidate is one volume (that of the first such point) are
+        // decided together, 8 lanes at a time; the rest point by point. Unused lanes of a tail
+        // group repeat its last point and are ignored.
+        std::uint32_t shared = 0;
+        unsigned soa = 0;
+        for (std::size_t j = 0; j < kGroup; ++j) {
+          const Vec3& p = positions[start + std::min(j, m - 1)];
+          xs[j] = p.x;
+          ys[j] = p.y;
+          zs[j] = p.z;
+          if (j >= m) continue;
+          cand[j] = lk.index_.candidates(p);
+          if (cand[j].size() != 1) continue;
+          if (soa == 0) shared = cand[j][0];
+          if (cand[j][0] == shared) soa |= 1u << j;
+        }
+        unsigned found = 0;
+        unsigned outside = 0;
+        // (One lane alone is cheaper through the point-by-point pass.)
+        if (std::popcount(soa) >= 2) {
+          found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
+                                                lk.cell_valid_.data(), global, hits, &outside) &
+                  soa;
+          outside &= soa;
+        } else {
+          soa = 0;
+        }
         for (std::size_t j = 0; j < m; ++j) {
-          const Vec3& p = positions[start + j];
-          const std::span<const std::uint32_t> c = lk.index_.candidates(p);
-          found[j] = detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), p.x, p.y, p.z, kEnv,
-                                             lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j]);
+          if ((soa >> j) & 1u) continue;
+          const std::span<const std::uint32_t> c = cand[j];
+          if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
+                                      lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
+            found |= 1u << j;
+          }
         }
         for (std::size_t j = 0; j < m; ++j) {
           const std::size_t k = start + j;
           float* out = floats(&sh[k]);
           EnvBlend* e = kEnv ? &env[k] : nullptr;
-          if (found[j]) {
+          if ((found >> j) & 1u) {
             detail::finish_layer_avx2(hits[j], out);
             if constexpr (kEnv) layer_env(lk, hits[j], e);
             continue;
           }
-          const std::span<const std::uint32_t> c = lk.index_.candidates(positions[k]);
-          if (!fast_path<kEnv>(lk, c, positions[k], out, e)) general<kEnv>(lk, c, positions[k], out, e);
+          if ((outside >> j) & 1u) {
+            global_only<kEnv>(lk, out, e);
+            continue;
+          }
+          if (!fast_path<kEnv>(lk, cand[j], positions[k], out, e)) general<kEnv>(lk, cand[j], positions[k], out, e);
         }
       }
       return;

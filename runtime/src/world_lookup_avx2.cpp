@@ -233,4 +233,135 @@ void sample_corners_avx2(float* out, const float* base, const std::uint32_t* off
   corners_to(out, base, offsets, w, g, g_scale);
 }
 
+namespace {
+
+// Rows r[0..7] (lane j of row c: corner c of point j) to columns: r[j] then holds point j's 8
+// corner weights. Only moves bits.
+inline void transpose8(__m256 r[8]) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), s5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), s7 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+  r[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
+  r[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
+  r[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
+  r[3] = _mm256_permute2f128_ps(s3, s7, 0x20);
+  r[4] = _mm256_permute2f128_ps(s0, s4, 0x31);
+  r[5] = _mm256_permute2f128_ps(s1, s5, 0x31);
+  r[6] = _mm256_permute2f128_ps(s2, s6, 0x31);
+  r[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
+}
+
+}  // namespace
+
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
+                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
+                               unsigned* outside) {
+  const __m256 px = _mm256_loadu_ps(x), py = _mm256_loadu_ps(y), pz = _mm256_loadu_ps(z);
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256 sign = _mm256_set1_ps(-0.0f), three = _mm256_set1_ps(3.0f);
+  // locate_box() per axis a (its lane a, here a register of 8 points). The pad lane it also
+  // computes is 0 for a finite point, giving a fade factor of exactly 1; for a point with an
+  // infinite or NaN coordinate every axis is infinite or NaN as well, so the inside test below
+  // already fails without it.
+  __m256 u[3], s[3];
+  __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  for (int a = 0; a < 3; ++a) {
+    u[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
+                         _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[2][a]), pz), _mm256_set1_ps(v.col[3][a])));
+    const __m256 abs_u = _mm256_andnot_ps(sign, u[a]);
+    inside = _mm256_and_ps(inside, _mm256_cmp_ps(abs_u, one, _CMP_LT_OQ));
+    const __m256 t = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(one, abs_u), _mm256_set1_ps(v.fade_scale[a])), zero), one);
+    s[a] = _mm256_mul_ps(_mm256_mul_ps(t, t), _mm256_sub_ps(three, _mm256_add_ps(t, t)));
+  }
+  // locate_box's (s0 s1) (s2 s3) with s3 = 1: s2 s3 is s2 exactly.
+  const __m256 f = _mm256_mul_ps(_mm256_mul_ps(s[0], s[1]), s[2]);
+  const unsigned located = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(inside, _mm256_cmp_ps(f, zero, _CMP_GT_OQ))));
+  *outside = ~located & 0xffu;
+  if (located == 0) return 0;
+
+  // interpolate_box(): grid coordinate, cell, fraction; corner c's weight is
+  // (X_{c&1} Y_{c>>1&1}) Z_{c>>2&1} with X_0 = 1 - fx, X_1 = fx and so on.
+  __m256 lo[3], hi[3];
+  __m256i ci[3];
+  for (int a = 0; a < 3; ++a) {
+    const __m256 g = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
+                                   _mm256_set1_ps(v.grid_top[a]));
+    const __m256 cell = _mm256_min_ps(_mm256_cvtepi32_ps(_mm256_cvttps_epi32(g)), _mm256_set1_ps(v.max_cell[a]));
+    hi[a] = _mm256_sub_ps(g, cell);
+    lo[a] = _mm256_sub_ps(one, hi[a]);
+    ci[a] = _mm256_cvttps_epi32(cell);
+  }
+  __m256 corner[8];
+  {
+    const __m256 xy0 = _mm256_mul_ps(lo[0], lo[1]), xy1 = _mm256_mul_ps(hi[0], lo[1]);
+    const __m256 xy2 = _mm256_mul_ps(lo[0], hi[1]), xy3 = _mm256_mul_ps(hi[0], hi[1]);
+    corner[0] = _mm256_mul_ps(xy0, lo[2]);
+    corner[1] = _mm256_mul_ps(xy1, lo[2]);
+    corner[2] = _mm256_mul_ps(xy2, lo[2]);
+    corner[3] = _mm256_mul_ps(xy3, lo[2]);
+    corner[4] = _mm256_mul_ps(xy0, hi[2]);
+    corner[5] = _mm256_mul_ps(xy1, hi[2]);
+    corner[6] = _mm256_mul_ps(xy2, hi[2]);
+    corner[7] = _mm256_mul_ps(xy3, hi[2]);
+  }
+  // The cell's first probe (below 2^32: the volume holds fewer probes than that).
+  const __m256i base = _mm256_add_epi32(ci[0], _mm256_add_epi32(_mm256_mullo_epi32(ci[1], _mm256_set1_epi32(static_cast<int>(v.step[1]))),
+                                                                 _mm256_mullo_epi32(ci[2], _mm256_set1_epi32(static_cast<int>(v.step[2])))));
+  alignas(32) std::uint32_t base_at[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(base_at), base);
+
+  __m256 weight = f, k = f;
+  unsigned ok = located;
+  if (!v.all_valid) {
+    // The cell masks of the located lanes (the others read nothing and count as all valid).
+    alignas(32) std::int32_t mask_at[8];
+    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + base_at[j]] : 0xff;
+    const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask_at));
+    // Invalid corners weigh 0; the sum in corner order, as interpolate_box adds them.
+    __m256 sum = zero;
+    for (int c = 0; c < 8; ++c) {
+      const __m256i bit = _mm256_and_si256(mask, _mm256_set1_epi32(1 << c));
+      corner[c] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(bit, _mm256_setzero_si256())), corner[c]);
+      sum = _mm256_add_ps(sum, corner[c]);
+    }
+    const __m256 vs = _mm256_mul_ps(sum, _mm256_set1_ps(inv_validity_fade));
+    const __m256 w_part = _mm256_mul_ps(f, _mm256_blendv_ps(one, vs, _mm256_cmp_ps(vs, one, _CMP_LT_OQ)));
+    const __m256 k_part = _mm256_div_ps(w_part, sum);
+    // All 8 valid: w = k = f (the corners are unchanged by the full mask).
+    const __m256 full = _mm256_castsi256_ps(_mm256_cmpeq_epi32(mask, _mm256_set1_epi32(0xff)));
+    weight = _mm256_blendv_ps(w_part, f, full);
+    k = _mm256_blendv_ps(k_part, f, full);
+    const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(weight, zero, _CMP_GT_OQ));
+    ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
+  }
+  // find_layer_avx2's flush of a one-volume layer: scale 1, cover = min(1, w), weights corner *
+  // (scale k), the global probe with 1 (1 - cover).
+  const __m256 cover = _mm256_blendv_ps(one, weight, _mm256_cmp_ps(weight, one, _CMP_LT_OQ));
+  const __m256 global_scale = _mm256_mul_ps(one, _mm256_sub_ps(one, cover));
+  const __m256 sk = _mm256_mul_ps(one, k);
+  for (int c = 0; c < 8; ++c) corner[c] = _mm256_mul_ps(corner[c], sk);
+  transpose8(corner);
+  alignas(32) float fade_at[8], global_at[8];
+  _mm256_store_ps(fade_at, f);
+  _mm256_store_ps(global_at, global_scale);
+  for (unsigned j = 0; j < 8; ++j) {
+    if (!((ok >> j) & 1u)) continue;
+    LayerHit& h = hits[j];
+    _mm256_storeu_ps(h.w[0], corner[j]);
+    h.base[0] = v.probes + std::size_t{base_at[j]} * 27;
+    h.offsets[0] = v.corner_offset;
+    h.volume[0] = volume;
+    h.fade[0] = fade_at[j];
+    h.count = 1;
+    h.global = global;
+    h.global_scale = global_at[j];
+  }
+  return ok;
+}
+
 }  // namespace probekit::detail

@@ -80,4 +80,18 @@ bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidate
                      LayerHit* hit);
 void finish_layer_avx2(const LayerHit& hit, float* out);
 
+// find_layer_avx2 for 8 points at once (structure of arrays: lane j is point j), for points
+// whose only lookup candidate is the one volume v (its index: volume): the box transform, fade,
+// grid cell, fractional position, corner weights with the validity renormalisation and the
+// global term, each one 8-lane operation doing what find_layer_avx2 does for one point, in the
+// same order, so each lane's bits are that call's. x, y, z: 8 readable floats each (lanes the
+// caller does not use may hold anything finite or not; no memory is read for a lane that is not
+// inside v). Returns the lanes (bit j) for which find_layer_avx2 would return true, with hits[j]
+// filled as it would fill it (count 1); *outside gets the lanes not strictly inside v or of
+// fade 0 (their lookup is the global probe alone). Lanes in neither set (inside, but every probe
+// of the cell invalid) need the general rule. The world has no overrides (the caller checks).
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
+                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
+                               unsigned* outside);
+
 }  // namespace probekit::detail

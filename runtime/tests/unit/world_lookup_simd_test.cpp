@@ -157,5 +157,99 @@ TEST(WorldLookupSimd, InvalidCellsAndOverlapsFallBackCorrectly) {
   }
 }
 
+// sample_batch decides groups of 8 points whose only candidate is the same volume in one 8-lane
+// pass (find_one_volume8_avx2). Runs of points fully inside one lone volume, runs straddling its
+// faces and fade region (some lanes outside: the global probe), runs in a volume with invalid
+// probes and all-invalid cells, runs mixing lone and overlapping volumes, and batches of every
+// length and start (tail groups under 8): each result must be sample()'s and explain()'s bits.
+TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
+  Rng rng(70);
+  ProbeWorld w;
+  w.global_probe = test::random_probe(rng);
+  w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
+  w.settings.global_environment_map = 1;
+  // 0: lone, rotated, all valid. 1: lone, with holes (a whole corner of invalid probes, so some
+  // cells have none valid). 2, 3: overlapping pair. 4: lone volume of density 1 on one axis.
+  const OrientedBox boxes[] = {{{-60, 0, 0}, rng.rotation(), {8, 3, 6}},
+                               {{0, 0, 0}, rng.rotation(), {7, 4, 5}},
+                               {{60, 0, 0}, rng.rotation(), {6, 5, 4}},
+                               {{63, 1, 1}, rng.rotation(), {5, 4, 6}},
+                               {{0, 0, 60}, rng.rotation(), {6, 2, 6}}};
+  const ProbeGridDims dims[] = {{5, 3, 4}, {4, 4, 3}, {3, 3, 3}, {4, 2, 3}, {4, 1, 3}};
+  for (int k = 0; k < 5; ++k) {
+    ProbeVolume v = make_probe_volume(boxes[k], dims[k], boxes[k].half_extents * rng.uniform(0.1f, 0.5f));
+    for (auto& p : v.probes) p = test::random_probe(rng, -0.5f, 2.0f);
+    if (k == 1) {
+      for (std::size_t b = 0; b < v.validity.size(); ++b) v.validity[b] = (b < 20 || rng.next() % 4 == 0) ? 0 : 1;
+    }
+    if (k == 3) v.priority = 1;
+    v.environment_map = k % 3 == 0 ? kNoEnvironmentMap : static_cast<std::int32_t>(k % 2);
+    w.volumes.push_back(std::move(v));
+  }
+  ASSERT_TRUE(validate_world(w).ok());
+  const WorldLookup fast = build_lookup(w, true);
+  const WorldLookup portable = build_lookup(w, false);
+
+  // Local coordinates in [-lim, lim] of volume k: well inside (lim < 1) or across the faces.
+  auto in_volume = [&](int k, float lim) {
+    const Vec3 l = rng.vec(-lim, lim);
+    const OrientedBox& b = w.volumes[static_cast<std::size_t>(k)].box;
+    return local_to_world(b, {l.x * b.half_extents.x, l.y * b.half_extents.y, l.z * b.half_extents.z});
+  };
+  std::vector<Vec3> pts;
+  for (int run = 0; run < 400; ++run) {
+    const int kind = run % 6;
+    for (int j = 0; j < 8; ++j) {
+      switch (kind) {
+        case 0: pts.push_back(in_volume(0, 0.95f)); break;                     // one volume, inside
+        case 1: pts.push_back(in_volume(run % 2 ? 0 : 4, 1.15f)); break;       // straddling faces and fades
+        case 2: pts.push_back(in_volume(1, 1.1f)); break;                      // holes, empty cells
+        case 3: pts.push_back(in_volume(static_cast<int>(rng.next() % 5), 1.1f)); break;  // mixed
+        case 4: pts.push_back(in_volume(j < 5 ? 0 : 2, 1.0f)); break;          // a lone and an overlapped volume
+        default: pts.push_back(in_volume(4, 0.9f)); break;                     // the flat volume
+      }
+    }
+  }
+  // The lone volumes' points must meet the one-candidate case (else the test proves nothing).
+  std::size_t one_candidate = 0;
+  for (const Vec3& p : pts) one_candidate += fast.index().candidates(p).size() == 1 ? 1 : 0;
+  EXPECT_GT(one_candidate, pts.size() / 2);
+
+  std::vector<LightingSample> expect(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    expect[k] = fast.sample(pts[k]);
+    const SampleBreakdown e = fast.explain(pts[k]);
+    ASSERT_EQ(e.sample.sh, expect[k].sh) << k;
+    ASSERT_EQ(e.sample.environment, expect[k].environment) << k;
+  }
+  // The whole list, then sub-batches of every length 1..19 from shifting starts.
+  for (const WorldLookup* lk : {&fast, &portable}) {
+    const bool simd = lk == &fast;
+    std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
+    std::vector<EnvBlend> env(pts.size());
+    lk->sample_batch(pts, sh, env);
+    lk->sample_batch(pts, sh_only);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const LightingSample s = simd ? expect[k] : lk->sample(pts[k]);
+      ASSERT_EQ(sh[k], s.sh) << k;
+      ASSERT_EQ(env[k], s.environment) << k;
+      ASSERT_EQ(sh_only[k], s.sh) << k;
+    }
+    std::size_t start = 0;
+    for (std::size_t len = 1; start + len <= pts.size(); len = len % 19 + 1) {
+      const std::span<const Vec3> part(pts.data() + start, len);
+      lk->sample_batch(part, std::span<RadianceSh>(sh.data(), len), std::span<EnvBlend>(env.data(), len));
+      lk->sample_batch(part, std::span<RadianceSh>(sh_only.data(), len));
+      for (std::size_t j = 0; j < len; ++j) {
+        const LightingSample s = simd ? expect[start + j] : lk->sample(pts[start + j]);
+        ASSERT_EQ(sh[j], s.sh) << start + j;
+        ASSERT_EQ(env[j], s.environment) << start + j;
+        ASSERT_EQ(sh_only[j], s.sh) << start + j;
+      }
+      start += len + len / 3;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace probekit
