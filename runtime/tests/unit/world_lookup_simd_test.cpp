@@ -183,7 +183,9 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
       for (std::size_t b = 0; b < v.validity.size(); ++b) v.validity[b] = (b < 20 || rng.next() % 4 == 0) ? 0 : 1;
     }
     if (k == 3) v.priority = 1;
-    v.environment_map = k % 3 == 0 ? kNoEnvironmentMap : static_cast<std::int32_t>(k % 2);
+    // Volume 1's map differs from the global one: its empty cells still switch the map.
+    const std::int32_t maps[] = {kNoEnvironmentMap, 0, 1, 0, 1};
+    v.environment_map = maps[k];
     w.volumes.push_back(std::move(v));
   }
   ASSERT_TRUE(validate_world(w).ok());
