@@ -168,8 +168,8 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
   w.global_probe = test::random_probe(rng);
   w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
   w.settings.global_environment_map = 1;
-  // 0: lone, rotated, all valid. 1: lone, with holes (a whole corner of invalid probes, so some
-  // cells have none valid). 2, 3: overlapping pair. 4: lone volume of density 1 on one axis.
+  // 0: lone, rotated, all valid. 1: lone, with holes (its two lowest probe layers invalid, so a
+  // third of its cells have none valid). 2, 3: overlapping pair. 4: lone volume of density 1 on one axis.
   const OrientedBox boxes[] = {{{-60, 0, 0}, rng.rotation(), {8, 3, 6}},
                                {{0, 0, 0}, rng.rotation(), {7, 4, 5}},
                                {{60, 0, 0}, rng.rotation(), {6, 5, 4}},
@@ -180,7 +180,7 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
     ProbeVolume v = make_probe_volume(boxes[k], dims[k], boxes[k].half_extents * rng.uniform(0.1f, 0.5f));
     for (auto& p : v.probes) p = test::random_probe(rng, -0.5f, 2.0f);
     if (k == 1) {
-      for (std::size_t b = 0; b < v.validity.size(); ++b) v.validity[b] = (b < 20 || rng.next() % 4 == 0) ? 0 : 1;
+      for (std::size_t b = 0; b < v.validity.size(); ++b) v.validity[b] = (b < 32 || rng.next() % 4 == 0) ? 0 : 1;
     }
     if (k == 3) v.priority = 1;
     // Volume 1's map differs from the global one: its empty cells still switch the map.
