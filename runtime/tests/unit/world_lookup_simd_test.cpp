@@ -168,8 +168,9 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
   w.global_probe = test::random_probe(rng);
   w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
   w.settings.global_environment_map = 1;
-  // 0: lone, rotated, all valid. 1: lone, with holes (its two lowest probe layers invalid, so a
-  // third of its cells have none valid). 2, 3: overlapping pair. 4: lone volume of density 1 on one axis.
+  // 0: lone, rotated, all valid. 1: lone, with holes (its two lowest probe layers invalid, so
+  // the cells of its lowest layer have none valid). 2, 3: an overlapping pair. 4: lone, of
+  // density 1 on one axis.
   const OrientedBox boxes[] = {{{-60, 0, 0}, rng.rotation(), {8, 3, 6}},
                                {{0, 0, 0}, rng.rotation(), {7, 4, 5}},
                                {{60, 0, 0}, rng.rotation(), {6, 5, 4}},
