@@ -100,7 +100,7 @@ void draw_text(io::ImageRgb8& image, int x, int y, std::string_view text, Rgb8 c
     const int left = x + static_cast<int>(k) * kGlyphAdvance * scale;
     for (int row = 0; row < kGlyphHeight; ++row) {
       for (int col = 0; col < kGlyphWidth; ++col) {
-        if (((g->rows[static_cast<std::size_t>(row)] >> (kGlyphWidth - 1 - col)) & 1u) == 0) continue;
+        if (((static_cast<unsigned>(g->rows[static_cast<std::size_t>(row)]) >> (kGlyphWidth - 1 - col)) & 1u) == 0) continue;
         for (int dy = 0; dy < scale; ++dy) {
           for (int dx = 0; dx < scale; ++dx) put(image, left + col * scale + dx, y + row * scale + dy, colour);
         }
