@@ -550,69 +550,101 @@ struct WorldLookupImpl {
   // Many points: in groups, first every point's top-layer decision and weights, then every
   // point's sums, so the probe reads of a group are independent of the decisions still in flight
   // and overlap. (Software prefetches of the probes were measured and cost more than they saved:
-  // docs/benchmarks.md, "Probe world".) Points the top-layer pass declines take the usual paths.
-  // Same bits as compute() point by point.
+  // docs/benchmarks.md, "Probe world".) Groups are formed from points sorted by candidate list,
+  // so groups of one index cell are decided 8 lanes at a time (find_one_volume8_avx2 where the
+  // cell lists one volume, shared_list where it lists several). Points the top-layer pass
+  // declines take the usual paths. Same bits as compute() point by point. Uses about 24 KiB of
+  // stack and allocates nothing.
   template <bool kEnv>
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
     const std::size_t n = positions.size();
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     if (lk.use_avx2_ && !lk.any_overrides_) {
       constexpr std::size_t kGroup = 8;
+      // Points are taken in chunks and, within a chunk, in the order of their candidate lists
+      // (a counting sort on a hash of the list's address: points of one index cell end up next
+      // to each other, whatever order the caller passes them in), so that groups of 8 mostly
+      // share a list and go through the 8-lane passes. Each point's result depends only on its
+      // own position, so the order changes no bits; collisions of the hash only make groups
+      // mixed (slower, never wrong).
+      constexpr std::size_t kChunk = 1024;
+      constexpr std::size_t kBuckets = 1024;
+      std::span<const std::uint32_t> chunk_cand[kChunk];
+      std::uint16_t order[kChunk];
+      std::uint16_t bucket_of[kChunk];
+      std::uint32_t bucket_start[kBuckets + 1];
       detail::LayerHit hits[kGroup];
       std::span<const std::uint32_t> cand[kGroup];
+      std::size_t at[kGroup];
       alignas(32) float xs[kGroup], ys[kGroup], zs[kGroup];
       const float* global = floats(&lk.world_->global_probe);
-      for (std::size_t start = 0; start < n; start += kGroup) {
-        const std::size_t m = std::min(kGroup, n - start);
-        // The lanes whose only candidate is one volume (that of the first such point) are
-        // decided together, 8 lanes at a time; the rest point by point. Unused lanes of a tail
-        // group repeat its last point and are ignored.
-        std::uint32_t shared = 0;
-        unsigned soa = 0;
-        for (std::size_t j = 0; j < kGroup; ++j) {
-          const Vec3& p = positions[start + std::min(j, m - 1)];
-          xs[j] = p.x;
-          ys[j] = p.y;
-          zs[j] = p.z;
-          if (j >= m) continue;
-          cand[j] = lk.index_.candidates(p);
-          if (cand[j].size() != 1) continue;
-          if (soa == 0) shared = cand[j][0];
-          if (cand[j][0] == shared) soa |= 1u << j;
+      for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
+        const std::size_t cn = std::min(kChunk, n - chunk);
+        std::fill(bucket_start, bucket_start + kBuckets + 1, 0u);
+        for (std::size_t i = 0; i < cn; ++i) {
+          chunk_cand[i] = lk.index_.candidates(positions[chunk + i]);
+          // The list's first entry index (4-byte entries), modulo the bucket count.
+          const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) % kBuckets);
+          bucket_of[i] = b;
+          ++bucket_start[b + 1];
         }
-        unsigned found = 0;
-        unsigned outside = 0;
-        // (One lane alone is cheaper through the point-by-point pass.)
-        if (std::popcount(soa) >= 2) {
-          found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
-                                                lk.cell_valid_.data(), global, hits, &outside) &
-                  soa;
-          outside &= soa;
-        } else {
-          soa = 0;
-        }
-        for (std::size_t j = 0; j < m; ++j) {
-          if ((soa >> j) & 1u) continue;
-          const std::span<const std::uint32_t> c = cand[j];
-          if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
-                                      lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
-            found |= 1u << j;
+        for (std::size_t b = 0; b < kBuckets; ++b) bucket_start[b + 1] += bucket_start[b];
+        for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+        for (std::size_t start = 0; start < cn; start += kGroup) {
+          const std::size_t m = std::min(kGroup, cn - start);
+          // The lanes whose only candidate is one volume (that of the first such point) are
+          // decided together, 8 lanes at a time; the rest point by point. Unused lanes of a tail
+          // group repeat its last point and are ignored.
+          std::uint32_t shared = 0;
+          unsigned soa = 0;
+          for (std::size_t j = 0; j < kGroup; ++j) {
+            const std::size_t i = order[start + std::min(j, m - 1)];
+            const Vec3& p = positions[chunk + i];
+            xs[j] = p.x;
+            ys[j] = p.y;
+            zs[j] = p.z;
+            if (j >= m) continue;
+            at[j] = chunk + i;
+            cand[j] = chunk_cand[i];
+            if (cand[j].size() != 1) continue;
+            if (soa == 0) shared = cand[j][0];
+            if (cand[j][0] == shared) soa |= 1u << j;
           }
-        }
-        for (std::size_t j = 0; j < m; ++j) {
-          const std::size_t k = start + j;
-          float* out = floats(&sh[k]);
-          EnvBlend* e = kEnv ? &env[k] : nullptr;
-          if ((found >> j) & 1u) {
-            detail::finish_layer_avx2(hits[j], out);
-            if constexpr (kEnv) layer_env(lk, hits[j], e);
-            continue;
+          unsigned found = 0;
+          unsigned outside = 0;
+          // (One lane alone is cheaper through the point-by-point pass.)
+          if (std::popcount(soa) >= 2) {
+            found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
+                                                  lk.cell_valid_.data(), global, hits, &outside) &
+                    soa;
+            outside &= soa;
+          } else {
+            soa = 0;
+            if (m >= 2) soa = shared_list(lk, cand, m, xs, ys, zs, global, hits, found, outside);
           }
-          if ((outside >> j) & 1u) {
-            global_only<kEnv>(lk, out, e);
-            continue;
+          for (std::size_t j = 0; j < m; ++j) {
+            if ((soa >> j) & 1u) continue;
+            const std::span<const std::uint32_t> c = cand[j];
+            if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
+                                        lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
+              found |= 1u << j;
+            }
           }
-          if (!fast_path<kEnv>(lk, cand[j], positions[k], out, e)) general<kEnv>(lk, cand[j], positions[k], out, e);
+          for (std::size_t j = 0; j < m; ++j) {
+            const std::size_t k = at[j];
+            float* out = floats(&sh[k]);
+            EnvBlend* e = kEnv ? &env[k] : nullptr;
+            if ((found >> j) & 1u) {
+              detail::finish_layer_avx2(hits[j], out);
+              if constexpr (kEnv) layer_env(lk, hits[j], e);
+              continue;
+            }
+            if ((outside >> j) & 1u) {
+              global_only<kEnv>(lk, out, e);
+              continue;
+            }
+            if (!fast_path<kEnv>(lk, cand[j], positions[k], out, e)) general<kEnv>(lk, cand[j], positions[k], out, e);
+          }
         }
       }
       return;
@@ -622,6 +654,51 @@ struct WorldLookupImpl {
       compute<kEnv>(lk, lk.index_.candidates(positions[k]), positions[k], floats(&sh[k]), kEnv ? &env[k] : nullptr);
     }
   }
+
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+  // batch() for a group of m points (lanes 0..m-1 of xs, ys, zs) that all share one candidate
+  // list of 2..kMaxSharedList volumes (they lie in one index cell: the common case along a track,
+  // where neighbouring road volumes overlap at their fades, for objects passed in spatial order).
+  // Each candidate's box is tested on all 8 lanes at once (locate8_avx2). A lane that no
+  // candidate contains is the global probe alone (*outside); a lane that exactly one candidate v
+  // contains is decided as if v were its only candidate: find_layer_avx2 skips the candidates that
+  // do not contain the point and finds nothing beneath v, so the bits are the same, and
+  // find_one_volume8_avx2 reproduces them for the lanes v owns (taken where v owns two or more
+  // lanes). Returns the lanes it settled (found, outside, or owned but declined by the kernel,
+  // which then take fast_path/general like any declined lane); the others, in two or more
+  // volumes, go point by point.
+  static unsigned shared_list(const WorldLookup& lk, const std::span<const std::uint32_t>* cand, std::size_t m,
+                              const float* xs, const float* ys, const float* zs, const float* global,
+                              detail::LayerHit* hits, unsigned& found, unsigned& outside) {
+    constexpr std::size_t kMaxSharedList = 8;
+    const std::uint32_t* list = cand[0].data();
+    const std::size_t count = cand[0].size();
+    if (count < 2 || count > kMaxSharedList) return 0;
+    for (std::size_t j = 1; j < m; ++j) {
+      if (cand[j].data() != list || cand[j].size() != count) return 0;
+    }
+    const unsigned lanes = (1u << m) - 1u;
+    unsigned in[kMaxSharedList];
+    unsigned once = 0, twice = 0;  // lanes inside at least one, at least two candidates
+    for (std::size_t q = 0; q < count; ++q) {
+      in[q] = detail::locate8_avx2(lk.prepared_[list[q]], xs, ys, zs) & lanes;
+      twice |= once & in[q];
+      once |= in[q];
+    }
+    unsigned settled = lanes & ~once;
+    outside |= settled;
+    for (std::size_t q = 0; q < count; ++q) {
+      const unsigned own = in[q] & ~twice;
+      if (std::popcount(own) < 2) continue;
+      unsigned unused = 0;
+      found |= detail::find_one_volume8_avx2(lk.prepared_[list[q]], list[q], xs, ys, zs, lk.inv_validity_fade_,
+                                             lk.cell_valid_.data(), global, hits, &unused) &
+               own;
+      settled |= own;
+    }
+    return settled;
+  }
+#endif
 
   template <bool kEnv>
   PROBEKIT_NOINLINE static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,

@@ -256,19 +256,17 @@ inline void transpose8(__m256 r[8]) {
   r[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
 }
 
-}  // namespace
-
-unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
-                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
-                               unsigned* outside) {
+// locate_box() for 8 points at once (lane j: point j), per axis a (its lane a, here a register
+// of 8 points): the unit coordinates u, the fade f, and the lanes strictly inside the box with
+// a fade above 0. The pad lane locate_box also computes is 0 for a finite point, giving a fade
+// factor of exactly 1; for a point with an infinite or NaN coordinate every axis is infinite or
+// NaN as well, so the inside test already fails without it.
+[[gnu::always_inline]] inline unsigned locate8(const LookupVolume& v, const float* x, const float* y, const float* z,
+                                               __m256* u, __m256& f) {
   const __m256 px = _mm256_loadu_ps(x), py = _mm256_loadu_ps(y), pz = _mm256_loadu_ps(z);
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f), three = _mm256_set1_ps(3.0f);
-  // locate_box() per axis a (its lane a, here a register of 8 points). The pad lane it also
-  // computes is 0 for a finite point, giving a fade factor of exactly 1; for a point with an
-  // infinite or NaN coordinate every axis is infinite or NaN as well, so the inside test below
-  // already fails without it.
-  __m256 u[3], s[3];
+  __m256 s[3];
   __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
   for (int a = 0; a < 3; ++a) {
     u[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
@@ -279,8 +277,25 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
     s[a] = _mm256_mul_ps(_mm256_mul_ps(t, t), _mm256_sub_ps(three, _mm256_add_ps(t, t)));
   }
   // locate_box's (s0 s1) (s2 s3) with s3 = 1: s2 s3 is s2 exactly.
-  const __m256 f = _mm256_mul_ps(_mm256_mul_ps(s[0], s[1]), s[2]);
-  const unsigned located = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(inside, _mm256_cmp_ps(f, zero, _CMP_GT_OQ))));
+  f = _mm256_mul_ps(_mm256_mul_ps(s[0], s[1]), s[2]);
+  return static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(inside, _mm256_cmp_ps(f, zero, _CMP_GT_OQ))));
+}
+
+}  // namespace
+
+unsigned locate8_avx2(const LookupVolume& v, const float* x, const float* y, const float* z) {
+  __m256 u[3];
+  __m256 f;
+  return locate8(v, x, y, z, u, f);
+}
+
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
+                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
+                               unsigned* outside) {
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  __m256 u[3];
+  __m256 f;
+  const unsigned located = locate8(v, x, y, z, u, f);
   *outside = ~located & 0xffu;
   if (located == 0) return 0;
 

@@ -94,4 +94,9 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
                                unsigned* outside);
 
+// The lanes (bit j) whose point (x[j], y[j], z[j]) find_layer_avx2 would find inside v: strictly
+// inside the box with a fade above 0, by the same operations as find_one_volume8_avx2's (and
+// locate_box's) test. Reads 8 floats from each of x, y, z and nothing else.
+unsigned locate8_avx2(const LookupVolume& v, const float* x, const float* y, const float* z);
+
 }  // namespace probekit::detail

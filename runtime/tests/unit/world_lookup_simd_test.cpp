@@ -254,5 +254,98 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
   }
 }
 
+// sample_batch sorts each chunk of points by candidate list and decides groups of 8 that share a
+// list of several volumes with one 8-lane box test per candidate: a lane inside exactly one of
+// them goes through that volume's 8-lane pass, a lane inside none is the global probe, the rest
+// go point by point. A chain of overlapping, rotated volumes (a road: neighbours overlap at their
+// fades, so index cells list two or three volumes while most points lie in one), some with
+// holes and empty cells, higher-priority detail volumes on top, points in random order across
+// chunk boundaries: each result must be sample()'s and explain()'s bits.
+TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
+  Rng rng(71);
+  ProbeWorld w;
+  w.global_probe = test::random_probe(rng);
+  w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
+  w.settings.global_environment_map = 1;
+  constexpr int kSegments = 12;
+  for (int k = 0; k < kSegments; ++k) {
+    const float a = 0.15f * static_cast<float>(k);
+    const OrientedBox box{{60.0f * std::sin(a), 0.0f, 60.0f * (1.0f - std::cos(a))}, quat_from_axis_angle({0, 1, 0}, -a),
+                          {6.0f, 3.0f, 5.0f}};
+    ProbeVolume v = make_probe_volume(box, {4, 2, 3}, {2.0f, 1.0f, 1.5f});
+    for (auto& p : v.probes) p = test::random_probe(rng, -0.5f, 2.0f);
+    if (k % 3 == 1) {
+      for (std::size_t b = 0; b < v.validity.size(); ++b) v.validity[b] = (b < 8 || rng.next() % 4 == 0) ? 0 : 1;
+    }
+    v.environment_map = (k / 4) % 2 == 0 ? 0 : kNoEnvironmentMap;
+    w.volumes.push_back(std::move(v));
+    if (k % 4 == 2) {
+      ProbeVolume d = make_probe_volume({box.centre, box.rotation, {2.0f, 1.5f, 2.0f}}, {2, 2, 2}, {0.5f, 0.5f, 0.5f});
+      for (auto& p : d.probes) p = test::random_probe(rng, -0.5f, 2.0f);
+      d.priority = 1;
+      w.volumes.push_back(std::move(d));
+    }
+  }
+  ASSERT_TRUE(validate_world(w).ok());
+  const WorldLookup fast = build_lookup(w, true);
+  const WorldLookup portable = build_lookup(w, false);
+
+  // Points along the chain, inside, across the faces and in the overlaps, shuffled.
+  std::vector<Vec3> pts;
+  for (int k = 0; k < 2600; ++k) {
+    const OrientedBox& b = w.volumes[rng.next() % w.volumes.size()].box;
+    const Vec3 l = rng.vec(-1.1f, 1.1f);
+    pts.push_back(local_to_world(b, {l.x * b.half_extents.x, l.y * b.half_extents.y, l.z * b.half_extents.z}));
+  }
+  // Clusters in one spot (as objects kept in spatial order are): many share a cell's list.
+  for (int k = 0; k < 80; ++k) {
+    const Vec3 c = pts[rng.next() % pts.size()];
+    for (int j = 0; j < 11; ++j) pts.push_back(c + rng.vec(-0.4f, 0.4f));
+  }
+  for (std::size_t k = pts.size() - 1; k > 0; --k) std::swap(pts[k], pts[rng.next() % (k + 1)]);
+  // The case this test is about must occur: a list of several volumes, exactly one containing
+  // the point (else it proves nothing).
+  std::size_t shared_one = 0;
+  for (const Vec3& p : pts) {
+    const auto c = fast.index().candidates(p);
+    if (c.size() < 2) continue;
+    std::size_t inside = 0;
+    for (const std::uint32_t v : c) {
+      const ProbeVolume& vol = w.volumes[v];
+      inside += volume_fade_weight(world_to_local(vol.box, p), vol.box.half_extents, vol.fade_distance) > 0.0f ? 1 : 0;
+    }
+    shared_one += inside == 1 ? 1 : 0;
+  }
+  EXPECT_GT(shared_one, pts.size() / 4);
+
+  for (const WorldLookup* lk : {&fast, &portable}) {
+    std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
+    std::vector<EnvBlend> env(pts.size());
+    lk->sample_batch(pts, sh, env);
+    lk->sample_batch(pts, sh_only);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const LightingSample s = lk->sample(pts[k]);
+      ASSERT_EQ(sh[k], s.sh) << k;
+      ASSERT_EQ(env[k], s.environment) << k;
+      ASSERT_EQ(sh_only[k], s.sh) << k;
+      if (lk == &fast && k % 7 == 0) {
+        const SampleBreakdown e = lk->explain(pts[k]);
+        ASSERT_EQ(e.sample.sh, s.sh) << k;
+        ASSERT_EQ(e.sample.environment, s.environment) << k;
+      }
+    }
+    // Short batches (tail groups, fewer points than a group).
+    for (std::size_t start = 0, len = 1; start + len <= 400; start += len, len = len % 13 + 1) {
+      const std::span<const Vec3> part(pts.data() + start, len);
+      lk->sample_batch(part, std::span<RadianceSh>(sh.data(), len), std::span<EnvBlend>(env.data(), len));
+      for (std::size_t j = 0; j < len; ++j) {
+        const LightingSample s = lk->sample(pts[start + j]);
+        ASSERT_EQ(sh[j], s.sh) << start + j;
+        ASSERT_EQ(env[j], s.environment) << start + j;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace probekit

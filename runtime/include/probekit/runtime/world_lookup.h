@@ -121,8 +121,11 @@ class WorldLookup {
   void sample_sh_to(const Vec3& p, RadianceSh& sh) const;
   // Many points at once: sh_out[k] (and env_out[k] when env_out is not empty) as sample_to /
   // sample_sh_to of positions[k], bit for bit, but faster per point: the points are taken in
-  // small groups, all decided before any is summed, so their probe reads overlap. sh_out.size() == positions.size(); env_out.size() is that or 0 (asserted).
-  // Allocates nothing. batch_lighting.h builds on it.
+  // small groups, all decided before any is summed, so their probe reads overlap; with AVX2 the
+  // groups are formed from points of the same index cell (each chunk of 1024 points is sorted by
+  // candidate list), so callers need not sort their objects. sh_out.size() == positions.size();
+  // env_out.size() is that or 0 (asserted). Allocates nothing (about 24 KiB of stack).
+  // batch_lighting.h builds on it.
   void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                     std::span<EnvBlend> env_out = {}) const;
   // The same result as sample(), bit for bit, from a loop over every volume instead of the index
