@@ -580,16 +580,28 @@ struct WorldLookupImpl {
       const float* global = floats(&lk.world_->global_probe);
       for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
         const std::size_t cn = std::min(kChunk, n - chunk);
-        std::fill(bucket_start, bucket_start + kBuckets + 1, 0u);
+        // No sort where every point of the chunk has the same list, or the same lone volume (the
+        // one-volume groups below already take any points of that volume together).
+        bool one_list = true;
         for (std::size_t i = 0; i < cn; ++i) {
-          chunk_cand[i] = lk.index_.candidates(positions[chunk + i]);
-          // The list's first entry index (4-byte entries), modulo the bucket count.
-          const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) % kBuckets);
-          bucket_of[i] = b;
-          ++bucket_start[b + 1];
+          const std::span<const std::uint32_t> c = lk.index_.candidates(positions[chunk + i]);
+          chunk_cand[i] = c;
+          one_list = one_list && (c.data() == chunk_cand[0].data() ||
+                                  (c.size() == 1 && chunk_cand[0].size() == 1 && c[0] == chunk_cand[0][0]));
         }
-        for (std::size_t b = 0; b < kBuckets; ++b) bucket_start[b + 1] += bucket_start[b];
-        for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+        if (one_list) {
+          for (std::size_t i = 0; i < cn; ++i) order[i] = static_cast<std::uint16_t>(i);
+        } else {
+          std::fill(bucket_start, bucket_start + kBuckets + 1, 0u);
+          for (std::size_t i = 0; i < cn; ++i) {
+            // The list's first entry index (4-byte entries), modulo the bucket count.
+            const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) % kBuckets);
+            bucket_of[i] = b;
+            ++bucket_start[b + 1];
+          }
+          for (std::size_t b = 0; b < kBuckets; ++b) bucket_start[b + 1] += bucket_start[b];
+          for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+        }
         for (std::size_t start = 0; start < cn; start += kGroup) {
           const std::size_t m = std::min(kGroup, cn - start);
           // The lanes whose only candidate is one volume (that of the first such point) are
