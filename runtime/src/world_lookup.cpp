@@ -568,7 +568,7 @@ struct WorldLookupImpl {
       // own position, so the order changes no bits; collisions of the hash only make groups
       // mixed (slower, never wrong).
       constexpr std::size_t kChunk = 1024;
-      constexpr std::size_t kBuckets = 1024;
+      constexpr std::size_t kBuckets = 1024;  // a power of two, and kChunk's
       std::span<const std::uint32_t> chunk_cand[kChunk];
       std::uint16_t order[kChunk];
       std::uint16_t bucket_of[kChunk];
@@ -592,14 +592,18 @@ struct WorldLookupImpl {
         if (one_list) {
           for (std::size_t i = 0; i < cn; ++i) order[i] = static_cast<std::uint16_t>(i);
         } else {
-          std::fill(bucket_start, bucket_start + kBuckets + 1, 0u);
+          // As many buckets as points (a power of two, at least 8), so a short batch (as
+          // light_vertices passes) does not pay for clearing a thousand.
+          const std::size_t buckets = std::clamp<std::size_t>(std::bit_ceil(cn), 8, kBuckets);
+          std::fill(bucket_start, bucket_start + buckets + 1, 0u);
           for (std::size_t i = 0; i < cn; ++i) {
             // The list's first entry index (4-byte entries), modulo the bucket count.
-            const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) % kBuckets);
+            const auto b =
+                static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) & (buckets - 1));
             bucket_of[i] = b;
             ++bucket_start[b + 1];
           }
-          for (std::size_t b = 0; b < kBuckets; ++b) bucket_start[b + 1] += bucket_start[b];
+          for (std::size_t b = 0; b < buckets; ++b) bucket_start[b + 1] += bucket_start[b];
           for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
         }
         for (std::size_t start = 0; start < cn; start += kGroup) {
