@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "sky_option.h"
 #include "probekit/bake/atlas.h"
@@ -53,13 +54,7 @@ struct BakeOptions {
   bool no_log = false;
   std::string atlas_dir;
   std::string encoding = "float32";
-  std::string sky = "auto";
-  float sky_intensity = 1.0f;
-  float sky_rotation = 0.0f;
-  float sun_elevation = 45.0f;
-  float sun_azimuth = 0.0f;
-  float turbidity = 3.0f;
-  float sun_illuminance = 100000.0f;
+  SkyOptions sky;
   std::string global = "sky";
   int face_size = bake::CaptureSettings{}.face_size;
   int samples = bake::CaptureSettings{}.samples_per_texel;
@@ -143,30 +138,8 @@ std::uint64_t parse_size(const std::string& text) {
   return static_cast<std::uint64_t>(value * scale);
 }
 
-Vec3 parse_point(const std::string& text, const std::string& what) {
-  Vec3 p;
-  std::stringstream in(text);
-  std::string part;
-  int n = 0;
-  while (std::getline(in, part, ',')) {
-    if (n == 3) throw UsageError(what + ": expected X,Y,Z");
-    try {
-      std::size_t used = 0;
-      p[n] = std::stof(part, &used);
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw UsageError(what + ": '" + part + "' is not a number");
-    }
-    ++n;
-  }
-  if (n != 3 || !is_finite(p)) throw UsageError(what + ": expected three finite numbers X,Y,Z");
-  return p;
-}
-
 ShEncoding parse_encoding(const std::string& name) {
-  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
-    if (name == sh_encoding_name(e)) return e;
-  }
+  if (const auto e = sh_encoding_from_name(name)) return *e;
   throw UsageError("--encoding: '" + name + "' (use float32, half or compact32)");
 }
 
@@ -276,15 +249,6 @@ class ProgressReporter {
   std::condition_variable wake_;
   bool done_ = false;
 };
-
-bake::Sky load_sky(const BakeOptions& o, const scene::Scene& scene) {
-  bake::AnalyticSkyParams p;
-  p.sun_elevation_degrees = o.sun_elevation;
-  p.sun_azimuth_degrees = o.sun_azimuth;
-  p.turbidity = o.turbidity;
-  p.sun_illuminance = o.sun_illuminance;
-  return load_sky_option(o.sky, o.sky_intensity, o.sky_rotation, p, scene);
-}
 
 bake::GlobalProbeSettings parse_global(const std::string& text) {
   bake::GlobalProbeSettings g;
@@ -497,7 +461,7 @@ int run_bake(const BakeOptions& o) {
     std::vector<scene::VolumeDescription> extra = value_or_throw(scene::read_volumes_json(o.volumes));
     inputs.volumes.insert(inputs.volumes.end(), extra.begin(), extra.end());
   }
-  inputs.sky = load_sky(o, scene);
+  inputs.sky = load_sky(o.sky, scene);
   if (inputs.volumes.empty()) {
     throw ToolError(o.scene, o.no_scene_volumes || o.volumes.empty()
                                  ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
@@ -679,23 +643,7 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-scene-volumes", o->no_scene_volumes, "ignore the volumes authored in the scene");
   cmd->add_flag("--lenient", o->lenient, "repair glTF specification violations with warnings instead of failing");
 
-  cmd->add_option("--sky", o->sky,
-                  "sky seen by rays that leave the scene: auto (default: the sky the glTF's scene extras describe, as "
-                  "probekit track writes, else none), none (black), analytic (Preetham sky and sun), or an environment "
-                  "image (.exr/.hdr, lat-long or cube)");
-  cmd->add_option("--sky-intensity", o->sky_intensity, "multiplies the sky's radiance (default 1)")
-      ->check(CLI::Range(0.0f, 1e9f));
-  cmd->add_option("--sky-rotation", o->sky_rotation, "turns an environment sky about +Y, degrees (default 0)")
-      ->check(CLI::Range(-3600.0f, 3600.0f));
-  cmd->add_option("--sun-elevation", o->sun_elevation, "analytic sky: sun above the horizon, degrees (default 45)")
-      ->check(CLI::Range(0.0f, 90.0f));
-  cmd->add_option("--sun-azimuth", o->sun_azimuth, "analytic sky: sun azimuth from -Z towards +X, degrees (default 0)")
-      ->check(CLI::Range(-3600.0f, 3600.0f));
-  cmd->add_option("--turbidity", o->turbidity, "analytic sky: haze, 1.7 (clear) to 10 (hazy) (default 3)")
-      ->check(CLI::Range(1.7f, 10.0f));
-  cmd->add_option("--sun-illuminance", o->sun_illuminance,
-                  "analytic sky: the sun's illuminance in lux, a directional light with shadows; 0: no sun (default 100000)")
-      ->check(CLI::Range(0.0f, 1e9f));
+  add_sky_options(*cmd, o->sky);
   cmd->add_option("--global", o->global,
                   "the global probe (lighting outside every volume): sky (default: the sky and the distant lights), "
                   "rig:FILE.json (an artist light rig: directional, ambient, hemisphere), or point:X,Y,Z (captured there)");

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
@@ -143,12 +144,6 @@ void run_project(const ProjectOptions& options) {
   } else {
     print_table(doc);
   }
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
 }
 
 // The SH to render: projected from an image, or read from a coefficients file. The content

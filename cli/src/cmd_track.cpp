@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/io/png.h"
 #include "probekit/runtime/file_io.h"
@@ -27,12 +28,6 @@ struct TrackOptions {
   std::string picture;
   int picture_size = 1024;
 };
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 void run_track(const TrackOptions& o) {
   if (lower_extension(o.glb) != ".glb") throw UsageError(o.glb + ": the track is written as binary glTF (use a .glb name)");

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "sky_option.h"
 #include "probekit/bake/bake.h"
@@ -37,13 +38,7 @@ namespace fs = std::filesystem;
 // What the scene was baked with: the verification's references must see the same light. The
 // options and defaults are those of probekit bake.
 struct LightOptions {
-  std::string sky = "auto";
-  float sky_intensity = 1.0f;
-  float sky_rotation = 0.0f;
-  float sun_elevation = 45.0f;
-  float sun_azimuth = 0.0f;
-  float turbidity = 3.0f;
-  float sun_illuminance = 100000.0f;
+  SkyOptions sky;
   unsigned bounces = bake::PathSettings{}.max_bounces;
   unsigned roulette = bake::PathSettings{}.russian_roulette_bounces;
   bool no_emitter_sampling = false;
@@ -53,14 +48,7 @@ struct LightOptions {
 };
 
 void add_light_options(CLI::App* cmd, LightOptions& o) {
-  cmd->add_option("--sky", o.sky,
-                  "the sky the world was baked with, as probekit bake: auto (default), none, analytic, or an environment image (.exr/.hdr)");
-  cmd->add_option("--sky-intensity", o.sky_intensity, "as probekit bake (default 1)");
-  cmd->add_option("--sky-rotation", o.sky_rotation, "as probekit bake, degrees (default 0)");
-  cmd->add_option("--sun-elevation", o.sun_elevation, "analytic sky, as probekit bake (default 45)");
-  cmd->add_option("--sun-azimuth", o.sun_azimuth, "analytic sky, as probekit bake (default 0)");
-  cmd->add_option("--turbidity", o.turbidity, "analytic sky, as probekit bake (default 3)");
-  cmd->add_option("--sun-illuminance", o.sun_illuminance, "analytic sky, as probekit bake (default 100000)");
+  add_sky_options(*cmd, o.sky);
   cmd->add_option("--bounces", o.bounces, "diffuse bounces of the reference, as the bake's (default 3)")
       ->check(CLI::Range(0u, bake::kMaxBounces));
   cmd->add_option("--roulette", o.roulette, "Russian roulette after this many bounces (default 3)")->check(CLI::Range(1u, 1000u));
@@ -69,15 +57,6 @@ void add_light_options(CLI::App* cmd, LightOptions& o) {
                 "the world was baked with --indirect-only: leave the punctual lights' direct light out of the references");
   cmd->add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
   cmd->add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
-}
-
-bake::Sky load_sky(const LightOptions& o, const scene::Scene& scene) {
-  bake::AnalyticSkyParams p;
-  p.sun_elevation_degrees = o.sun_elevation;
-  p.sun_azimuth_degrees = o.sun_azimuth;
-  p.turbidity = o.turbidity;
-  p.sun_illuminance = o.sun_illuminance;
-  return load_sky_option(o.sky, o.sky_intensity, o.sky_rotation, p, scene);
 }
 
 // A world from .json (by extension) or .probes (anything else: the reader names what is wrong).
@@ -107,28 +86,8 @@ std::unique_ptr<Loaded> load(const std::string& scene_path, const std::string& w
   ps.max_bounces = o.bounces;
   ps.russian_roulette_bounces = o.roulette;
   ps.sample_emitters = !o.no_emitter_sampling;
-  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o, out->scene), ps));
+  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.sky, out->scene), ps));
   return out;
-}
-
-Vec3 parse_point(const std::string& text, const std::string& what) {
-  Vec3 p;
-  std::stringstream in(text);
-  std::string part;
-  int n = 0;
-  while (std::getline(in, part, ',')) {
-    if (n == 3) throw UsageError(what + ": expected X,Y,Z");
-    try {
-      std::size_t used = 0;
-      p[n] = std::stof(part, &used);
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw UsageError(what + ": '" + part + "' is not a number");
-    }
-    ++n;
-  }
-  if (n != 3) throw UsageError(what + ": expected X,Y,Z");
-  return p;
 }
 
 void require_png(const std::string& path, const std::string& option) {
@@ -258,7 +217,7 @@ void run_envmap(EnvMapOptions& o) {
   ps.max_bounces = o.light.bounces;
   ps.russian_roulette_bounces = o.light.roulette;
   ps.sample_emitters = !o.light.no_emitter_sampling;
-  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.light, out->scene), ps));
+  out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.light.sky, out->scene), ps));
   bake::RayCounts rays;
   const io::EnvironmentImage cube = bake::capture_radiance_cube(out->traced->paths(), at, o.settings.face_size,
                                                                 o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);

@@ -37,13 +37,6 @@ WorldFormat format_of(const std::string& path) {
   throw UsageError(path + ": unknown world file extension '" + ext + "' (use .json or .probes)");
 }
 
-std::optional<ShEncoding> parse_encoding(const std::string& name) {
-  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
-    if (name == sh_encoding_name(e)) return e;
-  }
-  return std::nullopt;
-}
-
 // A world and what its file said about itself.
 struct LoadedWorld {
   ProbeWorld world;
@@ -85,7 +78,7 @@ void run_convert(const ConvertOptions& o) {
   const WorldFormat out_format = format_of(o.output);
   std::optional<ShEncoding> encoding;
   if (!o.encoding.empty()) {
-    encoding = parse_encoding(o.encoding);
+    encoding = sh_encoding_from_name(o.encoding);
     if (!encoding) throw UsageError("--encoding must be float32, half or compact32");
     if (out_format != WorldFormat::probes) throw UsageError("--encoding applies to .probes output only");
   }

@@ -1,4 +1,4 @@
-// The shared --sky option (sky_option.h).
+// The shared sky options (sky_option.h).
 #include "sky_option.h"
 
 #include <utility>
@@ -9,21 +9,40 @@
 
 namespace probekit::cli {
 
-bake::Sky load_sky_option(const std::string& sky, float intensity, float rotation_degrees,
-                          const bake::AnalyticSkyParams& analytic, const scene::Scene& scene) {
-  if (sky == "auto") {
+void add_sky_options(CLI::App& cmd, SkyOptions& o) {
+  cmd.add_option("--sky", o.sky,
+                 "sky seen by rays that leave the scene: auto (default: the sky the glTF's scene extras describe, as "
+                 "probekit track writes, else none), none (black), analytic (Preetham sky and sun), or an environment "
+                 "image (.exr/.hdr, lat-long or cube)");
+  cmd.add_option("--sky-intensity", o.intensity, "multiplies the sky's radiance (default 1)")->check(CLI::Range(0.0f, 1e9f));
+  cmd.add_option("--sky-rotation", o.rotation_degrees, "turns an environment sky about +Y, degrees (default 0)")
+      ->check(CLI::Range(-3600.0f, 3600.0f));
+  cmd.add_option("--sun-elevation", o.analytic.sun_elevation_degrees,
+                 "analytic sky: sun above the horizon, degrees (default 45)")
+      ->check(CLI::Range(0.0f, 90.0f));
+  cmd.add_option("--sun-azimuth", o.analytic.sun_azimuth_degrees,
+                 "analytic sky: sun azimuth from -Z towards +X, degrees (default 0)")
+      ->check(CLI::Range(-3600.0f, 3600.0f));
+  cmd.add_option("--turbidity", o.analytic.turbidity, "analytic sky: haze, 1.7 (clear) to 10 (hazy) (default 3)")
+      ->check(CLI::Range(1.7f, 10.0f));
+  cmd.add_option("--sun-illuminance", o.analytic.sun_illuminance,
+                 "analytic sky: the sun's illuminance in lux, a directional light with shadows; 0: no sun (default 100000)")
+      ->check(CLI::Range(0.0f, 1e9f));
+}
+
+bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene) {
+  if (o.sky == "auto") {
     if (!scene.sky) return bake::Sky{};
-    return bake::hemisphere_sky(scene.sky->sky_radiance * intensity, scene.sky->ground_radiance * intensity,
-                                "the scene's probekit_sky (two-colour hemisphere)");
+    return bake::scene_sky({scene.sky->sky_radiance * o.intensity, scene.sky->ground_radiance * o.intensity});
   }
-  if (sky == "none") return bake::Sky{};
-  if (sky == "analytic") {
-    bake::AnalyticSkyParams p = analytic;
-    p.sky_intensity = intensity;
+  if (o.sky == "none") return bake::Sky{};
+  if (o.sky == "analytic") {
+    bake::AnalyticSkyParams p = o.analytic;
+    p.sky_intensity = o.intensity;
     return value_or_throw(bake::Sky::analytic(p));
   }
-  io::EnvironmentFile file = value_or_throw(io::read_environment(sky));
-  return value_or_throw(bake::Sky::environment(std::move(file.environment), intensity, rotation_degrees, sky));
+  io::EnvironmentFile file = value_or_throw(io::read_environment(o.sky));
+  return value_or_throw(bake::Sky::environment(std::move(file.environment), o.intensity, o.rotation_degrees, o.sky));
 }
 
 }  // namespace probekit::cli

@@ -1,6 +1,9 @@
-// The --sky option shared by probekit bake, verify, preview and envmap, so that the tools that
-// work after a bake see the light the bake saw with the same arguments.
+// The sky options shared by probekit bake, verify, preview and envmap (one set of names,
+// defaults, ranges and help texts), so that the tools that work after a bake see the light the
+// bake saw when given the same arguments.
 #pragma once
+
+#include <CLI/CLI.hpp>
 
 #include <string>
 
@@ -9,11 +12,21 @@
 
 namespace probekit::cli {
 
-// sky: "auto" (the scene's extras.probekit_sky when it has one, else none), "none" (black),
-// "analytic" (Preetham sky and sun from `analytic`), or the path of an environment image
-// (.exr/.hdr, lat-long or cube), scaled by intensity and turned by rotation_degrees about +Y.
-// intensity also scales the auto sky. Throws ToolError for an unreadable image.
-bake::Sky load_sky_option(const std::string& sky, float intensity, float rotation_degrees,
-                          const bake::AnalyticSkyParams& analytic, const scene::Scene& scene);
+struct SkyOptions {
+  // "auto" (the scene's extras.probekit_sky when it has one, else none), "none" (black),
+  // "analytic" (Preetham sky and sun from `analytic`), or the path of an environment image
+  // (.exr/.hdr, lat-long or cube).
+  std::string sky = "auto";
+  float intensity = 1.0f;         // scales the sky's radiance (also the auto sky)
+  float rotation_degrees = 0.0f;  // turns an environment image about +Y
+  bake::AnalyticSkyParams analytic;  // its sky_intensity is taken from `intensity`
+};
+
+// Adds --sky, --sky-intensity, --sky-rotation, --sun-elevation, --sun-azimuth, --turbidity and
+// --sun-illuminance to cmd, bound to o.
+void add_sky_options(CLI::App& cmd, SkyOptions& o);
+
+// The Sky the options describe for scene. Throws ToolError for an unreadable image.
+bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene);
 
 }  // namespace probekit::cli

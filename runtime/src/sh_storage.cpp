@@ -141,6 +141,13 @@ const char* sh_encoding_name(ShEncoding e) {
   return "unknown";
 }
 
+std::optional<ShEncoding> sh_encoding_from_name(std::string_view name) {
+  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
+    if (name == sh_encoding_name(e)) return e;
+  }
+  return std::nullopt;
+}
+
 void encode_sh(const RadianceSh& sh, ShEncoding e, std::span<std::uint8_t> out) {
   assert(out.size() >= sh_encoded_size(e));
   switch (e) {
