@@ -137,15 +137,7 @@ const BenchScene* scene_arg(int index) { return index == 0 ? cornell() : track()
 
 RTCRayHit make_ray(const Vec3& o, const Vec3& d) {
   RTCRayHit rh{};
-  rh.ray.org_x = o.x;
-  rh.ray.org_y = o.y;
-  rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x;
-  rh.ray.dir_y = d.y;
-  rh.ray.dir_z = d.z;
-  rh.ray.tfar = kInfinity;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  set_ray_hit(rh, o, d);
   return rh;
 }
 

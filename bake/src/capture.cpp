@@ -108,18 +108,7 @@ RadianceSh direct_emitter_correction(const PathTracer& tracer, const Vec3& p, in
     const CubeTexel ct = cube_direction_to_texel(CubeLayout::gl, wi, n);
     const double w = 1.0 - camera_weight(solid_angles[static_cast<std::size_t>(ct.y * n + ct.x)], pdf);
     RTCRay& ray = ws.emitter_rays.emplace_back();
-    ray.org_x = p.x;
-    ray.org_y = p.y;
-    ray.org_z = p.z;
-    ray.tnear = 0.0f;
-    ray.dir_x = wi.x;
-    ray.dir_y = wi.y;
-    ray.dir_z = wi.z;
-    ray.time = 0.0f;
-    ray.tfar = dist2 * inv_dist * (1.0f - 1e-4f);  // short of the emitter itself
-    ray.mask = 0xFFFFFFFFu;
-    ray.id = 0;
-    ray.flags = 0;
+    set_ray(ray, p, wi, dist2 * inv_dist * (1.0f - 1e-4f));  // short of the emitter itself
     ws.emitter_values.push_back({es.emission, wi, static_cast<float>(w / (k * pdf))});
   }
   tracer.tracer().occluded(ws.emitter_rays, RayCoherence::incoherent);
@@ -308,20 +297,7 @@ CaptureStats survey_probe(const Tracer& tracer, const Vec3& p, int n, float reac
         const float jy = rng.next_float();
         const Vec3 d = cube_sample_direction(face, static_cast<float>(x) + jx, static_cast<float>(y) + jy, n);
         RTCRayHit& rh = batch[count];
-        rh.ray.org_x = p.x;
-        rh.ray.org_y = p.y;
-        rh.ray.org_z = p.z;
-        rh.ray.tnear = 0.0f;
-        rh.ray.dir_x = d.x;
-        rh.ray.dir_y = d.y;
-        rh.ray.dir_z = d.z;
-        rh.ray.time = 0.0f;
-        rh.ray.tfar = kInfinity;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = 0;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        set_ray_hit(rh, p, d);
         dirs[count] = d;
         if (++count == kBatch) flush();
       }

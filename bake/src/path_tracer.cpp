@@ -25,27 +25,6 @@ struct PathState {
   float bsdf_pdf = 0.0f;  // solid-angle pdf of the direction that led to the next vertex
 };
 
-void set_ray(RTCRay& r, const Vec3& origin, const Vec3& dir, float tfar) {
-  r.org_x = origin.x;
-  r.org_y = origin.y;
-  r.org_z = origin.z;
-  r.tnear = 0.0f;
-  r.dir_x = dir.x;
-  r.dir_y = dir.y;
-  r.dir_z = dir.z;
-  r.time = 0.0f;
-  r.tfar = tfar;
-  r.mask = 0xFFFFFFFFu;
-  r.id = 0;
-  r.flags = 0;
-}
-
-void set_ray_hit(RTCRayHit& rh, const Vec3& origin, const Vec3& dir) {
-  set_ray(rh.ray, origin, dir, kInfinity);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-}
-
 Vec3 finite_or_zero(const Vec3& v) { return is_finite(v) ? v : Vec3{}; }
 
 }  // namespace

@@ -283,18 +283,8 @@ namespace {
 
 RTCRay to_rtc(const Ray& r) {
   RTCRay out{};
-  out.org_x = r.origin.x;
-  out.org_y = r.origin.y;
-  out.org_z = r.origin.z;
+  set_ray(out, r.origin, r.direction, r.tfar);
   out.tnear = r.tnear;
-  out.dir_x = r.direction.x;
-  out.dir_y = r.direction.y;
-  out.dir_z = r.direction.z;
-  out.time = 0.0f;
-  out.tfar = r.tfar;
-  out.mask = 0xFFFFFFFFu;
-  out.id = 0;
-  out.flags = 0;
   return out;
 }
 

@@ -51,6 +51,30 @@
 
 namespace probekit::bake {
 
+// Fills an Embree ray as the stream interface below expects: origin, unit direction, tnear 0,
+// tfar, every mask bit, id/flags/time 0.
+inline void set_ray(RTCRay& r, const Vec3& origin, const Vec3& dir, float tfar) {
+  r.org_x = origin.x;
+  r.org_y = origin.y;
+  r.org_z = origin.z;
+  r.tnear = 0.0f;
+  r.dir_x = dir.x;
+  r.dir_y = dir.y;
+  r.dir_z = dir.z;
+  r.time = 0.0f;
+  r.tfar = tfar;
+  r.mask = 0xFFFFFFFFu;
+  r.id = 0;
+  r.flags = 0;
+}
+
+// The same for a closest-hit query with no far limit, its hit marked invalid.
+inline void set_ray_hit(RTCRayHit& rh, const Vec3& origin, const Vec3& dir) {
+  set_ray(rh.ray, origin, dir, std::numeric_limits<float>::infinity());
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
 namespace detail {
 struct AlphaMaskGeometry;  // per-geometry data of the alpha filter (tracer.cpp)
 }  // namespace detail
