@@ -27,14 +27,7 @@ scene::Scene load_cornell() {
 }
 
 scene::VolumeDescription volume(const Vec3& centre, const Vec3& half, ProbeGridDims density) {
-  scene::VolumeDescription d;
-  d.name = "cornell";
-  d.source = "test";
-  d.box.centre = centre;
-  d.box.half_extents = half;
-  d.density = density;
-  d.fade_distance = half * 0.25f;
-  return d;
+  return testing::grid_volume("cornell", centre, half, density);
 }
 
 const Vec3 kNormals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};

@@ -19,21 +19,12 @@
 namespace probekit::bake {
 namespace {
 
-using testing::add_box;
-using testing::add_material;
-using testing::add_quad;
 using testing::finish;
 
 // A room with a lamp, a block (so some probes are invalid and get repaired), a realtime light
 // and a baked point light.
 scene::Scene test_room() {
-  scene::Scene s;
-  const auto wall = add_material(s, {0.7f, 0.6f, 0.5f});
-  const auto lamp = add_material(s, {0, 0, 0}, {8, 8, 8});
-  const auto block = add_material(s, {0.2f, 0.4f, 0.6f});
-  add_box(s, wall, {-2, -2, -2}, {2, 2, 2}, true);
-  add_quad(s, lamp, {-0.5f, 1.95f, -0.5f}, {1.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.0f});
-  add_box(s, block, {-0.2f, -0.2f, -0.2f}, {0.2f, 0.2f, 0.2f}, false);
+  scene::Scene s = testing::lamp_room(0.2f);
   scene::Light point;
   point.type = scene::LightType::point;
   point.intensity = 5.0f;
@@ -46,14 +37,7 @@ scene::Scene test_room() {
 }
 
 scene::VolumeDescription volume(const Vec3& centre, const Vec3& half, ProbeGridDims density) {
-  scene::VolumeDescription d;
-  d.name = "v";
-  d.source = "test";
-  d.box.centre = centre;
-  d.box.half_extents = half;
-  d.density = density;
-  d.fade_distance = half * 0.25f;
-  return d;
+  return testing::grid_volume("v", centre, half, density);
 }
 
 BakeInputs inputs_for(const scene::Scene& s) {

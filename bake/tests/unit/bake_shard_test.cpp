@@ -17,36 +17,20 @@
 namespace probekit::bake {
 namespace {
 
-using testing::add_box;
-using testing::add_material;
-using testing::add_quad;
 using testing::finish;
 namespace fs = std::filesystem;
 
 // A room with a lamp and a block (some probes invalid and repaired, so the repair is covered).
 scene::Scene room() {
-  scene::Scene s;
-  const auto wall = add_material(s, {0.7f, 0.6f, 0.5f});
-  const auto lamp = add_material(s, {0, 0, 0}, {8, 8, 8});
-  const auto block = add_material(s, {0.2f, 0.4f, 0.6f});
-  add_box(s, wall, {-2, -2, -2}, {2, 2, 2}, true);
-  add_quad(s, lamp, {-0.5f, 1.95f, -0.5f}, {1.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.0f});
-  add_box(s, block, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, false);
+  scene::Scene s = testing::lamp_room(0.3f);
   finish(s);
   return s;
 }
 
 scene::VolumeDescription volume(const std::string& name, const Vec3& centre, const Vec3& half, ProbeGridDims density,
                                 bool map = false) {
-  scene::VolumeDescription d;
-  d.name = name;
-  d.source = "test";
-  d.box.centre = centre;
-  d.box.half_extents = half;
-  d.density = density;
-  d.fade_distance = half * 0.25f;
+  scene::VolumeDescription d = testing::grid_volume(name, centre, half, density);
   d.environment_map = map;
-  d.environment_capture_point = centre;
   return d;
 }
 

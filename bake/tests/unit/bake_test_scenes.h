@@ -111,4 +111,31 @@ inline scene::VolumeDescription single_probe_volume(const Vec3& p, const std::st
   return d;
 }
 
+// A volume description of a density grid over a box, fading over a quarter of each half extent.
+inline scene::VolumeDescription grid_volume(const std::string& name, const Vec3& centre, const Vec3& half,
+                                            ProbeGridDims density) {
+  scene::VolumeDescription d;
+  d.name = name;
+  d.source = "test";
+  d.box.centre = centre;
+  d.box.half_extents = half;
+  d.density = density;
+  d.fade_distance = half * 0.25f;
+  d.environment_capture_point = centre;
+  return d;
+}
+
+// A closed 4 m room (inward walls) lit by an emissive lamp under the ceiling, with a solid
+// single-sided block of half size block_half at its centre (probes inside it are invalid).
+inline scene::Scene lamp_room(float block_half) {
+  scene::Scene s;
+  const auto wall = add_material(s, {0.7f, 0.6f, 0.5f});
+  const auto lamp = add_material(s, {0, 0, 0}, {8, 8, 8});
+  const auto block = add_material(s, {0.2f, 0.4f, 0.6f});
+  add_box(s, wall, {-2, -2, -2}, {2, 2, 2}, true);
+  add_quad(s, lamp, {-0.5f, 1.95f, -0.5f}, {1.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.0f});
+  add_box(s, block, {-block_half, -block_half, -block_half}, {block_half, block_half, block_half}, false);
+  return s;
+}
+
 }  // namespace probekit::bake::testing
