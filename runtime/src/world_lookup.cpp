@@ -259,9 +259,15 @@ struct EnvScratch {
     if (n < kScratch) e[n++] = {map, w};  // beyond 16 maps at one point: dropped, renormalised below
   }
   EnvBlend finish() {
-    std::sort(e, e + n, [](const Entry& a, const Entry& b) {
-      return a.weight != b.weight ? a.weight > b.weight : a.map < b.map;
-    });
+    // Heaviest first, ties by map index: a strict total order (maps are distinct), so any
+    // correct sort gives this order. Insertion sort: n is 1 to 3 at almost every point, where
+    // std::sort's set-up cost more than the sort (docs/benchmarks.md, "Probe world").
+    for (std::size_t i = 1; i < n; ++i) {
+      const Entry x = e[i];
+      std::size_t j = i;
+      for (; j > 0 && (e[j - 1].weight != x.weight ? e[j - 1].weight < x.weight : e[j - 1].map > x.map); --j) e[j] = e[j - 1];
+      e[j] = x;
+    }
     EnvBlend out;
     out.count = static_cast<std::uint32_t>(std::min<std::size_t>(n, kMaxEnvBlend));
     float sum = 0.0f;
@@ -705,7 +711,7 @@ struct WorldLookupImpl {
     outside |= settled;
     for (std::size_t q = 0; q < count; ++q) {
       const unsigned own = in[q] & ~twice;
-      if (std::popcount(own) < 2) continue;
+      if ((own & (own - 1)) == 0) continue;  // none or one lane
       unsigned unused = 0;
       found |= detail::find_one_volume8_avx2(lk.prepared_[list[q]], list[q], xs, ys, zs, lk.inv_validity_fade_,
                                              lk.cell_valid_.data(), global, hits, &unused) &
