@@ -35,3 +35,11 @@ file(GLOB PROBEKIT_RUNTIME_HDR_SOURCES CONFIGURE_DEPENDS src/hdr_*.cpp src/half*
 if(PROBEKIT_RUNTIME_HDR_SOURCES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_property(SOURCE ${PROBEKIT_RUNTIME_HDR_SOURCES} APPEND PROPERTY COMPILE_OPTIONS "-ffp-contract=off")
 endif()
+
+# The world lookup's loops and functions start on 64-byte boundaries: without it its batch
+# speed moved by up to 15 % with edits elsewhere in the same file (where a hot loop fell
+# against the core's 64-byte fetch blocks), which made measured changes meaningless.
+file(GLOB PROBEKIT_RUNTIME_LOOKUP_SOURCES CONFIGURE_DEPENDS src/world_lookup*.cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_property(SOURCE ${PROBEKIT_RUNTIME_LOOKUP_SOURCES} APPEND PROPERTY COMPILE_OPTIONS "-falign-loops=64;-falign-functions=64")
+endif()

@@ -553,48 +553,44 @@ struct WorldLookupImpl {
     general<kEnv>(lk, candidates, p, out, env);
   }
 
-  // Many points: in groups, first every point's top-layer decision and weights, then every
-  // point's sums, so the probe reads of a group are independent of the decisions still in flight
-  // and overlap. (Software prefetches of the probes were measured and cost more than they saved:
-  // docs/benchmarks.md, "Probe world".) Groups are formed from points sorted by candidate list,
-  // so groups of one index cell are decided 8 lanes at a time (find_one_volume8_avx2 where the
-  // cell lists one volume, shared_list where it lists several). Points the top-layer pass
-  // declines take the usual paths. Same bits as compute() point by point. Uses about 24 KiB of
-  // stack and allocates nothing.
+  // Many points. Points are taken in chunks of kChunk and, within a chunk, ordered by their
+  // candidate lists, so that points of one index cell end up next to each other whatever order
+  // the caller passes them in. A run of points whose list is one volume goes through
+  // sample_one_volume_run_avx2 (decision and sums 8 lanes at a time, results written straight
+  // to the caller's array); other runs go in groups of 8 through groups(). Each point's result
+  // depends only on its own position, so the order changes no bits: the same bits as compute()
+  // point by point. Uses about 24 KiB of stack and allocates nothing.
+  static constexpr std::size_t kChunk = 1024;
+  static constexpr std::size_t kGroup = 8;
+  // The shortest one-volume run for the run kernel: shorter runs wait with the other lists for
+  // mixed groups (splitting those into small groups cost more than the kernel saved).
+  static constexpr std::size_t kMinRun = 4;
+
   template <bool kEnv>
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
     const std::size_t n = positions.size();
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     if (lk.use_avx2_ && !lk.any_overrides_) {
-      constexpr std::size_t kGroup = 8;
-      // Points are taken in chunks and, within a chunk, in the order of their candidate lists
-      // (a counting sort on a hash of the list's address: points of one index cell end up next
-      // to each other, whatever order the caller passes them in), so that groups of 8 mostly
-      // share a list and go through the 8-lane passes. Each point's result depends only on its
-      // own position, so the order changes no bits; collisions of the hash only make groups
-      // mixed (slower, never wrong).
-      constexpr std::size_t kChunk = 1024;
+      // A counting sort on a hash of the list's address (collisions only split runs: slower,
+      // never wrong).
       constexpr std::size_t kBuckets = 1024;  // a power of two, and kChunk's
-      std::span<const std::uint32_t> chunk_cand[kChunk];
       std::uint16_t order[kChunk];
       std::uint16_t bucket_of[kChunk];
       std::uint32_t bucket_start[kBuckets + 1];
-      detail::LayerHit hits[kGroup];
-      std::span<const std::uint32_t> cand[kGroup];
-      std::size_t at[kGroup];
-      alignas(32) float xs[kGroup], ys[kGroup], zs[kGroup];
-      const float* global = floats(&lk.world_->global_probe);
+      std::uint32_t list_begin[kChunk], list_count[kChunk];
+      float fade[kChunk + 7];
+      std::uint8_t status[kChunk + 7];
+      static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 is 3 contiguous floats");
       for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
         const std::size_t cn = std::min(kChunk, n - chunk);
-        // No sort where every point of the chunk has the same list, or the same lone volume (the
-        // one-volume groups below already take any points of that volume together).
+        // No sort where every point of the chunk has the same list, or the same lone volume.
+        const VolumeIndex& index = lk.index_;
+        detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
+                                 static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
+                                 index.cell_start_.data(), list_begin, list_count);
+        const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
         bool one_list = true;
-        for (std::size_t i = 0; i < cn; ++i) {
-          const std::span<const std::uint32_t> c = lk.index_.candidates(positions[chunk + i]);
-          chunk_cand[i] = c;
-          one_list = one_list && (c.data() == chunk_cand[0].data() ||
-                                  (c.size() == 1 && chunk_cand[0].size() == 1 && c[0] == chunk_cand[0][0]));
-        }
+        for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);
         if (one_list) {
           for (std::size_t i = 0; i < cn; ++i) order[i] = static_cast<std::uint16_t>(i);
         } else {
@@ -612,62 +608,29 @@ struct WorldLookupImpl {
           for (std::size_t b = 0; b < buckets; ++b) bucket_start[b + 1] += bucket_start[b];
           for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
         }
-        for (std::size_t start = 0; start < cn; start += kGroup) {
-          const std::size_t m = std::min(kGroup, cn - start);
-          // The lanes whose only candidate is one volume (that of the first such point) are
-          // decided together, 8 lanes at a time; the rest point by point. Unused lanes of a tail
-          // group repeat its last point and are ignored.
-          std::uint32_t shared = 0;
-          unsigned soa = 0;
-          for (std::size_t j = 0; j < kGroup; ++j) {
-            const std::size_t i = order[start + std::min(j, m - 1)];
-            const Vec3& p = positions[chunk + i];
-            xs[j] = p.x;
-            ys[j] = p.y;
-            zs[j] = p.z;
-            if (j >= m) continue;
-            at[j] = chunk + i;
-            cand[j] = chunk_cand[i];
-            if (cand[j].size() != 1) continue;
-            if (soa == 0) shared = cand[j][0];
-            if (cand[j][0] == shared) soa |= 1u << j;
+        const Vec3* cpos = positions.data() + chunk;
+        RadianceSh* csh = sh + chunk;
+        EnvBlend* cenv = kEnv ? env + chunk : nullptr;
+        // Runs of one list: a one-volume run of two or more points through the run kernel, a
+        // run of a longer list of kGroup or more in its own groups (so they share the list);
+        // everything else is gathered into groups of mixed lists.
+        std::size_t pending = 0;  // order[pending, r) waits for groups()
+        for (std::size_t r = 0; r < cn;) {
+          const std::span<const std::uint32_t> list = chunk_cand[order[r]];
+          std::size_t e = r + 1;
+          while (e < cn && same_list(chunk_cand[order[e]], list)) ++e;
+          if (list.size() == 1 && e - r >= kMinRun) {
+            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+            one_volume_run<kEnv>(lk, list[0], cpos, chunk_cand, order + r, e - r, csh, cenv, fade, status);
+            pending = e;
+          } else if (e - r >= kGroup) {
+            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+            groups<kEnv>(lk, cpos, chunk_cand, order, r, e, csh, cenv);
+            pending = e;
           }
-          unsigned found = 0;
-          unsigned outside = 0;
-          // (One lane alone is cheaper through the point-by-point pass.)
-          if (std::popcount(soa) >= 2) {
-            found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
-                                                  lk.cell_valid_.data(), global, hits, &outside) &
-                    soa;
-            outside &= soa;
-          } else {
-            soa = 0;
-            if (m >= 2) soa = shared_list(lk, cand, m, xs, ys, zs, global, hits, found, outside);
-          }
-          for (std::size_t j = 0; j < m; ++j) {
-            if ((soa >> j) & 1u) continue;
-            const std::span<const std::uint32_t> c = cand[j];
-            if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
-                                        lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
-              found |= 1u << j;
-            }
-          }
-          for (std::size_t j = 0; j < m; ++j) {
-            const std::size_t k = at[j];
-            float* out = floats(&sh[k]);
-            EnvBlend* e = kEnv ? &env[k] : nullptr;
-            if ((found >> j) & 1u) {
-              detail::finish_layer_avx2(hits[j], out);
-              if constexpr (kEnv) layer_env(lk, hits[j], e);
-              continue;
-            }
-            if ((outside >> j) & 1u) {
-              global_only<kEnv>(lk, out, e);
-              continue;
-            }
-            if (!fast_path<kEnv>(lk, cand[j], positions[k], out, e)) general<kEnv>(lk, cand[j], positions[k], out, e);
-          }
+          r = e;
         }
+        groups<kEnv>(lk, cpos, chunk_cand, order, pending, cn, csh, cenv);
       }
       return;
     }
@@ -676,6 +639,117 @@ struct WorldLookupImpl {
       compute<kEnv>(lk, lk.index_.candidates(positions[k]), positions[k], floats(&sh[k]), kEnv ? &env[k] : nullptr);
     }
   }
+
+  // A chunk's candidate lists as the index computed them (index_lists_avx2): point i's list is
+  // count[i] entries from begin[i]. 8 bytes a point instead of a 16-byte span, to keep the
+  // batch's stack small.
+  struct ChunkLists {
+    const std::uint32_t* entries;
+    const std::uint32_t* begin;
+    const std::uint32_t* count;
+    std::span<const std::uint32_t> operator[](std::size_t i) const { return {entries + begin[i], count[i]}; }
+  };
+
+  // Two candidate lists that the lookup treats alike: the same entries, or the same lone volume.
+  static bool same_list(std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
+    return (a.data() == b.data() && a.size() == b.size()) || (a.size() == 1 && b.size() == 1 && a[0] == b[0]);
+  }
+
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+  // The points order[0, count) of a chunk (positions pos, results sh and env), whose only
+  // candidate is volume v: the run kernel, then the environment blend of the points it wrote,
+  // the global probe for those outside v and the general rule for those it declined.
+  template <bool kEnv>
+  static void one_volume_run(const WorldLookup& lk, std::uint32_t v, const Vec3* pos,
+                             const ChunkLists& chunk_cand, const std::uint16_t* order,
+                             std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade, std::uint8_t* status) {
+    const Prepared& volume = lk.prepared_[v];
+    detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_, lk.cell_valid_.data(),
+                                       floats(&lk.world_->global_probe), floats(sh), fade, status);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t k = order[i];
+      EnvBlend* e = kEnv ? &env[k] : nullptr;
+      if (status[i] == detail::kRunInside) {
+        if constexpr (kEnv) one_volume_env(lk, volume.environment_map, fade[i], e);
+      } else if (status[i] == detail::kRunOutside) {
+        global_only<kEnv>(lk, floats(&sh[k]), e);
+      } else if (!fast_path<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e)) {
+        general<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e);
+      }
+    }
+  }
+
+  // The points order[from, to) of a chunk in groups of 8: first every point's top-layer decision
+  // and weights, then every point's sums, so the probe reads of a group are independent of the
+  // decisions still in flight and overlap. (Software prefetches of the probes were measured and
+  // cost more than they saved: docs/benchmarks.md, "Probe world".) The lanes of a group whose
+  // only candidate is one volume are decided together by find_one_volume8_avx2; a group that
+  // shares a list of several volumes goes through shared_list; the rest, and the points those
+  // decline, take the point-by-point passes.
+  template <bool kEnv>
+  static void groups(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand,
+                     const std::uint16_t* order, std::size_t from, std::size_t to, RadianceSh* sh, EnvBlend* env) {
+    detail::LayerHit hits[kGroup];
+    std::span<const std::uint32_t> cand[kGroup];
+    std::size_t at[kGroup];
+    alignas(32) float xs[kGroup], ys[kGroup], zs[kGroup];
+    const float* global = floats(&lk.world_->global_probe);
+    for (std::size_t start = from; start < to; start += kGroup) {
+      const std::size_t m = std::min(kGroup, to - start);
+      // Unused lanes of a tail group repeat its last point and are ignored.
+      std::uint32_t shared = 0;
+      unsigned soa = 0;
+      for (std::size_t j = 0; j < kGroup; ++j) {
+        const std::size_t i = order[start + std::min(j, m - 1)];
+        const Vec3& p = pos[i];
+        xs[j] = p.x;
+        ys[j] = p.y;
+        zs[j] = p.z;
+        if (j >= m) continue;
+        at[j] = i;
+        cand[j] = chunk_cand[i];
+        if (cand[j].size() != 1) continue;
+        if (soa == 0) shared = cand[j][0];
+        if (cand[j][0] == shared) soa |= 1u << j;
+      }
+      unsigned found = 0;
+      unsigned outside = 0;
+      // (One lane alone is cheaper through the point-by-point pass.)
+      if (std::popcount(soa) >= 2) {
+        found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
+                                              lk.cell_valid_.data(), global, hits, &outside) &
+                soa;
+        outside &= soa;
+      } else {
+        soa = 0;
+        if (m >= 2) soa = shared_list(lk, cand, m, xs, ys, zs, global, hits, found, outside);
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        if ((soa >> j) & 1u) continue;
+        const std::span<const std::uint32_t> c = cand[j];
+        if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
+                                    lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
+          found |= 1u << j;
+        }
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t k = at[j];
+        float* out = floats(&sh[k]);
+        EnvBlend* e = kEnv ? &env[k] : nullptr;
+        if ((found >> j) & 1u) {
+          detail::finish_layer_avx2(hits[j], out);
+          if constexpr (kEnv) layer_env(lk, hits[j], e);
+          continue;
+        }
+        if ((outside >> j) & 1u) {
+          global_only<kEnv>(lk, out, e);
+          continue;
+        }
+        if (!fast_path<kEnv>(lk, cand[j], pos[k], out, e)) general<kEnv>(lk, cand[j], pos[k], out, e);
+      }
+    }
+  }
+#endif
 
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   // batch() for a group of m points (lanes 0..m-1 of xs, ys, zs) that all share one candidate

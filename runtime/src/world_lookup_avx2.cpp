@@ -194,6 +194,7 @@ void finish_layer_avx2(const LayerHit& hit, float* out) {
   CornerSums acc = corner_sums(hit.base[0], hit.offsets[0], hit.w[0]);
   for (std::uint32_t h = 1; h < hit.count; ++h) {
     const CornerSums next = corner_sums(hit.base[h], hit.offsets[h], hit.w[h]);
+    #pragma GCC unroll 8
     for (int j = 0; j < 4; ++j) acc.s[j] = _mm256_add_ps(acc.s[j], next.s[j]);
   }
   {
@@ -261,13 +262,12 @@ inline void transpose8(__m256 r[8]) {
 // a fade above 0. The pad lane locate_box also computes is 0 for a finite point, giving a fade
 // factor of exactly 1; for a point with an infinite or NaN coordinate every axis is infinite or
 // NaN as well, so the inside test already fails without it.
-[[gnu::always_inline]] inline unsigned locate8(const LookupVolume& v, const float* x, const float* y, const float* z,
-                                               __m256* u, __m256& f) {
-  const __m256 px = _mm256_loadu_ps(x), py = _mm256_loadu_ps(y), pz = _mm256_loadu_ps(z);
+[[gnu::always_inline]] inline unsigned locate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, __m256* u, __m256& f) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f), three = _mm256_set1_ps(3.0f);
   __m256 s[3];
   __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  #pragma GCC unroll 8
   for (int a = 0; a < 3; ++a) {
     u[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
                          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[2][a]), pz), _mm256_set1_ps(v.col[3][a])));
@@ -286,23 +286,55 @@ inline void transpose8(__m256 r[8]) {
 unsigned locate8_avx2(const LookupVolume& v, const float* x, const float* y, const float* z) {
   __m256 u[3];
   __m256 f;
-  return locate8(v, x, y, z, u, f);
+  return locate8(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), u, f);
 }
 
-unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
-                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
-                               unsigned* outside) {
+namespace {
+
+// 8 consecutive Vec3s (24 floats at p) to x, y, z by lane: three loads of two 128-bit halves
+// and five shuffles (no gathers, which are slow on the AMD cores measured).
+[[gnu::always_inline]] inline void load_points8(const float* p, __m256& x, __m256& y, __m256& z) {
+  const __m256 m03 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 12), 1);
+  const __m256 m14 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 16), 1);
+  const __m256 m25 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 20), 1);
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3 (x6 y6 x7 y7)
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1 (y4 z4 y5 z5)
+  x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
+}
+
+}  // namespace
+
+namespace {
+
+// find_one_volume8_avx2's decision for 8 lanes (lane j: point j): lane j's corner weights (times
+// its k) in w[j], its cell's first probe index in base_at[j], its fade and global-probe scale;
+// ok: the lanes decided, located: the lanes inside the box (the others read no memory).
+struct Decision8 {
+  alignas(32) float w[8][8];
+  alignas(32) float fade_at[8];
+  alignas(32) float global_at[8];
+  alignas(32) std::uint32_t base_at[8];
+  unsigned ok;
+  unsigned located;
+};
+
+[[gnu::always_inline]] inline void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
+                                           const std::uint8_t* cell_valid, Decision8& d) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   __m256 u[3];
   __m256 f;
-  const unsigned located = locate8(v, x, y, z, u, f);
-  *outside = ~located & 0xffu;
-  if (located == 0) return 0;
+  const unsigned located = locate8(v, px, py, pz, u, f);
+  d.located = located;
+  d.ok = 0;
+  if (located == 0) return;
 
   // interpolate_box(): grid coordinate, cell, fraction; corner c's weight is
   // (X_{c&1} Y_{c>>1&1}) Z_{c>>2&1} with X_0 = 1 - fx, X_1 = fx and so on.
   __m256 lo[3], hi[3];
   __m256i ci[3];
+  #pragma GCC unroll 8
   for (int a = 0; a < 3; ++a) {
     const __m256 g = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
                                    _mm256_set1_ps(v.grid_top[a]));
@@ -327,18 +359,18 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
   // The cell's first probe (below 2^32: the volume holds fewer probes than that).
   const __m256i base = _mm256_add_epi32(ci[0], _mm256_add_epi32(_mm256_mullo_epi32(ci[1], _mm256_set1_epi32(static_cast<int>(v.step[1]))),
                                                                  _mm256_mullo_epi32(ci[2], _mm256_set1_epi32(static_cast<int>(v.step[2])))));
-  alignas(32) std::uint32_t base_at[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(base_at), base);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(d.base_at), base);
 
   __m256 weight = f, k = f;
   unsigned ok = located;
   if (!v.all_valid) {
     // The cell masks of the located lanes (the others read nothing and count as all valid).
     alignas(32) std::int32_t mask_at[8];
-    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + base_at[j]] : 0xff;
+    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + d.base_at[j]] : 0xff;
     const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask_at));
     // Invalid corners weigh 0; the sum in corner order, as interpolate_box adds them.
     __m256 sum = zero;
+    #pragma GCC unroll 8
     for (int c = 0; c < 8; ++c) {
       const __m256i bit = _mm256_and_si256(mask, _mm256_set1_epi32(1 << c));
       corner[c] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(bit, _mm256_setzero_si256())), corner[c]);
@@ -354,29 +386,156 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
     const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(weight, zero, _CMP_GT_OQ));
     ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
   }
+  d.ok = ok;
   // find_layer_avx2's flush of a one-volume layer: scale 1, cover = min(1, w), weights corner *
   // (scale k), the global probe with 1 (1 - cover).
   const __m256 cover = _mm256_blendv_ps(one, weight, _mm256_cmp_ps(weight, one, _CMP_LT_OQ));
   const __m256 global_scale = _mm256_mul_ps(one, _mm256_sub_ps(one, cover));
   const __m256 sk = _mm256_mul_ps(one, k);
+  #pragma GCC unroll 8
   for (int c = 0; c < 8; ++c) corner[c] = _mm256_mul_ps(corner[c], sk);
   transpose8(corner);
-  alignas(32) float fade_at[8], global_at[8];
-  _mm256_store_ps(fade_at, f);
-  _mm256_store_ps(global_at, global_scale);
+  #pragma GCC unroll 8
+  for (int j = 0; j < 8; ++j) _mm256_store_ps(d.w[j], corner[j]);
+  _mm256_store_ps(d.fade_at, f);
+  _mm256_store_ps(d.global_at, global_scale);
+}
+
+}  // namespace
+
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
+                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
+                               unsigned* outside) {
+  Decision8 d;
+  decide8(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), inv_validity_fade, cell_valid, d);
+  *outside = ~d.located & 0xffu;
   for (unsigned j = 0; j < 8; ++j) {
-    if (!((ok >> j) & 1u)) continue;
+    if (!((d.ok >> j) & 1u)) continue;
     LayerHit& h = hits[j];
-    _mm256_storeu_ps(h.w[0], corner[j]);
-    h.base[0] = v.probes + std::size_t{base_at[j]} * 27;
+    _mm256_storeu_ps(h.w[0], _mm256_load_ps(d.w[j]));
+    h.base[0] = v.probes + std::size_t{d.base_at[j]} * 27;
     h.offsets[0] = v.corner_offset;
     h.volume[0] = volume;
-    h.fade[0] = fade_at[j];
+    h.fade[0] = d.fade_at[j];
     h.count = 1;
     h.global = global;
-    h.global_scale = global_at[j];
+    h.global_scale = d.global_at[j];
   }
-  return ok;
+  return d.ok;
+}
+
+void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
+                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
+                                float* fade, std::uint8_t* status) {
+  // Software-pipelined: group g + 1 is decided before group g is summed. The decision is a long
+  // dependency chain of few instructions (gathers, box transform, smoothstep, grid, weights) and
+  // the sums many independent ones; in this order the out-of-order core overlaps the two, where
+  // decide-then-sum left it waiting on each decision (docs/benchmarks.md, "Probe world").
+  struct Group {
+    Decision8 d;
+    alignas(16) std::uint16_t at[8];
+    unsigned done;
+  };
+  Group group[2];
+  const auto decide_group = [&](std::size_t start, Group& g) {
+    const std::size_t m = n - start < 8 ? n - start : 8;
+    // The 8 points' coordinates by gather (a tail repeats its last point; its extra lanes are
+    // ignored).
+    // (A full group loads its indices straight from idx: 8 scalar stores read back as one vector
+    // cannot be forwarded from the store buffer and stall the decision.)
+    __m128i at;
+    if (m == 8) {
+      at = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx + start));
+    } else {
+      alignas(16) std::uint16_t tail[8];
+      for (std::size_t j = 0; j < 8; ++j) tail[j] = idx[start + (j < m ? j : m - 1)];
+      at = _mm_load_si128(reinterpret_cast<const __m128i*>(tail));
+    }
+    _mm_store_si128(reinterpret_cast<__m128i*>(g.at), at);
+    // Consecutive points (a chunk in the caller's order) are loaded as 24 floats; others one by
+    // one (gathers are slower on the AMD cores measured).
+    __m256 px, py, pz;
+    const __m128i run = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(g.at[0])), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi16(at, run)) == 0xffff) {
+      load_points8(positions + 3 * std::size_t{g.at[0]}, px, py, pz);
+    } else {
+      const float* q[8];
+      for (int j = 0; j < 8; ++j) q[j] = positions + 3 * std::size_t{g.at[j]};
+      px = _mm256_setr_ps(q[0][0], q[1][0], q[2][0], q[3][0], q[4][0], q[5][0], q[6][0], q[7][0]);
+      py = _mm256_setr_ps(q[0][1], q[1][1], q[2][1], q[3][1], q[4][1], q[5][1], q[6][1], q[7][1]);
+      pz = _mm256_setr_ps(q[0][2], q[1][2], q[2][2], q[3][2], q[4][2], q[5][2], q[6][2], q[7][2]);
+    }
+    decide8(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
+    const unsigned lanes = (1u << m) - 1u;
+    g.done = g.d.ok & lanes;
+    for (std::size_t j = 0; j < m; ++j) {
+      status[start + j] = (g.done >> j) & 1u ? kRunInside : (g.d.located >> j) & 1u ? kRunDeclined : kRunOutside;
+    }
+    if (g.done != 0) _mm256_storeu_ps(fade + start, _mm256_load_ps(g.d.fade_at));
+  };
+  const auto sum_group = [&](const Group& g) {
+    for (unsigned j = 0; j < 8; ++j) {
+      if (!((g.done >> j) & 1u)) continue;
+      // finish_layer_avx2 for a layer of one volume.
+      corners_to(out + std::size_t{g.at[j]} * 27, v.probes + std::size_t{g.d.base_at[j]} * 27, v.corner_offset, g.d.w[j],
+                 global, g.d.global_at[j]);
+    }
+  };
+  if (n == 0) return;
+  decide_group(0, group[0]);
+  std::size_t cur = 0;
+  for (std::size_t start = 0; start < n; start += 8) {
+    if (start + 8 < n) decide_group(start + 8, group[cur ^ 1]);
+    sum_group(group[cur]);
+    cur ^= 1;
+  }
+}
+
+
+void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
+                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_start, std::uint32_t* begin,
+                      std::uint32_t* count) {
+  const __m256 inv = _mm256_set1_ps(inv_cell_size), zero = _mm256_setzero_ps();
+  for (std::size_t start = 0; start < n; start += 8) {
+    const std::size_t m = n - start < 8 ? n - start : 8;
+    __m256 pa[3];
+    if (m == 8) {
+      load_points8(positions + 3 * start, pa[0], pa[1], pa[2]);
+    } else {
+      // A tail repeats its last point (computed, never stored).
+      float tail[24];
+      for (std::size_t j = 0; j < 8; ++j) {
+        const float* q = positions + 3 * (start + (j < m ? j : m - 1));
+        tail[3 * j] = q[0];
+        tail[3 * j + 1] = q[1];
+        tail[3 * j + 2] = q[2];
+      }
+      load_points8(tail, pa[0], pa[1], pa[2]);
+    }
+    __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    __m256i c[3];
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+      // candidates(): f = (p - origin) * inv, inside when 0 <= f < extent (NaN fails both).
+      const __m256 f = _mm256_mul_ps(_mm256_sub_ps(pa[a], _mm256_set1_ps(origin[a])), inv);
+      inside = _mm256_and_ps(inside, _mm256_and_ps(_mm256_cmp_ps(f, zero, _CMP_GE_OQ),
+                                                   _mm256_cmp_ps(f, _mm256_set1_ps(extent[a]), _CMP_LT_OQ)));
+      c[a] = _mm256_cvttps_epi32(f);
+    }
+    // cx + cells_x (cy + cells_y cz): below 2^24 (the index's cell limit), exact in 32 bits.
+    const __m256i cell = _mm256_add_epi32(
+        c[0], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_x)),
+                                 _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_y)), c[2]))));
+    alignas(32) std::uint32_t cell_at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(cell_at), cell);
+    const auto live = static_cast<unsigned>(_mm256_movemask_ps(inside));
+    for (std::size_t j = 0; j < m; ++j) {
+      const bool in = (live >> j) & 1u;
+      const std::uint32_t b = in ? cell_start[cell_at[j]] : 0u;
+      begin[start + j] = b;
+      count[start + j] = in ? cell_start[cell_at[j] + 1] - b : 0u;
+    }
+  }
 }
 
 }  // namespace probekit::detail

@@ -94,6 +94,27 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
                                unsigned* outside);
 
+// find_one_volume8_avx2 then finish_layer_avx2 over a run of points whose only lookup candidate
+// is v, 8 at a time with no LayerHit in between: point i is the Vec3 at positions + 3 idx[i] and
+// its result the 27 floats at out + 27 idx[i]. status[i] says what became of it: kRunInside
+// (out written, the same bits as those two calls; fade[i] is its fade in v for the environment
+// blend), kRunOutside (not inside v: the global probe alone; nothing written), kRunDeclined
+// (inside, but every probe of its cell invalid: the general rule; nothing written). status and
+// fade hold n + 7 entries (writes run up to 7 past n). The world has no overrides.
+inline constexpr std::uint8_t kRunInside = 0, kRunOutside = 1, kRunDeclined = 2;
+void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
+                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
+                                float* fade, std::uint8_t* status);
+
+// VolumeIndex::candidates() for the n points at positions (Vec3s: 3 floats each), 8 at a time
+// by the same float operations, so the same cells: point i's list is count[i] entries of the
+// index's entry array from begin[i] (count 0, begin 0 outside the grid). origin, extent: 3
+// floats each (the index's origin_ and extent_f_); cells_x, cells_y: its cell counts on x and
+// y; cell_start: its CSR array. begin and count hold n entries.
+void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
+                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_start, std::uint32_t* begin,
+                      std::uint32_t* count);
+
 // The lanes (bit j) whose point (x[j], y[j], z[j]) find_layer_avx2 would find inside v: strictly
 // inside the box with a fade above 0, by the same operations as find_one_volume8_avx2's (and
 // locate_box's) test. Reads 8 floats from each of x, y, z and nothing else.

@@ -75,6 +75,7 @@ class VolumeIndex {
   }
 
  private:
+  friend struct WorldLookupImpl;  // the batches compute the cells of 8 points at once (SIMD)
   Aabb bounds_{};
   Vec3 origin_{};
   float cell_size_ = 1.0f;
