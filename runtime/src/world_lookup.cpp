@@ -565,6 +565,8 @@ struct WorldLookupImpl {
   // The shortest one-volume run for the run kernel: shorter runs wait with the other lists for
   // mixed groups (splitting those into small groups cost more than the kernel saved).
   static constexpr std::size_t kMinRun = 4;
+  // The shortest run of a shared list of several volumes for shared_run (else groups()).
+  static constexpr std::size_t kMinSharedRun = 8;
 
   template <bool kEnv>
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
@@ -580,6 +582,8 @@ struct WorldLookupImpl {
       std::uint32_t list_begin[kChunk], list_count[kChunk];
       float fade[kChunk + 7];
       std::uint8_t status[kChunk + 7];
+      std::uint8_t slot[kChunk + 7];
+      std::uint16_t sorted[kChunk];
       static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 is 3 contiguous floats");
       for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
         const std::size_t cn = std::min(kChunk, n - chunk);
@@ -622,6 +626,10 @@ struct WorldLookupImpl {
           if (list.size() == 1 && e - r >= kMinRun) {
             groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
             one_volume_run<kEnv>(lk, list[0], cpos, chunk_cand, order + r, e - r, csh, cenv, fade, status);
+            pending = e;
+          } else if (list.size() >= 2 && list.size() <= detail::kMaxRunList && e - r >= kMinSharedRun) {
+            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+            shared_run<kEnv>(lk, list, cpos, chunk_cand, order + r, e - r, csh, cenv, fade, status, slot, sorted);
             pending = e;
           } else if (e - r >= kGroup) {
             groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
@@ -676,6 +684,41 @@ struct WorldLookupImpl {
       } else if (!fast_path<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e)) {
         general<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e);
       }
+    }
+  }
+
+  // The points order[0, count) of a chunk, whose candidate list is `list` (2 to kMaxRunList
+  // volumes): each is classified by the candidates that contain it (classify_run_avx2), the
+  // points one volume owns go as one run per volume through one_volume_run (dense 8-lane
+  // groups, wherever they lie in the caller's order), those outside every candidate get the
+  // global probe, and those inside two or more go through groups().
+  template <bool kEnv>
+  static void shared_run(const WorldLookup& lk, std::span<const std::uint32_t> list, const Vec3* pos,
+                         const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count, RadianceSh* sh,
+                         EnvBlend* env, float* fade, std::uint8_t* status, std::uint8_t* slot, std::uint16_t* sorted) {
+    const std::size_t volumes = list.size();
+    detail::classify_run_avx2(lk.prepared_.data(), list.data(), volumes, &pos[0].x, order, count, slot);
+    // A counting sort by slot: bucket q for the points volume q owns, then the points in
+    // several volumes, then those outside all.
+    std::uint8_t bucket[256];  // by slot (a table: the slots come in no predictable order)
+    for (std::size_t q = 0; q < volumes; ++q) bucket[q] = static_cast<std::uint8_t>(q);
+    bucket[detail::kSlotMulti] = static_cast<std::uint8_t>(volumes);
+    bucket[detail::kSlotOutside] = static_cast<std::uint8_t>(volumes + 1);
+    std::uint16_t start[detail::kMaxRunList + 3] = {};
+    for (std::size_t i = 0; i < count; ++i) ++start[bucket[slot[i]] + 1];
+    for (std::size_t b = 0; b < volumes + 2; ++b) start[b + 1] = static_cast<std::uint16_t>(start[b + 1] + start[b]);
+    std::uint16_t next[detail::kMaxRunList + 2];
+    std::copy(start, start + volumes + 2, next);
+    for (std::size_t i = 0; i < count; ++i) sorted[next[bucket[slot[i]]]++] = order[i];
+    for (std::size_t q = 0; q < volumes; ++q) {
+      if (start[q + 1] > start[q]) {
+        one_volume_run<kEnv>(lk, list[q], pos, chunk_cand, sorted + start[q], start[q + 1] - start[q], sh, env, fade, status);
+      }
+    }
+    groups<kEnv>(lk, pos, chunk_cand, sorted, start[volumes], start[volumes + 1], sh, env);
+    for (std::size_t i = start[volumes + 1]; i < start[volumes + 2]; ++i) {
+      const std::size_t k = sorted[i];
+      global_only<kEnv>(lk, floats(&sh[k]), kEnv ? &env[k] : nullptr);
     }
   }
 

@@ -304,6 +304,34 @@ namespace {
   z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
 }
 
+// The points idx[0, m) (m <= 8; Vec3s at positions + 3 idx[j]) by lane, their indices stored to
+// at[0..7]; lanes past m repeat the last point. Consecutive indices (a chunk in the caller's
+// order) load 24 floats at once; others go one by one (gathers were slower on the AMD cores
+// measured). A full group's indices are loaded from idx directly: 8 scalar stores read back as
+// one vector cannot be forwarded from the store buffer and stall what follows.
+[[gnu::always_inline]] inline void load_points_at(const float* positions, const std::uint16_t* idx, std::size_t m,
+                                                  std::uint16_t* at, __m256& px, __m256& py, __m256& pz) {
+  __m128i a;
+  if (m == 8) {
+    a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx));
+  } else {
+    alignas(16) std::uint16_t tail[8];
+    for (std::size_t j = 0; j < 8; ++j) tail[j] = idx[j < m ? j : m - 1];
+    a = _mm_load_si128(reinterpret_cast<const __m128i*>(tail));
+  }
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(at), a);
+  const __m128i run = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(at[0])), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+  if (_mm_movemask_epi8(_mm_cmpeq_epi16(a, run)) == 0xffff) {
+    load_points8(positions + 3 * std::size_t{at[0]}, px, py, pz);
+  } else {
+    const float* q[8];
+    for (int j = 0; j < 8; ++j) q[j] = positions + 3 * std::size_t{at[j]};
+    px = _mm256_setr_ps(q[0][0], q[1][0], q[2][0], q[3][0], q[4][0], q[5][0], q[6][0], q[7][0]);
+    py = _mm256_setr_ps(q[0][1], q[1][1], q[2][1], q[3][1], q[4][1], q[5][1], q[6][1], q[7][1]);
+    pz = _mm256_setr_ps(q[0][2], q[1][2], q[2][2], q[3][2], q[4][2], q[5][2], q[6][2], q[7][2]);
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -439,37 +467,17 @@ void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, c
   Group group[2];
   const auto decide_group = [&](std::size_t start, Group& g) {
     const std::size_t m = n - start < 8 ? n - start : 8;
-    // The 8 points' coordinates by gather (a tail repeats its last point; its extra lanes are
-    // ignored).
-    // (A full group loads its indices straight from idx: 8 scalar stores read back as one vector
-    // cannot be forwarded from the store buffer and stall the decision.)
-    __m128i at;
-    if (m == 8) {
-      at = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx + start));
-    } else {
-      alignas(16) std::uint16_t tail[8];
-      for (std::size_t j = 0; j < 8; ++j) tail[j] = idx[start + (j < m ? j : m - 1)];
-      at = _mm_load_si128(reinterpret_cast<const __m128i*>(tail));
-    }
-    _mm_store_si128(reinterpret_cast<__m128i*>(g.at), at);
-    // Consecutive points (a chunk in the caller's order) are loaded as 24 floats; others one by
-    // one (gathers are slower on the AMD cores measured).
     __m256 px, py, pz;
-    const __m128i run = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(g.at[0])), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi16(at, run)) == 0xffff) {
-      load_points8(positions + 3 * std::size_t{g.at[0]}, px, py, pz);
-    } else {
-      const float* q[8];
-      for (int j = 0; j < 8; ++j) q[j] = positions + 3 * std::size_t{g.at[j]};
-      px = _mm256_setr_ps(q[0][0], q[1][0], q[2][0], q[3][0], q[4][0], q[5][0], q[6][0], q[7][0]);
-      py = _mm256_setr_ps(q[0][1], q[1][1], q[2][1], q[3][1], q[4][1], q[5][1], q[6][1], q[7][1]);
-      pz = _mm256_setr_ps(q[0][2], q[1][2], q[2][2], q[3][2], q[4][2], q[5][2], q[6][2], q[7][2]);
-    }
+    load_points_at(positions, idx + start, m, g.at, px, py, pz);
     decide8(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
     const unsigned lanes = (1u << m) - 1u;
     g.done = g.d.ok & lanes;
+    // Without branches (the lanes' fates come in no predictable order): inside 0, outside 1,
+    // declined 2.
+    static_assert(kRunInside == 0 && kRunOutside == 1 && kRunDeclined == 2);
     for (std::size_t j = 0; j < m; ++j) {
-      status[start + j] = (g.done >> j) & 1u ? kRunInside : (g.d.located >> j) & 1u ? kRunDeclined : kRunOutside;
+      const unsigned d = (g.done >> j) & 1u, l = (g.d.located >> j) & 1u;
+      status[start + j] = static_cast<std::uint8_t>((1u - d) * (1u + l));
     }
     if (g.done != 0) _mm256_storeu_ps(fade + start, _mm256_load_ps(g.d.fade_at));
   };
@@ -526,15 +534,45 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
     const __m256i cell = _mm256_add_epi32(
         c[0], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_x)),
                                  _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_y)), c[2]))));
-    alignas(32) std::uint32_t cell_at[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(cell_at), cell);
-    const auto live = static_cast<unsigned>(_mm256_movemask_ps(inside));
+    // Lanes outside the grid read cell 0 and keep none of it (no branch: which points fall
+    // outside is not predictable).
+    alignas(32) std::uint32_t cell_at[8], keep[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(cell_at), _mm256_and_si256(cell, _mm256_castps_si256(inside)));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(keep), _mm256_castps_si256(inside));
     for (std::size_t j = 0; j < m; ++j) {
-      const bool in = (live >> j) & 1u;
-      const std::uint32_t b = in ? cell_start[cell_at[j]] : 0u;
-      begin[start + j] = b;
-      count[start + j] = in ? cell_start[cell_at[j] + 1] - b : 0u;
+      const std::uint32_t b = cell_start[cell_at[j]];
+      begin[start + j] = b & keep[j];
+      count[start + j] = (cell_start[cell_at[j] + 1] - b) & keep[j];
     }
+  }
+}
+
+void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count, const float* positions,
+                       const std::uint16_t* idx, std::size_t n, std::uint8_t* slot) {
+  for (std::size_t start = 0; start < n; start += 8) {
+    const std::size_t m = n - start < 8 ? n - start : 8;
+    alignas(16) std::uint16_t at[8];
+    __m256 px, py, pz;
+    load_points_at(positions, idx + start, m, at, px, py, pz);
+    // Per lane, without branches: how many candidates contain the point, and the last that does.
+    __m256i hits = _mm256_setzero_si256(), owner = _mm256_setzero_si256();
+    for (std::size_t q = 0; q < count; ++q) {
+      __m256 u[3];
+      __m256 f;
+      const unsigned in = locate8(volumes[list[q]], px, py, pz, u, f);
+      // The lane bits as a lane mask.
+      const __m256i bits = _mm256_and_si256(_mm256_set1_epi32(static_cast<int>(in)), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
+      const __m256i lane = _mm256_cmpgt_epi32(bits, _mm256_setzero_si256());
+      hits = _mm256_sub_epi32(hits, lane);
+      owner = _mm256_blendv_epi8(owner, _mm256_set1_epi32(static_cast<int>(q)), lane);
+    }
+    const __m256i none = _mm256_cmpeq_epi32(hits, _mm256_setzero_si256());
+    const __m256i several = _mm256_cmpgt_epi32(hits, _mm256_set1_epi32(1));
+    __m256i sv = _mm256_blendv_epi8(owner, _mm256_set1_epi32(kSlotOutside), none);
+    sv = _mm256_blendv_epi8(sv, _mm256_set1_epi32(kSlotMulti), several);
+    alignas(32) std::int32_t s32[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(s32), sv);
+    for (std::size_t j = 0; j < m; ++j) slot[start + j] = static_cast<std::uint8_t>(s32[j]);
   }
 }
 

@@ -115,6 +115,17 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
                       std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_start, std::uint32_t* begin,
                       std::uint32_t* count);
 
+// For the points idx[0, n) (Vec3s at positions + 3 idx[i]) whose candidate list is list[0, count)
+// (count <= kMaxRunList): slot[i] = q when list[q] is the only candidate that contains point i
+// (locate8_avx2's test, find_layer_avx2's), kSlotOutside when none does, kSlotMulti when two
+// or more do. A point of slot q is decided by sample_one_volume_run_avx2 on list[q] with the
+// same bits as find_layer_avx2 on the whole list: the candidates that do not contain it are
+// skipped and nothing beneath list[q] contains it.
+inline constexpr std::size_t kMaxRunList = 8;
+inline constexpr std::uint8_t kSlotMulti = 0xfe, kSlotOutside = 0xff;
+void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count, const float* positions,
+                       const std::uint16_t* idx, std::size_t n, std::uint8_t* slot);
+
 // The lanes (bit j) whose point (x[j], y[j], z[j]) find_layer_avx2 would find inside v: strictly
 // inside the box with a fade above 0, by the same operations as find_one_volume8_avx2's (and
 // locate_box's) test. Reads 8 floats from each of x, y, z and nothing else.
