@@ -580,7 +580,7 @@ struct WorldLookupImpl {
       std::uint16_t bucket_of[kChunk];
       std::uint32_t bucket_start[kBuckets + 1];
       std::uint32_t list_begin[kChunk], list_count[kChunk];
-      float fade[kChunk + 7];
+      float fade[2 * (kChunk + 7)];  // two runs of fades (two_volume_run)
       std::uint8_t status[kChunk + 7];
       std::uint8_t slot[kChunk + 7];
       std::uint16_t sorted[kChunk];
@@ -698,27 +698,83 @@ struct WorldLookupImpl {
                          EnvBlend* env, float* fade, std::uint8_t* status, std::uint8_t* slot, std::uint16_t* sorted) {
     const std::size_t volumes = list.size();
     detail::classify_run_avx2(lk.prepared_.data(), list.data(), volumes, &pos[0].x, order, count, slot);
-    // A counting sort by slot: bucket q for the points volume q owns, then the points in
-    // several volumes, then those outside all.
-    std::uint8_t bucket[256];  // by slot (a table: the slots come in no predictable order)
-    for (std::size_t q = 0; q < volumes; ++q) bucket[q] = static_cast<std::uint8_t>(q);
-    bucket[detail::kSlotMulti] = static_cast<std::uint8_t>(volumes);
-    bucket[detail::kSlotOutside] = static_cast<std::uint8_t>(volumes + 1);
-    std::uint16_t start[detail::kMaxRunList + 3] = {};
-    for (std::size_t i = 0; i < count; ++i) ++start[bucket[slot[i]] + 1];
-    for (std::size_t b = 0; b < volumes + 2; ++b) start[b + 1] = static_cast<std::uint16_t>(start[b + 1] + start[b]);
-    std::uint16_t next[detail::kMaxRunList + 2];
-    std::copy(start, start + volumes + 2, next);
-    for (std::size_t i = 0; i < count; ++i) sorted[next[bucket[slot[i]]]++] = order[i];
+    // A counting sort by slot (a table: the slots come in no predictable order). Buckets: one
+    // per volume for the points it owns, one per pair, then the points in three or more, then
+    // those outside all.
+    constexpr std::size_t kMaxBuckets = detail::kMaxRunList * (detail::kMaxRunList + 1) / 2 + 2;
+    std::uint8_t bucket[256];
+    std::uint8_t bucket_slot[kMaxBuckets];
+    std::size_t buckets = 0;
     for (std::size_t q = 0; q < volumes; ++q) {
-      if (start[q + 1] > start[q]) {
-        one_volume_run<kEnv>(lk, list[q], pos, chunk_cand, sorted + start[q], start[q + 1] - start[q], sh, env, fade, status);
+      bucket_slot[buckets] = static_cast<std::uint8_t>(q);
+      bucket[q] = static_cast<std::uint8_t>(buckets++);
+    }
+    for (std::size_t q = 0; q < volumes; ++q) {
+      for (std::size_t r = q + 1; r < volumes; ++r) {
+        const auto pair = static_cast<std::uint8_t>(detail::kSlotPair | q << 3 | r);
+        bucket_slot[buckets] = pair;
+        bucket[pair] = static_cast<std::uint8_t>(buckets++);
       }
     }
-    groups<kEnv>(lk, pos, chunk_cand, sorted, start[volumes], start[volumes + 1], sh, env);
-    for (std::size_t i = start[volumes + 1]; i < start[volumes + 2]; ++i) {
+    const std::size_t multi = buckets;
+    bucket[detail::kSlotMulti] = static_cast<std::uint8_t>(buckets++);
+    bucket[detail::kSlotOutside] = static_cast<std::uint8_t>(buckets++);
+    std::uint16_t start[kMaxBuckets + 1] = {};
+    for (std::size_t i = 0; i < count; ++i) ++start[bucket[slot[i]] + 1];
+    for (std::size_t k = 0; k < buckets; ++k) start[k + 1] = static_cast<std::uint16_t>(start[k + 1] + start[k]);
+    std::uint16_t next[kMaxBuckets];
+    std::copy(start, start + buckets, next);
+    for (std::size_t i = 0; i < count; ++i) sorted[next[bucket[slot[i]]]++] = order[i];
+    for (std::size_t k = 0; k < multi; ++k) {
+      const std::size_t n = start[k + 1] - start[k];
+      if (n == 0) continue;
+      const std::uint8_t s = bucket_slot[k];
+      if (s < detail::kSlotPair) {
+        one_volume_run<kEnv>(lk, list[s], pos, chunk_cand, sorted + start[k], n, sh, env, fade, status);
+      } else {
+        two_volume_run<kEnv>(lk, list[(s >> 3) & 7u], list[s & 7u], pos, chunk_cand, sorted + start[k], n, sh, env, fade,
+                             status);
+      }
+    }
+    groups<kEnv>(lk, pos, chunk_cand, sorted, start[multi], start[multi + 1], sh, env);
+    for (std::size_t i = start[multi + 1]; i < start[multi + 2]; ++i) {
       const std::size_t k = sorted[i];
       global_only<kEnv>(lk, floats(&sh[k]), kEnv ? &env[k] : nullptr);
+    }
+  }
+
+  // The points order[0, count) of a chunk that exactly the volumes a and b (a first in lookup
+  // order) of their candidate list contain: sample_two_volumes_run_avx2, then the environment
+  // blend of the points it wrote (layer_env's, from their fades) and the general rule for those
+  // it declined. fade: 2 kChunk + 14 floats.
+  template <bool kEnv>
+  static void two_volume_run(const WorldLookup& lk, std::uint32_t a, std::uint32_t b, const Vec3* pos,
+                             const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count, RadianceSh* sh,
+                             EnvBlend* env, float* fade, std::uint8_t* status) {
+    const Prepared& va = lk.prepared_[a];
+    const Prepared& vb = lk.prepared_[b];
+    const bool same_priority = va.priority == vb.priority;
+    float* fade_a = fade;
+    float* fade_b = fade + kChunk + 7;
+    detail::sample_two_volumes_run_avx2(va, vb, same_priority, kEnv, &pos[0].x, order, count, lk.inv_validity_fade_,
+                                        lk.cell_valid_.data(), floats(&lk.world_->global_probe), floats(sh), fade_a, fade_b,
+                                        status);
+    detail::LayerHit hit;  // only the fields layer_env reads
+    hit.count = same_priority ? 2 : 1;
+    hit.volume[0] = a;
+    hit.volume[1] = b;
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t k = order[i];
+      EnvBlend* e = kEnv ? &env[k] : nullptr;
+      if (status[i] == detail::kRunInside) {
+        if constexpr (kEnv) {
+          hit.fade[0] = fade_a[i];
+          hit.fade[1] = fade_b[i];
+          layer_env(lk, hit, e);
+        }
+      } else if (!fast_path<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e)) {
+        general<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e);
+      }
     }
   }
 

@@ -56,12 +56,10 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
   return f > 0.0f;
 }
 
-[[gnu::always_inline]] inline void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
-                                              const float* g, float g_scale) {
-  CornerSums sums = corner_sums(base, offsets, w);
+// sums + g_scale g (product, then sum: no FMA, this file is built with -ffp-contract=off, as the
+// portable add_scaled does it) to out's 27 floats (any alignment); without g, the sums alone.
+[[gnu::always_inline]] inline void store_sums(float* out, CornerSums sums, const float* g, float g_scale) {
   if (g != nullptr) {
-    // Product, then sum (no FMA: this file is built with -ffp-contract=off), as the portable
-    // add_scaled does it.
     const __m256 s = _mm256_set1_ps(g_scale);
     sums.s[0] = _mm256_add_ps(sums.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(g)));
     sums.s[1] = _mm256_add_ps(sums.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(g + 8)));
@@ -74,6 +72,11 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
   _mm256_storeu_ps(out + 8, sums.s[1]);
   _mm256_storeu_ps(out + 16, sums.s[2]);
   _mm256_storeu_ps(out + 19, sums.s[3]);
+}
+
+[[gnu::always_inline]] inline void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
+                                              const float* g, float g_scale) {
+  store_sums(out, corner_sums(base, offsets, w), g, g_scale);
 }
 
 // world_lookup.cpp's interpolate() for a located point: the corner weights (invalid corners 0),
@@ -197,17 +200,7 @@ void finish_layer_avx2(const LayerHit& hit, float* out) {
     #pragma GCC unroll 8
     for (int j = 0; j < 4; ++j) acc.s[j] = _mm256_add_ps(acc.s[j], next.s[j]);
   }
-  {
-    const __m256 s = _mm256_set1_ps(hit.global_scale);
-    acc.s[0] = _mm256_add_ps(acc.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global)));
-    acc.s[1] = _mm256_add_ps(acc.s[1], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 8)));
-    acc.s[2] = _mm256_add_ps(acc.s[2], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 16)));
-    acc.s[3] = _mm256_add_ps(acc.s[3], _mm256_mul_ps(s, _mm256_loadu_ps(hit.global + 19)));
-  }
-  _mm256_storeu_ps(out, acc.s[0]);
-  _mm256_storeu_ps(out + 8, acc.s[1]);
-  _mm256_storeu_ps(out + 16, acc.s[2]);
-  _mm256_storeu_ps(out + 19, acc.s[3]);
+  store_sums(out, acc, hit.global, hit.global_scale);
 }
 
 void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {
@@ -336,33 +329,39 @@ namespace {
 
 namespace {
 
-// find_one_volume8_avx2's decision for 8 lanes (lane j: point j): lane j's corner weights (times
-// its k) in w[j], its cell's first probe index in base_at[j], its fade and global-probe scale;
-// ok: the lanes decided, located: the lanes inside the box (the others read no memory).
-struct Decision8 {
-  alignas(32) float w[8][8];
-  alignas(32) float fade_at[8];
-  alignas(32) float global_at[8];
-  alignas(32) std::uint32_t base_at[8];
+// interpolate_box() for 8 lanes (lane j: point j) of a volume: the corner weights (invalid
+// corners 0), each lane's cell's first probe, the volume's weight w and k = w / V, its fade;
+// ok: the lanes for which interpolate_box returns true, located: the lanes inside the box (the
+// others read no memory).
+struct Interp8 {
+  __m256 corner[8];
+  __m256 weight, k, fade;
+  std::uint32_t* base_at;  // 8 entries, 32-byte aligned: the caller's
   unsigned ok;
   unsigned located;
 };
 
-[[gnu::always_inline]] inline void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
-                                           const std::uint8_t* cell_valid, Decision8& d) {
+[[gnu::always_inline]] inline void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz,
+                                                float inv_validity_fade, const std::uint8_t* cell_valid, Interp8& r) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   __m256 u[3];
   __m256 f;
   const unsigned located = locate8(v, px, py, pz, u, f);
-  d.located = located;
-  d.ok = 0;
-  if (located == 0) return;
+  r.located = located;
+  r.ok = 0;
+  r.fade = f;
+  if (located == 0) {
+    // Nothing inside: zero weights, which the caller ignores (no lane is ok).
+    r.weight = r.k = zero;
+    for (__m256& c : r.corner) c = zero;
+    return;
+  }
 
-  // interpolate_box(): grid coordinate, cell, fraction; corner c's weight is
-  // (X_{c&1} Y_{c>>1&1}) Z_{c>>2&1} with X_0 = 1 - fx, X_1 = fx and so on.
+  // Grid coordinate, cell, fraction; corner c's weight is (X_{c&1} Y_{c>>1&1}) Z_{c>>2&1} with
+  // X_0 = 1 - fx, X_1 = fx and so on. (The clamps keep every lane's cell inside the grid.)
   __m256 lo[3], hi[3];
   __m256i ci[3];
-  #pragma GCC unroll 8
+#pragma GCC unroll 8
   for (int a = 0; a < 3; ++a) {
     const __m256 g = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
                                    _mm256_set1_ps(v.grid_top[a]));
@@ -371,7 +370,7 @@ struct Decision8 {
     lo[a] = _mm256_sub_ps(one, hi[a]);
     ci[a] = _mm256_cvttps_epi32(cell);
   }
-  __m256 corner[8];
+  __m256* corner = r.corner;
   {
     const __m256 xy0 = _mm256_mul_ps(lo[0], lo[1]), xy1 = _mm256_mul_ps(hi[0], lo[1]);
     const __m256 xy2 = _mm256_mul_ps(lo[0], hi[1]), xy3 = _mm256_mul_ps(hi[0], hi[1]);
@@ -387,18 +386,19 @@ struct Decision8 {
   // The cell's first probe (below 2^32: the volume holds fewer probes than that).
   const __m256i base = _mm256_add_epi32(ci[0], _mm256_add_epi32(_mm256_mullo_epi32(ci[1], _mm256_set1_epi32(static_cast<int>(v.step[1]))),
                                                                  _mm256_mullo_epi32(ci[2], _mm256_set1_epi32(static_cast<int>(v.step[2])))));
-  _mm256_store_si256(reinterpret_cast<__m256i*>(d.base_at), base);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(r.base_at), base);
 
-  __m256 weight = f, k = f;
-  unsigned ok = located;
+  r.weight = f;
+  r.k = f;
+  r.ok = located;
   if (!v.all_valid) {
     // The cell masks of the located lanes (the others read nothing and count as all valid).
     alignas(32) std::int32_t mask_at[8];
-    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + d.base_at[j]] : 0xff;
+    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + r.base_at[j]] : 0xff;
     const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask_at));
     // Invalid corners weigh 0; the sum in corner order, as interpolate_box adds them.
     __m256 sum = zero;
-    #pragma GCC unroll 8
+#pragma GCC unroll 8
     for (int c = 0; c < 8; ++c) {
       const __m256i bit = _mm256_and_si256(mask, _mm256_set1_epi32(1 << c));
       corner[c] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(bit, _mm256_setzero_si256())), corner[c]);
@@ -409,23 +409,50 @@ struct Decision8 {
     const __m256 k_part = _mm256_div_ps(w_part, sum);
     // All 8 valid: w = k = f (the corners are unchanged by the full mask).
     const __m256 full = _mm256_castsi256_ps(_mm256_cmpeq_epi32(mask, _mm256_set1_epi32(0xff)));
-    weight = _mm256_blendv_ps(w_part, f, full);
-    k = _mm256_blendv_ps(k_part, f, full);
-    const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(weight, zero, _CMP_GT_OQ));
-    ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
+    r.weight = _mm256_blendv_ps(w_part, f, full);
+    r.k = _mm256_blendv_ps(k_part, f, full);
+    const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(r.weight, zero, _CMP_GT_OQ));
+    r.ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
   }
-  d.ok = ok;
+}
+
+// A volume's corner weights times sk (lane-wise), transposed: w[j] gets lane j's 8 weights.
+[[gnu::always_inline]] inline void store_weights(const Interp8& r, __m256 sk, float (*w)[8]) {
+  __m256 t[8];
+#pragma GCC unroll 8
+  for (int c = 0; c < 8; ++c) t[c] = _mm256_mul_ps(r.corner[c], sk);
+  transpose8(t);
+#pragma GCC unroll 8
+  for (int j = 0; j < 8; ++j) _mm256_store_ps(w[j], t[j]);
+}
+
+// find_one_volume8_avx2's decision for 8 lanes (lane j: point j): lane j's corner weights (times
+// its k) in w[j], its cell's first probe index in base_at[j], its fade and global-probe scale;
+// ok: the lanes decided, located: the lanes inside the box (the others read no memory).
+struct Decision8 {
+  alignas(32) float w[8][8];
+  alignas(32) float fade_at[8];
+  alignas(32) float global_at[8];
+  alignas(32) std::uint32_t base_at[8];
+  unsigned ok;
+  unsigned located;
+};
+
+[[gnu::always_inline]] inline void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
+                                           const std::uint8_t* cell_valid, Decision8& d) {
+  const __m256 one = _mm256_set1_ps(1.0f);
+  Interp8 r;
+  r.base_at = d.base_at;
+  interpolate8(v, px, py, pz, inv_validity_fade, cell_valid, r);
+  d.located = r.located;
+  d.ok = r.ok;
+  if (r.located == 0) return;
   // find_layer_avx2's flush of a one-volume layer: scale 1, cover = min(1, w), weights corner *
   // (scale k), the global probe with 1 (1 - cover).
-  const __m256 cover = _mm256_blendv_ps(one, weight, _mm256_cmp_ps(weight, one, _CMP_LT_OQ));
+  const __m256 cover = _mm256_blendv_ps(one, r.weight, _mm256_cmp_ps(r.weight, one, _CMP_LT_OQ));
   const __m256 global_scale = _mm256_mul_ps(one, _mm256_sub_ps(one, cover));
-  const __m256 sk = _mm256_mul_ps(one, k);
-  #pragma GCC unroll 8
-  for (int c = 0; c < 8; ++c) corner[c] = _mm256_mul_ps(corner[c], sk);
-  transpose8(corner);
-  #pragma GCC unroll 8
-  for (int j = 0; j < 8; ++j) _mm256_store_ps(d.w[j], corner[j]);
-  _mm256_store_ps(d.fade_at, f);
+  store_weights(r, _mm256_mul_ps(one, r.k), d.w);
+  _mm256_store_ps(d.fade_at, r.fade);
   _mm256_store_ps(d.global_at, global_scale);
 }
 
@@ -555,7 +582,9 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
     __m256 px, py, pz;
     load_points_at(positions, idx + start, m, at, px, py, pz);
     // Per lane, without branches: how many candidates contain the point, and the last that does.
-    __m256i hits = _mm256_setzero_si256(), owner = _mm256_setzero_si256();
+    // Per lane, without branches: how many candidates contain the point, the first and the last
+    // that do.
+    __m256i hits = _mm256_setzero_si256(), first = _mm256_setzero_si256(), last = _mm256_setzero_si256();
     for (std::size_t q = 0; q < count; ++q) {
       __m256 u[3];
       __m256 f;
@@ -563,16 +592,87 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
       // The lane bits as a lane mask.
       const __m256i bits = _mm256_and_si256(_mm256_set1_epi32(static_cast<int>(in)), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
       const __m256i lane = _mm256_cmpgt_epi32(bits, _mm256_setzero_si256());
+      const __m256i qv = _mm256_set1_epi32(static_cast<int>(q));
+      first = _mm256_blendv_epi8(first, qv, _mm256_and_si256(lane, _mm256_cmpeq_epi32(hits, _mm256_setzero_si256())));
+      last = _mm256_blendv_epi8(last, qv, lane);
       hits = _mm256_sub_epi32(hits, lane);
-      owner = _mm256_blendv_epi8(owner, _mm256_set1_epi32(static_cast<int>(q)), lane);
     }
     const __m256i none = _mm256_cmpeq_epi32(hits, _mm256_setzero_si256());
-    const __m256i several = _mm256_cmpgt_epi32(hits, _mm256_set1_epi32(1));
-    __m256i sv = _mm256_blendv_epi8(owner, _mm256_set1_epi32(kSlotOutside), none);
+    const __m256i two = _mm256_cmpeq_epi32(hits, _mm256_set1_epi32(2));
+    const __m256i several = _mm256_cmpgt_epi32(hits, _mm256_set1_epi32(2));
+    const __m256i pair = _mm256_or_si256(_mm256_set1_epi32(kSlotPair), _mm256_or_si256(_mm256_slli_epi32(first, 3), last));
+    __m256i sv = _mm256_blendv_epi8(last, _mm256_set1_epi32(kSlotOutside), none);
+    sv = _mm256_blendv_epi8(sv, pair, two);
     sv = _mm256_blendv_epi8(sv, _mm256_set1_epi32(kSlotMulti), several);
     alignas(32) std::int32_t s32[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(s32), sv);
     for (std::size_t j = 0; j < m; ++j) slot[start + j] = static_cast<std::uint8_t>(s32[j]);
+  }
+}
+
+void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, bool same_priority, bool need_map,
+                                 const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
+                                 const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
+                                 std::uint8_t* status) {
+  const __m256 one = _mm256_set1_ps(1.0f);
+  for (std::size_t start = 0; start < n; start += 8) {
+    const std::size_t m = n - start < 8 ? n - start : 8;
+    alignas(16) std::uint16_t at[8];
+    __m256 px, py, pz;
+    load_points_at(positions, idx + start, m, at, px, py, pz);
+    alignas(32) std::uint32_t base_a[8], base_b[8];
+    alignas(32) float wa[8][8], wb[8][8], global_at[8];
+    Interp8 ra;
+    ra.base_at = base_a;
+    interpolate8(a, px, py, pz, inv_validity_fade, cell_valid, ra);
+    unsigned done = 0;
+    if (same_priority) {
+      Interp8 rb;
+      rb.base_at = base_b;
+      interpolate8(b, px, py, pz, inv_validity_fade, cell_valid, rb);
+      done = ra.ok & rb.ok;
+      // find_layer_avx2's flush of a layer of two: S = w_a + w_b (summed from 0 in lookup
+      // order), cover = min(1, S), scale = 1 cover / S, weights corner * (scale k), the global
+      // probe with 1 (1 - cover).
+      const __m256 layer_sum = _mm256_add_ps(_mm256_add_ps(_mm256_setzero_ps(), ra.weight), rb.weight);
+      const __m256 cover = _mm256_blendv_ps(one, layer_sum, _mm256_cmp_ps(layer_sum, one, _CMP_LT_OQ));
+      const __m256 scale = _mm256_div_ps(_mm256_mul_ps(one, cover), layer_sum);
+      _mm256_store_ps(global_at, _mm256_mul_ps(one, _mm256_sub_ps(one, cover)));
+      store_weights(ra, _mm256_mul_ps(scale, ra.k), wa);
+      store_weights(rb, _mm256_mul_ps(scale, rb.k), wb);
+      _mm256_storeu_ps(fade_b + start, rb.fade);
+    } else {
+      // a over b: find_layer_avx2's layer of a alone, kept where it covers the point fully
+      // (cover 1 and, with need_map, a map of its own at fade 1); elsewhere b shows through.
+      const __m256 cover = _mm256_blendv_ps(one, ra.weight, _mm256_cmp_ps(ra.weight, one, _CMP_LT_OQ));
+      __m256 covers = _mm256_cmp_ps(cover, one, _CMP_EQ_OQ);
+      if (need_map) {
+        const __m256 env_sum = a.environment_map >= 0 ? ra.fade : _mm256_setzero_ps();
+        covers = _mm256_and_ps(covers, _mm256_cmp_ps(env_sum, one, _CMP_GE_OQ));
+      }
+      done = ra.ok & static_cast<unsigned>(_mm256_movemask_ps(covers));
+      _mm256_store_ps(global_at, _mm256_mul_ps(one, _mm256_sub_ps(one, cover)));
+      store_weights(ra, _mm256_mul_ps(one, ra.k), wa);
+    }
+    done &= (1u << m) - 1u;
+    _mm256_storeu_ps(fade_a + start, ra.fade);
+    // Every point here is inside both boxes: kRunInside where decided, else kRunDeclined.
+    for (std::size_t j = 0; j < m; ++j) status[start + j] = static_cast<std::uint8_t>(2u * (1u - ((done >> j) & 1u)));
+    for (unsigned j = 0; j < 8; ++j) {
+      if (!((done >> j) & 1u)) continue;
+      float* o = out + std::size_t{at[j]} * 27;
+      const float* pa = a.probes + std::size_t{base_a[j]} * 27;
+      if (!same_priority) {
+        corners_to(o, pa, a.corner_offset, wa[j], global, global_at[j]);
+        continue;
+      }
+      // finish_layer_avx2 for a layer of two: the sums added, then the global probe's product.
+      CornerSums acc = corner_sums(pa, a.corner_offset, wa[j]);
+      const CornerSums next = corner_sums(b.probes + std::size_t{base_b[j]} * 27, b.corner_offset, wb[j]);
+#pragma GCC unroll 4
+      for (int k = 0; k < 4; ++k) acc.s[k] = _mm256_add_ps(acc.s[k], next.s[k]);
+      store_sums(o, acc, global, global_at[j]);
+    }
   }
 }
 

@@ -116,15 +116,29 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
                       std::uint32_t* count);
 
 // For the points idx[0, n) (Vec3s at positions + 3 idx[i]) whose candidate list is list[0, count)
-// (count <= kMaxRunList): slot[i] = q when list[q] is the only candidate that contains point i
-// (locate8_avx2's test, find_layer_avx2's), kSlotOutside when none does, kSlotMulti when two
-// or more do. A point of slot q is decided by sample_one_volume_run_avx2 on list[q] with the
-// same bits as find_layer_avx2 on the whole list: the candidates that do not contain it are
-// skipped and nothing beneath list[q] contains it.
+// (count <= kMaxRunList), by which candidates contain each (locate8_avx2's test, find_layer_avx2's):
+// slot[i] = q when list[q] is the only one, kSlotPair | q << 3 | r when list[q] and list[r]
+// (q < r) are the only two, kSlotMulti when three or more do, kSlotOutside when none does.
+// find_layer_avx2 skips the candidates that do not contain a point, so a point of slot q is
+// decided as if list[q] were its only candidate (sample_one_volume_run_avx2), one of a pair as
+// if list[q], list[r] were (sample_two_volumes_run_avx2), with the same bits.
 inline constexpr std::size_t kMaxRunList = 8;
-inline constexpr std::uint8_t kSlotMulti = 0xfe, kSlotOutside = 0xff;
+inline constexpr std::uint8_t kSlotPair = 0x80, kSlotMulti = 0xfe, kSlotOutside = 0xff;
 void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count, const float* positions,
                        const std::uint16_t* idx, std::size_t n, std::uint8_t* slot);
+
+// find_layer_avx2 then finish_layer_avx2 over a run of points that exactly two lookup candidates
+// contain, a before b in lookup order, 8 at a time: point i is the Vec3 at positions + 3 idx[i],
+// its result the 27 floats at out + 27 idx[i]. same_priority: the layer of a and b. Otherwise
+// (a of higher priority) a alone where it covers the point fully (its weight 1 and, with
+// need_map, a map of its own at fade 1); elsewhere b shows through and the point is declined.
+// status[i]: kRunInside (out written, the same bits as those two calls; fade_a[i], fade_b[i]
+// are its fades for the environment blend, fade_b only with same_priority) or kRunDeclined (the
+// general rule; nothing written). status, fade_a and fade_b hold n + 7 entries.
+void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, bool same_priority, bool need_map,
+                                 const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
+                                 const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
+                                 std::uint8_t* status);
 
 // The lanes (bit j) whose point (x[j], y[j], z[j]) find_layer_avx2 would find inside v: strictly
 // inside the box with a fade above 0, by the same operations as find_one_volume8_avx2's (and

@@ -305,7 +305,7 @@ TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
   for (std::size_t k = pts.size() - 1; k > 0; --k) std::swap(pts[k], pts[rng.next() % (k + 1)]);
   // The case this test is about must occur: a list of several volumes, exactly one containing
   // the point (else it proves nothing).
-  std::size_t shared_one = 0;
+  std::size_t shared_one = 0, shared_two = 0;
   for (const Vec3& p : pts) {
     const auto c = fast.index().candidates(p);
     if (c.size() < 2) continue;
@@ -315,8 +315,12 @@ TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
       inside += volume_fade_weight(world_to_local(vol.box, p), vol.box.half_extents, vol.fade_distance) > 0.0f ? 1 : 0;
     }
     shared_one += inside == 1 ? 1 : 0;
+    shared_two += inside == 2 ? 1 : 0;
   }
   EXPECT_GT(shared_one, pts.size() / 4);
+  // And points inside exactly two (neighbours at their overlap, or a detail volume over its
+  // road volume): the two-volume runs.
+  EXPECT_GT(shared_two, pts.size() / 10);
 
   for (const WorldLookup* lk : {&fast, &portable}) {
     std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
