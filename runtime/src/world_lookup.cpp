@@ -484,7 +484,7 @@ struct WorldLookupImpl {
   // run()'s environment layering for a top layer found by find_layer_avx2: the fades of its
   // mapped volumes, in lookup order, normalised where they sum past one, then the global map
   // with the rest.
-  static void layer_env(const WorldLookup& lk, const detail::LayerHit& hit, EnvBlend* env) {
+  [[gnu::always_inline]] static void layer_env(const WorldLookup& lk, const detail::LayerHit& hit, EnvBlend* env) {
     if (hit.count == 1) {
       one_volume_env(lk, lk.prepared_[hit.volume[0]].environment_map, hit.fade[0], env);
       return;
