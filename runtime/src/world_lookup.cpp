@@ -621,7 +621,7 @@ struct WorldLookupImpl {
         std::size_t pending = 0;  // order[pending, r) waits for groups()
         for (std::size_t r = 0; r < cn;) {
           const std::span<const std::uint32_t> list = chunk_cand[order[r]];
-          std::size_t e = r + 1;
+          std::size_t e = one_list ? cn : r + 1;  // (a chunk of one list is one run)
           while (e < cn && same_list(chunk_cand[order[e]], list)) ++e;
           if (list.size() == 1 && e - r >= kMinRun) {
             groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
@@ -672,8 +672,10 @@ struct WorldLookupImpl {
                              const ChunkLists& chunk_cand, const std::uint16_t* order,
                              std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade, std::uint8_t* status) {
     const Prepared& volume = lk.prepared_[v];
-    detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_, lk.cell_valid_.data(),
-                                       floats(&lk.world_->global_probe), floats(sh), fade, status);
+    const std::size_t rest =
+        detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_, lk.cell_valid_.data(),
+                                           floats(&lk.world_->global_probe), floats(sh), fade, status);
+    if (!kEnv && rest == 0) return;  // every point written, and no environment to blend
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t k = order[i];
       EnvBlend* e = kEnv ? &env[k] : nullptr;

@@ -479,9 +479,9 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
   return d.ok;
 }
 
-void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
-                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
-                                float* fade, std::uint8_t* status) {
+std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
+                                       float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
+                                       float* fade, std::uint8_t* status) {
   // Software-pipelined: group g + 1 is decided before group g is summed. The decision is a long
   // dependency chain of few instructions (gathers, box transform, smoothstep, grid, weights) and
   // the sums many independent ones; in this order the out-of-order core overlaps the two, where
@@ -492,6 +492,7 @@ void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, c
     unsigned done;
   };
   Group group[2];
+  std::size_t written = 0;
   const auto decide_group = [&](std::size_t start, Group& g) {
     const std::size_t m = n - start < 8 ? n - start : 8;
     __m256 px, py, pz;
@@ -499,6 +500,7 @@ void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, c
     decide8(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
     const unsigned lanes = (1u << m) - 1u;
     g.done = g.d.ok & lanes;
+    written += static_cast<std::size_t>(__builtin_popcount(g.done));
     // Without branches (the lanes' fates come in no predictable order): inside 0, outside 1,
     // declined 2.
     static_assert(kRunInside == 0 && kRunOutside == 1 && kRunDeclined == 2);
@@ -516,7 +518,7 @@ void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, c
                  global, g.d.global_at[j]);
     }
   };
-  if (n == 0) return;
+  if (n == 0) return 0;
   decide_group(0, group[0]);
   std::size_t cur = 0;
   for (std::size_t start = 0; start < n; start += 8) {
@@ -524,6 +526,7 @@ void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, c
     sum_group(group[cur]);
     cur ^= 1;
   }
+  return n - written;
 }
 
 

@@ -100,9 +100,10 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
 // (out written, the same bits as those two calls; fade[i] is its fade in v for the environment
 // blend), kRunOutside (not inside v: the global probe alone; nothing written), kRunDeclined
 // (inside, but every probe of its cell invalid: the general rule; nothing written). status and
-// fade hold n + 7 entries (writes run up to 7 past n). The world has no overrides.
+// fade hold n + 7 entries (writes run up to 7 past n). Returns the number of points not
+// kRunInside. The world has no overrides.
 inline constexpr std::uint8_t kRunInside = 0, kRunOutside = 1, kRunDeclined = 2;
-void sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
+std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
                                 float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
                                 float* fade, std::uint8_t* status);
 
