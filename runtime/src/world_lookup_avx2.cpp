@@ -15,13 +15,16 @@ struct CornerSums {
   __m256 s[4];
 };
 
+// w: corner c's weight at w[c * stride] (stride 1: 8 contiguous weights; 8: one column of a
+// corner-major 8 x 8 table).
+template <int kStride = 1>
 [[gnu::always_inline]] inline CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
   __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps(), a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
   __m256 b0 = _mm256_setzero_ps(), b1 = _mm256_setzero_ps(), b2 = _mm256_setzero_ps(), b3 = _mm256_setzero_ps();
 #define PROBEKIT_CORNER(c, s0, s1, s2, s3)                          \
   {                                                                  \
     const float* p = base + offsets[c];                              \
-    const __m256 wc = _mm256_broadcast_ss(w + (c));                  \
+    const __m256 wc = _mm256_broadcast_ss(w + (c) * kStride);        \
     s0 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p), s0);                \
     s1 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 8), s1);            \
     s2 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 16), s2);           \
@@ -74,9 +77,10 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
   _mm256_storeu_ps(out + 19, sums.s[3]);
 }
 
+template <int kStride = 1>
 [[gnu::always_inline]] inline void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
                                               const float* g, float g_scale) {
-  store_sums(out, corner_sums(base, offsets, w), g, g_scale);
+  store_sums(out, corner_sums<kStride>(base, offsets, w), g, g_scale);
 }
 
 // world_lookup.cpp's interpolate() for a located point: the corner weights (invalid corners 0),
@@ -329,6 +333,29 @@ namespace {
 
 namespace {
 
+// Lane j set (all ones) where bit j of `bits` is: a movemask undone.
+[[gnu::always_inline]] inline __m256i lane_mask(unsigned bits) {
+  const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  return _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(bits)), bit), bit);
+}
+
+// The 8 lanes' low bytes (each lane 0..255) to out[0, m): two packs, no per-lane loop.
+[[gnu::always_inline]] inline void store_lane_bytes(__m256i v, std::uint8_t* out, std::size_t m) {
+  const __m128i w16 = _mm_packus_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  const __m128i b8 = _mm_packus_epi16(w16, w16);
+  if (m == 8) {
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out), b8);
+  } else {
+    alignas(16) std::uint8_t tmp[16];
+    _mm_store_si128(reinterpret_cast<__m128i*>(tmp), b8);
+    for (std::size_t j = 0; j < m; ++j) out[j] = tmp[j];
+  }
+}
+
+}  // namespace
+
+namespace {
+
 // interpolate_box() for 8 lanes (lane j: point j) of a volume: the corner weights (invalid
 // corners 0), each lane's cell's first probe, the volume's weight w and k = w / V, its fade;
 // ok: the lanes for which interpolate_box returns true, located: the lanes inside the box (the
@@ -430,7 +457,7 @@ struct Interp8 {
 // its k) in w[j], its cell's first probe index in base_at[j], its fade and global-probe scale;
 // ok: the lanes decided, located: the lanes inside the box (the others read no memory).
 struct Decision8 {
-  alignas(32) float w[8][8];
+  alignas(32) float w[8][8];  // w[j][c] (kByLane) or w[c][j]
   alignas(32) float fade_at[8];
   alignas(32) float global_at[8];
   alignas(32) std::uint32_t base_at[8];
@@ -438,6 +465,7 @@ struct Decision8 {
   unsigned located;
 };
 
+template <bool kByLane>
 [[gnu::always_inline]] inline void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
                                            const std::uint8_t* cell_valid, Decision8& d) {
   const __m256 one = _mm256_set1_ps(1.0f);
@@ -451,7 +479,14 @@ struct Decision8 {
   // (scale k), the global probe with 1 (1 - cover).
   const __m256 cover = _mm256_blendv_ps(one, r.weight, _mm256_cmp_ps(r.weight, one, _CMP_LT_OQ));
   const __m256 global_scale = _mm256_mul_ps(one, _mm256_sub_ps(one, cover));
-  store_weights(r, _mm256_mul_ps(one, r.k), d.w);
+  if constexpr (kByLane) {
+    store_weights(r, _mm256_mul_ps(one, r.k), d.w);
+  } else {
+    // Corner-major, for sums that read a lane's weights with a stride of 8 (no transpose).
+    const __m256 sk = _mm256_mul_ps(one, r.k);
+#pragma GCC unroll 8
+    for (int c = 0; c < 8; ++c) _mm256_store_ps(d.w[c], _mm256_mul_ps(r.corner[c], sk));
+  }
   _mm256_store_ps(d.fade_at, r.fade);
   _mm256_store_ps(d.global_at, global_scale);
 }
@@ -462,7 +497,7 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
                                unsigned* outside) {
   Decision8 d;
-  decide8(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), inv_validity_fade, cell_valid, d);
+  decide8<true>(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), inv_validity_fade, cell_valid, d);
   *outside = ~d.located & 0xffu;
   for (unsigned j = 0; j < 8; ++j) {
     if (!((d.ok >> j) & 1u)) continue;
@@ -497,24 +532,23 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
     const std::size_t m = n - start < 8 ? n - start : 8;
     __m256 px, py, pz;
     load_points_at(positions, idx + start, m, g.at, px, py, pz);
-    decide8(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
+    decide8<false>(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
     const unsigned lanes = (1u << m) - 1u;
     g.done = g.d.ok & lanes;
     written += static_cast<std::size_t>(__builtin_popcount(g.done));
     // Without branches (the lanes' fates come in no predictable order): inside 0, outside 1,
     // declined 2.
     static_assert(kRunInside == 0 && kRunOutside == 1 && kRunDeclined == 2);
-    for (std::size_t j = 0; j < m; ++j) {
-      const unsigned d = (g.done >> j) & 1u, l = (g.d.located >> j) & 1u;
-      status[start + j] = static_cast<std::uint8_t>((1u - d) * (1u + l));
-    }
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i not_done = _mm256_andnot_si256(lane_mask(g.done), one);
+    store_lane_bytes(_mm256_add_epi32(not_done, _mm256_and_si256(not_done, lane_mask(g.d.located))), status + start, m);
     if (g.done != 0) _mm256_storeu_ps(fade + start, _mm256_load_ps(g.d.fade_at));
   };
   const auto sum_group = [&](const Group& g) {
     for (unsigned j = 0; j < 8; ++j) {
       if (!((g.done >> j) & 1u)) continue;
       // finish_layer_avx2 for a layer of one volume.
-      corners_to(out + std::size_t{g.at[j]} * 27, v.probes + std::size_t{g.d.base_at[j]} * 27, v.corner_offset, g.d.w[j],
+      corners_to<8>(out + std::size_t{g.at[j]} * 27, v.probes + std::size_t{g.d.base_at[j]} * 27, v.corner_offset, &g.d.w[0][j],
                  global, g.d.global_at[j]);
     }
   };
@@ -607,9 +641,7 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
     __m256i sv = _mm256_blendv_epi8(last, _mm256_set1_epi32(kSlotOutside), none);
     sv = _mm256_blendv_epi8(sv, pair, two);
     sv = _mm256_blendv_epi8(sv, _mm256_set1_epi32(kSlotMulti), several);
-    alignas(32) std::int32_t s32[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(s32), sv);
-    for (std::size_t j = 0; j < m; ++j) slot[start + j] = static_cast<std::uint8_t>(s32[j]);
+    store_lane_bytes(sv, slot + start, m);
   }
 }
 
@@ -660,7 +692,7 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
     done &= (1u << m) - 1u;
     _mm256_storeu_ps(fade_a + start, ra.fade);
     // Every point here is inside both boxes: kRunInside where decided, else kRunDeclined.
-    for (std::size_t j = 0; j < m; ++j) status[start + j] = static_cast<std::uint8_t>(2u * (1u - ((done >> j) & 1u)));
+    store_lane_bytes(_mm256_andnot_si256(lane_mask(done), _mm256_set1_epi32(kRunDeclined)), status + start, m);
     for (unsigned j = 0; j < 8; ++j) {
       if (!((done >> j) & 1u)) continue;
       float* o = out + std::size_t{at[j]} * 27;
