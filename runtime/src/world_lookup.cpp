@@ -562,6 +562,7 @@ struct WorldLookupImpl {
   // point by point. Uses about 24 KiB of stack and allocates nothing.
   static constexpr std::size_t kChunk = 1024;
   static constexpr std::size_t kGroup = 8;
+
   // The shortest one-volume run for the run kernel: shorter runs wait with the other lists for
   // mixed groups (splitting those into small groups cost more than the kernel saved).
   static constexpr std::size_t kMinRun = 4;
@@ -576,7 +577,9 @@ struct WorldLookupImpl {
       // A counting sort on a hash of the list's address (collisions only split runs: slower,
       // never wrong).
       constexpr std::size_t kBuckets = 1024;  // a power of two, and kChunk's
-      std::uint16_t order[kChunk];
+      std::uint16_t sorted_order[kChunk];
+      std::uint16_t identity[kChunk];
+      std::size_t identity_filled = 0;
       std::uint16_t bucket_of[kChunk];
       std::uint32_t bucket_start[kBuckets + 1];
       std::uint32_t list_begin[kChunk], list_count[kChunk];
@@ -595,8 +598,11 @@ struct WorldLookupImpl {
         const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
         bool one_list = true;
         for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);
+        const std::uint16_t* order = sorted_order;
         if (one_list) {
-          for (std::size_t i = 0; i < cn; ++i) order[i] = static_cast<std::uint16_t>(i);
+          // The caller's order (written once a call, when the first such chunk needs it).
+          for (; identity_filled < cn; ++identity_filled) identity[identity_filled] = static_cast<std::uint16_t>(identity_filled);
+          order = identity;
         } else {
           // As many buckets as points (a power of two, at least 8), so a short batch (as
           // light_vertices passes) does not pay for clearing a thousand.
@@ -610,7 +616,7 @@ struct WorldLookupImpl {
             ++bucket_start[b + 1];
           }
           for (std::size_t b = 0; b < buckets; ++b) bucket_start[b + 1] += bucket_start[b];
-          for (std::size_t i = 0; i < cn; ++i) order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+          for (std::size_t i = 0; i < cn; ++i) sorted_order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
         }
         const Vec3* cpos = positions.data() + chunk;
         RadianceSh* csh = sh + chunk;
