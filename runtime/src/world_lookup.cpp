@@ -509,6 +509,25 @@ struct WorldLookupImpl {
   }
 #endif
 
+  // run()'s environment layering for two layers of one volume each, a (map_a, possibly none, at
+  // fade fa) above b (map_b, fb), then the global map with the rest: a's map takes min(1, fa),
+  // b's map what a leaves of min(1, fb), the global map the remainder.
+  static void two_layer_env(const WorldLookup& lk, std::int32_t map_a, float fa, std::int32_t map_b, float fb,
+                            EnvBlend* env) {
+    EnvScratch scratch;
+    float env_transmit = 1.0f;
+    const auto layer = [&](std::int32_t map, float f) {
+      const float cover = std::min(1.0f, f);
+      const float scale = env_transmit * cover / f;
+      scratch.add(map, scale * f);
+      env_transmit *= 1.0f - cover;
+    };
+    if (map_a != kNoEnvironmentMap) layer(map_a, fa);
+    if (env_transmit > 0.0f && map_b != kNoEnvironmentMap) layer(map_b, fb);
+    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    *env = scratch.finish();
+  }
+
   // run()'s environment layering for one volume (map, possibly none) of fade f at the point,
   // then the global map with the rest.
   static void one_volume_env(const WorldLookup& lk, std::int32_t map, float f, EnvBlend* env) {
@@ -768,7 +787,7 @@ struct WorldLookupImpl {
                                         lk.cell_valid_.data(), floats(&lk.world_->global_probe), floats(sh), fade_a, fade_b,
                                         status);
     detail::LayerHit hit;  // only the fields layer_env reads
-    hit.count = same_priority ? 2 : 1;
+    hit.count = 2;
     hit.volume[0] = a;
     hit.volume[1] = b;
     for (std::size_t i = 0; i < count; ++i) {
@@ -776,9 +795,13 @@ struct WorldLookupImpl {
       EnvBlend* e = kEnv ? &env[k] : nullptr;
       if (status[i] == detail::kRunInside) {
         if constexpr (kEnv) {
-          hit.fade[0] = fade_a[i];
-          hit.fade[1] = fade_b[i];
-          layer_env(lk, hit, e);
+          if (same_priority) {
+            hit.fade[0] = fade_a[i];
+            hit.fade[1] = fade_b[i];
+            layer_env(lk, hit, e);
+          } else {
+            two_layer_env(lk, va.environment_map, fade_a[i], vb.environment_map, fade_b[i], e);
+          }
         }
       } else if (!fast_path<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e)) {
         general<kEnv>(lk, chunk_cand[k], pos[k], floats(&sh[k]), e);

@@ -677,17 +677,19 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
       store_weights(rb, _mm256_mul_ps(scale, rb.k), wb);
       _mm256_storeu_ps(fade_b + start, rb.fade);
     } else {
-      // a over b: find_layer_avx2's layer of a alone, kept where it covers the point fully
-      // (cover 1 and, with need_map, a map of its own at fade 1); elsewhere b shows through.
+      // a over b: the general rule's first layer, a alone, kept where its light covers the point
+      // fully (cover 1: no light of b or of the global probe shows through); elsewhere declined.
+      // The environment may still come partly from b (the caller layers it from both fades).
       const __m256 cover = _mm256_blendv_ps(one, ra.weight, _mm256_cmp_ps(ra.weight, one, _CMP_LT_OQ));
-      __m256 covers = _mm256_cmp_ps(cover, one, _CMP_EQ_OQ);
-      if (need_map) {
-        const __m256 env_sum = a.environment_map >= 0 ? ra.fade : _mm256_setzero_ps();
-        covers = _mm256_and_ps(covers, _mm256_cmp_ps(env_sum, one, _CMP_GE_OQ));
-      }
-      done = ra.ok & static_cast<unsigned>(_mm256_movemask_ps(covers));
+      done = ra.ok & static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(cover, one, _CMP_EQ_OQ)));
       _mm256_store_ps(global_at, _mm256_mul_ps(one, _mm256_sub_ps(one, cover)));
       store_weights(ra, _mm256_mul_ps(one, ra.k), wa);
+      if (need_map) {
+        __m256 ub[3];
+        __m256 fb;
+        locate8(b, px, py, pz, ub, fb);
+        _mm256_storeu_ps(fade_b + start, fb);
+      }
     }
     done &= (1u << m) - 1u;
     _mm256_storeu_ps(fade_a + start, ra.fade);

@@ -130,12 +130,14 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
 
 // find_layer_avx2 then finish_layer_avx2 over a run of points that exactly two lookup candidates
 // contain, a before b in lookup order, 8 at a time: point i is the Vec3 at positions + 3 idx[i],
-// its result the 27 floats at out + 27 idx[i]. same_priority: the layer of a and b. Otherwise
-// (a of higher priority) a alone where it covers the point fully (its weight 1 and, with
-// need_map, a map of its own at fade 1); elsewhere b shows through and the point is declined.
-// status[i]: kRunInside (out written, the same bits as those two calls; fade_a[i], fade_b[i]
-// are its fades for the environment blend, fade_b only with same_priority) or kRunDeclined (the
-// general rule; nothing written). status, fade_a and fade_b hold n + 7 entries.
+// its result the 27 floats at out + 27 idx[i]. same_priority: the layer of a and b, the same
+// bits as those two calls. Otherwise (a of higher priority) a alone where its light covers the
+// point fully (its weight 1), the same bits as the general rule's light there (a's layer, then
+// nothing: b and the global probe get weight 0); the environment may still need b (the
+// caller layers it from both fades); elsewhere b's light shows through and the point is
+// declined. status[i]: kRunInside (out written; fade_a[i], fade_b[i] are its fades for the
+// environment blend, fade_b with same_priority or need_map) or kRunDeclined (the general rule;
+// nothing written). status, fade_a and fade_b hold n + 7 entries.
 void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, bool same_priority, bool need_map,
                                  const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
                                  const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
