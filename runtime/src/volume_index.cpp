@@ -6,6 +6,8 @@
 #include <cassert>
 #include <cmath>
 #include <numeric>
+#include <string>
+#include <unordered_map>
 
 namespace probekit {
 namespace {
@@ -182,19 +184,50 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
     index.cells_ = n;
     index.extent_f_ = {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])};
     index.max_candidates_ = static_cast<std::size_t>(max_count);
-    index.cell_start_.assign(cell_total + 1, 0);
-    for (std::size_t c = 0; c <= cell_total; ++c) index.cell_start_[c] = static_cast<std::uint32_t>(counts[c]);
-    index.entries_.resize(static_cast<std::size_t>(counts[cell_total]));
-    std::vector<std::uint32_t> cursor(index.cell_start_.begin(), index.cell_start_.end() - 1);
-    for (const std::uint32_t v : order) for_each_cell(v, [&](std::size_t c) { index.entries_[cursor[c]++] = v; });
+    std::vector<std::uint32_t> csr(static_cast<std::size_t>(counts[cell_total]));
+    {
+      std::vector<std::uint64_t> cursor(counts.begin(), counts.end() - 1);
+      for (const std::uint32_t v : order) for_each_cell(v, [&](std::size_t c) { csr[cursor[c]++] = v; });
+    }
+    // One copy of each distinct list (the previous cell's is checked first: neighbours mostly
+    // agree), addressed per cell by (first entry, count).
+    index.cell_lists_.assign(2 * cell_total, 0);
+    std::unordered_map<std::u32string, std::uint32_t> seen;
+    std::u32string key;
+    std::size_t prev_begin = 0, prev_count = 0;
+    bool have_prev = false;
+    for (std::size_t c = 0; c < cell_total; ++c) {
+      const auto from = static_cast<std::size_t>(counts[c]);
+      const auto count = static_cast<std::size_t>(counts[c + 1] - counts[c]);
+      if (count == 0) continue;
+      const std::uint32_t* list = csr.data() + from;
+      std::size_t begin = 0;
+      if (have_prev && prev_count == count && std::equal(list, list + count, index.entries_.data() + prev_begin)) {
+        begin = prev_begin;
+      } else {
+        key.assign(list, list + count);
+        const auto [it, added] = seen.try_emplace(key, static_cast<std::uint32_t>(index.entries_.size()));
+        if (added) index.entries_.insert(index.entries_.end(), list, list + count);
+        begin = it->second;
+      }
+      index.cell_lists_[2 * c] = static_cast<std::uint32_t>(begin);
+      index.cell_lists_[2 * c + 1] = static_cast<std::uint32_t>(count);
+      prev_begin = begin;
+      prev_count = count;
+      have_prev = true;
+    }
+    index.entries_.shrink_to_fit();
     return index;
   }
 }
 
 double VolumeIndex::mean_candidates() const {
-  std::size_t listed = 0;
-  for (std::size_t c = 0; c + 1 < cell_start_.size(); ++c) listed += cell_start_[c + 1] != cell_start_[c] ? 1u : 0u;
-  return listed == 0 ? 0.0 : static_cast<double>(entries_.size()) / static_cast<double>(listed);
+  std::size_t listed = 0, listings = 0;
+  for (std::size_t c = 0; 2 * c + 1 < cell_lists_.size(); ++c) {
+    listed += cell_lists_[2 * c + 1] != 0 ? 1u : 0u;
+    listings += cell_lists_[2 * c + 1];
+  }
+  return listed == 0 ? 0.0 : static_cast<double>(listings) / static_cast<double>(listed);
 }
 
 }  // namespace probekit

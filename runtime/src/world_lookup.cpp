@@ -592,7 +592,8 @@ struct WorldLookupImpl {
   static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
     const std::size_t n = positions.size();
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-    if (lk.use_avx2_ && !lk.any_overrides_) {
+    // (A world without volumes has an index of no cells, which the SIMD passes may not read.)
+    if (lk.use_avx2_ && !lk.any_overrides_ && lk.index_.cell_count() > 0) {
       // A counting sort on a hash of the list's address (collisions only split runs: slower,
       // never wrong).
       constexpr std::size_t kBuckets = 1024;  // a power of two, and kChunk's
@@ -613,7 +614,7 @@ struct WorldLookupImpl {
         const VolumeIndex& index = lk.index_;
         detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
                                  static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
-                                 index.cell_start_.data(), list_begin, list_count);
+                                 index.cell_lists_.data(), list_begin, list_count);
         const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
         bool one_list = true;
         for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);

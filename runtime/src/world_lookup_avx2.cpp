@@ -565,7 +565,7 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
 
 
 void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
-                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_start, std::uint32_t* begin,
+                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_lists, std::uint32_t* begin,
                       std::uint32_t* count) {
   const __m256 inv = _mm256_set1_ps(inv_cell_size), zero = _mm256_setzero_ps();
   for (std::size_t start = 0; start < n; start += 8) {
@@ -604,9 +604,9 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
     _mm256_store_si256(reinterpret_cast<__m256i*>(cell_at), _mm256_and_si256(cell, _mm256_castps_si256(inside)));
     _mm256_store_si256(reinterpret_cast<__m256i*>(keep), _mm256_castps_si256(inside));
     for (std::size_t j = 0; j < m; ++j) {
-      const std::uint32_t b = cell_start[cell_at[j]];
-      begin[start + j] = b & keep[j];
-      count[start + j] = (cell_start[cell_at[j] + 1] - b) & keep[j];
+      const std::uint32_t* list = cell_lists + 2 * std::size_t{cell_at[j]};
+      begin[start + j] = list[0] & keep[j];
+      count[start + j] = list[1] & keep[j];
     }
   }
 }

@@ -111,9 +111,9 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
 // by the same float operations, so the same cells: point i's list is count[i] entries of the
 // index's entry array from begin[i] (count 0, begin 0 outside the grid). origin, extent: 3
 // floats each (the index's origin_ and extent_f_); cells_x, cells_y: its cell counts on x and
-// y; cell_start: its CSR array. begin and count hold n entries.
+// y; cell_lists: its (first entry, count) pair per cell. begin and count hold n entries.
 void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
-                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_start, std::uint32_t* begin,
+                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_lists, std::uint32_t* begin,
                       std::uint32_t* count);
 
 // For the points idx[0, n) (Vec3s at positions + 3 idx[i]) whose candidate list is list[0, count)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include "probekit/runtime/cpu_features.h"
@@ -347,6 +348,32 @@ TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
         ASSERT_EQ(sh[j], s.sh) << start + j;
         ASSERT_EQ(env[j], s.environment) << start + j;
       }
+    }
+  }
+}
+
+// A world of no volumes has an index of no cells: the batch must not read it (asan), and every
+// point, finite or not, is the global probe with the global map.
+TEST(WorldLookupSimd, BatchInAWorldWithoutVolumesIsTheGlobalProbe) {
+  Rng rng(72);
+  ProbeWorld w;
+  w.global_probe = test::random_probe(rng);
+  w.environment_maps = {{"sky.exr", {}}};
+  w.settings.global_environment_map = 0;
+  ASSERT_TRUE(validate_world(w).ok());
+  for (const bool simd : {true, false}) {
+    const WorldLookup lk = build_lookup(w, simd);
+    std::vector<Vec3> pts;
+    for (int k = 0; k < 37; ++k) pts.push_back(rng.vec(-100.0f, 100.0f));
+    pts.push_back({std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f});
+    std::vector<RadianceSh> sh(pts.size());
+    std::vector<EnvBlend> env(pts.size());
+    lk.sample_batch(pts, sh, env);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      EXPECT_EQ(sh[k], w.global_probe) << k;
+      ASSERT_EQ(env[k].count, 1u) << k;
+      EXPECT_EQ(env[k].maps[0].map, 0) << k;
+      EXPECT_EQ(env[k].maps[0].weight, 1.0f) << k;
     }
   }
 }

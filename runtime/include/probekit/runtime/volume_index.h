@@ -57,9 +57,7 @@ class VolumeIndex {
     const auto cy = static_cast<std::size_t>(static_cast<std::int32_t>(fy));
     const auto cz = static_cast<std::size_t>(static_cast<std::int32_t>(fz));
     const std::size_t cell = cx + cells_[0] * (cy + cells_[1] * cz);
-    const std::uint32_t begin = cell_start_[cell];
-    const std::uint32_t end = cell_start_[cell + 1];
-    return {entries_.data() + begin, entries_.data() + end};
+    return {entries_.data() + cell_lists_[2 * cell], cell_lists_[2 * cell + 1]};
   }
 
   // The grid's box (the union of the volumes' world AABBs), its cells per axis and cell edge.
@@ -71,7 +69,7 @@ class VolumeIndex {
   std::size_t max_candidates() const { return max_candidates_; }
   double mean_candidates() const;
   std::size_t memory_bytes() const {
-    return cell_start_.capacity() * sizeof(std::uint32_t) + entries_.capacity() * sizeof(std::uint32_t);
+    return cell_lists_.capacity() * sizeof(std::uint32_t) + entries_.capacity() * sizeof(std::uint32_t);
   }
 
  private:
@@ -83,7 +81,10 @@ class VolumeIndex {
   std::array<std::size_t, 3> cells_{0, 0, 0};
   std::array<float, 3> extent_f_{0.0f, 0.0f, 0.0f};  // cells_ as float, for the range test
   std::size_t max_candidates_ = 0;
-  std::vector<std::uint32_t> cell_start_{0};  // CSR: cell c lists entries_[cell_start_[c], cell_start_[c + 1])
+  // Cell c lists cell_lists_[2c + 1] entries of entries_ from cell_lists_[2c]. Cells with the
+  // same list share one copy of it (along a track most neighbouring cells list the same
+  // volumes), so equal lists have equal addresses: the batches group points by list address.
+  std::vector<std::uint32_t> cell_lists_;
   std::vector<std::uint32_t> entries_;
 };
 
