@@ -578,7 +578,7 @@ struct WorldLookupImpl {
   // sample_one_volume_run_avx2 (decision and sums 8 lanes at a time, results written straight
   // to the caller's array); other runs go in groups of 8 through groups(). Each point's result
   // depends only on its own position, so the order changes no bits: the same bits as compute()
-  // point by point. Uses about 24 KiB of stack and allocates nothing.
+  // point by point. Uses about 34 KiB of stack and allocates nothing.
   static constexpr std::size_t kChunk = 1024;
   static constexpr std::size_t kGroup = 8;
 

@@ -124,7 +124,7 @@ class WorldLookup {
   // small groups, all decided before any is summed, so their probe reads overlap; with AVX2 the
   // groups are formed from points of the same index cell (each chunk of 1024 points is sorted by
   // candidate list), so callers need not sort their objects. sh_out.size() == positions.size();
-  // env_out.size() is that or 0 (asserted). Allocates nothing (about 24 KiB of stack).
+  // env_out.size() is that or 0 (asserted). Allocates nothing (about 34 KiB of stack).
   // batch_lighting.h builds on it.
   void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                     std::span<EnvBlend> env_out = {}) const;
