@@ -104,8 +104,8 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
 // kRunInside. The world has no overrides.
 inline constexpr std::uint8_t kRunInside = 0, kRunOutside = 1, kRunDeclined = 2;
 std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
-                                float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
-                                float* fade, std::uint8_t* status);
+                                       float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
+                                       float* fade, std::uint8_t* status);
 
 // VolumeIndex::candidates() for the n points at positions (Vec3s: 3 floats each), 8 at a time
 // by the same float operations, so the same cells: point i's list is count[i] entries of the
