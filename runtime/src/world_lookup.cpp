@@ -610,12 +610,12 @@ struct WorldLookupImpl {
       static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 is 3 contiguous floats");
       for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
         const std::size_t cn = std::min(kChunk, n - chunk);
-        // No sort where every point of the chunk has the same list, or the same lone volume.
         const VolumeIndex& index = lk.index_;
         detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
                                  static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
                                  index.cell_lists_.data(), list_begin, list_count);
         const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
+        // No sort where every point of the chunk has the same list, or the same lone volume.
         bool one_list = true;
         for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);
         const std::uint16_t* order = sorted_order;
@@ -641,8 +641,9 @@ struct WorldLookupImpl {
         const Vec3* cpos = positions.data() + chunk;
         RadianceSh* csh = sh + chunk;
         EnvBlend* cenv = kEnv ? env + chunk : nullptr;
-        // Runs of one list: a one-volume run of two or more points through the run kernel, a
-        // run of a longer list of kGroup or more in its own groups (so they share the list);
+        // Runs of one list: a one-volume run of kMinRun points or more through the run kernel,
+        // a run of a list of 2 to kMaxRunList volumes and kMinSharedRun points or more through
+        // shared_run, another run of kGroup or more in its own groups (so they share the list);
         // everything else is gathered into groups of mixed lists.
         std::size_t pending = 0;  // order[pending, r) waits for groups()
         for (std::size_t r = 0; r < cn;) {
