@@ -28,7 +28,7 @@ endif()
 # The HDR codecs promise that their batched/AVX2 paths equal the scalar reference bit for bit,
 # so neither side may let the compiler fuse a multiply and an add into one FMA (GCC does that
 # to intrinsics and, with -march flags, to scalar code; -ffp-contract=fast is its C++ default).
-# The world lookup's fused single-volume kernel makes the same promise to the general path
+# The world lookup's fast passes make the same promise to its general rule
 # (world_lookup_kernels.h).
 file(GLOB PROBEKIT_RUNTIME_HDR_SOURCES CONFIGURE_DEPENDS src/hdr_*.cpp src/half*.cpp src/tonemap*.cpp
      src/world_lookup*.cpp)

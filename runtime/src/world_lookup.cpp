@@ -435,7 +435,6 @@ struct WorldLookupImpl {
                         EnvBlend* env) {
     if (lk.any_overrides_) return false;
     const auto& prepared = lk.prepared_;
-    const float* global = floats(&lk.world_->global_probe);
 
     const std::size_t n = candidates.size();
     std::size_t i = 0;
@@ -462,20 +461,13 @@ struct WorldLookupImpl {
     }
     // run()'s flush of a one-volume layer: scale = transmit = 1, transmit then 1 - min(1, w).
     const float global_scale = 1.0f - std::min(1.0f, h.weight);
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-    if (lk.use_avx2_) {
-      alignas(16) float w[8];
-      const float f = 1.0f * h.k;
-      for (int c = 0; c < 8; ++c) w[c] = h.corner[c] * f;
-      detail::sample_corners_avx2(out, h.base, h.offsets, w, global, global_scale);
-    } else
-#endif
-    {
-      alignas(32) float acc[32];
-      accumulate(acc, h, 1.0f, &accumulate_corners_portable, true);
-      add_scaled(acc, lk.world_->global_probe, global_scale);
-      std::memcpy(out, acc, 27 * sizeof(float));
-    }
+    // (With the AVX2 kernels the top-layer pass takes every point this accepts before it is
+    // asked, so this sum is in practice the portable one; the lookup's own kernel keeps the bits
+    // right either way.)
+    alignas(32) float acc[32];
+    accumulate(acc, h, 1.0f, accumulate_kernel(lk.use_avx2_), true);
+    add_scaled(acc, lk.world_->global_probe, global_scale);
+    std::memcpy(out, acc, 27 * sizeof(float));
     if constexpr (kEnv) one_volume_env(lk, v.environment_map, loc.fade, env);
     return true;
   }

@@ -226,11 +226,6 @@ void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t*
   }
 }
 
-void sample_corners_avx2(float* out, const float* base, const std::uint32_t* offsets, const float* w, const float* g,
-                         float g_scale) {
-  corners_to(out, base, offsets, w, g, g_scale);
-}
-
 namespace {
 
 // Rows r[0..7] (lane j of row c: corner c of point j) to columns: r[j] then holds point j's 8

@@ -3,8 +3,9 @@
 //
 // As for every *_avx2.cpp file (see sh_kernels.h), the AVX2 kernels take raw float pointers and
 // use no inline function of a shared header. Both files are compiled with -ffp-contract=off
-// (runtime/CMakeLists.txt): the fused kernel below promises the portable path's exact bits for
-// its global-probe term, so the compiler may not fuse that multiply and add.
+// (runtime/CMakeLists.txt): the fast passes below promise the general rule's exact bits for
+// their box transforms and global-probe terms, so the compiler may not fuse those multiplies
+// and adds.
 #pragma once
 
 #include <cstddef>
@@ -42,14 +43,6 @@ struct LookupVolume {
 // otherwise entries 27..31 stay as they are (zero). Each base + offsets[c] points at 27
 // readable floats (a RadianceSh); nothing past them is read.
 void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init);
-
-// The single-volume lookup's whole arithmetic in one pass, written straight to the caller's
-// result: out[i] = sum_{c < 8} w[c] * base[offsets[c] + i], plus g_scale * g[i] when g is not
-// null (a volume in its fade region over the global probe), for i < 27. out: 27 floats, any
-// alignment, nothing else written. The sum is the same, bit for bit, as accumulate_corners_avx2
-// with init, and the g term as acc[i] += g_scale * g[i] computed as a product then a sum.
-void sample_corners_avx2(float* out, const float* base, const std::uint32_t* offsets, const float* w, const float* g,
-                         float g_scale);
 
 // The whole lookup for the common cases, without the general layering: the candidates
 // (indices into volumes, lookup order) that contain p and share the priority of the first one
