@@ -807,9 +807,10 @@ struct WorldLookupImpl {
   // and weights, then every point's sums, so the probe reads of a group are independent of the
   // decisions still in flight and overlap. (Software prefetches of the probes were measured and
   // cost more than they saved: docs/benchmarks.md, "Probe world".) The lanes of a group whose
-  // only candidate is one volume are decided together by find_one_volume8_avx2; a group that
-  // shares a list of several volumes goes through shared_list; the rest, and the points those
-  // decline, take the point-by-point passes.
+  // only candidate is one volume are decided together by find_one_volume8_avx2; the rest, and
+  // the points it declines, take the point-by-point passes. (Runs of a shared list go through
+  // shared_run; an 8-lane box test of every candidate here, for groups that happen to share a
+  // list, was measured to gain nothing once the runs existed.)
   template <bool kEnv>
   static void groups(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand,
                      const std::uint16_t* order, std::size_t from, std::size_t to, RadianceSh* sh, EnvBlend* env) {
@@ -846,7 +847,6 @@ struct WorldLookupImpl {
         outside &= soa;
       } else {
         soa = 0;
-        if (m >= 2) soa = shared_list(lk, cand, m, xs, ys, zs, global, hits, found, outside);
       }
       for (std::size_t j = 0; j < m; ++j) {
         if ((soa >> j) & 1u) continue;
@@ -872,51 +872,6 @@ struct WorldLookupImpl {
         if (!fast_path<kEnv>(lk, cand[j], pos[k], out, e)) general<kEnv>(lk, cand[j], pos[k], out, e);
       }
     }
-  }
-#endif
-
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  // batch() for a group of m points (lanes 0..m-1 of xs, ys, zs) that all share one candidate
-  // list of 2..kMaxSharedList volumes (they lie in one index cell: the common case along a track,
-  // where neighbouring road volumes overlap at their fades, for objects passed in spatial order).
-  // Each candidate's box is tested on all 8 lanes at once (locate8_avx2). A lane that no
-  // candidate contains is the global probe alone (*outside); a lane that exactly one candidate v
-  // contains is decided as if v were its only candidate: find_layer_avx2 skips the candidates that
-  // do not contain the point and finds nothing beneath v, so the bits are the same, and
-  // find_one_volume8_avx2 reproduces them for the lanes v owns (taken where v owns two or more
-  // lanes). Returns the lanes it settled (found, outside, or owned but declined by the kernel,
-  // which then take fast_path/general like any declined lane); the others, in two or more
-  // volumes, go point by point.
-  static unsigned shared_list(const WorldLookup& lk, const std::span<const std::uint32_t>* cand, std::size_t m,
-                              const float* xs, const float* ys, const float* zs, const float* global,
-                              detail::LayerHit* hits, unsigned& found, unsigned& outside) {
-    constexpr std::size_t kMaxSharedList = 8;
-    const std::uint32_t* list = cand[0].data();
-    const std::size_t count = cand[0].size();
-    if (count < 2 || count > kMaxSharedList) return 0;
-    for (std::size_t j = 1; j < m; ++j) {
-      if (cand[j].data() != list || cand[j].size() != count) return 0;
-    }
-    const unsigned lanes = (1u << m) - 1u;
-    unsigned in[kMaxSharedList];
-    unsigned once = 0, twice = 0;  // lanes inside at least one, at least two candidates
-    for (std::size_t q = 0; q < count; ++q) {
-      in[q] = detail::locate8_avx2(lk.prepared_[list[q]], xs, ys, zs) & lanes;
-      twice |= once & in[q];
-      once |= in[q];
-    }
-    unsigned settled = lanes & ~once;
-    outside |= settled;
-    for (std::size_t q = 0; q < count; ++q) {
-      const unsigned own = in[q] & ~twice;
-      if ((own & (own - 1)) == 0) continue;  // none or one lane
-      unsigned unused = 0;
-      found |= detail::find_one_volume8_avx2(lk.prepared_[list[q]], list[q], xs, ys, zs, lk.inv_validity_fade_,
-                                             lk.cell_valid_.data(), global, hits, &unused) &
-               own;
-      settled |= own;
-    }
-    return settled;
   }
 #endif
 

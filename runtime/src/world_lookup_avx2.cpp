@@ -275,12 +275,6 @@ inline void transpose8(__m256 r[8]) {
 
 }  // namespace
 
-unsigned locate8_avx2(const LookupVolume& v, const float* x, const float* y, const float* z) {
-  __m256 u[3];
-  __m256 f;
-  return locate8(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), u, f);
-}
-
 namespace {
 
 // 8 consecutive Vec3s (24 floats at p) to x, y, z by lane: three loads of two 128-bit halves

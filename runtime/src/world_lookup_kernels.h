@@ -110,7 +110,7 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
                       std::uint32_t* count);
 
 // For the points idx[0, n) (Vec3s at positions + 3 idx[i]) whose candidate list is list[0, count)
-// (count <= kMaxRunList), by which candidates contain each (locate8_avx2's test, find_layer_avx2's):
+// (count <= kMaxRunList), by which candidates contain each (find_layer_avx2's box and fade test):
 // slot[i] = q when list[q] is the only one, kSlotPair | q << 3 | r when list[q] and list[r]
 // (q < r) are the only two, kSlotMulti when three or more do, kSlotOutside when none does.
 // find_layer_avx2 skips the candidates that do not contain a point, so a point of slot q is
@@ -135,10 +135,5 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
                                  const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
                                  const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
                                  std::uint8_t* status);
-
-// The lanes (bit j) whose point (x[j], y[j], z[j]) find_layer_avx2 would find inside v: strictly
-// inside the box with a fade above 0, by the same operations as find_one_volume8_avx2's (and
-// locate_box's) test. Reads 8 floats from each of x, y, z and nothing else.
-unsigned locate8_avx2(const LookupVolume& v, const float* x, const float* y, const float* z);
 
 }  // namespace probekit::detail

@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "probekit/runtime/cpu_features.h"
@@ -70,6 +71,37 @@ WorldLookup build_lookup(const ProbeWorld& w, bool simd) {
   return lk;
 }
 
+// sample_batch over the whole of pts, with and without the environment, then (max_len > 0) over
+// sub-batches of 1 to max_len points from shifting starts (tail groups, batches shorter than a
+// group, chunks that start anywhere): every result must be sample()'s bits. Fatal failures
+// inside; callers wrap the call in ASSERT_NO_FATAL_FAILURE.
+void expect_batches_match_points(const WorldLookup& lk, std::span<const Vec3> pts, std::size_t max_len) {
+  std::vector<LightingSample> expect(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) expect[k] = lk.sample(pts[k]);
+  std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
+  std::vector<EnvBlend> env(pts.size());
+  lk.sample_batch(pts, sh, env);
+  lk.sample_batch(pts, sh_only);
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    ASSERT_EQ(sh[k], expect[k].sh) << k;
+    ASSERT_EQ(env[k], expect[k].environment) << k;
+    ASSERT_EQ(sh_only[k], expect[k].sh) << k;
+  }
+  if (max_len == 0) return;
+  std::size_t start = 0;
+  for (std::size_t len = 1; start + len <= pts.size(); len = len % max_len + 1) {
+    const std::span<const Vec3> part = pts.subspan(start, len);
+    lk.sample_batch(part, std::span<RadianceSh>(sh.data(), len), std::span<EnvBlend>(env.data(), len));
+    lk.sample_batch(part, std::span<RadianceSh>(sh_only.data(), len));
+    for (std::size_t j = 0; j < len; ++j) {
+      ASSERT_EQ(sh[j], expect[start + j].sh) << start + j;
+      ASSERT_EQ(env[j], expect[start + j].environment) << start + j;
+      ASSERT_EQ(sh_only[j], expect[start + j].sh) << start + j;
+    }
+    start += len + len / 3;
+  }
+}
+
 TEST(WorldLookupSimd, FastAndPortablePathsAgreeInEveryEncoding) {
   for (const bool overrides : {false, true}) {
     Rng rng(overrides ? 41 : 40);
@@ -111,20 +143,9 @@ TEST(WorldLookupSimd, FastAndPortablePathsAgreeInEveryEncoding) {
         single += e.volumes.size() == 1 ? 1 : 0;
         several += e.volumes.size() > 1 ? 1 : 0;
       }
-      // The grouped, prefetching batch gives the per-point results, with and without the
-      // environment, in both lookups.
-      for (const WorldLookup* lk : {&fast, &portable}) {
-        std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
-        std::vector<EnvBlend> env(pts.size());
-        lk->sample_batch(pts, sh, env);
-        lk->sample_batch(pts, sh_only);
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-          const LightingSample s = lk->sample(pts[k]);
-          ASSERT_EQ(sh[k], s.sh) << k;
-          ASSERT_EQ(env[k], s.environment) << k;
-          ASSERT_EQ(sh_only[k], s.sh) << k;
-        }
-      }
+      // The batch gives the per-point results, with and without the environment, in both
+      // lookups.
+      for (const WorldLookup* lk : {&fast, &portable}) ASSERT_NO_FATAL_FAILURE(expect_batches_match_points(*lk, pts, 0));
       // Both the one-volume cases and the layered ones were exercised.
       EXPECT_GT(single, 1000);
       EXPECT_GT(several, 300);
@@ -227,38 +248,13 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
     ASSERT_EQ(e.sample.environment, expect[k].environment) << k;
   }
   // The whole list, then sub-batches of every length 1..19 from shifting starts.
-  for (const WorldLookup* lk : {&fast, &portable}) {
-    const bool simd = lk == &fast;
-    std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
-    std::vector<EnvBlend> env(pts.size());
-    lk->sample_batch(pts, sh, env);
-    lk->sample_batch(pts, sh_only);
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const LightingSample s = simd ? expect[k] : lk->sample(pts[k]);
-      ASSERT_EQ(sh[k], s.sh) << k;
-      ASSERT_EQ(env[k], s.environment) << k;
-      ASSERT_EQ(sh_only[k], s.sh) << k;
-    }
-    std::size_t start = 0;
-    for (std::size_t len = 1; start + len <= pts.size(); len = len % 19 + 1) {
-      const std::span<const Vec3> part(pts.data() + start, len);
-      lk->sample_batch(part, std::span<RadianceSh>(sh.data(), len), std::span<EnvBlend>(env.data(), len));
-      lk->sample_batch(part, std::span<RadianceSh>(sh_only.data(), len));
-      for (std::size_t j = 0; j < len; ++j) {
-        const LightingSample s = simd ? expect[start + j] : lk->sample(pts[start + j]);
-        ASSERT_EQ(sh[j], s.sh) << start + j;
-        ASSERT_EQ(env[j], s.environment) << start + j;
-        ASSERT_EQ(sh_only[j], s.sh) << start + j;
-      }
-      start += len + len / 3;
-    }
-  }
+  for (const WorldLookup* lk : {&fast, &portable}) ASSERT_NO_FATAL_FAILURE(expect_batches_match_points(*lk, pts, 19));
 }
 
-// sample_batch sorts each chunk of points by candidate list and decides groups of 8 that share a
-// list of several volumes with one 8-lane box test per candidate: a lane inside exactly one of
-// them goes through that volume's 8-lane pass, a lane inside none is the global probe, the rest
-// go point by point. A chain of overlapping, rotated volumes (a road: neighbours overlap at their
+// sample_batch sorts each chunk of points by candidate list and classifies each run of a shared
+// list by the volumes that contain each point: those one volume owns go through its one-volume
+// run, those inside exactly two through the two-volume run, those inside none get the global
+// probe, the rest go point by point. A chain of overlapping, rotated volumes (a road: neighbours overlap at their
 // fades, so index cells list two or three volumes while most points lie in one), some with
 // holes and empty cells, higher-priority detail volumes on top, points in random order across
 // chunk boundaries: each result must be sample()'s and explain()'s bits.
@@ -323,32 +319,12 @@ TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
   // road volume): the two-volume runs.
   EXPECT_GT(shared_two, pts.size() / 10);
 
-  for (const WorldLookup* lk : {&fast, &portable}) {
-    std::vector<RadianceSh> sh(pts.size()), sh_only(pts.size());
-    std::vector<EnvBlend> env(pts.size());
-    lk->sample_batch(pts, sh, env);
-    lk->sample_batch(pts, sh_only);
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const LightingSample s = lk->sample(pts[k]);
-      ASSERT_EQ(sh[k], s.sh) << k;
-      ASSERT_EQ(env[k], s.environment) << k;
-      ASSERT_EQ(sh_only[k], s.sh) << k;
-      if (lk == &fast && k % 7 == 0) {
-        const SampleBreakdown e = lk->explain(pts[k]);
-        ASSERT_EQ(e.sample.sh, s.sh) << k;
-        ASSERT_EQ(e.sample.environment, s.environment) << k;
-      }
-    }
-    // Short batches (tail groups, fewer points than a group).
-    for (std::size_t start = 0, len = 1; start + len <= 400; start += len, len = len % 13 + 1) {
-      const std::span<const Vec3> part(pts.data() + start, len);
-      lk->sample_batch(part, std::span<RadianceSh>(sh.data(), len), std::span<EnvBlend>(env.data(), len));
-      for (std::size_t j = 0; j < len; ++j) {
-        const LightingSample s = lk->sample(pts[start + j]);
-        ASSERT_EQ(sh[j], s.sh) << start + j;
-        ASSERT_EQ(env[j], s.environment) << start + j;
-      }
-    }
+  for (const WorldLookup* lk : {&fast, &portable}) ASSERT_NO_FATAL_FAILURE(expect_batches_match_points(*lk, pts, 13));
+  for (std::size_t k = 0; k < pts.size(); k += 7) {
+    const SampleBreakdown e = fast.explain(pts[k]);
+    const LightingSample s = fast.sample(pts[k]);
+    ASSERT_EQ(e.sample.sh, s.sh) << k;
+    ASSERT_EQ(e.sample.environment, s.environment) << k;
   }
 }
 
