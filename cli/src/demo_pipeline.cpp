@@ -293,6 +293,8 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   bake::BakeLogContext context;
   context.scene = (dir / "track.glb").string();
   context.world = world_path.string();
+  context.environment_maps = &result.envmaps;
+  context.environment_map_settings = env;
   if (const Status s = bake::write_bake_log(dir / "world.bake.json", baked.report, bs, context); !s.ok()) {
     throw ToolError(s.error());
   }

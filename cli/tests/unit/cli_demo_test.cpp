@@ -83,6 +83,11 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
   EXPECT_EQ(j["encodings"][0]["file_bytes"].get<std::uint64_t>(), fs::file_size(out / "world.probes"));
   EXPECT_GE(j["envmaps"].size(), 2u);  // the tunnel's map and the sky's
   for (const auto& m : j["envmaps"]) EXPECT_TRUE(fs::exists(out / m["file"].get<std::string>()));
+  // The bake log names the same maps (it once said none were made).
+  const nlohmann::json log = nlohmann::json::parse(slurp(out / "world.bake.json"));
+  ASSERT_TRUE(log["environment_maps"].is_object()) << log["environment_maps"].dump();
+  EXPECT_EQ(log["environment_maps"]["count"].get<std::size_t>(), j["envmaps"].size());
+  EXPECT_TRUE(log["timings"].contains("environment_map_seconds"));
 }
 
 TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
@@ -106,7 +111,7 @@ TEST(CliDemo, RejectsBadSettingsWithUsageErrors) {
         std::vector<std::string>{"demo", "--out", (dir / "c").string(), "--previews", "9"}}) {
     const RunResult r = run_probekit(args);
     EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
-    EXPECT_FALSE(fs::exists(dir / "a" / "index.html"));
+    EXPECT_FALSE(fs::exists(fs::path(args[2]) / "index.html")) << args[2];
   }
 }
 
