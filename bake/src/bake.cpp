@@ -400,8 +400,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
 
 }  // namespace
 
-Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, BakeControl* control) {
-  const auto start = Clock::now();
+Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settings) {
   if (inputs.scene == nullptr) return Error{"", "bake", "no scene"};
   const std::string& file = inputs.scene->source;
   if (auto status = validate_bake_settings(settings); !status.ok()) {
@@ -416,6 +415,13 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
   if (!inputs.volume_keys.empty() && inputs.volume_keys.size() != inputs.volumes.size()) {
     return Error{file, "volumes", "volume_keys must be empty or hold one key per volume"};
   }
+  return Ok{};
+}
+
+Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, BakeControl* control) {
+  const auto start = Clock::now();
+  if (Status s = validate_bake_inputs(inputs, settings); !s.ok()) return s.error();
+  const std::string& file = inputs.scene->source;
 
   std::vector<VolumeSetup> volumes;
   volumes.reserve(inputs.volumes.size());

@@ -330,17 +330,13 @@ BakeFingerprint fingerprint_bake(const BakeInputs& inputs, const BakeSettings& s
 
 Result<ShardBakeResult> bake_shard(const BakeInputs& inputs, const BakeSettings& settings,
                                    const ShardBakeOptions& options, BakeControl* control) {
-  const std::string file = inputs.scene != nullptr ? inputs.scene->source : std::string();
-  if (inputs.scene == nullptr) return Error{"", "bake", "no scene"};
+  if (Status s = validate_bake_inputs(inputs, settings); !s.ok()) return s.error();
+  const std::string& file = inputs.scene->source;
   if (options.shard.count == 0 || options.shard.count > kMaxShards || options.shard.index >= options.shard.count) {
     return Error{file, "shard", "shard " + std::to_string(options.shard.index) + " of " +
                                     std::to_string(options.shard.count) + " does not exist"};
   }
   if (!inputs.volume_keys.empty()) return Error{file, "shard", "the inputs must be the whole bake (no volume_keys)"};
-  if (inputs.volumes.empty()) {
-    return Error{file, "volumes", "there is nothing to bake: the scene has no probe volumes and none were given (--volumes)"};
-  }
-  if (inputs.volumes.size() > kMaxVolumes) return Error{file, "volumes", "more than " + std::to_string(kMaxVolumes) + " volumes"};
   const ShardAssignment assignment =
       assign_shards(inputs.volumes, options.shard.count, shard_cost_model(settings, options.env));
   const std::vector<std::uint32_t>& mine = assignment.volumes[options.shard.index];

@@ -4,13 +4,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstring>
 #include <fstream>
+#include <span>
 #include <iterator>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/shard.h"
+#include "probekit/runtime/crc32.h"
 #include "probekit/runtime/probes_file.h"
 #include "probekit/testing/shared_data.h"
 
@@ -221,6 +224,16 @@ TEST(Shard, EveryShardGivesAValidPartEvenWithoutVolumes) {
   auto merged = merge_shard_parts(parts, names_for(3), "w.probes");
   ASSERT_TRUE(merged.ok()) << merged.error().to_string();
   EXPECT_EQ(merged->world.volumes.size(), 1u);
+  // A shard that bakes nothing still refuses settings the single bake would refuse.
+  BakeSettings bad = fast();
+  bad.capture.face_size = 0;
+  ShardBakeOptions o;
+  o.shard = {2, 3};
+  o.world_file = dir / "w.probes";
+  o.map_folder = dir.path();
+  const auto refused = bake_shard(in, bad, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().to_string().find("face"), std::string::npos) << refused.error().to_string();
 }
 
 TEST(Shard, DamagedPartsAreRefused) {
@@ -245,10 +258,16 @@ TEST(Shard, DamagedPartsAreRefused) {
     bad[i] ^= 0x5a;
     EXPECT_FALSE(read_shard_part(bad, "bad.part").ok()) << i;
   }
-  // A forged header with a valid CRC still cannot point outside the file.
+  // A forged header with a valid CRC still cannot point outside the file: the world's size
+  // (bytes 96..103) set past the end, and the header CRC (124..127) written again to match.
   std::vector<std::uint8_t> forged = *bytes;
-  forged[96] = 0xff;  // world size
-  EXPECT_FALSE(read_shard_part(forged, "forged.part").ok());
+  forged[96] = 0xff;
+  forged[101] = 0x7f;
+  const std::uint32_t header_crc = crc32(std::span<const std::uint8_t>(forged).first(124));
+  std::memcpy(forged.data() + 124, &header_crc, 4);  // little-endian, as the format (x86-64)
+  const auto forged_read = read_shard_part(forged, "forged.part");
+  ASSERT_FALSE(forged_read.ok());
+  EXPECT_NE(forged_read.error().message.find("section offsets"), std::string::npos) << forged_read.error().to_string();
   std::vector<std::uint8_t> other = *bytes;
   std::memcpy(other.data(), "PKPROBES", 8);
   const auto not_part = read_shard_part(other, "world.probes");
@@ -263,7 +282,6 @@ TEST(Shard, MergeRefusesPartsThatDoNotMakeOneBake) {
   probekit::testing::ScratchDir dir("probekit-shard");
   const auto parts = shard_parts(in, fast(), nullptr, dir / "w.probes", ShEncoding::float32, 3);
   ASSERT_EQ(parts.size(), 3u);
-  const auto names = names_for(3);
   const auto refuse = [&](std::vector<ShardPart> p, std::vector<std::string> n, const std::string& file,
                           const std::string& says) {
     const auto r = merge_shard_parts(p, n, "w.probes");

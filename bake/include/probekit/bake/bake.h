@@ -168,6 +168,11 @@ struct BakeResult {
 // volume; the Error names the setting.
 Status validate_bake_settings(const BakeSettings& settings);
 
+// What bake() checks before any work: a scene, valid settings (validate_bake_settings, the
+// Error then naming the scene's file), 1 to kMaxVolumes volumes, and volume_keys empty or one
+// per volume. bake_shard() makes the same checks, also for a shard that bakes no volume.
+Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settings);
+
 // The memory bake() will need at most, before it allocates anything.
 MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings& settings);
 
