@@ -61,8 +61,7 @@ void add_light_options(CLI::App* cmd, LightOptions& o) {
 
 // A world from .json (by extension) or .probes (anything else: the reader names what is wrong).
 ProbeWorld load_world(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext == ".json") return value_or_throw(io::read_world_json(path));
   return value_or_throw(read_probes_file(path));
 }
@@ -91,8 +90,7 @@ std::unique_ptr<Loaded> load(const std::string& scene_path, const std::string& w
 }
 
 void require_png(const std::string& path, const std::string& option) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext != ".png") throw UsageError(option + " " + path + ": the picture is written as PNG (use a .png name)");
 }
 

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/io/png.h"
 #include "probekit/io/world_json.h"
@@ -30,8 +31,7 @@ using ojson = nlohmann::ordered_json;
 enum class WorldFormat { json, probes };
 
 WorldFormat format_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext == ".json") return WorldFormat::json;
   if (ext == ".probes") return WorldFormat::probes;
   throw UsageError(path + ": unknown world file extension '" + ext + "' (use .json or .probes)");
@@ -320,8 +320,7 @@ struct RenderOptions {
 };
 
 void run_render(const RenderOptions& o) {
-  std::string ext = std::filesystem::path(o.output).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(o.output);
   if (ext != ".png") throw UsageError(o.output + ": the picture is written as PNG (use a .png name)");
   const LoadedWorld in = load(o.input);
   io::WorldPictureSettings settings;

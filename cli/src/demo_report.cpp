@@ -8,24 +8,15 @@
 #include <cstdio>
 #include <sstream>
 
+#include "probekit/io/svg_chart.h"
+
 namespace probekit::cli {
 namespace {
 
 using Json = nlohmann::ordered_json;
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+// HTML text and attribute values escape like XML's.
+std::string escape(const std::string& text) { return io::xml_escape(text); }
 
 std::string fmt(const char* format, double value) {
   char text[64];
