@@ -164,8 +164,7 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
 
 Status write_bake_log(const std::filesystem::path& path, const BakeReport& report, const BakeSettings& settings,
                       const BakeLogContext& context) {
-  const std::string text = bake_log_json(report, settings, context);
-  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  return write_file_atomic(path, bake_log_json(report, settings, context));
 }
 
 }  // namespace probekit::bake

@@ -35,6 +35,7 @@
 #include "probekit/bake/shard.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
+#include "probekit/runtime/file_io.h"
 #include "probekit/runtime/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/volume_description.h"
@@ -285,7 +286,7 @@ void parse_global_envmap(const std::string& text, bake::EnvMapBakeSettings& env)
 // scope.
 class StagingFolder {
  public:
-  StagingFolder(const fs::path& folder, const std::string& stem) {
+  StagingFolder(const fs::path& folder, const std::string& stem) : folder_(folder) {
     std::string pattern = (folder / ("." + stem + ".envmaps-XXXXXX")).string();
     if (mkdtemp(pattern.data()) == nullptr) {
       throw ToolError(folder.string(), "cannot create a folder for the environment maps: " + std::string(std::strerror(errno)));
@@ -300,9 +301,35 @@ class StagingFolder {
   StagingFolder& operator=(const StagingFolder&) = delete;
   const fs::path& path() const { return path_; }
 
+  // An error about a file in this folder, naming the file the user will see beside the world.
+  Error unstage(Error e) const {
+    if (e.file.rfind(path_.string(), 0) == 0) e.file = (folder_ / fs::path(e.file).filename()).string();
+    return e;
+  }
+  // Every map renamed into place beside the world (its record then names the final file).
+  void publish(bake::EnvMapBakeReport& maps) const {
+    for (bake::EnvMapRecord& m : maps.maps) {
+      const fs::path target = folder_ / m.reference;
+      std::error_code ec;
+      fs::rename(m.file, target, ec);
+      if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
+      m.file = target;
+    }
+  }
+
  private:
+  fs::path folder_;
   fs::path path_;
 };
+
+// Whether a step was cancelled (Ctrl-C), by the flag or by its error; then says so, naming the
+// output left untouched.
+template <class T>
+bool cancelled(const bake::BakeControl& control, const Result<T>& r, const std::string& untouched) {
+  if (!control.cancel.load() && (r.ok() || !bake::is_cancelled(r.error()))) return false;
+  std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", untouched.c_str());
+  return true;
+}
 
 // One shard of a distributed bake (--shard I/N): its volumes, its environment maps (beside the
 // final world, under the single bake's names), and its part file plus its own log; `probekit
@@ -335,24 +362,10 @@ int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path&
     baked.emplace(bake::bake_shard(inputs, settings, options, &control));
     progress.stop();
   }
-  if (control.cancel.load() || (!baked->ok() && bake::is_cancelled(baked->error()))) {
-    std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", part_path.string().c_str());
-    return 130;
-  }
-  if (!baked->ok()) {
-    Error e = baked->error();
-    const std::string staged = staging.path().string();
-    if (e.file.rfind(staged, 0) == 0) e.file = (out_dir / fs::path(e.file).filename()).string();
-    throw ToolError(e);
-  }
+  if (cancelled(control, *baked, part_path.string())) return 130;
+  if (!baked->ok()) throw ToolError(staging.unstage(baked->error()));
   bake::ShardBakeResult& result = **baked;
-  for (bake::EnvMapRecord& m : result.maps.maps) {
-    const fs::path target = out_dir / m.reference;
-    std::error_code ec;
-    fs::rename(m.file, target, ec);
-    if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
-    m.file = target;
-  }
+  staging.publish(result.maps);
 
   bake::BakeLogContext context;
   context.scene = o.scene;
@@ -368,8 +381,9 @@ int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path&
   value_or_throw(bake::write_shard_part_file(part_path, result.part));
   fs::path log_path;
   if (!o.no_log) {
+    // The shard's own log is the text its part carries.
     log_path = o.log.empty() ? fs::path(part_path).replace_extension(".bake.json") : fs::path(o.log);
-    value_or_throw(bake::write_bake_log(log_path, result.report, settings, context));
+    value_or_throw(write_file_atomic(log_path, std::string_view(result.part.log_json)));
   }
   const bake::BakeReport& report = result.report;
   if (!mine.empty()) {
@@ -505,10 +519,7 @@ int run_bake(const BakeOptions& o) {
     ProgressReporter progress(control, bar, show);
     baked.emplace(bake::bake(inputs, settings, &control));
     progress.stop();
-    if (control.cancel.load() || (!baked->ok() && bake::is_cancelled(baked->error()))) {
-      std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", o.output.c_str());
-      return 130;
-    }
+    if (cancelled(control, *baked, o.output)) return 130;
   }
   bake::BakeResult result = value_or_throw(std::move(*baked));
   const bake::BakeReport& report = result.report;
@@ -524,26 +535,14 @@ int run_bake(const BakeOptions& o) {
     }
     auto captured = bake::capture_environment_maps(result.traced_scene->paths(), inputs.volumes, result.world,
                                                    staging.path() / output.filename(), env, &control.cancel);
-    if (control.cancel.load() || (!captured.ok() && bake::is_cancelled(captured.error()))) {
-      std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", o.output.c_str());
-      return 130;
-    }
+    if (cancelled(control, captured, o.output)) return 130;
     if (!captured.ok()) {
-      Error e = captured.error();
-      // Name the file the user asked for, not its place in the staging folder.
-      const std::string staged = staging.path().string();
-      if (e.file.rfind(staged, 0) == 0) e.file = (out_dir / fs::path(e.file).filename()).string();
+      Error e = staging.unstage(captured.error());
       if (e.file.empty()) e.file = o.output;
       throw ToolError(e);
     }
     maps.emplace(std::move(*captured));
-    for (bake::EnvMapRecord& m : maps->maps) {
-      const fs::path target = out_dir / m.reference;
-      std::error_code ec;
-      fs::rename(m.file, target, ec);
-      if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
-      m.file = target;
-    }
+    staging.publish(*maps);
   }
   result.traced_scene.reset();  // the ray-tracing structure is no longer needed
 

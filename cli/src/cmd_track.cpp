@@ -44,8 +44,7 @@ void run_track(const TrackOptions& o) {
   if (Status s = write_file_atomic(o.glb, glb); !s.ok()) throw ToolError(s.error());
   if (!o.volumes_json.empty()) {
     const std::string text = scene::volumes_sidecar_json(placement.volumes);
-    const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
-    if (Status s = write_file_atomic(o.volumes_json, bytes); !s.ok()) throw ToolError(s.error());
+    if (Status s = write_file_atomic(o.volumes_json, std::string_view(text)); !s.ok()) throw ToolError(s.error());
   }
   if (!o.picture.empty()) {
     const io::WorldPicture pic = scene::render_track_map(world, placement, o.picture_size);

@@ -46,7 +46,7 @@ void write_bytes(const fs::path& path, std::span<const std::uint8_t> bytes) {
 }
 
 void write_text(const fs::path& path, const std::string& text) {
-  write_bytes(path, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  if (const Status s = write_file_atomic(path, std::string_view(text)); !s.ok()) throw ToolError(s.error());
 }
 
 void write_picture(const fs::path& path, const io::ImageRgb8& image) {

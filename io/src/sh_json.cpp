@@ -155,7 +155,7 @@ Result<ShDocument> read_sh_document(const std::filesystem::path& path) {
 
 Status write_sh_document(const std::filesystem::path& path, const ShDocument& document) {
   const std::string text = sh_document_to_json(document);
-  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  return write_file_atomic(path, std::string_view(text));
 }
 
 }  // namespace probekit::io

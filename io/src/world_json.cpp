@@ -452,7 +452,7 @@ Result<ProbeWorld> read_world_json(const std::filesystem::path& path, const Worl
 Status write_world_json(const std::filesystem::path& path, const ProbeWorld& world) {
   if (Status st = validate_world(world, path.string()); !st) return st;
   const std::string text = world_to_json_text(world);
-  return write_file_atomic(path, {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  return write_file_atomic(path, std::string_view(text));
 }
 
 }  // namespace probekit::io

@@ -60,4 +60,8 @@ Status write_file_atomic(const std::filesystem::path& path, std::span<const std:
   return Ok{};
 }
 
+Status write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
 }  // namespace probekit

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "probekit/runtime/error.h"
@@ -22,5 +23,7 @@ Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path,
 // Writes bytes to path through a temporary file and a rename. On failure the old file (if any)
 // is untouched and the temporary is removed.
 Status write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+// The same for text (its bytes as they are: no newline conversion).
+Status write_file_atomic(const std::filesystem::path& path, std::string_view text);
 
 }  // namespace probekit
