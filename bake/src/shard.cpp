@@ -567,11 +567,7 @@ Result<ShardPart> read_shard_part(std::span<const std::uint8_t> b, std::string_v
 }
 
 Result<ShardPart> read_shard_part_file(const std::filesystem::path& path) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return Error{path.string(), "", "cannot read: " + ec.message()};
-  if (size > kMaxPartBytes) return Error{path.string(), "", "larger than 4 GiB: not a bake part"};
-  auto bytes = read_file(path);
+  auto bytes = read_file(path, kMaxPartBytes);
   if (!bytes.ok()) return bytes.error();
   return read_shard_part(*bytes, path.string());
 }

@@ -5,9 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 
 #include <chrono>
 #include <cstring>
@@ -334,23 +332,6 @@ TEST(CliBake, AFailedBakeLeavesEarlierOutputUntouched) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(slurp(world), "an earlier world");
   EXPECT_FALSE(fs::exists(dir / "box.bake.json"));
-}
-
-// Starts probekit without waiting for it; stdout and stderr go to files.
-pid_t spawn_probekit(const std::vector<std::string>& a, const std::string& out_path, const std::string& err_path) {
-  std::vector<std::string> storage = {PROBEKIT_CLI_PATH};
-  storage.insert(storage.end(), a.begin(), a.end());
-  std::vector<char*> argv;
-  for (auto& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, PROBEKIT_CLI_PATH, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
 }
 
 TEST(CliBake, CtrlCStopsCleanlyAndWritesNothing) {

@@ -28,27 +28,33 @@ inline std::string slurp(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-inline RunResult run_probekit(const std::vector<std::string>& args) {
-  probekit::testing::ScratchDir dir("probekit-cli-run");
-  const std::string out_path = (dir / "stdout").string();
-  const std::string err_path = (dir / "stderr").string();
+// Starts probekit without waiting for it, its standard output and error going to the two files;
+// -1 when it could not be started.
+inline pid_t spawn_probekit(const std::vector<std::string>& args, const std::string& out_path, const std::string& err_path) {
   std::vector<std::string> storage = {PROBEKIT_CLI_PATH};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : storage) argv.push_back(a.data());
   argv.push_back(nullptr);
-
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
+  pid_t pid = -1;
+  if (posix_spawn(&pid, PROBEKIT_CLI_PATH, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+inline RunResult run_probekit(const std::vector<std::string>& args) {
+  probekit::testing::ScratchDir dir("probekit-cli-run");
+  const std::string out_path = (dir / "stdout").string();
+  const std::string err_path = (dir / "stderr").string();
   RunResult result;
-  if (posix_spawn(&pid, PROBEKIT_CLI_PATH, &actions, nullptr, argv.data(), environ) == 0) {
+  if (const pid_t pid = spawn_probekit(args, out_path, err_path); pid > 0) {
     int status = 0;
     if (waitpid(pid, &status, 0) == pid && WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
   }
-  posix_spawn_file_actions_destroy(&actions);
   result.out = slurp(out_path);
   result.err = slurp(err_path);
   return result;

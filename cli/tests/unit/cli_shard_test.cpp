@@ -5,8 +5,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <fstream>
@@ -39,22 +37,6 @@ std::vector<std::string> bake_args(const fs::path& scene, const fs::path& world,
   return a;
 }
 
-pid_t spawn(const std::vector<std::string>& a, const std::string& out) {
-  std::vector<std::string> storage = {PROBEKIT_CLI_PATH};
-  storage.insert(storage.end(), a.begin(), a.end());
-  std::vector<char*> argv;
-  for (auto& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, (out + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, PROBEKIT_CLI_PATH, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
 // Runs the shards of an N-way bake at once, as a job array would; true when all succeeded.
 bool bake_shards(const fs::path& scene, const fs::path& world, int n, std::vector<std::string> extra = {}) {
   std::vector<pid_t> pids;
@@ -62,7 +44,8 @@ bool bake_shards(const fs::path& scene, const fs::path& world, int n, std::vecto
     std::vector<std::string> a = extra;
     a.push_back("--shard");
     a.push_back(std::to_string(i) + "/" + std::to_string(n));
-    pids.push_back(spawn(bake_args(scene, world, a), (world.parent_path() / ("shard" + std::to_string(i) + ".out")).string()));
+    const std::string out = (world.parent_path() / ("shard" + std::to_string(i) + ".out")).string();
+    pids.push_back(spawn_probekit(bake_args(scene, world, a), out, out + ".err"));
   }
   bool ok = true;
   for (std::size_t i = 0; i < pids.size(); ++i) {
@@ -196,7 +179,7 @@ TEST(CliShard, MergeRefusesPartsThatAreNotOneWholeBake) {
       {{p0, part(dir / "two" / "w.probes", 1, 2).string(), p2}, "two", "of 2"},
       {{p0, cut, p2}, "cut.part", "truncated"},
       {{p0, flipped, p2}, "flipped.part", "damaged"},
-      {{p0, (dir / "nothing.part").string(), p2}, "nothing.part", "cannot read"},
+      {{p0, (dir / "nothing.part").string(), p2}, "nothing.part", "cannot open"},
       {{p0, scene.string(), p2}, "track.glb", "not a probekit bake part"},
   };
   for (const Case& c : cases) {
