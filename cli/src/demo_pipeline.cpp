@@ -120,7 +120,7 @@ std::vector<std::pair<DemoPlace, PlaceSetup>> choose_places(const scene::TrackWo
   add("tunnel", "Inside the tunnel", t.s_begin + std::min(30.0f, 0.35f * (t.s_end - t.s_begin)));
   add("overpass", "Under the overpass", track.overpass.s - 18.0f);
   add("open-road", "Open road, half a lap on", 0.5f * L);
-  out.resize(static_cast<std::size_t>(std::clamp(count, 1, 4)));
+  out.resize(static_cast<std::size_t>(std::clamp(count, 0, 4)));
   return out;
 }
 
@@ -185,7 +185,7 @@ void validate_demo_settings(const DemoSettings& s) {
   need(s.verify_samples >= 1 && s.verify_samples <= 1 << 20, "--verify-samples: 1..1048576");
   need(s.preview_width >= 64 && s.preview_width <= bake::kMaxPreviewSize, "--preview-width: 64..8192");
   need(s.preview_places >= 0 && s.preview_places <= 4, "--previews: 0..4");
-  need(s.map_size >= 64 && s.map_size <= 8192, "--map-size: 64..8192");
+  need(s.map_size >= 64 && s.map_size <= 8192, "map size: 64..8192 pixels");
   bake::BakeSettings b;
   b.capture.face_size = s.face_size;
   b.capture.samples_per_texel = s.samples_per_texel;
@@ -322,7 +322,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   t0 = Clock::now();
   constexpr float kAspect = 16.0f / 9.0f;
   const auto places = choose_places(track, settings.preview_places, kAspect);
-  for (std::size_t i = 0; i < places.size() && settings.preview_places > 0; ++i) {
+  for (std::size_t i = 0; i < places.size(); ++i) {
     DemoPlace place = places[i].first;
     bake::PreviewSettings ps;
     ps.width = settings.preview_width;
