@@ -406,7 +406,6 @@ Result<ShardBakeResult> bake_shard(const BakeInputs& inputs, const BakeSettings&
                                           options.world_file.filename().string());
   out.part.encoding = options.encoding;
   out.part.writes_global_map = global_map_here && options.env->global != GlobalEnvMapSource::none;
-  out.volume_indices.assign(mine.begin(), mine.end());
   return out;
 }
 

@@ -372,7 +372,7 @@ int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path&
   if (!o.volumes.empty()) context.volumes_file = o.volumes;
   context.world = output.string();
   context.encoding = sh_encoding_name(encoding);
-  context.volume_indices = result.volume_indices;
+  context.volume_indices.assign(result.part.volumes.begin(), result.part.volumes.end());
   if (env != nullptr) {
     context.environment_maps = &result.maps;
     context.environment_map_settings = *env;

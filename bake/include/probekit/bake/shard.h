@@ -127,9 +127,8 @@ struct ShardBakeOptions {
 
 struct ShardBakeResult {
   ShardPart part;                          // log_json empty: the caller writes it (bake_log_json)
-  BakeReport report;                       // of this shard's volumes (empty when it has none)
+  BakeReport report;                       // of this shard's volumes: report volume k is part.volumes[k]
   EnvMapBakeReport maps;                   // the maps this shard wrote
-  std::vector<std::uint64_t> volume_indices;  // report volume k is world volume volume_indices[k]
 };
 
 // Bakes shard options.shard of the bake (inputs, settings): assigns the shards, bakes this one's
