@@ -190,7 +190,8 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
     if (pic.probes_drawn) {
       const int radius = spacing_px >= 16.0f ? 2 : (spacing_px >= 8.0f ? 1 : 0);
       const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-      std::vector<std::uint32_t> valid_count(pixels, 0), invalid_count(pixels, 0);
+      // Per pixel: bit 0 set when a valid probe covers it, bit 1 when an invalid one does.
+      std::vector<std::uint8_t> seen(pixels, 0);
       for (const ProbeVolume& v : world.volumes) {
         for (std::uint32_t k = 0; k < v.density.z; ++k) {
           for (std::uint32_t j = 0; j < v.density.y; ++j) {
@@ -204,7 +205,7 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
                   if (px + dx >= 0 && px + dx < width && py + dy >= 0 && py + dy < height) {
                     const std::size_t cell = static_cast<std::size_t>(py + dy) * static_cast<std::size_t>(width) +
                                            static_cast<std::size_t>(px + dx);
-                    (valid ? valid_count : invalid_count)[cell] += 1;
+                    seen[cell] = static_cast<std::uint8_t>(seen[cell] | (valid ? 1u : 2u));
                   }
                 }
               }
@@ -215,8 +216,8 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
       for (int y = 0; y < height; ++y) {
         for (int x = 0; x < width; ++x) {
           const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
-          if (valid_count[cell] == 0 && invalid_count[cell] == 0) continue;
-          pic.image.set(x, y, invalid_count[cell] == 0 ? kValid : (valid_count[cell] == 0 ? kInvalid : kMixed));
+          if (seen[cell] == 0) continue;
+          pic.image.set(x, y, seen[cell] == 1 ? kValid : (seen[cell] == 2 ? kInvalid : kMixed));
         }
       }
     }
