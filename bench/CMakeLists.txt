@@ -5,7 +5,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE probekit::runtime benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE probekit::runtime probekit::hdr benchmark::benchmark benchmark::benchmark_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
   probekit_warnings_relaxed(${name})
 endforeach()

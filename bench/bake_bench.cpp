@@ -46,7 +46,7 @@
 #include "probekit/bake/tracer.h"
 #include "probekit/bake/validity.h"
 #include "probekit/bake/sky.h"
-#include "probekit/runtime/sh_eval.h"
+#include "probekit/runtime/sh/eval.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_placement.h"

@@ -13,15 +13,15 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/hdr_7e3.h"
-#include "probekit/runtime/hdr_formats.h"
-#include "probekit/runtime/hdr_r11g11b10f.h"
-#include "probekit/runtime/hdr_rgb9e5.h"
-#include "probekit/runtime/hdr_srgb.h"
-#include "probekit/runtime/exposure.h"
-#include "probekit/runtime/luminance.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/hdr/7e3.h"
+#include "probekit/hdr/formats.h"
+#include "probekit/hdr/r11g11b10f.h"
+#include "probekit/hdr/rgb9e5.h"
+#include "probekit/hdr/srgb.h"
+#include "probekit/hdr/exposure.h"
+#include "probekit/hdr/luminance.h"
+#include "probekit/hdr/tonemap.h"
 
 namespace {
 

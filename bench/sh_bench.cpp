@@ -8,13 +8,13 @@
 #include <random>
 #include <vector>
 
-#include "probekit/runtime/cpu_features.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/math.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/sh_rotate.h"
-#include "probekit/runtime/sh_window.h"
+#include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/core/math.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/sh/rotate.h"
+#include "probekit/runtime/sh/window.h"
 
 namespace {
 

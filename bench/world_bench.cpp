@@ -9,12 +9,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "probekit/runtime/batch_lighting.h"
-#include "probekit/runtime/gpu_volume_pack.h"
-#include "probekit/runtime/probes_file.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/sh_storage.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/world/batch_lighting.h"
+#include "probekit/runtime/world/gpu_pack.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/storage.h"
+#include "probekit/runtime/world/lookup.h"
 
 namespace {
 

@@ -1,13 +1,13 @@
 # Install the runtime library, its headers, the CLI and a CMake package config so that
-#   find_package(probekit) + target_link_libraries(app probekit::runtime)
+#   find_package(probekit) + target_link_libraries(app probekit::runtime probekit::hdr)
 # works in a separate project.
 include(CMakePackageConfigHelpers)
 
-install(TARGETS probekit_runtime EXPORT probekitTargets
+install(TARGETS probekit_runtime probekit_hdr EXPORT probekitTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY runtime/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY runtime/include/ hdr/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(TARGET probekit)
   install(TARGETS probekit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -1,4 +1,4 @@
-// libFuzzer target for the .probes reader (probekit/runtime/probes_file.h).
+// libFuzzer target for the .probes reader (probekit/runtime/format/probes_file.h).
 //
 // The first input byte chooses whether CRCs are checked (most mutations would otherwise stop at
 // the first CRC and never reach the structural checks); the rest is the file. Whatever the
@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <span>
 
-#include "probekit/runtime/probes_file.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/world/lookup.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

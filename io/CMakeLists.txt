@@ -9,6 +9,6 @@ add_library(probekit_io STATIC ${PROBEKIT_IO_SOURCES})
 add_library(probekit::io ALIAS probekit_io)
 target_include_directories(probekit_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(probekit_io SYSTEM PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(probekit_io PUBLIC probekit::runtime nlohmann_json::nlohmann_json
+target_link_libraries(probekit_io PUBLIC probekit::runtime probekit::hdr nlohmann_json::nlohmann_json
                                   PRIVATE OpenEXR::OpenEXR)
 probekit_warnings(probekit_io)

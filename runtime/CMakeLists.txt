@@ -1,45 +1,55 @@
-# probekit::runtime: the part a game links. C++ standard library only: no third-party
-# header may appear in include/ or src/ here.
-file(GLOB PROBEKIT_RUNTIME_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-file(GLOB PROBEKIT_RUNTIME_SIMD_SOURCES CONFIGURE_DEPENDS src/*_avx2.cpp)
-list(REMOVE_ITEM PROBEKIT_RUNTIME_SOURCES ${PROBEKIT_RUNTIME_SIMD_SOURCES})
+# probekit::runtime: the part a game links. C++ standard library only: no third-party header may
+# appear in include/ or src/ here. Four areas, each a folder of include/probekit/runtime/, src/
+# and tests/, and each with a manual header (include/probekit/runtime/<area>.h):
+#   core    math, errors, CPU features, binary16, bytes, version
+#   sh      the L2 basis, projection, evaluation, rotation, windows, storage encodings, analytic
+#           lights, cube-map and lat-long geometry
+#   world   volumes, overrides, the volume index and lookup, time averaging, batch lighting,
+#           GPU packing
+#   format  the .probes reader/writer, CRC-32, whole-file I/O
+include(ProbekitSimd)
 
-add_library(probekit_runtime STATIC ${PROBEKIT_RUNTIME_SOURCES})
+set(PROBEKIT_RUNTIME_CORE_SOURCES
+  src/core/cpu_features.cpp src/core/half.cpp src/core/version.cpp)
+set(PROBEKIT_RUNTIME_SH_SOURCES
+  src/sh/basis.cpp src/sh/cubemap.cpp src/sh/eval.cpp src/sh/latlong.cpp src/sh/lights.cpp
+  src/sh/project.cpp src/sh/rotate.cpp src/sh/storage.cpp src/sh/window.cpp)
+set(PROBEKIT_RUNTIME_WORLD_SOURCES
+  src/world/batch_lighting.cpp src/world/gpu_pack.cpp src/world/index.cpp src/world/lookup.cpp
+  src/world/overrides.cpp src/world/probe_world.cpp src/world/time_averaging.cpp src/world/volume.cpp)
+set(PROBEKIT_RUNTIME_FORMAT_SOURCES
+  src/format/crc32.cpp src/format/file_io.cpp src/format/probes_file.cpp)
+# Kernels for x86-64 with AVX2, FMA and F16C, chosen at run time (cmake/ProbekitSimd.cmake).
+set(PROBEKIT_RUNTIME_CORE_SIMD_SOURCES src/core/half_avx2.cpp)
+set(PROBEKIT_RUNTIME_SH_SIMD_SOURCES src/sh/eval_avx2.cpp src/sh/project_avx2.cpp)
+set(PROBEKIT_RUNTIME_WORLD_SIMD_SOURCES src/world/lookup_avx2.cpp)
+
+add_library(probekit_runtime STATIC
+  ${PROBEKIT_RUNTIME_CORE_SOURCES} ${PROBEKIT_RUNTIME_SH_SOURCES}
+  ${PROBEKIT_RUNTIME_WORLD_SOURCES} ${PROBEKIT_RUNTIME_FORMAT_SOURCES})
 add_library(probekit::runtime ALIAS probekit_runtime)
 set_target_properties(probekit_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME probekit_runtime
                                                   POSITION_INDEPENDENT_CODE ON)
 target_include_directories(probekit_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(probekit_runtime PUBLIC cxx_std_20)
 target_compile_definitions(probekit_runtime PRIVATE
   PROBEKIT_VERSION_STRING="${PROJECT_VERSION}")
 probekit_warnings(probekit_runtime)
+probekit_simd_sources(probekit_runtime ${PROBEKIT_RUNTIME_CORE_SIMD_SOURCES}
+                      ${PROBEKIT_RUNTIME_SH_SIMD_SOURCES} ${PROBEKIT_RUNTIME_WORLD_SIMD_SOURCES})
 
-# Kernels for x86-64 with AVX2, FMA and F16C live in *_avx2.cpp files compiled with those
-# flags; the portable code picks them at run time (see src/cpu_features.cpp), so the library
-# still runs on any x86-64 and builds on other architectures with PROBEKIT_SIMD=OFF.
-if(PROBEKIT_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND PROBEKIT_RUNTIME_SIMD_SOURCES)
-  target_sources(probekit_runtime PRIVATE ${PROBEKIT_RUNTIME_SIMD_SOURCES})
-  set_source_files_properties(${PROBEKIT_RUNTIME_SIMD_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mf16c")
-  target_compile_definitions(probekit_runtime PRIVATE PROBEKIT_HAVE_AVX2_KERNELS=1)
-endif()
+# core's binary16 batches and the world lookup's fast passes promise the bits of their scalar
+# references (world/lookup_kernels.h), so those folders build without FMA contraction.
+probekit_strict_fp(${PROBEKIT_RUNTIME_CORE_SOURCES} ${PROBEKIT_RUNTIME_CORE_SIMD_SOURCES}
+                   ${PROBEKIT_RUNTIME_WORLD_SOURCES} ${PROBEKIT_RUNTIME_WORLD_SIMD_SOURCES})
 
-# The HDR codecs promise that their batched/AVX2 paths equal the scalar reference bit for bit,
-# so neither side may let the compiler fuse a multiply and an add into one FMA (GCC does that
-# to intrinsics and, with -march flags, to scalar code; -ffp-contract=fast is its C++ default).
-# The world lookup's fast passes make the same promise to its general rule
-# (world_lookup_kernels.h).
-file(GLOB PROBEKIT_RUNTIME_HDR_SOURCES CONFIGURE_DEPENDS src/hdr_*.cpp src/half*.cpp src/tonemap*.cpp
-     src/world_lookup*.cpp)
-if(PROBEKIT_RUNTIME_HDR_SOURCES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_property(SOURCE ${PROBEKIT_RUNTIME_HDR_SOURCES} APPEND PROPERTY COMPILE_OPTIONS "-ffp-contract=off")
-endif()
-
-# The world lookup's loops and functions start on 64-byte boundaries: without it its batch
-# speed moved by up to 15 % with edits elsewhere in the same file (where a hot loop fell
+# The world folder's loops and functions start on 64-byte boundaries: without it the lookup's
+# batch speed moved by up to 15 % with edits elsewhere in the same file (where a hot loop fell
 # against the core's 64-byte fetch blocks), which made measured changes meaningless.
-file(GLOB PROBEKIT_RUNTIME_LOOKUP_SOURCES CONFIGURE_DEPENDS src/world_lookup*.cpp)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_property(SOURCE ${PROBEKIT_RUNTIME_LOOKUP_SOURCES} APPEND PROPERTY COMPILE_OPTIONS "-falign-loops=64;-falign-functions=64")
+  set_property(SOURCE ${PROBEKIT_RUNTIME_WORLD_SOURCES} ${PROBEKIT_RUNTIME_WORLD_SIMD_SOURCES}
+               APPEND PROPERTY COMPILE_OPTIONS -falign-loops=64 -falign-functions=64)
 endif()

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "probekit/io/exr.h"
-#include "probekit/runtime/half.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit::bake {
 

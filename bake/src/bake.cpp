@@ -21,8 +21,8 @@
 #include "ftz_guard.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/traced_scene.h"
-#include "probekit/runtime/sh_lights.h"
-#include "probekit/runtime/sh_storage.h"
+#include "probekit/runtime/sh/lights.h"
+#include "probekit/runtime/sh/storage.h"
 
 namespace probekit::bake {
 

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::bake {
 

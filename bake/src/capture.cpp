@@ -9,10 +9,10 @@
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/cubemap.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/sh_basis.h"
-#include "probekit/runtime/sh_project.h"
+#include "probekit/runtime/sh/cubemap.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/project.h"
 
 namespace probekit::bake {
 

@@ -23,9 +23,9 @@
 #include "probekit/bake/sampling.h"
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/hdr/tonemap.h"
 
 namespace probekit::bake {
 

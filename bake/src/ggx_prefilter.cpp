@@ -11,7 +11,7 @@
 #include <cmath>
 
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/cubemap.h"
+#include "probekit/runtime/sh/cubemap.h"
 
 namespace probekit::bake {
 

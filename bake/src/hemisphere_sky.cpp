@@ -4,7 +4,7 @@
 #include <cassert>
 #include <utility>
 
-#include "probekit/runtime/latlong.h"
+#include "probekit/runtime/sh/latlong.h"
 
 namespace probekit::bake {
 namespace {

@@ -7,9 +7,9 @@
 #include <limits>
 #include <optional>
 
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/sh_lights.h"
-#include "probekit/runtime/sh_storage.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/sh/lights.h"
+#include "probekit/runtime/sh/storage.h"
 
 namespace probekit::bake {
 

@@ -7,7 +7,7 @@
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/sh_lights.h"
+#include "probekit/runtime/sh/lights.h"
 
 namespace probekit::bake {
 

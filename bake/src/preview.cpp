@@ -17,11 +17,11 @@
 #include "probekit/bake/sampling.h"
 #include "probekit/bake/validity.h"
 #include "probekit/bake/verify.h"
-#include "probekit/runtime/cubemap.h"
-#include "probekit/runtime/luminance.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/sh/cubemap.h"
+#include "probekit/hdr/luminance.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/world/lookup.h"
 
 namespace probekit::bake {
 

@@ -13,9 +13,9 @@
 #include <optional>
 
 #include "probekit/bake/traced_scene.h"
-#include "probekit/runtime/crc32.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/crc32.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::bake {
 

@@ -9,10 +9,10 @@
 #include <utility>
 #include <vector>
 
-#include "probekit/runtime/cubemap.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/sh_rotate.h"
+#include "probekit/runtime/sh/cubemap.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/sh/rotate.h"
 
 namespace probekit::bake {
 

@@ -19,8 +19,8 @@
 #include "preview_text.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/world/lookup.h"
 
 namespace probekit::bake {
 

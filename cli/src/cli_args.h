@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::cli {
 

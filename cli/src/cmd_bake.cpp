@@ -35,8 +35,8 @@
 #include "probekit/bake/shard.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/volume_description.h"
 

@@ -1,5 +1,5 @@
 // probekit hdr formats | report: the HDR render-target format table, and the report that
-// measures every format on real images. Thin glue over probekit/runtime/hdr_formats.h and
+// measures every format on real images. Thin glue over probekit/hdr/formats.h and
 // probekit/io/hdr_report.h.
 #include <cstdio>
 #include <filesystem>
@@ -11,8 +11,8 @@
 
 #include "command_registry.h"
 #include "probekit/io/hdr_report.h"
-#include "probekit/runtime/hdr_formats.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/hdr/formats.h"
+#include "probekit/hdr/tonemap.h"
 
 namespace probekit::cli {
 namespace {
@@ -59,7 +59,7 @@ void run_formats(const FormatsOptions& options) {
                 f.decode_alu, number(f.preferred_average).c_str(), std::string(f.precision).c_str());
   }
   std::printf("\ndecode: approximate shader instructions (0: free in hardware). average: where pre-exposure should store\n"
-              "the frame's average luminance for this format (exposure.h). Notes:\n");
+              "the frame's average luminance for this format (hdr/exposure.h). Notes:\n");
   for (const HdrFormatInfo& f : table) {
     std::printf("  %-12s %s (%s)\n", std::string(f.name).c_str(), std::string(f.notes).c_str(), std::string(f.storage).c_str());
   }

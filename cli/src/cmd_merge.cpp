@@ -9,8 +9,8 @@
 
 #include "command_registry.h"
 #include "probekit/bake/shard.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli {
 namespace {

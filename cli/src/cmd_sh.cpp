@@ -19,11 +19,11 @@
 #include "probekit/io/png.h"
 #include "probekit/io/sh_json.h"
 #include "probekit/io/sh_preview.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/sh_window.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/sh/window.h"
+#include "probekit/hdr/tonemap.h"
 
 namespace probekit::cli {
 namespace {

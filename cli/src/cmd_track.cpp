@@ -10,7 +10,7 @@
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/io/png.h"
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 #include "probekit/scene/gltf_export.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/track_export.h"

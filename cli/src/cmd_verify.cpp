@@ -26,8 +26,8 @@
 #include "probekit/io/environment_io.h"
 #include "probekit/io/png.h"
 #include "probekit/io/world_json.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 
 namespace probekit::cli {

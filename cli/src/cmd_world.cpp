@@ -18,10 +18,10 @@
 #include "probekit/io/png.h"
 #include "probekit/io/world_json.h"
 #include "probekit/io/world_picture.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/world/lookup.h"
 
 namespace probekit::cli {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::cli {
 

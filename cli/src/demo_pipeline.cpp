@@ -20,8 +20,8 @@
 #include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/world_picture.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/track_export.h"
 #include "probekit/scene/track_map.h"
 

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "command_registry.h"
-#include "probekit/runtime/version.h"
+#include "probekit/runtime/core/version.h"
 
 namespace probekit::cli {
 

@@ -7,7 +7,7 @@
 
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/hdr.h"
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {

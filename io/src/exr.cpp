@@ -23,8 +23,8 @@
 #include <new>
 
 #include "exr_header_scan.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/half.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {

@@ -14,7 +14,7 @@
 #include <new>
 
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {

@@ -15,8 +15,8 @@
 #include <exception>
 
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/half.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {

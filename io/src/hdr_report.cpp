@@ -18,8 +18,8 @@
 #include "probekit/io/image.h"
 #include "probekit/io/png.h"
 #include "probekit/io/svg_chart.h"
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/luminance.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/hdr/luminance.h"
 
 namespace probekit::io {
 namespace {

@@ -6,7 +6,7 @@
 #include <climits>
 #include <string>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {

@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <vector>
 
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_basis.h"
-#include "probekit/runtime/sh_eval.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/eval.h"
 
 namespace probekit::io {
 

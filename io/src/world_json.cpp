@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 

@@ -1,4 +1,5 @@
-probekit_add_test_suites(runtime LIBS probekit::runtime)
+# One unit-test program over the runtime's four areas (tests/core, sh, world, format).
+probekit_add_test_suites(runtime LIBS probekit::runtime UNIT_DIRS core sh world format)
 
 # The data tests read the oracle JSON files of ../shared/oracles (tests only: the runtime
 # library itself stays dependency-free).

@@ -14,7 +14,7 @@
 #include <span>
 #include <string>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::scene::detail {
 

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 #include "transform.h"
 
 namespace probekit::scene {

@@ -9,7 +9,7 @@
 #include "gltf_preflight.h"
 #include "glb.h"
 #include "json_util.h"
-#include "probekit/runtime/file_io.h"
+#include "probekit/runtime/format/file_io.h"
 #include "probekit/scene/uri.h"
 #include "scene_build.h"
 

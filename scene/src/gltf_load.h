@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 #include "tinygltf_config.h"
 
 namespace probekit::scene::detail {

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::scene::detail {
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/sh_lights.h"
+#include "probekit/runtime/sh/lights.h"
 #include "probekit/scene/track_rng.h"
 #include "track_mesh_builder.h"
 

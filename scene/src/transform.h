@@ -1,7 +1,7 @@
 // Affine transforms in double precision for flattening node hierarchies.
 //
 // Node transforms are composed in double so that deep hierarchies and large coordinates lose
-// no more precision than the final float positions have. Conventions match math.h: matrices
+// no more precision than the final float positions have. Conventions match core/math.h: matrices
 // multiply column vectors, p' = L p + t. glTF node matrices are stored column-major; TRS means
 // T * R * S (glTF 2.0 section 3.5.3).
 #pragma once
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::scene::detail {
 

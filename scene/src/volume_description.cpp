@@ -7,8 +7,8 @@
 #include <cmath>
 #include <string_view>
 
-#include "probekit/runtime/file_io.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "volume_fields.h"
 
 namespace probekit::scene {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "transform.h"
 
 namespace probekit::scene {

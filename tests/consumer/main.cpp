@@ -2,9 +2,9 @@
 // prefix, the static library, nothing else.
 #include <cstdio>
 
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/sh.h"
-#include "probekit/runtime/version.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/core/version.h"
 
 int main() {
   probekit::RadianceSh probe;

@@ -11,7 +11,7 @@
 #include "probekit/bake/capture.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/testing/shared_data.h"
 

@@ -13,7 +13,7 @@
 #include "probekit/bake/rng.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/bake/verify.h"
-#include "probekit/runtime/cubemap.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/testing/shared_data.h"
 

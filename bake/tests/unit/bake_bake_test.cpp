@@ -12,9 +12,9 @@
 #include "probekit/bake/atlas.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/probes_file.h"
-#include "probekit/runtime/sh_lights.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/sh/lights.h"
 
 namespace probekit::bake {
 namespace {

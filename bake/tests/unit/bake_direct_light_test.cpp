@@ -13,7 +13,7 @@
 #include "bake_test_scenes.h"
 #include "probekit/bake/capture.h"
 #include "probekit/bake/rng.h"
-#include "probekit/runtime/sh_lights.h"
+#include "probekit/runtime/sh/lights.h"
 
 namespace probekit::bake {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/cubemap.h"
+#include "probekit/runtime/sh/cubemap.h"
 
 namespace probekit::bake {
 namespace {

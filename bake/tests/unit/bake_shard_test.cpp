@@ -13,8 +13,8 @@
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/shard.h"
-#include "probekit/runtime/crc32.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/crc32.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {

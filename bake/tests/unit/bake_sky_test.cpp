@@ -9,10 +9,10 @@
 #include "probekit/bake/light_rig.h"
 #include "probekit/bake/sampling.h"
 #include "probekit/bake/sky.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_lights.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/sh_rotate.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/lights.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/sh/rotate.h"
 
 namespace probekit::bake {
 namespace {

@@ -15,7 +15,7 @@
 #include "probekit/bake/path_tracer.h"
 #include "probekit/bake/sky.h"
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/sh_eval.h"
+#include "probekit/runtime/sh/eval.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake::testing {

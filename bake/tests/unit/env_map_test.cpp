@@ -15,9 +15,9 @@
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/cubemap.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/sh/cubemap.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {

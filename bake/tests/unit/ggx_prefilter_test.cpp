@@ -10,7 +10,7 @@
 #include <functional>
 
 #include "probekit/bake/ggx_prefilter.h"
-#include "probekit/runtime/cubemap.h"
+#include "probekit/runtime/sh/cubemap.h"
 
 namespace probekit::bake {
 namespace {

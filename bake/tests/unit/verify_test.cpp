@@ -14,8 +14,8 @@
 #include "probekit/bake/sampling.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/bake/verify.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_eval.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/eval.h"
 
 namespace probekit::bake {
 namespace {

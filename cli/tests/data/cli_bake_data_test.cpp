@@ -6,9 +6,9 @@
 #include <fstream>
 
 #include "../unit/cli_runner.h"
-#include "probekit/runtime/probes_file.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/world_lookup.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/world/lookup.h"
 
 namespace probekit::cli::test {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "../unit/cli_runner.h"
 #include "probekit/io/hdr_report.h"
-#include "probekit/runtime/hdr_formats.h"
+#include "probekit/hdr/formats.h"
 
 namespace probekit::cli {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/runtime/probes_file.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli::test {
 namespace {

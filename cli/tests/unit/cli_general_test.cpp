@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.h"
-#include "probekit/runtime/version.h"
+#include "probekit/runtime/core/version.h"
 
 namespace probekit::cli {
 namespace {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "cli_runner.h"
-#include "probekit/runtime/hdr_formats.h"
+#include "probekit/hdr/formats.h"
 
 namespace probekit::cli {
 namespace {

@@ -11,7 +11,7 @@
 #include "cli_runner.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::cli {
 namespace {

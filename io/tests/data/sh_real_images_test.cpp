@@ -15,7 +15,7 @@
 
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
-#include "probekit/runtime/sh_project.h"
+#include "probekit/runtime/sh/project.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {

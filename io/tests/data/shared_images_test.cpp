@@ -17,9 +17,9 @@
 
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
-#include "probekit/runtime/cubemap.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/latlong.h"
+#include "probekit/runtime/sh/cubemap.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/latlong.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {

@@ -10,8 +10,8 @@
 #include <cstdlib>
 
 #include "probekit/io/environment_io.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/latlong.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/latlong.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {

@@ -8,7 +8,7 @@
 
 #include "io_test_files.h"
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/half.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {

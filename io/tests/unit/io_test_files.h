@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/half.h"
+#include "probekit/runtime/core/half.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io::test {

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "probekit/io/sh_preview.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_basis.h"
-#include "probekit/runtime/sh_eval.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/eval.h"
 
 namespace probekit::io {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "probekit/io/world_json.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::io {
 namespace {

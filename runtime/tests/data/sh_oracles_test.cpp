@@ -19,14 +19,14 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/cpu_features.h"
-#include "probekit/runtime/half.h"
-#include "probekit/runtime/latlong.h"
-#include "probekit/runtime/sh_eval.h"
-#include "probekit/runtime/sh_lights.h"
-#include "probekit/runtime/sh_project.h"
-#include "probekit/runtime/sh_storage.h"
-#include "probekit/runtime/sh_window.h"
+#include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/latlong.h"
+#include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/lights.h"
+#include "probekit/runtime/sh/project.h"
+#include "probekit/runtime/sh/storage.h"
+#include "probekit/runtime/sh/window.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::scene {

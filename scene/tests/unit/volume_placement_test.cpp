@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_placement.h"
 

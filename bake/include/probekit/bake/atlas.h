@@ -12,7 +12,7 @@
 
 #include "probekit/bake/bake.h"
 #include "probekit/io/image.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::bake {
 

@@ -11,7 +11,7 @@
 //     from their neighbours (validity.h).
 //  6. Returns the world (every volume with its probes and validity flags, the global probe),
 //     the report, and (when keep_cubemaps) every probe's 16F cubemap for an atlas (atlas.h).
-// bake() writes no files: the caller writes the world (probes_file.h) and the log (bake_log.h)
+// bake() writes no files: the caller writes the world (format/probes_file.h) and the log (bake_log.h)
 // when it returns, so an interrupted bake leaves nothing behind.
 //
 // Determinism (../shared/DESIGN.md): every random number is keyed by (seed, volume, probe,
@@ -40,8 +40,8 @@
 #include "probekit/bake/sky.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/bake/validity.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "probekit/scene/scene.h"
 #include "probekit/scene/volume_description.h"
 

@@ -41,7 +41,7 @@
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::bake {
 

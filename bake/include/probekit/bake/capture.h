@@ -12,7 +12,7 @@
 // size 8.) The texels are converted to IEEE half with round to nearest even. A value beyond the half range (65504) is saturated and
 // counted in CaptureStats::saturated_values (energy is lost there: such a scene needs its
 // emission in smaller units). The SH is project_cubemap() of the half cube (exact texel solid
-// angles, sh_project.h), plus, with include_direct, the punctual lights' direct light as exact
+// angles, sh/project.h), plus, with include_direct, the punctual lights' direct light as exact
 // delta SH (path_tracer.h), which no cubemap texel could hold.
 //
 // Emitters seen directly: a small bright emitter covers few texels, and which of the rays
@@ -38,7 +38,7 @@
 
 #include "probekit/bake/path_tracer.h"
 #include "probekit/bake/sampling.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::bake {
 

@@ -43,8 +43,8 @@
 #include "probekit/io/environment.h"
 #include "probekit/io/exr.h"
 #include "probekit/io/png.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
@@ -91,7 +91,7 @@ Result<EnvMapWriteInfo> write_environment_map_exr(const std::filesystem::path& p
 Result<std::vector<io::EnvironmentImage>> read_environment_map_exr(const std::filesystem::path& path);
 
 // A picture of a prefiltered chain for people and docs: every cube level as a lat-long panorama
-// (latlong.h mapping: +Y at the top, +X in the middle), two per row, each labelled with its level,
+// (sh/latlong.h mapping: +Y at the top, +X in the middle), two per row, each labelled with its level,
 // face size and roughness; bilinear lookups, one exposure for all (0: automatic, the mean
 // luminance of level 0 at 0.18), ACES tone mapping, 8-bit sRGB. width is clamped to 256..4096.
 io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage> levels, int width = 1024,

@@ -44,8 +44,8 @@
 #include <vector>
 
 #include "probekit/io/environment.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::bake {
 

@@ -9,7 +9,7 @@
 //   }
 // Every key is optional; unknown keys are errors (a misspelt key must not be silently ignored).
 // Numbers must be finite; colours may be negative (an artist's tool, as lighting overrides).
-// Each light becomes exact L2 SH with sh_lights.h (a directional light is the delta E Y_i(d)).
+// Each light becomes exact L2 SH with sh/lights.h (a directional light is the delta E Y_i(d)).
 //
 // Parsing is strict and safe on untrusted text: every problem is an Error naming the file and
 // the element ("directional[1].illuminance").
@@ -19,8 +19,8 @@
 #include <string>
 #include <string_view>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::bake {
 

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake {

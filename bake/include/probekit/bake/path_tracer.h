@@ -41,7 +41,7 @@
 #include "probekit/bake/lights.h"
 #include "probekit/bake/sky.h"
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::bake {
 
@@ -121,7 +121,7 @@ class PathTracer {
              RayCoherence primary_coherence = RayCoherence::coherent) const;
 
   // The light of the baked punctual lights arriving at point p without bouncing, as radiance SH
-  // (each visible light is a delta: coefficients E Y_i(direction), sh_lights.h), with one shadow
+  // (each visible light is a delta: coefficients E Y_i(direction), sh/lights.h), with one shadow
   // ray per light that reaches p.
   RadianceSh punctual_direct_sh(const Vec3& p, RayCounts& counts) const;
 

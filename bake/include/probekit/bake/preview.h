@@ -5,7 +5,7 @@
 //
 // Main view: one primary ray per subpixel (antialias^2 per pixel, box-filtered). A scene hit is
 // shaded as a Lambertian surface lit by the world: albedo / pi * max(0, E(p, n)) + emission, with
-// E the irradiance of WorldLookup::sample_sh(p) at the shading normal n (world_lookup.h) - the
+// E the irradiance of WorldLookup::sample_sh(p) at the shading normal n (world/lookup.h) - the
 // lighting a dynamic object at p would receive, which makes leaks through walls, dark corners
 // and misplaced or invalid probes visible on every surface. A ray that leaves the scene shows the
 // sky; the back of a single-sided surface is black (what the baker sees inside geometry).
@@ -40,9 +40,9 @@
 
 #include "probekit/bake/path_tracer.h"
 #include "probekit/io/png.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
+#include "probekit/hdr/tonemap.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake {

@@ -19,7 +19,7 @@
 #include <cstdint>
 
 #include "probekit/bake/rng.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::bake {
 

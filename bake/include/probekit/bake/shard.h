@@ -47,9 +47,9 @@
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
-#include "probekit/runtime/sh_storage.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
+#include "probekit/runtime/sh/storage.h"
 #include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {

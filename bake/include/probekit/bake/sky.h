@@ -28,9 +28,9 @@
 
 #include "probekit/bake/lights.h"
 #include "probekit/io/environment.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::bake {
 

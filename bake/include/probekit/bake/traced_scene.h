@@ -13,7 +13,7 @@
 #include "probekit/bake/path_tracer.h"
 #include "probekit/bake/sky.h"
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake {

@@ -45,8 +45,8 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake {

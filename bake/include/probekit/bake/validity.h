@@ -48,8 +48,8 @@
 
 #include "probekit/bake/capture.h"
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/probe_volume.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/world/volume.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::bake {
 

@@ -21,7 +21,7 @@
 //     bounces), plus, with include_direct, the punctual lights' direct light
 //     sum_l E_l max(0, n.d_l) with a shadow ray each (exact: what the bake packs into probes as
 //     delta SH). Its standard error is estimated from the samples.
-//  4. World: E_world = the irradiance of WorldLookup::sample_sh(p) at n (world_lookup.h, what a
+//  4. World: E_world = the irradiance of WorldLookup::sample_sh(p) at n (world/lookup.h, what a
 //     game object at p receives).
 //  5. SH floor: E_floor = the irradiance at n of the exact L2 projection at p itself: a probe
 //     captured at p exactly as the bake captures one (capture_probe, floor_face_size,
@@ -50,8 +50,8 @@
 #include "probekit/bake/path_tracer.h"
 #include "probekit/bake/validity.h"
 #include "probekit/io/png.h"
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::bake {
 

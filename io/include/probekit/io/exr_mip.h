@@ -27,7 +27,7 @@
 
 #include "probekit/io/exr.h"
 #include "probekit/io/image.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::io {
 

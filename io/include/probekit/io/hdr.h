@@ -17,7 +17,7 @@
 #include <string>
 
 #include "probekit/io/image.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::io {
 

@@ -1,5 +1,5 @@
 // The HDR format report behind `probekit hdr report`: every render-target format of
-// probekit/runtime/hdr_formats.h measured on real images, written as a self-contained folder
+// probekit/hdr/formats.h measured on real images, written as a self-contained folder
 // (index.html plus the SVG charts and PNG pictures it shows; open it in a browser, no server).
 //
 // What it measures (docs/hdr.md explains how to read it):
@@ -18,7 +18,7 @@
 // Method. Per image, the scene average is the log-average luminance (delta 1e-6) of its finite
 // pixels. Display exposure = display_key / average. With pre-exposure the stored value is
 // scene * pre (pre = expected_exposure / average, the steady state of PreExposure in
-// exposure.h; expected_exposure is the format's preferred_average unless options say otherwise)
+// hdr/exposure.h; expected_exposure is the format's preferred_average unless options say otherwise)
 // and the decoded value is divided by pre again; without, the scene values are
 // stored as they are. Relative errors count channel values above a floor 2^-12 times the
 // average (darker values are invisible after exposure and their relative error is noise), each
@@ -40,10 +40,10 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/exposure.h"
-#include "probekit/runtime/hdr_formats.h"
-#include "probekit/runtime/tonemap.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/hdr/exposure.h"
+#include "probekit/hdr/formats.h"
+#include "probekit/hdr/tonemap.h"
 
 namespace probekit::io {
 

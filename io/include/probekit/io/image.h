@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::io {
 

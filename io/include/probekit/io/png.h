@@ -1,7 +1,7 @@
 // PNG writing (8-bit RGB) through stb_image_write (Debian libstb-dev).
 //
 // The pixels given are already display-encoded 8-bit values (sRGB for pictures a person looks
-// at): tone mapping and the sRGB transfer belong to the caller (probekit/runtime/tonemap.h);
+// at): tone mapping and the sRGB transfer belong to the caller (probekit/hdr/tonemap.h);
 // this file only packs and writes. Nothing here reads untrusted data.
 #pragma once
 
@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::io {
 

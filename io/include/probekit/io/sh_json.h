@@ -27,8 +27,8 @@
 #include <string>
 #include <string_view>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::io {
 

@@ -11,11 +11,11 @@
 //   right, N x N: the unit sphere seen from +Z looking along -Z with +Y up (the default glTF
 //                 camera), orthographic, normal n = (x, y, sqrt(1 - x^2 - y^2)); 4 samples
 //                 per pixel, background 0.
-// Pure computation, no I/O; tone mapping for a display image is the caller's (tonemap.h).
+// Pure computation, no I/O; tone mapping for a display image is the caller's (hdr/tonemap.h).
 #pragma once
 
 #include "probekit/io/image.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::io {
 

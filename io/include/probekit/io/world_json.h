@@ -1,5 +1,5 @@
 // A probe world as JSON: for debugging, diffs and hand-made test worlds. The binary .probes
-// file (probekit/runtime/probes_file.h) is what a game loads; the two carry the same data and
+// file (probekit/runtime/format/probes_file.h) is what a game loads; the two carry the same data and
 // `probekit convert` turns one into the other.
 //
 //   {
@@ -40,8 +40,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::io {
 

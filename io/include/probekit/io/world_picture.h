@@ -21,7 +21,7 @@
 
 #include "probekit/io/image.h"
 #include "probekit/io/png.h"
-#include "probekit/runtime/probe_world.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::io {
 

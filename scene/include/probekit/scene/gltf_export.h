@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::scene {

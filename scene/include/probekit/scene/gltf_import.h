@@ -64,7 +64,7 @@
 #include <vector>
 
 #include "probekit/io/image.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::scene {

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "probekit/io/image.h"
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::scene {
 

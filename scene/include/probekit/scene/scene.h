@@ -32,9 +32,9 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
-#include "probekit/runtime/probe_volume.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
+#include "probekit/runtime/world/volume.h"
 #include "probekit/scene/texture.h"
 #include "probekit/scene/volume_description.h"
 

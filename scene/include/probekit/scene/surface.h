@@ -8,7 +8,7 @@
 #include <array>
 #include <cstdint>
 
-#include "probekit/runtime/math.h"
+#include "probekit/runtime/core/math.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::scene {

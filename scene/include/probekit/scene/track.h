@@ -36,10 +36,10 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/math.h"
-#include "probekit/runtime/probe_volume.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
+#include "probekit/runtime/world/volume.h"
+#include "probekit/runtime/sh/types.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::scene {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 #include "probekit/scene/scene.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_placement.h"

@@ -22,7 +22,7 @@
 #include <string_view>
 #include <vector>
 
-#include "probekit/runtime/error.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::scene {
 

@@ -30,7 +30,7 @@
 //                               "spheres": [{"centre": [..], "radius": r, "radiance": [..]}],
 //                               "rectangles": [{"centre": [..], "half_u": [..], "half_v": [..],
 //                                               "radiance": [..], "two_sided": false}]}
-//                              (world space; see probekit/runtime/lighting_overrides.h)
+//                              (world space; see probekit/runtime/world/overrides.h)
 //   sidecar only: name (string), centre [x, y, z], half_extents [hx, hy, hz] or size
 //                 [sx, sy, sz] (full edge lengths), rotation [x, y, z, w] (unit quaternion,
 //                 glTF order; default identity)
@@ -38,7 +38,7 @@
 // keys that start with "probekit_" are ours, everything else is left alone.
 //
 // Parsing is strict and safe on untrusted input: wrong types, non-finite or out-of-range
-// numbers, and sizes beyond the limits in probekit/runtime/probe_world.h are Errors naming the
+// numbers, and sizes beyond the limits in probekit/runtime/world/probe_world.h are Errors naming the
 // file and the element ("volumes[2].fade").
 #pragma once
 
@@ -49,10 +49,10 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/lighting_overrides.h"
-#include "probekit/runtime/math.h"
-#include "probekit/runtime/probe_volume.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/world/overrides.h"
+#include "probekit/runtime/core/math.h"
+#include "probekit/runtime/world/volume.h"
 
 namespace probekit::scene {
 

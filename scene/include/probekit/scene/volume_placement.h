@@ -12,7 +12,7 @@
 //    drivable point, and the space a car occupies above it, is at full weight in some volume.
 //    The OUTER box (the volume) adds the fade widths on every face, so each volume reaches
 //    fade_along_m into its neighbours and the pair cross-fades there (volume fade weights,
-//    probe_volume.h). Probes per axis come from the spacings over the outer box (n =
+//    world/volume.h). Probes per axis come from the spacings over the outer box (n =
 //    round(2 h / s) + 1, volume_description.h).
 //  - Tunnel segments are the same boxes with priority tunnel_priority (on top of what reaches
 //    in from outside) and an environment map captured at the box centre: reflections inside a
@@ -32,8 +32,8 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/error.h"
-#include "probekit/runtime/sh.h"
+#include "probekit/runtime/core/error.h"
+#include "probekit/runtime/sh/types.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_description.h"
 

@@ -1,0 +1,67 @@
+// Whole-file reads and temporary-file-plus-rename writes.
+#include "probekit/runtime/format/file_io.h"
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <system_error>
+
+namespace probekit {
+
+Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path, std::size_t max_bytes) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{name, "", "is a directory, not a file"};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{name, "", std::string("cannot open: ") + std::strerror(errno)};
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) return Error{name, "", "cannot determine the file size"};
+  if (static_cast<std::uint64_t>(size) > max_bytes) {
+    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes"};
+  }
+  in.seekg(0, std::ios::beg);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+    return Error{name, "", "read failed"};
+  }
+  return bytes;
+}
+
+Status write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
+  const std::string name = path.string();
+  static std::atomic<unsigned> counter{0};
+  const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+  std::filesystem::path temp = path;
+  temp += ".tmp-" + std::to_string(stamp) + "-" + std::to_string(counter.fetch_add(1));
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno)};
+    if (!bytes.empty()) out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      return Error{name, "", "write failed (disk full?)"};
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    return Error{name, "", "cannot rename the temporary file into place: " + ec.message()};
+  }
+  return Ok{};
+}
+
+Status write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+}  // namespace probekit

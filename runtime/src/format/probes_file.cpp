@@ -1,0 +1,667 @@
+// The .probes reader and writer (layout in docs/probes-file-format.md).
+//
+// The reader goes through one checked-range helper for every access, so no count, offset or
+// size from the file can lead to an out-of-bounds read, an overflow in a length check, or an
+// allocation that the file's own size does not justify.
+#include "probekit/runtime/format/probes_file.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "probekit/runtime/format/crc32.h"
+#include "probekit/runtime/format/file_io.h"
+
+namespace probekit {
+
+namespace {
+
+constexpr std::array<std::uint8_t, 8> kMagic = {'P', 'K', 'P', 'R', 'O', 'B', 'E', 'S'};
+
+constexpr std::uint32_t make_tag(const char (&s)[5]) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(s[0])) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(s[1])) << 8) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(s[2])) << 16) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(s[3])) << 24);
+}
+
+constexpr std::uint32_t kTagWorld = make_tag("WRLD");
+constexpr std::uint32_t kTagVolumes = make_tag("VOLS");
+constexpr std::uint32_t kTagProbes = make_tag("PRBS");
+constexpr std::uint32_t kTagValidity = make_tag("VALD");
+constexpr std::uint32_t kTagEnvMaps = make_tag("ENVM");
+constexpr std::uint32_t kTagOverrides = make_tag("OVRD");
+constexpr std::uint32_t kTagStrings = make_tag("STRS");
+// The order the writer emits them in (readers accept any order).
+constexpr std::array<std::uint32_t, 7> kRequiredTags = {kTagWorld, kTagVolumes, kTagProbes, kTagValidity,
+                                                        kTagEnvMaps, kTagOverrides, kTagStrings};
+
+constexpr std::uint32_t kSectionOptional = 1u;  // section flag: readers that do not know the tag skip it
+constexpr std::uint32_t kOverrideTwoSided = 1u; // override flag (rectangles)
+constexpr std::size_t kProbeBlockAlignment = 16;
+
+enum class OverrideKind : std::uint32_t { directional = 0, ambient = 1, sphere = 2, rectangle = 3 };
+
+std::string tag_name(std::uint32_t tag) {
+  std::string s(4, '?');
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto c = static_cast<char>((tag >> (8 * k)) & 0xffu);
+    s[k] = (c >= 0x20 && c < 0x7f) ? c : '?';
+  }
+  return s;
+}
+
+std::uint64_t align_up(std::uint64_t v, std::uint64_t a) { return (v + a - 1) / a * a; }
+
+// ---------------------------------------------------------------------------------------------
+// Writing
+
+class ByteWriter {
+ public:
+  std::vector<std::uint8_t> bytes;
+
+  void u8(std::uint8_t v) { bytes.push_back(v); }
+  void u32(std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu));
+  }
+  void u64(std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) bytes.push_back(static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu));
+  }
+  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+  void vec3(const Vec3& v) {
+    f32(v.x);
+    f32(v.y);
+    f32(v.z);
+  }
+  void zeros(std::size_t n) { bytes.insert(bytes.end(), n, 0); }
+  void pad_to(std::size_t alignment) { zeros(static_cast<std::size_t>(align_up(bytes.size(), alignment) - bytes.size())); }
+  void append(std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); }
+  void put_u32(std::size_t at, std::uint32_t v) {
+    for (std::size_t k = 0; k < 4; ++k) bytes[at + k] = static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu);
+  }
+  void put_u64(std::size_t at, std::uint64_t v) {
+    for (std::size_t k = 0; k < 8; ++k) bytes[at + k] = static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu);
+  }
+};
+
+struct StringPool {
+  ByteWriter w;
+  // Returns the offset of the string in the pool.
+  std::uint32_t add(const std::string& s) {
+    const auto at = static_cast<std::uint32_t>(w.bytes.size());
+    w.append({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()});
+    return at;
+  }
+};
+
+void write_override(ByteWriter& w, OverrideKind kind, std::uint32_t flags, const Vec3& colour, const Vec3& a,
+                    const Vec3& b, const Vec3& c) {
+  w.u32(static_cast<std::uint32_t>(kind));
+  w.u32(flags);
+  w.vec3(colour);
+  w.vec3(a);
+  w.vec3(b);
+  w.vec3(c);
+  w.zeros(8);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+// A read-only view of the file with checked ranges. Every accessor takes an offset that the
+// caller has checked with has(); has() itself is written so that no sum can overflow.
+class ByteReader {
+ public:
+  explicit ByteReader(std::span<const std::uint8_t> b) : b_(b) {}
+  std::uint64_t size() const { return b_.size(); }
+  bool has(std::uint64_t offset, std::uint64_t length) const {
+    return offset <= b_.size() && length <= b_.size() - offset;
+  }
+  std::span<const std::uint8_t> span(std::uint64_t offset, std::uint64_t length) const {
+    return b_.subspan(static_cast<std::size_t>(offset), static_cast<std::size_t>(length));
+  }
+  std::uint32_t u32(std::uint64_t at) const {
+    const std::uint8_t* p = b_.data() + at;
+    return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+           (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+  }
+  std::uint64_t u64(std::uint64_t at) const {
+    return static_cast<std::uint64_t>(u32(at)) | (static_cast<std::uint64_t>(u32(at + 4)) << 32);
+  }
+  std::int32_t i32(std::uint64_t at) const { return static_cast<std::int32_t>(u32(at)); }
+  float f32(std::uint64_t at) const { return std::bit_cast<float>(u32(at)); }
+  Vec3 vec3(std::uint64_t at) const { return {f32(at), f32(at + 4), f32(at + 8)}; }
+  bool zero(std::uint64_t at, std::uint64_t length) const {
+    for (std::uint64_t k = 0; k < length; ++k) {
+      if (b_[static_cast<std::size_t>(at + k)] != 0) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::span<const std::uint8_t> b_;
+};
+
+struct Section {
+  std::uint32_t tag = 0;
+  std::uint32_t flags = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t size = 0;
+  std::uint32_t crc = 0;
+};
+
+class Reader {
+ public:
+  Reader(std::span<const std::uint8_t> bytes, std::string_view name, const ProbesReadOptions& options)
+      : r_(bytes), name_(name), options_(options) {}
+
+  Result<ProbeWorld> read(ProbesFileInfo* info);
+
+ private:
+  Error fail(std::string element, std::string message) const {
+    return Error{std::string(name_), std::move(element), std::move(message)};
+  }
+  static std::string sec(std::uint32_t tag) { return "section " + tag_name(tag); }
+  const Section* find(std::uint32_t tag) const {
+    for (const Section& s : sections_) {
+      if (s.tag == tag) return &s;
+    }
+    return nullptr;
+  }
+
+  Status read_header();
+  Status read_section_table();
+  Status read_world_record(ProbeWorld& world);
+  Status read_strings_and_env_maps(ProbeWorld& world);
+  Status read_volumes(ProbeWorld& world, ProbesFileInfo* info);
+  Status read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out);
+  Result<std::string> string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const;
+
+  ByteReader r_;
+  std::string_view name_;
+  ProbesReadOptions options_;
+  std::vector<Section> sections_;
+  std::uint32_t version_ = 0;
+  std::uint32_t volume_count_ = 0;
+  std::uint32_t env_count_ = 0;
+  std::uint32_t override_count_ = 0;
+  std::uint64_t declared_probes_ = 0;
+};
+
+Status Reader::read_header() {
+  if (r_.size() < kProbesHeaderBytes) {
+    return fail("header", "file is too short for a .probes header (" + std::to_string(r_.size()) + " bytes, need 64)");
+  }
+  if (std::memcmp(r_.span(0, 8).data(), kMagic.data(), kMagic.size()) != 0) {
+    return fail("header", "not a .probes file (the magic number is not PKPROBES)");
+  }
+  version_ = r_.u32(8);
+  if (version_ != kProbesFileVersion) {
+    return fail("header", "unsupported version " + std::to_string(version_) + " (this reader reads version " +
+                              std::to_string(kProbesFileVersion) + ")");
+  }
+  if (options_.verify_crc && crc32(r_.span(0, 60)) != r_.u32(60)) return fail("header", "CRC mismatch (damaged header)");
+  if (r_.u32(12) != kProbesHeaderBytes) return fail("header", "header size is not 64");
+  const std::uint64_t declared = r_.u64(16);
+  if (declared != r_.size()) {
+    return fail("header", declared > r_.size() ? "file is truncated: the header says " + std::to_string(declared) +
+                                                     " bytes, the file has " + std::to_string(r_.size())
+                                               : "the file has " + std::to_string(r_.size() - declared) +
+                                                     " bytes after its declared end");
+  }
+  if (r_.u32(28) != 0) return fail("header", "unknown header flags");
+  if (!r_.zero(44, 16)) return fail("header", "reserved bytes are not zero");
+  return Ok{};
+}
+
+Status Reader::read_section_table() {
+  const std::uint32_t count = r_.u32(24);
+  const std::uint64_t table = r_.u64(32);
+  if (count == 0 || count > kProbesMaxSections) {
+    return fail("section table", "section count " + std::to_string(count) + " is not in [1, 64]");
+  }
+  const std::uint64_t table_bytes = std::uint64_t{count} * kProbesSectionEntryBytes;
+  if (table < kProbesHeaderBytes || table % 8 != 0 || !r_.has(table, table_bytes)) {
+    return fail("section table", "the table (offset " + std::to_string(table) + ", " + std::to_string(count) +
+                                     " entries) does not lie inside the file after the header");
+  }
+  if (options_.verify_crc && crc32(r_.span(table, table_bytes)) != r_.u32(40)) {
+    return fail("section table", "CRC mismatch (damaged section table)");
+  }
+  const std::uint64_t data_start = table + table_bytes;
+  std::vector<Section> all;  // every entry, including skipped optional ones
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const std::uint64_t e = table + std::uint64_t{k} * kProbesSectionEntryBytes;
+    Section s{r_.u32(e), r_.u32(e + 4), r_.u64(e + 8), r_.u64(e + 16), r_.u32(e + 24)};
+    const std::string element = "section table, entry " + std::to_string(k) + " (" + tag_name(s.tag) + ")";
+    if (r_.u32(e + 28) != 0) return fail(element, "reserved field is not zero");
+    if ((s.flags & ~kSectionOptional) != 0) return fail(element, "unknown section flags");
+    if (s.offset % kProbesSectionAlignment != 0) return fail(element, "offset is not a multiple of 64");
+    if (s.offset < data_start || !r_.has(s.offset, s.size)) {
+      return fail(element, "the section (offset " + std::to_string(s.offset) + ", " + std::to_string(s.size) +
+                               " bytes) does not lie inside the file after the section table");
+    }
+    all.push_back(s);
+    const bool known = std::find(kRequiredTags.begin(), kRequiredTags.end(), s.tag) != kRequiredTags.end();
+    if (!known) {
+      if ((s.flags & kSectionOptional) != 0) continue;  // a newer writer's extra data: skip it
+      return fail(element, "unsupported section (not marked optional)");
+    }
+    if (find(s.tag) != nullptr) return fail(element, "the section appears twice");
+    sections_.push_back(s);
+  }
+  // Sections may not overlap (otherwise one block of bytes could be counted twice).
+  std::vector<Section> sorted = all;
+  std::sort(sorted.begin(), sorted.end(), [](const Section& a, const Section& b) { return a.offset < b.offset; });
+  for (std::size_t k = 1; k < sorted.size(); ++k) {
+    if (sorted[k].offset < sorted[k - 1].offset + sorted[k - 1].size) {
+      return fail("section table", "sections " + tag_name(sorted[k - 1].tag) + " and " + tag_name(sorted[k].tag) + " overlap");
+    }
+  }
+  for (const std::uint32_t tag : kRequiredTags) {
+    if (find(tag) == nullptr) return fail(sec(tag), "required section is missing");
+  }
+  // Every byte outside the header, the table and the sections is padding and must be zero, so
+  // that no byte of the file escapes a check.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> covered = {{0, kProbesHeaderBytes}, {table, data_start}};
+  for (const Section& s : all) covered.emplace_back(s.offset, s.offset + s.size);
+  std::sort(covered.begin(), covered.end());
+  std::uint64_t cursor = 0;
+  for (const auto& [begin, end] : covered) {
+    if (begin > cursor && !r_.zero(cursor, begin - cursor)) {
+      return fail("padding", "non-zero bytes between sections at offset " + std::to_string(cursor));
+    }
+    cursor = std::max(cursor, end);
+  }
+  if (cursor < r_.size() && !r_.zero(cursor, r_.size() - cursor)) {
+    return fail("padding", "non-zero bytes after the last section at offset " + std::to_string(cursor));
+  }
+  if (options_.verify_crc) {
+    for (const Section& s : sections_) {
+      if (crc32(r_.span(s.offset, s.size)) != s.crc) return fail(sec(s.tag), "CRC mismatch (damaged data)");
+    }
+  }
+  return Ok{};
+}
+
+Status Reader::read_world_record(ProbeWorld& world) {
+  const Section& s = *find(kTagWorld);
+  if (s.size != kProbesWorldRecordBytes) {
+    return fail(sec(s.tag), "size " + std::to_string(s.size) + " is not " + std::to_string(kProbesWorldRecordBytes));
+  }
+  const std::uint64_t o = s.offset;
+  world.global_probe = decode_sh(ShEncoding::float32, r_.span(o, kShFloat32Bytes));
+  world.settings.time_averaging_half_life = r_.f32(o + 108);
+  world.settings.validity_fade = r_.f32(o + 112);
+  world.settings.global_environment_map = r_.i32(o + 116);
+  volume_count_ = r_.u32(o + 120);
+  env_count_ = r_.u32(o + 124);
+  override_count_ = r_.u32(o + 128);
+  declared_probes_ = r_.u64(o + 136);
+  if (r_.u32(o + 132) != 0 || !r_.zero(o + 144, 16)) return fail(sec(s.tag), "reserved bytes are not zero");
+  if (volume_count_ > kMaxVolumes) return fail(sec(s.tag), "volume count " + std::to_string(volume_count_) + " exceeds 65536");
+  if (env_count_ > kMaxEnvironmentMaps) {
+    return fail(sec(s.tag), "environment-map count " + std::to_string(env_count_) + " exceeds 65536");
+  }
+  if (std::uint64_t{override_count_} > std::uint64_t{volume_count_} * kMaxOverridesPerVolume) {
+    return fail(sec(s.tag), "override count " + std::to_string(override_count_) + " exceeds 4096 per volume");
+  }
+  if (declared_probes_ > kMaxWorldProbes) return fail(sec(s.tag), "probe count exceeds 2^28");
+  return Ok{};
+}
+
+Result<std::string> Reader::string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const {
+  const Section& s = *find(kTagStrings);
+  if (length > kMaxPathBytes) return fail(element, "string longer than 4096 bytes");
+  if (std::uint64_t{offset} > s.size || length > s.size - offset) {
+    return fail(element, "string (offset " + std::to_string(offset) + ", " + std::to_string(length) +
+                             " bytes) lies outside section STRS");
+  }
+  const auto bytes = r_.span(s.offset + offset, length);
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+Status Reader::read_strings_and_env_maps(ProbeWorld& world) {
+  const Section& s = *find(kTagEnvMaps);
+  if (s.size != std::uint64_t{env_count_} * kProbesEnvRecordBytes) {
+    return fail(sec(s.tag), "size " + std::to_string(s.size) + " does not match " + std::to_string(env_count_) +
+                                " records of 32 bytes (count from section WRLD)");
+  }
+  world.environment_maps.resize(env_count_);
+  for (std::uint32_t k = 0; k < env_count_; ++k) {
+    const std::uint64_t o = s.offset + std::uint64_t{k} * kProbesEnvRecordBytes;
+    const std::string element = sec(s.tag) + ", environment map " + std::to_string(k);
+    if (!r_.zero(o + 20, 12)) return fail(element, "reserved bytes are not zero");
+    EnvironmentMap& m = world.environment_maps[k];
+    m.capture_position = r_.vec3(o);
+    Result<std::string> path = string_at(r_.u32(o + 12), r_.u32(o + 16), element + ", path");
+    if (!path) return path.error();
+    m.path = std::move(path).value();
+  }
+  return Ok{};
+}
+
+Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out) {
+  const Section& s = *find(kTagOverrides);
+  const std::string vol = sec(kTagVolumes) + ", volume " + std::to_string(volume);
+  if (count > kMaxOverridesPerVolume) return fail(vol, "more than 4096 override lights");
+  if (std::uint64_t{first} + count > override_count_) {
+    return fail(vol, "override lights [" + std::to_string(first) + ", +" + std::to_string(count) +
+                         ") lie outside the " + std::to_string(override_count_) + " in section OVRD");
+  }
+  for (std::uint32_t k = first; k < first + count; ++k) {
+    const std::uint64_t o = s.offset + std::uint64_t{k} * kProbesOverrideRecordBytes;
+    const std::string element = sec(s.tag) + ", light " + std::to_string(k);
+    const std::uint32_t kind = r_.u32(o);
+    const std::uint32_t flags = r_.u32(o + 4);
+    const Vec3 colour = r_.vec3(o + 8), a = r_.vec3(o + 20), b = r_.vec3(o + 32), c = r_.vec3(o + 44);
+    if (!r_.zero(o + 56, 8)) return fail(element, "reserved bytes are not zero");
+    const bool is_rect = kind == static_cast<std::uint32_t>(OverrideKind::rectangle);
+    if ((flags & ~(is_rect ? kOverrideTwoSided : 0u)) != 0) return fail(element, "unknown flags");
+    switch (kind) {
+      case static_cast<std::uint32_t>(OverrideKind::directional):
+        out.directional.push_back({a, colour});
+        break;
+      case static_cast<std::uint32_t>(OverrideKind::ambient):
+        out.ambient.push_back({colour});
+        break;
+      case static_cast<std::uint32_t>(OverrideKind::sphere):
+        out.spheres.push_back({a, b.x, colour});
+        break;
+      case static_cast<std::uint32_t>(OverrideKind::rectangle):
+        out.rectangles.push_back({a, b, c, colour, (flags & kOverrideTwoSided) != 0});
+        break;
+      default:
+        return fail(element, "unknown light kind " + std::to_string(kind));
+    }
+  }
+  return Ok{};
+}
+
+struct Block {
+  std::uint64_t begin, end;
+  std::uint32_t volume;
+};
+
+// Blocks of one section must not overlap: the memory a reader allocates then stays bounded by
+// the file's size.
+const Block* first_overlap(std::vector<Block>& blocks) {
+  std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) { return a.begin < b.begin; });
+  for (std::size_t k = 1; k < blocks.size(); ++k) {
+    if (blocks[k].begin < blocks[k - 1].end) return &blocks[k];
+  }
+  return nullptr;
+}
+
+Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
+  const Section& vs = *find(kTagVolumes);
+  const Section& ps = *find(kTagProbes);
+  const Section& ds = *find(kTagValidity);
+  const Section& os = *find(kTagOverrides);
+  if (vs.size != std::uint64_t{volume_count_} * kProbesVolumeRecordBytes) {
+    return fail(sec(vs.tag), "size " + std::to_string(vs.size) + " does not match " + std::to_string(volume_count_) +
+                                 " records of 128 bytes (count from section WRLD)");
+  }
+  if (os.size != std::uint64_t{override_count_} * kProbesOverrideRecordBytes) {
+    return fail(sec(os.tag), "size " + std::to_string(os.size) + " does not match " + std::to_string(override_count_) +
+                                 " records of 64 bytes (count from section WRLD)");
+  }
+  // Pass 1: check every record's sizes and ranges before allocating anything.
+  std::vector<Block> probe_blocks, valid_blocks;
+  std::vector<ShEncoding> encodings(volume_count_);
+  std::uint64_t total = 0;
+  for (std::uint32_t v = 0; v < volume_count_; ++v) {
+    const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
+    const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
+    const std::uint32_t nx = r_.u32(o + 52), ny = r_.u32(o + 56), nz = r_.u32(o + 60);
+    for (const std::uint32_t n : {nx, ny, nz}) {
+      if (n < 1 || n > kMaxDensityPerAxis) return fail(element, "density " + std::to_string(n) + " is not in [1, 4096]");
+    }
+    const std::uint64_t count = std::uint64_t{nx} * ny * nz;
+    if (count > kMaxProbesPerVolume) return fail(element, "more than 2^24 probes");
+    total += count;
+    if (total > kMaxWorldProbes) return fail(element, "the world has more than 2^28 probes");
+    const std::optional<ShEncoding> enc = sh_encoding_from_code(r_.u32(o + 72));
+    if (!enc) return fail(element, "unknown probe encoding " + std::to_string(r_.u32(o + 72)));
+    encodings[v] = *enc;
+    if (r_.u32(o + 76) != 0) return fail(element, "unknown volume flags");
+    if (!r_.zero(o + 112, 16)) return fail(element, "reserved bytes are not zero");
+    const std::uint64_t po = r_.u64(o + 80), pbytes = count * sh_encoded_size(*enc);
+    if (po % kProbeBlockAlignment != 0) return fail(element, "probe block offset is not a multiple of 16");
+    if (po > ps.size || pbytes > ps.size - po) {
+      return fail(element, "probe block (offset " + std::to_string(po) + ", " + std::to_string(pbytes) +
+                               " bytes) lies outside section PRBS (" + std::to_string(ps.size) + " bytes)");
+    }
+    const std::uint64_t vo = r_.u64(o + 88), vbytes = (count + 7) / 8;
+    if (vo > ds.size || vbytes > ds.size - vo) {
+      return fail(element, "validity bits (offset " + std::to_string(vo) + ", " + std::to_string(vbytes) +
+                               " bytes) lie outside section VALD (" + std::to_string(ds.size) + " bytes)");
+    }
+    probe_blocks.push_back({po, po + pbytes, v});
+    valid_blocks.push_back({vo, vo + vbytes, v});
+  }
+  if (total != declared_probes_) {
+    return fail(sec(kTagWorld), "probe count " + std::to_string(declared_probes_) + " does not match the volumes' " +
+                                    std::to_string(total));
+  }
+  if (const Block* b = first_overlap(probe_blocks)) {
+    return fail(sec(vs.tag) + ", volume " + std::to_string(b->volume), "probe block overlaps another volume's");
+  }
+  if (const Block* b = first_overlap(valid_blocks)) {
+    return fail(sec(vs.tag) + ", volume " + std::to_string(b->volume), "validity bits overlap another volume's");
+  }
+
+  // Pass 2: fill the volumes.
+  world.volumes.resize(volume_count_);
+  for (std::uint32_t v = 0; v < volume_count_; ++v) {
+    const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
+    const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
+    ProbeVolume& vol = world.volumes[v];
+    vol.box.centre = r_.vec3(o);
+    vol.box.rotation = {r_.f32(o + 12), r_.f32(o + 16), r_.f32(o + 20), r_.f32(o + 24)};
+    vol.box.half_extents = r_.vec3(o + 28);
+    vol.fade_distance = r_.vec3(o + 40);
+    vol.density = {r_.u32(o + 52), r_.u32(o + 56), r_.u32(o + 60)};
+    vol.priority = r_.i32(o + 64);
+    vol.environment_map = r_.i32(o + 68);
+    const auto count = static_cast<std::size_t>(vol.density.count());
+    const ShEncoding enc = encodings[v];
+    vol.probes.resize(count);
+    decode_sh_array(enc, r_.span(ps.offset + r_.u64(o + 80), count * sh_encoded_size(enc)), vol.probes);
+    vol.validity.resize(count);
+    const std::uint64_t vo = ds.offset + r_.u64(o + 88);
+    for (std::size_t p = 0; p < count; ++p) {
+      const unsigned byte = r_.span(vo + p / 8, 1)[0];
+      vol.validity[p] = static_cast<std::uint8_t>((byte >> (p % 8)) & 1u);
+    }
+    if (count % 8 != 0 && (static_cast<unsigned>(r_.span(vo + count / 8, 1)[0]) >> (count % 8)) != 0) {
+      return fail(sec(kTagValidity) + ", volume " + std::to_string(v), "padding bits after the last probe are not zero");
+    }
+    if (Status st = read_overrides(v, r_.u32(o + 96), r_.u32(o + 100), vol.overrides); !st) return st;
+    const std::uint32_t name_length = r_.u32(o + 108);
+    if (name_length > 0) {
+      Result<std::string> name = string_at(r_.u32(o + 104), name_length, element + ", name");
+      if (!name) return name.error();
+      vol.name = std::move(name).value();
+    } else if (r_.u32(o + 104) != 0) {
+      return fail(element, "empty name with a non-zero offset");
+    }
+  }
+  if (info != nullptr) info->volume_encodings = std::move(encodings);
+  return Ok{};
+}
+
+// validate_world names elements of the data model ("volumes[3].probes[7]"); say which section
+// of the file holds them.
+std::string section_of(const std::string& element) {
+  if (element.rfind("settings", 0) == 0 || element.rfind("global_probe", 0) == 0) return "section WRLD";
+  if (element.rfind("environment_maps", 0) == 0) return "section ENVM";
+  if (element.find(".probes") != std::string::npos) return "section PRBS";
+  if (element.find(".validity") != std::string::npos) return "section VALD";
+  if (element.find(".overrides") != std::string::npos) return "section OVRD";
+  if (element.find(".name") != std::string::npos) return "section STRS";
+  return "section VOLS";
+}
+
+Result<ProbeWorld> Reader::read(ProbesFileInfo* info) {
+  if (Status st = read_header(); !st) return st.error();
+  if (Status st = read_section_table(); !st) return st.error();
+  ProbeWorld world;
+  if (Status st = read_world_record(world); !st) return st.error();
+  if (Status st = read_strings_and_env_maps(world); !st) return st.error();
+  if (Status st = read_volumes(world, info); !st) return st.error();
+  if (Status st = validate_world(world, name_); !st) {
+    Error e = st.error();
+    e.element = section_of(e.element) + ", " + e.element;
+    return e;
+  }
+  if (info != nullptr) {
+    info->version = version_;
+    info->file_size = r_.size();
+    info->sections.clear();
+    for (const Section& s : sections_) info->sections.push_back({tag_name(s.tag), s.flags, s.offset, s.size, s.crc});
+  }
+  return world;
+}
+
+}  // namespace
+
+Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const ProbesWriteOptions& options) {
+  if (Status st = validate_world(world); !st) return st.error();
+  if (!options.per_volume_encoding.empty() && options.per_volume_encoding.size() != world.volumes.size()) {
+    return Error{"", "per_volume_encoding", "needs one encoding per volume"};
+  }
+  auto encoding_of = [&](std::size_t v) {
+    return options.per_volume_encoding.empty() ? options.encoding : options.per_volume_encoding[v];
+  };
+
+  StringPool strings;
+  ByteWriter env;
+  for (const EnvironmentMap& m : world.environment_maps) {
+    env.vec3(m.capture_position);
+    env.u32(strings.add(m.path));
+    env.u32(static_cast<std::uint32_t>(m.path.size()));
+    env.zeros(12);
+  }
+
+  ByteWriter vols, probes, valid, ovr;
+  std::uint32_t override_index = 0;
+  std::uint64_t total_probes = 0;
+  std::vector<std::uint8_t> encoded;
+  for (std::size_t v = 0; v < world.volumes.size(); ++v) {
+    const ProbeVolume& vol = world.volumes[v];
+    const ShEncoding enc = encoding_of(v);
+    probes.pad_to(kProbeBlockAlignment);
+    const std::uint64_t probe_offset = probes.bytes.size();
+    encoded.assign(vol.probes.size() * sh_encoded_size(enc), 0);
+    encode_sh_array(vol.probes, enc, encoded);
+    probes.append(encoded);
+    const std::uint64_t valid_offset = valid.bytes.size();
+    for (std::size_t p = 0; p < vol.validity.size(); p += 8) {
+      std::uint8_t byte = 0;
+      for (std::size_t b = 0; b < 8 && p + b < vol.validity.size(); ++b) {
+        byte = static_cast<std::uint8_t>(byte | ((vol.validity[p + b] != 0 ? 1u : 0u) << b));
+      }
+      valid.u8(byte);
+    }
+    const std::uint32_t first_override = override_index;
+    const LightingOverrides& o = vol.overrides;
+    for (const auto& d : o.directional) write_override(ovr, OverrideKind::directional, 0, d.illuminance, d.direction, {}, {});
+    for (const auto& a : o.ambient) write_override(ovr, OverrideKind::ambient, 0, a.radiance, {}, {}, {});
+    for (const auto& s : o.spheres) write_override(ovr, OverrideKind::sphere, 0, s.radiance, s.centre, {s.radius, 0, 0}, {});
+    for (const auto& r : o.rectangles) {
+      write_override(ovr, OverrideKind::rectangle, r.two_sided ? kOverrideTwoSided : 0u, r.radiance, r.centre, r.half_u, r.half_v);
+    }
+    override_index += static_cast<std::uint32_t>(o.size());
+
+    vols.vec3(vol.box.centre);
+    vols.f32(vol.box.rotation.x);
+    vols.f32(vol.box.rotation.y);
+    vols.f32(vol.box.rotation.z);
+    vols.f32(vol.box.rotation.w);
+    vols.vec3(vol.box.half_extents);
+    vols.vec3(vol.fade_distance);
+    vols.u32(vol.density.x);
+    vols.u32(vol.density.y);
+    vols.u32(vol.density.z);
+    vols.i32(vol.priority);
+    vols.i32(vol.environment_map);
+    vols.u32(static_cast<std::uint32_t>(enc));
+    vols.u32(0);
+    vols.u64(probe_offset);
+    vols.u64(valid_offset);
+    vols.u32(first_override);
+    vols.u32(static_cast<std::uint32_t>(o.size()));
+    vols.u32(vol.name.empty() ? 0u : strings.add(vol.name));
+    vols.u32(static_cast<std::uint32_t>(vol.name.size()));
+    vols.zeros(16);
+    total_probes += vol.probes.size();
+  }
+
+  ByteWriter wrld;
+  wrld.append(encode_sh_float32(world.global_probe));
+  wrld.f32(world.settings.time_averaging_half_life);
+  wrld.f32(world.settings.validity_fade);
+  wrld.i32(world.settings.global_environment_map);
+  wrld.u32(static_cast<std::uint32_t>(world.volumes.size()));
+  wrld.u32(static_cast<std::uint32_t>(world.environment_maps.size()));
+  wrld.u32(override_index);
+  wrld.u32(0);
+  wrld.u64(total_probes);
+  wrld.zeros(16);
+
+  const std::array<const ByteWriter*, 7> bodies = {&wrld, &vols, &probes, &valid, &env, &ovr, &strings.w};
+  ByteWriter file;
+  file.zeros(kProbesHeaderBytes);
+  const std::size_t table = file.bytes.size();
+  file.zeros(kRequiredTags.size() * kProbesSectionEntryBytes);
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    file.pad_to(kProbesSectionAlignment);
+    const std::size_t offset = file.bytes.size();
+    file.append(bodies[k]->bytes);
+    const std::size_t e = table + k * kProbesSectionEntryBytes;
+    file.put_u32(e, kRequiredTags[k]);
+    file.put_u32(e + 4, 0);
+    file.put_u64(e + 8, offset);
+    file.put_u64(e + 16, bodies[k]->bytes.size());
+    file.put_u32(e + 24, crc32(bodies[k]->bytes));
+  }
+  std::copy(kMagic.begin(), kMagic.end(), file.bytes.begin());
+  file.put_u32(8, kProbesFileVersion);
+  file.put_u32(12, kProbesHeaderBytes);
+  file.put_u64(16, file.bytes.size());
+  file.put_u32(24, static_cast<std::uint32_t>(kRequiredTags.size()));
+  file.put_u32(28, 0);
+  file.put_u64(32, table);
+  file.put_u32(40, crc32(std::span<const std::uint8_t>(file.bytes).subspan(table, kRequiredTags.size() * kProbesSectionEntryBytes)));
+  file.put_u32(60, crc32(std::span<const std::uint8_t>(file.bytes).first(60)));
+  return std::move(file.bytes);
+}
+
+Status write_probes_file(const std::filesystem::path& path, const ProbeWorld& world, const ProbesWriteOptions& options) {
+  Result<std::vector<std::uint8_t>> bytes = write_probes(world, options);
+  if (!bytes) {
+    Error e = bytes.error();
+    e.file = path.string();
+    return e;
+  }
+  return write_file_atomic(path, *bytes);
+}
+
+Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_view name, ProbesFileInfo* info,
+                               const ProbesReadOptions& options) {
+  return Reader(bytes, name, options).read(info);
+}
+
+Result<ProbeWorld> read_probes_file(const std::filesystem::path& path, ProbesFileInfo* info,
+                                    const ProbesReadOptions& options) {
+  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return read_probes(*bytes, path.string(), info, options);
+}
+
+}  // namespace probekit

@@ -1,7 +1,0 @@
-#include "probekit/runtime/version.h"
-
-namespace probekit {
-
-const char* version_string() { return PROBEKIT_VERSION_STRING; }
-
-}  // namespace probekit

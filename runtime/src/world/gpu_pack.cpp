@@ -1,0 +1,300 @@
+// Packing volumes into a 3D texture atlas (shelf packing in layers) and the CPU reference of the
+// shader lookup, GL_LINEAR filtering included (OpenGL 4.5 core profile, section 8.14.2).
+#include "probekit/runtime/world/gpu_pack.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "probekit/runtime/core/half.h"
+#include "probekit/runtime/world/overrides.h"
+#include "probekit/runtime/sh/eval.h"
+
+namespace probekit {
+
+namespace {
+
+std::array<float, 27> content_coefficients(const RadianceSh& sh, GpuShContent content) {
+  return content == GpuShContent::irradiance ? gpu_coefficients(convolve_cosine(sh)) : gpu_coefficients(sh);
+}
+
+// 27 coefficients and a validity into 7 vec4s.
+std::array<float, 28> pack_texels(const std::array<float, 27>& f, float validity) {
+  std::array<float, 28> t{};
+  std::copy(f.begin(), f.end(), t.begin());
+  t[27] = validity;
+  return t;
+}
+
+void store(std::uint8_t* dst, float v, GpuTexelFormat format) {
+  if (format == GpuTexelFormat::rgba16f) {
+    const std::uint16_t h = float_to_half(v);
+    dst[0] = static_cast<std::uint8_t>(h & 0xffu);
+    dst[1] = static_cast<std::uint8_t>(h >> 8);
+  } else {
+    const auto u = std::bit_cast<std::uint32_t>(v);
+    for (std::size_t k = 0; k < 4; ++k) dst[k] = static_cast<std::uint8_t>((u >> (8 * k)) & 0xffu);
+  }
+}
+
+struct Placement {
+  std::uint32_t volume;
+  std::array<std::uint32_t, 3> origin;
+};
+
+}  // namespace
+
+float GpuVolumeAtlas::texel(std::uint32_t x, std::uint32_t y, std::uint32_t z, int c) const {
+  assert(x < size[0] && y < size[1] && z < size[2] && c >= 0 && c < 4);
+  const std::size_t index = (static_cast<std::size_t>(z) * size[1] + y) * size[0] + x;
+  const std::size_t channel_bytes = bytes_per_texel() / 4;
+  const std::uint8_t* p = texels.data() + index * bytes_per_texel() + static_cast<std::size_t>(c) * channel_bytes;
+  if (format == GpuTexelFormat::rgba16f) return half_to_float(static_cast<std::uint16_t>(p[0] | (p[1] << 8)));
+  const std::uint32_t u = static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+                          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+  return std::bit_cast<float>(u);
+}
+
+Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPackSettings& settings) {
+  if (Status st = validate_world(world); !st) return st.error();
+  const std::uint32_t max_edge = settings.max_texture_size;
+  const std::size_t n = world.volumes.size();
+  GpuVolumeAtlas atlas;
+  atlas.format = settings.format;
+  atlas.content = settings.content;
+
+  // Blocks are n + 1 texels per axis (a zero gap on the high side); the atlas starts with a gap.
+  std::vector<std::array<std::uint32_t, 3>> extent(n);
+  std::uint64_t area = 0;
+  std::uint32_t widest = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const ProbeGridDims& d = world.volumes[v].density;
+    extent[v] = {d.x + 1, d.y + 1, d.z + 1};
+    for (int a = 0; a < 3; ++a) {
+      if (extent[v][static_cast<std::size_t>(a)] + 1 > max_edge) {
+        return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
+                                                               "-texel texture"};
+      }
+    }
+    area += std::uint64_t{extent[v][0]} * extent[v][1];
+    widest = std::max(widest, extent[v][0]);
+  }
+  // Shelves: tallest-first order keeps rows and layers tight; ties by index keep it deterministic.
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (extent[a][2] != extent[b][2]) return extent[a][2] > extent[b][2];
+    if (extent[a][1] != extent[b][1]) return extent[a][1] > extent[b][1];
+    return extent[a][0] > extent[b][0];
+  });
+  const auto width = static_cast<std::uint32_t>(std::min<std::uint64_t>(
+      max_edge, std::max<std::uint64_t>(widest + 1, static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(area)))) + 1)));
+  std::vector<Placement> placed;
+  std::uint32_t x = 1, y = 1, z = 1, row_h = 0, layer_d = 0, used_w = 1, used_h = 1;
+  for (const std::uint32_t v : order) {
+    const auto& e = extent[v];
+    if (x + e[0] > width) {
+      x = 1;
+      y += row_h;
+      row_h = 0;
+    }
+    if (y + e[1] > max_edge) {
+      z += layer_d;
+      x = 1;
+      y = 1;
+      row_h = 0;
+      layer_d = 0;
+    }
+    placed.push_back({v, {x, y, z}});
+    x += e[0];
+    row_h = std::max(row_h, e[1]);
+    layer_d = std::max(layer_d, e[2]);
+    used_w = std::max(used_w, x);
+    used_h = std::max(used_h, y + e[1]);
+  }
+  const std::uint32_t depth = n == 0 ? 1 : z + layer_d;
+  if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
+    return Error{"", "atlas", "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
+                                  " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
+                                  std::to_string(max_edge)};
+  }
+  atlas.size = {used_w, used_h, depth * kGpuTexelsPerProbe};
+  atlas.slab_depth = depth;
+  const std::size_t texel_count = static_cast<std::size_t>(atlas.size[0]) * atlas.size[1] * atlas.size[2];
+  atlas.texels.assign(texel_count * atlas.bytes_per_texel(), 0);
+  atlas.blocks.assign(n, {0, 0, 0});
+  atlas.volumes.assign(n, GpuVolumeConstants{});
+
+  const std::size_t bpt = atlas.bytes_per_texel(), channel = bpt / 4;
+  for (const Placement& pl : placed) {
+    const ProbeVolume& vol = world.volumes[pl.volume];
+    atlas.blocks[pl.volume] = pl.origin;
+    for (std::uint32_t k = 0; k < vol.density.z; ++k) {
+      for (std::uint32_t j = 0; j < vol.density.y; ++j) {
+        for (std::uint32_t i = 0; i < vol.density.x; ++i) {
+          const std::size_t p = vol.probe_index(i, j, k);
+          const float valid = vol.validity[p] != 0 ? 1.0f : 0.0f;
+          std::array<float, 27> f = content_coefficients(vol.probes[p], settings.content);
+          for (float& c : f) c *= valid;  // premultiplied: an invalid probe is all zeros
+          const std::array<float, 28> t = pack_texels(f, valid);
+          for (std::uint32_t s = 0; s < kGpuTexelsPerProbe; ++s) {
+            const std::size_t tx = pl.origin[0] + i, ty = pl.origin[1] + j, tz = pl.origin[2] + k + s * depth;
+            std::uint8_t* dst = atlas.texels.data() + ((tz * atlas.size[1] + ty) * atlas.size[0] + tx) * bpt;
+            for (std::size_t c = 0; c < 4; ++c) store(dst + c * channel, t[4 * s + c], settings.format);
+          }
+        }
+      }
+    }
+  }
+
+  for (std::size_t v = 0; v < n; ++v) {
+    const ProbeVolume& vol = world.volumes[v];
+    GpuVolumeConstants& c = atlas.volumes[v];
+    const Mat3 r = to_mat3(normalize(vol.box.rotation));
+    for (int a = 0; a < 3; ++a) {
+      const auto au = static_cast<std::size_t>(a);
+      const Vec3 axis = r.column(a) * (1.0f / vol.box.half_extents[a]);
+      c.world_to_unit[4 * au + 0] = axis.x;
+      c.world_to_unit[4 * au + 1] = axis.y;
+      c.world_to_unit[4 * au + 2] = axis.z;
+      c.world_to_unit[4 * au + 3] = -dot(axis, vol.box.centre);
+      c.fade_scale[au] = vol.box.half_extents[a] / vol.fade_distance[a];
+      c.grid_scale[au] = 0.5f * static_cast<float>(vol.density[a] - 1);
+      c.atlas_origin[au] = static_cast<float>(atlas.blocks[v][au]) + 0.5f;
+    }
+    c.info = {vol.priority, vol.environment_map, 0, 0};
+    const RadianceSh constant = constant_override_sh(vol.overrides);
+    if (!(vol.overrides.directional.empty() && vol.overrides.ambient.empty())) {
+      c.info[2] |= kGpuVolumeHasOverride;
+      const std::array<float, 28> t = pack_texels(content_coefficients(constant, settings.content), 0.0f);
+      std::copy(t.begin(), t.end(), c.override_sh.begin());
+    }
+  }
+  atlas.draw_order.resize(n);
+  std::iota(atlas.draw_order.begin(), atlas.draw_order.end(), 0u);
+  std::stable_sort(atlas.draw_order.begin(), atlas.draw_order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return world.volumes[a].priority > world.volumes[b].priority;
+  });
+
+  GpuAtlasConstants& g = atlas.atlas;
+  g.inv_size = {1.0f / static_cast<float>(atlas.size[0]), 1.0f / static_cast<float>(atlas.size[1]),
+                1.0f / static_cast<float>(atlas.size[2]), 1.0f / static_cast<float>(kGpuTexelsPerProbe)};
+  g.params = {1.0f / world.settings.validity_fade, 0, 0, 0};
+  g.counts = {static_cast<std::uint32_t>(n), depth, static_cast<std::uint32_t>(settings.content), 0};
+  const std::array<float, 28> gs = pack_texels(content_coefficients(world.global_probe, settings.content), 0.0f);
+  std::copy(gs.begin(), gs.end(), g.global_sh.begin());
+  return atlas;
+}
+
+namespace {
+
+// texture(sampler3D, coord) with GL_LINEAR and GL_CLAMP_TO_EDGE, all four channels.
+std::array<float, 4> filter_linear(const GpuVolumeAtlas& atlas, const std::array<float, 3>& coord,
+                                   const GpuFilterModel& model) {
+  std::array<std::uint32_t, 3> i0{}, i1{};
+  std::array<float, 3> frac{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const float size = static_cast<float>(atlas.size[a]);
+    const float u = coord[a] * size - 0.5f;  // texel space, texel centres at integers
+    const float fl = std::floor(u);
+    float f = u - fl;
+    if (model.weight_bits > 0) {
+      const float steps = std::ldexp(1.0f, model.weight_bits);
+      f = std::round(f * steps) / steps;
+    }
+    const auto clampi = [&](float t) {
+      return static_cast<std::uint32_t>(std::clamp(t, 0.0f, size - 1.0f));
+    };
+    i0[a] = clampi(fl);
+    i1[a] = clampi(fl + 1.0f);
+    frac[a] = f;
+  }
+  std::array<float, 4> out{};
+  for (int corner = 0; corner < 8; ++corner) {
+    const std::uint32_t x = (corner & 1) ? i1[0] : i0[0];
+    const std::uint32_t y = (corner & 2) ? i1[1] : i0[1];
+    const std::uint32_t z = (corner & 4) ? i1[2] : i0[2];
+    const float w = ((corner & 1) ? frac[0] : 1 - frac[0]) * ((corner & 2) ? frac[1] : 1 - frac[1]) *
+                    ((corner & 4) ? frac[2] : 1 - frac[2]);
+    if (w == 0.0f) continue;
+    for (int c = 0; c < 4; ++c) out[static_cast<std::size_t>(c)] += w * atlas.texel(x, y, z, c);
+  }
+  return out;
+}
+
+}  // namespace
+
+GpuVolumeSample gpu_reference_sample_volume(const GpuVolumeAtlas& atlas, std::uint32_t volume, const Vec3& p,
+                                            const GpuFilterModel& filter) {
+  const GpuVolumeConstants& c = atlas.volumes[volume];
+  GpuVolumeSample out;
+  std::array<float, 3> u{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const float* row = &c.world_to_unit[4 * a];
+    u[a] = row[0] * p.x + row[1] * p.y + row[2] * p.z + row[3];
+  }
+  float fade = 1.0f;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const float ua = std::fabs(u[a]);
+    if (!(ua < 1.0f)) return out;
+    fade *= fade_curve((1.0f - ua) * c.fade_scale[a]);
+  }
+  out.fade = fade;
+  if (!(fade > 0.0f)) return out;
+  std::array<float, 3> coord{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const float g = std::clamp((u[a] + 1.0f) * c.grid_scale[a], 0.0f, 2.0f * c.grid_scale[a]);
+    coord[a] = (c.atlas_origin[a] + g) * atlas.atlas.inv_size[a];
+  }
+  std::array<float, 28> t{};
+  for (std::size_t k = 0; k < kGpuTexelsPerProbe; ++k) {
+    const std::array<float, 3> ck = {coord[0], coord[1], coord[2] + static_cast<float>(k) * atlas.atlas.inv_size[3]};
+    const std::array<float, 4> texel = filter_linear(atlas, ck, filter);
+    for (std::size_t ch = 0; ch < 4; ++ch) t[4 * k + ch] = texel[ch];
+  }
+  out.validity = t[27];
+  if (!(out.validity > 0.0f)) return out;
+  out.weight = fade * std::min(1.0f, out.validity * atlas.atlas.params[0]);
+  const float inv = 1.0f / out.validity;
+  for (std::size_t k = 0; k < 27; ++k) out.sh[k] = t[k] * inv;
+  return out;
+}
+
+std::array<float, 27> gpu_reference_sample(const GpuVolumeAtlas& atlas, const Vec3& p, const GpuFilterModel& filter) {
+  std::array<float, 27> acc{}, layer{}, overrides{};
+  float transmit = 1.0f, layer_sum = 0.0f;
+  bool open = false;
+  std::int32_t priority = 0;
+  auto flush = [&]() {
+    if (layer_sum > 0.0f) {
+      const float cover = std::min(1.0f, layer_sum);
+      const float scale = transmit * cover / layer_sum;
+      for (std::size_t k = 0; k < 27; ++k) acc[k] += scale * layer[k];
+      transmit *= 1.0f - cover;
+    }
+    layer.fill(0.0f);
+    layer_sum = 0.0f;
+  };
+  for (const std::uint32_t v : atlas.draw_order) {
+    const GpuVolumeConstants& c = atlas.volumes[v];
+    if (open && c.info[0] != priority) flush();
+    open = true;
+    priority = c.info[0];
+    const GpuVolumeSample s = gpu_reference_sample_volume(atlas, v, p, filter);
+    if ((c.info[2] & kGpuVolumeHasOverride) != 0 && s.fade > 0.0f) {
+      for (std::size_t k = 0; k < 27; ++k) overrides[k] += s.fade * c.override_sh[k];
+    }
+    if (s.weight > 0.0f) {
+      for (std::size_t k = 0; k < 27; ++k) layer[k] += s.weight * s.sh[k];
+      layer_sum += s.weight;
+    }
+  }
+  flush();
+  for (std::size_t k = 0; k < 27; ++k) acc[k] += transmit * atlas.atlas.global_sh[k] + overrides[k];
+  return acc;
+}
+
+}  // namespace probekit
