@@ -7,7 +7,7 @@
 #include <optional>
 #include <span>
 
-#include "checked_range.h"
+#include "probekit/runtime/core/bytes.h"
 
 namespace probekit::scene::detail {
 namespace {

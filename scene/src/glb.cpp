@@ -3,14 +3,13 @@
 
 #include <string>
 
-#include "checked_range.h"
+#include "probekit/runtime/core/bytes.h"
 
 namespace probekit::scene::detail {
 namespace {
 
 std::uint32_t read_u32_le(std::span<const std::uint8_t> bytes, std::size_t offset) {
-  return static_cast<std::uint32_t>(bytes[offset]) | (static_cast<std::uint32_t>(bytes[offset + 1]) << 8) |
-         (static_cast<std::uint32_t>(bytes[offset + 2]) << 16) | (static_cast<std::uint32_t>(bytes[offset + 3]) << 24);
+  return load_le<std::uint32_t>(bytes.data() + offset);
 }
 
 std::string chunk_name(std::size_t index) { return "GLB chunk " + std::to_string(index); }

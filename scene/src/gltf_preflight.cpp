@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "checked_range.h"
+#include "probekit/runtime/core/bytes.h"
 #include "probekit/scene/uri.h"
 
 namespace probekit::scene::detail {

@@ -11,7 +11,7 @@
 #include <unordered_map>
 
 #include "accessor_read.h"
-#include "checked_range.h"
+#include "probekit/runtime/core/bytes.h"
 #include "mesh_repair.h"
 #include "probekit/scene/image_decode.h"
 #include "probekit/scene/uri.h"

@@ -5,16 +5,55 @@
 // Result. No exception leaves the runtime for bad data.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
 namespace probekit {
 
+// What kind of failure an Error is, so a program can act on it without reading the message.
+enum class ErrorKind {
+  malformed,         // the bytes break the format's rules (bad magic, checksum, range, value)
+  unsupported,       // well formed but outside what this version reads (version, section, feature)
+  limit,             // over a size cap that guards memory and time (file size, counts, dimensions)
+  io,                // the operating system failed to open, read, write or rename a file
+  cancelled,         // the caller asked the operation to stop
+  invalid_argument,  // a setting or option the caller passed is out of range
+  out_of_memory,     // an allocation failed
+  internal,          // a bug or an unexpected failure of a library underneath
+};
+
+// "malformed", "unsupported", ... and back; from_string returns nullopt for an unknown name.
+constexpr std::string_view to_string(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::malformed: return "malformed";
+    case ErrorKind::unsupported: return "unsupported";
+    case ErrorKind::limit: return "limit";
+    case ErrorKind::io: return "io";
+    case ErrorKind::cancelled: return "cancelled";
+    case ErrorKind::invalid_argument: return "invalid_argument";
+    case ErrorKind::out_of_memory: return "out_of_memory";
+    case ErrorKind::internal: return "internal";
+  }
+  return "internal";
+}
+constexpr std::optional<ErrorKind> error_kind_from_string(std::string_view name) {
+  for (ErrorKind k : {ErrorKind::malformed, ErrorKind::unsupported, ErrorKind::limit, ErrorKind::io,
+                      ErrorKind::cancelled, ErrorKind::invalid_argument, ErrorKind::out_of_memory,
+                      ErrorKind::internal}) {
+    if (to_string(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
 struct Error {
   std::string file;     // the file (or "<memory>") the data came from; may be empty
   std::string element;  // which part of it: a section, a field, an index; may be empty
   std::string message;  // what is wrong, in words a user can act on
+  // Last, so that Error{file, element, message} still reads as bad data by default.
+  ErrorKind kind = ErrorKind::malformed;
 
   // "file: element: message", leaving out empty parts; what the CLI prints after "probekit: error: ".
   std::string to_string() const {

@@ -1,19 +1,21 @@
-// The one checked-range helper of the scene module: every offset/length test on untrusted data
-// (GLB chunks, buffer views inside buffers, accessors inside buffer views, images inside buffer
-// views, sparse index and value blocks) goes through these functions.
+// Bytes of untrusted files: the one checked-range helper and the little-endian loads and stores
+// that every binary reader and writer in probekit uses (the .probes file, the shard part file,
+// GLB chunks, glTF buffer views, accessors and sparse blocks).
 //
 // Why a helper: cgltf and DirectXTex both shipped overflow bugs in hand-written length checks
 // (`count - 1` with count 0, `offset + length` wrapping around). Here all arithmetic is done in
 // 64 bits with explicit overflow tests, and the functions never form an out-of-range pointer.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
+#include <type_traits>
 
-namespace probekit::scene::detail {
+namespace probekit {
 
 // True when the byte range [offset, offset + length) lies inside [0, size). Never overflows.
 constexpr bool range_fits(std::uint64_t offset, std::uint64_t length, std::uint64_t size) {
@@ -44,4 +46,22 @@ inline std::optional<std::span<const std::uint8_t>> checked_subspan(std::span<co
   return bytes.subspan(static_cast<std::size_t>(offset), static_cast<std::size_t>(length));
 }
 
-}  // namespace probekit::scene::detail
+// Little-endian loads and stores of unsigned integers (and float32 through its bits) at p, which
+// must point at sizeof(T) valid bytes: check the range first. Byte by byte, so any alignment and
+// any host byte order work; compilers turn these into one load or store on little-endian targets.
+template <class T>
+constexpr T load_le(const std::uint8_t* p) {
+  static_assert(std::is_unsigned_v<T>);
+  T v = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) v = static_cast<T>(v | static_cast<T>(T{p[i]} << (8 * i)));
+  return v;
+}
+template <class T>
+constexpr void store_le(std::uint8_t* p, T v) {
+  static_assert(std::is_unsigned_v<T>);
+  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+inline float load_le_f32(const std::uint8_t* p) { return std::bit_cast<float>(load_le<std::uint32_t>(p)); }
+inline void store_le_f32(std::uint8_t* p, float v) { store_le(p, std::bit_cast<std::uint32_t>(v)); }
+
+}  // namespace probekit
