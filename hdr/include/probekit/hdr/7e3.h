@@ -21,12 +21,10 @@
 // Error bound: |decode(encode(x)) - x| <= x / 256 for x in [0.25, 31.875], and <= 2^-10
 // (half a denormal step) below 0.25.
 //
-// Relation to DirectXTex (../shared/oracles/packing, FloatTo7e3/FloatFrom7e3 at 278e708f):
-// bit-exact for every input except 167 of the 200,000 oracle inputs (48 in the shared half),
-// all in the denormal range, where DirectXTex's truncating pre-shift drops sticky bits and
-// rounds an input just above a tie down (0x3A800001 -> 0 instead of 2^-9). We round exactly
-// there, deliberately; the tests check those inputs against the ideal value. Decoding is
-// bit-exact with FloatFrom7e3 for all 1024 codes.
+// Relation to DirectXTex (FloatTo7e3 / FloatFrom7e3): encoding is bit-exact except for
+// denormal-range inputs just above a tie, which DirectXTex's truncating pre-shift rounds down
+// (it drops sticky bits); here they round exactly, deliberately. Decoding is bit-exact with
+// FloatFrom7e3 for all 1024 codes. docs/hdr.md says how this is checked.
 //
 // The batched functions equal the scalar ones bit for bit (AVX2 when available). Safe on any
 // input.

@@ -28,9 +28,10 @@
 namespace probekit {
 
 struct PreExposureSettings {
-  // Where the frame's average luminance should land in the target. 1 suits R11G11B10F, RGBA16F
-  // and 7e3 (whose normal range is [0.25, 31.875]); formats with an upper limit near 1 (sRGB8,
-  // RGBM) want less. The report's banding study compares values.
+  // Where the frame's average luminance should land in the target. 1 suits the float formats
+  // (R11G11B10F, RGBA16F); 7e3 (3 stops of normal range, [0.25, 31.875]) and the formats with
+  // an upper limit near 1 (sRGB8, RGBM, PS3Luv) want less: HdrFormatInfo::preferred_average
+  // (hdr/formats.h) holds the value measured best for each format (docs/hdr.md).
   float expected_exposure = 1.0f;
   float first_frame_exposure = 1.0f;
   float min_exposure = 0x1p-24f;

@@ -1,6 +1,6 @@
 // The HDR render-target formats side by side: their properties as data (printed by
 // `probekit hdr formats`, used by `probekit hdr report`) and one uniform encode/decode interface
-// over the codecs in hdr_*.h and core/half.h.
+// over the codecs in hdr/*.h and core/half.h.
 //
 // Storage of the uniform interface: words_per_pixel(format) little-endian uint32 words per
 // pixel, the same words the codec's own header documents (1 for every 32-bit format; 2 for
@@ -52,8 +52,8 @@ struct HdrFormatInfo {
   int decode_alu;               // approximate shader instructions to decode (0: free in hardware)
   float preferred_average;      // where pre-exposure should store the frame's average luminance
                                 // (PreExposureSettings::expected_exposure) for the least display
-                                // error: the best of the report's sweep over the 14 real images
-                                // in ../shared/data/hdr (docs/hdr.md); 1 where it does not matter
+                                // error, as measured on real images (docs/hdr.md,
+                                // "Pre-exposure"); 1 where it does not matter
   std::string_view decode_note; // what the decode costs, in words
   std::string_view notes;       // one line on where it wins or loses
 };

@@ -2,13 +2,13 @@
 // blendable float formats (the "NAO32" of Heavenly Sword, Marco Salvi): log2 luminance in 16
 // bits split across two 8-bit channels, and 8 + 8 bits of chroma.
 //
-// Colour space. Y = 0.2126 R + 0.7152 G + 0.0722 B (linear Rec.709, DESIGN.md); chroma is CIE
-// 1976 u' = 4X / (X + 15Y + 3Z), v' = 9Y / (X + 15Y + 3Z) with X, Z from the IEC 61966-2-1
-// RGB -> XYZ matrix (D65). Unlike the original shader's ad-hoc matrix, u'v' is perceptually
-// near-uniform, and we spend the 8 bits on the box around the Rec.709 gamut only, where every
-// non-negative RGB colour lies: steps of 1/750 in u' and 1/600 in v' (about twice as fine as
-// Ward's 410 scale) from u0 = 0.120508 and v0 = 0.149990, offsets chosen so that the D65 white
-// (R = G = B) is exactly a code: greys decode neutral instead of slightly tinted.
+// Colour space. Y = 0.2126 R + 0.7152 G + 0.0722 B (linear Rec.709, docs/conventions.md);
+// chroma is CIE 1976 u' = 4X / (X + 15Y + 3Z), v' = 9Y / (X + 15Y + 3Z) with X, Z from the
+// IEC 61966-2-1 RGB -> XYZ matrix (D65). Unlike the original shader's ad-hoc matrix, u'v' is
+// perceptually near-uniform, and we spend the 8 bits on the box around the Rec.709 gamut only,
+// where every non-negative RGB colour lies: steps of 1/750 in u' and 1/600 in v' (about twice
+// as fine as Ward's 410 scale) from u0 = 0.120508 and v0 = 0.149990, offsets chosen so that
+// the D65 white (R = G = B) is exactly a code: greys decode neutral instead of slightly tinted.
 //
 // Packed word (little-endian uint32; bytes R, G, B, A in memory):
 //   bits  0-7   uc = round((u' - u0) * 750)      (u' in [0.1205, 0.4605])

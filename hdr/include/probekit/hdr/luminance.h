@@ -1,6 +1,6 @@
 // Average scene luminance for auto-exposure, and eye adaptation.
 //
-// Luminance is Y = 0.2126 R + 0.7152 G + 0.0722 B of linear Rec.709 colour (DESIGN.md).
+// Luminance is Y = 0.2126 R + 0.7152 G + 0.0722 B of linear Rec.709 colour (docs/conventions.md).
 // Pixels whose luminance is not finite (a NaN or Inf channel) are skipped and counted, so one
 // bad pixel cannot blind the exposure; negative luminance counts as 0.
 //

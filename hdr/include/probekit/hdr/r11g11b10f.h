@@ -27,7 +27,7 @@
 // (float11) and 1/64 (float10) relative; below 2^-14 the absolute error is at most half a
 // denormal step, 2^-21 (float11) or 2^-20 (float10).
 //
-// Relation to DirectXMath (the oracle in ../shared/oracles/packing): encoding is bit-exact with
+// Relation to DirectXMath (docs/hdr.md says how it is checked): encoding is bit-exact with
 // XMStoreFloat3PK for every input except where DirectXMath itself departs from exact rounding,
 // and there we deliberately give the exact result instead:
 //   (a) R/G: XMStoreFloat3PK flushes inputs in (2^-21, 2^-20) to 0 (explicit I < 0x35800000
@@ -37,10 +37,9 @@
 //   (c) its denormal path truncates before rounding, losing sticky bits, so inputs just above a
 //       tie round down; exact rounding rounds them up.
 // Reproducing (b) would make dark blue pixels flicker; (a) and (c) change 1 code in the dimmest
-// 2^-20 of the range. The tests compare every oracle input bit for bit and check that the ones
-// listed in peer_vs_ideal_mismatches.csv give the ideal value. Decoding is bit-exact with
-// XMLoadFloat3PK for every code, NaN bit patterns included (e = 31 gives 0x7F800000 | m << 17
-// in all three channels, DirectXMath's choice).
+// 2^-20 of the range. Decoding is bit-exact with XMLoadFloat3PK for every code, NaN bit
+// patterns included (e = 31 gives 0x7F800000 | m << 17 in all three channels, DirectXMath's
+// choice).
 //
 // The batched functions equal the scalar ones bit for bit; they use AVX2 when cpu_features()
 // reports it. Safe on any input: every float and every uint32 has a defined result.

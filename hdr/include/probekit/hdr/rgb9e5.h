@@ -14,8 +14,8 @@
 //   4. every channel is rounded at quantum 2^(e-24).
 // Rounding is to nearest with ties to even, as DirectXMath's XMStoreFloat3SE does; the
 // specification's literal floor(x + 0.5) rounds ties up and differs on exact ties only. This
-// encoder is bit-exact with XMStoreFloat3SE (and decoding with XMLoadFloat3SE) on all 200,000
-// packing oracle inputs.
+// encoder is bit-exact with XMStoreFloat3SE, and decoding with XMLoadFloat3SE (docs/hdr.md says
+// how this is checked).
 // Error bound: every channel is within half a quantum, |decode(encode(x)) - x| <= 2^(e-25) <=
 // max(r, g, b) / 512 (for inputs in range): small channels of a bright pixel lose precision.
 // Rounding follows the current rounding mode, which must be round-to-nearest (the default).

@@ -7,7 +7,7 @@
 //   linear variant:  value_c = code_c * (mc * kDecode)                  range [0, range]
 //   gamma variant:   value_c = (code_c * (mc * kDecode))^2              range [0, range^2]
 // The gamma variant stores sqrt(colour) (gamma 2.0, so decoding is one multiply and encoding
-// one correctly rounded square root; engines that use 2.2 pay a pow for ~0.1% better darks).
+// one correctly rounded square root, where a gamma of 2.2 would need a pow; docs/hdr.md).
 // The default range is 6 (linear max 6; gamma max 36).
 //
 // Encoding (linear; the gamma variant applies it to sqrt(x) with inputs first clamped to

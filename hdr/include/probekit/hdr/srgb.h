@@ -11,11 +11,11 @@
 // B 16-23, A 24-31. R, G, B hold round(255 V); A holds round(255 a), linear.
 //
 // Encoding: every channel is clamped to [0, 1] first (negatives, -0 and NaN -> 0; above 1 and
-// +Inf -> 1: the format has no headroom, which is what the report's "clamped" maps show). The
-// code is exactly round(255 V(x)) as computed in double precision, for every float x: a table of
-// 1665 buckets (7 mantissa bits per octave from 2^-13 to 1) gives the code at the bucket's
-// start, and one compare against the next code's exact threshold finishes it (no pow at run
-// time; each bucket holds at most one threshold, which the tests check).
+// +Inf -> 1: the format has no headroom). The code is exactly round(255 V(x)) as computed in
+// double precision, for every float x: a table of 1665 buckets (7 mantissa bits per octave
+// from 2^-13 to 1) gives the code at the bucket's start, and one compare against the next
+// code's exact threshold finishes it (no pow at run time; each bucket holds at most one
+// threshold, which the tests check).
 // Decoding returns the float nearest to the exact linear value of each code (a 256-entry table).
 // Error bound for x in [0, 1]: |V(decode(encode(x))) - V(x)| <= 0.5 / 255 in encoded units;
 // linear relative error up to 2.6% at the darkest non-zero code, under 0.6% above 0.02.

@@ -7,8 +7,8 @@
 // and is bit-exact with Imath::half (software path) for every input including NaN payloads:
 // a NaN keeps its top 10 payload bits and gets payload 1 if those are all zero (0x7F800001 ->
 // 0x7C01). DirectXMath's XMConvertFloatToHalf and F16C hardware instead always set the quiet
-// bit (0x7F800001 -> 0x7E00); they agree with us on every other input (the packing oracle
-// checks all 300,000 channel values: 109 NaN inputs differ from DirectXMath, by design).
+// bit (0x7F800001 -> 0x7E00); they agree with us on every other input (docs/hdr.md says how
+// this is checked against both libraries).
 // half_to_float is exact; NaNs keep their payload unquieted (0x7C01 -> 0x7F802000), as Imath.
 // Error bound: |half_to_float(float_to_half(x)) - x| <= 2^-11 |x| for 2^-14 <= |x| <= 65504,
 // and <= 2^-25 below 2^-14.

@@ -2,8 +2,8 @@
 // value 0xFFFFFFFF, final XOR 0xFFFFFFFF. crc32("123456789") == 0xCBF43926.
 //
 // Used by the .probes file (one CRC per section) so another engine can check a file with its
-// zlib's crc32(). Slice-by-8 table lookup, about 1-2 GB/s on one core: checking a large world
-// costs far less than reading it. Safe on any bytes; nothing allocates.
+// zlib's crc32(). Slice-by-8 table lookup, so checking a large world costs far less than
+// reading it (docs/benchmarks.md). Safe on any bytes; nothing allocates.
 #pragma once
 
 #include <cstdint>

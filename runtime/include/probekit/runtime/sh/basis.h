@@ -1,6 +1,6 @@
 // The L2 real spherical-harmonics basis: the 9 functions evaluated at a direction.
 //
-// Convention (../shared/DESIGN.md): real orthonormal basis with the Condon-Shortley phase, index
+// Convention (docs/conventions.md): real orthonormal basis with the Condon-Shortley phase, index
 // i = l(l+1)+m, evaluated on glTF-frame directions (x, y, z) as they are; the basis z is the
 // frame's z (the +Y up axis is NOT made the pole). The same basis as DirectXMath SHMath
 // (XMSHEvalDirection) and google/spherical-harmonics, so their results compare without

@@ -1,6 +1,6 @@
 // Cube-map geometry: face directions, exact texel solid angles, direction -> texel.
 //
-// Face order and orientation (../shared/DESIGN.md, the OpenGL/Direct3D convention DirectXMath
+// Face order and orientation (docs/conventions.md, the OpenGL/Direct3D convention DirectXMath
 // and Filament use), CubeLayout::gl:
 //   faces +X, -X, +Y, -Y, +Z, -Z; texel (x, y) of an N x N face, row 0 at the top, has
 //   u = 2(x + 0.5)/N - 1, v = 2(y + 0.5)/N - 1 and points along
@@ -8,7 +8,7 @@
 // CubeLayout::openexr is OpenEXR's envmap cube (Imf::CubeMap; faces +X, -X, +Y, -Y, +Z, -Z of
 // the OpenEXR frame, each unmirrored seen from inside: +X(1,-v,u) -X(-1,-v,-u) +Y(u,1,-v)
 // -Y(u,-1,v) +Z(-u,-v,1) -Z(u,-v,-1)), turned into the glTF frame by d = (z, y, -x)_exr, with
-// texel centres as above (see ../shared/oracles/README.md, "Cube layouts").
+// texel centres as above (docs/spherical-harmonics.md, "Projection").
 //
 // Every face point is A u + B v + C for three signed unit axes A, B, C (the face's CubeFaceAxes).
 // All functions are pure, allocate nothing and are safe for any input; a texel index outside
@@ -23,7 +23,7 @@
 namespace probekit {
 
 enum class CubeLayout : unsigned char {
-  gl = 0,       // OpenGL / Direct3D / DESIGN.md
+  gl = 0,       // OpenGL / Direct3D / docs/conventions.md
   openexr = 1,  // OpenEXR envmap cube, rotated into the glTF frame
 };
 

@@ -35,8 +35,8 @@ constexpr int sh_band(int i) { return i == 0 ? 0 : (i < 4 ? 1 : 2); }
 constexpr float eval_sh(const Sh9& sh, const Vec3& d) { return dot(sh, sh_basis(d)); }
 
 namespace detail {
-// sum_i a[i] b[i] as a tree (depth 4 instead of a chain of 9 dependent adds): same value to
-// float rounding, about twice as fast per call.
+// sum_i a[i] b[i] as a tree (depth 4 instead of a chain of 9 dependent adds, so the adds
+// overlap): the same value to float rounding, in less time per call.
 constexpr float dot9_tree(const Sh9& a, const Sh9& b) {
   return ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) +
          ((a[4] * b[4] + a[5] * b[5]) + (a[6] * b[6] + a[7] * b[7])) + a[8] * b[8];
@@ -69,8 +69,8 @@ constexpr Vec3 eval_irradiance(const RadianceSh& sh, const Vec3& n) {
 }
 
 // Batched irradiance: out[k] = eval_irradiance(sh, normals[k]). out.size() >= normals.size()
-// (asserted). AVX2+FMA path when cpu_features() allows (about 1 ns per normal); equal to the
-// scalar function within float rounding.
+// (asserted). AVX2+FMA path when cpu_features() allows (figures: docs/benchmarks.md); equal to
+// the scalar function within float rounding.
 void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals, std::span<Vec3> out);
 
 // Batched radiance: out[k] = eval_radiance(sh, dirs[k]). Same contract as above.

@@ -1,5 +1,5 @@
-// Latitude-longitude (equirectangular) mapping, the one of ../shared/oracles/README.md
-// (three.js, Blender, the Khronos glTF Sample Viewer):
+// Latitude-longitude (equirectangular) mapping, the one of docs/conventions.md (three.js,
+// Blender, the Khronos glTF Sample Viewer):
 //   pixel (i, j) of a W x H image, i the column from the left, j the row from the top (row 0 is
 //   +Y, up): u = (i + 0.5)/W, v = (j + 0.5)/H, theta = pi v (polar angle from +Y),
 //   phi = 2 pi u - pi, d = (sin theta cos phi, cos theta, sin theta sin phi).

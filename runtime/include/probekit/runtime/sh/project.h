@@ -1,17 +1,17 @@
 // Projection of environment images (cube maps and lat-long maps) to L2 radiance SH.
 //
 // c_i = sum over texels of L(texel) * Y_i(d_texel) * solid_angle(texel): the basis at the
-// texel centre, weighted by the texel's exact solid angle (sh/cubemap.h, sh/latlong.h), the definition
-// the oracles in ../shared/oracles use.
+// texel centre, weighted by the texel's exact solid angle (sh/cubemap.h, sh/latlong.h), the
+// definition of docs/spherical-harmonics.md.
 // - Non-finite channel values (NaN, +-Inf) are skipped: that channel of that texel adds nothing,
 //   the other channels of the texel still count, and the solid angles are not renormalised.
 // - Negative values are kept.
 // - Precision: products are summed in float lanes along at most 256 texels of a row and the
-//   partial sums folded into double, so large images lose nothing to accumulation: a 6 x 512^2
-//   cube or a 4096 x 2048 map matches a double-precision reference to about 1e-7 of c0 (peers
-//   that sum in float lose 1e-4 to 2e-3 of c0 at this size).
-// - Speed: AVX2/FMA (F16C for half input) when cpu_features() allows, about 1 ns per texel on
-//   one core; a portable path (double sums) otherwise. Both agree to float rounding.
+//   partial sums folded into double, so the accuracy does not depend on the image size
+//   (measured errors, and how they compare with peers that sum in float:
+//   docs/spherical-harmonics.md).
+// - Speed: AVX2/FMA (F16C for half input) when cpu_features() allows; a portable path (double
+//   sums) otherwise. Both agree to float rounding. Figures: docs/benchmarks.md.
 // - The per-face-size weight tables (3 floats per texel of half a face, e.g. 98 KiB for 128^2)
 //   are built on first use and cached (the last 4 sizes); the cache is thread-safe, and
 //   projection is safe to call from several threads at once.
@@ -57,8 +57,8 @@ struct CubeMapView {
   CubeLayout layout = CubeLayout::gl;
 };
 
-// A cube stored as one image of N x 6N with the faces stacked top to bottom (as
-// ../shared/oracles/synthetic/sky_sun_cube64.exr and OpenEXR envmap cubes are).
+// A cube stored as one image of N x 6N with the faces stacked top to bottom (as OpenEXR envmap
+// cubes are).
 // The strip's height must be 6 times its width (asserted).
 CubeMapView cube_from_vertical_strip(const EnvImageView& strip, CubeLayout layout);
 

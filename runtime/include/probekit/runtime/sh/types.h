@@ -1,6 +1,6 @@
 // Order-3 (L2) spherical-harmonics coefficient types.
 //
-// Convention (../shared/DESIGN.md, docs/conventions.md): real orthonormal basis with the
+// Convention (docs/conventions.md): real orthonormal basis with the
 // Condon-Shortley phase, 9 coefficients indexed i = l(l+1)+m, evaluated on glTF-frame directions
 // (the basis z is the frame's z; +Y is not made the pole). This is the basis of DirectXMath
 // SHMath and google/spherical-harmonics.

@@ -1,7 +1,7 @@
 // One irradiance volume: an oriented box of L2 SH light probes with a fade region, a priority,
 // an optional environment map and local lighting overrides.
 //
-// Geometry (../shared/DESIGN.md, docs/probe-world.md):
+// Geometry (docs/conventions.md, docs/probe-world.md):
 //  - The box has a centre, a rotation (local to world) and half extents h (metres, > 0 on every
 //    axis). A point p has local coordinates l = R^T (p - centre); it is inside when |l_a| <= h_a.
 //  - Density n_a >= 1 probes along local axis a, at l_a = -h_a + 2 h_a i / (n_a - 1), i = 0..n_a-1
