@@ -38,7 +38,8 @@
 //   The caller. Every codec, the uniform interface, apply_pre_exposure and the batched tone
 //   mapping read and write the caller's buffers (interleaved RGB floats, one word per pixel;
 //   words_per_pixel() for the uniform interface). The library keeps only small constant tables
-//   (sRGB, LogLuv and Ward decode tables, the ACES matrix inverses), built on first use.
+//   (sRGB, the LogLuv family's constants and decode tables, the ACES matrix inverses), built
+//   on first use.
 //   build_luminance_histogram returns a LuminanceHistogram owning its counts.
 //
 // Untrusted data and caller contracts

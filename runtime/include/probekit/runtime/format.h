@@ -42,9 +42,10 @@
 //     a good one was, and removes its temporary file on failure.
 //
 // Thread safety
-//   Every function here is reentrant and shares no state: reading, writing and checksumming
-//   may run on any number of threads at once. Concurrent writes to the same target leave one
-//   of the complete files (the last rename wins).
+//   Reading, writing and checksumming may run on any number of threads at once: nothing here
+//   keeps state between calls (write_file_atomic's temporary names come from an atomic
+//   counter, so concurrent writes never share a temporary file). Two writes to the same target
+//   each replace it whole; the last rename wins.
 //
 // SIMD dispatch
 //   None of its own. Probe blocks are decoded with sh/storage.h, whose half decoding uses

@@ -19,12 +19,12 @@
 //                  compact32 (32 B), as the .probes file and GPU uploads store them.
 //
 // Main entry points
-//   eval_radiance(sh, d), eval_irradiance(isv, n)   one colour (Vec3, x = R) per call.
+//   eval_radiance(sh, d), eval_irradiance(irradiance_sh, n)   one colour (Vec3, x = R).
 //   convolve_cosine(radiance)            IrradianceSh, so E(n) is one dot product per channel.
 //   eval_irradiance_batch(), eval_irradiance_batch_soa()   many normals at once.
 //   sh_directional_light(d, E), sh_ambient_light(L), ...   analytic lights.
 //   rotate_sh(sh, R), ShRotation::from_matrix(R).apply()   f'(d) = f(R^T d).
-//   dering_sh(sh)                         guarantees E(n) >= 0 wherever c0 >= 0.
+//   dering_sh(sh)                         E(n) >= 0 for every normal, per channel with c0 >= 0.
 //   project_cubemap(CubeMapView), project_latlong(EnvImageView)   image -> RadianceSh.
 //   encode_sh / decode_sh (and the *_array forms)   RadianceSh <-> stored bytes.
 //
@@ -32,8 +32,8 @@
 //   Nothing the caller sees. Images are read through views (EnvImageView, CubeMapView: a
 //   pointer and strides, nothing copied or owned); batched results go into the caller's spans
 //   or arrays; the storage encoders write into the caller's buffers. The only memory the area
-//   keeps is projection's per-size weight tables: built on first use, cached inside the library
-//   (the last 4 face sizes and the last 4 lat-long sizes), never freed by the caller.
+//   keeps is projection's weight tables, owned by the library: built on first use for an image
+//   size and cached (the 4 most recent cube-face sizes and the 4 most recent lat-long widths).
 //
 // Untrusted data and caller contracts
 //   - Safe on any values: pixel values given to projection (NaN and +-Inf channels are
@@ -55,10 +55,10 @@
 //   IrradianceSh and ShRotation are plain values.
 //
 // SIMD dispatch (core.h says how kernels are chosen)
-//   Kernels for sh_basis_batch_soa, the eval batches and projection (F16C for half images).
-//   sh_basis_batch equals the scalar basis bit for bit; the other batches and projection equal
-//   their scalar or portable forms to float rounding (the kernels use FMA; the portable
-//   projection sums in double). The scalar functions and rotation have no kernel.
+//   Kernels for sh_basis_batch_soa, the eval batches (AoS and SoA) and projection (F16C for
+//   half images). They equal the scalar functions or the portable projection to float rounding
+//   (the kernels use FMA; the portable projection sums in double). sh_basis_batch, the scalar
+//   functions, rotation, windows and the storage encodings are the same code on every machine.
 //
 // Units and conventions (docs/conventions.md; the reasoning in docs/spherical-harmonics.md)
 //   Real orthonormal basis with the Condon-Shortley phase, index i = l(l+1)+m, on glTF-frame

@@ -33,9 +33,10 @@
 // Who allocates
 //   - ProbeWorld and ProbeVolume are plain data owning std::vectors (probes, validity,
 //     overrides, maps); the caller builds them, or the .probes reader returns them.
-//   - WorldLookup allocates when it is built: about 200 bytes per volume, the index (4 bytes a
-//     cell plus 4 per (cell, volume) pair, cells capped by VolumeIndexSettings::max_cells) and
-//     one byte per probe of each volume that has invalid probes. It keeps pointers into the
+//   - WorldLookup allocates when it is built: about 200 bytes per volume, the index (8 bytes a
+//     cell plus 4 bytes per entry of each distinct candidate list; the cell count is capped by
+//     VolumeIndexSettings::max_cells) and one byte per probe of each volume that has invalid
+//     probes. It keeps pointers into the
 //     world: the world must outlive the lookup and must not change while it exists (rebuild
 //     the lookup after an edit).
 //   - Sampling allocates nothing, except explain(). sample_batch and the batch_lighting
@@ -56,8 +57,8 @@
 //   - Caller contracts (asserted): output spans as long as the inputs (env_out may be empty);
 //     equal span lengths for light_vertices and update_temporal_sh; box and priority spans of
 //     equal length for VolumeIndex::build. Normals must be unit length.
-//   - pack_volumes_for_gpu returns an Error (naming the limit) when the atlas does not fit
-//     GpuPackSettings::max_texture_size.
+//   - pack_volumes_for_gpu checks the world with validate_world and returns an Error (naming
+//     the limit) when the atlas does not fit GpuPackSettings::max_texture_size.
 //
 // Thread safety
 //   - A built WorldLookup (and its VolumeIndex) is immutable: every sampling call is const,

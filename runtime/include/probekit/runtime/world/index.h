@@ -8,7 +8,8 @@
 // cost depends on how many volumes overlap near the point, never on how many the world has.
 //
 // Deterministic: the same boxes and settings give the same cells and lists on every machine.
-// Memory: 4 bytes per cell plus 4 bytes per (cell, volume) pair; the cell count is capped
+// Memory: 8 bytes per cell (where its list starts, and its length) plus 4 bytes per entry of
+// each distinct list, since cells with equal lists share one copy; the cell count is capped
 // (max_cells) by growing the cells. Immutable after build; queries are thread-safe.
 #pragma once
 
