@@ -21,10 +21,12 @@
 // Error bound: |decode(encode(x)) - x| <= x / 256 for x in [0.25, 31.875], and <= 2^-10
 // (half a denormal step) below 0.25.
 //
-// Relation to DirectXTex (FloatTo7e3 / FloatFrom7e3): encoding is bit-exact except for
-// denormal-range inputs just above a tie, which DirectXTex's truncating pre-shift rounds down
-// (it drops sticky bits); here they round exactly, deliberately. Decoding is bit-exact with
-// FloatFrom7e3 for all 1024 codes. docs/hdr.md says how this is checked.
+// Relation to DirectXTex (FloatTo7e3 / FloatFrom7e3, the peer this codec follows): encoding
+// is bit-exact except for denormal-range inputs just above a tie, which DirectXTex's
+// truncating pre-shift rounds down because it drops sticky bits (0x3A800001 becomes 0 instead
+// of 2^-9); here they round exactly, deliberately. Decoding is bit-exact with FloatFrom7e3 for
+// all 1024 codes. docs/hdr.md says how both are checked, and how many oracle inputs differ
+// from DirectXTex.
 //
 // The batched functions equal the scalar ones bit for bit (AVX2 when available). Safe on any
 // input.

@@ -29,9 +29,8 @@ namespace probekit {
 
 struct PreExposureSettings {
   // Where the frame's average luminance should land in the target. 1 suits the float formats
-  // (R11G11B10F, RGBA16F); 7e3 (3 stops of normal range, [0.25, 31.875]) and the formats with
-  // an upper limit near 1 (sRGB8, RGBM, PS3Luv) want less: HdrFormatInfo::preferred_average
-  // (hdr/formats.h) holds the value measured best for each format (docs/hdr.md).
+  // (R11G11B10F, RGBA16F); 7e3 (normal range [0.25, 31.875]), sRGB8, RGBM and PS3Luv want less:
+  // HdrFormatInfo::preferred_average holds the value measured best for each (docs/hdr.md).
   float expected_exposure = 1.0f;
   float first_frame_exposure = 1.0f;
   float min_exposure = 0x1p-24f;

@@ -37,9 +37,10 @@
 //   (c) its denormal path truncates before rounding, losing sticky bits, so inputs just above a
 //       tie round down; exact rounding rounds them up.
 // Reproducing (b) would make dark blue pixels flicker; (a) and (c) change 1 code in the dimmest
-// 2^-20 of the range. Decoding is bit-exact with XMLoadFloat3PK for every code, NaN bit
-// patterns included (e = 31 gives 0x7F800000 | m << 17 in all three channels, DirectXMath's
-// choice).
+// 2^-20 of the range. docs/hdr.md says how this is checked and lists how many oracle inputs
+// each of (a), (b) and (c) touches.
+// Decoding is bit-exact with XMLoadFloat3PK for every code, NaN bit patterns included (e = 31
+// gives 0x7F800000 | m << 17 in all three channels, DirectXMath's choice).
 //
 // The batched functions equal the scalar ones bit for bit; they use AVX2 when cpu_features()
 // reports it. Safe on any input: every float and every uint32 has a defined result.

@@ -6,9 +6,8 @@
 // cd m^-2). Directions point from the probe TOWARDS the light (the "l" of n.l), glTF frame.
 // - Directional light (glTF KHR_lights_punctual "directional", intensity in lux): a delta
 //   L(w) = E delta(w - d) whose integral is the irradiance E on a surface facing it; its
-//   coefficients are E Y_i(d) (docs/conventions.md). The L2 irradiance of a unit light is
-//   1.0625 along d, 0.09375 at 90 degrees and 0.0625 opposite (ringing: about -0.04 near 122
-//   degrees).
+//   coefficients are E Y_i(d) (docs/conventions.md). For E = 1 its L2 irradiance is 1.0625
+//   along d, 0.09375 at 90 degrees and 0.0625 opposite (ringing: about -0.04 near 122 degrees).
 //   DirectXMath's XMSHEvalDirectionalLight differs: it returns Y_i(d) colour pi / 1.0625, the
 //   D3DX normalisation in which the L2 irradiance along d is pi colour. To convert its output
 //   to ours, multiply by 1.0625 / pi.

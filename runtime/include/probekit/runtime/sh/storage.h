@@ -31,7 +31,8 @@
 //   Error bound: c0 has the half error (relative 2^-11 = 4.9e-4); bands 1 and 2 are stored
 //   relative to the stored (half-rounded) c0, so their error does not include it:
 //   |delta c_lm| <= range_l / 254 * |c0| (plus float rounding), for ratios within R_l.
-//   docs/spherical-harmonics.md lists the irradiance errors measured on real environments.
+//   docs/spherical-harmonics.md lists the irradiance errors of each encoding as measured on
+//   real environments.
 //
 // Every function here is total: any input bytes decode to some RadianceSh without undefined
 // behaviour (float32 bytes may decode to NaN/Inf: check sh_all_finite() on untrusted files).

@@ -17,8 +17,7 @@
 // minimum on the sphere is a trust-region problem, solved with a 3x3 eigendecomposition and the
 // secular equation, and evaluated through its Lagrangian dual, which is a lower bound whatever
 // the rounding: the guarantee does not rest on sampling directions.
-// A bake-time operation (its cost: docs/benchmarks.md). The contrast it costs is listed in
-// docs/spherical-harmonics.md.
+// A bake-time operation (cost: docs/benchmarks.md; contrast lost: docs/spherical-harmonics.md).
 //
 // Pure functions, no allocation, safe for any finite input.
 #pragma once

@@ -8,9 +8,8 @@
 // cost depends on how many volumes overlap near the point, never on how many the world has.
 //
 // Deterministic: the same boxes and settings give the same cells and lists on every machine.
-// Memory: 8 bytes per cell (where its list starts, and its length) plus 4 bytes per entry of
-// each distinct list, since cells with equal lists share one copy; the cell count is capped
-// (max_cells) by growing the cells. Immutable after build; queries are thread-safe.
+// Memory: 8 bytes per cell plus 4 per entry of each distinct list (equal lists are stored once);
+// cells grow until they fit max_cells. Immutable after build; queries are thread-safe.
 #pragma once
 
 #include <array>
