@@ -6,7 +6,6 @@
 #include <ImfEnvmap.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfRgbaFile.h>
@@ -17,66 +16,16 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <exception>
-#include <limits>
 #include <new>
 
 #include "exr_header_scan.h"
+#include "exr_memory_stream.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {
-
-// Imf::IStream over a caller's buffer. Reads past the end throw Iex::InputExc, as OpenEXR's
-// own streams do, and OpenEXR turns that into its "unexpected end of file" errors.
-class MemoryIStream final : public Imf::IStream {
- public:
-  MemoryIStream(std::span<const std::uint8_t> bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
-
-  bool read(char c[], int n) override {
-    if (n < 0) throw Iex::InputExc("negative read size");
-    const auto count = static_cast<std::size_t>(n);
-    if (pos_ > bytes_.size() || count > bytes_.size() - pos_) throw Iex::InputExc("unexpected end of file");
-    if (count > 0) std::memcpy(c, bytes_.data() + pos_, count);
-    pos_ += count;
-    return pos_ < bytes_.size();
-  }
-  std::uint64_t tellg() override { return pos_; }
-  // Seeking past the end is allowed (the next read fails), as with a file.
-  void seekg(std::uint64_t pos) override {
-    pos_ = pos > std::numeric_limits<std::size_t>::max() ? std::numeric_limits<std::size_t>::max()
-                                                         : static_cast<std::size_t>(pos);
-  }
-
- private:
-  std::span<const std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
-
-// Imf::OStream into a growing byte vector. OpenEXR seeks back to fill in the offset table, so
-// writes may land inside what was already written.
-class MemoryOStream final : public Imf::OStream {
- public:
-  MemoryOStream() : Imf::OStream("<memory>") {}
-
-  void write(const char c[], int n) override {
-    if (n <= 0) return;
-    const auto count = static_cast<std::size_t>(n);
-    if (bytes_.size() < pos_ + count) bytes_.resize(pos_ + count);
-    std::memcpy(bytes_.data() + pos_, c, count);
-    pos_ += count;
-  }
-  std::uint64_t tellp() override { return pos_; }
-  void seekp(std::uint64_t pos) override { pos_ = static_cast<std::size_t>(pos); }
-
-  std::vector<std::uint8_t> take() { return std::move(bytes_); }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
 
 // Tiled files with mip or rip levels: InputFile reads level 0 only, and isComplete() trusts the
 // offset table, which a truncated file keeps intact (it precedes the tiles). Reading the raw
@@ -85,7 +34,7 @@ class MemoryOStream final : public Imf::OStream {
 // rawTileData reads the tiles in file order and overwrites the coordinates passed in; only the
 // number of calls matters.
 void check_every_tile_present(std::span<const std::uint8_t> bytes, const std::string& name) {
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::TiledInputFile tiled(stream);
   const bool ripmap = tiled.levelMode() == Imf::RIPMAP_LEVELS;
   for (int ly = 0; ly < tiled.numYLevels(); ++ly) {
@@ -107,7 +56,7 @@ void check_every_tile_present(std::span<const std::uint8_t> bytes, const std::st
 // OpenEXR's own reconstruction of RGB from the chroma planes, which RgbaInputFile does.
 void read_luminance_chroma(std::span<const std::uint8_t> bytes, const std::string& name, const ExrInfo& info,
                            ImageRgb& image) {
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::RgbaInputFile file(stream);
   if (!file.isComplete()) throw Iex::InputExc("incomplete OpenEXR file (pixel data missing: truncated?)");
   const Imath::Box2i window = file.dataWindow();
@@ -169,7 +118,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     return Error{name, "header", problem};
   }
 
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::InputFile file(stream);
   const Imf::Header& header = file.header();
   const Imath::Box2i window = header.dataWindow();
@@ -345,7 +294,7 @@ Result<std::vector<std::uint8_t>> encode_exr(const ImageRgb& image, const ExrWri
     const std::size_t x_stride = 3 * element;
     const std::size_t y_stride = x_stride * static_cast<std::size_t>(image.width);
 
-    MemoryOStream stream;
+    detail::ExrMemoryOStream stream;
     {
       Imf::OutputFile file(stream, header);
       Imf::FrameBuffer frame;

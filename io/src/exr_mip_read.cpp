@@ -3,49 +3,22 @@
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfIO.h>
 #include <ImfTileDescription.h>
 #include <ImfTiledInputFile.h>
-#include <Iex.h>
 
-#include <cstring>
 #include <exception>
-#include <limits>
 #include <new>
 
+#include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {
 
-// Imf::IStream over a caller's buffer; reads past the end throw as OpenEXR's own streams do.
-class ByteSource final : public Imf::IStream {
- public:
-  ByteSource(std::span<const std::uint8_t> bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
-
-  bool read(char c[], int n) override {
-    if (n < 0) throw Iex::InputExc("negative read size");
-    const auto count = static_cast<std::size_t>(n);
-    if (pos_ > bytes_.size() || count > bytes_.size() - pos_) throw Iex::InputExc("unexpected end of file");
-    if (count > 0) std::memcpy(c, bytes_.data() + pos_, count);
-    pos_ += count;
-    return pos_ < bytes_.size();
-  }
-  std::uint64_t tellg() override { return pos_; }
-  void seekg(std::uint64_t pos) override {
-    pos_ = pos > std::numeric_limits<std::size_t>::max() ? std::numeric_limits<std::size_t>::max()
-                                                         : static_cast<std::size_t>(pos);
-  }
-
- private:
-  std::span<const std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
-
 // Reads levels 1.. of a mip-mapped file whose level 0 (with its info) is already in chain.
 Status read_other_levels(std::span<const std::uint8_t> bytes, const std::string& name, ExrMipChain& chain) {
-  ByteSource stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::TiledInputFile file(stream);
   if (file.levelMode() == Imf::RIPMAP_LEVELS) {
     return Error{name, "tiles", "rip-mapped OpenEXR files are not supported (only mip maps)"};

@@ -4,44 +4,21 @@
 #include <ImfEnvmap.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfIO.h>
 #include <ImfStandardAttributes.h>
 #include <ImfTileDescription.h>
 #include <ImfTiledOutputFile.h>
 
 #include <algorithm>
 #include <cassert>
-#include <cstring>
 #include <exception>
 
+#include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {
-
-// Imf::OStream into a growing byte vector. The tiled writer seeks back to fill in the tile
-// offset table when the file is closed.
-class ByteSink final : public Imf::OStream {
- public:
-  ByteSink() : Imf::OStream("<memory>") {}
-
-  void write(const char c[], int n) override {
-    if (n <= 0) return;
-    const auto count = static_cast<std::size_t>(n);
-    if (bytes_.size() < pos_ + count) bytes_.resize(pos_ + count);
-    std::memcpy(bytes_.data() + pos_, c, count);
-    pos_ += count;
-  }
-  std::uint64_t tellp() override { return pos_; }
-  void seekp(std::uint64_t pos) override { pos_ = static_cast<std::size_t>(pos); }
-  std::vector<std::uint8_t> take() { return std::move(bytes_); }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
 
 Imf::Compression imf_compression(ExrCompression c) {
   switch (c) {
@@ -108,7 +85,7 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     }
     if (!options.comments.empty()) Imf::addComments(header, options.comments);
 
-    ByteSink sink;
+    detail::ExrMemoryOStream sink;
     {
       Imf::TiledOutputFile file(sink, header);
       if (file.numLevels() != count) return Error{name, "", "OpenEXR disagrees about the number of mip levels"};
