@@ -66,13 +66,6 @@ struct Affine {
   Vec3 translation() const {
     return {static_cast<float>(m[0][3]), static_cast<float>(m[1][3]), static_cast<float>(m[2][3])};
   }
-  Mat3 linear_part() const {
-    Mat3 out;
-    for (std::size_t r = 0; r < 3; ++r) {
-      for (std::size_t c = 0; c < 3; ++c) out.m[r][c] = static_cast<float>(m[r][c]);
-    }
-    return out;
-  }
   // The matrix that transforms normals: the inverse transpose of the linear part, computed as
   // the cofactor matrix times the sign of the determinant (the inverse transpose is the cofactor
   // matrix divided by the determinant; normals are renormalised after use, so only the sign of

@@ -221,13 +221,4 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
   }
 }
 
-double VolumeIndex::mean_candidates() const {
-  std::size_t listed = 0, listings = 0;
-  for (std::size_t c = 0; 2 * c + 1 < cell_lists_.size(); ++c) {
-    listed += cell_lists_[2 * c + 1] != 0 ? 1u : 0u;
-    listings += cell_lists_[2 * c + 1];
-  }
-  return listed == 0 ? 0.0 : static_cast<double>(listings) / static_cast<double>(listed);
-}
-
 }  // namespace probekit

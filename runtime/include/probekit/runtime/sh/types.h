@@ -66,8 +66,6 @@ template <ShMeaning M>
 struct ShRgb {
   std::array<Sh9, 3> ch{};
 
-  static constexpr ShMeaning meaning = M;
-
   constexpr Sh9& r() { return ch[0]; }
   constexpr Sh9& g() { return ch[1]; }
   constexpr Sh9& b() { return ch[2]; }

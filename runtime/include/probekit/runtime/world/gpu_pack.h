@@ -121,8 +121,7 @@ GpuVolumeSample gpu_reference_sample_volume(const GpuVolumeAtlas& atlas, std::ui
 // coefficient-major, of the atlas's content (irradiance SH unless packed as radiance).
 std::array<float, 27> gpu_reference_sample(const GpuVolumeAtlas& atlas, const Vec3& p, const GpuFilterModel& filter = {});
 
-// The coefficient-major packing used by the texels and constants (f[3 i + c] = sh.at(c, i)),
-// and its inverse.
+// The coefficient-major packing used by the texels and constants (f[3 i + c] = sh.at(c, i)).
 template <ShMeaning M>
 constexpr std::array<float, 27> gpu_coefficients(const ShRgb<M>& sh) {
   std::array<float, 27> f{};
@@ -130,14 +129,6 @@ constexpr std::array<float, 27> gpu_coefficients(const ShRgb<M>& sh) {
     for (int c = 0; c < 3; ++c) f[static_cast<std::size_t>(3 * i + c)] = sh.at(c, i);
   }
   return f;
-}
-template <ShMeaning M>
-constexpr ShRgb<M> from_gpu_coefficients(const std::array<float, 27>& f) {
-  ShRgb<M> sh;
-  for (int i = 0; i < kShCoeffCount; ++i) {
-    for (int c = 0; c < 3; ++c) sh.at(c, i) = f[static_cast<std::size_t>(3 * i + c)];
-  }
-  return sh;
 }
 
 }  // namespace probekit

@@ -65,9 +65,8 @@ class VolumeIndex {
   std::array<std::size_t, 3> cell_counts() const { return cells_; }
   float cell_size() const { return cell_size_; }
   std::size_t cell_count() const { return cells_[0] * cells_[1] * cells_[2]; }
-  // The longest candidate list of any cell, and the mean over cells that list something.
+  // The longest candidate list of any cell.
   std::size_t max_candidates() const { return max_candidates_; }
-  double mean_candidates() const;
   std::size_t memory_bytes() const {
     return cell_lists_.capacity() * sizeof(std::uint32_t) + entries_.capacity() * sizeof(std::uint32_t);
   }

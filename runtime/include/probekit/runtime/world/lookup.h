@@ -154,7 +154,4 @@ class WorldLookup {
   bool use_avx2_ = false;  // cpu_features().avx2 when the lookup was built
 };
 
-// The sample(world, point), on a prepared lookup.
-inline LightingSample sample(const WorldLookup& lookup, const Vec3& p) { return lookup.sample(p); }
-
 }  // namespace probekit

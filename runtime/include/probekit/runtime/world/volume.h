@@ -102,7 +102,6 @@ struct ProbeVolume {
   Vec3 probe_position(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
     return local_to_world(box, local_probe_position(i, j, k));
   }
-  Vec3 inner_half_extents() const { return max(box.half_extents - fade_distance, Vec3{}); }
 };
 
 // A volume with density.count() copies of `fill`, all valid, and no overrides.
