@@ -319,7 +319,7 @@ void BM_ReadProbesFile(benchmark::State& state) {
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(bytes.size()));
   state.counters["file_bytes"] = static_cast<double>(bytes.size());
-  state.SetLabel(sh_encoding_name(opt.encoding));
+  state.SetLabel(to_string(opt.encoding));
 }
 BENCHMARK(BM_ReadProbesFile)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
@@ -365,7 +365,7 @@ void BM_EncodingIrradianceError(benchmark::State& state) {
   state.counters["bytes_per_probe"] = static_cast<double>(sh_encoded_size(enc));
   state.counters["max_rel_error"] = worst;
   state.counters["mean_rel_error"] = sum / static_cast<double>(n);
-  state.SetLabel(sh_encoding_name(enc));
+  state.SetLabel(to_string(enc));
 }
 BENCHMARK(BM_EncodingIrradianceError)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -140,7 +140,7 @@ std::uint64_t parse_size(const std::string& text) {
 }
 
 ShEncoding parse_encoding(const std::string& name) {
-  if (const auto e = sh_encoding_from_name(name)) return *e;
+  if (const auto e = sh_encoding_from_string(name)) return *e;
   throw UsageError("--encoding: '" + name + "' (use float32, half or compact32)");
 }
 
@@ -371,7 +371,7 @@ int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path&
   context.scene = o.scene;
   if (!o.volumes.empty()) context.volumes_file = o.volumes;
   context.world = output.string();
-  context.encoding = sh_encoding_name(encoding);
+  context.encoding = to_string(encoding);
   context.volume_indices.assign(result.part.volumes.begin(), result.part.volumes.end());
   if (env != nullptr) {
     context.environment_maps = &result.maps;
@@ -552,7 +552,7 @@ int run_bake(const BakeOptions& o) {
   context.scene = o.scene;
   if (!o.volumes.empty()) context.volumes_file = o.volumes;
   context.world = o.output;
-  context.encoding = sh_encoding_name(encoding);
+  context.encoding = to_string(encoding);
   if (!o.atlas_dir.empty()) {
     for (std::size_t v = 0; v < result.cubemaps.size(); ++v) {
       const std::string name = result.world.volumes[v].name;

@@ -66,10 +66,14 @@ void run_formats(const FormatsOptions& options) {
 }
 
 ToneOperator parse_operator(const std::string& name) {
-  for (int i = 0; i < kToneOperatorCount; ++i) {
-    if (to_string(static_cast<ToneOperator>(i)) == name) return static_cast<ToneOperator>(i);
-  }
+  if (const auto op = tone_operator_from_string(name)) return *op;
   throw UsageError("unknown tone operator: " + name);
+}
+
+std::vector<std::string> tone_operator_names() {
+  std::vector<std::string> names;
+  for (int i = 0; i < kToneOperatorCount; ++i) names.emplace_back(to_string(static_cast<ToneOperator>(i)));
+  return names;
 }
 
 void run_report(const ReportOptions& options) {
@@ -126,7 +130,7 @@ const CommandRegistration kHdrCommands(30, [](CLI::App& app, int& exit_code) {
   report_cmd->add_option("--gray-ramp", report_options->gray_ramp,
                          "gray-ramp image for the banding study (default: an input named GrayRampsHorizontal.exr)");
   report_cmd->add_option("--tonemap", report_options->tonemap, "tone operator of the display pipeline (default aces-hill)")
-      ->check(CLI::IsMember({"clamp", "reinhard", "reinhard-white", "hable", "aces-narkowicz", "aces-hill"}));
+      ->check(CLI::IsMember(tone_operator_names()));
   report_cmd->add_option("--expected-exposure", report_options->expected_exposure,
                          "pre-exposure target for every format: where the average luminance is stored (default: each format's preferred average)")
       ->check(CLI::Range(0x1p-16f, 0x1p16f));

@@ -58,7 +58,7 @@ int run_merge(const MergeOptions& o) {
   }
   std::printf("merged %zu parts: %zu volumes, %zu probes, %zu environment maps\n", parts.size(),
               merged.world.volumes.size(), merged.world.probe_count(), merged.world.environment_maps.size());
-  std::printf("wrote %s (%s)", o.output.c_str(), sh_encoding_name(merged.encoding));
+  std::printf("wrote %s (%s)", o.output.c_str(), to_string(merged.encoding));
   if (!o.no_log) std::printf(", log %s", log_path.string().c_str());
   std::printf("\n");
   return 0;

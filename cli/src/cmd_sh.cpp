@@ -44,17 +44,13 @@ struct RenderOptions {
   std::optional<float> exposure_ev;
 };
 
-const char* layout_name(io::EnvironmentLayout layout) {
-  return layout == io::EnvironmentLayout::cube ? "cube" : "latlong";
-}
-
 io::ShSourceInfo describe(const std::string& path, const io::EnvironmentFile& file) {
   const io::EnvironmentImage& env = file.environment;
   const io::ImageValueStats stats = io::image_value_stats(env.image);
   io::ShSourceInfo info;
   info.file = path;
   info.format = io::to_string(file.format);
-  info.layout = layout_name(env.layout);
+  info.layout = io::to_string(env.layout);
   info.source_layout = io::to_string(file.source_layout);
   info.width = env.image.width;
   info.height = env.image.height;

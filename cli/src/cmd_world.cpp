@@ -78,7 +78,7 @@ void run_convert(const ConvertOptions& o) {
   const WorldFormat out_format = format_of(o.output);
   std::optional<ShEncoding> encoding;
   if (!o.encoding.empty()) {
-    encoding = sh_encoding_from_name(o.encoding);
+    encoding = sh_encoding_from_string(o.encoding);
     if (!encoding) throw UsageError("--encoding must be float32, half or compact32");
     if (out_format != WorldFormat::probes) throw UsageError("--encoding applies to .probes output only");
   }
@@ -103,7 +103,7 @@ void run_convert(const ConvertOptions& o) {
   if (encoding) options.encoding = *encoding;
   const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(in.world, options));
   value_or_throw(write_file_atomic(o.output, bytes));
-  const std::string what = sh_encoding_name(options.encoding);
+  const std::string what = to_string(options.encoding);
   std::printf("wrote %s (%zu bytes, %zu volumes, %zu probes, %s)\n", o.output.c_str(), bytes.size(), in.world.volumes.size(),
               in.world.probe_count(), what.c_str());
 }
@@ -130,7 +130,7 @@ void run_inspect(const InspectOptions& o) {
     lights += vol.overrides.size();
     const ShEncoding enc = in.info ? in.info->volume_encodings[v] : ShEncoding::float32;
     probe_bytes += vol.probes.size() * sh_encoded_size(enc);
-    ++volumes_per_encoding[sh_encoding_name(enc)];
+    ++volumes_per_encoding[to_string(enc)];
     const Aabb a = world_aabb(vol.box);
     bounds = v == 0 ? a : Aabb{min(bounds.min, a.min), max(bounds.max, a.max)};
   }
@@ -178,7 +178,7 @@ void run_inspect(const InspectOptions& o) {
                       {"density", ojson::array({vol.density.x, vol.density.y, vol.density.z})},
                       {"probes", vol.probes.size()},
                       {"invalid_probes", std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})},
-                      {"encoding", sh_encoding_name(in.info ? in.info->volume_encodings[v] : ShEncoding::float32)},
+                      {"encoding", to_string(in.info ? in.info->volume_encodings[v] : ShEncoding::float32)},
                       {"priority", vol.priority},
                       {"environment_map", vol.environment_map},
                       {"override_lights", vol.overrides.size()}});
@@ -228,7 +228,7 @@ void run_inspect(const InspectOptions& o) {
     std::printf("%4zu  %-20s %8d %-16s %8zu %8zu %-9s %4d %6zu  %s / %s\n", v, vol.name.empty() ? "-" : vol.name.c_str(),
                 vol.priority, density.c_str(), vol.probes.size(),
                 static_cast<std::size_t>(std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})),
-                sh_encoding_name(in.info ? in.info->volume_encodings[v] : ShEncoding::float32), vol.environment_map,
+                to_string(in.info ? in.info->volume_encodings[v] : ShEncoding::float32), vol.environment_map,
                 vol.overrides.size(), vec_text(vol.box.centre).c_str(), vec_text(vol.box.half_extents).c_str());
   }
 }

@@ -134,7 +134,7 @@ std::vector<DemoValidity> validity_by_kind(const scene::VolumePlacement& placeme
   std::map<std::string, DemoValidity> by_kind;
   std::vector<std::string> order;
   for (std::size_t v = 0; v < placement.volumes.size(); ++v) {
-    const std::string kind = scene::placed_volume_kind_name(placement.kinds[v]);
+    const std::string kind = scene::to_string(placement.kinds[v]);
     if (!by_kind.count(kind)) order.push_back(kind);
     DemoValidity& d = by_kind[kind];
     d.kind = kind;
@@ -236,7 +236,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   for (const scene::PlacedVolumeKind kind : {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel,
                                              scene::PlacedVolumeKind::overpass_line, scene::PlacedVolumeKind::paddock_sheet,
                                              scene::PlacedVolumeKind::garage_point}) {
-    result.volumes_by_kind.emplace_back(scene::placed_volume_kind_name(kind), placement.count(kind));
+    result.volumes_by_kind.emplace_back(scene::to_string(kind), placement.count(kind));
   }
   std::snprintf(line, sizeof line, "%.0f m track, %zu triangles, %zu volumes, %llu probes -> track.glb",
                 static_cast<double>(settings.length_m), result.triangles, result.volume_count,
@@ -287,7 +287,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
     ProbesWriteOptions options;
     options.encoding = e;
     const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(baked.world, options));
-    result.encodings.push_back({sh_encoding_name(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
+    result.encodings.push_back({to_string(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
     if (e == ShEncoding::float32) write_bytes(world_path, bytes);
   }
   bake::BakeLogContext context;

@@ -19,45 +19,45 @@ namespace probekit {
 namespace {
 
 constexpr std::array<HdrFormatInfo, kHdrFormatCount> kTable = {{
-    {HdrFormat::kSrgb8, "srgb8", "sRGB8", "R8G8B8A8_UNORM_SRGB", 32, 1.0f, 3.0352698e-4f,
-     "half a code in sRGB units (0.6% linear above 0.02)", Support::kYes, Support::kYes, 0, 1.0f / 64,
+    {HdrFormat::srgb8, "srgb8", "sRGB8", "R8G8B8A8_UNORM_SRGB", 32, 1.0f, 3.0352698e-4f,
+     "half a code in sRGB units (0.6% linear above 0.02)", Support::yes, Support::yes, 0, 1.0f / 64,
      "free (sRGB sampler and render-target conversion)",
      "no headroom above 1: the LDR baseline; colour must be tone-mapped before the write"},
-    {HdrFormat::kRgbm, "rgbm", "RGBM", "R8G8B8A8_UNORM (linear, range 6)", 32, 6.0f, 9.2272203e-5f,
-     "half a step per channel, a step for the largest; step <= (max + range/255) / 255", Support::kNo, Support::kLimited, 2, 1.0f / 16,
+    {HdrFormat::rgbm, "rgbm", "RGBM", "R8G8B8A8_UNORM (linear, range 6)", 32, 6.0f, 9.2272203e-5f,
+     "half a step per channel, a step for the largest; step <= (max + range/255) / 255", Support::no, Support::limited, 2, 1.0f / 16,
      "2 multiplies (M * range, then the colour)",
      "cheap decode, fixed range: darks of a bright pixel are coarse, nothing above the range"},
-    {HdrFormat::kRgbmGamma, "rgbm-gamma", "RGBM gamma", "R8G8B8A8_UNORM (sqrt, range 6)", 32, 36.0f, 8.5141594e-9f,
-     "the RGBM bound on sqrt(colour)", Support::kNo, Support::kLimited, 3, 1.0f / 16,
+    {HdrFormat::rgbm_gamma, "rgbm-gamma", "RGBM gamma", "R8G8B8A8_UNORM (sqrt, range 6)", 32, 36.0f, 8.5141594e-9f,
+     "the RGBM bound on sqrt(colour)", Support::no, Support::limited, 3, 1.0f / 16,
      "2 multiplies and a square (x * x)",
      "more range and better darks than linear RGBM for one more multiply"},
-    {HdrFormat::kLogLuv, "logluv", "LogLuv", "R8G8B8A8_UNORM", 32, 1.8446744e19f, 5.4283548e-20f,
-     "luminance 0.068%, u' 1/1500, v' 1/1200", Support::kNo, Support::kNo, 14, 1.0f,
+    {HdrFormat::logluv, "logluv", "LogLuv", "R8G8B8A8_UNORM", 32, 1.8446744e19f, 5.4283548e-20f,
+     "luminance 0.068%, u' 1/1500, v' 1/1200", Support::no, Support::no, 14, 1.0f,
      "exp2, a divide and a 3x3 matrix",
      "2^128 range at uniform precision; no blending (particles, decals) and no filtering"},
-    {HdrFormat::kWardLogLuv, "ward-logluv", "Ward LogLuv32", "R32_UINT", 32, 1.8446744e19f, 5.4430726e-20f,
-     "luminance 0.135%, u'v' 1/820", Support::kNo, Support::kNo, 20, 1.0f,
+    {HdrFormat::ward_logluv, "ward-logluv", "Ward LogLuv32", "R32_UINT", 32, 1.8446744e19f, 5.4430726e-20f,
+     "luminance 0.135%, u'v' 1/820", Support::no, Support::no, 20, 1.0f,
      "integer unpack, exp2, a divide and a 3x3 matrix",
      "the TIFF file layout: coarser than the game variant and needs integer unpacking"},
-    {HdrFormat::kPs3Luv, "ps3luv", "PS3Luv", "R8G8B8A8_UNORM", 32, kPs3LuvMaxLuminance, 1.4901161e-8f,
-     "|dY| <= 2^-14 (2 sqrt(Y) + 2^-14); u' 1/1500, v' 1/1200", Support::kNo, Support::kNo, 10, 1.0f / 16,
+    {HdrFormat::ps3luv, "ps3luv", "PS3Luv", "R8G8B8A8_UNORM", 32, kPs3LuvMaxLuminance, 1.4901161e-8f,
+     "|dY| <= 2^-14 (2 sqrt(Y) + 2^-14); u' 1/1500, v' 1/1200", Support::no, Support::no, 10, 1.0f / 16,
      "a multiply and a square for Y, a divide and a 3x3 matrix (no exp2)",
      "LogLuv without exp2: fine highlights, banded darks unless pre-exposed; max 64"},
-    {HdrFormat::k7e3, "7e3", "7e3", "R10G10B10_7E3_A2_FLOAT (Xbox 360)", 32, k7e3Max, 0x1p-9f,
-     "1/256 relative above 0.25, 2^-10 absolute below", Support::kYes, Support::kYes, 0, 0.25f, "free (hardware)",
+    {HdrFormat::r10g10b10_7e3, "7e3", "7e3", "R10G10B10_7E3_A2_FLOAT (Xbox 360)", 32, k7e3Max, 0x1p-9f,
+     "1/256 relative above 0.25, 2^-10 absolute below", Support::yes, Support::yes, 0, 0.25f, "free (hardware)",
      "blendable and filterable, but only 3 stops of normal range below 31.875: needs pre-exposure"},
-    {HdrFormat::kR11G11B10F, "r11g11b10f", "R11G11B10F", "R11G11B10_FLOAT", 32, kFloat11Max, 0x1p-20f,
-     "1/128 relative (R, G) and 1/64 (B) above 2^-14", Support::kYes, Support::kYes, 0, 1.0f, "free (hardware)",
+    {HdrFormat::r11g11b10f, "r11g11b10f", "R11G11B10F", "R11G11B10_FLOAT", 32, kFloat11Max, 0x1p-20f,
+     "1/128 relative (R, G) and 1/64 (B) above 2^-14", Support::yes, Support::yes, 0, 1.0f, "free (hardware)",
      "the usual 32-bit HDR target: blendable, filterable, 2^30 range; blue has one bit less"},
-    {HdrFormat::kRgb9e5, "rgb9e5", "RGB9E5", "R9G9B9E5_SHAREDEXP", 32, kRgb9e5Max, 0x1p-24f,
-     "max(r, g, b) / 512 per channel", Support::kNo, Support::kYes, 0, 1.0f,
+    {HdrFormat::rgb9e5, "rgb9e5", "RGB9E5", "R9G9B9E5_SHAREDEXP", 32, kRgb9e5Max, 0x1p-24f,
+     "max(r, g, b) / 512 per channel", Support::no, Support::yes, 0, 1.0f,
      "free when sampled; not a render target on most hardware",
      "best 32-bit precision for textures and probes; cannot be rendered or blended into"},
-    {HdrFormat::kRgba16F, "rgba16f", "RGBA16F", "R16G16B16A16_FLOAT", 64, 65504.0f, 0x1p-24f,
-     "2^-11 relative above 2^-14", Support::kYes, Support::kYes, 0, 1.0f, "free (hardware)",
+    {HdrFormat::rgba16f, "rgba16f", "RGBA16F", "R16G16B16A16_FLOAT", 64, 65504.0f, 0x1p-24f,
+     "2^-11 relative above 2^-14", Support::yes, Support::yes, 0, 1.0f, "free (hardware)",
      "the reference: every property, at twice the bandwidth and memory"},
-    {HdrFormat::kRgbe, "rgbe", "RGBE", "R8G8B8A8_UNORM (Radiance .hdr pixels)", 32, 0x1.fffffep126f, 1e-32f,
-     "max(r, g, b) / 256 per channel", Support::kNo, Support::kNo, 4, 1.0f, "an exp2 of the exponent byte and 3 multiplies",
+    {HdrFormat::rgbe, "rgbe", "RGBE", "R8G8B8A8_UNORM (Radiance .hdr pixels)", 32, 0x1.fffffep126f, 1e-32f,
+     "max(r, g, b) / 256 per channel", Support::no, Support::no, 4, 1.0f, "an exp2 of the exponent byte and 3 multiplies",
      "the .hdr file format: huge range, 8-bit mantissas relative to the brightest channel"},
 }};
 
@@ -112,7 +112,9 @@ const HdrFormatInfo& hdr_format_info(HdrFormat format) {
   return kTable[i];
 }
 
-std::optional<HdrFormat> find_hdr_format(std::string_view name) {
+std::string_view to_string(HdrFormat format) { return hdr_format_info(format).name; }
+
+std::optional<HdrFormat> hdr_format_from_string(std::string_view name) {
   for (const HdrFormatInfo& info : kTable) {
     if (info.name == name) return info.format;
   }
@@ -121,29 +123,29 @@ std::optional<HdrFormat> find_hdr_format(std::string_view name) {
 
 std::string_view to_string(Support support) {
   switch (support) {
-    case Support::kYes: return "yes";
-    case Support::kLimited: return "limited";
-    case Support::kNo: return "no";
+    case Support::yes: return "yes";
+    case Support::limited: return "limited";
+    case Support::no: return "no";
   }
   return "?";
 }
 
-std::size_t words_per_pixel(HdrFormat format) { return format == HdrFormat::kRgba16F ? 2 : 1; }
+std::size_t words_per_pixel(HdrFormat format) { return format == HdrFormat::rgba16f ? 2 : 1; }
 
 void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words) {
   assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
   switch (format) {
-    case HdrFormat::kSrgb8: encode_srgb8(rgb, words); return;
-    case HdrFormat::kRgbm: encode_rgbm(rgb, words); return;
-    case HdrFormat::kRgbmGamma: encode_rgbm_gamma(rgb, words); return;
-    case HdrFormat::kLogLuv: encode_logluv(rgb, words); return;
-    case HdrFormat::kWardLogLuv: encode_ward_logluv(rgb, words); return;
-    case HdrFormat::kPs3Luv: encode_ps3luv(rgb, words); return;
-    case HdrFormat::k7e3: encode_7e3(rgb, words); return;
-    case HdrFormat::kR11G11B10F: encode_r11g11b10f(rgb, words); return;
-    case HdrFormat::kRgb9e5: encode_rgb9e5(rgb, words); return;
-    case HdrFormat::kRgba16F: encode_rgba16f(rgb, words); return;
-    case HdrFormat::kRgbe: encode_rgbe(rgb, words); return;
+    case HdrFormat::srgb8: encode_srgb8(rgb, words); return;
+    case HdrFormat::rgbm: encode_rgbm(rgb, words); return;
+    case HdrFormat::rgbm_gamma: encode_rgbm_gamma(rgb, words); return;
+    case HdrFormat::logluv: encode_logluv(rgb, words); return;
+    case HdrFormat::ward_logluv: encode_ward_logluv(rgb, words); return;
+    case HdrFormat::ps3luv: encode_ps3luv(rgb, words); return;
+    case HdrFormat::r10g10b10_7e3: encode_7e3(rgb, words); return;
+    case HdrFormat::r11g11b10f: encode_r11g11b10f(rgb, words); return;
+    case HdrFormat::rgb9e5: encode_rgb9e5(rgb, words); return;
+    case HdrFormat::rgba16f: encode_rgba16f(rgb, words); return;
+    case HdrFormat::rgbe: encode_rgbe(rgb, words); return;
   }
   assert(false && "unknown HdrFormat");
 }
@@ -151,17 +153,17 @@ void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uin
 void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb) {
   assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
   switch (format) {
-    case HdrFormat::kSrgb8: decode_srgb8(words, rgb); return;
-    case HdrFormat::kRgbm: decode_rgbm(words, rgb); return;
-    case HdrFormat::kRgbmGamma: decode_rgbm_gamma(words, rgb); return;
-    case HdrFormat::kLogLuv: decode_logluv(words, rgb); return;
-    case HdrFormat::kWardLogLuv: decode_ward_logluv(words, rgb); return;
-    case HdrFormat::kPs3Luv: decode_ps3luv(words, rgb); return;
-    case HdrFormat::k7e3: decode_7e3(words, rgb); return;
-    case HdrFormat::kR11G11B10F: decode_r11g11b10f(words, rgb); return;
-    case HdrFormat::kRgb9e5: decode_rgb9e5(words, rgb); return;
-    case HdrFormat::kRgba16F: decode_rgba16f(words, rgb); return;
-    case HdrFormat::kRgbe: decode_rgbe(words, rgb); return;
+    case HdrFormat::srgb8: decode_srgb8(words, rgb); return;
+    case HdrFormat::rgbm: decode_rgbm(words, rgb); return;
+    case HdrFormat::rgbm_gamma: decode_rgbm_gamma(words, rgb); return;
+    case HdrFormat::logluv: decode_logluv(words, rgb); return;
+    case HdrFormat::ward_logluv: decode_ward_logluv(words, rgb); return;
+    case HdrFormat::ps3luv: decode_ps3luv(words, rgb); return;
+    case HdrFormat::r10g10b10_7e3: decode_7e3(words, rgb); return;
+    case HdrFormat::r11g11b10f: decode_r11g11b10f(words, rgb); return;
+    case HdrFormat::rgb9e5: decode_rgb9e5(words, rgb); return;
+    case HdrFormat::rgba16f: decode_rgba16f(words, rgb); return;
+    case HdrFormat::rgbe: decode_rgbe(words, rgb); return;
   }
   assert(false && "unknown HdrFormat");
 }

@@ -93,14 +93,21 @@ double rrt_odt_fit_inverse(double y) {
 
 std::string_view to_string(ToneOperator op) {
   switch (op) {
-    case ToneOperator::kClamp: return "clamp";
-    case ToneOperator::kReinhard: return "reinhard";
-    case ToneOperator::kReinhardWhite: return "reinhard-white";
-    case ToneOperator::kHable: return "hable";
-    case ToneOperator::kAcesNarkowicz: return "aces-narkowicz";
-    case ToneOperator::kAcesHill: return "aces-hill";
+    case ToneOperator::clamp: return "clamp";
+    case ToneOperator::reinhard: return "reinhard";
+    case ToneOperator::reinhard_white: return "reinhard-white";
+    case ToneOperator::hable: return "hable";
+    case ToneOperator::aces_narkowicz: return "aces-narkowicz";
+    case ToneOperator::aces_hill: return "aces-hill";
   }
   return "?";
+}
+
+std::optional<ToneOperator> tone_operator_from_string(std::string_view name) {
+  for (int i = 0; i < kToneOperatorCount; ++i) {
+    if (to_string(static_cast<ToneOperator>(i)) == name) return static_cast<ToneOperator>(i);
+  }
+  return std::nullopt;
 }
 
 float reinhard(float x) {
@@ -178,12 +185,12 @@ Vec3 aces_hill_inverse(const Vec3& display) {
 Vec3 tonemap(const Vec3& rgb, const TonemapSettings& s) {
   const auto each = [&](auto f) { return Vec3{f(rgb.x), f(rgb.y), f(rgb.z)}; };
   switch (s.op) {
-    case ToneOperator::kClamp: return each(saturate);
-    case ToneOperator::kReinhard: return each(reinhard);
-    case ToneOperator::kReinhardWhite: return each([&](float x) { return reinhard_white(x, s.white); });
-    case ToneOperator::kHable: return each([&](float x) { return hable(x, s.hable); });
-    case ToneOperator::kAcesNarkowicz: return each(aces_narkowicz);
-    case ToneOperator::kAcesHill: return aces_hill(rgb);
+    case ToneOperator::clamp: return each(saturate);
+    case ToneOperator::reinhard: return each(reinhard);
+    case ToneOperator::reinhard_white: return each([&](float x) { return reinhard_white(x, s.white); });
+    case ToneOperator::hable: return each([&](float x) { return hable(x, s.hable); });
+    case ToneOperator::aces_narkowicz: return each(aces_narkowicz);
+    case ToneOperator::aces_hill: return aces_hill(rgb);
   }
   return {};
 }
@@ -191,12 +198,12 @@ Vec3 tonemap(const Vec3& rgb, const TonemapSettings& s) {
 Vec3 tonemap_inverse(const Vec3& d, const TonemapSettings& s) {
   const auto each = [&](auto f) { return Vec3{f(d.x), f(d.y), f(d.z)}; };
   switch (s.op) {
-    case ToneOperator::kClamp: return each(saturate);
-    case ToneOperator::kReinhard: return each(reinhard_inverse);
-    case ToneOperator::kReinhardWhite: return each([&](float y) { return reinhard_white_inverse(y, s.white); });
-    case ToneOperator::kHable: return each([&](float y) { return hable_inverse(y, s.hable); });
-    case ToneOperator::kAcesNarkowicz: return each(aces_narkowicz_inverse);
-    case ToneOperator::kAcesHill: return aces_hill_inverse(d);
+    case ToneOperator::clamp: return each(saturate);
+    case ToneOperator::reinhard: return each(reinhard_inverse);
+    case ToneOperator::reinhard_white: return each([&](float y) { return reinhard_white_inverse(y, s.white); });
+    case ToneOperator::hable: return each([&](float y) { return hable_inverse(y, s.hable); });
+    case ToneOperator::aces_narkowicz: return each(aces_narkowicz_inverse);
+    case ToneOperator::aces_hill: return aces_hill_inverse(d);
   }
   return {};
 }

@@ -27,6 +27,8 @@ const char* to_string(ImageFileFormat format) {
   return format == ImageFileFormat::openexr ? "OpenEXR" : "Radiance HDR";
 }
 
+const char* to_string(EnvironmentLayout layout) { return layout == EnvironmentLayout::cube ? "cube" : "latlong"; }
+
 const char* to_string(SourceLayout layout) {
   switch (layout) {
     case SourceLayout::openexr_latlong: return "openexr_latlong";

@@ -81,7 +81,7 @@ Status validate_volume_placement_settings(const VolumePlacementSettings& s) {
   return Ok{};
 }
 
-const char* placed_volume_kind_name(PlacedVolumeKind kind) {
+const char* to_string(PlacedVolumeKind kind) {
   switch (kind) {
     case PlacedVolumeKind::road: return "road";
     case PlacedVolumeKind::tunnel: return "tunnel";

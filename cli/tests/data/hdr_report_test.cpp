@@ -80,8 +80,8 @@ TEST(HdrReport, NumbersAgreeWithTheCodecBoundsAndTheBandingStudyShowsPreExposure
 
   // Pre-exposed values above the floor (2^-12 x average) are normal numbers for these formats,
   // so the measured maximum relative error is within half an ulp (headers' bounds).
-  const auto& half = find(*summary, HdrFormat::kRgba16F).pre_exposed;
-  const auto& r11 = find(*summary, HdrFormat::kR11G11B10F).pre_exposed;
+  const auto& half = find(*summary, HdrFormat::rgba16f).pre_exposed;
+  const auto& r11 = find(*summary, HdrFormat::r11g11b10f).pre_exposed;
   EXPECT_GT(half.values, 1000000u);
   EXPECT_LE(half.max_relative, 1.0 / 2048 * 1.0001);
   EXPECT_LE(r11.max_relative, 1.0 / 64 * 1.0001);
@@ -89,17 +89,17 @@ TEST(HdrReport, NumbersAgreeWithTheCodecBoundsAndTheBandingStudyShowsPreExposure
   EXPECT_EQ(r11.clamped_pixels, 0u);
   // A half target is visually lossless; sRGB8 clips everything stored above 1.
   EXPECT_LE(half.max_code, 1);
-  EXPECT_GT(find(*summary, HdrFormat::kSrgb8).pre_exposed.clamped_pixels, 0u);
+  EXPECT_GT(find(*summary, HdrFormat::srgb8).pre_exposed.clamped_pixels, 0u);
 
   // Banding (ramp 0: the generated dim ramp): stored as is, 7e3 keeps a handful of levels in its
   // denormals; pre-exposed it matches the float pipeline within a few levels.
   ASSERT_EQ(summary->banding_reference.size(), 2u);  // smooth ramp + GrayRampsHorizontal
   const double reference = summary->banding_reference[0].mean_levels;
-  const auto& f7e3 = find(*summary, HdrFormat::k7e3);
+  const auto& f7e3 = find(*summary, HdrFormat::r10g10b10_7e3);
   EXPECT_LT(f7e3.banding_raw[0].mean_levels, reference / 4);
   EXPECT_GT(f7e3.banding_pre_exposed[0].mean_levels, reference - 4);
   EXPECT_GT(f7e3.banding_raw[0].max_step, 8);
-  EXPECT_GT(find(*summary, HdrFormat::kRgba16F).banding_raw[0].mean_levels, reference - 2);
+  EXPECT_GT(find(*summary, HdrFormat::rgba16f).banding_raw[0].mean_levels, reference - 2);
 }
 
 }  // namespace

@@ -66,19 +66,19 @@ void expect_within_bound(HdrFormat f, const Vec3& x, const Vec3& y) {
     return v >= min_normal ? v * std::ldexp(1.0f, -(mantissa_bits + 1)) : min_normal * std::ldexp(1.0f, -(mantissa_bits + 1));
   };
   switch (f) {
-    case HdrFormat::kSrgb8:
+    case HdrFormat::srgb8:
       for (int c = 0; c < 3; ++c) {
         const double ve = linear_to_srgb(std::min(x[c], 1.0f)), vd = linear_to_srgb(y[c]);
         EXPECT_LE(std::fabs(ve - vd), 0.5 / 255 + 1e-6) << "srgb8 " << x[c];
       }
       return;
-    case HdrFormat::kRgbm: {
+    case HdrFormat::rgbm: {
       // Half a step, a whole step for the largest channel (the monotonic raise).
       const float step = (std::min(max_c, 6.0f) + 6.0f / 255) / 255 * 1.0001f;
       per_channel([&](float v, int) { return v == max_c ? step : step / 2; });
       return;
     }
-    case HdrFormat::kRgbmGamma: {
+    case HdrFormat::rgbm_gamma: {
       const float step = (std::sqrt(std::min(max_c, 36.0f)) + 6.0f / 255) / 255 * 1.0001f;
       per_channel([&](float v, int) {
         const float e = v == max_c ? step : step / 2;
@@ -86,29 +86,29 @@ void expect_within_bound(HdrFormat f, const Vec3& x, const Vec3& y) {
       });
       return;
     }
-    case HdrFormat::k7e3: per_channel([&](float v, int) { return small_float(v, 7, 0.25f); }); return;
-    case HdrFormat::kR11G11B10F:
+    case HdrFormat::r10g10b10_7e3: per_channel([&](float v, int) { return small_float(v, 7, 0.25f); }); return;
+    case HdrFormat::r11g11b10f:
       per_channel([&](float v, int c) { return small_float(v, c < 2 ? 6 : 5, 0x1p-14f); });
       return;
-    case HdrFormat::kRgba16F: per_channel([&](float v, int) { return small_float(v, 10, 0x1p-14f); }); return;
-    case HdrFormat::kRgb9e5: per_channel([&](float, int) { return std::max(max_c / 511.0f, 0x1p-25f); }); return;
-    case HdrFormat::kRgbe: per_channel([&](float, int) { return max_c / 256.0f; }); return;
-    case HdrFormat::kLogLuv:
-    case HdrFormat::kWardLogLuv:
-    case HdrFormat::kPs3Luv: {
+    case HdrFormat::rgba16f: per_channel([&](float v, int) { return small_float(v, 10, 0x1p-14f); }); return;
+    case HdrFormat::rgb9e5: per_channel([&](float, int) { return std::max(max_c / 511.0f, 0x1p-25f); }); return;
+    case HdrFormat::rgbe: per_channel([&](float, int) { return max_c / 256.0f; }); return;
+    case HdrFormat::logluv:
+    case HdrFormat::ward_logluv:
+    case HdrFormat::ps3luv: {
       const float yx = luminance_of(x), yy = luminance_of(y);
       float ux, vx, uy, vy;
       rgb_to_uv(x, ux, vx);
       rgb_to_uv(y, uy, vy);
-      if (f == HdrFormat::kPs3Luv) {
+      if (f == HdrFormat::ps3luv) {
         const float e = std::ldexp(1.0f, -14);
         EXPECT_LE(std::fabs(yy - yx), e * (2 * std::sqrt(yx) + e) * 1.001f + yx * 2e-6f) << "ps3luv Y " << yx;
       } else {
-        const float rel = f == HdrFormat::kLogLuv ? 6.77e-4f : 1.355e-3f;
+        const float rel = f == HdrFormat::logluv ? 6.77e-4f : 1.355e-3f;
         EXPECT_LE(std::fabs(yy / yx - 1), rel + 4e-6f) << format_name(f) << " Y " << yx;
       }
-      const float du = f == HdrFormat::kWardLogLuv ? 1.0f / 820 : 1.0f / 1500;
-      const float dv = f == HdrFormat::kWardLogLuv ? 1.0f / 820 : 1.0f / 1200;
+      const float du = f == HdrFormat::ward_logluv ? 1.0f / 820 : 1.0f / 1500;
+      const float dv = f == HdrFormat::ward_logluv ? 1.0f / 820 : 1.0f / 1200;
       EXPECT_LE(std::fabs(uy - ux), du + 2e-5f) << format_name(f) << " u' of Y " << yx;
       EXPECT_LE(std::fabs(vy - vx), dv + 2e-5f) << format_name(f) << " v' of Y " << yx;
       return;
@@ -121,7 +121,7 @@ TEST_P(EveryFormat, RoundTripIsWithinTheStatedBoundOverADenseLogSweep) {
   const HdrFormatInfo& info = hdr_format_info(f);
   // Luminance-coded formats are checked on colours well inside the gamut (their bound is on
   // Y and u'v'; a decoded channel clamped at 0 is outside that statement).
-  const bool luv = f == HdrFormat::kLogLuv || f == HdrFormat::kWardLogLuv || f == HdrFormat::kPs3Luv;
+  const bool luv = f == HdrFormat::logluv || f == HdrFormat::ward_logluv || f == HdrFormat::ps3luv;
   const Vec3 tints[] = {{1, 1, 1}, {1, 0.5f, 0.25f}, {0.3f, 1, 0.6f}, {0.25f, 0.4f, 1}, {1, 0.9f, 0.8f}};
   const float lo = std::max(info.min_positive * 4, 0x1p-60f);
   const float hi = std::min(info.max_value, 0x1p60f);
@@ -131,7 +131,7 @@ TEST_P(EveryFormat, RoundTripIsWithinTheStatedBoundOverADenseLogSweep) {
       const float s = std::exp2(std::log2(lo) + (std::log2(hi) - std::log2(lo)) * static_cast<float>(i) / kSteps);
       Vec3 x = tint * s;
       if (!luv) x = min(x, Vec3{hi, hi, hi});
-      if (f == HdrFormat::kPs3Luv && luminance_of(x) > kPs3LuvMaxLuminance * 0.999f) continue;
+      if (f == HdrFormat::ps3luv && luminance_of(x) > kPs3LuvMaxLuminance * 0.999f) continue;
       expect_within_bound(f, x, round_trip(f, x));
       if (::testing::Test::HasFailure()) return;
     }
@@ -143,7 +143,7 @@ TEST_P(EveryFormat, DecodedGreysAndChannelsAreMonotonic) {
   const HdrFormatInfo& info = hdr_format_info(f);
   const float lo = std::max(info.min_positive / 4, 0x1p-70f);
   const float hi = std::min(info.max_value * 2, 0x1p70f);
-  const bool per_channel = !(f == HdrFormat::kLogLuv || f == HdrFormat::kWardLogLuv || f == HdrFormat::kPs3Luv);
+  const bool per_channel = !(f == HdrFormat::logluv || f == HdrFormat::ward_logluv || f == HdrFormat::ps3luv);
   for (int channel = -1; channel < (per_channel ? 3 : 0); ++channel) {
     float previous = -1.0f;
     for (int i = 0; i <= 40000; ++i) {
@@ -177,23 +177,23 @@ TEST(HdrEdges, NonFiniteNegativeAndOutOfRangeInputsFollowTheHeaders) {
   };
   const float logluv_max = std::exp2(64.0f - 1.0f / 512);
   const Case cases[] = {
-      {HdrFormat::kSrgb8, 0, 1, 1},
-      {HdrFormat::kRgbm, 0, 6, 6},
-      {HdrFormat::kRgbmGamma, 0, 36, 36},
-      {HdrFormat::k7e3, 31.875f, 31.875f, 31.875f},
-      {HdrFormat::kR11G11B10F, nan, inf, -1},  // -1: channel-specific max finite, checked below
-      {HdrFormat::kRgb9e5, 0, 65408, 65408},
-      {HdrFormat::kRgba16F, nan, inf, inf},
-      {HdrFormat::kRgbe, 0, -1, 1e30f},  // -1: checked below
-      {HdrFormat::kLogLuv, 0, logluv_max, logluv_max},
-      {HdrFormat::kPs3Luv, 0, kPs3LuvMaxLuminance, kPs3LuvMaxLuminance},
-      {HdrFormat::kWardLogLuv, 0, std::exp2(64.0f - 0.5f / 256), std::exp2(64.0f - 0.5f / 256)},
+      {HdrFormat::srgb8, 0, 1, 1},
+      {HdrFormat::rgbm, 0, 6, 6},
+      {HdrFormat::rgbm_gamma, 0, 36, 36},
+      {HdrFormat::r10g10b10_7e3, 31.875f, 31.875f, 31.875f},
+      {HdrFormat::r11g11b10f, nan, inf, -1},  // -1: channel-specific max finite, checked below
+      {HdrFormat::rgb9e5, 0, 65408, 65408},
+      {HdrFormat::rgba16f, nan, inf, inf},
+      {HdrFormat::rgbe, 0, -1, 1e30f},  // -1: checked below
+      {HdrFormat::logluv, 0, logluv_max, logluv_max},
+      {HdrFormat::ps3luv, 0, kPs3LuvMaxLuminance, kPs3LuvMaxLuminance},
+      {HdrFormat::ward_logluv, 0, std::exp2(64.0f - 0.5f / 256), std::exp2(64.0f - 0.5f / 256)},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(format_name(c.f));
     const auto check = [&](float input, float want) {
       const Vec3 y = round_trip(c.f, Vec3{input, input, input});
-      const float got = (c.f == HdrFormat::kLogLuv || c.f == HdrFormat::kPs3Luv || c.f == HdrFormat::kWardLogLuv)
+      const float got = (c.f == HdrFormat::logluv || c.f == HdrFormat::ps3luv || c.f == HdrFormat::ward_logluv)
                             ? luminance_of(y)
                             : y.x;
       if (std::isnan(want)) {
@@ -210,7 +210,7 @@ TEST(HdrEdges, NonFiniteNegativeAndOutOfRangeInputsFollowTheHeaders) {
     // Negatives, -0 and -Inf become 0 in every format but half (which has a sign).
     for (float negative : {-1.0f, -0.0f, -inf, -1e-30f}) {
       const Vec3 y = round_trip(c.f, Vec3{negative, negative, negative});
-      if (c.f == HdrFormat::kRgba16F) {
+      if (c.f == HdrFormat::rgba16f) {
         EXPECT_EQ(bits(y.x), bits(half_to_float(float_to_half(negative))));
       } else {
         EXPECT_EQ(luminance_of(y), 0.0f) << negative;
@@ -219,7 +219,7 @@ TEST(HdrEdges, NonFiniteNegativeAndOutOfRangeInputsFollowTheHeaders) {
     // A NaN in one channel does not spoil the others (except in the shared formats, where it
     // counts as 0).
     const Vec3 y = round_trip(c.f, Vec3{nan, 0.5f, 0.25f});
-    if (c.f != HdrFormat::kLogLuv && c.f != HdrFormat::kWardLogLuv && c.f != HdrFormat::kPs3Luv) {
+    if (c.f != HdrFormat::logluv && c.f != HdrFormat::ward_logluv && c.f != HdrFormat::ps3luv) {
       EXPECT_NEAR(y.y, 0.5f, 0.01f);
     }
   }
@@ -235,12 +235,13 @@ TEST(HdrFormatsTable, IsConsistentWithTheCodecs) {
   for (int i = 0; i < kHdrFormatCount; ++i) {
     const HdrFormatInfo& info = hdr_format_table()[static_cast<std::size_t>(i)];
     EXPECT_EQ(static_cast<int>(info.format), i);
-    EXPECT_EQ(find_hdr_format(info.name), info.format);
+    EXPECT_EQ(hdr_format_from_string(info.name), info.format);
+    EXPECT_EQ(to_string(info.format), info.name);
     EXPECT_EQ(info.bits_per_pixel, 32 * static_cast<int>(words_per_pixel(info.format)));
     // The largest decodable value really decodes from the encoder's saturation (per-channel
     // formats; the Luv ones saturate luminance).
-    if (info.format != HdrFormat::kLogLuv && info.format != HdrFormat::kWardLogLuv && info.format != HdrFormat::kPs3Luv &&
-        info.format != HdrFormat::kRgbe) {
+    if (info.format != HdrFormat::logluv && info.format != HdrFormat::ward_logluv && info.format != HdrFormat::ps3luv &&
+        info.format != HdrFormat::rgbe) {
       const Vec3 top = round_trip(info.format, Vec3{info.max_value, info.max_value, info.max_value});
       EXPECT_EQ(top.x, info.max_value) << info.name;
     }
@@ -249,7 +250,7 @@ TEST(HdrFormatsTable, IsConsistentWithTheCodecs) {
     EXPECT_GT(small.y, 0.0f) << info.name;
     EXPECT_NEAR(small.y, info.min_positive, info.min_positive * 0.02f) << info.name;
   }
-  EXPECT_FALSE(find_hdr_format("no-such-format").has_value());
+  EXPECT_FALSE(hdr_format_from_string("no-such-format").has_value());
 }
 
 }  // namespace

@@ -35,17 +35,17 @@ inline std::uint32_t bits(float f) { return std::bit_cast<std::uint32_t>(f); }
 // The scalar reference of a format as words (1 or 2 per pixel).
 inline std::vector<std::uint32_t> scalar_encode(HdrFormat f, const Vec3& c) {
   switch (f) {
-    case HdrFormat::kSrgb8: return {encode_srgb8(c)};
-    case HdrFormat::kRgbm: return {encode_rgbm(c)};
-    case HdrFormat::kRgbmGamma: return {encode_rgbm_gamma(c)};
-    case HdrFormat::kLogLuv: return {encode_logluv(c)};
-    case HdrFormat::kWardLogLuv: return {encode_ward_logluv(c)};
-    case HdrFormat::kPs3Luv: return {encode_ps3luv(c)};
-    case HdrFormat::k7e3: return {encode_7e3(c)};
-    case HdrFormat::kR11G11B10F: return {encode_r11g11b10f(c)};
-    case HdrFormat::kRgb9e5: return {encode_rgb9e5(c)};
-    case HdrFormat::kRgbe: return {encode_rgbe(c)};
-    case HdrFormat::kRgba16F:
+    case HdrFormat::srgb8: return {encode_srgb8(c)};
+    case HdrFormat::rgbm: return {encode_rgbm(c)};
+    case HdrFormat::rgbm_gamma: return {encode_rgbm_gamma(c)};
+    case HdrFormat::logluv: return {encode_logluv(c)};
+    case HdrFormat::ward_logluv: return {encode_ward_logluv(c)};
+    case HdrFormat::ps3luv: return {encode_ps3luv(c)};
+    case HdrFormat::r10g10b10_7e3: return {encode_7e3(c)};
+    case HdrFormat::r11g11b10f: return {encode_r11g11b10f(c)};
+    case HdrFormat::rgb9e5: return {encode_rgb9e5(c)};
+    case HdrFormat::rgbe: return {encode_rgbe(c)};
+    case HdrFormat::rgba16f:
       return {float_to_half(c.x) | (std::uint32_t{float_to_half(c.y)} << 16),
               float_to_half(c.z) | (std::uint32_t{float_to_half(1.0f)} << 16)};
   }
@@ -54,17 +54,17 @@ inline std::vector<std::uint32_t> scalar_encode(HdrFormat f, const Vec3& c) {
 
 inline Vec3 scalar_decode(HdrFormat f, const std::uint32_t* w) {
   switch (f) {
-    case HdrFormat::kSrgb8: return decode_srgb8(w[0]);
-    case HdrFormat::kRgbm: return decode_rgbm(w[0]);
-    case HdrFormat::kRgbmGamma: return decode_rgbm_gamma(w[0]);
-    case HdrFormat::kLogLuv: return decode_logluv(w[0]);
-    case HdrFormat::kWardLogLuv: return decode_ward_logluv(w[0]);
-    case HdrFormat::kPs3Luv: return decode_ps3luv(w[0]);
-    case HdrFormat::k7e3: return decode_7e3(w[0]);
-    case HdrFormat::kR11G11B10F: return decode_r11g11b10f(w[0]);
-    case HdrFormat::kRgb9e5: return decode_rgb9e5(w[0]);
-    case HdrFormat::kRgbe: return decode_rgbe(w[0]);
-    case HdrFormat::kRgba16F:
+    case HdrFormat::srgb8: return decode_srgb8(w[0]);
+    case HdrFormat::rgbm: return decode_rgbm(w[0]);
+    case HdrFormat::rgbm_gamma: return decode_rgbm_gamma(w[0]);
+    case HdrFormat::logluv: return decode_logluv(w[0]);
+    case HdrFormat::ward_logluv: return decode_ward_logluv(w[0]);
+    case HdrFormat::ps3luv: return decode_ps3luv(w[0]);
+    case HdrFormat::r10g10b10_7e3: return decode_7e3(w[0]);
+    case HdrFormat::r11g11b10f: return decode_r11g11b10f(w[0]);
+    case HdrFormat::rgb9e5: return decode_rgb9e5(w[0]);
+    case HdrFormat::rgbe: return decode_rgbe(w[0]);
+    case HdrFormat::rgba16f:
       return {half_to_float(static_cast<std::uint16_t>(w[0] & 0xffff)), half_to_float(static_cast<std::uint16_t>(w[0] >> 16)),
               half_to_float(static_cast<std::uint16_t>(w[1] & 0xffff))};
   }
@@ -79,7 +79,7 @@ inline std::vector<HdrFormat> all_formats() {
   return out;
 }
 
-inline std::string format_name(HdrFormat f) { return std::string(hdr_format_info(f).name); }
+inline std::string format_name(HdrFormat f) { return std::string(to_string(f)); }
 
 // Values every codec must handle: signed zeros, NaNs with payloads, infinities, denormals,
 // huge and negative numbers, and each format's limits and ties.

@@ -36,6 +36,17 @@ TEST(Tonemap, OperatorsMatchTheirPublishedFormulas) {
   EXPECT_NEAR(g.y, g.z, 1e-3f);
 }
 
+TEST(Tonemap, OperatorNamesRoundTrip) {
+  EXPECT_EQ(to_string(ToneOperator::reinhard_white), "reinhard-white");
+  EXPECT_EQ(to_string(ToneOperator::aces_hill), "aces-hill");
+  for (int i = 0; i < kToneOperatorCount; ++i) {
+    const auto op = static_cast<ToneOperator>(i);
+    EXPECT_EQ(tone_operator_from_string(to_string(op)), op) << to_string(op);
+  }
+  EXPECT_FALSE(tone_operator_from_string("aces").has_value());
+  EXPECT_FALSE(tone_operator_from_string("Clamp").has_value());
+}
+
 TEST(Tonemap, AllOperatorsAreMonotonicInRangeAndSafeOnBadInput) {
   for (int i = 0; i < kToneOperatorCount; ++i) {
     TonemapSettings s;
@@ -78,7 +89,7 @@ TEST(Tonemap, InversesUndoTheOperators) {
     for (int k = 1; k < 100; ++k) {
       const float d = static_cast<float>(k) / 100;
       const Vec3 y = tonemap(tonemap_inverse(Vec3{d, d, d}, s), s);
-      if (s.op == ToneOperator::kClamp) continue;
+      if (s.op == ToneOperator::clamp) continue;
       ASSERT_NEAR(y.y, d, 1e-5f) << d;
     }
   }
@@ -114,7 +125,7 @@ TEST(Tonemap, Srgb8PipelineBatchedEqualsScalar) {
   refresh_cpu_features_for_testing();
   // Reinhard of exposure 1 on 1.0 is 0.5 -> sRGB code round(255 * V(0.5)) = 188.
   TonemapSettings reinhard_settings;
-  reinhard_settings.op = ToneOperator::kReinhard;
+  reinhard_settings.op = ToneOperator::reinhard;
   EXPECT_EQ(tonemap_to_srgb8(Vec3{1, 1, 1}, 1.0f, reinhard_settings) & 0xffu, 188u);
 }
 

@@ -174,5 +174,14 @@ TEST(EnvironmentImage, FacesAreConsecutiveBlocks) {
   EXPECT_EQ(EnvironmentImage{}.face_size(), 0);
 }
 
+TEST(EnvironmentIo, NamesForReports) {
+  EXPECT_STREQ(to_string(ImageFileFormat::openexr), "OpenEXR");
+  EXPECT_STREQ(to_string(ImageFileFormat::radiance_hdr), "Radiance HDR");
+  EXPECT_STREQ(to_string(SourceLayout::openexr_cube), "openexr_cube");
+  EXPECT_STREQ(to_string(SourceLayout::latlong), "latlong");
+  EXPECT_STREQ(to_string(EnvironmentLayout::cube), "cube");
+  EXPECT_STREQ(to_string(EnvironmentLayout::latlong), "latlong");
+}
+
 }  // namespace
 }  // namespace probekit::io

@@ -132,7 +132,7 @@ RadianceSh decode_compact32(const std::uint8_t* in) {
 
 }  // namespace
 
-const char* sh_encoding_name(ShEncoding e) {
+const char* to_string(ShEncoding e) {
   switch (e) {
     case ShEncoding::float32: return "float32";
     case ShEncoding::half: return "half";
@@ -141,9 +141,9 @@ const char* sh_encoding_name(ShEncoding e) {
   return "unknown";
 }
 
-std::optional<ShEncoding> sh_encoding_from_name(std::string_view name) {
+std::optional<ShEncoding> sh_encoding_from_string(std::string_view name) {
   for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
-    if (name == sh_encoding_name(e)) return e;
+    if (name == to_string(e)) return e;
   }
   return std::nullopt;
 }

@@ -78,7 +78,7 @@ TEST(ProbesFile, EveryEncodingRoundTripsWithinItsError) {
         const RadianceSh& b = back->volumes[v].probes[p];
         // The encodings' stated bounds (sh/storage.h): exact, 2^-11 relative, range/254 of c0.
         const float tol = enc == ShEncoding::float32 ? 0.0f : (enc == ShEncoding::half ? 1e-3f : 0.02f) * max_abs(a);
-        EXPECT_LE(max_abs_diff(a, b), tol) << sh_encoding_name(enc) << " volume " << v << " probe " << p;
+        EXPECT_LE(max_abs_diff(a, b), tol) << to_string(enc) << " volume " << v << " probe " << p;
       }
       // Everything but the probes is exact in every encoding.
       EXPECT_EQ(back->volumes[v].validity, w.volumes[v].validity);

@@ -44,7 +44,12 @@ TEST(ShStorage, SizesAndCodes) {
   EXPECT_EQ(sh_encoding_from_code(2), ShEncoding::compact32);
   EXPECT_FALSE(sh_encoding_from_code(3).has_value());
   EXPECT_FALSE(sh_encoding_from_code(0xffffffffu).has_value());
-  EXPECT_STREQ(sh_encoding_name(ShEncoding::compact32), "compact32");
+  EXPECT_STREQ(to_string(ShEncoding::compact32), "compact32");
+  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
+    EXPECT_EQ(sh_encoding_from_string(to_string(e)), e);
+  }
+  EXPECT_FALSE(sh_encoding_from_string("float").has_value());
+  EXPECT_FALSE(sh_encoding_from_string("").has_value());
 }
 
 TEST(ShStorage, Float32GoldenBytes) {

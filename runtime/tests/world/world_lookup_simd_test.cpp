@@ -124,7 +124,7 @@ TEST(WorldLookupSimd, FastAndPortablePathsAgreeInEveryEncoding) {
         const LightingSample b = portable.sample(p);
         // FMA against separate multiply and add: a few ulps of the largest term.
         ASSERT_LT(test::max_abs_diff(a.sh, b.sh), 2e-6f * std::max(1.0f, test::max_abs(b.sh)))
-            << sh_encoding_name(enc) << " point " << k;
+            << to_string(enc) << " point " << k;
         // The weights are computed without FMA on both paths: the same bits.
         ASSERT_EQ(a.environment, b.environment) << k;
         // Each lookup's fast paths give its general path's bits, and the in-place calls its sample().

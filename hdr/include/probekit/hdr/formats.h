@@ -17,25 +17,25 @@
 namespace probekit {
 
 enum class HdrFormat : int {
-  kSrgb8,       // hdr/srgb.h: RGBA8 sRGB, the LDR baseline
-  kRgbm,        // hdr/rgbm.h: RGBM, linear, range 6
-  kRgbmGamma,   // hdr/rgbm.h: RGBM of sqrt(colour), range 6 (36 linear)
-  kLogLuv,      // hdr/logluv.h: 16-bit log2 luminance + u'v', RGBA8
-  kWardLogLuv,  // hdr/ward_logluv.h: Ward's LogLuv32
-  kPs3Luv,      // hdr/ps3luv.h: sqrt luminance in 3.13 fixed point + u'v'
-  k7e3,         // hdr/7e3.h: Xbox 360 R10G10B10_7E3_A2
-  kR11G11B10F,  // hdr/r11g11b10f.h
-  kRgb9e5,      // hdr/rgb9e5.h: shared exponent
-  kRgba16F,     // core/half.h: RGBA16F (64 bits per pixel, the reference HDR target)
-  kRgbe,        // hdr/rgbe.h: Radiance RGBE
+  srgb8,         // hdr/srgb.h: RGBA8 sRGB, the LDR baseline
+  rgbm,          // hdr/rgbm.h: RGBM, linear, range 6
+  rgbm_gamma,    // hdr/rgbm.h: RGBM of sqrt(colour), range 6 (36 linear)
+  logluv,        // hdr/logluv.h: 16-bit log2 luminance + u'v', RGBA8
+  ward_logluv,   // hdr/ward_logluv.h: Ward's LogLuv32
+  ps3luv,        // hdr/ps3luv.h: sqrt luminance in 3.13 fixed point + u'v'
+  r10g10b10_7e3, // hdr/7e3.h: Xbox 360 R10G10B10_7E3_A2
+  r11g11b10f,    // hdr/r11g11b10f.h
+  rgb9e5,        // hdr/rgb9e5.h: shared exponent
+  rgba16f,       // core/half.h: RGBA16F (64 bits per pixel, the reference HDR target)
+  rgbe,          // hdr/rgbe.h: Radiance RGBE
 };
 inline constexpr int kHdrFormatCount = 11;
 
 // How well the hardware can alpha-blend into a target of this format.
 enum class Support : int {
-  kYes,      // native blending / filtering of the decoded values
-  kLimited,  // works approximately (see the notes)
-  kNo,       // the encoded values cannot be blended or filtered meaningfully
+  yes,      // native blending / filtering of the decoded values
+  limited,  // works approximately (see the notes)
+  no,       // the encoded values cannot be blended or filtered meaningfully
 };
 
 struct HdrFormatInfo {
@@ -61,8 +61,9 @@ struct HdrFormatInfo {
 // All formats, in HdrFormat order.
 std::span<const HdrFormatInfo> hdr_format_table();
 const HdrFormatInfo& hdr_format_info(HdrFormat format);
-// By name (case-sensitive, as in the table) or nullopt.
-std::optional<HdrFormat> find_hdr_format(std::string_view name);
+// The table's short name ("r11g11b10f"), and back (case-sensitive) or nullopt.
+std::string_view to_string(HdrFormat format);
+std::optional<HdrFormat> hdr_format_from_string(std::string_view name);
 std::string_view to_string(Support support);
 
 std::size_t words_per_pixel(HdrFormat format);

@@ -3,16 +3,16 @@
 //
 // Operators (x is one channel after exposure; all but Hill's fit work per channel, as games
 // apply them):
-//   kClamp         min(x, 1): no tone mapping, for comparison
-//   kReinhard      x / (1 + x)                                   (inverse y / (1 - y))
-//   kReinhardWhite x (1 + x / w^2) / (1 + x): reaches 1 at x = w (Reinhard et al. 2002, eq. 4)
-//   kHable         Hable's Uncharted 2 filmic curve, f(x) / f(W) with
+//   clamp          min(x, 1): no tone mapping, for comparison
+//   reinhard       x / (1 + x)                                   (inverse y / (1 - y))
+//   reinhard_white x (1 + x / w^2) / (1 + x): reaches 1 at x = w (Reinhard et al. 2002, eq. 4)
+//   hable          Hable's Uncharted 2 filmic curve, f(x) / f(W) with
 //                  f(x) = (x (A x + C B) + D E) / (x (A x + B) + D F) - E / F and his constants
 //                  A 0.15, B 0.50, C 0.10, D 0.20, E 0.02, F 0.30, W 11.2. His shader also
 //                  multiplied the input by an exposure bias of 2: pass it in the exposure.
-//   kAcesNarkowicz Krzysztof Narkowicz's ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)
+//   aces_narkowicz Krzysztof Narkowicz's ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)
 //                  (his post notes the curve expects the input pre-scaled by 0.6: exposure)
-//   kAcesHill      Stephen Hill's ACES fit (BakingLab ACES.hlsl): sRGB -> RRT_SAT input
+//   aces_hill      Stephen Hill's ACES fit (BakingLab ACES.hlsl): sRGB -> RRT_SAT input
 //                  matrix, the rational fit (v (v + 0.0245786) - 0.000090537) /
 //                  (v (0.983729 v + 0.4329510) + 0.238081), then the ODT_SAT -> sRGB output
 //                  matrix. Not per channel: the matrices mix channels (desaturating highlights).
@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string_view>
 
@@ -30,9 +31,12 @@
 
 namespace probekit {
 
-enum class ToneOperator : int { kClamp, kReinhard, kReinhardWhite, kHable, kAcesNarkowicz, kAcesHill };
+enum class ToneOperator : int { clamp, reinhard, reinhard_white, hable, aces_narkowicz, aces_hill };
 inline constexpr int kToneOperatorCount = 6;
+// "clamp", "reinhard", "reinhard-white", "hable", "aces-narkowicz", "aces-hill", and back
+// (nullopt for any other text).
 std::string_view to_string(ToneOperator op);
+std::optional<ToneOperator> tone_operator_from_string(std::string_view name);
 
 struct HableParams {
   float a = 0.15f, b = 0.50f, c = 0.10f, d = 0.20f, e = 0.02f, f = 0.30f;
@@ -40,8 +44,8 @@ struct HableParams {
 };
 
 struct TonemapSettings {
-  ToneOperator op = ToneOperator::kAcesHill;
-  float white = 4.0f;  // kReinhardWhite's white point (scene value that maps to 1), > 0
+  ToneOperator op = ToneOperator::aces_hill;
+  float white = 4.0f;  // reinhard_white's white point (scene value that maps to 1), > 0
   HableParams hable;
 };
 

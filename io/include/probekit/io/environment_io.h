@@ -45,9 +45,10 @@ struct EnvironmentFile {
 };
 
 // Short names for reports and JSON: "OpenEXR", "Radiance HDR"; "latlong", "openexr_latlong",
-// "openexr_cube", "cube_strip".
+// "openexr_cube", "cube_strip"; "latlong", "cube".
 const char* to_string(ImageFileFormat format);
 const char* to_string(SourceLayout layout);
+const char* to_string(EnvironmentLayout layout);
 
 // Decodes an environment image held in memory. name is used in error messages only.
 Result<EnvironmentFile> read_environment_from_memory(std::span<const std::uint8_t> bytes, const std::string& name,

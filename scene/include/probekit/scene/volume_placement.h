@@ -63,7 +63,7 @@ struct VolumePlacementSettings {
 Status validate_volume_placement_settings(const VolumePlacementSettings& settings);
 
 enum class PlacedVolumeKind { road, tunnel, overpass_line, paddock_sheet, garage_point };
-const char* placed_volume_kind_name(PlacedVolumeKind kind);  // "road", "tunnel", ...
+const char* to_string(PlacedVolumeKind kind);  // "road", "tunnel", ...
 
 struct VolumePlacement {
   std::vector<VolumeDescription> volumes;

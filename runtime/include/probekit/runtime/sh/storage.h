@@ -81,9 +81,9 @@ constexpr std::optional<ShEncoding> sh_encoding_from_code(std::uint32_t code) {
   }
 }
 // "float32", "half", "compact32".
-const char* sh_encoding_name(ShEncoding e);
-// The encoding sh_encoding_name gives `name`, or nullopt for any other text.
-std::optional<ShEncoding> sh_encoding_from_name(std::string_view name);
+const char* to_string(ShEncoding e);
+// The encoding to_string names `name`, or nullopt for any other text.
+std::optional<ShEncoding> sh_encoding_from_string(std::string_view name);
 
 // Writes sh_encoded_size(e) bytes to out.data(); out.size() must be at least that (asserted).
 void encode_sh(const RadianceSh& sh, ShEncoding e, std::span<std::uint8_t> out);
