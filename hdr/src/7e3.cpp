@@ -4,12 +4,11 @@
 #include "probekit/hdr/7e3.h"
 
 #include <bit>
-#include <cassert>
 #include <cmath>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "round.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 
@@ -48,28 +47,11 @@ Vec3 decode_7e3(std::uint32_t packed) {
 float decode_7e3_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 30) / 3.0f; }
 
 void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_7e3_avx2(rgb.data(), packed.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    packed[i] = encode_7e3(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
-  }
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_7e3_avx2), [](const Vec3& c) { return encode_7e3(c); });
 }
 
 void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_7e3_avx2(packed.data(), rgb.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode_7e3(packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_7e3_avx2), [](std::uint32_t p) { return decode_7e3(p); });
 }
 
 }  // namespace probekit

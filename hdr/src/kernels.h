@@ -2,9 +2,9 @@
 // the scalar references in hdr_*.cpp.
 //
 // Every kernel processes the largest multiple of 8 pixels (or values) not above count and
-// returns how many it did; the caller finishes the tail with the scalar reference. Call a kernel
-// only when cpu_features().avx2 (or .f16c for the half ones) is true. The results equal the
-// scalar reference bit for bit; runtime/tests/unit/hdr_batch_test.cpp checks it.
+// returns how many it did; codec_batch.h calls them and finishes the tail with the scalar
+// reference. Call a kernel only when cpu_features().avx2 (or .f16c for the half ones) is true.
+// The results equal the scalar reference bit for bit; hdr/tests check it.
 #pragma once
 
 #include <cstddef>

@@ -2,12 +2,11 @@
 // sqrt(Y) in 3.13 fixed point; chroma as LogLuv (hdr/src/luv.h).
 #include "probekit/hdr/ps3luv.h"
 
-#include <cassert>
 #include <cmath>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "luv.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -36,28 +35,13 @@ std::uint32_t encode_ps3luv(const Vec3& rgb) { return encode(detail::luv_constan
 Vec3 decode_ps3luv(std::uint32_t packed) { return decode(detail::luv_constants(), packed); }
 
 void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_ps3luv_avx2(rgb.data(), packed.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode(k, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ps3luv_avx2), [&](const Vec3& c) { return encode(k, c); });
 }
 
 void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_ps3luv_avx2(packed.data(), rgb.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode(k, packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_ps3luv_avx2), [&](std::uint32_t p) { return decode(k, p); });
 }
 
 }  // namespace probekit

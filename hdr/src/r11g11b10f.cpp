@@ -5,10 +5,9 @@
 #include "probekit/hdr/r11g11b10f.h"
 
 #include <bit>
-#include <cassert>
 
+#include "codec_batch.h"
 #include "kernels.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -66,28 +65,11 @@ Vec3 decode_r11g11b10f(std::uint32_t packed) {
 }
 
 void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_r11g11b10f_avx2(rgb.data(), packed.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    packed[i] = encode_r11g11b10f(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
-  }
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_r11g11b10f_avx2), [](const Vec3& c) { return encode_r11g11b10f(c); });
 }
 
 void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_r11g11b10f_avx2(packed.data(), rgb.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode_r11g11b10f(packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_r11g11b10f_avx2), [](std::uint32_t p) { return decode_r11g11b10f(p); });
 }
 
 }  // namespace probekit

@@ -4,12 +4,11 @@
 #include "probekit/hdr/rgbe.h"
 
 #include <bit>
-#include <cassert>
 #include <cmath>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "round.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -52,26 +51,11 @@ Vec3 decode_rgbe(std::uint32_t packed) {
 }
 
 void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_rgbe_avx2(rgb.data(), packed.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode_rgbe(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgbe_avx2), [](const Vec3& c) { return encode_rgbe(c); });
 }
 
 void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_rgbe_avx2(packed.data(), rgb.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode_rgbe(packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgbe_avx2), [](std::uint32_t p) { return decode_rgbe(p); });
 }
 
 }  // namespace probekit

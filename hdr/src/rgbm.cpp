@@ -6,9 +6,9 @@
 #include <cassert>
 #include <cmath>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "round.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -70,30 +70,19 @@ Vec3 decode(const RgbmConstants& k, bool gamma, std::uint32_t p) {
 }
 
 void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma) {
-  assert(rgb.size() == packed.size() * 3);
   const RgbmConstants k = constants(range, gamma);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_rgbm_avx2(rgb.data(), packed.data(), packed.size(), k, gamma);
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    packed[i] = encode(k, gamma, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
-  }
+  const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
+    return detail::encode_rgbm_avx2(in, out, count, k, gamma);
+  });
+  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode(k, gamma, c); });
 }
 
 void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma) {
-  assert(rgb.size() == packed.size() * 3);
   const RgbmConstants k = constants(range, gamma);
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_rgbm_avx2(packed.data(), rgb.data(), packed.size(), k, gamma);
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode(k, gamma, packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
+    return detail::decode_rgbm_avx2(in, out, count, k, gamma);
+  });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, gamma, p); });
 }
 
 }  // namespace

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <limits>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "round.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -108,31 +108,21 @@ Vec3 decode_srgb8(std::uint32_t packed) {
 float decode_srgb8_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 24) / 255.0f; }
 
 void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
   const SrgbTables& t = tables();
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) {
-    done = detail::encode_srgb8_avx2(rgb.data(), packed.data(), packed.size(), t.base.data(), t.threshold.data());
-  }
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    packed[i] = encode_pixel(t, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]}, 255u);
-  }
+  const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
+    return detail::encode_srgb8_avx2(in, out, count, t.base.data(), t.threshold.data());
+  });
+  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode_pixel(t, c, 255u); });
 }
 
 void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
   const auto& d = tables().decode;
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_srgb8_avx2(packed.data(), rgb.data(), packed.size(), d.data());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    rgb[3 * i] = d[packed[i] & 0xffu];
-    rgb[3 * i + 1] = d[(packed[i] >> 8) & 0xffu];
-    rgb[3 * i + 2] = d[(packed[i] >> 16) & 0xffu];
-  }
+  const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
+    return detail::decode_srgb8_avx2(in, out, count, d.data());
+  });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) {
+    return Vec3{d[p & 0xffu], d[(p >> 8) & 0xffu], d[(p >> 16) & 0xffu]};
+  });
 }
 
 }  // namespace probekit

@@ -5,13 +5,12 @@
 
 #include <array>
 #include <bit>
-#include <cassert>
 #include <cmath>
 
+#include "codec_batch.h"
 #include "kernels.h"
 #include "round.h"
 #include "luv.h"
-#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {
@@ -61,29 +60,17 @@ std::uint32_t encode_ward_logluv(const Vec3& rgb) { return encode(detail::luv_co
 Vec3 decode_ward_logluv(std::uint32_t packed) { return decode(detail::luv_constants(), exp2_table(), packed); }
 
 void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_ward_logluv_avx2(rgb.data(), packed.data(), packed.size());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode(k, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ward_logluv_avx2), [&](const Vec3& c) { return encode(k, c); });
 }
 
 void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   const auto& t = exp2_table();
-  std::size_t done = 0;
-#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_ward_logluv_avx2(packed.data(), rgb.data(), packed.size(), t.data());
-#endif
-  for (std::size_t i = done; i < packed.size(); ++i) {
-    const Vec3 c = decode(k, t, packed[i]);
-    rgb[3 * i] = c.x;
-    rgb[3 * i + 1] = c.y;
-    rgb[3 * i + 2] = c.z;
-  }
+  const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
+    return detail::decode_ward_logluv_avx2(in, out, count, t.data());
+  });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); });
 }
 
 }  // namespace probekit
