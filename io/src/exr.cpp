@@ -111,6 +111,86 @@ std::string check_header_against_limits(const detail::ExrHeaderScan& h, const Im
   return {};
 }
 
+// The colour channels a file offers: R, G, B (any of them), else Y, perhaps with chroma.
+struct ExrChannels {
+  const Imf::Channel* rgb[3] = {nullptr, nullptr, nullptr};
+  const Imf::Channel* luminance = nullptr;
+  bool use_luminance = false;
+  bool luminance_chroma = false;
+};
+
+constexpr const char* kRgbNames[3] = {"R", "G", "B"};
+
+ExrChannels find_channels(const Imf::ChannelList& channels) {
+  ExrChannels c;
+  for (int k = 0; k < 3; ++k) c.rgb[k] = channels.findChannel(kRgbNames[k]);
+  c.luminance = channels.findChannel("Y");
+  c.use_luminance = c.rgb[0] == nullptr && c.rgb[1] == nullptr && c.rgb[2] == nullptr;
+  c.luminance_chroma = c.use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
+  return c;
+}
+
+// The level count of a mip- or rip-mapped file follows from the data window and the rounding
+// mode; InputFile reads level 0 regardless. Computed only to report it.
+int level_count(const Imf::TileDescription& tiles, std::int64_t width, std::int64_t height) {
+  if (tiles.mode == Imf::ONE_LEVEL) return 1;
+  std::int64_t largest = tiles.mode == Imf::RIPMAP_LEVELS ? width : std::max(width, height);
+  int levels = 1;
+  while (largest > 1) {
+    largest = tiles.roundingMode == Imf::ROUND_UP ? (largest + 1) / 2 : largest / 2;
+    ++levels;
+  }
+  return levels;
+}
+
+// What the header says besides the channels.
+ExrInfo header_info(const Imf::Header& header, std::int64_t width, std::int64_t height) {
+  ExrInfo info;
+  info.width = static_cast<int>(width);
+  info.height = static_cast<int>(height);
+  info.tiled = header.hasTileDescription();
+  info.has_alpha = header.channels().findChannel("A") != nullptr;
+  if (Imf::hasEnvmap(header)) {
+    info.envmap = Imf::envmap(header) == Imf::ENVMAP_CUBE ? ExrEnvmap::cube : ExrEnvmap::latlong;
+  }
+  if (Imf::hasComments(header)) info.comments = Imf::comments(header);
+  if (info.tiled) info.level_count = level_count(header.tileDescription(), width, height);
+  return info;
+}
+
+// Slices reading the file's R, G, B (or Y into R) as float into image; records the channels
+// and pixel type in info.
+Status fill_frame_buffer(const std::string& name, const ExrChannels& ch, const Imath::Box2i& window, ImageRgb& image,
+                         ExrInfo& info, Imf::FrameBuffer& frame) {
+  float* const base = image.pixels.data();
+  const std::size_t x_stride = 3 * sizeof(float);
+  const std::size_t y_stride = x_stride * static_cast<std::size_t>(info.width);
+  if (ch.use_luminance) {
+    if (ch.luminance->xSampling != 1 || ch.luminance->ySampling != 1) {
+      return Error{name, "channels", "subsampled luminance/chroma images are not supported"};
+    }
+    info.channels = "Y";
+    info.pixel_type = to_pixel_type(ch.luminance->type);
+    frame.insert("Y", Imf::Slice::Make(Imf::FLOAT, base, window, x_stride, y_stride));
+    return Ok{};
+  }
+  bool first = true;
+  for (int c = 0; c < 3; ++c) {
+    if (ch.rgb[c] == nullptr) continue;  // a missing colour channel reads as 0 (the fill value)
+    if (ch.rgb[c]->xSampling != 1 || ch.rgb[c]->ySampling != 1) {
+      return Error{name, "channels", std::string("channel ") + kRgbNames[c] + " is subsampled, which is not supported"};
+    }
+    if (first) info.pixel_type = to_pixel_type(ch.rgb[c]->type);
+    if (!info.channels.empty()) info.channels += ",";
+    info.channels += kRgbNames[c];
+    first = false;
+  }
+  for (int c = 0; c < 3; ++c) {
+    frame.insert(kRgbNames[c], Imf::Slice::Make(Imf::FLOAT, base + c, window, x_stride, y_stride));
+  }
+  return Ok{};
+}
+
 Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& name, const ImageLimits& limits) {
   const detail::ExrHeaderScanResult scan = detail::scan_exr_header(bytes);
   if (!scan.ok) return Error{name, "", scan.problem};
@@ -130,78 +210,25 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     return Error{name, "header", "inconsistent data window"};
   }
 
-  const Imf::ChannelList& channels = header.channels();
-  const char* const rgb_names[3] = {"R", "G", "B"};
-  const Imf::Channel* rgb[3] = {channels.findChannel("R"), channels.findChannel("G"), channels.findChannel("B")};
-  const Imf::Channel* luminance = channels.findChannel("Y");
-  const bool use_luminance = rgb[0] == nullptr && rgb[1] == nullptr && rgb[2] == nullptr;
-  if (use_luminance && luminance == nullptr) {
+  const ExrChannels ch = find_channels(header.channels());
+  if (ch.use_luminance && ch.luminance == nullptr) {
     return Error{name, "channels", "no R, G, B or Y channel (only layered or other channels are present)"};
   }
-  const bool luminance_chroma =
-      use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
-
   ExrImage out;
   ExrInfo& info = out.info;
-  info.width = static_cast<int>(width);
-  info.height = static_cast<int>(height);
-  info.tiled = header.hasTileDescription();
-  info.has_alpha = channels.findChannel("A") != nullptr;
-  if (Imf::hasEnvmap(header)) {
-    info.envmap = Imf::envmap(header) == Imf::ENVMAP_CUBE ? ExrEnvmap::cube : ExrEnvmap::latlong;
-  }
-  if (Imf::hasComments(header)) info.comments = Imf::comments(header);
-  if (info.tiled) {
-    // The level count of a mip-mapped file follows from the data window and the rounding mode;
-    // InputFile reads level 0 regardless. Computed here only to report it.
-    const Imf::TileDescription tiles = header.tileDescription();
-    if (tiles.mode != Imf::ONE_LEVEL) {
-      std::int64_t largest = tiles.mode == Imf::RIPMAP_LEVELS ? width : std::max(width, height);
-      int levels = 1;
-      while (largest > 1) {
-        largest = tiles.roundingMode == Imf::ROUND_UP ? (largest + 1) / 2 : largest / 2;
-        ++levels;
-      }
-      info.level_count = levels;
-    }
-  }
+  info = header_info(header, width, height);
 
-  if (luminance_chroma) {
+  if (ch.luminance_chroma) {
     info.channels = "Y,RY,BY";
-    info.pixel_type = to_pixel_type(luminance->type);
+    info.pixel_type = to_pixel_type(ch.luminance->type);
     read_luminance_chroma(bytes, name, info, out.image);
     if (info.level_count > 1) check_every_tile_present(bytes, name);
     return out;
   }
 
   out.image = ImageRgb(info.width, info.height);
-  float* const base = out.image.pixels.data();
-  const std::size_t x_stride = 3 * sizeof(float);
-  const std::size_t y_stride = x_stride * static_cast<std::size_t>(info.width);
   Imf::FrameBuffer frame;
-  if (use_luminance) {
-    if (luminance->xSampling != 1 || luminance->ySampling != 1) {
-      return Error{name, "channels", "subsampled luminance/chroma images are not supported"};
-    }
-    info.channels = "Y";
-    info.pixel_type = to_pixel_type(luminance->type);
-    frame.insert("Y", Imf::Slice::Make(Imf::FLOAT, base, window, x_stride, y_stride));
-  } else {
-    bool first = true;
-    for (int c = 0; c < 3; ++c) {
-      if (rgb[c] == nullptr) continue;  // a missing colour channel reads as 0 (the fill value)
-      if (rgb[c]->xSampling != 1 || rgb[c]->ySampling != 1) {
-        return Error{name, "channels", std::string("channel ") + rgb_names[c] + " is subsampled, which is not supported"};
-      }
-      if (first) info.pixel_type = to_pixel_type(rgb[c]->type);
-      if (!info.channels.empty()) info.channels += ",";
-      info.channels += rgb_names[c];
-      first = false;
-    }
-    for (int c = 0; c < 3; ++c) {
-      frame.insert(rgb_names[c], Imf::Slice::Make(Imf::FLOAT, base + c, window, x_stride, y_stride));
-    }
-  }
+  if (Status s = fill_frame_buffer(name, ch, window, out.image, info, frame); !s) return s.error();
   // A truncated file can still have a readable header and offset table; OpenEXR knows from the
   // offsets whether every chunk lies inside the data.
   if (!file.isComplete()) return Error{name, "pixels", "incomplete OpenEXR file (pixel data missing: truncated?)"};
@@ -210,7 +237,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
 
   if (info.level_count > 1) check_every_tile_present(bytes, name);
 
-  if (use_luminance) {
+  if (ch.use_luminance) {
     for (std::size_t i = 0; i < out.image.pixels.size(); i += 3) {
       out.image.pixels[i + 1] = out.image.pixels[i];
       out.image.pixels[i + 2] = out.image.pixels[i];

@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "probekit/io/exr.h"
 #include "probekit/io/hdr.h"
@@ -356,215 +357,277 @@ const char* kColours[] = {"#1f77b4", "#aec7e8", "#d62728", "#ff9896", "#2ca02c",
 // Dark to light along the sweep (a sequential palette).
 const char* kSweepColours[] = {"#08306b", "#2171b5", "#6baed6", "#a1d99b", "#fd8d3c", "#d94801", "#7f2704"};
 
-}  // namespace
+// Per image, per format: the pre-exposed stats and the clamped picture's file, for the page.
+struct PictureRow {
+  std::string file;
+  HdrFormatErrors errors;
+};
 
-Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
-  const auto progress = [&](const std::string& line) {
-    if (options.progress) options.progress(line);
-  };
-  if (options.images.empty()) return Error{"", "", "no input images"};
-  std::error_code ec;
-  fs::create_directories(options.output_dir, ec);
-  if (ec || !fs::is_directory(options.output_dir)) {
-    return Error{options.output_dir.string(), "", "cannot create the output folder: " + ec.message()};
-  }
+// A ramp's strip pictures, for the page.
+struct RampPictures {
+  std::string reference;
+  std::vector<std::string> raw, pre;
+  std::string combined_raw, combined_pre;
+};
 
+// Sums of one format over every image, turned into the summary's means at the end.
+struct FormatSums {
+  double relative_raw = 0, code_raw = 0, relative_pre = 0, code_pre = 0;
+};
+
+// What the phases of write_hdr_report share: the summary they fill, the files they write and
+// what the page needs besides the summary.
+struct ReportState {
+  const HdrReportOptions& options;
+  std::span<const HdrFormatInfo> table;
   HdrReportSummary summary;
-  Writer out{options.output_dir, &summary.files};
-  summary.files.push_back("index.html");  // written last, listed first
-  const auto table = hdr_format_table();
-  const TonemapSettings& tm = options.tonemap;
-  summary.formats.resize(table.size());
-  std::vector<double> sum_rel_raw(table.size()), sum_code_raw(table.size()), sum_rel_pre(table.size()),
-      sum_code_pre(table.size());
-  for (std::size_t f = 0; f < table.size(); ++f) {
-    summary.formats[f].format = table[f].format;
-    summary.formats[f].sweep_mean_code.assign(options.sweep_exposures.size(), 0.0);
-  }
+  Writer out;
+  std::vector<FormatSums> sums;
   std::size_t sweep_pixels = 0;
-
-  // Per image, per format: the pre-exposed stats and the clamped picture's file, for the page.
-  struct PictureRow {
-    std::string file;
-    HdrFormatErrors errors;
-  };
-  std::vector<std::vector<PictureRow>> pictures;
-  std::vector<std::string> thumbnails;
-  fs::path gray_ramp_path = options.gray_ramp;
-  std::map<std::string, int> stems;
-
-  for (std::size_t index = 0; index < options.images.size(); ++index) {
-    const fs::path& path = options.images[index];
-    progress("image " + std::to_string(index + 1) + "/" + std::to_string(options.images.size()) + ": " + path.string());
-    auto read = read_image(path);
-    if (!read) return read.error();
-    const ImageRgb& image = *read;
-    if (gray_ramp_path.empty() && path.filename() == "GrayRampsHorizontal.exr") gray_ramp_path = path;
-
-    std::string stem = safe_stem(path);
-    if (const int seen = stems[stem]++; seen > 0) stem += "_" + std::to_string(seen + 1);
-
-    HdrReportImage info;
-    info.path = path.string();
-    info.width = image.width;
-    info.height = image.height;
-    const ImageValueStats stats = image_value_stats(image);
-    info.nan_values = stats.nan_count;
-    info.inf_values = stats.inf_count;
-    info.negative_values = stats.negative_count;
-    info.max_value = stats.max_finite;
-    const LogAverage avg = log_average(image.pixels, kAverageDelta);
-    info.nonfinite_pixels = avg.nonfinite_pixels;
-    info.log_average = avg.luminance > 0 ? avg.luminance : 1.0f;
-    summary.images.push_back(info);
-    if (info.nonfinite_pixels > 0) {
-      progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" + std::to_string(info.nan_values) +
-               " NaN, " + std::to_string(info.inf_values) + " Inf channel values): skipped in the statistics");
-    }
-
-    const float average = info.log_average;
-    const float exposure = options.display_key / average;
-    const float floor = average * kFloorBelowAverage;
-    const std::vector<float> scene = sanitized(image.pixels);
-    const std::vector<std::uint32_t> ref_codes = display(scene, exposure, tm);
-
-    // Thumbnail.
-    const int thumb_factor = std::max(1, (image.width + options.thumbnail_width - 1) / std::max(options.thumbnail_width, 1));
-    int tw = 0, th = 0;
-    const std::vector<float> thumb = downscale(scene, image.width, image.height, thumb_factor, tw, th);
-    const std::string thumb_name = "input_" + stem + ".png";
-    if (Status s = out.png(thumb_name, to_image8(display(thumb, exposure, tm), tw, th)); !s) return s.error();
-    thumbnails.push_back(thumb_name);
-
-    const int pic_factor = std::max(1, (image.width + options.picture_width - 1) / std::max(options.picture_width, 1));
-    pictures.emplace_back();
-    for (std::size_t f = 0; f < table.size(); ++f) {
-      const HdrFormatInfo& fi = table[f];
-      const float pre = pre_exposure_for(average, target_settings(options, fi));
-      for (int mode = 0; mode < 2; ++mode) {
-        const float p = mode == 0 ? 1.0f : pre;
-        const std::vector<float> decoded = round_trip(fi.format, image.pixels, p);
-        const std::vector<std::uint32_t> codes = display(decoded, exposure, tm);
-        std::vector<std::uint8_t> flags(mode == 1 ? scene.size() / 3 : 0);
-        const ImageFormatStats st = measure(fi, image.pixels, decoded, ref_codes, codes, p, floor, mode == 1 ? &flags : nullptr);
-        if (mode == 0) {
-          accumulate(summary.formats[f].raw, sum_rel_raw[f], sum_code_raw[f], st.errors, st.sum_relative, st.sum_code);
-        } else {
-          accumulate(summary.formats[f].pre_exposed, sum_rel_pre[f], sum_code_pre[f], st.errors, st.sum_relative, st.sum_code);
-          const std::string name = "clamped_" + stem + "_" + format_file_name(fi.format) + ".png";
-          const ImageRgb8 pic = clamped_picture(decoded, ref_codes, flags, image.width, image.height, pic_factor, exposure, tm);
-          if (Status s = out.png(name, pic); !s) return s.error();
-          pictures.back().push_back({name, st.errors});
-        }
-      }
-    }
-
-    // Pre-exposure sweep, on a copy at most 256 pixels wide.
-    if (!options.sweep_exposures.empty()) {
-      const int factor = std::max(1, (image.width + 255) / 256);
-      int sw = 0, sh = 0;
-      const std::vector<float> small = downscale(scene, image.width, image.height, factor, sw, sh);
-      const std::vector<std::uint32_t> small_ref = display(small, exposure, tm);
-      std::size_t pixels = 0;
-      for (std::size_t f = 0; f < table.size(); ++f) {
-        for (std::size_t k = 0; k < options.sweep_exposures.size(); ++k) {
-          PreExposureSettings settings = options.pre_exposure;
-          settings.expected_exposure = options.sweep_exposures[k];
-          const std::vector<float> decoded = round_trip(table[f].format, small, pre_exposure_for(average, settings));
-          pixels = 0;
-          summary.formats[f].sweep_mean_code[k] += code_error_sum(small, small_ref, display(decoded, exposure, tm), pixels);
-        }
-      }
-      sweep_pixels += pixels;
-    }
-  }
-  for (std::size_t f = 0; f < table.size(); ++f) {
-    HdrReportFormat& r = summary.formats[f];
-    r.raw.mean_relative = r.raw.values ? sum_rel_raw[f] / static_cast<double>(r.raw.values) : 0;
-    r.raw.mean_code = r.raw.pixels ? sum_code_raw[f] / static_cast<double>(r.raw.pixels) : 0;
-    r.pre_exposed.mean_relative = r.pre_exposed.values ? sum_rel_pre[f] / static_cast<double>(r.pre_exposed.values) : 0;
-    r.pre_exposed.mean_code = r.pre_exposed.pixels ? sum_code_pre[f] / static_cast<double>(r.pre_exposed.pixels) : 0;
-    for (double& v : r.sweep_mean_code) v = sweep_pixels ? v / static_cast<double>(sweep_pixels) : 0;
-  }
-
-  // Banding study.
+  std::vector<std::vector<PictureRow>> pictures;  // per image, per format
+  std::vector<std::string> thumbnails;            // per image
   std::vector<Ramp> ramps;
-  ramps.push_back(smooth_ramp());
-  if (!gray_ramp_path.empty()) {
-    progress("banding: " + gray_ramp_path.string());
-    auto read = read_image(gray_ramp_path);
-    if (!read) return read.error();
-    Ramp r{gray_ramp_path.filename().string(), safe_stem(gray_ramp_path), read->width, read->height,
-           sanitized(read->pixels), std::min(read->height - 1, 25)};
-    ramps.push_back(std::move(r));
-  }
-  struct RampPictures {
-    std::string reference;
-    std::vector<std::string> raw, pre;
-    std::string combined_raw, combined_pre;
-  };
-  std::vector<RampPictures> ramp_pictures;
-  for (const Ramp& ramp : ramps) {
-    progress("banding: " + ramp.name);
-    const float average = log_average(ramp.rgb, kAverageDelta).luminance;
-    const float exposure = options.display_key / average;
-    const std::vector<std::uint32_t> ref = display(ramp.rgb, exposure, tm);
-    summary.banding_reference.push_back(banding(ramp.name, ref, ramp.width, ramp.height));
-    RampPictures pics;
-    pics.reference = "banding_" + ramp.stem + "_reference.png";
-    const ImageRgb8 ref_strip = strip(ref, ramp.width, ramp.crop_row);
-    if (Status s = out.png(pics.reference, ref_strip); !s) return s.error();
-    std::vector<ImageRgb8> all_raw{ref_strip}, all_pre{ref_strip};
-    for (std::size_t f = 0; f < table.size(); ++f) {
-      const float pre = pre_exposure_for(average, target_settings(options, table[f]));
-      for (int mode = 0; mode < 2; ++mode) {
-        const std::vector<float> decoded = round_trip(table[f].format, ramp.rgb, mode == 0 ? 1.0f : pre);
-        const std::vector<std::uint32_t> codes = display(decoded, exposure, tm);
-        (mode == 0 ? summary.formats[f].banding_raw : summary.formats[f].banding_pre_exposed)
-            .push_back(banding(ramp.name, codes, ramp.width, ramp.height));
-        const std::string name = "banding_" + ramp.stem + "_" + format_file_name(table[f].format) + (mode == 0 ? "_raw" : "_pre") + ".png";
-        const ImageRgb8 s8 = strip(codes, ramp.width, ramp.crop_row);
-        if (Status s = out.png(name, s8); !s) return s.error();
-        (mode == 0 ? pics.raw : pics.pre).push_back(name);
-        (mode == 0 ? all_raw : all_pre).push_back(s8);
-      }
-    }
-    pics.combined_raw = "banding_" + ramp.stem + "_all_raw.png";
-    pics.combined_pre = "banding_" + ramp.stem + "_all_pre.png";
-    if (Status s = out.png(pics.combined_raw, stack(all_raw)); !s) return s.error();
-    if (Status s = out.png(pics.combined_pre, stack(all_pre)); !s) return s.error();
-    ramp_pictures.push_back(pics);
-  }
+  std::vector<RampPictures> ramp_pictures;        // per ramp
 
-  // Charts.
-  progress("charts and page");
+  void progress(const std::string& line) const {
+    if (options.progress) options.progress(line);
+  }
+};
+
+Status create_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) return Error{dir.string(), "", "cannot create the output folder: " + ec.message()};
+  return Ok{};
+}
+
+HdrReportImage describe_image(const fs::path& path, const ImageRgb& image) {
+  HdrReportImage info;
+  info.path = path.string();
+  info.width = image.width;
+  info.height = image.height;
+  const ImageValueStats stats = image_value_stats(image);
+  info.nan_values = stats.nan_count;
+  info.inf_values = stats.inf_count;
+  info.negative_values = stats.negative_count;
+  info.max_value = stats.max_finite;
+  const LogAverage avg = log_average(image.pixels, kAverageDelta);
+  info.nonfinite_pixels = avg.nonfinite_pixels;
+  info.log_average = avg.luminance > 0 ? avg.luminance : 1.0f;
+  return info;
+}
+
+// One image under its display pipeline: the input, its NaN-free copy and the reference codes.
+struct DisplayedImage {
+  const ImageRgb& image;
+  std::string stem;
+  float average = 0;
+  float exposure = 0;
+  std::vector<float> scene;
+  std::vector<std::uint32_t> ref_codes;
+};
+
+Status write_thumbnail(ReportState& st, const DisplayedImage& d) {
+  const int width = st.options.thumbnail_width;
+  const int factor = std::max(1, (d.image.width + width - 1) / std::max(width, 1));
+  int tw = 0, th = 0;
+  const std::vector<float> thumb = downscale(d.scene, d.image.width, d.image.height, factor, tw, th);
+  const std::string name = "input_" + d.stem + ".png";
+  if (Status s = st.out.png(name, to_image8(display(thumb, d.exposure, st.options.tonemap), tw, th)); !s) return s;
+  st.thumbnails.push_back(name);
+  return Ok{};
+}
+
+// Every format, stored as is (mode 0) and pre-exposed (mode 1), with the pre-exposed clamped
+// pictures.
+Status measure_formats(ReportState& st, const DisplayedImage& d) {
+  const TonemapSettings& tm = st.options.tonemap;
+  const ImageRgb& image = d.image;
+  const float floor = d.average * kFloorBelowAverage;
+  const int pic_factor = std::max(1, (image.width + st.options.picture_width - 1) / std::max(st.options.picture_width, 1));
+  st.pictures.emplace_back();
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    const HdrFormatInfo& fi = st.table[f];
+    const float pre = pre_exposure_for(d.average, target_settings(st.options, fi));
+    HdrReportFormat& r = st.summary.formats[f];
+    FormatSums& sums = st.sums[f];
+    for (int mode = 0; mode < 2; ++mode) {
+      const float p = mode == 0 ? 1.0f : pre;
+      const std::vector<float> decoded = round_trip(fi.format, image.pixels, p);
+      const std::vector<std::uint32_t> codes = display(decoded, d.exposure, tm);
+      std::vector<std::uint8_t> flags(mode == 1 ? d.scene.size() / 3 : 0);
+      const ImageFormatStats s = measure(fi, image.pixels, decoded, d.ref_codes, codes, p, floor, mode == 1 ? &flags : nullptr);
+      if (mode == 0) {
+        accumulate(r.raw, sums.relative_raw, sums.code_raw, s.errors, s.sum_relative, s.sum_code);
+        continue;
+      }
+      accumulate(r.pre_exposed, sums.relative_pre, sums.code_pre, s.errors, s.sum_relative, s.sum_code);
+      const std::string name = "clamped_" + d.stem + "_" + format_file_name(fi.format) + ".png";
+      const ImageRgb8 pic = clamped_picture(decoded, d.ref_codes, flags, image.width, image.height, pic_factor, d.exposure, tm);
+      if (Status written = st.out.png(name, pic); !written) return written;
+      st.pictures.back().push_back({name, s.errors});
+    }
+  }
+  return Ok{};
+}
+
+// The pre-exposure sweep, on a copy at most 256 pixels wide.
+void sweep_pre_exposure(ReportState& st, const DisplayedImage& d) {
+  const HdrReportOptions& options = st.options;
+  if (options.sweep_exposures.empty()) return;
+  const int factor = std::max(1, (d.image.width + 255) / 256);
+  int sw = 0, sh = 0;
+  const std::vector<float> small = downscale(d.scene, d.image.width, d.image.height, factor, sw, sh);
+  const std::vector<std::uint32_t> small_ref = display(small, d.exposure, options.tonemap);
+  std::size_t pixels = 0;
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    for (std::size_t k = 0; k < options.sweep_exposures.size(); ++k) {
+      PreExposureSettings settings = options.pre_exposure;
+      settings.expected_exposure = options.sweep_exposures[k];
+      const std::vector<float> decoded = round_trip(st.table[f].format, small, pre_exposure_for(d.average, settings));
+      pixels = 0;
+      st.summary.formats[f].sweep_mean_code[k] +=
+          code_error_sum(small, small_ref, display(decoded, d.exposure, options.tonemap), pixels);
+    }
+  }
+  st.sweep_pixels += pixels;
+}
+
+// Reads one input, records it in the summary and measures every format on it.
+Status measure_image(ReportState& st, std::size_t index, std::map<std::string, int>& stems, fs::path& gray_ramp_path) {
+  const fs::path& path = st.options.images[index];
+  st.progress("image " + std::to_string(index + 1) + "/" + std::to_string(st.options.images.size()) + ": " + path.string());
+  auto read = read_image(path);
+  if (!read) return read.error();
+  const ImageRgb& image = *read;
+  if (gray_ramp_path.empty() && path.filename() == "GrayRampsHorizontal.exr") gray_ramp_path = path;
+
+  std::string stem = safe_stem(path);
+  if (const int seen = stems[stem]++; seen > 0) stem += "_" + std::to_string(seen + 1);
+
+  const HdrReportImage info = describe_image(path, image);
+  st.summary.images.push_back(info);
+  if (info.nonfinite_pixels > 0) {
+    st.progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" + std::to_string(info.nan_values) +
+                " NaN, " + std::to_string(info.inf_values) + " Inf channel values): skipped in the statistics");
+  }
+  DisplayedImage d{image, stem, info.log_average, st.options.display_key / info.log_average, sanitized(image.pixels), {}};
+  d.ref_codes = display(d.scene, d.exposure, st.options.tonemap);
+  if (Status s = write_thumbnail(st, d); !s) return s;
+  if (Status s = measure_formats(st, d); !s) return s;
+  sweep_pre_exposure(st, d);
+  return Ok{};
+}
+
+void finish_means(ReportState& st) {
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    HdrReportFormat& r = st.summary.formats[f];
+    const FormatSums& s = st.sums[f];
+    r.raw.mean_relative = r.raw.values ? s.relative_raw / static_cast<double>(r.raw.values) : 0;
+    r.raw.mean_code = r.raw.pixels ? s.code_raw / static_cast<double>(r.raw.pixels) : 0;
+    r.pre_exposed.mean_relative = r.pre_exposed.values ? s.relative_pre / static_cast<double>(r.pre_exposed.values) : 0;
+    r.pre_exposed.mean_code = r.pre_exposed.pixels ? s.code_pre / static_cast<double>(r.pre_exposed.pixels) : 0;
+    for (double& v : r.sweep_mean_code) v = st.sweep_pixels ? v / static_cast<double>(st.sweep_pixels) : 0;
+  }
+}
+
+// The smooth ramp, and the gray-ramp image when there is one.
+Status load_ramps(ReportState& st, const fs::path& gray_ramp_path) {
+  st.ramps.push_back(smooth_ramp());
+  if (gray_ramp_path.empty()) return Ok{};
+  st.progress("banding: " + gray_ramp_path.string());
+  auto read = read_image(gray_ramp_path);
+  if (!read) return read.error();
+  Ramp r{gray_ramp_path.filename().string(), safe_stem(gray_ramp_path), read->width, read->height,
+         sanitized(read->pixels), std::min(read->height - 1, 25)};
+  st.ramps.push_back(std::move(r));
+  return Ok{};
+}
+
+// The banding of one ramp through every format, with its strips.
+Status study_banding(ReportState& st, const Ramp& ramp) {
+  const TonemapSettings& tm = st.options.tonemap;
+  st.progress("banding: " + ramp.name);
+  const float average = log_average(ramp.rgb, kAverageDelta).luminance;
+  const float exposure = st.options.display_key / average;
+  const std::vector<std::uint32_t> ref = display(ramp.rgb, exposure, tm);
+  st.summary.banding_reference.push_back(banding(ramp.name, ref, ramp.width, ramp.height));
+  RampPictures pics;
+  pics.reference = "banding_" + ramp.stem + "_reference.png";
+  const ImageRgb8 ref_strip = strip(ref, ramp.width, ramp.crop_row);
+  if (Status s = st.out.png(pics.reference, ref_strip); !s) return s;
+  std::vector<ImageRgb8> all_raw{ref_strip}, all_pre{ref_strip};
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    const float pre = pre_exposure_for(average, target_settings(st.options, st.table[f]));
+    for (int mode = 0; mode < 2; ++mode) {
+      const std::vector<float> decoded = round_trip(st.table[f].format, ramp.rgb, mode == 0 ? 1.0f : pre);
+      const std::vector<std::uint32_t> codes = display(decoded, exposure, tm);
+      (mode == 0 ? st.summary.formats[f].banding_raw : st.summary.formats[f].banding_pre_exposed)
+          .push_back(banding(ramp.name, codes, ramp.width, ramp.height));
+      const std::string name =
+          "banding_" + ramp.stem + "_" + format_file_name(st.table[f].format) + (mode == 0 ? "_raw" : "_pre") + ".png";
+      const ImageRgb8 s8 = strip(codes, ramp.width, ramp.crop_row);
+      if (Status s = st.out.png(name, s8); !s) return s;
+      (mode == 0 ? pics.raw : pics.pre).push_back(name);
+      (mode == 0 ? all_raw : all_pre).push_back(s8);
+    }
+  }
+  pics.combined_raw = "banding_" + ramp.stem + "_all_raw.png";
+  pics.combined_pre = "banding_" + ramp.stem + "_all_pre.png";
+  if (Status s = st.out.png(pics.combined_raw, stack(all_raw)); !s) return s;
+  if (Status s = st.out.png(pics.combined_pre, stack(all_pre)); !s) return s;
+  st.ramp_pictures.push_back(pics);
+  return Ok{};
+}
+
+std::vector<std::string> format_titles(std::span<const HdrFormatInfo> table) {
   std::vector<std::string> names;
   for (const HdrFormatInfo& fi : table) names.emplace_back(fi.title);
-  const auto series = [&](const std::string& name, int colour, auto value) {
-    BarSeries s{name, kColours[colour], {}};
-    for (const HdrReportFormat& r : summary.formats) s.values.push_back(value(r));
-    return s;
-  };
+  return names;
+}
+
+// One bar per format: value(summary entry).
+template <class Value>
+BarSeries format_series(const HdrReportSummary& summary, const std::string& name, int colour, Value value) {
+  BarSeries s{name, kColours[colour], {}};
+  for (const HdrReportFormat& r : summary.formats) s.values.push_back(value(r));
+  return s;
+}
+
+BarChart relative_error_chart(const ReportState& st) {
+  const HdrReportSummary& s = st.summary;
   BarChart rel;
   rel.title = "Linear relative error per format (all images)";
   rel.y_label = "relative error";
-  rel.categories = names;
+  rel.categories = format_titles(st.table);
   rel.log_scale = true;
-  rel.series = {series("mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_relative; }),
-                series("max, pre-exposed", 1, [](const HdrReportFormat& r) { return r.pre_exposed.max_relative; }),
-                series("mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_relative; }),
-                series("max, stored as is", 3, [](const HdrReportFormat& r) { return r.raw.max_relative; })};
+  rel.series = {format_series(s, "mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_relative; }),
+                format_series(s, "max, pre-exposed", 1, [](const HdrReportFormat& r) { return r.pre_exposed.max_relative; }),
+                format_series(s, "mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_relative; }),
+                format_series(s, "max, stored as is", 3, [](const HdrReportFormat& r) { return r.raw.max_relative; })};
   rel.note = "Channel values above 2^-12 x the image's log-average luminance; NaN/Inf inputs skipped. Log scale.";
+  return rel;
+}
+
+BarChart display_error_chart(const ReportState& st) {
+  const HdrReportSummary& s = st.summary;
   BarChart disp;
-  disp.title = "Error after exposure, tone mapping (" + std::string(to_string(tm.op)) + ") and 8-bit sRGB";
+  disp.title = "Error after exposure, tone mapping (" + std::string(to_string(st.options.tonemap.op)) + ") and 8-bit sRGB";
   disp.y_label = "sRGB code values";
-  disp.categories = names;
+  disp.categories = format_titles(st.table);
   disp.log_scale = true;
-  disp.series = {series("mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_code; }),
-                 series("max, pre-exposed", 1, [](const HdrReportFormat& r) { return static_cast<double>(r.pre_exposed.max_code); }),
-                 series("mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_code; }),
-                 series("max, stored as is", 3, [](const HdrReportFormat& r) { return static_cast<double>(r.raw.max_code); })};
+  disp.series = {
+      format_series(s, "mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_code; }),
+      format_series(s, "max, pre-exposed", 1, [](const HdrReportFormat& r) { return static_cast<double>(r.pre_exposed.max_code); }),
+      format_series(s, "mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_code; }),
+      format_series(s, "max, stored as is", 3, [](const HdrReportFormat& r) { return static_cast<double>(r.raw.max_code); })};
   disp.note = "Per pixel: the largest |code difference| of R, G, B against the same pipeline without a codec. Log scale.";
+  return disp;
+}
+
+// The banding levels and steps charts: per ramp, one series stored as is and one pre-exposed.
+std::pair<BarChart, BarChart> banding_charts(const ReportState& st) {
+  const std::vector<std::string> names = format_titles(st.table);
   BarChart levels;
   levels.title = "Banding: distinct 8-bit levels per ramp row (more is smoother)";
   levels.y_label = "distinct green levels";
@@ -573,66 +636,91 @@ Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
   BarChart steps = levels;
   steps.title = "Banding: largest step between neighbouring pixels (smaller is smoother)";
   steps.y_label = "sRGB code values";
-  for (std::size_t r = 0; r < ramps.size(); ++r) {
+  for (std::size_t r = 0; r < st.ramps.size(); ++r) {
     for (int mode = 0; mode < 2; ++mode) {
-      BarSeries lv{ramps[r].stem + (mode == 0 ? ", stored as is" : ", pre-exposed"), kColours[(2 * r + (mode == 0 ? 1u : 0u)) % 6], {}};
-      BarSeries st = lv;
-      lv.values.push_back(summary.banding_reference[r].mean_levels);
-      st.values.push_back(summary.banding_reference[r].max_step);
-      for (const HdrReportFormat& fr : summary.formats) {
+      BarSeries lv{st.ramps[r].stem + (mode == 0 ? ", stored as is" : ", pre-exposed"), kColours[(2 * r + (mode == 0 ? 1u : 0u)) % 6], {}};
+      BarSeries sp = lv;
+      lv.values.push_back(st.summary.banding_reference[r].mean_levels);
+      sp.values.push_back(st.summary.banding_reference[r].max_step);
+      for (const HdrReportFormat& fr : st.summary.formats) {
         const HdrBandingResult& b = (mode == 0 ? fr.banding_raw : fr.banding_pre_exposed)[r];
         lv.values.push_back(b.mean_levels);
-        st.values.push_back(b.max_step);
+        sp.values.push_back(b.max_step);
       }
       levels.series.push_back(lv);
-      steps.series.push_back(st);
+      steps.series.push_back(sp);
     }
   }
+  levels.note = "Green channel after auto-exposure and tone mapping; mean over the ramp's rows.";
+  steps.note = "Largest |difference| of green codes between horizontal neighbours, any row.";
+  return {levels, steps};
+}
+
+BarChart sweep_chart(const ReportState& st) {
   BarChart sweep;
   sweep.title = "Mean display error against the pre-exposure target (where the average is stored)";
   sweep.y_label = "mean sRGB code error";
-  sweep.categories = names;
+  sweep.categories = format_titles(st.table);
   sweep.log_scale = true;
-  for (std::size_t k = 0; k < options.sweep_exposures.size(); ++k) {
-    BarSeries sk{"average at " + ratio(options.sweep_exposures[k]), kSweepColours[k % 7], {}};
-    for (const HdrReportFormat& r : summary.formats) sk.values.push_back(r.sweep_mean_code[k]);
+  for (std::size_t k = 0; k < st.options.sweep_exposures.size(); ++k) {
+    BarSeries sk{"average at " + ratio(st.options.sweep_exposures[k]), kSweepColours[k % 7], {}};
+    for (const HdrReportFormat& r : st.summary.formats) sk.values.push_back(r.sweep_mean_code[k]);
     sweep.series.push_back(sk);
   }
   sweep.note = "All images, downscaled to at most 256 pixels wide; per pixel the largest |code difference| of R, G, B.";
-  levels.note = "Green channel after auto-exposure and tone mapping; mean over the ramp's rows.";
-  steps.note = "Largest |difference| of green codes between horizontal neighbours, any row.";
+  return sweep;
+}
+
+Status write_charts(ReportState& st) {
+  st.progress("charts and page");
+  const BarChart rel = relative_error_chart(st);
+  const BarChart disp = display_error_chart(st);
+  const auto [levels, steps] = banding_charts(st);
+  const BarChart sweep = sweep_chart(st);
   for (const auto& [file, chart] : {std::pair{"errors_relative.svg", &rel}, std::pair{"errors_display.svg", &disp},
                                     std::pair{"banding_levels.svg", &levels}, std::pair{"banding_steps.svg", &steps},
                                     std::pair{"pre_exposure_sweep.svg", &sweep}}) {
-    if (chart == &sweep && options.sweep_exposures.empty()) continue;
-    if (Status s = out.text(file, render_bar_chart_svg(*chart)); !s) return s.error();
+    if (chart == &sweep && st.options.sweep_exposures.empty()) continue;
+    if (Status s = st.out.text(file, render_bar_chart_svg(*chart)); !s) return s;
   }
+  return Ok{};
+}
 
-  // The page.
+// ---- the page -------------------------------------------------------------------------------
+
+std::string page_head(const HdrReportOptions& options) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>probekit HDR format report</title>\n";
   h += "<style>body{font-family:sans-serif;margin:24px;max-width:1200px}table{border-collapse:collapse;margin:8px 0}"
        "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px;text-align:right}th{background:#f0f0f0}"
        "td.l,th.l{text-align:left}img{image-rendering:pixelated}.note{color:#555;font-size:13px}</style></head><body>\n";
   h += "<h1>HDR render-target formats</h1>\n<p class=\"note\">Display pipeline: exposure = " + fmt("%g", options.display_key) +
-       " / log-average luminance, tone mapping " + std::string(to_string(tm.op)) +
+       " / log-average luminance, tone mapping " + std::string(to_string(options.tonemap.op)) +
        ", 8-bit sRGB. Pre-exposure stores scene &times; target / log-average, so the average lands at the target: " +
        (options.per_format_pre_exposure ? std::string("each format's preferred average (formats table)")
                                         : fmt("%g", options.pre_exposure.expected_exposure) + " for every format") +
        ". Relative errors count channel values above 2<sup>-12</sup> &times; the average.</p>\n";
+  return h;
+}
 
+std::string inputs_section(const ReportState& st) {
+  std::string h;
   h += "<h2>Inputs</h2>\n<table><tr><th class=\"l\">image</th><th>size</th><th>log-average</th><th>max</th><th>NaN values</th>"
        "<th>Inf values</th><th>non-finite pixels</th><th>negative values</th><th class=\"l\">thumbnail</th></tr>\n";
-  for (std::size_t i = 0; i < summary.images.size(); ++i) {
-    const HdrReportImage& im = summary.images[i];
+  for (std::size_t i = 0; i < st.summary.images.size(); ++i) {
+    const HdrReportImage& im = st.summary.images[i];
     h += "<tr><td class=\"l\">" + html_escape(im.path) + "</td><td>" + std::to_string(im.width) + "&times;" +
          std::to_string(im.height) + "</td><td>" + fmt("%.4g", im.log_average) + "</td><td>" + fmt("%.4g", im.max_value) +
          "</td><td>" + std::to_string(im.nan_values) + "</td><td>" + std::to_string(im.inf_values) + "</td><td>" +
          std::to_string(im.nonfinite_pixels) + "</td><td>" + std::to_string(im.negative_values) + "</td><td class=\"l\"><img src=\"" +
-         thumbnails[i] + "\" alt=\"" + html_escape(im.path) + "\"></td></tr>\n";
+         st.thumbnails[i] + "\" alt=\"" + html_escape(im.path) + "\"></td></tr>\n";
   }
   h += "</table>\n";
+  return h;
+}
 
+std::string formats_section(std::span<const HdrFormatInfo> table) {
+  std::string h;
   h += "<h2>Formats</h2>\n<table><tr><th class=\"l\">format</th><th class=\"l\">storage</th><th>bits/pixel</th><th>max</th>"
        "<th>min positive</th><th class=\"l\">precision</th><th>blending</th><th>filtering</th><th>decode ALU</th>"
        "<th>preferred average</th><th class=\"l\">notes</th></tr>\n";
@@ -645,7 +733,11 @@ Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
          html_escape(std::string(fi.notes)) + "</td></tr>\n";
   }
   h += "</table>\n";
+  return h;
+}
 
+std::string errors_section(const HdrReportSummary& summary) {
+  std::string h;
   h += "<h2>Errors</h2>\n<p><img src=\"errors_relative.svg\" alt=\"relative error chart\"></p>\n"
        "<p><img src=\"errors_display.svg\" alt=\"display error chart\"></p>\n";
   h += "<table><tr><th class=\"l\" rowspan=\"2\">format</th><th colspan=\"6\">pre-exposed</th><th colspan=\"6\">stored as is</th></tr>"
@@ -662,62 +754,110 @@ Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
   }
   h += "</table>\n<p class=\"note\">clamped: a channel above the format's maximum (after pre-exposure); lossy: clamped or a "
        "channel off by more than 1%.</p>\n";
+  return h;
+}
 
-  if (!options.sweep_exposures.empty()) {
-    h += "<h2>Pre-exposure sweep</h2>\n<p><img src=\"pre_exposure_sweep.svg\" alt=\"pre-exposure sweep chart\"></p>\n"
-         "<table><tr><th class=\"l\">format</th>";
-    for (float e : options.sweep_exposures) h += "<th>at " + ratio(e) + "</th>";
-    h += "</tr>\n";
-    for (const HdrReportFormat& r : summary.formats) {
-      h += "<tr><td class=\"l\">" + html_escape(std::string(hdr_format_info(r.format).title)) + "</td>";
-      const auto best = std::min_element(r.sweep_mean_code.begin(), r.sweep_mean_code.end());
-      for (auto it = r.sweep_mean_code.begin(); it != r.sweep_mean_code.end(); ++it) {
-        h += std::string(it == best ? "<td><b>" : "<td>") + fmt("%.3f", *it) + (it == best ? "</b></td>" : "</td>");
-      }
-      h += "</tr>\n";
+std::string sweep_section(const ReportState& st) {
+  if (st.options.sweep_exposures.empty()) return {};
+  std::string h;
+  h += "<h2>Pre-exposure sweep</h2>\n<p><img src=\"pre_exposure_sweep.svg\" alt=\"pre-exposure sweep chart\"></p>\n"
+       "<table><tr><th class=\"l\">format</th>";
+  for (float e : st.options.sweep_exposures) h += "<th>at " + ratio(e) + "</th>";
+  h += "</tr>\n";
+  for (const HdrReportFormat& r : st.summary.formats) {
+    h += "<tr><td class=\"l\">" + html_escape(std::string(hdr_format_info(r.format).title)) + "</td>";
+    const auto best = std::min_element(r.sweep_mean_code.begin(), r.sweep_mean_code.end());
+    for (auto it = r.sweep_mean_code.begin(); it != r.sweep_mean_code.end(); ++it) {
+      h += std::string(it == best ? "<td><b>" : "<td>") + fmt("%.3f", *it) + (it == best ? "</b></td>" : "</td>");
     }
-    h += "</table>\n<p class=\"note\">Mean display error in sRGB code values (bold: the best target for the format).</p>\n";
+    h += "</tr>\n";
   }
+  h += "</table>\n<p class=\"note\">Mean display error in sRGB code values (bold: the best target for the format).</p>\n";
+  return h;
+}
 
+std::string banding_section(const ReportState& st) {
+  std::string h;
   h += "<h2>Banding</h2>\n<p><img src=\"banding_levels.svg\" alt=\"banding levels chart\"></p>\n"
        "<p><img src=\"banding_steps.svg\" alt=\"banding steps chart\"></p>\n";
-  for (std::size_t r = 0; r < ramps.size(); ++r) {
-    h += "<h3>" + html_escape(ramps[r].name) + "</h3>\n<table><tr><th class=\"l\">format</th><th>levels</th><th>max step</th>"
+  for (std::size_t r = 0; r < st.ramps.size(); ++r) {
+    const RampPictures& pics = st.ramp_pictures[r];
+    h += "<h3>" + html_escape(st.ramps[r].name) + "</h3>\n<table><tr><th class=\"l\">format</th><th>levels</th><th>max step</th>"
          "<th class=\"l\">stored as is</th><th>levels</th><th>max step</th><th class=\"l\">pre-exposed</th></tr>\n";
-    const HdrBandingResult& ref = summary.banding_reference[r];
+    const HdrBandingResult& ref = st.summary.banding_reference[r];
     h += "<tr><td class=\"l\">float (no codec)</td><td>" + fmt("%.1f", ref.mean_levels) + "</td><td>" + std::to_string(ref.max_step) +
-         "</td><td class=\"l\"><img src=\"" + ramp_pictures[r].reference + "\" alt=\"reference\"></td><td></td><td></td><td></td></tr>\n";
-    for (std::size_t f = 0; f < table.size(); ++f) {
-      const HdrBandingResult& a = summary.formats[f].banding_raw[r];
-      const HdrBandingResult& b = summary.formats[f].banding_pre_exposed[r];
-      h += "<tr><td class=\"l\">" + html_escape(std::string(table[f].title)) + "</td><td>" + fmt("%.1f", a.mean_levels) + "</td><td>" +
-           std::to_string(a.max_step) + "</td><td class=\"l\"><img src=\"" + ramp_pictures[r].raw[f] + "\" alt=\"\"></td><td>" +
+         "</td><td class=\"l\"><img src=\"" + pics.reference + "\" alt=\"reference\"></td><td></td><td></td><td></td></tr>\n";
+    for (std::size_t f = 0; f < st.table.size(); ++f) {
+      const HdrBandingResult& a = st.summary.formats[f].banding_raw[r];
+      const HdrBandingResult& b = st.summary.formats[f].banding_pre_exposed[r];
+      h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "</td><td>" + fmt("%.1f", a.mean_levels) +
+           "</td><td>" + std::to_string(a.max_step) + "</td><td class=\"l\"><img src=\"" + pics.raw[f] + "\" alt=\"\"></td><td>" +
            fmt("%.1f", b.mean_levels) + "</td><td>" + std::to_string(b.max_step) + "</td><td class=\"l\"><img src=\"" +
-           ramp_pictures[r].pre[f] + "\" alt=\"\"></td></tr>\n";
+           pics.pre[f] + "\" alt=\"\"></td></tr>\n";
     }
     h += "</table>\n<p class=\"note\">All strips stacked (float reference on top, then the formats in table order), "
-         "stored as is and pre-exposed:</p>\n<p><img src=\"" + ramp_pictures[r].combined_raw + "\" alt=\"all formats, stored as is\"> "
-         "<img src=\"" + ramp_pictures[r].combined_pre + "\" alt=\"all formats, pre-exposed\"></p>\n";
+         "stored as is and pre-exposed:</p>\n<p><img src=\"" + pics.combined_raw + "\" alt=\"all formats, stored as is\"> "
+         "<img src=\"" + pics.combined_pre + "\" alt=\"all formats, pre-exposed\"></p>\n";
   }
+  return h;
+}
 
+std::string clamped_section(const ReportState& st) {
+  std::string h;
   h += "<h2>Clamped pictures</h2>\n<p class=\"note\">Pre-exposed pipeline. Left: decoded and tone-mapped. Right: red where the "
        "format clamped or lost more than 1%, magenta where the input was NaN or Inf, over the reference in dim grey.</p>\n";
-  for (std::size_t i = 0; i < summary.images.size(); ++i) {
-    h += "<h3>" + html_escape(summary.images[i].path) + "</h3>\n<table>\n";
-    for (std::size_t f = 0; f < table.size(); ++f) {
-      const PictureRow& row = pictures[i][f];
-      h += "<tr><td class=\"l\">" + html_escape(std::string(table[f].title)) + "<br>clamped " +
+  for (std::size_t i = 0; i < st.summary.images.size(); ++i) {
+    h += "<h3>" + html_escape(st.summary.images[i].path) + "</h3>\n<table>\n";
+    for (std::size_t f = 0; f < st.table.size(); ++f) {
+      const PictureRow& row = st.pictures[i][f];
+      h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "<br>clamped " +
            percent(row.errors.clamped_pixels, row.errors.pixels) + "%<br>lossy " + percent(row.errors.lossy_pixels, row.errors.pixels) +
            "%</td><td class=\"l\"><img src=\"" + row.file + "\" alt=\"\"></td></tr>\n";
     }
     h += "</table>\n";
   }
-  h += "</body></html>\n";
+  return h;
+}
+
+std::string report_page(const ReportState& st) {
+  return page_head(st.options) + inputs_section(st) + formats_section(st.table) + errors_section(st.summary) +
+         sweep_section(st) + banding_section(st) + clamped_section(st) + "</body></html>\n";
+}
+
+}  // namespace
+
+Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
+  if (options.images.empty()) return Error{"", "", "no input images"};
+  if (Status s = create_output_dir(options.output_dir); !s) return s.error();
+
+  ReportState st{options, hdr_format_table(), {}, {options.output_dir, nullptr}, {}, 0, {}, {}, {}, {}};
+  st.out.files = &st.summary.files;
+  st.summary.files.push_back("index.html");  // written last, listed first
+  st.summary.formats.resize(st.table.size());
+  st.sums.resize(st.table.size());
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    st.summary.formats[f].format = st.table[f].format;
+    st.summary.formats[f].sweep_mean_code.assign(options.sweep_exposures.size(), 0.0);
+  }
+
+  fs::path gray_ramp_path = options.gray_ramp;
+  std::map<std::string, int> stems;
+  for (std::size_t index = 0; index < options.images.size(); ++index) {
+    if (Status s = measure_image(st, index, stems, gray_ramp_path); !s) return s.error();
+  }
+  finish_means(st);
+  if (Status s = load_ramps(st, gray_ramp_path); !s) return s.error();
+  for (const Ramp& ramp : st.ramps) {
+    if (Status s = study_banding(st, ramp); !s) return s.error();
+  }
+  if (Status s = write_charts(st); !s) return s.error();
+
+  const std::string h = report_page(st);
   const auto* p = reinterpret_cast<const std::uint8_t*>(h.data());
   if (Status s = write_file_atomic(options.output_dir / "index.html", std::span<const std::uint8_t>(p, h.size())); !s) {
     return s.error();
   }
-  return summary;
+  return std::move(st.summary);
 }
 
 }  // namespace probekit::io

@@ -78,15 +78,8 @@ float nice_spacing(float extent) {
   return 10.0f * p;
 }
 
-}  // namespace
-
-Vec3 volume_colour(std::size_t index) {
-  const double h = std::fmod(0.11 + 0.6180339887498949 * static_cast<double>(index), 1.0);
-  return hsv(static_cast<float>(h), 0.65f, 0.95f);
-}
-
-WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSettings& settings) {
-  assert(validate_world(world).ok());
+// The picture's frame: the region (the volumes' bounds unless given), its scale and origin.
+WorldPicture frame_picture(const ProbeWorld& world, const WorldPictureSettings& settings) {
   const int max_size = std::clamp(settings.max_size, 16, 8192);
   WorldPicture pic;
   Aabb bounds{{-5, 0, -5}, {5, 0, 5}};
@@ -105,123 +98,179 @@ WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSe
   pic.min_z = 0.5f * (bounds.min.z + bounds.max.z) - 0.5f * static_cast<float>(height) * pic.metres_per_pixel;
   pic.grid_spacing = nice_spacing(larger + 2 * margin);
   pic.image = ImageRgb(width, height);
-  const float mpp = pic.metres_per_pixel;
-  auto world_x = [&](int px) { return pic.min_x + (static_cast<float>(px) + 0.5f) * mpp; };
-  auto world_z = [&](int py) { return pic.min_z + (static_cast<float>(py) + 0.5f) * mpp; };
+  return pic;
+}
 
-  // Background and grid: a pixel is on a grid line when a multiple of the spacing falls inside it.
-  for (int y = 0; y < height; ++y) {
+// Background and grid: a pixel is on a grid line when a multiple of the spacing falls inside it.
+void draw_grid(WorldPicture& pic) {
+  const float mpp = pic.metres_per_pixel;
+  for (int y = 0; y < pic.image.height; ++y) {
     const float z0 = pic.min_z + static_cast<float>(y) * mpp;
     const bool row_line = std::floor(z0 / pic.grid_spacing) != std::floor((z0 + mpp) / pic.grid_spacing);
-    for (int x = 0; x < width; ++x) {
+    for (int x = 0; x < pic.image.width; ++x) {
       const float x0 = pic.min_x + static_cast<float>(x) * mpp;
       const bool col_line = std::floor(x0 / pic.grid_spacing) != std::floor((x0 + mpp) / pic.grid_spacing);
       pic.image.set(x, y, row_line || col_line ? kGrid : kBackground);
     }
   }
+}
 
+// Per pixel of one volume's pixel box: -1 where the volume does not cover the pixel, else the
+// largest fade weight on the pixel's vertical line.
+class CoverageMap {
+ public:
+  CoverageMap(const WorldPicture& pic, const ProbeVolume& v) {
+    const float mpp = pic.metres_per_pixel;
+    const int width = pic.image.width, height = pic.image.height;
+    const Aabb a = world_aabb(v.box);
+    x0_ = std::clamp(static_cast<int>(std::floor((a.min.x - pic.min_x) / mpp)) - 1, 0, width - 1);
+    x1_ = std::clamp(static_cast<int>(std::ceil((a.max.x - pic.min_x) / mpp)) + 1, 0, width - 1);
+    y0_ = std::clamp(static_cast<int>(std::floor((a.min.z - pic.min_z) / mpp)) - 1, 0, height - 1);
+    y1_ = std::clamp(static_cast<int>(std::ceil((a.max.z - pic.min_z) / mpp)) + 1, 0, height - 1);
+    weight_.resize(static_cast<std::size_t>(x1_ - x0_ + 1) * static_cast<std::size_t>(y1_ - y0_ + 1));
+    for (int y = y0_; y <= y1_; ++y) {
+      for (int x = x0_; x <= x1_; ++x) {
+        const float wx = pic.min_x + (static_cast<float>(x) + 0.5f) * mpp;
+        const float wz = pic.min_z + (static_cast<float>(y) + 0.5f) * mpp;
+        Column c;
+        weight_[index(x, y)] = column_hit(v, wx, wz, c) ? column_weight(v, c) : -1.0f;
+      }
+    }
+  }
+  int x0() const { return x0_; }
+  int x1() const { return x1_; }
+  int y0() const { return y0_; }
+  int y1() const { return y1_; }
+  float weight(int x, int y) const { return weight_[index(x, y)]; }
+  // Inside the pixel box with a weight of at least threshold.
+  bool covered(int x, int y, float threshold) const {
+    return x >= x0_ && x <= x1_ && y >= y0_ && y <= y1_ && weight(x, y) >= threshold;
+  }
+  bool on_edge(int x, int y, float threshold) const {
+    return !covered(x - 1, y, threshold) || !covered(x + 1, y, threshold) || !covered(x, y - 1, threshold) ||
+           !covered(x, y + 1, threshold);
+  }
+
+ private:
+  std::size_t index(int x, int y) const {
+    return static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(x1_ - x0_ + 1) + static_cast<std::size_t>(x - x0_);
+  }
+  int x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;
+  std::vector<float> weight_;
+};
+
+// One volume: its outer outline, its inner (fade-free) outline and the fade as a tint.
+void draw_volume(WorldPicture& pic, const ProbeVolume& v, const Vec3& colour) {
+  const CoverageMap map(pic, v);
+  for (int y = map.y0(); y <= map.y1(); ++y) {
+    for (int x = map.x0(); x <= map.x1(); ++x) {
+      const float w = map.weight(x, y);
+      if (w < 0.0f) continue;
+      const bool outer_edge = map.on_edge(x, y, 0.0f);
+      const bool inner_edge = w >= 0.999f && map.on_edge(x, y, 0.999f);
+      Vec3 p = pic.image.at(x, y);
+      if (outer_edge) {
+        p = colour;
+      } else if (inner_edge) {
+        p = lerp3(colour, Vec3{1, 1, 1}, 0.6f);
+      } else {
+        // The fade shows as the tint's strength: a faint wash at the outer box, full in the inner box.
+        p = lerp3(p, colour * 0.55f, 0.15f + 0.7f * w);
+      }
+      pic.image.set(x, y, p);
+    }
+  }
+}
+
+// Volumes in drawing order: by priority, so higher priorities draw over lower ones.
+std::vector<std::size_t> draw_order(const ProbeWorld& world) {
   std::vector<std::size_t> order(world.volumes.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return world.volumes[a].priority < world.volumes[b].priority; });
-  pic.volume_colours.resize(world.volumes.size());
-  for (std::size_t v = 0; v < world.volumes.size(); ++v) pic.volume_colours[v] = volume_colour(v);
+  return order;
+}
 
-  std::vector<float> weight(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-  auto at = [&](int x, int y) -> float& { return weight[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]; };
-  for (const std::size_t vi : order) {
-    const ProbeVolume& v = world.volumes[vi];
-    const Vec3 colour = pic.volume_colours[vi];
-    const Aabb a = world_aabb(v.box);
-    const int x0 = std::clamp(static_cast<int>(std::floor((a.min.x - pic.min_x) / mpp)) - 1, 0, width - 1);
-    const int x1 = std::clamp(static_cast<int>(std::ceil((a.max.x - pic.min_x) / mpp)) + 1, 0, width - 1);
-    const int y0 = std::clamp(static_cast<int>(std::floor((a.min.z - pic.min_z) / mpp)) - 1, 0, height - 1);
-    const int y1 = std::clamp(static_cast<int>(std::ceil((a.max.z - pic.min_z) / mpp)) + 1, 0, height - 1);
-    // -1: not covered; else the largest fade weight on the pixel's vertical line.
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        Column c;
-        at(x, y) = column_hit(v, world_x(x), world_z(y), c) ? column_weight(v, c) : -1.0f;
-      }
-    }
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const float w = at(x, y);
-        if (w < 0.0f) continue;
-        auto covered = [&](int xx, int yy, float threshold) {
-          return xx >= x0 && xx <= x1 && yy >= y0 && yy <= y1 && at(xx, yy) >= threshold;
-        };
-        const bool outer_edge = !covered(x - 1, y, 0.0f) || !covered(x + 1, y, 0.0f) || !covered(x, y - 1, 0.0f) ||
-                                !covered(x, y + 1, 0.0f);
-        const bool inner = w >= 0.999f;
-        const bool inner_edge = inner && (!covered(x - 1, y, 0.999f) || !covered(x + 1, y, 0.999f) ||
-                                          !covered(x, y - 1, 0.999f) || !covered(x, y + 1, 0.999f));
-        Vec3 p = pic.image.at(x, y);
-        if (outer_edge) {
-          p = colour;
-        } else if (inner_edge) {
-          p = lerp3(colour, Vec3{1, 1, 1}, 0.6f);
-        } else {
-          // The fade shows as the tint's strength: a faint wash at the outer box, full in the inner box.
-          p = lerp3(p, colour * 0.55f, 0.15f + 0.7f * w);
-        }
-        pic.image.set(x, y, p);
-      }
+// The smallest horizontal distance between neighbouring probes, in pixels.
+float probe_spacing_pixels(const ProbeWorld& world, float mpp) {
+  float spacing_px = INFINITY;
+  for (const ProbeVolume& v : world.volumes) {
+    const Mat3 r = to_mat3(v.box.rotation);
+    for (int a = 0; a < 3; ++a) {
+      if (v.density[a] < 2) continue;
+      const Vec3 step = r.column(a) * (2 * v.box.half_extents[a] / static_cast<float>(v.density[a] - 1));
+      const float horizontal = std::sqrt(step.x * step.x + step.z * step.z);
+      // A mostly vertical axis stacks its probes in one column: it does not crowd the picture.
+      if (horizontal < 0.5f * length(step)) continue;
+      if (horizontal > 1e-3f * mpp) spacing_px = std::min(spacing_px, horizontal / mpp);
     }
   }
+  return spacing_px;
+}
 
-  // Probes, when they are far enough apart to tell apart. A pixel shows every probe in its
-  // vertical column: green when all of them are valid, red when all are invalid, amber when the
-  // column holds both (a road volume whose bottom layer lies under the asphalt).
-  if (settings.draw_probes) {
-    float spacing_px = INFINITY;
-    for (const ProbeVolume& v : world.volumes) {
-      const Mat3 r = to_mat3(v.box.rotation);
-      for (int a = 0; a < 3; ++a) {
-        if (v.density[a] < 2) continue;
-        const Vec3 step = r.column(a) * (2 * v.box.half_extents[a] / static_cast<float>(v.density[a] - 1));
-        const float horizontal = std::sqrt(step.x * step.x + step.z * step.z);
-        // A mostly vertical axis stacks its probes in one column: it does not crowd the picture.
-        if (horizontal < 0.5f * length(step)) continue;
-        if (horizontal > 1e-3f * mpp) spacing_px = std::min(spacing_px, horizontal / mpp);
-      }
-    }
-    pic.probes_drawn = spacing_px >= 3.0f;
-    if (pic.probes_drawn) {
-      const int radius = spacing_px >= 16.0f ? 2 : (spacing_px >= 8.0f ? 1 : 0);
-      const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-      // Per pixel: bit 0 set when a valid probe covers it, bit 1 when an invalid one does.
-      std::vector<std::uint8_t> seen(pixels, 0);
-      for (const ProbeVolume& v : world.volumes) {
-        for (std::uint32_t k = 0; k < v.density.z; ++k) {
-          for (std::uint32_t j = 0; j < v.density.y; ++j) {
-            for (std::uint32_t i = 0; i < v.density.x; ++i) {
-              const bool valid = v.is_valid(v.probe_index(i, j, k));
-              const Vec3 p = v.probe_position(i, j, k);
-              const int px = static_cast<int>(std::floor((p.x - pic.min_x) / mpp));
-              const int py = static_cast<int>(std::floor((p.z - pic.min_z) / mpp));
-              for (int dy = -radius; dy <= radius; ++dy) {
-                for (int dx = -radius; dx <= radius; ++dx) {
-                  if (px + dx >= 0 && px + dx < width && py + dy >= 0 && py + dy < height) {
-                    const std::size_t cell = static_cast<std::size_t>(py + dy) * static_cast<std::size_t>(width) +
-                                           static_cast<std::size_t>(px + dx);
-                    seen[cell] = static_cast<std::uint8_t>(seen[cell] | (valid ? 1u : 2u));
-                  }
-                }
+// Per pixel: bit 0 set when a valid probe covers it, bit 1 when an invalid one does.
+std::vector<std::uint8_t> probe_marks(const WorldPicture& pic, const ProbeWorld& world, int radius) {
+  const int width = pic.image.width, height = pic.image.height;
+  const float mpp = pic.metres_per_pixel;
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
+  for (const ProbeVolume& v : world.volumes) {
+    for (std::uint32_t k = 0; k < v.density.z; ++k) {
+      for (std::uint32_t j = 0; j < v.density.y; ++j) {
+        for (std::uint32_t i = 0; i < v.density.x; ++i) {
+          const bool valid = v.is_valid(v.probe_index(i, j, k));
+          const Vec3 p = v.probe_position(i, j, k);
+          const int px = static_cast<int>(std::floor((p.x - pic.min_x) / mpp));
+          const int py = static_cast<int>(std::floor((p.z - pic.min_z) / mpp));
+          for (int dy = -radius; dy <= radius; ++dy) {
+            for (int dx = -radius; dx <= radius; ++dx) {
+              if (px + dx >= 0 && px + dx < width && py + dy >= 0 && py + dy < height) {
+                const std::size_t cell = static_cast<std::size_t>(py + dy) * static_cast<std::size_t>(width) +
+                                         static_cast<std::size_t>(px + dx);
+                seen[cell] = static_cast<std::uint8_t>(seen[cell] | (valid ? 1u : 2u));
               }
             }
           }
         }
       }
-      for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-          const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
-          if (seen[cell] == 0) continue;
-          pic.image.set(x, y, seen[cell] == 1 ? kValid : (seen[cell] == 2 ? kInvalid : kMixed));
-        }
-      }
     }
   }
+  return seen;
+}
+
+// Probes, when they are far enough apart to tell apart. A pixel shows every probe in its
+// vertical column: green when all of them are valid, red when all are invalid, amber when the
+// column holds both (a road volume whose bottom layer lies under the asphalt).
+void draw_probes(WorldPicture& pic, const ProbeWorld& world) {
+  const float spacing_px = probe_spacing_pixels(world, pic.metres_per_pixel);
+  pic.probes_drawn = spacing_px >= 3.0f;
+  if (!pic.probes_drawn) return;
+  const int radius = spacing_px >= 16.0f ? 2 : (spacing_px >= 8.0f ? 1 : 0);
+  const std::vector<std::uint8_t> seen = probe_marks(pic, world, radius);
+  const int width = pic.image.width;
+  for (int y = 0; y < pic.image.height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      if (seen[cell] == 0) continue;
+      pic.image.set(x, y, seen[cell] == 1 ? kValid : (seen[cell] == 2 ? kInvalid : kMixed));
+    }
+  }
+}
+
+}  // namespace
+
+Vec3 volume_colour(std::size_t index) {
+  const double h = std::fmod(0.11 + 0.6180339887498949 * static_cast<double>(index), 1.0);
+  return hsv(static_cast<float>(h), 0.65f, 0.95f);
+}
+
+WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSettings& settings) {
+  assert(validate_world(world).ok());
+  WorldPicture pic = frame_picture(world, settings);
+  draw_grid(pic);
+  pic.volume_colours.resize(world.volumes.size());
+  for (std::size_t v = 0; v < world.volumes.size(); ++v) pic.volume_colours[v] = volume_colour(v);
+  for (const std::size_t v : draw_order(world)) draw_volume(pic, world.volumes[v], pic.volume_colours[v]);
+  if (settings.draw_probes) draw_probes(pic, world);
   return pic;
 }
 
