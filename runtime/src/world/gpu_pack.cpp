@@ -45,6 +45,144 @@ struct Placement {
   std::array<std::uint32_t, 3> origin;
 };
 
+// Each volume's block: density + 1 texels per axis (a zero gap on the high side).
+struct BlockExtents {
+  std::vector<std::array<std::uint32_t, 3>> extent;
+  std::uint64_t area = 0;   // sum of the blocks' x * y
+  std::uint32_t widest = 0;
+};
+
+Result<BlockExtents> block_extents(const ProbeWorld& world, std::uint32_t max_edge) {
+  BlockExtents b;
+  b.extent.resize(world.volumes.size());
+  for (std::size_t v = 0; v < world.volumes.size(); ++v) {
+    const ProbeGridDims& d = world.volumes[v].density;
+    std::array<std::uint32_t, 3>& e = b.extent[v];
+    e = {d.x + 1, d.y + 1, d.z + 1};
+    for (int a = 0; a < 3; ++a) {
+      if (e[static_cast<std::size_t>(a)] + 1 > max_edge) {
+        return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
+                                                               "-texel texture"};
+      }
+    }
+    b.area += std::uint64_t{e[0]} * e[1];
+    b.widest = std::max(b.widest, e[0]);
+  }
+  return b;
+}
+
+// Where shelf packing put each block, and the extent it used.
+struct ShelfLayout {
+  std::vector<Placement> placed;
+  std::uint32_t used_w = 1, used_h = 1;
+  std::uint32_t depth = 1;  // of one slab
+};
+
+// Shelves in rows of at most `width`, rows in layers of at most max_edge; the atlas starts with
+// a gap. Tallest-first order keeps rows and layers tight; ties by index keep it deterministic.
+ShelfLayout pack_shelves(const BlockExtents& blocks, std::uint32_t max_edge) {
+  const auto& extent = blocks.extent;
+  std::vector<std::uint32_t> order(extent.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (extent[a][2] != extent[b][2]) return extent[a][2] > extent[b][2];
+    if (extent[a][1] != extent[b][1]) return extent[a][1] > extent[b][1];
+    return extent[a][0] > extent[b][0];
+  });
+  const auto width = static_cast<std::uint32_t>(std::min<std::uint64_t>(
+      max_edge, std::max<std::uint64_t>(blocks.widest + 1,
+                                        static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(blocks.area)))) + 1)));
+  ShelfLayout l;
+  std::uint32_t x = 1, y = 1, z = 1, row_h = 0, layer_d = 0;
+  for (const std::uint32_t v : order) {
+    const auto& e = extent[v];
+    if (x + e[0] > width) {
+      x = 1;
+      y += row_h;
+      row_h = 0;
+    }
+    if (y + e[1] > max_edge) {
+      z += layer_d;
+      x = 1;
+      y = 1;
+      row_h = 0;
+      layer_d = 0;
+    }
+    l.placed.push_back({v, {x, y, z}});
+    x += e[0];
+    row_h = std::max(row_h, e[1]);
+    layer_d = std::max(layer_d, e[2]);
+    l.used_w = std::max(l.used_w, x);
+    l.used_h = std::max(l.used_h, y + e[1]);
+  }
+  l.depth = extent.empty() ? 1 : z + layer_d;
+  return l;
+}
+
+// One volume's probes into its block: probe texel s lies in slab s.
+void write_block(GpuVolumeAtlas& atlas, const ProbeVolume& vol, const Placement& pl, GpuShContent content) {
+  const std::size_t bpt = atlas.bytes_per_texel(), channel = bpt / 4;
+  const std::uint32_t depth = atlas.slab_depth;
+  for (std::uint32_t k = 0; k < vol.density.z; ++k) {
+    for (std::uint32_t j = 0; j < vol.density.y; ++j) {
+      for (std::uint32_t i = 0; i < vol.density.x; ++i) {
+        const std::size_t p = vol.probe_index(i, j, k);
+        const float valid = vol.validity[p] != 0 ? 1.0f : 0.0f;
+        std::array<float, 27> f = content_coefficients(vol.probes[p], content);
+        for (float& c : f) c *= valid;  // premultiplied: an invalid probe is all zeros
+        const std::array<float, 28> t = pack_texels(f, valid);
+        for (std::uint32_t s = 0; s < kGpuTexelsPerProbe; ++s) {
+          const std::size_t tx = pl.origin[0] + i, ty = pl.origin[1] + j, tz = pl.origin[2] + k + s * depth;
+          std::uint8_t* dst = atlas.texels.data() + ((tz * atlas.size[1] + ty) * atlas.size[0] + tx) * bpt;
+          for (std::size_t c = 0; c < 4; ++c) store(dst + c * channel, t[4 * s + c], atlas.format);
+        }
+      }
+    }
+  }
+}
+
+// The shader's constants of one volume whose block starts at `block`.
+GpuVolumeConstants volume_constants(const ProbeVolume& vol, const std::array<std::uint32_t, 3>& block, GpuShContent content) {
+  GpuVolumeConstants c;
+  const Mat3 r = to_mat3(normalize(vol.box.rotation));
+  for (int a = 0; a < 3; ++a) {
+    const auto au = static_cast<std::size_t>(a);
+    const Vec3 axis = r.column(a) * (1.0f / vol.box.half_extents[a]);
+    c.world_to_unit[4 * au + 0] = axis.x;
+    c.world_to_unit[4 * au + 1] = axis.y;
+    c.world_to_unit[4 * au + 2] = axis.z;
+    c.world_to_unit[4 * au + 3] = -dot(axis, vol.box.centre);
+    c.fade_scale[au] = vol.box.half_extents[a] / vol.fade_distance[a];
+    c.grid_scale[au] = 0.5f * static_cast<float>(vol.density[a] - 1);
+    c.atlas_origin[au] = static_cast<float>(block[au]) + 0.5f;
+  }
+  c.info = {vol.priority, vol.environment_map, 0, 0};
+  const RadianceSh constant = constant_override_sh(vol.overrides);
+  if (!(vol.overrides.directional.empty() && vol.overrides.ambient.empty())) {
+    c.info[2] |= kGpuVolumeHasOverride;
+    const std::array<float, 28> t = pack_texels(content_coefficients(constant, content), 0.0f);
+    std::copy(t.begin(), t.end(), c.override_sh.begin());
+  }
+  return c;
+}
+
+// The atlas-wide constants and the draw order (highest priority first, ties by index).
+void finish_atlas(GpuVolumeAtlas& atlas, const ProbeWorld& world, GpuShContent content) {
+  const std::size_t n = world.volumes.size();
+  atlas.draw_order.resize(n);
+  std::iota(atlas.draw_order.begin(), atlas.draw_order.end(), 0u);
+  std::stable_sort(atlas.draw_order.begin(), atlas.draw_order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return world.volumes[a].priority > world.volumes[b].priority;
+  });
+  GpuAtlasConstants& g = atlas.atlas;
+  g.inv_size = {1.0f / static_cast<float>(atlas.size[0]), 1.0f / static_cast<float>(atlas.size[1]),
+                1.0f / static_cast<float>(atlas.size[2]), 1.0f / static_cast<float>(kGpuTexelsPerProbe)};
+  g.params = {1.0f / world.settings.validity_fade, 0, 0, 0};
+  g.counts = {static_cast<std::uint32_t>(n), atlas.slab_depth, static_cast<std::uint32_t>(content), 0};
+  const std::array<float, 28> gs = pack_texels(content_coefficients(world.global_probe, content), 0.0f);
+  std::copy(gs.begin(), gs.end(), g.global_sh.begin());
+}
+
 }  // namespace
 
 float GpuVolumeAtlas::texel(std::uint32_t x, std::uint32_t y, std::uint32_t z, int c) const {
@@ -62,130 +200,30 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   if (Status st = validate_world(world); !st) return st.error();
   const std::uint32_t max_edge = settings.max_texture_size;
   const std::size_t n = world.volumes.size();
-  GpuVolumeAtlas atlas;
-  atlas.format = settings.format;
-  atlas.content = settings.content;
-
-  // Blocks are n + 1 texels per axis (a zero gap on the high side); the atlas starts with a gap.
-  std::vector<std::array<std::uint32_t, 3>> extent(n);
-  std::uint64_t area = 0;
-  std::uint32_t widest = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    const ProbeGridDims& d = world.volumes[v].density;
-    extent[v] = {d.x + 1, d.y + 1, d.z + 1};
-    for (int a = 0; a < 3; ++a) {
-      if (extent[v][static_cast<std::size_t>(a)] + 1 > max_edge) {
-        return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
-                                                               "-texel texture"};
-      }
-    }
-    area += std::uint64_t{extent[v][0]} * extent[v][1];
-    widest = std::max(widest, extent[v][0]);
-  }
-  // Shelves: tallest-first order keeps rows and layers tight; ties by index keep it deterministic.
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    if (extent[a][2] != extent[b][2]) return extent[a][2] > extent[b][2];
-    if (extent[a][1] != extent[b][1]) return extent[a][1] > extent[b][1];
-    return extent[a][0] > extent[b][0];
-  });
-  const auto width = static_cast<std::uint32_t>(std::min<std::uint64_t>(
-      max_edge, std::max<std::uint64_t>(widest + 1, static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(area)))) + 1)));
-  std::vector<Placement> placed;
-  std::uint32_t x = 1, y = 1, z = 1, row_h = 0, layer_d = 0, used_w = 1, used_h = 1;
-  for (const std::uint32_t v : order) {
-    const auto& e = extent[v];
-    if (x + e[0] > width) {
-      x = 1;
-      y += row_h;
-      row_h = 0;
-    }
-    if (y + e[1] > max_edge) {
-      z += layer_d;
-      x = 1;
-      y = 1;
-      row_h = 0;
-      layer_d = 0;
-    }
-    placed.push_back({v, {x, y, z}});
-    x += e[0];
-    row_h = std::max(row_h, e[1]);
-    layer_d = std::max(layer_d, e[2]);
-    used_w = std::max(used_w, x);
-    used_h = std::max(used_h, y + e[1]);
-  }
-  const std::uint32_t depth = n == 0 ? 1 : z + layer_d;
+  Result<BlockExtents> blocks = block_extents(world, max_edge);
+  if (!blocks) return blocks.error();
+  const ShelfLayout layout = pack_shelves(*blocks, max_edge);
+  const std::uint32_t depth = layout.depth;
   if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
     return Error{"", "atlas", "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
                                   " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
                                   std::to_string(max_edge)};
   }
-  atlas.size = {used_w, used_h, depth * kGpuTexelsPerProbe};
+  GpuVolumeAtlas atlas;
+  atlas.format = settings.format;
+  atlas.content = settings.content;
+  atlas.size = {layout.used_w, layout.used_h, depth * kGpuTexelsPerProbe};
   atlas.slab_depth = depth;
   const std::size_t texel_count = static_cast<std::size_t>(atlas.size[0]) * atlas.size[1] * atlas.size[2];
   atlas.texels.assign(texel_count * atlas.bytes_per_texel(), 0);
   atlas.blocks.assign(n, {0, 0, 0});
   atlas.volumes.assign(n, GpuVolumeConstants{});
-
-  const std::size_t bpt = atlas.bytes_per_texel(), channel = bpt / 4;
-  for (const Placement& pl : placed) {
-    const ProbeVolume& vol = world.volumes[pl.volume];
+  for (const Placement& pl : layout.placed) {
     atlas.blocks[pl.volume] = pl.origin;
-    for (std::uint32_t k = 0; k < vol.density.z; ++k) {
-      for (std::uint32_t j = 0; j < vol.density.y; ++j) {
-        for (std::uint32_t i = 0; i < vol.density.x; ++i) {
-          const std::size_t p = vol.probe_index(i, j, k);
-          const float valid = vol.validity[p] != 0 ? 1.0f : 0.0f;
-          std::array<float, 27> f = content_coefficients(vol.probes[p], settings.content);
-          for (float& c : f) c *= valid;  // premultiplied: an invalid probe is all zeros
-          const std::array<float, 28> t = pack_texels(f, valid);
-          for (std::uint32_t s = 0; s < kGpuTexelsPerProbe; ++s) {
-            const std::size_t tx = pl.origin[0] + i, ty = pl.origin[1] + j, tz = pl.origin[2] + k + s * depth;
-            std::uint8_t* dst = atlas.texels.data() + ((tz * atlas.size[1] + ty) * atlas.size[0] + tx) * bpt;
-            for (std::size_t c = 0; c < 4; ++c) store(dst + c * channel, t[4 * s + c], settings.format);
-          }
-        }
-      }
-    }
+    write_block(atlas, world.volumes[pl.volume], pl, settings.content);
   }
-
-  for (std::size_t v = 0; v < n; ++v) {
-    const ProbeVolume& vol = world.volumes[v];
-    GpuVolumeConstants& c = atlas.volumes[v];
-    const Mat3 r = to_mat3(normalize(vol.box.rotation));
-    for (int a = 0; a < 3; ++a) {
-      const auto au = static_cast<std::size_t>(a);
-      const Vec3 axis = r.column(a) * (1.0f / vol.box.half_extents[a]);
-      c.world_to_unit[4 * au + 0] = axis.x;
-      c.world_to_unit[4 * au + 1] = axis.y;
-      c.world_to_unit[4 * au + 2] = axis.z;
-      c.world_to_unit[4 * au + 3] = -dot(axis, vol.box.centre);
-      c.fade_scale[au] = vol.box.half_extents[a] / vol.fade_distance[a];
-      c.grid_scale[au] = 0.5f * static_cast<float>(vol.density[a] - 1);
-      c.atlas_origin[au] = static_cast<float>(atlas.blocks[v][au]) + 0.5f;
-    }
-    c.info = {vol.priority, vol.environment_map, 0, 0};
-    const RadianceSh constant = constant_override_sh(vol.overrides);
-    if (!(vol.overrides.directional.empty() && vol.overrides.ambient.empty())) {
-      c.info[2] |= kGpuVolumeHasOverride;
-      const std::array<float, 28> t = pack_texels(content_coefficients(constant, settings.content), 0.0f);
-      std::copy(t.begin(), t.end(), c.override_sh.begin());
-    }
-  }
-  atlas.draw_order.resize(n);
-  std::iota(atlas.draw_order.begin(), atlas.draw_order.end(), 0u);
-  std::stable_sort(atlas.draw_order.begin(), atlas.draw_order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return world.volumes[a].priority > world.volumes[b].priority;
-  });
-
-  GpuAtlasConstants& g = atlas.atlas;
-  g.inv_size = {1.0f / static_cast<float>(atlas.size[0]), 1.0f / static_cast<float>(atlas.size[1]),
-                1.0f / static_cast<float>(atlas.size[2]), 1.0f / static_cast<float>(kGpuTexelsPerProbe)};
-  g.params = {1.0f / world.settings.validity_fade, 0, 0, 0};
-  g.counts = {static_cast<std::uint32_t>(n), depth, static_cast<std::uint32_t>(settings.content), 0};
-  const std::array<float, 28> gs = pack_texels(content_coefficients(world.global_probe, settings.content), 0.0f);
-  std::copy(gs.begin(), gs.end(), g.global_sh.begin());
+  for (std::size_t v = 0; v < n; ++v) atlas.volumes[v] = volume_constants(world.volumes[v], atlas.blocks[v], settings.content);
+  finish_atlas(atlas, world, settings.content);
   return atlas;
 }
 

@@ -75,15 +75,12 @@ Status check_overrides(const LightingOverrides& o, std::string_view file, const 
   return Ok{};
 }
 
-}  // namespace
-
-std::size_t ProbeWorld::probe_count() const {
-  std::size_t n = 0;
-  for (const auto& v : volumes) n += v.probes.size();
-  return n;
+bool names_environment_map(const ProbeWorld& world, std::int32_t m) {
+  return m == kNoEnvironmentMap || (m >= 0 && m < static_cast<std::int64_t>(world.environment_maps.size()));
 }
 
-Status validate_world(const ProbeWorld& world, std::string_view file) {
+// The world settings, the global probe and the environment maps.
+Status validate_world_settings(const ProbeWorld& world, std::string_view file) {
   const WorldSettings& s = world.settings;
   if (!(finite(s.time_averaging_half_life) && s.time_averaging_half_life >= 0.0f && s.time_averaging_half_life <= 3600.0f)) {
     return fail(file, "settings.time_averaging_half_life", "must be a number of seconds in [0, 3600]");
@@ -94,9 +91,7 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
   if (world.environment_maps.size() > kMaxEnvironmentMaps) {
     return fail(file, "environment_maps", "more than 65536 environment maps");
   }
-  const auto env_count = static_cast<std::int64_t>(world.environment_maps.size());
-  auto env_ok = [&](std::int32_t m) { return m == kNoEnvironmentMap || (m >= 0 && m < env_count); };
-  if (!env_ok(s.global_environment_map)) {
+  if (!names_environment_map(world, s.global_environment_map)) {
     return fail(file, "settings.global_environment_map", "index " + std::to_string(s.global_environment_map) +
                                                              " does not name an environment map");
   }
@@ -109,59 +104,76 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
       return fail(file, e + ".capture_position", "not finite or further than 1e6 m from the origin");
     }
   }
+  return Ok{};
+}
 
+// Volume `e` (its element name); total_probes sums the probes of the volumes checked so far.
+Status validate_volume(const ProbeWorld& world, const ProbeVolume& v, const std::string& e, std::string_view file,
+                       std::uint64_t& total_probes) {
+  if (v.name.size() > kMaxPathBytes) return fail(file, e + ".name", "longer than 4096 bytes");
+  if (v.name.find('\0') != std::string::npos) return fail(file, e + ".name", "contains a NUL byte");
+  const OrientedBox& b = v.box;
+  if (!finite(b.centre) || !within(b.centre, kMaxWorldCoordinate)) {
+    return fail(file, e + ".box.centre", "not finite or further than 1e6 m from the origin");
+  }
+  if (!finite(b.rotation)) return fail(file, e + ".box.rotation", "non-finite value");
+  const float qn = std::sqrt(b.rotation.x * b.rotation.x + b.rotation.y * b.rotation.y +
+                             b.rotation.z * b.rotation.z + b.rotation.w * b.rotation.w);
+  if (std::fabs(qn - 1.0f) > 1.0e-3f) return fail(file, e + ".box.rotation", "not a unit quaternion");
+  for (int a = 0; a < 3; ++a) {
+    if (!(b.half_extents[a] >= kMinHalfExtent && b.half_extents[a] <= kMaxWorldCoordinate)) {
+      return fail(file, e + ".box.half_extents", "each half extent must be in [1e-4, 1e6] m");
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (!(v.density[a] >= 1 && v.density[a] <= kMaxDensityPerAxis)) {
+      return fail(file, e + ".density", "each density must be in [1, 4096]");
+    }
+  }
+  const std::uint64_t count = v.density.count();
+  if (count > kMaxProbesPerVolume) return fail(file, e + ".density", "more than 2^24 probes in one volume");
+  total_probes += count;
+  if (total_probes > kMaxWorldProbes) return fail(file, e, "the world has more than 2^28 probes");
+  for (int a = 0; a < 3; ++a) {
+    // Zero width would be a hard edge: the lighting would jump there.
+    if (!(finite(v.fade_distance[a]) && v.fade_distance[a] > 0.0f && v.fade_distance[a] <= b.half_extents[a])) {
+      return fail(file, e + ".fade_distance", "each fade distance must be in (0, half extent]");
+    }
+  }
+  if (!names_environment_map(world, v.environment_map)) {
+    return fail(file, e + ".environment_map",
+                "index " + std::to_string(v.environment_map) + " does not name an environment map");
+  }
+  if (v.probes.size() != count) {
+    return fail(file, e + ".probes", "holds " + std::to_string(v.probes.size()) + " probes, the density needs " +
+                                         std::to_string(count));
+  }
+  if (v.validity.size() != count) {
+    return fail(file, e + ".validity", "holds " + std::to_string(v.validity.size()) + " flags, the density needs " +
+                                           std::to_string(count));
+  }
+  for (std::size_t p = 0; p < v.probes.size(); ++p) {
+    if (!finite(v.probes[p])) return fail(file, e + "." + idx("probes", p), "non-finite coefficient");
+    if (v.validity[p] > 1) return fail(file, e + "." + idx("validity", p), "must be 0 or 1");
+  }
+  if (Status st = check_overrides(v.overrides, file, e + ".overrides"); !st) return st;
+  return Ok{};
+}
+
+}  // namespace
+
+std::size_t ProbeWorld::probe_count() const {
+  std::size_t n = 0;
+  for (const auto& v : volumes) n += v.probes.size();
+  return n;
+}
+
+Status validate_world(const ProbeWorld& world, std::string_view file) {
+  if (Status st = validate_world_settings(world, file); !st) return st;
   if (world.volumes.size() > kMaxVolumes) return fail(file, "volumes", "more than 65536 volumes");
   std::uint64_t total_probes = 0;
   for (std::size_t vi = 0; vi < world.volumes.size(); ++vi) {
-    const ProbeVolume& v = world.volumes[vi];
-    const std::string e = idx("volumes", vi);
-    if (v.name.size() > kMaxPathBytes) return fail(file, e + ".name", "longer than 4096 bytes");
-    if (v.name.find('\0') != std::string::npos) return fail(file, e + ".name", "contains a NUL byte");
-    const OrientedBox& b = v.box;
-    if (!finite(b.centre) || !within(b.centre, kMaxWorldCoordinate)) {
-      return fail(file, e + ".box.centre", "not finite or further than 1e6 m from the origin");
-    }
-    if (!finite(b.rotation)) return fail(file, e + ".box.rotation", "non-finite value");
-    const float qn = std::sqrt(b.rotation.x * b.rotation.x + b.rotation.y * b.rotation.y +
-                               b.rotation.z * b.rotation.z + b.rotation.w * b.rotation.w);
-    if (std::fabs(qn - 1.0f) > 1.0e-3f) return fail(file, e + ".box.rotation", "not a unit quaternion");
-    for (int a = 0; a < 3; ++a) {
-      if (!(b.half_extents[a] >= kMinHalfExtent && b.half_extents[a] <= kMaxWorldCoordinate)) {
-        return fail(file, e + ".box.half_extents", "each half extent must be in [1e-4, 1e6] m");
-      }
-    }
-    for (int a = 0; a < 3; ++a) {
-      if (!(v.density[a] >= 1 && v.density[a] <= kMaxDensityPerAxis)) {
-        return fail(file, e + ".density", "each density must be in [1, 4096]");
-      }
-    }
-    const std::uint64_t count = v.density.count();
-    if (count > kMaxProbesPerVolume) return fail(file, e + ".density", "more than 2^24 probes in one volume");
-    total_probes += count;
-    if (total_probes > kMaxWorldProbes) return fail(file, e, "the world has more than 2^28 probes");
-    for (int a = 0; a < 3; ++a) {
-      // Zero width would be a hard edge: the lighting would jump there.
-      if (!(finite(v.fade_distance[a]) && v.fade_distance[a] > 0.0f && v.fade_distance[a] <= b.half_extents[a])) {
-        return fail(file, e + ".fade_distance", "each fade distance must be in (0, half extent]");
-      }
-    }
-    if (!env_ok(v.environment_map)) {
-      return fail(file, e + ".environment_map",
-                  "index " + std::to_string(v.environment_map) + " does not name an environment map");
-    }
-    if (v.probes.size() != count) {
-      return fail(file, e + ".probes", "holds " + std::to_string(v.probes.size()) + " probes, the density needs " +
-                                           std::to_string(count));
-    }
-    if (v.validity.size() != count) {
-      return fail(file, e + ".validity", "holds " + std::to_string(v.validity.size()) + " flags, the density needs " +
-                                             std::to_string(count));
-    }
-    for (std::size_t p = 0; p < v.probes.size(); ++p) {
-      if (!finite(v.probes[p])) return fail(file, e + "." + idx("probes", p), "non-finite coefficient");
-      if (v.validity[p] > 1) return fail(file, e + "." + idx("validity", p), "must be 0 or 1");
-    }
-    if (Status st = check_overrides(v.overrides, file, e + ".overrides"); !st) return st;
+    if (Status st = validate_volume(world, world.volumes[vi], idx("volumes", vi), file, total_probes); !st) return st;
   }
   return Ok{};
 }
