@@ -18,21 +18,9 @@ DVec3 cross_d(const DVec3& a, const DVec3& b) { return {a.y * b.z - a.z * b.y, a
 
 bool normal_ok(const Vec3& n) { return is_finite(n) && std::fabs(dot(n, n) - 1.0f) < 1e-3f; }
 
-}  // namespace
-
-Aabb bounds_of(const std::vector<Vec3>& points) {
-  if (points.empty()) return Aabb{};
-  Aabb box{points.front(), points.front()};
-  for (const Vec3& p : points) {
-    box.min = min(box.min, p);
-    box.max = max(box.max, p);
-  }
-  return box;
-}
-
-void repair_mesh(Mesh& mesh, RepairCounts& counts) {
+// Keeps the triangles that have three distinct, finite vertices and a non-zero area.
+void drop_bad_triangles(Mesh& mesh, RepairCounts& counts) {
   const std::size_t vertex_count = mesh.positions.size();
-  // 1. Keep the triangles that have three distinct, finite vertices and a non-zero area.
   std::vector<std::uint32_t> kept;
   kept.reserve(mesh.indices.size());
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
@@ -57,8 +45,11 @@ void repair_mesh(Mesh& mesh, RepairCounts& counts) {
     kept.insert(kept.end(), {a, b, c});
   }
   mesh.indices = std::move(kept);
+}
 
-  // 2. Remove vertices no triangle uses, keeping the order of the rest.
+// Removes the vertices no triangle uses, keeping the order of the rest.
+void remove_unused_vertices(Mesh& mesh) {
+  const std::size_t vertex_count = mesh.positions.size();
   constexpr std::uint32_t kUnused = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> remap(vertex_count, kUnused);
   for (std::uint32_t i : mesh.indices) remap[i] = 0;
@@ -81,46 +72,49 @@ void repair_mesh(Mesh& mesh, RepairCounts& counts) {
     compact(mesh.colors);
     for (auto& i : mesh.indices) i = remap[i];
   }
+}
 
-  // 3. Normals: replace broken ones by the area-weighted normal of the triangles around them.
-  if (!mesh.normals.empty()) {
-    std::vector<std::uint8_t> broken(mesh.normals.size(), 0);
-    bool any = false;
-    for (std::size_t i = 0; i < mesh.normals.size(); ++i) {
-      if (!normal_ok(mesh.normals[i])) {
-        broken[i] = 1;
-        any = true;
-      }
-    }
-    if (any) {
-      std::vector<DVec3> sum(mesh.normals.size(), DVec3{0, 0, 0});
-      for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
-        const std::uint32_t v[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
-        const DVec3 p0 = to_d(mesh.positions[v[0]]);
-        // The cross product's length is twice the area: the weighting comes for free.
-        const DVec3 n = cross_d(sub(to_d(mesh.positions[v[1]]), p0), sub(to_d(mesh.positions[v[2]]), p0));
-        for (std::uint32_t k : v) {
-          if (broken[k] == 0) continue;
-          sum[k] = {sum[k].x + n.x, sum[k].y + n.y, sum[k].z + n.z};
-        }
-      }
-      for (std::size_t i = 0; i < mesh.normals.size(); ++i) {
-        if (broken[i] == 0) continue;
-        const double len = std::sqrt(sum[i].x * sum[i].x + sum[i].y * sum[i].y + sum[i].z * sum[i].z);
-        if (!(len > 0.0) || !std::isfinite(len)) {
-          // Opposite faces cancelled out: no normal to give; the mesh becomes flat-shaded.
-          mesh.normals.clear();
-          counts.normals_dropped = true;
-          break;
-        }
-        mesh.normals[i] = {static_cast<float>(sum[i].x / len), static_cast<float>(sum[i].y / len),
-                           static_cast<float>(sum[i].z / len)};
-        ++counts.normals;
-      }
+// Replaces broken normals by the area-weighted normal of the triangles around them.
+void repair_normals(Mesh& mesh, RepairCounts& counts) {
+  if (mesh.normals.empty()) return;
+  std::vector<std::uint8_t> broken(mesh.normals.size(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < mesh.normals.size(); ++i) {
+    if (!normal_ok(mesh.normals[i])) {
+      broken[i] = 1;
+      any = true;
     }
   }
+  if (any) {
+    std::vector<DVec3> sum(mesh.normals.size(), DVec3{0, 0, 0});
+    for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
+      const std::uint32_t v[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+      const DVec3 p0 = to_d(mesh.positions[v[0]]);
+      // The cross product's length is twice the area: the weighting comes for free.
+      const DVec3 n = cross_d(sub(to_d(mesh.positions[v[1]]), p0), sub(to_d(mesh.positions[v[2]]), p0));
+      for (std::uint32_t k : v) {
+        if (broken[k] == 0) continue;
+        sum[k] = {sum[k].x + n.x, sum[k].y + n.y, sum[k].z + n.z};
+      }
+    }
+    for (std::size_t i = 0; i < mesh.normals.size(); ++i) {
+      if (broken[i] == 0) continue;
+      const double len = std::sqrt(sum[i].x * sum[i].x + sum[i].y * sum[i].y + sum[i].z * sum[i].z);
+      if (!(len > 0.0) || !std::isfinite(len)) {
+        // Opposite faces cancelled out: no normal to give; the mesh becomes flat-shaded.
+        mesh.normals.clear();
+        counts.normals_dropped = true;
+        break;
+      }
+      mesh.normals[i] = {static_cast<float>(sum[i].x / len), static_cast<float>(sum[i].y / len),
+                         static_cast<float>(sum[i].z / len)};
+      ++counts.normals;
+    }
+  }
+}
 
-  // 4. Texture coordinates and colours: non-finite values would poison every lookup.
+// Texture coordinates and colours: non-finite values would poison every lookup.
+void fix_uvs_and_colors(Mesh& mesh, RepairCounts& counts) {
   for (auto& set : mesh.uvs) {
     for (Uv& uv : set) {
       if (!std::isfinite(uv.u) || !std::isfinite(uv.v)) {
@@ -138,6 +132,25 @@ void repair_mesh(Mesh& mesh, RepairCounts& counts) {
       }
     }
   }
+}
+
+}  // namespace
+
+Aabb bounds_of(const std::vector<Vec3>& points) {
+  if (points.empty()) return Aabb{};
+  Aabb box{points.front(), points.front()};
+  for (const Vec3& p : points) {
+    box.min = min(box.min, p);
+    box.max = max(box.max, p);
+  }
+  return box;
+}
+
+void repair_mesh(Mesh& mesh, RepairCounts& counts) {
+  drop_bad_triangles(mesh, counts);
+  remove_unused_vertices(mesh);
+  repair_normals(mesh, counts);
+  fix_uvs_and_colors(mesh, counts);
   mesh.bounds = bounds_of(mesh.positions);
 }
 

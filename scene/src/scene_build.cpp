@@ -570,13 +570,22 @@ class SceneBuilder {
       ++scene_.report.primitives_skipped;
       return std::optional<DecodedPrimitive>{};
     }
-    DecodedPrimitive d;
     const std::string attributes = element + ".attributes";
+    DecodedPrimitive d;
+    if (auto s = read_vertices(prim, position->second, attributes, d); !s) return s.error();
+    if (auto s = assign_material(prim, attributes, d); !s) return s.error();
+    if (auto s = build_triangles(prim, mode, element, attributes, d); !s) return s.error();
+    return std::optional<DecodedPrimitive>{std::move(d)};
+  }
+
+  // The primitive's POSITION (accessor `position`) and its optional NORMAL, TEXCOORD_n and
+  // COLOR_0, each with as many elements as POSITION.
+  Status read_vertices(const tinygltf::Primitive& prim, int position, const std::string& attributes, DecodedPrimitive& d) {
     const std::initializer_list<int> kAnyType = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
                                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
                                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
     std::vector<float> values;
-    if (auto s = read_accessor_floats(accessors_, position->second, 3, kAnyType, attributes + ".POSITION", values); !s) return s.error();
+    if (auto s = read_accessor_floats(accessors_, position, 3, kAnyType, attributes + ".POSITION", values); !s) return s.error();
     const std::size_t n = values.size() / 3;
     d.positions.resize(n);
     for (std::size_t v = 0; v < n; ++v) d.positions[v] = {values[3 * v], values[3 * v + 1], values[3 * v + 2]};
@@ -621,8 +630,12 @@ class SceneBuilder {
         d.colors[v] = {c[0], c[1], c[2], components == 4 ? c[3] : 1.0f};
       }
     }
+    return Ok{};
+  }
 
-    // Material (and the UV sets its textures need).
+  // The primitive's material, and the UV sets its textures need.
+  Status assign_material(const tinygltf::Primitive& prim, const std::string& attributes, DecodedPrimitive& d) {
+    const std::size_t n = d.positions.size();
     if (prim.material >= 0) {
       d.material = static_cast<std::uint32_t>(prim.material);
       const Material& m = scene_.materials[d.material];
@@ -637,8 +650,14 @@ class SceneBuilder {
     } else {
       d.material = default_material();
     }
+    return Ok{};
+  }
 
-    // Triangle list.
+  // The triangle list of a list, strip or fan, with out-of-range triangles an error (strict) or
+  // dropped.
+  Status build_triangles(const tinygltf::Primitive& prim, int mode, const std::string& element, const std::string& attributes,
+                         DecodedPrimitive& d) {
+    const std::size_t n = d.positions.size();
     std::vector<std::uint32_t> indices;
     if (prim.indices >= 0) {
       if (auto s = read_accessor_indices(accessors_, prim.indices, element + ".indices", indices); !s) return s.error();
@@ -684,7 +703,7 @@ class SceneBuilder {
       scene_.report.out_of_range_triangles_dropped += out_of_range;
       warn(element + ".indices", std::to_string(out_of_range) + " triangles with out-of-range indices dropped (lenient mode)");
     }
-    return std::optional<DecodedPrimitive>{std::move(d)};
+    return Ok{};
   }
 
   const BuildContext& ctx_;

@@ -268,19 +268,8 @@ class TrackBuilder {
     build_centreline();
     w_.scene.materials = track_materials();
     w_.scene.textures.push_back(foliage_texture());
-    for (float s0 = 0.0f; s0 < length(); s0 += kChunkLength) {
-      const float s1 = std::min(length(), s0 + kChunkLength);
-      const std::string tag = chunk_tag(s0);
-      road_chunk(s0, s1, tag);
-      for (const int side : {-1, 1}) terrain_chunk(s0, s1, side, tag);
-    }
-    tunnels();
-    overpass();
-    gantry();
-    grandstand();
-    paddock();
-    buildings();
-    trees();
+    build_road();
+    build_props();
     fallback_ground();
     batches_.append_to(w_.scene);
     lights_and_camera();
@@ -301,9 +290,22 @@ class TrackBuilder {
   void build_centreline() {
     float plan = 0.0f;
     std::vector<Vec3> pts = build_plan(st_, rng_.fork(1), &plan);
+    const float spacing = plan / static_cast<float>(pts.size());
+    add_elevation(pts, plan, spacing);
+    place_tunnels(plan);
+    std::vector<float> bank = bank_angles(pts, spacing);
+    w_.centreline = TrackCentreline(std::move(pts), std::move(bank), plan);
+    lay_out_sides();
+    lay_out_ground_waves();
+    place_sun();
+  }
+
+  // Where the barriers stand, from the centreline.
+  float barrier_offset() const { return 0.5f * st_.road_width_m + st_.shoulder_m; }
+
+  // Elevation: three periodic harmonics of the lap, scaled so the steepest grade is at most 5%.
+  void add_elevation(std::vector<Vec3>& pts, float plan, float spacing) {
     const std::size_t n = pts.size();
-    const float spacing = plan / static_cast<float>(n);
-    // Elevation: three periodic harmonics of the lap, scaled so the steepest grade is at most 5%.
     TrackRng erng = rng_.fork(2);
     std::array<float, 3> amp{}, phase{};
     float max_grade = 0.0f;
@@ -319,18 +321,23 @@ class TrackBuilder {
       for (std::size_t k = 0; k < 3; ++k) y += amp[k] * grade_scale * std::sin(2.0f * kPi * static_cast<float>(k + 1) * s / plan + phase[k]);
       pts[i].y = y;
     }
-    // Layout along the lap (fractions of the length, so short test tracks keep every feature).
-    const float L = plan;
-    const float tunnel_len = std::clamp(0.04f * L, 40.0f, 220.0f);
-    std::vector<float> tunnel_centres = {0.45f * L};
-    if (L >= 5000.0f) tunnel_centres.push_back(0.22f * L);
+  }
+
+  // Layout along the lap (fractions of the length, so short test tracks keep every feature).
+  void place_tunnels(float plan) {
+    const float tunnel_len = std::clamp(0.04f * plan, 40.0f, 220.0f);
+    std::vector<float> tunnel_centres = {0.45f * plan};
+    if (plan >= 5000.0f) tunnel_centres.push_back(0.22f * plan);
     std::sort(tunnel_centres.begin(), tunnel_centres.end());
-    const float bo = 0.5f * st_.road_width_m + st_.shoulder_m;
     for (const float c : tunnel_centres) {
-      w_.tunnels.push_back({c - 0.5f * tunnel_len, c + 0.5f * tunnel_len, st_.tunnel_height_m, bo});
+      w_.tunnels.push_back({c - 0.5f * tunnel_len, c + 0.5f * tunnel_len, st_.tunnel_height_m, barrier_offset()});
     }
-    // Banking from the signed plan curvature, full bank at a 60 m radius, smoothed over 40 m
-    // and faded to zero 30 m before tunnels (their walls and roof are level).
+  }
+
+  // Banking from the signed plan curvature, full bank at a 60 m radius, smoothed over 40 m
+  // and faded to zero 30 m before tunnels (their walls and roof are level).
+  std::vector<float> bank_angles(const std::vector<Vec3>& pts, float spacing) const {
+    const std::size_t n = pts.size();
     std::vector<float> raw(n), bank(n);
     const float max_bank = st_.max_bank_deg * kPi / 180.0f;
     for (std::size_t i = 0; i < n; ++i) {
@@ -355,9 +362,11 @@ class TrackBuilder {
       sum += static_cast<double>(raw[static_cast<std::size_t>(((i + half + 1) % ln + ln) % ln)]);
       sum -= static_cast<double>(raw[static_cast<std::size_t>(((i - half) % ln + ln) % ln)]);
     }
-    w_.centreline = TrackCentreline(std::move(pts), std::move(bank), plan);
+    return bank;
+  }
 
-    // Sides: the infield is where the origin is.
+  // Sides: the infield is where the origin is.
+  void lay_out_sides() {
     double inner = 0.0;
     float r_min = 1e30f;
     // The fallback ground must lie under every part of the road: where the lap dips below it,
@@ -365,12 +374,13 @@ class TrackBuilder {
     // inside geometry). So it sits kFallbackDrop under the lowest barrier foot.
     constexpr float kFallbackDrop = 1.0f;
     float lowest = 0.0f;
-    for (float s = 0.0f; s < L; s += 10.0f) {
+    const float bo = barrier_offset();
+    for (float s = 0.0f; s < length(); s += 10.0f) {
       const TrackFrame f = line().frame(s);
       inner += static_cast<double>(dot(f.flat_right, -f.position));
       r_min = std::min(r_min, std::hypot(f.position.x, f.position.z));
     }
-    for (float s = 0.0f; s < L; s += 1.0f) {
+    for (float s = 0.0f; s < length(); s += 1.0f) {
       const TrackFrame f = line().frame(s);
       for (const float side : {-1.0f, 1.0f}) lowest = std::min(lowest, (f.position + f.right * (side * bo)).y);
     }
@@ -382,11 +392,14 @@ class TrackBuilder {
     lay_.width_side[side_index(lay_.inner_side)] = inner_width;
     lay_.width_side[side_index(-lay_.inner_side)] = st_.terrain_width_m;
     lay_.grandstand[0] = 12.0f;
-    lay_.grandstand[1] = 12.0f + std::min(60.0f, 0.12f * L);
+    lay_.grandstand[1] = 12.0f + std::min(60.0f, 0.12f * length());
     lay_.paddock[0] = 8.0f;
-    lay_.paddock[1] = 8.0f + std::min(48.0f, 0.12f * L);
+    lay_.paddock[1] = 8.0f + std::min(48.0f, 0.12f * length());
     lay_.paddock_depth = std::min(30.0f, inner_width - 4.0f);
-    // Natural ground: four plane waves of 80-300 m, 1.5 m in all.
+  }
+
+  // Natural ground: four plane waves of 80-300 m, 1.5 m in all.
+  void lay_out_ground_waves() {
     TrackRng grng = rng_.fork(3);
     for (int k = 0; k < 4; ++k) {
       const float wavelength = grng.uniform(80.0f, 300.0f);
@@ -394,7 +407,10 @@ class TrackBuilder {
       const float kk = 2.0f * kPi / wavelength;
       lay_.ground_k.insert(lay_.ground_k.end(), {kk * std::cos(angle), kk * std::sin(angle), grng.uniform(0.0f, 2.0f * kPi), 0.4f});
     }
-    // Sky: the sun 35-60 degrees high, any azimuth.
+  }
+
+  // Sky: the sun 35-60 degrees high, any azimuth.
+  void place_sun() {
     TrackRng srng = rng_.fork(4);
     const float elevation = srng.uniform(35.0f, 60.0f) * kPi / 180.0f;
     const float azimuth = srng.uniform(0.0f, 2.0f * kPi);
@@ -465,6 +481,27 @@ class TrackBuilder {
   }
 
   // ---- road, barriers, terrain ------------------------------------------------------------
+
+  // The road with its barriers and terrain, chunk by chunk, then the tunnels and the overpass.
+  void build_road() {
+    for (float s0 = 0.0f; s0 < length(); s0 += kChunkLength) {
+      const float s1 = std::min(length(), s0 + kChunkLength);
+      const std::string tag = chunk_tag(s0);
+      road_chunk(s0, s1, tag);
+      for (const int side : {-1, 1}) terrain_chunk(s0, s1, side, tag);
+    }
+    tunnels();
+    overpass();
+  }
+
+  // Everything beside the road: the start area, buildings and trees.
+  void build_props() {
+    gantry();
+    grandstand();
+    paddock();
+    buildings();
+    trees();
+  }
 
   void road_chunk(float s0, float s1, const std::string& tag) {
     const std::vector<float> ss = rows(s0, s1);

@@ -153,6 +153,78 @@ Status require_keys(const Json& object, const std::array<std::string_view, N>& r
   return Ok{};
 }
 
+// {"direction": [x, y, z], "illuminance": [r, g, b]}
+Status read_directional_override(const Json& item, const JsonPath& p, LightingOverrides& out) {
+  constexpr std::array<std::string_view, 2> kKeys = {"direction", "illuminance"};
+  if (auto s = check_keys(item, kKeys, p); !s) return s.error();
+  if (auto s = require_keys(item, kKeys, p); !s) return s.error();
+  auto d = read_unit_direction(item["direction"], p.member("direction"));
+  if (!d) return d.error();
+  auto e = read_vec3(item["illuminance"], p.member("illuminance"));
+  if (!e) return e.error();
+  out.directional.push_back({*d, *e});
+  return Ok{};
+}
+
+// {"radiance": [r, g, b]}
+Status read_ambient_override(const Json& item, const JsonPath& p, LightingOverrides& out) {
+  constexpr std::array<std::string_view, 1> kKeys = {"radiance"};
+  if (auto s = check_keys(item, kKeys, p); !s) return s.error();
+  if (auto s = require_keys(item, kKeys, p); !s) return s.error();
+  auto r = read_vec3(item["radiance"], p.member("radiance"));
+  if (!r) return r.error();
+  out.ambient.push_back({*r});
+  return Ok{};
+}
+
+// {"centre": [x, y, z], "radius": metres, "radiance": [r, g, b]}
+Status read_sphere_override(const Json& item, const JsonPath& p, LightingOverrides& out) {
+  constexpr std::array<std::string_view, 3> kKeys = {"centre", "radius", "radiance"};
+  if (auto s = check_keys(item, kKeys, p); !s) return s.error();
+  if (auto s = require_keys(item, kKeys, p); !s) return s.error();
+  auto c = read_vec3(item["centre"], p.member("centre"));
+  if (!c) return c.error();
+  auto radius = read_float(item["radius"], p.member("radius"));
+  if (!radius) return radius.error();
+  if (!(*radius > 0.0f)) return p.member("radius").error("radius must be greater than 0 metres");
+  auto r = read_vec3(item["radiance"], p.member("radiance"));
+  if (!r) return r.error();
+  out.spheres.push_back({*c, *radius, *r});
+  return Ok{};
+}
+
+// {"centre", "half_u", "half_v", "radiance"[, "two_sided"]}
+Status read_rectangle_override(const Json& item, const JsonPath& p, LightingOverrides& out) {
+  constexpr std::array<std::string_view, 5> kKeys = {"centre", "half_u", "half_v", "radiance", "two_sided"};
+  constexpr std::array<std::string_view, 4> kRequired = {"centre", "half_u", "half_v", "radiance"};
+  if (auto s = check_keys(item, kKeys, p); !s) return s.error();
+  if (auto s = require_keys(item, kRequired, p); !s) return s.error();
+  RectLightOverride rect;
+  auto c = read_vec3(item["centre"], p.member("centre"));
+  if (!c) return c.error();
+  auto u = read_vec3(item["half_u"], p.member("half_u"));
+  if (!u) return u.error();
+  auto v = read_vec3(item["half_v"], p.member("half_v"));
+  if (!v) return v.error();
+  auto r = read_vec3(item["radiance"], p.member("radiance"));
+  if (!r) return r.error();
+  if (!(length(*u) > 0.0f) || !(length(*v) > 0.0f)) return p.error("half_u and half_v must be non-zero");
+  if (std::fabs(dot(*u, *v)) > 1e-3f * length(*u) * length(*v)) {
+    return p.error("half_u and half_v must be perpendicular");
+  }
+  rect.centre = *c;
+  rect.half_u = *u;
+  rect.half_v = *v;
+  rect.radiance = *r;
+  if (const Json* t = find_member(item, "two_sided")) {
+    auto b = read_bool(*t, p.member("two_sided"), true);
+    if (!b) return b.error();
+    rect.two_sided = *b;
+  }
+  out.rectangles.push_back(rect);
+  return Ok{};
+}
+
 Result<LightingOverrides> read_overrides(const Json& value, const JsonPath& where) {
   // Blender's UI edits strings more easily than nested dictionaries, so a string holding the
   // JSON object is accepted as well.
@@ -164,78 +236,22 @@ Result<LightingOverrides> read_overrides(const Json& value, const JsonPath& wher
     return read_overrides(*parsed, where);
   }
   constexpr std::array<std::string_view, 4> kKinds = {"directional", "ambient", "spheres", "rectangles"};
+  constexpr std::array<Status (*)(const Json&, const JsonPath&, LightingOverrides&), 4> kReaders = {
+      read_directional_override, read_ambient_override, read_sphere_override, read_rectangle_override};
   if (auto s = check_keys(value, kKinds, where); !s) return s.error();
   LightingOverrides out;
   std::size_t total = 0;
-  for (std::string_view kind : kKinds) {
-    const Json* list = find_member(value, kind);
+  for (std::size_t k = 0; k < kKinds.size(); ++k) {
+    const Json* list = find_member(value, kKinds[k]);
     if (list == nullptr) continue;
-    const JsonPath list_path = where.member(kind);
+    const JsonPath list_path = where.member(kKinds[k]);
     if (!list->is_array()) return list_path.error("expected an array, found " + describe_kind(*list));
     total += list->size();
     if (total > kMaxOverridesPerVolume) {
       return where.error("more than " + std::to_string(kMaxOverridesPerVolume) + " overrides in one volume");
     }
     for (std::size_t i = 0; i < list->size(); ++i) {
-      const Json& item = (*list)[i];
-      const JsonPath p = list_path.index(i);
-      if (kind == "directional") {
-        constexpr std::array<std::string_view, 2> kKeys = {"direction", "illuminance"};
-        if (auto s = check_keys(item, kKeys, p); !s) return s.error();
-        if (auto s = require_keys(item, kKeys, p); !s) return s.error();
-        auto d = read_unit_direction(item["direction"], p.member("direction"));
-        if (!d) return d.error();
-        auto e = read_vec3(item["illuminance"], p.member("illuminance"));
-        if (!e) return e.error();
-        out.directional.push_back({*d, *e});
-      } else if (kind == "ambient") {
-        constexpr std::array<std::string_view, 1> kKeys = {"radiance"};
-        if (auto s = check_keys(item, kKeys, p); !s) return s.error();
-        if (auto s = require_keys(item, kKeys, p); !s) return s.error();
-        auto r = read_vec3(item["radiance"], p.member("radiance"));
-        if (!r) return r.error();
-        out.ambient.push_back({*r});
-      } else if (kind == "spheres") {
-        constexpr std::array<std::string_view, 3> kKeys = {"centre", "radius", "radiance"};
-        if (auto s = check_keys(item, kKeys, p); !s) return s.error();
-        if (auto s = require_keys(item, kKeys, p); !s) return s.error();
-        auto c = read_vec3(item["centre"], p.member("centre"));
-        if (!c) return c.error();
-        auto radius = read_float(item["radius"], p.member("radius"));
-        if (!radius) return radius.error();
-        if (!(*radius > 0.0f)) return p.member("radius").error("radius must be greater than 0 metres");
-        auto r = read_vec3(item["radiance"], p.member("radiance"));
-        if (!r) return r.error();
-        out.spheres.push_back({*c, *radius, *r});
-      } else {
-        constexpr std::array<std::string_view, 5> kKeys = {"centre", "half_u", "half_v", "radiance", "two_sided"};
-        constexpr std::array<std::string_view, 4> kRequired = {"centre", "half_u", "half_v", "radiance"};
-        if (auto s = check_keys(item, kKeys, p); !s) return s.error();
-        if (auto s = require_keys(item, kRequired, p); !s) return s.error();
-        RectLightOverride rect;
-        auto c = read_vec3(item["centre"], p.member("centre"));
-        if (!c) return c.error();
-        auto u = read_vec3(item["half_u"], p.member("half_u"));
-        if (!u) return u.error();
-        auto v = read_vec3(item["half_v"], p.member("half_v"));
-        if (!v) return v.error();
-        auto r = read_vec3(item["radiance"], p.member("radiance"));
-        if (!r) return r.error();
-        if (!(length(*u) > 0.0f) || !(length(*v) > 0.0f)) return p.error("half_u and half_v must be non-zero");
-        if (std::fabs(dot(*u, *v)) > 1e-3f * length(*u) * length(*v)) {
-          return p.error("half_u and half_v must be perpendicular");
-        }
-        rect.centre = *c;
-        rect.half_u = *u;
-        rect.half_v = *v;
-        rect.radiance = *r;
-        if (const Json* t = find_member(item, "two_sided")) {
-          auto b = read_bool(*t, p.member("two_sided"), true);
-          if (!b) return b.error();
-          rect.two_sided = *b;
-        }
-        out.rectangles.push_back(rect);
-      }
+      if (auto s = kReaders[k]((*list)[i], list_path.index(i), out); !s) return s.error();
     }
   }
   return out;

@@ -111,23 +111,18 @@ bool inside_inner_box(const VolumeDescription& volume, const Vec3& p, float tole
   return true;
 }
 
-Result<VolumePlacement> place_volumes(const TrackWorld& world, const VolumePlacementSettings& st) {
-  if (Status s = validate_volume_placement_settings(st); !s.ok()) {
-    Error e = s.error();
-    e.file = "volume placement settings";
-    return e;
-  }
+namespace {
+
+void add_volume(VolumePlacement& out, VolumeDescription v, PlacedVolumeKind kind) {
+  out.volumes.push_back(std::move(v));
+  out.kinds.push_back(kind);
+}
+
+// The road chain: segments of about segment_length_m, cut at tunnel mouths.
+void place_road_chain(const TrackWorld& world, const VolumePlacementSettings& st, VolumePlacement& out) {
   const TrackCentreline& line = world.centreline;
   const float length = line.length();
   const float reach = 0.5f * world.settings.road_width_m + world.settings.shoulder_m + st.side_margin_m;
-  VolumePlacement out;
-  out.global_probe = sky_global_probe(world.sky);
-  auto push = [&](VolumeDescription v, PlacedVolumeKind kind) {
-    out.volumes.push_back(std::move(v));
-    out.kinds.push_back(kind);
-  };
-
-  // ---- the road chain, cut at tunnel mouths ----
   std::vector<float> cuts = {0.0f, length};
   for (const TrackTunnel& t : world.tunnels) cuts.insert(cuts.end(), {t.s_begin, t.s_end});
   std::sort(cuts.begin(), cuts.end());
@@ -163,75 +158,92 @@ Result<VolumePlacement> place_volumes(const TrackWorld& world, const VolumePlace
         v.environment_map = st.tunnel_environment_maps;
       }
       out.segment_starts.push_back(s0);
-      push(std::move(v), tunnel ? PlacedVolumeKind::tunnel : PlacedVolumeKind::road);
+      add_volume(out, std::move(v), tunnel ? PlacedVolumeKind::tunnel : PlacedVolumeKind::road);
     }
   }
+}
 
-  // ---- the overpass road: 1D lines on the deck and the ramps ----
-  if (st.overpass_lines) {
-    const TrackOverpass& o = world.overpass;
-    const Vec3 along_track = normalize(cross(kUp, o.direction));
-    const Vec3 line_fade{0.5f, 0.5f, 2.0f};
-    auto line_volume = [&](const Vec3& from, const Vec3& to, const std::string& name) {
-      const Vec3 az = normalize(to - from);
-      const Vec3 ax = along_track;
-      const Vec3 ay = normalize(cross(az, ax));
-      BoxFit fit(from, ax, ay, az);
-      for (const Vec3& end : {from, to}) {
-        for (const float side : {-1.0f, 1.0f}) {
-          fit.add(end + ax * (side * o.half_width) - ay * 0.5f);
-          fit.add(end + ax * (side * o.half_width) + ay * 3.5f);
-        }
-      }
-      VolumeDescription v = fit.volume(name, line_fade);
-      v.density = {1, 1, along_count(v.box.half_extents.z, st.spacing_along_m)};
-      v.priority = 2;
-      push(std::move(v), PlacedVolumeKind::overpass_line);
-    };
-    const Vec3 deck_a = o.centre - o.direction * o.half_span, deck_b = o.centre + o.direction * o.half_span;
-    line_volume(deck_a, deck_b, "overpass deck");
-    line_volume(o.ramp_end[0] + kUp * 0.05f, deck_a, "overpass ramp 0");
-    line_volume(deck_b, o.ramp_end[1] + kUp * 0.05f, "overpass ramp 1");
-  }
-
-  // ---- the paddock: a 2D sheet ----
-  if (st.paddock_sheet) {
-    const TrackPaddock& pad = world.paddock;
-    const float sf = static_cast<float>(pad.side);
-    const TrackFrame mid = line.frame(0.5f * (pad.s_begin + pad.s_end));
-    const Vec3 az = normalize(cross(mid.flat_right, kUp));
-    BoxFit fit(mid.position, mid.flat_right, kUp, az);
-    const float barrier = 0.5f * world.settings.road_width_m + world.settings.shoulder_m;
-    for (float s = pad.s_begin; s <= pad.s_end + 1e-3f; s += 1.0f) {
-      const TrackFrame f = line.frame(s);
-      const float y = (f.position + f.right * (sf * barrier)).y + 0.02f;
-      for (const float d : {pad.d_begin, pad.d_end}) {
-        Vec3 p = f.position + f.flat_right * (sf * (barrier + d));
-        p.y = y + 0.3f;
-        fit.add(p);
-        p.y = y + 3.0f;
-        fit.add(p);
+// The overpass road: 1D lines on the deck and the ramps.
+void place_overpass_lines(const TrackWorld& world, const VolumePlacementSettings& st, VolumePlacement& out) {
+  const TrackOverpass& o = world.overpass;
+  const Vec3 along_track = normalize(cross(kUp, o.direction));
+  const Vec3 line_fade{0.5f, 0.5f, 2.0f};
+  auto line_volume = [&](const Vec3& from, const Vec3& to, const std::string& name) {
+    const Vec3 az = normalize(to - from);
+    const Vec3 ax = along_track;
+    const Vec3 ay = normalize(cross(az, ax));
+    BoxFit fit(from, ax, ay, az);
+    for (const Vec3& end : {from, to}) {
+      for (const float side : {-1.0f, 1.0f}) {
+        fit.add(end + ax * (side * o.half_width) - ay * 0.5f);
+        fit.add(end + ax * (side * o.half_width) + ay * 3.5f);
       }
     }
-    VolumeDescription v = fit.volume("paddock sheet", {1.0f, 0.5f, 1.0f});
-    v.density = {along_count(v.box.half_extents.x, st.spacing_along_m), 1, along_count(v.box.half_extents.z, st.spacing_along_m)};
-    v.priority = 1;
-    push(std::move(v), PlacedVolumeKind::paddock_sheet);
-  }
+    VolumeDescription v = fit.volume(name, line_fade);
+    v.density = {1, 1, along_count(v.box.half_extents.z, st.spacing_along_m)};
+    v.priority = 2;
+    add_volume(out, std::move(v), PlacedVolumeKind::overpass_line);
+  };
+  const Vec3 deck_a = o.centre - o.direction * o.half_span, deck_b = o.centre + o.direction * o.half_span;
+  line_volume(deck_a, deck_b, "overpass deck");
+  line_volume(o.ramp_end[0] + kUp * 0.05f, deck_a, "overpass ramp 0");
+  line_volume(deck_b, o.ramp_end[1] + kUp * 0.05f, "overpass ramp 1");
+}
 
-  // ---- the garage: a point ----
-  if (st.garage_point) {
-    VolumeDescription v;
-    v.name = "garage point";
-    v.source = "volume placement";
-    v.box = world.paddock.garage;
-    v.box.half_extents = max(v.box.half_extents - Vec3{0.1f, 0.1f, 0.1f}, Vec3{0.2f, 0.2f, 0.2f});
-    v.fade_distance = min(Vec3{0.5f, 0.5f, 0.5f}, v.box.half_extents);
-    v.density = {1, 1, 1};
-    v.priority = 3;
-    v.environment_capture_point = v.box.centre;
-    push(std::move(v), PlacedVolumeKind::garage_point);
+// The paddock: a 2D sheet.
+void place_paddock_sheet(const TrackWorld& world, const VolumePlacementSettings& st, VolumePlacement& out) {
+  const TrackCentreline& line = world.centreline;
+  const TrackPaddock& pad = world.paddock;
+  const float sf = static_cast<float>(pad.side);
+  const TrackFrame mid = line.frame(0.5f * (pad.s_begin + pad.s_end));
+  const Vec3 az = normalize(cross(mid.flat_right, kUp));
+  BoxFit fit(mid.position, mid.flat_right, kUp, az);
+  const float barrier = 0.5f * world.settings.road_width_m + world.settings.shoulder_m;
+  for (float s = pad.s_begin; s <= pad.s_end + 1e-3f; s += 1.0f) {
+    const TrackFrame f = line.frame(s);
+    const float y = (f.position + f.right * (sf * barrier)).y + 0.02f;
+    for (const float d : {pad.d_begin, pad.d_end}) {
+      Vec3 p = f.position + f.flat_right * (sf * (barrier + d));
+      p.y = y + 0.3f;
+      fit.add(p);
+      p.y = y + 3.0f;
+      fit.add(p);
+    }
   }
+  VolumeDescription v = fit.volume("paddock sheet", {1.0f, 0.5f, 1.0f});
+  v.density = {along_count(v.box.half_extents.x, st.spacing_along_m), 1, along_count(v.box.half_extents.z, st.spacing_along_m)};
+  v.priority = 1;
+  add_volume(out, std::move(v), PlacedVolumeKind::paddock_sheet);
+}
+
+// The garage: a point.
+void place_garage_point(const TrackWorld& world, VolumePlacement& out) {
+  VolumeDescription v;
+  v.name = "garage point";
+  v.source = "volume placement";
+  v.box = world.paddock.garage;
+  v.box.half_extents = max(v.box.half_extents - Vec3{0.1f, 0.1f, 0.1f}, Vec3{0.2f, 0.2f, 0.2f});
+  v.fade_distance = min(Vec3{0.5f, 0.5f, 0.5f}, v.box.half_extents);
+  v.density = {1, 1, 1};
+  v.priority = 3;
+  v.environment_capture_point = v.box.centre;
+  add_volume(out, std::move(v), PlacedVolumeKind::garage_point);
+}
+
+}  // namespace
+
+Result<VolumePlacement> place_volumes(const TrackWorld& world, const VolumePlacementSettings& st) {
+  if (Status s = validate_volume_placement_settings(st); !s.ok()) {
+    Error e = s.error();
+    e.file = "volume placement settings";
+    return e;
+  }
+  VolumePlacement out;
+  out.global_probe = sky_global_probe(world.sky);
+  place_road_chain(world, st, out);
+  if (st.overpass_lines) place_overpass_lines(world, st, out);
+  if (st.paddock_sheet) place_paddock_sheet(world, st, out);
+  if (st.garage_point) place_garage_point(world, out);
   return out;
 }
 
