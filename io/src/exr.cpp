@@ -6,7 +6,6 @@
 #include <ImfEnvmap.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfRgbaFile.h>
@@ -17,66 +16,16 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <exception>
-#include <limits>
 #include <new>
 
 #include "exr_header_scan.h"
+#include "exr_memory_stream.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {
-
-// Imf::IStream over a caller's buffer. Reads past the end throw Iex::InputExc, as OpenEXR's
-// own streams do, and OpenEXR turns that into its "unexpected end of file" errors.
-class MemoryIStream final : public Imf::IStream {
- public:
-  MemoryIStream(std::span<const std::uint8_t> bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
-
-  bool read(char c[], int n) override {
-    if (n < 0) throw Iex::InputExc("negative read size");
-    const auto count = static_cast<std::size_t>(n);
-    if (pos_ > bytes_.size() || count > bytes_.size() - pos_) throw Iex::InputExc("unexpected end of file");
-    if (count > 0) std::memcpy(c, bytes_.data() + pos_, count);
-    pos_ += count;
-    return pos_ < bytes_.size();
-  }
-  std::uint64_t tellg() override { return pos_; }
-  // Seeking past the end is allowed (the next read fails), as with a file.
-  void seekg(std::uint64_t pos) override {
-    pos_ = pos > std::numeric_limits<std::size_t>::max() ? std::numeric_limits<std::size_t>::max()
-                                                         : static_cast<std::size_t>(pos);
-  }
-
- private:
-  std::span<const std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
-
-// Imf::OStream into a growing byte vector. OpenEXR seeks back to fill in the offset table, so
-// writes may land inside what was already written.
-class MemoryOStream final : public Imf::OStream {
- public:
-  MemoryOStream() : Imf::OStream("<memory>") {}
-
-  void write(const char c[], int n) override {
-    if (n <= 0) return;
-    const auto count = static_cast<std::size_t>(n);
-    if (bytes_.size() < pos_ + count) bytes_.resize(pos_ + count);
-    std::memcpy(bytes_.data() + pos_, c, count);
-    pos_ += count;
-  }
-  std::uint64_t tellp() override { return pos_; }
-  void seekp(std::uint64_t pos) override { pos_ = static_cast<std::size_t>(pos); }
-
-  std::vector<std::uint8_t> take() { return std::move(bytes_); }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-};
 
 // Tiled files with mip or rip levels: InputFile reads level 0 only, and isComplete() trusts the
 // offset table, which a truncated file keeps intact (it precedes the tiles). Reading the raw
@@ -85,7 +34,7 @@ class MemoryOStream final : public Imf::OStream {
 // rawTileData reads the tiles in file order and overwrites the coordinates passed in; only the
 // number of calls matters.
 void check_every_tile_present(std::span<const std::uint8_t> bytes, const std::string& name) {
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::TiledInputFile tiled(stream);
   const bool ripmap = tiled.levelMode() == Imf::RIPMAP_LEVELS;
   for (int ly = 0; ly < tiled.numYLevels(); ++ly) {
@@ -107,7 +56,7 @@ void check_every_tile_present(std::span<const std::uint8_t> bytes, const std::st
 // OpenEXR's own reconstruction of RGB from the chroma planes, which RgbaInputFile does.
 void read_luminance_chroma(std::span<const std::uint8_t> bytes, const std::string& name, const ExrInfo& info,
                            ImageRgb& image) {
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::RgbaInputFile file(stream);
   if (!file.isComplete()) throw Iex::InputExc("incomplete OpenEXR file (pixel data missing: truncated?)");
   const Imath::Box2i window = file.dataWindow();
@@ -162,6 +111,86 @@ std::string check_header_against_limits(const detail::ExrHeaderScan& h, const Im
   return {};
 }
 
+// The colour channels a file offers: R, G, B (any of them), else Y, perhaps with chroma.
+struct ExrChannels {
+  const Imf::Channel* rgb[3] = {nullptr, nullptr, nullptr};
+  const Imf::Channel* luminance = nullptr;
+  bool use_luminance = false;
+  bool luminance_chroma = false;
+};
+
+constexpr const char* kRgbNames[3] = {"R", "G", "B"};
+
+ExrChannels find_channels(const Imf::ChannelList& channels) {
+  ExrChannels c;
+  for (int k = 0; k < 3; ++k) c.rgb[k] = channels.findChannel(kRgbNames[k]);
+  c.luminance = channels.findChannel("Y");
+  c.use_luminance = c.rgb[0] == nullptr && c.rgb[1] == nullptr && c.rgb[2] == nullptr;
+  c.luminance_chroma = c.use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
+  return c;
+}
+
+// The level count of a mip- or rip-mapped file follows from the data window and the rounding
+// mode; InputFile reads level 0 regardless. Computed only to report it.
+int level_count(const Imf::TileDescription& tiles, std::int64_t width, std::int64_t height) {
+  if (tiles.mode == Imf::ONE_LEVEL) return 1;
+  std::int64_t largest = tiles.mode == Imf::RIPMAP_LEVELS ? width : std::max(width, height);
+  int levels = 1;
+  while (largest > 1) {
+    largest = tiles.roundingMode == Imf::ROUND_UP ? (largest + 1) / 2 : largest / 2;
+    ++levels;
+  }
+  return levels;
+}
+
+// What the header says besides the channels.
+ExrInfo header_info(const Imf::Header& header, std::int64_t width, std::int64_t height) {
+  ExrInfo info;
+  info.width = static_cast<int>(width);
+  info.height = static_cast<int>(height);
+  info.tiled = header.hasTileDescription();
+  info.has_alpha = header.channels().findChannel("A") != nullptr;
+  if (Imf::hasEnvmap(header)) {
+    info.envmap = Imf::envmap(header) == Imf::ENVMAP_CUBE ? ExrEnvmap::cube : ExrEnvmap::latlong;
+  }
+  if (Imf::hasComments(header)) info.comments = Imf::comments(header);
+  if (info.tiled) info.level_count = level_count(header.tileDescription(), width, height);
+  return info;
+}
+
+// Slices reading the file's R, G, B (or Y into R) as float into image; records the channels
+// and pixel type in info.
+Status fill_frame_buffer(const std::string& name, const ExrChannels& ch, const Imath::Box2i& window, ImageRgb& image,
+                         ExrInfo& info, Imf::FrameBuffer& frame) {
+  float* const base = image.pixels.data();
+  const std::size_t x_stride = 3 * sizeof(float);
+  const std::size_t y_stride = x_stride * static_cast<std::size_t>(info.width);
+  if (ch.use_luminance) {
+    if (ch.luminance->xSampling != 1 || ch.luminance->ySampling != 1) {
+      return Error{name, "channels", "subsampled luminance/chroma images are not supported"};
+    }
+    info.channels = "Y";
+    info.pixel_type = to_pixel_type(ch.luminance->type);
+    frame.insert("Y", Imf::Slice::Make(Imf::FLOAT, base, window, x_stride, y_stride));
+    return Ok{};
+  }
+  bool first = true;
+  for (int c = 0; c < 3; ++c) {
+    if (ch.rgb[c] == nullptr) continue;  // a missing colour channel reads as 0 (the fill value)
+    if (ch.rgb[c]->xSampling != 1 || ch.rgb[c]->ySampling != 1) {
+      return Error{name, "channels", std::string("channel ") + kRgbNames[c] + " is subsampled, which is not supported"};
+    }
+    if (first) info.pixel_type = to_pixel_type(ch.rgb[c]->type);
+    if (!info.channels.empty()) info.channels += ",";
+    info.channels += kRgbNames[c];
+    first = false;
+  }
+  for (int c = 0; c < 3; ++c) {
+    frame.insert(kRgbNames[c], Imf::Slice::Make(Imf::FLOAT, base + c, window, x_stride, y_stride));
+  }
+  return Ok{};
+}
+
 Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& name, const ImageLimits& limits) {
   const detail::ExrHeaderScanResult scan = detail::scan_exr_header(bytes);
   if (!scan.ok) return Error{name, "", scan.problem};
@@ -169,7 +198,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     return Error{name, "header", problem};
   }
 
-  MemoryIStream stream(bytes, name);
+  detail::ExrMemoryIStream stream(bytes, name);
   Imf::InputFile file(stream);
   const Imf::Header& header = file.header();
   const Imath::Box2i window = header.dataWindow();
@@ -181,78 +210,25 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     return Error{name, "header", "inconsistent data window"};
   }
 
-  const Imf::ChannelList& channels = header.channels();
-  const char* const rgb_names[3] = {"R", "G", "B"};
-  const Imf::Channel* rgb[3] = {channels.findChannel("R"), channels.findChannel("G"), channels.findChannel("B")};
-  const Imf::Channel* luminance = channels.findChannel("Y");
-  const bool use_luminance = rgb[0] == nullptr && rgb[1] == nullptr && rgb[2] == nullptr;
-  if (use_luminance && luminance == nullptr) {
+  const ExrChannels ch = find_channels(header.channels());
+  if (ch.use_luminance && ch.luminance == nullptr) {
     return Error{name, "channels", "no R, G, B or Y channel (only layered or other channels are present)"};
   }
-  const bool luminance_chroma =
-      use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
-
   ExrImage out;
   ExrInfo& info = out.info;
-  info.width = static_cast<int>(width);
-  info.height = static_cast<int>(height);
-  info.tiled = header.hasTileDescription();
-  info.has_alpha = channels.findChannel("A") != nullptr;
-  if (Imf::hasEnvmap(header)) {
-    info.envmap = Imf::envmap(header) == Imf::ENVMAP_CUBE ? ExrEnvmap::cube : ExrEnvmap::latlong;
-  }
-  if (Imf::hasComments(header)) info.comments = Imf::comments(header);
-  if (info.tiled) {
-    // The level count of a mip-mapped file follows from the data window and the rounding mode;
-    // InputFile reads level 0 regardless. Computed here only to report it.
-    const Imf::TileDescription tiles = header.tileDescription();
-    if (tiles.mode != Imf::ONE_LEVEL) {
-      std::int64_t largest = tiles.mode == Imf::RIPMAP_LEVELS ? width : std::max(width, height);
-      int levels = 1;
-      while (largest > 1) {
-        largest = tiles.roundingMode == Imf::ROUND_UP ? (largest + 1) / 2 : largest / 2;
-        ++levels;
-      }
-      info.level_count = levels;
-    }
-  }
+  info = header_info(header, width, height);
 
-  if (luminance_chroma) {
+  if (ch.luminance_chroma) {
     info.channels = "Y,RY,BY";
-    info.pixel_type = to_pixel_type(luminance->type);
+    info.pixel_type = to_pixel_type(ch.luminance->type);
     read_luminance_chroma(bytes, name, info, out.image);
     if (info.level_count > 1) check_every_tile_present(bytes, name);
     return out;
   }
 
   out.image = ImageRgb(info.width, info.height);
-  float* const base = out.image.pixels.data();
-  const std::size_t x_stride = 3 * sizeof(float);
-  const std::size_t y_stride = x_stride * static_cast<std::size_t>(info.width);
   Imf::FrameBuffer frame;
-  if (use_luminance) {
-    if (luminance->xSampling != 1 || luminance->ySampling != 1) {
-      return Error{name, "channels", "subsampled luminance/chroma images are not supported"};
-    }
-    info.channels = "Y";
-    info.pixel_type = to_pixel_type(luminance->type);
-    frame.insert("Y", Imf::Slice::Make(Imf::FLOAT, base, window, x_stride, y_stride));
-  } else {
-    bool first = true;
-    for (int c = 0; c < 3; ++c) {
-      if (rgb[c] == nullptr) continue;  // a missing colour channel reads as 0 (the fill value)
-      if (rgb[c]->xSampling != 1 || rgb[c]->ySampling != 1) {
-        return Error{name, "channels", std::string("channel ") + rgb_names[c] + " is subsampled, which is not supported"};
-      }
-      if (first) info.pixel_type = to_pixel_type(rgb[c]->type);
-      if (!info.channels.empty()) info.channels += ",";
-      info.channels += rgb_names[c];
-      first = false;
-    }
-    for (int c = 0; c < 3; ++c) {
-      frame.insert(rgb_names[c], Imf::Slice::Make(Imf::FLOAT, base + c, window, x_stride, y_stride));
-    }
-  }
+  if (Status s = fill_frame_buffer(name, ch, window, out.image, info, frame); !s) return s.error();
   // A truncated file can still have a readable header and offset table; OpenEXR knows from the
   // offsets whether every chunk lies inside the data.
   if (!file.isComplete()) return Error{name, "pixels", "incomplete OpenEXR file (pixel data missing: truncated?)"};
@@ -261,7 +237,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
 
   if (info.level_count > 1) check_every_tile_present(bytes, name);
 
-  if (use_luminance) {
+  if (ch.use_luminance) {
     for (std::size_t i = 0; i < out.image.pixels.size(); i += 3) {
       out.image.pixels[i + 1] = out.image.pixels[i];
       out.image.pixels[i + 2] = out.image.pixels[i];
@@ -345,7 +321,7 @@ Result<std::vector<std::uint8_t>> encode_exr(const ImageRgb& image, const ExrWri
     const std::size_t x_stride = 3 * element;
     const std::size_t y_stride = x_stride * static_cast<std::size_t>(image.width);
 
-    MemoryOStream stream;
+    detail::ExrMemoryOStream stream;
     {
       Imf::OutputFile file(stream, header);
       Imf::FrameBuffer frame;
