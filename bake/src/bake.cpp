@@ -17,6 +17,8 @@
 #include <exception>
 #include <new>
 #include <optional>
+#include <string>
+#include <utility>
 
 #include "ftz_guard.h"
 #include "probekit/bake/rng.h"
@@ -78,7 +80,9 @@ std::uint64_t probe_key(std::uint64_t seed, std::uint64_t volume, std::uint64_t 
   return hash_key({seed, volume, probe, attempt});
 }
 
-bool is_cancelled(const Error& error) { return error.message == kCancelledMessage; }
+Error cancelled_error(std::string file, std::string element) {
+  return Error{std::move(file), std::move(element), "cancelled", ErrorKind::cancelled};
+}
 
 Status validate_bake_settings(const BakeSettings& s) {
   if (s.capture.face_size < 1 || s.capture.face_size > kMaxCaptureFaceSize) {
@@ -324,7 +328,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
         }
       },
       tbb::simple_partitioner());
-  if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage};
+  if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
   report.capture_seconds = seconds_since(capture_start);
 
   // Repair: relocation in parallel, over the invalid probes in flat order.
@@ -350,7 +354,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
           }
         },
         tbb::simple_partitioner());
-    if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage};
+    if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
   }
 
   // Assemble the world, volume by volume, and fill what relocation could not save.

@@ -366,7 +366,7 @@ Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span
   EnvMapBakeReport report;
   for (const EnvMapPlanEntry& entry : maps) {
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-      return Error{folder.string(), "environment maps", kCancelledMessage};
+      return cancelled_error(folder.string(), "environment maps");
     }
     const auto map_start = std::chrono::steady_clock::now();
     EnvMapRecord record;
@@ -413,7 +413,7 @@ Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std:
   if (!plan.ok()) return plan.error();
   auto report = write_environment_maps(tracer, *plan, world_file.parent_path(), settings, cancel);
   if (!report.ok()) {
-    if (is_cancelled(report.error())) return Error{file, "environment maps", kCancelledMessage};
+    if (report.error().kind == ErrorKind::cancelled) return cancelled_error(file, "environment maps");
     return report.error();
   }
   // Only now touch the world: a failure above leaves it as it was.

@@ -326,7 +326,7 @@ class StagingFolder {
 // output left untouched.
 template <class T>
 bool cancelled(const bake::BakeControl& control, const Result<T>& r, const std::string& untouched) {
-  if (!control.cancel.load() && (r.ok() || !bake::is_cancelled(r.error()))) return false;
+  if (!control.cancel.load() && (r.ok() || r.error().kind != ErrorKind::cancelled)) return false;
   std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", untouched.c_str());
   return true;
 }

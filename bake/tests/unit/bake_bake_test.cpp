@@ -100,7 +100,7 @@ TEST(Bake, CancellationReturnsTheCancelledError) {
   before.cancel = true;
   auto r = bake(in, fast(), &before);
   ASSERT_FALSE(r.ok());
-  EXPECT_TRUE(is_cancelled(r.error()));
+  EXPECT_EQ(r.error().kind, ErrorKind::cancelled);
 
   // Cancelled half way: from another thread once some probes are done.
   BakeSettings slow = fast();
@@ -114,7 +114,7 @@ TEST(Bake, CancellationReturnsTheCancelledError) {
   auto r2 = bake(in, slow, &control);
   canceller.join();
   ASSERT_FALSE(r2.ok());
-  EXPECT_TRUE(is_cancelled(r2.error()));
+  EXPECT_EQ(r2.error().kind, ErrorKind::cancelled);
   EXPECT_LT(control.probes_done.load(), control.probes_total.load());
 }
 

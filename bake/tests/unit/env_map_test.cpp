@@ -318,7 +318,7 @@ TEST(EnvMap, PipelineFailuresLeaveTheWorldUnchanged) {
   std::atomic<bool> cancel{true};
   auto cancelled = capture_environment_maps(t->paths(), c.volumes, c.world, dir / "w.probes", settings, &cancel);
   ASSERT_FALSE(cancelled.ok());
-  EXPECT_TRUE(is_cancelled(cancelled.error()));
+  EXPECT_EQ(cancelled.error().kind, ErrorKind::cancelled);
   EXPECT_TRUE(c.world.environment_maps.empty());
   EXPECT_EQ(c.world.volumes[1].environment_map, kNoEnvironmentMap);
 

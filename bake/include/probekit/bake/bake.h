@@ -25,7 +25,7 @@
 //
 // Cancellation and progress: pass a BakeControl. Another thread may set cancel at any time (a
 // SIGINT handler may too: it is a lock-free atomic); bake() then stops starting probes, waits
-// for those in flight, and returns an Error whose message is kCancelledMessage. The progress
+// for those in flight, and returns cancelled_error(): ErrorKind::cancelled. The progress
 // counters are updated as probes finish and may be read from any thread.
 #pragma once
 
@@ -47,7 +47,6 @@
 
 namespace probekit::bake {
 
-inline constexpr const char* kCancelledMessage = "cancelled";
 inline constexpr std::uint64_t kDefaultMemoryLimitBytes = std::uint64_t{8} << 30;  // 8 GiB
 inline constexpr std::uint32_t kMaxBounces = 64;
 
@@ -179,8 +178,9 @@ MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings
 // The bake. Errors: bad settings or volumes, the memory limit, Embree failures, cancellation.
 Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, BakeControl* control = nullptr);
 
-// True for the Error bake() returns when it was cancelled.
-bool is_cancelled(const Error& error);
+// The Error every cancelled step of the bake returns (bake(), the environment maps, a shard):
+// kind ErrorKind::cancelled, which is what callers test; the message is only for people.
+Error cancelled_error(std::string file, std::string element);
 
 // The probe key of (seed, volume, probe, attempt): attempt 0 is the first capture, k > 0 the
 // k-th relocation candidate. The global probe uses volume = kGlobalProbeVolume.
