@@ -1,9 +1,9 @@
 // probekit bake: a glTF scene and its probe volumes to a baked .probes world (and a bake log,
 // optional cubemap atlases). Thin glue over probekit::scene (import), probekit::bake (the
-// baker), probekit::runtime (the .probes writer); this file adds only the command line, the
-// progress display and Ctrl-C handling.
+// baker, and publish.h, which puts the outputs in place together), probekit::runtime (the
+// .probes writer); this file adds only the command line, the progress display and Ctrl-C
+// handling.
 #include <signal.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,9 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -32,10 +30,10 @@
 #include "probekit/bake/bake_log.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/light_rig.h"
+#include "probekit/bake/publish.h"
 #include "probekit/bake/shard.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
-#include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/volume_description.h"
@@ -280,50 +278,8 @@ void parse_global_envmap(const std::string& text, bake::EnvMapBakeSettings& env)
   }
 }
 
-// A private folder beside the world where the environment maps are written first: they are
-// renamed into place only once every map is complete, so a failed or cancelled bake leaves the
-// maps of an earlier bake as they were. Removed (with anything left in it) when it goes out of
-// scope.
-class StagingFolder {
- public:
-  StagingFolder(const fs::path& folder, const std::string& stem) : folder_(folder) {
-    std::string pattern = (folder / ("." + stem + ".envmaps-XXXXXX")).string();
-    if (mkdtemp(pattern.data()) == nullptr) {
-      throw ToolError(folder.string(), "cannot create a folder for the environment maps: " + std::string(std::strerror(errno)));
-    }
-    path_ = pattern;
-  }
-  ~StagingFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  StagingFolder(const StagingFolder&) = delete;
-  StagingFolder& operator=(const StagingFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
-  // An error about a file in this folder, naming the file the user will see beside the world.
-  Error unstage(Error e) const {
-    if (e.file.rfind(path_.string(), 0) == 0) e.file = (folder_ / fs::path(e.file).filename()).string();
-    return e;
-  }
-  // Every map renamed into place beside the world (its record then names the final file).
-  void publish(bake::EnvMapBakeReport& maps) const {
-    for (bake::EnvMapRecord& m : maps.maps) {
-      const fs::path target = folder_ / m.reference;
-      std::error_code ec;
-      fs::rename(m.file, target, ec);
-      if (ec) throw ToolError(target.string(), "cannot move the environment map into place: " + ec.message());
-      m.file = target;
-    }
-  }
-
- private:
-  fs::path folder_;
-  fs::path path_;
-};
-
-// Whether a step was cancelled (Ctrl-C), by the flag or by its error; then says so, naming the
-// output left untouched.
+// Whether a step was cancelled (Ctrl-C), by the flag or by its error's kind; then says so, naming
+// the output left untouched.
 template <class T>
 bool cancelled(const bake::BakeControl& control, const Result<T>& r, const std::string& untouched) {
   if (!control.cancel.load() && (r.ok() || r.error().kind != ErrorKind::cancelled)) return false;
@@ -331,81 +287,73 @@ bool cancelled(const bake::BakeControl& control, const Result<T>& r, const std::
   return true;
 }
 
-// One shard of a distributed bake (--shard I/N): its volumes, its environment maps (beside the
-// final world, under the single bake's names), and its part file plus its own log; `probekit
-// merge` joins the parts (docs/distributed.md).
-int run_shard(const BakeOptions& o, const bake::ShardSpec& spec, const fs::path& part_path, const bake::BakeInputs& inputs,
-              const bake::BakeSettings& settings, const bake::EnvMapBakeSettings* env, ShEncoding encoding,
-              const fs::path& output, const fs::path& out_dir, bake::BakeControl& control,
-              std::chrono::steady_clock::time_point start) {
-  const bake::ShardAssignment assignment =
-      bake::assign_shards(inputs.volumes, spec.count, bake::shard_cost_model(settings, env));
-  const std::vector<std::uint32_t>& mine = assignment.volumes[spec.index];
-  std::uint64_t probes = 0;
-  for (const std::uint32_t v : mine) probes += inputs.volumes[v].density.count();
-  std::printf("shard %u of %u: %zu of %zu volumes, %llu probes%s\n", spec.index, spec.count, mine.size(),
-              inputs.volumes.size(), static_cast<unsigned long long>(probes),
-              assignment.global_map_shard == static_cast<std::int64_t>(spec.index) ? ", the global environment map" : "");
-  std::fflush(stdout);
-
-  const StagingFolder staging(out_dir, output.stem().string());
-  bake::ShardBakeOptions options;
-  options.shard = spec;
-  options.env = env;
-  options.encoding = encoding;
-  options.world_file = output;
-  options.map_folder = staging.path();
-  std::optional<Result<bake::ShardBakeResult>> baked;
-  {
-    const bool bar = o.progress == "bar" || (o.progress == "auto" && isatty(fileno(stderr)) != 0);
-    ProgressReporter progress(control, bar, o.progress != "none" && !mine.empty());
-    baked.emplace(bake::bake_shard(inputs, settings, options, &control));
-    progress.stop();
-  }
-  if (cancelled(control, *baked, part_path.string())) return 130;
-  if (!baked->ok()) throw ToolError(staging.unstage(baked->error()));
-  bake::ShardBakeResult& result = **baked;
-  staging.publish(result.maps);
-
-  bake::BakeLogContext context;
-  context.scene = o.scene;
-  if (!o.volumes.empty()) context.volumes_file = o.volumes;
-  context.world = output.string();
-  context.encoding = sh_encoding_name(encoding);
-  context.volume_indices.assign(result.part.volumes.begin(), result.part.volumes.end());
-  if (env != nullptr) {
-    context.environment_maps = &result.maps;
-    context.environment_map_settings = *env;
-  }
-  result.part.log_json = bake::bake_log_json(result.report, settings, context);
-  value_or_throw(bake::write_shard_part_file(part_path, result.part));
-  fs::path log_path;
-  if (!o.no_log) {
-    // The shard's own log is the text its part carries.
-    log_path = o.log.empty() ? fs::path(part_path).replace_extension(".bake.json") : fs::path(o.log);
-    value_or_throw(write_file_atomic(log_path, std::string_view(result.part.log_json)));
-  }
-  const bake::BakeReport& report = result.report;
-  if (!mine.empty()) {
-    std::printf("baked %llu probes in %.2f s (%.1f probes/s, %.2f Mrays/s, %u threads); %llu rays\n",
-                static_cast<unsigned long long>(report.probes), report.total_seconds, report.probes_per_second(),
-                report.rays_per_second() * 1e-6, report.threads, static_cast<unsigned long long>(report.rays.total()));
-  }
-  for (const bake::EnvMapRecord& m : result.maps.maps) {
-    std::printf("  %s: %s, %llu rays, %.2f s\n", m.file.string().c_str(),
-                m.volume < 0 ? "global" : ("volume " + std::to_string(m.volume)).c_str(),
-                static_cast<unsigned long long>(m.rays.total()), m.seconds);
-  }
-  std::printf("wrote part %s (%s)", part_path.string().c_str(), megabytes(fs::file_size(part_path)).c_str());
-  if (!o.no_log) std::printf(", log %s", log_path.string().c_str());
-  std::printf(" in %.2f s in all; join the parts with probekit merge\n",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  return 0;
+bool progress_bar(const BakeOptions& o) {
+  return o.progress == "bar" || (o.progress == "auto" && isatty(fileno(stderr)) != 0);
 }
 
-int run_bake(const BakeOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
-  // Everything that can be checked before the (long) bake is checked first.
+// Runs a long step with the progress display on stderr (when `show`).
+template <class F>
+auto with_progress(const BakeOptions& o, const bake::BakeControl& control, bool show, F&& step) {
+  ProgressReporter progress(control, progress_bar(o), show);
+  auto result = step();
+  progress.stop();
+  return result;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+fs::path folder_of(const fs::path& file) { return file.has_parent_path() ? file.parent_path() : fs::path("."); }
+
+// Where the outputs go, checked before the (long) bake.
+struct OutputPaths {
+  fs::path world;
+  fs::path folder;  // the world's
+  fs::path log;     // empty: --no-log (a shard's log is named after its part, below)
+  std::optional<bake::ShardSpec> shard;
+  fs::path part;    // with --shard
+};
+
+void require_folder(const fs::path& file) {
+  const fs::path folder = folder_of(file);
+  if (!fs::is_directory(folder)) throw ToolError(file.string(), "the folder " + folder.string() + " does not exist");
+}
+
+void resolve_shard_paths(const BakeOptions& o, OutputPaths& p) {
+  auto spec = bake::parse_shard_spec(o.shard);
+  if (!spec.ok()) throw UsageError("--shard: " + spec.error().message);
+  p.shard = *spec;
+  p.part = !o.part.empty() ? fs::path(o.part)
+                           : p.folder / (p.world.stem().string() + ".shard-" + std::to_string(p.shard->index) + "-of-" +
+                                         std::to_string(p.shard->count) + ".part");
+  require_folder(p.part);
+  if (!o.atlas_dir.empty()) throw UsageError("--atlas cannot be combined with --shard");
+  if (!o.no_log) p.log = o.log.empty() ? fs::path(p.part).replace_extension(".bake.json") : fs::path(o.log);
+}
+
+OutputPaths output_paths(const BakeOptions& o) {
+  OutputPaths p;
+  p.world = o.output;
+  p.folder = folder_of(p.world);
+  if (!fs::is_directory(p.folder)) throw ToolError(o.output, "the folder " + p.folder.string() + " does not exist");
+  if (fs::is_directory(p.world)) throw ToolError(o.output, "is a folder, not a world file");
+  if (!o.shard.empty()) {
+    resolve_shard_paths(o, p);
+  } else if (!o.part.empty()) {
+    throw UsageError("--part needs --shard I/N");
+  }
+  if (!o.no_log && !p.shard) {
+    p.log = o.log.empty() ? fs::path(p.world).replace_extension(".bake.json") : fs::path(o.log);
+    require_folder(p.log);
+  }
+  if (!o.atlas_dir.empty() && !fs::is_directory(o.atlas_dir)) {
+    throw ToolError(o.atlas_dir, "the atlas folder does not exist");
+  }
+  return p;
+}
+
+bake::BakeSettings bake_settings(const BakeOptions& o) {
   bake::BakeSettings settings;
   settings.capture.face_size = o.face_size;
   settings.capture.samples_per_texel = o.samples;
@@ -422,52 +370,41 @@ int run_bake(const BakeOptions& o) {
   settings.threads = o.threads;
   settings.memory_limit_bytes = parse_size(o.memory_limit);
   settings.keep_cubemaps = !o.atlas_dir.empty();
-  const ShEncoding encoding = parse_encoding(o.encoding);
-  if (const auto status = bake::validate_bake_settings(settings); !status.ok()) {
-    throw UsageError(status.error().element + ": " + status.error().message);
-  }
-  const fs::path output(o.output);
-  const fs::path out_dir = output.has_parent_path() ? output.parent_path() : fs::path(".");
-  if (!fs::is_directory(out_dir)) throw ToolError(o.output, "the folder " + out_dir.string() + " does not exist");
-  if (fs::is_directory(output)) throw ToolError(o.output, "is a folder, not a world file");
-  std::optional<bake::ShardSpec> shard;
-  fs::path part_path;
-  if (!o.shard.empty()) {
-    auto spec = bake::parse_shard_spec(o.shard);
-    if (!spec.ok()) throw UsageError("--shard: " + spec.error().message);
-    shard = *spec;
-    part_path = !o.part.empty() ? fs::path(o.part)
-                                : out_dir / (output.stem().string() + ".shard-" + std::to_string(shard->index) + "-of-" +
-                                             std::to_string(shard->count) + ".part");
-    const fs::path part_dir = part_path.has_parent_path() ? part_path.parent_path() : fs::path(".");
-    if (!fs::is_directory(part_dir)) throw ToolError(part_path.string(), "the folder " + part_dir.string() + " does not exist");
-    if (!o.atlas_dir.empty()) throw UsageError("--atlas cannot be combined with --shard");
-  } else if (!o.part.empty()) {
-    throw UsageError("--part needs --shard I/N");
-  }
-  fs::path log_path;
-  if (!o.no_log && !shard) {
-    log_path = o.log.empty() ? fs::path(output).replace_extension(".bake.json") : fs::path(o.log);
-    const fs::path log_dir = log_path.has_parent_path() ? log_path.parent_path() : fs::path(".");
-    if (!fs::is_directory(log_dir)) throw ToolError(log_path.string(), "the folder " + log_dir.string() + " does not exist");
-  }
-  if (!o.atlas_dir.empty() && !fs::is_directory(o.atlas_dir)) {
-    throw ToolError(o.atlas_dir, "the atlas folder does not exist");
-  }
-  settings.global = parse_global(o.global);
+  return settings;
+}
+
+void throw_if_invalid(const Status& status) {
+  if (!status.ok()) throw UsageError(status.error().element + ": " + status.error().message);
+}
+
+bake::EnvMapBakeSettings env_map_settings(const BakeOptions& o, const bake::BakeSettings& settings) {
   bake::EnvMapBakeSettings env;
   env.map.face_size = o.envmap_size;
   env.map.samples_per_texel = o.envmap_samples;
   env.seed = settings.seed;
   env.threads = settings.threads;
   parse_global_envmap(o.global_envmap, env);
-  if (const auto status = bake::validate_env_map_settings(env.map); !status.ok()) {
-    throw UsageError(status.error().element + ": " + status.error().message);
-  }
+  throw_if_invalid(bake::validate_env_map_settings(env.map));
+  return env;
+}
 
+scene::Scene load_scene(const BakeOptions& o) {
   scene::ImportOptions import_options;
   import_options.strict = !o.lenient;
-  const scene::Scene scene = value_or_throw(scene::import_gltf(o.scene, import_options));
+  return value_or_throw(scene::import_gltf(o.scene, import_options));
+}
+
+void warn_about_import(const BakeOptions& o, const scene::Scene& scene) {
+  if (scene.report.warning_count() > 0) {
+    std::fprintf(stderr, "probekit: warning: %s: %zu import warnings (first: %s: %s)\n", o.scene.c_str(),
+                 scene.report.warning_count(),
+                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().element.c_str(),
+                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().message.c_str());
+  }
+}
+
+// The scene's volumes (unless --no-scene-volumes), then those of --volumes, and the sky.
+bake::BakeInputs bake_inputs(const BakeOptions& o, const scene::Scene& scene) {
   bake::BakeInputs inputs;
   inputs.scene = &scene;
   if (!o.no_scene_volumes) inputs.volumes = scene.volumes;
@@ -481,106 +418,177 @@ int run_bake(const BakeOptions& o) {
                                  ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
                                  : "no probe volumes to bake");
   }
+  return inputs;
+}
+
+bool wants_maps(const BakeOptions& o, const bake::BakeInputs& inputs, const bake::EnvMapBakeSettings& env) {
   bool any_volume_map = false;
   for (const auto& v : inputs.volumes) any_volume_map = any_volume_map || v.environment_map;
-  const bool make_maps = !o.no_envmaps && (any_volume_map || env.global != bake::GlobalEnvMapSource::none);
-  settings.keep_traced_scene = make_maps;  // the maps reuse the bake's ray-tracing structure
-  if (scene.report.warning_count() > 0) {
-    std::fprintf(stderr, "probekit: warning: %s: %zu import warnings (first: %s: %s)\n", o.scene.c_str(),
-                 scene.report.warning_count(),
-                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().element.c_str(),
-                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().message.c_str());
-  }
+  return !o.no_envmaps && (any_volume_map || env.global != bake::GlobalEnvMapSource::none);
+}
 
-  // Ctrl-C from here on cancels the bake instead of killing the process (the plan below is
-  // printed once the handler is in place). Once the bake is done, the short final writes finish
-  // whatever happens: each is a complete temporary file renamed into place.
-  bake::BakeControl control;
-  const SigintGuard sigint(control.cancel);
-  if (shard) {
-    return run_shard(o, *shard, part_path, inputs, settings, make_maps ? &env : nullptr, encoding, output, out_dir, control,
-                     start);
-  }
-  std::optional<Result<bake::BakeResult>> baked;
-  {
-    const bake::MemoryEstimate estimate = bake::estimate_bake_memory(inputs, settings);
-    std::uint64_t probe_count = 0;
-    for (const auto& v : inputs.volumes) probe_count += v.density.count();
-    std::printf("baking %s: %zu triangles, %zu lights, %zu volumes, %llu probes; sky %s\n", o.scene.c_str(),
-                scene.triangle_count(), scene.lights.size(), inputs.volumes.size(),
-                static_cast<unsigned long long>(probe_count), inputs.sky.description().c_str());
-    std::printf("memory estimate %s (limit %s)\n", megabytes(estimate.total()).c_str(),
-                settings.memory_limit_bytes == 0 ? "none" : megabytes(settings.memory_limit_bytes).c_str());
-    std::fflush(stdout);
-
-    const bool terminal = isatty(fileno(stderr)) != 0;
-    const bool show = o.progress != "none";
-    const bool bar = o.progress == "bar" || (o.progress == "auto" && terminal);
-    ProgressReporter progress(control, bar, show);
-    baked.emplace(bake::bake(inputs, settings, &control));
-    progress.stop();
-    if (cancelled(control, *baked, o.output)) return 130;
-  }
-  bake::BakeResult result = value_or_throw(std::move(*baked));
-  const bake::BakeReport& report = result.report;
-
-  // Environment maps, before the world is written: a failure leaves no world that names missing
-  // maps, and Ctrl-C (checked before each map) leaves everything as it was.
-  std::optional<bake::EnvMapBakeReport> maps;
-  if (make_maps) {
-    const StagingFolder staging(out_dir, output.stem().string());
-    if (o.progress != "none") {
-      std::fprintf(stderr, "probekit bake: capturing environment maps (%d x %d faces, %d paths a texel)\n",
-                   env.map.face_size, env.map.face_size, env.map.samples_per_texel);
-    }
-    auto captured = bake::capture_environment_maps(result.traced_scene->paths(), inputs.volumes, result.world,
-                                                   staging.path() / output.filename(), env, &control.cancel);
-    if (cancelled(control, captured, o.output)) return 130;
-    if (!captured.ok()) {
-      Error e = staging.unstage(captured.error());
-      if (e.file.empty()) e.file = o.output;
-      throw ToolError(e);
-    }
-    maps.emplace(std::move(*captured));
-    staging.publish(*maps);
-  }
-  result.traced_scene.reset();  // the ray-tracing structure is no longer needed
-
-  // Outputs: atlases, the world, then the log; each through a temporary file and a rename.
-  const auto write_start = std::chrono::steady_clock::now();
+bake::BakeLogContext log_context(const BakeOptions& o, const fs::path& world, ShEncoding encoding) {
   bake::BakeLogContext context;
   context.scene = o.scene;
   if (!o.volumes.empty()) context.volumes_file = o.volumes;
-  context.world = o.output;
+  context.world = world.string();
   context.encoding = sh_encoding_name(encoding);
-  if (!o.atlas_dir.empty()) {
-    for (std::size_t v = 0; v < result.cubemaps.size(); ++v) {
-      const std::string name = result.world.volumes[v].name;
-      const fs::path path = fs::path(o.atlas_dir) / (output.stem().string() + "." + std::to_string(v) +
-                                                     (name.empty() ? "" : "-" + safe_name(name)) + ".atlas.exr");
-      value_or_throw(bake::write_cubemap_atlas(path, result.cubemaps[v]));
-      context.atlases.push_back(path.string());
-    }
+  return context;
+}
+
+// Everything a bake needs, prepared and checked before it starts.
+struct BakeJob {
+  OutputPaths paths;
+  bake::BakeSettings settings;
+  ShEncoding encoding = ShEncoding::float32;
+  bake::EnvMapBakeSettings env;
+  bool make_maps = false;
+  const bake::EnvMapBakeSettings* maps() const { return make_maps ? &env : nullptr; }
+};
+
+void print_rates(const bake::BakeReport& report) {
+  std::printf("baked %llu probes in %.2f s (%.1f probes/s, %.2f Mrays/s, %u threads); %llu rays\n",
+              static_cast<unsigned long long>(report.probes), report.total_seconds, report.probes_per_second(),
+              report.rays_per_second() * 1e-6, report.threads, static_cast<unsigned long long>(report.rays.total()));
+}
+
+// --- One shard of a distributed bake (--shard I/N): its volumes, its environment maps (beside
+// the final world, under the single bake's names), and its part file plus its own log; `probekit
+// merge` joins the parts (docs/distributed.md).
+
+std::size_t print_shard_plan(const bake::ShardSpec& spec, const bake::BakeInputs& inputs, const BakeJob& job) {
+  const bake::ShardAssignment assignment =
+      bake::assign_shards(inputs.volumes, spec.count, bake::shard_cost_model(job.settings, job.maps()));
+  const std::vector<std::uint32_t>& mine = assignment.volumes[spec.index];
+  std::uint64_t probes = 0;
+  for (const std::uint32_t v : mine) probes += inputs.volumes[v].density.count();
+  std::printf("shard %u of %u: %zu of %zu volumes, %llu probes%s\n", spec.index, spec.count, mine.size(),
+              inputs.volumes.size(), static_cast<unsigned long long>(probes),
+              assignment.global_map_shard == static_cast<std::int64_t>(spec.index) ? ", the global environment map" : "");
+  std::fflush(stdout);
+  return mine.size();
+}
+
+// The part, its log and its maps, published together.
+void publish_shard(const BakeOptions& o, const BakeJob& job, bake::Publication& publication,
+                   bake::ShardBakeResult& result) {
+  publication.stage_maps(result.maps, job.paths.folder);
+  bake::BakeLogContext context = log_context(o, job.paths.world, job.encoding);
+  context.volume_indices.assign(result.part.volumes.begin(), result.part.volumes.end());
+  if (job.make_maps) {
+    context.environment_maps = &result.maps;
+    context.environment_map_settings = job.env;
+  }
+  result.part.log_json = bake::bake_log_json(result.report, job.settings, context);
+  value_or_throw(publication.stage(job.paths.part,
+                                   [&](const fs::path& p) { return bake::write_shard_part_file(p, result.part); }));
+  // The shard's own log is the text its part carries.
+  if (!job.paths.log.empty()) value_or_throw(publication.stage_text(job.paths.log, result.part.log_json));
+  value_or_throw(publication.commit());
+}
+
+void print_shard_summary(const BakeJob& job, const bake::ShardBakeResult& result, bool baked_volumes,
+                         std::chrono::steady_clock::time_point start) {
+  if (baked_volumes) print_rates(result.report);
+  for (const bake::EnvMapRecord& m : result.maps.maps) {
+    std::printf("  %s: %s, %llu rays, %.2f s\n", m.file.string().c_str(),
+                m.volume < 0 ? "global" : ("volume " + std::to_string(m.volume)).c_str(),
+                static_cast<unsigned long long>(m.rays.total()), m.seconds);
+  }
+  std::printf("wrote part %s (%s)", job.paths.part.string().c_str(), megabytes(fs::file_size(job.paths.part)).c_str());
+  if (!job.paths.log.empty()) std::printf(", log %s", job.paths.log.string().c_str());
+  std::printf(" in %.2f s in all; join the parts with probekit merge\n", seconds_since(start));
+}
+
+int run_shard(const BakeOptions& o, const BakeJob& job, const bake::BakeInputs& inputs, bake::BakeControl& control,
+              std::chrono::steady_clock::time_point start) {
+  const bake::ShardSpec& spec = *job.paths.shard;
+  const std::size_t volumes = print_shard_plan(spec, inputs, job);
+  bake::Publication publication(job.paths.world.stem().string());
+  bake::ShardBakeOptions options;
+  options.shard = spec;
+  options.env = job.maps();
+  options.encoding = job.encoding;
+  options.world_file = job.paths.world;
+  options.map_folder = value_or_throw(publication.staging_folder(job.paths.folder));
+  auto baked = with_progress(o, control, o.progress != "none" && volumes > 0,
+                             [&] { return bake::bake_shard(inputs, job.settings, options, &control); });
+  if (cancelled(control, baked, job.paths.part.string())) return 130;
+  if (!baked.ok()) {
+    Error e = baked.error();
+    if (e.file.rfind(options.map_folder.string(), 0) == 0) e.file = (job.paths.folder / fs::path(e.file).filename()).string();
+    throw ToolError(e);
+  }
+  publish_shard(o, job, publication, *baked);
+  print_shard_summary(job, *baked, volumes > 0, start);
+  return 0;
+}
+
+// --- The single bake.
+
+void print_bake_plan(const BakeOptions& o, const scene::Scene& scene, const bake::BakeInputs& inputs,
+                     const bake::BakeSettings& settings) {
+  const bake::MemoryEstimate estimate = bake::estimate_bake_memory(inputs, settings);
+  std::uint64_t probe_count = 0;
+  for (const auto& v : inputs.volumes) probe_count += v.density.count();
+  std::printf("baking %s: %zu triangles, %zu lights, %zu volumes, %llu probes; sky %s\n", o.scene.c_str(),
+              scene.triangle_count(), scene.lights.size(), inputs.volumes.size(),
+              static_cast<unsigned long long>(probe_count), inputs.sky.description().c_str());
+  std::printf("memory estimate %s (limit %s)\n", megabytes(estimate.total()).c_str(),
+              settings.memory_limit_bytes == 0 ? "none" : megabytes(settings.memory_limit_bytes).c_str());
+  std::fflush(stdout);
+}
+
+// Environment maps, into the publication before the world: Ctrl-C (checked before each map)
+// leaves everything as it was.
+std::optional<bake::EnvMapBakeReport> capture_maps(const BakeOptions& o, const BakeJob& job, const bake::BakeInputs& inputs,
+                                                   bake::BakeResult& result, bake::Publication& publication,
+                                                   bake::BakeControl& control) {
+  if (o.progress != "none") {
+    std::fprintf(stderr, "probekit bake: capturing environment maps (%d x %d faces, %d paths a texel)\n",
+                 job.env.map.face_size, job.env.map.face_size, job.env.map.samples_per_texel);
+  }
+  auto captured = publication.capture_environment_maps(result.traced_scene->paths(), inputs.volumes, result.world,
+                                                       job.paths.world, job.env, &control.cancel);
+  if (cancelled(control, captured, o.output)) return std::nullopt;
+  return value_or_throw(std::move(captured));
+}
+
+// Atlases, the world, then the log, staged after the maps and published together.
+bake::BakeLogContext publish_bake(const BakeOptions& o, const BakeJob& job, const bake::BakeResult& result,
+                                  const std::optional<bake::EnvMapBakeReport>& maps, bake::Publication& publication) {
+  const auto write_start = std::chrono::steady_clock::now();
+  bake::BakeLogContext context = log_context(o, job.paths.world, job.encoding);
+  for (std::size_t v = 0; v < result.cubemaps.size() && !o.atlas_dir.empty(); ++v) {
+    const std::string name = result.world.volumes[v].name;
+    const fs::path path = fs::path(o.atlas_dir) / (job.paths.world.stem().string() + "." + std::to_string(v) +
+                                                   (name.empty() ? "" : "-" + safe_name(name)) + ".atlas.exr");
+    value_or_throw(publication.stage(path, [&](const fs::path& p) { return bake::write_cubemap_atlas(p, result.cubemaps[v]); }));
+    context.atlases.push_back(path.string());
   }
   ProbesWriteOptions write_options;
-  write_options.encoding = encoding;
-  value_or_throw(write_probes_file(output, result.world, write_options));
-  context.write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+  write_options.encoding = job.encoding;
+  value_or_throw(publication.stage(job.paths.world,
+                                   [&](const fs::path& p) { return write_probes_file(p, result.world, write_options); }));
+  context.write_seconds = seconds_since(write_start);
   if (maps) {
     context.environment_maps = &*maps;
-    context.environment_map_settings = env;
+    context.environment_map_settings = job.env;
   }
-  if (!o.no_log) value_or_throw(bake::write_bake_log(log_path, report, settings, context));
+  if (!job.paths.log.empty()) {
+    value_or_throw(publication.stage_text(job.paths.log, bake::bake_log_json(result.report, job.settings, context)));
+  }
+  value_or_throw(publication.commit());
+  return context;
+}
 
+void print_volumes(const bake::BakeReport& report) {
   std::uint64_t found = 0, relocated = 0, filled = 0;
   for (const bake::VolumeReport& v : report.volumes) {
     found += v.invalid_found();
     relocated += v.relocated;
     filled += v.filled + v.unfilled;
   }
-  std::printf("baked %llu probes in %.2f s (%.1f probes/s, %.2f Mrays/s, %u threads); %llu rays\n",
-              static_cast<unsigned long long>(report.probes), report.total_seconds, report.probes_per_second(),
-              report.rays_per_second() * 1e-6, report.threads, static_cast<unsigned long long>(report.rays.total()));
   std::printf("invalid probes: %llu found, %llu relocated, %llu filled from neighbours\n",
               static_cast<unsigned long long>(found), static_cast<unsigned long long>(relocated),
               static_cast<unsigned long long>(filled));
@@ -597,34 +605,175 @@ int run_bake(const BakeOptions& o) {
     std::fprintf(stderr, "probekit: warning: %llu cubemap values exceeded the 16F range and were clamped to 65504\n",
                  static_cast<unsigned long long>(report.saturated_values));
   }
-  if (maps) {
-    std::printf("environment maps: %zu in %.2f s, %llu rays (%d x %d faces, %d paths a texel)\n", maps->maps.size(),
-                maps->seconds, static_cast<unsigned long long>(maps->rays.total()), env.map.face_size, env.map.face_size,
-                env.map.samples_per_texel);
-    for (const bake::EnvMapRecord& m : maps->maps) {
-      std::string what = "global (sky)";
-      if (m.volume >= 0) {
-        const std::string& name = report.volumes[static_cast<std::size_t>(m.volume)].name;
-        what = "volume " + std::to_string(m.volume) + (name.empty() ? "" : " '" + name + "'");
-      } else if (env.global == bake::GlobalEnvMapSource::point) {
-        what = "global";
-      }
-      std::printf("  %s: %s at (%g, %g, %g), %llu rays, %.2f s, %s\n", m.file.string().c_str(), what.c_str(),
-                  static_cast<double>(m.capture_position.x), static_cast<double>(m.capture_position.y),
-                  static_cast<double>(m.capture_position.z), static_cast<unsigned long long>(m.rays.total()), m.seconds,
-                  kibibytes(m.write.bytes).c_str());
+}
+
+void print_maps(const BakeJob& job, const bake::BakeReport& report, const bake::EnvMapBakeReport& maps) {
+  std::printf("environment maps: %zu in %.2f s, %llu rays (%d x %d faces, %d paths a texel)\n", maps.maps.size(),
+              maps.seconds, static_cast<unsigned long long>(maps.rays.total()), job.env.map.face_size,
+              job.env.map.face_size, job.env.map.samples_per_texel);
+  for (const bake::EnvMapRecord& m : maps.maps) {
+    std::string what = "global (sky)";
+    if (m.volume >= 0) {
+      const std::string& name = report.volumes[static_cast<std::size_t>(m.volume)].name;
+      what = "volume " + std::to_string(m.volume) + (name.empty() ? "" : " '" + name + "'");
+    } else if (job.env.global == bake::GlobalEnvMapSource::point) {
+      what = "global";
     }
+    std::printf("  %s: %s at (%g, %g, %g), %llu rays, %.2f s, %s\n", m.file.string().c_str(), what.c_str(),
+                static_cast<double>(m.capture_position.x), static_cast<double>(m.capture_position.y),
+                static_cast<double>(m.capture_position.z), static_cast<unsigned long long>(m.rays.total()), m.seconds,
+                kibibytes(m.write.bytes).c_str());
   }
+}
+
+void print_bake_summary(const BakeOptions& o, const BakeJob& job, const bake::BakeReport& report,
+                        const std::optional<bake::EnvMapBakeReport>& maps, const bake::BakeLogContext& context,
+                        std::chrono::steady_clock::time_point start) {
+  print_rates(report);
+  print_volumes(report);
+  if (maps) print_maps(job, report, *maps);
   std::printf("wrote %s (%s, %s)", o.output.c_str(), context.encoding.c_str(),
-              megabytes(fs::file_size(output)).c_str());
-  if (!o.no_log) std::printf(", log %s", log_path.string().c_str());
+              megabytes(fs::file_size(job.paths.world)).c_str());
+  if (!job.paths.log.empty()) std::printf(", log %s", job.paths.log.string().c_str());
   for (const auto& a : context.atlases) std::printf(", atlas %s", a.c_str());
-  std::printf(" in %.2f s in all\n",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  std::printf(" in %.2f s in all\n", seconds_since(start));
+}
+
+int run_single_bake(const BakeOptions& o, const BakeJob& job, const scene::Scene& scene, const bake::BakeInputs& inputs,
+                    bake::BakeControl& control, std::chrono::steady_clock::time_point start) {
+  print_bake_plan(o, scene, inputs, job.settings);
+  auto baked = with_progress(o, control, o.progress != "none", [&] { return bake::bake(inputs, job.settings, &control); });
+  if (cancelled(control, baked, o.output)) return 130;
+  bake::BakeResult result = value_or_throw(std::move(baked));
+  bake::Publication publication(job.paths.world.stem().string());
+  std::optional<bake::EnvMapBakeReport> maps;
+  if (job.make_maps) {
+    maps = capture_maps(o, job, inputs, result, publication, control);
+    if (!maps) return 130;
+  }
+  result.traced_scene.reset();  // the ray-tracing structure is no longer needed
+  const bake::BakeLogContext context = publish_bake(o, job, result, maps, publication);
+  print_bake_summary(o, job, result.report, maps, context, start);
   return 0;
 }
 
-const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
+// Everything that can be checked before the (long) bake is checked first.
+BakeJob prepare_bake(const BakeOptions& o) {
+  BakeJob job;
+  job.settings = bake_settings(o);
+  job.encoding = parse_encoding(o.encoding);
+  throw_if_invalid(bake::validate_bake_settings(job.settings));
+  job.paths = output_paths(o);
+  job.settings.global = parse_global(o.global);
+  job.env = env_map_settings(o, job.settings);
+  return job;
+}
+
+int run_bake(const BakeOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  BakeJob job = prepare_bake(o);
+  const scene::Scene scene = load_scene(o);
+  const bake::BakeInputs inputs = bake_inputs(o, scene);
+  job.make_maps = wants_maps(o, inputs, job.env);
+  job.settings.keep_traced_scene = job.make_maps;  // the maps reuse the bake's ray-tracing structure
+  warn_about_import(o, scene);
+
+  // Ctrl-C from here on cancels the bake instead of killing the process (the plan is printed
+  // once the handler is in place). Once the bake is done, the short final writes finish
+  // whatever happens: the outputs are published together (publish.h).
+  bake::BakeControl control;
+  const SigintGuard sigint(control.cancel);
+  if (job.paths.shard) return run_shard(o, job, inputs, control, start);
+  return run_single_bake(o, job, scene, inputs, control, start);
+}
+
+// --- The command line, one group of options at a time.
+
+void add_input_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("scene", o.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+  cmd.add_option("-o,--output", o.output, "world file to write (.probes)")->required();
+  cmd.add_option("--volumes", o.volumes, "JSON sidecar of probe volumes, added after the scene's own (default: none)");
+  cmd.add_flag("--no-scene-volumes", o.no_scene_volumes, "ignore the volumes authored in the scene");
+  cmd.add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
+
+  add_sky_options(cmd, o.sky);
+  cmd.add_option("--global", o.global,
+                 "the global probe (lighting outside every volume): sky (default: the sky and the distant lights), "
+                 "rig:FILE.json (an artist light rig: directional, ambient, hemisphere), or point:X,Y,Z (captured there)");
+}
+
+void add_quality_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("--face-size", o.face_size,
+                 "cubemap face size per probe capture, texels (default 16; see docs/baking.md for the accuracy study)")
+      ->check(CLI::Range(1, bake::kMaxCaptureFaceSize));
+  cmd.add_option("--samples", o.samples, "paths per cubemap texel (default 4; a square number is stratified)")
+      ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
+  cmd.add_option("--bounces", o.bounces, "diffuse bounces of light gathered, 0 = only what the probe sees (default 3)")
+      ->check(CLI::Range(0u, bake::kMaxBounces));
+  cmd.add_option("--roulette", o.roulette, "Russian roulette ends long paths after this many bounces (default 3)")
+      ->check(CLI::Range(1u, bake::kMaxBounces + 1));
+  cmd.add_flag("--no-emitter-sampling", o.no_emitter_sampling,
+               "do not aim shadow rays at emissive triangles (slower to converge; for comparison)");
+  cmd.add_flag("--indirect-only", o.indirect_only,
+               "leave the direct light of the punctual lights and the sun out of the probes (the renderer draws it)");
+  cmd.add_option("--seed", o.seed, "random seed: the same seed gives the same bytes on any thread count (default 0)");
+}
+
+void add_validity_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("--backface-threshold", o.backface_threshold,
+                 "a probe whose capture rays hit back faces more often than this is inside geometry (default 0.25)")
+      ->check(CLI::Range(0.001f, 1.0f));
+  cmd.add_option("--reach", o.reach,
+                 "metres within which a probe must see a front face, else it is outside the world; 0: 4 cell "
+                 "diagonals of its volume (default 0)")
+      ->check(CLI::Range(0.0f, 1e6f));
+  cmd.add_option("--max-relocation", o.max_relocation,
+                 "how far an invalid probe may move to a valid spot, as a fraction of the cell (default 0.45)")
+      ->check(CLI::Range(0.0f, 0.499f));
+  cmd.add_flag("--no-relocate", o.no_relocate, "do not move invalid probes");
+  cmd.add_flag("--no-fill", o.no_fill, "keep the captured light of invalid probes instead of filling from neighbours");
+}
+
+void add_envmap_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("--global-envmap", o.global_envmap,
+                 "the global reflection map (outside every volume that has its own): sky (default: the sky alone), "
+                 "point:X,Y,Z (captured in the scene there), or none")
+      ->type_name("SOURCE");
+  cmd.add_option("--envmap-size", o.envmap_size,
+                 "environment-map face size of the sharpest level, a power of two (default 128)")
+      ->check(CLI::Range(1, bake::kMaxEnvMapFaceSize));
+  cmd.add_option("--envmap-samples", o.envmap_samples,
+                 "paths per environment-map texel (default 16; a square number is stratified)")
+      ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
+  cmd.add_flag("--no-envmaps", o.no_envmaps, "capture no environment maps (neither the volumes' nor the global one)");
+}
+
+void add_output_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("--shard", o.shard,
+                 "I/N: bake only part I (0..N-1) of N, whole volumes balanced by cost, and write a part file for "
+                 "probekit merge (docs/distributed.md); maps of its volumes go beside the world (default: the whole bake)")
+      ->type_name("I/N");
+  cmd.add_option("--part", o.part,
+                 "with --shard: the part file to write (default: beside -o, <stem>.shard-I-of-N.part; its log "
+                 "<stem>.shard-I-of-N.bake.json)");
+  cmd.add_option("--encoding", o.encoding, "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
+      ->check(CLI::IsMember({"float32", "half", "compact32"}));
+  cmd.add_option("--atlas", o.atlas_dir,
+                 "folder to write every volume's probe cubemaps to, one EXR atlas per volume (default: none)");
+  cmd.add_option("--log", o.log, "bake log JSON to write (default: the output with the extension .bake.json)");
+  cmd.add_flag("--no-log", o.no_log, "write no bake log");
+}
+
+void add_run_options(CLI::App& cmd, BakeOptions& o) {
+  cmd.add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
+  cmd.add_option("--memory-limit", o.memory_limit,
+                 "refuse a bake whose memory estimate exceeds this: a size like 8G or 512M, 0 for no limit (default 8G)");
+  cmd.add_option("--progress", o.progress,
+                 "progress on stderr: auto (default: a bar on a terminal, else a line every 10 s), bar, lines, none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+}
+
+void add_bake_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<BakeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "bake", "Bake the probe volumes of a glTF scene into a probe world (.probes): path-traced L2 SH per probe, "
@@ -635,79 +784,16 @@ const CommandRegistration kBakeCommand(50, [](CLI::App& app, int& exit_code) {
       "<world>.env<k>.exr: one per volume whose description sets environment_map, then the global one.\n"
       "Ctrl-C stops the bake cleanly: nothing is written and existing files are left as they were.\n"
       "Light units, quality settings and the invalid-probe rules: docs/baking.md.");
-
-  cmd->add_option("scene", o->scene, "glTF 2.0 scene (.gltf or .glb)")->required();
-  cmd->add_option("-o,--output", o->output, "world file to write (.probes)")->required();
-  cmd->add_option("--volumes", o->volumes, "JSON sidecar of probe volumes, added after the scene's own (default: none)");
-  cmd->add_flag("--no-scene-volumes", o->no_scene_volumes, "ignore the volumes authored in the scene");
-  cmd->add_flag("--lenient", o->lenient, "repair glTF specification violations with warnings instead of failing");
-
-  add_sky_options(*cmd, o->sky);
-  cmd->add_option("--global", o->global,
-                  "the global probe (lighting outside every volume): sky (default: the sky and the distant lights), "
-                  "rig:FILE.json (an artist light rig: directional, ambient, hemisphere), or point:X,Y,Z (captured there)");
-
-  cmd->add_option("--face-size", o->face_size,
-                  "cubemap face size per probe capture, texels (default 16; see docs/baking.md for the accuracy study)")
-      ->check(CLI::Range(1, bake::kMaxCaptureFaceSize));
-  cmd->add_option("--samples", o->samples, "paths per cubemap texel (default 4; a square number is stratified)")
-      ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
-  cmd->add_option("--bounces", o->bounces, "diffuse bounces of light gathered, 0 = only what the probe sees (default 3)")
-      ->check(CLI::Range(0u, bake::kMaxBounces));
-  cmd->add_option("--roulette", o->roulette, "Russian roulette ends long paths after this many bounces (default 3)")
-      ->check(CLI::Range(1u, bake::kMaxBounces + 1));
-  cmd->add_flag("--no-emitter-sampling", o->no_emitter_sampling,
-                "do not aim shadow rays at emissive triangles (slower to converge; for comparison)");
-  cmd->add_flag("--indirect-only", o->indirect_only,
-                "leave the direct light of the punctual lights and the sun out of the probes (the renderer draws it)");
-  cmd->add_option("--seed", o->seed, "random seed: the same seed gives the same bytes on any thread count (default 0)");
-
-  cmd->add_option("--backface-threshold", o->backface_threshold,
-                  "a probe whose capture rays hit back faces more often than this is inside geometry (default 0.25)")
-      ->check(CLI::Range(0.001f, 1.0f));
-  cmd->add_option("--reach", o->reach,
-                  "metres within which a probe must see a front face, else it is outside the world; 0: 4 cell "
-                  "diagonals of its volume (default 0)")
-      ->check(CLI::Range(0.0f, 1e6f));
-  cmd->add_option("--max-relocation", o->max_relocation,
-                  "how far an invalid probe may move to a valid spot, as a fraction of the cell (default 0.45)")
-      ->check(CLI::Range(0.0f, 0.499f));
-  cmd->add_flag("--no-relocate", o->no_relocate, "do not move invalid probes");
-  cmd->add_flag("--no-fill", o->no_fill, "keep the captured light of invalid probes instead of filling from neighbours");
-
-  cmd->add_option("--global-envmap", o->global_envmap,
-                  "the global reflection map (outside every volume that has its own): sky (default: the sky alone), "
-                  "point:X,Y,Z (captured in the scene there), or none")
-      ->type_name("SOURCE");
-  cmd->add_option("--envmap-size", o->envmap_size,
-                  "environment-map face size of the sharpest level, a power of two (default 128)")
-      ->check(CLI::Range(1, bake::kMaxEnvMapFaceSize));
-  cmd->add_option("--envmap-samples", o->envmap_samples,
-                  "paths per environment-map texel (default 16; a square number is stratified)")
-      ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
-  cmd->add_flag("--no-envmaps", o->no_envmaps,
-                "capture no environment maps (neither the volumes' nor the global one)");
-  cmd->add_option("--shard", o->shard,
-                  "I/N: bake only part I (0..N-1) of N, whole volumes balanced by cost, and write a part file for "
-                  "probekit merge (docs/distributed.md); maps of its volumes go beside the world (default: the whole bake)")
-      ->type_name("I/N");
-  cmd->add_option("--part", o->part,
-                  "with --shard: the part file to write (default: beside -o, <stem>.shard-I-of-N.part; its log "
-                  "<stem>.shard-I-of-N.bake.json)");
-  cmd->add_option("--encoding", o->encoding, "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
-      ->check(CLI::IsMember({"float32", "half", "compact32"}));
-  cmd->add_option("--atlas", o->atlas_dir,
-                  "folder to write every volume's probe cubemaps to, one EXR atlas per volume (default: none)");
-  cmd->add_option("--log", o->log, "bake log JSON to write (default: the output with the extension .bake.json)");
-  cmd->add_flag("--no-log", o->no_log, "write no bake log");
-  cmd->add_option("--threads", o->threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
-  cmd->add_option("--memory-limit", o->memory_limit,
-                  "refuse a bake whose memory estimate exceeds this: a size like 8G or 512M, 0 for no limit (default 8G)");
-  cmd->add_option("--progress", o->progress,
-                  "progress on stderr: auto (default: a bar on a terminal, else a line every 10 s), bar, lines, none")
-      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+  add_input_options(*cmd, *o);
+  add_quality_options(*cmd, *o);
+  add_validity_options(*cmd, *o);
+  add_envmap_options(*cmd, *o);
+  add_output_options(*cmd, *o);
+  add_run_options(*cmd, *o);
   cmd->callback([o, &exit_code]() { exit_code = run_bake(*o); });
-});
+}
+
+const CommandRegistration kBakeCommand(50, add_bake_command);
 
 }  // namespace
 }  // namespace probekit::cli

@@ -1,6 +1,6 @@
 // probekit merge: joins the part files of a distributed bake (probekit bake --shard I/N) into the
 // world the single-process bake writes, byte for byte, and a merged bake log. Thin glue over
-// probekit::bake (shard.h) and the .probes writer; docs/distributed.md is the manual.
+// probekit::bake (shard.h, publish.h) and the .probes writer; docs/distributed.md is the manual.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "command_registry.h"
+#include "probekit/bake/publish.h"
 #include "probekit/bake/shard.h"
-#include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli {
@@ -25,9 +25,34 @@ struct MergeOptions {
   bool no_check_maps = false;
 };
 
+fs::path folder_of(const fs::path& file) { return file.has_parent_path() ? file.parent_path() : fs::path("."); }
+
+// A world must not name maps that are not beside it (the shards write them beside the world
+// they were told about; copy them here first when the shards ran elsewhere).
+void check_maps_present(const ProbeWorld& world, const fs::path& folder) {
+  for (const EnvironmentMap& m : world.environment_maps) {
+    const fs::path map = folder / m.path;
+    if (!fs::is_regular_file(map)) {
+      throw ToolError(map.string(), "the merged world refers to this environment map, which is not there: copy the "
+                                    "shards' maps beside the world, or pass --no-check-maps");
+    }
+  }
+}
+
+// The world and its log, published together (publish.h).
+void publish_merged(const MergeOptions& o, const bake::MergedBake& merged, const fs::path& log_path) {
+  const fs::path output(o.output);
+  bake::Publication publication(output.stem().string());
+  ProbesWriteOptions write_options;
+  write_options.encoding = merged.encoding;
+  value_or_throw(publication.stage(output, [&](const fs::path& p) { return write_probes_file(p, merged.world, write_options); }));
+  if (!o.no_log) value_or_throw(publication.stage_text(log_path, merged.log_json));
+  value_or_throw(publication.commit());
+}
+
 int run_merge(const MergeOptions& o) {
   const fs::path output(o.output);
-  const fs::path out_dir = output.has_parent_path() ? output.parent_path() : fs::path(".");
+  const fs::path out_dir = folder_of(output);
   if (!fs::is_directory(out_dir)) throw ToolError(o.output, "the folder " + out_dir.string() + " does not exist");
   if (fs::is_directory(output)) throw ToolError(o.output, "is a folder, not a world file");
   const fs::path log_path = o.log.empty() ? fs::path(output).replace_extension(".bake.json") : fs::path(o.log);
@@ -35,27 +60,9 @@ int run_merge(const MergeOptions& o) {
   std::vector<bake::ShardPart> parts;
   parts.reserve(o.parts.size());
   for (const std::string& p : o.parts) parts.push_back(value_or_throw(bake::read_shard_part_file(p)));
-  bake::MergedBake merged = value_or_throw(bake::merge_shard_parts(parts, o.parts, o.output));
-
-  // A world must not name maps that are not beside it (the shards write them beside the world
-  // they were told about; copy them here first when the shards ran elsewhere).
-  if (!o.no_check_maps) {
-    for (const EnvironmentMap& m : merged.world.environment_maps) {
-      const fs::path map = out_dir / m.path;
-      if (!fs::is_regular_file(map)) {
-        throw ToolError(map.string(), "the merged world refers to this environment map, which is not there: copy the "
-                                      "shards' maps beside the world, or pass --no-check-maps");
-      }
-    }
-  }
-  ProbesWriteOptions write_options;
-  write_options.encoding = merged.encoding;
-  value_or_throw(write_probes_file(output, merged.world, write_options));
-  if (!o.no_log) {
-    value_or_throw(write_file_atomic(
-        log_path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(merged.log_json.data()),
-                                                merged.log_json.size())));
-  }
+  const bake::MergedBake merged = value_or_throw(bake::merge_shard_parts(parts, o.parts, o.output));
+  if (!o.no_check_maps) check_maps_present(merged.world, out_dir);
+  publish_merged(o, merged, log_path);
   std::printf("merged %zu parts: %zu volumes, %zu probes, %zu environment maps\n", parts.size(),
               merged.world.volumes.size(), merged.world.probe_count(), merged.world.environment_maps.size());
   std::printf("wrote %s (%s)", o.output.c_str(), sh_encoding_name(merged.encoding));

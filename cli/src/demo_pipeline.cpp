@@ -1,4 +1,4 @@
-// The demo's phases (demo_pipeline.h): library calls in order, each timed.
+// The demo's phases (demo_pipeline.h): library calls in order, each a function, each timed.
 #include "demo_pipeline.h"
 
 #include <sys/resource.h>
@@ -18,6 +18,7 @@
 #include "demo_report.h"
 #include "probekit/bake/bake_log.h"
 #include "probekit/bake/hemisphere_sky.h"
+#include "probekit/bake/publish.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
@@ -168,6 +169,231 @@ std::vector<DemoValidity> validity_by_kind(const scene::VolumePlacement& placeme
   return out;
 }
 
+// What the phases share: the inputs, what each phase makes for the next ones, and the
+// publication that puts the bake's outputs (maps, world, log) in place together.
+struct DemoRun {
+  DemoRun(const DemoSettings& s, fs::path folder, DemoResult& r) : settings(s), dir(std::move(folder)), result(r) {}
+  const DemoSettings& settings;
+  const fs::path dir;
+  DemoResult& result;
+  std::optional<scene::TrackWorld> track;
+  scene::VolumePlacement placement;
+  bake::BakeInputs inputs;
+  bake::BakeSettings bake_settings;
+  bake::BakeResult baked;
+  std::unique_ptr<bake::TracedScene> traced;
+  bake::EnvMapBakeSettings env;
+  bake::Publication publication{"world"};
+  fs::path world_path() const { return dir / "world.probes"; }
+};
+
+// Times each phase (wall clock and process CPU time) and reports it as one progress line.
+class PhaseTimer {
+ public:
+  PhaseTimer(DemoResult& result, const std::function<void(const std::string&)>& progress)
+      : result_(result), progress_(progress), start_(Clock::now()), cpu_start_(cpu_now()), cpu_mark_(cpu_start_) {}
+
+  template <class F>
+  void run(const char* name, F&& phase) {
+    const auto t0 = Clock::now();
+    const std::string what = phase();
+    record(name, t0);
+    report(name, what);
+  }
+  // The last phase: recorded, with the total, before `finish` runs, so what it writes has
+  // every phase.
+  template <class F>
+  void run_last(const char* name, F&& phase, const std::function<void()>& finish) {
+    const auto t0 = Clock::now();
+    const std::string what = phase();
+    record(name, t0);
+    result_.phases.push_back({"total", since(start_), cpu_mark_ - cpu_start_});
+    finish();
+    report(name, what);
+  }
+
+ private:
+  void record(const char* name, Clock::time_point t0) {
+    const double cpu = cpu_now();
+    result_.phases.push_back({name, since(t0), cpu - cpu_mark_});
+    cpu_mark_ = cpu;
+  }
+  void report(const char* name, const std::string& what) {
+    const DemoPhase* phase = nullptr;
+    for (const DemoPhase& p : result_.phases) {
+      if (p.name == name) phase = &p;
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "%-9s %6.1f s  %s", name, phase->seconds, what.c_str());
+    progress_(line);
+  }
+
+  DemoResult& result_;
+  const std::function<void(const std::string&)>& progress_;
+  Clock::time_point start_;
+  double cpu_start_;
+  double cpu_mark_;
+};
+
+std::string printf_string(const char* pattern, auto... values) {
+  char line[256];
+  std::snprintf(line, sizeof line, pattern, values...);
+  return line;
+}
+
+// --- generate: the track, its volumes, the .glb.
+std::string generate_phase(DemoRun& run) {
+  scene::TrackSettings ts;
+  ts.length_m = run.settings.length_m;
+  ts.seed = run.settings.seed;
+  run.track.emplace(value_or_throw(scene::generate_track(ts)));
+  const scene::TrackWorld& track = *run.track;
+  run.placement = value_or_throw(scene::place_volumes(track));
+  write_bytes(run.dir / "track.glb", value_or_throw(scene::export_track_glb(track, run.placement)));
+  DemoResult& result = run.result;
+  result.track = track.stats;
+  result.track_length_3d = track.centreline.length_3d();
+  result.triangles = track.scene.triangle_count();
+  result.volume_count = run.placement.volumes.size();
+  for (const scene::PlacedVolumeKind kind : {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel,
+                                             scene::PlacedVolumeKind::overpass_line, scene::PlacedVolumeKind::paddock_sheet,
+                                             scene::PlacedVolumeKind::garage_point}) {
+    result.volumes_by_kind.emplace_back(scene::placed_volume_kind_name(kind), run.placement.count(kind));
+  }
+  return printf_string("%.0f m track, %zu triangles, %zu volumes, %llu probes -> track.glb",
+                static_cast<double>(run.settings.length_m), result.triangles, result.volume_count,
+                static_cast<unsigned long long>(run.placement.probe_count()));
+}
+
+// --- bake.
+std::string bake_phase(DemoRun& run) {
+  run.inputs.scene = &run.track->scene;
+  run.inputs.volumes = run.placement.volumes;
+  run.inputs.sky = bake::track_sky(run.track->sky);
+  bake::BakeSettings& bs = run.bake_settings;
+  bs.capture.face_size = run.settings.face_size;
+  bs.capture.samples_per_texel = run.settings.samples_per_texel;
+  bs.path.max_bounces = run.settings.bounces;
+  bs.seed = run.settings.seed;
+  bs.threads = run.settings.threads;
+  bs.keep_traced_scene = true;  // the maps, verify and previews trace the bake's own scene
+  // The global probe: the placement's analytic sky (hemisphere plus sun, no occlusion), what an
+  // object far from every volume sees.
+  bs.global.source = bake::GlobalProbeSource::light_rig;
+  bs.global.rig = run.placement.global_probe;
+  run.baked = value_or_throw(bake::bake(run.inputs, bs));
+  run.result.bake = run.baked.report;
+  run.traced = std::move(run.baked.traced_scene);
+  if (!run.traced) throw ToolError("the bake returned no traced scene");
+  const bake::BakeReport& report = run.baked.report;
+  return printf_string("%llu probes, %.0f probes/s, %.1f Mrays/s, %u threads", static_cast<unsigned long long>(report.probes),
+                report.probes_per_second(), report.rays_per_second() * 1e-6, report.threads);
+}
+
+// --- environment maps, staged before the world (it names them).
+std::string envmaps_phase(DemoRun& run) {
+  run.env.seed = run.settings.seed;
+  run.env.global = bake::GlobalEnvMapSource::sky;
+  run.env.map.face_size = run.settings.envmap_size;
+  run.env.map.samples_per_texel = run.settings.envmap_samples;
+  run.result.envmaps = value_or_throw(run.publication.capture_environment_maps(
+      run.traced->paths(), run.inputs.volumes, run.baked.world, run.world_path(), run.env));
+  return printf_string("%zu maps of %d^2 texels a face", run.result.envmaps.maps.size(), run.settings.envmap_size);
+}
+
+// --- write: the world (measuring the other encodings) and the log, published with the maps.
+std::string write_phase(DemoRun& run) {
+  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
+    ProbesWriteOptions options;
+    options.encoding = e;
+    const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(run.baked.world, options));
+    run.result.encodings.push_back({sh_encoding_name(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
+    if (e == ShEncoding::float32) {
+      value_or_throw(run.publication.stage(run.world_path(), [&](const fs::path& p) { return write_file_atomic(p, bytes); }));
+    }
+  }
+  bake::BakeLogContext context;
+  context.scene = (run.dir / "track.glb").string();
+  context.world = run.world_path().string();
+  context.environment_maps = &run.result.envmaps;
+  context.environment_map_settings = run.env;
+  value_or_throw(run.publication.stage_text(run.dir / "world.bake.json",
+                                            bake::bake_log_json(run.baked.report, run.bake_settings, context)));
+  value_or_throw(run.publication.commit());
+  run.result.validity = validity_by_kind(run.placement, run.baked.report, run.baked.world);
+  return "world.probes, world.bake.json";
+}
+
+// --- verify.
+std::string verify_phase(DemoRun& run) {
+  bake::VerifySettings vs;
+  vs.points = run.settings.verify_points;
+  vs.normals = run.settings.verify_normals;
+  vs.reference_samples = run.settings.verify_samples;
+  vs.floor_face_size = run.settings.face_size;
+  vs.reject_outside_world = true;  // where a player can be
+  vs.seed = run.settings.seed;
+  const bake::VerifyReport& verify = run.result.verify = value_or_throw(bake::verify_world(run.traced->paths(), run.baked.world, vs));
+  write_picture(run.dir / "verify.png", bake::render_verify_figure(verify));
+  write_text(run.dir / "verify.json", bake::verify_report_json(verify));
+  return printf_string("world error median %.1f%%, p95 %.1f%% (L2 floor median %.1f%%), %u points", 100.0 * verify.world.median,
+                100.0 * verify.world.p95, 100.0 * verify.floor.median, verify.points_used);
+}
+
+// --- previews.
+std::string previews_phase(DemoRun& run) {
+  constexpr float kAspect = 16.0f / 9.0f;
+  const int width = run.settings.preview_width;
+  const auto places = choose_places(*run.track, run.settings.preview_places, kAspect);
+  for (std::size_t i = 0; i < places.size(); ++i) {
+    DemoPlace place = places[i].first;
+    bake::PreviewSettings ps;
+    ps.width = width;
+    ps.height = static_cast<int>(std::lround(static_cast<float>(width) / kAspect));
+    ps.sphere_centres = places[i].second.spheres;
+    ps.sphere_radius = kCarRadius;
+    ps.closeup_size = std::clamp(width / 6, 32, 160);
+    ps.reference_face_size = 24;
+    ps.reference_samples_per_texel = 8;
+    ps.seed = run.settings.seed + i;
+    const bake::PreviewResult preview =
+        value_or_throw(bake::render_preview(run.traced->paths(), run.baked.world, places[i].second.camera, ps));
+    write_picture(run.dir / place.picture, preview.image);
+    place.spheres = preview.spheres;
+    place.exposure = preview.exposure;
+    run.result.places.push_back(std::move(place));
+  }
+  return printf_string("%zu places", run.result.places.size());
+}
+
+// --- report: the maps (the HTML and JSON are written once every phase is timed).
+std::string maps_phase(DemoRun& run) {
+  const scene::TrackWorld& track = *run.track;
+  io::WorldPictureSettings overview;
+  overview.max_size = run.settings.map_size;
+  const io::WorldPicture pic = scene::render_track_map(track, run.baked.world, overview);
+  write_picture(run.dir / "map.png", io::to_rgb8(pic.image));
+  run.result.maps.push_back({"overview", "map.png", pic.probes_drawn, pic.metres_per_pixel});
+  for (const DemoPlace& place : run.result.places) {
+    io::WorldPictureSettings zoom;
+    zoom.max_size = 480;
+    zoom.margin = 0.0f;
+    zoom.region = region_around(track.centreline.frame(place.s + 14.0f).position, 40.0f);
+    const io::WorldPicture z = scene::render_track_map(track, run.baked.world, zoom);
+    const std::string name = "map-" + place.name + ".png";
+    write_picture(run.dir / name, io::to_rgb8(z.image));
+    run.result.maps.push_back({place.name, name, z.probes_drawn, z.metres_per_pixel});
+  }
+  return "index.html, demo.json, maps";
+}
+
+fs::path make_output_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw ToolError(dir.string(), "cannot create the output folder");
+  return dir;
+}
+
 }  // namespace
 
 void validate_demo_settings(const DemoSettings& s) {
@@ -200,174 +426,22 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   // --threads bounds every phase (the maps, verify and previews run on oneTBB's default arena).
   std::optional<tbb::global_control> threads;
   if (settings.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, settings.threads);
-  const auto start = Clock::now();
   DemoResult result;
+  PhaseTimer timer(result, progress);
   result.settings = settings;
   result.machine = machine_description();
   result.date = utc_now();
-  const fs::path& dir = settings.out_dir;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw ToolError(dir.string(), "cannot create the output folder");
-
-  char line[256];
-  const double cpu_start = cpu_now();
-  double cpu_mark = cpu_start;
-  auto phase_done = [&](const char* name, Clock::time_point t0, const std::string& what) {
-    const double cpu = cpu_now();
-    result.phases.push_back({name, since(t0), cpu - cpu_mark});
-    cpu_mark = cpu;
-    std::snprintf(line, sizeof line, "%-9s %6.1f s  %s", name, result.phases.back().seconds, what.c_str());
-    progress(line);
-  };
-
-  // --- generate: the track, its volumes, the .glb.
-  auto t0 = Clock::now();
-  scene::TrackSettings ts;
-  ts.length_m = settings.length_m;
-  ts.seed = settings.seed;
-  const scene::TrackWorld track = value_or_throw(scene::generate_track(ts));
-  const scene::VolumePlacement placement = value_or_throw(scene::place_volumes(track));
-  write_bytes(dir / "track.glb", value_or_throw(scene::export_track_glb(track, placement)));
-  result.track = track.stats;
-  result.track_length_3d = track.centreline.length_3d();
-  result.triangles = track.scene.triangle_count();
-  result.volume_count = placement.volumes.size();
-  for (const scene::PlacedVolumeKind kind : {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel,
-                                             scene::PlacedVolumeKind::overpass_line, scene::PlacedVolumeKind::paddock_sheet,
-                                             scene::PlacedVolumeKind::garage_point}) {
-    result.volumes_by_kind.emplace_back(scene::placed_volume_kind_name(kind), placement.count(kind));
-  }
-  std::snprintf(line, sizeof line, "%.0f m track, %zu triangles, %zu volumes, %llu probes -> track.glb",
-                static_cast<double>(settings.length_m), result.triangles, result.volume_count,
-                static_cast<unsigned long long>(placement.probe_count()));
-  phase_done("generate", t0, line);
-
-  // --- bake.
-  t0 = Clock::now();
-  bake::BakeInputs inputs;
-  inputs.scene = &track.scene;
-  inputs.volumes = placement.volumes;
-  inputs.sky = bake::track_sky(track.sky);
-  bake::BakeSettings bs;
-  bs.capture.face_size = settings.face_size;
-  bs.capture.samples_per_texel = settings.samples_per_texel;
-  bs.path.max_bounces = settings.bounces;
-  bs.seed = settings.seed;
-  bs.threads = settings.threads;
-  bs.keep_traced_scene = true;  // the maps, verify and previews trace the bake's own scene
-  // The global probe: the placement's analytic sky (hemisphere plus sun, no occlusion), what an
-  // object far from every volume sees.
-  bs.global.source = bake::GlobalProbeSource::light_rig;
-  bs.global.rig = placement.global_probe;
-  bake::BakeResult baked = value_or_throw(bake::bake(inputs, bs));
-  result.bake = baked.report;
-  std::snprintf(line, sizeof line, "%llu probes, %.0f probes/s, %.1f Mrays/s, %u threads",
-                static_cast<unsigned long long>(baked.report.probes), baked.report.probes_per_second(),
-                baked.report.rays_per_second() * 1e-6, baked.report.threads);
-  phase_done("bake", t0, line);
-
-  // --- environment maps (before the world is written: it names them).
-  t0 = Clock::now();
-  const std::unique_ptr<bake::TracedScene> traced = std::move(baked.traced_scene);
-  if (!traced) throw ToolError("the bake returned no traced scene");
-  bake::EnvMapBakeSettings env;
-  env.seed = settings.seed;
-  env.global = bake::GlobalEnvMapSource::sky;
-  env.map.face_size = settings.envmap_size;
-  env.map.samples_per_texel = settings.envmap_samples;
-  const fs::path world_path = dir / "world.probes";
-  result.envmaps = value_or_throw(bake::capture_environment_maps(traced->paths(), inputs.volumes, baked.world, world_path, env));
-  std::snprintf(line, sizeof line, "%zu maps of %d^2 texels a face", result.envmaps.maps.size(), settings.envmap_size);
-  phase_done("envmaps", t0, line);
-
-  // --- write the world (and measure the other encodings).
-  t0 = Clock::now();
-  for (const ShEncoding e : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
-    ProbesWriteOptions options;
-    options.encoding = e;
-    const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(baked.world, options));
-    result.encodings.push_back({sh_encoding_name(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
-    if (e == ShEncoding::float32) write_bytes(world_path, bytes);
-  }
-  bake::BakeLogContext context;
-  context.scene = (dir / "track.glb").string();
-  context.world = world_path.string();
-  context.environment_maps = &result.envmaps;
-  context.environment_map_settings = env;
-  if (const Status s = bake::write_bake_log(dir / "world.bake.json", baked.report, bs, context); !s.ok()) {
-    throw ToolError(s.error());
-  }
-  result.validity = validity_by_kind(placement, baked.report, baked.world);
-  phase_done("write", t0, "world.probes, world.bake.json");
-
-  // --- verify.
-  t0 = Clock::now();
-  bake::VerifySettings vs;
-  vs.points = settings.verify_points;
-  vs.normals = settings.verify_normals;
-  vs.reference_samples = settings.verify_samples;
-  vs.floor_face_size = settings.face_size;
-  vs.reject_outside_world = true;  // where a player can be
-  vs.seed = settings.seed;
-  result.verify = value_or_throw(bake::verify_world(traced->paths(), baked.world, vs));
-  write_picture(dir / "verify.png", bake::render_verify_figure(result.verify));
-  write_text(dir / "verify.json", bake::verify_report_json(result.verify));
-  std::snprintf(line, sizeof line, "world error median %.1f%%, p95 %.1f%% (L2 floor median %.1f%%), %u points",
-                100.0 * result.verify.world.median, 100.0 * result.verify.world.p95, 100.0 * result.verify.floor.median,
-                result.verify.points_used);
-  phase_done("verify", t0, line);
-
-  // --- previews.
-  t0 = Clock::now();
-  constexpr float kAspect = 16.0f / 9.0f;
-  const auto places = choose_places(track, settings.preview_places, kAspect);
-  for (std::size_t i = 0; i < places.size(); ++i) {
-    DemoPlace place = places[i].first;
-    bake::PreviewSettings ps;
-    ps.width = settings.preview_width;
-    ps.height = static_cast<int>(std::lround(static_cast<float>(settings.preview_width) / kAspect));
-    ps.sphere_centres = places[i].second.spheres;
-    ps.sphere_radius = kCarRadius;
-    ps.closeup_size = std::clamp(settings.preview_width / 6, 32, 160);
-    ps.reference_face_size = 24;
-    ps.reference_samples_per_texel = 8;
-    ps.seed = settings.seed + i;
-    const bake::PreviewResult preview = value_or_throw(bake::render_preview(traced->paths(), baked.world, places[i].second.camera, ps));
-    write_picture(dir / place.picture, preview.image);
-    place.spheres = preview.spheres;
-    place.exposure = preview.exposure;
-    result.places.push_back(std::move(place));
-  }
-  std::snprintf(line, sizeof line, "%zu places", result.places.size());
-  phase_done("previews", t0, line);
-
-  // --- report: maps, HTML, JSON.
-  t0 = Clock::now();
-  {
-    io::WorldPictureSettings overview;
-    overview.max_size = settings.map_size;
-    const io::WorldPicture pic = scene::render_track_map(track, baked.world, overview);
-    write_picture(dir / "map.png", io::to_rgb8(pic.image));
-    result.maps.push_back({"overview", "map.png", pic.probes_drawn, pic.metres_per_pixel});
-    for (const DemoPlace& place : result.places) {
-      io::WorldPictureSettings zoom;
-      zoom.max_size = 480;
-      zoom.margin = 0.0f;
-      zoom.region = region_around(track.centreline.frame(place.s + 14.0f).position, 40.0f);
-      const io::WorldPicture z = scene::render_track_map(track, baked.world, zoom);
-      const std::string name = "map-" + place.name + ".png";
-      write_picture(dir / name, io::to_rgb8(z.image));
-      result.maps.push_back({place.name, name, z.probes_drawn, z.metres_per_pixel});
-    }
-  }
-  const double cpu_end = cpu_now();
-  result.phases.push_back({"report", since(t0), cpu_end - cpu_mark});  // before the text, so it has every phase
-  result.phases.push_back({"total", since(start), cpu_end - cpu_start});
-  write_text(dir / "index.html", demo_report_html(result));
-  write_text(dir / "demo.json", demo_report_json(result));
-  std::snprintf(line, sizeof line, "%-9s %6.1f s  index.html, demo.json, maps", "report", result.phases[result.phases.size() - 2].seconds);
-  progress(line);
+  DemoRun run(settings, make_output_folder(settings.out_dir), result);
+  timer.run("generate", [&] { return generate_phase(run); });
+  timer.run("bake", [&] { return bake_phase(run); });
+  timer.run("envmaps", [&] { return envmaps_phase(run); });
+  timer.run("write", [&] { return write_phase(run); });
+  timer.run("verify", [&] { return verify_phase(run); });
+  timer.run("previews", [&] { return previews_phase(run); });
+  timer.run_last("report", [&] { return maps_phase(run); }, [&] {
+    write_text(run.dir / "index.html", demo_report_html(result));
+    write_text(run.dir / "demo.json", demo_report_json(result));
+  });
   return result;
 }
 

@@ -1,0 +1,186 @@
+// Publishing a bake's outputs together (publish.h): staging folders, the ordered commit and its
+// undo.
+#include "probekit/bake/publish.h"
+
+#include <charconv>
+#include <random>
+#include <system_error>
+#include <utility>
+
+#include "probekit/runtime/format/file_io.h"
+
+namespace probekit::bake {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The folder a target goes to ("." for a bare file name), in one spelling for comparisons.
+fs::path folder_of(const fs::path& target) {
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  return folder.lexically_normal();
+}
+
+Error io_error(const fs::path& file, std::string message) {
+  return Error{file.string(), "", std::move(message), ErrorKind::io};
+}
+
+std::string random_suffix(std::random_device& random) {
+  char text[16];
+  const auto end = std::to_chars(text, text + sizeof text, random(), 16).ptr;
+  return std::string(text, end);
+}
+
+// A new folder ".<stem>.staging-<random>" in `folder`: created exclusively, so two bakes into
+// one folder never share one.
+Result<fs::path> make_staging_root(const fs::path& folder, const std::string& stem) {
+  std::random_device random;
+  std::error_code ec;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const fs::path root = folder / ("." + stem + ".staging-" + random_suffix(random));
+    if (fs::create_directory(root, ec)) {
+      fs::create_directory(root / "new", ec);
+      if (!ec) fs::create_directory(root / "old", ec);
+      if (ec) {
+        fs::remove_all(root, ec);
+        break;
+      }
+      return root;
+    }
+    if (ec) break;
+  }
+  return io_error(folder, "cannot create a staging folder for the bake's outputs: " +
+                              (ec ? ec.message() : std::string("no free name")));
+}
+
+}  // namespace
+
+// A target put in place by commit(), and where its previous file is kept until the commit ends.
+struct Publication::Placed {
+  fs::path target;
+  fs::path previous;  // empty: the target did not exist
+};
+
+Publication::Publication(std::string stem) : stem_(std::move(stem)) {}
+
+Publication::~Publication() { remove_staging(); }
+
+void Publication::remove_staging() {
+  std::error_code ec;
+  for (const Folder& f : folders_) fs::remove_all(f.staging, ec);
+  folders_.clear();
+  maps_.clear();
+  files_.clear();
+}
+
+const Publication::Folder* Publication::find_folder(const fs::path& folder) const {
+  const fs::path normal = (folder.empty() ? fs::path(".") : folder).lexically_normal();
+  for (const Folder& f : folders_) {
+    if (f.target == normal) return &f;
+  }
+  return nullptr;
+}
+
+Result<fs::path> Publication::staging_folder(const fs::path& folder) {
+  if (const Folder* f = find_folder(folder)) return f->staging / "new";
+  const fs::path normal = (folder.empty() ? fs::path(".") : folder).lexically_normal();
+  auto root = make_staging_root(normal, stem_);
+  if (!root.ok()) return root.error();
+  folders_.push_back(Folder{normal, *root});
+  return *root / "new";
+}
+
+Status Publication::stage(const fs::path& target, const std::function<Status(const fs::path&)>& write) {
+  auto folder = staging_folder(folder_of(target));
+  if (!folder.ok()) return folder.error();
+  const fs::path staged = *folder / target.filename();
+  if (Status s = write(staged); !s.ok()) {
+    Error e = s.error();
+    if (e.file.empty() || e.file.rfind(folder->string(), 0) == 0) e.file = target.string();
+    return e;
+  }
+  files_.push_back(Staged{staged, target});
+  return Ok{};
+}
+
+Status Publication::stage_text(const fs::path& target, std::string_view text) {
+  return stage(target, [text](const fs::path& staged) { return write_file_atomic(staged, text); });
+}
+
+void Publication::stage_maps(EnvMapBakeReport& maps, const fs::path& folder) {
+  for (EnvMapRecord& m : maps.maps) {
+    const fs::path target = folder / m.reference;
+    maps_.push_back(Staged{m.file, target});
+    m.file = target;
+  }
+}
+
+Result<EnvMapBakeReport> Publication::capture_environment_maps(const PathTracer& tracer,
+                                                               std::span<const scene::VolumeDescription> volumes,
+                                                               ProbeWorld& world, const fs::path& world_file,
+                                                               const EnvMapBakeSettings& settings,
+                                                               const std::atomic<bool>* cancel) {
+  const fs::path folder = folder_of(world_file);
+  auto staging = staging_folder(folder);
+  if (!staging.ok()) return staging.error();
+  auto maps = bake::capture_environment_maps(tracer, volumes, world, *staging / world_file.filename(), settings, cancel);
+  if (!maps.ok()) {
+    Error e = maps.error();
+    if (e.file.rfind(staging->string(), 0) == 0) e.file = (folder / fs::path(e.file).filename()).string();
+    if (e.file.empty()) e.file = world_file.string();
+    return e;
+  }
+  stage_maps(*maps, world_file.has_parent_path() ? world_file.parent_path() : fs::path("."));
+  return maps;
+}
+
+std::vector<fs::path> Publication::targets() const {
+  std::vector<fs::path> out;
+  for (const Staged& s : maps_) out.push_back(s.target);
+  for (const Staged& s : files_) out.push_back(s.target);
+  return out;
+}
+
+// Puts one staged file in place, keeping the target's previous file (the n-th of the commit) in
+// the staging folder first. A hard link keeps it without a moment where the target is missing.
+Status Publication::place(const Staged& s, std::size_t n, std::vector<Placed>& done) const {
+  const Folder* folder = find_folder(folder_of(s.target));
+  if (folder == nullptr) return Error{s.target.string(), "", "was not staged", ErrorKind::internal};
+  Placed placed{s.target, {}};
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(s.target, ec);
+  if (fs::exists(status) && !fs::is_directory(status)) {
+    placed.previous = folder->staging / "old" / std::to_string(n);
+    fs::create_hard_link(s.target, placed.previous, ec);
+    if (ec) fs::copy_file(s.target, placed.previous, ec);
+    if (ec) return io_error(s.target, "cannot keep the previous file while replacing it: " + ec.message());
+  }
+  fs::rename(s.file, s.target, ec);
+  if (ec) return io_error(s.target, "cannot move the new file into place: " + ec.message());
+  done.push_back(std::move(placed));
+  return Ok{};
+}
+
+Status Publication::commit() {
+  std::vector<Staged> order = maps_;
+  order.insert(order.end(), files_.begin(), files_.end());
+  std::vector<Placed> done;
+  Status status = Ok{};
+  for (std::size_t n = 0; n < order.size() && status.ok(); ++n) status = place(order[n], n, done);
+  if (!status.ok()) {
+    // Undo in reverse order. Best effort: a rename back inside one folder fails only when the
+    // file system itself does, and then there is nothing better to do.
+    std::error_code ec;
+    for (auto it = done.rbegin(); it != done.rend(); ++it) {
+      if (it->previous.empty()) {
+        fs::remove(it->target, ec);
+      } else {
+        fs::rename(it->previous, it->target, ec);
+      }
+    }
+  }
+  remove_staging();
+  return status;
+}
+
+}  // namespace probekit::bake
