@@ -251,12 +251,17 @@ TEST(Shard, DamagedPartsAreRefused) {
     const auto r = read_shard_part(cut, "cut.part");
     ASSERT_FALSE(r.ok()) << n;
     EXPECT_EQ(r.error().file.rfind("cut.part", 0), 0u) << r.error().to_string();
+    EXPECT_EQ(r.error().kind, ErrorKind::malformed) << n;
   }
-  // Every flipped byte: refused, never a crash.
+  // Every flipped byte: refused, never a crash. A changed version number (bytes 8..11) is a
+  // part this probekit does not read; any other change is damage.
   for (std::size_t i = 0; i < bytes->size(); ++i) {
     std::vector<std::uint8_t> bad = *bytes;
     bad[i] ^= 0x5a;
-    EXPECT_FALSE(read_shard_part(bad, "bad.part").ok()) << i;
+    const auto r = read_shard_part(bad, "bad.part");
+    ASSERT_FALSE(r.ok()) << i;
+    EXPECT_EQ(r.error().kind, i >= 8 && i < 12 ? ErrorKind::unsupported : ErrorKind::malformed)
+        << i << ": " << r.error().to_string();
   }
   // A forged header with a valid CRC still cannot point outside the file: the world's size
   // (bytes 96..103) set past the end, and the header CRC (124..127) written again to match.
@@ -273,7 +278,35 @@ TEST(Shard, DamagedPartsAreRefused) {
   const auto not_part = read_shard_part(other, "world.probes");
   ASSERT_FALSE(not_part.ok());
   EXPECT_NE(not_part.error().message.find("not a probekit bake part"), std::string::npos);
-  EXPECT_FALSE(read_shard_part_file(dir / "missing.part").ok());
+  EXPECT_EQ(not_part.error().kind, ErrorKind::malformed);
+  EXPECT_EQ(forged_read.error().kind, ErrorKind::malformed);
+  const auto missing = read_shard_part_file(dir / "missing.part");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
+  EXPECT_EQ(missing.error().file, (dir / "missing.part").string());
+}
+
+TEST(Shard, APartOverTheSizeCapIsRefusedUnread) {
+  probekit::testing::ScratchDir dir("probekit-shard");
+  const auto huge = dir / "huge.part";
+  { std::ofstream(huge, std::ios::binary) << "PKBAKEPT"; }
+  std::filesystem::resize_file(huge, (std::uintmax_t{4} << 30) + 1);  // sparse: no disk used
+  const auto r = read_shard_part_file(huge);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::limit) << r.error().to_string();
+  EXPECT_EQ(r.error().file, huge.string());
+}
+
+TEST(Shard, APartThatDoesNotMatchItsWorldCannotBeWritten) {
+  ShardPart part;
+  part.shard = {0, 1};
+  part.world_volumes = 2;
+  part.volumes = {1, 0};  // not ascending
+  part.world.volumes.resize(2);
+  const auto r = encode_shard_part(part);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::invalid_argument) << r.error().to_string();
+  EXPECT_EQ(r.error().element, "volumes");
 }
 
 TEST(Shard, MergeRefusesPartsThatDoNotMakeOneBake) {
