@@ -148,6 +148,33 @@ void grid_indices(const ProbeVolume& vol, std::uint64_t local, std::uint32_t& i,
   k = static_cast<std::uint32_t>(local / (nx * ny));
 }
 
+// Where a probe of the flat list lives: its volume, its index there, and its cubemap values
+// (when the bake keeps them).
+class ProbeLocator {
+ public:
+  ProbeLocator(std::span<const VolumeSetup> volumes, std::vector<VolumeCubemaps>& cubemaps, int face_size)
+      : volumes_(volumes), cubemaps_(cubemaps), cube_values_(cubemap_value_count(face_size)) {}
+
+  void locate(std::uint64_t flat, std::size_t& v, std::uint64_t& local) const {
+    // The last volume whose first probe is at or before flat.
+    const auto it = std::upper_bound(volumes_.begin(), volumes_.end(), flat,
+                                     [](std::uint64_t f, const VolumeSetup& s) { return f < s.first; });
+    v = static_cast<std::size_t>(it - volumes_.begin()) - 1;
+    local = flat - volumes_[v].first;
+  }
+  std::span<std::uint16_t> cubemap(std::size_t v, std::uint64_t local) const {
+    if (cubemaps_.empty()) return {};
+    return std::span<std::uint16_t>(cubemaps_[v].values).subspan(local * cube_values_, cube_values_);
+  }
+
+ private:
+  std::span<const VolumeSetup> volumes_;
+  std::vector<VolumeCubemaps>& cubemaps_;
+  std::size_t cube_values_;
+};
+
+using Workspaces = tbb::enumerable_thread_specific<CaptureWorkspace>;
+
 // Everything bake() does inside the task arena.
 class Baker {
  public:
@@ -162,6 +189,14 @@ class Baker {
   void add_rays(const RayCounts& r) const {
     if (control_ != nullptr) control_->rays.fetch_add(r.total(), std::memory_order_relaxed);
   }
+  Result<std::unique_ptr<TracedScene>> trace_scene(const MemoryEstimate& estimate, BakeReport& report) const;
+  std::vector<VolumeCubemaps> empty_cubemaps(std::span<const VolumeSetup> volumes) const;
+  Status capture_all(const PathTracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
+                     std::vector<ProbeRecord>& records, Workspaces& workspaces) const;
+  Status repair_all(const PathTracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
+                    std::vector<ProbeRecord>& records, Workspaces& workspaces) const;
+  VolumeReport assemble_volume(VolumeSetup& setup, std::size_t v, std::span<const ProbeRecord> records,
+                               const RadianceSh& global, BakeReport& report) const;
   RadianceSh global_probe(const PathTracer& tracer, BakeReport& report) const;
   void capture(const PathTracer& tracer, const VolumeSetup& setup, std::uint64_t local, ProbeRecord& record,
                CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) const;
@@ -257,6 +292,122 @@ void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint
   }
 }
 
+// The tracer, the lights (the scene's baked lights plus the sky's sun) and the path tracer,
+// built as every tool after the bake builds them (traced_scene.h).
+Result<std::unique_ptr<TracedScene>> Baker::trace_scene(const MemoryEstimate& estimate, BakeReport& report) const {
+  TracerOptions topts;
+  if (settings_.memory_limit_bytes != 0) {
+    // Embree may use what the rest of the estimate leaves of the limit.
+    const std::uint64_t others = estimate.total() - estimate.embree_bytes;
+    topts.memory_limit_bytes = settings_.memory_limit_bytes > others ? settings_.memory_limit_bytes - others : 1;
+  }
+  auto traced = TracedScene::create(*inputs_.scene, inputs_.sky, settings_.path, topts);
+  if (!traced.ok()) return traced.error();
+  const LightSet& lights = (*traced)->lights();
+  report.realtime_lights_skipped = lights.realtime_lights_skipped();
+  report.punctual_lights = lights.punctual().size();
+  report.emissive_triangles = lights.emitter_count();
+  return traced;
+}
+
+std::vector<VolumeCubemaps> Baker::empty_cubemaps(std::span<const VolumeSetup> volumes) const {
+  std::vector<VolumeCubemaps> cubemaps;
+  if (!settings_.keep_cubemaps) return cubemaps;
+  cubemaps.resize(volumes.size());
+  for (std::size_t v = 0; v < volumes.size(); ++v) {
+    VolumeCubemaps& vc = cubemaps[v];
+    vc.face_size = settings_.capture.face_size;
+    vc.density = volumes[v].volume.density;
+    vc.values.assign(volumes[v].volume.density.count() * cubemap_value_count(vc.face_size), 0);
+  }
+  return cubemaps;
+}
+
+// Capture: every probe in parallel, each writing its own record.
+Status Baker::capture_all(const PathTracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
+                          std::vector<ProbeRecord>& records, Workspaces& workspaces) const {
+  tbb::parallel_for(
+      tbb::blocked_range<std::uint64_t>(0, records.size(), 1),
+      [&](const tbb::blocked_range<std::uint64_t>& range) {
+        const DenormalsAreZero ftz;
+        CaptureWorkspace& ws = workspaces.local();
+        for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
+          if (cancelled()) return;
+          std::size_t v = 0;
+          std::uint64_t local = 0;
+          locator.locate(flat, v, local);
+          capture(tracer, volumes[v], local, records[flat], ws, locator.cubemap(v, local));
+          if (control_ != nullptr) control_->probes_done.fetch_add(1, std::memory_order_relaxed);
+        }
+      },
+      tbb::simple_partitioner());
+  if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
+  return Ok{};
+}
+
+// Repair: relocation in parallel, over the invalid probes in flat order.
+Status Baker::repair_all(const PathTracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
+                         std::vector<ProbeRecord>& records, Workspaces& workspaces) const {
+  std::vector<std::uint64_t> invalid;
+  for (std::uint64_t flat = 0; flat < records.size(); ++flat) {
+    if (records[flat].reason != InvalidReason::none) invalid.push_back(flat);
+  }
+  if (control_ != nullptr) control_->repairs_total.store(invalid.size());
+  if (!settings_.validity.relocate || invalid.empty()) return Ok{};
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, invalid.size(), 1),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        const DenormalsAreZero ftz;
+        CaptureWorkspace& ws = workspaces.local();
+        for (std::size_t r = range.begin(); r != range.end(); ++r) {
+          if (cancelled()) return;
+          std::size_t v = 0;
+          std::uint64_t local = 0;
+          locator.locate(invalid[r], v, local);
+          repair(tracer, volumes[v], local, records[invalid[r]], ws, locator.cubemap(v, local));
+          if (control_ != nullptr) control_->repairs_done.fetch_add(1, std::memory_order_relaxed);
+        }
+      },
+      tbb::simple_partitioner());
+  if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
+  return Ok{};
+}
+
+// One volume of the world from its records, with what relocation could not save filled from
+// valid neighbours; the totals go into report.
+VolumeReport Baker::assemble_volume(VolumeSetup& setup, std::size_t v, std::span<const ProbeRecord> records,
+                                    const RadianceSh& global, BakeReport& report) const {
+  ProbeVolume& vol = setup.volume;
+  const std::uint64_t count = vol.density.count();
+  VolumeReport vr;
+  vr.name = vol.name;
+  vr.source = inputs_.volumes[v].source;
+  vr.density = vol.density;
+  vr.probes = count;
+  vr.reach = setup.reach;
+  std::vector<std::uint8_t> usable(count, 0);
+  for (std::uint64_t p = 0; p < count; ++p) {
+    const ProbeRecord& rec = records[setup.first + p];
+    vol.probes[p] = rec.sh;
+    if (rec.reason == InvalidReason::inside_geometry) ++vr.inside_geometry;
+    if (rec.reason == InvalidReason::outside_world) ++vr.outside_world;
+    if (rec.status == ProbeStatus::relocated) ++vr.relocated;
+    usable[p] = rec.status == ProbeStatus::valid || rec.status == ProbeStatus::relocated ? 1 : 0;
+    vol.validity[p] = usable[p];
+    vr.valid += usable[p];
+    report.rays += rec.rays;
+    report.captures += rec.captures;
+    report.surveys += rec.surveys;
+    report.saturated_values += rec.saturated;
+  }
+  if (settings_.validity.fill && vr.valid < count) {
+    std::size_t unfilled = 0;
+    vr.filled = fill_invalid_probes(vol, vol.probes, usable, global, &unfilled);
+    vr.unfilled = unfilled;
+  }
+  return vr;
+}
+
 Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t total_probes,
                               const MemoryEstimate& estimate, Clock::time_point start) {
   BakeResult result;
@@ -265,137 +416,34 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
   report.sky = inputs_.sky.description();
   report.threads = static_cast<unsigned>(tbb::this_task_arena::max_concurrency());
   report.probes = total_probes;
-
-  TracerOptions topts;
-  if (settings_.memory_limit_bytes != 0) {
-    // Embree may use what the rest of the estimate leaves of the limit.
-    const std::uint64_t others = estimate.total() - estimate.embree_bytes;
-    topts.memory_limit_bytes = settings_.memory_limit_bytes > others ? settings_.memory_limit_bytes - others : 1;
-  }
-  // The tracer, the lights (the scene's baked lights plus the sky's sun) and the path tracer,
-  // built as every tool after the bake builds them (traced_scene.h).
-  auto traced = TracedScene::create(*inputs_.scene, inputs_.sky, settings_.path, topts);
+  auto traced = trace_scene(estimate, report);
   if (!traced.ok()) return traced.error();
-  const Tracer* tracer = &(*traced)->tracer();
-  const LightSet& lights = (*traced)->lights();
+  const Tracer& tracer = (*traced)->tracer();
   const PathTracer& path_tracer = (*traced)->paths();
-  report.realtime_lights_skipped = lights.realtime_lights_skipped();
-  report.punctual_lights = lights.punctual().size();
-  report.emissive_triangles = lights.emitter_count();
-
   const RadianceSh global = global_probe(path_tracer, report);
   report.setup_seconds = seconds_since(start);
 
   // Per-probe results in the flat order: the parallel phases write disjoint records, the
   // sequential ones below read them in order.
   std::vector<ProbeRecord> records(total_probes);
-  if (settings_.keep_cubemaps) {
-    result.cubemaps.resize(volumes.size());
-    for (std::size_t v = 0; v < volumes.size(); ++v) {
-      VolumeCubemaps& vc = result.cubemaps[v];
-      vc.face_size = settings_.capture.face_size;
-      vc.density = volumes[v].volume.density;
-      vc.values.assign(volumes[v].volume.density.count() * cubemap_value_count(vc.face_size), 0);
-    }
-  }
-  const std::size_t cube_values = cubemap_value_count(settings_.capture.face_size);
-  const auto locate = [&](std::uint64_t flat, std::size_t& v, std::uint64_t& local) {
-    // The last volume whose first probe is at or before flat.
-    const auto it = std::upper_bound(volumes.begin(), volumes.end(), flat,
-                                     [](std::uint64_t f, const VolumeSetup& s) { return f < s.first; });
-    v = static_cast<std::size_t>(it - volumes.begin()) - 1;
-    local = flat - volumes[v].first;
-  };
-  const auto cubemap_of = [&](std::size_t v, std::uint64_t local) -> std::span<std::uint16_t> {
-    if (!settings_.keep_cubemaps) return {};
-    return std::span<std::uint16_t>(result.cubemaps[v].values).subspan(local * cube_values, cube_values);
-  };
-
-  tbb::enumerable_thread_specific<CaptureWorkspace> workspaces;
+  result.cubemaps = empty_cubemaps(volumes);
+  const ProbeLocator locator(volumes, result.cubemaps, settings_.capture.face_size);
+  Workspaces workspaces;
   const auto capture_start = Clock::now();
-  tbb::parallel_for(
-      tbb::blocked_range<std::uint64_t>(0, total_probes, 1),
-      [&](const tbb::blocked_range<std::uint64_t>& range) {
-        const DenormalsAreZero ftz;
-        CaptureWorkspace& ws = workspaces.local();
-        for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
-          if (cancelled()) return;
-          std::size_t v = 0;
-          std::uint64_t local = 0;
-          locate(flat, v, local);
-          capture(path_tracer, volumes[v], local, records[flat], ws, cubemap_of(v, local));
-          if (control_ != nullptr) control_->probes_done.fetch_add(1, std::memory_order_relaxed);
-        }
-      },
-      tbb::simple_partitioner());
-  if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
+  if (Status s = capture_all(path_tracer, volumes, locator, records, workspaces); !s.ok()) return s.error();
   report.capture_seconds = seconds_since(capture_start);
-
-  // Repair: relocation in parallel, over the invalid probes in flat order.
   const auto repair_start = Clock::now();
-  std::vector<std::uint64_t> invalid;
-  for (std::uint64_t flat = 0; flat < total_probes; ++flat) {
-    if (records[flat].reason != InvalidReason::none) invalid.push_back(flat);
-  }
-  if (control_ != nullptr) control_->repairs_total.store(invalid.size());
-  if (settings_.validity.relocate && !invalid.empty()) {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, invalid.size(), 1),
-        [&](const tbb::blocked_range<std::size_t>& range) {
-          const DenormalsAreZero ftz;
-          CaptureWorkspace& ws = workspaces.local();
-          for (std::size_t r = range.begin(); r != range.end(); ++r) {
-            if (cancelled()) return;
-            std::size_t v = 0;
-            std::uint64_t local = 0;
-            locate(invalid[r], v, local);
-            repair(path_tracer, volumes[v], local, records[invalid[r]], ws, cubemap_of(v, local));
-            if (control_ != nullptr) control_->repairs_done.fetch_add(1, std::memory_order_relaxed);
-          }
-        },
-        tbb::simple_partitioner());
-    if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
-  }
+  if (Status s = repair_all(path_tracer, volumes, locator, records, workspaces); !s.ok()) return s.error();
 
-  // Assemble the world, volume by volume, and fill what relocation could not save.
   result.world.global_probe = global;
   result.world.volumes.reserve(volumes.size());
   for (std::size_t v = 0; v < volumes.size(); ++v) {
-    VolumeSetup& setup = volumes[v];
-    ProbeVolume& vol = setup.volume;
-    const std::uint64_t count = vol.density.count();
-    VolumeReport vr;
-    vr.name = vol.name;
-    vr.source = inputs_.volumes[v].source;
-    vr.density = vol.density;
-    vr.probes = count;
-    vr.reach = setup.reach;
-    std::vector<std::uint8_t> usable(count, 0);
-    for (std::uint64_t p = 0; p < count; ++p) {
-      const ProbeRecord& rec = records[setup.first + p];
-      vol.probes[p] = rec.sh;
-      if (rec.reason == InvalidReason::inside_geometry) ++vr.inside_geometry;
-      if (rec.reason == InvalidReason::outside_world) ++vr.outside_world;
-      if (rec.status == ProbeStatus::relocated) ++vr.relocated;
-      usable[p] = rec.status == ProbeStatus::valid || rec.status == ProbeStatus::relocated ? 1 : 0;
-      vol.validity[p] = usable[p];
-      vr.valid += usable[p];
-      report.rays += rec.rays;
-      report.captures += rec.captures;
-      report.surveys += rec.surveys;
-      report.saturated_values += rec.saturated;
-    }
-    if (settings_.validity.fill && vr.valid < count) {
-      std::size_t unfilled = 0;
-      vr.filled = fill_invalid_probes(vol, vol.probes, usable, global, &unfilled);
-      vr.unfilled = unfilled;
-    }
-    report.volumes.push_back(std::move(vr));
-    result.world.volumes.push_back(std::move(vol));
+    report.volumes.push_back(assemble_volume(volumes[v], v, records, global, report));
+    result.world.volumes.push_back(std::move(volumes[v].volume));
   }
   report.repair_seconds = seconds_since(repair_start);
-  if (auto embree_error = tracer->first_error()) return *embree_error;
-  report.embree_bytes = tracer->embree_bytes();
+  if (auto embree_error = tracer.first_error()) return *embree_error;
+  report.embree_bytes = tracer.embree_bytes();
   if (settings_.keep_traced_scene) result.traced_scene = std::move(*traced);
   report.total_seconds = seconds_since(start);
   if (auto status = validate_world(result.world, inputs_.scene->source); !status.ok()) return status.error();
