@@ -377,124 +377,155 @@ std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWor
   return out;
 }
 
-Result<PreviewResult> render_preview(const PathTracer& tracer, const ProbeWorld& world, const PreviewCamera& camera,
-                                     const PreviewSettings& settings) {
-  const auto start = std::chrono::steady_clock::now();
-  if (Status s = validate_preview_settings(settings); !s.ok()) return s.error();
-  if (Status s = validate_world(world); !s.ok()) return s.error();
+namespace {
+
+Status validate_camera(const PreviewCamera& camera) {
   if (!is_finite(camera.position) || !(length(camera.forward) > 0.0f) || !(length(cross(camera.forward, camera.up)) > 1e-6f) ||
       !(camera.vertical_fov > 0.0f && camera.vertical_fov < kPi)) {
     return Error{"", "camera", "needs a finite position, a forward and an up direction that are not parallel, and a field of "
                                "view between 0 and 180 degrees"};
   }
-  PreviewResult result;
-  result.camera = camera;
-  const int width = settings.width;
-  float aspect = camera.aspect > 0.0f ? camera.aspect : kDefaultAspect;
-  int height = settings.height > 0 ? settings.height : std::clamp(static_cast<int>(std::lround(static_cast<float>(width) / aspect)), 16, kMaxPreviewSize);
-  aspect = static_cast<float>(width) / static_cast<float>(height);
-  const ViewBasis basis = basis_of(camera, aspect);
-  const WorldLookup lookup(world);
+  return Ok{};
+}
 
-  // The spheres and their light.
-  float radius = settings.sphere_radius;
-  std::vector<Vec3> centres = settings.sphere_centres;
-  if (centres.empty()) {
-    centres = place_preview_spheres(tracer, world, camera, settings.spheres, settings.sphere_radius, settings.seed, radius);
-  } else if (!(radius > 0.0f)) {
-    const Vec3 size = sphere_region(tracer, world).size();
-    radius = std::max(0.05f * std::max({size.x, size.y, size.z}), 1e-3f);
-  }
+// What every step of a preview reads: the view, the spheres and their light, the probe markers.
+struct PreviewScene {
+  PreviewScene(const PathTracer& t, const WorldLookup& l, const PreviewCamera& c, const PreviewSettings& s)
+      : tracer(t), lookup(l), camera(c), settings(s) {}
+  const PathTracer& tracer;
+  const WorldLookup& lookup;
+  const PreviewCamera& camera;
+  const PreviewSettings& settings;
+  int width = 0;
+  int height = 0;
+  ViewBasis basis{};
+  std::vector<Vec3> centres;
+  float radius = 0.0f;
   std::vector<SphereLight> sphere_light;
-  for (std::size_t k = 0; k < centres.size(); ++k) {
-    const detail::FtzGuard ftz;
-    sphere_light.push_back(light_sphere(tracer, lookup, centres[k], settings,
-                                        hash_key({settings.seed, kPreviewTag, 1, static_cast<std::uint64_t>(k)}), result.rays));
-  }
-  const std::vector<ProbeMarker> markers = settings.draw_probes ? probe_markers(world) : std::vector<ProbeMarker>{};
+  std::vector<ProbeMarker> markers;
+};
 
-  // Probe markers by screen tile, so that a pixel tests only the markers that may cover it.
-  constexpr int kTile = 16;
-  const int tiles_x = (width + kTile - 1) / kTile;
-  const int tiles_y = (height + kTile - 1) / kTile;
-  std::vector<std::vector<std::uint32_t>> tile_markers(static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y));
-  for (std::size_t m = 0; m < markers.size(); ++m) {
+// The spheres (given, or placed in front of the camera) and their light.
+void choose_spheres(PreviewScene& p, const ProbeWorld& world, RayCounts& rays) {
+  const PreviewSettings& settings = p.settings;
+  p.radius = settings.sphere_radius;
+  p.centres = settings.sphere_centres;
+  if (p.centres.empty()) {
+    p.centres = place_preview_spheres(p.tracer, world, p.camera, settings.spheres, settings.sphere_radius, settings.seed, p.radius);
+  } else if (!(p.radius > 0.0f)) {
+    const Vec3 size = sphere_region(p.tracer, world).size();
+    p.radius = std::max(0.05f * std::max({size.x, size.y, size.z}), 1e-3f);
+  }
+  for (std::size_t k = 0; k < p.centres.size(); ++k) {
+    const detail::FtzGuard ftz;
+    p.sphere_light.push_back(light_sphere(p.tracer, p.lookup, p.centres[k], settings,
+                                          hash_key({settings.seed, kPreviewTag, 1, static_cast<std::uint64_t>(k)}), rays));
+  }
+}
+
+// Probe markers by screen tile, so that a pixel tests only the markers that may cover it.
+constexpr int kTile = 16;
+struct MarkerTiles {
+  int tiles_x = 0;
+  std::vector<std::vector<std::uint32_t>> markers;
+  const std::vector<std::uint32_t>& at(int x, int y) const {
+    return markers[static_cast<std::size_t>((y / kTile) * tiles_x + x / kTile)];
+  }
+};
+
+MarkerTiles bin_markers(const PreviewScene& p) {
+  MarkerTiles tiles;
+  tiles.tiles_x = (p.width + kTile - 1) / kTile;
+  const int tiles_x = tiles.tiles_x;
+  const int tiles_y = (p.height + kTile - 1) / kTile;
+  tiles.markers.resize(static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y));
+  for (std::size_t m = 0; m < p.markers.size(); ++m) {
     float px = 0.0f, py = 0.0f, depth = 0.0f;
     int x0 = 0, x1 = tiles_x - 1, y0 = 0, y1 = tiles_y - 1;
-    if (project(basis, camera.position, markers[m].centre, width, height, px, py, depth) && depth > 2.0f * markers[m].radius) {
-      const float r_px = 1.5f * markers[m].radius / (depth * basis.tan_half) * 0.5f * static_cast<float>(height) + 2.0f;
+    const ProbeMarker& marker = p.markers[m];
+    if (project(p.basis, p.camera.position, marker.centre, p.width, p.height, px, py, depth) && depth > 2.0f * marker.radius) {
+      const float r_px = 1.5f * marker.radius / (depth * p.basis.tan_half) * 0.5f * static_cast<float>(p.height) + 2.0f;
       x0 = std::max(0, static_cast<int>(std::floor((px - r_px) / kTile)));
       x1 = std::min(tiles_x - 1, static_cast<int>(std::floor((px + r_px) / kTile)));
       y0 = std::max(0, static_cast<int>(std::floor((py - r_px) / kTile)));
       y1 = std::min(tiles_y - 1, static_cast<int>(std::floor((py + r_px) / kTile)));
-    } else if (depth < -2.0f * markers[m].radius) {
+    } else if (depth < -2.0f * marker.radius) {
       continue;  // well behind the camera
     }
     for (int ty = y0; ty <= y1; ++ty) {
-      for (int tx = x0; tx <= x1; ++tx) tile_markers[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(static_cast<std::uint32_t>(m));
+      for (int tx = x0; tx <= x1; ++tx) tiles.markers[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(static_cast<std::uint32_t>(m));
     }
   }
+  return tiles;
+}
 
-  // The main view, scene-referred.
+// One sample of the main view: the nearest of the scene, the spheres and the markers, lit by
+// the probes (the spheres by their one lookup), or the sky.
+Vec3 shade_view_sample(const PreviewScene& p, const std::vector<std::uint32_t>& tile, const Vec3& dir, RayCounts& counts) {
+  const Tracer& rt = p.tracer.tracer();
+  const Vec3& eye = p.camera.position;
+  Ray ray;
+  ray.origin = eye;
+  ray.direction = dir;
+  const Hit hit = rt.intersect(ray);
+  ++counts.intersect;
+  float nearest = hit.valid() ? hit.t : kInfinity;
+  int sphere = -1;
+  for (std::size_t k = 0; k < p.centres.size(); ++k) {
+    float t = 0.0f;
+    if (hit_sphere(eye, dir, p.centres[k], p.radius, t) && t < nearest) {
+      nearest = t;
+      sphere = static_cast<int>(k);
+    }
+  }
+  int marker = -1;
+  for (const std::uint32_t m : tile) {
+    float t = 0.0f;
+    if (hit_sphere(eye, dir, p.markers[m].centre, p.markers[m].radius, t) && t < nearest) {
+      nearest = t;
+      marker = static_cast<int>(m);
+      sphere = -1;
+    }
+  }
+  Vec3 colour;
+  if (marker >= 0) {
+    const ProbeMarker& pm = p.markers[static_cast<std::size_t>(marker)];
+    const Vec3 n = normalize(eye + dir * nearest - pm.centre);
+    colour = max(eval_irradiance(pm.sh, n), Vec3{}) * (1.0f / kPi);
+    if (!pm.valid) colour = mul(colour, Vec3{1.0f, 0.15f, 0.15f}) + Vec3{0.6f, 0.0f, 0.0f} * (bake::luminance(colour) + 0.05f);
+  } else if (sphere >= 0) {
+    const std::size_t k = static_cast<std::size_t>(sphere);
+    const Vec3 n = normalize(eye + dir * nearest - p.centres[k]);
+    colour = mul(p.settings.sphere_albedo, max(eval_irradiance(p.sphere_light[k].world_sh, n), Vec3{})) * (1.0f / kPi);
+  } else if (hit.valid()) {
+    const SurfaceInteraction si = rt.interaction(dir, hit);
+    if (!si.back_face_black) {
+      const Vec3 e = max(eval_irradiance(p.lookup.sample_sh(si.position), si.shading_normal), Vec3{});
+      colour = mul(si.albedo, e) * (1.0f / kPi) + si.emission;
+    }
+  } else {
+    colour = p.tracer.sky().radiance(dir);
+  }
+  return colour;
+}
+
+// The main view, scene-referred RGB, rows in parallel, aa x aa samples a pixel.
+std::vector<float> render_view(const PreviewScene& p, RayCounts& rays) {
+  const MarkerTiles tiles = bin_markers(p);
+  const int width = p.width, height = p.height, aa = p.settings.antialias;
   std::vector<float> view(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 0.0f);
   std::vector<RayCounts> row_rays(static_cast<std::size_t>(height));
-  const Tracer& rt = tracer.tracer();
-  const int aa = settings.antialias;
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& range) {
     const detail::FtzGuard ftz;
     for (int y = range.begin(); y != range.end(); ++y) {
       RayCounts& counts = row_rays[static_cast<std::size_t>(y)];
       for (int x = 0; x < width; ++x) {
         Vec3 sum{};
-        const auto& tile = tile_markers[static_cast<std::size_t>((y / kTile) * tiles_x + x / kTile)];
         for (int sy = 0; sy < aa; ++sy) {
           for (int sx = 0; sx < aa; ++sx) {
             const float fx = (static_cast<float>(x) + (static_cast<float>(sx) + 0.5f) / static_cast<float>(aa)) / static_cast<float>(width);
             const float fy = (static_cast<float>(y) + (static_cast<float>(sy) + 0.5f) / static_cast<float>(aa)) / static_cast<float>(height);
-            const Vec3 dir = view_ray(basis, 2.0f * fx - 1.0f, 1.0f - 2.0f * fy);
-            Ray ray;
-            ray.origin = camera.position;
-            ray.direction = dir;
-            const Hit hit = rt.intersect(ray);
-            ++counts.intersect;
-            float nearest = hit.valid() ? hit.t : kInfinity;
-            int sphere = -1;
-            for (std::size_t k = 0; k < centres.size(); ++k) {
-              float t = 0.0f;
-              if (hit_sphere(camera.position, dir, centres[k], radius, t) && t < nearest) {
-                nearest = t;
-                sphere = static_cast<int>(k);
-              }
-            }
-            int marker = -1;
-            for (const std::uint32_t m : tile) {
-              float t = 0.0f;
-              if (hit_sphere(camera.position, dir, markers[m].centre, markers[m].radius, t) && t < nearest) {
-                nearest = t;
-                marker = static_cast<int>(m);
-                sphere = -1;
-              }
-            }
-            Vec3 colour;
-            if (marker >= 0) {
-              const ProbeMarker& pm = markers[static_cast<std::size_t>(marker)];
-              const Vec3 n = normalize(camera.position + dir * nearest - pm.centre);
-              colour = max(eval_irradiance(pm.sh, n), Vec3{}) * (1.0f / kPi);
-              if (!pm.valid) colour = mul(colour, Vec3{1.0f, 0.15f, 0.15f}) + Vec3{0.6f, 0.0f, 0.0f} * (bake::luminance(colour) + 0.05f);
-            } else if (sphere >= 0) {
-              const std::size_t k = static_cast<std::size_t>(sphere);
-              const Vec3 n = normalize(camera.position + dir * nearest - centres[k]);
-              colour = mul(settings.sphere_albedo, max(eval_irradiance(sphere_light[k].world_sh, n), Vec3{})) * (1.0f / kPi);
-            } else if (hit.valid()) {
-              const SurfaceInteraction si = rt.interaction(dir, hit);
-              if (!si.back_face_black) {
-                const Vec3 e = max(eval_irradiance(lookup.sample_sh(si.position), si.shading_normal), Vec3{});
-                colour = mul(si.albedo, e) * (1.0f / kPi) + si.emission;
-              }
-            } else {
-              colour = tracer.sky().radiance(dir);
-            }
-            sum += colour;
+            sum += shade_view_sample(p, tiles.at(x, y), view_ray(p.basis, 2.0f * fx - 1.0f, 1.0f - 2.0f * fy), counts);
           }
         }
         const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
@@ -505,212 +536,300 @@ Result<PreviewResult> render_preview(const PathTracer& tracer, const ProbeWorld&
       }
     }
   });
-  for (const RayCounts& r : row_rays) result.rays += r;
+  for (const RayCounts& r : row_rays) rays += r;
+  return view;
+}
 
+// Where everything goes in the picture: the title line, the main view, then a column of three
+// close-ups per sphere with its errors under it, then the footer.
+struct PanelLayout {
+  int width = 0;
+  int scale = 1;
+  int line = 0;
+  int small_line = 0;
+  int label_w = 0;
+  int columns = 0;
+  int column_w = 0;
+  int closeup = 0;
+  int title_h = 0;
+  int panel_y = 0;
+  int header_h = 0;
+  int row_h = 0;
+  int rows_h = 0;
+  int total_h = 0;
+  int rows_y() const { return panel_y + header_h; }
+  int errors_y() const { return rows_y() + 3 * row_h; }
+};
 
-  // Layout.
-  const int scale = width >= 720 ? 2 : 1;
-  const int line = detail::text_height(scale) + 8 * scale / 2 + 4;
-  const int small_line = detail::text_height(1) + 6;
-  const int label_w = detail::text_width("PATH TRACED", scale) + 12 * scale;
-  const int columns = static_cast<int>(centres.size());
-  const int column_w = columns > 0 ? (width - label_w) / columns : 0;
-  const int closeup = columns > 0 ? std::clamp(std::min(settings.closeup_size, column_w - 6 * scale), 8, 512) : 0;
-  const int title_h = line;
-  const int panel_y = title_h + height;
-  const int header_h = columns > 0 ? line : 0;
-  const int row_h = closeup + 6 * scale;
-  const int rows_h = columns > 0 ? 3 * row_h + 2 * line : 0;
-  const int footer_h = 2 * small_line + 4;
-  const int total_h = panel_y + header_h + rows_h + footer_h;
-  io::ImageRgb8 image(width, total_h);
-  detail::fill_rect(image, 0, 0, width, total_h, kPanel);
-  result.view = {0, title_h, width, height};
+PanelLayout panel_layout(int width, int height, int columns, int closeup_size) {
+  PanelLayout l;
+  l.width = width;
+  l.scale = width >= 720 ? 2 : 1;
+  l.line = detail::text_height(l.scale) + 8 * l.scale / 2 + 4;
+  l.small_line = detail::text_height(1) + 6;
+  l.label_w = detail::text_width("PATH TRACED", l.scale) + 12 * l.scale;
+  l.columns = columns;
+  l.column_w = columns > 0 ? (width - l.label_w) / columns : 0;
+  l.closeup = columns > 0 ? std::clamp(std::min(closeup_size, l.column_w - 6 * l.scale), 8, 512) : 0;
+  l.title_h = l.line;
+  l.panel_y = l.title_h + height;
+  l.header_h = columns > 0 ? l.line : 0;
+  l.row_h = l.closeup + 6 * l.scale;
+  l.rows_h = columns > 0 ? 3 * l.row_h + 2 * l.line : 0;
+  const int footer_h = 2 * l.small_line + 4;
+  l.total_h = l.panel_y + l.header_h + l.rows_h + footer_h;
+  return l;
+}
 
-  // The close-ups: every sphere's three shadings over the visible hemisphere, as seen from the
-  // camera, and their errors against the path-traced one.
-  struct Closeup {
-    std::vector<Vec3> shades[3];
-    std::vector<float> coverage;
-  };
-  std::vector<Closeup> closeups(centres.size());
-  double metered = 0.0;  // mean luminance of the path-traced spheres, for the exposure
+// A sphere's three shadings (probes, exact L2, path traced) over the hemisphere the camera
+// sees, with each pixel's coverage of the disc.
+struct Closeup {
+  std::vector<Vec3> shades[3];
+  std::vector<float> coverage;
+};
+
+Closeup shade_closeup(const PreviewScene& p, std::size_t k, int closeup) {
+  const Vec3 v = normalize(p.centres[k] - p.camera.position);
+  const Vec3 r_axis = length(cross(v, p.camera.up)) > 1e-4f ? normalize(cross(v, p.camera.up)) : normalize(cross(v, Vec3{1, 0, 0}));
+  const Vec3 u_axis = cross(r_axis, v);
+  const SphereLight& sl = p.sphere_light[k];
+  const Vec3& albedo = p.settings.sphere_albedo;
+  const std::size_t pixels = static_cast<std::size_t>(closeup) * static_cast<std::size_t>(closeup);
+  Closeup cu;
+  for (auto& sh : cu.shades) sh.assign(pixels, Vec3{});
+  cu.coverage.assign(pixels, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<int>(0, closeup), [&](const tbb::blocked_range<int>& range) {
+    for (int y = range.begin(); y != range.end(); ++y) {
+      for (int x = 0; x < closeup; ++x) {
+        const float cx = 2.0f * (static_cast<float>(x) + 0.5f) / static_cast<float>(closeup) - 1.0f;
+        const float cy = 1.0f - 2.0f * (static_cast<float>(y) + 0.5f) / static_cast<float>(closeup);
+        int inside = 0;
+        for (int q = 0; q < 4; ++q) {
+          const float qx = cx + (static_cast<float>(q % 2) - 0.5f) / static_cast<float>(closeup);
+          const float qy = cy + (static_cast<float>(q / 2) - 0.5f) / static_cast<float>(closeup);
+          inside += qx * qx + qy * qy <= 1.0f ? 1 : 0;
+        }
+        const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
+        cu.coverage[i] = static_cast<float>(inside) * 0.25f;
+        if (inside == 0) continue;
+        // The normal at the pixel centre, pulled onto the disc for edge pixels.
+        float rr = cx * cx + cy * cy;
+        float sx = cx, sy = cy;
+        if (rr > 0.999f) {
+          const float f = std::sqrt(0.999f / rr);
+          sx *= f;
+          sy *= f;
+          rr = 0.999f;
+        }
+        const Vec3 n = normalize(r_axis * sx + u_axis * sy - v * std::sqrt(1.0f - rr));
+        const float inv_pi = 1.0f / kPi;
+        cu.shades[0][i] = mul(albedo, max(eval_irradiance(sl.world_sh, n), Vec3{})) * inv_pi;
+        cu.shades[1][i] = mul(albedo, max(eval_irradiance(sl.exact_sh, n), Vec3{})) * inv_pi;
+        cu.shades[2][i] = mul(albedo, true_irradiance(sl, n)) * inv_pi;
+      }
+    }
+  });
+  return cu;
+}
+
+// The errors of the probe and exact-L2 shadings over the fully covered pixels, relative to
+// max(truth, 5 % of the sphere's mean); the path-traced luminance is added to the meter.
+void closeup_errors(const Closeup& cu, PreviewSphere& ps, double& metered, std::size_t& metered_pixels) {
+  double mean_true = 0.0;
+  std::size_t full = 0;
+  for (std::size_t i = 0; i < cu.coverage.size(); ++i) {
+    if (cu.coverage[i] < 1.0f) continue;
+    mean_true += static_cast<double>(bake::luminance(cu.shades[2][i]));
+    ++full;
+  }
+  if (full == 0) return;
+  metered += mean_true;
+  metered_pixels += full;
+  mean_true /= static_cast<double>(full);
+  const double d_floor = 0.05 * mean_true;
+  double e_probe = 0.0, e_l2 = 0.0;
+  for (std::size_t i = 0; i < cu.coverage.size(); ++i) {
+    if (cu.coverage[i] < 1.0f) continue;
+    const auto truth = static_cast<double>(bake::luminance(cu.shades[2][i]));
+    double d = std::max(truth, d_floor);
+    if (!(d > 0.0)) d = 1.0;
+    e_probe += std::fabs(static_cast<double>(bake::luminance(cu.shades[0][i])) - truth) / d;
+    e_l2 += std::fabs(static_cast<double>(bake::luminance(cu.shades[1][i])) - truth) / d;
+  }
+  ps.probe_error = static_cast<float>(e_probe / static_cast<double>(full));
+  ps.exact_l2_error = static_cast<float>(e_l2 / static_cast<double>(full));
+}
+
+PreviewSphere sphere_record(const PreviewScene& p, std::size_t k, const PanelLayout& l) {
+  PreviewSphere ps;
+  ps.centre = p.centres[k];
+  ps.radius = p.radius;
+  const int col_x = l.label_w + static_cast<int>(k) * l.column_w + (l.column_w - l.closeup) / 2;
+  ps.probes = {col_x, l.rows_y() + 3 * l.scale, l.closeup, l.closeup};
+  ps.exact_l2 = {col_x, l.rows_y() + l.row_h + 3 * l.scale, l.closeup, l.closeup};
+  ps.path_traced = {col_x, l.rows_y() + 2 * l.row_h + 3 * l.scale, l.closeup, l.closeup};
+  return ps;
+}
+
+// Exposure: the path-traced spheres at a bright mid-grey when there are any (they are the truth,
+// and a dark or empty background cannot throw them off), else the log-average of the lit part of
+// the main view.
+float choose_exposure(float requested, const std::vector<float>& view, double metered, std::size_t metered_pixels) {
+  if (requested > 0.0f) return requested;
+  double average = 0.0;
+  if (metered_pixels > 0) {
+    average = metered / static_cast<double>(metered_pixels) / static_cast<double>(kSphereKey);
+  } else {
+    std::vector<float> lit;
+    for (std::size_t i = 0; i < view.size(); i += 3) {
+      if (bake::luminance({view[i], view[i + 1], view[i + 2]}) > 0.0f) lit.insert(lit.end(), {view[i], view[i + 1], view[i + 2]});
+    }
+    average = lit.empty() ? 0.0 : static_cast<double>(log_average_luminance(lit)) / static_cast<double>(kExposureKey);
+  }
+  return average > 1e-12 && std::isfinite(average) ? static_cast<float>(1.0 / average) : 1.0f;
+}
+
+// Title and main view.
+void draw_view(io::ImageRgb8& image, const PanelLayout& l, const std::vector<float>& view, int height, float exposure,
+               const TonemapSettings& tonemap) {
+  const int width = l.width;
+  draw_label(image, 6 * l.scale, (l.line - detail::text_height(l.scale)) / 2,
+             width >= 640 ? "PROBEKIT PREVIEW: SURFACES AND SPHERES LIT BY THE PROBE WORLD" : "PROBE LIGHTING PREVIEW", kText,
+             l.scale);
+  std::vector<std::uint32_t> packed(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  tonemap_to_srgb8(view, exposure, tonemap, packed);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      put_packed(image, x, l.title_h + y, packed[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]);
+    }
+  }
+}
+
+// The sphere's number beside it in the main view, when it is on screen.
+void mark_sphere_on_screen(io::ImageRgb8& image, const PreviewScene& p, const PanelLayout& l, std::size_t k, PreviewSphere& ps) {
+  float px = 0.0f, py = 0.0f, depth = 0.0f;
+  if (!project(p.basis, p.camera.position, p.centres[k], p.width, p.height, px, py, depth) || !(px >= 0.0f) ||
+      !(py >= 0.0f) || !(px < static_cast<float>(p.width)) || !(py < static_cast<float>(p.height))) {
+    return;
+  }
+  ps.on_screen = true;
+  ps.screen_x = static_cast<int>(px);
+  ps.screen_y = l.title_h + static_cast<int>(py);
+  const float r_px = p.radius / (depth * p.basis.tan_half) * 0.5f * static_cast<float>(p.height);
+  draw_label(image, static_cast<int>(px + 0.75f * r_px) + 2, l.title_h + static_cast<int>(py - r_px) - detail::text_height(l.scale),
+             std::to_string(k + 1), kText, l.scale);
+}
+
+// A sphere's three close-ups, blended over their background by coverage.
+void draw_closeups(io::ImageRgb8& image, const PanelLayout& l, const Closeup& cu, const PreviewSphere& ps, float exposure,
+                   const TonemapSettings& tonemap) {
+  const int closeup = l.closeup;
+  const PreviewRect rects[3] = {ps.probes, ps.exact_l2, ps.path_traced};
+  for (int r = 0; r < 3; ++r) {
+    detail::fill_rect(image, rects[r].x, rects[r].y, closeup, closeup, kCloseupBackground);
+    for (int y = 0; y < closeup; ++y) {
+      for (int x = 0; x < closeup; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
+        if (cu.coverage[i] <= 0.0f) continue;
+        const std::uint32_t c = packed_srgb(cu.shades[r][i], exposure, tonemap);
+        const std::size_t o = (static_cast<std::size_t>(rects[r].y + y) * static_cast<std::size_t>(l.width) +
+                               static_cast<std::size_t>(rects[r].x + x)) * 3;
+        const float a = cu.coverage[i];
+        const std::uint8_t rgb[3] = {static_cast<std::uint8_t>(c & 0xFFu), static_cast<std::uint8_t>((c >> 8u) & 0xFFu),
+                                     static_cast<std::uint8_t>((c >> 16u) & 0xFFu)};
+        for (std::size_t ch = 0; ch < 3; ++ch) {
+          image.pixels[o + ch] = static_cast<std::uint8_t>(
+              std::lround(a * static_cast<float>(rgb[ch]) + (1.0f - a) * static_cast<float>(image.pixels[o + ch])));
+        }
+      }
+    }
+  }
+}
+
+// The sphere's number over its column and its two errors under it.
+void draw_sphere_numbers(io::ImageRgb8& image, const PanelLayout& l, std::size_t k, const PreviewSphere& ps) {
+  const int scale = l.scale;
+  const int text_y = (l.line - detail::text_height(scale)) / 2;
+  const std::string number = std::to_string(k + 1);
+  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(number, scale)) / 2, l.panel_y + text_y, number, kText, scale);
+  const std::string pe = percent_text(ps.probe_error);
+  const std::string le = percent_text(ps.exact_l2_error);
+  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(pe, scale)) / 2, l.errors_y() + text_y, pe, kText, scale);
+  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(le, scale)) / 2, l.errors_y() + l.line + text_y, le,
+             kDimText, scale);
+}
+
+void draw_row_labels(io::ImageRgb8& image, const PanelLayout& l) {
+  if (l.columns == 0) return;
+  const int scale = l.scale;
+  const char* labels[3] = {"PROBES", "EXACT L2", "PATH TRACED"};
+  for (int r = 0; r < 3; ++r) {
+    draw_label(image, 6 * scale, l.rows_y() + r * l.row_h + (l.row_h - detail::text_height(scale)) / 2, labels[r], kText, scale);
+  }
+  const int text_y = (l.line - detail::text_height(scale)) / 2;
+  draw_label(image, 6 * scale, l.panel_y + text_y, "SPHERE", kDimText, scale);
+  draw_label(image, 6 * scale, l.errors_y() + text_y, "PROBE ERR", kText, scale);
+  draw_label(image, 6 * scale, l.errors_y() + l.line + text_y, "L2 ERR", kDimText, scale);
+}
+
+// Footer: how to read the picture.
+void draw_footer(io::ImageRgb8& image, const PanelLayout& l, float exposure, const TonemapSettings& tonemap) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "EXPOSURE %.3g, TONE MAP %s. SPHERES: ONE PROBE LOOKUP AT THE CENTRE; EXACT L2 AND PATH TRACED:",
+                static_cast<double>(exposure), std::string(to_string(tonemap.op)).c_str());
+  const int fy = l.panel_y + l.header_h + l.rows_h + 4;
+  draw_label(image, 6, fy, buf, kDimText, 1);
+  draw_label(image, 6, fy + l.small_line,
+             "THE LIGHT AT THE SAME CENTRE. ERRORS: MEAN RELATIVE LUMINANCE ERROR AGAINST PATH TRACED, OVER THE SPHERE.", kDimText, 1);
+}
+
+int preview_height(const PreviewCamera& camera, const PreviewSettings& settings) {
+  const float aspect = camera.aspect > 0.0f ? camera.aspect : kDefaultAspect;
+  return settings.height > 0 ? settings.height
+                             : std::clamp(static_cast<int>(std::lround(static_cast<float>(settings.width) / aspect)), 16, kMaxPreviewSize);
+}
+
+}  // namespace
+
+Result<PreviewResult> render_preview(const PathTracer& tracer, const ProbeWorld& world, const PreviewCamera& camera,
+                                     const PreviewSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  if (Status s = validate_preview_settings(settings); !s.ok()) return s.error();
+  if (Status s = validate_world(world); !s.ok()) return s.error();
+  if (Status s = validate_camera(camera); !s.ok()) return s.error();
+  PreviewResult result;
+  result.camera = camera;
+  const WorldLookup lookup(world);
+  PreviewScene p(tracer, lookup, camera, settings);
+  p.width = settings.width;
+  p.height = preview_height(camera, settings);
+  p.basis = basis_of(camera, static_cast<float>(p.width) / static_cast<float>(p.height));
+  choose_spheres(p, world, result.rays);
+  if (settings.draw_probes) p.markers = probe_markers(world);
+  const std::vector<float> view = render_view(p, result.rays);
+
+  const PanelLayout layout = panel_layout(p.width, p.height, static_cast<int>(p.centres.size()), settings.closeup_size);
+  io::ImageRgb8 image(p.width, layout.total_h);
+  detail::fill_rect(image, 0, 0, p.width, layout.total_h, kPanel);
+  result.view = {0, layout.title_h, p.width, p.height};
+  std::vector<Closeup> closeups;
+  double metered = 0.0;  // the path-traced spheres' luminance, for the exposure
   std::size_t metered_pixels = 0;
-  for (std::size_t k = 0; k < centres.size(); ++k) {
-    PreviewSphere ps;
-    ps.centre = centres[k];
-    ps.radius = radius;
-    const int col_x = label_w + static_cast<int>(k) * column_w + (column_w - closeup) / 2;
-    const int rows_y = panel_y + header_h;
-    ps.probes = {col_x, rows_y + 3 * scale, closeup, closeup};
-    ps.exact_l2 = {col_x, rows_y + row_h + 3 * scale, closeup, closeup};
-    ps.path_traced = {col_x, rows_y + 2 * row_h + 3 * scale, closeup, closeup};
+  for (std::size_t k = 0; k < p.centres.size(); ++k) {
+    closeups.push_back(shade_closeup(p, k, layout.closeup));
+    result.spheres.push_back(sphere_record(p, k, layout));
+    closeup_errors(closeups.back(), result.spheres.back(), metered, metered_pixels);
+  }
+  result.exposure = choose_exposure(settings.exposure, view, metered, metered_pixels);
 
-    const Vec3 v = normalize(centres[k] - camera.position);
-    const Vec3 r_axis = length(cross(v, camera.up)) > 1e-4f ? normalize(cross(v, camera.up)) : normalize(cross(v, Vec3{1, 0, 0}));
-    const Vec3 u_axis = cross(r_axis, v);
-    const SphereLight& sl = sphere_light[k];
-    const std::size_t pixels = static_cast<std::size_t>(closeup) * static_cast<std::size_t>(closeup);
-    Closeup& cu = closeups[k];
-    for (auto& sh : cu.shades) sh.assign(pixels, Vec3{});
-    cu.coverage.assign(pixels, 0.0f);
-    tbb::parallel_for(tbb::blocked_range<int>(0, closeup), [&](const tbb::blocked_range<int>& range) {
-      for (int y = range.begin(); y != range.end(); ++y) {
-        for (int x = 0; x < closeup; ++x) {
-          const float cx = 2.0f * (static_cast<float>(x) + 0.5f) / static_cast<float>(closeup) - 1.0f;
-          const float cy = 1.0f - 2.0f * (static_cast<float>(y) + 0.5f) / static_cast<float>(closeup);
-          int inside = 0;
-          for (int q = 0; q < 4; ++q) {
-            const float qx = cx + (static_cast<float>(q % 2) - 0.5f) / static_cast<float>(closeup);
-            const float qy = cy + (static_cast<float>(q / 2) - 0.5f) / static_cast<float>(closeup);
-            inside += qx * qx + qy * qy <= 1.0f ? 1 : 0;
-          }
-          const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
-          cu.coverage[i] = static_cast<float>(inside) * 0.25f;
-          if (inside == 0) continue;
-          // The normal at the pixel centre, pulled onto the disc for edge pixels.
-          float rr = cx * cx + cy * cy;
-          float sx = cx, sy = cy;
-          if (rr > 0.999f) {
-            const float f = std::sqrt(0.999f / rr);
-            sx *= f;
-            sy *= f;
-            rr = 0.999f;
-          }
-          const Vec3 n = normalize(r_axis * sx + u_axis * sy - v * std::sqrt(1.0f - rr));
-          const float inv_pi = 1.0f / kPi;
-          cu.shades[0][i] = mul(settings.sphere_albedo, max(eval_irradiance(sl.world_sh, n), Vec3{})) * inv_pi;
-          cu.shades[1][i] = mul(settings.sphere_albedo, max(eval_irradiance(sl.exact_sh, n), Vec3{})) * inv_pi;
-          cu.shades[2][i] = mul(settings.sphere_albedo, true_irradiance(sl, n)) * inv_pi;
-        }
-      }
-    });
-    // Errors over the fully covered pixels, relative to max(truth, 5 % of the sphere's mean).
-    double mean_true = 0.0;
-    std::size_t full = 0;
-    for (std::size_t i = 0; i < pixels; ++i) {
-      if (cu.coverage[i] < 1.0f) continue;
-      mean_true += static_cast<double>(bake::luminance(cu.shades[2][i]));
-      ++full;
-    }
-    if (full > 0) {
-      metered += mean_true;
-      metered_pixels += full;
-      mean_true /= static_cast<double>(full);
-      const double d_floor = 0.05 * mean_true;
-      double e_probe = 0.0, e_l2 = 0.0;
-      for (std::size_t i = 0; i < pixels; ++i) {
-        if (cu.coverage[i] < 1.0f) continue;
-        const auto truth = static_cast<double>(bake::luminance(cu.shades[2][i]));
-        double d = std::max(truth, d_floor);
-        if (!(d > 0.0)) d = 1.0;
-        e_probe += std::fabs(static_cast<double>(bake::luminance(cu.shades[0][i])) - truth) / d;
-        e_l2 += std::fabs(static_cast<double>(bake::luminance(cu.shades[1][i])) - truth) / d;
-      }
-      ps.probe_error = static_cast<float>(e_probe / static_cast<double>(full));
-      ps.exact_l2_error = static_cast<float>(e_l2 / static_cast<double>(full));
-    }
-    result.spheres.push_back(ps);
+  draw_view(image, layout, view, p.height, result.exposure, settings.tonemap);
+  for (std::size_t k = 0; k < p.centres.size(); ++k) {
+    mark_sphere_on_screen(image, p, layout, k, result.spheres[k]);
+    draw_closeups(image, layout, closeups[k], result.spheres[k], result.exposure, settings.tonemap);
+    draw_sphere_numbers(image, layout, k, result.spheres[k]);
   }
-
-  // Exposure: the path-traced spheres at a bright mid-grey when there are any (they are the
-  // truth, and a dark or empty background cannot throw them off), else the log-average of the
-  // lit part of the main view.
-  float exposure = settings.exposure;
-  if (!(exposure > 0.0f)) {
-    double average = 0.0;
-    if (metered_pixels > 0) {
-      average = metered / static_cast<double>(metered_pixels) / static_cast<double>(kSphereKey);
-    } else {
-      std::vector<float> lit;
-      for (std::size_t i = 0; i < view.size(); i += 3) {
-        if (bake::luminance({view[i], view[i + 1], view[i + 2]}) > 0.0f) lit.insert(lit.end(), {view[i], view[i + 1], view[i + 2]});
-      }
-      average = lit.empty() ? 0.0 : static_cast<double>(log_average_luminance(lit)) / static_cast<double>(kExposureKey);
-    }
-    exposure = average > 1e-12 && std::isfinite(average) ? static_cast<float>(1.0 / average) : 1.0f;
-  }
-  result.exposure = exposure;
-
-  // Title and main view.
-  draw_label(image, 6 * scale, (line - detail::text_height(scale)) / 2,
-             width >= 640 ? "PROBEKIT PREVIEW: SURFACES AND SPHERES LIT BY THE PROBE WORLD" : "PROBE LIGHTING PREVIEW", kText, scale);
-  {
-    std::vector<std::uint32_t> packed(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-    tonemap_to_srgb8(view, exposure, settings.tonemap, packed);
-    for (int y = 0; y < height; ++y) {
-      for (int x = 0; x < width; ++x) {
-        put_packed(image, x, title_h + y, packed[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]);
-      }
-    }
-  }
-
-  // The spheres' numbers in the main view, their close-ups and errors.
-  for (std::size_t k = 0; k < centres.size(); ++k) {
-    PreviewSphere& ps = result.spheres[k];
-    float px = 0.0f, py = 0.0f, depth = 0.0f;
-    if (project(basis, camera.position, centres[k], width, height, px, py, depth) && px >= 0.0f && py >= 0.0f &&
-        px < static_cast<float>(width) && py < static_cast<float>(height)) {
-      ps.on_screen = true;
-      ps.screen_x = static_cast<int>(px);
-      ps.screen_y = title_h + static_cast<int>(py);
-      const float r_px = radius / (depth * basis.tan_half) * 0.5f * static_cast<float>(height);
-      draw_label(image, static_cast<int>(px + 0.75f * r_px) + 2, title_h + static_cast<int>(py - r_px) - detail::text_height(scale),
-                 std::to_string(k + 1), kText, scale);
-    }
-    const Closeup& cu = closeups[k];
-    const PreviewRect rects[3] = {ps.probes, ps.exact_l2, ps.path_traced};
-    for (int r = 0; r < 3; ++r) {
-      detail::fill_rect(image, rects[r].x, rects[r].y, closeup, closeup, kCloseupBackground);
-      for (int y = 0; y < closeup; ++y) {
-        for (int x = 0; x < closeup; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
-          if (cu.coverage[i] <= 0.0f) continue;
-          const std::uint32_t c = packed_srgb(cu.shades[r][i], exposure, settings.tonemap);
-          const std::size_t o = (static_cast<std::size_t>(rects[r].y + y) * static_cast<std::size_t>(width) +
-                                 static_cast<std::size_t>(rects[r].x + x)) * 3;
-          const float a = cu.coverage[i];
-          const std::uint8_t rgb[3] = {static_cast<std::uint8_t>(c & 0xFFu), static_cast<std::uint8_t>((c >> 8u) & 0xFFu),
-                                       static_cast<std::uint8_t>((c >> 16u) & 0xFFu)};
-          for (std::size_t ch = 0; ch < 3; ++ch) {
-            image.pixels[o + ch] = static_cast<std::uint8_t>(
-                std::lround(a * static_cast<float>(rgb[ch]) + (1.0f - a) * static_cast<float>(image.pixels[o + ch])));
-          }
-        }
-      }
-    }
-    const std::string number = std::to_string(k + 1);
-    draw_label(image, ps.probes.x + (closeup - detail::text_width(number, scale)) / 2,
-               panel_y + (line - detail::text_height(scale)) / 2, number, kText, scale);
-    const int err_y = panel_y + header_h + 3 * row_h;
-    const std::string pe = percent_text(ps.probe_error);
-    const std::string le = percent_text(ps.exact_l2_error);
-    draw_label(image, ps.probes.x + (closeup - detail::text_width(pe, scale)) / 2,
-               err_y + (line - detail::text_height(scale)) / 2, pe, kText, scale);
-    draw_label(image, ps.probes.x + (closeup - detail::text_width(le, scale)) / 2,
-               err_y + line + (line - detail::text_height(scale)) / 2, le, kDimText, scale);
-  }
-  if (columns > 0) {
-    const int rows_y = panel_y + header_h;
-    const char* labels[3] = {"PROBES", "EXACT L2", "PATH TRACED"};
-    for (int r = 0; r < 3; ++r) {
-      draw_label(image, 6 * scale, rows_y + r * row_h + (row_h - detail::text_height(scale)) / 2, labels[r], kText, scale);
-    }
-    draw_label(image, 6 * scale, panel_y + (line - detail::text_height(scale)) / 2, "SPHERE", kDimText, scale);
-    const int err_y = rows_y + 3 * row_h;
-    draw_label(image, 6 * scale, err_y + (line - detail::text_height(scale)) / 2, "PROBE ERR", kText, scale);
-    draw_label(image, 6 * scale, err_y + line + (line - detail::text_height(scale)) / 2, "L2 ERR", kDimText, scale);
-  }
-  // Footer: how to read the picture.
-  {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "EXPOSURE %.3g, TONE MAP %s. SPHERES: ONE PROBE LOOKUP AT THE CENTRE; EXACT L2 AND PATH TRACED:",
-                  static_cast<double>(exposure), std::string(to_string(settings.tonemap.op)).c_str());
-    const int fy = panel_y + header_h + rows_h + 4;
-    draw_label(image, 6, fy, buf, kDimText, 1);
-    draw_label(image, 6, fy + small_line,
-               "THE LIGHT AT THE SAME CENTRE. ERRORS: MEAN RELATIVE LUMINANCE ERROR AGAINST PATH TRACED, OVER THE SPHERE.", kDimText, 1);
-  }
+  draw_row_labels(image, layout);
+  draw_footer(image, layout, result.exposure, settings.tonemap);
   result.image = std::move(image);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
