@@ -29,18 +29,7 @@ const char* global_envmap_name(GlobalEnvMapSource s) {
   return "none";
 }
 
-}  // namespace
-
-std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const BakeLogContext& c) {
-  ordered_json j;
-  j["format"] = kBakeLogFormat;
-  j["version"] = kBakeLogVersion;
-  j["scene"] = c.scene;
-  j["volumes_file"] = c.volumes_file ? ordered_json(*c.volumes_file) : ordered_json(nullptr);
-  j["world"] = c.world;
-  j["encoding"] = c.encoding;
-  j["atlases"] = c.atlases;
-
+ordered_json settings_json(const BakeReport& r, const BakeSettings& s) {
   ordered_json settings;
   settings["face_size"] = s.capture.face_size;
   settings["samples_per_texel"] = s.capture.samples_per_texel;
@@ -62,9 +51,11 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
   if (s.global.source == GlobalProbeSource::point) global["point"] = {s.global.point.x, s.global.point.y, s.global.point.z};
   settings["global_probe"] = global;
   settings["sky"] = r.sky;
-  j["settings"] = settings;
-  j["threads_used"] = r.threads;
+  return settings;
+}
 
+// Timings, rays, probe totals, lights, saturation and memory, after the settings.
+void add_totals(ordered_json& j, const BakeReport& r, const BakeLogContext& c) {
   j["timings"] = {{"setup_seconds", r.setup_seconds},
                   {"capture_seconds", r.capture_seconds},
                   {"repair_seconds", r.repair_seconds},
@@ -96,6 +87,9 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
                    {"workspaces", r.memory.workspace_bytes},
                    {"total", r.memory.total()}}},
                  {"embree_bytes", r.embree_bytes}};
+}
+
+ordered_json volumes_json(const BakeReport& r, const BakeLogContext& c) {
   ordered_json volumes = ordered_json::array();
   for (std::size_t k = 0; k < r.volumes.size(); ++k) {
     const VolumeReport& v = r.volumes[k];
@@ -113,51 +107,79 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
     o["unfilled"] = v.unfilled;
     volumes.push_back(o);
   }
-  j["volumes"] = volumes;
+  return volumes;
+}
+
+ordered_json envmap_settings_json(const EnvMapBakeSettings& es) {
+  ordered_json msettings;
+  msettings["face_size"] = es.map.face_size;
+  msettings["samples_per_texel"] = es.map.samples_per_texel;
+  msettings["prefilter_samples"] = es.map.prefilter.samples;
+  msettings["pixels"] = es.map.pixel_type == io::ExrPixelType::float32 ? "float32" : "half";
+  msettings["global"] = global_envmap_name(es.global);
+  if (es.global == GlobalEnvMapSource::point) msettings["global_point"] = {es.global_point.x, es.global_point.y, es.global_point.z};
+  return msettings;
+}
+
+// The name of the volume a map belongs to ("global" for the global map); the report's volumes
+// are named by world index when the bake was a shard's.
+std::string map_volume_name(const EnvMapRecord& m, const BakeReport& r, const BakeLogContext& c) {
+  if (m.volume < 0) return "global";
+  const auto world_index = static_cast<std::uint64_t>(m.volume);
+  std::string name;
+  for (std::size_t k = 0; k < r.volumes.size(); ++k) {
+    const std::uint64_t index = c.volume_indices.empty() ? k : (k < c.volume_indices.size() ? c.volume_indices[k] : ~0ull);
+    if (index == world_index) name = r.volumes[k].name;
+  }
+  return name;
+}
+
+ordered_json envmaps_json(const BakeReport& r, const BakeLogContext& c) {
+  const EnvMapBakeReport& e = *c.environment_maps;
+  ordered_json maps;
+  maps["settings"] = envmap_settings_json(c.environment_map_settings);
+  maps["count"] = e.maps.size();
+  maps["rays"] = e.rays.total();
+  maps["seconds"] = e.seconds;
+  ordered_json list = ordered_json::array();
+  for (const EnvMapRecord& m : e.maps) {
+    ordered_json o;
+    o["index"] = m.index;
+    o["volume"] = m.volume < 0 ? ordered_json(nullptr) : ordered_json(m.volume);
+    o["name"] = map_volume_name(m, r, c);
+    o["reference"] = m.reference;
+    o["file"] = m.file.string();
+    o["capture_position"] = {m.capture_position.x, m.capture_position.y, m.capture_position.z};
+    o["rays"] = m.rays.total();
+    o["seconds"] = m.seconds;
+    o["bytes"] = m.write.bytes;
+    o["saturated_values"] = m.write.saturated_values;
+    list.push_back(o);
+  }
+  maps["maps"] = list;
+  return maps;
+}
+
+}  // namespace
+
+std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const BakeLogContext& c) {
+  ordered_json j;
+  j["format"] = kBakeLogFormat;
+  j["version"] = kBakeLogVersion;
+  j["scene"] = c.scene;
+  j["volumes_file"] = c.volumes_file ? ordered_json(*c.volumes_file) : ordered_json(nullptr);
+  j["world"] = c.world;
+  j["encoding"] = c.encoding;
+  j["atlases"] = c.atlases;
+  j["settings"] = settings_json(r, s);
+  j["threads_used"] = r.threads;
+  add_totals(j, r, c);
+  j["volumes"] = volumes_json(r, c);
   if (c.environment_maps == nullptr) {
     j["environment_maps"] = nullptr;
   } else {
-    const EnvMapBakeReport& e = *c.environment_maps;
-    const EnvMapBakeSettings& es = c.environment_map_settings;
-    ordered_json maps;
-    ordered_json msettings;
-    msettings["face_size"] = es.map.face_size;
-    msettings["samples_per_texel"] = es.map.samples_per_texel;
-    msettings["prefilter_samples"] = es.map.prefilter.samples;
-    msettings["pixels"] = es.map.pixel_type == io::ExrPixelType::float32 ? "float32" : "half";
-    msettings["global"] = global_envmap_name(es.global);
-    if (es.global == GlobalEnvMapSource::point) msettings["global_point"] = {es.global_point.x, es.global_point.y, es.global_point.z};
-    maps["settings"] = msettings;
-    maps["count"] = e.maps.size();
-    maps["rays"] = e.rays.total();
-    maps["seconds"] = e.seconds;
-    ordered_json list = ordered_json::array();
-    for (const EnvMapRecord& m : e.maps) {
-      ordered_json o;
-      o["index"] = m.index;
-      o["volume"] = m.volume < 0 ? ordered_json(nullptr) : ordered_json(m.volume);
-      std::string name = "global";
-      if (m.volume >= 0) {
-        const auto world_index = static_cast<std::uint64_t>(m.volume);
-        name.clear();
-        for (std::size_t k = 0; k < r.volumes.size(); ++k) {
-          const std::uint64_t index = c.volume_indices.empty() ? k : (k < c.volume_indices.size() ? c.volume_indices[k] : ~0ull);
-          if (index == world_index) name = r.volumes[k].name;
-        }
-      }
-      o["name"] = name;
-      o["reference"] = m.reference;
-      o["file"] = m.file.string();
-      o["capture_position"] = {m.capture_position.x, m.capture_position.y, m.capture_position.z};
-      o["rays"] = m.rays.total();
-      o["seconds"] = m.seconds;
-      o["bytes"] = m.write.bytes;
-      o["saturated_values"] = m.write.saturated_values;
-      list.push_back(o);
-    }
-    maps["maps"] = list;
-    j["environment_maps"] = maps;
-    j["timings"]["environment_map_seconds"] = e.seconds;
+    j["environment_maps"] = envmaps_json(r, c);
+    j["timings"]["environment_map_seconds"] = c.environment_maps->seconds;
   }
   return j.dump(2) + "\n";
 }
