@@ -143,37 +143,38 @@ std::uint64_t Tracer::estimate_embree_bytes(const scene::Scene& scene) {
   return (192ull + sizeof(Vec3)) * scene.triangle_count() + 16ull * scene.vertex_count() + (1ull << 20);
 }
 
-Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const TracerOptions& options) {
-  std::unique_ptr<Tracer> self(new Tracer(scene));
-  self->memory_limit_ = options.memory_limit_bytes;
-  self->device_ = rtcNewDevice(nullptr);
-  if (self->device_ == nullptr) {
-    return Error{scene.source, "Embree", "cannot create the device: " + embree_error_name(rtcGetDeviceError(nullptr))};
+Status Tracer::create_device() {
+  device_ = rtcNewDevice(nullptr);
+  if (device_ == nullptr) {
+    return Error{scene_->source, "Embree", "cannot create the device: " + embree_error_name(rtcGetDeviceError(nullptr))};
   }
   // The error callback goes in first, so that nothing Embree reports afterwards is lost.
-  rtcSetDeviceErrorFunction(self->device_, &Tracer::on_embree_error, self.get());
-  rtcSetDeviceMemoryMonitorFunction(self->device_, &Tracer::on_embree_memory, self.get());
-  self->streams_supported_ = rtcGetDeviceProperty(self->device_, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
-  if (rtcGetDeviceProperty(self->device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
-    return Error{scene.source, "Embree", "this Embree was built without filter functions (needed for alpha masks)"};
+  rtcSetDeviceErrorFunction(device_, &Tracer::on_embree_error, this);
+  rtcSetDeviceMemoryMonitorFunction(device_, &Tracer::on_embree_memory, this);
+  streams_supported_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
+  if (rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
+    return Error{scene_->source, "Embree", "this Embree was built without filter functions (needed for alpha masks)"};
   }
+  return Ok{};
+}
 
-  // Shading data and face normals for every mesh (also those Embree skips, so that indices
-  // stay the scene's).
-  self->meshes_.resize(scene.meshes.size());
-  self->face_normals_.resize(scene.meshes.size());
+// Shading data and face normals for every mesh (also those Embree skips, so that indices stay
+// the scene's).
+Status Tracer::prepare_shading(const scene::Scene& scene) {
+  meshes_.resize(scene.meshes.size());
+  face_normals_.resize(scene.meshes.size());
+  const auto texture = [&](const scene::TextureRef& ref) -> const scene::TextureImage* {
+    if (!ref.present() || static_cast<std::size_t>(ref.texture) >= scene.textures.size()) return nullptr;
+    return &scene.textures[static_cast<std::size_t>(ref.texture)];
+  };
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const scene::Mesh& mesh = scene.meshes[m];
     if (mesh.material >= scene.materials.size()) {
       return Error{scene.source, "meshes[" + std::to_string(m) + "]",
                    "material index " + std::to_string(mesh.material) + " is out of range"};
     }
-    MeshShading& ms = self->meshes_[m];
+    MeshShading& ms = meshes_[m];
     const scene::Material& material = scene.materials[mesh.material];
-    const auto texture = [&](const scene::TextureRef& ref) -> const scene::TextureImage* {
-      if (!ref.present() || static_cast<std::size_t>(ref.texture) >= scene.textures.size()) return nullptr;
-      return &scene.textures[static_cast<std::size_t>(ref.texture)];
-    };
     ms.mesh = &mesh;
     ms.material = &material;
     ms.base_texture = texture(material.base_color_texture);
@@ -184,7 +185,7 @@ Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const 
     ms.double_sided = material.double_sided;
     ms.constant_albedo = ms.base_texture == nullptr && mesh.colors.empty();
     ms.albedo = clamp01(ms.base_factor);
-    std::vector<Vec3>& normals = self->face_normals_[m];
+    std::vector<Vec3>& normals = face_normals_[m];
     normals.resize(mesh.triangle_count());
     for (std::size_t t = 0; t < normals.size(); ++t) {
       const std::uint32_t* idx = mesh.indices.data() + 3 * t;
@@ -195,58 +196,73 @@ Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const 
       normals[t] = normalize(cross(mesh.positions[idx[1]] - p0, mesh.positions[idx[2]] - p0));
     }
   }
+  return Ok{};
+}
 
-  self->rtc_scene_ = rtcNewScene(self->device_);
-  rtcSetSceneFlags(self->rtc_scene_, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(self->rtc_scene_, RTC_BUILD_QUALITY_MEDIUM);
-
-  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-    const scene::Mesh& mesh = scene.meshes[m];
-    const std::size_t tris = mesh.triangle_count();
-    if (tris == 0 || mesh.positions.empty()) continue;
-    const std::string element = "meshes[" + std::to_string(m) + "]";
-
-    RTCGeometry geom = rtcNewGeometry(self->device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                                 3 * sizeof(float), mesh.positions.size()));
-    auto* indices = static_cast<unsigned*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris));
-    if (vertices == nullptr || indices == nullptr) {
-      rtcReleaseGeometry(geom);
-      auto error = self->first_error();
-      return error ? *error : Error{scene.source, element, "Embree could not allocate the geometry buffers"};
-    }
-    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-      vertices[3 * i + 0] = mesh.positions[i].x;
-      vertices[3 * i + 1] = mesh.positions[i].y;
-      vertices[3 * i + 2] = mesh.positions[i].z;
-    }
-    std::copy(mesh.indices.begin(), mesh.indices.end(), indices);
-
-    const scene::Material& material = scene.materials[mesh.material];
-    if (material.alpha_mode != scene::AlphaMode::opaque) {
-      auto data = std::make_unique<detail::AlphaMaskGeometry>();
-      data->scene = &scene;
-      data->mesh = &mesh;
-      data->material = &material;
-      data->cutoff = material.alpha_mode == scene::AlphaMode::mask ? material.alpha_cutoff : 0.5f;
-      rtcSetGeometryUserData(geom, data.get());
-      rtcSetGeometryIntersectFilterFunction(geom, &alpha_mask_filter);
-      rtcSetGeometryOccludedFilterFunction(geom, &alpha_mask_filter);
-      self->mask_data_.push_back(std::move(data));
-    }
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(self->rtc_scene_, geom, static_cast<unsigned>(m));
-    rtcReleaseGeometry(geom);  // the scene holds its own reference
+// One triangle geometry in buffers Embree allocates (it needs padding that hand-made buffers
+// forget), with the alpha-mask filter for masked and blended materials.
+Status Tracer::attach_mesh(const scene::Scene& scene, std::size_t m) {
+  const scene::Mesh& mesh = scene.meshes[m];
+  const std::size_t tris = mesh.triangle_count();
+  if (tris == 0 || mesh.positions.empty()) return Ok{};
+  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.positions.size()));
+  auto* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris));
+  if (vertices == nullptr || indices == nullptr) {
+    rtcReleaseGeometry(geom);
+    auto error = first_error();
+    return error ? *error : Error{scene.source, "meshes[" + std::to_string(m) + "]", "Embree could not allocate the geometry buffers"};
   }
-  rtcCommitScene(self->rtc_scene_);
-  if (auto error = self->first_error()) {
-    if (error->message.rfind("out of memory", 0) == 0 && self->memory_limit_ != 0) {
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    vertices[3 * i + 0] = mesh.positions[i].x;
+    vertices[3 * i + 1] = mesh.positions[i].y;
+    vertices[3 * i + 2] = mesh.positions[i].z;
+  }
+  std::copy(mesh.indices.begin(), mesh.indices.end(), indices);
+  const scene::Material& material = scene.materials[mesh.material];
+  if (material.alpha_mode != scene::AlphaMode::opaque) {
+    auto data = std::make_unique<detail::AlphaMaskGeometry>();
+    data->scene = &scene;
+    data->mesh = &mesh;
+    data->material = &material;
+    data->cutoff = material.alpha_mode == scene::AlphaMode::mask ? material.alpha_cutoff : 0.5f;
+    rtcSetGeometryUserData(geom, data.get());
+    rtcSetGeometryIntersectFilterFunction(geom, &alpha_mask_filter);
+    rtcSetGeometryOccludedFilterFunction(geom, &alpha_mask_filter);
+    mask_data_.push_back(std::move(data));
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometryByID(rtc_scene_, geom, static_cast<unsigned>(m));
+  rtcReleaseGeometry(geom);  // the scene holds its own reference
+  return Ok{};
+}
+
+Status Tracer::commit_scene() {
+  rtcCommitScene(rtc_scene_);
+  if (auto error = first_error()) {
+    if (error->message.rfind("out of memory", 0) == 0 && memory_limit_ != 0) {
       error->message += " (the acceleration structure would exceed the memory limit of " +
-                        std::to_string(self->memory_limit_ >> 20) + " MiB)";
+                        std::to_string(memory_limit_ >> 20) + " MiB)";
     }
     return *error;
   }
+  return Ok{};
+}
+
+Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const TracerOptions& options) {
+  std::unique_ptr<Tracer> self(new Tracer(scene));
+  self->memory_limit_ = options.memory_limit_bytes;
+  if (Status s = self->create_device(); !s.ok()) return s.error();
+  if (Status s = self->prepare_shading(scene); !s.ok()) return s.error();
+  self->rtc_scene_ = rtcNewScene(self->device_);
+  rtcSetSceneFlags(self->rtc_scene_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(self->rtc_scene_, RTC_BUILD_QUALITY_MEDIUM);
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+    if (Status s = self->attach_mesh(scene, m); !s.ok()) return s.error();
+  }
+  if (Status s = self->commit_scene(); !s.ok()) return s.error();
   return self;
 }
 

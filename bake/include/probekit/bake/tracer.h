@@ -186,6 +186,12 @@ class Tracer {
   explicit Tracer(const scene::Scene& scene);
   static void on_embree_error(void* user, RTCError code, const char* message);
   static bool on_embree_memory(void* user, ssize_t bytes, bool post);
+  // The steps of create(): the device with its callbacks, the shading data and face normals of
+  // every mesh, one Embree geometry per mesh, and the committed scene.
+  Status create_device();
+  Status prepare_shading(const scene::Scene& scene);
+  Status attach_mesh(const scene::Scene& scene, std::size_t m);
+  Status commit_scene();
 
   // What interaction() needs of a mesh, looked up once at creation: the material's constant
   // parts, and which per-vertex attributes and textures it has.
