@@ -216,91 +216,94 @@ Vec3 reference_irradiance(const PathTracer& tracer, const Vec3& p, const Vec3& n
   return e;
 }
 
-Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& world, const VerifySettings& settings) {
-  const auto start = std::chrono::steady_clock::now();
-  if (Status s = validate_verify_settings(settings); !s.ok()) return s.error();
-  if (Status s = validate_world(world); !s.ok()) return s.error();
-  if (world.volumes.empty()) return Error{"", "volumes", "the world has no volumes to place verification points in"};
+namespace {
 
-  // Volumes drawn by box volume.
-  std::vector<double> cumulative;
-  double total = 0.0;
-  for (const ProbeVolume& v : world.volumes) {
-    const Vec3 h = v.box.half_extents;
-    total += 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
-    cumulative.push_back(total);
+// What placing and measuring one point needs: the world, its lookup, and how points are drawn.
+struct PointContext {
+  PointContext(const PathTracer& t, const ProbeWorld& w, const VerifySettings& s) : tracer(t), world(w), settings(s), lookup(w) {
+    // Volumes are drawn by box volume.
+    for (const ProbeVolume& v : world.volumes) {
+      const Vec3 h = v.box.half_extents;
+      total += 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
+      cumulative.push_back(total);
+    }
+    // The bake's reach per volume, for reject_outside_world.
+    for (const ProbeVolume& v : world.volumes) reach.push_back(volume_reach(v, ValiditySettings{}));
+    base_normals = fibonacci_directions(settings.normals);
+    floor_capture.face_size = settings.floor_face_size;
+    floor_capture.samples_per_texel = settings.floor_samples_per_texel;
+    floor_capture.include_direct = settings.include_direct;
+    floor_capture.reach = kInfinity;
+  }
+  std::size_t pick_volume(double pick) const {
+    return static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
+                                 static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
   }
 
-  // The bake's reach per volume, for reject_outside_world.
+  const PathTracer& tracer;
+  const ProbeWorld& world;
+  const VerifySettings& settings;
+  const WorldLookup lookup;
+  std::vector<double> cumulative;
+  double total = 0.0;
   std::vector<float> reach;
-  for (const ProbeVolume& v : world.volumes) reach.push_back(volume_reach(v, ValiditySettings{}));
-  const WorldLookup lookup(world);
-  const std::vector<Vec3> base_normals = fibonacci_directions(settings.normals);
+  std::vector<Vec3> base_normals;
   CaptureSettings floor_capture;
-  floor_capture.face_size = settings.floor_face_size;
-  floor_capture.samples_per_texel = settings.floor_samples_per_texel;
-  floor_capture.include_direct = settings.include_direct;
-  floor_capture.reach = kInfinity;
+};
 
-  std::vector<PointWork> work(static_cast<std::size_t>(settings.points));
-  tbb::enumerable_thread_specific<Scratch> scratch;
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, work.size(), 1),
-      [&](const tbb::blocked_range<std::size_t>& range) {
-        const detail::FtzGuard ftz;
-        Scratch& s = scratch.local();
-        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-          PointWork& w = work[i];
-          const auto point = static_cast<std::uint64_t>(i);
-          for (int attempt = 0; attempt < settings.max_attempts && !w.placed; ++attempt) {
-            const std::uint64_t key = hash_key({settings.seed, kVerifyTag, point, static_cast<std::uint64_t>(attempt)});
-            Rng rng(key);
-            const double pick = static_cast<double>(rng.next_float()) * total;
-            const auto vi = static_cast<std::size_t>(
-                std::min<std::ptrdiff_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-                                         static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
-            const ProbeVolume& vol = world.volumes[vi];
-            Vec3 local;
-            for (int a = 0; a < 3; ++a) local[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
-            const Vec3 p = local_to_world(vol.box, local);
-            const CaptureStats survey =
-                survey_probe(tracer.tracer(), p, settings.survey_face_size, reach[vi], hash_key({key, 1}), w.rays);
-            const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
-            if (reason == InvalidReason::inside_geometry ||
-                (settings.reject_outside_world && reason == InvalidReason::outside_world)) {
-              ++w.rejected;
-              continue;
-            }
-            w.placed = true;
-            w.volume = static_cast<std::uint32_t>(vi);
-            w.position = p;
-            const Mat3 turn = random_rotation(rng.next_float(), rng.next_float(), rng.next_float());
+// The samples of a placed point: its normals (the base set under a random turn), each with the
+// path-traced reference, the world's irradiance and the exact-L2 floor's.
+void measure_point(const PointContext& c, std::size_t i, std::uint64_t key, Rng& rng, PointWork& w, Scratch& s) {
+  const VerifySettings& settings = c.settings;
+  const Mat3 turn = random_rotation(rng.next_float(), rng.next_float(), rng.next_float());
+  const ProbeCapture floor = capture_probe(c.tracer, w.position, c.floor_capture, hash_key({key, 2}), s.capture);
+  w.rays += floor.rays;
+  const RadianceSh world_sh = c.lookup.sample_sh(w.position);
+  for (std::size_t k = 0; k < c.base_normals.size(); ++k) {
+    VerifySample sample;
+    sample.point = static_cast<std::uint32_t>(i);
+    sample.volume = w.volume;
+    sample.position = w.position;
+    sample.normal = normalize(turn * c.base_normals[k]);
+    sample.reference = reference_with_scratch(c.tracer, w.position, sample.normal, settings.reference_samples,
+                                              settings.include_direct, hash_key({key, 3, k}), s, w.rays,
+                                              &sample.reference_stderr);
+    sample.world = eval_irradiance(world_sh, sample.normal);
+    sample.floor = eval_irradiance(floor.sh, sample.normal);
+    w.samples.push_back(sample);
+  }
+}
 
-            const ProbeCapture floor = capture_probe(tracer, p, floor_capture, hash_key({key, 2}), s.capture);
-            w.rays += floor.rays;
-            const RadianceSh world_sh = lookup.sample_sh(p);
-            for (std::size_t k = 0; k < base_normals.size(); ++k) {
-              VerifySample sample;
-              sample.point = static_cast<std::uint32_t>(i);
-              sample.volume = w.volume;
-              sample.position = p;
-              sample.normal = normalize(turn * base_normals[k]);
-              sample.reference = reference_with_scratch(tracer, p, sample.normal, settings.reference_samples,
-                                                        settings.include_direct, hash_key({key, 3, k}), s, w.rays,
-                                                        &sample.reference_stderr);
-              sample.world = eval_irradiance(world_sh, sample.normal);
-              sample.floor = eval_irradiance(floor.sh, sample.normal);
-              w.samples.push_back(sample);
-            }
-          }
-        }
-      },
-      tbb::simple_partitioner());
+// Point i: candidates drawn until one lies in valid space (or the attempts run out), then measured.
+void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s) {
+  const VerifySettings& settings = c.settings;
+  const auto point = static_cast<std::uint64_t>(i);
+  for (int attempt = 0; attempt < settings.max_attempts && !w.placed; ++attempt) {
+    const std::uint64_t key = hash_key({settings.seed, kVerifyTag, point, static_cast<std::uint64_t>(attempt)});
+    Rng rng(key);
+    const std::size_t vi = c.pick_volume(static_cast<double>(rng.next_float()) * c.total);
+    const ProbeVolume& vol = c.world.volumes[vi];
+    Vec3 local;
+    for (int a = 0; a < 3; ++a) local[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
+    const Vec3 p = local_to_world(vol.box, local);
+    const CaptureStats survey =
+        survey_probe(c.tracer.tracer(), p, settings.survey_face_size, c.reach[vi], hash_key({key, 1}), w.rays);
+    const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
+    if (reason == InvalidReason::inside_geometry ||
+        (settings.reject_outside_world && reason == InvalidReason::outside_world)) {
+      ++w.rejected;
+      continue;
+    }
+    w.placed = true;
+    w.volume = static_cast<std::uint32_t>(vi);
+    w.position = p;
+    measure_point(c, i, key, rng, w, s);
+  }
+}
 
-  VerifyReport report;
-  report.settings = settings;
-  report.points_requested = static_cast<std::uint32_t>(settings.points);
-  report.points_per_volume.assign(world.volumes.size(), 0);
+// The points' samples in point order, with the counts of the report.
+Status gather_samples(const std::vector<PointWork>& work, VerifyReport& report) {
   for (const PointWork& w : work) {
     report.candidates_rejected += w.rejected;
     report.rays += w.rays;
@@ -313,11 +316,15 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
     return Error{"", "verify", "no point in valid space was found: every candidate lay inside geometry (" +
                                    std::to_string(report.candidates_rejected) + " tried)"};
   }
+  return Ok{};
+}
 
+// Every sample's errors relative to max(reference, the error floor), and their statistics.
+void score_samples(VerifyReport& report, float error_floor_fraction) {
   double sum_y = 0.0;
   for (const VerifySample& s : report.samples) sum_y += static_cast<double>(luminance(s.reference));
   report.mean_reference_luminance = sum_y / static_cast<double>(report.samples.size());
-  const double floor_y = static_cast<double>(settings.error_floor_fraction) * report.mean_reference_luminance;
+  const double floor_y = static_cast<double>(error_floor_fraction) * report.mean_reference_luminance;
   std::vector<double> world_errors, floor_errors, interp_errors, noise;
   double signed_sum = 0.0;
   for (VerifySample& s : report.samples) {
@@ -341,14 +348,44 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
   report.interpolation = error_stats(interp_errors);
   report.median_reference_noise = error_stats(noise).median;
   report.world_bias = signed_sum / static_cast<double>(report.samples.size());
+}
 
-  std::vector<std::uint32_t> order(report.samples.size());
+// The indices of the `count` samples with the largest world error, largest first.
+std::vector<std::uint32_t> worst_samples(const std::vector<VerifySample>& samples, int count) {
+  std::vector<std::uint32_t> order(samples.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return report.samples[a].world_error > report.samples[b].world_error;
-  });
-  order.resize(std::min(order.size(), static_cast<std::size_t>(settings.worst_samples)));
-  report.worst = std::move(order);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return samples[a].world_error > samples[b].world_error; });
+  order.resize(std::min(order.size(), static_cast<std::size_t>(count)));
+  return order;
+}
+
+}  // namespace
+
+Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& world, const VerifySettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  if (Status s = validate_verify_settings(settings); !s.ok()) return s.error();
+  if (Status s = validate_world(world); !s.ok()) return s.error();
+  if (world.volumes.empty()) return Error{"", "volumes", "the world has no volumes to place verification points in"};
+  const PointContext context(tracer, world, settings);
+  std::vector<PointWork> work(static_cast<std::size_t>(settings.points));
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, work.size(), 1),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        const detail::FtzGuard ftz;
+        Scratch& s = scratch.local();
+        for (std::size_t i = range.begin(); i != range.end(); ++i) verify_point(context, i, work[i], s);
+      },
+      tbb::simple_partitioner());
+
+  VerifyReport report;
+  report.settings = settings;
+  report.points_requested = static_cast<std::uint32_t>(settings.points);
+  report.points_per_volume.assign(world.volumes.size(), 0);
+  if (Status s = gather_samples(work, report); !s.ok()) return s.error();
+  score_samples(report, settings.error_floor_fraction);
+  report.worst = worst_samples(report.samples, settings.worst_samples);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
