@@ -519,6 +519,98 @@ std::string percent_label(double v) {
 
 }  // namespace
 
+namespace {
+
+// The plot area of the verification figure and its two scales: x is log10 of the error from
+// 0.1 % to the first decade holding the largest error (at least 100 %), y the share of samples.
+struct FigureAxes {
+  int left = 0, right = 0, top = 0, bottom = 0;
+  double lo = -3.0, hi = 0.0;
+  float x_of(double e) const {
+    const double l = e > 0.0 ? std::clamp(std::log10(e), lo, hi) : lo;
+    return static_cast<float>(left) + static_cast<float>((l - lo) / (hi - lo)) * static_cast<float>(right - left);
+  }
+  float y_of(double share) const {
+    return static_cast<float>(bottom) - static_cast<float>(share) * static_cast<float>(bottom - top);
+  }
+};
+
+constexpr detail::Rgb8 kFigureInk{40, 40, 40}, kFigureGrid{220, 220, 220}, kFigureFaint{120, 120, 120};
+
+struct FigureSeries {
+  const char* name;
+  const ErrorStats* stats;
+  float VerifySample::*member;
+  detail::Rgb8 colour;
+};
+
+// Grid lines with their labels, the axes and the titles.
+void draw_figure_axes(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a, std::size_t samples, int scale) {
+  const int th = detail::text_height(scale);
+  for (double d = a.lo; d <= a.hi + 1e-9; d += 1.0) {
+    const float x = a.x_of(std::pow(10.0, d));
+    plot.line(x, static_cast<float>(a.top), x, static_cast<float>(a.bottom), kFigureGrid, 1);
+    const std::string label = percent_label(std::pow(10.0, d));
+    detail::draw_text(image, static_cast<int>(x) - detail::text_width(label, scale) / 2, a.bottom + 6 * scale, label,
+                      kFigureInk, scale);
+  }
+  for (int q = 0; q <= 4; ++q) {
+    const float y = a.y_of(0.25 * q);
+    plot.line(static_cast<float>(a.left), y, static_cast<float>(a.right), y, kFigureGrid, 1);
+    const std::string label = std::to_string(25 * q) + "%";
+    detail::draw_text(image, a.left - 6 * scale - detail::text_width(label, scale), static_cast<int>(y) - th / 2, label,
+                      kFigureInk, scale);
+  }
+  plot.line(static_cast<float>(a.left), static_cast<float>(a.bottom), static_cast<float>(a.right),
+            static_cast<float>(a.bottom), kFigureInk, 1);
+  plot.line(static_cast<float>(a.left), static_cast<float>(a.top), static_cast<float>(a.left),
+            static_cast<float>(a.bottom), kFigureInk, 1);
+  detail::draw_text(image, a.left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", kFigureInk, scale);
+  const std::string axis = "RELATIVE ERROR (LUMINANCE), " + std::to_string(samples) + " SAMPLES";
+  detail::draw_text(image, (a.left + a.right - detail::text_width(axis, 1)) / 2, image.height - th / scale - 6, axis,
+                    kFigureFaint, 1);
+}
+
+// The cumulative distribution of one error, as steps: along, then up.
+void draw_figure_curve(const Plot& plot, const FigureAxes& a, const VerifyReport& r, const FigureSeries& s, int scale) {
+  std::vector<double> values;
+  values.reserve(r.samples.size());
+  for (const VerifySample& x : r.samples) values.push_back(static_cast<double>(x.*(s.member)));
+  std::sort(values.begin(), values.end());
+  float px = a.x_of(0.0), py = a.y_of(0.0);
+  const auto n = static_cast<double>(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const float x = a.x_of(values[i]);
+    const float y = a.y_of(static_cast<double>(i + 1) / n);
+    plot.line(px, py, x, py, s.colour, 2 * scale);
+    plot.line(x, py, x, y, s.colour, 2 * scale);
+    px = x;
+    py = y;
+  }
+  plot.line(px, py, static_cast<float>(a.right), py, s.colour, 2 * scale);
+}
+
+// The legend in the lower right of the plot, where the curves (rising to the right) leave room;
+// drawn after them, so that it stays readable where they cross it.
+void draw_figure_legend(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a, std::span<const FigureSeries> series) {
+  const int lh = detail::text_height(1) + 8;
+  const int legend_w = 22 + detail::text_width("SH FLOOR (EXACT L2) 100.0% / 100.0%", 1) + 8;
+  const int legend_x = a.right - legend_w - 8;
+  int legend_y = a.bottom - 4 * lh - 8;
+  detail::fill_rect(image, legend_x - 6, legend_y - 6, legend_w + 12, 4 * lh + 4, {255, 255, 255});
+  detail::draw_text(image, legend_x + 22, legend_y, "MEDIAN / 95TH PERCENTILE", kFigureFaint, 1);
+  legend_y += lh;
+  for (const FigureSeries& s : series) {
+    const std::string label = std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
+    plot.line(static_cast<float>(legend_x), static_cast<float>(legend_y + detail::text_height(1) / 2),
+              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour, 3);
+    detail::draw_text(image, legend_x + 22, legend_y, label, kFigureInk, 1);
+    legend_y += lh;
+  }
+}
+
+}  // namespace
+
 io::ImageRgb8 render_verify_figure(const VerifyReport& r, int width, int height) {
   width = std::clamp(width, 320, 4096);
   height = std::clamp(height, 200, 4096);
@@ -527,83 +619,19 @@ io::ImageRgb8 render_verify_figure(const VerifyReport& r, int width, int height)
   const Plot plot{image};
   const int scale = width >= 640 ? 2 : 1;
   const int th = detail::text_height(scale);
-  const detail::Rgb8 ink{40, 40, 40}, grid{220, 220, 220}, faint{120, 120, 120};
-  const int left = 16 * scale + detail::text_width("100%", scale);
-  const int right = width - 8 * scale - detail::text_width("1000%", scale) / 2;
-  const int top = 2 * th + 8 * scale;
-  const int bottom = height - 2 * th - 12 * scale;
-
-  // x: log10 of the error from 0.1 % to the first decade holding the largest error (at least 100 %).
-  double largest = std::max({r.world.max, r.floor.max, r.interpolation.max, 1.0});
-  const double lo = -3.0;
-  const double hi = std::ceil(std::log10(largest) - 1e-9);
-  const auto x_of = [&](double e) {
-    const double l = e > 0.0 ? std::clamp(std::log10(e), lo, hi) : lo;
-    return static_cast<float>(left) + static_cast<float>((l - lo) / (hi - lo)) * static_cast<float>(right - left);
-  };
-  const auto y_of = [&](double share) {
-    return static_cast<float>(bottom) - static_cast<float>(share) * static_cast<float>(bottom - top);
-  };
-  for (double d = lo; d <= hi + 1e-9; d += 1.0) {
-    const float x = x_of(std::pow(10.0, d));
-    plot.line(x, static_cast<float>(top), x, static_cast<float>(bottom), grid, 1);
-    const std::string label = percent_label(std::pow(10.0, d));
-    detail::draw_text(image, static_cast<int>(x) - detail::text_width(label, scale) / 2, bottom + 6 * scale, label, ink, scale);
-  }
-  for (int q = 0; q <= 4; ++q) {
-    const float y = y_of(0.25 * q);
-    plot.line(static_cast<float>(left), y, static_cast<float>(right), y, grid, 1);
-    const std::string label = std::to_string(25 * q) + "%";
-    detail::draw_text(image, left - 6 * scale - detail::text_width(label, scale), static_cast<int>(y) - th / 2, label, ink, scale);
-  }
-  plot.line(static_cast<float>(left), static_cast<float>(bottom), static_cast<float>(right), static_cast<float>(bottom), ink, 1);
-  plot.line(static_cast<float>(left), static_cast<float>(top), static_cast<float>(left), static_cast<float>(bottom), ink, 1);
-  detail::draw_text(image, left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", ink, scale);
-  const std::string axis = "RELATIVE ERROR (LUMINANCE), " + std::to_string(r.samples.size()) + " SAMPLES";
-  detail::draw_text(image, (left + right - detail::text_width(axis, 1)) / 2, height - th / scale - 6, axis, faint, 1);
-
-  struct Series {
-    const char* name;
-    const ErrorStats* stats;
-    float VerifySample::*member;
-    detail::Rgb8 colour;
-  };
-  const Series series[3] = {{"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
-                            {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
-                            {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
-  // Legend in the lower right of the plot, where the curves (rising to the right) leave room.
-  const int lh = detail::text_height(1) + 8;
-  const int legend_w = 22 + detail::text_width("SH FLOOR (EXACT L2) 100.0% / 100.0%", 1) + 8;
-  const int legend_x = right - legend_w - 8;
-  int legend_y = bottom - 4 * lh - 8;
-  for (const Series& s : series) {
-    std::vector<double> values;
-    values.reserve(r.samples.size());
-    for (const VerifySample& x : r.samples) values.push_back(static_cast<double>(x.*(s.member)));
-    std::sort(values.begin(), values.end());
-    float px = x_of(0.0), py = y_of(0.0);
-    const auto n = static_cast<double>(values.size());
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      const float x = x_of(values[i]);
-      const float y = y_of(static_cast<double>(i + 1) / n);
-      plot.line(px, py, x, py, s.colour, 2 * scale);  // step: along, then up
-      plot.line(x, py, x, y, s.colour, 2 * scale);
-      px = x;
-      py = y;
-    }
-    plot.line(px, py, static_cast<float>(right), py, s.colour, 2 * scale);
-  }
-  // The legend after the curves, so that it stays readable where they cross it.
-  detail::fill_rect(image, legend_x - 6, legend_y - 6, legend_w + 12, 4 * lh + 4, {255, 255, 255});
-  detail::draw_text(image, legend_x + 22, legend_y, "MEDIAN / 95TH PERCENTILE", faint, 1);
-  legend_y += lh;
-  for (const Series& s : series) {
-    const std::string label = std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
-    plot.line(static_cast<float>(legend_x), static_cast<float>(legend_y + detail::text_height(1) / 2),
-              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour, 3);
-    detail::draw_text(image, legend_x + 22, legend_y, label, ink, 1);
-    legend_y += lh;
-  }
+  FigureAxes axes;
+  axes.left = 16 * scale + detail::text_width("100%", scale);
+  axes.right = width - 8 * scale - detail::text_width("1000%", scale) / 2;
+  axes.top = 2 * th + 8 * scale;
+  axes.bottom = height - 2 * th - 12 * scale;
+  const double largest = std::max({r.world.max, r.floor.max, r.interpolation.max, 1.0});
+  axes.hi = std::ceil(std::log10(largest) - 1e-9);
+  draw_figure_axes(image, plot, axes, r.samples.size(), scale);
+  const FigureSeries series[3] = {{"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
+                                  {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
+                                  {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
+  for (const FigureSeries& s : series) draw_figure_curve(plot, axes, r, s, scale);
+  draw_figure_legend(image, plot, axes, series);
   return image;
 }
 
