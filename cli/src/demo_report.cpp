@@ -65,20 +65,17 @@ th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.muted{color
 img{max-width:100%;border:1px solid #ddd}figure{margin:1em 0}figcaption{color:#555;font-size:.92em}
 .maps{display:flex;flex-wrap:wrap;gap:.6em}.maps figure{width:260px;margin:0})";
 
-}  // namespace
-
-std::string demo_report_html(const DemoResult& r) {
+// The title, the run's line and the headline figures.
+void html_head_and_cards(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   const DemoSettings& s = r.settings;
   const bake::BakeReport& b = r.bake;
-  const double km = static_cast<double>(s.length_m) / 1000.0;
-  std::uint64_t found = 0, relocated = 0, filled = 0;
+  const double km = static_cast<double>(r.settings.length_m) / 1000.0;
+  std::uint64_t found = 0, relocated = 0;
   for (const DemoValidity& v : r.validity) {
     found += v.invalid_found;
     relocated += v.relocated;
-    filled += v.filled;
   }
-  Html h;
-  auto& o = h.out;
   o << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>probekit demo: " << fmt("%.1f", km)
     << " km track</title>\n<style>" << kStyle << "</style></head><body>\n";
   o << "<h1>probekit demo: a " << fmt("%.1f", km) << " km race track, baked and verified</h1>\n";
@@ -98,8 +95,10 @@ std::string demo_report_html(const DemoResult& r) {
   card(percent(r.verify.world.median), "median irradiance error");
   card(percent(r.verify.world.p95), "95th percentile error");
   o << "</div>\n";
+}
 
-  // Phases.
+void html_phases(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   o << "<h2>Where the time went</h2>\n<table>\n";
   h.row({"phase", "seconds", "core-seconds", ""}, true);
   const double total = std::max(phase_seconds(r, "total"), 1e-9);
@@ -110,8 +109,11 @@ std::string demo_report_html(const DemoResult& r) {
   }
   o << "</table>\n<p class=\"muted\">Core-seconds: the CPU time of all threads, which does not depend on what else the "
        "machine was doing; wall-clock seconds do.</p>\n";
+}
 
-  // Track.
+void html_track(Html& h, const DemoResult& r) {
+  auto& o = h.out;
+  const DemoSettings& s = r.settings;
   o << "<h2>The track</h2>\n<p>A closed circuit of " << fmt("%.0f", s.length_m) << " m in plan ("
     << fmt("%.0f", r.track_length_3d) << " m along its grades), " << count(r.triangles) << " triangles: road, barriers, "
     << "terrain, " << r.track.trees << " trees with alpha-tested foliage, " << r.track.buildings << " buildings, a grandstand, "
@@ -122,8 +124,13 @@ std::string demo_report_html(const DemoResult& r) {
   for (const auto& [kind, n] : r.volumes_by_kind) h.row({escape(kind), std::to_string(n)});
   h.row({"<b>all</b>", "<b>" + std::to_string(r.volume_count) + "</b>"});
   o << "</table>\n";
+}
 
-  // Bake.
+void html_bake(Html& h, const DemoResult& r) {
+  auto& o = h.out;
+  const DemoSettings& s = r.settings;
+  const bake::BakeReport& b = r.bake;
+  const double km = static_cast<double>(r.settings.length_m) / 1000.0;
   o << "<h2>Bake</h2>\n<p>Each probe: a " << s.face_size << "&times;" << s.face_size << " cubemap per face, "
     << s.samples_per_texel << " paths a texel, up to " << s.bounces
     << " bounces with next-event estimation, stored as 16F and projected to L2 SH (world file: float32).</p>\n<table>\n";
@@ -140,7 +147,10 @@ std::string demo_report_html(const DemoResult& r) {
   h.row({"core-seconds per km (CPU time of the bake)", fmt("%.1f", bake_cpu / std::max(km, 1e-9))});
   h.row({"memory estimate / Embree measured", bytes(b.memory.total()) + " / " + bytes(b.embree_bytes)});
   o << "</table>\n";
+}
 
+void html_invalid_probes(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   o << "<h3>Invalid probes</h3>\n<p>A probe is invalid when more than a quarter of its capture rays hit back faces "
        "(inside geometry) or it sees no front face within reach. The baker moves it up to 45 % of a cell to a valid spot "
        "and recaptures; failing that, it is filled from its valid neighbours and keeps its invalid flag, so the lookup "
@@ -160,7 +170,11 @@ std::string demo_report_html(const DemoResult& r) {
     }
     o << ".</p>\n";
   }
+}
 
+void html_encodings(Html& h, const DemoResult& r) {
+  auto& o = h.out;
+  const double km = static_cast<double>(r.settings.length_m) / 1000.0;
   o << "<h3>Bytes per encoding</h3>\n<table>\n";
   h.row({"encoding", "bytes a probe", "world file", "per km"}, true);
   for (const DemoEncodingSize& e : r.encodings) {
@@ -168,7 +182,10 @@ std::string demo_report_html(const DemoResult& r) {
            bytes(static_cast<std::uint64_t>(static_cast<double>(e.file_bytes) / std::max(km, 1e-9)))});
   }
   o << "</table>\n";
+}
 
+void html_environment_maps(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   o << "<h3>Environment maps</h3>\n<table>\n";
   h.row({"file", "for", "captured at", "seconds"}, true);
   for (const bake::EnvMapRecord& m : r.envmaps.maps) {
@@ -178,8 +195,10 @@ std::string demo_report_html(const DemoResult& r) {
            fmt("%.1f", p.x) + ", " + fmt("%.1f", p.y) + ", " + fmt("%.1f", p.z), fmt("%.2f", m.seconds)});
   }
   o << "</table>\n";
+}
 
-  // Verification.
+void html_verification(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   const bake::VerifyReport& v = r.verify;
   o << "<h2>Verification</h2>\n<p>" << v.points_used << " random points in the volumes where a player can be ("
     << count(v.candidates_rejected) << " candidates inside geometry or outside the world rejected), " << v.settings.normals
@@ -198,8 +217,10 @@ std::string demo_report_html(const DemoResult& r) {
     << "; the reference's own noise (median standard error) " << percent(v.median_reference_noise) << ".</p>\n";
   o << "<figure><img src=\"verify.png\" alt=\"error distribution\"><figcaption>Share of samples whose error is at most "
        "x: the world, the L2 floor and the interpolation error.</figcaption></figure>\n";
+}
 
-  // Previews.
+void html_previews(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   o << "<h2>Probe-lit cars beside the truth</h2>\n<p>Car-sized spheres (radius 0.9 m) on the road, lit the way a game "
        "lights a dynamic object: one world lookup at the centre. Under the view each sphere three times: "
        "<b>probes</b> (as in the view), <b>exact L2</b> (the light at the centre, projected), <b>path traced</b> (the "
@@ -214,8 +235,10 @@ std::string demo_report_html(const DemoResult& r) {
     }
     o << ".</figcaption></figure>\n";
   }
+}
 
-  // Maps.
+void html_maps(Html& h, const DemoResult& r) {
+  auto& o = h.out;
   o << "<h2>Volumes and probe validity from above</h2>\n<p>Each volume in its own colour, full in its inner box and "
        "fading to its outer box; outlines of both; the road edges in grey (orange in tunnels, the overpass road in "
        "white). Where probes are far enough apart to draw: green valid, red where a column holds an invalid probe "
@@ -233,53 +256,74 @@ std::string demo_report_html(const DemoResult& r) {
       << escape(m.name) << ", 80 m across</figcaption></figure>";
   }
   o << "</div>\n";
+}
 
+void html_files(Html& h, const DemoResult& /*r*/) {
+  auto& o = h.out;
   o << "<h2>Files</h2>\n<p><a href=\"world.probes\">world.probes</a> (docs/probes-file-format.md), "
        "<a href=\"world.bake.json\">world.bake.json</a> (bake log), <a href=\"verify.json\">verify.json</a>, "
        "<a href=\"demo.json\">demo.json</a> (these figures), <a href=\"track.glb\">track.glb</a>. "
        "Inspect the world with <code>probekit inspect world.probes</code>, sample it with <code>probekit sample "
        "world.probes X Y Z</code>.</p>\n</body></html>\n";
-  return o.str();
 }
 
-std::string demo_report_json(const DemoResult& r) {
-  const DemoSettings& s = r.settings;
-  const bake::BakeReport& b = r.bake;
-  Json j;
-  j["format"] = "probekit.demo";
-  j["version"] = 1;
-  j["date"] = r.date;
-  j["machine"] = r.machine;
-  j["settings"] = {{"length_m", s.length_m},         {"seed", s.seed},
-                   {"threads", s.threads},           {"face_size", s.face_size},
-                   {"samples_per_texel", s.samples_per_texel}, {"bounces", s.bounces},
-                   {"envmap_size", s.envmap_size},   {"envmap_samples", s.envmap_samples},
-                   {"verify_points", s.verify_points}, {"verify_normals", s.verify_normals},
-                   {"verify_samples", s.verify_samples}, {"preview_width", s.preview_width},
-                   {"preview_places", s.preview_places}};
+}  // namespace
+
+std::string demo_report_html(const DemoResult& r) {
+  Html h;
+  for (const auto section : {html_head_and_cards, html_phases, html_track, html_bake, html_invalid_probes, html_encodings,
+                             html_environment_maps, html_verification, html_previews, html_maps, html_files}) {
+    section(h, r);
+  }
+  return h.out.str();
+}
+
+namespace {
+
+Json settings_json(const DemoSettings& s) {
+  return {{"length_m", s.length_m},         {"seed", s.seed},
+          {"threads", s.threads},           {"face_size", s.face_size},
+          {"samples_per_texel", s.samples_per_texel}, {"bounces", s.bounces},
+          {"envmap_size", s.envmap_size},   {"envmap_samples", s.envmap_samples},
+          {"verify_points", s.verify_points}, {"verify_normals", s.verify_normals},
+          {"verify_samples", s.verify_samples}, {"preview_width", s.preview_width},
+          {"preview_places", s.preview_places}};
+}
+
+// "phases" (wall-clock seconds) and "cpu_seconds", by phase name.
+void add_phases(Json& j, const DemoResult& r) {
   Json phases = Json::object(), cpu = Json::object();
   for (const DemoPhase& p : r.phases) {
     phases[p.name] = p.seconds;
     cpu[p.name] = p.cpu_seconds;
   }
-  j["phases"] = phases;  // wall-clock seconds
+  j["phases"] = phases;
   j["cpu_seconds"] = cpu;
+}
+
+Json track_json(const DemoResult& r) {
   Json kinds = Json::object();
   for (const auto& [kind, n] : r.volumes_by_kind) kinds[kind] = n;
-  j["track"] = {{"length_3d_m", r.track_length_3d}, {"triangles", r.triangles}, {"volumes", r.volume_count},
-                {"volumes_by_kind", kinds},         {"trees", r.track.trees},  {"buildings", r.track.buildings}};
-  j["bake"] = {{"probes", b.probes},
-               {"captures", b.captures},
-               {"rays", b.rays.total()},
-               {"rays_per_second", b.rays_per_second()},
-               {"probes_per_second", b.probes_per_second()},
-               {"threads", b.threads},
-               {"setup_seconds", b.setup_seconds},
-               {"capture_seconds", b.capture_seconds},
-               {"repair_seconds", b.repair_seconds},
-               {"total_seconds", b.total_seconds},
-               {"memory_estimate_bytes", b.memory.total()},
-               {"embree_bytes", b.embree_bytes}};
+  return {{"length_3d_m", r.track_length_3d}, {"triangles", r.triangles}, {"volumes", r.volume_count},
+          {"volumes_by_kind", kinds},         {"trees", r.track.trees},  {"buildings", r.track.buildings}};
+}
+
+Json bake_json(const bake::BakeReport& b) {
+  return {{"probes", b.probes},
+          {"captures", b.captures},
+          {"rays", b.rays.total()},
+          {"rays_per_second", b.rays_per_second()},
+          {"probes_per_second", b.probes_per_second()},
+          {"threads", b.threads},
+          {"setup_seconds", b.setup_seconds},
+          {"capture_seconds", b.capture_seconds},
+          {"repair_seconds", b.repair_seconds},
+          {"total_seconds", b.total_seconds},
+          {"memory_estimate_bytes", b.memory.total()},
+          {"embree_bytes", b.embree_bytes}};
+}
+
+Json validity_json(const DemoResult& r) {
   Json validity = Json::array();
   for (const DemoValidity& v : r.validity) {
     validity.push_back({{"kind", v.kind},
@@ -292,24 +336,35 @@ std::string demo_report_json(const DemoResult& r) {
                         {"invalid_by_layer", v.invalid_by_layer},
                         {"probes_by_layer", v.probes_by_layer}});
   }
-  j["validity"] = validity;
+  return validity;
+}
+
+Json encodings_json(const DemoResult& r) {
   Json encodings = Json::array();
   for (const DemoEncodingSize& e : r.encodings) {
     encodings.push_back({{"encoding", e.encoding}, {"bytes_per_probe", e.bytes_per_probe}, {"file_bytes", e.file_bytes}});
   }
-  j["encodings"] = encodings;
+  return encodings;
+}
+
+Json envmaps_json(const DemoResult& r) {
   Json maps = Json::array();
   for (const bake::EnvMapRecord& m : r.envmaps.maps) {
     maps.push_back({{"file", m.reference}, {"volume", m.volume}, {"bytes", m.write.bytes}, {"seconds", m.seconds}});
   }
-  j["envmaps"] = maps;
-  auto stats = [](const bake::ErrorStats& e) {
-    return Json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"mean", e.mean}};
-  };
-  j["verify"] = {{"points", r.verify.points_used},      {"normals", r.verify.settings.normals},
-                 {"world", stats(r.verify.world)},      {"floor", stats(r.verify.floor)},
-                 {"interpolation", stats(r.verify.interpolation)}, {"world_bias", r.verify.world_bias},
-                 {"seconds", r.verify.seconds}};
+  return maps;
+}
+
+Json stats_json(const bake::ErrorStats& e) { return Json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"mean", e.mean}}; }
+
+Json verify_json(const bake::VerifyReport& v) {
+  return {{"points", v.points_used},      {"normals", v.settings.normals},
+          {"world", stats_json(v.world)}, {"floor", stats_json(v.floor)},
+          {"interpolation", stats_json(v.interpolation)}, {"world_bias", v.world_bias},
+          {"seconds", v.seconds}};
+}
+
+Json previews_json(const DemoResult& r) {
   Json previews = Json::array();
   for (const DemoPlace& p : r.places) {
     Json cars = Json::array();
@@ -318,10 +373,33 @@ std::string demo_report_json(const DemoResult& r) {
     }
     previews.push_back({{"place", p.name}, {"s", p.s}, {"picture", p.picture}, {"cars", cars}});
   }
-  j["previews"] = previews;
+  return previews;
+}
+
+Json maps_json(const DemoResult& r) {
   Json pics = Json::array();
   for (const DemoMap& m : r.maps) pics.push_back({{"name", m.name}, {"picture", m.picture}, {"probes_drawn", m.probes_drawn}});
-  j["maps"] = pics;
+  return pics;
+}
+
+}  // namespace
+
+std::string demo_report_json(const DemoResult& r) {
+  Json j;
+  j["format"] = "probekit.demo";
+  j["version"] = 1;
+  j["date"] = r.date;
+  j["machine"] = r.machine;
+  j["settings"] = settings_json(r.settings);
+  add_phases(j, r);
+  j["track"] = track_json(r);
+  j["bake"] = bake_json(r.bake);
+  j["validity"] = validity_json(r);
+  j["encodings"] = encodings_json(r);
+  j["envmaps"] = envmaps_json(r);
+  j["verify"] = verify_json(r.verify);
+  j["previews"] = previews_json(r);
+  j["maps"] = maps_json(r);
   return j.dump(1) + "\n";
 }
 
