@@ -116,91 +116,110 @@ struct InspectOptions {
   bool json = false;
 };
 
-void run_inspect(const InspectOptions& o) {
-  const LoadedWorld in = load(o.input);
-  const ProbeWorld& w = in.world;
-  const WorldLookup lookup(w);
+// The world's totals, over all volumes.
+struct WorldSummary {
   std::size_t probes = 0, invalid = 0, lights = 0, probe_bytes = 0;
   std::map<std::string, std::size_t> volumes_per_encoding;
   Aabb bounds{};
+};
+
+ShEncoding volume_encoding(const LoadedWorld& in, std::size_t v) {
+  return in.info ? in.info->volume_encodings[v] : ShEncoding::float32;
+}
+
+std::size_t invalid_probes(const ProbeVolume& vol) {
+  return static_cast<std::size_t>(std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0}));
+}
+
+WorldSummary summarise(const LoadedWorld& in) {
+  const ProbeWorld& w = in.world;
+  WorldSummary s;
   for (std::size_t v = 0; v < w.volumes.size(); ++v) {
     const ProbeVolume& vol = w.volumes[v];
-    probes += vol.probes.size();
-    invalid += static_cast<std::size_t>(std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0}));
-    lights += vol.overrides.size();
-    const ShEncoding enc = in.info ? in.info->volume_encodings[v] : ShEncoding::float32;
-    probe_bytes += vol.probes.size() * sh_encoded_size(enc);
-    ++volumes_per_encoding[sh_encoding_name(enc)];
+    s.probes += vol.probes.size();
+    s.invalid += invalid_probes(vol);
+    s.lights += vol.overrides.size();
+    const ShEncoding enc = volume_encoding(in, v);
+    s.probe_bytes += vol.probes.size() * sh_encoded_size(enc);
+    ++s.volumes_per_encoding[sh_encoding_name(enc)];
     const Aabb a = world_aabb(vol.box);
-    bounds = v == 0 ? a : Aabb{min(bounds.min, a.min), max(bounds.max, a.max)};
+    s.bounds = v == 0 ? a : Aabb{min(s.bounds.min, a.min), max(s.bounds.max, a.max)};
   }
-  const VolumeIndex& index = lookup.index();
-  auto env_name = [&](std::int32_t m) {
+  return s;
+}
+
+ojson volume_list_json(const LoadedWorld& in) {
+  ojson vols = ojson::array();
+  for (std::size_t v = 0; v < in.world.volumes.size(); ++v) {
+    const ProbeVolume& vol = in.world.volumes[v];
+    vols.push_back({{"index", v},
+                    {"name", vol.name},
+                    {"centre", vec_json(vol.box.centre)},
+                    {"rotation", ojson::array({vol.box.rotation.x, vol.box.rotation.y, vol.box.rotation.z, vol.box.rotation.w})},
+                    {"half_extents", vec_json(vol.box.half_extents)},
+                    {"fade_distance", vec_json(vol.fade_distance)},
+                    {"density", ojson::array({vol.density.x, vol.density.y, vol.density.z})},
+                    {"probes", vol.probes.size()},
+                    {"invalid_probes", std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})},
+                    {"encoding", sh_encoding_name(volume_encoding(in, v))},
+                    {"priority", vol.priority},
+                    {"environment_map", vol.environment_map},
+                    {"override_lights", vol.overrides.size()}});
+  }
+  return vols;
+}
+
+void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s, const VolumeIndex& index) {
+  const ProbeWorld& w = in.world;
+  ojson j;
+  j["file"] = o.input;
+  j["file_bytes"] = in.file_bytes;
+  j["format"] = in.format == WorldFormat::json ? "json" : "probes";
+  if (in.info) j["version"] = in.info->version;
+  j["volumes"] = w.volumes.size();
+  j["probes"] = s.probes;
+  j["valid_probes"] = s.probes - s.invalid;
+  j["invalid_probes"] = s.invalid;
+  j["probe_bytes"] = s.probe_bytes;
+  j["volumes_per_encoding"] = s.volumes_per_encoding;
+  j["environment_maps"] = w.environment_maps.size();
+  j["override_lights"] = s.lights;
+  if (!w.volumes.empty()) j["bounds"] = {{"min", vec_json(s.bounds.min)}, {"max", vec_json(s.bounds.max)}};
+  j["settings"] = {{"time_averaging_half_life", w.settings.time_averaging_half_life},
+                   {"validity_fade", w.settings.validity_fade},
+                   {"global_environment_map", w.settings.global_environment_map}};
+  j["index"] = {{"cell_size", index.cell_size()},
+                {"cells", {index.cell_counts()[0], index.cell_counts()[1], index.cell_counts()[2]}},
+                {"max_volumes_per_cell", index.max_candidates()},
+                {"bytes", index.memory_bytes()}};
+  if (in.info) {
+    ojson sections = ojson::array();
+    for (const auto& x : in.info->sections) sections.push_back({{"tag", x.tag}, {"offset", x.offset}, {"size", x.size}, {"crc32", x.crc}});
+    j["sections"] = std::move(sections);
+  }
+  j["volume_list"] = volume_list_json(in);
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+// The file, the totals, the settings, the index, the sections and the maps, one line each.
+void print_inspect_header(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s, const VolumeIndex& index) {
+  const ProbeWorld& w = in.world;
+  const auto env_name = [&](std::int32_t m) {
     return m == kNoEnvironmentMap ? std::string("none") : std::to_string(m) + " (" + w.environment_maps[static_cast<std::size_t>(m)].path + ")";
   };
-
-  if (o.json) {
-    ojson j;
-    j["file"] = o.input;
-    j["file_bytes"] = in.file_bytes;
-    j["format"] = in.format == WorldFormat::json ? "json" : "probes";
-    if (in.info) j["version"] = in.info->version;
-    j["volumes"] = w.volumes.size();
-    j["probes"] = probes;
-    j["valid_probes"] = probes - invalid;
-    j["invalid_probes"] = invalid;
-    j["probe_bytes"] = probe_bytes;
-    j["volumes_per_encoding"] = volumes_per_encoding;
-    j["environment_maps"] = w.environment_maps.size();
-    j["override_lights"] = lights;
-    if (!w.volumes.empty()) j["bounds"] = {{"min", vec_json(bounds.min)}, {"max", vec_json(bounds.max)}};
-    j["settings"] = {{"time_averaging_half_life", w.settings.time_averaging_half_life},
-                     {"validity_fade", w.settings.validity_fade},
-                     {"global_environment_map", w.settings.global_environment_map}};
-    j["index"] = {{"cell_size", index.cell_size()},
-                  {"cells", {index.cell_counts()[0], index.cell_counts()[1], index.cell_counts()[2]}},
-                  {"max_volumes_per_cell", index.max_candidates()},
-                  {"bytes", index.memory_bytes()}};
-    if (in.info) {
-      ojson sections = ojson::array();
-      for (const auto& s : in.info->sections) sections.push_back({{"tag", s.tag}, {"offset", s.offset}, {"size", s.size}, {"crc32", s.crc}});
-      j["sections"] = std::move(sections);
-    }
-    ojson vols = ojson::array();
-    for (std::size_t v = 0; v < w.volumes.size(); ++v) {
-      const ProbeVolume& vol = w.volumes[v];
-      vols.push_back({{"index", v},
-                      {"name", vol.name},
-                      {"centre", vec_json(vol.box.centre)},
-                      {"rotation", ojson::array({vol.box.rotation.x, vol.box.rotation.y, vol.box.rotation.z, vol.box.rotation.w})},
-                      {"half_extents", vec_json(vol.box.half_extents)},
-                      {"fade_distance", vec_json(vol.fade_distance)},
-                      {"density", ojson::array({vol.density.x, vol.density.y, vol.density.z})},
-                      {"probes", vol.probes.size()},
-                      {"invalid_probes", std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})},
-                      {"encoding", sh_encoding_name(in.info ? in.info->volume_encodings[v] : ShEncoding::float32)},
-                      {"priority", vol.priority},
-                      {"environment_map", vol.environment_map},
-                      {"override_lights", vol.overrides.size()}});
-    }
-    j["volume_list"] = std::move(vols);
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
-
   std::printf("file:     %s (%ju bytes, %s)\n", o.input.c_str(), in.file_bytes,
               in.format == WorldFormat::json ? "JSON world" : (".probes version " + std::to_string(in.info->version)).c_str());
   std::printf("volumes:  %zu\n", w.volumes.size());
-  std::printf("probes:   %zu (%zu valid, %zu invalid)\n", probes, probes - invalid, invalid);
+  std::printf("probes:   %zu (%zu valid, %zu invalid)\n", s.probes, s.probes - s.invalid, s.invalid);
   std::string encodings;
-  for (const auto& [name, count] : volumes_per_encoding) {
+  for (const auto& [name, count] : s.volumes_per_encoding) {
     encodings += (encodings.empty() ? "" : ", ") + name + " x " + std::to_string(count);
   }
-  std::printf("probe data: %zu bytes%s%s%s\n", probe_bytes, encodings.empty() ? "" : " (", encodings.c_str(), encodings.empty() ? "" : ")");
-  std::printf("environment maps: %zu, override lights: %zu\n", w.environment_maps.size(), lights);
+  std::printf("probe data: %zu bytes%s%s%s\n", s.probe_bytes, encodings.empty() ? "" : " (", encodings.c_str(), encodings.empty() ? "" : ")");
+  std::printf("environment maps: %zu, override lights: %zu\n", w.environment_maps.size(), s.lights);
   if (!w.volumes.empty()) {
-    std::printf("bounds:   min %s, max %s, size %s m\n", vec_text(bounds.min).c_str(), vec_text(bounds.max).c_str(),
-                vec_text(bounds.size()).c_str());
+    std::printf("bounds:   min %s, max %s, size %s m\n", vec_text(s.bounds.min).c_str(), vec_text(s.bounds.max).c_str(),
+                vec_text(s.bounds.size()).c_str());
   }
   std::printf("settings: time-averaging half-life %g s, validity fade %g, global environment map %s\n",
               static_cast<double>(w.settings.time_averaging_half_life), static_cast<double>(w.settings.validity_fade),
@@ -210,14 +229,18 @@ void run_inspect(const InspectOptions& o) {
               index.memory_bytes());
   if (in.info) {
     std::printf("sections:");
-    for (const auto& s : in.info->sections) std::printf(" %s@%ju+%ju", s.tag.c_str(), static_cast<std::uintmax_t>(s.offset),
-                                                        static_cast<std::uintmax_t>(s.size));
+    for (const auto& x : in.info->sections) std::printf(" %s@%ju+%ju", x.tag.c_str(), static_cast<std::uintmax_t>(x.offset),
+                                                        static_cast<std::uintmax_t>(x.size));
     std::printf("\n");
   }
   for (std::size_t k = 0; k < w.environment_maps.size(); ++k) {
     std::printf("env %zu:    %s, captured at %s\n", k, w.environment_maps[k].path.c_str(),
                 vec_text(w.environment_maps[k].capture_position).c_str());
   }
+}
+
+void print_volume_table(const LoadedWorld& in) {
+  const ProbeWorld& w = in.world;
   if (!w.volumes.empty()) {
     std::printf("\n%4s  %-20s %8s %-16s %8s %8s %-9s %4s %6s  %s\n", "#", "name", "priority", "density", "probes", "invalid",
                 "encoding", "env", "lights", "centre / half extents");
@@ -226,11 +249,21 @@ void run_inspect(const InspectOptions& o) {
     const ProbeVolume& vol = w.volumes[v];
     const std::string density = std::to_string(vol.density.x) + "x" + std::to_string(vol.density.y) + "x" + std::to_string(vol.density.z);
     std::printf("%4zu  %-20s %8d %-16s %8zu %8zu %-9s %4d %6zu  %s / %s\n", v, vol.name.empty() ? "-" : vol.name.c_str(),
-                vol.priority, density.c_str(), vol.probes.size(),
-                static_cast<std::size_t>(std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})),
-                sh_encoding_name(in.info ? in.info->volume_encodings[v] : ShEncoding::float32), vol.environment_map,
-                vol.overrides.size(), vec_text(vol.box.centre).c_str(), vec_text(vol.box.half_extents).c_str());
+                vol.priority, density.c_str(), vol.probes.size(), invalid_probes(vol), sh_encoding_name(volume_encoding(in, v)),
+                vol.environment_map, vol.overrides.size(), vec_text(vol.box.centre).c_str(), vec_text(vol.box.half_extents).c_str());
   }
+}
+
+void run_inspect(const InspectOptions& o) {
+  const LoadedWorld in = load(o.input);
+  const WorldLookup lookup(in.world);
+  const WorldSummary summary = summarise(in);
+  if (o.json) {
+    print_inspect_json(o, in, summary, lookup.index());
+    return;
+  }
+  print_inspect_header(o, in, summary, lookup.index());
+  print_volume_table(in);
 }
 
 // ---------------------------------------------------------------------------------------------
