@@ -233,7 +233,7 @@ void run_envmap(EnvMapOptions& o) {
   }
 }
 
-const CommandRegistration kVerifyCommands(60, [](CLI::App& app, int& exit_code) {
+void add_verify_command(CLI::App& app, int& exit_code) {
   auto v = std::make_shared<VerifyOptions>();
   CLI::App* verify = app.add_subcommand(
       "verify", "Measure a baked world against path-traced irradiance at random points of its volumes (median, 95th "
@@ -264,7 +264,9 @@ const CommandRegistration kVerifyCommands(60, [](CLI::App& app, int& exit_code) 
     run_verify(*v);
     exit_code = 0;
   });
+}
 
+void add_preview_command(CLI::App& app, int& exit_code) {
   auto p = std::make_shared<PreviewOptions>();
   CLI::App* preview = app.add_subcommand(
       "preview", "Render the scene lit by a baked world, with a row of probe-lit spheres beside the same spheres path traced");
@@ -297,7 +299,9 @@ const CommandRegistration kVerifyCommands(60, [](CLI::App& app, int& exit_code) 
     run_preview(*p);
     exit_code = 0;
   });
+}
 
+void add_envmap_command(CLI::App& app, int& exit_code) {
   auto e = std::make_shared<EnvMapOptions>();
   CLI::App* envmap = app.add_subcommand(
       "envmap", "Capture a reflection cubemap at a point and write it GGX-prefiltered as a mip-mapped OpenEXR cube map");
@@ -315,7 +319,15 @@ const CommandRegistration kVerifyCommands(60, [](CLI::App& app, int& exit_code) 
     run_envmap(*e);
     exit_code = 0;
   });
-});
+}
+
+void add_verify_commands(CLI::App& app, int& exit_code) {
+  add_verify_command(app, exit_code);
+  add_preview_command(app, exit_code);
+  add_envmap_command(app, exit_code);
+}
+
+const CommandRegistration kVerifyCommands(60, add_verify_commands);
 
 }  // namespace
 }  // namespace probekit::cli
