@@ -216,91 +216,94 @@ Vec3 reference_irradiance(const PathTracer& tracer, const Vec3& p, const Vec3& n
   return e;
 }
 
-Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& world, const VerifySettings& settings) {
-  const auto start = std::chrono::steady_clock::now();
-  if (Status s = validate_verify_settings(settings); !s.ok()) return s.error();
-  if (Status s = validate_world(world); !s.ok()) return s.error();
-  if (world.volumes.empty()) return Error{"", "volumes", "the world has no volumes to place verification points in"};
+namespace {
 
-  // Volumes drawn by box volume.
-  std::vector<double> cumulative;
-  double total = 0.0;
-  for (const ProbeVolume& v : world.volumes) {
-    const Vec3 h = v.box.half_extents;
-    total += 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
-    cumulative.push_back(total);
+// What placing and measuring one point needs: the world, its lookup, and how points are drawn.
+struct PointContext {
+  PointContext(const PathTracer& t, const ProbeWorld& w, const VerifySettings& s) : tracer(t), world(w), settings(s), lookup(w) {
+    // Volumes are drawn by box volume.
+    for (const ProbeVolume& v : world.volumes) {
+      const Vec3 h = v.box.half_extents;
+      total += 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
+      cumulative.push_back(total);
+    }
+    // The bake's reach per volume, for reject_outside_world.
+    for (const ProbeVolume& v : world.volumes) reach.push_back(volume_reach(v, ValiditySettings{}));
+    base_normals = fibonacci_directions(settings.normals);
+    floor_capture.face_size = settings.floor_face_size;
+    floor_capture.samples_per_texel = settings.floor_samples_per_texel;
+    floor_capture.include_direct = settings.include_direct;
+    floor_capture.reach = kInfinity;
+  }
+  std::size_t pick_volume(double pick) const {
+    return static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
+                                 static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
   }
 
-  // The bake's reach per volume, for reject_outside_world.
+  const PathTracer& tracer;
+  const ProbeWorld& world;
+  const VerifySettings& settings;
+  const WorldLookup lookup;
+  std::vector<double> cumulative;
+  double total = 0.0;
   std::vector<float> reach;
-  for (const ProbeVolume& v : world.volumes) reach.push_back(volume_reach(v, ValiditySettings{}));
-  const WorldLookup lookup(world);
-  const std::vector<Vec3> base_normals = fibonacci_directions(settings.normals);
+  std::vector<Vec3> base_normals;
   CaptureSettings floor_capture;
-  floor_capture.face_size = settings.floor_face_size;
-  floor_capture.samples_per_texel = settings.floor_samples_per_texel;
-  floor_capture.include_direct = settings.include_direct;
-  floor_capture.reach = kInfinity;
+};
 
-  std::vector<PointWork> work(static_cast<std::size_t>(settings.points));
-  tbb::enumerable_thread_specific<Scratch> scratch;
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, work.size(), 1),
-      [&](const tbb::blocked_range<std::size_t>& range) {
-        const detail::FtzGuard ftz;
-        Scratch& s = scratch.local();
-        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-          PointWork& w = work[i];
-          const auto point = static_cast<std::uint64_t>(i);
-          for (int attempt = 0; attempt < settings.max_attempts && !w.placed; ++attempt) {
-            const std::uint64_t key = hash_key({settings.seed, kVerifyTag, point, static_cast<std::uint64_t>(attempt)});
-            Rng rng(key);
-            const double pick = static_cast<double>(rng.next_float()) * total;
-            const auto vi = static_cast<std::size_t>(
-                std::min<std::ptrdiff_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-                                         static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
-            const ProbeVolume& vol = world.volumes[vi];
-            Vec3 local;
-            for (int a = 0; a < 3; ++a) local[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
-            const Vec3 p = local_to_world(vol.box, local);
-            const CaptureStats survey =
-                survey_probe(tracer.tracer(), p, settings.survey_face_size, reach[vi], hash_key({key, 1}), w.rays);
-            const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
-            if (reason == InvalidReason::inside_geometry ||
-                (settings.reject_outside_world && reason == InvalidReason::outside_world)) {
-              ++w.rejected;
-              continue;
-            }
-            w.placed = true;
-            w.volume = static_cast<std::uint32_t>(vi);
-            w.position = p;
-            const Mat3 turn = random_rotation(rng.next_float(), rng.next_float(), rng.next_float());
+// The samples of a placed point: its normals (the base set under a random turn), each with the
+// path-traced reference, the world's irradiance and the exact-L2 floor's.
+void measure_point(const PointContext& c, std::size_t i, std::uint64_t key, Rng& rng, PointWork& w, Scratch& s) {
+  const VerifySettings& settings = c.settings;
+  const Mat3 turn = random_rotation(rng.next_float(), rng.next_float(), rng.next_float());
+  const ProbeCapture floor = capture_probe(c.tracer, w.position, c.floor_capture, hash_key({key, 2}), s.capture);
+  w.rays += floor.rays;
+  const RadianceSh world_sh = c.lookup.sample_sh(w.position);
+  for (std::size_t k = 0; k < c.base_normals.size(); ++k) {
+    VerifySample sample;
+    sample.point = static_cast<std::uint32_t>(i);
+    sample.volume = w.volume;
+    sample.position = w.position;
+    sample.normal = normalize(turn * c.base_normals[k]);
+    sample.reference = reference_with_scratch(c.tracer, w.position, sample.normal, settings.reference_samples,
+                                              settings.include_direct, hash_key({key, 3, k}), s, w.rays,
+                                              &sample.reference_stderr);
+    sample.world = eval_irradiance(world_sh, sample.normal);
+    sample.floor = eval_irradiance(floor.sh, sample.normal);
+    w.samples.push_back(sample);
+  }
+}
 
-            const ProbeCapture floor = capture_probe(tracer, p, floor_capture, hash_key({key, 2}), s.capture);
-            w.rays += floor.rays;
-            const RadianceSh world_sh = lookup.sample_sh(p);
-            for (std::size_t k = 0; k < base_normals.size(); ++k) {
-              VerifySample sample;
-              sample.point = static_cast<std::uint32_t>(i);
-              sample.volume = w.volume;
-              sample.position = p;
-              sample.normal = normalize(turn * base_normals[k]);
-              sample.reference = reference_with_scratch(tracer, p, sample.normal, settings.reference_samples,
-                                                        settings.include_direct, hash_key({key, 3, k}), s, w.rays,
-                                                        &sample.reference_stderr);
-              sample.world = eval_irradiance(world_sh, sample.normal);
-              sample.floor = eval_irradiance(floor.sh, sample.normal);
-              w.samples.push_back(sample);
-            }
-          }
-        }
-      },
-      tbb::simple_partitioner());
+// Point i: candidates drawn until one lies in valid space (or the attempts run out), then measured.
+void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s) {
+  const VerifySettings& settings = c.settings;
+  const auto point = static_cast<std::uint64_t>(i);
+  for (int attempt = 0; attempt < settings.max_attempts && !w.placed; ++attempt) {
+    const std::uint64_t key = hash_key({settings.seed, kVerifyTag, point, static_cast<std::uint64_t>(attempt)});
+    Rng rng(key);
+    const std::size_t vi = c.pick_volume(static_cast<double>(rng.next_float()) * c.total);
+    const ProbeVolume& vol = c.world.volumes[vi];
+    Vec3 local;
+    for (int a = 0; a < 3; ++a) local[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
+    const Vec3 p = local_to_world(vol.box, local);
+    const CaptureStats survey =
+        survey_probe(c.tracer.tracer(), p, settings.survey_face_size, c.reach[vi], hash_key({key, 1}), w.rays);
+    const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
+    if (reason == InvalidReason::inside_geometry ||
+        (settings.reject_outside_world && reason == InvalidReason::outside_world)) {
+      ++w.rejected;
+      continue;
+    }
+    w.placed = true;
+    w.volume = static_cast<std::uint32_t>(vi);
+    w.position = p;
+    measure_point(c, i, key, rng, w, s);
+  }
+}
 
-  VerifyReport report;
-  report.settings = settings;
-  report.points_requested = static_cast<std::uint32_t>(settings.points);
-  report.points_per_volume.assign(world.volumes.size(), 0);
+// The points' samples in point order, with the counts of the report.
+Status gather_samples(const std::vector<PointWork>& work, VerifyReport& report) {
   for (const PointWork& w : work) {
     report.candidates_rejected += w.rejected;
     report.rays += w.rays;
@@ -313,11 +316,15 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
     return Error{"", "verify", "no point in valid space was found: every candidate lay inside geometry (" +
                                    std::to_string(report.candidates_rejected) + " tried)"};
   }
+  return Ok{};
+}
 
+// Every sample's errors relative to max(reference, the error floor), and their statistics.
+void score_samples(VerifyReport& report, float error_floor_fraction) {
   double sum_y = 0.0;
   for (const VerifySample& s : report.samples) sum_y += static_cast<double>(luminance(s.reference));
   report.mean_reference_luminance = sum_y / static_cast<double>(report.samples.size());
-  const double floor_y = static_cast<double>(settings.error_floor_fraction) * report.mean_reference_luminance;
+  const double floor_y = static_cast<double>(error_floor_fraction) * report.mean_reference_luminance;
   std::vector<double> world_errors, floor_errors, interp_errors, noise;
   double signed_sum = 0.0;
   for (VerifySample& s : report.samples) {
@@ -341,14 +348,44 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
   report.interpolation = error_stats(interp_errors);
   report.median_reference_noise = error_stats(noise).median;
   report.world_bias = signed_sum / static_cast<double>(report.samples.size());
+}
 
-  std::vector<std::uint32_t> order(report.samples.size());
+// The indices of the `count` samples with the largest world error, largest first.
+std::vector<std::uint32_t> worst_samples(const std::vector<VerifySample>& samples, int count) {
+  std::vector<std::uint32_t> order(samples.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return report.samples[a].world_error > report.samples[b].world_error;
-  });
-  order.resize(std::min(order.size(), static_cast<std::size_t>(settings.worst_samples)));
-  report.worst = std::move(order);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return samples[a].world_error > samples[b].world_error; });
+  order.resize(std::min(order.size(), static_cast<std::size_t>(count)));
+  return order;
+}
+
+}  // namespace
+
+Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& world, const VerifySettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  if (Status s = validate_verify_settings(settings); !s.ok()) return s.error();
+  if (Status s = validate_world(world); !s.ok()) return s.error();
+  if (world.volumes.empty()) return Error{"", "volumes", "the world has no volumes to place verification points in"};
+  const PointContext context(tracer, world, settings);
+  std::vector<PointWork> work(static_cast<std::size_t>(settings.points));
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, work.size(), 1),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        const detail::FtzGuard ftz;
+        Scratch& s = scratch.local();
+        for (std::size_t i = range.begin(); i != range.end(); ++i) verify_point(context, i, work[i], s);
+      },
+      tbb::simple_partitioner());
+
+  VerifyReport report;
+  report.settings = settings;
+  report.points_requested = static_cast<std::uint32_t>(settings.points);
+  report.points_per_volume.assign(world.volumes.size(), 0);
+  if (Status s = gather_samples(work, report); !s.ok()) return s.error();
+  score_samples(report, settings.error_floor_fraction);
+  report.worst = worst_samples(report.samples, settings.worst_samples);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
@@ -482,6 +519,98 @@ std::string percent_label(double v) {
 
 }  // namespace
 
+namespace {
+
+// The plot area of the verification figure and its two scales: x is log10 of the error from
+// 0.1 % to the first decade holding the largest error (at least 100 %), y the share of samples.
+struct FigureAxes {
+  int left = 0, right = 0, top = 0, bottom = 0;
+  double lo = -3.0, hi = 0.0;
+  float x_of(double e) const {
+    const double l = e > 0.0 ? std::clamp(std::log10(e), lo, hi) : lo;
+    return static_cast<float>(left) + static_cast<float>((l - lo) / (hi - lo)) * static_cast<float>(right - left);
+  }
+  float y_of(double share) const {
+    return static_cast<float>(bottom) - static_cast<float>(share) * static_cast<float>(bottom - top);
+  }
+};
+
+constexpr detail::Rgb8 kFigureInk{40, 40, 40}, kFigureGrid{220, 220, 220}, kFigureFaint{120, 120, 120};
+
+struct FigureSeries {
+  const char* name;
+  const ErrorStats* stats;
+  float VerifySample::*member;
+  detail::Rgb8 colour;
+};
+
+// Grid lines with their labels, the axes and the titles.
+void draw_figure_axes(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a, std::size_t samples, int scale) {
+  const int th = detail::text_height(scale);
+  for (double d = a.lo; d <= a.hi + 1e-9; d += 1.0) {
+    const float x = a.x_of(std::pow(10.0, d));
+    plot.line(x, static_cast<float>(a.top), x, static_cast<float>(a.bottom), kFigureGrid, 1);
+    const std::string label = percent_label(std::pow(10.0, d));
+    detail::draw_text(image, static_cast<int>(x) - detail::text_width(label, scale) / 2, a.bottom + 6 * scale, label,
+                      kFigureInk, scale);
+  }
+  for (int q = 0; q <= 4; ++q) {
+    const float y = a.y_of(0.25 * q);
+    plot.line(static_cast<float>(a.left), y, static_cast<float>(a.right), y, kFigureGrid, 1);
+    const std::string label = std::to_string(25 * q) + "%";
+    detail::draw_text(image, a.left - 6 * scale - detail::text_width(label, scale), static_cast<int>(y) - th / 2, label,
+                      kFigureInk, scale);
+  }
+  plot.line(static_cast<float>(a.left), static_cast<float>(a.bottom), static_cast<float>(a.right),
+            static_cast<float>(a.bottom), kFigureInk, 1);
+  plot.line(static_cast<float>(a.left), static_cast<float>(a.top), static_cast<float>(a.left),
+            static_cast<float>(a.bottom), kFigureInk, 1);
+  detail::draw_text(image, a.left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", kFigureInk, scale);
+  const std::string axis = "RELATIVE ERROR (LUMINANCE), " + std::to_string(samples) + " SAMPLES";
+  detail::draw_text(image, (a.left + a.right - detail::text_width(axis, 1)) / 2, image.height - th / scale - 6, axis,
+                    kFigureFaint, 1);
+}
+
+// The cumulative distribution of one error, as steps: along, then up.
+void draw_figure_curve(const Plot& plot, const FigureAxes& a, const VerifyReport& r, const FigureSeries& s, int scale) {
+  std::vector<double> values;
+  values.reserve(r.samples.size());
+  for (const VerifySample& x : r.samples) values.push_back(static_cast<double>(x.*(s.member)));
+  std::sort(values.begin(), values.end());
+  float px = a.x_of(0.0), py = a.y_of(0.0);
+  const auto n = static_cast<double>(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const float x = a.x_of(values[i]);
+    const float y = a.y_of(static_cast<double>(i + 1) / n);
+    plot.line(px, py, x, py, s.colour, 2 * scale);
+    plot.line(x, py, x, y, s.colour, 2 * scale);
+    px = x;
+    py = y;
+  }
+  plot.line(px, py, static_cast<float>(a.right), py, s.colour, 2 * scale);
+}
+
+// The legend in the lower right of the plot, where the curves (rising to the right) leave room;
+// drawn after them, so that it stays readable where they cross it.
+void draw_figure_legend(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a, std::span<const FigureSeries> series) {
+  const int lh = detail::text_height(1) + 8;
+  const int legend_w = 22 + detail::text_width("SH FLOOR (EXACT L2) 100.0% / 100.0%", 1) + 8;
+  const int legend_x = a.right - legend_w - 8;
+  int legend_y = a.bottom - 4 * lh - 8;
+  detail::fill_rect(image, legend_x - 6, legend_y - 6, legend_w + 12, 4 * lh + 4, {255, 255, 255});
+  detail::draw_text(image, legend_x + 22, legend_y, "MEDIAN / 95TH PERCENTILE", kFigureFaint, 1);
+  legend_y += lh;
+  for (const FigureSeries& s : series) {
+    const std::string label = std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
+    plot.line(static_cast<float>(legend_x), static_cast<float>(legend_y + detail::text_height(1) / 2),
+              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour, 3);
+    detail::draw_text(image, legend_x + 22, legend_y, label, kFigureInk, 1);
+    legend_y += lh;
+  }
+}
+
+}  // namespace
+
 io::ImageRgb8 render_verify_figure(const VerifyReport& r, int width, int height) {
   width = std::clamp(width, 320, 4096);
   height = std::clamp(height, 200, 4096);
@@ -490,83 +619,19 @@ io::ImageRgb8 render_verify_figure(const VerifyReport& r, int width, int height)
   const Plot plot{image};
   const int scale = width >= 640 ? 2 : 1;
   const int th = detail::text_height(scale);
-  const detail::Rgb8 ink{40, 40, 40}, grid{220, 220, 220}, faint{120, 120, 120};
-  const int left = 16 * scale + detail::text_width("100%", scale);
-  const int right = width - 8 * scale - detail::text_width("1000%", scale) / 2;
-  const int top = 2 * th + 8 * scale;
-  const int bottom = height - 2 * th - 12 * scale;
-
-  // x: log10 of the error from 0.1 % to the first decade holding the largest error (at least 100 %).
-  double largest = std::max({r.world.max, r.floor.max, r.interpolation.max, 1.0});
-  const double lo = -3.0;
-  const double hi = std::ceil(std::log10(largest) - 1e-9);
-  const auto x_of = [&](double e) {
-    const double l = e > 0.0 ? std::clamp(std::log10(e), lo, hi) : lo;
-    return static_cast<float>(left) + static_cast<float>((l - lo) / (hi - lo)) * static_cast<float>(right - left);
-  };
-  const auto y_of = [&](double share) {
-    return static_cast<float>(bottom) - static_cast<float>(share) * static_cast<float>(bottom - top);
-  };
-  for (double d = lo; d <= hi + 1e-9; d += 1.0) {
-    const float x = x_of(std::pow(10.0, d));
-    plot.line(x, static_cast<float>(top), x, static_cast<float>(bottom), grid, 1);
-    const std::string label = percent_label(std::pow(10.0, d));
-    detail::draw_text(image, static_cast<int>(x) - detail::text_width(label, scale) / 2, bottom + 6 * scale, label, ink, scale);
-  }
-  for (int q = 0; q <= 4; ++q) {
-    const float y = y_of(0.25 * q);
-    plot.line(static_cast<float>(left), y, static_cast<float>(right), y, grid, 1);
-    const std::string label = std::to_string(25 * q) + "%";
-    detail::draw_text(image, left - 6 * scale - detail::text_width(label, scale), static_cast<int>(y) - th / 2, label, ink, scale);
-  }
-  plot.line(static_cast<float>(left), static_cast<float>(bottom), static_cast<float>(right), static_cast<float>(bottom), ink, 1);
-  plot.line(static_cast<float>(left), static_cast<float>(top), static_cast<float>(left), static_cast<float>(bottom), ink, 1);
-  detail::draw_text(image, left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", ink, scale);
-  const std::string axis = "RELATIVE ERROR (LUMINANCE), " + std::to_string(r.samples.size()) + " SAMPLES";
-  detail::draw_text(image, (left + right - detail::text_width(axis, 1)) / 2, height - th / scale - 6, axis, faint, 1);
-
-  struct Series {
-    const char* name;
-    const ErrorStats* stats;
-    float VerifySample::*member;
-    detail::Rgb8 colour;
-  };
-  const Series series[3] = {{"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
-                            {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
-                            {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
-  // Legend in the lower right of the plot, where the curves (rising to the right) leave room.
-  const int lh = detail::text_height(1) + 8;
-  const int legend_w = 22 + detail::text_width("SH FLOOR (EXACT L2) 100.0% / 100.0%", 1) + 8;
-  const int legend_x = right - legend_w - 8;
-  int legend_y = bottom - 4 * lh - 8;
-  for (const Series& s : series) {
-    std::vector<double> values;
-    values.reserve(r.samples.size());
-    for (const VerifySample& x : r.samples) values.push_back(static_cast<double>(x.*(s.member)));
-    std::sort(values.begin(), values.end());
-    float px = x_of(0.0), py = y_of(0.0);
-    const auto n = static_cast<double>(values.size());
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      const float x = x_of(values[i]);
-      const float y = y_of(static_cast<double>(i + 1) / n);
-      plot.line(px, py, x, py, s.colour, 2 * scale);  // step: along, then up
-      plot.line(x, py, x, y, s.colour, 2 * scale);
-      px = x;
-      py = y;
-    }
-    plot.line(px, py, static_cast<float>(right), py, s.colour, 2 * scale);
-  }
-  // The legend after the curves, so that it stays readable where they cross it.
-  detail::fill_rect(image, legend_x - 6, legend_y - 6, legend_w + 12, 4 * lh + 4, {255, 255, 255});
-  detail::draw_text(image, legend_x + 22, legend_y, "MEDIAN / 95TH PERCENTILE", faint, 1);
-  legend_y += lh;
-  for (const Series& s : series) {
-    const std::string label = std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
-    plot.line(static_cast<float>(legend_x), static_cast<float>(legend_y + detail::text_height(1) / 2),
-              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour, 3);
-    detail::draw_text(image, legend_x + 22, legend_y, label, ink, 1);
-    legend_y += lh;
-  }
+  FigureAxes axes;
+  axes.left = 16 * scale + detail::text_width("100%", scale);
+  axes.right = width - 8 * scale - detail::text_width("1000%", scale) / 2;
+  axes.top = 2 * th + 8 * scale;
+  axes.bottom = height - 2 * th - 12 * scale;
+  const double largest = std::max({r.world.max, r.floor.max, r.interpolation.max, 1.0});
+  axes.hi = std::ceil(std::log10(largest) - 1e-9);
+  draw_figure_axes(image, plot, axes, r.samples.size(), scale);
+  const FigureSeries series[3] = {{"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
+                                  {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
+                                  {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
+  for (const FigureSeries& s : series) draw_figure_curve(plot, axes, r, s, scale);
+  draw_figure_legend(image, plot, axes, series);
   return image;
 }
 
