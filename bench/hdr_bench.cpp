@@ -1,7 +1,7 @@
 // HDR codec throughput: batched encode and decode of every format (the paths a renderer or the
 // report tool uses), the scalar references for comparison, and half conversion per value.
-// Figures go to docs/benchmarks.md ("## HDR codecs"). PROBEKIT_NO_SIMD=1 measures the portable
-// paths.
+// Figures go to docs/benchmarks.md ("## HDR codecs"). The *_portable cases run the same calls
+// with KernelChoice::portable.
 //
 // Inputs: 16384 pixels (192 KiB of float RGB, L2-resident like a tile of a frame) of
 // log-uniform luminance over 2^-10 .. 2^8 with random chroma, deterministic.
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/hdr/7e3.h"
 #include "probekit/hdr/formats.h"
@@ -46,24 +47,24 @@ const std::vector<float>& pixels() {
   return rgb;
 }
 
-void encode_batch(benchmark::State& state, HdrFormat f) {
+void encode_batch(benchmark::State& state, HdrFormat f, KernelChoice kernels) {
   const auto& rgb = pixels();
   std::vector<std::uint32_t> words(kPixels * words_per_pixel(f));
   for (auto _ : state) {
-    hdr_encode(f, rgb, words);
+    hdr_encode(f, rgb, words, kernels);
     benchmark::DoNotOptimize(words.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kPixels));
 }
 
-void decode_batch(benchmark::State& state, HdrFormat f) {
+void decode_batch(benchmark::State& state, HdrFormat f, KernelChoice kernels) {
   const auto& rgb = pixels();
   std::vector<std::uint32_t> words(kPixels * words_per_pixel(f));
   hdr_encode(f, rgb, words);
   std::vector<float> out(rgb.size());
   for (auto _ : state) {
-    hdr_decode(f, words, out);
+    hdr_decode(f, words, out, kernels);
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -73,8 +74,11 @@ void decode_batch(benchmark::State& state, HdrFormat f) {
 const bool kRegistered = [] {
   for (const HdrFormatInfo& info : hdr_format_table()) {
     const std::string name(info.name);
-    benchmark::RegisterBenchmark(("encode_batch/" + name).c_str(), encode_batch, info.format);
-    benchmark::RegisterBenchmark(("decode_batch/" + name).c_str(), decode_batch, info.format);
+    for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
+      const std::string suffix = kernels == KernelChoice::portable ? "_portable/" : "/";
+      benchmark::RegisterBenchmark(("encode_batch" + suffix + name).c_str(), encode_batch, info.format, kernels);
+      benchmark::RegisterBenchmark(("decode_batch" + suffix + name).c_str(), decode_batch, info.format, kernels);
+    }
   }
   return true;
 }();

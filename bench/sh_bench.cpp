@@ -35,43 +35,40 @@ void report(benchmark::State& state, double items_per_iteration) {
   state.counters["ns_per_item"] = benchmark::Counter(items, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void simd_arg(benchmark::State& state) {
-  if (state.range(0) == 0) {
-    ::setenv("PROBEKIT_NO_SIMD", "1", 1);
-  } else {
-    ::unsetenv("PROBEKIT_NO_SIMD");
-  }
-  refresh_cpu_features_for_testing();
+// The benchmark's "simd" argument: 1 lets the kernels use AVX2 where this CPU has it, 0 forces
+// the portable loops.
+KernelChoice simd_arg(const benchmark::State& state) {
+  return state.range(0) == 0 ? KernelChoice::portable : KernelChoice::automatic;
 }
 
 void BM_ProjectCube128Float(benchmark::State& state) {
-  simd_arg(state);
+  const KernelChoice kernels = simd_arg(state);
   const int n = 128;
   const std::vector<float> px = random_pixels(static_cast<std::size_t>(6 * n * n * 3), 1);
   const CubeMapView cube = cube_from_vertical_strip(EnvImageView::rgb_f32(px.data(), n, 6 * n), CubeLayout::gl);
-  for (auto _ : state) benchmark::DoNotOptimize(project_cubemap(cube));
+  for (auto _ : state) benchmark::DoNotOptimize(project_cubemap(cube, kernels));
   report(state, 6.0 * n * n);
 }
 BENCHMARK(BM_ProjectCube128Float)->Arg(1)->Arg(0)->ArgName("simd");
 
 void BM_ProjectCube128Half(benchmark::State& state) {
-  simd_arg(state);
+  const KernelChoice kernels = simd_arg(state);
   const int n = 128;
   const std::vector<float> px = random_pixels(static_cast<std::size_t>(6 * n * n * 3), 2);
   std::vector<std::uint16_t> h(px.size());
   for (std::size_t k = 0; k < px.size(); ++k) h[k] = float_to_half(px[k]);
   const CubeMapView cube = cube_from_vertical_strip(EnvImageView::rgb_f16(h.data(), n, 6 * n), CubeLayout::gl);
-  for (auto _ : state) benchmark::DoNotOptimize(project_cubemap(cube));
+  for (auto _ : state) benchmark::DoNotOptimize(project_cubemap(cube, kernels));
   report(state, 6.0 * n * n);
 }
 BENCHMARK(BM_ProjectCube128Half)->Arg(1)->Arg(0)->ArgName("simd");
 
 void BM_ProjectLatLong1024Float(benchmark::State& state) {
-  simd_arg(state);
+  const KernelChoice kernels = simd_arg(state);
   const int w = 1024, h = 512;
   const std::vector<float> px = random_pixels(static_cast<std::size_t>(w * h * 3), 3);
   const EnvImageView view = EnvImageView::rgb_f32(px.data(), w, h);
-  for (auto _ : state) benchmark::DoNotOptimize(project_latlong(view));
+  for (auto _ : state) benchmark::DoNotOptimize(project_latlong(view, kernels));
   report(state, static_cast<double>(w) * h);
 }
 BENCHMARK(BM_ProjectLatLong1024Float)->Arg(1)->Arg(0)->ArgName("simd");
@@ -93,13 +90,13 @@ IrradianceSh some_irradiance() {
 }
 
 void BM_IrradianceBatch(benchmark::State& state) {
-  simd_arg(state);
+  const KernelChoice kernels = simd_arg(state);
   const std::size_t count = 4096;
   const std::vector<Vec3> normals = random_normals(count);
   std::vector<Vec3> out(count);
   const IrradianceSh sh = some_irradiance();
   for (auto _ : state) {
-    eval_irradiance_batch(sh, normals, out);
+    eval_irradiance_batch(sh, normals, out, kernels);
     benchmark::ClobberMemory();
   }
   report(state, static_cast<double>(count));
@@ -107,7 +104,7 @@ void BM_IrradianceBatch(benchmark::State& state) {
 BENCHMARK(BM_IrradianceBatch)->Arg(1)->Arg(0)->ArgName("simd");
 
 void BM_IrradianceBatchSoa(benchmark::State& state) {
-  simd_arg(state);
+  const KernelChoice kernels = simd_arg(state);
   const std::size_t count = 4096;
   const std::vector<Vec3> normals = random_normals(count);
   std::vector<float> x(count), y(count), z(count), r(count), g(count), b(count);
@@ -118,7 +115,7 @@ void BM_IrradianceBatchSoa(benchmark::State& state) {
   }
   const IrradianceSh sh = some_irradiance();
   for (auto _ : state) {
-    eval_irradiance_batch_soa(sh, x.data(), y.data(), z.data(), count, r.data(), g.data(), b.data());
+    eval_irradiance_batch_soa(sh, x.data(), y.data(), z.data(), count, r.data(), g.data(), b.data(), kernels);
     benchmark::ClobberMemory();
   }
   report(state, static_cast<double>(count));

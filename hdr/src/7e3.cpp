@@ -47,22 +47,22 @@ Vec3 decode_7e3(std::uint32_t packed) {
 
 float decode_7e3_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 30) / 3.0f; }
 
-void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_7e3_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_7e3_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode_7e3(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
   }
 }
 
-void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_7e3_avx2(packed.data(), rgb.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::decode_7e3_avx2(packed.data(), rgb.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_7e3(packed[i]);

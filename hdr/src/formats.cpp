@@ -62,7 +62,7 @@ constexpr std::array<HdrFormatInfo, kHdrFormatCount> kTable = {{
 }};
 
 // RGBA16F through the batched half conversion, in chunks (the words hold 4 halves per pixel).
-void encode_rgba16f(std::span<const float> rgb, std::span<std::uint32_t> words) {
+void encode_rgba16f(std::span<const float> rgb, std::span<std::uint32_t> words, KernelChoice kernels) {
   constexpr std::size_t kChunk = 256;
   std::array<float, kChunk * 4> rgba{};
   std::array<std::uint16_t, kChunk * 4> halves{};
@@ -73,7 +73,8 @@ void encode_rgba16f(std::span<const float> rgb, std::span<std::uint32_t> words) 
       for (std::size_t c = 0; c < 3; ++c) rgba[4 * i + c] = rgb[3 * (start + i) + c];
       rgba[4 * i + 3] = 1.0f;
     }
-    float_to_half_batch(std::span<const float>(rgba.data(), 4 * n), std::span<std::uint16_t>(halves.data(), 4 * n));
+    float_to_half_batch(std::span<const float>(rgba.data(), 4 * n), std::span<std::uint16_t>(halves.data(), 4 * n),
+                        kernels);
     for (std::size_t i = 0; i < n; ++i) {
       words[2 * (start + i)] = halves[4 * i] | (static_cast<std::uint32_t>(halves[4 * i + 1]) << 16);
       words[2 * (start + i) + 1] = halves[4 * i + 2] | (static_cast<std::uint32_t>(halves[4 * i + 3]) << 16);
@@ -81,7 +82,7 @@ void encode_rgba16f(std::span<const float> rgb, std::span<std::uint32_t> words) 
   }
 }
 
-void decode_rgba16f(std::span<const std::uint32_t> words, std::span<float> rgb) {
+void decode_rgba16f(std::span<const std::uint32_t> words, std::span<float> rgb, KernelChoice kernels) {
   constexpr std::size_t kChunk = 256;
   std::array<std::uint16_t, kChunk * 4> halves{};
   std::array<float, kChunk * 4> rgba{};
@@ -95,7 +96,8 @@ void decode_rgba16f(std::span<const std::uint32_t> words, std::span<float> rgb) 
       halves[4 * i + 2] = static_cast<std::uint16_t>(w1 & 0xffffu);
       halves[4 * i + 3] = static_cast<std::uint16_t>(w1 >> 16);
     }
-    half_to_float_batch(std::span<const std::uint16_t>(halves.data(), 4 * n), std::span<float>(rgba.data(), 4 * n));
+    half_to_float_batch(std::span<const std::uint16_t>(halves.data(), 4 * n), std::span<float>(rgba.data(), 4 * n),
+                        kernels);
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t c = 0; c < 3; ++c) rgb[3 * (start + i) + c] = rgba[4 * i + c];
     }
@@ -130,38 +132,40 @@ std::string_view to_string(Support support) {
 
 std::size_t words_per_pixel(HdrFormat format) { return format == HdrFormat::kRgba16F ? 2 : 1; }
 
-void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words) {
+void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words,
+                KernelChoice kernels) {
   assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
   switch (format) {
-    case HdrFormat::kSrgb8: encode_srgb8(rgb, words); return;
-    case HdrFormat::kRgbm: encode_rgbm(rgb, words); return;
-    case HdrFormat::kRgbmGamma: encode_rgbm_gamma(rgb, words); return;
-    case HdrFormat::kLogLuv: encode_logluv(rgb, words); return;
-    case HdrFormat::kWardLogLuv: encode_ward_logluv(rgb, words); return;
-    case HdrFormat::kPs3Luv: encode_ps3luv(rgb, words); return;
-    case HdrFormat::k7e3: encode_7e3(rgb, words); return;
-    case HdrFormat::kR11G11B10F: encode_r11g11b10f(rgb, words); return;
-    case HdrFormat::kRgb9e5: encode_rgb9e5(rgb, words); return;
-    case HdrFormat::kRgba16F: encode_rgba16f(rgb, words); return;
-    case HdrFormat::kRgbe: encode_rgbe(rgb, words); return;
+    case HdrFormat::kSrgb8: encode_srgb8(rgb, words, kernels); return;
+    case HdrFormat::kRgbm: encode_rgbm(rgb, words, kRgbmDefaultRange, kernels); return;
+    case HdrFormat::kRgbmGamma: encode_rgbm_gamma(rgb, words, kRgbmDefaultRange, kernels); return;
+    case HdrFormat::kLogLuv: encode_logluv(rgb, words, kernels); return;
+    case HdrFormat::kWardLogLuv: encode_ward_logluv(rgb, words, kernels); return;
+    case HdrFormat::kPs3Luv: encode_ps3luv(rgb, words, kernels); return;
+    case HdrFormat::k7e3: encode_7e3(rgb, words, kernels); return;
+    case HdrFormat::kR11G11B10F: encode_r11g11b10f(rgb, words, kernels); return;
+    case HdrFormat::kRgb9e5: encode_rgb9e5(rgb, words, kernels); return;
+    case HdrFormat::kRgba16F: encode_rgba16f(rgb, words, kernels); return;
+    case HdrFormat::kRgbe: encode_rgbe(rgb, words, kernels); return;
   }
   assert(false && "unknown HdrFormat");
 }
 
-void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb) {
+void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb,
+                KernelChoice kernels) {
   assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
   switch (format) {
-    case HdrFormat::kSrgb8: decode_srgb8(words, rgb); return;
-    case HdrFormat::kRgbm: decode_rgbm(words, rgb); return;
-    case HdrFormat::kRgbmGamma: decode_rgbm_gamma(words, rgb); return;
-    case HdrFormat::kLogLuv: decode_logluv(words, rgb); return;
-    case HdrFormat::kWardLogLuv: decode_ward_logluv(words, rgb); return;
-    case HdrFormat::kPs3Luv: decode_ps3luv(words, rgb); return;
-    case HdrFormat::k7e3: decode_7e3(words, rgb); return;
-    case HdrFormat::kR11G11B10F: decode_r11g11b10f(words, rgb); return;
-    case HdrFormat::kRgb9e5: decode_rgb9e5(words, rgb); return;
-    case HdrFormat::kRgba16F: decode_rgba16f(words, rgb); return;
-    case HdrFormat::kRgbe: decode_rgbe(words, rgb); return;
+    case HdrFormat::kSrgb8: decode_srgb8(words, rgb, kernels); return;
+    case HdrFormat::kRgbm: decode_rgbm(words, rgb, kRgbmDefaultRange, kernels); return;
+    case HdrFormat::kRgbmGamma: decode_rgbm_gamma(words, rgb, kRgbmDefaultRange, kernels); return;
+    case HdrFormat::kLogLuv: decode_logluv(words, rgb, kernels); return;
+    case HdrFormat::kWardLogLuv: decode_ward_logluv(words, rgb, kernels); return;
+    case HdrFormat::kPs3Luv: decode_ps3luv(words, rgb, kernels); return;
+    case HdrFormat::k7e3: decode_7e3(words, rgb, kernels); return;
+    case HdrFormat::kR11G11B10F: decode_r11g11b10f(words, rgb, kernels); return;
+    case HdrFormat::kRgb9e5: decode_rgb9e5(words, rgb, kernels); return;
+    case HdrFormat::kRgba16F: decode_rgba16f(words, rgb, kernels); return;
+    case HdrFormat::kRgbe: decode_rgbe(words, rgb, kernels); return;
   }
   assert(false && "unknown HdrFormat");
 }

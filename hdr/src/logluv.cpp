@@ -113,23 +113,23 @@ void rgb_to_uv(const Vec3& rgb, float& u, float& v) {
   v = s.v / s.d;
 }
 
-void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_logluv_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_logluv_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode(k, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
 }
 
-void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   const auto& t = exp2_table();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_logluv_avx2(packed.data(), rgb.data(), packed.size(), t.data());
+  if (kernel_features(kernels).avx2) done = detail::decode_logluv_avx2(packed.data(), rgb.data(), packed.size(), t.data());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode(k, t, packed[i]);

@@ -35,22 +35,22 @@ Vec3 decode(const LuvConstants& k, std::uint32_t p) {
 std::uint32_t encode_ps3luv(const Vec3& rgb) { return encode(detail::luv_constants(), rgb); }
 Vec3 decode_ps3luv(std::uint32_t packed) { return decode(detail::luv_constants(), packed); }
 
-void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_ps3luv_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_ps3luv_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode(k, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
 }
 
-void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_ps3luv_avx2(packed.data(), rgb.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::decode_ps3luv_avx2(packed.data(), rgb.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode(k, packed[i]);

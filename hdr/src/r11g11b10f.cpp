@@ -65,22 +65,22 @@ Vec3 decode_r11g11b10f(std::uint32_t packed) {
   return {decode_float11(packed), decode_float11(packed >> 11), decode_float10(packed >> 22)};
 }
 
-void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_r11g11b10f_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_r11g11b10f_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode_r11g11b10f(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
   }
 }
 
-void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_r11g11b10f_avx2(packed.data(), rgb.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::decode_r11g11b10f_avx2(packed.data(), rgb.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_r11g11b10f(packed[i]);

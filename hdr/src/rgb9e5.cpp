@@ -53,22 +53,22 @@ Vec3 decode_rgb9e5(std::uint32_t packed) {
           static_cast<float>((packed >> 18) & 0x1ffu) * quantum};
 }
 
-void encode_rgb9e5(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_rgb9e5(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_rgb9e5_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_rgb9e5_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode_rgb9e5(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
   }
 }
 
-void decode_rgb9e5(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_rgb9e5(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_rgb9e5_avx2(packed.data(), rgb.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::decode_rgb9e5_avx2(packed.data(), rgb.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_rgb9e5(packed[i]);

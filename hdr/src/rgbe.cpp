@@ -51,20 +51,20 @@ Vec3 decode_rgbe(std::uint32_t packed) {
   return {channel(packed & 0xffu), channel((packed >> 8) & 0xffu), channel((packed >> 16) & 0xffu)};
 }
 
-void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_rgbe_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_rgbe_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode_rgbe(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
 }
 
-void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_rgbe_avx2(packed.data(), rgb.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::decode_rgbe_avx2(packed.data(), rgb.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_rgbe(packed[i]);

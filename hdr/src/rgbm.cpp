@@ -69,24 +69,26 @@ Vec3 decode(const RgbmConstants& k, bool gamma, std::uint32_t p) {
   return c;
 }
 
-void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma) {
+void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma,
+                  [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const RgbmConstants k = constants(range, gamma);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_rgbm_avx2(rgb.data(), packed.data(), packed.size(), k, gamma);
+  if (kernel_features(kernels).avx2) done = detail::encode_rgbm_avx2(rgb.data(), packed.data(), packed.size(), k, gamma);
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode(k, gamma, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
   }
 }
 
-void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma) {
+void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma,
+                  [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const RgbmConstants k = constants(range, gamma);
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_rgbm_avx2(packed.data(), rgb.data(), packed.size(), k, gamma);
+  if (kernel_features(kernels).avx2) done = detail::decode_rgbm_avx2(packed.data(), rgb.data(), packed.size(), k, gamma);
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode(k, gamma, packed[i]);
@@ -103,17 +105,19 @@ Vec3 decode_rgbm(std::uint32_t packed, float range) { return decode(constants(ra
 std::uint32_t encode_rgbm_gamma(const Vec3& rgb, float range) { return encode(constants(range, true), true, rgb); }
 Vec3 decode_rgbm_gamma(std::uint32_t packed, float range) { return decode(constants(range, true), true, packed); }
 
-void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range) {
-  encode_batch(rgb, packed, range, false);
+void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, KernelChoice kernels) {
+  encode_batch(rgb, packed, range, false, kernels);
 }
-void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range) {
-  decode_batch(packed, rgb, range, false);
+void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, KernelChoice kernels) {
+  decode_batch(packed, rgb, range, false, kernels);
 }
-void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range) {
-  encode_batch(rgb, packed, range, true);
+void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range,
+                       KernelChoice kernels) {
+  encode_batch(rgb, packed, range, true, kernels);
 }
-void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range) {
-  decode_batch(packed, rgb, range, true);
+void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range,
+                       KernelChoice kernels) {
+  decode_batch(packed, rgb, range, true, kernels);
 }
 
 }  // namespace probekit

@@ -107,12 +107,12 @@ Vec3 decode_srgb8(std::uint32_t packed) {
 
 float decode_srgb8_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 24) / 255.0f; }
 
-void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const SrgbTables& t = tables();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) {
+  if (kernel_features(kernels).avx2) {
     done = detail::encode_srgb8_avx2(rgb.data(), packed.data(), packed.size(), t.base.data(), t.threshold.data());
   }
 #endif
@@ -121,12 +121,12 @@ void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed) {
   }
 }
 
-void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const auto& d = tables().decode;
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_srgb8_avx2(packed.data(), rgb.data(), packed.size(), d.data());
+  if (kernel_features(kernels).avx2) done = detail::decode_srgb8_avx2(packed.data(), rgb.data(), packed.size(), d.data());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     rgb[3 * i] = d[packed[i] & 0xffu];

@@ -206,7 +206,7 @@ std::uint32_t tonemap_to_srgb8(const Vec3& rgb, float exposure, const TonemapSet
 }
 
 void tonemap_to_srgb8(std::span<const float> rgb, float exposure, const TonemapSettings& settings,
-                      std::span<std::uint32_t> out) {
+                      std::span<std::uint32_t> out, KernelChoice kernels) {
   assert(rgb.size() == out.size() * 3);
   // Tone map a chunk into a small buffer, then encode it with the batched sRGB8 encoder.
   constexpr std::size_t kChunk = 512;
@@ -220,7 +220,7 @@ void tonemap_to_srgb8(std::span<const float> rgb, float exposure, const TonemapS
       mapped[3 * i + 1] = t.y;
       mapped[3 * i + 2] = t.z;
     }
-    encode_srgb8(std::span<const float>(mapped.data(), 3 * n), out.subspan(start, n));
+    encode_srgb8(std::span<const float>(mapped.data(), 3 * n), out.subspan(start, n), kernels);
   }
 }
 

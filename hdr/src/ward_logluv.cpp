@@ -60,23 +60,23 @@ Vec3 decode(const LuvConstants& k, const std::array<float, 256>& t, std::uint32_
 std::uint32_t encode_ward_logluv(const Vec3& rgb) { return encode(detail::luv_constants(), rgb); }
 Vec3 decode_ward_logluv(std::uint32_t packed) { return decode(detail::luv_constants(), exp2_table(), packed); }
 
-void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::encode_ward_logluv_avx2(rgb.data(), packed.data(), packed.size());
+  if (kernel_features(kernels).avx2) done = detail::encode_ward_logluv_avx2(rgb.data(), packed.data(), packed.size());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) packed[i] = encode(k, Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
 }
 
-void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, [[maybe_unused]] KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
   const LuvConstants& k = detail::luv_constants();
   const auto& t = exp2_table();
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) done = detail::decode_ward_logluv_avx2(packed.data(), rgb.data(), packed.size(), t.data());
+  if (kernel_features(kernels).avx2) done = detail::decode_ward_logluv_avx2(packed.data(), rgb.data(), packed.size(), t.data());
 #endif
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode(k, t, packed[i]);

@@ -10,7 +10,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -72,17 +71,14 @@ class PackingOracle : public ::testing::Test {
   std::vector<float> inputs_;
 };
 
-// Runs body once with the SIMD kernels (if this CPU has them) and once with PROBEKIT_NO_SIMD=1.
+// Runs body(kernels) with the SIMD kernels (where this CPU has them) and again with the portable
+// ones; body passes kernels on to the functions it tests.
 template <class Body>
 void for_both_paths(Body body) {
-  for (const char* no_simd : {"0", "1"}) {
-    ::setenv("PROBEKIT_NO_SIMD", no_simd, 1);
-    refresh_cpu_features_for_testing();
-    SCOPED_TRACE(std::string("PROBEKIT_NO_SIMD=") + no_simd);
-    body();
+  for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
+    SCOPED_TRACE(kernels == KernelChoice::portable ? "portable kernels" : "automatic kernels");
+    body(kernels);
   }
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
 }
 
 TEST_F(PackingOracle, R11G11B10FEncodeMatchesDirectXMathExceptItsDocumentedDeviations) {
@@ -126,11 +122,11 @@ TEST_F(PackingOracle, R11G11B10FDecodeMatchesDirectXMathBitForBit) {
 }
 
 TEST_F(PackingOracle, R11G11B10FBatchedEqualsScalarOnEveryInput) {
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     std::vector<std::uint32_t> packed(count());
-    encode_r11g11b10f(inputs_, packed);
+    encode_r11g11b10f(inputs_, packed, kernels);
     std::vector<float> back(inputs_.size());
-    decode_r11g11b10f(packed, back);
+    decode_r11g11b10f(packed, back, kernels);
     for (std::size_t i = 0; i < count(); ++i) {
       ASSERT_EQ(packed[i], encode_r11g11b10f(input(i))) << i;
       const Vec3 ref = decode_r11g11b10f(packed[i]);
@@ -142,11 +138,11 @@ TEST_F(PackingOracle, R11G11B10FBatchedEqualsScalarOnEveryInput) {
 TEST_F(PackingOracle, Rgb9e5MatchesDirectXMathBitForBit) {
   const auto peer = load_array<std::uint32_t>("rgb9e5_dxm_u32.bin");
   const auto decoded = load_array<std::uint32_t>("rgb9e5_dxm_decoded_rgb_f32.bin");
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     std::vector<std::uint32_t> batch(count());
-    encode_rgb9e5(inputs_, batch);
+    encode_rgb9e5(inputs_, batch, kernels);
     std::vector<float> back(inputs_.size());
-    decode_rgb9e5(peer, back);
+    decode_rgb9e5(peer, back, kernels);
     for (std::size_t i = 0; i < count(); ++i) {
       ASSERT_EQ(encode_rgb9e5(input(i)), peer[i]) << "index " << i << " input " << input(i).x << "," << input(i).y
                                                   << "," << input(i).z;
@@ -178,11 +174,11 @@ TEST_F(PackingOracle, HalfMatchesImathBitForBitAndDirectXMathExceptNanPayloads) 
     }
   }
   EXPECT_GT(nan_differences, 0u);
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     std::vector<std::uint16_t> batch(inputs_.size());
-    float_to_half_batch(inputs_, batch);
+    float_to_half_batch(inputs_, batch, kernels);
     std::vector<float> back(inputs_.size());
-    half_to_float_batch(imath, back);
+    half_to_float_batch(imath, back, kernels);
     for (std::size_t k = 0; k < inputs_.size(); ++k) {
       ASSERT_EQ(batch[k], imath[k]) << k;
       ASSERT_EQ(bits(back[k]), decoded[k]) << k;
@@ -210,9 +206,9 @@ TEST_F(PackingOracle, F7e3MatchesDirectXTexExceptItsStickyBitRounding) {
     ASSERT_EQ(bits(decode_7e3_channel(peer[k])), decoded[k]) << k;
   }
   EXPECT_GT(checked, 0u);
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     std::vector<std::uint32_t> packed(count());
-    encode_7e3(inputs_, packed);
+    encode_7e3(inputs_, packed, kernels);
     for (std::size_t i = 0; i < count(); ++i) ASSERT_EQ(packed[i], encode_7e3(input(i))) << i;
   });
 }

@@ -31,18 +31,18 @@ TEST_P(EveryFormat, BatchedEqualsScalarBitForBitOnBothPaths) {
   for (std::size_t i = 0; i < 5000 * w; ++i) words.push_back(static_cast<std::uint32_t>(rng()));
   const std::size_t m = words.size() / w;
 
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     // Several lengths, so every kernel tail length is exercised.
     for (std::size_t len : {n, std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{9}, std::size_t{23}}) {
       std::vector<std::uint32_t> out(len * w);
-      hdr_encode(f, std::span<const float>(rgb.data(), 3 * len), out);
+      hdr_encode(f, std::span<const float>(rgb.data(), 3 * len), out, kernels);
       for (std::size_t i = 0; i < len * w; ++i) {
         ASSERT_EQ(out[i], expected[i]) << format_name(f) << " pixel " << i / w << " input " << rgb[3 * (i / w)] << ","
                                        << rgb[3 * (i / w) + 1] << "," << rgb[3 * (i / w) + 2];
       }
     }
     std::vector<float> back(m * 3);
-    hdr_decode(f, words, back);
+    hdr_decode(f, words, back, kernels);
     for (std::size_t i = 0; i < m; ++i) {
       const Vec3 ref = scalar_decode(f, &words[i * w]);
       for (int c = 0; c < 3; ++c) {

@@ -224,11 +224,11 @@ TEST(HdrCodes, HalfBatchKeepsNanPayloadsLikeTheScalarReference) {
     in.push_back(std::bit_cast<float>(0xff800000u | payload));
   }
   while (in.size() % 8 != 3) in.push_back(static_cast<float>(in.size()));
-  for_both_paths([&] {
+  for_both_paths([&](KernelChoice kernels) {
     std::vector<std::uint16_t> h(in.size());
-    float_to_half_batch(in, h);
+    float_to_half_batch(in, h, kernels);
     std::vector<float> back(in.size());
-    half_to_float_batch(h, back);
+    half_to_float_batch(h, back, kernels);
     for (std::size_t i = 0; i < in.size(); ++i) {
       ASSERT_EQ(h[i], float_to_half(in[i])) << i;
       ASSERT_EQ(bits(back[i]), bits(half_to_float(h[i]))) << i;

@@ -8,7 +8,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <random>
@@ -132,17 +131,14 @@ inline std::vector<float> test_pixels(std::size_t random_count = 4000) {
   return rgb;
 }
 
-// Runs body with the SIMD kernels (where this CPU has them) and again with PROBEKIT_NO_SIMD=1.
+// Runs body(kernels) with the SIMD kernels (where this CPU has them) and again with the portable
+// ones; body passes kernels on to the functions it tests.
 template <class Body>
 void for_both_paths(Body body) {
-  for (const char* no_simd : {"0", "1"}) {
-    ::setenv("PROBEKIT_NO_SIMD", no_simd, 1);
-    refresh_cpu_features_for_testing();
-    SCOPED_TRACE(std::string("PROBEKIT_NO_SIMD=") + no_simd);
-    body();
+  for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
+    SCOPED_TRACE(kernels == KernelChoice::portable ? "portable kernels" : "automatic kernels");
+    body(kernels);
   }
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
 }
 
 inline float luminance_of(const Vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }

@@ -96,22 +96,18 @@ TEST(Tonemap, Srgb8PipelineBatchedEqualsScalar) {
     rgb.push_back(unit(rng) < 0.01f ? std::numeric_limits<float>::quiet_NaN() : std::exp2(-12.0f + 20.0f * unit(rng)));
     rgb.push_back(unit(rng) < 0.01f ? -1.0f : std::exp2(-12.0f + 20.0f * unit(rng)));
   }
-  for (const char* no_simd : {"0", "1"}) {
-    ::setenv("PROBEKIT_NO_SIMD", no_simd, 1);
-    refresh_cpu_features_for_testing();
+  for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
     for (int i = 0; i < kToneOperatorCount; ++i) {
       TonemapSettings s;
       s.op = static_cast<ToneOperator>(i);
       std::vector<std::uint32_t> out(rgb.size() / 3);
-      tonemap_to_srgb8(rgb, 0.7f, s, out);
+      tonemap_to_srgb8(rgb, 0.7f, s, out, kernels);
       for (std::size_t p = 0; p < out.size(); ++p) {
         ASSERT_EQ(out[p], tonemap_to_srgb8(Vec3{rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]}, 0.7f, s)) << p;
         ASSERT_EQ(out[p] >> 24, 255u);
       }
     }
   }
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
   // Reinhard of exposure 1 on 1.0 is 0.5 -> sRGB code round(255 * V(0.5)) = 188.
   TonemapSettings reinhard_settings;
   reinhard_settings.op = ToneOperator::kReinhard;

@@ -1,16 +1,11 @@
 // CPUID-based feature detection through the compiler's builtins.
 #include "probekit/runtime/core/cpu_features.h"
 
-#include <cstdlib>
-#include <cstring>
-
 namespace probekit {
 namespace {
 
 CpuFeatures detect() {
   CpuFeatures f;
-  const char* off = std::getenv("PROBEKIT_NO_SIMD");
-  if (off != nullptr && std::strcmp(off, "0") != 0 && *off != '\0') return f;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS) && (defined(__GNUC__) || defined(__clang__)) && \
     (defined(__x86_64__) || defined(_M_X64))
   __builtin_cpu_init();
@@ -20,15 +15,16 @@ CpuFeatures detect() {
   return f;
 }
 
-CpuFeatures& storage() {
-  static CpuFeatures features = detect();
+}  // namespace
+
+const CpuFeatures& cpu_features() {
+  static const CpuFeatures features = detect();
   return features;
 }
 
-}  // namespace
-
-const CpuFeatures& cpu_features() { return storage(); }
-
-void refresh_cpu_features_for_testing() { storage() = detect(); }
+const CpuFeatures& kernel_features(KernelChoice choice) {
+  static constexpr CpuFeatures kPortable{};
+  return choice == KernelChoice::portable ? kPortable : cpu_features();
+}
 
 }  // namespace probekit

@@ -64,20 +64,20 @@ float half_to_float(std::uint16_t bits) {
   return std::bit_cast<float>(out);
 }
 
-void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out) {
+void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out, [[maybe_unused]] KernelChoice kernels) {
   assert(in.size() == out.size());
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().f16c) done = detail::float_to_half_f16c(in.data(), out.data(), in.size(), &float_to_half);
+  if (kernel_features(kernels).f16c) done = detail::float_to_half_f16c(in.data(), out.data(), in.size(), &float_to_half);
 #endif
   for (std::size_t i = done; i < in.size(); ++i) out[i] = float_to_half(in[i]);
 }
 
-void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out) {
+void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out, [[maybe_unused]] KernelChoice kernels) {
   assert(in.size() == out.size());
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().f16c) done = detail::half_to_float_f16c(in.data(), out.data(), in.size(), &half_to_float);
+  if (kernel_features(kernels).f16c) done = detail::half_to_float_f16c(in.data(), out.data(), in.size(), &half_to_float);
 #endif
   for (std::size_t i = done; i < in.size(); ++i) out[i] = half_to_float(in[i]);
 }

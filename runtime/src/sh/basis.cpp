@@ -14,10 +14,10 @@ void sh_basis_batch(std::span<const Vec3> dirs, std::span<Sh9> out) {
 }
 
 void sh_basis_batch_soa(const float* x, const float* y, const float* z, std::size_t count, float* out,
-                        std::size_t out_stride) {
+                        std::size_t out_stride, [[maybe_unused]] KernelChoice kernels) {
   assert(out_stride >= count);
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) {
+  if (kernel_features(kernels).avx2) {
     detail::sh_basis_batch_soa_avx2(x, y, z, count, out, out_stride);
     return;
   }

@@ -11,10 +11,11 @@ namespace probekit {
 namespace {
 
 template <ShMeaning M>
-void eval_batch(const ShRgb<M>& sh, std::span<const Vec3> dirs, std::span<Vec3> out) {
+void eval_batch(const ShRgb<M>& sh, std::span<const Vec3> dirs, std::span<Vec3> out,
+                [[maybe_unused]] KernelChoice kernels) {
   assert(out.size() >= dirs.size());
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) {
+  if (kernel_features(kernels).avx2) {
     static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 must be three packed floats");
     detail::eval_rgb_batch_avx2(&sh, reinterpret_cast<const float*>(dirs.data()), dirs.size(),
                                 reinterpret_cast<float*>(out.data()));
@@ -29,18 +30,21 @@ void eval_batch(const ShRgb<M>& sh, std::span<const Vec3> dirs, std::span<Vec3> 
 
 }  // namespace
 
-void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals, std::span<Vec3> out) {
-  eval_batch(sh, normals, out);
+void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals, std::span<Vec3> out,
+                           KernelChoice kernels) {
+  eval_batch(sh, normals, out, kernels);
 }
 
-void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out) {
-  eval_batch(sh, dirs, out);
+void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out,
+                         KernelChoice kernels) {
+  eval_batch(sh, dirs, out, kernels);
 }
 
 void eval_irradiance_batch_soa(const IrradianceSh& sh, const float* nx, const float* ny, const float* nz,
-                               std::size_t count, float* r, float* g, float* b) {
+                               std::size_t count, float* r, float* g, float* b,
+                               [[maybe_unused]] KernelChoice kernels) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (cpu_features().avx2) {
+  if (kernel_features(kernels).avx2) {
     detail::eval_rgb_batch_soa_avx2(&sh, nx, ny, nz, count, r, g, b);
     return;
   }

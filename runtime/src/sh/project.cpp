@@ -181,8 +181,7 @@ std::size_t row_stride(const EnvImageView& v) {
 // allow. Layouts other than packed RGB go through a small float buffer.
 template <class Weights, class F32Simd, class F16Simd, class F32Scalar>
 void row_moments(const EnvImageView& img, int row, const Weights& weights, F32Simd f32_simd, F16Simd f16_simd,
-                 F32Scalar f32_scalar, double m[3][6]) {
-  const CpuFeatures& cpu = cpu_features();
+                 F32Scalar f32_scalar, const CpuFeatures& cpu, double m[3][6]) {
   const std::size_t stride = img.pixel_stride;
   const std::size_t row_start = static_cast<std::size_t>(row) * row_stride(img);
   const auto width = static_cast<std::size_t>(img.width);
@@ -227,7 +226,7 @@ constexpr auto kCubeF16 = detail::cube_moments_f16_avx2;
 constexpr auto kLatLongF32 = detail::latlong_moments_f32_avx2;
 constexpr auto kLatLongF16 = detail::latlong_moments_f16_avx2;
 #else
-// Never called: cpu_features() reports no AVX2/F16C in builds without the kernels.
+// Never called: kernel_features() reports no AVX2/F16C in builds without the kernels.
 constexpr auto kCubeF32 = cube_moments_scalar;
 void cube_f16_unavailable(const std::uint16_t*, std::size_t, const CubeRowWeights&, double[3][6]) {}
 constexpr auto kCubeF16 = cube_f16_unavailable;
@@ -305,7 +304,7 @@ CubeMapView cube_from_vertical_strip(const EnvImageView& strip, CubeLayout layou
   return cube;
 }
 
-std::array<double, 27> project_cubemap_double(const CubeMapView& cube) {
+std::array<double, 27> project_cubemap_double(const CubeMapView& cube, KernelChoice kernels) {
   const int n = cube.faces[0].width;
   for (const EnvImageView& f : cube.faces) {
     assert_valid(f);
@@ -322,28 +321,32 @@ std::array<double, 27> project_cubemap_double(const CubeMapView& cube) {
       const CubeRowWeights w{table->w0.data() + trow * un, table->w1.data() + trow * un,
                              table->w2.data() + trow * un, table->u.data()};
       double m[3][6] = {};
-      row_moments(img, y, w, kCubeF32, kCubeF16, cube_moments_scalar, m);
+      row_moments(img, y, w, kCubeF32, kCubeF16, cube_moments_scalar, kernel_features(kernels), m);
       fold_cube_row(axes, cube_texel_coord(y, n), m, out);
     }
   }
   return out;
 }
 
-std::array<double, 27> project_latlong_double(const EnvImageView& image) {
+std::array<double, 27> project_latlong_double(const EnvImageView& image, KernelChoice kernels) {
   assert_valid(image);
   const std::shared_ptr<const LatLongTable> table = latlong_table(image.width);
   const LatLongRowWeights w{table->c.data(), table->s.data(), table->cc.data(), table->ss.data(), table->sc.data()};
   Coeffs out{};
   for (int j = 0; j < image.height; ++j) {
     double m[3][6] = {};
-    row_moments(image, j, w, kLatLongF32, kLatLongF16, latlong_moments_scalar, m);
+    row_moments(image, j, w, kLatLongF32, kLatLongF16, latlong_moments_scalar, kernel_features(kernels), m);
     fold_latlong_row(latlong_pixel_solid_angle(j, image.width, image.height), kPiD * (j + 0.5) / image.height, m,
                      out);
   }
   return out;
 }
 
-RadianceSh project_cubemap(const CubeMapView& cube) { return to_float(project_cubemap_double(cube)); }
-RadianceSh project_latlong(const EnvImageView& image) { return to_float(project_latlong_double(image)); }
+RadianceSh project_cubemap(const CubeMapView& cube, KernelChoice kernels) {
+  return to_float(project_cubemap_double(cube, kernels));
+}
+RadianceSh project_latlong(const EnvImageView& image, KernelChoice kernels) {
+  return to_float(project_latlong_double(image, kernels));
+}
 
 }  // namespace probekit

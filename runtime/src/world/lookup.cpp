@@ -86,7 +86,7 @@ void accumulate_corners_portable(float* acc, const float* base, const std::uint3
 using AccumulateKernel = void (*)(float*, const float*, const std::uint32_t*, const float*, bool);
 
 // The kernel of a lookup built with (use_avx2) or without the AVX2 kernels (chosen when the
-// lookup is built, from cpu_features(), so tests can build one of each in one process).
+// lookup is built, from kernel_features(), so tests can build one of each in one process).
 inline AccumulateKernel accumulate_kernel(bool use_avx2) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (use_avx2) return &detail::accumulate_corners_avx2;
@@ -891,7 +891,8 @@ struct WorldLookupImpl {
   }
 };
 
-WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings) : world_(&world) {
+WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings, KernelChoice kernels)
+    : world_(&world) {
   assert(validate_world(world).ok());
   const std::size_t n = world.volumes.size();
   std::vector<OrientedBox> boxes(n);
@@ -958,7 +959,7 @@ WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& ind
   std::stable_sort(all_in_order_.begin(), all_in_order_.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return priorities[a] > priorities[b]; });
   inv_validity_fade_ = 1.0f / world.settings.validity_fade;
-  use_avx2_ = cpu_features().avx2;
+  use_avx2_ = kernel_features(kernels).avx2;
 }
 
 WorldLookup::~WorldLookup() = default;

@@ -230,20 +230,17 @@ class SkySunCube : public ::testing::Test {
 TEST_F(SkySunCube, FloatAndDoubleProjectionMatchTheReference) {
   const auto ref = oracle_coeffs(oracle_.at("sh_radiance_rgb"));
   const auto dxm = oracle_coeffs(oracle_.at("sh_radiance_rgb_DirectXMath_SHProjectCubeMap"));
-  for (const char* simd : {"0", "1"}) {
-    ::setenv("PROBEKIT_NO_SIMD", simd, 1);
-    refresh_cpu_features_for_testing();
-    const double d = worst_rel_c0(project_cubemap_double(cube()), ref);
-    const double f = worst_rel_c0(as_double(project_cubemap(cube())), ref);
+  for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
+    const char* name = kernels == KernelChoice::portable ? "portable" : "automatic";
+    const double d = worst_rel_c0(project_cubemap_double(cube(), kernels), ref);
+    const double f = worst_rel_c0(as_double(project_cubemap(cube(), kernels)), ref);
     std::ostringstream text;
     text << std::scientific << std::setprecision(2) << d << " (double), " << f << " (float)";
-    RecordProperty(std::string("vs_reference_PROBEKIT_NO_SIMD_") + simd, text.str());
-    EXPECT_LT(d, 2e-7) << "PROBEKIT_NO_SIMD=" << simd;
-    EXPECT_LT(f, 2e-7) << "PROBEKIT_NO_SIMD=" << simd;       // the bar is 2e-5
+    RecordProperty(std::string("vs_reference_kernels_") + name, text.str());
+    EXPECT_LT(d, 2e-7) << name;
+    EXPECT_LT(f, 2e-7) << name;  // the bar is 2e-5
     EXPECT_LT(f * 100.0, worst_rel_c0(dxm, ref));             // DirectXMath: 5.9e-5
   }
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
   const RadianceSh sh = project_cubemap(cube());
   for (const json& e : oracle_.at("irradiance")) {
     const Vec3 got = eval_irradiance(sh, vec(e.at("n")));

@@ -95,18 +95,18 @@ TEST(ShEval, BatchedEqualsScalarOnBothPaths) {
       nz[k] = normals[k].z;
     }
     std::vector<Vec3> simd_out;
-    sh_test::with_and_without_simd([&](bool simd) {
+    sh_test::with_and_without_simd([&](KernelChoice kernels) {
       std::vector<Vec3> out(count), rad_out(count);
       std::vector<float> r(count), g(count), b(count), basis(9 * (count + 3));
-      eval_irradiance_batch(irr, normals, out);
-      eval_radiance_batch(rad, normals, rad_out);
-      eval_irradiance_batch_soa(irr, nx.data(), ny.data(), nz.data(), count, r.data(), g.data(), b.data());
-      sh_basis_batch_soa(nx.data(), ny.data(), nz.data(), count, basis.data(), count + 3);
+      eval_irradiance_batch(irr, normals, out, kernels);
+      eval_radiance_batch(rad, normals, rad_out, kernels);
+      eval_irradiance_batch_soa(irr, nx.data(), ny.data(), nz.data(), count, r.data(), g.data(), b.data(), kernels);
+      sh_basis_batch_soa(nx.data(), ny.data(), nz.data(), count, basis.data(), count + 3, kernels);
       for (std::size_t k = 0; k < count; ++k) {
         const Vec3 e = eval_irradiance(irr, normals[k]);
         const Vec3 l = eval_radiance(rad, normals[k]);
         const float tol = 2e-6f * (1.0f + std::fabs(irr.at(0, 0)) + std::fabs(rad.at(0, 0)));
-        ASSERT_NEAR(out[k].x, e.x, tol) << "simd " << simd << " k " << k;
+        ASSERT_NEAR(out[k].x, e.x, tol) << "k " << k;
         ASSERT_NEAR(out[k].y, e.y, tol);
         ASSERT_NEAR(out[k].z, e.z, tol);
         ASSERT_NEAR(r[k], e.x, tol);
@@ -120,7 +120,7 @@ TEST(ShEval, BatchedEqualsScalarOnBothPaths) {
       std::vector<Sh9> sb(count);
       sh_basis_batch(normals, sb);
       for (std::size_t k = 0; k < count; ++k) ASSERT_EQ(sb[k], sh_basis(normals[k]));
-      if (simd) {
+      if (kernels == KernelChoice::automatic) {
         simd_out = out;
       } else {
         for (std::size_t k = 0; k < count; ++k) ASSERT_NEAR(simd_out[k].x, out[k].x, 1e-5f);

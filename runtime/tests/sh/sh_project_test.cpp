@@ -220,15 +220,15 @@ TEST(ShProject, MatchesDoubleReferenceOnLargeImages) {
   std::mt19937 rng(12);
   const CubeImage cube(256, CubeLayout::gl, [&](Vec3 d, int, int, int) { return noisy(rng, d); });
   const Coeffs ref = reference_cube(cube);
-  sh_test::with_and_without_simd([&](bool simd) {
-    const Coeffs c = project_cubemap_double(cube.view());
-    EXPECT_LT(max_abs_diff(c, ref) / max_abs_c0(ref), 2e-7) << "simd " << simd;
+  sh_test::with_and_without_simd([&](KernelChoice kernels) {
+    const Coeffs c = project_cubemap_double(cube.view(), kernels);
+    EXPECT_LT(max_abs_diff(c, ref) / max_abs_c0(ref), 2e-7);
   });
   const LatLongImage ll(1024, 512, [&](Vec3 d, int, int) { return noisy(rng, d); });
   const Coeffs lref = reference_latlong(ll);
-  sh_test::with_and_without_simd([&](bool simd) {
-    const Coeffs c = project_latlong_double(ll.view());
-    EXPECT_LT(max_abs_diff(c, lref) / max_abs_c0(lref), 2e-7) << "simd " << simd;
+  sh_test::with_and_without_simd([&](KernelChoice kernels) {
+    const Coeffs c = project_latlong_double(ll.view(), kernels);
+    EXPECT_LT(max_abs_diff(c, lref) / max_abs_c0(lref), 2e-7);
   });
 }
 
@@ -248,13 +248,13 @@ TEST(ShProject, OddSizesAndTailsAgreeOnBothPaths) {
     std::mt19937 rng(static_cast<unsigned>(n));
     const CubeImage cube(n, CubeLayout::gl, [&](Vec3 d, int, int, int) { return noisy(rng, d); });
     const Coeffs ref = reference_cube(cube);
-    sh_test::with_and_without_simd([&](bool simd) {
-      EXPECT_LT(max_abs_diff(project_cubemap_double(cube.view()), ref) / max_abs_c0(ref), 2e-7) << n << " " << simd;
+    sh_test::with_and_without_simd([&](KernelChoice kernels) {
+      EXPECT_LT(max_abs_diff(project_cubemap_double(cube.view(), kernels), ref) / max_abs_c0(ref), 2e-7) << n;
     });
     const LatLongImage ll(2 * n + 3, n, [&](Vec3 d, int, int) { return noisy(rng, d); });
     const Coeffs lref = reference_latlong(ll);
-    sh_test::with_and_without_simd([&](bool simd) {
-      EXPECT_LT(max_abs_diff(project_latlong_double(ll.view()), lref) / max_abs_c0(lref), 2e-7) << n << " " << simd;
+    sh_test::with_and_without_simd([&](KernelChoice kernels) {
+      EXPECT_LT(max_abs_diff(project_latlong_double(ll.view(), kernels), lref) / max_abs_c0(lref), 2e-7) << n;
     });
   }
 }
@@ -271,20 +271,20 @@ TEST(ShProject, HalfInputEqualsFloatInputWithinHalfPrecision) {
   const CubeMapView hview = cube_from_vertical_strip(EnvImageView::rgb_f16(halves.data(), 128, 768), CubeLayout::gl);
   const CubeMapView rview = cube_from_vertical_strip(EnvImageView::rgb_f32(rounded.data(), 128, 768), CubeLayout::gl);
   const Coeffs full = project_cubemap_double(cube.view());
-  sh_test::with_and_without_simd([&](bool simd) {
-    const Coeffs h = project_cubemap_double(hview);
+  sh_test::with_and_without_simd([&](KernelChoice kernels) {
+    const Coeffs h = project_cubemap_double(hview, kernels);
     // Same values as the float projection of the half-rounded image ...
-    EXPECT_LT(max_abs_diff(h, project_cubemap_double(rview)) / max_abs_c0(h), 1e-7) << simd;
+    EXPECT_LT(max_abs_diff(h, project_cubemap_double(rview, kernels)) / max_abs_c0(h), 1e-7);
     // ... and within half precision (2^-11 relative per texel) of the float image.
-    EXPECT_LT(max_abs_diff(h, full) / max_abs_c0(full), 4.9e-4) << simd;
+    EXPECT_LT(max_abs_diff(h, full) / max_abs_c0(full), 4.9e-4);
   });
   const LatLongImage ll(512, 256, [&](Vec3 d, int, int) { return noisy(rng, d); });
   std::vector<std::uint16_t> lh(ll.pixels.size());
   for (std::size_t k = 0; k < lh.size(); ++k) lh[k] = float_to_half(ll.pixels[k]);
   const Coeffs lf = project_latlong_double(ll.view());
-  sh_test::with_and_without_simd([&](bool simd) {
-    EXPECT_LT(max_abs_diff(project_latlong_double(EnvImageView::rgb_f16(lh.data(), 512, 256)), lf) / max_abs_c0(lf), 4.9e-4)
-        << simd;
+  sh_test::with_and_without_simd([&](KernelChoice kernels) {
+    const Coeffs h = project_latlong_double(EnvImageView::rgb_f16(lh.data(), 512, 256), kernels);
+    EXPECT_LT(max_abs_diff(h, lf) / max_abs_c0(lf), 4.9e-4);
   });
 }
 
@@ -324,12 +324,12 @@ TEST(ShProject, NonFiniteChannelsAreSkipped) {
   std::vector<std::uint16_t> halves(ll.pixels.size());
   for (std::size_t k = 0; k < halves.size(); ++k) halves[k] = float_to_half(ll.pixels[k]);
   const Coeffs expected = project_latlong_double(zeroed.view());
-  sh_test::with_and_without_simd([&](bool simd) {
-    const Coeffs c = project_latlong_double(ll.view());
+  sh_test::with_and_without_simd([&](KernelChoice kernels) {
+    const Coeffs c = project_latlong_double(ll.view(), kernels);
     for (std::size_t k = 0; k < 27; ++k) ASSERT_TRUE(std::isfinite(c[k]));
-    EXPECT_LT(max_abs_diff(c, expected) / max_abs_c0(expected), 2e-7) << simd;
-    const Coeffs h = project_latlong_double(EnvImageView::rgb_f16(halves.data(), 64, 32));
-    EXPECT_LT(max_abs_diff(h, expected) / max_abs_c0(expected), 4.9e-4) << simd;
+    EXPECT_LT(max_abs_diff(c, expected) / max_abs_c0(expected), 2e-7);
+    const Coeffs h = project_latlong_double(EnvImageView::rgb_f16(halves.data(), 64, 32), kernels);
+    EXPECT_LT(max_abs_diff(h, expected) / max_abs_c0(expected), 4.9e-4);
   });
   // The float result is the double result rounded.
   const RadianceSh f = project_latlong(zeroed.view());

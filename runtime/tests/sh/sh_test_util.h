@@ -2,8 +2,9 @@
 #pragma once
 
 #include <cmath>
-#include <cstdlib>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
@@ -33,17 +34,14 @@ inline RadianceSh random_environment(std::mt19937& rng, int lights = 4) {
   return sh;
 }
 
-// Runs f once with the SIMD kernels allowed and once with PROBEKIT_NO_SIMD=1.
+// Runs f(kernels) once with the SIMD kernels allowed and once with the portable ones; f passes
+// kernels on to the functions it tests.
 template <class F>
 void with_and_without_simd(F&& f) {
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
-  f(true);
-  ::setenv("PROBEKIT_NO_SIMD", "1", 1);
-  refresh_cpu_features_for_testing();
-  f(false);
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
+  for (const KernelChoice kernels : {KernelChoice::automatic, KernelChoice::portable}) {
+    SCOPED_TRACE(kernels == KernelChoice::portable ? "portable kernels" : "automatic kernels");
+    f(kernels);
+  }
 }
 
 }  // namespace probekit::sh_test

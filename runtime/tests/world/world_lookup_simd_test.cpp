@@ -5,7 +5,6 @@
 // trivially exact; the other checks still run.)
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <limits>
 #include <span>
 #include <vector>
@@ -63,12 +62,7 @@ std::vector<Vec3> probe_points(Rng& rng, const ProbeWorld& w, float spread, int 
 }
 
 WorldLookup build_lookup(const ProbeWorld& w, bool simd) {
-  ::setenv("PROBEKIT_NO_SIMD", simd ? "0" : "1", 1);
-  refresh_cpu_features_for_testing();
-  WorldLookup lk(w);
-  ::unsetenv("PROBEKIT_NO_SIMD");
-  refresh_cpu_features_for_testing();
-  return lk;
+  return WorldLookup(w, {}, simd ? KernelChoice::automatic : KernelChoice::portable);
 }
 
 // sample_batch over the whole of pts, with and without the environment, then (max_len > 0) over

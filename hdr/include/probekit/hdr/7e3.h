@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -51,7 +52,9 @@ float decode_7e3_alpha(std::uint32_t packed);  // bits 30-31 / 3
 
 // Batched RGB (alpha written as 3, i.e. 1.0): rgb.size() == 3 * packed.size() (asserted); the
 // caller owns both buffers, which must not overlap. Decoding ignores alpha.
-void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                KernelChoice kernels = KernelChoice::automatic);
+void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -14,6 +14,8 @@
 #include <span>
 #include <string_view>
 
+#include "probekit/runtime/core/cpu_features.h"
+
 namespace probekit {
 
 enum class HdrFormat : int {
@@ -70,7 +72,9 @@ std::size_t words_per_pixel(HdrFormat format);
 // Uniform codec. rgb: 3 floats per pixel, interleaved; words: words_per_pixel(format) per pixel.
 // Sizes must match (asserted); caller-owned, non-overlapping buffers. Bit-identical to the
 // format's own batched functions. Safe on any input.
-void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words);
-void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb);
+void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words,
+                KernelChoice kernels = KernelChoice::automatic);
+void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb,
+                KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -39,6 +39,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -47,8 +48,10 @@ std::uint32_t encode_logluv(const Vec3& rgb);
 Vec3 decode_logluv(std::uint32_t packed);
 
 // Batched: rgb.size() == 3 * packed.size() (asserted); caller-owned, non-overlapping buffers.
-void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                   KernelChoice kernels = KernelChoice::automatic);
+void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                   KernelChoice kernels = KernelChoice::automatic);
 
 // CIE 1976 (u', v') of a linear Rec.709 colour, as the LogLuv codecs compute it (tests and the
 // report measure chroma error with it). Black gives the D65 white.

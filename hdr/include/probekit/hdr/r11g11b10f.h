@@ -49,6 +49,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -67,7 +68,9 @@ Vec3 decode_r11g11b10f(std::uint32_t packed);
 
 // Batched: rgb holds 3 floats per pixel (R, G, B interleaved); rgb.size() == 3 * packed.size()
 // (asserted). The caller owns both buffers; they must not overlap.
-void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                       KernelChoice kernels = KernelChoice::automatic);
+void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                       KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

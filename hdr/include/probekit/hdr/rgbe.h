@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -33,7 +34,9 @@ std::uint32_t encode_rgbe(const Vec3& rgb);
 Vec3 decode_rgbe(std::uint32_t packed);
 
 // Batched: rgb.size() == 3 * packed.size() (asserted); caller-owned, non-overlapping buffers.
-void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                 KernelChoice kernels = KernelChoice::automatic);
+void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                 KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

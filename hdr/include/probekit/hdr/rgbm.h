@@ -40,6 +40,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -52,11 +53,13 @@ std::uint32_t encode_rgbm_gamma(const Vec3& rgb, float range = kRgbmDefaultRange
 Vec3 decode_rgbm_gamma(std::uint32_t packed, float range = kRgbmDefaultRange);
 
 // Batched: rgb.size() == 3 * packed.size() (asserted); caller-owned, non-overlapping buffers.
-void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range = kRgbmDefaultRange);
-void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range = kRgbmDefaultRange);
+void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range = kRgbmDefaultRange,
+                 KernelChoice kernels = KernelChoice::automatic);
+void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range = kRgbmDefaultRange,
+                 KernelChoice kernels = KernelChoice::automatic);
 void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed,
-                       float range = kRgbmDefaultRange);
+                       float range = kRgbmDefaultRange, KernelChoice kernels = KernelChoice::automatic);
 void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb,
-                       float range = kRgbmDefaultRange);
+                       float range = kRgbmDefaultRange, KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -45,8 +46,10 @@ float decode_srgb8_alpha(std::uint32_t packed);  // bits 24-31 / 255
 
 // Batched RGB (alpha written as 255): rgb.size() == 3 * packed.size() (asserted); caller-owned,
 // non-overlapping buffers. Decoding ignores alpha.
-void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                  KernelChoice kernels = KernelChoice::automatic);
+void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                  KernelChoice kernels = KernelChoice::automatic);
 
 // The smallest float x with linear_to_srgb8(x) >= code, for code in 1..255 (tests and the
 // report's banding study use it).

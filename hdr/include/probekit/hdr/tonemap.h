@@ -26,6 +26,7 @@
 #include <span>
 #include <string_view>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -65,6 +66,6 @@ Vec3 tonemap_inverse(const Vec3& display, const TonemapSettings& settings);
 std::uint32_t tonemap_to_srgb8(const Vec3& rgb, float exposure, const TonemapSettings& settings);
 // Batched: rgb.size() == 3 * out.size() (asserted); equals the scalar function pixel for pixel.
 void tonemap_to_srgb8(std::span<const float> rgb, float exposure, const TonemapSettings& settings,
-                      std::span<std::uint32_t> out);
+                      std::span<std::uint32_t> out, KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 namespace probekit {
@@ -29,7 +30,9 @@ std::uint32_t encode_ward_logluv(const Vec3& rgb);
 Vec3 decode_ward_logluv(std::uint32_t packed);
 
 // Batched: rgb.size() == 3 * packed.size() (asserted); caller-owned, non-overlapping buffers.
-void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed);
-void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb);
+void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed,
+                        KernelChoice kernels = KernelChoice::automatic);
+void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb,
+                        KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -14,7 +14,7 @@
 // and <= 2^-25 below 2^-14.
 //
 // The batched functions are per value (not per pixel) and equal the scalar ones bit for bit:
-// with F16C (cpu_features().f16c) they convert 8 values per instruction and redo NaN lanes with
+// with F16C (kernel_features(kernels).f16c) they convert 8 values per instruction and redo NaN lanes with
 // the scalar code, since the instruction quiets NaNs. The caller owns both buffers (same size,
 // asserted; no overlap). Safe on any input.
 #pragma once
@@ -22,12 +22,16 @@
 #include <cstdint>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
+
 namespace probekit {
 
 std::uint16_t float_to_half(float value);
 float half_to_float(std::uint16_t bits);
 
-void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out);
-void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out);
+void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out,
+                         KernelChoice kernels = KernelChoice::automatic);
+void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out,
+                         KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

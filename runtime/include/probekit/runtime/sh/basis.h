@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 #include "probekit/runtime/sh/types.h"
 
@@ -74,8 +75,8 @@ void sh_basis_batch(std::span<const Vec3> dirs, std::span<Sh9> out);
 // Batched, structure-of-arrays form, for callers that keep directions and results in planes:
 // reads x[k], y[k], z[k] for k < count and writes coefficient i of direction k to
 // out[i * out_stride + k]. out must hold 9 * out_stride floats, out_stride >= count (asserted).
-// Uses AVX2 when cpu_features() allows; equal to sh_basis() to float rounding (FMA).
+// Uses AVX2 when kernel_features(kernels) allows; equal to sh_basis() to float rounding (FMA).
 void sh_basis_batch_soa(const float* x, const float* y, const float* z, std::size_t count, float* out,
-                        std::size_t out_stride);
+                        std::size_t out_stride, KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

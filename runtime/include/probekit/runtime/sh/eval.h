@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <span>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/sh/basis.h"
@@ -69,16 +70,19 @@ constexpr Vec3 eval_irradiance(const RadianceSh& sh, const Vec3& n) {
 }
 
 // Batched irradiance: out[k] = eval_irradiance(sh, normals[k]). out.size() >= normals.size()
-// (asserted). AVX2+FMA path when cpu_features() allows (about 1 ns per normal); equal to the
-// scalar function within float rounding.
-void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals, std::span<Vec3> out);
+// (asserted). AVX2+FMA path when kernel_features(kernels) allows (about 1 ns per normal); equal
+// to the scalar function within float rounding.
+void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals, std::span<Vec3> out,
+                           KernelChoice kernels = KernelChoice::automatic);
 
 // Batched radiance: out[k] = eval_radiance(sh, dirs[k]). Same contract as above.
-void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out);
+void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out,
+                         KernelChoice kernels = KernelChoice::automatic);
 
 // Structure-of-arrays irradiance: normal k is (nx[k], ny[k], nz[k]); its colour goes to
 // (r[k], g[k], b[k]). All seven arrays hold count floats. The fastest form.
 void eval_irradiance_batch_soa(const IrradianceSh& sh, const float* nx, const float* ny, const float* nz,
-                               std::size_t count, float* r, float* g, float* b);
+                               std::size_t count, float* r, float* g, float* b,
+                               KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

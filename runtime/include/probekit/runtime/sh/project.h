@@ -10,7 +10,7 @@
 //   partial sums folded into double, so large images lose nothing to accumulation: a 6 x 512^2
 //   cube or a 4096 x 2048 map matches a double-precision reference to about 1e-7 of c0 (peers
 //   that sum in float lose 1e-4 to 2e-3 of c0 at this size).
-// - Speed: AVX2/FMA (F16C for half input) when cpu_features() allows, about 1 ns per texel on
+// - Speed: AVX2/FMA (F16C for half input) when kernel_features() allows, about 1 ns per texel on
 //   one core; a portable path (double sums) otherwise. Both agree to float rounding.
 // - The per-face-size weight tables (3 floats per texel of half a face, e.g. 98 KiB for 128^2)
 //   are built on first use and cached (the last 4 sizes); the cache is thread-safe, and
@@ -26,6 +26,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/sh/types.h"
 
@@ -63,14 +64,15 @@ struct CubeMapView {
 CubeMapView cube_from_vertical_strip(const EnvImageView& strip, CubeLayout layout);
 
 // Radiance SH of a cube map.
-RadianceSh project_cubemap(const CubeMapView& cube);
+RadianceSh project_cubemap(const CubeMapView& cube, KernelChoice kernels = KernelChoice::automatic);
 
 // Radiance SH of a lat-long map (any width and height, 2:1 is usual).
-RadianceSh project_latlong(const EnvImageView& image);
+RadianceSh project_latlong(const EnvImageView& image, KernelChoice kernels = KernelChoice::automatic);
 
 // The same sums in double precision (27 values, channel-major like RadianceSh), for callers
 // that keep projecting and adding (and for the tests).
-std::array<double, 27> project_cubemap_double(const CubeMapView& cube);
-std::array<double, 27> project_latlong_double(const EnvImageView& image);
+std::array<double, 27> project_cubemap_double(const CubeMapView& cube, KernelChoice kernels = KernelChoice::automatic);
+std::array<double, 27> project_latlong_double(const EnvImageView& image,
+                                              KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

@@ -49,6 +49,7 @@
 #include <span>
 #include <vector>
 
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/world/index.h"
@@ -104,7 +105,9 @@ struct SampleBreakdown {
 
 class WorldLookup {
  public:
-  explicit WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings = {});
+  // kernels: whether sample_batch may use its AVX2 path (core/cpu_features.h); same results.
+  explicit WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings = {},
+                       KernelChoice kernels = KernelChoice::automatic);
   ~WorldLookup();
   WorldLookup(const WorldLookup&);
   WorldLookup& operator=(const WorldLookup&);
@@ -151,7 +154,7 @@ class WorldLookup {
   std::vector<std::uint8_t> cell_valid_;        // per probe of volumes with invalid probes: its cell's validity bits
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
-  bool use_avx2_ = false;  // cpu_features().avx2 when the lookup was built
+  bool use_avx2_ = false;  // kernel_features(kernels).avx2 when the lookup was built
 };
 
 // The sample(world, point), on a prepared lookup.
