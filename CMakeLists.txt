@@ -21,6 +21,7 @@ set(PROBEKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(ProbekitWarnings)
 include(ProbekitTests)
+include(ProbekitSimd)
 include(GNUInstallDirs)
 
 add_subdirectory(runtime)

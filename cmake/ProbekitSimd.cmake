@@ -4,7 +4,10 @@
 # kernels at run time from cpu_features(). Nothing is added when PROBEKIT_SIMD is off, when the
 # target is not x86-64, or when the compiler has no known flag for AVX2; the portable paths
 # then serve every call.
-include(CheckCXXCompilerFlag)
+# The flags: GCC and Clang name each instruction set; MSVC (and clang-cl, which takes MSVC's
+# options) has /arch:AVX2, which covers AVX2, FMA and F16C. The check compiles one intrinsic of
+# each set with the flags, so a compiler that takes the flags but lacks the intrinsics is caught.
+include(CheckCXXSourceCompiles)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT CMAKE_CXX_SIMULATE_ID STREQUAL "MSVC")
   set(PROBEKIT_AVX2_FLAGS -mavx2 -mfma -mf16c)
 elseif(MSVC)
@@ -14,10 +17,19 @@ else()
 endif()
 if(PROBEKIT_AVX2_FLAGS)
   string(REPLACE ";" " " _probekit_avx2_flag_string "${PROBEKIT_AVX2_FLAGS}")
-  check_cxx_compiler_flag("${_probekit_avx2_flag_string}" PROBEKIT_COMPILER_HAS_AVX2)
+  set(CMAKE_REQUIRED_FLAGS "${_probekit_avx2_flag_string}")
+  check_cxx_source_compiles([[
+#include <immintrin.h>
+int main() {
+  const __m256 a = _mm256_fmadd_ps(_mm256_set1_ps(1.0f), _mm256_set1_ps(2.0f), _mm256_set1_ps(3.0f));
+  const __m256i b = _mm256_add_epi32(_mm256_castps_si256(a), _mm256_set1_epi32(1));
+  const __m128i h = _mm256_cvtps_ph(_mm256_castsi256_ps(b), 0);
+  return _mm_cvtsi128_si32(h) == 0;
+}]] PROBEKIT_COMPILER_HAS_AVX2_INTRINSICS)
+  unset(CMAKE_REQUIRED_FLAGS)
 endif()
 set(PROBEKIT_USE_AVX2 OFF)
-if(PROBEKIT_SIMD AND PROBEKIT_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+if(PROBEKIT_SIMD AND PROBEKIT_COMPILER_HAS_AVX2_INTRINSICS AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set(PROBEKIT_USE_AVX2 ON)
 endif()
 

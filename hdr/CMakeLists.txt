@@ -2,8 +2,6 @@
 # RGBE, Ward LogLuv, PS3Luv), exposure, luminance and tone mapping. Depends on runtime's core
 # only (math, CPU features, binary16); C++ standard library only, like the runtime. The manual is
 # include/probekit/hdr.h.
-include(ProbekitSimd)
-
 set(PROBEKIT_HDR_SOURCES
   src/7e3.cpp src/exposure.cpp src/formats.cpp src/logluv.cpp src/luminance.cpp src/ps3luv.cpp
   src/r11g11b10f.cpp src/rgb9e5.cpp src/rgbe.cpp src/rgbm.cpp src/srgb.cpp src/tonemap.cpp

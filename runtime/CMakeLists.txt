@@ -7,8 +7,6 @@
 #   world   volumes, overrides, the volume index and lookup, time averaging, batch lighting,
 #           GPU packing
 #   format  the .probes reader/writer, CRC-32, whole-file I/O
-include(ProbekitSimd)
-
 set(PROBEKIT_RUNTIME_CORE_SOURCES
   src/core/cpu_features.cpp src/core/half.cpp src/core/version.cpp)
 set(PROBEKIT_RUNTIME_SH_SOURCES

@@ -28,7 +28,7 @@ double latlong_pixel_solid_angle(int j, int width, int height) {
 }
 
 LatLongUv latlong_uv(const Vec3& d) {
-  const double x = d.x, y = d.y, z = d.z;
+  const double x = static_cast<double>(d.x), y = static_cast<double>(d.y), z = static_cast<double>(d.z);
   const double len = std::sqrt(x * x + y * y + z * z);
   if (!(len > 0.0) || !std::isfinite(len)) return {0.5, 0.5};
   double u = 0.5 + std::atan2(z, x) / (2.0 * kPiD);

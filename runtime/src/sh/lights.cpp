@@ -40,7 +40,7 @@ Vec3 unit_or_up(const Vec3& d) {
 
 Sh9 sh_from_zonal(double z0, double z1, double z2, const Vec3& axis) {
   const Vec3 a = unit_or_up(axis);
-  const auto y = sh_basis_double(a.x, a.y, a.z);
+  const auto y = sh_basis_double(static_cast<double>(a.x), static_cast<double>(a.y), static_cast<double>(a.z));
   const double scale[3] = {std::sqrt(kFourPi) * z0, std::sqrt(kFourPi / 3.0) * z1, std::sqrt(kFourPi / 5.0) * z2};
   Sh9 out;
   for (int i = 0; i < kShCoeffCount; ++i) {

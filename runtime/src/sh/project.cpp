@@ -141,7 +141,8 @@ std::shared_ptr<const LatLongTable> latlong_table(int width) {
 // Portable moment kernels: double sums, non-finite channel values skipped.
 void cube_moments_scalar(const float* rgb, std::size_t n, const CubeRowWeights& w, double m[3][6]) {
   for (std::size_t k = 0; k < n; ++k) {
-    const double w0 = w.w0[k], w1 = w.w1[k], w2 = w.w2[k], u = w.u[k];
+    const double w0 = static_cast<double>(w.w0[k]), w1 = static_cast<double>(w.w1[k]);
+    const double w2 = static_cast<double>(w.w2[k]), u = static_cast<double>(w.u[k]);
     const double wt[6] = {w0, w1, w1 * u, w2, w2 * u, w2 * u * u};
     for (std::size_t ch = 0; ch < 3; ++ch) {
       const float l = rgb[3 * k + ch];
@@ -153,7 +154,12 @@ void cube_moments_scalar(const float* rgb, std::size_t n, const CubeRowWeights& 
 
 void latlong_moments_scalar(const float* rgb, std::size_t n, const LatLongRowWeights& w, double m[3][6]) {
   for (std::size_t k = 0; k < n; ++k) {
-    const double wt[6] = {1.0, w.c[k], w.s[k], w.cc[k], w.ss[k], w.sc[k]};
+    const double wt[6] = {1.0,
+                          static_cast<double>(w.c[k]),
+                          static_cast<double>(w.s[k]),
+                          static_cast<double>(w.cc[k]),
+                          static_cast<double>(w.ss[k]),
+                          static_cast<double>(w.sc[k])};
     for (std::size_t ch = 0; ch < 3; ++ch) {
       const float l = rgb[3 * k + ch];
       if (!std::isfinite(l)) continue;
@@ -238,7 +244,7 @@ constexpr auto kLatLongF16 = latlong_f16_unavailable;
 using Coeffs = std::array<double, 27>;
 
 void fold_cube_row(const CubeFaceAxes& f, double v, const double m[3][6], Coeffs& out) {
-  const double a[3] = {f.a.x, f.a.y, f.a.z};
+  const double a[3] = {static_cast<double>(f.a.x), static_cast<double>(f.a.y), static_cast<double>(f.a.z)};
   const auto d = [](float x) { return static_cast<double>(x); };
   const double e[3] = {d(f.b.x) * v + d(f.c.x), d(f.b.y) * v + d(f.c.y), d(f.b.z) * v + d(f.c.z)};
   for (std::size_t ch = 0; ch < 3; ++ch) {

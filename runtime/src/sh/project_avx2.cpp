@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "probekit/runtime/core/compiler.h"
 #include "kernels.h"
 
 namespace probekit::detail {
@@ -121,10 +122,10 @@ void moments(const typename Load::Elem* rgb, std::size_t n, const Weights& w, do
     Load::load8(rgb + 3 * k, l[0], l[1], l[2]);
     __m256 wt[6];
     W::load8(w, k, wt);
-#pragma GCC unroll 3
+PROBEKIT_UNROLL(3)
     for (int ch = 0; ch < 3; ++ch) {
       const __m256 v = finite_or_zero(l[ch]);
-#pragma GCC unroll 6
+PROBEKIT_UNROLL(6)
       for (int j = 0; j < 6; ++j) a[ch][j] = _mm256_fmadd_ps(wt[j], v, a[ch][j]);
     }
   }

@@ -144,7 +144,9 @@ SphereMin sphere_min(const double lambda[3], const double vec[3][3], const doubl
 void irradiance_forms(const Sh9& c, double& e_avg, double g[3], Sym3& q) {
   const double a1 = kShCosineLobeD[1], a2 = kShCosineLobeD[2];
   e_avg = kShCosineLobeD[0] * kShY00 * static_cast<double>(c[0]);
-  const double c1 = c[1], c2 = c[2], c3 = c[3], c4 = c[4], c5 = c[5], c6 = c[6], c7 = c[7], c8 = c[8];
+  const double c1 = static_cast<double>(c[1]), c2 = static_cast<double>(c[2]), c3 = static_cast<double>(c[3]);
+  const double c4 = static_cast<double>(c[4]), c5 = static_cast<double>(c[5]), c6 = static_cast<double>(c[6]);
+  const double c7 = static_cast<double>(c[7]), c8 = static_cast<double>(c[8]);
   g[0] = -a1 * kShY1 * c3;
   g[1] = -a1 * kShY1 * c1;
   g[2] = a1 * kShY1 * c2;

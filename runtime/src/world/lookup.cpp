@@ -12,21 +12,13 @@
 #include <numeric>
 #include <type_traits>
 
+#include "probekit/runtime/core/compiler.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/world/overrides.h"
 #include "lookup_kernels.h"
 
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
 #include <emmintrin.h>
-#endif
-
-// The general rule is kept out of line so the entry points' frames stay small.
-#if defined(__GNUC__) || defined(__clang__)
-#define PROBEKIT_NOINLINE __attribute__((noinline))
-#elif defined(_MSC_VER)
-#define PROBEKIT_NOINLINE __declspec(noinline)
-#else
-#define PROBEKIT_NOINLINE
 #endif
 
 namespace probekit {
@@ -62,7 +54,7 @@ inline float* floats(RadianceSh* sh) { return sh->ch[0].c.data(); }
 // acc[i] += sum_c w[c] base[offsets[c] + i] (or = when init: acc is then not read), portable
 // (SSE2 on x86-64, scalar elsewhere).
 void accumulate_corners_portable(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
   __m128 a[6];
   for (int j = 0; j < 6; ++j) a[j] = init ? _mm_setzero_ps() : _mm_load_ps(acc + 4 * j);
   __m128 tail = init ? _mm_setzero_ps() : _mm_load_ps(acc + 24);
@@ -100,7 +92,7 @@ inline AccumulateKernel accumulate_kernel(bool use_avx2) {
 inline void accumulate(float* acc, const Hit& h, float s, AccumulateKernel kernel, bool init) {
   alignas(16) float w[8];
   const float f = s * h.k;
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
   const __m128 fv = _mm_set1_ps(f);
   _mm_store_ps(w, _mm_mul_ps(_mm_load_ps(h.corner), fv));
   _mm_store_ps(w + 4, _mm_mul_ps(_mm_load_ps(h.corner + 4), fv));
@@ -120,7 +112,7 @@ inline void add_scaled(float* acc, const RadianceSh& sh, float s, bool init = fa
     return;
   }
   const float* p = floats(&sh);
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
   const __m128 sv = _mm_set1_ps(s);
   for (int j = 0; j < 6; ++j) _mm_store_ps(acc + 4 * j, _mm_add_ps(_mm_load_ps(acc + 4 * j), _mm_mul_ps(sv, _mm_loadu_ps(p + 4 * j))));
   for (int i = 24; i < 27; ++i) acc[i] += s * p[i];
@@ -148,7 +140,7 @@ struct Located {
 
 // False when p is not strictly inside the box (also for NaN) or the fade is 0.
 inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
   const __m128 u = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(v.col[0]), _mm_set1_ps(p.x)),
                                          _mm_mul_ps(_mm_load_ps(v.col[1]), _mm_set1_ps(p.y))),
                               _mm_add_ps(_mm_mul_ps(_mm_load_ps(v.col[2]), _mm_set1_ps(p.z)), _mm_load_ps(v.col[3])));
@@ -181,7 +173,7 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
 inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
                         Hit& h) {
   std::uint32_t cell[3];
-#if defined(__SSE2__)
+#if defined(PROBEKIT_HAVE_SSE2)
   const __m128 g = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
                                          _mm_setzero_ps()),
                               _mm_load_ps(v.grid_top));
@@ -476,7 +468,7 @@ struct WorldLookupImpl {
   // run()'s environment layering for a top layer found by find_layer_avx2: the fades of its
   // mapped volumes, in lookup order, normalised where they sum past one, then the global map
   // with the rest.
-  [[gnu::always_inline]] static void layer_env(const WorldLookup& lk, const detail::LayerHit& hit, EnvBlend* env) {
+  PROBEKIT_FORCEINLINE static void layer_env(const WorldLookup& lk, const detail::LayerHit& hit, EnvBlend* env) {
     if (hit.count == 1) {
       one_volume_env(lk, lk.prepared_[hit.volume[0]].environment_map, hit.fade[0], env);
       return;
@@ -875,6 +867,7 @@ struct WorldLookupImpl {
   }
 #endif
 
+  // The general rule is kept out of line so the entry points' frames stay small.
   template <bool kEnv>
   PROBEKIT_NOINLINE static void general(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p,
                                         float* out, EnvBlend* env) {

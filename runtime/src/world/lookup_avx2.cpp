@@ -2,6 +2,9 @@
 // loop of every sample (runtime/src/world/lookup_kernels.h).
 #include <immintrin.h>
 
+#include <bit>
+
+#include "probekit/runtime/core/compiler.h"
 #include "lookup_kernels.h"
 
 namespace probekit::detail {
@@ -18,7 +21,7 @@ struct CornerSums {
 // w: corner c's weight at w[c * stride] (stride 1: 8 contiguous weights; 8: one column of a
 // corner-major 8 x 8 table).
 template <int kStride = 1>
-[[gnu::always_inline]] inline CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
+PROBEKIT_FORCEINLINE CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
   __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps(), a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
   __m256 b0 = _mm256_setzero_ps(), b1 = _mm256_setzero_ps(), b2 = _mm256_setzero_ps(), b3 = _mm256_setzero_ps();
 #define PROBEKIT_CORNER(c, s0, s1, s2, s3)                          \
@@ -61,7 +64,7 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
 
 // sums + g_scale g (product, then sum: no FMA, this file is built with -ffp-contract=off, as the
 // portable add_scaled does it) to out's 27 floats (any alignment); without g, the sums alone.
-[[gnu::always_inline]] inline void store_sums(float* out, CornerSums sums, const float* g, float g_scale) {
+PROBEKIT_FORCEINLINE void store_sums(float* out, CornerSums sums, const float* g, float g_scale) {
   if (g != nullptr) {
     const __m256 s = _mm256_set1_ps(g_scale);
     sums.s[0] = _mm256_add_ps(sums.s[0], _mm256_mul_ps(s, _mm256_loadu_ps(g)));
@@ -78,7 +81,7 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
 }
 
 template <int kStride = 1>
-[[gnu::always_inline]] inline void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
+PROBEKIT_FORCEINLINE void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
                                               const float* g, float g_scale) {
   store_sums(out, corner_sums<kStride>(base, offsets, w), g, g_scale);
 }
@@ -201,7 +204,7 @@ void finish_layer_avx2(const LayerHit& hit, float* out) {
   CornerSums acc = corner_sums(hit.base[0], hit.offsets[0], hit.w[0]);
   for (std::uint32_t h = 1; h < hit.count; ++h) {
     const CornerSums next = corner_sums(hit.base[h], hit.offsets[h], hit.w[h]);
-    #pragma GCC unroll 8
+    PROBEKIT_UNROLL(8)
     for (int j = 0; j < 4; ++j) acc.s[j] = _mm256_add_ps(acc.s[j], next.s[j]);
   }
   store_sums(out, acc, hit.global, hit.global_scale);
@@ -254,12 +257,12 @@ inline void transpose8(__m256 r[8]) {
 // a fade above 0. The pad lane locate_box also computes is 0 for a finite point, giving a fade
 // factor of exactly 1; for a point with an infinite or NaN coordinate every axis is infinite or
 // NaN as well, so the inside test already fails without it.
-[[gnu::always_inline]] inline unsigned locate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, __m256* u, __m256& f) {
+PROBEKIT_FORCEINLINE unsigned locate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, __m256* u, __m256& f) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f), three = _mm256_set1_ps(3.0f);
   __m256 s[3];
   __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-  #pragma GCC unroll 8
+  PROBEKIT_UNROLL(8)
   for (int a = 0; a < 3; ++a) {
     u[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
                          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[2][a]), pz), _mm256_set1_ps(v.col[3][a])));
@@ -279,7 +282,7 @@ namespace {
 
 // 8 consecutive Vec3s (24 floats at p) to x, y, z by lane: three loads of two 128-bit halves
 // and five shuffles (no gathers, which are slow on the AMD cores measured).
-[[gnu::always_inline]] inline void load_points8(const float* p, __m256& x, __m256& y, __m256& z) {
+PROBEKIT_FORCEINLINE void load_points8(const float* p, __m256& x, __m256& y, __m256& z) {
   const __m256 m03 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 12), 1);
   const __m256 m14 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 16), 1);
   const __m256 m25 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 20), 1);
@@ -295,7 +298,7 @@ namespace {
 // order) load 24 floats at once; others go one by one (gathers were slower on the AMD cores
 // measured). A full group's indices are loaded from idx directly: 8 scalar stores read back as
 // one vector cannot be forwarded from the store buffer and stall what follows.
-[[gnu::always_inline]] inline void load_points_at(const float* positions, const std::uint16_t* idx, std::size_t m,
+PROBEKIT_FORCEINLINE void load_points_at(const float* positions, const std::uint16_t* idx, std::size_t m,
                                                   std::uint16_t* at, __m256& px, __m256& py, __m256& pz) {
   __m128i a;
   if (m == 8) {
@@ -323,13 +326,13 @@ namespace {
 namespace {
 
 // Lane j set (all ones) where bit j of `bits` is: a movemask undone.
-[[gnu::always_inline]] inline __m256i lane_mask(unsigned bits) {
+PROBEKIT_FORCEINLINE __m256i lane_mask(unsigned bits) {
   const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
   return _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(bits)), bit), bit);
 }
 
 // The 8 lanes' low bytes (each lane 0..255) to out[0, m): two packs, no per-lane loop.
-[[gnu::always_inline]] inline void store_lane_bytes(__m256i v, std::uint8_t* out, std::size_t m) {
+PROBEKIT_FORCEINLINE void store_lane_bytes(__m256i v, std::uint8_t* out, std::size_t m) {
   const __m128i w16 = _mm_packus_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
   const __m128i b8 = _mm_packus_epi16(w16, w16);
   if (m == 8) {
@@ -357,7 +360,7 @@ struct Interp8 {
   unsigned located;
 };
 
-[[gnu::always_inline]] inline void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz,
+PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz,
                                                 float inv_validity_fade, const std::uint8_t* cell_valid, Interp8& r) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   __m256 u[3];
@@ -377,7 +380,7 @@ struct Interp8 {
   // X_0 = 1 - fx, X_1 = fx and so on. (The clamps keep every lane's cell inside the grid.)
   __m256 lo[3], hi[3];
   __m256i ci[3];
-#pragma GCC unroll 8
+PROBEKIT_UNROLL(8)
   for (int a = 0; a < 3; ++a) {
     const __m256 g = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
                                    _mm256_set1_ps(v.grid_top[a]));
@@ -414,7 +417,7 @@ struct Interp8 {
     const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask_at));
     // Invalid corners weigh 0; the sum in corner order, as interpolate_box adds them.
     __m256 sum = zero;
-#pragma GCC unroll 8
+PROBEKIT_UNROLL(8)
     for (int c = 0; c < 8; ++c) {
       const __m256i bit = _mm256_and_si256(mask, _mm256_set1_epi32(1 << c));
       corner[c] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(bit, _mm256_setzero_si256())), corner[c]);
@@ -433,12 +436,12 @@ struct Interp8 {
 }
 
 // A volume's corner weights times sk (lane-wise), transposed: w[j] gets lane j's 8 weights.
-[[gnu::always_inline]] inline void store_weights(const Interp8& r, __m256 sk, float (*w)[8]) {
+PROBEKIT_FORCEINLINE void store_weights(const Interp8& r, __m256 sk, float (*w)[8]) {
   __m256 t[8];
-#pragma GCC unroll 8
+PROBEKIT_UNROLL(8)
   for (int c = 0; c < 8; ++c) t[c] = _mm256_mul_ps(r.corner[c], sk);
   transpose8(t);
-#pragma GCC unroll 8
+PROBEKIT_UNROLL(8)
   for (int j = 0; j < 8; ++j) _mm256_store_ps(w[j], t[j]);
 }
 
@@ -455,7 +458,7 @@ struct Decision8 {
 };
 
 template <bool kByLane>
-[[gnu::always_inline]] inline void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
+PROBEKIT_FORCEINLINE void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
                                            const std::uint8_t* cell_valid, Decision8& d) {
   const __m256 one = _mm256_set1_ps(1.0f);
   Interp8 r;
@@ -473,7 +476,7 @@ template <bool kByLane>
   } else {
     // Corner-major, for sums that read a lane's weights with a stride of 8 (no transpose).
     const __m256 sk = _mm256_mul_ps(one, r.k);
-#pragma GCC unroll 8
+PROBEKIT_UNROLL(8)
     for (int c = 0; c < 8; ++c) _mm256_store_ps(d.w[c], _mm256_mul_ps(r.corner[c], sk));
   }
   _mm256_store_ps(d.fade_at, r.fade);
@@ -524,7 +527,7 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
     decide8<false>(v, px, py, pz, inv_validity_fade, cell_valid, g.d);
     const unsigned lanes = (1u << m) - 1u;
     g.done = g.d.ok & lanes;
-    written += static_cast<std::size_t>(__builtin_popcount(g.done));
+    written += static_cast<std::size_t>(std::popcount(g.done));
     // Without branches (the lanes' fates come in no predictable order): inside 0, outside 1,
     // declined 2.
     static_assert(kRunInside == 0 && kRunOutside == 1 && kRunDeclined == 2);
@@ -575,7 +578,7 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
     }
     __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     __m256i c[3];
-#pragma GCC unroll 3
+PROBEKIT_UNROLL(3)
     for (int a = 0; a < 3; ++a) {
       // candidates(): f = (p - origin) * inv, inside when 0 <= f < extent (NaN fails both).
       const __m256 f = _mm256_mul_ps(_mm256_sub_ps(pa[a], _mm256_set1_ps(origin[a])), inv);
@@ -695,7 +698,7 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
       // finish_layer_avx2 for a layer of two: the sums added, then the global probe's product.
       CornerSums acc = corner_sums(pa, a.corner_offset, wa[j]);
       const CornerSums next = corner_sums(b.probes + std::size_t{base_b[j]} * 27, b.corner_offset, wb[j]);
-#pragma GCC unroll 4
+PROBEKIT_UNROLL(4)
       for (int k = 0; k < 4; ++k) acc.s[k] = _mm256_add_ps(acc.s[k], next.s[k]);
       store_sums(o, acc, global, global_at[j]);
     }

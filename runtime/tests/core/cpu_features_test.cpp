@@ -20,5 +20,17 @@ TEST(CpuFeatures, AutomaticChoiceIsWhatTheCpuAllows) {
   EXPECT_TRUE(!automatic.f16c || automatic.avx2);
 }
 
+// The CPUID/XGETBV detection against the compiler's own check, where there is one to compare
+// with (runtime/tests/CMakeLists.txt defines PROBEKIT_HAVE_AVX2_KERNELS when the library has
+// the kernels).
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS) && (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+TEST(CpuFeatures, DetectionAgreesWithTheCompilersCheck) {
+  __builtin_cpu_init();
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  EXPECT_EQ(cpu_features().avx2, avx2);
+  EXPECT_EQ(cpu_features().f16c, avx2 && __builtin_cpu_supports("f16c"));
+}
+#endif
+
 }  // namespace
 }  // namespace probekit
