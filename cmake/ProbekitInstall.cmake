@@ -8,6 +8,8 @@ install(TARGETS probekit_runtime probekit_hdr EXPORT probekitTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY runtime/include/ hdr/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/probekit/runtime/core/version_config.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/probekit/runtime/core)
 if(TARGET probekit)
   install(TARGETS probekit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -33,8 +33,10 @@ target_include_directories(probekit_runtime PUBLIC
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(probekit_runtime PUBLIC cxx_std_20)
-target_compile_definitions(probekit_runtime PRIVATE
-  PROBEKIT_VERSION_STRING="${PROJECT_VERSION}")
+# core/version.h's macros, from project(VERSION): generated, so they cannot drift from the
+# CMake package version (installed by cmake/ProbekitInstall.cmake).
+configure_file(src/core/version_config.h.in
+               ${PROJECT_BINARY_DIR}/generated/include/probekit/runtime/core/version_config.h @ONLY)
 probekit_warnings(probekit_runtime)
 probekit_simd_sources(probekit_runtime ${PROBEKIT_RUNTIME_CORE_SIMD_SOURCES}
                       ${PROBEKIT_RUNTIME_SH_SIMD_SOURCES} ${PROBEKIT_RUNTIME_WORLD_SIMD_SOURCES})
