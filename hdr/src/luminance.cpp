@@ -94,7 +94,7 @@ float adapt_luminance(float adapted, float target, float dt, const EyeAdaptation
   if (!(dt > 0.0f)) return adapted;
   const double ev = std::log2(static_cast<double>(adapted));
   const double ev_target = std::log2(static_cast<double>(target));
-  const double speed = target > adapted ? settings.speed_brighten : settings.speed_darken;
+  const double speed = static_cast<double>(target > adapted ? settings.speed_brighten : settings.speed_darken);
   const double ev_new = ev_target + (ev - ev_target) * std::exp(-speed * static_cast<double>(dt));
   return static_cast<float>(std::exp2(ev_new));
 }

@@ -34,7 +34,9 @@ double quadratic_root(double a, double b, double c, bool plus) {
 struct HableD {
   double a, b, c, d, e, f, white;
   explicit HableD(const HableParams& p)
-      : a(p.a), b(p.b), c(p.c), d(p.d), e(p.e), f(p.f), white(p.white) {}
+      : a(static_cast<double>(p.a)), b(static_cast<double>(p.b)), c(static_cast<double>(p.c)),
+        d(static_cast<double>(p.d)), e(static_cast<double>(p.e)), f(static_cast<double>(p.f)),
+        white(static_cast<double>(p.white)) {}
 };
 
 double hable_partial(double x, const HableD& p) {
@@ -122,13 +124,13 @@ float reinhard_white(float x, float white) {
 
 float reinhard_white_inverse(float y, float white) {
   assert(white > 0.0f);
-  const double c = saturate(y), w = white, w2 = w * w;
+  const double c = static_cast<double>(saturate(y)), w = static_cast<double>(white), w2 = w * w;
   // x^2 / w^2 + (1 - y) x - y = 0
   return static_cast<float>(quadratic_root(1.0 / w2, 1.0 - c, -c, true));
 }
 
 float hable(float x, const HableParams& params) {
-  const double c = sanitize(x);
+  const double c = static_cast<double>(sanitize(x));
   if (std::isinf(c)) return 1.0f;
   const HableD p(params);
   return saturate(static_cast<float>(hable_partial(c, p) / hable_partial(p.white, p)));
@@ -151,7 +153,7 @@ float aces_narkowicz(float x) {
 
 float aces_narkowicz_inverse(float y) {
   // (2.51 - 2.43 y) x^2 + (0.03 - 0.59 y) x - 0.14 y = 0
-  const double c = saturate(y);
+  const double c = static_cast<double>(saturate(y));
   return static_cast<float>(quadratic_root(2.51 - 2.43 * c, 0.03 - 0.59 * c, -0.14 * c, true));
 }
 
@@ -166,7 +168,8 @@ Vec3 aces_hill(const Vec3& rgb) {
 }
 
 Vec3 aces_hill_inverse(const Vec3& display) {
-  const double d[3] = {saturate(display.x), saturate(display.y), saturate(display.z)};
+  const double d[3] = {static_cast<double>(saturate(display.x)), static_cast<double>(saturate(display.y)),
+                       static_cast<double>(saturate(display.z))};
   double v[3], w[3], x[3];
   apply(aces_out_inverse().m, d, v);
   for (double& e : v) e = rrt_odt_fit_inverse(e);

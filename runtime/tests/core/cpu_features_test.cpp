@@ -28,7 +28,9 @@ TEST(CpuFeatures, DetectionAgreesWithTheCompilersCheck) {
   __builtin_cpu_init();
   const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   EXPECT_EQ(cpu_features().avx2, avx2);
+#if !defined(__clang__)  // Clang 14 has no "f16c" feature name for the builtin
   EXPECT_EQ(cpu_features().f16c, avx2 && __builtin_cpu_supports("f16c"));
+#endif
 }
 #endif
 
