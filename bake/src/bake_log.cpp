@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::bake {
 

@@ -24,6 +24,7 @@
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/latlong.h"
 #include "probekit/hdr/tonemap.h"
 

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/runtime/sh/storage.h"
 

@@ -16,6 +16,7 @@
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::bake {
 

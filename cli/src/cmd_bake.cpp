@@ -37,6 +37,7 @@
 #include "probekit/io/environment_io.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/volume_description.h"
 

@@ -11,6 +11,7 @@
 #include "probekit/bake/shard.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::cli {
 namespace {

@@ -28,6 +28,7 @@
 #include "probekit/io/world_json.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/gltf_import.h"
 
 namespace probekit::cli {

@@ -20,6 +20,7 @@
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 

@@ -22,6 +22,7 @@
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/track_export.h"
 #include "probekit/scene/track_map.h"
 

@@ -8,6 +8,7 @@
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/hdr.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::io {
 namespace {

@@ -24,6 +24,7 @@
 
 #include "exr_header_scan.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {

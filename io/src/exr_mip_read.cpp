@@ -15,6 +15,7 @@
 
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::io {
 namespace {

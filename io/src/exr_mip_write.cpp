@@ -16,6 +16,7 @@
 
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {

@@ -19,6 +19,7 @@
 #include "probekit/io/png.h"
 #include "probekit/io/svg_chart.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/hdr/luminance.h"
 
 namespace probekit::io {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::io {
 namespace {

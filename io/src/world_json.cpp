@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::io {
 

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "transform.h"
 
 namespace probekit::scene {

@@ -10,6 +10,7 @@
 #include "glb.h"
 #include "json_util.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/uri.h"
 #include "scene_build.h"
 

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/world/probe_world.h"
 #include "volume_fields.h"
 

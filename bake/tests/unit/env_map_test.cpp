@@ -18,6 +18,7 @@
 #include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {

@@ -17,6 +17,7 @@
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::cli::test {
 namespace {

@@ -6,14 +6,29 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <system_error>
 
 namespace probekit {
+namespace {
 
-Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path, std::size_t max_bytes) {
-  const std::string name = path.string();
+// The header's path convention: UTF-8 on Windows (where a narrow path would be read in the ANSI
+// code page), the bytes unchanged elsewhere.
+std::filesystem::path to_path(std::string_view path) {
+#if defined(_WIN32)
+  return std::filesystem::path(std::u8string(path.begin(), path.end()));
+#else
+  return std::filesystem::path(path);
+#endif
+}
+
+}  // namespace
+
+Result<std::vector<std::uint8_t>> read_file(std::string_view path_text, std::size_t max_bytes) {
+  const std::string name(path_text);
+  const std::filesystem::path path = to_path(path_text);
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return Error{name, "", "is a directory, not a file"};
   std::ifstream in(path, std::ios::binary);
@@ -32,8 +47,9 @@ Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path, s
   return bytes;
 }
 
-Status write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
-  const std::string name = path.string();
+Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_t> bytes) {
+  const std::string name(path_text);
+  const std::filesystem::path path = to_path(path_text);
   static std::atomic<unsigned> counter{0};
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
   std::filesystem::path temp = path;
@@ -60,7 +76,7 @@ Status write_file_atomic(const std::filesystem::path& path, std::span<const std:
   return Ok{};
 }
 
-Status write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+Status write_file_atomic(std::string_view path, std::string_view text) {
   return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 

@@ -642,11 +642,11 @@ Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const Pr
   return std::move(file.bytes);
 }
 
-Status write_probes_file(const std::filesystem::path& path, const ProbeWorld& world, const ProbesWriteOptions& options) {
+Status write_probes_file(std::string_view path, const ProbeWorld& world, const ProbesWriteOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = write_probes(world, options);
   if (!bytes) {
     Error e = bytes.error();
-    e.file = path.string();
+    e.file = std::string(path);
     return e;
   }
   return write_file_atomic(path, *bytes);
@@ -657,11 +657,11 @@ Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_
   return Reader(bytes, name, options).read(info);
 }
 
-Result<ProbeWorld> read_probes_file(const std::filesystem::path& path, ProbesFileInfo* info,
+Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info,
                                     const ProbesReadOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = read_file(path);
   if (!bytes) return bytes.error();
-  return read_probes(*bytes, path.string(), info, options);
+  return read_probes(*bytes, path, info, options);
 }
 
 }  // namespace probekit

@@ -10,6 +10,7 @@
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/world/lookup.h"
 #include "format/probes_file_test_world.h"
 #include "world/world_test_util.h"

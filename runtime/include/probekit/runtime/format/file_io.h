@@ -2,11 +2,14 @@
 //
 // write_file_atomic writes to a temporary file in the target's directory and renames it over the
 // target, so a crash or a full disk mid-write never leaves a damaged file where a good one was.
+//
+// Paths are strings: UTF-8 on Windows, the bytes as given elsewhere (the file system's own
+// names). The std::filesystem::path overloads are in format/file_io_fs.h, for tools that
+// already use <filesystem>; this header does not include it.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -15,15 +18,17 @@
 
 namespace probekit {
 
+// read_file's default limit: 4 GiB.
+inline constexpr std::size_t kMaxReadFileBytes = std::size_t{4} << 30;
+
 // Reads a whole file. Refuses files larger than max_bytes (a forged or wrong path must not make
 // us allocate gigabytes).
-Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path,
-                                            std::size_t max_bytes = std::size_t{4} << 30);
+Result<std::vector<std::uint8_t>> read_file(std::string_view path, std::size_t max_bytes = kMaxReadFileBytes);
 
 // Writes bytes to path through a temporary file and a rename. On failure the old file (if any)
 // is untouched and the temporary is removed.
-Status write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+Status write_file_atomic(std::string_view path, std::span<const std::uint8_t> bytes);
 // The same for text (its bytes as they are: no newline conversion).
-Status write_file_atomic(const std::filesystem::path& path, std::string_view text);
+Status write_file_atomic(std::string_view path, std::string_view text);
 
 }  // namespace probekit

@@ -26,7 +26,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -84,8 +83,8 @@ Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const Pr
 
 // Writes a world to `path` through a temporary file in the same folder and a rename
 // (write_file_atomic), so a crash never leaves a damaged world where a good one was.
-Status write_probes_file(const std::filesystem::path& path, const ProbeWorld& world,
-                         const ProbesWriteOptions& options = {});
+// Paths as in format/file_io.h (std::filesystem::path overloads: format/file_io_fs.h).
+Status write_probes_file(std::string_view path, const ProbeWorld& world, const ProbesWriteOptions& options = {});
 
 // Reads a world from bytes. `name` is used in error messages (the file name, or "<memory>").
 // `info`, when given, receives the file's layout and per-volume encodings. Safe on any bytes.
@@ -93,7 +92,7 @@ Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_
                                ProbesFileInfo* info = nullptr, const ProbesReadOptions& options = {});
 
 // Reads a world from a file (one read; files over 4 GiB are refused).
-Result<ProbeWorld> read_probes_file(const std::filesystem::path& path, ProbesFileInfo* info = nullptr,
+Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info = nullptr,
                                     const ProbesReadOptions& options = {});
 
 }  // namespace probekit
