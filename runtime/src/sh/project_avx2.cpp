@@ -75,8 +75,8 @@ struct CubeW {
     wt[5] = _mm256_mul_ps(wt[4], u);
   }
   static void scalar(const CubeRowWeights& w, std::size_t k, double wt[6]) {
-    const double w1 = w.w1[k], w2 = w.w2[k], u = w.u[k];
-    wt[0] = w.w0[k];
+    const double w1 = static_cast<double>(w.w1[k]), w2 = static_cast<double>(w.w2[k]), u = static_cast<double>(w.u[k]);
+    wt[0] = static_cast<double>(w.w0[k]);
     wt[1] = w1;
     wt[2] = w1 * u;
     wt[3] = w2;
@@ -96,11 +96,11 @@ struct LatLongW {
   }
   static void scalar(const LatLongRowWeights& w, std::size_t k, double wt[6]) {
     wt[0] = 1.0;
-    wt[1] = w.c[k];
-    wt[2] = w.s[k];
-    wt[3] = w.cc[k];
-    wt[4] = w.ss[k];
-    wt[5] = w.sc[k];
+    wt[1] = static_cast<double>(w.c[k]);
+    wt[2] = static_cast<double>(w.s[k]);
+    wt[3] = static_cast<double>(w.cc[k]);
+    wt[4] = static_cast<double>(w.ss[k]);
+    wt[5] = static_cast<double>(w.sc[k]);
   }
 };
 
