@@ -10,6 +10,7 @@
 #include "probekit/runtime/core/bytes.h"
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::bake {

@@ -46,12 +46,12 @@ Vec3 decode_7e3(std::uint32_t packed) {
 
 float decode_7e3_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 30) / 3.0f; }
 
-void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_7e3_avx2), [](const Vec3& c) { return encode_7e3(c); });
+void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_7e3_avx2), [](const Vec3& c) { return encode_7e3(c); }, kernels);
 }
 
-void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_7e3_avx2), [](std::uint32_t p) { return decode_7e3(p); });
+void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_7e3_avx2), [](std::uint32_t p) { return decode_7e3(p); }, kernels);
 }
 
 }  // namespace probekit

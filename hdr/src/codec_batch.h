@@ -25,24 +25,25 @@
 namespace probekit::detail {
 
 // The one decision whether a batch runs the AVX2 kernels.
-inline bool use_avx2_kernels() { return cpu_features().avx2; }
+inline bool use_avx2_kernels(KernelChoice kernels) { return kernel_features(kernels).avx2; }
 
 // How many of the first `count` pixels the kernel did (0 where it is absent or not in use).
 template <class Kernel, class In, class Out>
-std::size_t run_avx2_kernel(const Kernel& kernel, const In* in, Out* out, std::size_t count) {
+std::size_t run_avx2_kernel(const Kernel& kernel, const In* in, Out* out, std::size_t count,
+                            [[maybe_unused]] KernelChoice kernels) {
   if constexpr (std::is_null_pointer_v<Kernel>) {
     return 0;
   } else {
-    return use_avx2_kernels() ? kernel(in, out, count) : 0;
+    return use_avx2_kernels(kernels) ? kernel(in, out, count) : 0;
   }
 }
 
-// packed[i] = encode_one(pixel i of rgb) for every pixel, the kernel first.
+// packed[i] = encode_one(pixel i of rgb) for every pixel, the kernel first where `kernels` allows.
 template <class Kernel, class EncodeOne>
 void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, const Kernel& kernel,
-                  const EncodeOne& encode_one) {
+                  const EncodeOne& encode_one, KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
-  const std::size_t done = run_avx2_kernel(kernel, rgb.data(), packed.data(), packed.size());
+  const std::size_t done = run_avx2_kernel(kernel, rgb.data(), packed.data(), packed.size(), kernels);
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode_one(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
   }
@@ -51,9 +52,9 @@ void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, c
 // pixel i of rgb = decode_one(packed[i]) for every pixel, the kernel first.
 template <class Kernel, class DecodeOne>
 void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, const Kernel& kernel,
-                  const DecodeOne& decode_one) {
+                  const DecodeOne& decode_one, KernelChoice kernels) {
   assert(rgb.size() == packed.size() * 3);
-  const std::size_t done = run_avx2_kernel(kernel, packed.data(), rgb.data(), packed.size());
+  const std::size_t done = run_avx2_kernel(kernel, packed.data(), rgb.data(), packed.size(), kernels);
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_one(packed[i]);
     rgb[3 * i] = c.x;

@@ -112,18 +112,18 @@ void rgb_to_uv(const Vec3& rgb, float& u, float& v) {
   v = s.v / s.d;
 }
 
-void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_logluv_avx2), [&](const Vec3& c) { return encode(k, c); });
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_logluv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
 }
 
-void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
   const auto& t = exp2_table();
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_logluv_avx2(in, out, count, t.data());
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
 }
 
 }  // namespace probekit

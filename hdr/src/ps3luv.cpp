@@ -34,14 +34,14 @@ Vec3 decode(const LuvConstants& k, std::uint32_t p) {
 std::uint32_t encode_ps3luv(const Vec3& rgb) { return encode(detail::luv_constants(), rgb); }
 Vec3 decode_ps3luv(std::uint32_t packed) { return decode(detail::luv_constants(), packed); }
 
-void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ps3luv_avx2), [&](const Vec3& c) { return encode(k, c); });
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ps3luv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
 }
 
-void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_ps3luv_avx2), [&](std::uint32_t p) { return decode(k, p); });
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_ps3luv_avx2), [&](std::uint32_t p) { return decode(k, p); }, kernels);
 }
 
 }  // namespace probekit

@@ -52,12 +52,12 @@ Vec3 decode_rgb9e5(std::uint32_t packed) {
           static_cast<float>((packed >> 18) & 0x1ffu) * quantum};
 }
 
-void encode_rgb9e5(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgb9e5_avx2), [](const Vec3& c) { return encode_rgb9e5(c); });
+void encode_rgb9e5(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgb9e5_avx2), [](const Vec3& c) { return encode_rgb9e5(c); }, kernels);
 }
 
-void decode_rgb9e5(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgb9e5_avx2), [](std::uint32_t p) { return decode_rgb9e5(p); });
+void decode_rgb9e5(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgb9e5_avx2), [](std::uint32_t p) { return decode_rgb9e5(p); }, kernels);
 }
 
 }  // namespace probekit

@@ -50,12 +50,12 @@ Vec3 decode_rgbe(std::uint32_t packed) {
   return {channel(packed & 0xffu), channel((packed >> 8) & 0xffu), channel((packed >> 16) & 0xffu)};
 }
 
-void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgbe_avx2), [](const Vec3& c) { return encode_rgbe(c); });
+void encode_rgbe(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgbe_avx2), [](const Vec3& c) { return encode_rgbe(c); }, kernels);
 }
 
-void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgbe_avx2), [](std::uint32_t p) { return decode_rgbe(p); });
+void decode_rgbe(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
+  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgbe_avx2), [](std::uint32_t p) { return decode_rgbe(p); }, kernels);
 }
 
 }  // namespace probekit

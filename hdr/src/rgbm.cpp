@@ -69,20 +69,20 @@ Vec3 decode(const RgbmConstants& k, bool gamma, std::uint32_t p) {
   return c;
 }
 
-void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma) {
+void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma, KernelChoice kernels) {
   const RgbmConstants k = constants(range, gamma);
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
     return detail::encode_rgbm_avx2(in, out, count, k, gamma);
   });
-  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode(k, gamma, c); });
+  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode(k, gamma, c); }, kernels);
 }
 
-void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma) {
+void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma, KernelChoice kernels) {
   const RgbmConstants k = constants(range, gamma);
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_rgbm_avx2(in, out, count, k, gamma);
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, gamma, p); });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, gamma, p); }, kernels);
 }
 
 }  // namespace
@@ -92,17 +92,19 @@ Vec3 decode_rgbm(std::uint32_t packed, float range) { return decode(constants(ra
 std::uint32_t encode_rgbm_gamma(const Vec3& rgb, float range) { return encode(constants(range, true), true, rgb); }
 Vec3 decode_rgbm_gamma(std::uint32_t packed, float range) { return decode(constants(range, true), true, packed); }
 
-void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range) {
-  encode_batch(rgb, packed, range, false);
+void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, KernelChoice kernels) {
+  encode_batch(rgb, packed, range, false, kernels);
 }
-void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range) {
-  decode_batch(packed, rgb, range, false);
+void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, KernelChoice kernels) {
+  decode_batch(packed, rgb, range, false, kernels);
 }
-void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range) {
-  encode_batch(rgb, packed, range, true);
+void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range,
+                       KernelChoice kernels) {
+  encode_batch(rgb, packed, range, true, kernels);
 }
-void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range) {
-  decode_batch(packed, rgb, range, true);
+void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range,
+                       KernelChoice kernels) {
+  decode_batch(packed, rgb, range, true, kernels);
 }
 
 }  // namespace probekit

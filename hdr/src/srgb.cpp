@@ -107,22 +107,22 @@ Vec3 decode_srgb8(std::uint32_t packed) {
 
 float decode_srgb8_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 24) / 255.0f; }
 
-void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const SrgbTables& t = tables();
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
     return detail::encode_srgb8_avx2(in, out, count, t.base.data(), t.threshold.data());
   });
-  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode_pixel(t, c, 255u); });
+  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode_pixel(t, c, 255u); }, kernels);
 }
 
-void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
   const auto& d = tables().decode;
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_srgb8_avx2(in, out, count, d.data());
   });
   detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) {
     return Vec3{d[p & 0xffu], d[(p >> 8) & 0xffu], d[(p >> 16) & 0xffu]};
-  });
+  }, kernels);
 }
 
 }  // namespace probekit

@@ -59,18 +59,18 @@ Vec3 decode(const LuvConstants& k, const std::array<float, 256>& t, std::uint32_
 std::uint32_t encode_ward_logluv(const Vec3& rgb) { return encode(detail::luv_constants(), rgb); }
 Vec3 decode_ward_logluv(std::uint32_t packed) { return decode(detail::luv_constants(), exp2_table(), packed); }
 
-void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed) {
+void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ward_logluv_avx2), [&](const Vec3& c) { return encode(k, c); });
+  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ward_logluv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
 }
 
-void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb) {
+void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
   const auto& t = exp2_table();
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_ward_logluv_avx2(in, out, count, t.data());
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); });
+  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
 }
 
 }  // namespace probekit

@@ -22,6 +22,7 @@
 #include "exr_header_scan.h"
 #include "exr_memory_stream.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {

@@ -12,6 +12,7 @@
 #include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 
 namespace probekit::io {
 namespace {

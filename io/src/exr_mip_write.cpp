@@ -15,6 +15,7 @@
 #include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "probekit/hdr.h"
@@ -40,6 +41,8 @@ int main() {
   // core: binary16 round trip and the version.
   check(half_to_float(float_to_half(2.0f)) == 2.0f, "half round trip of 2");
   check(float_to_half(1.0f) == 0x3C00u, "half bits of 1");
+  check(std::strcmp(PROBEKIT_VERSION_STRING, version_string()) == 0,
+        "the installed version macros describe the installed library");
 
   // sh: constant radiance L gives irradiance pi L at every normal (white furnace).
   const RadianceSh ambient = sh_ambient_light({0.5f, 1.0f, 2.0f});

@@ -14,6 +14,7 @@
 #include "probekit/bake/publish.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {

@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "probekit/runtime/core/compiler.h"
 #include "kernels.h"
 
 namespace probekit::detail {
@@ -74,8 +75,8 @@ struct CubeW {
     wt[5] = _mm256_mul_ps(wt[4], u);
   }
   static void scalar(const CubeRowWeights& w, std::size_t k, double wt[6]) {
-    const double w1 = w.w1[k], w2 = w.w2[k], u = w.u[k];
-    wt[0] = w.w0[k];
+    const double w1 = static_cast<double>(w.w1[k]), w2 = static_cast<double>(w.w2[k]), u = static_cast<double>(w.u[k]);
+    wt[0] = static_cast<double>(w.w0[k]);
     wt[1] = w1;
     wt[2] = w1 * u;
     wt[3] = w2;
@@ -95,11 +96,11 @@ struct LatLongW {
   }
   static void scalar(const LatLongRowWeights& w, std::size_t k, double wt[6]) {
     wt[0] = 1.0;
-    wt[1] = w.c[k];
-    wt[2] = w.s[k];
-    wt[3] = w.cc[k];
-    wt[4] = w.ss[k];
-    wt[5] = w.sc[k];
+    wt[1] = static_cast<double>(w.c[k]);
+    wt[2] = static_cast<double>(w.s[k]);
+    wt[3] = static_cast<double>(w.cc[k]);
+    wt[4] = static_cast<double>(w.ss[k]);
+    wt[5] = static_cast<double>(w.sc[k]);
   }
 };
 
@@ -121,10 +122,10 @@ void moments(const typename Load::Elem* rgb, std::size_t n, const Weights& w, do
     Load::load8(rgb + 3 * k, l[0], l[1], l[2]);
     __m256 wt[6];
     W::load8(w, k, wt);
-#pragma GCC unroll 3
+PROBEKIT_UNROLL(3)
     for (int ch = 0; ch < 3; ++ch) {
       const __m256 v = finite_or_zero(l[ch]);
-#pragma GCC unroll 6
+PROBEKIT_UNROLL(6)
       for (int j = 0; j < 6; ++j) a[ch][j] = _mm256_fmadd_ps(wt[j], v, a[ch][j]);
     }
   }
