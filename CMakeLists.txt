@@ -15,6 +15,7 @@ option(PROBEKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PROBEKIT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PROBEKIT_SIMD "Compile AVX2/F16C kernels, chosen at run time from CPUID" ON)
 option(PROBEKIT_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang; see fuzz/run.sh)" OFF)
+option(PROBEKIT_ASSERTS "Check callers' preconditions (PROBEKIT_ASSERT) also in builds with NDEBUG" OFF)
 set(PROBEKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data and oracles (tests skip when it is absent)")
 
@@ -22,6 +23,12 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(ProbekitWarnings)
 include(ProbekitTests)
 include(GNUInstallDirs)
+
+# On for everything built here (libraries, tests, the CLI), so that the test build checks the
+# same preconditions the libraries do; never exported to installed targets.
+if(PROBEKIT_ASSERTS)
+  add_compile_definitions(PROBEKIT_ENABLE_ASSERTS)
+endif()
 
 add_subdirectory(runtime)
 add_subdirectory(hdr)

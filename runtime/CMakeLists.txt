@@ -10,7 +10,7 @@
 include(ProbekitSimd)
 
 set(PROBEKIT_RUNTIME_CORE_SOURCES
-  src/core/cpu_features.cpp src/core/half.cpp src/core/version.cpp)
+  src/core/assert.cpp src/core/cpu_features.cpp src/core/half.cpp src/core/version.cpp)
 set(PROBEKIT_RUNTIME_SH_SOURCES
   src/sh/basis.cpp src/sh/cubemap.cpp src/sh/eval.cpp src/sh/latlong.cpp src/sh/lights.cpp
   src/sh/project.cpp src/sh/rotate.cpp src/sh/storage.cpp src/sh/window.cpp)

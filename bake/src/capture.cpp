@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/sh/basis.h"
@@ -174,9 +174,9 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
                            CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) {
   const int n = settings.face_size;
   const int spp = settings.samples_per_texel;
-  assert(n >= 1 && n <= kMaxCaptureFaceSize && spp >= 1 && spp <= kMaxSamplesPerTexel);
+  PROBEKIT_ASSERT(n >= 1 && n <= kMaxCaptureFaceSize && spp >= 1 && spp <= kMaxSamplesPerTexel, "face size or samples per texel out of range");
   const std::size_t values = cubemap_value_count(n);
-  assert(cubemap.empty() || cubemap.size() == values);
+  PROBEKIT_ASSERT(cubemap.empty() || cubemap.size() == values, "cubemap is empty or holds every texel");
   const std::size_t texels = values / 3;
   const std::size_t ray_count = texels * static_cast<std::size_t>(spp);
   const int strata = stratum_side(spp);
@@ -265,7 +265,7 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
 
 CaptureStats survey_probe(const Tracer& tracer, const Vec3& p, int n, float reach, std::uint64_t key,
                           RayCounts& counts) {
-  assert(n >= 1 && n <= kMaxCaptureFaceSize);
+  PROBEKIT_ASSERT(n >= 1 && n <= kMaxCaptureFaceSize, "face size out of range");
   const scene::Scene& scene = tracer.scene();
   CaptureStats stats;
   constexpr std::size_t kBatch = 256;

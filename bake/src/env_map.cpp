@@ -9,7 +9,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +22,7 @@
 #include "probekit/bake/sampling.h"
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/exr_mip.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/sh/latlong.h"
 #include "probekit/hdr/tonemap.h"
@@ -87,7 +87,7 @@ Status validate_env_map_settings(const EnvMapSettings& s) {
 
 io::EnvironmentImage capture_radiance_cube(const PathTracer& tracer, const Vec3& p, int n, int spp, std::uint64_t key,
                                            RayCounts& counts) {
-  assert(n >= 1 && spp >= 1);
+  PROBEKIT_ASSERT(n >= 1 && spp >= 1, "face size and samples must be positive");
   io::EnvironmentImage cube = make_cube(n);
   const int rows = 6 * n;
   const int strata = stratum_side(spp);
@@ -141,7 +141,7 @@ io::EnvironmentImage capture_radiance_cube(const PathTracer& tracer, const Vec3&
 }
 
 io::EnvironmentImage render_sky_cube(const Sky& sky, int n, int spp, std::uint64_t key) {
-  assert(n >= 1 && spp >= 1);
+  PROBEKIT_ASSERT(n >= 1 && spp >= 1, "face size and samples must be positive");
   io::EnvironmentImage cube = make_cube(n);
   const int strata = stratum_side(spp);
   tbb::parallel_for(tbb::blocked_range<int>(0, 6 * n), [&](const tbb::blocked_range<int>& range) {

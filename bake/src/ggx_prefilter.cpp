@@ -7,10 +7,10 @@
 
 #include <algorithm>
 #include <bit>
-#include <cassert>
 #include <cmath>
 
 #include "probekit/bake/sampling.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/cubemap.h"
 
 namespace probekit::bake {
@@ -39,7 +39,7 @@ Vec3 texel(const io::EnvironmentImage& cube, int face, int x, int y) {
 }  // namespace
 
 int cube_mip_count(int face_size) {
-  assert(is_power_of_two(face_size));
+  PROBEKIT_ASSERT(is_power_of_two(face_size), "the face size must be a power of two");
   return std::countr_zero(static_cast<unsigned>(face_size)) + 1;
 }
 
@@ -77,7 +77,7 @@ Vec3 sample_ggx_half_vector(float u1, float u2, float alpha) {
 }
 
 std::vector<io::EnvironmentImage> build_radiance_mips(const io::EnvironmentImage& cube) {
-  assert(cube.valid() && cube.layout == io::EnvironmentLayout::cube && is_power_of_two(cube.face_size()));
+  PROBEKIT_ASSERT(cube.valid() && cube.layout == io::EnvironmentLayout::cube && is_power_of_two(cube.face_size()), "needs a cube map with power-of-two faces");
   std::vector<io::EnvironmentImage> mips;
   mips.push_back(cube);
   for (int n = cube.face_size() / 2; n >= 1; n /= 2) {
@@ -136,7 +136,7 @@ Vec3 sample_cube_bilinear(const io::EnvironmentImage& cube, const Vec3& d) {
 }
 
 Vec3 sample_cube_lod(std::span<const io::EnvironmentImage> mips, const Vec3& d, float lod) {
-  assert(!mips.empty());
+  PROBEKIT_ASSERT(!mips.empty(), "needs at least one mip level");
   const float top = static_cast<float>(mips.size() - 1);
   const float l = std::clamp(lod, 0.0f, top);  // NaN is not expected: the callers compute finite levels
   const auto l0 = static_cast<std::size_t>(l);
@@ -148,7 +148,7 @@ Vec3 sample_cube_lod(std::span<const io::EnvironmentImage> mips, const Vec3& d, 
 
 Vec3 prefilter_ggx_direction(std::span<const io::EnvironmentImage> mips, const Vec3& r, float roughness,
                              const GgxPrefilterSettings& settings) {
-  assert(!mips.empty());
+  PROBEKIT_ASSERT(!mips.empty(), "needs at least one mip level");
   if (!(roughness > 0.0f)) return sample_cube_bilinear(mips[0], r);
   const float alpha = ggx_alpha(roughness);
   const auto count = static_cast<std::uint32_t>(settings.samples);

@@ -1,9 +1,9 @@
 // Two-colour hemisphere skies as lat-long environments (hemisphere_sky.h).
 #include "probekit/bake/hemisphere_sky.h"
 
-#include <cassert>
 #include <utility>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/latlong.h"
 
 namespace probekit::bake {
@@ -14,7 +14,7 @@ constexpr int kHeight = 32;
 }  // namespace
 
 Sky hemisphere_sky(const Vec3& sky, const Vec3& ground, const std::string& name) {
-  assert(is_finite(sky) && is_finite(ground));
+  PROBEKIT_ASSERT(is_finite(sky) && is_finite(ground), "sky and ground must be finite");
   io::EnvironmentImage env;
   env.layout = io::EnvironmentLayout::latlong;
   env.image = io::ImageRgb(kWidth, kHeight);
@@ -24,7 +24,7 @@ Sky hemisphere_sky(const Vec3& sky, const Vec3& ground, const std::string& name)
     }
   }
   auto result = Sky::environment(std::move(env), 1.0f, 0.0f, name);
-  assert(result.ok());  // a valid image with intensity 1 cannot fail
+  PROBEKIT_ASSERT(result.ok(), "a valid image with intensity 1 cannot fail");  // a valid image with intensity 1 cannot fail
   return std::move(result).value();
 }
 

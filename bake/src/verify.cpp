@@ -8,7 +8,6 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include "preview_text.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 
@@ -208,7 +208,7 @@ Vec3 punctual_direct_irradiance(const PathTracer& tracer, const Vec3& p, const V
 
 Vec3 reference_irradiance(const PathTracer& tracer, const Vec3& p, const Vec3& n, int paths, bool include_direct,
                           std::uint64_t key, PathWorkspace& workspace, RayCounts& counts, float* stderr_out) {
-  assert(paths >= 1);
+  PROBEKIT_ASSERT(paths >= 1, "needs at least one path");
   Scratch s;
   std::swap(s.paths, workspace);
   const Vec3 e = reference_with_scratch(tracer, p, n, paths, include_direct, key, s, counts, stderr_out);

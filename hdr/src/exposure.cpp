@@ -3,8 +3,9 @@
 // pre-exposed lighting; Unreal Engine's pre-exposure.
 #include "probekit/hdr/exposure.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 
@@ -33,7 +34,7 @@ void PreExposure::reset() {
 }
 
 void apply_pre_exposure(std::span<const float> scene, float exposure, std::span<float> out) {
-  assert(scene.size() == out.size());
+  PROBEKIT_ASSERT(scene.size() == out.size(), "scene and out must have the same size");
   for (std::size_t i = 0; i < scene.size(); ++i) {
     const float v = scene[i] * exposure;
     out[i] = std::isnan(v) ? 0.0f : v;

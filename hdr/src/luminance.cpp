@@ -4,10 +4,10 @@
 // auto-exposure for the percentile window.
 #include "probekit/hdr/luminance.h"
 
-#include <cassert>
 #include <cmath>
 
 #include "luv.h"
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 namespace {
@@ -23,7 +23,7 @@ bool finite_pixel(const float* p) { return std::isfinite(p[0]) && std::isfinite(
 }  // namespace
 
 LogAverage log_average(std::span<const float> rgb, float delta) {
-  assert(rgb.size() % 3 == 0 && delta > 0.0f);
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && delta > 0.0f, "rgb must hold whole pixels and delta must be positive");
   LogAverage out;
   double sum = 0.0;
   for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
@@ -45,7 +45,7 @@ LogAverage log_average(std::span<const float> rgb, float delta) {
 }
 
 LuminanceHistogram build_luminance_histogram(std::span<const float> rgb, const LuminanceHistogramSettings& settings) {
-  assert(rgb.size() % 3 == 0 && settings.bins >= 1 && settings.max_log2 > settings.min_log2);
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && settings.bins >= 1 && settings.max_log2 > settings.min_log2, "rgb must hold whole pixels and the histogram settings must be valid");
   LuminanceHistogram h;
   h.settings = settings;
   h.counts.assign(static_cast<std::size_t>(settings.bins), 0);
@@ -69,7 +69,7 @@ LuminanceHistogram build_luminance_histogram(std::span<const float> rgb, const L
 }
 
 float histogram_average_luminance(const LuminanceHistogram& h, float low_percent, float high_percent) {
-  assert(low_percent >= 0.0f && low_percent < high_percent && high_percent <= 100.0f);
+  PROBEKIT_ASSERT(low_percent >= 0.0f && low_percent < high_percent && high_percent <= 100.0f, "percentiles must satisfy 0 <= low < high <= 100");
   if (h.total == 0) return 0.0f;
   // The window in pixel ranks: [lo, hi). Each bin covers ranks [start, start + count).
   const double total = static_cast<double>(h.total);

@@ -6,11 +6,11 @@
 #include "probekit/hdr/tonemap.h"
 
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <limits>
 
 #include "probekit/hdr/srgb.h"
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 namespace {
@@ -114,14 +114,14 @@ float reinhard_inverse(float y) {
 }
 
 float reinhard_white(float x, float white) {
-  assert(white > 0.0f);
+  PROBEKIT_ASSERT(white > 0.0f, "white must be positive");
   const float c = sanitize(x);
   if (c >= white) return 1.0f;
   return saturate(c * (1.0f + c / (white * white)) / (1.0f + c));
 }
 
 float reinhard_white_inverse(float y, float white) {
-  assert(white > 0.0f);
+  PROBEKIT_ASSERT(white > 0.0f, "white must be positive");
   const double c = saturate(y), w = white, w2 = w * w;
   // x^2 / w^2 + (1 - y) x - y = 0
   return static_cast<float>(quadratic_root(1.0 / w2, 1.0 - c, -c, true));
@@ -207,7 +207,7 @@ std::uint32_t tonemap_to_srgb8(const Vec3& rgb, float exposure, const TonemapSet
 
 void tonemap_to_srgb8(std::span<const float> rgb, float exposure, const TonemapSettings& settings,
                       std::span<std::uint32_t> out) {
-  assert(rgb.size() == out.size() * 3);
+  PROBEKIT_ASSERT(rgb.size() == out.size() * 3, "rgb needs three floats per output");
   // Tone map a chunk into a small buffer, then encode it with the batched sRGB8 encoder.
   constexpr std::size_t kChunk = 512;
   std::array<float, kChunk * 3> mapped{};

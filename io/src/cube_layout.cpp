@@ -2,8 +2,9 @@
 // cube_layout.h.
 #include "probekit/io/cube_layout.h"
 
-#include <cassert>
 #include <cstring>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::io {
 namespace {
@@ -19,7 +20,7 @@ std::size_t texel_offset(const CubeTexelIndex& t, int n) {
 }  // namespace
 
 CubeTexelIndex openexr_cube_texel_to_ours(CubeTexelIndex exr, int n) {
-  assert(exr.face >= 0 && exr.face < 6 && exr.x >= 0 && exr.x < n && exr.y >= 0 && exr.y < n);
+  PROBEKIT_ASSERT(exr.face >= 0 && exr.face < 6 && exr.x >= 0 && exr.x < n && exr.y >= 0 && exr.y < n, "texel outside the cube map");
   const int c = exr.x;
   const int r = exr.y;
   const int last = n - 1;
@@ -35,7 +36,7 @@ CubeTexelIndex openexr_cube_texel_to_ours(CubeTexelIndex exr, int n) {
 
 ImageRgb cube_from_openexr_layout(const ImageRgb& exr_strip) {
   const int n = exr_strip.width;
-  assert(n > 0 && static_cast<long long>(exr_strip.height) == 6LL * n);
+  PROBEKIT_ASSERT(n > 0 && static_cast<long long>(exr_strip.height) == 6LL * n, "a strip of faces is 6 faces high");
   ImageRgb out(n, exr_strip.height);
   for (int face = 0; face < 6; ++face) {
     for (int r = 0; r < n; ++r) {
@@ -51,7 +52,7 @@ ImageRgb cube_from_openexr_layout(const ImageRgb& exr_strip) {
 
 ImageRgb cube_to_openexr_layout(const ImageRgb& our_strip) {
   const int n = our_strip.width;
-  assert(n > 0 && static_cast<long long>(our_strip.height) == 6LL * n);
+  PROBEKIT_ASSERT(n > 0 && static_cast<long long>(our_strip.height) == 6LL * n, "a strip of faces is 6 faces high");
   ImageRgb out(n, our_strip.height);
   for (int face = 0; face < 6; ++face) {
     for (int r = 0; r < n; ++r) {

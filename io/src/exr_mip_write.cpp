@@ -10,11 +10,11 @@
 #include <ImfTiledOutputFile.h>
 
 #include <algorithm>
-#include <cassert>
 #include <cstring>
 #include <exception>
 
 #include "probekit/io/exr_mip.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/core/half.h"
 
@@ -57,7 +57,7 @@ std::string size_text(int w, int h) { return std::to_string(w) + " x " + std::to
 }  // namespace
 
 int exr_mip_level_count(int width, int height) {
-  assert(width >= 1 && height >= 1);
+  PROBEKIT_ASSERT(width >= 1 && height >= 1, "the image needs a positive size");
   int largest = std::max(width, height);
   int levels = 1;
   while (largest > 1) {
@@ -68,7 +68,7 @@ int exr_mip_level_count(int width, int height) {
 }
 
 ExrLevelSize exr_mip_level_size(int width, int height, int level) {
-  assert(level >= 0 && level < exr_mip_level_count(width, height));
+  PROBEKIT_ASSERT(level >= 0 && level < exr_mip_level_count(width, height), "mip level out of range");
   return {std::max(1, width >> level), std::max(1, height >> level)};
 }
 

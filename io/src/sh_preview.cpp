@@ -1,10 +1,10 @@
 // Irradiance preview of L2 SH: lat-long map of normals and a lit sphere (sh_preview.h).
 #include "probekit/io/sh_preview.h"
 
-#include <cassert>
 #include <cmath>
 #include <vector>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/eval.h"
@@ -12,7 +12,7 @@
 namespace probekit::io {
 
 ImageRgb render_sh_preview(const RadianceSh& sh, int panel_size) {
-  assert(panel_size >= 8 && panel_size <= 4096);
+  PROBEKIT_ASSERT(panel_size >= 8 && panel_size <= 4096, "panel_size must be in [8, 4096]");
   const int n = panel_size;
   ImageRgb out(3 * n, n);
   // E(n) / pi for a white Lambertian surface: fold 1/pi into the irradiance SH once.

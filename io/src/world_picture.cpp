@@ -3,9 +3,10 @@
 #include "probekit/io/world_picture.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <numeric>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::io {
 
@@ -86,7 +87,7 @@ Vec3 volume_colour(std::size_t index) {
 }
 
 WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSettings& settings) {
-  assert(validate_world(world).ok());
+  PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
   const int max_size = std::clamp(settings.max_size, 16, 8192);
   WorldPicture pic;
   Aabb bounds{{-5, 0, -5}, {5, 0, 5}};

@@ -1,7 +1,8 @@
 // Surface interpolation and material lookups at ray hits; see surface.h.
 #include "probekit/scene/surface.h"
 
-#include <cassert>
+#include "probekit/runtime/core/assert.h"
+
 
 namespace probekit::scene {
 namespace {
@@ -16,7 +17,7 @@ Rgba sample_ref(const Scene& scene, const TextureRef& ref, const SurfacePoint& p
 }  // namespace
 
 SurfacePoint surface_point(const Mesh& mesh, std::size_t triangle, float b1, float b2) {
-  assert(3 * triangle + 2 < mesh.indices.size());
+  PROBEKIT_ASSERT(3 * triangle + 2 < mesh.indices.size(), "triangle index out of range");
   const std::uint32_t i0 = mesh.indices[3 * triangle];
   const std::uint32_t i1 = mesh.indices[3 * triangle + 1];
   const std::uint32_t i2 = mesh.indices[3 * triangle + 2];

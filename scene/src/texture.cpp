@@ -3,8 +3,9 @@
 #include "probekit/scene/texture.h"
 
 #include <array>
-#include <cassert>
 #include <cmath>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::scene {
 namespace {
@@ -74,7 +75,7 @@ float srgb8_to_linear(std::uint8_t value) {
 
 Rgba texel(const TextureImage& texture, int x, int y) {
   const ImageRgba8& image = texture.image;
-  assert(x >= 0 && x < image.width && y >= 0 && y < image.height);
+  PROBEKIT_ASSERT(x >= 0 && x < image.width && y >= 0 && y < image.height, "texel outside the image");
   const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 4;
   const std::uint8_t* p = image.pixels.data() + i;
   // Division rather than a multiply by 1/255, so that 255 gives exactly 1.

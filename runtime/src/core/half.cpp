@@ -3,9 +3,9 @@
 #include "probekit/runtime/core/half.h"
 
 #include <bit>
-#include <cassert>
 
 #include "half_kernels.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
@@ -65,7 +65,7 @@ float half_to_float(std::uint16_t bits) {
 }
 
 void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out) {
-  assert(in.size() == out.size());
+  PROBEKIT_ASSERT(in.size() == out.size(), "in and out must have the same size");
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (cpu_features().f16c) done = detail::float_to_half_f16c(in.data(), out.data(), in.size(), &float_to_half);
@@ -74,7 +74,7 @@ void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out
 }
 
 void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out) {
-  assert(in.size() == out.size());
+  PROBEKIT_ASSERT(in.size() == out.size(), "in and out must have the same size");
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (cpu_features().f16c) done = detail::half_to_float_f16c(in.data(), out.data(), in.size(), &half_to_float);

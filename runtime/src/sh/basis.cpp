@@ -1,21 +1,21 @@
 // Batched L2 basis evaluation (scalar loop; AVX2 kernel in runtime/src/sh/eval_avx2.cpp).
 #include "probekit/runtime/sh/basis.h"
 
-#include <cassert>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "kernels.h"
 
 namespace probekit {
 
 void sh_basis_batch(std::span<const Vec3> dirs, std::span<Sh9> out) {
-  assert(out.size() >= dirs.size());
+  PROBEKIT_ASSERT(out.size() >= dirs.size(), "out needs one entry per direction");
   for (std::size_t k = 0; k < dirs.size(); ++k) out[k] = sh_basis(dirs[k]);
 }
 
 void sh_basis_batch_soa(const float* x, const float* y, const float* z, std::size_t count, float* out,
                         std::size_t out_stride) {
-  assert(out_stride >= count);
+  PROBEKIT_ASSERT(out_stride >= count, "out_stride must be at least count");
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (cpu_features().avx2) {
     detail::sh_basis_batch_soa_avx2(x, y, z, count, out, out_stride);

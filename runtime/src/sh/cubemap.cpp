@@ -3,8 +3,9 @@
 #include "probekit/runtime/sh/cubemap.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 namespace {
@@ -16,7 +17,7 @@ double corner(double s, double t) { return std::atan2(s * t, std::sqrt(s * s + t
 }  // namespace
 
 Vec3 cube_texel_direction(CubeLayout layout, int face, int x, int y, int size) {
-  assert(face >= 0 && face < 6 && size > 0 && x >= 0 && x < size && y >= 0 && y < size);
+  PROBEKIT_ASSERT(face >= 0 && face < 6 && size > 0 && x >= 0 && x < size && y >= 0 && y < size, "texel outside the cube map");
   const CubeFaceAxes& f = cube_face_axes(layout, face);
   const double u = cube_texel_coord(x, size), v = cube_texel_coord(y, size);
   const auto axis = [u, v](float a, float b, float c) {
@@ -30,7 +31,7 @@ Vec3 cube_texel_direction(CubeLayout layout, int face, int x, int y, int size) {
 }
 
 double cube_texel_solid_angle(int x, int y, int size) {
-  assert(size > 0 && x >= 0 && x < size && y >= 0 && y < size);
+  PROBEKIT_ASSERT(size > 0 && x >= 0 && x < size && y >= 0 && y < size, "texel outside the face");
   const double n = size;
   const double x0 = 2.0 * x / n - 1.0, x1 = 2.0 * (x + 1) / n - 1.0;
   const double y0 = 2.0 * y / n - 1.0, y1 = 2.0 * (y + 1) / n - 1.0;
@@ -38,7 +39,7 @@ double cube_texel_solid_angle(int x, int y, int size) {
 }
 
 CubeTexel cube_direction_to_texel(CubeLayout layout, const Vec3& d, int size) {
-  assert(size > 0);
+  PROBEKIT_ASSERT(size > 0, "the face size must be positive");
   CubeTexel out;
   float best = -1.0f;
   for (int f = 0; f < kCubeFaceCount; ++f) {

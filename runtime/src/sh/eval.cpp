@@ -2,8 +2,8 @@
 // AVX2 kernels of runtime/src/sh/eval_avx2.cpp chosen at run time).
 #include "probekit/runtime/sh/eval.h"
 
-#include <cassert>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "kernels.h"
 
@@ -12,7 +12,7 @@ namespace {
 
 template <ShMeaning M>
 void eval_batch(const ShRgb<M>& sh, std::span<const Vec3> dirs, std::span<Vec3> out) {
-  assert(out.size() >= dirs.size());
+  PROBEKIT_ASSERT(out.size() >= dirs.size(), "out needs one entry per direction");
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (cpu_features().avx2) {
     static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 must be three packed floats");

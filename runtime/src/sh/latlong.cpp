@@ -1,8 +1,9 @@
 // Latitude-longitude mapping (see sh/latlong.h for the convention and its sources).
 #include "probekit/runtime/sh/latlong.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 
@@ -15,12 +16,12 @@ Vec3 latlong_direction(double u, double v) {
 }
 
 Vec3 latlong_pixel_direction(int i, int j, int width, int height) {
-  assert(width > 0 && height > 0);
+  PROBEKIT_ASSERT(width > 0 && height > 0, "the map needs a positive size");
   return latlong_direction((i + 0.5) / width, (j + 0.5) / height);
 }
 
 double latlong_pixel_solid_angle(int j, int width, int height) {
-  assert(width > 0 && height > 0);
+  PROBEKIT_ASSERT(width > 0 && height > 0, "the map needs a positive size");
   // cos(a) - cos(b) = 2 sin((a+b)/2) sin((b-a)/2): no cancellation for thin rows.
   const double mid = kPiD * (j + 0.5) / height;
   const double half_step = 0.5 * kPiD / height;

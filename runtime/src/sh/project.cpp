@@ -21,12 +21,12 @@
 #include "probekit/runtime/sh/project.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <vector>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/sh/latlong.h"
@@ -168,8 +168,8 @@ LatLongRowWeights offset(const LatLongRowWeights& w, std::size_t x) {
 }
 
 void assert_valid(const EnvImageView& v) {
-  assert(v.pixels != nullptr && v.width > 0 && v.height > 0 && v.pixel_stride >= 3);
-  assert(v.row_stride == 0 || v.row_stride >= static_cast<std::size_t>(v.width) * v.pixel_stride);
+  PROBEKIT_ASSERT(v.pixels != nullptr && v.width > 0 && v.height > 0 && v.pixel_stride >= 3, "an image view needs pixels, a positive size and at least 3 floats per pixel");
+  PROBEKIT_ASSERT(v.row_stride == 0 || v.row_stride >= static_cast<std::size_t>(v.width) * v.pixel_stride, "row_stride must be 0 or at least one row");
   (void)v;
 }
 
@@ -289,7 +289,7 @@ RadianceSh to_float(const Coeffs& c) {
 
 CubeMapView cube_from_vertical_strip(const EnvImageView& strip, CubeLayout layout) {
   assert_valid(strip);
-  assert(strip.height == 6 * strip.width);
+  PROBEKIT_ASSERT(strip.height == 6 * strip.width, "a strip of faces is 6 faces high");
   CubeMapView cube;
   cube.layout = layout;
   const std::size_t rs = row_stride(strip);
@@ -309,7 +309,7 @@ std::array<double, 27> project_cubemap_double(const CubeMapView& cube) {
   const int n = cube.faces[0].width;
   for (const EnvImageView& f : cube.faces) {
     assert_valid(f);
-    assert(f.width == n && f.height == n);
+    PROBEKIT_ASSERT(f.width == n && f.height == n, "every face must be n by n");
   }
   const std::shared_ptr<const CubeTable> table = cube_table(n);
   Coeffs out{};

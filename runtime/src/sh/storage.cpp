@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <bit>
-#include <cassert>
 #include <cmath>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit {
@@ -149,23 +149,23 @@ std::optional<ShEncoding> sh_encoding_from_name(std::string_view name) {
 }
 
 void encode_sh(const RadianceSh& sh, ShEncoding e, std::span<std::uint8_t> out) {
-  assert(out.size() >= sh_encoded_size(e));
+  PROBEKIT_ASSERT(out.size() >= sh_encoded_size(e), "out is smaller than one encoded probe");
   switch (e) {
     case ShEncoding::float32: encode_float32(sh, out.data()); return;
     case ShEncoding::half: encode_half(sh, out.data()); return;
     case ShEncoding::compact32: encode_compact32(sh, out.data()); return;
   }
-  assert(false && "unknown ShEncoding");
+  PROBEKIT_ASSERT(false, "unknown ShEncoding");
 }
 
 RadianceSh decode_sh(ShEncoding e, std::span<const std::uint8_t> in) {
-  assert(in.size() >= sh_encoded_size(e));
+  PROBEKIT_ASSERT(in.size() >= sh_encoded_size(e), "in is smaller than one encoded probe");
   switch (e) {
     case ShEncoding::float32: return decode_float32(in.data());
     case ShEncoding::half: return decode_half(in.data());
     case ShEncoding::compact32: return decode_compact32(in.data());
   }
-  assert(false && "unknown ShEncoding");
+  PROBEKIT_ASSERT(false, "unknown ShEncoding");
   return {};
 }
 
@@ -194,13 +194,13 @@ RadianceSh decode_sh_compact32(const std::array<std::uint8_t, kShCompact32Bytes>
 
 void encode_sh_array(std::span<const RadianceSh> sh, ShEncoding e, std::span<std::uint8_t> out) {
   const std::size_t size = sh_encoded_size(e);
-  assert(out.size() >= sh.size() * size);
+  PROBEKIT_ASSERT(out.size() >= sh.size() * size, "out is smaller than the encoded probes");
   for (std::size_t k = 0; k < sh.size(); ++k) encode_sh(sh[k], e, out.subspan(k * size, size));
 }
 
 void decode_sh_array(ShEncoding e, std::span<const std::uint8_t> in, std::span<RadianceSh> out) {
   const std::size_t size = sh_encoded_size(e);
-  assert(in.size() >= out.size() * size);
+  PROBEKIT_ASSERT(in.size() >= out.size() * size, "in is smaller than the encoded probes");
   for (std::size_t k = 0; k < out.size(); ++k) out[k] = decode_sh(e, in.subspan(k * size, size));
 }
 

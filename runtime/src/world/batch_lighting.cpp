@@ -3,23 +3,23 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/eval.h"
 
 namespace probekit {
 
 void sample_lighting_batch(const WorldLookup& lookup, std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                            std::span<EnvBlend> env_out) {
-  assert(sh_out.size() == positions.size());
-  assert(env_out.empty() || env_out.size() == positions.size());
+  PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out is empty or has one entry per position");
   lookup.sample_batch(positions, sh_out, env_out);
 }
 
 void sample_irradiance_sh_batch(const WorldLookup& lookup, std::span<const Vec3> positions,
                                 std::span<IrradianceSh> sh_out, std::span<EnvBlend> env_out) {
-  assert(sh_out.size() == positions.size());
-  assert(env_out.empty() || env_out.size() == positions.size());
+  PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out is empty or has one entry per position");
   for (std::size_t k = 0; k < positions.size(); ++k) {
     if (env_out.empty()) {
       sh_out[k] = convolve_cosine(lookup.sample_sh(positions[k]));
@@ -33,7 +33,8 @@ void sample_irradiance_sh_batch(const WorldLookup& lookup, std::span<const Vec3>
 
 void light_vertices(const WorldLookup& lookup, std::span<const Vec3> positions, std::span<const Vec3> normals,
                     std::span<Vec3> irradiance_out) {
-  assert(positions.size() == normals.size() && irradiance_out.size() == positions.size());
+  PROBEKIT_ASSERT(positions.size() == normals.size() && irradiance_out.size() == positions.size(),
+                  "normals and irradiance_out need one entry per position");
   // In chunks through the batch lookup (a chunk of SH on the stack: 64 x 108 bytes).
   constexpr std::size_t kChunk = 64;
   std::array<RadianceSh, kChunk> sh;

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <bit>
-#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <string>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/sh/eval.h"
@@ -48,7 +48,7 @@ struct Placement {
 }  // namespace
 
 float GpuVolumeAtlas::texel(std::uint32_t x, std::uint32_t y, std::uint32_t z, int c) const {
-  assert(x < size[0] && y < size[1] && z < size[2] && c >= 0 && c < 4);
+  PROBEKIT_ASSERT(x < size[0] && y < size[1] && z < size[2] && c >= 0 && c < 4, "texel outside the atlas");
   const std::size_t index = (static_cast<std::size_t>(z) * size[1] + y) * size[0] + x;
   const std::size_t channel_bytes = bytes_per_texel() / 4;
   const std::uint8_t* p = texels.data() + index * bytes_per_texel() + static_cast<std::size_t>(c) * channel_bytes;

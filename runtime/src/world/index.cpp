@@ -3,11 +3,12 @@
 #include "probekit/runtime/world/index.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <string>
 #include <unordered_map>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 namespace {
@@ -81,8 +82,8 @@ bool box_overlaps_aabb(const OrientedBox& box, const Aabb& aabb) {
 
 VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<const std::int32_t> priorities,
                                const VolumeIndexSettings& settings) {
-  assert(boxes.size() == priorities.size());
-  assert(settings.max_cells >= 1);
+  PROBEKIT_ASSERT(boxes.size() == priorities.size(), "one priority per box");
+  PROBEKIT_ASSERT(settings.max_cells >= 1, "max_cells must be at least 1");
   // At most 2^24 cells: per-axis counts then stay exact in float and in int32 (candidates()).
   const std::size_t max_cells = std::min<std::size_t>(settings.max_cells, std::size_t{1} << 24);
   VolumeIndex index;

@@ -1,8 +1,9 @@
 // Exponential time averaging of SH lighting with a half-life (frame-rate independent).
 #include "probekit/runtime/world/time_averaging.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit {
 
@@ -36,7 +37,7 @@ const RadianceSh& TemporalSh::update(const RadianceSh& target, float dt_seconds,
 
 void update_temporal_sh(std::span<RadianceSh> history, std::span<std::uint8_t> has_history,
                         std::span<const RadianceSh> targets, float dt_seconds, float half_life_seconds) {
-  assert(history.size() == targets.size() && has_history.size() == targets.size());
+  PROBEKIT_ASSERT(history.size() == targets.size() && has_history.size() == targets.size(), "history and has_history need one entry per target");
   const float f = history_fraction(dt_seconds, half_life_seconds);
   for (std::size_t k = 0; k < targets.size(); ++k) {
     if (has_history[k] != 0) {

@@ -3,11 +3,11 @@
 // projection and the tools take; environment_io.h reads and writes it.
 #pragma once
 
-#include <cassert>
 #include <cstddef>
 #include <span>
 
 #include "probekit/io/image.h"
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::io {
 
@@ -30,12 +30,12 @@ struct EnvironmentImage {
 
   // Face k (0..5) of a cube: N * N * 3 floats, rows top to bottom. Only for cubes (asserted).
   std::span<const float> face(int k) const {
-    assert(layout == EnvironmentLayout::cube && k >= 0 && k < 6);
+    PROBEKIT_ASSERT(layout == EnvironmentLayout::cube && k >= 0 && k < 6, "face index of a cube map out of range");
     const std::size_t n = static_cast<std::size_t>(image.width);
     return std::span<const float>(image.pixels).subspan(static_cast<std::size_t>(k) * n * n * 3, n * n * 3);
   }
   std::span<float> face(int k) {
-    assert(layout == EnvironmentLayout::cube && k >= 0 && k < 6);
+    PROBEKIT_ASSERT(layout == EnvironmentLayout::cube && k >= 0 && k < 6, "face index of a cube map out of range");
     const std::size_t n = static_cast<std::size_t>(image.width);
     return std::span<float>(image.pixels).subspan(static_cast<std::size_t>(k) * n * n * 3, n * n * 3);
   }
