@@ -15,19 +15,19 @@ namespace probekit {
 Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path, std::size_t max_bytes) {
   const std::string name = path.string();
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{name, "", "is a directory, not a file"};
+  if (std::filesystem::is_directory(path, ec)) return Error{name, "", "is a directory, not a file", ErrorKind::io};
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{name, "", std::string("cannot open: ") + std::strerror(errno)};
+  if (!in) return Error{name, "", std::string("cannot open: ") + std::strerror(errno), ErrorKind::io};
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
-  if (size < 0) return Error{name, "", "cannot determine the file size"};
+  if (size < 0) return Error{name, "", "cannot determine the file size", ErrorKind::io};
   if (static_cast<std::uint64_t>(size) > max_bytes) {
-    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes"};
+    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes", ErrorKind::limit};
   }
   in.seekg(0, std::ios::beg);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-    return Error{name, "", "read failed"};
+    return Error{name, "", "read failed", ErrorKind::io};
   }
   return bytes;
 }
@@ -40,14 +40,16 @@ Status write_file_atomic(const std::filesystem::path& path, std::span<const std:
   temp += ".tmp-" + std::to_string(stamp) + "-" + std::to_string(counter.fetch_add(1));
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno)};
+    if (!out) {
+      return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno), ErrorKind::io};
+    }
     if (!bytes.empty()) out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     out.flush();
     if (!out) {
       out.close();
       std::error_code ignored;
       std::filesystem::remove(temp, ignored);
-      return Error{name, "", "write failed (disk full?)"};
+      return Error{name, "", "write failed (disk full?)", ErrorKind::io};
     }
   }
   std::error_code ec;
@@ -55,7 +57,7 @@ Status write_file_atomic(const std::filesystem::path& path, std::span<const std:
   if (ec) {
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);
-    return Error{name, "", "cannot rename the temporary file into place: " + ec.message()};
+    return Error{name, "", "cannot rename the temporary file into place: " + ec.message(), ErrorKind::io};
   }
   return Ok{};
 }

@@ -7,11 +7,11 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cstring>
 #include <limits>
 #include <string>
 
+#include "probekit/runtime/core/bytes.h"
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
 
@@ -64,14 +64,10 @@ class ByteWriter {
   std::vector<std::uint8_t> bytes;
 
   void u8(std::uint8_t v) { bytes.push_back(v); }
-  void u32(std::uint32_t v) {
-    for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu));
-  }
-  void u64(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) bytes.push_back(static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu));
-  }
+  void u32(std::uint32_t v) { store_le(grow(4), v); }
+  void u64(std::uint64_t v) { store_le(grow(8), v); }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
-  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+  void f32(float v) { store_le_f32(grow(4), v); }
   void vec3(const Vec3& v) {
     f32(v.x);
     f32(v.y);
@@ -80,11 +76,14 @@ class ByteWriter {
   void zeros(std::size_t n) { bytes.insert(bytes.end(), n, 0); }
   void pad_to(std::size_t alignment) { zeros(static_cast<std::size_t>(align_up(bytes.size(), alignment) - bytes.size())); }
   void append(std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); }
-  void put_u32(std::size_t at, std::uint32_t v) {
-    for (std::size_t k = 0; k < 4; ++k) bytes[at + k] = static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu);
-  }
-  void put_u64(std::size_t at, std::uint64_t v) {
-    for (std::size_t k = 0; k < 8; ++k) bytes[at + k] = static_cast<std::uint8_t>((v >> (8 * k)) & 0xffu);
+  void put_u32(std::size_t at, std::uint32_t v) { store_le(bytes.data() + at, v); }
+  void put_u64(std::size_t at, std::uint64_t v) { store_le(bytes.data() + at, v); }
+
+ private:
+  // n new bytes at the end, to be stored into.
+  std::uint8_t* grow(std::size_t n) {
+    bytes.resize(bytes.size() + n);
+    return bytes.data() + bytes.size() - n;
   }
 };
 
@@ -112,37 +111,29 @@ void write_override(ByteWriter& w, OverrideKind kind, std::uint32_t flags, const
 // ---------------------------------------------------------------------------------------------
 // Reading
 
-// A read-only view of the file with checked ranges. Every accessor takes an offset that the
-// caller has checked with has(); has() itself is written so that no sum can overflow.
+// A read-only view of the file. Every accessor takes an offset that the caller has checked with
+// has() (range_fits, which cannot overflow).
 class ByteReader {
  public:
   explicit ByteReader(std::span<const std::uint8_t> b) : b_(b) {}
   std::uint64_t size() const { return b_.size(); }
-  bool has(std::uint64_t offset, std::uint64_t length) const {
-    return offset <= b_.size() && length <= b_.size() - offset;
-  }
+  bool has(std::uint64_t offset, std::uint64_t length) const { return range_fits(offset, length, b_.size()); }
   std::span<const std::uint8_t> span(std::uint64_t offset, std::uint64_t length) const {
     return b_.subspan(static_cast<std::size_t>(offset), static_cast<std::size_t>(length));
   }
-  std::uint32_t u32(std::uint64_t at) const {
-    const std::uint8_t* p = b_.data() + at;
-    return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-           (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
-  }
-  std::uint64_t u64(std::uint64_t at) const {
-    return static_cast<std::uint64_t>(u32(at)) | (static_cast<std::uint64_t>(u32(at + 4)) << 32);
-  }
+  std::uint32_t u32(std::uint64_t at) const { return load_le<std::uint32_t>(at_ptr(at)); }
+  std::uint64_t u64(std::uint64_t at) const { return load_le<std::uint64_t>(at_ptr(at)); }
   std::int32_t i32(std::uint64_t at) const { return static_cast<std::int32_t>(u32(at)); }
-  float f32(std::uint64_t at) const { return std::bit_cast<float>(u32(at)); }
+  float f32(std::uint64_t at) const { return load_le_f32(at_ptr(at)); }
   Vec3 vec3(std::uint64_t at) const { return {f32(at), f32(at + 4), f32(at + 8)}; }
   bool zero(std::uint64_t at, std::uint64_t length) const {
-    for (std::uint64_t k = 0; k < length; ++k) {
-      if (b_[static_cast<std::size_t>(at + k)] != 0) return false;
-    }
-    return true;
+    const auto bytes = span(at, length);
+    return std::all_of(bytes.begin(), bytes.end(), [](std::uint8_t b) { return b == 0; });
   }
 
  private:
+  const std::uint8_t* at_ptr(std::uint64_t at) const { return b_.data() + static_cast<std::size_t>(at); }
+
   std::span<const std::uint8_t> b_;
 };
 
@@ -162,8 +153,8 @@ class Reader {
   Result<ProbeWorld> read(ProbesFileInfo* info);
 
  private:
-  Error fail(std::string element, std::string message) const {
-    return Error{std::string(name_), std::move(element), std::move(message)};
+  Error fail(std::string element, std::string message, ErrorKind kind = ErrorKind::malformed) const {
+    return Error{std::string(name_), std::move(element), std::move(message), kind};
   }
   static std::string sec(std::uint32_t tag) { return "section " + tag_name(tag); }
   const Section* find(std::uint32_t tag) const {
@@ -202,7 +193,8 @@ Status Reader::read_header() {
   version_ = r_.u32(8);
   if (version_ != kProbesFileVersion) {
     return fail("header", "unsupported version " + std::to_string(version_) + " (this reader reads version " +
-                              std::to_string(kProbesFileVersion) + ")");
+                              std::to_string(kProbesFileVersion) + ")",
+                ErrorKind::unsupported);
   }
   if (options_.verify_crc && crc32(r_.span(0, 60)) != r_.u32(60)) return fail("header", "CRC mismatch (damaged header)");
   if (r_.u32(12) != kProbesHeaderBytes) return fail("header", "header size is not 64");
@@ -222,7 +214,8 @@ Status Reader::read_section_table() {
   const std::uint32_t count = r_.u32(24);
   const std::uint64_t table = r_.u64(32);
   if (count == 0 || count > kProbesMaxSections) {
-    return fail("section table", "section count " + std::to_string(count) + " is not in [1, 64]");
+    return fail("section table", "section count " + std::to_string(count) + " is not in [1, 64]",
+                count == 0 ? ErrorKind::malformed : ErrorKind::limit);
   }
   const std::uint64_t table_bytes = std::uint64_t{count} * kProbesSectionEntryBytes;
   if (table < kProbesHeaderBytes || table % 8 != 0 || !r_.has(table, table_bytes)) {
@@ -249,7 +242,7 @@ Status Reader::read_section_table() {
     const bool known = std::find(kRequiredTags.begin(), kRequiredTags.end(), s.tag) != kRequiredTags.end();
     if (!known) {
       if ((s.flags & kSectionOptional) != 0) continue;  // a newer writer's extra data: skip it
-      return fail(element, "unsupported section (not marked optional)");
+      return fail(element, "unsupported section (not marked optional)", ErrorKind::unsupported);
     }
     if (find(s.tag) != nullptr) return fail(element, "the section appears twice");
     sections_.push_back(s);
@@ -303,21 +296,24 @@ Status Reader::read_world_record(ProbeWorld& world) {
   override_count_ = r_.u32(o + 128);
   declared_probes_ = r_.u64(o + 136);
   if (r_.u32(o + 132) != 0 || !r_.zero(o + 144, 16)) return fail(sec(s.tag), "reserved bytes are not zero");
-  if (volume_count_ > kMaxVolumes) return fail(sec(s.tag), "volume count " + std::to_string(volume_count_) + " exceeds 65536");
+  if (volume_count_ > kMaxVolumes) {
+    return fail(sec(s.tag), "volume count " + std::to_string(volume_count_) + " exceeds 65536", ErrorKind::limit);
+  }
   if (env_count_ > kMaxEnvironmentMaps) {
-    return fail(sec(s.tag), "environment-map count " + std::to_string(env_count_) + " exceeds 65536");
+    return fail(sec(s.tag), "environment-map count " + std::to_string(env_count_) + " exceeds 65536", ErrorKind::limit);
   }
   if (std::uint64_t{override_count_} > std::uint64_t{volume_count_} * kMaxOverridesPerVolume) {
-    return fail(sec(s.tag), "override count " + std::to_string(override_count_) + " exceeds 4096 per volume");
+    return fail(sec(s.tag), "override count " + std::to_string(override_count_) + " exceeds 4096 per volume",
+                ErrorKind::limit);
   }
-  if (declared_probes_ > kMaxWorldProbes) return fail(sec(s.tag), "probe count exceeds 2^28");
+  if (declared_probes_ > kMaxWorldProbes) return fail(sec(s.tag), "probe count exceeds 2^28", ErrorKind::limit);
   return Ok{};
 }
 
 Result<std::string> Reader::string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const {
   const Section& s = *find(kTagStrings);
-  if (length > kMaxPathBytes) return fail(element, "string longer than 4096 bytes");
-  if (std::uint64_t{offset} > s.size || length > s.size - offset) {
+  if (length > kMaxPathBytes) return fail(element, "string longer than 4096 bytes", ErrorKind::limit);
+  if (!range_fits(offset, length, s.size)) {
     return fail(element, "string (offset " + std::to_string(offset) + ", " + std::to_string(length) +
                              " bytes) lies outside section STRS");
   }
@@ -348,8 +344,8 @@ Status Reader::read_strings_and_env_maps(ProbeWorld& world) {
 Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out) {
   const Section& s = *find(kTagOverrides);
   const std::string vol = sec(kTagVolumes) + ", volume " + std::to_string(volume);
-  if (count > kMaxOverridesPerVolume) return fail(vol, "more than 4096 override lights");
-  if (std::uint64_t{first} + count > override_count_) {
+  if (count > kMaxOverridesPerVolume) return fail(vol, "more than 4096 override lights", ErrorKind::limit);
+  if (!range_fits(first, count, override_count_)) {
     return fail(vol, "override lights [" + std::to_string(first) + ", +" + std::to_string(count) +
                          ") lie outside the " + std::to_string(override_count_) + " in section OVRD");
   }
@@ -376,7 +372,7 @@ Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::ui
         out.rectangles.push_back({a, b, c, colour, (flags & kOverrideTwoSided) != 0});
         break;
       default:
-        return fail(element, "unknown light kind " + std::to_string(kind));
+        return fail(element, "unknown light kind " + std::to_string(kind), ErrorKind::unsupported);
     }
   }
   return Ok{};
@@ -419,25 +415,28 @@ Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
     const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
     const std::uint32_t nx = r_.u32(o + 52), ny = r_.u32(o + 56), nz = r_.u32(o + 60);
     for (const std::uint32_t n : {nx, ny, nz}) {
-      if (n < 1 || n > kMaxDensityPerAxis) return fail(element, "density " + std::to_string(n) + " is not in [1, 4096]");
+      if (n < 1 || n > kMaxDensityPerAxis) {
+        return fail(element, "density " + std::to_string(n) + " is not in [1, 4096]",
+                    n < 1 ? ErrorKind::malformed : ErrorKind::limit);
+      }
     }
     const std::uint64_t count = std::uint64_t{nx} * ny * nz;
-    if (count > kMaxProbesPerVolume) return fail(element, "more than 2^24 probes");
+    if (count > kMaxProbesPerVolume) return fail(element, "more than 2^24 probes", ErrorKind::limit);
     total += count;
-    if (total > kMaxWorldProbes) return fail(element, "the world has more than 2^28 probes");
+    if (total > kMaxWorldProbes) return fail(element, "the world has more than 2^28 probes", ErrorKind::limit);
     const std::optional<ShEncoding> enc = sh_encoding_from_code(r_.u32(o + 72));
-    if (!enc) return fail(element, "unknown probe encoding " + std::to_string(r_.u32(o + 72)));
+    if (!enc) return fail(element, "unknown probe encoding " + std::to_string(r_.u32(o + 72)), ErrorKind::unsupported);
     encodings[v] = *enc;
     if (r_.u32(o + 76) != 0) return fail(element, "unknown volume flags");
     if (!r_.zero(o + 112, 16)) return fail(element, "reserved bytes are not zero");
     const std::uint64_t po = r_.u64(o + 80), pbytes = count * sh_encoded_size(*enc);
     if (po % kProbeBlockAlignment != 0) return fail(element, "probe block offset is not a multiple of 16");
-    if (po > ps.size || pbytes > ps.size - po) {
+    if (!range_fits(po, pbytes, ps.size)) {
       return fail(element, "probe block (offset " + std::to_string(po) + ", " + std::to_string(pbytes) +
                                " bytes) lies outside section PRBS (" + std::to_string(ps.size) + " bytes)");
     }
     const std::uint64_t vo = r_.u64(o + 88), vbytes = (count + 7) / 8;
-    if (vo > ds.size || vbytes > ds.size - vo) {
+    if (!range_fits(vo, vbytes, ds.size)) {
       return fail(element, "validity bits (offset " + std::to_string(vo) + ", " + std::to_string(vbytes) +
                                " bytes) lie outside section VALD (" + std::to_string(ds.size) + " bytes)");
     }
@@ -533,7 +532,7 @@ Result<ProbeWorld> Reader::read(ProbesFileInfo* info) {
 Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const ProbesWriteOptions& options) {
   if (Status st = validate_world(world); !st) return st.error();
   if (!options.per_volume_encoding.empty() && options.per_volume_encoding.size() != world.volumes.size()) {
-    return Error{"", "per_volume_encoding", "needs one encoding per volume"};
+    return Error{"", "per_volume_encoding", "needs one encoding per volume", ErrorKind::invalid_argument};
   }
   auto encoding_of = [&](std::size_t v) {
     return options.per_volume_encoding.empty() ? options.encoding : options.per_volume_encoding[v];

@@ -76,7 +76,7 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
     for (int a = 0; a < 3; ++a) {
       if (extent[v][static_cast<std::size_t>(a)] + 1 > max_edge) {
         return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
-                                                               "-texel texture"};
+                                                               "-texel texture", ErrorKind::limit};
       }
     }
     area += std::uint64_t{extent[v][0]} * extent[v][1];
@@ -119,7 +119,7 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
     return Error{"", "atlas", "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
                                   " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
-                                  std::to_string(max_edge)};
+                                  std::to_string(max_edge), ErrorKind::limit};
   }
   atlas.size = {used_w, used_h, depth * kGpuTexelsPerProbe};
   atlas.slab_depth = depth;

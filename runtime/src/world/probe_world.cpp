@@ -26,8 +26,8 @@ bool within(const Vec3& v, float limit) {
 
 std::string idx(const char* what, std::size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
 
-Error fail(std::string_view file, std::string element, std::string message) {
-  return Error{std::string(file), std::move(element), std::move(message)};
+Error fail(std::string_view file, std::string element, std::string message, ErrorKind kind = ErrorKind::malformed) {
+  return Error{std::string(file), std::move(element), std::move(message), kind};
 }
 
 // A relative path: non-empty, not too long, no NUL, not absolute (no leading slash or
@@ -42,7 +42,7 @@ const char* path_problem(const std::string& path) {
 }
 
 Status check_overrides(const LightingOverrides& o, std::string_view file, const std::string& where) {
-  if (o.size() > kMaxOverridesPerVolume) return fail(file, where, "more than 4096 override lights");
+  if (o.size() > kMaxOverridesPerVolume) return fail(file, where, "more than 4096 override lights", ErrorKind::limit);
   for (std::size_t k = 0; k < o.directional.size(); ++k) {
     const auto& d = o.directional[k];
     const std::string e = where + "." + idx("directional", k);
@@ -92,7 +92,7 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
     return fail(file, "settings.validity_fade", "must be in (0, 1]");
   }
   if (world.environment_maps.size() > kMaxEnvironmentMaps) {
-    return fail(file, "environment_maps", "more than 65536 environment maps");
+    return fail(file, "environment_maps", "more than 65536 environment maps", ErrorKind::limit);
   }
   const auto env_count = static_cast<std::int64_t>(world.environment_maps.size());
   auto env_ok = [&](std::int32_t m) { return m == kNoEnvironmentMap || (m >= 0 && m < env_count); };
@@ -104,18 +104,20 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
   for (std::size_t k = 0; k < world.environment_maps.size(); ++k) {
     const EnvironmentMap& m = world.environment_maps[k];
     const std::string e = idx("environment_maps", k);
-    if (const char* problem = path_problem(m.path)) return fail(file, e + ".path", problem);
+    if (const char* problem = path_problem(m.path)) {
+      return fail(file, e + ".path", problem, m.path.size() > kMaxPathBytes ? ErrorKind::limit : ErrorKind::malformed);
+    }
     if (!finite(m.capture_position) || !within(m.capture_position, kMaxWorldCoordinate)) {
       return fail(file, e + ".capture_position", "not finite or further than 1e6 m from the origin");
     }
   }
 
-  if (world.volumes.size() > kMaxVolumes) return fail(file, "volumes", "more than 65536 volumes");
+  if (world.volumes.size() > kMaxVolumes) return fail(file, "volumes", "more than 65536 volumes", ErrorKind::limit);
   std::uint64_t total_probes = 0;
   for (std::size_t vi = 0; vi < world.volumes.size(); ++vi) {
     const ProbeVolume& v = world.volumes[vi];
     const std::string e = idx("volumes", vi);
-    if (v.name.size() > kMaxPathBytes) return fail(file, e + ".name", "longer than 4096 bytes");
+    if (v.name.size() > kMaxPathBytes) return fail(file, e + ".name", "longer than 4096 bytes", ErrorKind::limit);
     if (v.name.find('\0') != std::string::npos) return fail(file, e + ".name", "contains a NUL byte");
     const OrientedBox& b = v.box;
     if (!finite(b.centre) || !within(b.centre, kMaxWorldCoordinate)) {
@@ -132,13 +134,16 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
     }
     for (int a = 0; a < 3; ++a) {
       if (!(v.density[a] >= 1 && v.density[a] <= kMaxDensityPerAxis)) {
-        return fail(file, e + ".density", "each density must be in [1, 4096]");
+        return fail(file, e + ".density", "each density must be in [1, 4096]",
+                    v.density[a] < 1 ? ErrorKind::malformed : ErrorKind::limit);
       }
     }
     const std::uint64_t count = v.density.count();
-    if (count > kMaxProbesPerVolume) return fail(file, e + ".density", "more than 2^24 probes in one volume");
+    if (count > kMaxProbesPerVolume) {
+      return fail(file, e + ".density", "more than 2^24 probes in one volume", ErrorKind::limit);
+    }
     total_probes += count;
-    if (total_probes > kMaxWorldProbes) return fail(file, e, "the world has more than 2^28 probes");
+    if (total_probes > kMaxWorldProbes) return fail(file, e, "the world has more than 2^28 probes", ErrorKind::limit);
     for (int a = 0; a < 3; ++a) {
       // Zero width would be a hard edge: the lighting would jump there.
       if (!(finite(v.fade_distance[a]) && v.fade_distance[a] > 0.0f && v.fade_distance[a] <= b.half_extents[a])) {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "probekit/runtime/format/crc32.h"
@@ -55,16 +56,18 @@ void fix_crcs(std::vector<std::uint8_t>& b) {
   put_u32(b, 60, crc32(std::span(b).first(60)));
 }
 
-// Reads a copy placed in an allocation of exactly its size; returns the error text ("" if ok).
-std::string read_copy(const std::vector<std::uint8_t>& bytes, std::size_t length, bool verify_crc = true) {
+// Reads a copy placed in an allocation of exactly its size; returns the error (nullopt if ok).
+std::optional<Error> read_copy(const std::vector<std::uint8_t>& bytes, std::size_t length, bool verify_crc = true) {
   std::unique_ptr<std::uint8_t[]> exact(new std::uint8_t[length == 0 ? 1 : length]);
   if (length > 0) std::memcpy(exact.get(), bytes.data(), length);
   ProbesReadOptions opt;
   opt.verify_crc = verify_crc;
   const Result<ProbeWorld> r = read_probes({exact.get(), length}, "damaged.probes", nullptr, opt);
-  if (r.ok()) return "";
-  return r.error().to_string();
+  if (r.ok()) return std::nullopt;
+  return r.error();
 }
+
+bool starts_with(const std::string& text, const std::string& prefix) { return text.rfind(prefix, 0) == 0; }
 
 std::vector<std::uint8_t> small_file(ShEncoding enc = ShEncoding::float32) {
   ProbesWriteOptions opt;
@@ -75,14 +78,19 @@ std::vector<std::uint8_t> small_file(ShEncoding enc = ShEncoding::float32) {
 TEST(ProbesFileCorruption, EveryTruncationIsAnError) {
   for (const ShEncoding enc : {ShEncoding::float32, ShEncoding::compact32}) {
     const std::vector<std::uint8_t> file = small_file(enc);
-    ASSERT_EQ(read_copy(file, file.size()), "");
+    ASSERT_FALSE(read_copy(file, file.size()));
     for (std::size_t n = 0; n < file.size(); ++n) {
-      const std::string e = read_copy(file, n);
-      ASSERT_FALSE(e.empty()) << "truncated to " << n << " bytes";
-      ASSERT_EQ(e.rfind("damaged.probes: ", 0), 0u) << e;
+      const std::optional<Error> e = read_copy(file, n);
+      ASSERT_TRUE(e) << "truncated to " << n << " bytes";
+      ASSERT_EQ(e->file, "damaged.probes");
+      ASSERT_EQ(e->kind, ErrorKind::malformed) << e->to_string();
     }
     // And the same without CRC checks: the structure alone must catch every truncation.
-    for (std::size_t n = 0; n < file.size(); ++n) ASSERT_FALSE(read_copy(file, n, false).empty()) << n;
+    for (std::size_t n = 0; n < file.size(); ++n) {
+      const std::optional<Error> e = read_copy(file, n, false);
+      ASSERT_TRUE(e) << n;
+      ASSERT_EQ(e->kind, ErrorKind::malformed) << e->to_string();
+    }
   }
 }
 
@@ -97,7 +105,7 @@ TEST(ProbesFileCorruption, RandomBitFlipsAreAllCaught) {
       damaged[at] = static_cast<std::uint8_t>(damaged[at] ^ (1u << (rng.next() % 8)));
     }
     if (damaged == file) continue;  // two flips cancelled
-    ASSERT_FALSE(read_copy(damaged, damaged.size()).empty()) << "copy " << copy;
+    ASSERT_TRUE(read_copy(damaged, damaged.size())) << "copy " << copy;
   }
 }
 
@@ -128,7 +136,8 @@ TEST(ProbesFileCorruption, RandomBitFlipsWithoutCrcNeverCrash) {
 struct Forgery {
   const char* what;
   std::function<void(std::vector<std::uint8_t>&)> apply;
-  const char* expect;  // a piece of the error message
+  ErrorKind kind;
+  const char* element;  // what the error's element starts with
 };
 
 TEST(ProbesFileCorruption, ForgedCountsOffsetsAndSizes) {
@@ -138,65 +147,69 @@ TEST(ProbesFileCorruption, ForgedCountsOffsetsAndSizes) {
   const std::size_t envm = section_offset(file, "ENVM");
   const std::size_t ovrd = section_offset(file, "OVRD");
   const std::vector<Forgery> forgeries = {
-      {"magic", [](auto& b) { b[0] = 'X'; }, "magic"},
-      {"version", [](auto& b) { put_u32(b, 8, 7); }, "unsupported version 7"},
-      {"file size", [](auto& b) { put_u64(b, 16, ~0ull); }, "truncated"},
-      {"section count", [](auto& b) { put_u32(b, 24, 0xffffffffu); }, "section count"},
-      {"table offset", [](auto& b) { put_u64(b, 32, ~0ull - 7); }, "section table"},
-      {"section offset", [](auto& b) { put_u64(b, 64 + 8, ~0ull - 63); }, "does not lie inside the file"},
-      {"section size", [](auto& b) { put_u64(b, 64 + 32 * 2 + 16, ~0ull); }, "does not lie inside the file"},
-      {"unknown section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "ZZZZ", 4); }, "unsupported section"},
-      {"duplicate section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "WRLD", 4); }, "appears twice"},
-      {"volume count", [wrld](auto& b) { put_u32(b, wrld + 120, 0xffffffffu); }, "volume count"},
-      {"volume count vs size", [wrld](auto& b) { put_u32(b, wrld + 120, 4); }, "does not match 4 records"},
-      {"env count", [wrld](auto& b) { put_u32(b, wrld + 124, 0x7fffffffu); }, "environment-map count"},
-      {"override count", [wrld](auto& b) { put_u32(b, wrld + 128, 0xfffffff0u); }, "override count"},
-      {"probe count", [wrld](auto& b) { put_u64(b, wrld + 136, ~0ull); }, "probe count"},
-      {"density", [vols](auto& b) { put_u32(b, vols + 52, 0xffffffffu); }, "density"},
-      {"density zero", [vols](auto& b) { put_u32(b, vols + 56, 0); }, "density"},
+      {"magic", [](auto& b) { b[0] = 'X'; }, ErrorKind::malformed, "header"},
+      {"version", [](auto& b) { put_u32(b, 8, 7); }, ErrorKind::unsupported, "header"},
+      {"file size", [](auto& b) { put_u64(b, 16, ~0ull); }, ErrorKind::malformed, "header"},
+      {"section count", [](auto& b) { put_u32(b, 24, 0xffffffffu); }, ErrorKind::limit, "section table"},
+      {"table offset", [](auto& b) { put_u64(b, 32, ~0ull - 7); }, ErrorKind::malformed, "section table"},
+      {"section offset", [](auto& b) { put_u64(b, 64 + 8, ~0ull - 63); }, ErrorKind::malformed, "section table, entry 0 (WRLD)"},
+      {"section size", [](auto& b) { put_u64(b, 64 + 32 * 2 + 16, ~0ull); }, ErrorKind::malformed, "section table, entry 2 (PRBS)"},
+      {"unknown section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "ZZZZ", 4); }, ErrorKind::unsupported, "section table, entry 6 (ZZZZ)"},
+      {"duplicate section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "WRLD", 4); }, ErrorKind::malformed, "section table, entry 6 (WRLD)"},
+      {"volume count", [wrld](auto& b) { put_u32(b, wrld + 120, 0xffffffffu); }, ErrorKind::limit, "section WRLD"},
+      {"volume count vs size", [wrld](auto& b) { put_u32(b, wrld + 120, 4); }, ErrorKind::malformed, "section VOLS"},
+      {"env count", [wrld](auto& b) { put_u32(b, wrld + 124, 0x7fffffffu); }, ErrorKind::limit, "section WRLD"},
+      {"override count", [wrld](auto& b) { put_u32(b, wrld + 128, 0xfffffff0u); }, ErrorKind::limit, "section WRLD"},
+      {"probe count", [wrld](auto& b) { put_u64(b, wrld + 136, ~0ull); }, ErrorKind::limit, "section WRLD"},
+      {"density", [vols](auto& b) { put_u32(b, vols + 52, 0xffffffffu); }, ErrorKind::limit, "section VOLS, volume 0"},
+      {"density zero", [vols](auto& b) { put_u32(b, vols + 56, 0); }, ErrorKind::malformed, "section VOLS, volume 0"},
       {"too many probes", [vols](auto& b) {
          put_u32(b, vols + 52, 4096);
          put_u32(b, vols + 56, 4096);
          put_u32(b, vols + 60, 4096);
-       }, "more than 2^24"},
-      {"encoding", [vols](auto& b) { put_u32(b, vols + 72, 9); }, "unknown probe encoding"},
-      {"probe offset", [vols](auto& b) { put_u64(b, vols + 80, ~0ull - 15); }, "outside section PRBS"},
-      {"probe offset alignment", [vols](auto& b) { put_u64(b, vols + 80, 4); }, "multiple of 16"},
-      {"overlapping probe blocks", [vols](auto& b) { put_u64(b, vols + 128 + 80, 0); }, "overlaps"},
-      {"validity offset", [vols](auto& b) { put_u64(b, vols + 88, ~0ull); }, "outside section VALD"},
-      {"override range", [vols](auto& b) { put_u32(b, vols + 96, 0xfffffff0u); }, "override lights"},
-      {"name", [vols](auto& b) { put_u32(b, vols + 104, 0xfffffff0u); }, "outside section STRS"},
-      {"path length", [envm](auto& b) { put_u32(b, envm + 16, 0x7fffffff); }, "longer than 4096"},
-      {"override kind", [ovrd](auto& b) { put_u32(b, ovrd, 77); }, "unknown light kind"},
-      {"NaN in a box", [vols](auto& b) { put_u32(b, vols + 28, 0x7fc00000u); }, "half_extents"},
+       }, ErrorKind::limit, "section VOLS, volume 0"},
+      {"encoding", [vols](auto& b) { put_u32(b, vols + 72, 9); }, ErrorKind::unsupported, "section VOLS, volume 0"},
+      {"probe offset", [vols](auto& b) { put_u64(b, vols + 80, ~0ull - 15); }, ErrorKind::malformed, "section VOLS, volume 0"},
+      {"probe offset alignment", [vols](auto& b) { put_u64(b, vols + 80, 4); }, ErrorKind::malformed, "section VOLS, volume 0"},
+      {"overlapping probe blocks", [vols](auto& b) { put_u64(b, vols + 128 + 80, 0); }, ErrorKind::malformed, "section VOLS, volume "},
+      {"validity offset", [vols](auto& b) { put_u64(b, vols + 88, ~0ull); }, ErrorKind::malformed, "section VOLS, volume 0"},
+      {"override range", [vols](auto& b) { put_u32(b, vols + 96, 0xfffffff0u); }, ErrorKind::malformed, "section VOLS, volume 0"},
+      {"name", [vols](auto& b) { put_u32(b, vols + 104, 0xfffffff0u); }, ErrorKind::malformed, "section VOLS, volume 0, name"},
+      {"path length", [envm](auto& b) { put_u32(b, envm + 16, 0x7fffffff); }, ErrorKind::limit, "section ENVM, environment map 0, path"},
+      {"override kind", [ovrd](auto& b) { put_u32(b, ovrd, 77); }, ErrorKind::unsupported, "section OVRD, light 0"},
+      {"NaN in a box", [vols](auto& b) { put_u32(b, vols + 28, 0x7fc00000u); }, ErrorKind::malformed, "section VOLS, volumes[0].box.half_extents"},
       {"infinite probe", [file](auto& b) {
          const std::size_t prbs = section_offset(file, "PRBS");
          put_u32(b, prbs + 8, 0x7f800000u);
-       }, "section PRBS"},
-      {"rotation", [vols](auto& b) { put_u32(b, vols + 24, 0x40000000u); }, "unit quaternion"},
-      {"fade", [vols](auto& b) { put_u32(b, vols + 40, 0); }, "fade_distance"},
-      {"env index", [vols](auto& b) { put_u32(b, vols + 68, 12); }, "environment map"},
-      {"settings", [wrld](auto& b) { put_u32(b, wrld + 112, 0xbf800000u); }, "section WRLD"},
-      {"reserved", [vols](auto& b) { b[vols + 120] = 1; }, "reserved"},
-      {"padding", [](auto& b) { b[64 + 7 * 32 + 3] = 1; }, "non-zero bytes"},
+       }, ErrorKind::malformed, "section PRBS, volumes["},
+      {"rotation", [vols](auto& b) { put_u32(b, vols + 24, 0x40000000u); }, ErrorKind::malformed, "section VOLS, volumes[0].box.rotation"},
+      {"fade", [vols](auto& b) { put_u32(b, vols + 40, 0); }, ErrorKind::malformed, "section VOLS, volumes[0].fade_distance"},
+      {"env index", [vols](auto& b) { put_u32(b, vols + 68, 12); }, ErrorKind::malformed, "section VOLS, volumes[0].environment_map"},
+      {"settings", [wrld](auto& b) { put_u32(b, wrld + 112, 0xbf800000u); }, ErrorKind::malformed, "section WRLD, settings.validity_fade"},
+      {"reserved", [vols](auto& b) { b[vols + 120] = 1; }, ErrorKind::malformed, "section VOLS, volume 0"},
+      {"padding", [](auto& b) { b[64 + 7 * 32 + 3] = 1; }, ErrorKind::malformed, "padding"},
   };
   for (const Forgery& f : forgeries) {
     std::vector<std::uint8_t> b = file;
     f.apply(b);
     fix_crcs(b);
-    const std::string e = read_copy(b, b.size());
-    ASSERT_FALSE(e.empty()) << f.what;
-    EXPECT_NE(e.find(f.expect), std::string::npos) << f.what << ": " << e;
-    EXPECT_EQ(e.rfind("damaged.probes: ", 0), 0u) << e;
+    const std::optional<Error> e = read_copy(b, b.size());
+    ASSERT_TRUE(e) << f.what;
+    EXPECT_EQ(e->kind, f.kind) << f.what << ": " << e->to_string();
+    EXPECT_TRUE(starts_with(e->element, f.element)) << f.what << ": " << e->to_string();
+    EXPECT_EQ(e->file, "damaged.probes") << f.what;
     // Without the CRCs fixed, the damage is caught too.
     std::vector<std::uint8_t> raw = file;
     f.apply(raw);
-    EXPECT_FALSE(read_copy(raw, raw.size()).empty()) << f.what;
+    EXPECT_TRUE(read_copy(raw, raw.size())) << f.what;
   }
   // A CRC mismatch names the section.
   std::vector<std::uint8_t> b = file;
   b[vols + 1] ^= 0x10;
-  EXPECT_NE(read_copy(b, b.size()).find("section VOLS: CRC mismatch"), std::string::npos);
+  const std::optional<Error> e = read_copy(b, b.size());
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->element, "section VOLS");
+  EXPECT_EQ(e->kind, ErrorKind::malformed);
 }
 
 TEST(ProbesFileCorruption, OptionalUnknownSectionsAreSkipped) {
@@ -216,11 +229,14 @@ TEST(ProbesFileCorruption, OptionalUnknownSectionsAreSkipped) {
   put_u32(f, 24, 8);
   put_u64(f, 16, f.size());
   fix_crcs(f);
-  EXPECT_EQ(read_copy(f, f.size()), "");
+  EXPECT_FALSE(read_copy(f, f.size()));
   // Not marked optional: refused as unsupported.
   put_u32(f, e8 + 4, 0);
   fix_crcs(f);
-  EXPECT_NE(read_copy(f, f.size()).find("unsupported section"), std::string::npos);
+  const std::optional<Error> e = read_copy(f, f.size());
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind, ErrorKind::unsupported);
+  EXPECT_EQ(e->element, "section table, entry 7 (XTRA)");
 }
 
 }  // namespace

@@ -96,7 +96,9 @@ TEST(ProbesFile, EveryEncodingRoundTripsWithinItsError) {
   ASSERT_TRUE(read_probes(*bytes, "x", &info).ok());
   EXPECT_EQ(info.volume_encodings, mixed.per_volume_encoding);
   mixed.per_volume_encoding.pop_back();
-  EXPECT_FALSE(write_probes(w, mixed).ok());
+  const auto refused = write_probes(w, mixed);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().kind, ErrorKind::invalid_argument);
 }
 
 TEST(ProbesFile, LayoutMatchesTheSpecification) {
@@ -147,7 +149,8 @@ TEST(ProbesFile, RefusesToWriteAnInvalidWorld) {
   w.volumes[0].fade_distance.x = 0;
   const auto r = write_probes(w);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().to_string().find("fade_distance"), std::string::npos);
+  EXPECT_EQ(r.error().element, "volumes[0].fade_distance");
+  EXPECT_EQ(r.error().kind, ErrorKind::malformed);
 }
 
 TEST(ProbesFile, FileRoundTripAndAtomicReplace) {
@@ -165,7 +168,8 @@ TEST(ProbesFile, FileRoundTripAndAtomicReplace) {
   bad.settings.validity_fade = 2;
   const Status st = write_probes_file(path, bad);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().to_string().find("track.probes"), std::string::npos);
+  EXPECT_EQ(st.error().file, path.string());
+  EXPECT_EQ(st.error().element, "settings.validity_fade");
   EXPECT_TRUE(read_probes_file(path).ok());
   std::size_t files = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
@@ -173,7 +177,32 @@ TEST(ProbesFile, FileRoundTripAndAtomicReplace) {
   // Errors from the file reader name the file.
   const Result<ProbeWorld> missing = read_probes_file(dir / "missing.probes");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().to_string().find("missing.probes"), std::string::npos);
+  EXPECT_EQ(missing.error().file, (dir / "missing.probes").string());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ProbesFile, FileFailuresAreIoAndTheSizeCapIsALimit) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "probekit_file_io_kinds_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path path = dir / "eight.bin";
+  const std::vector<std::uint8_t> eight(8, 1);
+  ASSERT_TRUE(write_file_atomic(path, eight).ok());
+  ASSERT_TRUE(read_file(path, 8).ok());
+  const auto too_big = read_file(path, 7);
+  ASSERT_FALSE(too_big.ok());
+  EXPECT_EQ(too_big.error().kind, ErrorKind::limit);
+  EXPECT_EQ(too_big.error().file, path.string());
+  const auto missing = read_file(dir / "missing.bin");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
+  const auto folder = read_file(dir);
+  ASSERT_FALSE(folder.ok());
+  EXPECT_EQ(folder.error().kind, ErrorKind::io);
+  const Status no_folder = write_file_atomic(dir / "no" / "such" / "folder.bin", eight);
+  ASSERT_FALSE(no_folder.ok());
+  EXPECT_EQ(no_folder.error().kind, ErrorKind::io);
   std::filesystem::remove_all(dir);
 }
 

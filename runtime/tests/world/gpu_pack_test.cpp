@@ -162,13 +162,15 @@ TEST(GpuPack, RefusesWhatDoesNotFit) {
   s.max_texture_size = 256;
   const auto r = pack_volumes_for_gpu(w, s);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().to_string().find("volumes[0]"), std::string::npos);
+  EXPECT_EQ(r.error().element, "volumes[0]");
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
   // Depth: 7 slabs of (40 + 2) exceed 256.
   ProbeWorld d;
   d.volumes.push_back(make_probe_volume({{0, 0, 0}, Quat{}, {1, 1, 10}}, {2, 2, 40}, {1, 1, 1}));
   const auto r2 = pack_volumes_for_gpu(d, s);
   ASSERT_FALSE(r2.ok());
-  EXPECT_NE(r2.error().to_string().find("depth"), std::string::npos);
+  EXPECT_EQ(r2.error().element, "atlas");
+  EXPECT_EQ(r2.error().kind, ErrorKind::limit);
 }
 
 }  // namespace
