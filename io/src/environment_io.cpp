@@ -55,7 +55,7 @@ Result<EnvironmentFile> read_environment_from_memory(std::span<const std::uint8_
     out.format = ImageFileFormat::radiance_hdr;
     image = std::move(hdr).value();
   } else {
-    return Error{name, "", "not an OpenEXR or Radiance HDR image (unrecognised file signature)"};
+    return Error{name, "", "not an OpenEXR or Radiance HDR image (unrecognised file signature)", ErrorKind::unsupported};
   }
 
   EnvironmentImage& env = out.environment;
@@ -94,7 +94,8 @@ Result<EnvironmentFile> read_environment(const std::filesystem::path& path, cons
 Status write_environment_exr(const std::filesystem::path& path, const EnvironmentImage& environment,
                              const EnvironmentWriteOptions& options) {
   if (!environment.valid()) {
-    return Error{path.string(), "", "cannot write an empty environment, or a cube that is not N x 6N"};
+    return Error{path.string(), "", "cannot write an empty environment, or a cube that is not N x 6N",
+                 ErrorKind::invalid_argument};
   }
   ExrWriteOptions exr;
   exr.pixel_type = options.pixel_type;

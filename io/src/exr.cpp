@@ -139,35 +139,38 @@ ExrPixelType to_pixel_type(Imf::PixelType type) {
 }
 
 // The checks that need only the header, done before any allocation the header sizes.
-std::string check_header_against_limits(const detail::ExrHeaderScan& h, const ImageLimits& limits) {
-  if (h.non_image) return "deep OpenEXR images are not supported";
+Status check_header_against_limits(const detail::ExrHeaderScan& h, const ImageLimits& limits, const std::string& name) {
+  auto fail = [&](std::string problem, ErrorKind kind) { return Error{name, "header", std::move(problem), kind}; };
+  if (h.non_image) return fail("deep OpenEXR images are not supported", ErrorKind::unsupported);
   if (h.width <= 0 || h.height <= 0) {
-    return "empty or inverted data window (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")";
+    return fail("empty or inverted data window (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")",
+                ErrorKind::malformed);
   }
   const std::string size = std::to_string(h.width) + " x " + std::to_string(h.height);
   if (h.width > limits.max_dimension || h.height > limits.max_dimension) {
-    return "data window " + size + " exceeds the limit of " + std::to_string(limits.max_dimension) + " pixels a side";
+    return fail("data window " + size + " exceeds the limit of " + std::to_string(limits.max_dimension) + " pixels a side",
+                ErrorKind::limit);
   }
   if (static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height) > limits.max_pixels) {
-    return "data window " + size + " exceeds the limit of " + std::to_string(limits.max_pixels) + " pixels";
+    return fail("data window " + size + " exceeds the limit of " + std::to_string(limits.max_pixels) + " pixels",
+                ErrorKind::limit);
   }
   if (h.has_tiles) {
-    if (h.tile_width == 0 || h.tile_height == 0) return "malformed tile description (zero tile size)";
+    if (h.tile_width == 0 || h.tile_height == 0) return fail("malformed tile description (zero tile size)", ErrorKind::malformed);
     if (h.tile_width > static_cast<std::uint32_t>(limits.max_dimension) ||
         h.tile_height > static_cast<std::uint32_t>(limits.max_dimension) ||
         std::uint64_t{h.tile_width} * h.tile_height > limits.max_pixels) {
-      return "tile size " + std::to_string(h.tile_width) + " x " + std::to_string(h.tile_height) + " exceeds the limits";
+      return fail("tile size " + std::to_string(h.tile_width) + " x " + std::to_string(h.tile_height) + " exceeds the limits",
+                  ErrorKind::limit);
     }
   }
-  return {};
+  return Ok{};
 }
 
 Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& name, const ImageLimits& limits) {
   const detail::ExrHeaderScanResult scan = detail::scan_exr_header(bytes);
-  if (!scan.ok) return Error{name, "", scan.problem};
-  if (std::string problem = check_header_against_limits(scan.header, limits); !problem.empty()) {
-    return Error{name, "header", problem};
-  }
+  if (!scan.ok) return Error{name, "", scan.problem, scan.kind};
+  if (Status st = check_header_against_limits(scan.header, limits, name); !st) return st.error();
 
   MemoryIStream stream(bytes, name);
   Imf::InputFile file(stream);
@@ -187,7 +190,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
   const Imf::Channel* luminance = channels.findChannel("Y");
   const bool use_luminance = rgb[0] == nullptr && rgb[1] == nullptr && rgb[2] == nullptr;
   if (use_luminance && luminance == nullptr) {
-    return Error{name, "channels", "no R, G, B or Y channel (only layered or other channels are present)"};
+    return Error{name, "channels", "no R, G, B or Y channel (only layered or other channels are present)", ErrorKind::unsupported};
   }
   const bool luminance_chroma =
       use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
@@ -232,7 +235,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
   Imf::FrameBuffer frame;
   if (use_luminance) {
     if (luminance->xSampling != 1 || luminance->ySampling != 1) {
-      return Error{name, "channels", "subsampled luminance/chroma images are not supported"};
+      return Error{name, "channels", "subsampled luminance/chroma images are not supported", ErrorKind::unsupported};
     }
     info.channels = "Y";
     info.pixel_type = to_pixel_type(luminance->type);
@@ -242,7 +245,8 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     for (int c = 0; c < 3; ++c) {
       if (rgb[c] == nullptr) continue;  // a missing colour channel reads as 0 (the fill value)
       if (rgb[c]->xSampling != 1 || rgb[c]->ySampling != 1) {
-        return Error{name, "channels", std::string("channel ") + rgb_names[c] + " is subsampled, which is not supported"};
+        return Error{name, "channels", std::string("channel ") + rgb_names[c] + " is subsampled, which is not supported",
+                     ErrorKind::unsupported};
       }
       if (first) info.pixel_type = to_pixel_type(rgb[c]->type);
       if (!info.channels.empty()) info.channels += ",";
@@ -290,7 +294,7 @@ Result<ExrImage> read_exr_from_memory(std::span<const std::uint8_t> bytes, const
   try {
     return decode(bytes, name, limits);
   } catch (const std::bad_alloc&) {
-    return Error{name, "", "out of memory while decoding the OpenEXR image"};
+    return Error{name, "", "out of memory while decoding the OpenEXR image", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
     // OpenEXR's messages name the problem ("Unexpected end of file", "Error in Huffman-encoded
     // data", ...); keep only the first line.
@@ -311,12 +315,14 @@ Result<ExrImage> read_exr(const std::filesystem::path& path, const ImageLimits& 
 Result<std::vector<std::uint8_t>> encode_exr(const ImageRgb& image, const ExrWriteOptions& options) {
   const std::string name = "<memory>";
   if (image.empty() || image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3) {
-    return Error{name, "", "cannot write an empty or inconsistent image as OpenEXR"};
+    return Error{name, "", "cannot write an empty or inconsistent image as OpenEXR", ErrorKind::invalid_argument};
   }
-  if (options.pixel_type == ExrPixelType::uint32) return Error{name, "", "uint32 OpenEXR output is not supported"};
+  if (options.pixel_type == ExrPixelType::uint32) {
+    return Error{name, "", "uint32 OpenEXR output is not supported", ErrorKind::unsupported};
+  }
   if (options.envmap == ExrEnvmap::cube && static_cast<std::int64_t>(image.height) != 6 * std::int64_t{image.width}) {
     return Error{name, "", "a cube-map EXR must be N x 6N pixels, this image is " + std::to_string(image.width) +
-                               " x " + std::to_string(image.height)};
+                               " x " + std::to_string(image.height), ErrorKind::invalid_argument};
   }
   try {
     Imf::Header header(image.width, image.height, 1.0f, Imath::V2f(0, 0), 1.0f, Imf::INCREASING_Y,
@@ -358,13 +364,13 @@ Result<std::vector<std::uint8_t>> encode_exr(const ImageRgb& image, const ExrWri
     }  // the OutputFile destructor writes the offset table
     return stream.take();
   } catch (const std::exception& e) {
-    return Error{name, "", std::string("cannot encode the OpenEXR image: ") + e.what()};
+    return Error{name, "", std::string("cannot encode the OpenEXR image: ") + e.what(), ErrorKind::internal};
   }
 }
 
 Status write_exr(const std::filesystem::path& path, const ImageRgb& image, const ExrWriteOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = encode_exr(image, options);
-  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message};
+  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, bytes.error().kind};
   return write_file_atomic(path, *bytes);
 }
 

@@ -38,9 +38,10 @@ bool read_name(std::span<const std::uint8_t> b, std::size_t& pos, std::size_t ma
   return false;
 }
 
-ExrHeaderScanResult fail(std::string problem) {
+ExrHeaderScanResult fail(std::string problem, ErrorKind kind = ErrorKind::malformed) {
   ExrHeaderScanResult r;
   r.problem = std::move(problem);
+  r.kind = kind;
   return r;
 }
 
@@ -58,7 +59,7 @@ ExrHeaderScanResult scan_exr_header(std::span<const std::uint8_t> bytes) {
   h.single_part_tiled = (version_field & kFlagTiled) != 0;
   h.non_image = (version_field & kFlagNonImage) != 0;
   h.multipart = (version_field & kFlagMultipart) != 0;
-  if (h.version != 2) return fail("unsupported OpenEXR file version " + std::to_string(h.version));
+  if (h.version != 2) return fail("unsupported OpenEXR file version " + std::to_string(h.version), ErrorKind::unsupported);
   const std::size_t max_name = (version_field & kFlagLongNames) != 0 ? 255 : 31;
 
   std::size_t pos = 8;

@@ -14,6 +14,8 @@
 #include <span>
 #include <string>
 
+#include "probekit/runtime/core/error.h"
+
 namespace probekit::io::detail {
 
 struct ExrHeaderScan {
@@ -32,6 +34,7 @@ struct ExrHeaderScan {
 struct ExrHeaderScanResult {
   bool ok = false;
   std::string problem;  // set when !ok: what is wrong, for an Error message
+  ErrorKind kind = ErrorKind::malformed;  // unsupported for a file version this reader does not read
   ExrHeaderScan header;
 };
 

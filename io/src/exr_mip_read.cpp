@@ -48,7 +48,7 @@ Status read_other_levels(std::span<const std::uint8_t> bytes, const std::string&
   ByteSource stream(bytes, name);
   Imf::TiledInputFile file(stream);
   if (file.levelMode() == Imf::RIPMAP_LEVELS) {
-    return Error{name, "tiles", "rip-mapped OpenEXR files are not supported (only mip maps)"};
+    return Error{name, "tiles", "rip-mapped OpenEXR files are not supported (only mip maps)", ErrorKind::unsupported};
   }
   if (file.levelMode() != Imf::MIPMAP_LEVELS) return Ok{};
   const bool luminance = chain.info.channels == "Y";
@@ -99,7 +99,7 @@ Result<ExrMipChain> read_exr_mip_levels_from_memory(std::span<const std::uint8_t
   try {
     if (Status s = read_other_levels(bytes, name, chain); !s.ok()) return s.error();
   } catch (const std::bad_alloc&) {
-    return Error{name, "", "out of memory while decoding the OpenEXR mip levels"};
+    return Error{name, "", "out of memory while decoding the OpenEXR mip levels", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
     std::string what = e.what();
     if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);

@@ -74,17 +74,21 @@ ExrLevelSize exr_mip_level_size(int width, int height, int level) {
 
 Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb> levels, const ExrWriteOptions& options) {
   const std::string name = "<memory>";
-  if (levels.empty() || levels[0].empty()) return Error{name, "", "cannot write an empty mip chain as OpenEXR"};
-  if (options.pixel_type == ExrPixelType::uint32) return Error{name, "", "uint32 OpenEXR output is not supported"};
+  if (levels.empty() || levels[0].empty()) {
+    return Error{name, "", "cannot write an empty mip chain as OpenEXR", ErrorKind::invalid_argument};
+  }
+  if (options.pixel_type == ExrPixelType::uint32) {
+    return Error{name, "", "uint32 OpenEXR output is not supported", ErrorKind::unsupported};
+  }
   const int w0 = levels[0].width;
   const int h0 = levels[0].height;
   if (options.envmap == ExrEnvmap::cube && static_cast<std::int64_t>(h0) != 6 * std::int64_t{w0}) {
-    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0)};
+    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0), ErrorKind::invalid_argument};
   }
   const int count = exr_mip_level_count(w0, h0);
   if (static_cast<int>(levels.size()) != count) {
     return Error{name, "", "a mip-mapped " + size_text(w0, h0) + " image has " + std::to_string(count) + " levels, " +
-                               std::to_string(levels.size()) + " were given"};
+                               std::to_string(levels.size()) + " were given", ErrorKind::invalid_argument};
   }
   for (int l = 0; l < count; ++l) {
     const ImageRgb& level = levels[static_cast<std::size_t>(l)];
@@ -92,7 +96,8 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     if (level.width != want.width || level.height != want.height ||
         level.pixels.size() != static_cast<std::size_t>(want.width) * static_cast<std::size_t>(want.height) * 3) {
       return Error{name, "level " + std::to_string(l),
-                   "must be " + size_text(want.width, want.height) + " (rounded down), is " + size_text(level.width, level.height)};
+                   "must be " + size_text(want.width, want.height) + " (rounded down), is " + size_text(level.width, level.height),
+                   ErrorKind::invalid_argument};
     }
   }
 
@@ -111,7 +116,9 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     ByteSink sink;
     {
       Imf::TiledOutputFile file(sink, header);
-      if (file.numLevels() != count) return Error{name, "", "OpenEXR disagrees about the number of mip levels"};
+      if (file.numLevels() != count) {
+        return Error{name, "", "OpenEXR disagrees about the number of mip levels", ErrorKind::internal};
+      }
       std::vector<std::uint16_t> halves;
       for (int l = 0; l < count; ++l) {
         const ImageRgb& level = levels[static_cast<std::size_t>(l)];
@@ -138,14 +145,14 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     }  // the destructor writes the tile offset table
     return sink.take();
   } catch (const std::exception& e) {
-    return Error{name, "", std::string("cannot encode the mip-mapped OpenEXR image: ") + e.what()};
+    return Error{name, "", std::string("cannot encode the mip-mapped OpenEXR image: ") + e.what(), ErrorKind::internal};
   }
 }
 
 Status write_exr_mipmapped(const std::filesystem::path& path, std::span<const ImageRgb> levels,
                            const ExrWriteOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = encode_exr_mipmapped(levels, options);
-  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message};
+  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, bytes.error().kind};
   return write_file_atomic(path, *bytes);
 }
 

@@ -95,7 +95,9 @@ Result<ImageRgb> read_hdr_from_memory(std::span<const std::uint8_t> bytes, const
                                       const ImageLimits& limits) {
   if (!is_radiance_hdr(bytes)) return Error{name, "", "not a Radiance HDR file (no #?RADIANCE or #?RGBE signature)"};
   // stb takes an int length.
-  if (bytes.size() > static_cast<std::size_t>(INT_MAX)) return Error{name, "", "file too large for the Radiance decoder"};
+  if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
+    return Error{name, "", "file too large for the Radiance decoder", ErrorKind::limit};
+  }
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int length = static_cast<int>(bytes.size());
 
@@ -111,7 +113,7 @@ Result<ImageRgb> read_hdr_from_memory(std::span<const std::uint8_t> bytes, const
   if (width > limits.max_dimension || height > limits.max_dimension ||
       static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > limits.max_pixels) {
     return Error{name, "header", "image size " + std::to_string(width) + " x " + std::to_string(height) +
-                                     " exceeds the limits"};
+                                     " exceeds the limits", ErrorKind::limit};
   }
 
   if (std::string problem = check_rgbe_pixel_data(bytes, width, height); !problem.empty()) {

@@ -51,7 +51,7 @@ std::string percent(std::size_t part, std::size_t whole) {
 
 Result<ImageRgb> read_image(const fs::path& path) {
   auto bytes = read_file(path);
-  if (!bytes) return Error{path.string(), "", bytes.error().message};
+  if (!bytes) return Error{path.string(), "", bytes.error().message, bytes.error().kind};
   if (is_exr(*bytes)) {
     auto exr = read_exr_from_memory(*bytes, path.string());
     if (!exr) return exr.error();
@@ -366,7 +366,7 @@ Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
   std::error_code ec;
   fs::create_directories(options.output_dir, ec);
   if (ec || !fs::is_directory(options.output_dir)) {
-    return Error{options.output_dir.string(), "", "cannot create the output folder: " + ec.message()};
+    return Error{options.output_dir.string(), "", "cannot create the output folder: " + ec.message(), ErrorKind::io};
   }
 
   HdrReportSummary summary;

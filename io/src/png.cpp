@@ -24,19 +24,19 @@ Result<std::vector<std::uint8_t>> encode_png(const ImageRgb8& image) {
   const std::string name = "<memory>";
   if (image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3) {
-    return Error{name, "", "cannot write an empty or inconsistent image as PNG"};
+    return Error{name, "", "cannot write an empty or inconsistent image as PNG", ErrorKind::invalid_argument};
   }
-  if (image.width > INT_MAX / 3) return Error{name, "", "image too wide for PNG output"};
+  if (image.width > INT_MAX / 3) return Error{name, "", "image too wide for PNG output", ErrorKind::limit};
   std::vector<std::uint8_t> out;
   const int ok = stbi_write_png_to_func(append_bytes, &out, image.width, image.height, 3, image.pixels.data(),
                                         image.width * 3);
-  if (ok == 0 || out.empty()) return Error{name, "", "PNG encoding failed"};
+  if (ok == 0 || out.empty()) return Error{name, "", "PNG encoding failed", ErrorKind::internal};
   return out;
 }
 
 Status write_png(const std::filesystem::path& path, const ImageRgb8& image) {
   Result<std::vector<std::uint8_t>> bytes = encode_png(image);
-  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message};
+  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, bytes.error().kind};
   return write_file_atomic(path, *bytes);
 }
 

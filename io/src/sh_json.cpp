@@ -98,7 +98,8 @@ Result<ShDocument> parse_sh_document(std::string_view text, const std::string& n
     const auto version = j.find("version");
     if (version == j.end() || !version->is_number_integer()) return Error{name, "version", "missing or not an integer"};
     if (version->get<long long>() < 1 || version->get<long long>() > kShJsonVersion) {
-      return Error{name, "version", "unsupported version " + version->dump() + " (this build reads version 1)"};
+      return Error{name, "version", "unsupported version " + version->dump() + " (this build reads version 1)",
+                   ErrorKind::unsupported};
     }
   }
   const auto coefficients = j.find("sh_radiance_rgb");

@@ -134,9 +134,12 @@ void pretty(const ojson& j, int depth, std::string& out) {
 struct FieldError {
   std::string element;
   std::string message;
+  ErrorKind kind = ErrorKind::malformed;
 };
 
-[[noreturn]] void fail(std::string element, std::string message) { throw FieldError{std::move(element), std::move(message)}; }
+[[noreturn]] void fail(std::string element, std::string message, ErrorKind kind = ErrorKind::malformed) {
+  throw FieldError{std::move(element), std::move(message), kind};
+}
 
 std::string at(const std::string& base, const char* key) { return base.empty() ? key : base + "." + key; }
 std::string idx(const std::string& base, std::size_t index) { return base + "[" + std::to_string(index) + "]"; }
@@ -218,7 +221,7 @@ LightingOverrides overrides(const json& j, const std::string& where) {
     const auto it = j.find(key);
     if (it == j.end()) return nullptr;
     if (!it->is_array()) fail(at(where, key), "must be an array");
-    if (it->size() > kMaxOverridesPerVolume) fail(at(where, key), "more than 4096 lights");
+    if (it->size() > kMaxOverridesPerVolume) fail(at(where, key), "more than 4096 lights", ErrorKind::limit);
     return &*it;
   };
   if (const json* l = list("directional")) {
@@ -297,7 +300,8 @@ ProbeVolume volume(const json& j, const std::string& where, std::size_t& probe_b
   const std::uint64_t count = v.density.count();
   if (count > probe_budget) {
     fail(at(where, "density"), "asks for " + std::to_string(count) + " probes, more than the " +
-                                   std::to_string(probe_budget) + " this reader allows for the rest of the world");
+                                   std::to_string(probe_budget) + " this reader allows for the rest of the world",
+         ErrorKind::limit);
   }
   probe_budget -= static_cast<std::size_t>(count);
   const std::string pe = at(where, "probes");
@@ -330,7 +334,7 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
   if (!format.is_string() || format.get<std::string>() != kWorldJsonFormat) fail("format", "must be \"probekit.world\"");
   const json& version = member(j, "", "version");
   if (!version.is_number_integer() || version.get<std::int64_t>() != kWorldJsonVersion) {
-    fail("version", "unsupported version " + version.dump() + " (this reader reads version 1)");
+    fail("version", "unsupported version " + version.dump() + " (this reader reads version 1)", ErrorKind::unsupported);
   }
   ProbeWorld w;
   if (const auto it = j.find("settings"); it != j.end()) {
@@ -346,7 +350,7 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
   w.global_probe = probe(member(j, "", "global_probe"), "global_probe");
   if (const auto it = j.find("environment_maps"); it != j.end()) {
     if (!it->is_array()) fail("environment_maps", "must be an array");
-    if (it->size() > kMaxEnvironmentMaps) fail("environment_maps", "more than 65536 environment maps");
+    if (it->size() > kMaxEnvironmentMaps) fail("environment_maps", "more than 65536 environment maps", ErrorKind::limit);
     for (std::size_t k = 0; k < it->size(); ++k) {
       const std::string e = idx("environment_maps", k);
       const json& m = (*it)[k];
@@ -361,7 +365,7 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
   }
   if (const auto it = j.find("volumes"); it != j.end()) {
     if (!it->is_array()) fail("volumes", "must be an array");
-    if (it->size() > kMaxVolumes) fail("volumes", "more than 65536 volumes");
+    if (it->size() > kMaxVolumes) fail("volumes", "more than 65536 volumes", ErrorKind::limit);
     std::size_t budget = options.max_probes;
     w.volumes.reserve(it->size());
     for (std::size_t k = 0; k < it->size(); ++k) w.volumes.push_back(volume((*it)[k], idx("volumes", k), budget));
@@ -423,7 +427,7 @@ Result<ProbeWorld> world_from_json(const nlohmann::json& json_doc, std::string_v
   try {
     w = world(json_doc, options);
   } catch (const FieldError& e) {
-    return Error{std::string(file), e.element, e.message};
+    return Error{std::string(file), e.element, e.message, e.kind};
   } catch (const nlohmann::json::exception& e) {
     return Error{std::string(file), "", std::string("unexpected JSON structure: ") + e.what()};
   }

@@ -60,7 +60,8 @@ TEST(EnvironmentIo, CubeAttributeOnANonCubeShapeIsAnError) {
   Result<EnvironmentFile> file = read_environment_from_memory(bytes, "bad-cube.exr");
   ASSERT_FALSE(file.ok());
   EXPECT_EQ(file.error().file, "bad-cube.exr");
-  EXPECT_NE(file.error().message.find("N x 6N"), std::string::npos);
+  EXPECT_EQ(file.error().element, "envmap");
+  EXPECT_EQ(file.error().kind, ErrorKind::malformed);
 }
 
 TEST(EnvironmentIo, LayoutRules) {
@@ -107,19 +108,20 @@ TEST(EnvironmentIo, UnknownEmptyMissingAndDirectoryInputsAreErrors) {
   Result<EnvironmentFile> ppm = read_environment_from_memory(Bytes(text.begin(), text.end()), "picture.hdr");
   ASSERT_FALSE(ppm.ok());
   EXPECT_EQ(ppm.error().file, "picture.hdr");
-  EXPECT_NE(ppm.error().message.find("not an OpenEXR or Radiance HDR image"), std::string::npos);
+  EXPECT_EQ(ppm.error().kind, ErrorKind::unsupported);
 
   Result<EnvironmentFile> empty = read_environment_from_memory(Bytes{}, "empty.exr");
   ASSERT_FALSE(empty.ok());
-  EXPECT_EQ(empty.error().message, "empty file");
+  EXPECT_EQ(empty.error().kind, ErrorKind::malformed);
 
   probekit::testing::ScratchDir dir("probekit-env");
   Result<EnvironmentFile> missing = read_environment(dir / "nope.exr");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().file.find("nope.exr"), std::string::npos);
+  EXPECT_EQ(missing.error().file, (dir / "nope.exr").string());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
   Result<EnvironmentFile> directory = read_environment(dir.path());
   ASSERT_FALSE(directory.ok());
-  EXPECT_NE(directory.error().message.find("directory"), std::string::npos);
+  EXPECT_EQ(directory.error().kind, ErrorKind::io);
   { std::ofstream(dir / "zero.exr"); }
   Result<EnvironmentFile> zero = read_environment(dir / "zero.exr");
   ASSERT_FALSE(zero.ok());

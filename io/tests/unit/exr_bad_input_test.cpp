@@ -91,19 +91,23 @@ TEST(ExrBadInput, CallerLimitsApply) {
   tight.max_pixels = 9 * 7 - 1;
   Result<ExrImage> image = read_exr_from_memory(small_scanline(Imf::ZIP_COMPRESSION), "big.exr", tight);
   ASSERT_FALSE(image.ok());
-  EXPECT_NE(image.error().message.find("exceeds"), std::string::npos);
+  EXPECT_EQ(image.error().kind, ErrorKind::limit);
+  EXPECT_EQ(image.error().element, "header");
 }
 
 TEST(ExrBadInput, UnsupportedVersionAndDeepFlagsAreErrors) {
   Bytes file = small_scanline(Imf::ZIP_COMPRESSION);
   Bytes v3 = file;
   v3[4] = 3;
-  EXPECT_FALSE(read_exr_from_memory(v3, "v3.exr").ok());
+  Result<ExrImage> version = read_exr_from_memory(v3, "v3.exr");
+  ASSERT_FALSE(version.ok());
+  EXPECT_EQ(version.error().kind, ErrorKind::unsupported);
   Bytes deep = file;
   deep[5] |= 0x08;  // flag 0x800: non-image (deep) data
   Result<ExrImage> image = read_exr_from_memory(deep, "deep.exr");
   ASSERT_FALSE(image.ok());
-  EXPECT_NE(image.error().message.find("deep"), std::string::npos);
+  EXPECT_EQ(image.error().kind, ErrorKind::unsupported);
+  EXPECT_EQ(image.error().element, "header");
 }
 
 TEST(ExrBadInput, RandomByteCorruptionNeverCrashes) {

@@ -82,7 +82,7 @@ TEST(ExrMip, CubeMapsCarryTheEnvmapAttribute) {
   const auto not_cube = pattern_chain(8, 40);
   auto refused = encode_exr_mipmapped(not_cube, options);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.error().message.find("N x 6N"), std::string::npos);
+  EXPECT_EQ(refused.error().kind, ErrorKind::invalid_argument);
 }
 
 TEST(ExrMip, WrongChainsAreRefused) {

@@ -111,10 +111,12 @@ TEST(Exr, EncodeRefusesWhatItCannotWrite) {
   cube.envmap = ExrEnvmap::cube;
   Result<std::vector<std::uint8_t>> r = encode_exr(ramp_image(4, 8), cube);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("N x 6N"), std::string::npos);
+  EXPECT_EQ(r.error().kind, ErrorKind::invalid_argument);
   ExrWriteOptions uint;
   uint.pixel_type = ExrPixelType::uint32;
-  EXPECT_FALSE(encode_exr(ramp_image(4, 4), uint).ok());
+  Result<std::vector<std::uint8_t>> u = encode_exr(ramp_image(4, 4), uint);
+  ASSERT_FALSE(u.ok());
+  EXPECT_EQ(u.error().kind, ErrorKind::unsupported);
 }
 
 TEST(Exr, ReadsLevelZeroOfTiledMipMappedFiles) {
@@ -205,7 +207,8 @@ TEST(Exr, FileWithoutColourChannelsIsAnError) {
   Result<ExrImage> image = read_exr_from_memory(bytes, "depth.exr");
   ASSERT_FALSE(image.ok());
   EXPECT_EQ(image.error().file, "depth.exr");
-  EXPECT_NE(image.error().message.find("no R, G, B or Y"), std::string::npos);
+  EXPECT_EQ(image.error().element, "channels");
+  EXPECT_EQ(image.error().kind, ErrorKind::unsupported);
 }
 
 TEST(Exr, WriteGoesThroughATemporaryFileAndReplacesTheTarget) {
@@ -222,17 +225,19 @@ TEST(Exr, WriteGoesThroughATemporaryFileAndReplacesTheTarget) {
 
   const Status bad = write_exr(dir / "no-such-dir" / "x.exr", ramp_image(2, 2));
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().file.find("x.exr"), std::string::npos);
+  EXPECT_EQ(bad.error().file, (dir / "no-such-dir" / "x.exr").string());
+  EXPECT_EQ(bad.error().kind, ErrorKind::io);
 }
 
 TEST(Exr, ReadFileErrorsNameThePath) {
   probekit::testing::ScratchDir dir("probekit-exr");
   Result<ExrImage> missing = read_exr(dir / "missing.exr");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().file.find("missing.exr"), std::string::npos);
+  EXPECT_EQ(missing.error().file, (dir / "missing.exr").string());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
   Result<ExrImage> directory = read_exr(dir.path());
   ASSERT_FALSE(directory.ok());
-  EXPECT_NE(directory.error().message.find("directory"), std::string::npos);
+  EXPECT_EQ(directory.error().kind, ErrorKind::io);
 }
 
 }  // namespace

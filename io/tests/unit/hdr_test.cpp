@@ -94,7 +94,8 @@ TEST(Hdr, ZeroLengthRunIsAnErrorNotAHang) {
   for (std::uint8_t b : {2, 2, 0, 10, 0, 0, 0, 0, 0, 0, 0, 0}) file.push_back(b);
   Result<ImageRgb> image = read_hdr_from_memory(file, "zero-run.hdr");
   ASSERT_FALSE(image.ok());
-  EXPECT_NE(image.error().message.find("run-length"), std::string::npos);
+  EXPECT_EQ(image.error().element, "pixels");
+  EXPECT_EQ(image.error().kind, ErrorKind::malformed);
 }
 
 TEST(Hdr, RunPastTheEndOfAScanlineIsAnError) {
@@ -127,7 +128,8 @@ TEST(Hdr, HugeOrInvalidSizesAreRefusedBeforeDecoding) {
   tight.max_dimension = 8;
   Result<ImageRgb> limited = read_hdr_from_memory(test::make_rgbe_file(12, 2, texels, true), "big.hdr", tight);
   ASSERT_FALSE(limited.ok());
-  EXPECT_NE(limited.error().message.find("exceeds"), std::string::npos);
+  EXPECT_EQ(limited.error().element, "header");
+  EXPECT_EQ(limited.error().kind, ErrorKind::limit);
 }
 
 TEST(Hdr, MissingFormatLineIsAnError) {

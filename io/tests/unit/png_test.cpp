@@ -53,7 +53,8 @@ TEST(Png, WritesAtomicallyAndNamesThePathOnFailure) {
   EXPECT_EQ(w, 5);
   const Status bad = write_png(dir / "missing" / "b.png", gradient(2, 2));
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().file.find("b.png"), std::string::npos);
+  EXPECT_EQ(bad.error().file, (dir / "missing" / "b.png").string());
+  EXPECT_EQ(bad.error().kind, ErrorKind::io);
 }
 
 }  // namespace

@@ -96,6 +96,9 @@ TEST(ShJson, MalformedDocumentsAreErrorsNamingTheField) {
     ASSERT_FALSE(doc.ok()) << c.text;
     EXPECT_EQ(doc.error().file, "bad.json");
     EXPECT_EQ(doc.error().element, c.element) << c.text;
+    // Only a version this reader does not know is unsupported; everything else is malformed.
+    const bool newer = c.text.find(R"("version": 2)") != std::string::npos;
+    EXPECT_EQ(doc.error().kind, newer ? ErrorKind::unsupported : ErrorKind::malformed) << c.text;
   }
 }
 
@@ -107,7 +110,8 @@ TEST(ShJson, FileRoundTripAndErrors) {
   EXPECT_EQ(back->coefficients, sample_document().coefficients);
   Result<ShDocument> missing = read_sh_document(dir / "none.json");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().file.find("none.json"), std::string::npos);
+  EXPECT_EQ(missing.error().file, (dir / "none.json").string());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
 }
 
 }  // namespace

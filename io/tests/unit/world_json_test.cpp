@@ -148,11 +148,20 @@ TEST(WorldJson, ErrorsNameTheField) {
     ASSERT_FALSE(r.ok()) << element;
     EXPECT_EQ(r.error().file, "bad.json");
     EXPECT_EQ(r.error().element, element) << r.error().to_string();
+    // A version this reader does not know is unsupported, a density over the probe budget a
+    // limit; the others are malformed.
+    const ErrorKind kind = element == "version"                               ? ErrorKind::unsupported
+                           : text.find("[4096, 4096, 4096]") != std::string::npos ? ErrorKind::limit
+                                                                                : ErrorKind::malformed;
+    EXPECT_EQ(r.error().kind, kind) << element;
   }
   // The fill budget is the reader's limit on probes.
   WorldJsonReadOptions tight;
   tight.max_probes = 7;
-  EXPECT_FALSE(parse_world_json(with_volume(R"("density": [2, 2, 2], )" + kFill), "x", tight).ok());
+  const Result<ProbeWorld> over = parse_world_json(with_volume(R"("density": [2, 2, 2], )" + kFill), "x", tight);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().kind, ErrorKind::limit);
+  EXPECT_EQ(over.error().element, "volumes[0].density");
   EXPECT_TRUE(parse_world_json(with_volume(R"("density": [2, 2, 2], )" + kFill), "x").ok());
 }
 
@@ -170,7 +179,8 @@ TEST(WorldJson, FileRoundTrip) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.json"));
   const Result<ProbeWorld> missing = read_world_json(dir / "missing.json");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().to_string().find("missing.json"), std::string::npos);
+  EXPECT_EQ(missing.error().file, (dir / "missing.json").string());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
   std::filesystem::remove_all(dir);
 }
 
