@@ -169,7 +169,7 @@ Status gather(const AccessorContext& ctx, int index, std::size_t element_size, c
   const auto total = checked_mul_add(count, element_size, 0);
   if (!total || (!block && *total > kMaxZeroAccessorBytes)) {
     return Error{*ctx.file, element, "accessor " + std::to_string(index) + " without a bufferView is too large (" +
-                                         std::to_string(count) + " elements)"};
+                                         std::to_string(count) + " elements)", ErrorKind::limit};
   }
   packed.assign(static_cast<std::size_t>(*total), 0);
   if (block) {

@@ -29,7 +29,8 @@ Result<GlbChunks> parse_glb(std::span<const std::uint8_t> bytes, const std::stri
   if (!is_glb(bytes)) return Error{file, "GLB header", "not a GLB file (magic is not \"glTF\")"};
   const std::uint32_t version = read_u32_le(bytes, 4);
   if (version != 2) {
-    return Error{file, "GLB header", "unsupported: GLB version " + std::to_string(version) + " (only version 2 is supported)"};
+    return Error{file, "GLB header", "unsupported: GLB version " + std::to_string(version) + " (only version 2 is supported)",
+                 ErrorKind::unsupported};
   }
   const std::uint32_t length = read_u32_le(bytes, 8);
   if (length < bytes.size()) {

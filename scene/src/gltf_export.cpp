@@ -147,7 +147,7 @@ class GlbWriter {
     if (!accessors_.empty()) doc_["accessors"] = std::move(accessors_);
     while (bin_.size() % 4 != 0) bin_.push_back(0);
     if (bin_.size() > std::numeric_limits<std::uint32_t>::max() - (1u << 20)) {
-      return Error{"", "buffers[0]", "the binary buffer would exceed the 4 GiB a GLB can hold"};
+      return Error{"", "buffers[0]", "the binary buffer would exceed the 4 GiB a GLB can hold", ErrorKind::limit};
     }
     if (!views_.empty()) doc_["bufferViews"] = std::move(views_);
     if (!bin_.empty()) doc_["buffers"] = Json::array({{{"byteLength", bin_.size()}}});

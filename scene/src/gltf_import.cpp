@@ -19,8 +19,6 @@ namespace {
 using detail::Json;
 using detail::JsonPath;
 
-constexpr std::string_view kUnsupported = "unsupported: ";
-
 // Reads every buffer that tinygltf will ask its file callback for (in the order it asks) and
 // checks every buffer's bytes against its byteLength, so that tinygltf's own checks cannot fail
 // with a message that does not name the buffer.
@@ -49,9 +47,9 @@ Status prepare_buffers(const Json& doc, const std::string& file, const ResourceR
       continue;
     }
     auto path = relative_uri_to_path(uri, options.allow_paths_outside_folder);
-    if (!path) return Error{file, element + ".uri", path.error().message};
+    if (!path) return Error{file, element + ".uri", path.error().message, path.error().kind};
     auto bytes = resources(*path);
-    if (!bytes) return Error{file, element + ".uri", "cannot read '" + *path + "': " + bytes.error().message};
+    if (!bytes) return Error{file, element + ".uri", "cannot read '" + *path + "': " + bytes.error().message, bytes.error().kind};
     if (bytes->size() < length) {
       return Error{file, element, "'" + *path + "' is " + std::to_string(bytes->size()) + " bytes, shorter than byteLength " +
                                       std::to_string(length) + " (truncated?)"};
@@ -96,7 +94,7 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
                              const ImportOptions& options) {
   if (bytes.size() > options.max_file_bytes) {
     return Error{name, {}, "file is " + std::to_string(bytes.size()) + " bytes, over the limit of " +
-                               std::to_string(options.max_file_bytes)};
+                               std::to_string(options.max_file_bytes), ErrorKind::limit};
   }
   if (bytes.empty()) return Error{name, {}, "file is empty"};
   Scene scene;
@@ -167,29 +165,31 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
 
 }  // namespace
 
-bool is_unsupported(const Error& error) { return error.message.rfind(kUnsupported, 0) == 0; }
+bool is_unsupported(const Error& error) { return error.kind == ErrorKind::unsupported; }
 
 ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::uint64_t max_bytes) {
   return [folder, max_bytes](const std::string& relative_path) -> Result<std::vector<std::uint8_t>> {
     const std::filesystem::path path = folder / std::filesystem::path(relative_path);
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
-    if (ec || !std::filesystem::exists(status)) return Error{path.string(), {}, "no such file"};
-    if (!std::filesystem::is_regular_file(status)) return Error{path.string(), {}, "not a regular file"};
+    if (ec || !std::filesystem::exists(status)) return Error{path.string(), {}, "no such file", ErrorKind::io};
+    if (!std::filesystem::is_regular_file(status)) return Error{path.string(), {}, "not a regular file", ErrorKind::io};
     const auto size = std::filesystem::file_size(path, ec);
-    if (ec) return Error{path.string(), {}, "cannot get the file size: " + ec.message()};
+    if (ec) return Error{path.string(), {}, "cannot get the file size: " + ec.message(), ErrorKind::io};
     if (size > max_bytes) {
-      return Error{path.string(), {}, "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes)};
+      return Error{path.string(), {}, "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes),
+                   ErrorKind::limit};
     }
     auto bytes = read_file(path, static_cast<std::size_t>(max_bytes));
-    if (!bytes) return Error{path.string(), {}, bytes.error().message};
+    if (!bytes) return Error{path.string(), {}, bytes.error().message, bytes.error().kind};
     return bytes;
   };
 }
 
 ResourceReader no_resource_reader() {
   return [](const std::string&) -> Result<std::vector<std::uint8_t>> {
-    return Error{{}, {}, "no external files are available (the scene was given as bytes without a resource reader)"};
+    return Error{{}, {}, "no external files are available (the scene was given as bytes without a resource reader)",
+                 ErrorKind::invalid_argument};
   };
 }
 
@@ -198,9 +198,9 @@ Result<Scene> import_gltf_from_memory(std::span<const std::uint8_t> bytes, const
   try {
     return import_checked(bytes, name, resources, options);
   } catch (const std::bad_alloc&) {
-    return Error{name, {}, "out of memory while importing"};
+    return Error{name, {}, "out of memory while importing", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
-    return Error{name, {}, std::string("import failed: ") + e.what()};
+    return Error{name, {}, std::string("import failed: ") + e.what(), ErrorKind::internal};
   }
 }
 
@@ -208,11 +208,11 @@ Result<Scene> import_gltf(const std::filesystem::path& path, const ImportOptions
   const std::string name = path.string();
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) return Error{name, {}, "no such file"};
-  if (std::filesystem::is_directory(status)) return Error{name, {}, "is a folder, not a glTF file"};
-  if (!std::filesystem::is_regular_file(status)) return Error{name, {}, "not a regular file"};
+  if (ec || !std::filesystem::exists(status)) return Error{name, {}, "no such file", ErrorKind::io};
+  if (std::filesystem::is_directory(status)) return Error{name, {}, "is a folder, not a glTF file", ErrorKind::io};
+  if (!std::filesystem::is_regular_file(status)) return Error{name, {}, "not a regular file", ErrorKind::io};
   auto bytes = read_file(path, static_cast<std::size_t>(options.max_file_bytes));
-  if (!bytes) return Error{name, {}, bytes.error().message};
+  if (!bytes) return Error{name, {}, bytes.error().message, bytes.error().kind};
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   return import_gltf_from_memory(*bytes, name, folder_resource_reader(folder, options.max_file_bytes), options);
 }

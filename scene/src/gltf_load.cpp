@@ -52,7 +52,7 @@ std::string first_line(const std::string& text) {
 
 Result<tinygltf::Model> load_with_tinygltf(TinyGltfInput& input, const std::string& file) {
   if (input.bytes.size() > std::numeric_limits<unsigned int>::max()) {
-    return Error{file, {}, "file is too large for tinygltf (4 GiB or more)"};
+    return Error{file, {}, "file is too large for tinygltf (4 GiB or more)", ErrorKind::limit};
   }
   CallbackState state{&input, 0};
   try {
@@ -77,7 +77,7 @@ Result<tinygltf::Model> load_with_tinygltf(TinyGltfInput& input, const std::stri
     if (!ok) return Error{file, {}, "tinygltf could not load the file: " + first_line(err)};
     return model;
   } catch (const std::bad_alloc&) {
-    return Error{file, {}, "out of memory while loading the file"};
+    return Error{file, {}, "out of memory while loading the file", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
     return Error{file, {}, std::string("tinygltf failed: ") + e.what()};
   }

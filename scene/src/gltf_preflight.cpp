@@ -259,7 +259,8 @@ class Preflight {
       if (v == nullptr) continue;
       if (v->is_number()) {
         // glTF 1.0 exporters wrote the version as a number.
-        return p.member(key).error("unsupported: glTF version " + v->dump() + " (this importer reads glTF 2.x, whose version is a string such as \"2.0\")");
+        return p.member(key).error("unsupported: glTF version " + v->dump() + " (this importer reads glTF 2.x, whose version is a string such as \"2.0\")",
+                                   ErrorKind::unsupported);
       }
       auto s = read_string(*v, p.member(key));
       if (!s) return s.error();
@@ -270,10 +271,11 @@ class Preflight {
         return p.member(key).error("\"" + *s + "\" is not a version of the form major.minor");
       }
       if (major != "2") {
-        return p.member(key).error("unsupported: glTF version " + *s + " (this importer reads glTF 2.x)");
+        return p.member(key).error("unsupported: glTF version " + *s + " (this importer reads glTF 2.x)", ErrorKind::unsupported);
       }
       if (key == "minVersion" && s->substr(dot + 1) != "0") {
-        return p.member(key).error("unsupported: the file needs glTF " + *s + "; this importer implements 2.0");
+        return p.member(key).error("unsupported: the file needs glTF " + *s + "; this importer implements 2.0",
+                                   ErrorKind::unsupported);
       }
     }
     return Ok{};
@@ -294,7 +296,8 @@ class Preflight {
           continue;
         }
         if (!is_supported_extension(*s)) {
-          return p.index(i).error("unsupported: the file requires extension " + *s + ", which this importer does not implement");
+          return p.index(i).error("unsupported: the file requires extension " + *s + ", which this importer does not implement",
+                                  ErrorKind::unsupported);
         }
         if (std::find(used.begin(), used.end(), *s) == used.end()) {
           PROBEKIT_TRY(soft(p.index(i), "required extension " + *s + " is not listed in extensionsUsed", "accepted"));

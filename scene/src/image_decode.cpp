@@ -23,10 +23,11 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
                                       const io::ImageLimits& limits) {
   const EncodedImageFormat format = detect_image_format(bytes);
   if (format == EncodedImageFormat::unknown) {
-    return Error{name, {}, "unsupported: image is neither PNG nor JPEG (the only formats glTF 2.0 core allows)"};
+    return Error{name, {}, "unsupported: image is neither PNG nor JPEG (the only formats glTF 2.0 core allows)",
+                 ErrorKind::unsupported};
   }
   if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
-    return Error{name, {}, "image of " + std::to_string(bytes.size()) + " bytes is too large to decode"};
+    return Error{name, {}, "image of " + std::to_string(bytes.size()) + " bytes is too large to decode", ErrorKind::limit};
   }
   const int size = static_cast<int>(bytes.size());
   int width = 0;
@@ -42,7 +43,7 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   if (width > limits.max_dimension || height > limits.max_dimension || pixels > limits.max_pixels) {
     return Error{name, {}, "image of " + std::to_string(width) + " x " + std::to_string(height) +
                                " pixels exceeds the size limit (" + std::to_string(limits.max_dimension) +
-                               " per side, " + std::to_string(limits.max_pixels) + " pixels)"};
+                               " per side, " + std::to_string(limits.max_pixels) + " pixels)", ErrorKind::limit};
   }
   int decoded_width = 0;
   int decoded_height = 0;

@@ -34,7 +34,7 @@ Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& wher
   const std::size_t depth = json_nesting_depth(text);
   if (depth > kMaxJsonDepth) {
     return where.error("JSON nests " + std::to_string(depth) + " levels deep; at most " + std::to_string(kMaxJsonDepth) +
-                       " are accepted");
+                       " are accepted", ErrorKind::limit);
   }
   try {
     return Json::parse(text.begin(), text.end());

@@ -26,7 +26,9 @@ struct JsonPath {
 
   JsonPath member(std::string_view key) const { return {file, element.empty() ? std::string(key) : element + "." + std::string(key)}; }
   JsonPath index(std::size_t i) const { return {file, element + "[" + std::to_string(i) + "]"}; }
-  Error error(std::string message) const { return Error{file != nullptr ? *file : std::string(), element, std::move(message)}; }
+  Error error(std::string message, ErrorKind kind = ErrorKind::malformed) const {
+    return Error{file != nullptr ? *file : std::string(), element, std::move(message), kind};
+  }
 };
 
 // Deepest nesting of arrays and objects accepted in any JSON document we parse. glTF needs

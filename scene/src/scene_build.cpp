@@ -52,7 +52,9 @@ class SceneBuilder {
   }
 
  private:
-  Error error(const std::string& element, std::string message) const { return Error{file_, element, std::move(message)}; }
+  Error error(const std::string& element, std::string message, ErrorKind kind = ErrorKind::malformed) const {
+    return Error{file_, element, std::move(message), kind};
+  }
   void warn(std::string element, std::string message) { scene_.report.warn(std::move(element), std::move(message)); }
 
   // The JSON of nodes[i] (for extras and extensions).
@@ -179,9 +181,9 @@ class SceneBuilder {
         storage = std::move(data->bytes);
       } else {
         auto path = relative_uri_to_path(image.uri, options_.allow_paths_outside_folder);
-        if (!path) return error(element + ".uri", path.error().message);
+        if (!path) return error(element + ".uri", path.error().message, path.error().kind);
         auto data = (*ctx_.resources)(*path);
-        if (!data) return error(element + ".uri", "cannot read '" + *path + "': " + data.error().message);
+        if (!data) return error(element + ".uri", "cannot read '" + *path + "': " + data.error().message, data.error().kind);
         storage = std::move(*data);
       }
       bytes = storage;
@@ -190,7 +192,7 @@ class SceneBuilder {
     }
     if (bytes.empty()) return error(element, "the image is empty");
     auto decoded = decode_image_rgba8(bytes, name, options_.texture_limits);
-    if (!decoded) return error(element, decoded.error().message);
+    if (!decoded) return error(element, decoded.error().message, decoded.error().kind);
     TextureImage texture;
     texture.name = std::move(name);
     texture.image = std::move(*decoded);
@@ -497,7 +499,8 @@ class SceneBuilder {
       const auto budget = checked_mul_add(triangle_estimate(prim), instances->size(), triangles_);
       if (!budget || *budget > options_.max_triangles) {
         return error(node_element, "the scene would have more than " + std::to_string(options_.max_triangles) +
-                                       " triangles (ImportOptions::max_triangles) after flattening " + element);
+                                       " triangles (ImportOptions::max_triangles) after flattening " + element,
+                     ErrorKind::limit);
       }
       auto decoded = decode_primitive(prim, element);
       if (!decoded) return decoded.error();
@@ -706,7 +709,7 @@ Status build_scene(const BuildContext& context, Scene& scene) {
   try {
     return SceneBuilder(context, scene).build();
   } catch (const std::bad_alloc&) {
-    return Error{*context.file, {}, "out of memory while building the scene"};
+    return Error{*context.file, {}, "out of memory while building the scene", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
     // The preflight checks every type this file reads; this only turns a missed case into an
     // Error instead of letting an exception escape.

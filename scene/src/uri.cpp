@@ -5,7 +5,7 @@
 namespace probekit::scene {
 namespace {
 
-Error uri_error(std::string message) { return Error{{}, {}, std::move(message)}; }
+Error uri_error(std::string message, ErrorKind kind = ErrorKind::malformed) { return Error{{}, {}, std::move(message), kind}; }
 
 char ascii_lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 
@@ -154,11 +154,13 @@ Result<std::string> relative_uri_to_path(std::string_view uri, bool allow_outsid
   const std::size_t first_delimiter = uri.find_first_of("/?#");
   if (colon != std::string_view::npos && (first_delimiter == std::string_view::npos || colon < first_delimiter)) {
     return uri_error("unsupported: URI '" + std::string(uri) +
-                     "' has a scheme; only data URIs and relative file references are supported");
+                     "' has a scheme; only data URIs and relative file references are supported",
+                     ErrorKind::unsupported);
   }
   if (uri.front() == '/') {
     return uri_error("unsupported: URI '" + std::string(uri) +
-                     "' is an absolute path; only references relative to the glTF file are supported");
+                     "' is an absolute path; only references relative to the glTF file are supported",
+                     ErrorKind::unsupported);
   }
   // The query and the fragment do not name a file.
   std::string_view path_part = uri.substr(0, uri.find_first_of("?#"));
@@ -166,7 +168,7 @@ Result<std::string> relative_uri_to_path(std::string_view uri, bool allow_outsid
   if (!decoded) return decoded.error();
   const std::string& text = *decoded;
   if (!text.empty() && text.front() == '/') {
-    return uri_error("unsupported: URI '" + std::string(uri) + "' decodes to an absolute path");
+    return uri_error("unsupported: URI '" + std::string(uri) + "' decodes to an absolute path", ErrorKind::unsupported);
   }
 
   std::vector<std::string> segments;

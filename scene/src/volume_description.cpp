@@ -280,7 +280,7 @@ Result<std::optional<VolumeFields>> read_volume_extras(const Json& extras, const
     return std::optional<VolumeFields>{std::move(fields)};
   }
   auto on = read_bool(*marker, marker_path, true);
-  if (!on) return Error{on.error().file, on.error().element, on.error().message + " or an object of volume fields"};
+  if (!on) return Error{on.error().file, on.error().element, on.error().message + " or an object of volume fields", on.error().kind};
   if (!*on) return std::optional<VolumeFields>{};
   auto status = read_fields(fields, extras, kPrefix, where, true, false);
   if (!status) return status.error();
@@ -341,7 +341,7 @@ Result<VolumeDescription> finish_volume(const VolumeFields& fields, const Orient
       n[a] = density_for_spacing(box.half_extents[a], spacing[a]);
       if (n[a] == 0) {
         return where.error("spacing " + metres(spacing[a]) + " along " + axis_name(a) + " gives more than " +
-                           std::to_string(kMaxDensityPerAxis) + " probes per axis");
+                           std::to_string(kMaxDensityPerAxis) + " probes per axis", ErrorKind::limit);
       }
     }
     out.density = {n[0], n[1], n[2]};
@@ -349,7 +349,7 @@ Result<VolumeDescription> finish_volume(const VolumeFields& fields, const Orient
   }
   if (out.density.count() > kMaxProbesPerVolume) {
     return where.error("volume has " + std::to_string(out.density.count()) + " probes, more than the limit of " +
-                       std::to_string(kMaxProbesPerVolume) + "; use a coarser density or spacing");
+                       std::to_string(kMaxProbesPerVolume) + "; use a coarser density or spacing", ErrorKind::limit);
   }
   for (int a = 0; a < 3; ++a) {
     const float h = box.half_extents[a];
@@ -402,7 +402,10 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
     if (it.key() == "version") {
       auto v = detail::read_uint(it.value(), root.member("version"));
       if (!v) return v.error();
-      if (*v != 1) return root.member("version").error("unsupported: sidecar version " + std::to_string(*v) + " (this build reads version 1)");
+      if (*v != 1) {
+        return root.member("version").error("unsupported: sidecar version " + std::to_string(*v) + " (this build reads version 1)",
+                                            ErrorKind::unsupported);
+      }
       continue;
     }
     return root.member(it.key()).error("unknown top-level field; the fields are version, volumes");
@@ -460,9 +463,9 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
 Result<std::vector<VolumeDescription>> read_volumes_json(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{name, {}, "is a folder, not a volumes file"};
+  if (std::filesystem::is_directory(path, ec)) return Error{name, {}, "is a folder, not a volumes file", ErrorKind::io};
   auto bytes = read_file(path, std::size_t{64} << 20);
-  if (!bytes) return Error{name, {}, bytes.error().message};
+  if (!bytes) return Error{name, {}, bytes.error().message, bytes.error().kind};
   return read_volumes_json_from_memory(*bytes, name);
 }
 

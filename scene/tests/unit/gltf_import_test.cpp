@@ -226,7 +226,8 @@ TEST(GltfImport, InstancingCountsMustAgreeAndRespectTheTriangleLimit) {
   small.max_triangles = 2;
   auto limited = import_bytes(b.gltf(), small);
   ASSERT_FALSE(limited.ok());
-  EXPECT_NE(limited.error().message.find("max_triangles"), std::string::npos);
+  EXPECT_EQ(limited.error().kind, ErrorKind::limit);
+  EXPECT_NE(limited.error().message.find("max_triangles"), std::string::npos);  // names the option
   small.max_triangles = 3;
   EXPECT_TRUE(import_bytes(b.gltf(), small).ok());
 }
@@ -570,15 +571,23 @@ TEST(GltfImport, ReadsFilesWithTheirExternalResources) {
   allow.allow_paths_outside_folder = true;
   EXPECT_TRUE(import_gltf(dir / "sub" / "scene.gltf", allow).ok());
   // Folders, missing files, and external names that are folders.
-  EXPECT_FALSE(import_gltf(dir.path()).ok());
-  EXPECT_EQ(import_gltf(dir / "none.gltf").error().message, "no such file");
+  auto top = import_gltf(dir.path());
+  ASSERT_FALSE(top.ok());
+  EXPECT_EQ(top.error().kind, ErrorKind::io);
+  auto none = import_gltf(dir / "none.gltf");
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().kind, ErrorKind::io);
+  EXPECT_EQ(none.error().file, (dir / "none.gltf").string());
   write(dir / "folder.gltf", b.gltf_external("data"));
   auto folder = import_gltf(dir / "folder.gltf");
   ASSERT_FALSE(folder.ok());
-  EXPECT_NE(folder.error().message.find("not a regular file"), std::string::npos);
+  EXPECT_EQ(folder.error().kind, ErrorKind::io);
+  EXPECT_EQ(folder.error().element, "buffers[0].uri");
   ImportOptions tiny;
   tiny.max_file_bytes = 10;
-  EXPECT_NE(import_gltf(dir / "scene.gltf", tiny).error().message.find("limit"), std::string::npos);
+  auto big = import_gltf(dir / "scene.gltf", tiny);
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.error().kind, ErrorKind::limit);
 }
 
 }  // namespace

@@ -160,7 +160,7 @@ class GltfBuilder {
 inline ResourceReader map_reader(std::map<std::string, std::vector<std::uint8_t>> files) {
   return [files = std::move(files)](const std::string& path) -> Result<std::vector<std::uint8_t>> {
     auto it = files.find(path);
-    if (it == files.end()) return Error{path, {}, "no such file"};
+    if (it == files.end()) return Error{path, {}, "no such file", ErrorKind::io};
     return it->second;
   };
 }

@@ -56,7 +56,7 @@ TEST(ImageDecode, RefusesOtherFormatsAsUnsupported) {
   auto r = decode_image_rgba8(bmp, "x.bmp");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().file, "x.bmp");
-  EXPECT_EQ(r.error().message.rfind("unsupported:", 0), 0u);
+  EXPECT_EQ(r.error().kind, ErrorKind::unsupported);
   EXPECT_FALSE(decode_image_rgba8({}, "empty").ok());
 }
 
@@ -66,7 +66,7 @@ TEST(ImageDecode, AppliesSizeLimitsBeforeDecoding) {
   limits.max_dimension = 32;
   auto r = decode_image_rgba8(png, "wide.png", limits);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("limit"), std::string::npos);
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
   limits = {};
   limits.max_pixels = 100;
   EXPECT_FALSE(decode_image_rgba8(png, "wide.png", limits).ok());

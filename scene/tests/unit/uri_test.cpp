@@ -82,7 +82,7 @@ TEST(RelativePath, RefusesSchemesAbsolutePathsAndOddCharacters) {
                           "%2Fetc%2Fpasswd"}) {
     auto r = relative_uri_to_path(uri);
     ASSERT_FALSE(r.ok()) << uri;
-    EXPECT_EQ(r.error().message.rfind("unsupported:", 0), 0u) << uri << ": " << r.error().message;
+    EXPECT_EQ(r.error().kind, ErrorKind::unsupported) << uri << ": " << r.error().message;
   }
   EXPECT_FALSE(relative_uri_to_path("textures\\a.png").ok());
   EXPECT_FALSE(relative_uri_to_path(std::string("a\0b", 3)).ok());

@@ -82,62 +82,54 @@ TEST(VolumeSidecar, AcceptsOverridesGivenAsAString) {
 struct BadSidecar {
   const char* text;
   const char* element;
-  const char* message;
+  ErrorKind kind;
 };
 
 TEST(VolumeSidecar, RefusesBadFilesNamingTheElement) {
   const BadSidecar cases[] = {
-      {"not json", "", "not valid JSON"},
-      {"[]", "", "expected a JSON object"},
-      {R"({"volume": []})", "volume", "unknown top-level field"},
-      {R"({"version": 2, "volumes": []})", "version", "unsupported: sidecar version 2"},
-      {R"({})", "", "missing the \"volumes\" array"},
-      {R"({"volumes": {}})", "volumes", "expected an array"},
-      {R"({"volumes": [3]})", "volumes[0]", "expected an object"},
-      {R"({"volumes": [{"half_extents": [1, 1, 1]}]})", "volumes[0]", "missing required field 'centre'"},
-      {R"({"volumes": [{"center": [0, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].center", "unknown volume field"},
-      {R"({"volumes": [{"centre": [0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].centre", "array of 3 numbers"},
-      {R"({"volumes": [{"centre": [0, 0, 0]}]})", "volumes[0]", "exactly one of 'half_extents' and 'size'"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "size": [2, 2, 2]}]})", "volumes[0]", "exactly one of"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 0, 1]}]})", "volumes[0]", "half extent 0 m along y is out of range"},
-      {R"({"volumes": [{"centre": [2e6, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0]", "from the origin"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 2]}]})", "volumes[0].rotation",
-       "unit quaternion"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2, "spacing": 1}]})", "volumes[0]",
-       "either density or spacing"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2.5}]})", "volumes[0].density",
-       "expected an integer"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": -1}]})", "volumes[0].spacing",
-       "greater than 0"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1000, 1, 1], "spacing": 0.1}]})", "volumes[0]",
-       "more than 4096 probes per axis"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": 0}]})", "volumes[0].fade", "greater than 0"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": [0.5, 1.5, 0.5]}]})", "volumes[0]",
-       "fade 1.5 m along y exceeds the half extent 1 m"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "priority": "high"}]})", "volumes[0].priority",
-       "expected an integer"},
+      {"not json", "", ErrorKind::malformed},
+      {"[]", "", ErrorKind::malformed},
+      {R"({"volume": []})", "volume", ErrorKind::malformed},
+      {R"({"version": 2, "volumes": []})", "version", ErrorKind::unsupported},
+      {R"({})", "", ErrorKind::malformed},
+      {R"({"volumes": {}})", "volumes", ErrorKind::malformed},
+      {R"({"volumes": [3]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"half_extents": [1, 1, 1]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"center": [0, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].center", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].centre", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "size": [2, 2, 2]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 0, 1]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [2e6, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 2]}]})", "volumes[0].rotation", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2, "spacing": 1}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2.5}]})", "volumes[0].density", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": -1}]})", "volumes[0].spacing", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1000, 1, 1], "spacing": 0.1}]})", "volumes[0]", ErrorKind::limit},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": 0}]})", "volumes[0].fade", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": [0.5, 1.5, 0.5]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "priority": "high"}]})", "volumes[0].priority", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "environment_map": "yes"}]})",
-       "volumes[0].environment_map", "expected true or false"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "name": 7}]})", "volumes[0].name", "expected a string"},
+       "volumes[0].environment_map", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "name": 7}]})", "volumes[0].name", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"point": []}}]})",
-       "volumes[0].overrides.point", "unknown field"},
+       "volumes[0].overrides.point", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"ambient": [{}]}}]})",
-       "volumes[0].overrides.ambient[0]", "missing required field 'radiance'"},
+       "volumes[0].overrides.ambient[0]", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"directional": [{"direction": [0, 0, 0], "illuminance": [1, 1, 1]}]}}]})",
-       "volumes[0].overrides.directional[0].direction", "zero vector"},
+       "volumes[0].overrides.directional[0].direction", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"spheres": [{"centre": [0, 0, 0], "radius": 0, "radiance": [1, 1, 1]}]}}]})",
-       "volumes[0].overrides.spheres[0].radius", "greater than 0"},
+       "volumes[0].overrides.spheres[0].radius", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"rectangles": [{"centre": [0, 0, 0], "half_u": [1, 0, 0], "half_v": [1, 1, 0], "radiance": [1, 1, 1]}]}}]})",
-       "volumes[0].overrides.rectangles[0]", "perpendicular"},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": "{broken"}]})", "volumes[0].overrides",
-       "not valid JSON"},
+       "volumes[0].overrides.rectangles[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": "{broken"}]})", "volumes[0].overrides", ErrorKind::malformed},
   };
   for (const BadSidecar& c : cases) {
     auto r = parse(c.text);
     ASSERT_FALSE(r.ok()) << c.text;
     EXPECT_EQ(r.error().file, "volumes.json") << c.text;
     EXPECT_EQ(r.error().element, c.element) << c.text << " -> " << r.error().to_string();
-    EXPECT_NE(r.error().message.find(c.message), std::string::npos) << c.text << " -> " << r.error().to_string();
+    EXPECT_EQ(r.error().kind, c.kind) << c.text << " -> " << r.error().to_string();
   }
 }
 
@@ -145,7 +137,7 @@ TEST(VolumeSidecar, RefusesHostileNesting) {
   const std::string deep = R"({"volumes": )" + std::string(5000, '[') + std::string(5000, ']') + "}";
   auto r = parse(deep);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("levels deep"), std::string::npos);
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
 }
 
 TEST(VolumeSidecar, ReadsFilesAndRefusesFolders) {

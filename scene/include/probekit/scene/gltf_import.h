@@ -33,10 +33,11 @@
 //
 // Errors and repairs
 // Nothing here throws or crashes on bad input. Failures are Errors naming the file, the element
-// ("meshes[2].primitives[0].indices") and the reason; an Error whose message starts with
-// "unsupported:" means the file may be valid glTF but uses something this importer does not
-// implement (an extension in extensionsRequired, a URI scheme, an image format); every other
-// Error means the file is malformed or inconsistent. Documented repairs, each a warning in
+// ("meshes[2].primitives[0].indices") and the reason; an Error of kind unsupported (its message
+// starts with "unsupported:") means the file may be valid glTF but uses something this importer
+// does not implement (an extension in extensionsRequired, a URI scheme, an image format); limit
+// means over a size cap, io a file that cannot be read; every other Error means the file is
+// malformed or inconsistent. Documented repairs, each a warning in
 // Scene::report (and counted there):
 //  - triangles with zero area or a repeated vertex are dropped;
 //  - triangles with a NaN or infinite vertex position are dropped;
@@ -106,7 +107,7 @@ Result<Scene> import_gltf_from_memory(std::span<const std::uint8_t> bytes, const
 // files read from its folder.
 Result<Scene> import_gltf(const std::filesystem::path& path, const ImportOptions& options = {});
 
-// True when an import Error means "valid but not implemented" rather than "malformed".
+// True when an import Error means "valid but not implemented" rather than "malformed" (its kind).
 bool is_unsupported(const Error& error);
 
 }  // namespace probekit::scene

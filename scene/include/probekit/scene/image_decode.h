@@ -11,8 +11,8 @@
 //
 // Safe on untrusted data: the header's size is checked against io::ImageLimits before the pixel
 // buffer is allocated, and every failure (unknown format, truncated or corrupt data) is an Error
-// naming `name` and stb_image's reason. Errors for formats other than PNG and JPEG begin with
-// "unsupported:".
+// naming `name` and stb_image's reason. Errors for formats other than PNG and JPEG are of kind
+// unsupported (and begin with "unsupported:"); images over the limits are of kind limit.
 #pragma once
 
 #include <cstdint>
