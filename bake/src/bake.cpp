@@ -56,7 +56,7 @@ unsigned resolve_threads(unsigned requested) {
   return requested == 0 ? available : std::min(requested, std::max(available, 1u));
 }
 
-Error setting_error(const std::string& element, const std::string& message) { return Error{"", element, message}; }
+Error setting_error(const std::string& element, const std::string& message) { return Error{"", element, message, ErrorKind::invalid_argument}; }
 
 // "12.3 MiB", "512 KiB", "8.0 GiB".
 std::string format_bytes(std::uint64_t bytes) {
@@ -78,7 +78,7 @@ std::uint64_t probe_key(std::uint64_t seed, std::uint64_t volume, std::uint64_t 
   return hash_key({seed, volume, probe, attempt});
 }
 
-bool is_cancelled(const Error& error) { return error.message == kCancelledMessage; }
+bool is_cancelled(const Error& error) { return error.kind == ErrorKind::cancelled; }
 
 Status validate_bake_settings(const BakeSettings& s) {
   if (s.capture.face_size < 1 || s.capture.face_size > kMaxCaptureFaceSize) {
@@ -324,7 +324,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
         }
       },
       tbb::simple_partitioner());
-  if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage};
+  if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage, ErrorKind::cancelled};
   report.capture_seconds = seconds_since(capture_start);
 
   // Repair: relocation in parallel, over the invalid probes in flat order.
@@ -350,7 +350,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
           }
         },
         tbb::simple_partitioner());
-    if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage};
+    if (cancelled()) return Error{inputs_.scene->source, "bake", kCancelledMessage, ErrorKind::cancelled};
   }
 
   // Assemble the world, volume by volume, and fill what relocation could not save.
@@ -451,7 +451,7 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
                      ", cubemaps " + format_bytes(estimate.cubemap_bytes) + ", ray-tracing structure " +
                      format_bytes(estimate.embree_bytes) + ", per-thread scratch " + format_bytes(estimate.workspace_bytes) +
                      "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
-                     "; raise it with --memory-limit or lower the face size, the probe count or the threads"};
+                     "; raise it with --memory-limit or lower the face size, the probe count or the threads", ErrorKind::limit};
   }
 
   tbb::task_arena arena(static_cast<int>(resolve_threads(settings.threads)));
@@ -462,9 +462,9 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
       out.emplace(baker.run(volumes, total, estimate, start));
     });
   } catch (const std::bad_alloc&) {
-    return Error{file, "memory", "out of memory during the bake (lower --memory-limit to be warned before allocating)"};
+    return Error{file, "memory", "out of memory during the bake (lower --memory-limit to be warned before allocating)", ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
-    return Error{file, "bake", std::string("internal error: ") + e.what()};
+    return Error{file, "bake", std::string("internal error: ") + e.what(), ErrorKind::internal};
   }
   return std::move(*out);
 }

@@ -72,16 +72,23 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 Status validate_env_map_settings(const EnvMapSettings& s) {
   if (s.face_size < 1 || s.face_size > kMaxEnvMapFaceSize || !is_power_of_two(s.face_size)) {
-    return Error{"", "environment map face size", "must be a power of two between 1 and " + std::to_string(kMaxEnvMapFaceSize)};
+    return Error{"", "environment map face size", "must be a power of two between 1 and " + std::to_string(kMaxEnvMapFaceSize),
+                 ErrorKind::invalid_argument};
   }
   if (s.samples_per_texel < 1 || s.samples_per_texel > kMaxSamplesPerTexel) {
-    return Error{"", "environment map samples", "must be between 1 and " + std::to_string(kMaxSamplesPerTexel)};
+    return Error{"", "environment map samples", "must be between 1 and " + std::to_string(kMaxSamplesPerTexel),
+                 ErrorKind::invalid_argument};
   }
   if (s.prefilter.samples < 1 || s.prefilter.samples > kMaxPrefilterSamples) {
-    return Error{"", "prefilter samples", "must be between 1 and " + std::to_string(kMaxPrefilterSamples)};
+    return Error{"", "prefilter samples", "must be between 1 and " + std::to_string(kMaxPrefilterSamples),
+                 ErrorKind::invalid_argument};
   }
-  if (!std::isfinite(s.prefilter.lod_bias)) return Error{"", "prefilter lod bias", "must be finite"};
-  if (s.pixel_type == io::ExrPixelType::uint32) return Error{"", "environment map pixels", "must be half or float32"};
+  if (!std::isfinite(s.prefilter.lod_bias)) {
+    return Error{"", "prefilter lod bias", "must be finite", ErrorKind::invalid_argument};
+  }
+  if (s.pixel_type == io::ExrPixelType::uint32) {
+    return Error{"", "environment map pixels", "must be half or float32", ErrorKind::invalid_argument};
+  }
   return Ok{};
 }
 
@@ -216,7 +223,7 @@ Result<EnvMapWriteInfo> write_environment_map_exr(const std::filesystem::path& p
                      " (lod = roughness * " + std::to_string(cube_levels - 1) +
                      "), level 0 the mirror; the last two levels are not cube maps";
   auto bytes = io::encode_exr_mipmapped(levels, options);
-  if (!bytes.ok()) return Error{file, bytes.error().element, bytes.error().message};
+  if (!bytes.ok()) return Error{file, bytes.error().element, bytes.error().message, bytes.error().kind};
   info.bytes = bytes->size();
   if (Status s = write_file_atomic(path, *bytes); !s.ok()) return s.error();
   return info;
@@ -301,7 +308,7 @@ Result<EnvMapWriteInfo> bake_environment_map(const PathTracer& tracer, const Vec
   if (Status s = validate_env_map_settings(settings); !s.ok()) return s.error();
   const io::EnvironmentImage cube = capture_radiance_cube(tracer, p, settings.face_size, settings.samples_per_texel, key, counts);
   auto chain = prefilter_ggx(cube, settings.prefilter);
-  if (!chain.ok()) return Error{path.string(), chain.error().element, chain.error().message};
+  if (!chain.ok()) return Error{path.string(), chain.error().element, chain.error().message, chain.error().kind};
   return write_environment_map_exr(path, *chain, settings);
 }
 
@@ -313,7 +320,9 @@ Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene
                                                            const std::filesystem::path& world_file,
                                                            const EnvMapBakeSettings& settings, std::size_t first_index) {
   const std::string file = world_file.string();
-  if (Status s = validate_env_map_settings(settings.map); !s.ok()) return Error{file, s.error().element, s.error().message};
+  if (Status s = validate_env_map_settings(settings.map); !s.ok()) {
+    return Error{file, s.error().element, s.error().message, s.error().kind};
+  }
   if (settings.global == GlobalEnvMapSource::point && !is_finite(settings.global_point)) {
     return Error{file, "global environment map", "the capture point must be finite"};
   }
@@ -328,7 +337,7 @@ Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene
   }
   if (settings.global != GlobalEnvMapSource::none) plan.push_back({-1, 0, settings.global_point, {}});
   if (first_index + plan.size() > kMaxEnvironmentMaps) {
-    return Error{file, "environment maps", "more than " + std::to_string(kMaxEnvironmentMaps) + " maps"};
+    return Error{file, "environment maps", "more than " + std::to_string(kMaxEnvironmentMaps) + " maps", ErrorKind::limit};
   }
   for (std::size_t k = 0; k < plan.size(); ++k) {
     plan[k].index = static_cast<std::int32_t>(first_index + k);
@@ -348,7 +357,7 @@ Result<EnvMapBakeReport> write_environment_maps(const PathTracer& tracer, std::s
                                                 const std::atomic<bool>* cancel) {
   const auto start = std::chrono::steady_clock::now();
   if (Status s = validate_env_map_settings(settings.map); !s.ok()) {
-    return Error{folder.string(), s.error().element, s.error().message};
+    return Error{folder.string(), s.error().element, s.error().message, s.error().kind};
   }
   // The captures and the prefilter run in an arena of the bake's thread count.
   tbb::task_arena arena(settings.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(settings.threads));
@@ -366,7 +375,7 @@ Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span
   EnvMapBakeReport report;
   for (const EnvMapPlanEntry& entry : maps) {
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-      return Error{folder.string(), "environment maps", kCancelledMessage};
+      return Error{folder.string(), "environment maps", kCancelledMessage, ErrorKind::cancelled};
     }
     const auto map_start = std::chrono::steady_clock::now();
     EnvMapRecord record;
@@ -383,7 +392,7 @@ Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span
       const io::EnvironmentImage cube =
           render_sky_cube(tracer.sky(), settings.map.face_size, settings.map.samples_per_texel, key);
       auto chain = prefilter_ggx(cube, settings.map.prefilter);
-      if (!chain.ok()) return Error{record.file.string(), chain.error().element, chain.error().message};
+      if (!chain.ok()) return Error{record.file.string(), chain.error().element, chain.error().message, chain.error().kind};
       written = write_environment_map_exr(record.file, *chain, settings.map);
     } else {
       written = bake_environment_map(tracer, record.capture_position, settings.map, key, record.file, record.rays);
@@ -413,7 +422,7 @@ Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std:
   if (!plan.ok()) return plan.error();
   auto report = write_environment_maps(tracer, *plan, world_file.parent_path(), settings, cancel);
   if (!report.ok()) {
-    if (is_cancelled(report.error())) return Error{file, "environment maps", kCancelledMessage};
+    if (is_cancelled(report.error())) return Error{file, "environment maps", kCancelledMessage, ErrorKind::cancelled};
     return report.error();
   }
   // Only now touch the world: a failure above leaves it as it was.

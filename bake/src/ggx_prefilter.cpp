@@ -194,7 +194,8 @@ Result<std::vector<io::EnvironmentImage>> prefilter_ggx(const io::EnvironmentIma
     return Error{"", "prefilter", "the cube's face size " + std::to_string(n) + " is not a power of two"};
   }
   if (settings.samples < 1 || settings.samples > kMaxPrefilterSamples) {
-    return Error{"", "prefilter samples", "must be between 1 and " + std::to_string(kMaxPrefilterSamples)};
+    return Error{"", "prefilter samples", "must be between 1 and " + std::to_string(kMaxPrefilterSamples),
+                 ErrorKind::invalid_argument};
   }
   const std::vector<io::EnvironmentImage> source = build_radiance_mips(cube);
   const int levels = cube_mip_count(n);

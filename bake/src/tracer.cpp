@@ -23,6 +23,12 @@ std::string embree_error_name(RTCError code) {
   return "error " + std::to_string(static_cast<int>(code));
 }
 
+// A failure inside Embree is ours to report as a bug, unless it ran out of memory (which the
+// memory monitor below also reports for an allocation over the bake's limit).
+ErrorKind embree_error_kind(RTCError code) {
+  return code == RTC_ERROR_OUT_OF_MEMORY ? ErrorKind::out_of_memory : ErrorKind::internal;
+}
+
 Vec3 lerp3(const Vec3& a, const Vec3& b, const Vec3& c, float u, float v) {
   const float w = 1.0f - u - v;
   return a * w + b * u + c * v;
@@ -119,7 +125,8 @@ void Tracer::on_embree_error(void* user, RTCError code, const char* message) {
   std::lock_guard<std::mutex> lock(self->error_mutex_);
   if (self->first_error_) return;
   self->first_error_ = Error{self->scene_->source, "Embree",
-                             embree_error_name(code) + (message != nullptr ? std::string(": ") + message : "")};
+                             embree_error_name(code) + (message != nullptr ? std::string(": ") + message : ""),
+                             embree_error_kind(code)};
 }
 
 bool Tracer::on_embree_memory(void* user, ssize_t bytes, bool post) {
@@ -148,14 +155,16 @@ Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const 
   self->memory_limit_ = options.memory_limit_bytes;
   self->device_ = rtcNewDevice(nullptr);
   if (self->device_ == nullptr) {
-    return Error{scene.source, "Embree", "cannot create the device: " + embree_error_name(rtcGetDeviceError(nullptr))};
+    const RTCError code = rtcGetDeviceError(nullptr);
+    return Error{scene.source, "Embree", "cannot create the device: " + embree_error_name(code), embree_error_kind(code)};
   }
   // The error callback goes in first, so that nothing Embree reports afterwards is lost.
   rtcSetDeviceErrorFunction(self->device_, &Tracer::on_embree_error, self.get());
   rtcSetDeviceMemoryMonitorFunction(self->device_, &Tracer::on_embree_memory, self.get());
   self->streams_supported_ = rtcGetDeviceProperty(self->device_, RTC_DEVICE_PROPERTY_RAY_STREAM_SUPPORTED) != 0;
   if (rtcGetDeviceProperty(self->device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
-    return Error{scene.source, "Embree", "this Embree was built without filter functions (needed for alpha masks)"};
+    return Error{scene.source, "Embree", "this Embree was built without filter functions (needed for alpha masks)",
+                 ErrorKind::internal};
   }
 
   // Shading data and face normals for every mesh (also those Embree skips, so that indices
@@ -214,7 +223,7 @@ Result<std::unique_ptr<Tracer>> Tracer::create(const scene::Scene& scene, const 
     if (vertices == nullptr || indices == nullptr) {
       rtcReleaseGeometry(geom);
       auto error = self->first_error();
-      return error ? *error : Error{scene.source, element, "Embree could not allocate the geometry buffers"};
+      return error ? *error : Error{scene.source, element, "Embree could not allocate the geometry buffers", ErrorKind::out_of_memory};
     }
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
       vertices[3 * i + 0] = mesh.positions[i].x;

@@ -29,7 +29,9 @@ namespace {
 constexpr std::uint64_t kVerifyTag = 0x766572696679ull;  // "verify"
 constexpr float kShadowShorten = 0.999f;  // shadow rays to point lights stop short of the light
 
-Error setting_error(const std::string& element, const std::string& message) { return Error{"", element, message}; }
+Error setting_error(const std::string& element, const std::string& message) {
+  return Error{"", element, message, ErrorKind::invalid_argument};
+}
 
 // A uniformly distributed rotation from three uniform numbers (Shoemake, "Uniform random
 // rotations", Graphics Gems III, 1992).

@@ -101,6 +101,7 @@ TEST(Bake, CancellationReturnsTheCancelledError) {
   auto r = bake(in, fast(), &before);
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(is_cancelled(r.error()));
+  EXPECT_EQ(r.error().kind, ErrorKind::cancelled);
 
   // Cancelled half way: from another thread once some probes are done.
   BakeSettings slow = fast();
@@ -130,7 +131,8 @@ TEST(Bake, RefusesABakeAboveTheMemoryLimit) {
   auto r = bake(in, settings);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().element, "memory");
-  EXPECT_NE(r.error().message.find("--memory-limit"), std::string::npos);
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
+  EXPECT_NE(r.error().message.find("--memory-limit"), std::string::npos);  // names the option
   settings.memory_limit_bytes = m.total();
   EXPECT_TRUE(bake(in, settings).ok());
   // Keeping cubemaps costs their halves (and one float atlas).
@@ -141,10 +143,11 @@ TEST(Bake, RefusesABakeAboveTheMemoryLimit) {
 TEST(Bake, ChecksSettingsAndVolumes) {
   const scene::Scene s = test_room();
   BakeInputs in = inputs_for(s);
-  const auto fails = [&](BakeSettings st, const std::string& element) {
+  const auto fails = [&](BakeSettings st, const std::string& element, ErrorKind kind = ErrorKind::invalid_argument) {
     auto r = bake(in, st);
     ASSERT_FALSE(r.ok()) << element;
     EXPECT_EQ(r.error().element, element) << r.error().to_string();
+    EXPECT_EQ(r.error().kind, kind) << r.error().to_string();
   };
   BakeSettings st = fast();
   st.capture.face_size = 0;
@@ -169,7 +172,7 @@ TEST(Bake, ChecksSettingsAndVolumes) {
   st.global.point = {NAN, 0, 0};
   fails(st, "global probe point");
   in.volumes.clear();
-  fails(fast(), "volumes");
+  fails(fast(), "volumes", ErrorKind::malformed);
   EXPECT_FALSE(bake(BakeInputs{}, fast()).ok());
 }
 

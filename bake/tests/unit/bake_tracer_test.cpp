@@ -176,7 +176,7 @@ TEST(Tracer, RefusesToBuildBeyondItsMemoryLimit) {
   options.memory_limit_bytes = 16;  // Embree's first allocation exceeds this
   auto tracer = Tracer::create(s, options);
   ASSERT_FALSE(tracer.ok());
-  EXPECT_NE(tracer.error().message.find("out of memory"), std::string::npos) << tracer.error().to_string();
+  EXPECT_EQ(tracer.error().kind, ErrorKind::out_of_memory) << tracer.error().to_string();
 }
 
 }  // namespace

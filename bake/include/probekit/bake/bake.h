@@ -25,7 +25,7 @@
 //
 // Cancellation and progress: pass a BakeControl. Another thread may set cancel at any time (a
 // SIGINT handler may too: it is a lock-free atomic); bake() then stops starting probes, waits
-// for those in flight, and returns an Error whose message is kCancelledMessage. The progress
+// for those in flight, and returns an Error of kind cancelled (message kCancelledMessage). The progress
 // counters are updated as probes finish and may be read from any thread.
 #pragma once
 
@@ -179,7 +179,7 @@ MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings
 // The bake. Errors: bad settings or volumes, the memory limit, Embree failures, cancellation.
 Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, BakeControl* control = nullptr);
 
-// True for the Error bake() returns when it was cancelled.
+// True for the Error bake() returns when it was cancelled (its kind is ErrorKind::cancelled).
 bool is_cancelled(const Error& error);
 
 // The probe key of (seed, volume, probe, attempt): attempt 0 is the first capture, k > 0 the

@@ -167,8 +167,8 @@ Result<EnvMapBakeReport> write_environment_maps(const PathTracer& tracer, std::s
 // (world.volumes[i] was baked from volumes[i]; a size mismatch is an Error). The maps are
 // written to world_file's folder; world gains their references (maps it already had are kept,
 // new ones appended). Volume maps come first in volume order, the global map last. cancel, when
-// set by another thread, stops before the next map with an Error whose message is
-// kCancelledMessage (bake.h); maps written before stay complete on disk, and the world is not
+// set by another thread, stops before the next map with an Error of kind cancelled (message
+// kCancelledMessage, bake.h); maps written before stay complete on disk, and the world is not
 // changed. sky is used by GlobalEnvMapSource::sky.
 Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std::span<const scene::VolumeDescription> volumes,
                                                   ProbeWorld& world, const std::filesystem::path& world_file,
