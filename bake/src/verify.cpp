@@ -8,7 +8,6 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include "preview_text.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 
@@ -29,7 +29,9 @@ namespace {
 constexpr std::uint64_t kVerifyTag = 0x766572696679ull;  // "verify"
 constexpr float kShadowShorten = 0.999f;  // shadow rays to point lights stop short of the light
 
-Error setting_error(const std::string& element, const std::string& message) { return Error{"", element, message}; }
+Error setting_error(const std::string& element, const std::string& message) {
+  return Error{"", element, message, ErrorKind::invalid_argument};
+}
 
 // A uniformly distributed rotation from three uniform numbers (Shoemake, "Uniform random
 // rotations", Graphics Gems III, 1992).
@@ -208,7 +210,7 @@ Vec3 punctual_direct_irradiance(const PathTracer& tracer, const Vec3& p, const V
 
 Vec3 reference_irradiance(const PathTracer& tracer, const Vec3& p, const Vec3& n, int paths, bool include_direct,
                           std::uint64_t key, PathWorkspace& workspace, RayCounts& counts, float* stderr_out) {
-  assert(paths >= 1);
+  PROBEKIT_ASSERT(paths >= 1, "needs at least one path");
   Scratch s;
   std::swap(s.paths, workspace);
   const Vec3 e = reference_with_scratch(tracer, p, n, paths, include_direct, key, s, counts, stderr_out);

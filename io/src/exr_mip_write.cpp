@@ -10,10 +10,12 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstring>
 #include <exception>
 
 #include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/core/half.h"
@@ -35,7 +37,7 @@ std::string size_text(int w, int h) { return std::to_string(w) + " x " + std::to
 }  // namespace
 
 int exr_mip_level_count(int width, int height) {
-  assert(width >= 1 && height >= 1);
+  PROBEKIT_ASSERT(width >= 1 && height >= 1, "the image needs a positive size");
   int largest = std::max(width, height);
   int levels = 1;
   while (largest > 1) {
@@ -46,23 +48,27 @@ int exr_mip_level_count(int width, int height) {
 }
 
 ExrLevelSize exr_mip_level_size(int width, int height, int level) {
-  assert(level >= 0 && level < exr_mip_level_count(width, height));
+  PROBEKIT_ASSERT(level >= 0 && level < exr_mip_level_count(width, height), "mip level out of range");
   return {std::max(1, width >> level), std::max(1, height >> level)};
 }
 
 Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb> levels, const ExrWriteOptions& options) {
   const std::string name = "<memory>";
-  if (levels.empty() || levels[0].empty()) return Error{name, "", "cannot write an empty mip chain as OpenEXR"};
-  if (options.pixel_type == ExrPixelType::uint32) return Error{name, "", "uint32 OpenEXR output is not supported"};
+  if (levels.empty() || levels[0].empty()) {
+    return Error{name, "", "cannot write an empty mip chain as OpenEXR", ErrorKind::invalid_argument};
+  }
+  if (options.pixel_type == ExrPixelType::uint32) {
+    return Error{name, "", "uint32 OpenEXR output is not supported", ErrorKind::unsupported};
+  }
   const int w0 = levels[0].width;
   const int h0 = levels[0].height;
   if (options.envmap == ExrEnvmap::cube && static_cast<std::int64_t>(h0) != 6 * std::int64_t{w0}) {
-    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0)};
+    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0), ErrorKind::invalid_argument};
   }
   const int count = exr_mip_level_count(w0, h0);
   if (static_cast<int>(levels.size()) != count) {
     return Error{name, "", "a mip-mapped " + size_text(w0, h0) + " image has " + std::to_string(count) + " levels, " +
-                               std::to_string(levels.size()) + " were given"};
+                               std::to_string(levels.size()) + " were given", ErrorKind::invalid_argument};
   }
   for (int l = 0; l < count; ++l) {
     const ImageRgb& level = levels[static_cast<std::size_t>(l)];
@@ -70,7 +76,8 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     if (level.width != want.width || level.height != want.height ||
         level.pixels.size() != static_cast<std::size_t>(want.width) * static_cast<std::size_t>(want.height) * 3) {
       return Error{name, "level " + std::to_string(l),
-                   "must be " + size_text(want.width, want.height) + " (rounded down), is " + size_text(level.width, level.height)};
+                   "must be " + size_text(want.width, want.height) + " (rounded down), is " + size_text(level.width, level.height),
+                   ErrorKind::invalid_argument};
     }
   }
 
@@ -89,7 +96,9 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     detail::ExrMemoryOStream sink;
     {
       Imf::TiledOutputFile file(sink, header);
-      if (file.numLevels() != count) return Error{name, "", "OpenEXR disagrees about the number of mip levels"};
+      if (file.numLevels() != count) {
+        return Error{name, "", "OpenEXR disagrees about the number of mip levels", ErrorKind::internal};
+      }
       std::vector<std::uint16_t> halves;
       for (int l = 0; l < count; ++l) {
         const ImageRgb& level = levels[static_cast<std::size_t>(l)];
@@ -116,14 +125,14 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     }  // the destructor writes the tile offset table
     return sink.take();
   } catch (const std::exception& e) {
-    return Error{name, "", std::string("cannot encode the mip-mapped OpenEXR image: ") + e.what()};
+    return Error{name, "", std::string("cannot encode the mip-mapped OpenEXR image: ") + e.what(), ErrorKind::internal};
   }
 }
 
 Status write_exr_mipmapped(const std::filesystem::path& path, std::span<const ImageRgb> levels,
                            const ExrWriteOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = encode_exr_mipmapped(levels, options);
-  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message};
+  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, bytes.error().kind};
   return write_file_atomic(path, *bytes);
 }
 

@@ -53,7 +53,7 @@ std::string percent(std::size_t part, std::size_t whole) {
 
 Result<ImageRgb> read_image(const fs::path& path) {
   auto bytes = read_file(path);
-  if (!bytes) return Error{path.string(), "", bytes.error().message};
+  if (!bytes) return Error{path.string(), "", bytes.error().message, bytes.error().kind};
   if (is_exr(*bytes)) {
     auto exr = read_exr_from_memory(*bytes, path.string());
     if (!exr) return exr.error();
@@ -398,7 +398,7 @@ struct ReportState {
 Status create_output_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) return Error{dir.string(), "", "cannot create the output folder: " + ec.message()};
+  if (ec || !fs::is_directory(dir)) return Error{dir.string(), "", "cannot create the output folder: " + ec.message(), ErrorKind::io};
   return Ok{};
 }
 

@@ -3,9 +3,10 @@
 #include "probekit/io/world_picture.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <numeric>
+
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::io {
 
@@ -264,7 +265,7 @@ Vec3 volume_colour(std::size_t index) {
 }
 
 WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSettings& settings) {
-  assert(validate_world(world).ok());
+  PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
   WorldPicture pic = frame_picture(world, settings);
   draw_grid(pic);
   pic.volume_colours.resize(world.volumes.size());

@@ -2,8 +2,8 @@
 // AVX2 kernels of runtime/src/sh/eval_avx2.cpp chosen at run time).
 #include "probekit/runtime/sh/eval.h"
 
-#include <cassert>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "kernels.h"
 
@@ -13,7 +13,7 @@ namespace {
 template <ShMeaning M>
 void eval_batch(const ShRgb<M>& sh, std::span<const Vec3> dirs, std::span<Vec3> out,
                 [[maybe_unused]] KernelChoice kernels) {
-  assert(out.size() >= dirs.size());
+  PROBEKIT_ASSERT(out.size() >= dirs.size(), "out needs one entry per direction");
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (kernel_features(kernels).avx2) {
     static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 must be three packed floats");

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <bit>
-#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <string>
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/sh/eval.h"
@@ -62,7 +62,7 @@ Result<BlockExtents> block_extents(const ProbeWorld& world, std::uint32_t max_ed
     for (int a = 0; a < 3; ++a) {
       if (e[static_cast<std::size_t>(a)] + 1 > max_edge) {
         return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
-                                                               "-texel texture"};
+                                                               "-texel texture", ErrorKind::limit};
       }
     }
     b.area += std::uint64_t{e[0]} * e[1];
@@ -186,7 +186,7 @@ void finish_atlas(GpuVolumeAtlas& atlas, const ProbeWorld& world, GpuShContent c
 }  // namespace
 
 float GpuVolumeAtlas::texel(std::uint32_t x, std::uint32_t y, std::uint32_t z, int c) const {
-  assert(x < size[0] && y < size[1] && z < size[2] && c >= 0 && c < 4);
+  PROBEKIT_ASSERT(x < size[0] && y < size[1] && z < size[2] && c >= 0 && c < 4, "texel outside the atlas");
   const std::size_t index = (static_cast<std::size_t>(z) * size[1] + y) * size[0] + x;
   const std::size_t channel_bytes = bytes_per_texel() / 4;
   const std::uint8_t* p = texels.data() + index * bytes_per_texel() + static_cast<std::size_t>(c) * channel_bytes;
@@ -207,7 +207,7 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
     return Error{"", "atlas", "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
                                   " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
-                                  std::to_string(max_edge)};
+                                  std::to_string(max_edge), ErrorKind::limit};
   }
   GpuVolumeAtlas atlas;
   atlas.format = settings.format;
