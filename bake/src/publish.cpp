@@ -3,6 +3,7 @@
 #include "probekit/bake/publish.h"
 
 #include <charconv>
+#include <vector>
 #include <random>
 #include <system_error>
 #include <utility>
@@ -99,6 +100,8 @@ Status Publication::stage(const fs::path& target, const std::function<Status(con
     if (e.file.empty() || e.file.rfind(folder->string(), 0) == 0) e.file = target.string();
     return e;
   }
+  // Staged again (the same target written twice): the later bytes replaced the earlier ones.
+  std::erase_if(files_, [&](const Staged& f) { return f.target == target; });
   files_.push_back(Staged{staged, target});
   return Ok{};
 }
