@@ -121,6 +121,17 @@ TEST(Publish, AFailureMidwayPutsThePreviousOutputsBack) {
   EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.probes", "w.bake.json", "w.extra"}));
 }
 
+TEST(Publish, ATargetStagedTwiceIsPublishedOnceWithTheLaterBytes) {
+  ::probekit::testing::ScratchDir dir("probekit-publish");
+  Publication p("w");
+  ASSERT_TRUE(p.stage_text(dir / "w.bake.json", "first").ok());
+  ASSERT_TRUE(p.stage_text(dir / "w.bake.json", "second").ok());
+  EXPECT_EQ(p.targets().size(), 1u);
+  const Status s = p.commit();
+  ASSERT_TRUE(s.ok()) << s.error().to_string();
+  EXPECT_EQ(slurp(dir / "w.bake.json"), "second");
+}
+
 TEST(Publish, AFailedWriteNamesTheTargetAndStagesNothing) {
   ::probekit::testing::ScratchDir dir("probekit-publish");
   Publication p("w");
