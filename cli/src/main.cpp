@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <new>
 
 #include "command_registry.h"
 #include "probekit/runtime/core/version.h"
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("probekit ") + probekit::version_string());
   app.require_subcommand(1);
   app.fallthrough(false);
+  app.footer(kExitCodeHelp);
 
   int exit_code = 0;
   auto& commands = registered_commands();
@@ -54,16 +57,22 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "probekit: usage: " << first_line(e.what()) << " (see probekit --help)\n";
-    return 2;
+    return kExitUsage;
   } catch (const UsageError& e) {
     std::cerr << "probekit: usage: " << first_line(e.what()) << " (see probekit --help)\n";
-    return 2;
+    return kExitUsage;
   } catch (const ToolError& e) {
     std::cerr << "probekit: error: " << e.what() << "\n";
-    return 1;
+    return exit_code_for(e.kind());
+  } catch (const std::bad_alloc&) {
+    std::cerr << "probekit: error: out of memory\n";
+    return kExitOutOfMemory;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "probekit: error: " << e.what() << "\n";
+    return kExitIo;
   } catch (const std::exception& e) {
     std::cerr << "probekit: error: " << e.what() << "\n";
-    return 1;
+    return kExitDataError;
   }
   return exit_code;
 }

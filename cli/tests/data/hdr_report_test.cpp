@@ -54,9 +54,9 @@ TEST(HdrReport, CliRunsOnRealImagesAndTheNanInfImage) {
   for (const HdrFormatInfo& f : hdr_format_table()) EXPECT_NE(html.find(std::string(f.title)), std::string::npos) << f.name;
   EXPECT_NE(slurp(out / "errors_relative.svg").find("<svg"), std::string::npos);
 
-  // Bad input: exit 1 naming the file; the output folder argument is required (usage, exit 2).
+  // A missing input: exit 3 naming the file; the output folder argument is required (usage, exit 2).
   const auto missing = run_probekit({"hdr", "report", (dir / "nope.exr").string(), "-o", out.string()});
-  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_EQ(missing.exit_code, 3);  // i/o: the image cannot be read
   EXPECT_NE(missing.err.find("probekit: error: "), std::string::npos);
   EXPECT_NE(missing.err.find("nope.exr"), std::string::npos);
   EXPECT_EQ(run_probekit({"hdr", "report", shared_path(kNanInf).string()}).exit_code, 2);

@@ -292,7 +292,7 @@ TEST(CliBake, UsageErrorsExitTwo) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST(CliBake, InputErrorsNameTheFileAndExitOne) {
+TEST(CliBake, InputErrorsNameTheFileAndExitByKind) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   const std::string out = (dir / "o.probes").string();
   write_text(dir / "broken.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [");
@@ -302,20 +302,21 @@ TEST(CliBake, InputErrorsNameTheFileAndExitOne) {
   struct Case {
     std::vector<std::string> args;
     std::string names;
+    int exit_code = 1;  // bad data; 3 for a file that cannot be read
   };
   const Case cases[] = {
-      {{"bake", (dir / "missing.gltf").string(), "-o", out}, "missing.gltf"},
+      {{"bake", (dir / "missing.gltf").string(), "-o", out}, "missing.gltf", 3},
       {{"bake", (dir / "broken.gltf").string(), "-o", out}, "broken.gltf"},
       {{"bake", (dir / "empty.gltf").string(), "-o", out}, "no probe volumes"},
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--volumes", (dir / "bad_volumes.json").string()},
        "bad_volumes.json"},
-      {{"bake", (dir / "box.gltf").string(), "-o", out, "--sky", (dir / "nosky.exr").string()}, "nosky.exr"},
+      {{"bake", (dir / "box.gltf").string(), "-o", out, "--sky", (dir / "nosky.exr").string()}, "nosky.exr", 3},
       {{"bake", (dir / "box.gltf").string(), "-o", (dir / "nofolder" / "o.probes").string()}, "does not exist"},
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--memory-limit", "1K"}, "memory: the bake needs about"},
   };
   for (const Case& c : cases) {
     const RunResult r = run_probekit(args(c.args));
-    EXPECT_EQ(r.exit_code, 1) << c.names << ": " << r.err;
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.names << ": " << r.err;
     EXPECT_NE(r.err.find("probekit: error: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
   }

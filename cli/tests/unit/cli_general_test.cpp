@@ -1,5 +1,5 @@
 // The probekit program's contract: --help, --version, subcommand help, usage errors (exit 2,
-// one line), failures (exit 1, "probekit: error: <file>: <reason>").
+// one line), failures ("probekit: error: <file>: <reason>"; exit 3 for a file that cannot be read).
 #include <gtest/gtest.h>
 
 #include "cli_runner.h"
@@ -62,14 +62,14 @@ TEST(CliGeneral, UsageErrorsExitTwoWithOneLine) {
   expect_usage_error({"sh", "render", "a.exr", "-o", "o.png", "--exposure", "bright"});
 }
 
-TEST(CliGeneral, MissingFileExitsOneNamingTheFile) {
+TEST(CliGeneral, MissingFileExitsWithTheIoCodeNamingTheFile) {
   probekit::testing::ScratchDir dir("probekit-cli");
   const std::string missing = (dir / "missing.exr").string();
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"sh", "project", missing},
         std::vector<std::string>{"sh", "render", missing, "-o", (dir / "o.png").string()}}) {
     const auto r = run_probekit(args);
-    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.exit_code, 3) << r.err;
     EXPECT_EQ(r.err.rfind("probekit: error: " + missing + ": ", 0), 0u) << r.err;
     EXPECT_EQ(line_count(r.err), 1) << r.err;
   }

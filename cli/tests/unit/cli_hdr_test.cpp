@@ -31,7 +31,7 @@ TEST(CliHdr, ReportUsageErrors) {
   EXPECT_EQ(run_probekit({"hdr", "report"}).exit_code, 2);
   EXPECT_EQ(run_probekit({"hdr", "report", "a.exr", "-o", "x", "--tonemap", "nope"}).exit_code, 2);
   const auto bad = run_probekit({"hdr", "report", "/no/such/file.exr", "-o", "/tmp/probekit-never-written"});
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 3);  // i/o: the image cannot be read
   EXPECT_NE(bad.err.find("probekit: error: /no/such/file.exr"), std::string::npos) << bad.err;
 }
 

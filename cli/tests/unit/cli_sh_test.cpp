@@ -140,14 +140,15 @@ TEST_F(CliSh, RenderFromCoefficientsJsonEqualsRenderFromTheImage) {
   EXPECT_NE(test::slurp(a), test::slurp(b));
 }
 
-void expect_failure_naming(const std::vector<std::string>& args, const std::string& file) {
+// Exit 1 for bad data, 3 for a file that cannot be read or written.
+void expect_failure_naming(const std::vector<std::string>& args, const std::string& file, int exit_code = 1) {
   const auto r = run_probekit(args);
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, exit_code) << r.err;
   EXPECT_EQ(r.err.rfind("probekit: error: " + file + ": ", 0), 0u) << r.err;
   EXPECT_EQ(line_count(r.err), 1) << r.err;
 }
 
-TEST_F(CliSh, TruncatedNonImageAndDirectoryInputsFailWithExitOne) {
+TEST_F(CliSh, TruncatedNonImageAndDirectoryInputsFail) {
   const std::string bytes = test::slurp(image_);
   const std::string cut = (dir_ / "cut.exr").string();
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
@@ -156,18 +157,20 @@ TEST_F(CliSh, TruncatedNonImageAndDirectoryInputsFailWithExitOne) {
   const std::string bad_json = (dir_ / "bad.json").string();
   std::ofstream(bad_json) << "{\"sh_radiance_rgb\": [1, 2, 3]}";
   const std::string out = (dir_ / "o.png").string();
-  for (const std::string& file : {cut, text, dir_.path().string()}) {
+  for (const std::string& file : {cut, text}) {
     expect_failure_naming({"sh", "project", file}, file);
     expect_failure_naming({"sh", "render", file, "-o", out}, file);
   }
+  expect_failure_naming({"sh", "project", dir_.path().string()}, dir_.path().string(), 3);
+  expect_failure_naming({"sh", "render", dir_.path().string(), "-o", out}, dir_.path().string(), 3);
   expect_failure_naming({"sh", "render", bad_json, "-o", out}, bad_json);
   expect_failure_naming({"sh", "project", bad_json}, bad_json);
   EXPECT_FALSE(std::filesystem::exists(out)) << "a failed render must not leave a picture";
 }
 
-TEST_F(CliSh, UnwritableOutputFailsWithExitOne) {
+TEST_F(CliSh, UnwritableOutputFailsWithTheIoCode) {
   const std::string out = (dir_ / "no-such-dir" / "o.png").string();
-  expect_failure_naming({"sh", "render", image_, "-o", out}, out);
+  expect_failure_naming({"sh", "render", image_, "-o", out}, out, 3);
 }
 
 }  // namespace

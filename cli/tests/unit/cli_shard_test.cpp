@@ -187,7 +187,8 @@ TEST(CliShard, MergeRefusesPartsThatAreNotOneWholeBake) {
     a.insert(a.end(), c.parts.begin(), c.parts.end());
     a.insert(a.end(), {"-o", (dir / "merged.probes").string()});
     const RunResult r = run_probekit(a);
-    EXPECT_EQ(r.exit_code, 1) << c.says << ": " << r.err;
+    // A part that cannot be read is an i/o failure (3); every other refusal is bad data (1).
+    EXPECT_EQ(r.exit_code, std::string(c.says) == "cannot open" ? 3 : 1) << c.says << ": " << r.err;
     EXPECT_NE(r.err.find("probekit: error: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.names), std::string::npos) << c.says << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;

@@ -113,15 +113,16 @@ TEST_F(CliVerify, MaxP95CatchesAWrongWorld) {
   EXPECT_EQ(run_probekit(args).exit_code, 0);
 }
 
-TEST_F(CliVerify, MissingAndBadFilesExitOneNamingTheFile) {
+TEST_F(CliVerify, MissingAndBadFilesFailNamingTheFile) {
+  // Exit 3 for a file that cannot be read or written, 1 for one that holds bad data.
   const std::string missing_scene = (dir_ / "nope.gltf").string();
   RunResult r = run_probekit({"verify", missing_scene, world_});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.err.rfind("probekit: error: " + missing_scene + ": ", 0), 0u) << r.err;
 
   const std::string missing_world = (dir_ / "nope.probes").string();
   r = run_probekit({"verify", scene_, missing_world});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.err.rfind("probekit: error: " + missing_world + ": ", 0), 0u) << r.err;
 
   const std::string garbage = (dir_ / "garbage.probes").string();
@@ -138,12 +139,12 @@ TEST_F(CliVerify, MissingAndBadFilesExitOneNamingTheFile) {
 
   const std::string missing_sky = (dir_ / "nosky.exr").string();
   r = run_probekit({"verify", scene_, world_, "--sky", missing_sky});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.err.rfind("probekit: error: " + missing_sky + ": ", 0), 0u) << r.err;
 
   const std::string no_folder = (dir_ / "no" / "such" / "out.png").string();
   r = run_probekit(quick_preview(no_folder));
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find(no_folder), std::string::npos) << r.err;
 }
 
@@ -194,7 +195,7 @@ TEST_F(CliVerify, EnvmapWritesAMipMappedCubeOfTheSky) {
   EXPECT_EQ(run_probekit({"envmap", scene_, "--at", "0,1,0", "-o", exr, "--face-size", "24"}).exit_code, 2);
   const std::string missing = (dir_ / "none.gltf").string();
   const RunResult m = run_probekit({"envmap", missing, "--at", "0,1,0", "-o", exr});
-  EXPECT_EQ(m.exit_code, 1);
+  EXPECT_EQ(m.exit_code, 3);
   EXPECT_EQ(m.err.rfind("probekit: error: " + missing + ": ", 0), 0u) << m.err;
 }
 

@@ -95,9 +95,9 @@ TEST(CliWorld, VolumesRenderWritesAPng) {
 
 TEST(CliWorld, FailuresAreReported) {
   probekit::testing::ScratchDir dir("probekit-cli-world");
-  // A missing file: exit 1, the file named.
+  // A missing file: exit 3 (i/o), the file named.
   auto r = run_probekit({"inspect", (dir / "none.probes").string()});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.err.rfind("probekit: error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("none.probes"), std::string::npos);
   // A damaged .probes: exit 1, the section named.

@@ -1,0 +1,96 @@
+// The exit codes a build server can act on (docs/conventions.md): 1 bad data, 2 usage, 3 i/o,
+// and the table in --help. Cancellation (130) is tested with the bake (cli_bake_test.cpp).
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cli_runner.h"
+#include "probekit/runtime/format/crc32.h"
+#include "probekit/testing/shared_data.h"
+
+namespace probekit::cli {
+namespace {
+
+using test::line_count;
+using test::run_probekit;
+using test::slurp;
+
+constexpr int kData = 1, kUsage = 2, kIo = 3;
+
+std::filesystem::path example(const char* name) {
+  return probekit::testing::source_dir() / "examples" / "worlds" / name;
+}
+
+void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// A .probes file written by the program itself.
+std::string good_probes(const probekit::testing::ScratchDir& dir) {
+  const std::string path = (dir / "good.probes").string();
+  EXPECT_EQ(run_probekit({"convert", example("pit_lane.json").string(), path}).exit_code, 0);
+  return slurp(path);
+}
+
+TEST(CliExitCodes, AMissingOrUnreadableInputIsAnIoError) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const std::string missing = (dir / "none.probes").string();
+  const auto r = run_probekit({"inspect", missing});
+  EXPECT_EQ(r.exit_code, kIo) << r.err;
+  EXPECT_EQ(r.err.rfind("probekit: error: " + missing + ": ", 0), 0u) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  std::filesystem::create_directories(dir / "folder.probes");
+  const auto folder = run_probekit({"inspect", (dir / "folder.probes").string()});
+  EXPECT_EQ(folder.exit_code, kIo) << folder.err;
+}
+
+TEST(CliExitCodes, AnOutputThatCannotBeWrittenIsAnIoError) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const auto r = run_probekit({"convert", example("pit_lane.json").string(), (dir / "no" / "such" / "w.probes").string()});
+  EXPECT_EQ(r.exit_code, kIo) << r.err;
+  EXPECT_EQ(r.err.rfind("probekit: error: ", 0), 0u) << r.err;
+}
+
+TEST(CliExitCodes, BadDataExitsOne) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const std::string bytes = good_probes(dir);
+  ASSERT_GT(bytes.size(), 100u);
+  // Truncated: malformed.
+  const auto truncated = dir / "truncated.probes";
+  write_bytes(truncated, bytes.substr(0, bytes.size() - 7));
+  auto r = run_probekit({"inspect", truncated.string()});
+  EXPECT_EQ(r.exit_code, kData) << r.err;
+  EXPECT_NE(r.err.find("truncated.probes: header"), std::string::npos) << r.err;
+  // A version this build does not read (header CRC recomputed): unsupported, still bad data.
+  std::string newer = bytes;
+  newer[8] = 2;
+  const std::uint32_t crc =
+      crc32(std::span(reinterpret_cast<const std::uint8_t*>(newer.data()), std::size_t{60}));
+  for (int k = 0; k < 4; ++k) newer[60 + static_cast<std::size_t>(k)] = static_cast<char>((crc >> (8 * k)) & 0xffu);
+  const auto version = dir / "newer.probes";
+  write_bytes(version, newer);
+  r = run_probekit({"inspect", version.string()});
+  EXPECT_EQ(r.exit_code, kData) << r.err;
+  EXPECT_NE(r.err.find("unsupported version 2"), std::string::npos) << r.err;
+}
+
+TEST(CliExitCodes, UsageErrorsExitTwo) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  EXPECT_EQ(run_probekit({"inspect"}).exit_code, kUsage);
+  EXPECT_EQ(run_probekit({"convert", example("pit_lane.json").string(), (dir / "x.txt").string()}).exit_code, kUsage);
+}
+
+TEST(CliExitCodes, HelpListsTheTable) {
+  const auto r = run_probekit({"--help"});
+  ASSERT_EQ(r.exit_code, 0);
+  for (const char* line : {"Exit codes:", "  1    bad input data", "  2    usage", "  3    i/o", "  4    out of memory",
+                           "  5    internal error", "  130  cancelled"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace probekit::cli
