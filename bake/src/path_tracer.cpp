@@ -1,8 +1,8 @@
 // Wavefront path tracing with next-event estimation and MIS (path_tracer.h).
 #include "probekit/bake/path_tracer.h"
+#include "probekit/runtime/core/assert.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 #include "probekit/bake/rng.h"
@@ -220,8 +220,8 @@ void resolve_shadows(const Tracer& tracer, Buffers& b, RayCounts& counts) {
 
 void PathTracer::trace(std::span<const CameraRay> rays, std::span<Vec3> radiance, std::span<PrimaryHit> primary,
                        PathWorkspace& workspace, RayCounts& counts, RayCoherence primary_coherence) const {
-  assert(radiance.size() == rays.size());
-  assert(primary.empty() || primary.size() == rays.size());
+  PROBEKIT_ASSERT(radiance.size() == rays.size(), "radiance needs one entry per ray");
+  PROBEKIT_ASSERT(primary.empty() || primary.size() == rays.size(), "primary must be empty or have one entry per ray");
   Buffers& b = workspace.buffers();
   const bool emitter_nee = settings_.sample_emitters && lights_->has_emitters();
   for (std::size_t chunk_begin = 0; chunk_begin < rays.size(); chunk_begin += kPathChunk) {

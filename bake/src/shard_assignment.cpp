@@ -1,10 +1,10 @@
 // Shard specs and the longest-processing-time assignment of volumes to shards (shard.h,
 // "Sharding").
 #include <algorithm>
-#include <cassert>
 #include <charconv>
 
 #include "probekit/bake/shard.h"
+#include "probekit/runtime/core/assert.h"
 
 namespace probekit::bake {
 
@@ -64,7 +64,7 @@ ShardCostModel shard_cost_model(const BakeSettings& settings, const EnvMapBakeSe
 
 ShardAssignment assign_shards(std::span<const scene::VolumeDescription> volumes, std::uint32_t count,
                               const ShardCostModel& model) {
-  assert(count >= 1);
+  PROBEKIT_ASSERT(count >= 1, "at least one shard");
   struct Job {
     std::uint64_t cost;
     std::uint64_t index;  // volumes.size() for the global map

@@ -4,12 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cassert>
 #include <cstring>
 #include <exception>
 #include <utility>
 
 #include "probekit/bake/shard.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::bake {
@@ -280,7 +280,7 @@ ProbeWorld assemble_world(const ShardPart& first, const Owners& owners) {
 
 Result<MergedBake> merge_shard_parts(std::span<const ShardPart> parts, std::span<const std::string> names,
                                      const std::string& world_file) {
-  assert(names.size() == parts.size());
+  PROBEKIT_ASSERT(names.size() == parts.size(), "one name per part");
   if (parts.empty()) return Error{"", "merge", "no parts given"};
   PartSet set;
   if (Status s = index_parts(parts, names, set); !s.ok()) return s.error();

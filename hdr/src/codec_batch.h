@@ -4,13 +4,13 @@
 // paths give the same bits. Portable translation units only.
 #pragma once
 
-#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <type_traits>
 
 #include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/math.h"
 
 // PROBEKIT_AVX2_KERNEL(kernel): the kernel (a function or a lambda taking (in, out, count) and
@@ -42,7 +42,7 @@ std::size_t run_avx2_kernel(const Kernel& kernel, const In* in, Out* out, std::s
 template <class Kernel, class EncodeOne>
 void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, const Kernel& kernel,
                   const EncodeOne& encode_one, KernelChoice kernels) {
-  assert(rgb.size() == packed.size() * 3);
+  PROBEKIT_ASSERT(rgb.size() == packed.size() * 3, "rgb needs three floats per packed pixel");
   const std::size_t done = run_avx2_kernel(kernel, rgb.data(), packed.data(), packed.size(), kernels);
   for (std::size_t i = done; i < packed.size(); ++i) {
     packed[i] = encode_one(Vec3{rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]});
@@ -53,7 +53,7 @@ void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, c
 template <class Kernel, class DecodeOne>
 void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, const Kernel& kernel,
                   const DecodeOne& decode_one, KernelChoice kernels) {
-  assert(rgb.size() == packed.size() * 3);
+  PROBEKIT_ASSERT(rgb.size() == packed.size() * 3, "rgb needs three floats per packed pixel");
   const std::size_t done = run_avx2_kernel(kernel, packed.data(), rgb.data(), packed.size(), kernels);
   for (std::size_t i = done; i < packed.size(); ++i) {
     const Vec3 c = decode_one(packed[i]);

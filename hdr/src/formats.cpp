@@ -1,8 +1,8 @@
 // The HDR format property table and the uniform codec dispatch.
 #include "probekit/hdr/formats.h"
+#include "probekit/runtime/core/assert.h"
 
 #include <array>
-#include <cassert>
 
 #include "probekit/runtime/core/half.h"
 #include "probekit/hdr/7e3.h"
@@ -110,7 +110,7 @@ std::span<const HdrFormatInfo> hdr_format_table() { return kTable; }
 
 const HdrFormatInfo& hdr_format_info(HdrFormat format) {
   const auto i = static_cast<std::size_t>(format);
-  assert(i < kTable.size());
+  PROBEKIT_ASSERT(i < kTable.size(), "unknown HdrFormat");
   return kTable[i];
 }
 
@@ -136,7 +136,7 @@ std::size_t words_per_pixel(HdrFormat format) { return format == HdrFormat::rgba
 
 void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words,
                 KernelChoice kernels) {
-  assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format), "words must hold words_per_pixel(format) per rgb pixel");
   switch (format) {
     case HdrFormat::srgb8: encode_srgb8(rgb, words, kernels); return;
     case HdrFormat::rgbm: encode_rgbm(rgb, words, kRgbmDefaultRange, kernels); return;
@@ -150,12 +150,12 @@ void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uin
     case HdrFormat::rgba16f: encode_rgba16f(rgb, words, kernels); return;
     case HdrFormat::rgbe: encode_rgbe(rgb, words, kernels); return;
   }
-  assert(false && "unknown HdrFormat");
+  PROBEKIT_ASSERT(false, "unknown HdrFormat");
 }
 
 void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb,
                 KernelChoice kernels) {
-  assert(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format));
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format), "words must hold words_per_pixel(format) per rgb pixel");
   switch (format) {
     case HdrFormat::srgb8: decode_srgb8(words, rgb, kernels); return;
     case HdrFormat::rgbm: decode_rgbm(words, rgb, kRgbmDefaultRange, kernels); return;
@@ -169,7 +169,7 @@ void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::spa
     case HdrFormat::rgba16f: decode_rgba16f(words, rgb, kernels); return;
     case HdrFormat::rgbe: decode_rgbe(words, rgb, kernels); return;
   }
-  assert(false && "unknown HdrFormat");
+  PROBEKIT_ASSERT(false, "unknown HdrFormat");
 }
 
 }  // namespace probekit

@@ -2,8 +2,8 @@
 // points. Source: Brian Karis, "RGBM color encoding" (2009), with the multiplier rounded up
 // (ceil) so no channel needs a code above 255, and the channels then rounded to nearest.
 #include "probekit/hdr/rgbm.h"
+#include "probekit/runtime/core/assert.h"
 
-#include <cassert>
 #include <cmath>
 
 #include "codec_batch.h"
@@ -16,7 +16,7 @@ namespace {
 using detail::RgbmConstants;
 
 RgbmConstants constants(float range, bool gamma) {
-  assert(range > 0.0f && range <= 65536.0f);
+  PROBEKIT_ASSERT(range > 0.0f && range <= 65536.0f, "the RGBM range must be in (0, 65536]");
   return {gamma ? range * range : range, 255.0f / range, range / 65025.0f};
 }
 

@@ -2,10 +2,10 @@
 // The bucket + threshold scheme: a float's exponent and top 7 mantissa bits select a bucket in
 // which the code can only take two values; one compare with the exact threshold picks it.
 #include "probekit/hdr/srgb.h"
+#include "probekit/runtime/core/assert.h"
 
 #include <array>
 #include <bit>
-#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -90,7 +90,7 @@ std::uint8_t linear_to_srgb8(float linear) { return static_cast<std::uint8_t>(en
 float srgb8_to_linear(std::uint8_t code) { return tables().decode[code]; }
 
 float srgb8_threshold(int code) {
-  assert(code >= 1 && code <= 255);
+  PROBEKIT_ASSERT(code >= 1 && code <= 255, "code must be in [1, 255]");
   return tables().code_threshold[static_cast<std::size_t>(code)];
 }
 

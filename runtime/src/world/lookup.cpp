@@ -2,11 +2,11 @@
 // layering of overlapping volumes, overrides and environment-map blending (the rule is stated in
 // world/lookup.h and argued in docs/probe-world.md).
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/runtime/core/assert.h"
 
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -886,7 +886,7 @@ struct WorldLookupImpl {
 
 WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings, KernelChoice kernels)
     : world_(&world) {
-  assert(validate_world(world).ok());
+  PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
   const std::size_t n = world.volumes.size();
   std::vector<OrientedBox> boxes(n);
   std::vector<std::int32_t> priorities(n);
@@ -985,8 +985,8 @@ void WorldLookup::sample_sh_to(const Vec3& p, RadianceSh& sh) const {
 
 void WorldLookup::sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                                std::span<EnvBlend> env_out) const {
-  assert(sh_out.size() == positions.size());
-  assert(env_out.empty() || env_out.size() == positions.size());
+  PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out must be empty or have one entry per position");
   if (env_out.empty()) {
     WorldLookupImpl::batch<false>(*this, positions, sh_out.data(), nullptr);
   } else {
