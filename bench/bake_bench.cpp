@@ -17,7 +17,7 @@
 //    Embree alone needs for the bake's ray counts (camera and survey rays at the stream rate, other
 //    closest-hit rays at the bounce rate, shadow rays at the shadow rate, all measured just
 //    before on as many threads) over the bake's time, i.e. the share of the time spent inside
-//    Embree. The target is at least 0.7.
+//    Embree. The target is at least 0.7.
 //  - BM_CaptureQuality/<face>/<samples>: captures at 8 points of the Cornell box against a
 //    reference (face 64, 16 paths a texel, 393 216 paths), 4 seeds each; counters: the
 //    relative RMS error of the irradiance over 26 normals (err), its 90th percentile over

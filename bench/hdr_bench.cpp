@@ -113,7 +113,7 @@ BENCHMARK(BM_EncodeScalarRgb9e5);
 BENCHMARK(BM_EncodeScalar7e3);
 BENCHMARK(BM_EncodeScalarSrgb8);
 
-// binary16, per value (the DirectXMath figures are per value for half).
+// binary16, per value (DirectXMath's figures are per value for half).
 void BM_HalfEncodeBatch(benchmark::State& state) {
   const auto& in = pixels();
   std::vector<std::uint16_t> out(in.size());

@@ -4,8 +4,8 @@
 // parameterization of Catmull-Rom curves", 2009: alpha = 1/2 never forms cusps or
 // self-intersections within a segment) through control points on a perturbed circle. The
 // control points advance monotonically in angle around the origin with a bounded radial
-// perturbation, so the loop is star-shaped and never crosses itself; the one crossing the issue
-// asks for is the separate overpass road. Centripetal Catmull-Rom commutes with scaling, so the
+// perturbation, so the loop is star-shaped and never crosses itself; the one crossing the track
+// has is the separate overpass road. Centripetal Catmull-Rom commutes with scaling, so the
 // dense polyline is scaled to the requested plan length exactly.
 #include "probekit/scene/track.h"
 

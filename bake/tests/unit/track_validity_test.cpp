@@ -1,4 +1,4 @@
-// The "no valid probe lies inside geometry", on a baked procedural track: every probe the
+// "No valid probe lies inside geometry", on a baked procedural track: every probe the
 // bake keeps valid at its grid point passes an independent, finer back-face survey; the probes
 // relocation saves are exactly the extra valid ones; and the invalid ones are where the design
 // says they are (the road chain's layer under the asphalt holds most of them).

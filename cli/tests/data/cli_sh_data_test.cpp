@@ -1,4 +1,4 @@
-// probekit sh project / sh render on every image in ../shared/data/hdr (the "done when"),
+// probekit sh project / sh render on every image in ../shared/data/hdr (the required check),
 // the printed coefficients against the oracles, and clear errors for truncated copies.
 #include <gtest/gtest.h>
 

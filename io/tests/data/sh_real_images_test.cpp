@@ -62,7 +62,7 @@ TEST(ShRealImages, EveryOracleImageProjectsToItsOracleSh) {
     const std::string layout = oracle.at("layout").get<std::string>();
     EXPECT_EQ(file->environment.layout, layout == "openexr_cube" ? EnvironmentLayout::cube : EnvironmentLayout::latlong);
     const double worst = worst_relative_to_c0(project(file->environment), oracle.at("sh_radiance_rgb"));
-    // The oracles are a double reference of the same definition. The bar is 2e-5 of
+    // The oracles are a double reference of the same definition. The required bar is 2e-5 of
     // c0; we measure 3e-9 to 7e-8, so hold 1e-6 (a wrong face, frame or decoder is off by 1e-3
     // to 1e-1).
     EXPECT_LT(worst, 1e-6);

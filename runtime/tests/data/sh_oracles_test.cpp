@@ -238,7 +238,7 @@ TEST_F(SkySunCube, FloatAndDoubleProjectionMatchTheReference) {
     text << std::scientific << std::setprecision(2) << d << " (double), " << f << " (float)";
     RecordProperty(std::string("vs_reference_kernels_") + name, text.str());
     EXPECT_LT(d, 2e-7) << name;
-    EXPECT_LT(f, 2e-7) << name;  // the bar is 2e-5
+    EXPECT_LT(f, 2e-7) << name;  // the required bar is 2e-5
     EXPECT_LT(f * 100.0, worst_rel_c0(dxm, ref));             // DirectXMath: 5.9e-5
   }
   const RadianceSh sh = project_cubemap(cube());

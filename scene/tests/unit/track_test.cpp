@@ -1,4 +1,4 @@
-// The procedural track: determinism, scene invariants, the features the issue asks for
+// The procedural track: determinism, scene invariants, the features a race track needs
 // (tunnel, overpass, alpha-tested foliage, emissive gantry, sun), and size at 8 km.
 #include <gtest/gtest.h>
 

@@ -10,10 +10,13 @@
 //                        little-endian load_le / store_le: the one checked-range helper every
 //                        binary reader and writer uses.
 //   core/half.h          IEEE binary16: float_to_half / half_to_float, and batched forms.
-//   core/cpu_features.h  cpu_features(): which SIMD kernels this build and this CPU allow.
-//   core/version.h       version_string(): the linked library's "MAJOR.MINOR.PATCH".
-// LEAD-FIX: add the headers other branches add to core (the assert macro, the compiler macro
-// header, the generated version header) to the list and to the includes below.
+//   core/cpu_features.h  cpu_features(): which SIMD kernels this build and this CPU allow;
+//                        KernelChoice, to ask a call for the portable path.
+//   core/assert.h        PROBEKIT_ASSERT: the check of a caller's preconditions.
+//   core/compiler.h      PROBEKIT_NOINLINE, PROBEKIT_FORCEINLINE, PROBEKIT_UNROLL: the compiler
+//                        hints the kernels use, spelled for GCC, Clang and MSVC.
+//   core/version.h       version_string(): the linked library's "MAJOR.MINOR.PATCH", and the
+//                        PROBEKIT_VERSION_* macros of the headers (generated from the build).
 //
 // Main entry points
 //   Result<T>::ok() / value() / error()   a value or an Error; [[nodiscard]].
@@ -22,6 +25,7 @@
 //   range_fits(offset, length, size)      the overflow-free bounds test for untrusted offsets.
 //   float_to_half(), half_to_float()      one value; *_batch() for spans.
 //   cpu_features()                        AVX2+FMA and F16C, as the build and the CPU allow.
+//   kernel_features(KernelChoice)         the same, or none for KernelChoice::portable.
 //
 // Who allocates
 //   Nothing in core allocates except Error (its strings) and what a Result holds. The batched
@@ -37,7 +41,10 @@
 //   - The rule for the whole runtime: a caller's programming mistake (wrong sizes, a null
 //     pointer, a world that fails validate_world) is an assert; bad bytes in data are an Error
 //     in a Result. No exception leaves the runtime for bad data.
-//   LEAD-FIX: state whether the asserts stay on in release builds once core/assert.h lands.
+//   - Asserts (PROBEKIT_ASSERT) are on where NDEBUG is not defined or PROBEKIT_ENABLE_ASSERTS
+//     is (the PROBEKIT_ASSERTS CMake option: on in the ci, debug and asan presets, so the tests
+//     run every check; off in release, where the conditions are not evaluated). A failed check
+//     prints file, line and message and aborts.
 //
 // Thread safety
 //   Everything here is a pure function or plain data. cpu_features() detects the CPU once, on
@@ -50,8 +57,10 @@
 //   every call. Builds without the kernels report no features. Each batched function says how
 //   its two paths compare: most are equal bit for bit (the half batches redo NaN lanes in scalar
 //   code, since F16C quiets NaNs), a few equal to float rounding (FMA).
-//   LEAD-FIX: name the option through which tests choose the portable path once the
-//   PROBEKIT_NO_SIMD environment variable is gone.
+//   Every batched function with a kernel takes a last KernelChoice argument (automatic by
+//   default); KernelChoice::portable forces the portable path for that call, which is how the
+//   tests compare the two. A WorldLookup takes it when it is built. The library reads no
+//   environment variable.
 //
 // Units and conventions (docs/conventions.md)
 //   glTF's frame: right-handed, +Y up, metres; cameras look down -Z. Matrices are row-major and
@@ -61,7 +70,9 @@
 //   docs/hdr.md.
 #pragma once
 
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/bytes.h"
+#include "probekit/runtime/core/compiler.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/error.h"
 #include "probekit/runtime/core/half.h"

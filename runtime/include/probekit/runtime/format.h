@@ -25,7 +25,8 @@
 //   and size against the file length and the limits of world/probe_world.h before it
 //   allocates, and probe blocks may not overlap, so what it allocates stays within a small
 //   multiple of the file's size. read_file refuses files above max_bytes (4 GiB by default).
-//   LEAD-FIX: mention the zero-copy view over validated bytes once the embedding branch lands.
+//   The reader copies every probe into the world's vectors; there is no zero-copy view over
+//   the file's bytes yet.
 //
 // Untrusted data and caller contracts
 //   - read_probes is safe on any bytes (it is fuzzed and tested with every truncated length

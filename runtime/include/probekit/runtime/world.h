@@ -40,9 +40,8 @@
 //     world: the world must outlive the lookup and must not change while it exists (rebuild
 //     the lookup after an edit).
 //   - Sampling allocates nothing, except explain(). sample_batch and the batch_lighting
-//     functions write into the caller's spans and use stack only (about 34 KiB).
-//     LEAD-FIX: describe sample_batch's caller scratch (and the memory each structure needs)
-//     as the embedding branch leaves them.
+//     functions write into the caller's spans and use stack only: about 34 KiB for
+//     sample_batch (measured), so a job thread that calls it needs a stack larger than that.
 //   - pack_volumes_for_gpu returns a GpuVolumeAtlas owning its texel and constant vectors.
 //   - TemporalSh is 112 bytes of state, one per object; update_temporal_sh works on the
 //     caller's arrays.

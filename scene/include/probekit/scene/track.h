@@ -45,7 +45,7 @@
 namespace probekit::scene {
 
 inline constexpr float kMinTrackLength = 200.0f;   // metres
-inline constexpr float kMaxTrackLength = 12000.0f;  // metres (the issue asks for up to 8 km)
+inline constexpr float kMaxTrackLength = 12000.0f;  // metres (tracks of up to 8 km are the supported range)
 
 struct TrackSettings {
   float length_m = 3000.0f;        // centreline length in plan (the 3D length is a little longer)
