@@ -85,7 +85,9 @@ int main() {
   const Vec3 colour{1.0f, 0.5f, 0.25f};
   const Vec3 decoded = decode_r11g11b10f(encode_r11g11b10f(colour));
   check(decoded == colour, "R11G11B10F round trip of a representable colour");
-  if (const auto format = find_hdr_format("r11g11b10f")) {
+  const auto format = hdr_format_from_string("r11g11b10f");
+  check(format.has_value(), "the format table knows r11g11b10f");
+  if (format) {
     const float rgb[3] = {colour.x, colour.y, colour.z};
     std::uint32_t word = 0;
     float rgb_back[3] = {};

@@ -258,7 +258,7 @@ TEST(CliBake, AFailedEnvironmentMapWriteLeavesNoWorld) {
   // A folder where the first map should go: the map cannot be put in place.
   fs::create_directories(dir / "box.env0.exr" / "in-the-way");
   const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string()}));
-  EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+  EXPECT_EQ(r.exit_code, 3) << r.err << r.out;  // an i/o error: the map could not be moved into place
   EXPECT_NE(r.err.find("probekit: error: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("box.env0.exr"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(world), "an earlier world");
