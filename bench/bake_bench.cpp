@@ -23,29 +23,29 @@
 //    relative RMS error of the irradiance over 26 normals (err), its 90th percentile over
 //    points and seeds (err_p90), and the CPU time per probe (time_per_probe, single thread). docs/baking.md
 //    chooses the default face size from these.
-#include <benchmark/benchmark.h>
-#include <embree3/rtcore.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
-#include <string>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
+
+#include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/capture.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/bake/sky.h"
 #include "probekit/bake/tracer.h"
 #include "probekit/bake/validity.h"
-#include "probekit/bake/sky.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/track.h"
@@ -306,10 +306,10 @@ void BM_Bake(benchmark::State& state) {
   }
   const double per_bake = seconds / static_cast<double>(state.iterations());
   // Coherent rays from one point: the captures' camera rays and the relocation surveys'.
-  const double camera = static_cast<double>(last.captures) * 6.0 * settings.capture.face_size *
-                            settings.capture.face_size * settings.capture.samples_per_texel +
-                        static_cast<double>(last.surveys) * 6.0 * settings.validity.survey_face_size *
-                            settings.validity.survey_face_size;
+  const double camera =
+      static_cast<double>(last.captures) * 6.0 * settings.capture.face_size * settings.capture.face_size *
+          settings.capture.samples_per_texel +
+      static_cast<double>(last.surveys) * 6.0 * settings.validity.survey_face_size * settings.validity.survey_face_size;
   const double other = std::max(0.0, static_cast<double>(last.rays.intersect) - camera);
   const double embree_seconds =
       camera / raw_camera + other / raw_bounce + static_cast<double>(last.rays.occlusion) / raw_shadow;
@@ -328,9 +328,9 @@ BENCHMARK(BM_Bake)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)
 
 const std::vector<Vec3>& study_points() {
   // In the open space of the Cornell box, clear of both blocks: near walls, corners, the lamp.
-  static const std::vector<Vec3> points = {{0.0f, 1.0f, 0.5f},   {0.6f, 1.4f, 0.5f},   {-0.6f, 0.4f, 0.5f},
-                                           {0.5f, 0.9f, -0.5f},  {-0.3f, 1.6f, -0.3f}, {0.7f, 0.3f, -0.7f},
-                                           {0.0f, 1.85f, 0.0f},  {-0.8f, 1.0f, 0.8f}};
+  static const std::vector<Vec3> points = {{0.0f, 1.0f, 0.5f},  {0.6f, 1.4f, 0.5f},   {-0.6f, 0.4f, 0.5f},
+                                           {0.5f, 0.9f, -0.5f}, {-0.3f, 1.6f, -0.3f}, {0.7f, 0.3f, -0.7f},
+                                           {0.0f, 1.85f, 0.0f}, {-0.8f, 1.0f, 0.8f}};
   return points;
 }
 
@@ -339,7 +339,8 @@ std::vector<Vec3> study_normals() {
   for (int z = -1; z <= 1; ++z) {
     for (int y = -1; y <= 1; ++y) {
       for (int x = -1; x <= 1; ++x) {
-        if (x != 0 || y != 0 || z != 0) out.push_back(normalize(Vec3{static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)}));
+        if (x != 0 || y != 0 || z != 0)
+          out.push_back(normalize(Vec3{static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)}));
       }
     }
   }

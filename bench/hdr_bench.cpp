@@ -5,24 +5,24 @@
 //
 // Inputs: 16384 pixels (192 KiB of float RGB, L2-resident like a tile of a frame) of
 // log-uniform luminance over 2^-10 .. 2^8 with random chroma, deterministic.
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/core/cpu_features.h"
-#include "probekit/runtime/core/half.h"
+#include <benchmark/benchmark.h>
+
 #include "probekit/hdr/7e3.h"
+#include "probekit/hdr/exposure.h"
 #include "probekit/hdr/formats.h"
+#include "probekit/hdr/luminance.h"
 #include "probekit/hdr/r11g11b10f.h"
 #include "probekit/hdr/rgb9e5.h"
 #include "probekit/hdr/srgb.h"
-#include "probekit/hdr/exposure.h"
-#include "probekit/hdr/luminance.h"
 #include "probekit/hdr/tonemap.h"
+#include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/half.h"
 
 namespace {
 

@@ -1,12 +1,12 @@
 // Spherical-harmonics benchmarks: projection (cube float/half, lat-long), irradiance
 // evaluation (batched and scalar), rotation. Results: docs/benchmarks.md, "## Spherical harmonics".
 // Per-item figures are reported as the counter "ns_per_item" (texel, normal or rotation).
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/half.h"

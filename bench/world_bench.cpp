@@ -2,18 +2,18 @@
 // per-frame assignment of 4 players x 2000 objects, per-vertex lighting, file reading, GPU
 // packing, and the bytes and irradiance error of each probe encoding. Figures and targets:
 // docs/benchmarks.md, "Probe world".
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
-#include "probekit/runtime/world/batch_lighting.h"
-#include "probekit/runtime/world/gpu_pack.h"
+#include <benchmark/benchmark.h>
+
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/storage.h"
+#include "probekit/runtime/world/batch_lighting.h"
+#include "probekit/runtime/world/gpu_pack.h"
 #include "probekit/runtime/world/lookup.h"
 
 namespace {
@@ -58,7 +58,8 @@ const ProbeWorld& single_world() {
     Rng rng(1);
     ProbeWorld world;
     world.global_probe = plausible_probe(rng);
-    world.volumes.push_back(filled({{0, 10, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {40, 10, 30}}, {16, 5, 12}, {4, 2, 4}, rng, false));
+    world.volumes.push_back(
+        filled({{0, 10, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {40, 10, 30}}, {16, 5, 12}, {4, 2, 4}, rng, false));
     return world;
   }();
   return w;
@@ -87,7 +88,8 @@ const Track& track() {
     const float length_m = 8047.0f, scale = length_m / arc.back();
     auto at = [&](float s) {
       const float u = std::clamp(s, 0.0f, length_m) / scale;
-      const auto k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(1, std::lower_bound(arc.begin(), arc.end(), u) - arc.begin()));
+      const auto k = static_cast<std::size_t>(
+          std::max<std::ptrdiff_t>(1, std::lower_bound(arc.begin(), arc.end(), u) - arc.begin()));
       const float f = (u - arc[k - 1]) / std::max(1e-9f, arc[k] - arc[k - 1]);
       return (pts[k - 1] + (pts[k] - pts[k - 1]) * f) * scale;
     };
@@ -101,7 +103,8 @@ const Track& track() {
     for (int k = 0; k < count; ++k) {
       const Vec3 a = at(seg * static_cast<float>(k)), b = at(seg * static_cast<float>(k + 1));
       const Vec3 tangent = normalize(b - a);
-      const OrientedBox box{(a + b) * 0.5f + Vec3{0, 4, 0}, quat_from_axis_angle({0, 1, 0}, std::atan2(-tangent.z, tangent.x)),
+      const OrientedBox box{(a + b) * 0.5f + Vec3{0, 4, 0},
+                            quat_from_axis_angle({0, 1, 0}, std::atan2(-tangent.z, tangent.x)),
                             {0.5f * length(b - a) + 2.0f, 6.0f, 12.0f}};
       ProbeVolume v = filled(box, {8, 3, 6}, {4, 2, 3}, rng, true);
       v.environment_map = (k / 50) % 2;  // forest and open stretches alternate every 800 m
@@ -196,8 +199,9 @@ void BM_SampleSingleVolumeBatch(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
-                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleSingleVolumeBatch)->Unit(benchmark::kMicrosecond);
 
@@ -246,7 +250,8 @@ void BM_Assign4Players2000Objects(benchmark::State& state) {
   const WorldLookup lk(track().world);
   std::vector<Vec3> pos;
   for (int p = 0; p < 4; ++p) {
-    const std::vector<Vec3> near = track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
+    const std::vector<Vec3> near =
+        track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
     pos.insert(pos.end(), near.begin(), near.end());
   }
   std::vector<RadianceSh> sh(pos.size());
@@ -257,8 +262,9 @@ void BM_Assign4Players2000Objects(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   // The benchmark's time is the time of one frame (all 8000 objects).
-  state.counters["ns_per_object"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
-                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_object"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Assign4Players2000Objects)->Unit(benchmark::kMicrosecond);
 
@@ -268,8 +274,10 @@ void BM_Assign4Players2000ObjectsSpatialOrder(benchmark::State& state) {
   const WorldLookup lk(track().world);
   std::vector<Vec3> pos;
   for (int p = 0; p < 4; ++p) {
-    std::vector<Vec3> near = track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
-    std::sort(near.begin(), near.end(), [](const Vec3& a, const Vec3& b) { return a.x + 0.7f * a.z < b.x + 0.7f * b.z; });
+    std::vector<Vec3> near =
+        track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
+    std::sort(near.begin(), near.end(),
+              [](const Vec3& a, const Vec3& b) { return a.x + 0.7f * a.z < b.x + 0.7f * b.z; });
     pos.insert(pos.end(), near.begin(), near.end());
   }
   std::vector<RadianceSh> sh(pos.size());
@@ -279,8 +287,9 @@ void BM_Assign4Players2000ObjectsSpatialOrder(benchmark::State& state) {
     benchmark::DoNotOptimize(sh.data());
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_object"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
-                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_object"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Assign4Players2000ObjectsSpatialOrder)->Unit(benchmark::kMicrosecond);
 
@@ -296,8 +305,9 @@ void BM_LightVertices10k(benchmark::State& state) {
     light_vertices(lk, pos, nrm, out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["ns_per_vertex"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
-                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_vertex"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LightVertices10k)->Unit(benchmark::kMicrosecond);
 
@@ -338,7 +348,8 @@ void BM_EncodingIrradianceError(benchmark::State& state) {
   const ShEncoding enc = static_cast<ShEncoding>(state.range(0));
   std::vector<Vec3> normals;
   for (int k = 0; k < 64; ++k) {
-    const float z = 1 - 2 * (static_cast<float>(k) + 0.5f) / 64, r = std::sqrt(1 - z * z), a = 2.39996323f * static_cast<float>(k);
+    const float z = 1 - 2 * (static_cast<float>(k) + 0.5f) / 64, r = std::sqrt(1 - z * z),
+                a = 2.39996323f * static_cast<float>(k);
     normals.push_back({r * std::cos(a), r * std::sin(a), z});
   }
   double worst = 0, sum = 0;
@@ -351,7 +362,8 @@ void BM_EncodingIrradianceError(benchmark::State& state) {
       for (const RadianceSh& p : v.probes) {
         encode_sh(p, enc, buf);
         const IrradianceSh a = convolve_cosine(p), b = convolve_cosine(decode_sh(enc, buf));
-        const double mean = static_cast<double>(a.at(0, 0) + a.at(1, 0) + a.at(2, 0)) / 3.0 * 0.28209479;  // E averaged over normals
+        const double mean =
+            static_cast<double>(a.at(0, 0) + a.at(1, 0) + a.at(2, 0)) / 3.0 * 0.28209479;  // E averaged over normals
         for (const Vec3& nn : normals) {
           const Vec3 ea = eval_irradiance(a, nn), eb = eval_irradiance(b, nn);
           const double e = std::max({std::fabs(ea.x - eb.x), std::fabs(ea.y - eb.y), std::fabs(ea.z - eb.z)}) / mean;

@@ -35,7 +35,8 @@ Result<io::ImageRgb> cubemap_atlas_image(const VolumeCubemaps& c) {
           const std::uint16_t* face = cube + static_cast<std::size_t>(f) * face_values;
           for (int y = 0; y < n; ++y) {
             for (int x = 0; x < n; ++x) {
-              const std::uint16_t* t = face + (static_cast<std::size_t>(y) * static_cast<std::size_t>(n) + static_cast<std::size_t>(x)) * 3;
+              const std::uint16_t* t =
+                  face + (static_cast<std::size_t>(y) * static_cast<std::size_t>(n) + static_cast<std::size_t>(x)) * 3;
               image.set(x0 + f * n + x, y0 + y, {half_to_float(t[0]), half_to_float(t[1]), half_to_float(t[2])});
             }
           }

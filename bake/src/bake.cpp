@@ -2,14 +2,6 @@
 // repair and world assembly (bake.h).
 #include "probekit/bake/bake.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
-#include <tbb/info.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +11,14 @@
 #include <optional>
 #include <string>
 #include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include "ftz_guard.h"
 #include "probekit/bake/rng.h"
@@ -58,7 +58,9 @@ unsigned resolve_threads(unsigned requested) {
   return requested == 0 ? available : std::min(requested, std::max(available, 1u));
 }
 
-Error setting_error(const std::string& element, const std::string& message) { return Error{"", element, message, ErrorKind::invalid_argument}; }
+Error setting_error(const std::string& element, const std::string& message) {
+  return Error{"", element, message, ErrorKind::invalid_argument};
+}
 
 // "12.3 MiB", "512 KiB", "8.0 GiB".
 std::string format_bytes(std::uint64_t bytes) {
@@ -91,8 +93,10 @@ Status validate_bake_settings(const BakeSettings& s) {
   if (s.capture.samples_per_texel < 1 || s.capture.samples_per_texel > kMaxSamplesPerTexel) {
     return setting_error("samples", "must be between 1 and " + std::to_string(kMaxSamplesPerTexel));
   }
-  if (s.path.max_bounces > kMaxBounces) return setting_error("bounces", "must be at most " + std::to_string(kMaxBounces));
-  if (s.path.russian_roulette_bounces < 1) return setting_error("russian roulette", "must start after at least 1 bounce");
+  if (s.path.max_bounces > kMaxBounces)
+    return setting_error("bounces", "must be at most " + std::to_string(kMaxBounces));
+  if (s.path.russian_roulette_bounces < 1)
+    return setting_error("russian roulette", "must start after at least 1 bounce");
   const ValiditySettings& v = s.validity;
   if (!(v.back_face_threshold > 0.0f && v.back_face_threshold <= 1.0f)) {
     return setting_error("back-face threshold", "must be in (0, 1]");
@@ -216,8 +220,8 @@ RadianceSh Baker::global_probe(const PathTracer& tracer, BakeReport& report) con
       const DenormalsAreZero ftz;
       CaptureSettings cs = settings_.capture;
       cs.reach = kInfinity;
-      ProbeCapture c = capture_probe(tracer, settings_.global.point, cs,
-                                     probe_key(settings_.seed, kGlobalProbeVolume, 0, 0), ws);
+      ProbeCapture c =
+          capture_probe(tracer, settings_.global.point, cs, probe_key(settings_.seed, kGlobalProbeVolume, 0, 0), ws);
       ++report.captures;
       report.rays += c.rays;
       report.saturated_values += c.stats.saturated_values;
@@ -274,8 +278,8 @@ void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint
     const Vec3 p = origin + candidates[c];
     const std::uint64_t key = probe_key(settings_.seed, setup.index, local, 1 + c);
     RayCounts survey_rays;
-    const CaptureStats survey =
-        survey_probe(tracer.tracer(), p, settings_.validity.survey_face_size, setup.reach, hash_key({key, 1}), survey_rays);
+    const CaptureStats survey = survey_probe(tracer.tracer(), p, settings_.validity.survey_face_size, setup.reach,
+                                             hash_key({key, 1}), survey_rays);
     ++record.surveys;
     record.rays += survey_rays;
     add_rays(survey_rays);
@@ -461,9 +465,11 @@ Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settin
     return e;
   }
   if (inputs.volumes.empty()) {
-    return Error{file, "volumes", "there is nothing to bake: the scene has no probe volumes and none were given (--volumes)"};
+    return Error{file, "volumes",
+                 "there is nothing to bake: the scene has no probe volumes and none were given (--volumes)"};
   }
-  if (inputs.volumes.size() > kMaxVolumes) return Error{file, "volumes", "more than " + std::to_string(kMaxVolumes) + " volumes"};
+  if (inputs.volumes.size() > kMaxVolumes)
+    return Error{file, "volumes", "more than " + std::to_string(kMaxVolumes) + " volumes"};
   if (!inputs.volume_keys.empty() && inputs.volume_keys.size() != inputs.volumes.size()) {
     return Error{file, "volumes", "volume_keys must be empty or hold one key per volume"};
   }
@@ -483,10 +489,12 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
     const std::uint64_t count = d.density.count();
     const std::string element = d.source.empty() ? "volumes[" + std::to_string(v) + "]" : d.source;
     if (count == 0 || count > kMaxProbesPerVolume) {
-      return Error{file, element, "a volume must have between 1 and " + std::to_string(kMaxProbesPerVolume) + " probes"};
+      return Error{file, element,
+                   "a volume must have between 1 and " + std::to_string(kMaxProbesPerVolume) + " probes"};
     }
     total += count;
-    if (total > kMaxWorldProbes) return Error{file, element, "the world would exceed " + std::to_string(kMaxWorldProbes) + " probes"};
+    if (total > kMaxWorldProbes)
+      return Error{file, element, "the world would exceed " + std::to_string(kMaxWorldProbes) + " probes"};
     VolumeSetup setup;
     setup.volume = scene::to_probe_volume(d);
     setup.index = inputs.volume_keys.empty() ? v : inputs.volume_keys[v];
@@ -499,11 +507,13 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
   const MemoryEstimate estimate = estimate_bake_memory(inputs, settings);
   if (settings.memory_limit_bytes != 0 && estimate.total() > settings.memory_limit_bytes) {
     return Error{file, "memory",
-                 "the bake needs about " + format_bytes(estimate.total()) + " (probes " + format_bytes(estimate.world_bytes) +
-                     ", cubemaps " + format_bytes(estimate.cubemap_bytes) + ", ray-tracing structure " +
-                     format_bytes(estimate.embree_bytes) + ", per-thread scratch " + format_bytes(estimate.workspace_bytes) +
-                     "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
-                     "; raise it with --memory-limit or lower the face size, the probe count or the threads", ErrorKind::limit};
+                 "the bake needs about " + format_bytes(estimate.total()) + " (probes " +
+                     format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
+                     ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
+                     format_bytes(estimate.workspace_bytes) + "), more than the limit of " +
+                     format_bytes(settings.memory_limit_bytes) +
+                     "; raise it with --memory-limit or lower the face size, the probe count or the threads",
+                 ErrorKind::limit};
   }
 
   tbb::task_arena arena(static_cast<int>(resolve_threads(settings.threads)));
@@ -514,7 +524,8 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
       out.emplace(baker.run(volumes, total, estimate, start));
     });
   } catch (const std::bad_alloc&) {
-    return Error{file, "memory", "out of memory during the bake (lower --memory-limit to be warned before allocating)", ErrorKind::out_of_memory};
+    return Error{file, "memory", "out of memory during the bake (lower --memory-limit to be warned before allocating)",
+                 ErrorKind::out_of_memory};
   } catch (const std::exception& e) {
     return Error{file, "bake", std::string("internal error: ") + e.what(), ErrorKind::internal};
   }

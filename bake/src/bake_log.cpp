@@ -49,7 +49,8 @@ ordered_json settings_json(const BakeReport& r, const BakeSettings& s) {
   settings["memory_limit_bytes"] = s.memory_limit_bytes;
   ordered_json global;
   global["source"] = global_source_name(s.global.source);
-  if (s.global.source == GlobalProbeSource::point) global["point"] = {s.global.point.x, s.global.point.y, s.global.point.z};
+  if (s.global.source == GlobalProbeSource::point)
+    global["point"] = {s.global.point.x, s.global.point.y, s.global.point.z};
   settings["global_probe"] = global;
   settings["sky"] = r.sky;
   return settings;
@@ -73,10 +74,10 @@ void add_totals(ordered_json& j, const BakeReport& r, const BakeLogContext& c) {
     filled += v.filled;
     unfilled += v.unfilled;
   }
-  j["probes"] = {{"total", r.probes},          {"per_second", r.probes_per_second()},
-                 {"captures", r.captures},     {"relocation_surveys", r.surveys},
-                 {"invalid_found", found},     {"relocated", relocated},
-                 {"filled", filled},           {"unfilled", unfilled}};
+  j["probes"] = {{"total", r.probes},      {"per_second", r.probes_per_second()},
+                 {"captures", r.captures}, {"relocation_surveys", r.surveys},
+                 {"invalid_found", found}, {"relocated", relocated},
+                 {"filled", filled},       {"unfilled", unfilled}};
   j["lights"] = {{"punctual_baked", r.punctual_lights},
                  {"realtime_skipped", r.realtime_lights_skipped},
                  {"emissive_triangles", r.emissive_triangles}};
@@ -102,7 +103,8 @@ ordered_json volumes_json(const BakeReport& r, const BakeLogContext& c) {
     o["probes"] = v.probes;
     o["reach"] = v.reach;
     o["valid"] = v.valid;
-    o["invalid"] = {{"inside_geometry", v.inside_geometry}, {"outside_world", v.outside_world}, {"total", v.invalid_found()}};
+    o["invalid"] = {
+        {"inside_geometry", v.inside_geometry}, {"outside_world", v.outside_world}, {"total", v.invalid_found()}};
     o["relocated"] = v.relocated;
     o["filled"] = v.filled;
     o["unfilled"] = v.unfilled;
@@ -118,7 +120,8 @@ ordered_json envmap_settings_json(const EnvMapBakeSettings& es) {
   msettings["prefilter_samples"] = es.map.prefilter.samples;
   msettings["pixels"] = es.map.pixel_type == io::ExrPixelType::float32 ? "float32" : "half";
   msettings["global"] = global_envmap_name(es.global);
-  if (es.global == GlobalEnvMapSource::point) msettings["global_point"] = {es.global_point.x, es.global_point.y, es.global_point.z};
+  if (es.global == GlobalEnvMapSource::point)
+    msettings["global_point"] = {es.global_point.x, es.global_point.y, es.global_point.z};
   return msettings;
 }
 
@@ -129,7 +132,8 @@ std::string map_volume_name(const EnvMapRecord& m, const BakeReport& r, const Ba
   const auto world_index = static_cast<std::uint64_t>(m.volume);
   std::string name;
   for (std::size_t k = 0; k < r.volumes.size(); ++k) {
-    const std::uint64_t index = c.volume_indices.empty() ? k : (k < c.volume_indices.size() ? c.volume_indices[k] : ~0ull);
+    const std::uint64_t index =
+        c.volume_indices.empty() ? k : (k < c.volume_indices.size() ? c.volume_indices[k] : ~0ull);
     if (index == world_index) name = r.volumes[k].name;
   }
   return name;

@@ -9,9 +9,9 @@
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
 #include "probekit/runtime/core/assert.h"
-#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/sh/project.h"
 
 namespace probekit::bake {
@@ -141,7 +141,8 @@ void CaptureWorkspace::prepare_texel_tables(int n) {
   for (int y = 0; y < n; ++y) {
     for (int x = 0; x < n; ++x) {
       solid_angles[static_cast<std::size_t>(y * n + x)] = cube_texel_solid_angle(x, y, n);
-      rectangles.emplace_back(2.0 * x / n - 1.0, 2.0 * (x + 1) / n - 1.0, 2.0 * y / n - 1.0, 2.0 * (y + 1) / n - 1.0, 1.0);
+      rectangles.emplace_back(2.0 * x / n - 1.0, 2.0 * (x + 1) / n - 1.0, 2.0 * y / n - 1.0, 2.0 * (y + 1) / n - 1.0,
+                              1.0);
     }
   }
   texel_table_size = n;
@@ -162,8 +163,7 @@ std::size_t CaptureWorkspace::max_bytes(const CaptureSettings& settings, std::si
   const std::size_t rays = texels * static_cast<std::size_t>(settings.samples_per_texel);
   const std::size_t emitter_samples =
       settings.emitter_samples < 0 ? texels : static_cast<std::size_t>(settings.emitter_samples);
-  return PathWorkspace::max_bytes(punctual_lights) +
-         rays * (sizeof(CameraRay) + sizeof(Vec3) + sizeof(PrimaryHit)) +
+  return PathWorkspace::max_bytes(punctual_lights) + rays * (sizeof(CameraRay) + sizeof(Vec3) + sizeof(PrimaryHit)) +
          static_cast<std::size_t>(settings.face_size) * static_cast<std::size_t>(settings.face_size) *
              (sizeof(double) + sizeof(SphericalRectangle)) +
          texels * 3 * (sizeof(float) + sizeof(std::uint16_t)) +
@@ -174,7 +174,8 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
                            CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) {
   const int n = settings.face_size;
   const int spp = settings.samples_per_texel;
-  PROBEKIT_ASSERT(n >= 1 && n <= kMaxCaptureFaceSize && spp >= 1 && spp <= kMaxSamplesPerTexel, "face size or samples per texel out of range");
+  PROBEKIT_ASSERT(n >= 1 && n <= kMaxCaptureFaceSize && spp >= 1 && spp <= kMaxSamplesPerTexel,
+                  "face size or samples per texel out of range");
   const std::size_t values = cubemap_value_count(n);
   PROBEKIT_ASSERT(cubemap.empty() || cubemap.size() == values, "cubemap is empty or holds every texel");
   const std::size_t texels = values / 3;
@@ -210,7 +211,8 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
           rect.sample(jx, jy, fu, fv);
           CameraRay& cr = ws.camera_rays[r];
           cr.origin = p;
-          cr.direction = normalize(cube_face_point(CubeLayout::gl, face, static_cast<float>(fu), static_cast<float>(fv)));
+          cr.direction =
+              normalize(cube_face_point(CubeLayout::gl, face, static_cast<float>(fu), static_cast<float>(fv)));
           cr.key = path_key;
         }
       }

@@ -2,17 +2,17 @@
 // references (env_map.h).
 #include "probekit/bake/env_map.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include "ftz_guard.h"
 #include "preview_text.h"
@@ -20,13 +20,13 @@
 #include "probekit/bake/capture.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/hdr/tonemap.h"
 #include "probekit/io/cube_layout.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/latlong.h"
-#include "probekit/hdr/tonemap.h"
 
 namespace probekit::bake {
 
@@ -73,7 +73,8 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 Status validate_env_map_settings(const EnvMapSettings& s) {
   if (s.face_size < 1 || s.face_size > kMaxEnvMapFaceSize || !is_power_of_two(s.face_size)) {
-    return Error{"", "environment map face size", "must be a power of two between 1 and " + std::to_string(kMaxEnvMapFaceSize),
+    return Error{"", "environment map face size",
+                 "must be a power of two between 1 and " + std::to_string(kMaxEnvMapFaceSize),
                  ErrorKind::invalid_argument};
   }
   if (s.samples_per_texel < 1 || s.samples_per_texel > kMaxSamplesPerTexel) {
@@ -108,8 +109,8 @@ io::EnvironmentImage capture_radiance_cube(const PathTracer& tracer, const Vec3&
       [&](const tbb::blocked_range<int>& range) {
         const detail::FtzGuard ftz;
         CaptureScratch& s = scratch.local();
-        const std::size_t count = static_cast<std::size_t>(range.size()) * static_cast<std::size_t>(n) *
-                                  static_cast<std::size_t>(spp);
+        const std::size_t count =
+            static_cast<std::size_t>(range.size()) * static_cast<std::size_t>(n) * static_cast<std::size_t>(spp);
         s.rays.resize(count);
         s.radiance.resize(count);
         std::size_t r = 0;
@@ -117,7 +118,8 @@ io::EnvironmentImage capture_radiance_cube(const PathTracer& tracer, const Vec3&
           const int face = row / n;
           const int y = row % n;
           for (int x = 0; x < n; ++x) {
-            const auto texel = static_cast<std::uint64_t>(row) * static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(x);
+            const auto texel =
+                static_cast<std::uint64_t>(row) * static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(x);
             for (int sample = 0; sample < spp; ++sample, ++r) {
               const std::uint64_t path_key = hash_key({key, texel, static_cast<std::uint64_t>(sample)});
               float jx = 0.0f, jy = 0.0f;
@@ -157,7 +159,8 @@ io::EnvironmentImage render_sky_cube(const Sky& sky, int n, int spp, std::uint64
       const int face = row / n;
       const int y = row % n;
       for (int x = 0; x < n; ++x) {
-        const auto texel = static_cast<std::uint64_t>(row) * static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(x);
+        const auto texel =
+            static_cast<std::uint64_t>(row) * static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(x);
         Vec3 sum{};
         for (int sample = 0; sample < spp; ++sample) {
           float jx = 0.0f, jy = 0.0f;
@@ -182,8 +185,9 @@ Result<EnvMapWriteInfo> write_environment_map_exr(const std::filesystem::path& p
   const int n = prefiltered[0].face_size();
   const int cube_levels = cube_mip_count(n);
   if (static_cast<int>(prefiltered.size()) != cube_levels) {
-    return Error{file, "", "a " + std::to_string(n) + "-texel cube has " + std::to_string(cube_levels) +
-                               " prefiltered levels, " + std::to_string(prefiltered.size()) + " were given"};
+    return Error{file, "",
+                 "a " + std::to_string(n) + "-texel cube has " + std::to_string(cube_levels) + " prefiltered levels, " +
+                     std::to_string(prefiltered.size()) + " were given"};
   }
   EnvMapWriteInfo info;
   std::vector<io::ImageRgb> levels;
@@ -220,8 +224,7 @@ Result<EnvMapWriteInfo> write_environment_map_exr(const std::filesystem::path& p
   options.envmap = io::ExrEnvmap::cube;
   options.comments = "probekit environment map: GGX split-sum prefiltered radiance (Karis 2013), " +
                      std::to_string(cube_levels) + " cube levels, level k at roughness k / " +
-                     std::to_string(cube_levels - 1) +
-                     " (lod = roughness * " + std::to_string(cube_levels - 1) +
+                     std::to_string(cube_levels - 1) + " (lod = roughness * " + std::to_string(cube_levels - 1) +
                      "), level 0 the mirror; the last two levels are not cube maps";
   auto bytes = io::encode_exr_mipmapped(levels, options);
   if (!bytes.ok()) return Error{file, bytes.error().element, bytes.error().message, bytes.error().kind};
@@ -234,24 +237,28 @@ Result<std::vector<io::EnvironmentImage>> read_environment_map_exr(const std::fi
   const std::string file = path.string();
   auto chain = io::read_exr_mip_levels(path);
   if (!chain.ok()) return chain.error();
-  if (chain->info.envmap != io::ExrEnvmap::cube) return Error{file, "envmap", "not an OpenEXR cube map (envmap attribute)"};
+  if (chain->info.envmap != io::ExrEnvmap::cube)
+    return Error{file, "envmap", "not an OpenEXR cube map (envmap attribute)"};
   const io::ImageRgb& first = chain->levels[0];
   const int n = first.width;
   if (static_cast<long long>(first.height) != 6LL * n || !is_power_of_two(n)) {
-    return Error{file, "", "a cube map with a power-of-two face size must be N x 6N, this is " + std::to_string(first.width) +
-                               " x " + std::to_string(first.height)};
+    return Error{file, "",
+                 "a cube map with a power-of-two face size must be N x 6N, this is " + std::to_string(first.width) +
+                     " x " + std::to_string(first.height)};
   }
   const int cube_levels = cube_mip_count(n);
   if (static_cast<int>(chain->levels.size()) < cube_levels) {
-    return Error{file, "", "not mip-mapped down to 1 x 1 faces (" + std::to_string(chain->levels.size()) + " levels, " +
-                               std::to_string(cube_levels) + " needed)"};
+    return Error{file, "",
+                 "not mip-mapped down to 1 x 1 faces (" + std::to_string(chain->levels.size()) + " levels, " +
+                     std::to_string(cube_levels) + " needed)"};
   }
   std::vector<io::EnvironmentImage> out;
   out.reserve(static_cast<std::size_t>(cube_levels));
   for (int k = 0; k < cube_levels; ++k) {
     const io::ImageRgb& level = chain->levels[static_cast<std::size_t>(k)];
     const int m = n >> k;
-    if (level.width != m || level.height != 6 * m) return Error{file, "level " + std::to_string(k), "is not a cube map"};
+    if (level.width != m || level.height != 6 * m)
+      return Error{file, "level " + std::to_string(k), "is not a cube map"};
     io::EnvironmentImage cube;
     cube.layout = io::EnvironmentLayout::cube;
     cube.image = io::cube_from_openexr_layout(level);
@@ -274,7 +281,8 @@ io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage
   if (!(exposure > 0.0f)) {
     double sum = 0.0;
     const auto& px = levels[0].image.pixels;
-    for (std::size_t i = 0; i + 2 < px.size(); i += 3) sum += static_cast<double>(bake::luminance(Vec3{px[i], px[i + 1], px[i + 2]}));
+    for (std::size_t i = 0; i + 2 < px.size(); i += 3)
+      sum += static_cast<double>(bake::luminance(Vec3{px[i], px[i + 1], px[i + 2]}));
     const double mean = px.empty() ? 0.0 : sum / static_cast<double>(px.size() / 3);
     exposure = mean > 1e-12 ? static_cast<float>(0.18 / mean) : 1.0f;
   }
@@ -285,8 +293,8 @@ io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage
     const int x0 = gap + (k % columns) * (pano_w + gap);
     const int y0 = gap + (k / columns) * (pano_h + label_h + gap);
     char label[96];
-    std::snprintf(label, sizeof label, "LEVEL %d: %d X %d FACES, ROUGHNESS %.2f", k, level.face_size(), level.face_size(),
-                  static_cast<double>(prefilter_roughness(k, count)));
+    std::snprintf(label, sizeof label, "LEVEL %d: %d X %d FACES, ROUGHNESS %.2f", k, level.face_size(),
+                  level.face_size(), static_cast<double>(prefilter_roughness(k, count)));
     detail::draw_text(image, x0, y0, label, {230, 230, 230}, 1);
     if (level.layout != io::EnvironmentLayout::cube || !level.valid()) continue;
     for (int y = 0; y < pano_h; ++y) {
@@ -294,7 +302,8 @@ io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage
         const Vec3 d = latlong_pixel_direction(x, y, pano_w, pano_h);
         const std::uint32_t c = tonemap_to_srgb8(sample_cube_bilinear(level, d), exposure, tonemap);
         const std::size_t o = (static_cast<std::size_t>(y0 + label_h + y) * static_cast<std::size_t>(image.width) +
-                               static_cast<std::size_t>(x0 + x)) * 3;
+                               static_cast<std::size_t>(x0 + x)) *
+                              3;
         image.pixels[o] = static_cast<std::uint8_t>(c & 0xFFu);
         image.pixels[o + 1] = static_cast<std::uint8_t>((c >> 8u) & 0xFFu);
         image.pixels[o + 2] = static_cast<std::uint8_t>((c >> 16u) & 0xFFu);
@@ -307,7 +316,8 @@ io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage
 Result<EnvMapWriteInfo> bake_environment_map(const PathTracer& tracer, const Vec3& p, const EnvMapSettings& settings,
                                              std::uint64_t key, const std::filesystem::path& path, RayCounts& counts) {
   if (Status s = validate_env_map_settings(settings); !s.ok()) return s.error();
-  const io::EnvironmentImage cube = capture_radiance_cube(tracer, p, settings.face_size, settings.samples_per_texel, key, counts);
+  const io::EnvironmentImage cube =
+      capture_radiance_cube(tracer, p, settings.face_size, settings.samples_per_texel, key, counts);
   auto chain = prefilter_ggx(cube, settings.prefilter);
   if (!chain.ok()) return Error{path.string(), chain.error().element, chain.error().message, chain.error().kind};
   return write_environment_map_exr(path, *chain, settings);
@@ -319,7 +329,8 @@ std::string environment_map_file_name(const std::filesystem::path& world_file, s
 
 Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene::VolumeDescription> volumes,
                                                            const std::filesystem::path& world_file,
-                                                           const EnvMapBakeSettings& settings, std::size_t first_index) {
+                                                           const EnvMapBakeSettings& settings,
+                                                           std::size_t first_index) {
   const std::string file = world_file.string();
   if (Status s = validate_env_map_settings(settings.map); !s.ok()) {
     return Error{file, s.error().element, s.error().message, s.error().kind};
@@ -338,7 +349,8 @@ Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene
   }
   if (settings.global != GlobalEnvMapSource::none) plan.push_back({-1, 0, settings.global_point, {}});
   if (first_index + plan.size() > kMaxEnvironmentMaps) {
-    return Error{file, "environment maps", "more than " + std::to_string(kMaxEnvironmentMaps) + " maps", ErrorKind::limit};
+    return Error{file, "environment maps", "more than " + std::to_string(kMaxEnvironmentMaps) + " maps",
+                 ErrorKind::limit};
   }
   for (std::size_t k = 0; k < plan.size(); ++k) {
     plan[k].index = static_cast<std::int32_t>(first_index + k);
@@ -386,14 +398,16 @@ Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span
     record.file = folder / entry.reference;
     record.capture_position = entry.position;
     const std::uint64_t key =
-        hash_key({settings.seed, kEnvMapKeyTag, record.volume < 0 ? kGlobalProbeVolume : static_cast<std::uint64_t>(record.volume)});
+        hash_key({settings.seed, kEnvMapKeyTag,
+                  record.volume < 0 ? kGlobalProbeVolume : static_cast<std::uint64_t>(record.volume)});
     Result<EnvMapWriteInfo> written = EnvMapWriteInfo{};
     if (record.volume < 0 && settings.global == GlobalEnvMapSource::sky) {
       // The sky is the same from everywhere: no capture, no parallax (global_point is recorded).
       const io::EnvironmentImage cube =
           render_sky_cube(tracer.sky(), settings.map.face_size, settings.map.samples_per_texel, key);
       auto chain = prefilter_ggx(cube, settings.map.prefilter);
-      if (!chain.ok()) return Error{record.file.string(), chain.error().element, chain.error().message, chain.error().kind};
+      if (!chain.ok())
+        return Error{record.file.string(), chain.error().element, chain.error().message, chain.error().kind};
       written = write_environment_map_exr(record.file, *chain, settings.map);
     } else {
       written = bake_environment_map(tracer, record.capture_position, settings.map, key, record.file, record.rays);
@@ -409,14 +423,16 @@ Result<EnvMapBakeReport> write_maps_in_arena(const PathTracer& tracer, std::span
 
 }  // namespace
 
-Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std::span<const scene::VolumeDescription> volumes,
-                                                  ProbeWorld& world, const std::filesystem::path& world_file,
+Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer,
+                                                  std::span<const scene::VolumeDescription> volumes, ProbeWorld& world,
+                                                  const std::filesystem::path& world_file,
                                                   const EnvMapBakeSettings& settings, const std::atomic<bool>* cancel) {
   const auto start = std::chrono::steady_clock::now();
   const std::string file = world_file.string();
   if (volumes.size() != world.volumes.size()) {
-    return Error{file, "environment maps", "the world has " + std::to_string(world.volumes.size()) + " volumes but " +
-                                               std::to_string(volumes.size()) + " descriptions were given"};
+    return Error{file, "environment maps",
+                 "the world has " + std::to_string(world.volumes.size()) + " volumes but " +
+                     std::to_string(volumes.size()) + " descriptions were given"};
   }
   // Plan every map first, so the indices (and file names) do not depend on what fails.
   auto plan = plan_environment_maps(volumes, world_file, settings, world.environment_maps.size());

@@ -2,12 +2,12 @@
 // Karis 2013; Krivanek and Colbert 2008; Hammersley point sets).
 #include "probekit/bake/ggx_prefilter.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "probekit/bake/sampling.h"
 #include "probekit/runtime/core/assert.h"
@@ -77,7 +77,8 @@ Vec3 sample_ggx_half_vector(float u1, float u2, float alpha) {
 }
 
 std::vector<io::EnvironmentImage> build_radiance_mips(const io::EnvironmentImage& cube) {
-  PROBEKIT_ASSERT(cube.valid() && cube.layout == io::EnvironmentLayout::cube && is_power_of_two(cube.face_size()), "needs a cube map with power-of-two faces");
+  PROBEKIT_ASSERT(cube.valid() && cube.layout == io::EnvironmentLayout::cube && is_power_of_two(cube.face_size()),
+                  "needs a cube map with power-of-two faces");
   std::vector<io::EnvironmentImage> mips;
   mips.push_back(cube);
   for (int n = cube.face_size() / 2; n >= 1; n /= 2) {
@@ -129,9 +130,10 @@ Vec3 sample_cube_bilinear(const io::EnvironmentImage& cube, const Vec3& d) {
   const int y0 = static_cast<int>(std::floor(fy));
   const float tx = fx - static_cast<float>(x0);
   const float ty = fy - static_cast<float>(y0);
-  const Vec3 top = texel_across_edges(cube, t.face, x0, y0) * (1.0f - tx) + texel_across_edges(cube, t.face, x0 + 1, y0) * tx;
-  const Vec3 bottom =
-      texel_across_edges(cube, t.face, x0, y0 + 1) * (1.0f - tx) + texel_across_edges(cube, t.face, x0 + 1, y0 + 1) * tx;
+  const Vec3 top =
+      texel_across_edges(cube, t.face, x0, y0) * (1.0f - tx) + texel_across_edges(cube, t.face, x0 + 1, y0) * tx;
+  const Vec3 bottom = texel_across_edges(cube, t.face, x0, y0 + 1) * (1.0f - tx) +
+                      texel_across_edges(cube, t.face, x0 + 1, y0 + 1) * tx;
   return top * (1.0f - ty) + bottom * ty;
 }
 
@@ -181,7 +183,8 @@ Vec3 prefilter_ggx_direction(std::span<const io::EnvironmentImage> mips, const V
     weight += static_cast<double>(n_dot_l);
   }
   // The first Hammersley point (u1 = 0) is h = N, so l = N and weight >= 1.
-  return {static_cast<float>(sum[0] / weight), static_cast<float>(sum[1] / weight), static_cast<float>(sum[2] / weight)};
+  return {static_cast<float>(sum[0] / weight), static_cast<float>(sum[1] / weight),
+          static_cast<float>(sum[2] / weight)};
 }
 
 Result<std::vector<io::EnvironmentImage>> prefilter_ggx(const io::EnvironmentImage& cube,

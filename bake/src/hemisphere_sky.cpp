@@ -24,7 +24,8 @@ Sky hemisphere_sky(const Vec3& sky, const Vec3& ground, const std::string& name)
     }
   }
   auto result = Sky::environment(std::move(env), 1.0f, 0.0f, name);
-  PROBEKIT_ASSERT(result.ok(), "a valid image with intensity 1 cannot fail");  // a valid image with intensity 1 cannot fail
+  PROBEKIT_ASSERT(result.ok(),
+                  "a valid image with intensity 1 cannot fail");  // a valid image with intensity 1 cannot fail
   return std::move(result).value();
 }
 

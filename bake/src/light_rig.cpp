@@ -1,11 +1,11 @@
 // Light-rig JSON (light_rig.h) through nlohmann-json, strict.
 #include "probekit/bake/light_rig.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <limits>
 #include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -65,7 +65,8 @@ Result<RadianceSh> parse_light_rig(std::string_view text, const std::string& nam
     const std::string& key = it.key();
     const json& value = it.value();
     if (key == "version") {
-      if (!value.is_number_integer() || value.get<long long>() != 1) return p.error("version", "only version 1 is known");
+      if (!value.is_number_integer() || value.get<long long>() != 1)
+        return p.error("version", "only version 1 is known");
       continue;
     }
     if (key != "directional" && key != "ambient" && key != "hemisphere") {
@@ -90,7 +91,8 @@ Result<RadianceSh> parse_light_rig(std::string_view text, const std::string& nam
       if (key == "directional") {
         if (auto e = expect_keys({"direction", "illuminance"})) return *e;
         const auto d = p.vec3(light["direction"]);
-        if (!d || !(length(*d) > 0.0f)) return p.error(element + ".direction", "must be [x, y, z], finite and non-zero");
+        if (!d || !(length(*d) > 0.0f))
+          return p.error(element + ".direction", "must be [x, y, z], finite and non-zero");
         const auto e = p.color(light["illuminance"]);
         if (!e) return p.error(element + ".illuminance", "must be a finite number or [r, g, b]");
         sh += sh_directional_light(normalize(*d), *e);

@@ -123,7 +123,8 @@ EmitterSample LightSet::sample_emitter(float u_select, float u1, float u2) const
   // The first triangle whose cumulative weight exceeds u_select; zero-weight triangles (zero
   // area) have an empty interval and are never chosen.
   const auto it = std::upper_bound(emitter_cdf_.begin(), emitter_cdf_.end(), u_select);
-  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf_.begin()), emitters_.size() - 1);
+  const std::size_t i =
+      std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf_.begin()), emitters_.size() - 1);
   const Emitter& e = emitters_[i];
   const Barycentric b = sample_uniform_triangle(u1, u2);
   EmitterSample s;

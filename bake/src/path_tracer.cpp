@@ -1,12 +1,12 @@
 // Wavefront path tracing with next-event estimation and MIS (path_tracer.h).
 #include "probekit/bake/path_tracer.h"
-#include "probekit/runtime/core/assert.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/sh/lights.h"
 
 namespace probekit::bake {
@@ -33,7 +33,7 @@ struct PathWorkspace::Buffers {
   std::vector<PathState> paths;
   std::vector<RTCRayHit> rays;
   std::vector<RTCRayHit> next_rays;
-  std::vector<std::uint32_t> active;       // path index of rays[k]
+  std::vector<std::uint32_t> active;  // path index of rays[k]
   std::vector<std::uint32_t> next_active;
   std::vector<RTCRay> shadow;
   std::vector<Vec3> shadow_contribution;
@@ -64,8 +64,8 @@ struct Bounce {
   const LightSet& lights;
   const Sky& sky;
   const PathSettings& settings;
-  bool emitter_nee;          // next-event estimation towards the emissive triangles
-  std::uint32_t depth;       // 0: the camera rays
+  bool emitter_nee;               // next-event estimation towards the emissive triangles
+  std::uint32_t depth;            // 0: the camera rays
   std::span<PrimaryHit> primary;  // this chunk's first hits, or empty
 };
 

@@ -2,13 +2,13 @@
 // the spheres lit by the probes, by the exact L2 projection and path traced (preview.h).
 #include "probekit/bake/preview.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "ftz_guard.h"
 #include "preview_text.h"
@@ -17,8 +17,8 @@
 #include "probekit/bake/sampling.h"
 #include "probekit/bake/validity.h"
 #include "probekit/bake/verify.h"
-#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/hdr/luminance.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/project.h"
 #include "probekit/runtime/world/lookup.h"
@@ -32,7 +32,7 @@ constexpr float kDefaultAspect = 4.0f / 3.0f;
 constexpr float kAutoFovDegrees = 45.0f;
 constexpr float kExposureKey = 0.18f;  // mid-grey for the log-average of the view
 constexpr float kSphereKey = 0.45f;    // the path-traced spheres' mean, after exposure
-constexpr float kClearance = 1.5f;  // sphere clearance from surfaces, in radii
+constexpr float kClearance = 1.5f;     // sphere clearance from surfaces, in radii
 
 using detail::Rgb8;
 
@@ -131,10 +131,10 @@ std::vector<VisibleLight> visible_lights(const PathTracer& tracer, const Vec3& p
 
 // What the close-ups need of one sphere.
 struct SphereLight {
-  RadianceSh world_sh{};  // the lookup at the centre (what the game object gets)
-  RadianceSh exact_sh{};  // L2 projection of the path-traced radiance at the centre
-  std::vector<Vec3> texel_dirs;     // the reference cube's texel directions
-  std::vector<Vec3> texel_weighted; // radiance * solid angle of each texel
+  RadianceSh world_sh{};             // the lookup at the centre (what the game object gets)
+  RadianceSh exact_sh{};             // L2 projection of the path-traced radiance at the centre
+  std::vector<Vec3> texel_dirs;      // the reference cube's texel directions
+  std::vector<Vec3> texel_weighted;  // radiance * solid angle of each texel
   std::vector<VisibleLight> lights;
 };
 
@@ -162,8 +162,8 @@ SphereLight light_sphere(const PathTracer& tracer, const WorldLookup& lookup, co
   CubeMapView view;
   view.layout = CubeLayout::gl;
   for (int f = 0; f < 6; ++f) {
-    view.faces[static_cast<std::size_t>(f)] =
-        EnvImageView::rgb_f32(cube.image.pixels.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(n * n) * 3, n, n);
+    view.faces[static_cast<std::size_t>(f)] = EnvImageView::rgb_f32(
+        cube.image.pixels.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(n * n) * 3, n, n);
   }
   s.exact_sh = project_cubemap(view);
   if (settings.include_direct) {
@@ -186,7 +186,8 @@ std::uint32_t packed_srgb(const Vec3& rgb, float exposure, const TonemapSettings
 }
 
 void put_packed(io::ImageRgb8& image, int x, int y, std::uint32_t c) {
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
   image.pixels[i] = static_cast<std::uint8_t>(c & 0xFFu);
   image.pixels[i + 1] = static_cast<std::uint8_t>((c >> 8u) & 0xFFu);
   image.pixels[i + 2] = static_cast<std::uint8_t>((c >> 16u) & 0xFFu);
@@ -220,7 +221,8 @@ std::vector<ProbeMarker> probe_markers(const ProbeWorld& world) {
         spacing = std::min(spacing, 2.0f * v.box.half_extents[a] / static_cast<float>(v.density[a] - 1));
       }
     }
-    if (!std::isfinite(spacing)) spacing = 2.0f * std::min({v.box.half_extents.x, v.box.half_extents.y, v.box.half_extents.z});
+    if (!std::isfinite(spacing))
+      spacing = 2.0f * std::min({v.box.half_extents.x, v.box.half_extents.y, v.box.half_extents.z});
     const float radius = 0.12f * spacing;
     for (std::uint32_t k = 0; k < v.density.z; ++k) {
       for (std::uint32_t j = 0; j < v.density.y; ++j) {
@@ -294,28 +296,33 @@ PreviewCamera preview_camera(const scene::Scene& scene, float aspect) {
 
 Status validate_preview_settings(const PreviewSettings& s) {
   const auto bad = [](const std::string& element, const std::string& what) { return Error{"", element, what}; };
-  if (s.width < 64 || s.width > kMaxPreviewSize) return bad("width", "must be between 64 and " + std::to_string(kMaxPreviewSize));
+  if (s.width < 64 || s.width > kMaxPreviewSize)
+    return bad("width", "must be between 64 and " + std::to_string(kMaxPreviewSize));
   if (s.height != 0 && (s.height < 16 || s.height > kMaxPreviewSize)) {
     return bad("height", "must be 0 (from the camera) or between 16 and " + std::to_string(kMaxPreviewSize));
   }
   if (s.antialias < 1 || s.antialias > 8) return bad("antialias", "must be between 1 and 8");
-  if (s.spheres < 0 || s.spheres > kMaxPreviewSpheres) return bad("spheres", "must be between 0 and " + std::to_string(kMaxPreviewSpheres));
+  if (s.spheres < 0 || s.spheres > kMaxPreviewSpheres)
+    return bad("spheres", "must be between 0 and " + std::to_string(kMaxPreviewSpheres));
   if (s.sphere_centres.size() > static_cast<std::size_t>(kMaxPreviewSpheres)) {
     return bad("spheres", "at most " + std::to_string(kMaxPreviewSpheres) + " sphere centres");
   }
   for (const Vec3& c : s.sphere_centres) {
     if (!is_finite(c)) return bad("sphere centre", "must be finite");
   }
-  if (!(s.sphere_radius >= 0.0f) || !std::isfinite(s.sphere_radius)) return bad("sphere radius", "must be a finite number >= 0");
+  if (!(s.sphere_radius >= 0.0f) || !std::isfinite(s.sphere_radius))
+    return bad("sphere radius", "must be a finite number >= 0");
   if (!is_finite(s.sphere_albedo) || s.sphere_albedo.x < 0.0f || s.sphere_albedo.y < 0.0f || s.sphere_albedo.z < 0.0f) {
     return bad("sphere albedo", "must be finite and >= 0");
   }
   if (s.closeup_size < 16 || s.closeup_size > 512) return bad("close-up size", "must be between 16 and 512");
-  if (s.reference_face_size < 1 || s.reference_face_size > 512) return bad("reference face size", "must be between 1 and 512");
+  if (s.reference_face_size < 1 || s.reference_face_size > 512)
+    return bad("reference face size", "must be between 1 and 512");
   if (s.reference_samples_per_texel < 1 || s.reference_samples_per_texel > 65536) {
     return bad("reference samples", "must be between 1 and 65536");
   }
-  if (!(s.exposure >= 0.0f) || !std::isfinite(s.exposure)) return bad("exposure", "must be a finite number >= 0 (0: automatic)");
+  if (!(s.exposure >= 0.0f) || !std::isfinite(s.exposure))
+    return bad("exposure", "must be a finite number >= 0 (0: automatic)");
   return Ok{};
 }
 
@@ -380,10 +387,12 @@ std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWor
 namespace {
 
 Status validate_camera(const PreviewCamera& camera) {
-  if (!is_finite(camera.position) || !(length(camera.forward) > 0.0f) || !(length(cross(camera.forward, camera.up)) > 1e-6f) ||
+  if (!is_finite(camera.position) || !(length(camera.forward) > 0.0f) ||
+      !(length(cross(camera.forward, camera.up)) > 1e-6f) ||
       !(camera.vertical_fov > 0.0f && camera.vertical_fov < kPi)) {
-    return Error{"", "camera", "needs a finite position, a forward and an up direction that are not parallel, and a field of "
-                               "view between 0 and 180 degrees"};
+    return Error{"", "camera",
+                 "needs a finite position, a forward and an up direction that are not parallel, and a field of "
+                 "view between 0 and 180 degrees"};
   }
   return Ok{};
 }
@@ -411,7 +420,8 @@ void choose_spheres(PreviewScene& p, const ProbeWorld& world, RayCounts& rays) {
   p.radius = settings.sphere_radius;
   p.centres = settings.sphere_centres;
   if (p.centres.empty()) {
-    p.centres = place_preview_spheres(p.tracer, world, p.camera, settings.spheres, settings.sphere_radius, settings.seed, p.radius);
+    p.centres = place_preview_spheres(p.tracer, world, p.camera, settings.spheres, settings.sphere_radius,
+                                      settings.seed, p.radius);
   } else if (!(p.radius > 0.0f)) {
     const Vec3 size = sphere_region(p.tracer, world).size();
     p.radius = std::max(0.05f * std::max({size.x, size.y, size.z}), 1e-3f);
@@ -419,7 +429,8 @@ void choose_spheres(PreviewScene& p, const ProbeWorld& world, RayCounts& rays) {
   for (std::size_t k = 0; k < p.centres.size(); ++k) {
     const detail::FtzGuard ftz;
     p.sphere_light.push_back(light_sphere(p.tracer, p.lookup, p.centres[k], settings,
-                                          hash_key({settings.seed, kPreviewTag, 1, static_cast<std::uint64_t>(k)}), rays));
+                                          hash_key({settings.seed, kPreviewTag, 1, static_cast<std::uint64_t>(k)}),
+                                          rays));
   }
 }
 
@@ -443,7 +454,8 @@ MarkerTiles bin_markers(const PreviewScene& p) {
     float px = 0.0f, py = 0.0f, depth = 0.0f;
     int x0 = 0, x1 = tiles_x - 1, y0 = 0, y1 = tiles_y - 1;
     const ProbeMarker& marker = p.markers[m];
-    if (project(p.basis, p.camera.position, marker.centre, p.width, p.height, px, py, depth) && depth > 2.0f * marker.radius) {
+    if (project(p.basis, p.camera.position, marker.centre, p.width, p.height, px, py, depth) &&
+        depth > 2.0f * marker.radius) {
       const float r_px = 1.5f * marker.radius / (depth * p.basis.tan_half) * 0.5f * static_cast<float>(p.height) + 2.0f;
       x0 = std::max(0, static_cast<int>(std::floor((px - r_px) / kTile)));
       x1 = std::min(tiles_x - 1, static_cast<int>(std::floor((px + r_px) / kTile)));
@@ -453,7 +465,8 @@ MarkerTiles bin_markers(const PreviewScene& p) {
       continue;  // well behind the camera
     }
     for (int ty = y0; ty <= y1; ++ty) {
-      for (int tx = x0; tx <= x1; ++tx) tiles.markers[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(static_cast<std::uint32_t>(m));
+      for (int tx = x0; tx <= x1; ++tx)
+        tiles.markers[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(static_cast<std::uint32_t>(m));
     }
   }
   return tiles;
@@ -461,7 +474,8 @@ MarkerTiles bin_markers(const PreviewScene& p) {
 
 // One sample of the main view: the nearest of the scene, the spheres and the markers, lit by
 // the probes (the spheres by their one lookup), or the sky.
-Vec3 shade_view_sample(const PreviewScene& p, const std::vector<std::uint32_t>& tile, const Vec3& dir, RayCounts& counts) {
+Vec3 shade_view_sample(const PreviewScene& p, const std::vector<std::uint32_t>& tile, const Vec3& dir,
+                       RayCounts& counts) {
   const Tracer& rt = p.tracer.tracer();
   const Vec3& eye = p.camera.position;
   Ray ray;
@@ -492,7 +506,8 @@ Vec3 shade_view_sample(const PreviewScene& p, const std::vector<std::uint32_t>& 
     const ProbeMarker& pm = p.markers[static_cast<std::size_t>(marker)];
     const Vec3 n = normalize(eye + dir * nearest - pm.centre);
     colour = max(eval_irradiance(pm.sh, n), Vec3{}) * (1.0f / kPi);
-    if (!pm.valid) colour = mul(colour, Vec3{1.0f, 0.15f, 0.15f}) + Vec3{0.6f, 0.0f, 0.0f} * (bake::luminance(colour) + 0.05f);
+    if (!pm.valid)
+      colour = mul(colour, Vec3{1.0f, 0.15f, 0.15f}) + Vec3{0.6f, 0.0f, 0.0f} * (bake::luminance(colour) + 0.05f);
   } else if (sphere >= 0) {
     const std::size_t k = static_cast<std::size_t>(sphere);
     const Vec3 n = normalize(eye + dir * nearest - p.centres[k]);
@@ -523,12 +538,15 @@ std::vector<float> render_view(const PreviewScene& p, RayCounts& rays) {
         Vec3 sum{};
         for (int sy = 0; sy < aa; ++sy) {
           for (int sx = 0; sx < aa; ++sx) {
-            const float fx = (static_cast<float>(x) + (static_cast<float>(sx) + 0.5f) / static_cast<float>(aa)) / static_cast<float>(width);
-            const float fy = (static_cast<float>(y) + (static_cast<float>(sy) + 0.5f) / static_cast<float>(aa)) / static_cast<float>(height);
+            const float fx = (static_cast<float>(x) + (static_cast<float>(sx) + 0.5f) / static_cast<float>(aa)) /
+                             static_cast<float>(width);
+            const float fy = (static_cast<float>(y) + (static_cast<float>(sy) + 0.5f) / static_cast<float>(aa)) /
+                             static_cast<float>(height);
             sum += shade_view_sample(p, tiles.at(x, y), view_ray(p.basis, 2.0f * fx - 1.0f, 1.0f - 2.0f * fy), counts);
           }
         }
-        const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
+        const std::size_t i =
+            (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
         const Vec3 mean = sum * (1.0f / static_cast<float>(aa * aa));
         view[i] = mean.x;
         view[i + 1] = mean.y;
@@ -590,7 +608,8 @@ struct Closeup {
 
 Closeup shade_closeup(const PreviewScene& p, std::size_t k, int closeup) {
   const Vec3 v = normalize(p.centres[k] - p.camera.position);
-  const Vec3 r_axis = length(cross(v, p.camera.up)) > 1e-4f ? normalize(cross(v, p.camera.up)) : normalize(cross(v, Vec3{1, 0, 0}));
+  const Vec3 r_axis =
+      length(cross(v, p.camera.up)) > 1e-4f ? normalize(cross(v, p.camera.up)) : normalize(cross(v, Vec3{1, 0, 0}));
   const Vec3 u_axis = cross(r_axis, v);
   const SphereLight& sl = p.sphere_light[k];
   const Vec3& albedo = p.settings.sphere_albedo;
@@ -609,7 +628,8 @@ Closeup shade_closeup(const PreviewScene& p, std::size_t k, int closeup) {
           const float qy = cy + (static_cast<float>(q / 2) - 0.5f) / static_cast<float>(closeup);
           inside += qx * qx + qy * qy <= 1.0f ? 1 : 0;
         }
-        const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
+        const std::size_t i =
+            static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
         cu.coverage[i] = static_cast<float>(inside) * 0.25f;
         if (inside == 0) continue;
         // The normal at the pixel centre, pulled onto the disc for edge pixels.
@@ -682,7 +702,8 @@ float choose_exposure(float requested, const std::vector<float>& view, double me
   } else {
     std::vector<float> lit;
     for (std::size_t i = 0; i < view.size(); i += 3) {
-      if (bake::luminance({view[i], view[i + 1], view[i + 2]}) > 0.0f) lit.insert(lit.end(), {view[i], view[i + 1], view[i + 2]});
+      if (bake::luminance({view[i], view[i + 1], view[i + 2]}) > 0.0f)
+        lit.insert(lit.end(), {view[i], view[i + 1], view[i + 2]});
     }
     average = lit.empty() ? 0.0 : static_cast<double>(log_average_luminance(lit)) / static_cast<double>(kExposureKey);
   }
@@ -694,19 +715,21 @@ void draw_view(io::ImageRgb8& image, const PanelLayout& l, const std::vector<flo
                const TonemapSettings& tonemap) {
   const int width = l.width;
   draw_label(image, 6 * l.scale, (l.line - detail::text_height(l.scale)) / 2,
-             width >= 640 ? "PROBEKIT PREVIEW: SURFACES AND SPHERES LIT BY THE PROBE WORLD" : "PROBE LIGHTING PREVIEW", kText,
-             l.scale);
+             width >= 640 ? "PROBEKIT PREVIEW: SURFACES AND SPHERES LIT BY THE PROBE WORLD" : "PROBE LIGHTING PREVIEW",
+             kText, l.scale);
   std::vector<std::uint32_t> packed(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
   tonemap_to_srgb8(view, exposure, tonemap, packed);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
-      put_packed(image, x, l.title_h + y, packed[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]);
+      put_packed(image, x, l.title_h + y,
+                 packed[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]);
     }
   }
 }
 
 // The sphere's number beside it in the main view, when it is on screen.
-void mark_sphere_on_screen(io::ImageRgb8& image, const PreviewScene& p, const PanelLayout& l, std::size_t k, PreviewSphere& ps) {
+void mark_sphere_on_screen(io::ImageRgb8& image, const PreviewScene& p, const PanelLayout& l, std::size_t k,
+                           PreviewSphere& ps) {
   float px = 0.0f, py = 0.0f, depth = 0.0f;
   if (!project(p.basis, p.camera.position, p.centres[k], p.width, p.height, px, py, depth) || !(px >= 0.0f) ||
       !(py >= 0.0f) || !(px < static_cast<float>(p.width)) || !(py < static_cast<float>(p.height))) {
@@ -716,24 +739,27 @@ void mark_sphere_on_screen(io::ImageRgb8& image, const PreviewScene& p, const Pa
   ps.screen_x = static_cast<int>(px);
   ps.screen_y = l.title_h + static_cast<int>(py);
   const float r_px = p.radius / (depth * p.basis.tan_half) * 0.5f * static_cast<float>(p.height);
-  draw_label(image, static_cast<int>(px + 0.75f * r_px) + 2, l.title_h + static_cast<int>(py - r_px) - detail::text_height(l.scale),
-             std::to_string(k + 1), kText, l.scale);
+  draw_label(image, static_cast<int>(px + 0.75f * r_px) + 2,
+             l.title_h + static_cast<int>(py - r_px) - detail::text_height(l.scale), std::to_string(k + 1), kText,
+             l.scale);
 }
 
 // A sphere's three close-ups, blended over their background by coverage.
-void draw_closeups(io::ImageRgb8& image, const PanelLayout& l, const Closeup& cu, const PreviewSphere& ps, float exposure,
-                   const TonemapSettings& tonemap) {
+void draw_closeups(io::ImageRgb8& image, const PanelLayout& l, const Closeup& cu, const PreviewSphere& ps,
+                   float exposure, const TonemapSettings& tonemap) {
   const int closeup = l.closeup;
   const PreviewRect rects[3] = {ps.probes, ps.exact_l2, ps.path_traced};
   for (int r = 0; r < 3; ++r) {
     detail::fill_rect(image, rects[r].x, rects[r].y, closeup, closeup, kCloseupBackground);
     for (int y = 0; y < closeup; ++y) {
       for (int x = 0; x < closeup; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
+        const std::size_t i =
+            static_cast<std::size_t>(y) * static_cast<std::size_t>(closeup) + static_cast<std::size_t>(x);
         if (cu.coverage[i] <= 0.0f) continue;
         const std::uint32_t c = packed_srgb(cu.shades[r][i], exposure, tonemap);
         const std::size_t o = (static_cast<std::size_t>(rects[r].y + y) * static_cast<std::size_t>(l.width) +
-                               static_cast<std::size_t>(rects[r].x + x)) * 3;
+                               static_cast<std::size_t>(rects[r].x + x)) *
+                              3;
         const float a = cu.coverage[i];
         const std::uint8_t rgb[3] = {static_cast<std::uint8_t>(c & 0xFFu), static_cast<std::uint8_t>((c >> 8u) & 0xFFu),
                                      static_cast<std::uint8_t>((c >> 16u) & 0xFFu)};
@@ -751,10 +777,12 @@ void draw_sphere_numbers(io::ImageRgb8& image, const PanelLayout& l, std::size_t
   const int scale = l.scale;
   const int text_y = (l.line - detail::text_height(scale)) / 2;
   const std::string number = std::to_string(k + 1);
-  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(number, scale)) / 2, l.panel_y + text_y, number, kText, scale);
+  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(number, scale)) / 2, l.panel_y + text_y, number,
+             kText, scale);
   const std::string pe = percent_text(ps.probe_error);
   const std::string le = percent_text(ps.exact_l2_error);
-  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(pe, scale)) / 2, l.errors_y() + text_y, pe, kText, scale);
+  draw_label(image, ps.probes.x + (l.closeup - detail::text_width(pe, scale)) / 2, l.errors_y() + text_y, pe, kText,
+             scale);
   draw_label(image, ps.probes.x + (l.closeup - detail::text_width(le, scale)) / 2, l.errors_y() + l.line + text_y, le,
              kDimText, scale);
 }
@@ -764,7 +792,8 @@ void draw_row_labels(io::ImageRgb8& image, const PanelLayout& l) {
   const int scale = l.scale;
   const char* labels[3] = {"PROBES", "EXACT L2", "PATH TRACED"};
   for (int r = 0; r < 3; ++r) {
-    draw_label(image, 6 * scale, l.rows_y() + r * l.row_h + (l.row_h - detail::text_height(scale)) / 2, labels[r], kText, scale);
+    draw_label(image, 6 * scale, l.rows_y() + r * l.row_h + (l.row_h - detail::text_height(scale)) / 2, labels[r],
+               kText, scale);
   }
   const int text_y = (l.line - detail::text_height(scale)) / 2;
   draw_label(image, 6 * scale, l.panel_y + text_y, "SPHERE", kDimText, scale);
@@ -775,18 +804,22 @@ void draw_row_labels(io::ImageRgb8& image, const PanelLayout& l) {
 // Footer: how to read the picture.
 void draw_footer(io::ImageRgb8& image, const PanelLayout& l, float exposure, const TonemapSettings& tonemap) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "EXPOSURE %.3g, TONE MAP %s. SPHERES: ONE PROBE LOOKUP AT THE CENTRE; EXACT L2 AND PATH TRACED:",
+  std::snprintf(buf, sizeof buf,
+                "EXPOSURE %.3g, TONE MAP %s. SPHERES: ONE PROBE LOOKUP AT THE CENTRE; EXACT L2 AND PATH TRACED:",
                 static_cast<double>(exposure), std::string(to_string(tonemap.op)).c_str());
   const int fy = l.panel_y + l.header_h + l.rows_h + 4;
   draw_label(image, 6, fy, buf, kDimText, 1);
-  draw_label(image, 6, fy + l.small_line,
-             "THE LIGHT AT THE SAME CENTRE. ERRORS: MEAN RELATIVE LUMINANCE ERROR AGAINST PATH TRACED, OVER THE SPHERE.", kDimText, 1);
+  draw_label(
+      image, 6, fy + l.small_line,
+      "THE LIGHT AT THE SAME CENTRE. ERRORS: MEAN RELATIVE LUMINANCE ERROR AGAINST PATH TRACED, OVER THE SPHERE.",
+      kDimText, 1);
 }
 
 int preview_height(const PreviewCamera& camera, const PreviewSettings& settings) {
   const float aspect = camera.aspect > 0.0f ? camera.aspect : kDefaultAspect;
   return settings.height > 0 ? settings.height
-                             : std::clamp(static_cast<int>(std::lround(static_cast<float>(settings.width) / aspect)), 16, kMaxPreviewSize);
+                             : std::clamp(static_cast<int>(std::lround(static_cast<float>(settings.width) / aspect)),
+                                          16, kMaxPreviewSize);
 }
 
 }  // namespace

@@ -3,10 +3,10 @@
 #include "probekit/bake/publish.h"
 
 #include <charconv>
-#include <vector>
 #include <random>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -127,7 +127,8 @@ Result<EnvMapBakeReport> Publication::capture_environment_maps(const PathTracer&
   const fs::path folder = folder_of(world_file);
   auto staging = staging_folder(folder);
   if (!staging.ok()) return staging.error();
-  auto maps = bake::capture_environment_maps(tracer, volumes, world, *staging / world_file.filename(), settings, cancel);
+  auto maps =
+      bake::capture_environment_maps(tracer, volumes, world, *staging / world_file.filename(), settings, cancel);
   if (!maps.ok()) {
     Error e = maps.error();
     if (e.file.rfind(staging->string(), 0) == 0) e.file = (folder / fs::path(e.file).filename()).string();

@@ -32,7 +32,8 @@ std::vector<EnvMapPlanEntry> owned_maps(std::span<const EnvMapPlanEntry> plan, s
 // This shard's volumes baked under their world indices, with the traced scene kept when it
 // writes maps; with no volume but the global map, the scene alone as the bake would trace it.
 Status bake_volumes(const BakeInputs& inputs, const BakeSettings& settings, std::span<const std::uint32_t> mine,
-                    bool writes_maps, BakeControl* control, ShardBakeResult& out, std::unique_ptr<TracedScene>& traced) {
+                    bool writes_maps, BakeControl* control, ShardBakeResult& out,
+                    std::unique_ptr<TracedScene>& traced) {
   if (mine.empty()) {
     if (!writes_maps) return Ok{};
     auto created = TracedScene::create(*inputs.scene, inputs.sky, settings.path);
@@ -78,8 +79,9 @@ Result<ShardBakeResult> bake_shard(const BakeInputs& inputs, const BakeSettings&
   if (Status s = validate_bake_inputs(inputs, settings); !s.ok()) return s.error();
   const std::string& file = inputs.scene->source;
   if (options.shard.count == 0 || options.shard.count > kMaxShards || options.shard.index >= options.shard.count) {
-    return Error{file, "shard", "shard " + std::to_string(options.shard.index) + " of " +
-                                    std::to_string(options.shard.count) + " does not exist"};
+    return Error{file, "shard",
+                 "shard " + std::to_string(options.shard.index) + " of " + std::to_string(options.shard.count) +
+                     " does not exist"};
   }
   if (!inputs.volume_keys.empty()) return Error{file, "shard", "the inputs must be the whole bake (no volume_keys)"};
   const ShardAssignment assignment =
@@ -99,7 +101,8 @@ Result<ShardBakeResult> bake_shard(const BakeInputs& inputs, const BakeSettings&
 
   ShardBakeResult out;
   std::unique_ptr<TracedScene> traced;
-  if (Status s = bake_volumes(inputs, settings, mine, !my_maps.empty(), control, out, traced); !s.ok()) return s.error();
+  if (Status s = bake_volumes(inputs, settings, mine, !my_maps.empty(), control, out, traced); !s.ok())
+    return s.error();
   if (!my_maps.empty()) {
     EnvMapBakeSettings env = *options.env;
     env.threads = settings.threads;
@@ -112,8 +115,8 @@ Result<ShardBakeResult> bake_shard(const BakeInputs& inputs, const BakeSettings&
   out.part.shard = options.shard;
   out.part.world_volumes = static_cast<std::uint32_t>(inputs.volumes.size());
   out.part.volumes = mine;
-  out.part.fingerprint = fingerprint_bake(inputs, settings, options.env, options.encoding,
-                                          options.world_file.filename().string());
+  out.part.fingerprint =
+      fingerprint_bake(inputs, settings, options.env, options.encoding, options.world_file.filename().string());
   out.part.encoding = options.encoding;
   out.part.writes_global_map = global_map_here && options.env->global != GlobalEnvMapSource::none;
   return out;

@@ -24,13 +24,13 @@ std::uint64_t map_prefilter_cost(const EnvMapSettings& m) {
          static_cast<std::uint64_t>(std::max(m.prefilter.samples, 1)) / 16;
 }
 
-
 }  // namespace
 
 Result<ShardSpec> parse_shard_spec(std::string_view text) {
   const std::string quoted = "'" + std::string(text) + "'";
   const auto slash = text.find('/');
-  if (slash == std::string_view::npos) return Error{"", "shard", quoted + ": expected I/N, e.g. 0/4 (shard I of N, I from 0)"};
+  if (slash == std::string_view::npos)
+    return Error{"", "shard", quoted + ": expected I/N, e.g. 0/4 (shard I of N, I from 0)"};
   const auto number = [&](std::string_view part, std::uint32_t& out) {
     if (part.empty() || part.size() > 9) return false;
     const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), out);
@@ -41,10 +41,12 @@ Result<ShardSpec> parse_shard_spec(std::string_view text) {
     return Error{"", "shard", quoted + ": expected I/N with two whole numbers, e.g. 0/4"};
   }
   if (spec.count == 0) return Error{"", "shard", quoted + ": the shard count must be at least 1"};
-  if (spec.count > kMaxShards) return Error{"", "shard", quoted + ": at most " + std::to_string(kMaxShards) + " shards"};
+  if (spec.count > kMaxShards)
+    return Error{"", "shard", quoted + ": at most " + std::to_string(kMaxShards) + " shards"};
   if (spec.index >= spec.count) {
-    return Error{"", "shard", quoted + ": the index must be below the count (shards are numbered 0 to " +
-                                  std::to_string(spec.count - 1) + ")"};
+    return Error{"", "shard",
+                 quoted + ": the index must be below the count (shards are numbered 0 to " +
+                     std::to_string(spec.count - 1) + ")"};
   }
   return spec;
 }
@@ -77,9 +79,8 @@ ShardAssignment assign_shards(std::span<const scene::VolumeDescription> volumes,
     jobs.push_back({cost, v});
   }
   if (model.global_map) jobs.push_back({model.global_map_paths, volumes.size()});
-  std::stable_sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
-    return a.cost != b.cost ? a.cost > b.cost : a.index < b.index;
-  });
+  std::stable_sort(jobs.begin(), jobs.end(),
+                   [](const Job& a, const Job& b) { return a.cost != b.cost ? a.cost > b.cost : a.index < b.index; });
   ShardAssignment out;
   out.volumes.resize(count);
   out.cost.assign(count, 0);

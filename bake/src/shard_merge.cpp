@@ -1,12 +1,12 @@
 // The merge of a distributed bake's parts into the single bake's world and log (shard.h): the
 // parts are checked to be one whole bake, the volumes put back in world order, and the logs
 // joined.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstring>
 #include <exception>
 #include <utility>
+
+#include <nlohmann/json.hpp>
 
 #include "probekit/bake/shard.h"
 #include "probekit/runtime/core/assert.h"
@@ -61,7 +61,8 @@ void sum_totals(ordered_json& out, const std::vector<ordered_json>& logs) {
   for (const char* key : {"closest_hit", "occlusion", "total"}) {
     out["rays"][key] = static_cast<std::uint64_t>(sum_of(logs, "rays", key));
   }
-  for (const char* key : {"total", "captures", "relocation_surveys", "invalid_found", "relocated", "filled", "unfilled"}) {
+  for (const char* key :
+       {"total", "captures", "relocation_surveys", "invalid_found", "relocated", "filled", "unfilled"}) {
     out["probes"][key] = static_cast<std::uint64_t>(sum_of(logs, "probes", key));
   }
   double busy = 0.0;
@@ -119,7 +120,7 @@ void merge_volumes_and_maps(ordered_json& out, const std::vector<ordered_json>& 
   out["volumes"] = volumes;
   if (!any_maps) return;
   ordered_json e = out.contains("environment_maps") && out["environment_maps"].is_object() ? out["environment_maps"]
-                                                                                              : ordered_json::object();
+                                                                                           : ordered_json::object();
   e["count"] = maps.size();
   e["rays"] = map_rays;
   e["seconds"] = map_seconds;
@@ -186,8 +187,9 @@ Status index_parts(std::span<const ShardPart> parts, std::span<const std::string
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const ShardPart& p = parts[k];
     if (p.shard.count != n) {
-      return Error{names[k], "shard", "is shard " + std::to_string(p.shard.index) + " of " + std::to_string(p.shard.count) +
-                                          ", but " + names[0] + " is one of " + std::to_string(n)};
+      return Error{names[k], "shard",
+                   "is shard " + std::to_string(p.shard.index) + " of " + std::to_string(p.shard.count) + ", but " +
+                       names[0] + " is one of " + std::to_string(n)};
     }
     if (!(p.fingerprint == parts[0].fingerprint)) {
       return Error{names[k], "fingerprint",
@@ -198,8 +200,9 @@ Status index_parts(std::span<const ShardPart> parts, std::span<const std::string
       return Error{names[k], "header", "its volume count or encoding differs from " + names[0]};
     }
     if (set.by_shard[p.shard.index] != nullptr) {
-      return Error{names[k], "shard", "is shard " + std::to_string(p.shard.index) + " of " + std::to_string(n) +
-                                          ", like " + set.names[p.shard.index] + " (given twice?)"};
+      return Error{names[k], "shard",
+                   "is shard " + std::to_string(p.shard.index) + " of " + std::to_string(n) + ", like " +
+                       set.names[p.shard.index] + " (given twice?)"};
     }
     set.by_shard[p.shard.index] = &p;
     set.names[p.shard.index] = names[k];
@@ -237,8 +240,9 @@ Status find_owners(const PartSet& set, const ShardPart& first, const std::string
     for (std::size_t k = 0; k < p.volumes.size(); ++k) {
       auto& o = owners.of_volume[p.volumes[k]];
       if (o.first != nullptr) {
-        return Error{name, "volumes", "volume " + std::to_string(p.volumes[k]) + " is in two parts (" +
-                                          set.names[o.first->shard.index] + " too)"};
+        return Error{name, "volumes",
+                     "volume " + std::to_string(p.volumes[k]) + " is in two parts (" + set.names[o.first->shard.index] +
+                         " too)"};
       }
       o = {&p, k};
     }
@@ -251,11 +255,13 @@ Status find_owners(const PartSet& set, const ShardPart& first, const std::string
       owners.global_probe = &p;
       probe_name = name;
     } else if (std::memcmp(&p.world.global_probe, &owners.global_probe->world.global_probe, sizeof(RadianceSh)) != 0) {
-      return Error{name, "global probe", "differs from the one in " + probe_name + " (the shards did not bake the same)"};
+      return Error{name, "global probe",
+                   "differs from the one in " + probe_name + " (the shards did not bake the same)"};
     }
   }
   for (std::size_t v = 0; v < owners.of_volume.size(); ++v) {
-    if (owners.of_volume[v].first == nullptr) return Error{first_name, "volumes", "volume " + std::to_string(v) + " is in no part"};
+    if (owners.of_volume[v].first == nullptr)
+      return Error{first_name, "volumes", "volume " + std::to_string(v) + " is in no part"};
   }
   const bool has_global_map = first.world.settings.global_environment_map != kNoEnvironmentMap;
   if (global_map_writers != (has_global_map ? 1 : 0)) {

@@ -103,7 +103,8 @@ class PartReader {
 // Magic, version, the CRCs and the file size: what tells a part from other bytes.
 Status PartReader::check_envelope() const {
   if (b_.size() < kPartHeaderBytes) {
-    return fail("header", "too short for a bake part (" + std::to_string(b_.size()) + " bytes; the header alone is 128)");
+    return fail("header",
+                "too short for a bake part (" + std::to_string(b_.size()) + " bytes; the header alone is 128)");
   }
   if (std::memcmp(b_.data(), kPartMagic, 8) != 0) {
     return fail("header", "not a probekit bake part (a file written by probekit bake --shard starts with PKBAKEPT)");
@@ -132,10 +133,12 @@ Status PartReader::read_header(ShardPart& p) const {
   p.world_volumes = u32(at::world_volumes);
   const std::uint32_t n = u32(at::part_volumes);
   if (p.world_volumes == 0 || p.world_volumes > kMaxVolumes || n > p.world_volumes) {
-    return fail("header", "volume counts out of range (" + std::to_string(n) + " of " + std::to_string(p.world_volumes) + ")");
+    return fail("header",
+                "volume counts out of range (" + std::to_string(n) + " of " + std::to_string(p.world_volumes) + ")");
   }
   p.volumes.resize(n);
-  p.fingerprint = {u64(at::fingerprint), u64(at::fingerprint + 8), u64(at::fingerprint + 16), u64(at::fingerprint + 24)};
+  p.fingerprint = {u64(at::fingerprint), u64(at::fingerprint + 8), u64(at::fingerprint + 16),
+                   u64(at::fingerprint + 24)};
   const auto encoding = sh_encoding_from_code(u32(at::encoding));
   if (!encoding) return fail("header", "unknown probe encoding " + std::to_string(u32(at::encoding)));
   p.encoding = *encoding;

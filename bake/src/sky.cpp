@@ -214,23 +214,25 @@ Result<Sky> Sky::analytic(const AnalyticSkyParams& params) {
   if (!(params.sun_illuminance >= 0.0f) || !std::isfinite(params.sun_illuminance)) {
     return bad("the sun illuminance must be a finite number >= 0");
   }
-  if (!is_finite(params.sun_color) || params.sun_color.x < 0.0f || params.sun_color.y < 0.0f || params.sun_color.z < 0.0f) {
+  if (!is_finite(params.sun_color) || params.sun_color.x < 0.0f || params.sun_color.y < 0.0f ||
+      params.sun_color.z < 0.0f) {
     return bad("the sun colour must be finite and >= 0");
   }
   if (!(params.sky_intensity >= 0.0f) || !std::isfinite(params.sky_intensity)) {
     return bad("the sky intensity must be a finite number >= 0");
   }
-  if (!(params.ground_albedo >= 0.0f && params.ground_albedo <= 1.0f)) return bad("the ground albedo must be in [0, 1]");
+  if (!(params.ground_albedo >= 0.0f && params.ground_albedo <= 1.0f))
+    return bad("the ground albedo must be in [0, 1]");
   auto model = std::make_shared<Preetham>();
   model->params = params;
   model->init();
   Sky sky;
   sky.kind_ = SkyKind::analytic;
   sky.preetham_ = std::move(model);
-  sky.description_ = "analytic (Preetham; sun elevation " + format_number(params.sun_elevation_degrees) +
-                     ", azimuth " + format_number(params.sun_azimuth_degrees) + ", turbidity " +
-                     format_number(params.turbidity) + ", sun " + format_number(params.sun_illuminance) +
-                     " lux, sky intensity " + format_number(params.sky_intensity) + ")";
+  sky.description_ = "analytic (Preetham; sun elevation " + format_number(params.sun_elevation_degrees) + ", azimuth " +
+                     format_number(params.sun_azimuth_degrees) + ", turbidity " + format_number(params.turbidity) +
+                     ", sun " + format_number(params.sun_illuminance) + " lux, sky intensity " +
+                     format_number(params.sky_intensity) + ")";
   return sky;
 }
 
@@ -288,7 +290,8 @@ RadianceSh Sky::radiance_sh() const {
           }
         }
       }
-      return project_cubemap(cube_from_vertical_strip(EnvImageView::rgb_f32(pixels.data(), kFace, 6 * kFace), CubeLayout::gl));
+      return project_cubemap(
+          cube_from_vertical_strip(EnvImageView::rgb_f32(pixels.data(), kFace, 6 * kFace), CubeLayout::gl));
     }
   }
   return {};

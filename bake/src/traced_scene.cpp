@@ -5,8 +5,8 @@
 
 namespace probekit::bake {
 
-Result<std::unique_ptr<TracedScene>> TracedScene::create(const scene::Scene& scene, Sky sky, const PathSettings& settings,
-                                                         const TracerOptions& options) {
+Result<std::unique_ptr<TracedScene>> TracedScene::create(const scene::Scene& scene, Sky sky,
+                                                         const PathSettings& settings, const TracerOptions& options) {
   auto tracer = Tracer::create(scene, options);
   if (!tracer.ok()) return tracer.error();
   std::unique_ptr<TracedScene> out(new TracedScene());

@@ -124,9 +124,9 @@ void Tracer::on_embree_error(void* user, RTCError code, const char* message) {
   auto* self = static_cast<Tracer*>(user);
   std::lock_guard<std::mutex> lock(self->error_mutex_);
   if (self->first_error_) return;
-  self->first_error_ = Error{self->scene_->source, "Embree",
-                             embree_error_name(code) + (message != nullptr ? std::string(": ") + message : ""),
-                             embree_error_kind(code)};
+  self->first_error_ =
+      Error{self->scene_->source, "Embree",
+            embree_error_name(code) + (message != nullptr ? std::string(": ") + message : ""), embree_error_kind(code)};
 }
 
 bool Tracer::on_embree_memory(void* user, ssize_t bytes, bool post) {
@@ -135,8 +135,8 @@ bool Tracer::on_embree_memory(void* user, ssize_t bytes, bool post) {
     self->embree_bytes_.fetch_sub(static_cast<std::uint64_t>(-bytes));
     return true;
   }
-  const std::uint64_t now = self->embree_bytes_.fetch_add(static_cast<std::uint64_t>(bytes)) +
-                            static_cast<std::uint64_t>(bytes);
+  const std::uint64_t now =
+      self->embree_bytes_.fetch_add(static_cast<std::uint64_t>(bytes)) + static_cast<std::uint64_t>(bytes);
   // Before an allocation (post = false), returning false makes Embree fail it with
   // RTC_ERROR_OUT_OF_MEMORY; the monitor must then take the bytes back itself.
   if (!post && self->memory_limit_ != 0 && now > self->memory_limit_) {
@@ -154,7 +154,8 @@ Status Tracer::create_device() {
   device_ = rtcNewDevice(nullptr);
   if (device_ == nullptr) {
     const RTCError code = rtcGetDeviceError(nullptr);
-    return Error{scene_->source, "Embree", "cannot create the device: " + embree_error_name(code), embree_error_kind(code)};
+    return Error{scene_->source, "Embree", "cannot create the device: " + embree_error_name(code),
+                 embree_error_kind(code)};
   }
   // The error callback goes in first, so that nothing Embree reports afterwards is lost.
   rtcSetDeviceErrorFunction(device_, &Tracer::on_embree_error, this);
@@ -222,8 +223,9 @@ Status Tracer::attach_mesh(const scene::Scene& scene, std::size_t m) {
   if (vertices == nullptr || indices == nullptr) {
     rtcReleaseGeometry(geom);
     auto error = first_error();
-    return error ? *error : Error{scene.source, "meshes[" + std::to_string(m) + "]", "Embree could not allocate the geometry buffers",
-                                  ErrorKind::out_of_memory};
+    return error ? *error
+                 : Error{scene.source, "meshes[" + std::to_string(m) + "]",
+                         "Embree could not allocate the geometry buffers", ErrorKind::out_of_memory};
   }
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     vertices[3 * i + 0] = mesh.positions[i].x;
@@ -369,8 +371,8 @@ SurfaceInteraction Tracer::interaction(const Vec3& ray_direction, const Hit& hit
   return interaction(ray_direction, hit.mesh, hit.triangle, hit.u, hit.v);
 }
 
-SurfaceInteraction Tracer::interaction(const Vec3& ray_direction, std::uint32_t mesh, std::uint32_t triangle,
-                                       float u, float v) const {
+SurfaceInteraction Tracer::interaction(const Vec3& ray_direction, std::uint32_t mesh, std::uint32_t triangle, float u,
+                                       float v) const {
   const MeshShading& ms = meshes_[mesh];
   const scene::Mesh& m = *ms.mesh;
   const std::uint32_t* idx = triangle_indices(m, triangle);

@@ -74,7 +74,8 @@ std::vector<Vec3> relocation_candidates(const CaptureStats& stats, const Oriente
       for (int j = -1; j <= 1; ++j) {
         for (int i = -1; i <= 1; ++i) {
           if (i == 0 && j == 0 && k == 0) continue;
-          out.push_back(to_world * Vec3{static_cast<float>(i) * bound.x * scale, static_cast<float>(j) * bound.y * scale,
+          out.push_back(to_world * Vec3{static_cast<float>(i) * bound.x * scale,
+                                        static_cast<float>(j) * bound.y * scale,
                                         static_cast<float>(k) * bound.z * scale});
         }
       }
@@ -125,7 +126,8 @@ std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const Cap
       ++counts.intersect;
       if (!hit.valid()) return side;
       // A double-sided surface (foliage, a fence) bounds no solid: passing it changes nothing.
-      if (!tracer.mesh_double_sided(hit.mesh)) side = dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
+      if (!tracer.mesh_double_sided(hit.mesh))
+        side = dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
       t = hit.t + 1e-4f * std::max(hit.t, 1e-2f);
       if (!(t < distance)) return side;
     }

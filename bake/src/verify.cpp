@@ -2,17 +2,16 @@
 // measured separately (verify.h).
 #include "probekit/bake/verify.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include "ftz_guard.h"
 #include "preview_text.h"
@@ -27,7 +26,7 @@ namespace probekit::bake {
 namespace {
 
 constexpr std::uint64_t kVerifyTag = 0x766572696679ull;  // "verify"
-constexpr float kShadowShorten = 0.999f;  // shadow rays to point lights stop short of the light
+constexpr float kShadowShorten = 0.999f;                 // shadow rays to point lights stop short of the light
 
 Error setting_error(const std::string& element, const std::string& message) {
   return Error{"", element, message, ErrorKind::invalid_argument};
@@ -106,9 +105,10 @@ Vec3 reference_with_scratch(const PathTracer& tracer, const Vec3& p, const Vec3&
          static_cast<float>(kPiD * sum[2] * inv)};
   if (stderr_out != nullptr) {
     const double mean = sum_y * inv;
-    const double var = count > 1 ? std::max(0.0, (sum_y2 * inv - mean * mean) * static_cast<double>(count) /
-                                                     static_cast<double>(count - 1))
-                                 : 0.0;
+    const double var =
+        count > 1
+            ? std::max(0.0, (sum_y2 * inv - mean * mean) * static_cast<double>(count) / static_cast<double>(count - 1))
+            : 0.0;
     *stderr_out = static_cast<float>(kPiD * std::sqrt(var * inv));
   }
   if (include_direct) e += punctual_direct_irradiance(tracer, p, n, counts);
@@ -137,7 +137,8 @@ nlohmann::ordered_json stats_json(const ErrorStats& s) {
 }  // namespace
 
 Status validate_verify_settings(const VerifySettings& s) {
-  if (s.points < 1 || s.points > kMaxVerifyPoints) return setting_error("points", "must be between 1 and " + std::to_string(kMaxVerifyPoints));
+  if (s.points < 1 || s.points > kMaxVerifyPoints)
+    return setting_error("points", "must be between 1 and " + std::to_string(kMaxVerifyPoints));
   if (s.normals < 1 || s.normals > kMaxVerifyNormals) {
     return setting_error("normals", "must be between 1 and " + std::to_string(kMaxVerifyNormals));
   }
@@ -184,8 +185,8 @@ std::vector<Vec3> fibonacci_directions(int count) {
     const double z = 1.0 - (2.0 * i + 1.0) / count;
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     const double phi = golden * i;
-    out.push_back(normalize(Vec3{static_cast<float>(r * std::cos(phi)), static_cast<float>(r * std::sin(phi)),
-                                 static_cast<float>(z)}));
+    out.push_back(normalize(
+        Vec3{static_cast<float>(r * std::cos(phi)), static_cast<float>(r * std::sin(phi)), static_cast<float>(z)}));
   }
   return out;
 }
@@ -222,7 +223,8 @@ namespace {
 
 // What placing and measuring one point needs: the world, its lookup, and how points are drawn.
 struct PointContext {
-  PointContext(const PathTracer& t, const ProbeWorld& w, const VerifySettings& s) : tracer(t), world(w), settings(s), lookup(w) {
+  PointContext(const PathTracer& t, const ProbeWorld& w, const VerifySettings& s)
+      : tracer(t), world(w), settings(s), lookup(w) {
     // Volumes are drawn by box volume.
     for (const ProbeVolume& v : world.volumes) {
       const Vec3 h = v.box.half_extents;
@@ -268,9 +270,9 @@ void measure_point(const PointContext& c, std::size_t i, std::uint64_t key, Rng&
     sample.volume = w.volume;
     sample.position = w.position;
     sample.normal = normalize(turn * c.base_normals[k]);
-    sample.reference = reference_with_scratch(c.tracer, w.position, sample.normal, settings.reference_samples,
-                                              settings.include_direct, hash_key({key, 3, k}), s, w.rays,
-                                              &sample.reference_stderr);
+    sample.reference =
+        reference_with_scratch(c.tracer, w.position, sample.normal, settings.reference_samples, settings.include_direct,
+                               hash_key({key, 3, k}), s, w.rays, &sample.reference_stderr);
     sample.world = eval_irradiance(world_sh, sample.normal);
     sample.floor = eval_irradiance(floor.sh, sample.normal);
     w.samples.push_back(sample);
@@ -315,8 +317,9 @@ Status gather_samples(const std::vector<PointWork>& work, VerifyReport& report) 
     report.samples.insert(report.samples.end(), w.samples.begin(), w.samples.end());
   }
   if (report.samples.empty()) {
-    return Error{"", "verify", "no point in valid space was found: every candidate lay inside geometry (" +
-                                   std::to_string(report.candidates_rejected) + " tried)"};
+    return Error{"", "verify",
+                 "no point in valid space was found: every candidate lay inside geometry (" +
+                     std::to_string(report.candidates_rejected) + " tried)"};
   }
   return Ok{};
 }
@@ -395,12 +398,13 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
 std::string format_verify_table(const VerifyReport& r) {
   std::string out;
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%u of %u points placed (%llu candidates inside geometry%s redrawn), %d normals each, %d reference paths per "
-                "normal, SH floor from %d x %d x 6 captures at %d paths per texel\n",
-                r.points_used, r.points_requested, static_cast<unsigned long long>(r.candidates_rejected),
-                r.settings.reject_outside_world ? " or outside the world" : "", r.settings.normals, r.settings.reference_samples, r.settings.floor_face_size, r.settings.floor_face_size,
-                r.settings.floor_samples_per_texel);
+  std::snprintf(
+      buf, sizeof buf,
+      "%u of %u points placed (%llu candidates inside geometry%s redrawn), %d normals each, %d reference paths per "
+      "normal, SH floor from %d x %d x 6 captures at %d paths per texel\n",
+      r.points_used, r.points_requested, static_cast<unsigned long long>(r.candidates_rejected),
+      r.settings.reject_outside_world ? " or outside the world" : "", r.settings.normals, r.settings.reference_samples,
+      r.settings.floor_face_size, r.settings.floor_face_size, r.settings.floor_samples_per_texel);
   out += buf;
   out += "\nrelative irradiance error (luminance)          median       p95       max      mean\n";
   const auto row = [&](const char* name, const ErrorStats& s) {
@@ -423,15 +427,15 @@ std::string format_verify_table(const VerifyReport& r) {
   out += "\n";
   if (!r.worst.empty()) {
     out += "\nworst samples (luminance of irradiance):\n";
-    std::snprintf(buf, sizeof buf, "  %5s %6s  %-26s %-26s %10s %10s %10s %8s\n", "point", "volume", "position", "normal",
-                  "reference", "world", "floor", "error");
+    std::snprintf(buf, sizeof buf, "  %5s %6s  %-26s %-26s %10s %10s %10s %8s\n", "point", "volume", "position",
+                  "normal", "reference", "world", "floor", "error");
     out += buf;
     for (const std::uint32_t i : r.worst) {
       const VerifySample& s = r.samples[i];
       std::snprintf(buf, sizeof buf, "  %5u %6u  %-26s %-26s %10.4g %10.4g %10.4g %s\n", s.point, s.volume,
-                    vec_text(s.position).c_str(), vec_text(s.normal).c_str(), static_cast<double>(luminance(s.reference)),
-                    static_cast<double>(luminance(s.world)), static_cast<double>(luminance(s.floor)),
-                    percent(s.world_error).c_str());
+                    vec_text(s.position).c_str(), vec_text(s.normal).c_str(),
+                    static_cast<double>(luminance(s.reference)), static_cast<double>(luminance(s.world)),
+                    static_cast<double>(luminance(s.floor)), percent(s.world_error).c_str());
       out += buf;
     }
   }
@@ -460,7 +464,8 @@ std::string verify_report_json(const VerifyReport& r) {
   j["points_per_volume"] = r.points_per_volume;
   j["mean_reference_luminance"] = r.mean_reference_luminance;
   j["median_reference_noise"] = r.median_reference_noise;
-  j["error"] = {{"world", stats_json(r.world)}, {"floor", stats_json(r.floor)}, {"interpolation", stats_json(r.interpolation)}};
+  j["error"] = {
+      {"world", stats_json(r.world)}, {"floor", stats_json(r.floor)}, {"interpolation", stats_json(r.interpolation)}};
   j["world_bias"] = r.world_bias;
   j["worst"] = r.worst;
   ojson samples = ojson::array();
@@ -489,7 +494,8 @@ struct Plot {
   io::ImageRgb8& image;
   void put(int x, int y, detail::Rgb8 c) const {
     if (x < 0 || y < 0 || x >= image.width || y >= image.height) return;
-    const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
+    const std::size_t i =
+        (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
     image.pixels[i] = c.r;
     image.pixels[i + 1] = c.g;
     image.pixels[i + 2] = c.b;
@@ -567,7 +573,8 @@ void draw_figure_axes(io::ImageRgb8& image, const Plot& plot, const FigureAxes& 
             static_cast<float>(a.bottom), kFigureInk, 1);
   plot.line(static_cast<float>(a.left), static_cast<float>(a.top), static_cast<float>(a.left),
             static_cast<float>(a.bottom), kFigureInk, 1);
-  detail::draw_text(image, a.left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", kFigureInk, scale);
+  detail::draw_text(image, a.left, 6 * scale, "SHARE OF SAMPLES WITH RELATIVE IRRADIANCE ERROR AT MOST X", kFigureInk,
+                    scale);
   const std::string axis = "RELATIVE ERROR (LUMINANCE), " + std::to_string(samples) + " SAMPLES";
   detail::draw_text(image, (a.left + a.right - detail::text_width(axis, 1)) / 2, image.height - th / scale - 6, axis,
                     kFigureFaint, 1);
@@ -594,7 +601,8 @@ void draw_figure_curve(const Plot& plot, const FigureAxes& a, const VerifyReport
 
 // The legend in the lower right of the plot, where the curves (rising to the right) leave room;
 // drawn after them, so that it stays readable where they cross it.
-void draw_figure_legend(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a, std::span<const FigureSeries> series) {
+void draw_figure_legend(io::ImageRgb8& image, const Plot& plot, const FigureAxes& a,
+                        std::span<const FigureSeries> series) {
   const int lh = detail::text_height(1) + 8;
   const int legend_w = 22 + detail::text_width("SH FLOOR (EXACT L2) 100.0% / 100.0%", 1) + 8;
   const int legend_x = a.right - legend_w - 8;
@@ -603,9 +611,11 @@ void draw_figure_legend(io::ImageRgb8& image, const Plot& plot, const FigureAxes
   detail::draw_text(image, legend_x + 22, legend_y, "MEDIAN / 95TH PERCENTILE", kFigureFaint, 1);
   legend_y += lh;
   for (const FigureSeries& s : series) {
-    const std::string label = std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
+    const std::string label =
+        std::string(s.name) + " " + percent_label(s.stats->median) + " / " + percent_label(s.stats->p95);
     plot.line(static_cast<float>(legend_x), static_cast<float>(legend_y + detail::text_height(1) / 2),
-              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour, 3);
+              static_cast<float>(legend_x + 16), static_cast<float>(legend_y + detail::text_height(1) / 2), s.colour,
+              3);
     detail::draw_text(image, legend_x + 22, legend_y, label, kFigureInk, 1);
     legend_y += lh;
   }
@@ -629,9 +639,10 @@ io::ImageRgb8 render_verify_figure(const VerifyReport& r, int width, int height)
   const double largest = std::max({r.world.max, r.floor.max, r.interpolation.max, 1.0});
   axes.hi = std::ceil(std::log10(largest) - 1e-9);
   draw_figure_axes(image, plot, axes, r.samples.size(), scale);
-  const FigureSeries series[3] = {{"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
-                                  {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
-                                  {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
+  const FigureSeries series[3] = {
+      {"WORLD LOOKUP", &r.world, &VerifySample::world_error, {31, 119, 180}},
+      {"SH FLOOR (EXACT L2)", &r.floor, &VerifySample::floor_error, {255, 127, 14}},
+      {"WORLD VS FLOOR", &r.interpolation, &VerifySample::interpolation_error, {44, 160, 44}}};
   for (const FigureSeries& s : series) draw_figure_curve(plot, axes, r, s, scale);
   draw_figure_legend(image, plot, axes, series);
   return image;

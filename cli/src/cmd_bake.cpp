@@ -3,9 +3,6 @@
 // baker, and publish.h, which puts the outputs in place together), probekit::runtime (the
 // .probes writer); this file adds only the command line, the progress display and Ctrl-C
 // handling.
-#include <signal.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -22,9 +19,11 @@
 #include <thread>
 #include <vector>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include "cli_args.h"
 #include "command_registry.h"
-#include "sky_option.h"
 #include "probekit/bake/atlas.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
@@ -34,10 +33,11 @@
 #include "probekit/bake/shard.h"
 #include "probekit/bake/sky.h"
 #include "probekit/io/environment_io.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/volume_description.h"
+#include "sky_option.h"
 
 namespace probekit::cli {
 namespace {
@@ -123,15 +123,21 @@ std::uint64_t parse_size(const std::string& text) {
     throw UsageError("--memory-limit: '" + text + "' is not a size (e.g. 8G, 512M, 0 for none)");
   }
   std::string unit = text.substr(used);
-  std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  std::transform(unit.begin(), unit.end(), unit.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   if (!unit.empty() && unit.back() == 'B') unit.pop_back();
   if (!unit.empty() && unit.back() == 'I') unit.pop_back();  // GiB, MiB: binary units either way
   double scale = 1.0;
-  if (unit == "K") scale = 1024.0;
-  else if (unit == "M") scale = 1024.0 * 1024.0;
-  else if (unit == "G") scale = 1024.0 * 1024.0 * 1024.0;
-  else if (unit == "T") scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
-  else if (!unit.empty()) throw UsageError("--memory-limit: unknown unit in '" + text + "' (use K, M, G or T)");
+  if (unit == "K")
+    scale = 1024.0;
+  else if (unit == "M")
+    scale = 1024.0 * 1024.0;
+  else if (unit == "G")
+    scale = 1024.0 * 1024.0 * 1024.0;
+  else if (unit == "T")
+    scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
+  else if (!unit.empty())
+    throw UsageError("--memory-limit: unknown unit in '" + text + "' (use K, M, G or T)");
   if (!std::isfinite(value) || value < 0.0 || value * scale > 1.8e19) {
     throw UsageError("--memory-limit: '" + text + "' is out of range");
   }
@@ -228,9 +234,9 @@ class ProgressReporter {
       std::string bar = bar_ ? "[" + std::string(static_cast<std::size_t>(filled), '#') +
                                    std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] "
                              : "";
-      std::snprintf(line, sizeof line, "%sprobes %llu/%llu (%.0f%%)  %.1f probes/s  %.1f Mrays/s  %s left",
-                    bar.c_str(), static_cast<unsigned long long>(done), static_cast<unsigned long long>(total),
-                    frac * 100.0, rate, t > 0.0 ? rays / t * 1e-6 : 0.0, duration(left).c_str());
+      std::snprintf(line, sizeof line, "%sprobes %llu/%llu (%.0f%%)  %.1f probes/s  %.1f Mrays/s  %s left", bar.c_str(),
+                    static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), frac * 100.0, rate,
+                    t > 0.0 ? rays / t * 1e-6 : 0.0, duration(left).c_str());
     }
     if (bar_) {
       std::fprintf(stderr, "\r\033[K%s", line);
@@ -313,7 +319,7 @@ struct OutputPaths {
   fs::path folder;  // the world's
   fs::path log;     // empty: --no-log (a shard's log is named after its part, below)
   std::optional<bake::ShardSpec> shard;
-  fs::path part;    // with --shard
+  fs::path part;  // with --shard
 };
 
 void require_folder(const fs::path& file) {
@@ -415,9 +421,10 @@ bake::BakeInputs bake_inputs(const BakeOptions& o, const scene::Scene& scene) {
   }
   inputs.sky = load_sky(o.sky, scene);
   if (inputs.volumes.empty()) {
-    throw ToolError(o.scene, o.no_scene_volumes || o.volumes.empty()
-                                 ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
-                                 : "no probe volumes to bake");
+    throw ToolError(o.scene,
+                    o.no_scene_volumes || o.volumes.empty()
+                        ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
+                        : "no probe volumes to bake");
   }
   return inputs;
 }
@@ -463,9 +470,10 @@ std::size_t print_shard_plan(const bake::ShardSpec& spec, const bake::BakeInputs
   const std::vector<std::uint32_t>& mine = assignment.volumes[spec.index];
   std::uint64_t probes = 0;
   for (const std::uint32_t v : mine) probes += inputs.volumes[v].density.count();
-  std::printf("shard %u of %u: %zu of %zu volumes, %llu probes%s\n", spec.index, spec.count, mine.size(),
-              inputs.volumes.size(), static_cast<unsigned long long>(probes),
-              assignment.global_map_shard == static_cast<std::int64_t>(spec.index) ? ", the global environment map" : "");
+  std::printf(
+      "shard %u of %u: %zu of %zu volumes, %llu probes%s\n", spec.index, spec.count, mine.size(), inputs.volumes.size(),
+      static_cast<unsigned long long>(probes),
+      assignment.global_map_shard == static_cast<std::int64_t>(spec.index) ? ", the global environment map" : "");
   std::fflush(stdout);
   return mine.size();
 }
@@ -517,7 +525,8 @@ int run_shard(const BakeOptions& o, const BakeJob& job, const bake::BakeInputs& 
   if (cancelled(control, baked, job.paths.part.string())) return 130;
   if (!baked.ok()) {
     Error e = baked.error();
-    if (e.file.rfind(options.map_folder.string(), 0) == 0) e.file = (job.paths.folder / fs::path(e.file).filename()).string();
+    if (e.file.rfind(options.map_folder.string(), 0) == 0)
+      e.file = (job.paths.folder / fs::path(e.file).filename()).string();
     throw ToolError(e);
   }
   publish_shard(o, job, publication, *baked);
@@ -542,9 +551,9 @@ void print_bake_plan(const BakeOptions& o, const scene::Scene& scene, const bake
 
 // Environment maps, into the publication before the world: Ctrl-C (checked before each map)
 // leaves everything as it was.
-std::optional<bake::EnvMapBakeReport> capture_maps(const BakeOptions& o, const BakeJob& job, const bake::BakeInputs& inputs,
-                                                   bake::BakeResult& result, bake::Publication& publication,
-                                                   bake::BakeControl& control) {
+std::optional<bake::EnvMapBakeReport> capture_maps(const BakeOptions& o, const BakeJob& job,
+                                                   const bake::BakeInputs& inputs, bake::BakeResult& result,
+                                                   bake::Publication& publication, bake::BakeControl& control) {
   if (o.progress != "none") {
     std::fprintf(stderr, "probekit bake: capturing environment maps (%d x %d faces, %d paths a texel)\n",
                  job.env.map.face_size, job.env.map.face_size, job.env.map.samples_per_texel);
@@ -564,13 +573,14 @@ bake::BakeLogContext publish_bake(const BakeOptions& o, const BakeJob& job, cons
     const std::string name = result.world.volumes[v].name;
     const fs::path path = fs::path(o.atlas_dir) / (job.paths.world.stem().string() + "." + std::to_string(v) +
                                                    (name.empty() ? "" : "-" + safe_name(name)) + ".atlas.exr");
-    value_or_throw(publication.stage(path, [&](const fs::path& p) { return bake::write_cubemap_atlas(p, result.cubemaps[v]); }));
+    value_or_throw(
+        publication.stage(path, [&](const fs::path& p) { return bake::write_cubemap_atlas(p, result.cubemaps[v]); }));
     context.atlases.push_back(path.string());
   }
   ProbesWriteOptions write_options;
   write_options.encoding = job.encoding;
-  value_or_throw(publication.stage(job.paths.world,
-                                   [&](const fs::path& p) { return write_probes_file(p, result.world, write_options); }));
+  value_or_throw(publication.stage(
+      job.paths.world, [&](const fs::path& p) { return write_probes_file(p, result.world, write_options); }));
   context.write_seconds = seconds_since(write_start);
   if (maps) {
     context.environment_maps = &*maps;
@@ -595,12 +605,13 @@ void print_volumes(const bake::BakeReport& report) {
               static_cast<unsigned long long>(filled));
   for (std::size_t v = 0; v < report.volumes.size(); ++v) {
     const bake::VolumeReport& r = report.volumes[v];
-    std::printf("  volume %zu%s%s%s: %ux%ux%u, %llu invalid (%llu inside geometry, %llu outside the world), %llu "
-                "relocated, %llu filled\n",
-                v, r.name.empty() ? "" : " '", r.name.c_str(), r.name.empty() ? "" : "'", r.density.x, r.density.y,
-                r.density.z, static_cast<unsigned long long>(r.invalid_found()),
-                static_cast<unsigned long long>(r.inside_geometry), static_cast<unsigned long long>(r.outside_world),
-                static_cast<unsigned long long>(r.relocated), static_cast<unsigned long long>(r.filled + r.unfilled));
+    std::printf(
+        "  volume %zu%s%s%s: %ux%ux%u, %llu invalid (%llu inside geometry, %llu outside the world), %llu "
+        "relocated, %llu filled\n",
+        v, r.name.empty() ? "" : " '", r.name.c_str(), r.name.empty() ? "" : "'", r.density.x, r.density.y, r.density.z,
+        static_cast<unsigned long long>(r.invalid_found()), static_cast<unsigned long long>(r.inside_geometry),
+        static_cast<unsigned long long>(r.outside_world), static_cast<unsigned long long>(r.relocated),
+        static_cast<unsigned long long>(r.filled + r.unfilled));
   }
   if (report.saturated_values > 0) {
     std::fprintf(stderr, "probekit: warning: %llu cubemap values exceeded the 16F range and were clamped to 65504\n",
@@ -643,7 +654,8 @@ void print_bake_summary(const BakeOptions& o, const BakeJob& job, const bake::Ba
 int run_single_bake(const BakeOptions& o, const BakeJob& job, const scene::Scene& scene, const bake::BakeInputs& inputs,
                     bake::BakeControl& control, std::chrono::steady_clock::time_point start) {
   print_bake_plan(o, scene, inputs, job.settings);
-  auto baked = with_progress(o, control, o.progress != "none", [&] { return bake::bake(inputs, job.settings, &control); });
+  auto baked =
+      with_progress(o, control, o.progress != "none", [&] { return bake::bake(inputs, job.settings, &control); });
   if (cancelled(control, baked, o.output)) return 130;
   bake::BakeResult result = value_or_throw(std::move(baked));
   bake::Publication publication(job.paths.world.stem().string());
@@ -698,9 +710,10 @@ void add_input_options(CLI::App& cmd, BakeOptions& o) {
   cmd.add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
 
   add_sky_options(cmd, o.sky);
-  cmd.add_option("--global", o.global,
-                 "the global probe (lighting outside every volume): sky (default: the sky and the distant lights), "
-                 "rig:FILE.json (an artist light rig: directional, ambient, hemisphere), or point:X,Y,Z (captured there)");
+  cmd.add_option(
+      "--global", o.global,
+      "the global probe (lighting outside every volume): sky (default: the sky and the distant lights), "
+      "rig:FILE.json (an artist light rig: directional, ambient, hemisphere), or point:X,Y,Z (captured there)");
 }
 
 void add_quality_options(CLI::App& cmd, BakeOptions& o) {
@@ -750,14 +763,16 @@ void add_envmap_options(CLI::App& cmd, BakeOptions& o) {
 }
 
 void add_output_options(CLI::App& cmd, BakeOptions& o) {
-  cmd.add_option("--shard", o.shard,
-                 "I/N: bake only part I (0..N-1) of N, whole volumes balanced by cost, and write a part file for "
-                 "probekit merge (docs/distributed.md); maps of its volumes go beside the world (default: the whole bake)")
+  cmd.add_option(
+         "--shard", o.shard,
+         "I/N: bake only part I (0..N-1) of N, whole volumes balanced by cost, and write a part file for "
+         "probekit merge (docs/distributed.md); maps of its volumes go beside the world (default: the whole bake)")
       ->type_name("I/N");
   cmd.add_option("--part", o.part,
                  "with --shard: the part file to write (default: beside -o, <stem>.shard-I-of-N.part; its log "
                  "<stem>.shard-I-of-N.bake.json)");
-  cmd.add_option("--encoding", o.encoding, "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
+  cmd.add_option("--encoding", o.encoding,
+                 "probe encoding in the world file: float32 (default, 108 bytes), half (54), compact32 (32)")
       ->check(CLI::IsMember({"float32", "half", "compact32"}));
   cmd.add_option("--atlas", o.atlas_dir,
                  "folder to write every volume's probe cubemaps to, one EXR atlas per volume (default: none)");
@@ -767,8 +782,9 @@ void add_output_options(CLI::App& cmd, BakeOptions& o) {
 
 void add_run_options(CLI::App& cmd, BakeOptions& o) {
   cmd.add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
-  cmd.add_option("--memory-limit", o.memory_limit,
-                 "refuse a bake whose memory estimate exceeds this: a size like 8G or 512M, 0 for no limit (default 8G)");
+  cmd.add_option(
+      "--memory-limit", o.memory_limit,
+      "refuse a bake whose memory estimate exceeds this: a size like 8G or 512M, 0 for no limit (default 8G)");
   cmd.add_option("--progress", o.progress,
                  "progress on stderr: auto (default: a bar on a terminal, else a line every 10 s), bar, lines, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
@@ -777,8 +793,9 @@ void add_run_options(CLI::App& cmd, BakeOptions& o) {
 void add_bake_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<BakeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "bake", "Bake the probe volumes of a glTF scene into a probe world (.probes): path-traced L2 SH per probe, "
-              "invalid probes found and repaired, a JSON bake log beside it");
+      "bake",
+      "Bake the probe volumes of a glTF scene into a probe world (.probes): path-traced L2 SH per probe, "
+      "invalid probes found and repaired, a JSON bake log beside it");
   cmd->footer(
       "Volumes come from the scene (glTF node extras) and from --volumes (docs/authoring-volumes.md).\n"
       "Environment maps (reflection cubemaps, GGX-prefiltered mip-mapped OpenEXR) are written beside the world as\n"

@@ -28,16 +28,19 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
   auto s = std::make_shared<DemoSettings>();
   auto out = std::make_shared<std::string>("demo");
   CLI::App* cmd = app.add_subcommand(
-      "demo", "The main job: generate the race track, bake its probe volumes, verify the world against path tracing, "
-              "render previews, and write an HTML report (OUT/index.html)");
+      "demo",
+      "The main job: generate the race track, bake its probe volumes, verify the world against path tracing, "
+      "render previews, and write an HTML report (OUT/index.html)");
   cmd->footer("Every output lands in the --out folder; see docs/demo.md for what each file shows.");
   cmd->add_option("--out", *out, "output folder, created if missing (default demo)");
   cmd->add_option("--length", s->length_m, "track length in metres (default 3000; 200..12000, 8000 = 5 miles)")
       ->check(CLI::Range(200.0f, 12000.0f));
   cmd->add_option("--seed", s->seed, "seed of the track and the bake (default 1)");
   cmd->add_option("--threads", s->threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
-  cmd->add_option("--face-size", s->face_size, "bake: cubemap face size per probe (default 16)")->check(CLI::Range(1, 256));
-  cmd->add_option("--samples", s->samples_per_texel, "bake: paths per cubemap texel (default 4)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--face-size", s->face_size, "bake: cubemap face size per probe (default 16)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--samples", s->samples_per_texel, "bake: paths per cubemap texel (default 4)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--bounces", s->bounces, "bake: diffuse bounces (default 3)")->check(CLI::Range(0u, 64u));
   cmd->add_option("--envmap-size", s->envmap_size, "environment maps: face size, a power of two (default 64)")
       ->check(CLI::Range(1, 2048));

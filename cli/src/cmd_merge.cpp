@@ -10,8 +10,8 @@
 #include "command_registry.h"
 #include "probekit/bake/publish.h"
 #include "probekit/bake/shard.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli {
 namespace {
@@ -34,8 +34,9 @@ void check_maps_present(const ProbeWorld& world, const fs::path& folder) {
   for (const EnvironmentMap& m : world.environment_maps) {
     const fs::path map = folder / m.path;
     if (!fs::is_regular_file(map)) {
-      throw ToolError(map.string(), "the merged world refers to this environment map, which is not there: copy the "
-                                    "shards' maps beside the world, or pass --no-check-maps");
+      throw ToolError(map.string(),
+                      "the merged world refers to this environment map, which is not there: copy the "
+                      "shards' maps beside the world, or pass --no-check-maps");
     }
   }
 }
@@ -46,7 +47,8 @@ void publish_merged(const MergeOptions& o, const bake::MergedBake& merged, const
   bake::Publication publication(output.stem().string());
   ProbesWriteOptions write_options;
   write_options.encoding = merged.encoding;
-  value_or_throw(publication.stage(output, [&](const fs::path& p) { return write_probes_file(p, merged.world, write_options); }));
+  value_or_throw(
+      publication.stage(output, [&](const fs::path& p) { return write_probes_file(p, merged.world, write_options); }));
   if (!o.no_log) value_or_throw(publication.stage_text(log_path, merged.log_json));
   value_or_throw(publication.commit());
 }
@@ -75,18 +77,21 @@ int run_merge(const MergeOptions& o) {
 const CommandRegistration kMergeCommand(51, [](CLI::App& app, int& exit_code) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "merge", "Join the part files of a distributed bake (probekit bake --shard I/N) into the world the single bake "
-               "writes, byte for byte, with a merged bake log");
+      "merge",
+      "Join the part files of a distributed bake (probekit bake --shard I/N) into the world the single bake "
+      "writes, byte for byte, with a merged bake log");
   cmd->footer(
       "Give every part of one bake, in any order. Parts from different bakes (scene, volumes, sky, settings or seed),\n"
       "missing or repeated shards and damaged files are refused with the file named. docs/distributed.md.");
   cmd->add_option("parts", o->parts, "the part files (.part), one per shard")->required();
-  cmd->add_option("-o,--output", o->output, "world file to write (.probes); the shards' environment maps must be in its folder")
+  cmd->add_option("-o,--output", o->output,
+                  "world file to write (.probes); the shards' environment maps must be in its folder")
       ->required();
   cmd->add_option("--log", o->log, "merged bake log to write (default: the output with the extension .bake.json)");
   cmd->add_flag("--no-log", o->no_log, "write no merged log");
-  cmd->add_flag("--no-check-maps", o->no_check_maps,
-                "do not require the environment maps the world names to be beside it (e.g. they are uploaded elsewhere)");
+  cmd->add_flag(
+      "--no-check-maps", o->no_check_maps,
+      "do not require the environment maps the world names to be beside it (e.g. they are uploaded elsewhere)");
   cmd->callback([o, &exit_code]() { exit_code = run_merge(*o); });
 });
 

@@ -13,6 +13,7 @@
 
 #include "cli_args.h"
 #include "command_registry.h"
+#include "probekit/hdr/tonemap.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
 #include "probekit/io/hdr.h"
@@ -23,7 +24,6 @@
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/project.h"
 #include "probekit/runtime/sh/window.h"
-#include "probekit/hdr/tonemap.h"
 
 namespace probekit::cli {
 namespace {
@@ -106,8 +106,9 @@ void print_table(const io::ShDocument& doc) {
       std::printf("  %s, lat-long map, %d x %d%s\n", s.format.c_str(), s.width, s.height,
                   s.source_layout == "openexr_latlong" ? " (OpenEXR envmap attribute)" : "");
     }
-    std::printf("  largest value %.6g; %zu negative channel values (kept); %zu NaN and %zu Inf channel values (skipped)\n",
-                s.max_channel_value, s.negative_channel_values, s.nan_channel_values, s.inf_channel_values);
+    std::printf(
+        "  largest value %.6g; %zu negative channel values (kept); %zu NaN and %zu Inf channel values (skipped)\n",
+        s.max_channel_value, s.negative_channel_values, s.nan_channel_values, s.inf_channel_values);
   }
   std::printf("window: %s\n\n", doc.window.c_str());
   std::printf("radiance SH, c_i = integral of L(w) Y_i(w) dw (glTF frame, +Y up)\n");
@@ -123,8 +124,8 @@ void print_table(const io::ShDocument& doc) {
   const struct {
     const char* name;
     Vec3 n;
-  } axes[] = {{"+X", {1, 0, 0}}, {"-X", {-1, 0, 0}}, {"+Y (up)", {0, 1, 0}}, {"-Y (down)", {0, -1, 0}},
-              {"+Z", {0, 0, 1}}, {"-Z", {0, 0, -1}}};
+  } axes[] = {{"+X", {1, 0, 0}},         {"-X", {-1, 0, 0}}, {"+Y (up)", {0, 1, 0}},
+              {"-Y (down)", {0, -1, 0}}, {"+Z", {0, 0, 1}},  {"-Z", {0, 0, -1}}};
   for (const auto& axis : axes) {
     const Vec3 e = eval_irradiance(irradiance, axis.n);
     std::printf("  %-10s %12.6g  %12.6g  %12.6g\n", axis.name, static_cast<double>(e.x), static_cast<double>(e.y),
@@ -156,7 +157,8 @@ io::ShDocument load_sh(const RenderOptions& options) {
   }
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   io::ShDocument doc = value_or_throw(io::parse_sh_document(text, options.input));
-  if (options.window != "none") throw UsageError("--window applies to images; " + options.input + " holds coefficients");
+  if (options.window != "none")
+    throw UsageError("--window applies to images; " + options.input + " holds coefficients");
   return doc;
 }
 
@@ -181,7 +183,8 @@ void run_render(const RenderOptions& options) {
     }
     io::ExrWriteOptions exr;
     exr.pixel_type = io::ExrPixelType::float32;
-    exr.comments = "probekit sh render: irradiance E(n)/pi, left a lat-long map of normals, right a white sphere seen from +Z";
+    exr.comments =
+        "probekit sh render: irradiance E(n)/pi, left a lat-long map of normals, right a white sphere seen from +Z";
     value_or_throw(io::write_exr(options.output, picture, exr));
   } else {
     // Automatic exposure puts the mean of E / pi at mid grey before tone mapping.
@@ -204,7 +207,8 @@ void run_render(const RenderOptions& options) {
     }
     value_or_throw(io::write_png(options.output, png));
     char text[64];
-    std::snprintf(text, sizeof text, ", exposure %+.2f EV%s", static_cast<double>(ev), options.exposure_ev ? "" : " (auto)");
+    std::snprintf(text, sizeof text, ", exposure %+.2f EV%s", static_cast<double>(ev),
+                  options.exposure_ev ? "" : " (auto)");
     exposure_note = text;
   }
   std::printf("wrote %s (%d x %d: irradiance as a lat-long map of normals | a white sphere lit by it%s)\n",
@@ -212,14 +216,17 @@ void run_render(const RenderOptions& options) {
 }
 
 void add_window_options(CLI::App* command, std::string& window, float& width) {
-  command->add_option("--window", window, "ringing control: none (default), hann, lanczos, or dering (non-negative irradiance)")
+  command
+      ->add_option("--window", window,
+                   "ringing control: none (default), hann, lanczos, or dering (non-negative irradiance)")
       ->check(CLI::IsMember({"none", "hann", "lanczos", "dering"}));
   command->add_option("--window-width", width, "width in bands of the hann and lanczos windows (default 3)")
       ->check(CLI::Range(1.0f, 64.0f));
 }
 
 const CommandRegistration kShCommands(20, [](CLI::App& app, int& exit_code) {
-  CLI::App* sh = app.add_subcommand("sh", "L2 spherical-harmonics probes: project environment maps, render what they light");
+  CLI::App* sh =
+      app.add_subcommand("sh", "L2 spherical-harmonics probes: project environment maps, render what they light");
   sh->require_subcommand(1);
 
   auto project_options = std::make_shared<ProjectOptions>();
@@ -227,8 +234,9 @@ const CommandRegistration kShCommands(20, [](CLI::App& app, int& exit_code) {
       "project", "Project an environment map (.exr or .hdr, lat-long or cube) to 9 x RGB radiance SH coefficients");
   project_cmd->add_option("image", project_options->input, "environment map: OpenEXR or Radiance HDR")->required();
   add_window_options(project_cmd, project_options->window, project_options->window_width);
-  project_cmd->add_flag("--json", project_options->json,
-                        "print JSON (sh_radiance_rgb: 9 x [R, G, B] in index order, plus image info) instead of a table");
+  project_cmd->add_flag(
+      "--json", project_options->json,
+      "print JSON (sh_radiance_rgb: 9 x [R, G, B] in index order, plus image info) instead of a table");
   project_cmd->callback([project_options, &exit_code]() {
     run_project(*project_options);
     exit_code = 0;
@@ -237,11 +245,16 @@ const CommandRegistration kShCommands(20, [](CLI::App& app, int& exit_code) {
   auto render_options = std::make_shared<RenderOptions>();
   CLI::App* render_cmd = sh->add_subcommand(
       "render", "Render the irradiance an SH probe gives: a lat-long map of normals and a lit sphere, side by side");
-  render_cmd->add_option("input", render_options->input, "environment map (.exr, .hdr) or coefficients JSON (sh project --json)")
+  render_cmd
+      ->add_option("input", render_options->input,
+                   "environment map (.exr, .hdr) or coefficients JSON (sh project --json)")
       ->required();
-  render_cmd->add_option("-o,--output", render_options->output, "output picture: .png (exposed, ACES tone-mapped, sRGB) or .exr (linear E/pi)")
+  render_cmd
+      ->add_option("-o,--output", render_options->output,
+                   "output picture: .png (exposed, ACES tone-mapped, sRGB) or .exr (linear E/pi)")
       ->required();
-  render_cmd->add_option("--size", render_options->size, "panel height N in pixels; the picture is 3N x N (default 256)")
+  render_cmd
+      ->add_option("--size", render_options->size, "panel height N in pixels; the picture is 3N x N (default 256)")
       ->check(CLI::Range(8, 4096));
   render_cmd->add_option("--exposure", render_options->exposure_ev,
                          "exposure in EV (PNG default: automatic, from the mean irradiance; EXR default: none)");

@@ -30,8 +30,10 @@ struct TrackOptions {
 };
 
 void run_track(const TrackOptions& o) {
-  if (lower_extension(o.glb) != ".glb") throw UsageError(o.glb + ": the track is written as binary glTF (use a .glb name)");
-  if (!o.picture.empty() && lower_extension(o.picture) != ".png") throw UsageError(o.picture + ": the map is written as PNG (use a .png name)");
+  if (lower_extension(o.glb) != ".glb")
+    throw UsageError(o.glb + ": the track is written as binary glTF (use a .glb name)");
+  if (!o.picture.empty() && lower_extension(o.picture) != ".png")
+    throw UsageError(o.picture + ": the map is written as PNG (use a .png name)");
   const auto t0 = std::chrono::steady_clock::now();
   Result<scene::TrackWorld> generated = scene::generate_track(o.track);
   if (!generated.ok()) throw UsageError(generated.error().to_string());
@@ -55,33 +57,40 @@ void run_track(const TrackOptions& o) {
   const std::uint64_t probes = placement.probe_count();
   std::printf("track: %.0f m (%.0f m along the road), seed %llu\n", static_cast<double>(world.centreline.length()),
               static_cast<double>(world.centreline.length_3d()), static_cast<unsigned long long>(o.track.seed));
-  std::printf("  scene: %zu meshes, %zu triangles, %zu materials; %zu tunnel(s), 1 overpass, %zu buildings, %zu trees, %zu grandstand segments\n",
-              world.scene.meshes.size(), world.scene.triangle_count(), world.scene.materials.size(), world.tunnels.size(),
-              world.stats.buildings, world.stats.trees, world.stats.grandstand_segments);
-  std::printf("  volumes: %zu (road %zu, tunnel %zu, 1D %zu, 2D %zu, point %zu), %llu probes (%.0f per km)\n", placement.volumes.size(),
-              placement.count(scene::PlacedVolumeKind::road), placement.count(scene::PlacedVolumeKind::tunnel),
-              placement.count(scene::PlacedVolumeKind::overpass_line), placement.count(scene::PlacedVolumeKind::paddock_sheet),
+  std::printf(
+      "  scene: %zu meshes, %zu triangles, %zu materials; %zu tunnel(s), 1 overpass, %zu buildings, %zu trees, %zu "
+      "grandstand segments\n",
+      world.scene.meshes.size(), world.scene.triangle_count(), world.scene.materials.size(), world.tunnels.size(),
+      world.stats.buildings, world.stats.trees, world.stats.grandstand_segments);
+  std::printf("  volumes: %zu (road %zu, tunnel %zu, 1D %zu, 2D %zu, point %zu), %llu probes (%.0f per km)\n",
+              placement.volumes.size(), placement.count(scene::PlacedVolumeKind::road),
+              placement.count(scene::PlacedVolumeKind::tunnel), placement.count(scene::PlacedVolumeKind::overpass_line),
+              placement.count(scene::PlacedVolumeKind::paddock_sheet),
               placement.count(scene::PlacedVolumeKind::garage_point), static_cast<unsigned long long>(probes),
               static_cast<double>(probes) / km);
   for (const auto& [name, bytes] : {std::pair{"float32", 108}, std::pair{"half", 54}, std::pair{"compact32", 32}}) {
     const double total = static_cast<double>(probes) * bytes;
-    std::printf("  probe memory %-9s (%3d B a probe): %8.1f KiB, %7.1f KiB per km\n", name, bytes, total / 1024.0, total / 1024.0 / km);
+    std::printf("  probe memory %-9s (%3d B a probe): %8.1f KiB, %7.1f KiB per km\n", name, bytes, total / 1024.0,
+                total / 1024.0 / km);
   }
-  std::printf("wrote %s (%zu bytes)%s%s%s%s\n", o.glb.c_str(), glb.size(), o.volumes_json.empty() ? "" : ", ", o.volumes_json.c_str(),
-              o.picture.empty() ? "" : ", ", o.picture.c_str());
+  std::printf("wrote %s (%zu bytes)%s%s%s%s\n", o.glb.c_str(), glb.size(), o.volumes_json.empty() ? "" : ", ",
+              o.volumes_json.c_str(), o.picture.empty() ? "" : ", ", o.picture.c_str());
   std::fprintf(stderr, "generate + place %.2f s, export %.2f s\n", std::chrono::duration<double>(t1 - t0).count(),
                std::chrono::duration<double>(t2 - t1).count());
 }
 
 const CommandRegistration kTrackCommand(60, [](CLI::App& app, int& exit_code) {
   auto o = std::make_shared<TrackOptions>();
-  CLI::App* cmd = app.add_subcommand("track", "Generate the procedural race track with probe volumes along it and export it as .glb");
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Generate the procedural race track with probe volumes along it and export it as .glb");
   cmd->add_option("--length", o->track.length_m, "lap length in metres (default 3000, 200..12000)");
   cmd->add_option("--seed", o->track.seed, "random seed: the same seed gives the same bytes (default 1)");
   cmd->add_option("--export", o->glb, "the .glb to write (volumes in node extras, sky in scene extras)")->required();
-  cmd->add_option("--volumes-json", o->volumes_json, "also write the volumes as a sidecar JSON (probekit bake --volumes)");
+  cmd->add_option("--volumes-json", o->volumes_json,
+                  "also write the volumes as a sidecar JSON (probekit bake --volumes)");
   cmd->add_option("--picture", o->picture, "also write a top-down map of the track and its volumes (.png)");
-  cmd->add_option("--picture-size", o->picture_size, "pixels along the map's longer side (default 1024)")->check(CLI::Range(16, 8192));
+  cmd->add_option("--picture-size", o->picture_size, "pixels along the map's longer side (default 1024)")
+      ->check(CLI::Range(16, 8192));
   cmd->add_option("--road-width", o->track.road_width_m, "asphalt width in metres (default 12)");
   cmd->add_option("--step", o->track.sample_step_m, "mesh resolution along the road in metres (default 2)");
   cmd->add_option("--props", o->track.prop_density, "tree and building density, 0..4 (default 1)");

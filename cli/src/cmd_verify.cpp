@@ -2,8 +2,6 @@
 // path-traced references (a table, JSON and a figure), and a picture of the scene and a row of
 // spheres lit by the world beside the same spheres path traced. Thin glue over probekit/bake
 // (verify.h, preview.h) and the scene importer.
-#include <tbb/global_control.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -13,13 +11,14 @@
 #include <string>
 #include <vector>
 
+#include <tbb/global_control.h>
+
 #include "cli_args.h"
 #include "command_registry.h"
-#include "sky_option.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/bake/rng.h"
 #include "probekit/bake/preview.h"
+#include "probekit/bake/rng.h"
 #include "probekit/bake/sky.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/bake/verify.h"
@@ -27,9 +26,10 @@
 #include "probekit/io/png.h"
 #include "probekit/io/world_json.h"
 #include "probekit/runtime/format/file_io.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
+#include "sky_option.h"
 
 namespace probekit::cli {
 namespace {
@@ -52,10 +52,12 @@ void add_light_options(CLI::App* cmd, LightOptions& o) {
   add_sky_options(*cmd, o.sky);
   cmd->add_option("--bounces", o.bounces, "diffuse bounces of the reference, as the bake's (default 3)")
       ->check(CLI::Range(0u, bake::kMaxBounces));
-  cmd->add_option("--roulette", o.roulette, "Russian roulette after this many bounces (default 3)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--roulette", o.roulette, "Russian roulette after this many bounces (default 3)")
+      ->check(CLI::Range(1u, 1000u));
   cmd->add_flag("--no-emitter-sampling", o.no_emitter_sampling, "as probekit bake");
-  cmd->add_flag("--indirect-only", o.indirect_only,
-                "the world was baked with --indirect-only: leave the punctual lights' direct light out of the references");
+  cmd->add_flag(
+      "--indirect-only", o.indirect_only,
+      "the world was baked with --indirect-only: leave the punctual lights' direct light out of the references");
   cmd->add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
   cmd->add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
 }
@@ -109,7 +111,8 @@ struct VerifyOptions {
 };
 
 void run_verify(const VerifyOptions& o) {
-  if (const auto s = bake::validate_verify_settings(o.settings); !s.ok()) throw UsageError(s.error().element + ": " + s.error().message);
+  if (const auto s = bake::validate_verify_settings(o.settings); !s.ok())
+    throw UsageError(s.error().element + ": " + s.error().message);
   if (!o.figure.empty()) require_png(o.figure, "--figure");
   const auto loaded = load(o.scene, o.world, o.light);
   bake::VerifySettings settings = o.settings;
@@ -122,7 +125,8 @@ void run_verify(const VerifyOptions& o) {
   }
   const std::string json = bake::verify_report_json(*report);
   if (!o.json_file.empty()) {
-    value_or_throw(write_file_atomic(o.json_file, std::span(reinterpret_cast<const std::uint8_t*>(json.data()), json.size())));
+    value_or_throw(
+        write_file_atomic(o.json_file, std::span(reinterpret_cast<const std::uint8_t*>(json.data()), json.size())));
   }
   if (!o.figure.empty()) value_or_throw(io::write_png(o.figure, bake::render_verify_figure(*report)));
   if (o.json) {
@@ -134,8 +138,8 @@ void run_verify(const VerifyOptions& o) {
   }
   if (o.max_p95 >= 0.0 && report->world.p95 > o.max_p95) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "the world's 95th-percentile error %.2f%% is above --max-p95 %.2f%%", 100.0 * report->world.p95,
-                  100.0 * o.max_p95);
+    std::snprintf(buf, sizeof buf, "the world's 95th-percentile error %.2f%% is above --max-p95 %.2f%%",
+                  100.0 * report->world.p95, 100.0 * o.max_p95);
     throw ToolError(o.world, buf);
   }
 }
@@ -156,10 +160,12 @@ void run_preview(PreviewOptions& o) {
   require_png(o.output, "-o");
   o.settings.include_direct = !o.light.indirect_only;
   for (const std::string& s : o.spheres_at) o.settings.sphere_centres.push_back(parse_point(s, "--sphere"));
-  if (const auto s = bake::validate_preview_settings(o.settings); !s.ok()) throw UsageError(s.error().element + ": " + s.error().message);
+  if (const auto s = bake::validate_preview_settings(o.settings); !s.ok())
+    throw UsageError(s.error().element + ": " + s.error().message);
   if (o.fov < 0.0f || o.fov >= 180.0f) throw UsageError("--fov must be between 0 and 180 degrees");
   const auto loaded = load(o.scene, o.world, o.light);
-  const float aspect = o.settings.height > 0 ? static_cast<float>(o.settings.width) / static_cast<float>(o.settings.height) : 0.0f;
+  const float aspect =
+      o.settings.height > 0 ? static_cast<float>(o.settings.width) / static_cast<float>(o.settings.height) : 0.0f;
   bake::PreviewCamera camera;
   if (!o.camera.empty()) {
     const Vec3 position{o.camera[0], o.camera[1], o.camera[2]};
@@ -181,7 +187,8 @@ void run_preview(PreviewOptions& o) {
   }
   value_or_throw(io::write_png(o.output, result->image));
   std::printf("wrote %s (%d x %d): %s, exposure %.3g, %zu spheres\n", o.output.c_str(), result->image.width,
-              result->image.height, camera.description.c_str(), static_cast<double>(result->exposure), result->spheres.size());
+              result->image.height, camera.description.c_str(), static_cast<double>(result->exposure),
+              result->spheres.size());
   for (std::size_t k = 0; k < result->spheres.size(); ++k) {
     const bake::PreviewSphere& s = result->spheres[k];
     std::printf("  sphere %zu at (%.3f, %.3f, %.3f), radius %.3g: probe error %.1f%%, exact L2 error %.1f%%%s\n", k + 1,
@@ -206,7 +213,8 @@ void run_envmap(EnvMapOptions& o) {
   const Vec3 at = parse_point(o.at, "--at");
   if (!o.picture.empty()) require_png(o.picture, "--picture");
   if (o.float32) o.settings.pixel_type = io::ExrPixelType::float32;
-  if (const auto s = bake::validate_env_map_settings(o.settings); !s.ok()) throw UsageError(s.error().element + ": " + s.error().message);
+  if (const auto s = bake::validate_env_map_settings(o.settings); !s.ok())
+    throw UsageError(s.error().element + ": " + s.error().message);
   auto out = std::make_unique<Loaded>();
   if (o.light.threads > 0) out->threads.emplace(tbb::global_control::max_allowed_parallelism, o.light.threads);
   scene::ImportOptions import_options;
@@ -218,16 +226,18 @@ void run_envmap(EnvMapOptions& o) {
   ps.sample_emitters = !o.light.no_emitter_sampling;
   out->traced = value_or_throw(bake::TracedScene::create(out->scene, load_sky(o.light.sky, out->scene), ps));
   bake::RayCounts rays;
-  const io::EnvironmentImage cube = bake::capture_radiance_cube(out->traced->paths(), at, o.settings.face_size,
-                                                                o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
+  const io::EnvironmentImage cube = bake::capture_radiance_cube(
+      out->traced->paths(), at, o.settings.face_size, o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
   const auto chain = value_or_throw(bake::prefilter_ggx(cube, o.settings.prefilter));
   const bake::EnvMapWriteInfo info = value_or_throw(bake::write_environment_map_exr(o.output, chain, o.settings));
-  std::printf("wrote %s (%llu bytes): %d x %d x 6 at (%g, %g, %g), %zu prefiltered levels (roughness k / %zu), %llu rays%s\n",
-              o.output.c_str(), static_cast<unsigned long long>(info.bytes), o.settings.face_size, o.settings.face_size,
-              static_cast<double>(at.x), static_cast<double>(at.y), static_cast<double>(at.z), chain.size(), chain.size() - 1,
-              static_cast<unsigned long long>(rays.total()),
-              info.saturated_values > 0 ? (", " + std::to_string(info.saturated_values) + " values saturated to the half range").c_str()
-                                        : "");
+  std::printf(
+      "wrote %s (%llu bytes): %d x %d x 6 at (%g, %g, %g), %zu prefiltered levels (roughness k / %zu), %llu rays%s\n",
+      o.output.c_str(), static_cast<unsigned long long>(info.bytes), o.settings.face_size, o.settings.face_size,
+      static_cast<double>(at.x), static_cast<double>(at.y), static_cast<double>(at.z), chain.size(), chain.size() - 1,
+      static_cast<unsigned long long>(rays.total()),
+      info.saturated_values > 0
+          ? (", " + std::to_string(info.saturated_values) + " values saturated to the half range").c_str()
+          : "");
   if (!o.picture.empty()) {
     value_or_throw(io::write_png(o.picture, bake::render_environment_map_levels(chain)));
     std::printf("wrote %s\n", o.picture.c_str());
@@ -237,8 +247,9 @@ void run_envmap(EnvMapOptions& o) {
 void add_verify_command(CLI::App& app, int& exit_code) {
   auto v = std::make_shared<VerifyOptions>();
   CLI::App* verify = app.add_subcommand(
-      "verify", "Measure a baked world against path-traced irradiance at random points of its volumes (median, 95th "
-                "percentile and max relative error, and the error L2 SH alone imposes)");
+      "verify",
+      "Measure a baked world against path-traced irradiance at random points of its volumes (median, 95th "
+      "percentile and max relative error, and the error L2 SH alone imposes)");
   verify->add_option("scene", v->scene, "the glTF scene the world was baked from")->required();
   verify->add_option("world", v->world, "the world: .probes or .json")->required();
   verify->add_option("--points", v->settings.points, "random points in valid space (default 64)")
@@ -249,7 +260,9 @@ void add_verify_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, bake::kMaxSamplesPerTexel * 64));
   verify->add_option("--floor-face-size", v->settings.floor_face_size, "face size of the SH-floor capture (default 16)")
       ->check(CLI::Range(1, bake::kMaxCaptureFaceSize));
-  verify->add_option("--floor-samples", v->settings.floor_samples_per_texel, "paths per texel of the SH-floor capture (default 16)")
+  verify
+      ->add_option("--floor-samples", v->settings.floor_samples_per_texel,
+                   "paths per texel of the SH-floor capture (default 16)")
       ->check(CLI::Range(1, bake::kMaxSamplesPerTexel));
   verify->add_option("--backface-threshold", v->settings.back_face_threshold,
                      "share of back-face hits that puts a candidate point inside geometry (default 0.25)");
@@ -259,7 +272,8 @@ void add_verify_command(CLI::App& app, int& exit_code) {
   verify->add_flag("--json", v->json, "print the report (every sample) as JSON instead of the table");
   verify->add_option("--json-file", v->json_file, "also write the JSON report to this file");
   verify->add_option("--figure", v->figure, "write the error distributions as a PNG figure");
-  verify->add_option("--max-p95", v->max_p95, "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)");
+  verify->add_option("--max-p95", v->max_p95,
+                     "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)");
   add_light_options(verify, v->light);
   verify->callback([v, &exit_code]() {
     run_verify(*v);
@@ -270,15 +284,19 @@ void add_verify_command(CLI::App& app, int& exit_code) {
 void add_preview_command(CLI::App& app, int& exit_code) {
   auto p = std::make_shared<PreviewOptions>();
   CLI::App* preview = app.add_subcommand(
-      "preview", "Render the scene lit by a baked world, with a row of probe-lit spheres beside the same spheres path traced");
+      "preview",
+      "Render the scene lit by a baked world, with a row of probe-lit spheres beside the same spheres path traced");
   preview->add_option("scene", p->scene, "the glTF scene the world was baked from")->required();
   preview->add_option("world", p->world, "the world: .probes or .json")->required();
   preview->add_option("-o,--output", p->output, "picture to write (.png)")->required();
-  preview->add_option("--camera", p->camera, "X Y Z TX TY TZ: camera position and the point it looks at (default: the "
-                                             "scene's camera, else an automatic view)")
+  preview
+      ->add_option("--camera", p->camera,
+                   "X Y Z TX TY TZ: camera position and the point it looks at (default: the "
+                   "scene's camera, else an automatic view)")
       ->expected(6);
   preview->add_option("--fov", p->fov, "vertical field of view, degrees (default: the scene camera's, else 45)");
-  preview->add_option("--width", p->settings.width, "picture width (default 960)")->check(CLI::Range(64, bake::kMaxPreviewSize));
+  preview->add_option("--width", p->settings.width, "picture width (default 960)")
+      ->check(CLI::Range(64, bake::kMaxPreviewSize));
   preview->add_option("--height", p->settings.height, "main view height (default: from the camera's aspect, else 4:3)")
       ->check(CLI::Range(0, bake::kMaxPreviewSize));
   preview->add_option("--spheres", p->settings.spheres, "spheres placed automatically (default 5)")
@@ -288,11 +306,13 @@ void add_preview_command(CLI::App& app, int& exit_code) {
   preview->add_flag("--probes", p->settings.draw_probes, "draw every probe as a small sphere (invalid ones red)");
   preview->add_option("--exposure", p->settings.exposure, "exposure multiplier (default 0: automatic)");
   preview->add_option("--antialias", p->settings.antialias, "rays per pixel side (default 2)")->check(CLI::Range(1, 8));
-  preview->add_option("--reference-face-size", p->settings.reference_face_size,
-                      "face size of the path-traced cube at each sphere (default 32)")
+  preview
+      ->add_option("--reference-face-size", p->settings.reference_face_size,
+                   "face size of the path-traced cube at each sphere (default 32)")
       ->check(CLI::Range(1, 512));
-  preview->add_option("--reference-samples", p->settings.reference_samples_per_texel,
-                      "paths per texel of that cube (default 16)")
+  preview
+      ->add_option("--reference-samples", p->settings.reference_samples_per_texel,
+                   "paths per texel of that cube (default 16)")
       ->check(CLI::Range(1, 65536));
   preview->add_option("--seed", p->settings.seed, "random seed (default 1)");
   add_light_options(preview, p->light);
@@ -305,13 +325,17 @@ void add_preview_command(CLI::App& app, int& exit_code) {
 void add_envmap_command(CLI::App& app, int& exit_code) {
   auto e = std::make_shared<EnvMapOptions>();
   CLI::App* envmap = app.add_subcommand(
-      "envmap", "Capture a reflection cubemap at a point and write it GGX-prefiltered as a mip-mapped OpenEXR cube map");
+      "envmap",
+      "Capture a reflection cubemap at a point and write it GGX-prefiltered as a mip-mapped OpenEXR cube map");
   envmap->add_option("scene", e->scene, "glTF 2.0 scene (.gltf or .glb)")->required();
   envmap->add_option("-o,--output", e->output, "cube map to write (.exr)")->required();
   envmap->add_option("--at", e->at, "X,Y,Z: the capture point (world frame, metres)")->required();
-  envmap->add_option("--face-size", e->settings.face_size, "texels per face edge of level 0, a power of two (default 128)");
-  envmap->add_option("--samples", e->settings.samples_per_texel, "paths per texel (default 16; a square number is stratified)");
-  envmap->add_option("--prefilter-samples", e->settings.prefilter.samples, "GGX samples per prefiltered texel (default 128)");
+  envmap->add_option("--face-size", e->settings.face_size,
+                     "texels per face edge of level 0, a power of two (default 128)");
+  envmap->add_option("--samples", e->settings.samples_per_texel,
+                     "paths per texel (default 16; a square number is stratified)");
+  envmap->add_option("--prefilter-samples", e->settings.prefilter.samples,
+                     "GGX samples per prefiltered texel (default 128)");
   envmap->add_flag("--float", e->float32, "write 32-bit float pixels (default half)");
   envmap->add_option("--picture", e->picture, "also write the prefiltered levels as a PNG picture");
   envmap->add_option("--seed", e->seed, "random seed (default 0)");

@@ -19,8 +19,8 @@
 #include "probekit/io/world_json.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 
@@ -63,7 +63,8 @@ LoadedWorld load(const std::string& path) {
 
 std::string vec_text(const Vec3& v) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", static_cast<double>(v.x), static_cast<double>(v.y), static_cast<double>(v.z));
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", static_cast<double>(v.x), static_cast<double>(v.y),
+                static_cast<double>(v.z));
   return buf;
 }
 ojson vec_json(const Vec3& v) { return ojson::array({v.x, v.y, v.z}); }
@@ -97,7 +98,8 @@ void run_convert(const ConvertOptions& o) {
   }
   if (out_format == WorldFormat::json) {
     value_or_throw(io::write_world_json(o.output, in.world));
-    std::printf("wrote %s (JSON, %zu volumes, %zu probes)\n", o.output.c_str(), in.world.volumes.size(), in.world.probe_count());
+    std::printf("wrote %s (JSON, %zu volumes, %zu probes)\n", o.output.c_str(), in.world.volumes.size(),
+                in.world.probe_count());
     return;
   }
   ProbesWriteOptions options;
@@ -105,8 +107,8 @@ void run_convert(const ConvertOptions& o) {
   const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(in.world, options));
   value_or_throw(write_file_atomic(o.output, bytes));
   const std::string what = to_string(options.encoding);
-  std::printf("wrote %s (%zu bytes, %zu volumes, %zu probes, %s)\n", o.output.c_str(), bytes.size(), in.world.volumes.size(),
-              in.world.probe_count(), what.c_str());
+  std::printf("wrote %s (%zu bytes, %zu volumes, %zu probes, %s)\n", o.output.c_str(), bytes.size(),
+              in.world.volumes.size(), in.world.probe_count(), what.c_str());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -153,24 +155,26 @@ ojson volume_list_json(const LoadedWorld& in) {
   ojson vols = ojson::array();
   for (std::size_t v = 0; v < in.world.volumes.size(); ++v) {
     const ProbeVolume& vol = in.world.volumes[v];
-    vols.push_back({{"index", v},
-                    {"name", vol.name},
-                    {"centre", vec_json(vol.box.centre)},
-                    {"rotation", ojson::array({vol.box.rotation.x, vol.box.rotation.y, vol.box.rotation.z, vol.box.rotation.w})},
-                    {"half_extents", vec_json(vol.box.half_extents)},
-                    {"fade_distance", vec_json(vol.fade_distance)},
-                    {"density", ojson::array({vol.density.x, vol.density.y, vol.density.z})},
-                    {"probes", vol.probes.size()},
-                    {"invalid_probes", std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})},
-                    {"encoding", to_string(volume_encoding(in, v))},
-                    {"priority", vol.priority},
-                    {"environment_map", vol.environment_map},
-                    {"override_lights", vol.overrides.size()}});
+    vols.push_back(
+        {{"index", v},
+         {"name", vol.name},
+         {"centre", vec_json(vol.box.centre)},
+         {"rotation", ojson::array({vol.box.rotation.x, vol.box.rotation.y, vol.box.rotation.z, vol.box.rotation.w})},
+         {"half_extents", vec_json(vol.box.half_extents)},
+         {"fade_distance", vec_json(vol.fade_distance)},
+         {"density", ojson::array({vol.density.x, vol.density.y, vol.density.z})},
+         {"probes", vol.probes.size()},
+         {"invalid_probes", std::count(vol.validity.begin(), vol.validity.end(), std::uint8_t{0})},
+         {"encoding", to_string(volume_encoding(in, v))},
+         {"priority", vol.priority},
+         {"environment_map", vol.environment_map},
+         {"override_lights", vol.overrides.size()}});
   }
   return vols;
 }
 
-void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s, const VolumeIndex& index) {
+void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s,
+                        const VolumeIndex& index) {
   const ProbeWorld& w = in.world;
   ojson j;
   j["file"] = o.input;
@@ -195,7 +199,8 @@ void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const Wo
                 {"bytes", index.memory_bytes()}};
   if (in.info) {
     ojson sections = ojson::array();
-    for (const auto& x : in.info->sections) sections.push_back({{"tag", x.tag}, {"offset", x.offset}, {"size", x.size}, {"crc32", x.crc}});
+    for (const auto& x : in.info->sections)
+      sections.push_back({{"tag", x.tag}, {"offset", x.offset}, {"size", x.size}, {"crc32", x.crc}});
     j["sections"] = std::move(sections);
   }
   j["volume_list"] = volume_list_json(in);
@@ -203,20 +208,25 @@ void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const Wo
 }
 
 // The file, the totals, the settings, the index, the sections and the maps, one line each.
-void print_inspect_header(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s, const VolumeIndex& index) {
+void print_inspect_header(const InspectOptions& o, const LoadedWorld& in, const WorldSummary& s,
+                          const VolumeIndex& index) {
   const ProbeWorld& w = in.world;
   const auto env_name = [&](std::int32_t m) {
-    return m == kNoEnvironmentMap ? std::string("none") : std::to_string(m) + " (" + w.environment_maps[static_cast<std::size_t>(m)].path + ")";
+    return m == kNoEnvironmentMap
+               ? std::string("none")
+               : std::to_string(m) + " (" + w.environment_maps[static_cast<std::size_t>(m)].path + ")";
   };
-  std::printf("file:     %s (%ju bytes, %s)\n", o.input.c_str(), in.file_bytes,
-              in.format == WorldFormat::json ? "JSON world" : (".probes version " + std::to_string(in.info->version)).c_str());
+  std::printf(
+      "file:     %s (%ju bytes, %s)\n", o.input.c_str(), in.file_bytes,
+      in.format == WorldFormat::json ? "JSON world" : (".probes version " + std::to_string(in.info->version)).c_str());
   std::printf("volumes:  %zu\n", w.volumes.size());
   std::printf("probes:   %zu (%zu valid, %zu invalid)\n", s.probes, s.probes - s.invalid, s.invalid);
   std::string encodings;
   for (const auto& [name, count] : s.volumes_per_encoding) {
     encodings += (encodings.empty() ? "" : ", ") + name + " x " + std::to_string(count);
   }
-  std::printf("probe data: %zu bytes%s%s%s\n", s.probe_bytes, encodings.empty() ? "" : " (", encodings.c_str(), encodings.empty() ? "" : ")");
+  std::printf("probe data: %zu bytes%s%s%s\n", s.probe_bytes, encodings.empty() ? "" : " (", encodings.c_str(),
+              encodings.empty() ? "" : ")");
   std::printf("environment maps: %zu, override lights: %zu\n", w.environment_maps.size(), s.lights);
   if (!w.volumes.empty()) {
     std::printf("bounds:   min %s, max %s, size %s m\n", vec_text(s.bounds.min).c_str(), vec_text(s.bounds.max).c_str(),
@@ -225,13 +235,14 @@ void print_inspect_header(const InspectOptions& o, const LoadedWorld& in, const 
   std::printf("settings: time-averaging half-life %g s, validity fade %g, global environment map %s\n",
               static_cast<double>(w.settings.time_averaging_half_life), static_cast<double>(w.settings.validity_fade),
               env_name(w.settings.global_environment_map).c_str());
-  std::printf("index:    %zu x %zu x %zu cells of %g m, at most %zu volumes per cell, %zu bytes\n", index.cell_counts()[0],
-              index.cell_counts()[1], index.cell_counts()[2], static_cast<double>(index.cell_size()), index.max_candidates(),
-              index.memory_bytes());
+  std::printf("index:    %zu x %zu x %zu cells of %g m, at most %zu volumes per cell, %zu bytes\n",
+              index.cell_counts()[0], index.cell_counts()[1], index.cell_counts()[2],
+              static_cast<double>(index.cell_size()), index.max_candidates(), index.memory_bytes());
   if (in.info) {
     std::printf("sections:");
-    for (const auto& x : in.info->sections) std::printf(" %s@%ju+%ju", x.tag.c_str(), static_cast<std::uintmax_t>(x.offset),
-                                                        static_cast<std::uintmax_t>(x.size));
+    for (const auto& x : in.info->sections)
+      std::printf(" %s@%ju+%ju", x.tag.c_str(), static_cast<std::uintmax_t>(x.offset),
+                  static_cast<std::uintmax_t>(x.size));
     std::printf("\n");
   }
   for (std::size_t k = 0; k < w.environment_maps.size(); ++k) {
@@ -243,15 +254,17 @@ void print_inspect_header(const InspectOptions& o, const LoadedWorld& in, const 
 void print_volume_table(const LoadedWorld& in) {
   const ProbeWorld& w = in.world;
   if (!w.volumes.empty()) {
-    std::printf("\n%4s  %-20s %8s %-16s %8s %8s %-9s %4s %6s  %s\n", "#", "name", "priority", "density", "probes", "invalid",
-                "encoding", "env", "lights", "centre / half extents");
+    std::printf("\n%4s  %-20s %8s %-16s %8s %8s %-9s %4s %6s  %s\n", "#", "name", "priority", "density", "probes",
+                "invalid", "encoding", "env", "lights", "centre / half extents");
   }
   for (std::size_t v = 0; v < w.volumes.size(); ++v) {
     const ProbeVolume& vol = w.volumes[v];
-    const std::string density = std::to_string(vol.density.x) + "x" + std::to_string(vol.density.y) + "x" + std::to_string(vol.density.z);
-    std::printf("%4zu  %-20s %8d %-16s %8zu %8zu %-9s %4d %6zu  %s / %s\n", v, vol.name.empty() ? "-" : vol.name.c_str(),
-                vol.priority, density.c_str(), vol.probes.size(), invalid_probes(vol), to_string(volume_encoding(in, v)),
-                vol.environment_map, vol.overrides.size(), vec_text(vol.box.centre).c_str(), vec_text(vol.box.half_extents).c_str());
+    const std::string density =
+        std::to_string(vol.density.x) + "x" + std::to_string(vol.density.y) + "x" + std::to_string(vol.density.z);
+    std::printf("%4zu  %-20s %8d %-16s %8zu %8zu %-9s %4d %6zu  %s / %s\n", v,
+                vol.name.empty() ? "-" : vol.name.c_str(), vol.priority, density.c_str(), vol.probes.size(),
+                invalid_probes(vol), to_string(volume_encoding(in, v)), vol.environment_map, vol.overrides.size(),
+                vec_text(vol.box.centre).c_str(), vec_text(vol.box.half_extents).c_str());
   }
 }
 
@@ -293,20 +306,28 @@ void run_sample(const SampleOptions& o) {
   const RadianceSh& sh = b.sample.sh;
   const IrradianceSh irr = convolve_cosine(sh);
   auto name_of = [&](std::uint32_t v) { return w.volumes[v].name; };
-  auto env_path = [&](std::int32_t m) { return m == kNoEnvironmentMap ? std::string() : w.environment_maps[static_cast<std::size_t>(m)].path; };
+  auto env_path = [&](std::int32_t m) {
+    return m == kNoEnvironmentMap ? std::string() : w.environment_maps[static_cast<std::size_t>(m)].path;
+  };
 
   if (o.json) {
     ojson j;
     j["point"] = vec_json(p);
     ojson vols = ojson::array();
     for (const auto& c : b.volumes) {
-      vols.push_back({{"volume", c.volume}, {"name", name_of(c.volume)}, {"fade", c.fade}, {"validity", c.validity},
-                      {"weight", c.weight}, {"share", c.effective}, {"environment_share", c.environment}});
+      vols.push_back({{"volume", c.volume},
+                      {"name", name_of(c.volume)},
+                      {"fade", c.fade},
+                      {"validity", c.validity},
+                      {"weight", c.weight},
+                      {"share", c.effective},
+                      {"environment_share", c.environment}});
     }
     j["volumes"] = std::move(vols);
     j["global_share"] = b.global_weight;
     ojson env = ojson::array();
-    for (const auto& e : b.sample.environment.entries()) env.push_back({{"map", e.map}, {"path", env_path(e.map)}, {"weight", e.weight}});
+    for (const auto& e : b.sample.environment.entries())
+      env.push_back({{"map", e.map}, {"path", env_path(e.map)}, {"weight", e.weight}});
     j["environment"] = std::move(env);
     ojson coeffs = ojson::array();
     for (int i = 0; i < kShCoeffCount; ++i) coeffs.push_back(ojson::array({sh.at(0, i), sh.at(1, i), sh.at(2, i)}));
@@ -322,15 +343,16 @@ void run_sample(const SampleOptions& o) {
   std::printf("point %s\n", vec_text(p).c_str());
   if (b.volumes.empty()) std::printf("outside every volume\n");
   for (const auto& c : b.volumes) {
-    std::printf("  volume %u%s%s%s: fade %.4f, validity %.4f, weight %.4f, share %.4f, environment share %.4f\n", c.volume,
-                name_of(c.volume).empty() ? "" : " '", name_of(c.volume).c_str(), name_of(c.volume).empty() ? "" : "'",
-                static_cast<double>(c.fade), static_cast<double>(c.validity), static_cast<double>(c.weight),
-                static_cast<double>(c.effective), static_cast<double>(c.environment));
+    std::printf("  volume %u%s%s%s: fade %.4f, validity %.4f, weight %.4f, share %.4f, environment share %.4f\n",
+                c.volume, name_of(c.volume).empty() ? "" : " '", name_of(c.volume).c_str(),
+                name_of(c.volume).empty() ? "" : "'", static_cast<double>(c.fade), static_cast<double>(c.validity),
+                static_cast<double>(c.weight), static_cast<double>(c.effective), static_cast<double>(c.environment));
   }
   std::printf("  global probe: share %.4f\n", static_cast<double>(b.global_weight));
   std::printf("environment maps:");
   for (const auto& e : b.sample.environment.entries()) {
-    std::printf(" %s %.4f", e.map == kNoEnvironmentMap ? "none" : (std::to_string(e.map) + " (" + env_path(e.map) + ")").c_str(),
+    std::printf(" %s %.4f",
+                e.map == kNoEnvironmentMap ? "none" : (std::to_string(e.map) + " (" + env_path(e.map) + ")").c_str(),
                 static_cast<double>(e.weight));
   }
   std::printf("\nradiance SH (R, G, B per coefficient):\n");
@@ -362,8 +384,9 @@ void run_render(const RenderOptions& o) {
   settings.draw_probes = !o.no_probes;
   const io::WorldPicture pic = io::render_world_top_down(in.world, settings);
   value_or_throw(io::write_png(o.output, io::to_rgb8(pic.image)));
-  std::printf("wrote %s (%d x %d, top-down: +X right, +Z down, %.3g m per pixel, grid every %g m%s)\n", o.output.c_str(),
-              pic.image.width, pic.image.height, static_cast<double>(pic.metres_per_pixel), static_cast<double>(pic.grid_spacing),
+  std::printf("wrote %s (%d x %d, top-down: +X right, +Z down, %.3g m per pixel, grid every %g m%s)\n",
+              o.output.c_str(), pic.image.width, pic.image.height, static_cast<double>(pic.metres_per_pixel),
+              static_cast<double>(pic.grid_spacing),
               pic.probes_drawn ? ", probes: green valid, red invalid" : ", probes too dense to draw");
   for (std::size_t v = 0; v < in.world.volumes.size(); ++v) {
     const Vec3 c = pic.volume_colours[v];
@@ -379,17 +402,21 @@ const CommandRegistration kWorldCommands(40, [](CLI::App& app, int& exit_code) {
   CLI::App* convert_cmd = app.add_subcommand(
       "convert", "Convert a probe world between JSON (.json) and binary (.probes), or between .probes encodings");
   convert_cmd->add_option("input", convert->input, "world file: .json or .probes")->required();
-  convert_cmd->add_option("output", convert->output, "world file to write: .json or .probes (format from the extension)")->required();
-  convert_cmd->add_option("--encoding", convert->encoding,
-                          "probe encoding of a .probes output: float32 (108 bytes), half (54) or compact32 (32); default: "
-                          "float32, or the input's (bytes copied) when converting .probes to .probes");
+  convert_cmd
+      ->add_option("output", convert->output, "world file to write: .json or .probes (format from the extension)")
+      ->required();
+  convert_cmd->add_option(
+      "--encoding", convert->encoding,
+      "probe encoding of a .probes output: float32 (108 bytes), half (54) or compact32 (32); default: "
+      "float32, or the input's (bytes copied) when converting .probes to .probes");
   convert_cmd->callback([convert, &exit_code]() {
     run_convert(*convert);
     exit_code = 0;
   });
 
   auto inspect = std::make_shared<InspectOptions>();
-  CLI::App* inspect_cmd = app.add_subcommand("inspect", "Summarise a probe world: volumes, probes, bytes, encodings, validity, bounds");
+  CLI::App* inspect_cmd =
+      app.add_subcommand("inspect", "Summarise a probe world: volumes, probes, bytes, encodings, validity, bounds");
   inspect_cmd->add_option("world", inspect->input, "world file: .probes or .json")->required();
   inspect_cmd->add_flag("--json", inspect->json, "print the summary as JSON");
   inspect_cmd->callback([inspect, &exit_code]() {
@@ -402,7 +429,8 @@ const CommandRegistration kWorldCommands(40, [](CLI::App& app, int& exit_code) {
       "sample", "The lighting at a point of a probe world, and which volumes contributed with what weights");
   sample_cmd->add_option("world", sample->input, "world file: .probes or .json")->required();
   sample_cmd->add_option("point", sample->point, "X Y Z in metres (world frame)")->required()->expected(3);
-  sample_cmd->add_option("--normal", sample->normal, "NX NY NZ: also print the irradiance on a surface with this normal")
+  sample_cmd
+      ->add_option("--normal", sample->normal, "NX NY NZ: also print the irradiance on a surface with this normal")
       ->expected(3);
   sample_cmd->add_flag("--json", sample->json, "print the result as JSON");
   sample_cmd->callback([sample, &exit_code]() {
@@ -417,7 +445,8 @@ const CommandRegistration kWorldCommands(40, [](CLI::App& app, int& exit_code) {
       "render", "Draw a top-down picture of the volumes, their fade regions and probe validity");
   render_cmd->add_option("world", render->input, "world file: .probes or .json")->required();
   render_cmd->add_option("-o,--output", render->output, "picture to write (.png)")->required();
-  render_cmd->add_option("--size", render->size, "pixels along the longer side (default 1024)")->check(CLI::Range(16, 8192));
+  render_cmd->add_option("--size", render->size, "pixels along the longer side (default 1024)")
+      ->check(CLI::Range(16, 8192));
   render_cmd->add_flag("--no-probes", render->no_probes, "leave out the probe dots");
   render_cmd->callback([render, &exit_code]() {
     run_render(*render);

@@ -7,12 +7,12 @@
 // UsageError for bad arguments that CLI11 cannot see (printed as a one-line usage message, exit 2).
 #pragma once
 
-#include <CLI/CLI.hpp>
-
 #include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "probekit/runtime/core/error.h"
 
@@ -20,12 +20,12 @@ namespace probekit::cli {
 
 // The program's exit codes (the table in docs/conventions.md and in --help), so that a build
 // server can tell bad data from a failing disk, an interrupted run or a bug.
-inline constexpr int kExitDataError = 1;     // malformed, unsupported or over a limit: fix the input
-inline constexpr int kExitUsage = 2;         // bad command line or setting (also invalid_argument)
-inline constexpr int kExitIo = 3;            // the operating system failed to open, read, write or rename
-inline constexpr int kExitOutOfMemory = 4;   // an allocation failed: retry with more memory
-inline constexpr int kExitInternal = 5;      // a bug or a failure of a library underneath: report it
-inline constexpr int kExitCancelled = 130;   // stopped by Ctrl-C (128 + SIGINT, as shells report it)
+inline constexpr int kExitDataError = 1;    // malformed, unsupported or over a limit: fix the input
+inline constexpr int kExitUsage = 2;        // bad command line or setting (also invalid_argument)
+inline constexpr int kExitIo = 3;           // the operating system failed to open, read, write or rename
+inline constexpr int kExitOutOfMemory = 4;  // an allocation failed: retry with more memory
+inline constexpr int kExitInternal = 5;     // a bug or a failure of a library underneath: report it
+inline constexpr int kExitCancelled = 130;  // stopped by Ctrl-C (128 + SIGINT, as shells report it)
 
 constexpr int exit_code_for(probekit::ErrorKind kind) {
   switch (kind) {
@@ -57,7 +57,8 @@ class ToolError : public std::runtime_error {
  public:
   explicit ToolError(const std::string& message, probekit::ErrorKind kind = probekit::ErrorKind::malformed)
       : std::runtime_error(message), kind_(kind) {}
-  ToolError(const std::string& file, const std::string& reason, probekit::ErrorKind kind = probekit::ErrorKind::malformed)
+  ToolError(const std::string& file, const std::string& reason,
+            probekit::ErrorKind kind = probekit::ErrorKind::malformed)
       : std::runtime_error(file.empty() ? reason : file + ": " + reason), kind_(kind) {}
   explicit ToolError(const probekit::Error& error) : std::runtime_error(error.to_string()), kind_(error.kind) {}
 

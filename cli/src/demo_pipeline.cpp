@@ -1,8 +1,6 @@
 // The demo's phases (demo_pipeline.h): library calls in order, each a function, each timed.
 #include "demo_pipeline.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +10,7 @@
 #include <optional>
 #include <thread>
 
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include "command_registry.h"
@@ -22,8 +21,8 @@
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/track_export.h"
 #include "probekit/scene/track_map.h"
 
@@ -147,7 +146,8 @@ std::vector<DemoValidity> validity_by_kind(const scene::VolumePlacement& placeme
     d.invalid_found += r.invalid_found();
     d.relocated += r.relocated;
     d.filled += r.filled + r.unfilled;
-    const bool chain = placement.kinds[v] == scene::PlacedVolumeKind::road || placement.kinds[v] == scene::PlacedVolumeKind::tunnel;
+    const bool chain =
+        placement.kinds[v] == scene::PlacedVolumeKind::road || placement.kinds[v] == scene::PlacedVolumeKind::tunnel;
     if (chain && d.invalid_by_layer.size() < pv.density.y) {
       d.invalid_by_layer.resize(pv.density.y, 0);
       d.probes_by_layer.resize(pv.density.y, 0);
@@ -256,14 +256,14 @@ std::string generate_phase(DemoRun& run) {
   result.track_length_3d = track.centreline.length_3d();
   result.triangles = track.scene.triangle_count();
   result.volume_count = run.placement.volumes.size();
-  for (const scene::PlacedVolumeKind kind : {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel,
-                                             scene::PlacedVolumeKind::overpass_line, scene::PlacedVolumeKind::paddock_sheet,
-                                             scene::PlacedVolumeKind::garage_point}) {
+  for (const scene::PlacedVolumeKind kind :
+       {scene::PlacedVolumeKind::road, scene::PlacedVolumeKind::tunnel, scene::PlacedVolumeKind::overpass_line,
+        scene::PlacedVolumeKind::paddock_sheet, scene::PlacedVolumeKind::garage_point}) {
     result.volumes_by_kind.emplace_back(scene::to_string(kind), run.placement.count(kind));
   }
   return printf_string("%.0f m track, %zu triangles, %zu volumes, %llu probes -> track.glb",
-                static_cast<double>(run.settings.length_m), result.triangles, result.volume_count,
-                static_cast<unsigned long long>(run.placement.probe_count()));
+                       static_cast<double>(run.settings.length_m), result.triangles, result.volume_count,
+                       static_cast<unsigned long long>(run.placement.probe_count()));
 }
 
 // --- bake.
@@ -287,8 +287,9 @@ std::string bake_phase(DemoRun& run) {
   run.traced = std::move(run.baked.traced_scene);
   if (!run.traced) throw ToolError("the bake returned no traced scene");
   const bake::BakeReport& report = run.baked.report;
-  return printf_string("%llu probes, %.0f probes/s, %.1f Mrays/s, %u threads", static_cast<unsigned long long>(report.probes),
-                report.probes_per_second(), report.rays_per_second() * 1e-6, report.threads);
+  return printf_string("%llu probes, %.0f probes/s, %.1f Mrays/s, %u threads",
+                       static_cast<unsigned long long>(report.probes), report.probes_per_second(),
+                       report.rays_per_second() * 1e-6, report.threads);
 }
 
 // --- environment maps, staged before the world (it names them).
@@ -310,7 +311,8 @@ std::string write_phase(DemoRun& run) {
     const std::vector<std::uint8_t> bytes = value_or_throw(write_probes(run.baked.world, options));
     run.result.encodings.push_back({to_string(e), bytes.size(), static_cast<std::uint32_t>(sh_encoded_size(e))});
     if (e == ShEncoding::float32) {
-      value_or_throw(run.publication.stage(run.world_path(), [&](const fs::path& p) { return write_file_atomic(p, bytes); }));
+      value_or_throw(
+          run.publication.stage(run.world_path(), [&](const fs::path& p) { return write_file_atomic(p, bytes); }));
     }
   }
   bake::BakeLogContext context;
@@ -334,11 +336,13 @@ std::string verify_phase(DemoRun& run) {
   vs.floor_face_size = run.settings.face_size;
   vs.reject_outside_world = true;  // where a player can be
   vs.seed = run.settings.seed;
-  const bake::VerifyReport& verify = run.result.verify = value_or_throw(bake::verify_world(run.traced->paths(), run.baked.world, vs));
+  const bake::VerifyReport& verify = run.result.verify =
+      value_or_throw(bake::verify_world(run.traced->paths(), run.baked.world, vs));
   write_picture(run.dir / "verify.png", bake::render_verify_figure(verify));
   write_text(run.dir / "verify.json", bake::verify_report_json(verify));
-  return printf_string("world error median %.1f%%, p95 %.1f%% (L2 floor median %.1f%%), %u points", 100.0 * verify.world.median,
-                100.0 * verify.world.p95, 100.0 * verify.floor.median, verify.points_used);
+  return printf_string("world error median %.1f%%, p95 %.1f%% (L2 floor median %.1f%%), %u points",
+                       100.0 * verify.world.median, 100.0 * verify.world.p95, 100.0 * verify.floor.median,
+                       verify.points_used);
 }
 
 // --- previews.
@@ -439,10 +443,12 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   timer.run("write", [&] { return write_phase(run); });
   timer.run("verify", [&] { return verify_phase(run); });
   timer.run("previews", [&] { return previews_phase(run); });
-  timer.run_last("report", [&] { return maps_phase(run); }, [&] {
-    write_text(run.dir / "index.html", demo_report_html(result));
-    write_text(run.dir / "demo.json", demo_report_json(result));
-  });
+  timer.run_last(
+      "report", [&] { return maps_phase(run); },
+      [&] {
+        write_text(run.dir / "index.html", demo_report_html(result));
+        write_text(run.dir / "demo.json", demo_report_json(result));
+      });
   return result;
 }
 

@@ -37,9 +37,9 @@ namespace probekit::cli {
 
 struct DemoSettings {
   std::filesystem::path out_dir = "demo";
-  float length_m = 3000.0f;   // track length (scene::kMinTrackLength..kMaxTrackLength)
-  std::uint64_t seed = 1;     // the track's and the bake's
-  unsigned threads = 0;       // 0: all cores
+  float length_m = 3000.0f;  // track length (scene::kMinTrackLength..kMaxTrackLength)
+  std::uint64_t seed = 1;    // the track's and the bake's
+  unsigned threads = 0;      // 0: all cores
   // Bake quality (bake.h; the baker's defaults unless changed).
   int face_size = bake::CaptureSettings{}.face_size;
   int samples_per_texel = bake::CaptureSettings{}.samples_per_texel;
@@ -54,7 +54,7 @@ struct DemoSettings {
   // Previews: picture width (16:9 main view), places along the track (1..4).
   int preview_width = 640;
   int preview_places = 4;
-  int map_size = 1400;        // the overview map's longer side, pixels
+  int map_size = 1400;  // the overview map's longer side, pixels
 };
 
 // Throws UsageError (command_registry.h) naming the setting when one is out of range.
@@ -85,7 +85,7 @@ struct DemoValidity {
   std::uint64_t invalid_found = 0;
   std::uint64_t relocated = 0;
   std::uint64_t filled = 0;
-  std::uint64_t invalid_in_world = 0;  // still flagged invalid in the world (filled ones)
+  std::uint64_t invalid_in_world = 0;           // still flagged invalid in the world (filled ones)
   std::vector<std::uint64_t> invalid_by_layer;  // road and tunnel chains only
   std::vector<std::uint64_t> probes_by_layer;
 };

@@ -1,12 +1,12 @@
 // The demo's HTML and JSON report (demo_report.h).
 #include "demo_report.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "probekit/io/svg_chart.h"
 
@@ -56,7 +56,8 @@ struct Html {
   }
 };
 
-const char* kStyle = R"(body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}
+const char* kStyle =
+    R"(body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}
 h1{font-size:1.6em;margin-bottom:.2em}h2{margin-top:1.8em;border-bottom:1px solid #ddd;padding-bottom:.2em}
 table{border-collapse:collapse;margin:.6em 0}td,th{padding:.25em .7em;border-bottom:1px solid #eee;text-align:right}
 th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.muted{color:#666}
@@ -115,9 +116,12 @@ void html_track(Html& h, const DemoResult& r) {
   auto& o = h.out;
   const DemoSettings& s = r.settings;
   o << "<h2>The track</h2>\n<p>A closed circuit of " << fmt("%.0f", s.length_m) << " m in plan ("
-    << fmt("%.0f", r.track_length_3d) << " m along its grades), " << count(r.triangles) << " triangles: road, barriers, "
-    << "terrain, " << r.track.trees << " trees with alpha-tested foliage, " << r.track.buildings << " buildings, a grandstand, "
-    << "a start/finish gantry with " << r.track.gantry_lights << " emissive lights, a tunnel with " << r.track.tunnel_lamps
+    << fmt("%.0f", r.track_length_3d) << " m along its grades), " << count(r.triangles)
+    << " triangles: road, barriers, "
+    << "terrain, " << r.track.trees << " trees with alpha-tested foliage, " << r.track.buildings
+    << " buildings, a grandstand, "
+    << "a start/finish gantry with " << r.track.gantry_lights << " emissive lights, a tunnel with "
+    << r.track.tunnel_lamps
     << " lamps, an overpass, a paddock with a garage. Written as <a href=\"track.glb\">track.glb</a> with the probe "
     << "volumes in node extras (open it in Blender, move a box, bake again).</p>\n<table>\n";
   h.row({"volumes", "count"}, true);
@@ -133,7 +137,8 @@ void html_bake(Html& h, const DemoResult& r) {
   const double km = static_cast<double>(r.settings.length_m) / 1000.0;
   o << "<h2>Bake</h2>\n<p>Each probe: a " << s.face_size << "&times;" << s.face_size << " cubemap per face, "
     << s.samples_per_texel << " paths a texel, up to " << s.bounces
-    << " bounces with next-event estimation, stored as 16F and projected to L2 SH (world file: float32).</p>\n<table>\n";
+    << " bounces with next-event estimation, stored as 16F and projected to L2 SH (world file: "
+       "float32).</p>\n<table>\n";
   h.row({"", "value"}, true);
   h.row({"probes", count(b.probes)});
   h.row({"captures (first ones, recaptures)", count(b.captures)});
@@ -152,7 +157,8 @@ void html_bake(Html& h, const DemoResult& r) {
 void html_invalid_probes(Html& h, const DemoResult& r) {
   auto& o = h.out;
   o << "<h3>Invalid probes</h3>\n<p>A probe is invalid when more than a quarter of its capture rays hit back faces "
-       "(inside geometry) or it sees no front face within reach. The baker moves it up to 45 % of a cell to a valid spot "
+       "(inside geometry) or it sees no front face within reach. The baker moves it up to 45 % of a cell to a valid "
+       "spot "
        "and recaptures; failing that, it is filled from its valid neighbours and keeps its invalid flag, so the lookup "
        "gives it no weight.</p>\n<table>\n";
   h.row({"volumes", "probes", "invalid found", "relocated", "filled", "invalid in world"}, true);
@@ -201,8 +207,8 @@ void html_verification(Html& h, const DemoResult& r) {
   auto& o = h.out;
   const bake::VerifyReport& v = r.verify;
   o << "<h2>Verification</h2>\n<p>" << v.points_used << " random points in the volumes where a player can be ("
-    << count(v.candidates_rejected) << " candidates inside geometry or outside the world rejected), " << v.settings.normals
-    << " normals each; reference irradiance path traced with " << v.settings.reference_samples
+    << count(v.candidates_rejected) << " candidates inside geometry or outside the world rejected), "
+    << v.settings.normals << " normals each; reference irradiance path traced with " << v.settings.reference_samples
     << " paths per normal. <b>World</b>: what a dynamic object at the point receives from the world lookup. "
        "<b>L2 floor</b>: the exact L2 projection at the point, what no probe world can beat. <b>Interpolation</b>: "
        "world against floor, what the probe spacing, fading and invalid probes add.</p>\n<table>\n";
@@ -271,8 +277,9 @@ void html_files(Html& h, const DemoResult& /*r*/) {
 
 std::string demo_report_html(const DemoResult& r) {
   Html h;
-  for (const auto section : {html_head_and_cards, html_phases, html_track, html_bake, html_invalid_probes, html_encodings,
-                             html_environment_maps, html_verification, html_previews, html_maps, html_files}) {
+  for (const auto section :
+       {html_head_and_cards, html_phases, html_track, html_bake, html_invalid_probes, html_encodings,
+        html_environment_maps, html_verification, html_previews, html_maps, html_files}) {
     section(h, r);
   }
   return h.out.str();
@@ -281,12 +288,18 @@ std::string demo_report_html(const DemoResult& r) {
 namespace {
 
 Json settings_json(const DemoSettings& s) {
-  return {{"length_m", s.length_m},         {"seed", s.seed},
-          {"threads", s.threads},           {"face_size", s.face_size},
-          {"samples_per_texel", s.samples_per_texel}, {"bounces", s.bounces},
-          {"envmap_size", s.envmap_size},   {"envmap_samples", s.envmap_samples},
-          {"verify_points", s.verify_points}, {"verify_normals", s.verify_normals},
-          {"verify_samples", s.verify_samples}, {"preview_width", s.preview_width},
+  return {{"length_m", s.length_m},
+          {"seed", s.seed},
+          {"threads", s.threads},
+          {"face_size", s.face_size},
+          {"samples_per_texel", s.samples_per_texel},
+          {"bounces", s.bounces},
+          {"envmap_size", s.envmap_size},
+          {"envmap_samples", s.envmap_samples},
+          {"verify_points", s.verify_points},
+          {"verify_normals", s.verify_normals},
+          {"verify_samples", s.verify_samples},
+          {"preview_width", s.preview_width},
           {"preview_places", s.preview_places}};
 }
 
@@ -305,7 +318,7 @@ Json track_json(const DemoResult& r) {
   Json kinds = Json::object();
   for (const auto& [kind, n] : r.volumes_by_kind) kinds[kind] = n;
   return {{"length_3d_m", r.track_length_3d}, {"triangles", r.triangles}, {"volumes", r.volume_count},
-          {"volumes_by_kind", kinds},         {"trees", r.track.trees},  {"buildings", r.track.buildings}};
+          {"volumes_by_kind", kinds},         {"trees", r.track.trees},   {"buildings", r.track.buildings}};
 }
 
 Json bake_json(const bake::BakeReport& b) {
@@ -342,7 +355,8 @@ Json validity_json(const DemoResult& r) {
 Json encodings_json(const DemoResult& r) {
   Json encodings = Json::array();
   for (const DemoEncodingSize& e : r.encodings) {
-    encodings.push_back({{"encoding", e.encoding}, {"bytes_per_probe", e.bytes_per_probe}, {"file_bytes", e.file_bytes}});
+    encodings.push_back(
+        {{"encoding", e.encoding}, {"bytes_per_probe", e.bytes_per_probe}, {"file_bytes", e.file_bytes}});
   }
   return encodings;
 }
@@ -355,12 +369,17 @@ Json envmaps_json(const DemoResult& r) {
   return maps;
 }
 
-Json stats_json(const bake::ErrorStats& e) { return Json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"mean", e.mean}}; }
+Json stats_json(const bake::ErrorStats& e) {
+  return Json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"mean", e.mean}};
+}
 
 Json verify_json(const bake::VerifyReport& v) {
-  return {{"points", v.points_used},      {"normals", v.settings.normals},
-          {"world", stats_json(v.world)}, {"floor", stats_json(v.floor)},
-          {"interpolation", stats_json(v.interpolation)}, {"world_bias", v.world_bias},
+  return {{"points", v.points_used},
+          {"normals", v.settings.normals},
+          {"world", stats_json(v.world)},
+          {"floor", stats_json(v.floor)},
+          {"interpolation", stats_json(v.interpolation)},
+          {"world_bias", v.world_bias},
           {"seconds", v.seconds}};
 }
 
@@ -369,7 +388,8 @@ Json previews_json(const DemoResult& r) {
   for (const DemoPlace& p : r.places) {
     Json cars = Json::array();
     for (const bake::PreviewSphere& sp : p.spheres) {
-      cars.push_back({{"probe_error", sp.probe_error}, {"exact_l2_error", sp.exact_l2_error}, {"on_screen", sp.on_screen}});
+      cars.push_back(
+          {{"probe_error", sp.probe_error}, {"exact_l2_error", sp.exact_l2_error}, {"on_screen", sp.on_screen}});
     }
     previews.push_back({{"place", p.name}, {"s", p.s}, {"picture", p.picture}, {"cars", cars}});
   }
@@ -378,7 +398,8 @@ Json previews_json(const DemoResult& r) {
 
 Json maps_json(const DemoResult& r) {
   Json pics = Json::array();
-  for (const DemoMap& m : r.maps) pics.push_back({{"name", m.name}, {"picture", m.picture}, {"probes_drawn", m.probes_drawn}});
+  for (const DemoMap& m : r.maps)
+    pics.push_back({{"name", m.name}, {"picture", m.picture}, {"probes_drawn", m.probes_drawn}});
   return pics;
 }
 

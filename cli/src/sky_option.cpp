@@ -14,7 +14,8 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o) {
                  "sky seen by rays that leave the scene: auto (default: the sky the glTF's scene extras describe, as "
                  "probekit track writes, else none), none (black), analytic (Preetham sky and sun), or an environment "
                  "image (.exr/.hdr, lat-long or cube)");
-  cmd.add_option("--sky-intensity", o.intensity, "multiplies the sky's radiance (default 1)")->check(CLI::Range(0.0f, 1e9f));
+  cmd.add_option("--sky-intensity", o.intensity, "multiplies the sky's radiance (default 1)")
+      ->check(CLI::Range(0.0f, 1e9f));
   cmd.add_option("--sky-rotation", o.rotation_degrees, "turns an environment sky about +Y, degrees (default 0)")
       ->check(CLI::Range(-3600.0f, 3600.0f));
   cmd.add_option("--sun-elevation", o.analytic.sun_elevation_degrees,
@@ -25,8 +26,9 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o) {
       ->check(CLI::Range(-3600.0f, 3600.0f));
   cmd.add_option("--turbidity", o.analytic.turbidity, "analytic sky: haze, 1.7 (clear) to 10 (hazy) (default 3)")
       ->check(CLI::Range(1.7f, 10.0f));
-  cmd.add_option("--sun-illuminance", o.analytic.sun_illuminance,
-                 "analytic sky: the sun's illuminance in lux, a directional light with shadows; 0: no sun (default 100000)")
+  cmd.add_option(
+         "--sun-illuminance", o.analytic.sun_illuminance,
+         "analytic sky: the sun's illuminance in lux, a directional light with shadows; 0: no sun (default 100000)")
       ->check(CLI::Range(0.0f, 1e9f));
 }
 

@@ -3,9 +3,9 @@
 // bake saw when given the same arguments.
 #pragma once
 
-#include <CLI/CLI.hpp>
-
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "probekit/bake/sky.h"
 #include "probekit/scene/scene.h"
@@ -17,8 +17,8 @@ struct SkyOptions {
   // "analytic" (Preetham sky and sun from `analytic`), or the path of an environment image
   // (.exr/.hdr, lat-long or cube).
   std::string sky = "auto";
-  float intensity = 1.0f;         // scales the sky's radiance (also the auto sky)
-  float rotation_degrees = 0.0f;  // turns an environment image about +Y
+  float intensity = 1.0f;            // scales the sky's radiance (also the auto sky)
+  float rotation_degrees = 0.0f;     // turns an environment image about +Y
   bake::AnalyticSkyParams analytic;  // its sky_intensity is taken from `intensity`
 };
 

@@ -36,8 +36,7 @@ float decode_7e3_channel(std::uint32_t code) {
 std::uint32_t encode_7e3(const Vec3& rgb, float alpha) {
   const float a = alpha > 0.0f ? (alpha < 1.0f ? alpha : 1.0f) : 0.0f;
   const auto a2 = static_cast<std::uint32_t>(detail::round_small(a * 3.0f));
-  return encode_7e3_channel(rgb.x) | (encode_7e3_channel(rgb.y) << 10) | (encode_7e3_channel(rgb.z) << 20) |
-         (a2 << 30);
+  return encode_7e3_channel(rgb.x) | (encode_7e3_channel(rgb.y) << 10) | (encode_7e3_channel(rgb.z) << 20) | (a2 << 30);
 }
 
 Vec3 decode_7e3(std::uint32_t packed) {
@@ -47,11 +46,14 @@ Vec3 decode_7e3(std::uint32_t packed) {
 float decode_7e3_alpha(std::uint32_t packed) { return static_cast<float>(packed >> 30) / 3.0f; }
 
 void encode_7e3(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_7e3_avx2), [](const Vec3& c) { return encode_7e3(c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_7e3_avx2), [](const Vec3& c) { return encode_7e3(c); }, kernels);
 }
 
 void decode_7e3(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_7e3_avx2), [](std::uint32_t p) { return decode_7e3(p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_7e3_avx2), [](std::uint32_t p) { return decode_7e3(p); },
+      kernels);
 }
 
 }  // namespace probekit

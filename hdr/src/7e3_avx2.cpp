@@ -10,8 +10,7 @@ __m256i encode_channel(__m256 x) {
   const __m256i negative = _mm256_srai_epi32(bits, 31);
   // !(x <= max) catches above-range, +Inf and NaN; the sign test runs last and wins.
   const __m256 saturate = _mm256_cmp_ps(x, splatf(31.875f), _CMP_NLE_UQ);
-  const __m256i denormal =
-      _mm256_sub_epi32(as_int(_mm256_add_ps(x, splatf(16384.0f))), as_int(splatf(16384.0f)));
+  const __m256i denormal = _mm256_sub_epi32(as_int(_mm256_add_ps(x, splatf(16384.0f))), as_int(splatf(16384.0f)));
   const __m256i odd = _mm256_and_si256(_mm256_srli_epi32(bits, 16), splat(1));
   const __m256i normal = _mm256_srli_epi32(
       _mm256_sub_epi32(_mm256_add_epi32(_mm256_add_epi32(bits, splat(0x7fffu)), odd), splat(124u << 23)), 16);
@@ -36,9 +35,8 @@ std::size_t encode_7e3_avx2(const float* rgb, std::uint32_t* out, std::size_t co
   for (std::size_t i = 0; i < n; i += 8) {
     __m256 r, g, b;
     load_rgb8(rgb + 3 * i, r, g, b);
-    const __m256i packed =
-        _mm256_or_si256(_mm256_or_si256(encode_channel(r), _mm256_slli_epi32(encode_channel(g), 10)),
-                        _mm256_or_si256(_mm256_slli_epi32(encode_channel(b), 20), alpha));
+    const __m256i packed = _mm256_or_si256(_mm256_or_si256(encode_channel(r), _mm256_slli_epi32(encode_channel(g), 10)),
+                                           _mm256_or_si256(_mm256_slli_epi32(encode_channel(b), 20), alpha));
     store_u32x8(out + i, packed);
   }
   return n;

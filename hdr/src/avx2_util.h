@@ -13,10 +13,10 @@
 //   FMAs, which round once instead of twice and break bit-equality with the scalar code.
 #pragma once
 
-#include <immintrin.h>
-
 #include <cstddef>
 #include <cstdint>
+
+#include <immintrin.h>
 
 namespace probekit::detail {
 namespace {
@@ -47,9 +47,7 @@ inline void store_rgb8(float* p, __m256 r, __m256 g, __m256 b) {
   _mm256_storeu_ps(p + 16, _mm256_blend_ps(_mm256_blend_ps(rp, gp, 0x49), bp, 0x92));
 }
 
-inline __m256i load_u32x8(const std::uint32_t* p) {
-  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
-}
+inline __m256i load_u32x8(const std::uint32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
 inline void store_u32x8(std::uint32_t* p, __m256i v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
 
 inline __m256i splat(std::uint32_t v) { return _mm256_set1_epi32(static_cast<int>(v)); }

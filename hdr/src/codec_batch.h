@@ -9,8 +9,8 @@
 #include <span>
 #include <type_traits>
 
-#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/assert.h"
+#include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
 
 // PROBEKIT_AVX2_KERNEL(kernel): the kernel (a function or a lambda taking (in, out, count) and

@@ -1,10 +1,8 @@
 // The HDR format property table and the uniform codec dispatch.
 #include "probekit/hdr/formats.h"
-#include "probekit/runtime/core/assert.h"
 
 #include <array>
 
-#include "probekit/runtime/core/half.h"
 #include "probekit/hdr/7e3.h"
 #include "probekit/hdr/logluv.h"
 #include "probekit/hdr/ps3luv.h"
@@ -14,6 +12,8 @@
 #include "probekit/hdr/rgbm.h"
 #include "probekit/hdr/srgb.h"
 #include "probekit/hdr/ward_logluv.h"
+#include "probekit/runtime/core/assert.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit {
 namespace {
@@ -24,16 +24,14 @@ constexpr std::array<HdrFormatInfo, kHdrFormatCount> kTable = {{
      "free (sRGB sampler and render-target conversion)",
      "no headroom above 1: the LDR baseline; colour must be tone-mapped before the write"},
     {HdrFormat::rgbm, "rgbm", "RGBM", "R8G8B8A8_UNORM (linear, range 6)", 32, 6.0f, 9.2272203e-5f,
-     "half a step per channel, a step for the largest; step <= (max + range/255) / 255", Support::no, Support::limited, 2, 1.0f / 16,
-     "2 multiplies (M * range, then the colour)",
+     "half a step per channel, a step for the largest; step <= (max + range/255) / 255", Support::no, Support::limited,
+     2, 1.0f / 16, "2 multiplies (M * range, then the colour)",
      "cheap decode, fixed range: darks of a bright pixel are coarse, nothing above the range"},
     {HdrFormat::rgbm_gamma, "rgbm-gamma", "RGBM gamma", "R8G8B8A8_UNORM (sqrt, range 6)", 32, 36.0f, 8.5141594e-9f,
-     "the RGBM bound on sqrt(colour)", Support::no, Support::limited, 3, 1.0f / 16,
-     "2 multiplies and a square (x * x)",
+     "the RGBM bound on sqrt(colour)", Support::no, Support::limited, 3, 1.0f / 16, "2 multiplies and a square (x * x)",
      "more range and better darks than linear RGBM for one more multiply"},
     {HdrFormat::logluv, "logluv", "LogLuv", "R8G8B8A8_UNORM", 32, 1.8446744e19f, 5.4283548e-20f,
-     "luminance 0.068%, u' 1/1500, v' 1/1200", Support::no, Support::no, 14, 1.0f,
-     "exp2, a divide and a 3x3 matrix",
+     "luminance 0.068%, u' 1/1500, v' 1/1200", Support::no, Support::no, 14, 1.0f, "exp2, a divide and a 3x3 matrix",
      "2^128 range at uniform precision; no blending (particles, decals) and no filtering"},
     {HdrFormat::ward_logluv, "ward-logluv", "Ward LogLuv32", "R32_UINT", 32, 1.8446744e19f, 5.4430726e-20f,
      "luminance 0.135%, u'v' 1/820", Support::no, Support::no, 20, 1.0f,
@@ -57,7 +55,8 @@ constexpr std::array<HdrFormatInfo, kHdrFormatCount> kTable = {{
      "2^-11 relative above 2^-14", Support::yes, Support::yes, 0, 1.0f, "free (hardware)",
      "the reference: every property, at twice the bandwidth and memory"},
     {HdrFormat::rgbe, "rgbe", "RGBE", "R8G8B8A8_UNORM (Radiance .hdr pixels)", 32, 0x1.fffffep126f, 1e-32f,
-     "max(r, g, b) / 256 per channel", Support::no, Support::no, 4, 1.0f, "an exp2 of the exponent byte and 3 multiplies",
+     "max(r, g, b) / 256 per channel", Support::no, Support::no, 4, 1.0f,
+     "an exp2 of the exponent byte and 3 multiplies",
      "the .hdr file format: huge range, 8-bit mantissas relative to the brightest channel"},
 }};
 
@@ -134,9 +133,9 @@ std::string_view to_string(Support support) {
 
 std::size_t words_per_pixel(HdrFormat format) { return format == HdrFormat::rgba16f ? 2 : 1; }
 
-void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words,
-                KernelChoice kernels) {
-  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format), "words must hold words_per_pixel(format) per rgb pixel");
+void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uint32_t> words, KernelChoice kernels) {
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format),
+                  "words must hold words_per_pixel(format) per rgb pixel");
   switch (format) {
     case HdrFormat::srgb8: encode_srgb8(rgb, words, kernels); return;
     case HdrFormat::rgbm: encode_rgbm(rgb, words, kRgbmDefaultRange, kernels); return;
@@ -153,9 +152,9 @@ void hdr_encode(HdrFormat format, std::span<const float> rgb, std::span<std::uin
   PROBEKIT_ASSERT(false, "unknown HdrFormat");
 }
 
-void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb,
-                KernelChoice kernels) {
-  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format), "words must hold words_per_pixel(format) per rgb pixel");
+void hdr_decode(HdrFormat format, std::span<const std::uint32_t> words, std::span<float> rgb, KernelChoice kernels) {
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && words.size() == rgb.size() / 3 * words_per_pixel(format),
+                  "words must hold words_per_pixel(format) per rgb pixel");
   switch (format) {
     case HdrFormat::srgb8: decode_srgb8(words, rgb, kernels); return;
     case HdrFormat::rgbm: decode_rgbm(words, rgb, kRgbmDefaultRange, kernels); return;

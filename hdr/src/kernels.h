@@ -14,8 +14,8 @@ namespace probekit::detail {
 
 // sRGB: bucket tables (see hdr/src/srgb.cpp). base/threshold have kSrgbBuckets entries.
 inline constexpr std::uint32_t kSrgbBucketFirstBits = 0x39000000u;  // 2^-13
-inline constexpr int kSrgbBucketShift = 16;                          // 7 mantissa bits per bucket
-inline constexpr int kSrgbBuckets = 13 * 128 + 1;                    // 2^-13 .. 1.0 inclusive
+inline constexpr int kSrgbBucketShift = 16;                         // 7 mantissa bits per bucket
+inline constexpr int kSrgbBuckets = 13 * 128 + 1;                   // 2^-13 .. 1.0 inclusive
 std::size_t encode_srgb8_avx2(const float* rgb, std::uint32_t* out, std::size_t count, const std::int32_t* base,
                               const float* threshold);
 std::size_t decode_srgb8_avx2(const std::uint32_t* in, float* rgb, std::size_t count, const float* table256);
@@ -36,12 +36,12 @@ std::size_t decode_rgbm_avx2(const std::uint32_t* in, float* rgb, std::size_t co
 // scalar references and the kernels. Built once from the double-precision matrices in
 // hdr/src/logluv.cpp.
 struct LuvConstants {
-  float y[3];              // luminance Y from linear Rec.709 RGB (DESIGN.md's weights)
-  float u[3];              // 4X
-  float v[3];              // 9Y
-  float d[3];              // X + 15Y + 3Z, so u' = 4X / d and v' = 9Y / d (CIE 1976)
-  float rgb_from_xyz[9];   // row-major inverse of the RGB -> XYZ matrix
-  float u0, v0;            // LogLuv / PS3Luv chroma offsets (see below)
+  float y[3];                           // luminance Y from linear Rec.709 RGB (DESIGN.md's weights)
+  float u[3];                           // 4X
+  float v[3];                           // 9Y
+  float d[3];                           // X + 15Y + 3Z, so u' = 4X / d and v' = 9Y / d (CIE 1976)
+  float rgb_from_xyz[9];                // row-major inverse of the RGB -> XYZ matrix
+  float u0, v0;                         // LogLuv / PS3Luv chroma offsets (see below)
   std::uint32_t logluv_neutral_chroma;  // u and v codes of the D65 white (bits 0-15), for black
   std::uint32_t ward_neutral_chroma;    // Ward's ue << 8 | ve of the D65 white
 };

@@ -10,16 +10,15 @@
 
 #include "codec_batch.h"
 #include "kernels.h"
-#include "round.h"
 #include "luv.h"
+#include "round.h"
 
 namespace probekit {
 namespace detail {
 namespace {
 
 // IEC 61966-2-1 RGB -> XYZ, with DESIGN.md's luminance row.
-constexpr double kXyzFromRgb[3][3] = {
-    {0.4124, 0.3576, 0.1805}, {0.2126, 0.7152, 0.0722}, {0.0193, 0.1192, 0.9505}};
+constexpr double kXyzFromRgb[3][3] = {{0.4124, 0.3576, 0.1805}, {0.2126, 0.7152, 0.0722}, {0.0193, 0.1192, 0.9505}};
 
 LuvConstants build_luv_constants() {
   const auto& m = kXyzFromRgb;
@@ -45,7 +44,8 @@ LuvConstants build_luv_constants() {
   // The chroma box: 1/750 and 1/600 steps whose grid passes exactly through the D65 white
   // (R = G = B), about 0.12 and 0.15 below it in u' and v' (the Rec.709 gamut spans u' 0.125 to
   // 0.451 and v' 0.158 to 0.563, so every non-negative colour is inside).
-  const double dw = m[0][0] + m[0][1] + m[0][2] + 15.0 * (m[1][0] + m[1][1] + m[1][2]) + 3.0 * (m[2][0] + m[2][1] + m[2][2]);
+  const double dw =
+      m[0][0] + m[0][1] + m[0][2] + 15.0 * (m[1][0] + m[1][1] + m[1][2]) + 3.0 * (m[2][0] + m[2][1] + m[2][2]);
   const double uw = 4.0 * (m[0][0] + m[0][1] + m[0][2]) / dw, vw = 9.0 * (m[1][0] + m[1][1] + m[1][2]) / dw;
   k.u0 = static_cast<float>(uw - std::round((uw - 0.12) * 750.0) / 750.0);
   k.v0 = static_cast<float>(vw - std::round((vw - 0.15) * 600.0) / 600.0);
@@ -114,7 +114,9 @@ void rgb_to_uv(const Vec3& rgb, float& u, float& v) {
 
 void encode_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_logluv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_logluv_avx2), [&](const Vec3& c) { return encode(k, c); },
+      kernels);
 }
 
 void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
@@ -123,7 +125,8 @@ void decode_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, 
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_logluv_avx2(in, out, count, t.data());
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
 }
 
 }  // namespace probekit

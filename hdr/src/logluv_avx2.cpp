@@ -18,8 +18,9 @@ std::size_t encode_logluv_avx2(const float* rgb, std::uint32_t* out, std::size_t
     l = _mm256_min_epi32(_mm256_max_epi32(l, _mm256_setzero_si256()), splat(65535));
     const __m256i black = _mm256_cmpeq_epi32(l, _mm256_setzero_si256());
     const __m256i chroma = _mm256_blendv_epi8(luv_chroma_code8(k, s), neutral, black);
-    const __m256i word = _mm256_or_si256(
-        chroma, _mm256_or_si256(_mm256_slli_epi32(_mm256_srli_epi32(l, 8), 16), _mm256_slli_epi32(_mm256_and_si256(l, splat(0xff)), 24)));
+    const __m256i word =
+        _mm256_or_si256(chroma, _mm256_or_si256(_mm256_slli_epi32(_mm256_srli_epi32(l, 8), 16),
+                                                _mm256_slli_epi32(_mm256_and_si256(l, splat(0xff)), 24)));
     store_u32x8(out + i, word);
   }
   return n;
@@ -30,9 +31,12 @@ std::size_t decode_logluv_avx2(const std::uint32_t* in, float* rgb, std::size_t 
   const LuvConstants& k = luv_constants();
   for (std::size_t i = 0; i < n; i += 8) {
     const __m256i p = load_u32x8(in + i);
-    const __m256i l = _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(p, 8), splat(0xff00u)), _mm256_srli_epi32(p, 24));
-    const __m256i t = _mm256_i32gather_epi32(reinterpret_cast<const int*>(exp2_table512), _mm256_and_si256(l, splat(511)), 4);
-    const __m256 y = as_float(_mm256_sub_epi32(_mm256_add_epi32(t, _mm256_slli_epi32(_mm256_srli_epi32(l, 9), 23)), splat(64u << 23)));
+    const __m256i l =
+        _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(p, 8), splat(0xff00u)), _mm256_srli_epi32(p, 24));
+    const __m256i t =
+        _mm256_i32gather_epi32(reinterpret_cast<const int*>(exp2_table512), _mm256_and_si256(l, splat(511)), 4);
+    const __m256 y = as_float(
+        _mm256_sub_epi32(_mm256_add_epi32(t, _mm256_slli_epi32(_mm256_srli_epi32(l, 9), 23)), splat(64u << 23)));
     __m256 r, g, b;
     rgb_from_y_luv_chroma8(k, y, p, r, g, b);
     const __m256 keep = as_float(_mm256_xor_si256(_mm256_cmpeq_epi32(l, _mm256_setzero_si256()), splat(0xffffffffu)));

@@ -40,12 +40,14 @@ LogAverage log_average(std::span<const float> rgb, float delta) {
     sum += static_cast<double>(log2_positive(v));
     ++out.finite_pixels;
   }
-  if (out.finite_pixels > 0) out.luminance = static_cast<float>(std::exp2(sum / static_cast<double>(out.finite_pixels)));
+  if (out.finite_pixels > 0)
+    out.luminance = static_cast<float>(std::exp2(sum / static_cast<double>(out.finite_pixels)));
   return out;
 }
 
 LuminanceHistogram build_luminance_histogram(std::span<const float> rgb, const LuminanceHistogramSettings& settings) {
-  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && settings.bins >= 1 && settings.max_log2 > settings.min_log2, "rgb must hold whole pixels and the histogram settings must be valid");
+  PROBEKIT_ASSERT(rgb.size() % 3 == 0 && settings.bins >= 1 && settings.max_log2 > settings.min_log2,
+                  "rgb must hold whole pixels and the histogram settings must be valid");
   LuminanceHistogram h;
   h.settings = settings;
   h.counts.assign(static_cast<std::size_t>(settings.bins), 0);
@@ -69,7 +71,8 @@ LuminanceHistogram build_luminance_histogram(std::span<const float> rgb, const L
 }
 
 float histogram_average_luminance(const LuminanceHistogram& h, float low_percent, float high_percent) {
-  PROBEKIT_ASSERT(low_percent >= 0.0f && low_percent < high_percent && high_percent <= 100.0f, "percentiles must satisfy 0 <= low < high <= 100");
+  PROBEKIT_ASSERT(low_percent >= 0.0f && low_percent < high_percent && high_percent <= 100.0f,
+                  "percentiles must satisfy 0 <= low < high <= 100");
   if (h.total == 0) return 0.0f;
   // The window in pixel ranks: [lo, hi). Each bin covers ranks [start, start + count).
   const double total = static_cast<double>(h.total);

@@ -9,8 +9,8 @@
 #include <cstdint>
 
 #include "kernels.h"
-#include "round.h"
 #include "probekit/runtime/core/math.h"
+#include "round.h"
 
 namespace probekit::detail {
 

@@ -36,12 +36,16 @@ Vec3 decode_ps3luv(std::uint32_t packed) { return decode(detail::luv_constants()
 
 void encode_ps3luv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ps3luv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ps3luv_avx2), [&](const Vec3& c) { return encode(k, c); },
+      kernels);
 }
 
 void decode_ps3luv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_ps3luv_avx2), [&](std::uint32_t p) { return decode(k, p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_ps3luv_avx2), [&](std::uint32_t p) { return decode(k, p); },
+      kernels);
 }
 
 }  // namespace probekit

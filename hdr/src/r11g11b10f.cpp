@@ -65,11 +65,15 @@ Vec3 decode_r11g11b10f(std::uint32_t packed) {
 }
 
 void encode_r11g11b10f(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_r11g11b10f_avx2), [](const Vec3& c) { return encode_r11g11b10f(c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_r11g11b10f_avx2),
+      [](const Vec3& c) { return encode_r11g11b10f(c); }, kernels);
 }
 
 void decode_r11g11b10f(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_r11g11b10f_avx2), [](std::uint32_t p) { return decode_r11g11b10f(p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_r11g11b10f_avx2),
+      [](std::uint32_t p) { return decode_r11g11b10f(p); }, kernels);
 }
 
 }  // namespace probekit

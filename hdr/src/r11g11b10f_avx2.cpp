@@ -27,8 +27,7 @@ __m256i encode_channel(__m256 x) {
   const __m256i normal = _mm256_srli_epi32(_mm256_sub_epi32(rounded, splat(112u << 23)), kDrop);
 
   const __m256 small = _mm256_cmp_ps(c, splatf(0x1p-14f), _CMP_LT_OQ);
-  __m256i code = _mm256_castps_si256(
-      _mm256_blendv_ps(as_float(normal), as_float(denormal), small));
+  __m256i code = _mm256_castps_si256(_mm256_blendv_ps(as_float(normal), as_float(denormal), small));
   code = _mm256_blendv_epi8(code, splat(kInf), is_inf);
   code = _mm256_blendv_epi8(code, splat(kAllOnes), is_nan);
   return code;
@@ -54,9 +53,9 @@ std::size_t encode_r11g11b10f_avx2(const float* rgb, std::uint32_t* out, std::si
   for (std::size_t i = 0; i < n; i += 8) {
     __m256 r, g, b;
     load_rgb8(rgb + 3 * i, r, g, b);
-    const __m256i packed = _mm256_or_si256(
-        _mm256_or_si256(encode_channel<6>(r), _mm256_slli_epi32(encode_channel<6>(g), 11)),
-        _mm256_slli_epi32(encode_channel<5>(b), 22));
+    const __m256i packed =
+        _mm256_or_si256(_mm256_or_si256(encode_channel<6>(r), _mm256_slli_epi32(encode_channel<6>(g), 11)),
+                        _mm256_slli_epi32(encode_channel<5>(b), 22));
     store_u32x8(out + i, packed);
   }
   return n;

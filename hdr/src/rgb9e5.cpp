@@ -34,8 +34,8 @@ std::uint32_t encode_rgb9e5(const Vec3& rgb) {
   // -16 floor anyway.
   int exp_floor = static_cast<int>(std::bit_cast<std::uint32_t>(max_c) >> 23) - 127;
   exp_floor = exp_floor > -16 ? exp_floor : -16;
-  int exp_shared = exp_floor + 16;           // 0..31
-  float scale = pow2(24 - exp_shared);       // 1 / quantum; exact multiplications below
+  int exp_shared = exp_floor + 16;      // 0..31
+  float scale = pow2(24 - exp_shared);  // 1 / quantum; exact multiplications below
   if (detail::round_small(max_c * scale) == 512.0f) {
     ++exp_shared;
     scale *= 0.5f;
@@ -53,11 +53,15 @@ Vec3 decode_rgb9e5(std::uint32_t packed) {
 }
 
 void encode_rgb9e5(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgb9e5_avx2), [](const Vec3& c) { return encode_rgb9e5(c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_rgb9e5_avx2), [](const Vec3& c) { return encode_rgb9e5(c); },
+      kernels);
 }
 
 void decode_rgb9e5(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
-  detail::decode_batch(packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgb9e5_avx2), [](std::uint32_t p) { return decode_rgb9e5(p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, PROBEKIT_AVX2_KERNEL(detail::decode_rgb9e5_avx2), [](std::uint32_t p) { return decode_rgb9e5(p); },
+      kernels);
 }
 
 }  // namespace probekit

@@ -25,8 +25,9 @@ std::size_t encode_rgb9e5_avx2(const float* rgb, std::uint32_t* out, std::size_t
     const __m256i rm = _mm256_cvtps_epi32(_mm256_mul_ps(r, scale));
     const __m256i gm = _mm256_cvtps_epi32(_mm256_mul_ps(g, scale));
     const __m256i bm = _mm256_cvtps_epi32(_mm256_mul_ps(b, scale));
-    const __m256i packed = _mm256_or_si256(_mm256_or_si256(rm, _mm256_slli_epi32(gm, 9)),
-                                           _mm256_or_si256(_mm256_slli_epi32(bm, 18), _mm256_slli_epi32(exp_shared, 27)));
+    const __m256i packed =
+        _mm256_or_si256(_mm256_or_si256(rm, _mm256_slli_epi32(gm, 9)),
+                        _mm256_or_si256(_mm256_slli_epi32(bm, 18), _mm256_slli_epi32(exp_shared, 27)));
     store_u32x8(out + i, packed);
   }
   return n;

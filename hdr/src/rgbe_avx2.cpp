@@ -33,8 +33,10 @@ std::size_t decode_rgbe_avx2(const std::uint32_t* in, float* rgb, std::size_t co
     const __m256i big_e = _mm256_srli_epi32(p, 24);
     const __m256i half_e = _mm256_srli_epi32(big_e, 1);
     const __m256 s1 = as_float(_mm256_slli_epi32(_mm256_add_epi32(half_e, splat(127 - 68)), 23));
-    const __m256 s2 = as_float(_mm256_slli_epi32(_mm256_add_epi32(_mm256_sub_epi32(big_e, half_e), splat(127 - 69)), 23));
-    const __m256 keep = as_float(_mm256_xor_si256(_mm256_cmpeq_epi32(big_e, _mm256_setzero_si256()), splat(0xffffffffu)));
+    const __m256 s2 =
+        as_float(_mm256_slli_epi32(_mm256_add_epi32(_mm256_sub_epi32(big_e, half_e), splat(127 - 69)), 23));
+    const __m256 keep =
+        as_float(_mm256_xor_si256(_mm256_cmpeq_epi32(big_e, _mm256_setzero_si256()), splat(0xffffffffu)));
     __m256 c[3];
     for (int k = 0; k < 3; ++k) {
       const __m256i code = byte_at(p, 8 * k);

@@ -2,12 +2,12 @@
 // points. Source: Brian Karis, "RGBM color encoding" (2009), with the multiplier rounded up
 // (ceil) so no channel needs a code above 255, and the channels then rounded to nearest.
 #include "probekit/hdr/rgbm.h"
-#include "probekit/runtime/core/assert.h"
 
 #include <cmath>
 
 #include "codec_batch.h"
 #include "kernels.h"
+#include "probekit/runtime/core/assert.h"
 #include "round.h"
 
 namespace probekit {
@@ -69,20 +69,24 @@ Vec3 decode(const RgbmConstants& k, bool gamma, std::uint32_t p) {
   return c;
 }
 
-void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma, KernelChoice kernels) {
+void encode_batch(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, bool gamma,
+                  KernelChoice kernels) {
   const RgbmConstants k = constants(range, gamma);
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
     return detail::encode_rgbm_avx2(in, out, count, k, gamma);
   });
-  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode(k, gamma, c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, kernel, [&](const Vec3& c) { return encode(k, gamma, c); }, kernels);
 }
 
-void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma, KernelChoice kernels) {
+void decode_batch(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, bool gamma,
+                  KernelChoice kernels) {
   const RgbmConstants k = constants(range, gamma);
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_rgbm_avx2(in, out, count, k, gamma);
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, gamma, p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, gamma, p); }, kernels);
 }
 
 }  // namespace
@@ -98,12 +102,10 @@ void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, fl
 void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, KernelChoice kernels) {
   decode_batch(packed, rgb, range, false, kernels);
 }
-void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range,
-                       KernelChoice kernels) {
+void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range, KernelChoice kernels) {
   encode_batch(rgb, packed, range, true, kernels);
 }
-void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range,
-                       KernelChoice kernels) {
+void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range, KernelChoice kernels) {
   decode_batch(packed, rgb, range, true, kernels);
 }
 

@@ -24,15 +24,18 @@ std::size_t encode_rgbm_avx2(const float* rgb, std::uint32_t* out, std::size_t c
     const __m256 max_c = _mm256_max_ps(r, _mm256_max_ps(g, b));
     __m256 m = minf(_mm256_max_ps(_mm256_ceil_ps(_mm256_mul_ps(max_c, inv_step)), splatf(1.0f)), 255.0f);
     const __m256 lower = _mm256_sub_ps(m, splatf(1.0f));
-    const __m256 use_lower = _mm256_and_ps(_mm256_cmp_ps(lower, splatf(1.0f), _CMP_GE_OQ),
-                                           _mm256_cmp_ps(_mm256_mul_ps(splatf(255.0f), _mm256_mul_ps(lower, decode_scale)), max_c, _CMP_GE_OQ));
+    const __m256 use_lower = _mm256_and_ps(
+        _mm256_cmp_ps(lower, splatf(1.0f), _CMP_GE_OQ),
+        _mm256_cmp_ps(_mm256_mul_ps(splatf(255.0f), _mm256_mul_ps(lower, decode_scale)), max_c, _CMP_GE_OQ));
     m = _mm256_blendv_ps(m, lower, use_lower);
     const __m256 mult = _mm256_mul_ps(m, decode_scale);
-    const __m256 previous_top = _mm256_mul_ps(splatf(255.0f), _mm256_mul_ps(_mm256_sub_ps(m, splatf(1.0f)), decode_scale));
+    const __m256 previous_top =
+        _mm256_mul_ps(splatf(255.0f), _mm256_mul_ps(_mm256_sub_ps(m, splatf(1.0f)), decode_scale));
     const auto code = [&](__m256 c) {
       const __m256i q = round_clamp(_mm256_div_ps(c, mult), 0, 255);
-      const __m256 low = _mm256_and_ps(_mm256_cmp_ps(c, max_c, _CMP_EQ_OQ),
-                                       _mm256_cmp_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(q), mult), previous_top, _CMP_LT_OQ));
+      const __m256 low =
+          _mm256_and_ps(_mm256_cmp_ps(c, max_c, _CMP_EQ_OQ),
+                        _mm256_cmp_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(q), mult), previous_top, _CMP_LT_OQ));
       return _mm256_sub_epi32(q, as_int(low));
     };
     store_u32x8(out + i, pack_rgba8(code(r), code(g), code(b), _mm256_cvtps_epi32(m)));

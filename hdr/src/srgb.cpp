@@ -2,7 +2,6 @@
 // The bucket + threshold scheme: a float's exponent and top 7 mantissa bits select a bucket in
 // which the code can only take two values; one compare with the exact threshold picks it.
 #include "probekit/hdr/srgb.h"
-#include "probekit/runtime/core/assert.h"
 
 #include <array>
 #include <bit>
@@ -11,6 +10,7 @@
 
 #include "codec_batch.h"
 #include "kernels.h"
+#include "probekit/runtime/core/assert.h"
 #include "round.h"
 
 namespace probekit {
@@ -44,13 +44,17 @@ SrgbTables build_tables() {
     std::uint32_t lo = 0, hi = 0x3f800000u;
     while (lo < hi) {
       const std::uint32_t mid = lo + (hi - lo) / 2;
-      if (exact_code(std::bit_cast<float>(mid)) >= c) hi = mid; else lo = mid + 1;
+      if (exact_code(std::bit_cast<float>(mid)) >= c)
+        hi = mid;
+      else
+        lo = mid + 1;
     }
     t.code_threshold[static_cast<std::size_t>(c)] = std::bit_cast<float>(lo);
   }
   t.code_threshold[256] = std::numeric_limits<float>::infinity();
   for (int b = 0; b < kSrgbBuckets; ++b) {
-    const float first = std::bit_cast<float>(kSrgbBucketFirstBits + (static_cast<std::uint32_t>(b) << kSrgbBucketShift));
+    const float first =
+        std::bit_cast<float>(kSrgbBucketFirstBits + (static_cast<std::uint32_t>(b) << kSrgbBucketShift));
     const int code = exact_code(first);
     t.base[static_cast<std::size_t>(b)] = code;
     t.threshold[static_cast<std::size_t>(b)] = t.code_threshold[static_cast<std::size_t>(code + 1)];
@@ -78,13 +82,9 @@ std::uint32_t encode_pixel(const SrgbTables& t, const Vec3& rgb, std::uint32_t a
 
 }  // namespace
 
-float linear_to_srgb(float x) {
-  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
-}
+float linear_to_srgb(float x) { return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f; }
 
-float srgb_to_linear(float v) {
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
+float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
 
 std::uint8_t linear_to_srgb8(float linear) { return static_cast<std::uint8_t>(encode_channel(tables(), linear)); }
 float srgb8_to_linear(std::uint8_t code) { return tables().decode[code]; }
@@ -112,7 +112,8 @@ void encode_srgb8(std::span<const float> rgb, std::span<std::uint32_t> packed, K
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const float* in, std::uint32_t* out, std::size_t count) {
     return detail::encode_srgb8_avx2(in, out, count, t.base.data(), t.threshold.data());
   });
-  detail::encode_batch(rgb, packed, kernel, [&](const Vec3& c) { return encode_pixel(t, c, 255u); }, kernels);
+  detail::encode_batch(
+      rgb, packed, kernel, [&](const Vec3& c) { return encode_pixel(t, c, 255u); }, kernels);
 }
 
 void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
@@ -120,9 +121,12 @@ void decode_srgb8(std::span<const std::uint32_t> packed, std::span<float> rgb, K
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_srgb8_avx2(in, out, count, d.data());
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) {
-    return Vec3{d[p & 0xffu], d[(p >> 8) & 0xffu], d[(p >> 16) & 0xffu]};
-  }, kernels);
+  detail::decode_batch(
+      packed, rgb, kernel,
+      [&](std::uint32_t p) {
+        return Vec3{d[p & 0xffu], d[(p >> 8) & 0xffu], d[(p >> 16) & 0xffu]};
+      },
+      kernels);
 }
 
 }  // namespace probekit

@@ -34,8 +34,12 @@ double quadratic_root(double a, double b, double c, bool plus) {
 struct HableD {
   double a, b, c, d, e, f, white;
   explicit HableD(const HableParams& p)
-      : a(static_cast<double>(p.a)), b(static_cast<double>(p.b)), c(static_cast<double>(p.c)),
-        d(static_cast<double>(p.d)), e(static_cast<double>(p.e)), f(static_cast<double>(p.f)),
+      : a(static_cast<double>(p.a)),
+        b(static_cast<double>(p.b)),
+        c(static_cast<double>(p.c)),
+        d(static_cast<double>(p.d)),
+        e(static_cast<double>(p.e)),
+        f(static_cast<double>(p.f)),
         white(static_cast<double>(p.white)) {}
 };
 
@@ -44,15 +48,18 @@ double hable_partial(double x, const HableD& p) {
 }
 
 // Hill's matrices (row-major, acting on column vectors) and their inverses.
-constexpr double kAcesIn[3][3] = {{0.59719, 0.35458, 0.04823}, {0.07600, 0.90834, 0.01566}, {0.02840, 0.13383, 0.83777}};
-constexpr double kAcesOut[3][3] = {{1.60475, -0.53108, -0.07367}, {-0.10208, 1.10813, -0.00605}, {-0.00327, -0.07276, 1.07602}};
+constexpr double kAcesIn[3][3] = {
+    {0.59719, 0.35458, 0.04823}, {0.07600, 0.90834, 0.01566}, {0.02840, 0.13383, 0.83777}};
+constexpr double kAcesOut[3][3] = {
+    {1.60475, -0.53108, -0.07367}, {-0.10208, 1.10813, -0.00605}, {-0.00327, -0.07276, 1.07602}};
 
 struct Mat3d {
   double m[3][3];
 };
 
 Mat3d inverse(const double (&m)[3][3]) {
-  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
                      m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
   Mat3d out{};
   for (int r = 0; r < 3; ++r) {
@@ -167,7 +174,7 @@ float aces_narkowicz_inverse(float y) {
 Vec3 aces_hill(const Vec3& rgb) {
   const Vec3 c{sanitize(rgb.x), sanitize(rgb.y), sanitize(rgb.z)};
   if (!is_finite(c)) return {1.0f, 1.0f, 1.0f};
-  const auto row = [](const double (&m)[3], const Vec3& v) {
+  const auto row = [](const double(&m)[3], const Vec3& v) {
     return static_cast<float>(m[0]) * v.x + static_cast<float>(m[1]) * v.y + static_cast<float>(m[2]) * v.z;
   };
   const Vec3 v{rrt_odt_fit(row(kAcesIn[0], c)), rrt_odt_fit(row(kAcesIn[1], c)), rrt_odt_fit(row(kAcesIn[2], c))};

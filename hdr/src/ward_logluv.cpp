@@ -9,8 +9,8 @@
 
 #include "codec_batch.h"
 #include "kernels.h"
-#include "round.h"
 #include "luv.h"
+#include "round.h"
 
 namespace probekit {
 namespace {
@@ -39,7 +39,8 @@ std::uint32_t encode(const LuvConstants& k, const Vec3& rgb) {
   std::uint32_t chroma = k.ward_neutral_chroma;
   if (le != 0) {
     const float u = s.u / s.d, v = s.v / s.d;
-    chroma = (detail::floor_code(u * detail::kWardUvScale, 255.0f) << 8) | detail::floor_code(v * detail::kWardUvScale, 255.0f);
+    chroma = (detail::floor_code(u * detail::kWardUvScale, 255.0f) << 8) |
+             detail::floor_code(v * detail::kWardUvScale, 255.0f);
   }
   return (static_cast<std::uint32_t>(le) << 16) | chroma;
 }
@@ -61,7 +62,9 @@ Vec3 decode_ward_logluv(std::uint32_t packed) { return decode(detail::luv_consta
 
 void encode_ward_logluv(std::span<const float> rgb, std::span<std::uint32_t> packed, KernelChoice kernels) {
   const LuvConstants& k = detail::luv_constants();
-  detail::encode_batch(rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ward_logluv_avx2), [&](const Vec3& c) { return encode(k, c); }, kernels);
+  detail::encode_batch(
+      rgb, packed, PROBEKIT_AVX2_KERNEL(detail::encode_ward_logluv_avx2), [&](const Vec3& c) { return encode(k, c); },
+      kernels);
 }
 
 void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> rgb, KernelChoice kernels) {
@@ -70,7 +73,8 @@ void decode_ward_logluv(std::span<const std::uint32_t> packed, std::span<float> 
   const auto kernel = PROBEKIT_AVX2_KERNEL([&](const std::uint32_t* in, float* out, std::size_t count) {
     return detail::decode_ward_logluv_avx2(in, out, count, t.data());
   });
-  detail::decode_batch(packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
+  detail::decode_batch(
+      packed, rgb, kernel, [&](std::uint32_t p) { return decode(k, t, p); }, kernels);
 }
 
 }  // namespace probekit

@@ -23,22 +23,26 @@ std::size_t encode_ward_logluv_avx2(const float* rgb, std::uint32_t* out, std::s
     le = _mm256_min_epi32(_mm256_max_epi32(le, _mm256_setzero_si256()), splat(32767));
     const __m256 u = _mm256_div_ps(s.u, s.d);
     const __m256 v = _mm256_div_ps(s.v, s.d);
-    const __m256i chroma = _mm256_or_si256(_mm256_slli_epi32(floor_clamp(_mm256_mul_ps(u, splatf(kWardUvScale)), 255), 8),
-                                           floor_clamp(_mm256_mul_ps(v, splatf(kWardUvScale)), 255));
+    const __m256i chroma =
+        _mm256_or_si256(_mm256_slli_epi32(floor_clamp(_mm256_mul_ps(u, splatf(kWardUvScale)), 255), 8),
+                        floor_clamp(_mm256_mul_ps(v, splatf(kWardUvScale)), 255));
     const __m256i black = _mm256_cmpeq_epi32(le, _mm256_setzero_si256());
     store_u32x8(out + i, _mm256_or_si256(_mm256_slli_epi32(le, 16), _mm256_blendv_epi8(chroma, neutral, black)));
   }
   return n;
 }
 
-std::size_t decode_ward_logluv_avx2(const std::uint32_t* in, float* rgb, std::size_t count, const float* exp2_table256) {
+std::size_t decode_ward_logluv_avx2(const std::uint32_t* in, float* rgb, std::size_t count,
+                                    const float* exp2_table256) {
   const std::size_t n = count & ~std::size_t{7};
   const LuvConstants& k = luv_constants();
   for (std::size_t i = 0; i < n; i += 8) {
     const __m256i p = load_u32x8(in + i);
     const __m256i le = _mm256_and_si256(_mm256_srli_epi32(p, 16), splat(0x7fffu));
-    const __m256i t = _mm256_i32gather_epi32(reinterpret_cast<const int*>(exp2_table256), _mm256_and_si256(le, splat(255)), 4);
-    const __m256 y = as_float(_mm256_sub_epi32(_mm256_add_epi32(t, _mm256_slli_epi32(_mm256_srli_epi32(le, 8), 23)), splat(64u << 23)));
+    const __m256i t =
+        _mm256_i32gather_epi32(reinterpret_cast<const int*>(exp2_table256), _mm256_and_si256(le, splat(255)), 4);
+    const __m256 y = as_float(
+        _mm256_sub_epi32(_mm256_add_epi32(t, _mm256_slli_epi32(_mm256_srli_epi32(le, 8), 23)), splat(64u << 23)));
     const __m256 u = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(byte_at(p, 8)), splatf(0.5f)), splatf(kWardUvStep));
     const __m256 v = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(byte_at(p, 0)), splatf(0.5f)), splatf(kWardUvStep));
     __m256 r, g, b;

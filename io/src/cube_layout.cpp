@@ -14,13 +14,16 @@ constexpr int kPosX = 0, kNegX = 1, kPosY = 2, kNegY = 3, kPosZ = 4, kNegZ = 5;
 
 std::size_t texel_offset(const CubeTexelIndex& t, int n) {
   const auto un = static_cast<std::size_t>(n);
-  return ((static_cast<std::size_t>(t.face) * un + static_cast<std::size_t>(t.y)) * un + static_cast<std::size_t>(t.x)) * 3;
+  return ((static_cast<std::size_t>(t.face) * un + static_cast<std::size_t>(t.y)) * un +
+          static_cast<std::size_t>(t.x)) *
+         3;
 }
 
 }  // namespace
 
 CubeTexelIndex openexr_cube_texel_to_ours(CubeTexelIndex exr, int n) {
-  PROBEKIT_ASSERT(exr.face >= 0 && exr.face < 6 && exr.x >= 0 && exr.x < n && exr.y >= 0 && exr.y < n, "texel outside the cube map");
+  PROBEKIT_ASSERT(exr.face >= 0 && exr.face < 6 && exr.x >= 0 && exr.x < n && exr.y >= 0 && exr.y < n,
+                  "texel outside the cube map");
   const int c = exr.x;
   const int r = exr.y;
   const int last = n - 1;

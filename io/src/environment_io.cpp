@@ -58,14 +58,16 @@ Result<EnvironmentFile> read_environment_from_memory(std::span<const std::uint8_
     out.format = ImageFileFormat::radiance_hdr;
     image = std::move(hdr).value();
   } else {
-    return Error{name, "", "not an OpenEXR or Radiance HDR image (unrecognised file signature)", ErrorKind::unsupported};
+    return Error{name, "", "not an OpenEXR or Radiance HDR image (unrecognised file signature)",
+                 ErrorKind::unsupported};
   }
 
   EnvironmentImage& env = out.environment;
   if (envmap == ExrEnvmap::cube) {
     if (!is_cube_shape(image)) {
-      return Error{name, "envmap", "the envmap attribute says cube, but the image is " + std::to_string(image.width) +
-                                       " x " + std::to_string(image.height) + " pixels, not N x 6N"};
+      return Error{name, "envmap",
+                   "the envmap attribute says cube, but the image is " + std::to_string(image.width) + " x " +
+                       std::to_string(image.height) + " pixels, not N x 6N"};
     }
     env.layout = EnvironmentLayout::cube;
     env.image = cube_from_openexr_layout(image);

@@ -2,6 +2,12 @@
 // in-memory streams. Every OpenEXR exception is caught here and turned into an Error.
 #include "probekit/io/exr.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <exception>
+#include <new>
+
+#include <Iex.h>
 #include <ImfChannelList.h>
 #include <ImfEnvmap.h>
 #include <ImfFrameBuffer.h>
@@ -12,18 +18,12 @@
 #include <ImfStandardAttributes.h>
 #include <ImfTileDescription.h>
 #include <ImfTiledInputFile.h>
-#include <Iex.h>
-
-#include <algorithm>
-#include <cstdint>
-#include <exception>
-#include <new>
 
 #include "exr_header_scan.h"
 #include "exr_memory_stream.h"
+#include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
-#include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {
@@ -98,20 +98,23 @@ Status check_header_against_limits(const detail::ExrHeaderScan& h, const ImageLi
   }
   const std::string size = std::to_string(h.width) + " x " + std::to_string(h.height);
   if (h.width > limits.max_dimension || h.height > limits.max_dimension) {
-    return fail("data window " + size + " exceeds the limit of " + std::to_string(limits.max_dimension) + " pixels a side",
-                ErrorKind::limit);
+    return fail(
+        "data window " + size + " exceeds the limit of " + std::to_string(limits.max_dimension) + " pixels a side",
+        ErrorKind::limit);
   }
   if (static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height) > limits.max_pixels) {
     return fail("data window " + size + " exceeds the limit of " + std::to_string(limits.max_pixels) + " pixels",
                 ErrorKind::limit);
   }
   if (h.has_tiles) {
-    if (h.tile_width == 0 || h.tile_height == 0) return fail("malformed tile description (zero tile size)", ErrorKind::malformed);
+    if (h.tile_width == 0 || h.tile_height == 0)
+      return fail("malformed tile description (zero tile size)", ErrorKind::malformed);
     if (h.tile_width > static_cast<std::uint32_t>(limits.max_dimension) ||
         h.tile_height > static_cast<std::uint32_t>(limits.max_dimension) ||
         std::uint64_t{h.tile_width} * h.tile_height > limits.max_pixels) {
-      return fail("tile size " + std::to_string(h.tile_width) + " x " + std::to_string(h.tile_height) + " exceeds the limits",
-                  ErrorKind::limit);
+      return fail(
+          "tile size " + std::to_string(h.tile_width) + " x " + std::to_string(h.tile_height) + " exceeds the limits",
+          ErrorKind::limit);
     }
   }
   return Ok{};
@@ -132,7 +135,8 @@ ExrChannels find_channels(const Imf::ChannelList& channels) {
   for (int k = 0; k < 3; ++k) c.rgb[k] = channels.findChannel(kRgbNames[k]);
   c.luminance = channels.findChannel("Y");
   c.use_luminance = c.rgb[0] == nullptr && c.rgb[1] == nullptr && c.rgb[2] == nullptr;
-  c.luminance_chroma = c.use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
+  c.luminance_chroma =
+      c.use_luminance && (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr);
   return c;
 }
 
@@ -292,15 +296,18 @@ Result<ExrImage> read_exr(const std::filesystem::path& path, const ImageLimits& 
 
 Result<std::vector<std::uint8_t>> encode_exr(const ImageRgb& image, const ExrWriteOptions& options) {
   const std::string name = "<memory>";
-  if (image.empty() || image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3) {
+  if (image.empty() ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3) {
     return Error{name, "", "cannot write an empty or inconsistent image as OpenEXR", ErrorKind::invalid_argument};
   }
   if (options.pixel_type == ExrPixelType::uint32) {
     return Error{name, "", "uint32 OpenEXR output is not supported", ErrorKind::unsupported};
   }
   if (options.envmap == ExrEnvmap::cube && static_cast<std::int64_t>(image.height) != 6 * std::int64_t{image.width}) {
-    return Error{name, "", "a cube-map EXR must be N x 6N pixels, this image is " + std::to_string(image.width) +
-                               " x " + std::to_string(image.height), ErrorKind::invalid_argument};
+    return Error{name, "",
+                 "a cube-map EXR must be N x 6N pixels, this image is " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height),
+                 ErrorKind::invalid_argument};
   }
   try {
     Imf::Header header(image.width, image.height, 1.0f, Imath::V2f(0, 0), 1.0f, Imf::INCREASING_Y,

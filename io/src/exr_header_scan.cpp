@@ -59,7 +59,8 @@ ExrHeaderScanResult scan_exr_header(std::span<const std::uint8_t> bytes) {
   h.single_part_tiled = (version_field & kFlagTiled) != 0;
   h.non_image = (version_field & kFlagNonImage) != 0;
   h.multipart = (version_field & kFlagMultipart) != 0;
-  if (h.version != 2) return fail("unsupported OpenEXR file version " + std::to_string(h.version), ErrorKind::unsupported);
+  if (h.version != 2)
+    return fail("unsupported OpenEXR file version " + std::to_string(h.version), ErrorKind::unsupported);
   const std::size_t max_name = (version_field & kFlagLongNames) != 0 ? 255 : 31;
 
   std::size_t pos = 8;

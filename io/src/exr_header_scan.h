@@ -19,12 +19,12 @@
 namespace probekit::io::detail {
 
 struct ExrHeaderScan {
-  int version = 0;             // low 8 bits of the version field (2 for every current file)
+  int version = 0;                 // low 8 bits of the version field (2 for every current file)
   bool single_part_tiled = false;  // version flag 0x200
-  bool non_image = false;      // version flag 0x800: deep data
-  bool multipart = false;      // version flag 0x1000
+  bool non_image = false;          // version flag 0x800: deep data
+  bool multipart = false;          // version flag 0x1000
   bool has_data_window = false;
-  std::int64_t width = 0;      // dataWindow max.x - min.x + 1, computed in 64 bits
+  std::int64_t width = 0;  // dataWindow max.x - min.x + 1, computed in 64 bits
   std::int64_t height = 0;
   bool has_tiles = false;
   std::uint32_t tile_width = 0;
@@ -33,7 +33,7 @@ struct ExrHeaderScan {
 
 struct ExrHeaderScanResult {
   bool ok = false;
-  std::string problem;  // set when !ok: what is wrong, for an Error message
+  std::string problem;                    // set when !ok: what is wrong, for an Error message
   ErrorKind kind = ErrorKind::malformed;  // unsupported for a file version this reader does not read
   ExrHeaderScan header;
 };

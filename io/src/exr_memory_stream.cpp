@@ -1,10 +1,10 @@
 // The OpenEXR memory streams of exr_memory_stream.h.
 #include "exr_memory_stream.h"
 
-#include <Iex.h>
-
 #include <cstring>
 #include <limits>
+
+#include <Iex.h>
 
 namespace probekit::io::detail {
 

@@ -2,13 +2,13 @@
 // that they can be fuzzed and truncation-tested; files are read and written around them.
 #pragma once
 
-#include <ImfIO.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
+
+#include <ImfIO.h>
 
 namespace probekit::io::detail {
 

@@ -1,13 +1,13 @@
 // Reading every level of a mip-mapped OpenEXR file (exr_mip.h). Level 0 and all the safety
 // checks come from exr.h's reader; the other levels are then read with Imf::TiledInputFile.
+#include <exception>
+#include <new>
+
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfTileDescription.h>
 #include <ImfTiledInputFile.h>
-
-#include <exception>
-#include <new>
 
 #include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
@@ -53,7 +53,8 @@ Status read_other_levels(std::span<const std::uint8_t> bytes, const std::string&
     file.setFrameBuffer(frame);
     file.readTiles(0, file.numXTiles(l) - 1, 0, file.numYTiles(l) - 1, l);
     if (luminance) {
-      for (std::size_t i = 0; i < image.pixels.size(); i += 3) image.pixels[i + 1] = image.pixels[i + 2] = image.pixels[i];
+      for (std::size_t i = 0; i < image.pixels.size(); i += 3)
+        image.pixels[i + 1] = image.pixels[i + 2] = image.pixels[i];
     }
     chain.levels.push_back(std::move(image));
   }

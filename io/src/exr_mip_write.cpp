@@ -1,5 +1,10 @@
 // Writing tiled, mip-mapped OpenEXR files (exr_mip.h) through Imf::TiledOutputFile over an
 // in-memory stream; every OpenEXR exception becomes an Error.
+#include <algorithm>
+#include <cassert>
+#include <cstring>
+#include <exception>
+
 #include <ImfChannelList.h>
 #include <ImfEnvmap.h>
 #include <ImfFrameBuffer.h>
@@ -8,17 +13,12 @@
 #include <ImfTileDescription.h>
 #include <ImfTiledOutputFile.h>
 
-#include <algorithm>
-#include <cassert>
-#include <cstring>
-#include <exception>
-
 #include "exr_memory_stream.h"
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/core/assert.h"
+#include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
-#include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
 namespace {
@@ -52,7 +52,8 @@ ExrLevelSize exr_mip_level_size(int width, int height, int level) {
   return {std::max(1, width >> level), std::max(1, height >> level)};
 }
 
-Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb> levels, const ExrWriteOptions& options) {
+Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb> levels,
+                                                       const ExrWriteOptions& options) {
   const std::string name = "<memory>";
   if (levels.empty() || levels[0].empty()) {
     return Error{name, "", "cannot write an empty mip chain as OpenEXR", ErrorKind::invalid_argument};
@@ -63,12 +64,15 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
   const int w0 = levels[0].width;
   const int h0 = levels[0].height;
   if (options.envmap == ExrEnvmap::cube && static_cast<std::int64_t>(h0) != 6 * std::int64_t{w0}) {
-    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0), ErrorKind::invalid_argument};
+    return Error{name, "", "a cube-map EXR must be N x 6N pixels, level 0 is " + size_text(w0, h0),
+                 ErrorKind::invalid_argument};
   }
   const int count = exr_mip_level_count(w0, h0);
   if (static_cast<int>(levels.size()) != count) {
-    return Error{name, "", "a mip-mapped " + size_text(w0, h0) + " image has " + std::to_string(count) + " levels, " +
-                               std::to_string(levels.size()) + " were given", ErrorKind::invalid_argument};
+    return Error{name, "",
+                 "a mip-mapped " + size_text(w0, h0) + " image has " + std::to_string(count) + " levels, " +
+                     std::to_string(levels.size()) + " were given",
+                 ErrorKind::invalid_argument};
   }
   for (int l = 0; l < count; ++l) {
     const ImageRgb& level = levels[static_cast<std::size_t>(l)];
@@ -76,7 +80,8 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
     if (level.width != want.width || level.height != want.height ||
         level.pixels.size() != static_cast<std::size_t>(want.width) * static_cast<std::size_t>(want.height) * 3) {
       return Error{name, "level " + std::to_string(l),
-                   "must be " + size_text(want.width, want.height) + " (rounded down), is " + size_text(level.width, level.height),
+                   "must be " + size_text(want.width, want.height) + " (rounded down), is " +
+                       size_text(level.width, level.height),
                    ErrorKind::invalid_argument};
     }
   }
@@ -118,7 +123,8 @@ Result<std::vector<std::uint8_t>> encode_exr_mipmapped(std::span<const ImageRgb>
         const std::size_t y_stride = x_stride * static_cast<std::size_t>(level.width);
         Imf::FrameBuffer frame;
         const char* const names[3] = {"R", "G", "B"};
-        for (std::size_t c = 0; c < 3; ++c) frame.insert(names[c], Imf::Slice(type, base + c * element, x_stride, y_stride));
+        for (std::size_t c = 0; c < 3; ++c)
+          frame.insert(names[c], Imf::Slice(type, base + c * element, x_stride, y_stride));
         file.setFrameBuffer(frame);
         file.writeTiles(0, file.numXTiles(l) - 1, 0, file.numYTiles(l) - 1, l);
       }

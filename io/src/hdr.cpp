@@ -1,13 +1,13 @@
 // Radiance RGBE decoding through stb_image (implementation compiled in stb_image_impl.cpp).
 #include "probekit/io/hdr.h"
 
-#include <stb_image.h>
-
 #include <climits>
 #include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <stb_image.h>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -59,7 +59,9 @@ std::string check_rgbe_pixel_data(std::span<const std::uint8_t> bytes, int width
     }
     const std::size_t length = (static_cast<std::size_t>(bytes[pos + 2]) << 8) | bytes[pos + 3];
     pos += 4;
-    if (length != w) return "corrupt run-length data (scanline length " + std::to_string(length) + ", row " + std::to_string(row) + ")";
+    if (length != w)
+      return "corrupt run-length data (scanline length " + std::to_string(length) + ", row " + std::to_string(row) +
+             ")";
     for (int component = 0; component < 4; ++component) {
       std::size_t filled = 0;
       while (filled < w) {
@@ -113,8 +115,9 @@ Result<ImageRgb> read_hdr_from_memory(std::span<const std::uint8_t> bytes, const
   if (width <= 0 || height <= 0) return Error{name, "header", "empty image"};
   if (width > limits.max_dimension || height > limits.max_dimension ||
       static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > limits.max_pixels) {
-    return Error{name, "header", "image size " + std::to_string(width) + " x " + std::to_string(height) +
-                                     " exceeds the limits", ErrorKind::limit};
+    return Error{name, "header",
+                 "image size " + std::to_string(width) + " x " + std::to_string(height) + " exceeds the limits",
+                 ErrorKind::limit};
   }
 
   if (std::string problem = check_rgbe_pixel_data(bytes, width, height); !problem.empty()) {

@@ -14,6 +14,7 @@
 #include <system_error>
 #include <utility>
 
+#include "probekit/hdr/luminance.h"
 #include "probekit/io/exr.h"
 #include "probekit/io/hdr.h"
 #include "probekit/io/image.h"
@@ -21,7 +22,6 @@
 #include "probekit/io/svg_chart.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
-#include "probekit/hdr/luminance.h"
 
 namespace probekit::io {
 namespace {
@@ -66,7 +66,8 @@ Result<ImageRgb> read_image(const fs::path& path) {
 // A file-name-safe stem: letters, digits, '-' and '_' only.
 std::string safe_stem(const fs::path& path) {
   std::string s;
-  for (char c : path.stem().string()) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  for (char c : path.stem().string())
+    s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return s.empty() ? std::string("image") : s;
 }
 
@@ -134,12 +135,14 @@ std::vector<float> downscale(std::span<const float> rgb, int w, int h, int facto
       int n = 0;
       for (int sy = y * factor; sy < std::min(h, (y + 1) * factor); ++sy) {
         for (int sx = x * factor; sx < std::min(w, (x + 1) * factor); ++sx) {
-          const std::size_t i = (static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx)) * 3;
+          const std::size_t i =
+              (static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx)) * 3;
           for (int c = 0; c < 3; ++c) sum[c] += static_cast<double>(rgb[i + static_cast<std::size_t>(c)]);
           ++n;
         }
       }
-      const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(out_w) + static_cast<std::size_t>(x)) * 3;
+      const std::size_t o =
+          (static_cast<std::size_t>(y) * static_cast<std::size_t>(out_w) + static_cast<std::size_t>(x)) * 3;
       for (int c = 0; c < 3; ++c) out[o + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] / std::max(n, 1));
     }
   }
@@ -154,8 +157,8 @@ struct ImageFormatStats {
   double sum_relative = 0, sum_code = 0;
 };
 
-void accumulate(HdrFormatErrors& into, double& sum_rel, double& sum_code, const HdrFormatErrors& add, double add_sum_rel,
-                double add_sum_code) {
+void accumulate(HdrFormatErrors& into, double& sum_rel, double& sum_code, const HdrFormatErrors& add,
+                double add_sum_rel, double add_sum_code) {
   sum_rel += add_sum_rel;
   sum_code += add_sum_code;
   into.values += add.values;
@@ -168,8 +171,8 @@ void accumulate(HdrFormatErrors& into, double& sum_rel, double& sum_code, const 
 
 // Errors of one format on one image, one pipeline; fills flags when given.
 ImageFormatStats measure(const HdrFormatInfo& info, std::span<const float> scene, std::span<const float> decoded,
-                         const std::vector<std::uint32_t>& ref_codes, const std::vector<std::uint32_t>& codes, float pre,
-                         float floor, std::vector<std::uint8_t>* flags) {
+                         const std::vector<std::uint32_t>& ref_codes, const std::vector<std::uint32_t>& codes,
+                         float pre, float floor, std::vector<std::uint8_t>* flags) {
   ImageFormatStats s;
   const std::size_t n = scene.size() / 3;
   for (std::size_t p = 0; p < n; ++p) {
@@ -197,7 +200,8 @@ ImageFormatStats measure(const HdrFormatInfo& info, std::span<const float> scene
     }
     int code_error = 0;
     for (int shift = 0; shift < 24; shift += 8) {
-      const int a = static_cast<int>((ref_codes[p] >> shift) & 0xffu), b = static_cast<int>((codes[p] >> shift) & 0xffu);
+      const int a = static_cast<int>((ref_codes[p] >> shift) & 0xffu),
+                b = static_cast<int>((codes[p] >> shift) & 0xffu);
       code_error = std::max(code_error, std::abs(a - b));
     }
     s.sum_code += code_error;
@@ -211,14 +215,15 @@ ImageFormatStats measure(const HdrFormatInfo& info, std::span<const float> scene
 }
 
 // Sum over pixels with a finite input of the largest |code difference| of R, G, B.
-double code_error_sum(std::span<const float> scene, const std::vector<std::uint32_t>& ref, const std::vector<std::uint32_t>& codes,
-                      std::size_t& pixels) {
+double code_error_sum(std::span<const float> scene, const std::vector<std::uint32_t>& ref,
+                      const std::vector<std::uint32_t>& codes, std::size_t& pixels) {
   double sum = 0;
   for (std::size_t p = 0; p < ref.size(); ++p) {
     if (!(std::isfinite(scene[3 * p]) && std::isfinite(scene[3 * p + 1]) && std::isfinite(scene[3 * p + 2]))) continue;
     int e = 0;
     for (int shift = 0; shift < 24; shift += 8) {
-      e = std::max(e, std::abs(static_cast<int>((ref[p] >> shift) & 0xffu) - static_cast<int>((codes[p] >> shift) & 0xffu)));
+      e = std::max(
+          e, std::abs(static_cast<int>((ref[p] >> shift) & 0xffu) - static_cast<int>((codes[p] >> shift) & 0xffu)));
     }
     sum += e;
     ++pixels;
@@ -240,7 +245,9 @@ ImageRgb8 clamped_picture(std::span<const float> decoded, const std::vector<std:
   for (int y = 0; y < dh; ++y) {
     for (int x = 0; x < dw; ++x) {
       const std::size_t src = static_cast<std::size_t>(y) * static_cast<std::size_t>(dw) + static_cast<std::size_t>(x);
-      std::uint8_t* left = &out.pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(x)) * 3];
+      std::uint8_t* left = &out.pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) +
+                                        static_cast<std::size_t>(x)) *
+                                       3];
       for (int c = 0; c < 3; ++c) left[c] = static_cast<std::uint8_t>((codes[src] >> (8 * c)) & 0xffu);
       // Map: OR of the block's flags over a dimmed grey reference.
       std::uint8_t flag = 0;
@@ -248,9 +255,11 @@ ImageRgb8 clamped_picture(std::span<const float> decoded, const std::vector<std:
       int count = 0;
       for (int sy = y * factor; sy < std::min(h, (y + 1) * factor); ++sy) {
         for (int sx = x * factor; sx < std::min(w, (x + 1) * factor); ++sx) {
-          const std::size_t i = static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx);
+          const std::size_t i =
+              static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx);
           flag |= flags[i];
-          grey += 0.2126 * (ref_codes[i] & 0xffu) + 0.7152 * ((ref_codes[i] >> 8) & 0xffu) + 0.0722 * ((ref_codes[i] >> 16) & 0xffu);
+          grey += 0.2126 * (ref_codes[i] & 0xffu) + 0.7152 * ((ref_codes[i] >> 8) & 0xffu) +
+                  0.0722 * ((ref_codes[i] >> 16) & 0xffu);
           ++count;
         }
       }
@@ -388,7 +397,7 @@ struct ReportState {
   std::vector<std::vector<PictureRow>> pictures;  // per image, per format
   std::vector<std::string> thumbnails;            // per image
   std::vector<Ramp> ramps;
-  std::vector<RampPictures> ramp_pictures;        // per ramp
+  std::vector<RampPictures> ramp_pictures;  // per ramp
 
   void progress(const std::string& line) const {
     if (options.progress) options.progress(line);
@@ -398,7 +407,8 @@ struct ReportState {
 Status create_output_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) return Error{dir.string(), "", "cannot create the output folder: " + ec.message(), ErrorKind::io};
+  if (ec || !fs::is_directory(dir))
+    return Error{dir.string(), "", "cannot create the output folder: " + ec.message(), ErrorKind::io};
   return Ok{};
 }
 
@@ -445,7 +455,8 @@ Status measure_formats(ReportState& st, const DisplayedImage& d) {
   const TonemapSettings& tm = st.options.tonemap;
   const ImageRgb& image = d.image;
   const float floor = d.average * kFloorBelowAverage;
-  const int pic_factor = std::max(1, (image.width + st.options.picture_width - 1) / std::max(st.options.picture_width, 1));
+  const int pic_factor =
+      std::max(1, (image.width + st.options.picture_width - 1) / std::max(st.options.picture_width, 1));
   st.pictures.emplace_back();
   for (std::size_t f = 0; f < st.table.size(); ++f) {
     const HdrFormatInfo& fi = st.table[f];
@@ -457,14 +468,16 @@ Status measure_formats(ReportState& st, const DisplayedImage& d) {
       const std::vector<float> decoded = round_trip(fi.format, image.pixels, p);
       const std::vector<std::uint32_t> codes = display(decoded, d.exposure, tm);
       std::vector<std::uint8_t> flags(mode == 1 ? d.scene.size() / 3 : 0);
-      const ImageFormatStats s = measure(fi, image.pixels, decoded, d.ref_codes, codes, p, floor, mode == 1 ? &flags : nullptr);
+      const ImageFormatStats s =
+          measure(fi, image.pixels, decoded, d.ref_codes, codes, p, floor, mode == 1 ? &flags : nullptr);
       if (mode == 0) {
         accumulate(r.raw, sums.relative_raw, sums.code_raw, s.errors, s.sum_relative, s.sum_code);
         continue;
       }
       accumulate(r.pre_exposed, sums.relative_pre, sums.code_pre, s.errors, s.sum_relative, s.sum_code);
       const std::string name = "clamped_" + d.stem + "_" + format_file_name(fi.format) + ".png";
-      const ImageRgb8 pic = clamped_picture(decoded, d.ref_codes, flags, image.width, image.height, pic_factor, d.exposure, tm);
+      const ImageRgb8 pic =
+          clamped_picture(decoded, d.ref_codes, flags, image.width, image.height, pic_factor, d.exposure, tm);
       if (Status written = st.out.png(name, pic); !written) return written;
       st.pictures.back().push_back({name, s.errors});
     }
@@ -497,7 +510,8 @@ void sweep_pre_exposure(ReportState& st, const DisplayedImage& d) {
 // Reads one input, records it in the summary and measures every format on it.
 Status measure_image(ReportState& st, std::size_t index, std::map<std::string, int>& stems, fs::path& gray_ramp_path) {
   const fs::path& path = st.options.images[index];
-  st.progress("image " + std::to_string(index + 1) + "/" + std::to_string(st.options.images.size()) + ": " + path.string());
+  st.progress("image " + std::to_string(index + 1) + "/" + std::to_string(st.options.images.size()) + ": " +
+              path.string());
   auto read = read_image(path);
   if (!read) return read.error();
   const ImageRgb& image = *read;
@@ -509,10 +523,12 @@ Status measure_image(ReportState& st, std::size_t index, std::map<std::string, i
   const HdrReportImage info = describe_image(path, image);
   st.summary.images.push_back(info);
   if (info.nonfinite_pixels > 0) {
-    st.progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" + std::to_string(info.nan_values) +
-                " NaN, " + std::to_string(info.inf_values) + " Inf channel values): skipped in the statistics");
+    st.progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" +
+                std::to_string(info.nan_values) + " NaN, " + std::to_string(info.inf_values) +
+                " Inf channel values): skipped in the statistics");
   }
-  DisplayedImage d{image, stem, info.log_average, st.options.display_key / info.log_average, sanitized(image.pixels), {}};
+  DisplayedImage d{image, stem, info.log_average, st.options.display_key / info.log_average, sanitized(image.pixels),
+                   {}};
   d.ref_codes = display(d.scene, d.exposure, st.options.tonemap);
   if (Status s = write_thumbnail(st, d); !s) return s;
   if (Status s = measure_formats(st, d); !s) return s;
@@ -539,8 +555,9 @@ Status load_ramps(ReportState& st, const fs::path& gray_ramp_path) {
   st.progress("banding: " + gray_ramp_path.string());
   auto read = read_image(gray_ramp_path);
   if (!read) return read.error();
-  Ramp r{gray_ramp_path.filename().string(), safe_stem(gray_ramp_path), read->width, read->height,
-         sanitized(read->pixels), std::min(read->height - 1, 25)};
+  Ramp r{
+      gray_ramp_path.filename().string(), safe_stem(gray_ramp_path), read->width, read->height, sanitized(read->pixels),
+      std::min(read->height - 1, 25)};
   st.ramps.push_back(std::move(r));
   return Ok{};
 }
@@ -602,10 +619,11 @@ BarChart relative_error_chart(const ReportState& st) {
   rel.y_label = "relative error";
   rel.categories = format_titles(st.table);
   rel.log_scale = true;
-  rel.series = {format_series(s, "mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_relative; }),
-                format_series(s, "max, pre-exposed", 1, [](const HdrReportFormat& r) { return r.pre_exposed.max_relative; }),
-                format_series(s, "mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_relative; }),
-                format_series(s, "max, stored as is", 3, [](const HdrReportFormat& r) { return r.raw.max_relative; })};
+  rel.series = {
+      format_series(s, "mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_relative; }),
+      format_series(s, "max, pre-exposed", 1, [](const HdrReportFormat& r) { return r.pre_exposed.max_relative; }),
+      format_series(s, "mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_relative; }),
+      format_series(s, "max, stored as is", 3, [](const HdrReportFormat& r) { return r.raw.max_relative; })};
   rel.note = "Channel values above 2^-12 x the image's log-average luminance; NaN/Inf inputs skipped. Log scale.";
   return rel;
 }
@@ -613,16 +631,20 @@ BarChart relative_error_chart(const ReportState& st) {
 BarChart display_error_chart(const ReportState& st) {
   const HdrReportSummary& s = st.summary;
   BarChart disp;
-  disp.title = "Error after exposure, tone mapping (" + std::string(to_string(st.options.tonemap.op)) + ") and 8-bit sRGB";
+  disp.title =
+      "Error after exposure, tone mapping (" + std::string(to_string(st.options.tonemap.op)) + ") and 8-bit sRGB";
   disp.y_label = "sRGB code values";
   disp.categories = format_titles(st.table);
   disp.log_scale = true;
   disp.series = {
       format_series(s, "mean, pre-exposed", 0, [](const HdrReportFormat& r) { return r.pre_exposed.mean_code; }),
-      format_series(s, "max, pre-exposed", 1, [](const HdrReportFormat& r) { return static_cast<double>(r.pre_exposed.max_code); }),
+      format_series(s, "max, pre-exposed", 1,
+                    [](const HdrReportFormat& r) { return static_cast<double>(r.pre_exposed.max_code); }),
       format_series(s, "mean, stored as is", 2, [](const HdrReportFormat& r) { return r.raw.mean_code; }),
-      format_series(s, "max, stored as is", 3, [](const HdrReportFormat& r) { return static_cast<double>(r.raw.max_code); })};
-  disp.note = "Per pixel: the largest |code difference| of R, G, B against the same pipeline without a codec. Log scale.";
+      format_series(s, "max, stored as is", 3,
+                    [](const HdrReportFormat& r) { return static_cast<double>(r.raw.max_code); })};
+  disp.note =
+      "Per pixel: the largest |code difference| of R, G, B against the same pipeline without a codec. Log scale.";
   return disp;
 }
 
@@ -639,7 +661,9 @@ std::pair<BarChart, BarChart> banding_charts(const ReportState& st) {
   steps.y_label = "sRGB code values";
   for (std::size_t r = 0; r < st.ramps.size(); ++r) {
     for (int mode = 0; mode < 2; ++mode) {
-      BarSeries lv{st.ramps[r].stem + (mode == 0 ? ", stored as is" : ", pre-exposed"), kColours[(2 * r + (mode == 0 ? 1u : 0u)) % 6], {}};
+      BarSeries lv{st.ramps[r].stem + (mode == 0 ? ", stored as is" : ", pre-exposed"),
+                   kColours[(2 * r + (mode == 0 ? 1u : 0u)) % 6],
+                   {}};
       BarSeries sp = lv;
       lv.values.push_back(st.summary.banding_reference[r].mean_levels);
       sp.values.push_back(st.summary.banding_reference[r].max_step);
@@ -692,11 +716,13 @@ Status write_charts(ReportState& st) {
 std::string page_head(const HdrReportOptions& options) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>probekit HDR format report</title>\n";
-  h += "<style>body{font-family:sans-serif;margin:24px;max-width:1200px}table{border-collapse:collapse;margin:8px 0}"
-       "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px;text-align:right}th{background:#f0f0f0}"
-       "td.l,th.l{text-align:left}img{image-rendering:pixelated}.note{color:#555;font-size:13px}</style></head><body>\n";
-  h += "<h1>HDR render-target formats</h1>\n<p class=\"note\">Display pipeline: exposure = " + fmt("%g", options.display_key) +
-       " / log-average luminance, tone mapping " + std::string(to_string(options.tonemap.op)) +
+  h +=
+      "<style>body{font-family:sans-serif;margin:24px;max-width:1200px}table{border-collapse:collapse;margin:8px 0}"
+      "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px;text-align:right}th{background:#f0f0f0}"
+      "td.l,th.l{text-align:left}img{image-rendering:pixelated}.note{color:#555;font-size:13px}</style></head><body>\n";
+  h += "<h1>HDR render-target formats</h1>\n<p class=\"note\">Display pipeline: exposure = " +
+       fmt("%g", options.display_key) + " / log-average luminance, tone mapping " +
+       std::string(to_string(options.tonemap.op)) +
        ", 8-bit sRGB. Pre-exposure stores scene &times; target / log-average, so the average lands at the target: " +
        (options.per_format_pre_exposure ? std::string("each format's preferred average (formats table)")
                                         : fmt("%g", options.pre_exposure.expected_exposure) + " for every format") +
@@ -706,15 +732,17 @@ std::string page_head(const HdrReportOptions& options) {
 
 std::string inputs_section(const ReportState& st) {
   std::string h;
-  h += "<h2>Inputs</h2>\n<table><tr><th class=\"l\">image</th><th>size</th><th>log-average</th><th>max</th><th>NaN values</th>"
+  h += "<h2>Inputs</h2>\n<table><tr><th class=\"l\">image</th><th>size</th><th>log-average</th><th>max</th><th>NaN "
+       "values</th>"
        "<th>Inf values</th><th>non-finite pixels</th><th>negative values</th><th class=\"l\">thumbnail</th></tr>\n";
   for (std::size_t i = 0; i < st.summary.images.size(); ++i) {
     const HdrReportImage& im = st.summary.images[i];
     h += "<tr><td class=\"l\">" + html_escape(im.path) + "</td><td>" + std::to_string(im.width) + "&times;" +
-         std::to_string(im.height) + "</td><td>" + fmt("%.4g", im.log_average) + "</td><td>" + fmt("%.4g", im.max_value) +
-         "</td><td>" + std::to_string(im.nan_values) + "</td><td>" + std::to_string(im.inf_values) + "</td><td>" +
-         std::to_string(im.nonfinite_pixels) + "</td><td>" + std::to_string(im.negative_values) + "</td><td class=\"l\"><img src=\"" +
-         st.thumbnails[i] + "\" alt=\"" + html_escape(im.path) + "\"></td></tr>\n";
+         std::to_string(im.height) + "</td><td>" + fmt("%.4g", im.log_average) + "</td><td>" +
+         fmt("%.4g", im.max_value) + "</td><td>" + std::to_string(im.nan_values) + "</td><td>" +
+         std::to_string(im.inf_values) + "</td><td>" + std::to_string(im.nonfinite_pixels) + "</td><td>" +
+         std::to_string(im.negative_values) + "</td><td class=\"l\"><img src=\"" + st.thumbnails[i] + "\" alt=\"" +
+         html_escape(im.path) + "\"></td></tr>\n";
   }
   h += "</table>\n";
   return h;
@@ -722,16 +750,18 @@ std::string inputs_section(const ReportState& st) {
 
 std::string formats_section(std::span<const HdrFormatInfo> table) {
   std::string h;
-  h += "<h2>Formats</h2>\n<table><tr><th class=\"l\">format</th><th class=\"l\">storage</th><th>bits/pixel</th><th>max</th>"
+  h += "<h2>Formats</h2>\n<table><tr><th class=\"l\">format</th><th "
+       "class=\"l\">storage</th><th>bits/pixel</th><th>max</th>"
        "<th>min positive</th><th class=\"l\">precision</th><th>blending</th><th>filtering</th><th>decode ALU</th>"
        "<th>preferred average</th><th class=\"l\">notes</th></tr>\n";
   for (const HdrFormatInfo& fi : table) {
-    h += "<tr><td class=\"l\">" + html_escape(std::string(fi.title)) + "</td><td class=\"l\">" + html_escape(std::string(fi.storage)) +
-         "</td><td>" + std::to_string(fi.bits_per_pixel) + "</td><td>" + fmt("%.4g", fi.max_value) + "</td><td>" +
-         fmt("%.3g", fi.min_positive) + "</td><td class=\"l\">" + html_escape(std::string(fi.precision)) + "</td><td>" +
-         std::string(to_string(fi.alpha_blending)) + "</td><td>" + std::string(to_string(fi.bilinear_filtering)) + "</td><td>" +
-         std::to_string(fi.decode_alu) + "</td><td>" + ratio(fi.preferred_average) + "</td><td class=\"l\">" +
-         html_escape(std::string(fi.notes)) + "</td></tr>\n";
+    h += "<tr><td class=\"l\">" + html_escape(std::string(fi.title)) + "</td><td class=\"l\">" +
+         html_escape(std::string(fi.storage)) + "</td><td>" + std::to_string(fi.bits_per_pixel) + "</td><td>" +
+         fmt("%.4g", fi.max_value) + "</td><td>" + fmt("%.3g", fi.min_positive) + "</td><td class=\"l\">" +
+         html_escape(std::string(fi.precision)) + "</td><td>" + std::string(to_string(fi.alpha_blending)) +
+         "</td><td>" + std::string(to_string(fi.bilinear_filtering)) + "</td><td>" + std::to_string(fi.decode_alu) +
+         "</td><td>" + ratio(fi.preferred_average) + "</td><td class=\"l\">" + html_escape(std::string(fi.notes)) +
+         "</td></tr>\n";
   }
   h += "</table>\n";
   return h;
@@ -741,9 +771,11 @@ std::string errors_section(const HdrReportSummary& summary) {
   std::string h;
   h += "<h2>Errors</h2>\n<p><img src=\"errors_relative.svg\" alt=\"relative error chart\"></p>\n"
        "<p><img src=\"errors_display.svg\" alt=\"display error chart\"></p>\n";
-  h += "<table><tr><th class=\"l\" rowspan=\"2\">format</th><th colspan=\"6\">pre-exposed</th><th colspan=\"6\">stored as is</th></tr>"
+  h += "<table><tr><th class=\"l\" rowspan=\"2\">format</th><th colspan=\"6\">pre-exposed</th><th colspan=\"6\">stored "
+       "as is</th></tr>"
        "<tr><th>mean rel.</th><th>max rel.</th><th>mean codes</th><th>max codes</th><th>clamped %</th><th>lossy %</th>"
-       "<th>mean rel.</th><th>max rel.</th><th>mean codes</th><th>max codes</th><th>clamped %</th><th>lossy %</th></tr>\n";
+       "<th>mean rel.</th><th>max rel.</th><th>mean codes</th><th>max codes</th><th>clamped %</th><th>lossy "
+       "%</th></tr>\n";
   for (const HdrReportFormat& r : summary.formats) {
     h += "<tr><td class=\"l\">" + html_escape(std::string(hdr_format_info(r.format).title)) + "</td>";
     for (const HdrFormatErrors* e : {&r.pre_exposed, &r.raw}) {
@@ -753,7 +785,8 @@ std::string errors_section(const HdrReportSummary& summary) {
     }
     h += "</tr>\n";
   }
-  h += "</table>\n<p class=\"note\">clamped: a channel above the format's maximum (after pre-exposure); lossy: clamped or a "
+  h += "</table>\n<p class=\"note\">clamped: a channel above the format's maximum (after pre-exposure); lossy: clamped "
+       "or a "
        "channel off by more than 1%.</p>\n";
   return h;
 }
@@ -773,7 +806,8 @@ std::string sweep_section(const ReportState& st) {
     }
     h += "</tr>\n";
   }
-  h += "</table>\n<p class=\"note\">Mean display error in sRGB code values (bold: the best target for the format).</p>\n";
+  h += "</table>\n<p class=\"note\">Mean display error in sRGB code values (bold: the best target for the "
+       "format).</p>\n";
   return h;
 }
 
@@ -783,37 +817,45 @@ std::string banding_section(const ReportState& st) {
        "<p><img src=\"banding_steps.svg\" alt=\"banding steps chart\"></p>\n";
   for (std::size_t r = 0; r < st.ramps.size(); ++r) {
     const RampPictures& pics = st.ramp_pictures[r];
-    h += "<h3>" + html_escape(st.ramps[r].name) + "</h3>\n<table><tr><th class=\"l\">format</th><th>levels</th><th>max step</th>"
+    h += "<h3>" + html_escape(st.ramps[r].name) +
+         "</h3>\n<table><tr><th class=\"l\">format</th><th>levels</th><th>max step</th>"
          "<th class=\"l\">stored as is</th><th>levels</th><th>max step</th><th class=\"l\">pre-exposed</th></tr>\n";
     const HdrBandingResult& ref = st.summary.banding_reference[r];
-    h += "<tr><td class=\"l\">float (no codec)</td><td>" + fmt("%.1f", ref.mean_levels) + "</td><td>" + std::to_string(ref.max_step) +
-         "</td><td class=\"l\"><img src=\"" + pics.reference + "\" alt=\"reference\"></td><td></td><td></td><td></td></tr>\n";
+    h += "<tr><td class=\"l\">float (no codec)</td><td>" + fmt("%.1f", ref.mean_levels) + "</td><td>" +
+         std::to_string(ref.max_step) + "</td><td class=\"l\"><img src=\"" + pics.reference +
+         "\" alt=\"reference\"></td><td></td><td></td><td></td></tr>\n";
     for (std::size_t f = 0; f < st.table.size(); ++f) {
       const HdrBandingResult& a = st.summary.formats[f].banding_raw[r];
       const HdrBandingResult& b = st.summary.formats[f].banding_pre_exposed[r];
-      h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "</td><td>" + fmt("%.1f", a.mean_levels) +
-           "</td><td>" + std::to_string(a.max_step) + "</td><td class=\"l\"><img src=\"" + pics.raw[f] + "\" alt=\"\"></td><td>" +
-           fmt("%.1f", b.mean_levels) + "</td><td>" + std::to_string(b.max_step) + "</td><td class=\"l\"><img src=\"" +
-           pics.pre[f] + "\" alt=\"\"></td></tr>\n";
+      h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "</td><td>" +
+           fmt("%.1f", a.mean_levels) + "</td><td>" + std::to_string(a.max_step) + "</td><td class=\"l\"><img src=\"" +
+           pics.raw[f] + "\" alt=\"\"></td><td>" + fmt("%.1f", b.mean_levels) + "</td><td>" +
+           std::to_string(b.max_step) + "</td><td class=\"l\"><img src=\"" + pics.pre[f] + "\" alt=\"\"></td></tr>\n";
     }
     h += "</table>\n<p class=\"note\">All strips stacked (float reference on top, then the formats in table order), "
-         "stored as is and pre-exposed:</p>\n<p><img src=\"" + pics.combined_raw + "\" alt=\"all formats, stored as is\"> "
-         "<img src=\"" + pics.combined_pre + "\" alt=\"all formats, pre-exposed\"></p>\n";
+         "stored as is and pre-exposed:</p>\n<p><img src=\"" +
+         pics.combined_raw +
+         "\" alt=\"all formats, stored as is\"> "
+         "<img src=\"" +
+         pics.combined_pre + "\" alt=\"all formats, pre-exposed\"></p>\n";
   }
   return h;
 }
 
 std::string clamped_section(const ReportState& st) {
   std::string h;
-  h += "<h2>Clamped pictures</h2>\n<p class=\"note\">Pre-exposed pipeline. Left: decoded and tone-mapped. Right: red where the "
-       "format clamped or lost more than 1%, magenta where the input was NaN or Inf, over the reference in dim grey.</p>\n";
+  h += "<h2>Clamped pictures</h2>\n<p class=\"note\">Pre-exposed pipeline. Left: decoded and tone-mapped. Right: red "
+       "where the "
+       "format clamped or lost more than 1%, magenta where the input was NaN or Inf, over the reference in dim "
+       "grey.</p>\n";
   for (std::size_t i = 0; i < st.summary.images.size(); ++i) {
     h += "<h3>" + html_escape(st.summary.images[i].path) + "</h3>\n<table>\n";
     for (std::size_t f = 0; f < st.table.size(); ++f) {
       const PictureRow& row = st.pictures[i][f];
       h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "<br>clamped " +
-           percent(row.errors.clamped_pixels, row.errors.pixels) + "%<br>lossy " + percent(row.errors.lossy_pixels, row.errors.pixels) +
-           "%</td><td class=\"l\"><img src=\"" + row.file + "\" alt=\"\"></td></tr>\n";
+           percent(row.errors.clamped_pixels, row.errors.pixels) + "%<br>lossy " +
+           percent(row.errors.lossy_pixels, row.errors.pixels) + "%</td><td class=\"l\"><img src=\"" + row.file +
+           "\" alt=\"\"></td></tr>\n";
     }
     h += "</table>\n";
   }

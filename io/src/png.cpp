@@ -1,10 +1,10 @@
 // PNG encoding through stb_image_write (implementation compiled in stb_image_write_impl.cpp).
 #include "probekit/io/png.h"
 
-#include <stb_image_write.h>
-
 #include <climits>
 #include <string>
+
+#include <stb_image_write.h>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -29,8 +29,8 @@ Result<std::vector<std::uint8_t>> encode_png(const ImageRgb8& image) {
   }
   if (image.width > INT_MAX / 3) return Error{name, "", "image too wide for PNG output", ErrorKind::limit};
   std::vector<std::uint8_t> out;
-  const int ok = stbi_write_png_to_func(append_bytes, &out, image.width, image.height, 3, image.pixels.data(),
-                                        image.width * 3);
+  const int ok =
+      stbi_write_png_to_func(append_bytes, &out, image.width, image.height, 3, image.pixels.data(), image.width * 3);
   if (ok == 0 || out.empty()) return Error{name, "", "PNG encoding failed", ErrorKind::internal};
   return out;
 }

@@ -1,11 +1,11 @@
 // The SH coefficients JSON format (sh_json.h), through nlohmann-json.
 #include "probekit/io/sh_json.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -54,7 +54,8 @@ bool read_optional(const json& object, const char* key, T& out) {
 RadianceSh ShDocument::to_radiance_sh() const {
   RadianceSh sh;
   for (int c = 0; c < 3; ++c) {
-    for (int i = 0; i < kShCoeffCount; ++i) sh.at(c, i) = static_cast<float>(coefficients[static_cast<std::size_t>(c * 9 + i)]);
+    for (int i = 0; i < kShCoeffCount; ++i)
+      sh.at(c, i) = static_cast<float>(coefficients[static_cast<std::size_t>(c * 9 + i)]);
   }
   return sh;
 }
@@ -70,7 +71,8 @@ std::string sh_document_to_json(const ShDocument& document) {
   out += "  \"window\": " + json(document.window).dump() + ",\n";
   out += "  \"sh_radiance_rgb\": [\n";
   for (std::size_t i = 0; i < kShCoeffCount; ++i) {
-    out += "    " + json::array({document.coefficients[i], document.coefficients[9 + i], document.coefficients[18 + i]}).dump();
+    out += "    " +
+           json::array({document.coefficients[i], document.coefficients[9 + i], document.coefficients[18 + i]}).dump();
     out += i + 1 < kShCoeffCount ? ",\n" : "\n";
   }
   out += "  ]";
@@ -135,7 +137,8 @@ Result<ShDocument> parse_sh_document(std::string_view text, const std::string& n
     if (!image->is_object()) return Error{name, "image", "neither an object nor a file name"};
     ShSourceInfo s;
     const bool ok = read_optional(*image, "file", s.file) && read_optional(*image, "format", s.format) &&
-                    read_optional(*image, "layout", s.layout) && read_optional(*image, "source_layout", s.source_layout) &&
+                    read_optional(*image, "layout", s.layout) &&
+                    read_optional(*image, "source_layout", s.source_layout) &&
                     read_optional(*image, "width", s.width) && read_optional(*image, "height", s.height) &&
                     read_optional(*image, "face_size", s.face_size) &&
                     read_optional(*image, "nan_channel_values", s.nan_channel_values) &&

@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "probekit/runtime/core/assert.h"
-#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/latlong.h"
 
 namespace probekit::io {
 
@@ -35,8 +35,10 @@ ImageRgb render_sh_preview(const RadianceSh& sh, int panel_size) {
       Vec3 sum{};
       for (int sy = 0; sy < kSub; ++sy) {
         for (int sx = 0; sx < kSub; ++sx) {
-          const float px = 2.0f * (static_cast<float>(x) + (static_cast<float>(sx) + 0.5f) / kSub) / static_cast<float>(n) - 1.0f;
-          const float py = 1.0f - 2.0f * (static_cast<float>(y) + (static_cast<float>(sy) + 0.5f) / kSub) / static_cast<float>(n);
+          const float px =
+              2.0f * (static_cast<float>(x) + (static_cast<float>(sx) + 0.5f) / kSub) / static_cast<float>(n) - 1.0f;
+          const float py =
+              1.0f - 2.0f * (static_cast<float>(y) + (static_cast<float>(sy) + 0.5f) / kSub) / static_cast<float>(n);
           const float r2 = px * px + py * py;
           if (r2 > 1.0f) continue;
           sum += eval_irradiance(irradiance, Vec3{px, py, std::sqrt(1.0f - r2)});

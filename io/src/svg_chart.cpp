@@ -120,8 +120,8 @@ YAxis y_axis(const BarChart& chart, const ChartLayout& l) {
 std::string svg_frame(const BarChart& chart, const ChartLayout& l, const YAxis& axis) {
   const double left = l.left, top = l.top, plot_w = l.plot_w, plot_h = l.plot_h;
   std::string svg;
-  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(l.w) + "\" height=\"" + num(l.h) + "\" viewBox=\"0 0 " +
-         num(l.w) + " " + num(l.h) + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(l.w) + "\" height=\"" + num(l.h) +
+         "\" viewBox=\"0 0 " + num(l.w) + " " + num(l.h) + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   svg += "<text x=\"" + num(l.w / 2) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">" +
          xml_escape(chart.title) + "</text>\n";
@@ -129,7 +129,8 @@ std::string svg_frame(const BarChart& chart, const ChartLayout& l, const YAxis& 
     const double y = axis.y_of(t);
     svg += "<line x1=\"" + num(left) + "\" y1=\"" + num(y) + "\" x2=\"" + num(left + plot_w) + "\" y2=\"" + num(y) +
            "\" stroke=\"#dddddd\"/>\n";
-    svg += "<text x=\"" + num(left - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
+    svg +=
+        "<text x=\"" + num(left - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
   }
   svg += "<line x1=\"" + num(left) + "\" y1=\"" + num(top) + "\" x2=\"" + num(left) + "\" y2=\"" + num(top + plot_h) +
          "\" stroke=\"#000000\"/>\n";
@@ -156,8 +157,8 @@ std::string svg_bars(const BarChart& chart, const ChartLayout& l, const YAxis& a
       const double v = series.values[c];
       if (!(std::isfinite(v) && v > 0)) continue;
       const double y = axis.y_of(v);
-      svg += "<rect x=\"" + num(x0 + bar * static_cast<double>(s)) + "\" y=\"" + num(y) + "\" width=\"" + num(bar * 0.92) +
-             "\" height=\"" + num(base - y) + "\" fill=\"" + xml_escape(series.color) + "\"><title>" +
+      svg += "<rect x=\"" + num(x0 + bar * static_cast<double>(s)) + "\" y=\"" + num(y) + "\" width=\"" +
+             num(bar * 0.92) + "\" height=\"" + num(base - y) + "\" fill=\"" + xml_escape(series.color) + "\"><title>" +
              xml_escape(chart.categories[c] + ", " + series.name + ": " + tick_label(v)) + "</title></rect>\n";
     }
     const double cx = l.left + group * (static_cast<double>(c) + 0.5);
@@ -174,8 +175,8 @@ std::string svg_legend(const BarChart& chart, const ChartLayout& l) {
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const BarSeries& s = chart.series[i];
     const double lx = l.legend[i].first, ly = legend_top + 18.0 * l.legend[i].second;
-    svg += "<rect x=\"" + num(lx) + "\" y=\"" + num(ly - 10) + "\" width=\"12\" height=\"12\" fill=\"" + xml_escape(s.color) +
-           "\"/>\n";
+    svg += "<rect x=\"" + num(lx) + "\" y=\"" + num(ly - 10) + "\" width=\"12\" height=\"12\" fill=\"" +
+           xml_escape(s.color) + "\"/>\n";
     svg += "<text x=\"" + num(lx + 16) + "\" y=\"" + num(ly) + "\">" + xml_escape(s.name) + "</text>\n";
   }
   if (!chart.note.empty()) {

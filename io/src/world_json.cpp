@@ -40,7 +40,8 @@ ojson vec3_json(const Vec3& v) { return ojson::array({shortest(v.x), shortest(v.
 
 ojson probe_json(const RadianceSh& sh) {
   ojson out = ojson::array();
-  for (int i = 0; i < kShCoeffCount; ++i) out.push_back(ojson::array({shortest(sh.at(0, i)), shortest(sh.at(1, i)), shortest(sh.at(2, i))}));
+  for (int i = 0; i < kShCoeffCount; ++i)
+    out.push_back(ojson::array({shortest(sh.at(0, i)), shortest(sh.at(1, i)), shortest(sh.at(2, i))}));
   return out;
 }
 
@@ -48,7 +49,8 @@ ojson overrides_json(const LightingOverrides& o) {
   ojson out = ojson::object();
   if (!o.directional.empty()) {
     ojson list = ojson::array();
-    for (const auto& d : o.directional) list.push_back({{"direction", vec3_json(d.direction)}, {"illuminance", vec3_json(d.illuminance)}});
+    for (const auto& d : o.directional)
+      list.push_back({{"direction", vec3_json(d.direction)}, {"illuminance", vec3_json(d.illuminance)}});
     out["directional"] = std::move(list);
   }
   if (!o.ambient.empty()) {
@@ -59,7 +61,8 @@ ojson overrides_json(const LightingOverrides& o) {
   if (!o.spheres.empty()) {
     ojson list = ojson::array();
     for (const auto& s : o.spheres) {
-      list.push_back({{"centre", vec3_json(s.centre)}, {"radius", shortest(s.radius)}, {"radiance", vec3_json(s.radiance)}});
+      list.push_back(
+          {{"centre", vec3_json(s.centre)}, {"radius", shortest(s.radius)}, {"radiance", vec3_json(s.radiance)}});
     }
     out["spheres"] = std::move(list);
   }
@@ -244,7 +247,8 @@ LightingOverrides overrides(const json& j, const std::string& where) {
     for (std::size_t k = 0; k < l->size(); ++k) {
       const std::string e = idx(at(where, "spheres"), k);
       only_keys((*l)[k], e, {"centre", "radius", "radiance"});
-      o.spheres.push_back({vec3(member((*l)[k], e, "centre"), at(e, "centre")), number(member((*l)[k], e, "radius"), at(e, "radius")),
+      o.spheres.push_back({vec3(member((*l)[k], e, "centre"), at(e, "centre")),
+                           number(member((*l)[k], e, "radius"), at(e, "radius")),
                            vec3(member((*l)[k], e, "radiance"), at(e, "radiance"))});
     }
   }
@@ -269,8 +273,9 @@ LightingOverrides overrides(const json& j, const std::string& where) {
 }
 
 ProbeVolume volume(const json& j, const std::string& where, std::size_t& probe_budget) {
-  only_keys(j, where, {"name", "centre", "rotation", "half_extents", "density", "fade_distance", "priority",
-                       "environment_map", "probes", "validity", "overrides"});
+  only_keys(j, where,
+            {"name", "centre", "rotation", "half_extents", "density", "fade_distance", "priority", "environment_map",
+             "probes", "validity", "overrides"});
   ProbeVolume v;
   if (const auto it = j.find("name"); it != j.end()) {
     if (!it->is_string()) fail(at(where, "name"), "must be a string");
@@ -296,12 +301,14 @@ ProbeVolume volume(const json& j, const std::string& where, std::size_t& probe_b
     v.priority = static_cast<std::int32_t>(integer(*it, at(where, "priority"), std::numeric_limits<std::int32_t>::min(),
                                                    std::numeric_limits<std::int32_t>::max()));
   }
-  if (const auto it = j.find("environment_map"); it != j.end()) v.environment_map = env_index(*it, at(where, "environment_map"));
+  if (const auto it = j.find("environment_map"); it != j.end())
+    v.environment_map = env_index(*it, at(where, "environment_map"));
 
   const std::uint64_t count = v.density.count();
   if (count > probe_budget) {
-    fail(at(where, "density"), "asks for " + std::to_string(count) + " probes, more than the " +
-                                   std::to_string(probe_budget) + " this reader allows for the rest of the world",
+    fail(at(where, "density"),
+         "asks for " + std::to_string(count) + " probes, more than the " + std::to_string(probe_budget) +
+             " this reader allows for the rest of the world",
          ErrorKind::limit);
   }
   probe_budget -= static_cast<std::size_t>(count);
@@ -321,7 +328,8 @@ ProbeVolume volume(const json& j, const std::string& where, std::size_t& probe_b
     const std::string e = at(where, "validity");
     if (!it->is_array() || it->size() != count) fail(e, "must be an array of " + std::to_string(count) + " 0/1 flags");
     v.validity.reserve(static_cast<std::size_t>(count));
-    for (std::size_t k = 0; k < it->size(); ++k) v.validity.push_back(static_cast<std::uint8_t>(integer((*it)[k], idx(e, k), 0, 1)));
+    for (std::size_t k = 0; k < it->size(); ++k)
+      v.validity.push_back(static_cast<std::uint8_t>(integer((*it)[k], idx(e, k), 0, 1)));
   } else {
     v.validity.assign(static_cast<std::size_t>(count), 1);
   }
@@ -332,7 +340,8 @@ ProbeVolume volume(const json& j, const std::string& where, std::size_t& probe_b
 ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
   only_keys(j, "", {"format", "version", "settings", "global_probe", "environment_maps", "volumes"});
   const json& format = member(j, "", "format");
-  if (!format.is_string() || format.get<std::string>() != kWorldJsonFormat) fail("format", "must be \"probekit.world\"");
+  if (!format.is_string() || format.get<std::string>() != kWorldJsonFormat)
+    fail("format", "must be \"probekit.world\"");
   const json& version = member(j, "", "version");
   if (!version.is_number_integer() || version.get<std::int64_t>() != kWorldJsonVersion) {
     fail("version", "unsupported version " + version.dump() + " (this reader reads version 1)", ErrorKind::unsupported);
@@ -343,7 +352,8 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
     if (const auto s = it->find("time_averaging_half_life"); s != it->end()) {
       w.settings.time_averaging_half_life = number(*s, "settings.time_averaging_half_life");
     }
-    if (const auto s = it->find("validity_fade"); s != it->end()) w.settings.validity_fade = number(*s, "settings.validity_fade");
+    if (const auto s = it->find("validity_fade"); s != it->end())
+      w.settings.validity_fade = number(*s, "settings.validity_fade");
     if (const auto s = it->find("global_environment_map"); s != it->end()) {
       w.settings.global_environment_map = env_index(*s, "settings.global_environment_map");
     }
@@ -351,7 +361,8 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
   w.global_probe = probe(member(j, "", "global_probe"), "global_probe");
   if (const auto it = j.find("environment_maps"); it != j.end()) {
     if (!it->is_array()) fail("environment_maps", "must be an array");
-    if (it->size() > kMaxEnvironmentMaps) fail("environment_maps", "more than 65536 environment maps", ErrorKind::limit);
+    if (it->size() > kMaxEnvironmentMaps)
+      fail("environment_maps", "more than 65536 environment maps", ErrorKind::limit);
     for (std::size_t k = 0; k < it->size(); ++k) {
       const std::string e = idx("environment_maps", k);
       const json& m = (*it)[k];
@@ -360,7 +371,8 @@ ProbeWorld world(const json& j, const WorldJsonReadOptions& options) {
       if (!path.is_string()) fail(at(e, "path"), "must be a string");
       EnvironmentMap env;
       env.path = path.get<std::string>();
-      if (const auto c = m.find("capture_position"); c != m.end()) env.capture_position = vec3(*c, at(e, "capture_position"));
+      if (const auto c = m.find("capture_position"); c != m.end())
+        env.capture_position = vec3(*c, at(e, "capture_position"));
       w.environment_maps.push_back(std::move(env));
     }
   }
@@ -385,7 +397,8 @@ nlohmann::ordered_json world_to_json(const ProbeWorld& w) {
                      {"global_environment_map", w.settings.global_environment_map}};
   out["global_probe"] = probe_json(w.global_probe);
   ojson maps = ojson::array();
-  for (const EnvironmentMap& m : w.environment_maps) maps.push_back({{"path", m.path}, {"capture_position", vec3_json(m.capture_position)}});
+  for (const EnvironmentMap& m : w.environment_maps)
+    maps.push_back({{"path", m.path}, {"capture_position", vec3_json(m.capture_position)}});
   out["environment_maps"] = std::move(maps);
   ojson vols = ojson::array();
   for (const ProbeVolume& v : w.volumes) {
@@ -393,7 +406,7 @@ nlohmann::ordered_json world_to_json(const ProbeWorld& w) {
     if (!v.name.empty()) j["name"] = v.name;
     j["centre"] = vec3_json(v.box.centre);
     j["rotation"] = ojson::array({shortest(v.box.rotation.x), shortest(v.box.rotation.y), shortest(v.box.rotation.z),
-                                 shortest(v.box.rotation.w)});
+                                  shortest(v.box.rotation.w)});
     j["half_extents"] = vec3_json(v.box.half_extents);
     j["density"] = ojson::array({v.density.x, v.density.y, v.density.z});
     j["fade_distance"] = vec3_json(v.fade_distance);
@@ -423,7 +436,8 @@ std::string world_to_json_text(const ProbeWorld& world) {
   return out;
 }
 
-Result<ProbeWorld> world_from_json(const nlohmann::json& json_doc, std::string_view file, const WorldJsonReadOptions& options) {
+Result<ProbeWorld> world_from_json(const nlohmann::json& json_doc, std::string_view file,
+                                   const WorldJsonReadOptions& options) {
   ProbeWorld w;
   try {
     w = world(json_doc, options);

@@ -154,7 +154,8 @@ class CoverageMap {
 
  private:
   std::size_t index(int x, int y) const {
-    return static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(x1_ - x0_ + 1) + static_cast<std::size_t>(x - x0_);
+    return static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(x1_ - x0_ + 1) +
+           static_cast<std::size_t>(x - x0_);
   }
   int x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;
   std::vector<float> weight_;
@@ -250,7 +251,8 @@ void draw_probes(WorldPicture& pic, const ProbeWorld& world) {
   const int width = pic.image.width;
   for (int y = 0; y < pic.image.height; ++y) {
     for (int x = 0; x < width; ++x) {
-      const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      const std::size_t cell =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
       if (seen[cell] == 0) continue;
       pic.image.set(x, y, seen[cell] == 1 ? kValid : (seen[cell] == 2 ? kInvalid : kMixed));
     }

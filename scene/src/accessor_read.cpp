@@ -64,7 +64,8 @@ float decode_component(const std::uint8_t* p, int type, bool normalized) {
       std::memcpy(&f, p, 4);
       return f;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? static_cast<float>(*p) / 255.0f : static_cast<float>(*p);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? static_cast<float>(*p) / 255.0f : static_cast<float>(*p);
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const auto v = static_cast<std::int8_t>(*p);
       return normalized ? std::max(static_cast<float>(v) / 127.0f, -1.0f) : static_cast<float>(v);
@@ -118,8 +119,9 @@ Result<std::span<const std::uint8_t>> view_bytes(const AccessorContext& ctx, int
   const auto& data = m.buffers[static_cast<std::size_t>(view.buffer)].data;
   auto bytes = checked_subspan(data, view.byteOffset, view.byteLength);
   if (!bytes) {
-    return Error{*ctx.file, element, "bufferView " + std::to_string(view_index) + " runs past the end of buffer " +
-                                         std::to_string(view.buffer)};
+    return Error{
+        *ctx.file, element,
+        "bufferView " + std::to_string(view_index) + " runs past the end of buffer " + std::to_string(view.buffer)};
   }
   return *bytes;
 }
@@ -138,14 +140,16 @@ Result<Strided> strided_block(const AccessorContext& ctx, int view_index, std::u
   const tinygltf::BufferView& bv = ctx.model->bufferViews[static_cast<std::size_t>(view_index)];
   const std::size_t stride = (use_view_stride && bv.byteStride != 0) ? bv.byteStride : element_size;
   if (stride < element_size) {
-    return Error{*ctx.file, element, "accessor " + std::to_string(accessor_index) + ": bufferView " +
-                                         std::to_string(view_index) + " has byteStride " + std::to_string(stride) +
-                                         ", smaller than one element (" + std::to_string(element_size) + " bytes)"};
+    return Error{*ctx.file, element,
+                 "accessor " + std::to_string(accessor_index) + ": bufferView " + std::to_string(view_index) +
+                     " has byteStride " + std::to_string(stride) + ", smaller than one element (" +
+                     std::to_string(element_size) + " bytes)"};
   }
   const auto extent = strided_extent(count, stride, element_size);
   if (!extent || !range_fits(offset, *extent, view->size())) {
-    return Error{*ctx.file, element, "accessor " + std::to_string(accessor_index) + std::string(what) +
-                                         " reads past the end of bufferView " + std::to_string(view_index)};
+    return Error{*ctx.file, element,
+                 "accessor " + std::to_string(accessor_index) + std::string(what) +
+                     " reads past the end of bufferView " + std::to_string(view_index)};
   }
   return Strided{view->subspan(static_cast<std::size_t>(offset)), stride};
 }
@@ -168,8 +172,10 @@ Status gather(const AccessorContext& ctx, int index, std::size_t element_size, c
   }
   const auto total = checked_mul_add(count, element_size, 0);
   if (!total || (!block && *total > kMaxZeroAccessorBytes)) {
-    return Error{*ctx.file, element, "accessor " + std::to_string(index) + " without a bufferView is too large (" +
-                                         std::to_string(count) + " elements)", ErrorKind::limit};
+    return Error{*ctx.file, element,
+                 "accessor " + std::to_string(index) + " without a bufferView is too large (" + std::to_string(count) +
+                     " elements)",
+                 ErrorKind::limit};
   }
   packed.assign(static_cast<std::size_t>(*total), 0);
   if (block) {
@@ -183,21 +189,24 @@ Status gather(const AccessorContext& ctx, int index, std::size_t element_size, c
   const int index_type = a.sparse.indices.componentType;
   const std::size_t index_size = component_size(index_type);
   if (index_size == 0 || index_type == TINYGLTF_COMPONENT_TYPE_BYTE || index_type == TINYGLTF_COMPONENT_TYPE_SHORT) {
-    return Error{*ctx.file, element, "accessor " + std::to_string(index) + ": sparse indices have an invalid component type"};
+    return Error{*ctx.file, element,
+                 "accessor " + std::to_string(index) + ": sparse indices have an invalid component type"};
   }
-  auto indices = strided_block(ctx, a.sparse.indices.bufferView, static_cast<std::uint64_t>(std::max(a.sparse.indices.byteOffset, 0)),
-                               sparse_count, index_size, false, element, index, " (sparse indices)");
+  auto indices = strided_block(ctx, a.sparse.indices.bufferView,
+                               static_cast<std::uint64_t>(std::max(a.sparse.indices.byteOffset, 0)), sparse_count,
+                               index_size, false, element, index, " (sparse indices)");
   if (!indices) return indices.error();
-  auto values = strided_block(ctx, a.sparse.values.bufferView, static_cast<std::uint64_t>(std::max(a.sparse.values.byteOffset, 0)),
-                              sparse_count, element_size, false, element, index, " (sparse values)");
+  auto values = strided_block(ctx, a.sparse.values.bufferView,
+                              static_cast<std::uint64_t>(std::max(a.sparse.values.byteOffset, 0)), sparse_count,
+                              element_size, false, element, index, " (sparse values)");
   if (!values) return values.error();
   std::uint64_t previous = 0;
   for (std::size_t k = 0; k < sparse_count; ++k) {
     const std::uint32_t target = decode_index(indices->bytes.data() + k * index_size, index_type);
     if (target >= count || (k > 0 && target <= previous)) {
-      return Error{*ctx.file, element, "accessor " + std::to_string(index) + ": sparse index " + std::to_string(target) +
-                                           " at position " + std::to_string(k) +
-                                           (target >= count ? " is out of range" : " is not increasing")};
+      return Error{*ctx.file, element,
+                   "accessor " + std::to_string(index) + ": sparse index " + std::to_string(target) + " at position " +
+                       std::to_string(k) + (target >= count ? " is out of range" : " is not increasing")};
     }
     previous = target;
     std::memcpy(packed.data() + target * element_size, values->bytes.data() + k * element_size, element_size);
@@ -224,8 +233,9 @@ Status read_accessor_floats(const AccessorContext& context, int index, int compo
   }
   if (std::find(allowed_component_types.begin(), allowed_component_types.end(), a.componentType) ==
       allowed_component_types.end()) {
-    return Error{*context.file, element, "accessor " + std::to_string(index) + " has component type " +
-                                             component_name(a.componentType) + ", which is not allowed here"};
+    return Error{*context.file, element,
+                 "accessor " + std::to_string(index) + " has component type " + component_name(a.componentType) +
+                     ", which is not allowed here"};
   }
   const std::size_t csize = component_size(a.componentType);
   const std::size_t element_size = csize * static_cast<std::size_t>(components);
@@ -239,7 +249,8 @@ Status read_accessor_floats(const AccessorContext& context, int index, int compo
   if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
     std::memcpy(out.data(), packed.data(), values * 4);
   } else {
-    for (std::size_t i = 0; i < values; ++i) out[i] = decode_component(packed.data() + i * csize, a.componentType, normalized);
+    for (std::size_t i = 0; i < values; ++i)
+      out[i] = decode_component(packed.data() + i * csize, a.componentType, normalized);
   }
   return Ok{};
 }
@@ -257,8 +268,9 @@ Status read_accessor_indices(const AccessorContext& context, int index, const st
   const int type = a.componentType;
   if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
       type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
-    return Error{*context.file, element, "accessor " + std::to_string(index) + " has component type " +
-                                             component_name(type) + "; indices must be unsigned integers"};
+    return Error{*context.file, element,
+                 "accessor " + std::to_string(index) + " has component type " + component_name(type) +
+                     "; indices must be unsigned integers"};
   }
   const std::size_t size = component_size(type);
   std::vector<std::uint8_t> packed;

@@ -6,8 +6,6 @@
 // Scene.
 #include "probekit/scene/gltf_export.h"
 
-#include <stb_image_write.h>
-
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -16,6 +14,7 @@
 #include <tuple>
 
 #include <nlohmann/json.hpp>
+#include <stb_image_write.h>
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -57,7 +56,8 @@ Json overrides_json(const LightingOverrides& o) {
   }
   if (!o.directional.empty()) {
     Json list = Json::array();
-    for (const DirectionalOverride& d : o.directional) list.push_back({{"direction", vec3(d.direction)}, {"illuminance", vec3(d.illuminance)}});
+    for (const DirectionalOverride& d : o.directional)
+      list.push_back({{"direction", vec3(d.direction)}, {"illuminance", vec3(d.illuminance)}});
     out["directional"] = std::move(list);
   }
   if (!o.spheres.empty()) {
@@ -70,8 +70,11 @@ Json overrides_json(const LightingOverrides& o) {
   if (!o.rectangles.empty()) {
     Json list = Json::array();
     for (const RectLightOverride& r : o.rectangles) {
-      list.push_back({{"centre", vec3(r.centre)}, {"half_u", vec3(r.half_u)}, {"half_v", vec3(r.half_v)},
-                      {"radiance", vec3(r.radiance)}, {"two_sided", r.two_sided}});
+      list.push_back({{"centre", vec3(r.centre)},
+                      {"half_u", vec3(r.half_u)},
+                      {"half_v", vec3(r.half_v)},
+                      {"radiance", vec3(r.radiance)},
+                      {"two_sided", r.two_sided}});
     }
     out["rectangles"] = std::move(list);
   }
@@ -122,7 +125,9 @@ class GlbWriter {
     for (const Light& light : scene.lights) scene_nodes.push_back(add_light(light));
     for (const Camera& camera : scene.cameras) scene_nodes.push_back(add_camera(camera));
     for (const VolumeDescription& v : scene.volumes) {
-      Json node = {{"name", v.name}, {"translation", vec3(v.box.centre)}, {"rotation", quat(normalize(v.box.rotation))},
+      Json node = {{"name", v.name},
+                   {"translation", vec3(v.box.centre)},
+                   {"rotation", quat(normalize(v.box.rotation))},
                    {"scale", vec3(v.box.half_extents)}};
       if (options_.volume_cubes) node["mesh"] = cube_mesh();
       node["extras"] = volume_extras(v);
@@ -176,9 +181,11 @@ class GlbWriter {
     return views_.size() - 1;
   }
 
-  std::size_t add_accessor(const void* data, std::size_t count, std::size_t bytes_per_element, int component, const char* type,
-                           int target, Json extra = Json::object()) {
-    Json a = {{"bufferView", add_view(data, count * bytes_per_element, target)}, {"componentType", component}, {"count", count},
+  std::size_t add_accessor(const void* data, std::size_t count, std::size_t bytes_per_element, int component,
+                           const char* type, int target, Json extra = Json::object()) {
+    Json a = {{"bufferView", add_view(data, count * bytes_per_element, target)},
+              {"componentType", component},
+              {"count", count},
               {"type", type}};
     for (auto& [key, value] : extra.items()) a[key] = value;
     accessors_.push_back(std::move(a));
@@ -192,15 +199,18 @@ class GlbWriter {
       hi = max(hi, p);
     }
     Json attributes = Json::object();
-    attributes["POSITION"] = add_accessor(mesh.positions.data(), mesh.positions.size(), 12, kFloat, "VEC3", kArrayBuffer,
-                                          {{"min", vec3(lo)}, {"max", vec3(hi)}});
-    if (!mesh.normals.empty()) attributes["NORMAL"] = add_accessor(mesh.normals.data(), mesh.normals.size(), 12, kFloat, "VEC3", kArrayBuffer);
+    attributes["POSITION"] = add_accessor(mesh.positions.data(), mesh.positions.size(), 12, kFloat, "VEC3",
+                                          kArrayBuffer, {{"min", vec3(lo)}, {"max", vec3(hi)}});
+    if (!mesh.normals.empty())
+      attributes["NORMAL"] = add_accessor(mesh.normals.data(), mesh.normals.size(), 12, kFloat, "VEC3", kArrayBuffer);
     for (std::size_t k = 0; k < kMaxUvSets; ++k) {
       if (!mesh.uvs[k].empty()) {
-        attributes["TEXCOORD_" + std::to_string(k)] = add_accessor(mesh.uvs[k].data(), mesh.uvs[k].size(), 8, kFloat, "VEC2", kArrayBuffer);
+        attributes["TEXCOORD_" + std::to_string(k)] =
+            add_accessor(mesh.uvs[k].data(), mesh.uvs[k].size(), 8, kFloat, "VEC2", kArrayBuffer);
       }
     }
-    if (!mesh.colors.empty()) attributes["COLOR_0"] = add_accessor(mesh.colors.data(), mesh.colors.size(), 16, kFloat, "VEC4", kArrayBuffer);
+    if (!mesh.colors.empty())
+      attributes["COLOR_0"] = add_accessor(mesh.colors.data(), mesh.colors.size(), 16, kFloat, "VEC4", kArrayBuffer);
     std::size_t indices = 0;
     if (mesh.positions.size() <= 65535) {
       std::vector<std::uint16_t> narrow(mesh.indices.begin(), mesh.indices.end());
@@ -209,7 +219,8 @@ class GlbWriter {
       indices = add_accessor(mesh.indices.data(), mesh.indices.size(), 4, kUnsignedInt, "SCALAR", kElementArrayBuffer);
     }
     Json primitive = {{"attributes", std::move(attributes)}, {"indices", indices}};
-    if (mesh.material < material_index_.size() && material_index_[mesh.material] >= 0) primitive["material"] = material_index_[mesh.material];
+    if (mesh.material < material_index_.size() && material_index_[mesh.material] >= 0)
+      primitive["material"] = material_index_[mesh.material];
     (void)scene;
     meshes_.push_back({{"name", mesh.name}, {"primitives", Json::array({primitive})}});
     return meshes_.size() - 1;
@@ -218,7 +229,8 @@ class GlbWriter {
   std::size_t cube_mesh() {
     if (cube_mesh_ >= 0) return static_cast<std::size_t>(cube_mesh_);
     std::vector<Vec3> corners;
-    for (int k = 0; k < 8; ++k) corners.push_back({(k & 1) ? 1.0f : -1.0f, (k & 2) ? 1.0f : -1.0f, (k & 4) ? 1.0f : -1.0f});
+    for (int k = 0; k < 8; ++k)
+      corners.push_back({(k & 1) ? 1.0f : -1.0f, (k & 2) ? 1.0f : -1.0f, (k & 4) ? 1.0f : -1.0f});
     // The 12 edges: pairs of corners that differ in one bit.
     std::vector<std::uint16_t> edges;
     for (std::uint16_t a = 0; a < 8; ++a) {
@@ -229,7 +241,9 @@ class GlbWriter {
     const std::size_t pos = add_accessor(corners.data(), corners.size(), 12, kFloat, "VEC3", kArrayBuffer,
                                          {{"min", Json::array({-1, -1, -1})}, {"max", Json::array({1, 1, 1})}});
     const std::size_t idx = add_accessor(edges.data(), edges.size(), 2, kUnsignedShort, "SCALAR", kElementArrayBuffer);
-    meshes_.push_back({{"name", "probekit volume box"}, {"primitives", Json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}, {"mode", 1}}})}});
+    meshes_.push_back(
+        {{"name", "probekit volume box"},
+         {"primitives", Json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}, {"mode", 1}}})}});
     cube_mesh_ = static_cast<std::int64_t>(meshes_.size() - 1);
     return meshes_.size() - 1;
   }
@@ -243,21 +257,27 @@ class GlbWriter {
         return Error{"", "textures[" + std::to_string(i) + "]", "empty or inconsistent image"};
       }
       std::vector<std::uint8_t> png;
-      if (stbi_write_png_to_func(append_bytes, &png, img.width, img.height, 4, img.pixels.data(), img.width * 4) == 0 || png.empty()) {
+      if (stbi_write_png_to_func(append_bytes, &png, img.width, img.height, 4, img.pixels.data(), img.width * 4) == 0 ||
+          png.empty()) {
         return Error{"", "textures[" + std::to_string(i) + "]", "PNG encoding failed"};
       }
-      images_.push_back({{"name", scene.textures[i].name}, {"bufferView", add_view(png.data(), png.size(), 0)}, {"mimeType", "image/png"}});
+      images_.push_back({{"name", scene.textures[i].name},
+                         {"bufferView", add_view(png.data(), png.size(), 0)},
+                         {"mimeType", "image/png"}});
     }
     bool strength_used = false;
     material_index_.assign(scene.materials.size(), -1);
     for (std::size_t i = 0; i < scene.materials.size(); ++i) {
       const Material& m = scene.materials[i];
       if (m.is_default) continue;
-      Json pbr = {{"baseColorFactor", Json::array({m.base_color_factor.r, m.base_color_factor.g, m.base_color_factor.b, m.base_color_factor.a})},
-                  {"metallicFactor", m.metallic_factor}, {"roughnessFactor", m.roughness_factor}};
+      Json pbr = {{"baseColorFactor", Json::array({m.base_color_factor.r, m.base_color_factor.g, m.base_color_factor.b,
+                                                   m.base_color_factor.a})},
+                  {"metallicFactor", m.metallic_factor},
+                  {"roughnessFactor", m.roughness_factor}};
       if (m.base_color_texture.present()) pbr["baseColorTexture"] = texture_ref(m.base_color_texture);
       Json mat = {{"name", m.name}, {"pbrMetallicRoughness", std::move(pbr)}};
-      if (m.emissive_factor.x > 0.0f || m.emissive_factor.y > 0.0f || m.emissive_factor.z > 0.0f) mat["emissiveFactor"] = vec3(m.emissive_factor);
+      if (m.emissive_factor.x > 0.0f || m.emissive_factor.y > 0.0f || m.emissive_factor.z > 0.0f)
+        mat["emissiveFactor"] = vec3(m.emissive_factor);
       if (m.emissive_texture.present()) mat["emissiveTexture"] = texture_ref(m.emissive_texture);
       if (m.emissive_strength != 1.0f) {
         mat["extensions"]["KHR_materials_emissive_strength"] = {{"emissiveStrength", m.emissive_strength}};
@@ -279,12 +299,15 @@ class GlbWriter {
 
   Json texture_ref(const TextureRef& ref) {
     const TextureSampler& s = ref.sampler;
-    const auto sampler_key = std::make_tuple(static_cast<int>(s.wrap_s), static_cast<int>(s.wrap_t), static_cast<int>(s.filter));
+    const auto sampler_key =
+        std::make_tuple(static_cast<int>(s.wrap_s), static_cast<int>(s.wrap_t), static_cast<int>(s.filter));
     auto sit = sampler_ids_.find(sampler_key);
     if (sit == sampler_ids_.end()) {
       const bool nearest = s.filter == TextureFilter::nearest;
-      samplers_.push_back({{"magFilter", nearest ? 9728 : 9729}, {"minFilter", nearest ? 9728 : 9987},
-                           {"wrapS", wrap_code(s.wrap_s)}, {"wrapT", wrap_code(s.wrap_t)}});
+      samplers_.push_back({{"magFilter", nearest ? 9728 : 9729},
+                           {"minFilter", nearest ? 9728 : 9987},
+                           {"wrapS", wrap_code(s.wrap_s)},
+                           {"wrapT", wrap_code(s.wrap_t)}});
       sit = sampler_ids_.emplace(sampler_key, samplers_.size() - 1).first;
     }
     const auto texture_key = std::make_pair(static_cast<std::size_t>(ref.texture), sit->second);
@@ -328,10 +351,13 @@ class GlbWriter {
       c["perspective"] = std::move(p);
     } else {
       c["type"] = "orthographic";
-      c["orthographic"] = {{"xmag", camera.xmag}, {"ymag", camera.ymag}, {"znear", camera.znear}, {"zfar", camera.zfar}};
+      c["orthographic"] = {
+          {"xmag", camera.xmag}, {"ymag", camera.ymag}, {"znear", camera.znear}, {"zfar", camera.zfar}};
     }
     cameras_.push_back(std::move(c));
-    return add_node({{"name", camera.name}, {"camera", cameras_.size() - 1}, {"translation", vec3(camera.position)},
+    return add_node({{"name", camera.name},
+                     {"camera", cameras_.size() - 1},
+                     {"translation", vec3(camera.position)},
                      {"rotation", quat(detail::quat_from_rotation(camera.orientation))}});
   }
 
@@ -393,7 +419,9 @@ std::string volume_extras_json(const VolumeDescription& volume) { return volume_
 std::string volumes_sidecar_json(std::span<const VolumeDescription> volumes) {
   Json list = Json::array();
   for (const VolumeDescription& v : volumes) {
-    Json item = {{"name", v.name}, {"centre", vec3(v.box.centre)}, {"half_extents", vec3(v.box.half_extents)},
+    Json item = {{"name", v.name},
+                 {"centre", vec3(v.box.centre)},
+                 {"half_extents", vec3(v.box.half_extents)},
                  {"rotation", quat(normalize(v.box.rotation))}};
     volume_fields(item, v, "");
     list.push_back(std::move(item));

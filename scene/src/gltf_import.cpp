@@ -5,9 +5,9 @@
 
 #include <system_error>
 
+#include "glb.h"
 #include "gltf_load.h"
 #include "gltf_preflight.h"
-#include "glb.h"
 #include "json_util.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -38,8 +38,9 @@ Status prepare_buffers(const Json& doc, const std::string& file, const ResourceR
       auto size = data_uri_payload_size(uri);
       if (!size) return Error{file, element + ".uri", "invalid data URI: " + size.error().message};
       if (*size != length) {
-        return Error{file, element + ".uri", "the data URI holds " + std::to_string(*size) + " bytes but byteLength is " +
-                                                 std::to_string(length)};
+        return Error{
+            file, element + ".uri",
+            "the data URI holds " + std::to_string(*size) + " bytes but byteLength is " + std::to_string(length)};
       }
       if (tinygltf::IsDataURI(uri)) continue;  // tinygltf decodes these forms itself
       auto data = decode_data_uri(uri);
@@ -50,14 +51,16 @@ Status prepare_buffers(const Json& doc, const std::string& file, const ResourceR
     auto path = relative_uri_to_path(uri, options.allow_paths_outside_folder);
     if (!path) return Error{file, element + ".uri", path.error().message, path.error().kind};
     auto bytes = resources(*path);
-    if (!bytes) return Error{file, element + ".uri", "cannot read '" + *path + "': " + bytes.error().message, bytes.error().kind};
+    if (!bytes)
+      return Error{file, element + ".uri", "cannot read '" + *path + "': " + bytes.error().message, bytes.error().kind};
     if (bytes->size() < length) {
-      return Error{file, element, "'" + *path + "' is " + std::to_string(bytes->size()) + " bytes, shorter than byteLength " +
-                                      std::to_string(length) + " (truncated?)"};
+      return Error{file, element,
+                   "'" + *path + "' is " + std::to_string(bytes->size()) + " bytes, shorter than byteLength " +
+                       std::to_string(length) + " (truncated?)"};
     }
     if (bytes->size() > length) {
-      const std::string message = "'" + *path + "' is " + std::to_string(bytes->size()) + " bytes, longer than byteLength " +
-                                  std::to_string(length);
+      const std::string message = "'" + *path + "' is " + std::to_string(bytes->size()) +
+                                  " bytes, longer than byteLength " + std::to_string(length);
       if (options.strict) return Error{file, element, message};
       report.warn(element, message + "; the rest is ignored (lenient mode)");
       bytes->resize(static_cast<std::size_t>(length));
@@ -91,11 +94,14 @@ std::vector<std::uint8_t> rebuild_glb(const detail::GlbChunks& chunks) {
   return out;
 }
 
-Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::string& name, const ResourceReader& resources,
-                             const ImportOptions& options) {
+Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::string& name,
+                             const ResourceReader& resources, const ImportOptions& options) {
   if (bytes.size() > options.max_file_bytes) {
-    return Error{name, {}, "file is " + std::to_string(bytes.size()) + " bytes, over the limit of " +
-                               std::to_string(options.max_file_bytes), ErrorKind::limit};
+    return Error{name,
+                 {},
+                 "file is " + std::to_string(bytes.size()) + " bytes, over the limit of " +
+                     std::to_string(options.max_file_bytes),
+                 ErrorKind::limit};
   }
   if (bytes.empty()) return Error{name, {}, "file is empty"};
   Scene scene;
@@ -150,8 +156,9 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
   for (std::size_t i = 0; i < model->buffers.size(); ++i) {
     const auto length = (*doc)["buffers"][i]["byteLength"].get<std::uint64_t>();
     if (model->buffers[i].data.size() != length) {
-      return Error{name, "buffers[" + std::to_string(i) + "]", "loaded " + std::to_string(model->buffers[i].data.size()) +
-                                                                  " bytes, byteLength says " + std::to_string(length)};
+      return Error{name, "buffers[" + std::to_string(i) + "]",
+                   "loaded " + std::to_string(model->buffers[i].data.size()) + " bytes, byteLength says " +
+                       std::to_string(length)};
     }
   }
   detail::BuildContext build;
@@ -178,7 +185,9 @@ ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) return Error{path.string(), {}, "cannot get the file size: " + ec.message(), ErrorKind::io};
     if (size > max_bytes) {
-      return Error{path.string(), {}, "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes),
+      return Error{path.string(),
+                   {},
+                   "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes),
                    ErrorKind::limit};
     }
     auto bytes = read_file(path, static_cast<std::size_t>(max_bytes));
@@ -189,7 +198,9 @@ ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::
 
 ResourceReader no_resource_reader() {
   return [](const std::string&) -> Result<std::vector<std::uint8_t>> {
-    return Error{{}, {}, "no external files are available (the scene was given as bytes without a resource reader)",
+    return Error{{},
+                 {},
+                 "no external files are available (the scene was given as bytes without a resource reader)",
                  ErrorKind::invalid_argument};
   };
 }

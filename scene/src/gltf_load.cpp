@@ -69,11 +69,11 @@ Result<tinygltf::Model> load_with_tinygltf(TinyGltfInput& input, const std::stri
     std::string err;
     std::string warn;
     const auto size = static_cast<unsigned int>(input.bytes.size());
-    const bool ok = input.binary
-                        ? loader.LoadBinaryFromMemory(&model, &err, &warn, input.bytes.data(), size, "",
-                                                      tinygltf::REQUIRE_VERSION)
-                        : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(input.bytes.data()),
-                                                     size, "", tinygltf::REQUIRE_VERSION);
+    const bool ok =
+        input.binary
+            ? loader.LoadBinaryFromMemory(&model, &err, &warn, input.bytes.data(), size, "", tinygltf::REQUIRE_VERSION)
+            : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(input.bytes.data()), size,
+                                         "", tinygltf::REQUIRE_VERSION);
     if (!ok) return Error{file, {}, "tinygltf could not load the file: " + first_line(err)};
     return model;
   } catch (const std::bad_alloc&) {

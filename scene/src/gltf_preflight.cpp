@@ -16,11 +16,11 @@
 namespace probekit::scene::detail {
 namespace {
 
-#define PROBEKIT_TRY(expr)                   \
-  do {                                       \
-    if (auto status_ = (expr); !status_) {   \
-      return status_.error();                \
-    }                                        \
+#define PROBEKIT_TRY(expr)                 \
+  do {                                     \
+    if (auto status_ = (expr); !status_) { \
+      return status_.error();              \
+    }                                      \
   } while (0)
 
 constexpr std::array<std::string_view, 5> kSupportedExtensions = {
@@ -30,8 +30,8 @@ constexpr std::array<std::string_view, 5> kSupportedExtensions = {
     "KHR_texture_transform"};
 
 constexpr std::array<std::string_view, 13> kCollections = {
-    "accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
-    "meshes",    "nodes",      "samplers", "scenes",     "skins",   "textures"};
+    "accessors", "animations", "buffers",  "bufferViews", "cameras", "images",  "materials",
+    "meshes",    "nodes",      "samplers", "scenes",      "skins",   "textures"};
 
 constexpr double kQuaternionTolerance = 1e-3;
 
@@ -56,8 +56,10 @@ class Preflight {
     PROBEKIT_TRY(check_lights());
     PROBEKIT_TRY(check_nodes());
     PROBEKIT_TRY(check_scenes());
-    if (count("skins") > 0) warn(root_.member("skins"), "skins are ignored: skinned meshes are imported in their bind pose");
-    if (count("animations") > 0) warn(root_.member("animations"), "animations are ignored: the scene is imported at rest");
+    if (count("skins") > 0)
+      warn(root_.member("skins"), "skins are ignored: skinned meshes are imported in their bind pose");
+    if (count("animations") > 0)
+      warn(root_.member("animations"), "animations are ignored: the scene is imported at rest");
     return Ok{};
   }
 
@@ -196,8 +198,8 @@ class Preflight {
     for (std::size_t i = 0; i < n; ++i) {
       const double x = static_cast<double>((*a)[i]);
       if (x < lo || x > hi) {
-        const std::string message = "value " + std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
-                                    std::to_string(hi) + "]";
+        const std::string message =
+            "value " + std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
         if (!soft_range) return where.member(key).index(i).error(message);
         PROBEKIT_TRY(soft(where.member(key).index(i), message, "clamped"));
       }
@@ -235,7 +237,8 @@ class Preflight {
       seen.push_back((*v)[i].get<std::uint64_t>());
     }
     std::sort(seen.begin(), seen.end());
-    if (std::adjacent_find(seen.begin(), seen.end()) != seen.end()) return p.error("lists the same " + std::string(target) + " twice");
+    if (std::adjacent_find(seen.begin(), seen.end()) != seen.end())
+      return p.error("lists the same " + std::string(target) + " twice");
     return Ok{};
   }
 
@@ -259,7 +262,8 @@ class Preflight {
       if (v == nullptr) continue;
       if (v->is_number()) {
         // glTF 1.0 exporters wrote the version as a number.
-        return p.member(key).error("unsupported: glTF version " + v->dump() + " (this importer reads glTF 2.x, whose version is a string such as \"2.0\")",
+        return p.member(key).error("unsupported: glTF version " + v->dump() +
+                                       " (this importer reads glTF 2.x, whose version is a string such as \"2.0\")",
                                    ErrorKind::unsupported);
       }
       auto s = read_string(*v, p.member(key));
@@ -271,7 +275,8 @@ class Preflight {
         return p.member(key).error("\"" + *s + "\" is not a version of the form major.minor");
       }
       if (major != "2") {
-        return p.member(key).error("unsupported: glTF version " + *s + " (this importer reads glTF 2.x)", ErrorKind::unsupported);
+        return p.member(key).error("unsupported: glTF version " + *s + " (this importer reads glTF 2.x)",
+                                   ErrorKind::unsupported);
       }
       if (key == "minVersion" && s->substr(dot + 1) != "0") {
         return p.member(key).error("unsupported: the file needs glTF " + *s + "; this importer implements 2.0",
@@ -296,8 +301,9 @@ class Preflight {
           continue;
         }
         if (!is_supported_extension(*s)) {
-          return p.index(i).error("unsupported: the file requires extension " + *s + ", which this importer does not implement",
-                                  ErrorKind::unsupported);
+          return p.index(i).error(
+              "unsupported: the file requires extension " + *s + ", which this importer does not implement",
+              ErrorKind::unsupported);
         }
         if (std::find(used.begin(), used.end(), *s) == used.end()) {
           PROBEKIT_TRY(soft(p.index(i), "required extension " + *s + " is not listed in extensionsUsed", "accepted"));
@@ -343,8 +349,9 @@ class Preflight {
                        std::to_string(*ctx_.glb_bin_size) + " bytes");
       }
       if (*ctx_.glb_bin_size - **length > 3) {
-        PROBEKIT_TRY(soft(p, "the GLB BIN chunk is " + std::to_string(*ctx_.glb_bin_size) + " bytes, more than byteLength " +
-                                 std::to_string(**length) + " plus padding",
+        PROBEKIT_TRY(soft(p,
+                          "the GLB BIN chunk is " + std::to_string(*ctx_.glb_bin_size) +
+                              " bytes, more than byteLength " + std::to_string(**length) + " plus padding",
                           "the extra bytes are ignored"));
       }
     }
@@ -370,14 +377,16 @@ class Preflight {
       if (auto target = opt_uint(v, "target", p); !target) {
         return target.error();
       } else if (*target && **target != 34962 && **target != 34963) {
-        PROBEKIT_TRY(soft(p.member("target"), "value " + std::to_string(**target) + " is not a buffer-view target", "ignored"));
+        PROBEKIT_TRY(
+            soft(p.member("target"), "value " + std::to_string(**target) + " is not a buffer-view target", "ignored"));
       }
       const Json& buffer = item("buffers", v["buffer"].get<std::size_t>());
       const std::uint64_t buffer_length = buffer["byteLength"].get<std::uint64_t>();
       const std::uint64_t off = offset->value_or(0);
       if (!range_fits(off, **length, buffer_length)) {
-        return p.error("bytes " + std::to_string(off) + " + " + std::to_string(**length) + " run past the end of buffer " +
-                       std::to_string(v["buffer"].get<std::size_t>()) + " (" + std::to_string(buffer_length) + " bytes)");
+        return p.error("bytes " + std::to_string(off) + " + " + std::to_string(**length) +
+                       " run past the end of buffer " + std::to_string(v["buffer"].get<std::size_t>()) + " (" +
+                       std::to_string(buffer_length) + " bytes)");
       }
     }
     return Ok{};
@@ -406,11 +415,13 @@ class Preflight {
       const Json* normalized = find_member(a, "normalized");
       const auto component = a["componentType"].get<std::uint64_t>();
       if (normalized != nullptr && normalized->get<bool>() && (component == 5125 || component == 5126)) {
-        PROBEKIT_TRY(soft(p.member("normalized"), "normalized is not allowed for FLOAT and UNSIGNED_INT components", "ignored"));
+        PROBEKIT_TRY(
+            soft(p.member("normalized"), "normalized is not allowed for FLOAT and UNSIGNED_INT components", "ignored"));
       }
       for (std::string_view key : {std::string_view("min"), std::string_view("max")}) {
         const Json* v = find_member(a, key);
-        if (v != nullptr && !(v->is_array() && std::all_of(v->begin(), v->end(), [](const Json& x) { return x.is_number(); }))) {
+        if (v != nullptr &&
+            !(v->is_array() && std::all_of(v->begin(), v->end(), [](const Json& x) { return x.is_number(); }))) {
           return p.member(key).error("expected an array of numbers");
         }
       }
@@ -568,7 +579,8 @@ class Preflight {
         PROBEKIT_TRY(opt_object(prim, "extensions", pp));
         PROBEKIT_TRY(require(prim, "attributes", pp));
         const Json& attributes = prim["attributes"];
-        if (!attributes.is_object()) return pp.member("attributes").error("expected an object, found " + describe_kind(attributes));
+        if (!attributes.is_object())
+          return pp.member("attributes").error("expected an object, found " + describe_kind(attributes));
         for (auto it = attributes.begin(); it != attributes.end(); ++it) {
           PROBEKIT_TRY(check_index(it.value(), pp.member("attributes").member(it.key()), "accessors", accessors));
         }
@@ -711,8 +723,10 @@ class Preflight {
           const auto child = (*children)[k].get<std::size_t>();
           if (child == i) return p.member("children").index(k).error("a node cannot be its own child");
           if (parent[child] >= 0) {
-            return p.member("children").index(k).error("node " + std::to_string(child) + " already has parent node " +
-                                                       std::to_string(parent[child]) + " (a node may have only one parent)");
+            return p.member("children")
+                .index(k)
+                .error("node " + std::to_string(child) + " already has parent node " + std::to_string(parent[child]) +
+                       " (a node may have only one parent)");
           }
           parent[child] = static_cast<std::int64_t>(i);
         }
@@ -730,11 +744,14 @@ class Preflight {
           if (!inst->is_object()) return ip.error("expected an object, found " + describe_kind(*inst));
           PROBEKIT_TRY(require(*inst, "attributes", ip));
           const Json& attributes = (*inst)["attributes"];
-          if (!attributes.is_object()) return ip.member("attributes").error("expected an object, found " + describe_kind(attributes));
+          if (!attributes.is_object())
+            return ip.member("attributes").error("expected an object, found " + describe_kind(attributes));
           for (auto it = attributes.begin(); it != attributes.end(); ++it) {
-            PROBEKIT_TRY(check_index(it.value(), ip.member("attributes").member(it.key()), "accessors", count("accessors")));
+            PROBEKIT_TRY(
+                check_index(it.value(), ip.member("attributes").member(it.key()), "accessors", count("accessors")));
           }
-          if (find_member(node, "mesh") == nullptr) warn(ip, "EXT_mesh_gpu_instancing on a node without a mesh is ignored");
+          if (find_member(node, "mesh") == nullptr)
+            warn(ip, "EXT_mesh_gpu_instancing on a node without a mesh is ignored");
         }
       }
     }

@@ -23,11 +23,14 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
                                       const io::ImageLimits& limits) {
   const EncodedImageFormat format = detect_image_format(bytes);
   if (format == EncodedImageFormat::unknown) {
-    return Error{name, {}, "unsupported: image is neither PNG nor JPEG (the only formats glTF 2.0 core allows)",
+    return Error{name,
+                 {},
+                 "unsupported: image is neither PNG nor JPEG (the only formats glTF 2.0 core allows)",
                  ErrorKind::unsupported};
   }
   if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
-    return Error{name, {}, "image of " + std::to_string(bytes.size()) + " bytes is too large to decode", ErrorKind::limit};
+    return Error{
+        name, {}, "image of " + std::to_string(bytes.size()) + " bytes is too large to decode", ErrorKind::limit};
   }
   const int size = static_cast<int>(bytes.size());
   int width = 0;
@@ -41,9 +44,12 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   }
   const std::uint64_t pixels = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
   if (width > limits.max_dimension || height > limits.max_dimension || pixels > limits.max_pixels) {
-    return Error{name, {}, "image of " + std::to_string(width) + " x " + std::to_string(height) +
-                               " pixels exceeds the size limit (" + std::to_string(limits.max_dimension) +
-                               " per side, " + std::to_string(limits.max_pixels) + " pixels)", ErrorKind::limit};
+    return Error{name,
+                 {},
+                 "image of " + std::to_string(width) + " x " + std::to_string(height) +
+                     " pixels exceeds the size limit (" + std::to_string(limits.max_dimension) + " per side, " +
+                     std::to_string(limits.max_pixels) + " pixels)",
+                 ErrorKind::limit};
   }
   int decoded_width = 0;
   int decoded_height = 0;
@@ -51,8 +57,10 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   std::unique_ptr<stbi_uc, void (*)(void*)> data(
       stbi_load_from_memory(bytes.data(), size, &decoded_width, &decoded_height, &channels, 4), &stbi_image_free);
   if (data == nullptr) {
-    return Error{name, {}, std::string(format == EncodedImageFormat::png ? "PNG" : "JPEG") +
-                               " decoding failed: " + stbi_failure_reason()};
+    return Error{
+        name,
+        {},
+        std::string(format == EncodedImageFormat::png ? "PNG" : "JPEG") + " decoding failed: " + stbi_failure_reason()};
   }
   if (decoded_width != width || decoded_height != height) {
     return Error{name, {}, "image size changed between header and decoding (corrupt file)"};

@@ -33,15 +33,17 @@ std::size_t json_nesting_depth(std::span<const std::uint8_t> text) {
 Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& where) {
   const std::size_t depth = json_nesting_depth(text);
   if (depth > kMaxJsonDepth) {
-    return where.error("JSON nests " + std::to_string(depth) + " levels deep; at most " + std::to_string(kMaxJsonDepth) +
-                       " are accepted", ErrorKind::limit);
+    return where.error("JSON nests " + std::to_string(depth) + " levels deep; at most " +
+                           std::to_string(kMaxJsonDepth) + " are accepted",
+                       ErrorKind::limit);
   }
   try {
     return Json::parse(text.begin(), text.end());
   } catch (const Json::exception& e) {
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 3, column 7: ..."
     std::string message = e.what();
-    if (const std::size_t bracket = message.find("] "); message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+    if (const std::size_t bracket = message.find("] ");
+        message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
       message = message.substr(bracket + 2);
     }
     return where.error("not valid JSON: " + message);
@@ -106,7 +108,8 @@ Result<std::int64_t> read_int(const Json& value, const JsonPath& where) {
   if (value.is_number_integer() && !value.is_number_unsigned()) return value.get<std::int64_t>();
   if (value.is_number_unsigned()) {
     const auto u = value.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return where.error("integer is too large");
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      return where.error("integer is too large");
     return static_cast<std::int64_t>(u);
   }
   if (value.is_number_float()) {
@@ -160,7 +163,8 @@ Result<Vec3> read_scalar_or_vec3(const Json& value, const JsonPath& where) {
     if (!f) return f.error();
     return Vec3{*f, *f, *f};
   }
-  if (!value.is_array()) return where.error("expected a number or an array of 3 numbers, found " + describe_kind(value));
+  if (!value.is_array())
+    return where.error("expected a number or an array of 3 numbers, found " + describe_kind(value));
   return read_vec3(value, where);
 }
 

@@ -24,7 +24,9 @@ struct JsonPath {
   const std::string* file = nullptr;
   std::string element;
 
-  JsonPath member(std::string_view key) const { return {file, element.empty() ? std::string(key) : element + "." + std::string(key)}; }
+  JsonPath member(std::string_view key) const {
+    return {file, element.empty() ? std::string(key) : element + "." + std::string(key)};
+  }
   JsonPath index(std::size_t i) const { return {file, element + "[" + std::to_string(i) + "]"}; }
   Error error(std::string message, ErrorKind kind = ErrorKind::malformed) const {
     return Error{file != nullptr ? *file : std::string(), element, std::move(message), kind};
@@ -50,10 +52,10 @@ std::string describe_kind(const Json& value);
 // The member `key` of an object, or nullptr (also for non-objects).
 const Json* find_member(const Json& object, std::string_view key);
 
-Result<double> read_number(const Json& value, const JsonPath& where);          // finite
-Result<float> read_float(const Json& value, const JsonPath& where);            // finite, fits a float
-Result<std::uint64_t> read_uint(const Json& value, const JsonPath& where);     // integer >= 0
-Result<std::int64_t> read_int(const Json& value, const JsonPath& where);       // integer
+Result<double> read_number(const Json& value, const JsonPath& where);       // finite
+Result<float> read_float(const Json& value, const JsonPath& where);         // finite, fits a float
+Result<std::uint64_t> read_uint(const Json& value, const JsonPath& where);  // integer >= 0
+Result<std::int64_t> read_int(const Json& value, const JsonPath& where);    // integer
 // true/false; with allow_01 also the integers 0 and 1 (what an int custom property gives).
 Result<bool> read_bool(const Json& value, const JsonPath& where, bool allow_01 = false);
 Result<std::string> read_string(const Json& value, const JsonPath& where);

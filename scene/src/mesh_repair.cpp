@@ -14,7 +14,9 @@ struct DVec3 {
 };
 DVec3 to_d(const Vec3& v) { return {v.x, v.y, v.z}; }
 DVec3 sub(const DVec3& a, const DVec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-DVec3 cross_d(const DVec3& a, const DVec3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+DVec3 cross_d(const DVec3& a, const DVec3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 
 bool normal_ok(const Vec3& n) { return is_finite(n) && std::fabs(dot(n, n) - 1.0f) < 1e-3f; }
 

@@ -9,12 +9,12 @@
 namespace probekit::scene::detail {
 
 struct RepairCounts {
-  std::size_t degenerate = 0;  // triangles with a repeated vertex or zero area
-  std::size_t nonfinite = 0;   // triangles with a NaN or infinite vertex
-  std::size_t normals = 0;     // normals replaced
+  std::size_t degenerate = 0;    // triangles with a repeated vertex or zero area
+  std::size_t nonfinite = 0;     // triangles with a NaN or infinite vertex
+  std::size_t normals = 0;       // normals replaced
   bool normals_dropped = false;  // no replacement could be found; the mesh became flat-shaded
-  bool uvs_fixed = false;      // non-finite UVs set to 0
-  bool colors_fixed = false;   // non-finite colours set to 1
+  bool uvs_fixed = false;        // non-finite UVs set to 0
+  bool colors_fixed = false;     // non-finite colours set to 1
 };
 
 // Applies the repairs in place and adds what it did to `counts`. Afterwards the mesh satisfies

@@ -80,9 +80,12 @@ Status validate_scene(const Scene& scene) {
     if (m.indices.empty() || m.indices.size() % 3 != 0) {
       return Error{scene.source, element + ".indices", "a mesh needs a non-zero multiple of 3 indices"};
     }
-    if (m.material >= scene.materials.size()) return Error{scene.source, element + ".material", "refers to a missing material"};
-    if (!m.normals.empty() && m.normals.size() != n) return Error{scene.source, element + ".normals", "count differs from positions"};
-    if (!m.colors.empty() && m.colors.size() != n) return Error{scene.source, element + ".colors", "count differs from positions"};
+    if (m.material >= scene.materials.size())
+      return Error{scene.source, element + ".material", "refers to a missing material"};
+    if (!m.normals.empty() && m.normals.size() != n)
+      return Error{scene.source, element + ".normals", "count differs from positions"};
+    if (!m.colors.empty() && m.colors.size() != n)
+      return Error{scene.source, element + ".colors", "count differs from positions"};
     for (std::size_t k = 0; k < kMaxUvSets; ++k) {
       if (!m.uvs[k].empty() && m.uvs[k].size() != n) {
         return Error{scene.source, element + ".uvs[" + std::to_string(k) + "]", "count differs from positions"};
@@ -90,19 +93,23 @@ Status validate_scene(const Scene& scene) {
     }
     std::vector<std::uint8_t> used(n, 0);
     for (std::size_t t = 0; t < m.indices.size(); ++t) {
-      if (m.indices[t] >= n) return Error{scene.source, element + ".indices", "index " + std::to_string(t) + " is out of range"};
+      if (m.indices[t] >= n)
+        return Error{scene.source, element + ".indices", "index " + std::to_string(t) + " is out of range"};
       used[m.indices[t]] = 1;
     }
     // Zero area is not re-tested here: the importer tests it exactly in double precision, and a
     // float cross product of a tiny but valid triangle may underflow to zero.
     for (std::size_t t = 0; t < m.indices.size(); t += 3) {
-      if (m.indices[t] == m.indices[t + 1] || m.indices[t + 1] == m.indices[t + 2] || m.indices[t] == m.indices[t + 2]) {
+      if (m.indices[t] == m.indices[t + 1] || m.indices[t + 1] == m.indices[t + 2] ||
+          m.indices[t] == m.indices[t + 2]) {
         return Error{scene.source, element, "triangle " + std::to_string(t / 3) + " repeats a vertex"};
       }
     }
     for (std::size_t v = 0; v < n; ++v) {
-      if (used[v] == 0) return Error{scene.source, element, "vertex " + std::to_string(v) + " is not used by any triangle"};
-      if (!is_finite(m.positions[v])) return Error{scene.source, element, "vertex " + std::to_string(v) + " is not finite"};
+      if (used[v] == 0)
+        return Error{scene.source, element, "vertex " + std::to_string(v) + " is not used by any triangle"};
+      if (!is_finite(m.positions[v]))
+        return Error{scene.source, element, "vertex " + std::to_string(v) + " is not finite"};
       if (!m.normals.empty() && !(std::fabs(length(m.normals[v]) - 1.0f) < 1e-3f)) {
         return Error{scene.source, element, "normal " + std::to_string(v) + " is not of unit length"};
       }

@@ -11,8 +11,8 @@
 #include <unordered_map>
 
 #include "accessor_read.h"
-#include "probekit/runtime/core/bytes.h"
 #include "mesh_repair.h"
+#include "probekit/runtime/core/bytes.h"
 #include "probekit/scene/image_decode.h"
 #include "probekit/scene/uri.h"
 #include "transform.h"
@@ -21,7 +21,9 @@
 namespace probekit::scene::detail {
 namespace {
 
-std::string at(const char* collection, std::size_t i) { return std::string(collection) + "[" + std::to_string(i) + "]"; }
+std::string at(const char* collection, std::size_t i) {
+  return std::string(collection) + "[" + std::to_string(i) + "]";
+}
 
 float clamp01(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
@@ -38,7 +40,12 @@ struct DecodedPrimitive {
 class SceneBuilder {
  public:
   SceneBuilder(const BuildContext& ctx, Scene& scene)
-      : ctx_(ctx), doc_(*ctx.doc), model_(*ctx.model), options_(*ctx.options), file_(*ctx.file), scene_(scene),
+      : ctx_(ctx),
+        doc_(*ctx.doc),
+        model_(*ctx.model),
+        options_(*ctx.options),
+        file_(*ctx.file),
+        scene_(scene),
         accessors_{ctx.model, ctx.file} {}
 
   Status build() {
@@ -88,10 +95,12 @@ class SceneBuilder {
           if (const Json* v = find_member(*es, "emissiveStrength")) m.emissive_strength = v->get<float>();
         }
       }
-      m.alpha_mode = g.alphaMode == "MASK" ? AlphaMode::mask : (g.alphaMode == "BLEND" ? AlphaMode::blend : AlphaMode::opaque);
+      m.alpha_mode =
+          g.alphaMode == "MASK" ? AlphaMode::mask : (g.alphaMode == "BLEND" ? AlphaMode::blend : AlphaMode::opaque);
       m.alpha_cutoff = static_cast<float>(std::max(0.0, g.alphaCutoff));
       m.double_sided = g.doubleSided;
-      auto base = resolve_texture(g.pbrMetallicRoughness.baseColorTexture, element + ".pbrMetallicRoughness.baseColorTexture");
+      auto base =
+          resolve_texture(g.pbrMetallicRoughness.baseColorTexture, element + ".pbrMetallicRoughness.baseColorTexture");
       if (!base) return base.error();
       m.base_color_texture = *base;
       auto emissive = resolve_texture(g.emissiveTexture, element + ".emissiveTexture");
@@ -120,7 +129,8 @@ class SceneBuilder {
       warn(element, "KHR_texture_transform is ignored: the texture is sampled untransformed");
     }
     if (info.texCoord < 0 || static_cast<std::size_t>(info.texCoord) >= kMaxUvSets) {
-      warn(element, "TEXCOORD_" + std::to_string(info.texCoord) + " is not supported (only sets 0 and 1); texture ignored");
+      warn(element,
+           "TEXCOORD_" + std::to_string(info.texCoord) + " is not supported (only sets 0 and 1); texture ignored");
       return ref;
     }
     const tinygltf::Texture& texture = model_.textures[static_cast<std::size_t>(info.index)];
@@ -138,7 +148,8 @@ class SceneBuilder {
       };
       ref.sampler.wrap_s = wrap(s.wrapS);
       ref.sampler.wrap_t = wrap(s.wrapT);
-      ref.sampler.filter = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? TextureFilter::nearest : TextureFilter::linear;
+      ref.sampler.filter =
+          s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? TextureFilter::nearest : TextureFilter::linear;
     }
     ref.uv_set = static_cast<std::uint32_t>(info.texCoord);
     auto image = decoded_image(static_cast<std::size_t>(texture.source));
@@ -170,7 +181,8 @@ class SceneBuilder {
     std::string name = image.name.empty() ? element : image.name;
     if (image.bufferView >= 0) {
       const tinygltf::BufferView& view = model_.bufferViews[static_cast<std::size_t>(image.bufferView)];
-      auto span = checked_subspan(model_.buffers[static_cast<std::size_t>(view.buffer)].data, view.byteOffset, view.byteLength);
+      auto span =
+          checked_subspan(model_.buffers[static_cast<std::size_t>(view.buffer)].data, view.byteOffset, view.byteLength);
       if (!span) return error(element, "bufferView " + std::to_string(image.bufferView) + " runs past its buffer");
       bytes = *span;
     } else if (!image.uri.empty()) {
@@ -183,7 +195,8 @@ class SceneBuilder {
         auto path = relative_uri_to_path(image.uri, options_.allow_paths_outside_folder);
         if (!path) return error(element + ".uri", path.error().message, path.error().kind);
         auto data = (*ctx_.resources)(*path);
-        if (!data) return error(element + ".uri", "cannot read '" + *path + "': " + data.error().message, data.error().kind);
+        if (!data)
+          return error(element + ".uri", "cannot read '" + *path + "': " + data.error().message, data.error().kind);
         storage = std::move(*data);
       }
       bytes = storage;
@@ -333,8 +346,9 @@ class SceneBuilder {
       if (lo == nullptr || hi == nullptr || lo->size() != 3 || hi->size() != 3) continue;
       for (std::size_t k = 0; k < 3; ++k) {
         if (std::fabs((*lo)[k].get<double>() + 1.0) > 1e-3 || std::fabs((*hi)[k].get<double>() - 1.0) > 1e-3) {
-          warn(at("nodes", node_index), "the volume's mesh is not the unit cube [-1, 1]^3; the volume follows the node's "
-                                        "transform, not the mesh (scale the cube in Object Mode and do not apply the scale)");
+          warn(at("nodes", node_index),
+               "the volume's mesh is not the unit cube [-1, 1]^3; the volume follows the node's "
+               "transform, not the mesh (scale the cube in Object Mode and do not apply the scale)");
           return;
         }
       }
@@ -348,7 +362,8 @@ class SceneBuilder {
     const std::string element = at("nodes", node_index);
     Light light;
     light.name = !g.name.empty() ? g.name : model_.nodes[node_index].name;
-    light.type = g.type == "directional" ? LightType::directional : (g.type == "spot" ? LightType::spot : LightType::point);
+    light.type =
+        g.type == "directional" ? LightType::directional : (g.type == "spot" ? LightType::spot : LightType::point);
     if (g.color.size() == 3) light.color = {clamp01(g.color[0]), clamp01(g.color[1]), clamp01(g.color[2])};
     light.intensity = static_cast<float>(g.intensity);
     if (g.range > 0.0) light.range = static_cast<float>(g.range);
@@ -372,7 +387,8 @@ class SceneBuilder {
       if (mode == nullptr) continue;
       const std::string key = at("nodes", static_cast<std::size_t>(n)) + ".extras.probekit_light";
       if (!mode->is_string() || (mode->get<std::string>() != "baked" && mode->get<std::string>() != "realtime")) {
-        return error(key, "expected \"baked\" or \"realtime\", found " + (mode->is_string() ? "\"" + mode->get<std::string>() + "\"" : describe_kind(*mode)));
+        return error(key, "expected \"baked\" or \"realtime\", found " +
+                              (mode->is_string() ? "\"" + mode->get<std::string>() + "\"" : describe_kind(*mode)));
       }
       light.baked = mode->get<std::string>() == "baked";
       break;
@@ -432,14 +448,17 @@ class SceneBuilder {
       const Json* a = find_member(attributes, c.name);
       if (a == nullptr) continue;
       const int accessor = a->get<int>();
-      auto status = read_accessor_floats(accessors_, accessor, c.components,
-                                         c.components == 4 ? std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT}
-                                                           : std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT},
-                                         element + "." + c.name, *c.out);
+      auto status = read_accessor_floats(
+          accessors_, accessor, c.components,
+          c.components == 4 ? std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                                         TINYGLTF_COMPONENT_TYPE_SHORT}
+                            : std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT},
+          element + "." + c.name, *c.out);
       if (!status) return status.error();
       const std::size_t n = c.out->size() / static_cast<std::size_t>(c.components);
       if (count && *count != n) {
-        return error(element + "." + c.name, "has " + std::to_string(n) + " instances, the other attributes " + std::to_string(*count));
+        return error(element + "." + c.name,
+                     "has " + std::to_string(n) + " instances, the other attributes " + std::to_string(*count));
       }
       count = n;
     }
@@ -487,7 +506,8 @@ class SceneBuilder {
     if (!instances) return instances.error();
     if (instances->size() > 1) scene_.report.instances_expanded += instances->size();
     if (node.skin >= 0) warn(node_element, "skin ignored: the mesh is imported in its bind pose");
-    if (std::any_of(mesh.primitives.begin(), mesh.primitives.end(), [](const tinygltf::Primitive& p) { return !p.targets.empty(); })) {
+    if (std::any_of(mesh.primitives.begin(), mesh.primitives.end(),
+                    [](const tinygltf::Primitive& p) { return !p.targets.empty(); })) {
       warn(node_element, "morph targets ignored: the base shape is imported");
     }
 
@@ -498,8 +518,9 @@ class SceneBuilder {
       const std::string element = at("meshes", mesh_index) + ".primitives[" + std::to_string(k) + "]";
       const auto budget = checked_mul_add(triangle_estimate(prim), instances->size(), triangles_);
       if (!budget || *budget > options_.max_triangles) {
-        return error(node_element, "the scene would have more than " + std::to_string(options_.max_triangles) +
-                                       " triangles (ImportOptions::max_triangles) after flattening " + element,
+        return error(node_element,
+                     "the scene would have more than " + std::to_string(options_.max_triangles) +
+                         " triangles (ImportOptions::max_triangles) after flattening " + element,
                      ErrorKind::limit);
       }
       auto decoded = decode_primitive(prim, element);
@@ -513,7 +534,8 @@ class SceneBuilder {
         const Affine transform = world * (*instances)[i];
         Mesh out;
         out.name = node_name + "/" + mesh_name + (mesh.primitives.size() > 1 ? "#" + std::to_string(k) : std::string());
-        out.source = node_element + " " + element + (instances->size() > 1 ? " instance " + std::to_string(i) : std::string());
+        out.source =
+            node_element + " " + element + (instances->size() > 1 ? " instance " + std::to_string(i) : std::string());
         out.material = d.material;
         out.node = static_cast<std::int32_t>(node_index);
         out.instance = static_cast<std::uint32_t>(i);
@@ -548,9 +570,12 @@ class SceneBuilder {
     r.degenerate_triangles_dropped += c.degenerate;
     r.nonfinite_triangles_dropped += c.nonfinite;
     r.normals_repaired += c.normals;
-    if (c.degenerate > 0) warn(element, std::to_string(c.degenerate) + " degenerate triangles dropped (zero area or a repeated vertex)");
-    if (c.nonfinite > 0) warn(element, std::to_string(c.nonfinite) + " triangles with NaN or infinite positions dropped");
-    if (c.normals > 0) warn(element, std::to_string(c.normals) + " zero or non-finite normals replaced by face normals");
+    if (c.degenerate > 0)
+      warn(element, std::to_string(c.degenerate) + " degenerate triangles dropped (zero area or a repeated vertex)");
+    if (c.nonfinite > 0)
+      warn(element, std::to_string(c.nonfinite) + " triangles with NaN or infinite positions dropped");
+    if (c.normals > 0)
+      warn(element, std::to_string(c.normals) + " zero or non-finite normals replaced by face normals");
     if (c.normals_dropped) warn(element, "normals could not be repaired; the mesh is flat-shaded");
     if (c.uvs_fixed) warn(element, "non-finite texture coordinates set to 0");
     if (c.colors_fixed) warn(element, "non-finite vertex colours set to 1");
@@ -558,7 +583,8 @@ class SceneBuilder {
 
   // Reads one primitive's vertices and builds its triangle list (still in mesh space). nullopt
   // when the primitive is skipped (points, lines, no positions in lenient mode).
-  Result<std::optional<DecodedPrimitive>> decode_primitive(const tinygltf::Primitive& prim, const std::string& element) {
+  Result<std::optional<DecodedPrimitive>> decode_primitive(const tinygltf::Primitive& prim,
+                                                           const std::string& element) {
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
       static constexpr const char* kNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
@@ -583,25 +609,30 @@ class SceneBuilder {
 
   // The primitive's POSITION (accessor `position`) and its optional NORMAL, TEXCOORD_n and
   // COLOR_0, each with as many elements as POSITION.
-  Status read_vertices(const tinygltf::Primitive& prim, int position, const std::string& attributes, DecodedPrimitive& d) {
+  Status read_vertices(const tinygltf::Primitive& prim, int position, const std::string& attributes,
+                       DecodedPrimitive& d) {
     const std::initializer_list<int> kAnyType = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
-                                                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+                                                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+                                                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
     std::vector<float> values;
-    if (auto s = read_accessor_floats(accessors_, position, 3, kAnyType, attributes + ".POSITION", values); !s) return s.error();
+    if (auto s = read_accessor_floats(accessors_, position, 3, kAnyType, attributes + ".POSITION", values); !s)
+      return s.error();
     const std::size_t n = values.size() / 3;
     d.positions.resize(n);
     for (std::size_t v = 0; v < n; ++v) d.positions[v] = {values[3 * v], values[3 * v + 1], values[3 * v + 2]};
 
     auto same_count = [&](const std::string& name, std::size_t count) -> Status {
       if (count != n) {
-        return error(attributes + "." + name, "has " + std::to_string(count) + " elements but POSITION has " + std::to_string(n));
+        return error(attributes + "." + name,
+                     "has " + std::to_string(count) + " elements but POSITION has " + std::to_string(n));
       }
       return Ok{};
     };
     if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-      if (auto s = read_accessor_floats(accessors_, it->second, 3, {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT},
-                                        attributes + ".NORMAL", values);
+      if (auto s = read_accessor_floats(
+              accessors_, it->second, 3,
+              {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT},
+              attributes + ".NORMAL", values);
           !s) {
         return s.error();
       }
@@ -613,14 +644,17 @@ class SceneBuilder {
       const std::string name = "TEXCOORD_" + std::to_string(set);
       auto it = prim.attributes.find(name);
       if (it == prim.attributes.end()) continue;
-      if (auto s = read_accessor_floats(accessors_, it->second, 2, kAnyType, attributes + "." + name, values); !s) return s.error();
+      if (auto s = read_accessor_floats(accessors_, it->second, 2, kAnyType, attributes + "." + name, values); !s)
+        return s.error();
       if (auto s = same_count(name, values.size() / 2); !s) return s.error();
       d.uvs[set].resize(n);
       for (std::size_t v = 0; v < n; ++v) d.uvs[set][v] = {values[2 * v], values[2 * v + 1]};
     }
     if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
       const int components = model_.accessors[static_cast<std::size_t>(it->second)].type == TINYGLTF_TYPE_VEC3 ? 3 : 4;
-      if (auto s = read_accessor_floats(accessors_, it->second, components, {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+      if (auto s = read_accessor_floats(accessors_, it->second, components,
+                                        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                         TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
                                         attributes + ".COLOR_0", values);
           !s) {
         return s.error();
@@ -658,8 +692,8 @@ class SceneBuilder {
 
   // The triangle list of a list, strip or fan, with out-of-range triangles an error (strict) or
   // dropped.
-  Status build_triangles(const tinygltf::Primitive& prim, int mode, const std::string& element, const std::string& attributes,
-                         DecodedPrimitive& d) {
+  Status build_triangles(const tinygltf::Primitive& prim, int mode, const std::string& element,
+                         const std::string& attributes, DecodedPrimitive& d) {
     const std::size_t n = d.positions.size();
     std::vector<std::uint32_t> indices;
     if (prim.indices >= 0) {
@@ -704,7 +738,8 @@ class SceneBuilder {
     }
     if (out_of_range > 0) {
       scene_.report.out_of_range_triangles_dropped += out_of_range;
-      warn(element + ".indices", std::to_string(out_of_range) + " triangles with out-of-range indices dropped (lenient mode)");
+      warn(element + ".indices",
+           std::to_string(out_of_range) + " triangles with out-of-range indices dropped (lenient mode)");
     }
     return Ok{};
   }

@@ -12,8 +12,8 @@
 namespace probekit::scene::detail {
 
 struct BuildContext {
-  const Json* doc = nullptr;                // the preflight-checked JSON (extras, extensions)
-  const tinygltf::Model* model = nullptr;   // the same document as tinygltf loaded it
+  const Json* doc = nullptr;               // the preflight-checked JSON (extras, extensions)
+  const tinygltf::Model* model = nullptr;  // the same document as tinygltf loaded it
   const ImportOptions* options = nullptr;
   const ResourceReader* resources = nullptr;
   const std::string* file = nullptr;

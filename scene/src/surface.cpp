@@ -3,7 +3,6 @@
 
 #include "probekit/runtime/core/assert.h"
 
-
 namespace probekit::scene {
 namespace {
 

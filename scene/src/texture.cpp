@@ -23,8 +23,7 @@ std::array<float, 256> make_srgb_table() {
 int wrap_index(long long i, int size, WrapMode mode) {
   const long long n = size;
   switch (mode) {
-    case WrapMode::clamp_to_edge:
-      return static_cast<int>(i < 0 ? 0 : (i >= n ? n - 1 : i));
+    case WrapMode::clamp_to_edge: return static_cast<int>(i < 0 ? 0 : (i >= n ? n - 1 : i));
     case WrapMode::mirrored_repeat: {
       // Period 2n: 0..n-1 forwards, then n-1..0 backwards.
       long long m = i % (2 * n);
@@ -76,7 +75,8 @@ float srgb8_to_linear(std::uint8_t value) {
 Rgba texel(const TextureImage& texture, int x, int y) {
   const ImageRgba8& image = texture.image;
   PROBEKIT_ASSERT(x >= 0 && x < image.width && y >= 0 && y < image.height, "texel outside the image");
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 4;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 4;
   const std::uint8_t* p = image.pixels.data() + i;
   // Division rather than a multiply by 1/255, so that 255 gives exactly 1.
   auto unorm = [](std::uint8_t v) { return static_cast<float>(v) / 255.0f; };

@@ -38,8 +38,26 @@ float lerp(float a, float b, float t) { return a + (b - a) * t; }
 // ---- materials --------------------------------------------------------------------------
 
 enum MaterialId : std::uint32_t {
-  kAsphalt, kShoulder, kBarrier, kGrass, kGround, kTunnel, kBridge, kWallA, kWallB, kWallC, kRoof, kBark,
-  kFoliage, kSeats, kMetal, kGantryLight, kTunnelLamp, kPaddock, kGarage, kMaterialCount
+  kAsphalt,
+  kShoulder,
+  kBarrier,
+  kGrass,
+  kGround,
+  kTunnel,
+  kBridge,
+  kWallA,
+  kWallB,
+  kWallC,
+  kRoof,
+  kBark,
+  kFoliage,
+  kSeats,
+  kMetal,
+  kGantryLight,
+  kTunnelLamp,
+  kPaddock,
+  kGarage,
+  kMaterialCount
 };
 
 Material make_material(const char* name, Vec3 albedo, float roughness, bool double_sided = false) {
@@ -146,12 +164,12 @@ Vec2d catmull_rom(const Vec2d& p0, const Vec2d& p1, const Vec2d& p2, const Vec2d
 
 struct Layout {
   float half_road = 0.0f;
-  float barrier = 0.0f;        // centreline to barrier
-  float width_side[2] = {};    // terrain width, [0] left (side -1), [1] right (side +1)
-  int inner_side = 1;          // +1: the infield is on the right
-  float grandstand[2] = {};    // s range, outer side
-  float paddock[2] = {};       // s range, inner side
-  float paddock_depth = 0.0f;  // from barrier + 1 m
+  float barrier = 0.0f;         // centreline to barrier
+  float width_side[2] = {};     // terrain width, [0] left (side -1), [1] right (side +1)
+  int inner_side = 1;           // +1: the infield is on the right
+  float grandstand[2] = {};     // s range, outer side
+  float paddock[2] = {};        // s range, inner side
+  float paddock_depth = 0.0f;   // from barrier + 1 m
   std::vector<float> ground_k;  // natural terrain: (kx, kz, phase, amplitude) quadruples
   float fallback_y = 0.0f;      // the flat ground beyond the terrain strips: under the lowest barrier foot
 };
@@ -170,7 +188,8 @@ std::vector<Vec3> build_plan(const TrackSettings& st, TrackRng rng, float* plan_
   }
   std::vector<Vec2d> control(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double theta = 2.0 * kPiD * (static_cast<double>(i) + 0.3 * (rng.uniform_double() - 0.5)) / static_cast<double>(n);
+    const double theta =
+        2.0 * kPiD * (static_cast<double>(i) + 0.3 * (rng.uniform_double() - 0.5)) / static_cast<double>(n);
     double r = 1.0 + 0.08 * (rng.uniform_double() - 0.5) * 2.0;
     for (std::size_t k = 0; k < 3; ++k) r += amp[k] * std::sin(static_cast<double>(k + 2) * theta + phase[k]);
     control[i] = {r0 * r * std::cos(theta), r0 * r * std::sin(theta)};
@@ -194,7 +213,8 @@ std::vector<Vec3> build_plan(const TrackSettings& st, TrackRng rng, float* plan_
   }
   const double scale = length / total;
   // Resample at uniform arc length.
-  const auto count = static_cast<std::size_t>(std::max(8.0, std::round(length / static_cast<double>(kCentrelineSpacing))));
+  const auto count =
+      static_cast<std::size_t>(std::max(8.0, std::round(length / static_cast<double>(kCentrelineSpacing))));
   const double step = length / static_cast<double>(count);
   std::vector<Vec3> out;
   out.reserve(count);
@@ -208,7 +228,8 @@ std::vector<Vec3> build_plan(const TrackSettings& st, TrackRng rng, float* plan_
       const double len = std::hypot(b.x - a.x, b.z - a.z) * scale;
       if (walked + len >= target || seg + 1 == dense.size()) {
         const double t = len > 0.0 ? std::clamp((target - walked) / len, 0.0, 1.0) : 0.0;
-        out.push_back({static_cast<float>((a.x + (b.x - a.x) * t) * scale), 0.0f, static_cast<float>((a.z + (b.z - a.z) * t) * scale)});
+        out.push_back({static_cast<float>((a.x + (b.x - a.x) * t) * scale), 0.0f,
+                       static_cast<float>((a.z + (b.z - a.z) * t) * scale)});
         break;
       }
       walked += len;
@@ -228,15 +249,15 @@ Status validate_track_settings(const TrackSettings& s) {
     }
     return Ok{};
   };
-  for (const Status& st : {check(s.length_m, kMinTrackLength, kMaxTrackLength, "length_m"),
-                           check(s.road_width_m, 4.0f, 40.0f, "road_width_m"), check(s.shoulder_m, 0.2f, 10.0f, "shoulder_m"),
-                           check(s.barrier_height_m, 0.3f, 4.0f, "barrier_height_m"),
-                           check(s.max_elevation_m, 0.0f, 60.0f, "max_elevation_m"),
-                           check(s.max_bank_deg, 0.0f, 20.0f, "max_bank_deg"),
-                           check(s.terrain_width_m, 10.0f, 400.0f, "terrain_width_m"),
-                           check(s.sample_step_m, 0.5f, 10.0f, "sample_step_m"), check(s.prop_density, 0.0f, 4.0f, "prop_density"),
-                           check(s.tunnel_height_m, 4.0f, 20.0f, "tunnel_height_m"),
-                           check(s.overpass_clearance_m, 5.0f, 20.0f, "overpass_clearance_m")}) {
+  for (const Status& st :
+       {check(s.length_m, kMinTrackLength, kMaxTrackLength, "length_m"),
+        check(s.road_width_m, 4.0f, 40.0f, "road_width_m"), check(s.shoulder_m, 0.2f, 10.0f, "shoulder_m"),
+        check(s.barrier_height_m, 0.3f, 4.0f, "barrier_height_m"),
+        check(s.max_elevation_m, 0.0f, 60.0f, "max_elevation_m"), check(s.max_bank_deg, 0.0f, 20.0f, "max_bank_deg"),
+        check(s.terrain_width_m, 10.0f, 400.0f, "terrain_width_m"),
+        check(s.sample_step_m, 0.5f, 10.0f, "sample_step_m"), check(s.prop_density, 0.0f, 4.0f, "prop_density"),
+        check(s.tunnel_height_m, 4.0f, 20.0f, "tunnel_height_m"),
+        check(s.overpass_clearance_m, 5.0f, 20.0f, "overpass_clearance_m")}) {
     if (!st.ok()) return st;
   }
   if (s.overpass_clearance_m < s.barrier_height_m + 4.0f) {
@@ -318,7 +339,8 @@ class TrackBuilder {
     for (std::size_t i = 0; i < n; ++i) {
       const float s = spacing * static_cast<float>(i);
       float y = 0.0f;
-      for (std::size_t k = 0; k < 3; ++k) y += amp[k] * grade_scale * std::sin(2.0f * kPi * static_cast<float>(k + 1) * s / plan + phase[k]);
+      for (std::size_t k = 0; k < 3; ++k)
+        y += amp[k] * grade_scale * std::sin(2.0f * kPi * static_cast<float>(k + 1) * s / plan + phase[k]);
       pts[i].y = y;
     }
   }
@@ -350,7 +372,8 @@ class TrackBuilder {
     const auto ln = static_cast<long>(n);
     // Running sum over a circular window (double: no drift over 16000 samples).
     double sum = 0.0;
-    for (long k = -half; k <= half; ++k) sum += static_cast<double>(raw[static_cast<std::size_t>(((k % ln) + ln) % ln)]);
+    for (long k = -half; k <= half; ++k)
+      sum += static_cast<double>(raw[static_cast<std::size_t>(((k % ln) + ln) % ln)]);
     for (long i = 0; i < ln; ++i) {
       float b = static_cast<float>(sum / static_cast<double>(2 * half + 1));
       const float s = spacing * static_cast<float>(i);
@@ -405,7 +428,8 @@ class TrackBuilder {
       const float wavelength = grng.uniform(80.0f, 300.0f);
       const float angle = grng.uniform(0.0f, 2.0f * kPi);
       const float kk = 2.0f * kPi / wavelength;
-      lay_.ground_k.insert(lay_.ground_k.end(), {kk * std::cos(angle), kk * std::sin(angle), grng.uniform(0.0f, 2.0f * kPi), 0.4f});
+      lay_.ground_k.insert(lay_.ground_k.end(),
+                           {kk * std::cos(angle), kk * std::sin(angle), grng.uniform(0.0f, 2.0f * kPi), 0.4f});
     }
   }
 
@@ -414,7 +438,8 @@ class TrackBuilder {
     TrackRng srng = rng_.fork(4);
     const float elevation = srng.uniform(35.0f, 60.0f) * kPi / 180.0f;
     const float azimuth = srng.uniform(0.0f, 2.0f * kPi);
-    w_.sky.sun_direction = normalize(Vec3{std::cos(elevation) * std::cos(azimuth), std::sin(elevation), std::cos(elevation) * std::sin(azimuth)});
+    w_.sky.sun_direction = normalize(
+        Vec3{std::cos(elevation) * std::cos(azimuth), std::sin(elevation), std::cos(elevation) * std::sin(azimuth)});
   }
 
   float natural_ground(float x, float z) const {
@@ -428,7 +453,8 @@ class TrackBuilder {
   // 1 where the terrain is levelled to the barrier foot (grandstand, paddock), 0 elsewhere.
   float flatten(float s, int side, float d) const {
     auto box = [&](const float range[2], float depth) {
-      const float along = std::min(smoothstep(range[0] - 12.0f, range[0] - 4.0f, s), 1.0f - smoothstep(range[1] + 4.0f, range[1] + 12.0f, s));
+      const float along = std::min(smoothstep(range[0] - 12.0f, range[0] - 4.0f, s),
+                                   1.0f - smoothstep(range[1] + 4.0f, range[1] + 12.0f, s));
       return along * (1.0f - smoothstep(depth, depth + 8.0f, d));
     };
     if (side == lay_.inner_side) return box(lay_.paddock, lay_.paddock_depth + 2.0f);
@@ -593,7 +619,8 @@ class TrackBuilder {
       for (float s = t.s_begin + 6.0f; s < t.s_end - 3.0f; s += 12.0f) {
         const TrackFrame f = line().frame(s);
         const Vec3 az = normalize(cross(f.flat_right, kUp));
-        lamps.add_box(f.position + kUp * (t.height - 0.08f), f.flat_right, kUp, az, {0.25f, 0.06f, 0.8f}, nullptr, true);
+        lamps.add_box(f.position + kUp * (t.height - 0.08f), f.flat_right, kUp, az, {0.25f, 0.06f, 0.8f}, nullptr,
+                      true);
         ++w_.stats.tunnel_lamps;
       }
     }
@@ -648,7 +675,8 @@ class TrackBuilder {
       const Vec3 pillar_top = o.centre + o.direction * (sf * (lay_.barrier + 1.2f)) - kUp * deck_thickness;
       const float pillar_foot = terrain_point(o.s, side, 1.2f).y - 1.0f;
       const float pillar_half = 0.5f * (pillar_top.y - pillar_foot);
-      concrete.add_box({pillar_top.x, pillar_foot + pillar_half, pillar_top.z}, ax, kUp, o.direction, {o.half_width - 0.5f, pillar_half, 0.6f});
+      concrete.add_box({pillar_top.x, pillar_foot + pillar_half, pillar_top.z}, ax, kUp, o.direction,
+                       {o.half_width - 0.5f, pillar_half, 0.6f});
       const Vec3 rail_c = o.centre + ax * (sf * o.half_width) + kUp * 0.5f;
       rail.add_box(rail_c, ax, kUp, o.direction, {0.15f, 0.5f, o.half_span});
     }
@@ -692,9 +720,11 @@ class TrackBuilder {
       const float bottom = yb - 1.0f;
       for (int k = 0; k < 6; ++k) {
         const float top = yb + 0.5f + 0.55f * static_cast<float>(k);
-        seats.add_box(at(3.5f + static_cast<float>(k), 0.5f * (top + bottom)), f.flat_right, kUp, az, {0.5f, 0.5f * (top - bottom), 0.5f * kSeg + 0.02f});
+        seats.add_box(at(3.5f + static_cast<float>(k), 0.5f * (top + bottom)), f.flat_right, kUp, az,
+                      {0.5f, 0.5f * (top - bottom), 0.5f * kSeg + 0.02f});
       }
-      steel.add_box(at(9.15f, 0.5f * (bottom + yb + 6.5f)), f.flat_right, kUp, az, {0.15f, 0.5f * (yb + 6.5f - bottom), 0.5f * kSeg + 0.02f});
+      steel.add_box(at(9.15f, 0.5f * (bottom + yb + 6.5f)), f.flat_right, kUp, az,
+                    {0.15f, 0.5f * (yb + 6.5f - bottom), 0.5f * kSeg + 0.02f});
       steel.add_box(at(5.9f, yb + 6.6f), f.flat_right, kUp, az, {3.4f, 0.1f, 0.5f * kSeg + 0.02f}, nullptr, true);
       ++w_.stats.grandstand_segments;
     }
@@ -737,7 +767,8 @@ class TrackBuilder {
     pad.garage.rotation = quat_from_frame(ax, kUp, az);
     MeshBatch& g = batches_.get("paddock/garage", kGarage);
     g.add_box(centre + ax * (half_depth + 0.1f), ax, kUp, az, {0.1f, half_h, half_len + 0.2f});
-    for (const float e : {-1.0f, 1.0f}) g.add_box(centre + az * (e * (half_len + 0.1f)), ax, kUp, az, {half_depth, half_h, 0.1f});
+    for (const float e : {-1.0f, 1.0f})
+      g.add_box(centre + az * (e * (half_len + 0.1f)), ax, kUp, az, {half_depth, half_h, 0.1f});
     g.add_box(centre + kUp * (half_h + 0.1f), ax, kUp, az, {half_depth + 0.2f, 0.1f, half_len + 0.2f}, nullptr, true);
   }
 
@@ -782,7 +813,8 @@ class TrackBuilder {
     }
     if (std::fabs(s - w_.overpass.s) < w_.overpass.half_width + 8.0f + margin) return true;
     for (const Footprint& fp : footprints_) {
-      if (fp.side == side && s > fp.s0 - margin && s < fp.s1 + margin && d > fp.d0 - margin && d < fp.d1 + margin) return true;
+      if (fp.side == side && s > fp.s0 - margin && s < fp.s1 + margin && d > fp.d0 - margin && d < fp.d1 + margin)
+        return true;
     }
     return false;
   }
@@ -794,7 +826,8 @@ class TrackBuilder {
     for (const int side : {-1, 1}) {
       const float width = lay_.width_side[side_index(side)];
       for (float s = 0.5f * step; s < length() - 10.0f; s += step) {
-        const float along = rng.uniform(8.0f, 22.0f), depth = rng.uniform(8.0f, 16.0f), height = rng.uniform(5.0f, 16.0f);
+        const float along = rng.uniform(8.0f, 22.0f), depth = rng.uniform(8.0f, 16.0f),
+                    height = rng.uniform(5.0f, 16.0f);
         const float accept = rng.uniform();
         const float sc = s + rng.uniform(-0.3f, 0.3f) * step;
         const float d = rng.uniform(14.0f, std::max(14.0f, width - depth - 4.0f));
@@ -811,7 +844,8 @@ class TrackBuilder {
         centre.y = 0.5f * (base + top);
         const Vec3 az = normalize(cross(f.flat_right, kUp));
         batches_.get("buildings/" + chunk_tag(sc), material)
-            .add_box(centre, f.flat_right, kUp, az, {0.5f * depth, 0.5f * (top - base), 0.5f * along}, &batches_.get("buildings/" + chunk_tag(sc), kRoof));
+            .add_box(centre, f.flat_right, kUp, az, {0.5f * depth, 0.5f * (top - base), 0.5f * along},
+                     &batches_.get("buildings/" + chunk_tag(sc), kRoof));
         // Footprint in track coordinates (s, d); a curve makes it approximate, hence margins.
         footprints_.push_back({sc - 0.5f * along, sc + 0.5f * along, d, d + depth, side});
         ++w_.stats.buildings;
@@ -837,7 +871,8 @@ class TrackBuilder {
         const std::string tag = chunk_tag(sc);
         const TrackFrame f = line().frame(sc);
         const Vec3 az = normalize(cross(f.flat_right, kUp));
-        batches_.get("trees/" + tag, kBark).add_box(base + kUp * (1.9f * scale), f.flat_right, kUp, az, {0.2f * scale, 1.9f * scale, 0.2f * scale});
+        batches_.get("trees/" + tag, kBark)
+            .add_box(base + kUp * (1.9f * scale), f.flat_right, kUp, az, {0.2f * scale, 1.9f * scale, 0.2f * scale});
         MeshBatch& cards = batches_.get("trees/" + tag, kFoliage);
         for (int k = 0; k < 3; ++k) {
           const float a = turn + static_cast<float>(k) * kPi / 3.0f;

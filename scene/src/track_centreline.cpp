@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "probekit/scene/track.h"
 #include "probekit/runtime/core/assert.h"
+#include "probekit/scene/track.h"
 
 namespace probekit::scene {
 
 TrackCentreline::TrackCentreline(std::vector<Vec3> points, std::vector<float> banks, float plan_length)
     : points_(std::move(points)), banks_(std::move(banks)), length_(plan_length) {
-  PROBEKIT_ASSERT(points_.size() >= 4 && banks_.size() == points_.size() && plan_length > 0.0f, "a centreline needs four points, one bank per point and a positive length");
+  PROBEKIT_ASSERT(points_.size() >= 4 && banks_.size() == points_.size() && plan_length > 0.0f,
+                  "a centreline needs four points, one bank per point and a positive length");
   spacing_ = length_ / static_cast<float>(points_.size());
   const std::size_t n = points_.size();
   tangents_.resize(n);

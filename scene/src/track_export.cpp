@@ -11,9 +11,12 @@ std::string track_sky_extras_json(const TrackSky& sky) {
   using Json = nlohmann::ordered_json;
   auto v = [](const Vec3& a) { return Json::array({a.x, a.y, a.z}); };
   const Json extras = {{"probekit_sky",
-                        {{"sun_direction", v(sky.sun_direction)}, {"sun_colour", v(sky.sun_colour)},
-                         {"sun_illuminance", sky.sun_illuminance}, {"sky_radiance", v(sky.sky_radiance)},
-                         {"ground_radiance", v(sky.ground_radiance)}, {"global_probe", "sky"}}}};
+                        {{"sun_direction", v(sky.sun_direction)},
+                         {"sun_colour", v(sky.sun_colour)},
+                         {"sun_illuminance", sky.sun_illuminance},
+                         {"sky_radiance", v(sky.sky_radiance)},
+                         {"ground_radiance", v(sky.ground_radiance)},
+                         {"global_probe", "sky"}}}};
   return extras.dump();
 }
 

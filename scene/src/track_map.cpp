@@ -13,7 +13,8 @@ ProbeWorld placement_world(const VolumePlacement& placement) {
   return world;
 }
 
-io::WorldPicture render_track_map(const TrackWorld& world, const VolumePlacement& placement, int max_size, bool draw_probes) {
+io::WorldPicture render_track_map(const TrackWorld& world, const VolumePlacement& placement, int max_size,
+                                  bool draw_probes) {
   io::WorldPictureSettings settings;
   settings.max_size = max_size;
   settings.draw_probes = draw_probes;

@@ -60,7 +60,8 @@ class MeshBatch {
 
   // A grid of rows x cols vertices (row-major, rows along the track), triangulated with the
   // front towards cross(row direction..., ) as given by `flip`; normals are smoothed afterwards.
-  void add_grid(const std::vector<Vec3>& points, std::size_t rows, std::size_t cols, bool flip, float u_scale, float v_scale) {
+  void add_grid(const std::vector<Vec3>& points, std::size_t rows, std::size_t cols, bool flip, float u_scale,
+                float v_scale) {
     const std::uint32_t base = static_cast<std::uint32_t>(positions_.size());
     for (std::size_t r = 0; r < rows; ++r) {
       for (std::size_t c = 0; c < cols; ++c) {

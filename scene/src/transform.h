@@ -30,7 +30,8 @@ struct Affine {
   }
 
   // T * R * S with a unit quaternion (x, y, z, w).
-  static Affine from_trs(const std::array<double, 3>& t, const std::array<double, 4>& q, const std::array<double, 3>& s) {
+  static Affine from_trs(const std::array<double, 3>& t, const std::array<double, 4>& q,
+                         const std::array<double, 3>& s) {
     const double x = q[0], y = q[1], z = q[2], w = q[3];
     const double rot[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
                               {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
@@ -74,10 +75,12 @@ struct Affine {
   // with the flipped winding of mirrored meshes.
   Mat3 normal_matrix() const {
     auto a = [&](int r, int c) { return linear(r, c); };
-    const double cof[3][3] = {
-        {a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1), a(1, 2) * a(2, 0) - a(1, 0) * a(2, 2), a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0)},
-        {a(0, 2) * a(2, 1) - a(0, 1) * a(2, 2), a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0), a(0, 1) * a(2, 0) - a(0, 0) * a(2, 1)},
-        {a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1), a(0, 2) * a(1, 0) - a(0, 0) * a(1, 2), a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)}};
+    const double cof[3][3] = {{a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1), a(1, 2) * a(2, 0) - a(1, 0) * a(2, 2),
+                               a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0)},
+                              {a(0, 2) * a(2, 1) - a(0, 1) * a(2, 2), a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0),
+                               a(0, 1) * a(2, 0) - a(0, 0) * a(2, 1)},
+                              {a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1), a(0, 2) * a(1, 0) - a(0, 0) * a(1, 2),
+                               a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)}};
     // Scale to keep values near 1 for tiny or huge transforms (float range).
     double largest = 0.0;
     for (const auto& row : cof) {

@@ -5,7 +5,9 @@
 namespace probekit::scene {
 namespace {
 
-Error uri_error(std::string message, ErrorKind kind = ErrorKind::malformed) { return Error{{}, {}, std::move(message), kind}; }
+Error uri_error(std::string message, ErrorKind kind = ErrorKind::malformed) {
+  return Error{{}, {}, std::move(message), kind};
+}
 
 char ascii_lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 
@@ -154,12 +156,12 @@ Result<std::string> relative_uri_to_path(std::string_view uri, bool allow_outsid
   const std::size_t first_delimiter = uri.find_first_of("/?#");
   if (colon != std::string_view::npos && (first_delimiter == std::string_view::npos || colon < first_delimiter)) {
     return uri_error("unsupported: URI '" + std::string(uri) +
-                     "' has a scheme; only data URIs and relative file references are supported",
+                         "' has a scheme; only data URIs and relative file references are supported",
                      ErrorKind::unsupported);
   }
   if (uri.front() == '/') {
     return uri_error("unsupported: URI '" + std::string(uri) +
-                     "' is an absolute path; only references relative to the glTF file are supported",
+                         "' is an absolute path; only references relative to the glTF file are supported",
                      ErrorKind::unsupported);
   }
   // The query and the fragment do not name a file.

@@ -122,7 +122,8 @@ Status read_fields(VolumeFields& fields, const Json& object, std::string_view pr
     if (!status) return status;
   }
   if (fields.density && fields.spacing) {
-    return where.error("give either " + std::string(prefix) + "density or " + std::string(prefix) + "spacing, not both");
+    return where.error("give either " + std::string(prefix) + "density or " + std::string(prefix) +
+                       "spacing, not both");
   }
   return Ok{};
 }
@@ -287,9 +288,11 @@ Result<std::optional<VolumeFields>> read_volume_extras(const Json& extras, const
   if (marker->is_object()) {
     for (auto it = extras.begin(); it != extras.end(); ++it) {
       const std::string& key = it.key();
-      if (key != "probekit_volume" && key.compare(0, kPrefix.size(), kPrefix) == 0 && !contains(kOtherPrefixedKeys, key)) {
-        return where.member(key).error("give the volume fields either inside the probekit_volume object or as "
-                                       "probekit_* keys, not both");
+      if (key != "probekit_volume" && key.compare(0, kPrefix.size(), kPrefix) == 0 &&
+          !contains(kOtherPrefixedKeys, key)) {
+        return where.member(key).error(
+            "give the volume fields either inside the probekit_volume object or as "
+            "probekit_* keys, not both");
       }
     }
     auto status = read_fields(fields, *marker, "", marker_path, false, false);
@@ -297,7 +300,9 @@ Result<std::optional<VolumeFields>> read_volume_extras(const Json& extras, const
     return std::optional<VolumeFields>{std::move(fields)};
   }
   auto on = read_bool(*marker, marker_path, true);
-  if (!on) return Error{on.error().file, on.error().element, on.error().message + " or an object of volume fields", on.error().kind};
+  if (!on)
+    return Error{on.error().file, on.error().element, on.error().message + " or an object of volume fields",
+                 on.error().kind};
   if (!*on) return std::optional<VolumeFields>{};
   auto status = read_fields(fields, extras, kPrefix, where, true, false);
   if (!status) return status.error();
@@ -352,13 +357,15 @@ Result<VolumeDescription> finish_volume(const VolumeFields& fields, const Orient
   if (fields.density) {
     out.density = *fields.density;
   } else {
-    const Vec3 spacing = fields.spacing.value_or(Vec3{kDefaultProbeSpacing, kDefaultProbeSpacing, kDefaultProbeSpacing});
+    const Vec3 spacing =
+        fields.spacing.value_or(Vec3{kDefaultProbeSpacing, kDefaultProbeSpacing, kDefaultProbeSpacing});
     std::uint32_t n[3];
     for (int a = 0; a < 3; ++a) {
       n[a] = density_for_spacing(box.half_extents[a], spacing[a]);
       if (n[a] == 0) {
         return where.error("spacing " + metres(spacing[a]) + " along " + axis_name(a) + " gives more than " +
-                           std::to_string(kMaxDensityPerAxis) + " probes per axis", ErrorKind::limit);
+                               std::to_string(kMaxDensityPerAxis) + " probes per axis",
+                           ErrorKind::limit);
       }
     }
     out.density = {n[0], n[1], n[2]};
@@ -366,7 +373,8 @@ Result<VolumeDescription> finish_volume(const VolumeFields& fields, const Orient
   }
   if (out.density.count() > kMaxProbesPerVolume) {
     return where.error("volume has " + std::to_string(out.density.count()) + " probes, more than the limit of " +
-                       std::to_string(kMaxProbesPerVolume) + "; use a coarser density or spacing", ErrorKind::limit);
+                           std::to_string(kMaxProbesPerVolume) + "; use a coarser density or spacing",
+                       ErrorKind::limit);
   }
   for (int a = 0; a < 3; ++a) {
     const float h = box.half_extents[a];
@@ -406,22 +414,24 @@ ProbeVolume to_probe_volume(const VolumeDescription& description, std::int32_t e
 }
 
 Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<const std::uint8_t> bytes,
-                                                                      const std::string& name) {
+                                                                     const std::string& name) {
   using detail::Json;
   using detail::JsonPath;
   const JsonPath root{&name, {}};
   auto parsed = detail::parse_json(bytes, root);
   if (!parsed) return parsed.error();
   const Json& doc = *parsed;
-  if (!doc.is_object()) return root.error("expected a JSON object with a \"volumes\" array, found " + detail::describe_kind(doc));
+  if (!doc.is_object())
+    return root.error("expected a JSON object with a \"volumes\" array, found " + detail::describe_kind(doc));
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     if (it.key() == "volumes") continue;
     if (it.key() == "version") {
       auto v = detail::read_uint(it.value(), root.member("version"));
       if (!v) return v.error();
       if (*v != 1) {
-        return root.member("version").error("unsupported: sidecar version " + std::to_string(*v) + " (this build reads version 1)",
-                                            ErrorKind::unsupported);
+        return root.member("version").error(
+            "unsupported: sidecar version " + std::to_string(*v) + " (this build reads version 1)",
+            ErrorKind::unsupported);
       }
       continue;
     }
@@ -429,8 +439,10 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
   }
   const Json* list = detail::find_member(doc, "volumes");
   if (list == nullptr) return root.error("missing the \"volumes\" array");
-  if (!list->is_array()) return root.member("volumes").error("expected an array, found " + detail::describe_kind(*list));
-  if (list->size() > kMaxVolumes) return root.member("volumes").error("more than " + std::to_string(kMaxVolumes) + " volumes");
+  if (!list->is_array())
+    return root.member("volumes").error("expected an array, found " + detail::describe_kind(*list));
+  if (list->size() > kMaxVolumes)
+    return root.member("volumes").error("more than " + std::to_string(kMaxVolumes) + " volumes");
 
   std::vector<VolumeDescription> out;
   out.reserve(list->size());
@@ -444,7 +456,8 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
     if (const Json* n = detail::find_member(item, "name")) {
       auto s = detail::read_string(*n, where.member("name"));
       if (!s) return s.error();
-      if (s->size() > kMaxPathBytes) return where.member("name").error("name is longer than " + std::to_string(kMaxPathBytes) + " bytes");
+      if (s->size() > kMaxPathBytes)
+        return where.member("name").error("name is longer than " + std::to_string(kMaxPathBytes) + " bytes");
       volume_name = std::move(*s);
     }
     OrientedBox box;
@@ -456,7 +469,8 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
     const Json* half = detail::find_member(item, "half_extents");
     const Json* size = detail::find_member(item, "size");
     if ((half == nullptr) == (size == nullptr)) return where.error("give exactly one of 'half_extents' and 'size'");
-    auto h = detail::read_vec3(half != nullptr ? *half : *size, where.member(half != nullptr ? "half_extents" : "size"));
+    auto h =
+        detail::read_vec3(half != nullptr ? *half : *size, where.member(half != nullptr ? "half_extents" : "size"));
     if (!h) return h.error();
     box.half_extents = half != nullptr ? *h : *h * 0.5f;
     if (const Json* r = detail::find_member(item, "rotation")) {
@@ -465,12 +479,13 @@ Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<c
       const Quat raw{(*q)[0], (*q)[1], (*q)[2], (*q)[3]};
       const float len = std::sqrt(raw.x * raw.x + raw.y * raw.y + raw.z * raw.z + raw.w * raw.w);
       if (!(std::fabs(len - 1.0f) <= 1e-3f)) {
-        return where.member("rotation").error("rotation must be a unit quaternion [x, y, z, w] (its length is " +
-                                              std::to_string(len) + ")");
+        return where.member("rotation")
+            .error("rotation must be a unit quaternion [x, y, z, w] (its length is " + std::to_string(len) + ")");
       }
       box.rotation = normalize(raw);
     }
-    auto volume = detail::finish_volume(fields, box, std::move(volume_name), name + ": volumes[" + std::to_string(i) + "]", where);
+    auto volume = detail::finish_volume(fields, box, std::move(volume_name),
+                                        name + ": volumes[" + std::to_string(i) + "]", where);
     if (!volume) return volume.error();
     out.push_back(std::move(*volume));
   }

@@ -49,11 +49,14 @@ class BoxFit {
 
 void set_spacing(VolumeDescription& v, const Vec3& spacing) {
   v.spacing = spacing;
-  v.density = {density_for_spacing(v.box.half_extents.x, spacing.x), density_for_spacing(v.box.half_extents.y, spacing.y),
+  v.density = {density_for_spacing(v.box.half_extents.x, spacing.x),
+               density_for_spacing(v.box.half_extents.y, spacing.y),
                density_for_spacing(v.box.half_extents.z, spacing.z)};
 }
 
-std::uint32_t along_count(float half_extent, float spacing) { return std::max(1u, density_for_spacing(half_extent, spacing)); }
+std::uint32_t along_count(float half_extent, float spacing) {
+  return std::max(1u, density_for_spacing(half_extent, spacing));
+}
 
 std::string numbered(const char* prefix, std::size_t i) {
   char buf[48];
@@ -70,12 +73,13 @@ Status validate_volume_placement_settings(const VolumePlacementSettings& s) {
     }
     return Ok{};
   };
-  for (const Status& st : {check(s.segment_length_m, 5.0f, 500.0f, "segment_length_m"),
-                           check(s.spacing_across_m, 0.25f, 50.0f, "spacing_across_m"),
-                           check(s.spacing_up_m, 0.25f, 50.0f, "spacing_up_m"), check(s.spacing_along_m, 0.25f, 50.0f, "spacing_along_m"),
-                           check(s.height_m, 0.5f, 50.0f, "height_m"), check(s.below_m, 0.0f, 10.0f, "below_m"),
-                           check(s.side_margin_m, 0.0f, 20.0f, "side_margin_m"), check(s.fade_along_m, 0.05f, 50.0f, "fade_along_m"),
-                           check(s.fade_across_m, 0.05f, 50.0f, "fade_across_m"), check(s.fade_up_m, 0.05f, 50.0f, "fade_up_m")}) {
+  for (const Status& st :
+       {check(s.segment_length_m, 5.0f, 500.0f, "segment_length_m"),
+        check(s.spacing_across_m, 0.25f, 50.0f, "spacing_across_m"),
+        check(s.spacing_up_m, 0.25f, 50.0f, "spacing_up_m"), check(s.spacing_along_m, 0.25f, 50.0f, "spacing_along_m"),
+        check(s.height_m, 0.5f, 50.0f, "height_m"), check(s.below_m, 0.0f, 10.0f, "below_m"),
+        check(s.side_margin_m, 0.0f, 20.0f, "side_margin_m"), check(s.fade_along_m, 0.05f, 50.0f, "fade_along_m"),
+        check(s.fade_across_m, 0.05f, 50.0f, "fade_across_m"), check(s.fade_up_m, 0.05f, 50.0f, "fade_up_m")}) {
     if (!st.ok()) return st;
   }
   return Ok{};
@@ -211,7 +215,8 @@ void place_paddock_sheet(const TrackWorld& world, const VolumePlacementSettings&
     }
   }
   VolumeDescription v = fit.volume("paddock sheet", {1.0f, 0.5f, 1.0f});
-  v.density = {along_count(v.box.half_extents.x, st.spacing_along_m), 1, along_count(v.box.half_extents.z, st.spacing_along_m)};
+  v.density = {along_count(v.box.half_extents.x, st.spacing_along_m), 1,
+               along_count(v.box.half_extents.z, st.spacing_along_m)};
   v.priority = 1;
   add_volume(out, std::move(v), PlacedVolumeKind::paddock_sheet);
 }

@@ -1,10 +1,10 @@
 // The Cornell box (../shared/data/scenes/cornell-box): probes captured at test quality agree
 // with a high-sample reference, probes inside the tall block are found and repaired, and the
 // bake is byte-identical on one and two threads.
+#include <cmath>
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
-
-#include <cmath>
 
 #include "../unit/bake_test_scenes.h"
 #include "probekit/bake/bake.h"

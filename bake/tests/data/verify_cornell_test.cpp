@@ -3,9 +3,9 @@
 // near the SH floor, a broken one does not), the reflection map at the room's centre sees the
 // lamp where it is and as bright as it is, and the preview places its spheres in the room.
 // Sizes are small so the whole file runs in seconds; tolerances are stated where they are used.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
@@ -107,7 +107,8 @@ TEST(VerifyCornell, EnvironmentMapSeesTheLampOverhead) {
   ASSERT_NE(c, nullptr);
   RayCounts rays;
   const int n = 32;
-  const io::EnvironmentImage cube = capture_radiance_cube(c->traced->paths(), {0.0f, 1.0f, -0.03f}, n, 1, hash_key({5}), rays);
+  const io::EnvironmentImage cube =
+      capture_radiance_cube(c->traced->paths(), {0.0f, 1.0f, -0.03f}, n, 1, hash_key({5}), rays);
   // The lamp emits (17, 12, 4) (the scene's README); texels fully inside it see that plus what
   // the lamp's own diffuse albedo reflects of the room's light (under 1 in these units).
   float best = 0.0f;
@@ -131,7 +132,8 @@ TEST(VerifyCornell, EnvironmentMapSeesTheLampOverhead) {
   auto chain = prefilter_ggx(cube, {});
   ASSERT_TRUE(chain.ok());
   float peak = 0.0f;
-  for (std::size_t i = 0; i < chain->back().image.pixels.size(); i += 3) peak = std::max(peak, chain->back().image.pixels[i]);
+  for (std::size_t i = 0; i < chain->back().image.pixels.size(); i += 3)
+    peak = std::max(peak, chain->back().image.pixels[i]);
   EXPECT_LT(peak, 5.0f);
 }
 

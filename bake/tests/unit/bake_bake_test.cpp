@@ -1,16 +1,17 @@
 // bake() as a whole: determinism across thread counts, cancellation, the memory limit, settings
 // checks, the global probe sources, cubemap atlases and the bake log.
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
+#include "probekit/bake/bake.h"
 
 #include <atomic>
 #include <cstring>
 #include <thread>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
 #include "bake_test_scenes.h"
 #include "probekit/bake/atlas.h"
-#include "probekit/bake/bake.h"
 #include "probekit/bake/bake_log.h"
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/probes_file.h"
@@ -136,7 +137,8 @@ TEST(Bake, RefusesABakeAboveTheMemoryLimit) {
   EXPECT_TRUE(bake(in, settings).ok());
   // Keeping cubemaps costs their halves (and one float atlas).
   settings.keep_cubemaps = true;
-  EXPECT_EQ(estimate_bake_memory(in, settings).cubemap_bytes, (27u + 8u) * cubemap_value_count(6) * 2 + 27u * cubemap_value_count(6) * 4);
+  EXPECT_EQ(estimate_bake_memory(in, settings).cubemap_bytes,
+            (27u + 8u) * cubemap_value_count(6) * 2 + 27u * cubemap_value_count(6) * 4);
 }
 
 TEST(Bake, ChecksSettingsAndVolumes) {
@@ -199,7 +201,8 @@ TEST(Bake, GlobalProbeComesFromTheChosenSource) {
   CaptureWorkspace ws;
   CaptureSettings cs = st.capture;
   cs.reach = kInfinity;
-  const ProbeCapture c = capture_probe(*trace.paths, st.global.point, cs, probe_key(st.seed, kGlobalProbeVolume, 0, 0), ws);
+  const ProbeCapture c =
+      capture_probe(*trace.paths, st.global.point, cs, probe_key(st.seed, kGlobalProbeVolume, 0, 0), ws);
   // (The bake traces with denormals flushed to zero, this test thread does not: allow for the
   // last bits.)
   for (int ch = 0; ch < 3; ++ch) {

@@ -6,9 +6,9 @@
 //    irradiance of a uniform hemisphere, pi L (1 + n.down) / 2, is linear in n, so its L2
 //    projection is exact: r E facing down, r E / 2 facing sideways, 0 facing up;
 //  - next-event estimation towards emitters with MIS and plain BSDF sampling agree.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/capture.h"

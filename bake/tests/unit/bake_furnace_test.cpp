@@ -4,9 +4,9 @@
 // is then c_0 = 2 sqrt(pi) L with all other coefficients zero, and its irradiance pi L for any
 // normal. This checks emission, next-event estimation with MIS, bounce counting and Russian
 // roulette together, against a closed form.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/capture.h"

@@ -1,8 +1,8 @@
 // Punctual-light units and falloffs (KHR_lights_punctual), and the emissive-triangle
 // distribution used for next-event estimation.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/lights.h"

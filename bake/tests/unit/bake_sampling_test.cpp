@@ -1,8 +1,8 @@
 // Counter-based random numbers and the sampling helpers.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <set>
+
+#include <gtest/gtest.h>
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
@@ -115,7 +115,8 @@ TEST(Sampling, SphericalRectangleIsUniformInSolidAngle) {
     const auto patch = [](double a0, double a1, double b0, double b1) {
       return SphericalRectangle(a0, a1, b0, b1, 1.0).solid_angle();
     };
-    const double quarter[4] = {patch(u0, um, v0, vm), patch(um, u1, v0, vm), patch(u0, um, vm, v1), patch(um, u1, vm, v1)};
+    const double quarter[4] = {patch(u0, um, v0, vm), patch(um, u1, v0, vm), patch(u0, um, vm, v1),
+                               patch(um, u1, vm, v1)};
     Rng r(hash_key({static_cast<std::uint64_t>(n)}));
     constexpr int kN = 40000;
     int counts[4] = {};

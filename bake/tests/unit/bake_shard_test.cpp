@@ -1,13 +1,13 @@
 // Distributed bakes (shard.h): shard specs, the assignment, shards merged in process give the
 // single bake's bytes (world and maps), the part file against damaged bytes, and every refusal
 // of the merge.
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include <cstring>
 #include <fstream>
-#include <span>
 #include <iterator>
+#include <span>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/bake.h"

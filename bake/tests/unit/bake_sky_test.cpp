@@ -1,8 +1,8 @@
 // Skies (uniform, environment image with rotation and intensity, Preetham analytic) and light
 // rigs for the global probe.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/capture.h"
@@ -77,10 +77,9 @@ TEST(Sky, EnvironmentLookupRotatesAndScales) {
   EXPECT_NEAR(sky->radiance({0, 1, 0}).y, 2.0f, 0.02f);
   // The sky's SH is the image's, rotated and scaled.
   const io::EnvironmentImage img = gradient_latlong(256, 128);
-  const RadianceSh expected =
-      rotate_sh(project_latlong(EnvImageView::rgb_f32(img.image.pixels.data(), 256, 128)),
-                to_mat3(quat_from_axis_angle({0, 1, 0}, kPi / 2.0f))) *
-      2.0f;
+  const RadianceSh expected = rotate_sh(project_latlong(EnvImageView::rgb_f32(img.image.pixels.data(), 256, 128)),
+                                        to_mat3(quat_from_axis_angle({0, 1, 0}, kPi / 2.0f))) *
+                              2.0f;
   EXPECT_LT(max_abs_difference(sky->radiance_sh(), expected), 1e-5f);
   // And a probe in empty space captures that SH (the function is linear: L1 holds it exactly).
   const scene::Scene s = empty_scene();

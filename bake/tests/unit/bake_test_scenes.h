@@ -2,12 +2,12 @@
 // materials, and helpers to bake single probes.
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/capture.h"

@@ -1,8 +1,8 @@
 // The Embree tracer: closest hits, front and back faces, double-sided materials, alpha-mask
 // cut-outs, occlusion, the stream interface and surface interactions.
-#include <gtest/gtest.h>
-
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/tracer.h"

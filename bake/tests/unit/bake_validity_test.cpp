@@ -1,8 +1,8 @@
 // Invalid probes: classification, relocation candidates, neighbour fill, and the whole repair
 // inside bake() on a room with a solid block in it.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/bake.h"
@@ -96,7 +96,8 @@ TEST(Validity, RelocationPlanKeepsOnlyCandidatesThatLeaveTheSolid) {
   // A 2 m cell: 45 % reaches 0.9 m up, through the deck at 0.6 m.
   const Vec3 tall{4.0f, 2.0f, 4.0f};
   RayCounts plan_rays;
-  const std::vector<Vec3> plan = plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, tall, settings, plan_rays);
+  const std::vector<Vec3> plan =
+      plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, tall, settings, plan_rays);
   const std::vector<Vec3> all = relocation_candidates(stats, box, tall, settings.max_relocation);
   EXPECT_GE(plan_rays.intersect, all.size());  // a few rays per candidate
   EXPECT_LE(plan_rays.intersect, 4 * all.size());
@@ -116,7 +117,8 @@ TEST(Validity, RelocationPlanKeepsOnlyCandidatesThatLeaveTheSolid) {
 
   // A 1 m cell: 45 % reaches 0.45 m, short of the deck. No candidate can leave: no survey.
   const Vec3 short_cell{4.0f, 1.0f, 4.0f};
-  EXPECT_TRUE(plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, short_cell, settings, plan_rays).empty());
+  EXPECT_TRUE(
+      plan_relocation(t, p, stats, InvalidReason::inside_geometry, box, short_cell, settings, plan_rays).empty());
   for (const Vec3& c : relocation_candidates(stats, box, short_cell, settings.max_relocation)) {
     const CaptureStats cs = survey_probe(t, p + c, 8, 100.0f, 9, rays);
     EXPECT_NE(classify_probe(cs, kDefaultBackFaceThreshold), InvalidReason::none);
@@ -276,7 +278,7 @@ TEST(Validity, ProbesFarFromEverySurfaceAreOutsideTheWorld) {
   BakeInputs in;
   in.scene = &s;
   scene::VolumeDescription d = grid({0.5f, 10.0f, 0.5f}, {1, 3, 1});  // probes at y = 0 +- 10
-  d.box.centre = {0.0f, 10.5f, 0.0f};                                  // so at 0.5, 10.5, 20.5
+  d.box.centre = {0.0f, 10.5f, 0.0f};                                 // so at 0.5, 10.5, 20.5
   in.volumes = {d};
   BakeSettings st = fast_settings();
   st.validity.reach = 5.0f;

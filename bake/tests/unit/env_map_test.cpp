@@ -2,23 +2,23 @@
 // the sky of an open scene, is deterministic across thread counts, the EXR round-trips through
 // io's readers (OpenEXR cube layout, every mip level), and the pipeline step writes the files and
 // the world's references (and leaves the world alone when it fails or is cancelled).
-#include <gtest/gtest.h>
-
-#include <tbb/global_control.h>
+#include "probekit/bake/env_map.h"
 
 #include <atomic>
 #include <cmath>
 
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
 #include "bake_test_scenes.h"
-#include "probekit/bake/env_map.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr_mip.h"
-#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/core/half.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {
@@ -53,7 +53,8 @@ std::unique_ptr<TracedScene> traced(const scene::Scene& s, Sky sky = {}, unsigne
 
 double mean_of(const io::EnvironmentImage& cube, int channel) {
   double sum = 0.0;
-  for (std::size_t i = static_cast<std::size_t>(channel); i < cube.image.pixels.size(); i += 3) sum += cube.image.pixels[i];
+  for (std::size_t i = static_cast<std::size_t>(channel); i < cube.image.pixels.size(); i += 3)
+    sum += cube.image.pixels[i];
   return sum / static_cast<double>(cube.image.pixels.size() / 3);
 }
 
@@ -301,8 +302,10 @@ TEST(EnvMap, PipelineIsDeterministic) {
     ASSERT_TRUE(report.ok()) << report.error().to_string();
     const auto bytes = ::probekit::testing::read_file_bytes(dir / ("run" + std::to_string(run) + ".env1.exr"));
     ASSERT_FALSE(bytes.empty());
-    if (run == 0) first.assign(bytes.begin(), bytes.end());
-    else EXPECT_EQ(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), first);
+    if (run == 0)
+      first.assign(bytes.begin(), bytes.end());
+    else
+      EXPECT_EQ(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), first);
   }
 }
 
@@ -324,12 +327,14 @@ TEST(EnvMap, PipelineFailuresLeaveTheWorldUnchanged) {
   EXPECT_EQ(c.world.volumes[1].environment_map, kNoEnvironmentMap);
 
   // Descriptions that do not match the world's volumes.
-  auto mismatch = capture_environment_maps(t->paths(), std::span(c.volumes).first(1), c.world, dir / "w.probes", settings);
+  auto mismatch =
+      capture_environment_maps(t->paths(), std::span(c.volumes).first(1), c.world, dir / "w.probes", settings);
   ASSERT_FALSE(mismatch.ok());
   EXPECT_EQ(mismatch.error().file, (dir / "w.probes").string());
 
   // A folder that does not exist: the write fails, the world keeps no reference.
-  auto unwritable = capture_environment_maps(t->paths(), c.volumes, c.world, dir / "no" / "such" / "w.probes", settings);
+  auto unwritable =
+      capture_environment_maps(t->paths(), c.volumes, c.world, dir / "no" / "such" / "w.probes", settings);
   ASSERT_FALSE(unwritable.ok());
   EXPECT_TRUE(c.world.environment_maps.empty());
   EXPECT_EQ(c.world.settings.global_environment_map, before.settings.global_environment_map);

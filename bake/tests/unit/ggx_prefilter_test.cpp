@@ -2,14 +2,14 @@
 // level, a small bright source spreads monotonically with roughness, the mean radiance over the
 // sphere is kept, importance sampling agrees with brute-force quadrature of the same kernel, and
 // the result does not depend on the thread count.
-#include <gtest/gtest.h>
-
-#include <tbb/global_control.h>
+#include "probekit/bake/ggx_prefilter.h"
 
 #include <cmath>
 #include <functional>
 
-#include "probekit/bake/ggx_prefilter.h"
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
 #include "probekit/runtime/sh/cubemap.h"
 
 namespace probekit::bake {
@@ -21,7 +21,8 @@ io::EnvironmentImage cube_of(int n, const std::function<Vec3(const Vec3&)>& f) {
   cube.image = io::ImageRgb(n, 6 * n);
   for (int face = 0; face < 6; ++face) {
     for (int y = 0; y < n; ++y) {
-      for (int x = 0; x < n; ++x) cube.image.set(x, face * n + y, f(cube_texel_direction(CubeLayout::gl, face, x, y, n)));
+      for (int x = 0; x < n; ++x)
+        cube.image.set(x, face * n + y, f(cube_texel_direction(CubeLayout::gl, face, x, y, n)));
     }
   }
   return cube;
@@ -172,7 +173,8 @@ TEST(GgxPrefilter, ADeltaLikeSourceSpreadsMonotonicallyWithRoughness) {
   float peak_above = 1e30f;
   for (std::size_t k = 0; k < chain->size(); ++k) {
     float peak = 0.0f;
-    for (std::size_t i = 1; i < (*chain)[k].image.pixels.size(); i += 3) peak = std::max(peak, (*chain)[k].image.pixels[i]);
+    for (std::size_t i = 1; i < (*chain)[k].image.pixels.size(); i += 3)
+      peak = std::max(peak, (*chain)[k].image.pixels[i]);
     EXPECT_LT(peak, peak_above) << "level " << k;
     peak_above = peak;
   }
@@ -225,7 +227,8 @@ TEST(GgxPrefilter, ImportanceSamplingMatchesBruteForceQuadrature) {
         settings.samples = 4096;
         settings.filtered_sampling = filtered;
         const Vec3 v = prefilter_ggx_direction(mips, r, roughness, settings);
-        EXPECT_NEAR(v.x / reference, 1.0, filtered ? 0.03 : 0.015) << "roughness " << roughness << " filtered " << filtered;
+        EXPECT_NEAR(v.x / reference, 1.0, filtered ? 0.03 : 0.015)
+            << "roughness " << roughness << " filtered " << filtered;
       }
     }
   }
@@ -236,7 +239,8 @@ TEST(GgxPrefilter, RadianceMipsKeepTheIntegral) {
   const auto mips = build_radiance_mips(cube);
   ASSERT_EQ(mips.size(), 5u);
   const double source = integrate(cube, [](const Vec3& v, const Vec3&) { return v.z; });
-  for (const auto& m : mips) EXPECT_NEAR(integrate(m, [](const Vec3& v, const Vec3&) { return v.z; }) / source, 1.0, 1e-5);
+  for (const auto& m : mips)
+    EXPECT_NEAR(integrate(m, [](const Vec3& v, const Vec3&) { return v.z; }) / source, 1.0, 1e-5);
 }
 
 TEST(GgxPrefilter, BilinearLookupReproducesTexelCentres) {

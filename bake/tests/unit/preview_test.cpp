@@ -1,14 +1,14 @@
 // The preview picture (preview.h): its size and layout, spheres where they project and in their
 // close-ups, probe-lit versus path-traced errors that see an exact and a wrong world, automatic
 // cameras and sphere placement, thread-count independence, settings checks.
-#include <gtest/gtest.h>
-
-#include <tbb/global_control.h>
+#include "probekit/bake/preview.h"
 
 #include <cmath>
 
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
 #include "bake_test_scenes.h"
-#include "probekit/bake/preview.h"
 #include "probekit/bake/traced_scene.h"
 
 namespace probekit::bake {
@@ -43,7 +43,8 @@ struct Rgb {
   int r, g, b;
 };
 Rgb pixel(const io::ImageRgb8& image, int x, int y) {
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)) * 3;
   return {image.pixels[i], image.pixels[i + 1], image.pixels[i + 2]};
 }
 
@@ -125,7 +126,8 @@ TEST(Preview, AWrongWorldShowsAsProbeError) {
     EXPECT_LT(s.exact_l2_error, 0.01f);
     // The probe-lit close-up is darker than the path-traced one.
     const Rgb dark = pixel(r->image, s.probes.x + s.probes.width / 2, s.probes.y + s.probes.height / 2);
-    const Rgb truth = pixel(r->image, s.path_traced.x + s.path_traced.width / 2, s.path_traced.y + s.path_traced.height / 2);
+    const Rgb truth =
+        pixel(r->image, s.path_traced.x + s.path_traced.width / 2, s.path_traced.y + s.path_traced.height / 2);
     EXPECT_LT(dark.r + 20, truth.r);
   }
 }

@@ -1,7 +1,7 @@
 // Publishing a bake's outputs (publish.h): nothing appears before commit, everything appears at
 // commit, maps go in before the world, a failure midway puts the previous files back, and a
 // cancelled or abandoned publication leaves no file behind.
-#include <gtest/gtest.h>
+#include "probekit/bake/publish.h"
 
 #include <atomic>
 #include <filesystem>
@@ -10,8 +10,9 @@
 #include <set>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "bake_test_scenes.h"
-#include "probekit/bake/publish.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"

@@ -63,12 +63,14 @@ TEST(TrackValidity, NoValidProbeLiesInsideGeometry) {
         for (std::uint32_t i = 0; i < pv.density.x; ++i) {
           const Vec3 p = pv.probe_position(i, j, k);
           // 6 * 24^2 rays, keyed apart from the bake's: an independent look at the same point.
-          const CaptureStats s = survey_probe(tracer, p, 24, kInfinity, 0x5eed0000u + v * 100000 + pv.probe_index(i, j, k), counts);
+          const CaptureStats s =
+              survey_probe(tracer, p, 24, kInfinity, 0x5eed0000u + v * 100000 + pv.probe_index(i, j, k), counts);
           if (pv.is_valid(pv.probe_index(i, j, k))) {
             ++valid;
             // Margin for the bake's coarser, differently jittered survey near the threshold.
             EXPECT_LE(s.back_face_ratio(), kDefaultBackFaceThreshold + 0.1f)
-                << "valid probe inside geometry: volume " << v << " (" << pv.name << ") probe " << i << "," << j << "," << k;
+                << "valid probe inside geometry: volume " << v << " (" << pv.name << ") probe " << i << "," << j << ","
+                << k;
           } else {
             ++invalid;
             if (s.back_face_ratio() > kDefaultBackFaceThreshold) ++checked_invalid_inside;

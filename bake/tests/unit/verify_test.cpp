@@ -3,19 +3,19 @@
 // wall are caught (and the leak shows as interpolation error, not as SH floor); points inside
 // geometry are redrawn; the reference estimator meets closed forms; results do not depend on the
 // thread count.
-#include <gtest/gtest.h>
-
-#include <tbb/global_control.h>
+#include "probekit/bake/verify.h"
 
 #include <cmath>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "bake_test_scenes.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
 #include "probekit/bake/traced_scene.h"
-#include "probekit/bake/verify.h"
-#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/latlong.h"
 
 namespace probekit::bake {
 namespace {
@@ -204,13 +204,15 @@ TEST(Verify, LightLeakingThroughAWallIsInterpolationErrorNotShFloor) {
   const auto t = traced(s, {}, 1);
   // A coarse volume over both rooms: two probes along x at -1 and +1, captured where they are.
   ProbeWorld world;
-  world.volumes.push_back(make_probe_volume({{0.0f, 1.0f, 0.0f}, {}, {1.0f, 0.5f, 0.5f}}, {2, 1, 1}, {0.2f, 0.2f, 0.2f}));
+  world.volumes.push_back(
+      make_probe_volume({{0.0f, 1.0f, 0.0f}, {}, {1.0f, 0.5f, 0.5f}}, {2, 1, 1}, {0.2f, 0.2f, 0.2f}));
   CaptureSettings cs;
   cs.face_size = 8;
   cs.samples_per_texel = 4;
   CaptureWorkspace ws;
   ProbeVolume& v = world.volumes[0];
-  for (std::uint32_t i = 0; i < 2; ++i) v.probes[i] = capture_probe(t->paths(), v.probe_position(i, 0, 0), cs, 100 + i, ws).sh;
+  for (std::uint32_t i = 0; i < 2; ++i)
+    v.probes[i] = capture_probe(t->paths(), v.probe_position(i, 0, 0), cs, 100 + i, ws).sh;
   ASSERT_TRUE(validate_world(world).ok());
   VerifySettings vs = small_settings();
   vs.points = 16;
@@ -237,7 +239,8 @@ TEST(Verify, PointsInsideGeometryAreRedrawn) {
   add_box(s, grey, {-1.0f, -1.0f, -1.0f}, {1.0f, 1.0f, 1.0f}, /*inward=*/false);
   finish(s);
   const auto t = traced(s, Sky::uniform({1, 1, 1}), 1);
-  const ProbeWorld world = uniform_world({{0, 0, 0}, {}, {1.5f, 1.5f, 1.5f}}, {2, 2, 2}, Sky::uniform({1, 1, 1}).radiance_sh());
+  const ProbeWorld world =
+      uniform_world({{0, 0, 0}, {}, {1.5f, 1.5f, 1.5f}}, {2, 2, 2}, Sky::uniform({1, 1, 1}).radiance_sh());
   VerifySettings vs = small_settings();
   vs.points = 24;
   vs.reference_samples = 64;
@@ -260,7 +263,8 @@ TEST(Verify, PointsOutsideTheWorldAreRedrawnOnRequest) {
   add_quad(s, grey, {-0.25f, 0.0f, 0.25f}, {0.5f, 0.0f, 0.0f}, {0.0f, 0.0f, -0.5f});  // faces +Y
   finish(s);
   const auto t = traced(s, Sky::uniform({1, 1, 1}), 1);
-  const ProbeWorld world = uniform_world({{0, 0.5f, 0}, {}, {5.0f, 0.5f, 5.0f}}, {21, 2, 21}, Sky::uniform({1, 1, 1}).radiance_sh());
+  const ProbeWorld world =
+      uniform_world({{0, 0.5f, 0}, {}, {5.0f, 0.5f, 5.0f}}, {21, 2, 21}, Sky::uniform({1, 1, 1}).radiance_sh());
   VerifySettings vs = small_settings();
   vs.reference_samples = 16;
   vs.max_attempts = 1000;

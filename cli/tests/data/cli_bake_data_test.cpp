@@ -1,13 +1,13 @@
 // probekit bake on the shared scenes: the Cornell box with a sidecar of volumes (the same bytes
 // on one and two threads, a world the lookup reads), and the Khronos light-punctual lamp.
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <fstream>
-
 #include "../unit/cli_runner.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 
@@ -27,8 +27,9 @@ void write_text(const fs::path& path, const std::string& text) {
 TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {
   PROBEKIT_REQUIRE_SHARED(kCornell);
   probekit::testing::ScratchDir dir("probekit-cli-bake-data");
-  write_text(dir / "volumes.json",
-             R"({"volumes": [{"name": "room", "centre": [0, 1, 0], "half_extents": [0.9, 0.9, 0.9], "density": [3, 3, 3]}]})");
+  write_text(
+      dir / "volumes.json",
+      R"({"volumes": [{"name": "room", "centre": [0, 1, 0], "half_extents": [0.9, 0.9, 0.9], "density": [3, 3, 3]}]})");
   const std::string scene = probekit::testing::shared_path(kCornell).string();
   std::string bytes[2], map_bytes[2];
   for (int t = 1; t <= 2; ++t) {
@@ -36,10 +37,28 @@ TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {
     const fs::path folder = dir / ("threads" + std::to_string(t));
     fs::create_directories(folder);
     const fs::path world = folder / "cornell.probes";
-    const RunResult r = run_probekit({"bake", scene, "--volumes", (dir / "volumes.json").string(), "-o", world.string(),
-                                      "--face-size", "8", "--samples", "2", "--threads", std::to_string(t), "--seed",
-                                      "7", "--progress", "none", "--global-envmap", "point:0,1,0", "--envmap-size",
-                                      "16", "--envmap-samples", "4"});
+    const RunResult r = run_probekit({"bake",
+                                      scene,
+                                      "--volumes",
+                                      (dir / "volumes.json").string(),
+                                      "-o",
+                                      world.string(),
+                                      "--face-size",
+                                      "8",
+                                      "--samples",
+                                      "2",
+                                      "--threads",
+                                      std::to_string(t),
+                                      "--seed",
+                                      "7",
+                                      "--progress",
+                                      "none",
+                                      "--global-envmap",
+                                      "point:0,1,0",
+                                      "--envmap-size",
+                                      "16",
+                                      "--envmap-samples",
+                                      "4"});
     ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
     bytes[t - 1] = slurp(world);
     map_bytes[t - 1] = slurp(folder / "cornell.env0.exr");
@@ -65,8 +84,9 @@ TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {
 TEST(CliBakeData, LightsPunctualLampBakesItsPointLights) {
   PROBEKIT_REQUIRE_SHARED(kLamp);
   probekit::testing::ScratchDir dir("probekit-cli-bake-data");
-  write_text(dir / "volumes.json",
-             R"({"volumes": [{"name": "around", "centre": [0, 0.5, 0], "half_extents": [1, 0.5, 1], "density": [3, 2, 3]}]})");
+  write_text(
+      dir / "volumes.json",
+      R"({"volumes": [{"name": "around", "centre": [0, 0.5, 0], "half_extents": [1, 0.5, 1], "density": [3, 2, 3]}]})");
   const fs::path world = dir / "lamp.probes";
   const RunResult r = run_probekit({"bake", probekit::testing::shared_path(kLamp).string(), "--volumes",
                                     (dir / "volumes.json").string(), "-o", world.string(), "--face-size", "8",

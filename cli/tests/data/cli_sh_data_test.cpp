@@ -1,12 +1,11 @@
 // probekit sh project / sh render on every image in ../shared/data/hdr (the required check),
 // the printed coefficients against the oracles, and clear errors for truncated copies.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <map>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../unit/cli_runner.h"
 
@@ -56,7 +55,8 @@ TEST(CliShData, ProjectAndRenderWorkOnEverySampleImage) {
       for (int c = 0; c < 3; ++c) {
         const double c0 = std::abs(it->second[0][c].get<double>());
         for (int i = 0; i < 9; ++i) {
-          EXPECT_NEAR(j["sh_radiance_rgb"][i][c].get<double>(), it->second[i][c].get<double>(), 1e-6 * c0) << i << "," << c;
+          EXPECT_NEAR(j["sh_radiance_rgb"][i][c].get<double>(), it->second[i][c].get<double>(), 1e-6 * c0)
+              << i << "," << c;
         }
       }
       ++with_oracle;
@@ -77,8 +77,9 @@ TEST(CliShData, TruncatedSampleImagesFailWithAClearError) {
     const std::string bytes = test::slurp(shared_path("data/hdr/" + relative));
     const std::string cut = (dir / fs::path(relative).filename()).string();
     std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 2 / 3);
-    for (const std::vector<std::string>& args : {std::vector<std::string>{"sh", "project", cut},
-                                                 std::vector<std::string>{"sh", "render", cut, "-o", (dir / "x.png").string()}}) {
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"sh", "project", cut},
+          std::vector<std::string>{"sh", "render", cut, "-o", (dir / "x.png").string()}}) {
       const auto r = run_probekit(args);
       EXPECT_EQ(r.exit_code, 1) << relative << ": " << r.err;
       EXPECT_EQ(r.err.rfind("probekit: error: " + cut + ": ", 0), 0u) << r.err;

@@ -1,13 +1,14 @@
 // probekit hdr report on real images from ../shared/data/hdr: it runs on two real images and on
 // the NaN/Inf test image without failing, reports the non-finite pixels it saw, writes the page
 // with its charts and pictures, and its numbers agree with the codecs' stated error bounds.
-#include <gtest/gtest.h>
+#include "probekit/io/hdr_report.h"
 
 #include <filesystem>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "../unit/cli_runner.h"
-#include "probekit/io/hdr_report.h"
 #include "probekit/hdr/formats.h"
 
 namespace probekit::cli {
@@ -41,7 +42,8 @@ TEST(HdrReport, CliRunsOnRealImagesAndTheNanInfImage) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The non-finite pixels are reported (6 NaN and 12 Inf channel values in 12 pixels: the SH
   // oracle's nonfinite count for this image), on stdout and in the page.
-  EXPECT_NE(r.out.find("BrightRingsNanInf.exr: 12 non-finite pixels (6 NaN, 12 Inf channel values)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("BrightRingsNanInf.exr: 12 non-finite pixels (6 NaN, 12 Inf channel values)"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.err.find("image 3/3"), std::string::npos) << "progress on stderr";
   const std::string html = slurp(out / "index.html");
   ASSERT_FALSE(html.empty());
@@ -51,7 +53,8 @@ TEST(HdrReport, CliRunsOnRealImagesAndTheNanInfImage) {
     EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
     EXPECT_NE(html.find(file), std::string::npos) << file << " not shown on the page";
   }
-  for (const HdrFormatInfo& f : hdr_format_table()) EXPECT_NE(html.find(std::string(f.title)), std::string::npos) << f.name;
+  for (const HdrFormatInfo& f : hdr_format_table())
+    EXPECT_NE(html.find(std::string(f.title)), std::string::npos) << f.name;
   EXPECT_NE(slurp(out / "errors_relative.svg").find("<svg"), std::string::npos);
 
   // A missing input: exit 3 naming the file; the output folder argument is required (usage, exit 2).

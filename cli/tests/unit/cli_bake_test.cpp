@@ -1,12 +1,6 @@
 // probekit bake through the real program, on a small glTF written by the test: a closed
 // emissive box with a probe volume in a node's extras. Usage and input errors, the outputs
 // (world, log, atlas), failures that leave earlier output alone, and Ctrl-C.
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -14,10 +8,15 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli::test {
 namespace {
@@ -93,11 +92,9 @@ std::string box_gltf(int density, bool environment_map = false) {
                      {"emissiveFactor", {1.0, 1.0, 1.0}},
                      {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 2.0}}}}}}};
   g["buffers"] = {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}};
-  g["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", positions.size() * 4}, {"target", 34962}},
-                      {{"buffer", 0},
-                       {"byteOffset", positions.size() * 4},
-                       {"byteLength", indices.size() * 2},
-                       {"target", 34963}}};
+  g["bufferViews"] = {
+      {{"buffer", 0}, {"byteOffset", 0}, {"byteLength", positions.size() * 4}, {"target", 34962}},
+      {{"buffer", 0}, {"byteOffset", positions.size() * 4}, {"byteLength", indices.size() * 2}, {"target", 34963}}};
   g["accessors"] = {{{"bufferView", 0},
                      {"componentType", 5126},
                      {"count", 8},
@@ -113,8 +110,8 @@ void write_text(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-const std::vector<std::string> kFast = {"--face-size", "4", "--samples", "1", "--bounces", "1", "--progress", "none",
-                                        "--envmap-size", "8", "--envmap-samples", "1"};
+const std::vector<std::string> kFast = {"--face-size", "4",    "--samples",     "1", "--bounces",        "1",
+                                        "--progress",  "none", "--envmap-size", "8", "--envmap-samples", "1"};
 
 std::vector<std::string> args(std::vector<std::string> a, bool fast = true) {
   if (fast) a.insert(a.end(), kFast.begin(), kFast.end());
@@ -124,10 +121,17 @@ std::vector<std::string> args(std::vector<std::string> a, bool fast = true) {
 TEST(CliBake, HelpExplainsEveryOption) {
   const RunResult r = run_probekit({"bake", "--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--volumes", "--sky", "--face-size", "--samples", "--bounces", "--seed", "--threads",
-                             "--encoding", "--memory-limit", "--atlas", "--log", "--global", "--indirect-only",
-                             "--backface-threshold", "--reach", "--max-relocation", "--progress", "--global-envmap",
-                             "--envmap-size", "--envmap-samples", "--no-envmaps"}) {
+  for (const char* option : {"--volumes",       "--sky",
+                             "--face-size",     "--samples",
+                             "--bounces",       "--seed",
+                             "--threads",       "--encoding",
+                             "--memory-limit",  "--atlas",
+                             "--log",           "--global",
+                             "--indirect-only", "--backface-threshold",
+                             "--reach",         "--max-relocation",
+                             "--progress",      "--global-envmap",
+                             "--envmap-size",   "--envmap-samples",
+                             "--no-envmaps"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
   EXPECT_NE(r.out.find("default"), std::string::npos);
@@ -137,8 +141,8 @@ TEST(CliBake, BakesAWorldWithLogAndAtlas) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   write_text(dir / "box.gltf", box_gltf(2));
   const fs::path world = dir / "box.probes";
-  const RunResult r = run_probekit(
-      args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--atlas", dir.path().string(), "--encoding", "half"}));
+  const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--atlas",
+                                         dir.path().string(), "--encoding", "half"}));
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("baked 8 probes"), std::string::npos) << r.out;
   auto w = read_probes_file(world);
@@ -148,7 +152,8 @@ TEST(CliBake, BakesAWorldWithLogAndAtlas) {
   EXPECT_EQ(w->volumes[0].name, "probes");
   // A furnace: every wall emits 2 and reflects half; one bounce gives 3 everywhere, so
   // c0 = 2 sqrt(pi) 3. (The tiny capture is noisy: 24 paths a probe, so 25 %.)
-  for (const auto& p : w->volumes[0].probes) EXPECT_NEAR(p.ch[0][0] / (2.0f * std::sqrt(3.14159265f) * 3.0f), 1.0f, 0.25f);
+  for (const auto& p : w->volumes[0].probes)
+    EXPECT_NEAR(p.ch[0][0] / (2.0f * std::sqrt(3.14159265f) * 3.0f), 1.0f, 0.25f);
   const fs::path log = dir / "box.bake.json";
   ASSERT_TRUE(fs::exists(log));
   const auto j = nlohmann::json::parse(slurp(log));
@@ -275,13 +280,13 @@ TEST(CliBake, UsageErrorsExitTwo) {
   const std::string scene = (dir / "box.gltf").string();
   const std::string out = (dir / "o.probes").string();
   for (const auto& a : std::vector<std::vector<std::string>>{
-           {"bake", scene},                                       // no -o
-           {"bake", scene, "-o", out, "--face-size", "0"},        // out of range
-           {"bake", scene, "-o", out, "--encoding", "float16"},   // unknown encoding
-           {"bake", scene, "-o", out, "--memory-limit", "lots"},  // not a size
-           {"bake", scene, "-o", out, "--global", "moon"},        // unknown source
-           {"bake", scene, "-o", out, "--global", "point:1,2"},   // two numbers
-           {"bake", scene, "-o", out, "--envmap-size", "48"},     // not a power of two
+           {"bake", scene},                                        // no -o
+           {"bake", scene, "-o", out, "--face-size", "0"},         // out of range
+           {"bake", scene, "-o", out, "--encoding", "float16"},    // unknown encoding
+           {"bake", scene, "-o", out, "--memory-limit", "lots"},   // not a size
+           {"bake", scene, "-o", out, "--global", "moon"},         // unknown source
+           {"bake", scene, "-o", out, "--global", "point:1,2"},    // two numbers
+           {"bake", scene, "-o", out, "--envmap-size", "48"},      // not a power of two
            {"bake", scene, "-o", out, "--global-envmap", "moon"},  // unknown source
            {"bake", scene, "-o", out, "--global-envmap", "point:1,x,2"},
        }) {
@@ -378,10 +383,10 @@ TEST(CliBake, CtrlCDuringEnvironmentMapsWritesNothing) {
   const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
   // Eight probes, then a 64^2 x 6 x 64-path map: the interrupt lands while it is captured, and
   // the bake stops before the global map.
-  const pid_t pid = spawn_probekit({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--face-size", "4",
-                                    "--samples", "1", "--bounces", "1", "--envmap-size", "64", "--envmap-samples",
-                                    "64", "--progress", "lines"},
-                                   out, err);
+  const pid_t pid =
+      spawn_probekit({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--face-size", "4", "--samples", "1",
+                      "--bounces", "1", "--envmap-size", "64", "--envmap-samples", "64", "--progress", "lines"},
+                     out, err);
   ASSERT_GT(pid, 0);
   const auto start = std::chrono::steady_clock::now();
   while (slurp(err).find("capturing environment maps") == std::string::npos &&

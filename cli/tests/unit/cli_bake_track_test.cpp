@@ -11,8 +11,8 @@ TEST(CliBakeTrack, UsesTheSkyTheGlbCarriesUnlessToldOtherwise) {
   probekit::testing::ScratchDir dir("probekit-cli-bake-track");
   const std::string glb = (dir / "t.glb").string();
   ASSERT_EQ(run_probekit({"track", "--length", "300", "--seed", "4", "--export", glb}).exit_code, 0);
-  const std::vector<std::string> draft = {"--face-size", "4", "--samples", "1", "--bounces", "1", "--no-envmaps",
-                                          "--progress", "none", "--no-log"};
+  const std::vector<std::string> draft = {"--face-size",  "4",          "--samples", "1",       "--bounces", "1",
+                                          "--no-envmaps", "--progress", "none",      "--no-log"};
   auto bake = [&](const std::string& out, std::vector<std::string> extra) {
     std::vector<std::string> args = {"bake", glb, "-o", (dir / out).string()};
     args.insert(args.end(), draft.begin(), draft.end());

@@ -1,13 +1,12 @@
 // probekit demo end to end through the real program, on a short track at draft quality: every
 // phase runs, every file the report links exists, and the report's figures agree with the world
 // file and with each other.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <regex>
 #include <set>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
 
@@ -17,9 +16,11 @@ namespace {
 namespace fs = std::filesystem;
 
 std::vector<std::string> small_demo(const fs::path& out) {
-  return {"demo", "--out", out.string(), "--length", "300", "--seed", "2", "--face-size", "4", "--samples", "1",
-          "--bounces", "1", "--envmap-size", "8", "--envmap-samples", "1", "--verify-points", "6", "--verify-normals",
-          "2", "--verify-samples", "16", "--preview-width", "128", "--previews", "2", "--threads", "2"};
+  return {
+      "demo", "--out",           out.string(), "--length",         "300", "--seed",           "2",  "--face-size",
+      "4",    "--samples",       "1",          "--bounces",        "1",   "--envmap-size",    "8",  "--envmap-samples",
+      "1",    "--verify-points", "6",          "--verify-normals", "2",   "--verify-samples", "16", "--preview-width",
+      "128",  "--previews",      "2",          "--threads",        "2"};
 }
 
 TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {

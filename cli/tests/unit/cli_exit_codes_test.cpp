@@ -1,11 +1,11 @@
 // The exit codes a build server can act on (docs/conventions.md): 1 bad data, 2 usage, 3 i/o,
 // and the table in --help. Cancellation (130) is tested with the bake (cli_bake_test.cpp).
-#include <gtest/gtest.h>
-
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "cli_runner.h"
 #include "probekit/runtime/format/crc32.h"
@@ -49,7 +49,8 @@ TEST(CliExitCodes, AMissingOrUnreadableInputIsAnIoError) {
 
 TEST(CliExitCodes, AnOutputThatCannotBeWrittenIsAnIoError) {
   probekit::testing::ScratchDir dir("probekit-cli-exit");
-  const auto r = run_probekit({"convert", example("pit_lane.json").string(), (dir / "no" / "such" / "w.probes").string()});
+  const auto r =
+      run_probekit({"convert", example("pit_lane.json").string(), (dir / "no" / "such" / "w.probes").string()});
   EXPECT_EQ(r.exit_code, kIo) << r.err;
   EXPECT_EQ(r.err.rfind("probekit: error: ", 0), 0u) << r.err;
 }
@@ -67,8 +68,7 @@ TEST(CliExitCodes, BadDataExitsOne) {
   // A version this build does not read (header CRC recomputed): unsupported, still bad data.
   std::string newer = bytes;
   newer[8] = 2;
-  const std::uint32_t crc =
-      crc32(std::span(reinterpret_cast<const std::uint8_t*>(newer.data()), std::size_t{60}));
+  const std::uint32_t crc = crc32(std::span(reinterpret_cast<const std::uint8_t*>(newer.data()), std::size_t{60}));
   for (int k = 0; k < 4; ++k) newer[60 + static_cast<std::size_t>(k)] = static_cast<char>((crc >> (8 * k)) & 0xffu);
   const auto version = dir / "newer.probes";
   write_bytes(version, newer);

@@ -56,8 +56,8 @@ TEST(CliGeneral, UsageErrorsExitTwoWithOneLine) {
   expect_usage_error({"sh", "project"});
   expect_usage_error({"sh", "project", "a.exr", "--window", "gauss"});
   expect_usage_error({"sh", "project", "a.exr", "--bogus"});
-  expect_usage_error({"sh", "render", "a.exr"});                           // no -o
-  expect_usage_error({"sh", "render", "a.exr", "-o", "out.jpg"});          // unsupported output
+  expect_usage_error({"sh", "render", "a.exr"});                   // no -o
+  expect_usage_error({"sh", "render", "a.exr", "-o", "out.jpg"});  // unsupported output
   expect_usage_error({"sh", "render", "a.exr", "-o", "o.png", "--size", "2"});
   expect_usage_error({"sh", "render", "a.exr", "-o", "o.png", "--exposure", "bright"});
 }

@@ -1,7 +1,7 @@
 // probekit hdr formats (table and CSV) and the usage errors of probekit hdr report.
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "cli_runner.h"
 #include "probekit/hdr/formats.h"
@@ -22,7 +22,9 @@ TEST(CliHdr, FormatsPrintsEveryFormat) {
   const auto csv = run_probekit({"hdr", "formats", "--csv"});
   ASSERT_EQ(csv.exit_code, 0);
   EXPECT_EQ(line_count(csv.out), kHdrFormatCount + 1);
-  EXPECT_NE(csv.out.find("r11g11b10f,R11G11B10F,\"R11G11B10_FLOAT\",32,6.502e+04,9.537e-07,yes,yes,0,1"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("r11g11b10f,R11G11B10F,\"R11G11B10_FLOAT\",32,6.502e+04,9.537e-07,yes,yes,0,1"),
+            std::string::npos)
+      << csv.out;
   EXPECT_NE(csv.out.find("rgba16f,RGBA16F,\"R16G16B16A16_FLOAT\",64,"), std::string::npos);
 }
 

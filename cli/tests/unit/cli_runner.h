@@ -2,14 +2,14 @@
 // standard output and standard error. No shell is involved, so arguments need no quoting.
 #pragma once
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <fcntl.h>
-
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include "probekit/testing/shared_data.h"
 
@@ -30,7 +30,8 @@ inline std::string slurp(const std::filesystem::path& path) {
 
 // Starts probekit without waiting for it, its standard output and error going to the two files;
 // -1 when it could not be started.
-inline pid_t spawn_probekit(const std::vector<std::string>& args, const std::string& out_path, const std::string& err_path) {
+inline pid_t spawn_probekit(const std::vector<std::string>& args, const std::string& out_path,
+                            const std::string& err_path) {
   std::vector<std::string> storage = {PROBEKIT_CLI_PATH};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;

@@ -1,12 +1,11 @@
 // probekit sh project / sh render on a small generated environment: the table, the JSON, the
 // pictures (PNG and EXR), coefficients JSON as render input, and failures on bad files.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-#include <stb_image.h>
-
 #include <cmath>
 #include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <stb_image.h>
 
 #include "cli_runner.h"
 #include "probekit/io/environment_io.h"
@@ -57,7 +56,8 @@ TEST_F(CliSh, ProjectJsonHasTheCoefficientsAndImageInfo) {
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(j["sh_radiance_rgb"][0][c].get<double>(), expected_c0(up[c], down[c]), 1e-9);
     // Centre-sampled rows see y slightly off its row average: 1.2e-3 relative at 32 rows.
-    EXPECT_NEAR(j["sh_radiance_rgb"][1][c].get<double>(), expected_c1(up[c], down[c]), 2e-3 * std::abs(expected_c1(up[c], down[c])));
+    EXPECT_NEAR(j["sh_radiance_rgb"][1][c].get<double>(), expected_c1(up[c], down[c]),
+                2e-3 * std::abs(expected_c1(up[c], down[c])));
     // Terms odd in x or z cancel up to the float rounding of the texel directions.
     EXPECT_NEAR(j["sh_radiance_rgb"][3][c].get<double>(), 0.0, 1e-6);
     EXPECT_NEAR(j["sh_radiance_rgb"][2][c].get<double>(), 0.0, 1e-6);
@@ -102,9 +102,9 @@ TEST_F(CliSh, RenderPngShowsSkyUpGroundDown) {
   EXPECT_EQ(w, 120);
   EXPECT_EQ(h, 40);
   auto green = [&](int x, int y) { return pixels[(y * w + x) * 3 + 1]; };
-  EXPECT_GT(green(40, 1), green(40, 38));          // lat-long: normals up see the sky
-  EXPECT_GT(green(100, 3), green(100, 36));        // sphere: lit from above
-  EXPECT_EQ(green(80, 0), 0);                      // sphere panel corner: background
+  EXPECT_GT(green(40, 1), green(40, 38));    // lat-long: normals up see the sky
+  EXPECT_GT(green(100, 3), green(100, 36));  // sphere: lit from above
+  EXPECT_EQ(green(80, 0), 0);                // sphere panel corner: background
   stbi_image_free(pixels);
 }
 

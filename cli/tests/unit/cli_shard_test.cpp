@@ -2,19 +2,18 @@
 // node extras, one tunnel with its environment map) baked by 3 concurrent shard processes and
 // merged equals the single bake byte for byte (world and maps); --shard 0/1 equals the plain
 // bake; an empty shard; --shard usage errors; every refusal of probekit merge.
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
-
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli::test {
 namespace {
@@ -31,9 +30,26 @@ fs::path make_track(const fs::path& dir) {
 }
 
 std::vector<std::string> bake_args(const fs::path& scene, const fs::path& world, std::vector<std::string> extra = {}) {
-  std::vector<std::string> a = {"bake", scene.string(), "-o", world.string(), "--face-size", "4", "--samples", "1",
-                                "--bounces", "1", "--envmap-size", "8", "--envmap-samples", "1", "--progress", "none",
-                                "--sky", "analytic", "--global-envmap", "point:0,5,0"};
+  std::vector<std::string> a = {"bake",
+                                scene.string(),
+                                "-o",
+                                world.string(),
+                                "--face-size",
+                                "4",
+                                "--samples",
+                                "1",
+                                "--bounces",
+                                "1",
+                                "--envmap-size",
+                                "8",
+                                "--envmap-samples",
+                                "1",
+                                "--progress",
+                                "none",
+                                "--sky",
+                                "analytic",
+                                "--global-envmap",
+                                "point:0,5,0"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -60,7 +76,8 @@ bool bake_shards(const fs::path& scene, const fs::path& world, int n, std::vecto
 }
 
 fs::path part(const fs::path& world, int i, int n) {
-  return world.parent_path() / (world.stem().string() + ".shard-" + std::to_string(i) + "-of-" + std::to_string(n) + ".part");
+  return world.parent_path() /
+         (world.stem().string() + ".shard-" + std::to_string(i) + "-of-" + std::to_string(n) + ".part");
 }
 
 TEST(CliShard, ThreeShardProcessesMergeToTheSingleBake) {
@@ -111,10 +128,11 @@ TEST(CliShard, OneShardIsThePlainBakeAndEmptyShardsStillMerge) {
   const fs::path scene = make_track(dir.path());
   for (const char* d : {"plain", "one", "many"}) fs::create_directories(dir / d);
   ASSERT_EQ(run_probekit(bake_args(scene, dir / "plain" / "w.probes", {"--encoding", "compact32"})).exit_code, 0);
-  ASSERT_EQ(run_probekit(bake_args(scene, dir / "one" / "w.probes", {"--encoding", "compact32", "--shard", "0/1"})).exit_code,
-            0);
-  const RunResult m1 = run_probekit({"merge", part(dir / "one" / "w.probes", 0, 1).string(), "-o",
-                                     (dir / "one" / "w.probes").string()});
+  ASSERT_EQ(
+      run_probekit(bake_args(scene, dir / "one" / "w.probes", {"--encoding", "compact32", "--shard", "0/1"})).exit_code,
+      0);
+  const RunResult m1 =
+      run_probekit({"merge", part(dir / "one" / "w.probes", 0, 1).string(), "-o", (dir / "one" / "w.probes").string()});
   ASSERT_EQ(m1.exit_code, 0) << m1.err;
   EXPECT_TRUE(slurp(dir / "plain" / "w.probes") == slurp(dir / "one" / "w.probes"));
   // 20 shards for 13 volumes: some bake nothing, yet write a part the merge needs.
@@ -122,8 +140,9 @@ TEST(CliShard, OneShardIsThePlainBakeAndEmptyShardsStillMerge) {
   std::vector<std::string> merge = {"merge"};
   bool saw_empty = false;
   for (int i = 0; i < n; ++i) {
-    const RunResult r = run_probekit(bake_args(scene, dir / "many" / "w.probes",
-                                               {"--encoding", "compact32", "--shard", std::to_string(i) + "/" + std::to_string(n)}));
+    const RunResult r =
+        run_probekit(bake_args(scene, dir / "many" / "w.probes",
+                               {"--encoding", "compact32", "--shard", std::to_string(i) + "/" + std::to_string(n)}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     saw_empty = saw_empty || r.out.find(": 0 of ") != std::string::npos;
     merge.push_back(part(dir / "many" / "w.probes", i, n).string());
@@ -201,7 +220,8 @@ TEST(CliShard, MergeRefusesPartsThatAreNotOneWholeBake) {
   EXPECT_EQ(elsewhere.exit_code, 1) << elsewhere.err;
   EXPECT_NE(elsewhere.err.find("w.env0.exr"), std::string::npos) << elsewhere.err;
   EXPECT_FALSE(fs::exists(dir / "other" / "w.probes"));
-  EXPECT_EQ(run_probekit({"merge", p0, p1, p2, "-o", (dir / "other" / "w.probes").string(), "--no-check-maps"}).exit_code, 0);
+  EXPECT_EQ(
+      run_probekit({"merge", p0, p1, p2, "-o", (dir / "other" / "w.probes").string(), "--no-check-maps"}).exit_code, 0);
   EXPECT_TRUE(read_probes_file(dir / "other" / "w.probes").ok());
 }
 

@@ -18,8 +18,8 @@ TEST(CliTrack, WritesTheSameBytesForASeed) {
   probekit::testing::ScratchDir dir("probekit-cli-track");
   const std::string a = (dir / "a.glb").string(), b = (dir / "b.glb").string(), c = (dir / "c.glb").string();
   const std::string json = (dir / "v.json").string(), png = (dir / "map.png").string();
-  RunResult r = run_probekit({"track", "--length", "400", "--seed", "3", "--export", a, "--volumes-json", json, "--picture", png,
-                              "--picture-size", "256"});
+  RunResult r = run_probekit({"track", "--length", "400", "--seed", "3", "--export", a, "--volumes-json", json,
+                              "--picture", png, "--picture-size", "256"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("volumes:"), std::string::npos);
   EXPECT_NE(r.out.find("compact32"), std::string::npos);

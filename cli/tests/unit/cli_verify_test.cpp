@@ -3,13 +3,12 @@
 // error), the same world at half strength (caught by --max-p95), the picture's size, and the
 // failure contract: missing or bad files exit 1 with "probekit: error: <file>: ...", usage
 // errors exit 2.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-#include <stb_image.h>
-
 #include <cmath>
 #include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <stb_image.h>
 
 #include "cli_runner.h"
 #include "probekit/io/environment_io.h"
@@ -55,13 +54,29 @@ class CliVerify : public ::testing::Test {
   }
 
   std::vector<std::string> quick_verify(const std::string& world) const {
-    return {"verify", scene_, world, "--sky", sky_, "--points", "4", "--normals", "3", "--samples", "64",
-            "--floor-face-size", "4", "--floor-samples", "1"};
+    return {"verify", scene_,
+            world,    "--sky",
+            sky_,     "--points",
+            "4",      "--normals",
+            "3",      "--samples",
+            "64",     "--floor-face-size",
+            "4",      "--floor-samples",
+            "1"};
   }
   std::vector<std::string> quick_preview(const std::string& out) const {
-    return {"preview", scene_, world_, "-o", out, "--sky", sky_, "--width", "200", "--height", "150", "--spheres", "2",
-            "--reference-face-size", "4", "--reference-samples", "1", "--antialias", "1", "--camera", "0", "1", "5",
-            "0", "1", "0"};
+    return {"preview", scene_,
+            world_,    "-o",
+            out,       "--sky",
+            sky_,      "--width",
+            "200",     "--height",
+            "150",     "--spheres",
+            "2",       "--reference-face-size",
+            "4",       "--reference-samples",
+            "1",       "--antialias",
+            "1",       "--camera",
+            "0",       "1",
+            "5",       "0",
+            "1",       "0"};
   }
 
   probekit::testing::ScratchDir dir_{"probekit-cli-verify"};
@@ -155,7 +170,9 @@ TEST_F(CliVerify, UsageErrorsExitTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err.rfind("probekit: usage: ", 0), 0u) << r.err;
   EXPECT_EQ(run_probekit({"preview", scene_, world_, "-o", (dir_ / "o.png").string(), "--sphere", "1,2"}).exit_code, 2);
-  EXPECT_EQ(run_probekit({"preview", scene_, world_, "-o", (dir_ / "o.png").string(), "--camera", "1", "2", "3"}).exit_code, 2);
+  EXPECT_EQ(
+      run_probekit({"preview", scene_, world_, "-o", (dir_ / "o.png").string(), "--camera", "1", "2", "3"}).exit_code,
+      2);
 }
 
 TEST_F(CliVerify, PreviewWritesAPictureOfTheAskedWidth) {

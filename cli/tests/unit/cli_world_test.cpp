@@ -1,11 +1,10 @@
 // probekit convert | inspect | sample | volumes render on the hand-made worlds in
 // examples/worlds, through the real program.
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
@@ -60,7 +59,8 @@ TEST(CliWorld, InspectSummarises) {
 
 TEST(CliWorld, SampleReportsContributions) {
   // Inside the tunnel: it lies on top of the straight, uses the tunnel map, and sees its light.
-  const auto r = run_probekit({"sample", example("pit_lane.json").string(), "30", "2", "3", "--normal", "0", "1", "0", "--json"});
+  const auto r =
+      run_probekit({"sample", example("pit_lane.json").string(), "30", "2", "3", "--normal", "0", "1", "0", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   float share = doc["global_share"].get<float>();

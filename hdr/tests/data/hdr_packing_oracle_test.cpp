@@ -5,8 +5,6 @@
 // Where a peer departs from exact round-to-nearest-even (every such channel value is listed in
 // peer_vs_ideal_mismatches.csv) our codecs deliberately give the exact result; those values
 // are checked against the csv's ideal value instead, and must differ from the peer.
-#include <gtest/gtest.h>
-
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -17,11 +15,13 @@
 #include <tuple>
 #include <vector>
 
-#include "probekit/runtime/core/cpu_features.h"
-#include "probekit/runtime/core/half.h"
+#include <gtest/gtest.h>
+
 #include "probekit/hdr/7e3.h"
 #include "probekit/hdr/r11g11b10f.h"
 #include "probekit/hdr/rgb9e5.h"
+#include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/half.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit {
@@ -144,8 +144,8 @@ TEST_F(PackingOracle, Rgb9e5MatchesDirectXMathBitForBit) {
     std::vector<float> back(inputs_.size());
     decode_rgb9e5(peer, back, kernels);
     for (std::size_t i = 0; i < count(); ++i) {
-      ASSERT_EQ(encode_rgb9e5(input(i)), peer[i]) << "index " << i << " input " << input(i).x << "," << input(i).y
-                                                  << "," << input(i).z;
+      ASSERT_EQ(encode_rgb9e5(input(i)), peer[i])
+          << "index " << i << " input " << input(i).x << "," << input(i).y << "," << input(i).z;
       ASSERT_EQ(batch[i], peer[i]) << i;
       const Vec3 ours = decode_rgb9e5(peer[i]);
       for (int c = 0; c < 3; ++c) {

@@ -1,12 +1,13 @@
 // Pre-exposure state (first frame, history, camera cuts, bad measurements), the luminance
 // averages (log-average, histogram percentile window) and frame-rate independent adaptation.
-#include <gtest/gtest.h>
+#include "probekit/hdr/exposure.h"
 
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "probekit/hdr/exposure.h"
+#include <gtest/gtest.h>
+
 #include "probekit/hdr/luminance.h"
 
 namespace probekit {

@@ -2,10 +2,10 @@
 // paths (SIMD and portable) equal the scalar reference bit for bit, decode(encode(x)) stays
 // within the header's error bound over a dense log sweep, decoding is monotonic, and the edge
 // inputs (NaN, Inf, negatives, out of range) follow the stated clamp rules.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "hdr_test_util.h"
 
@@ -58,12 +58,13 @@ void expect_within_bound(HdrFormat f, const Vec3& x, const Vec3& y) {
   const float max_c = std::max({x.x, x.y, x.z});
   const auto per_channel = [&](auto bound_of) {
     for (int c = 0; c < 3; ++c) {
-      EXPECT_LE(std::fabs(y[c] - x[c]), bound_of(x[c], c)) << format_name(f) << " channel " << c << " of (" << x.x << ", "
-                                                            << x.y << ", " << x.z << ") -> " << y[c];
+      EXPECT_LE(std::fabs(y[c] - x[c]), bound_of(x[c], c))
+          << format_name(f) << " channel " << c << " of (" << x.x << ", " << x.y << ", " << x.z << ") -> " << y[c];
     }
   };
   const auto small_float = [](float v, int mantissa_bits, float min_normal) {
-    return v >= min_normal ? v * std::ldexp(1.0f, -(mantissa_bits + 1)) : min_normal * std::ldexp(1.0f, -(mantissa_bits + 1));
+    return v >= min_normal ? v * std::ldexp(1.0f, -(mantissa_bits + 1))
+                           : min_normal * std::ldexp(1.0f, -(mantissa_bits + 1));
   };
   switch (f) {
     case HdrFormat::srgb8:
@@ -154,7 +155,8 @@ TEST_P(EveryFormat, DecodedGreysAndChannelsAreMonotonic) {
       const float v = channel >= 0 ? y[channel] : luminance_of(y);
       // Equal luminance codes decode to the same colour; the matrix can still wiggle the
       // recomputed Y by a few ulps between neighbouring chroma codes, hence the tolerance.
-      ASSERT_GE(v, previous * (per_channel ? 1.0f : 0.99999f)) << format_name(f) << " channel " << channel << " at " << s;
+      ASSERT_GE(v, previous * (per_channel ? 1.0f : 0.99999f))
+          << format_name(f) << " channel " << channel << " at " << s;
       previous = v;
     }
   }

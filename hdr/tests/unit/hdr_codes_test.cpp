@@ -3,10 +3,10 @@
 // and the codec-specific exact facts stated in the headers: sRGB rounding is exact against a
 // double-precision reference, the small floats round ties to even at their limits, RGB9E5
 // follows the shared-exponent algorithm, RGBE decodes at bin centres.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "hdr_test_util.h"
 
@@ -67,7 +67,7 @@ TEST(HdrCodes, SmallFloatLimitsAndTies) {
   EXPECT_EQ(encode_7e3_channel(1000.0f), 0x3ffu);
   EXPECT_EQ(encode_7e3_channel(std::numeric_limits<float>::quiet_NaN()), 0x3ffu);
   EXPECT_EQ(encode_7e3_channel(-std::numeric_limits<float>::quiet_NaN()), 0u);
-  EXPECT_EQ(encode_7e3_channel(0x1p-10f), 0u);  // tie between 0 and 2^-9
+  EXPECT_EQ(encode_7e3_channel(0x1p-10f), 0u);                           // tie between 0 and 2^-9
   EXPECT_EQ(encode_7e3_channel(std::bit_cast<float>(0x3a800001u)), 1u);  // DirectXTex gives 0
   EXPECT_EQ(decode_7e3_alpha(encode_7e3(Vec3{}, 0.4f)), 1.0f / 3);
   EXPECT_EQ(decode_7e3_alpha(encode_7e3(Vec3{}, std::numeric_limits<float>::quiet_NaN())), 0.0f);
@@ -95,9 +95,10 @@ TEST(HdrCodes, Srgb8RoundsExactlyLikeTheDoublePrecisionDefinition) {
   for (int c = 0; c < 256; ++c) {
     const auto code = static_cast<std::uint8_t>(c);
     EXPECT_EQ(linear_to_srgb8(srgb8_to_linear(code)), code);
-    const std::uint32_t word = encode_srgb8(Vec3{srgb8_to_linear(code), srgb8_to_linear(static_cast<std::uint8_t>(255 - c)),
-                                                 srgb8_to_linear(static_cast<std::uint8_t>(c / 2))},
-                                            static_cast<float>(c) / 255);
+    const std::uint32_t word =
+        encode_srgb8(Vec3{srgb8_to_linear(code), srgb8_to_linear(static_cast<std::uint8_t>(255 - c)),
+                          srgb8_to_linear(static_cast<std::uint8_t>(c / 2))},
+                     static_cast<float>(c) / 255);
     EXPECT_EQ(word, static_cast<std::uint32_t>(c | (255 - c) << 8 | (c / 2) << 16 | c << 24));
     EXPECT_EQ(decode_srgb8_alpha(word), static_cast<float>(c) / 255);
   }
@@ -136,7 +137,8 @@ TEST(HdrCodes, RgbmCanonicalWordsReencodeToThemselves) {
         const std::uint32_t word = top | ((top / 2) << 8) | ((top / 5) << 16) | (m << 24);
         const Vec3 c = gamma ? decode_rgbm_gamma(word) : decode_rgbm(word);
         const std::uint32_t again = gamma ? encode_rgbm_gamma(c) : encode_rgbm(c);
-        ASSERT_EQ(again, word) << std::hex << again << " " << word << std::dec << " gamma " << gamma << " m " << m << " top " << top;
+        ASSERT_EQ(again, word) << std::hex << again << " " << word << std::dec << " gamma " << gamma << " m " << m
+                               << " top " << top;
       }
     }
   }
@@ -148,7 +150,8 @@ TEST(HdrCodes, RgbmCanonicalWordsReencodeToThemselves) {
 // For the Luv formats: the decoded colour of a word with an in-gamut chroma code re-encodes to
 // the same word.
 template <class Enc, class Dec>
-void expect_luv_words_reencode(Enc enc, Dec dec, std::uint32_t (*make)(std::uint32_t l, std::uint32_t uc, std::uint32_t vc),
+void expect_luv_words_reencode(Enc enc, Dec dec,
+                               std::uint32_t (*make)(std::uint32_t l, std::uint32_t uc, std::uint32_t vc),
                                std::uint32_t l_max) {
   std::size_t checked = 0;
   for (std::uint32_t uc = 0; uc < 256; uc += 5) {
@@ -166,15 +169,17 @@ void expect_luv_words_reencode(Enc enc, Dec dec, std::uint32_t (*make)(std::uint
 }
 
 TEST(HdrCodes, LuvWordsReencodeToThemselves) {
-  expect_luv_words_reencode([](const Vec3& c) { return encode_logluv(c); }, [](std::uint32_t w) { return decode_logluv(w); },
-                            [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return u | v << 8 | (l >> 8) << 16 | (l & 255) << 24; },
-                            65535);
-  expect_luv_words_reencode([](const Vec3& c) { return encode_ps3luv(c); }, [](std::uint32_t w) { return decode_ps3luv(w); },
-                            [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return u | v << 8 | (l >> 8) << 16 | (l & 255) << 24; },
-                            65535);
-  expect_luv_words_reencode([](const Vec3& c) { return encode_ward_logluv(c); },
-                            [](std::uint32_t w) { return decode_ward_logluv(w); },
-                            [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return l << 16 | u << 8 | v; }, 32767);
+  expect_luv_words_reencode(
+      [](const Vec3& c) { return encode_logluv(c); }, [](std::uint32_t w) { return decode_logluv(w); },
+      [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return u | v << 8 | (l >> 8) << 16 | (l & 255) << 24; },
+      65535);
+  expect_luv_words_reencode(
+      [](const Vec3& c) { return encode_ps3luv(c); }, [](std::uint32_t w) { return decode_ps3luv(w); },
+      [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return u | v << 8 | (l >> 8) << 16 | (l & 255) << 24; },
+      65535);
+  expect_luv_words_reencode(
+      [](const Vec3& c) { return encode_ward_logluv(c); }, [](std::uint32_t w) { return decode_ward_logluv(w); },
+      [](std::uint32_t l, std::uint32_t u, std::uint32_t v) { return l << 16 | u << 8 | v; }, 32767);
   // Every luminance code of a grey, exhaustively.
   const Vec3 white = decode_logluv(encode_logluv(Vec3{1, 1, 1}));
   const std::uint32_t chroma = encode_logluv(white) & 0xffffu;

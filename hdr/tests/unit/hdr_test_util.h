@@ -3,8 +3,6 @@
 // portable paths.
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -14,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/core/cpu_features.h"
-#include "probekit/runtime/core/half.h"
+#include <gtest/gtest.h>
+
 #include "probekit/hdr/7e3.h"
 #include "probekit/hdr/formats.h"
 #include "probekit/hdr/logluv.h"
@@ -26,6 +24,8 @@
 #include "probekit/hdr/rgbm.h"
 #include "probekit/hdr/srgb.h"
 #include "probekit/hdr/ward_logluv.h"
+#include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/core/half.h"
 
 namespace probekit::hdr_test {
 
@@ -64,7 +64,8 @@ inline Vec3 scalar_decode(HdrFormat f, const std::uint32_t* w) {
     case HdrFormat::rgb9e5: return decode_rgb9e5(w[0]);
     case HdrFormat::rgbe: return decode_rgbe(w[0]);
     case HdrFormat::rgba16f:
-      return {half_to_float(static_cast<std::uint16_t>(w[0] & 0xffff)), half_to_float(static_cast<std::uint16_t>(w[0] >> 16)),
+      return {half_to_float(static_cast<std::uint16_t>(w[0] & 0xffff)),
+              half_to_float(static_cast<std::uint16_t>(w[0] >> 16)),
               half_to_float(static_cast<std::uint16_t>(w[1] & 0xffff))};
   }
   return {};
@@ -84,15 +85,52 @@ inline std::string format_name(HdrFormat f) { return std::string(to_string(f)); 
 // huge and negative numbers, and each format's limits and ties.
 inline std::vector<float> edge_values() {
   const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> v = {0.0f, -0.0f, inf, -inf, std::numeric_limits<float>::quiet_NaN(),
-                          std::bit_cast<float>(0x7f800001u), std::bit_cast<float>(0xffc00000u),
-                          std::bit_cast<float>(0x7fbfffffu), std::numeric_limits<float>::denorm_min(),
-                          std::numeric_limits<float>::min(), std::numeric_limits<float>::max(),
-                          -std::numeric_limits<float>::max(), -1.0f, -1e-30f, 1.0f, 0.5f, 0.25f, 1e-32f,
-                          0x1p-64f, 0x1p64f, 0x1p-20f, 0x1p-21f, 0x1p-14f, 0x1p-9f, 0x1p-10f, 0x1p-24f,
-                          0x1p-25f, 31.875f, 31.9375f, 32.0f, 63.998f, 64.0f, 65024.0f, 65280.0f, 64512.0f,
-                          65408.0f, 65504.0f, 65520.0f, 6.0f, 36.0f, 1e6f, 1e30f, 0x1.fffffep126f, 0x1p127f,
-                          0.0031308f, 0.04045f};
+  std::vector<float> v = {0.0f,
+                          -0.0f,
+                          inf,
+                          -inf,
+                          std::numeric_limits<float>::quiet_NaN(),
+                          std::bit_cast<float>(0x7f800001u),
+                          std::bit_cast<float>(0xffc00000u),
+                          std::bit_cast<float>(0x7fbfffffu),
+                          std::numeric_limits<float>::denorm_min(),
+                          std::numeric_limits<float>::min(),
+                          std::numeric_limits<float>::max(),
+                          -std::numeric_limits<float>::max(),
+                          -1.0f,
+                          -1e-30f,
+                          1.0f,
+                          0.5f,
+                          0.25f,
+                          1e-32f,
+                          0x1p-64f,
+                          0x1p64f,
+                          0x1p-20f,
+                          0x1p-21f,
+                          0x1p-14f,
+                          0x1p-9f,
+                          0x1p-10f,
+                          0x1p-24f,
+                          0x1p-25f,
+                          31.875f,
+                          31.9375f,
+                          32.0f,
+                          63.998f,
+                          64.0f,
+                          65024.0f,
+                          65280.0f,
+                          64512.0f,
+                          65408.0f,
+                          65504.0f,
+                          65520.0f,
+                          6.0f,
+                          36.0f,
+                          1e6f,
+                          1e30f,
+                          0x1.fffffep126f,
+                          0x1p127f,
+                          0.0031308f,
+                          0.04045f};
   std::vector<float> out;
   for (float x : v) {
     out.push_back(x);
@@ -110,8 +148,8 @@ inline std::vector<float> test_pixels(std::size_t random_count = 4000) {
   std::vector<float> rgb;
   const std::vector<float> edges = edge_values();
   for (float e : edges) {
-    for (const Vec3& c : {Vec3{e, e, e}, Vec3{e, 0, 0}, Vec3{0, e, 0}, Vec3{0, 0, e}, Vec3{e, 1, 0.5f}, Vec3{0.5f, e, 1},
-                          Vec3{1, 0.5f, e}}) {
+    for (const Vec3& c : {Vec3{e, e, e}, Vec3{e, 0, 0}, Vec3{0, e, 0}, Vec3{0, 0, e}, Vec3{e, 1, 0.5f},
+                          Vec3{0.5f, e, 1}, Vec3{1, 0.5f, e}}) {
       rgb.insert(rgb.end(), {c.x, c.y, c.z});
     }
   }
@@ -120,7 +158,8 @@ inline std::vector<float> test_pixels(std::size_t random_count = 4000) {
   for (std::size_t i = 0; i < random_count; ++i) {
     const float y = std::exp2(-40.0f + 70.0f * unit(rng));
     rgb.insert(rgb.end(), {y, y * unit(rng), y * unit(rng)});
-    std::uint32_t r[3] = {static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng())};
+    std::uint32_t r[3] = {static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng()),
+                          static_cast<std::uint32_t>(rng())};
     rgb.insert(rgb.end(), {std::bit_cast<float>(r[0]), std::bit_cast<float>(r[1]), std::bit_cast<float>(r[2])});
   }
   for (int i = 0; i <= 4096; ++i) {

@@ -1,15 +1,16 @@
 // Tone operators: published values, monotonicity, range, inverses, and the sRGB8 display
 // pipeline (batched equals scalar).
-#include <gtest/gtest.h>
+#include "probekit/hdr/tonemap.h"
 
 #include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
 
-#include "probekit/runtime/core/cpu_features.h"
+#include <gtest/gtest.h>
+
 #include "probekit/hdr/srgb.h"
-#include "probekit/hdr/tonemap.h"
+#include "probekit/runtime/core/cpu_features.h"
 
 namespace probekit {
 namespace {

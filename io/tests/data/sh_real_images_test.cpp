@@ -2,16 +2,15 @@
 // runtime, against the peer oracles in ../shared/oracles/sh (and the synthetic sky+sun cube).
 // This is the end-to-end check of decoding, the lat-long mapping, the OpenEXR cube re-layout,
 // and the non-finite policy.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
@@ -32,7 +31,8 @@ nlohmann::json load_json(const fs::path& path) {
 // The projection of a read environment, in double (27 values, channel-major).
 std::array<double, 27> project(const EnvironmentImage& env) {
   const EnvImageView view = EnvImageView::rgb_f32(env.image.pixels.data(), env.image.width, env.image.height);
-  if (env.layout == EnvironmentLayout::cube) return project_cubemap_double(cube_from_vertical_strip(view, CubeLayout::gl));
+  if (env.layout == EnvironmentLayout::cube)
+    return project_cubemap_double(cube_from_vertical_strip(view, CubeLayout::gl));
   return project_latlong_double(view);
 }
 
@@ -60,7 +60,8 @@ TEST(ShRealImages, EveryOracleImageProjectsToItsOracleSh) {
     Result<EnvironmentFile> file = read_environment(shared_path("data/hdr/" + image));
     ASSERT_TRUE(file.ok()) << file.error().to_string();
     const std::string layout = oracle.at("layout").get<std::string>();
-    EXPECT_EQ(file->environment.layout, layout == "openexr_cube" ? EnvironmentLayout::cube : EnvironmentLayout::latlong);
+    EXPECT_EQ(file->environment.layout,
+              layout == "openexr_cube" ? EnvironmentLayout::cube : EnvironmentLayout::latlong);
     const double worst = worst_relative_to_c0(project(file->environment), oracle.at("sh_radiance_rgb"));
     // The oracles are a double reference of the same definition. The required bar is 2e-5 of
     // c0; we measure 3e-9 to 7e-8, so hold 1e-6 (a wrong face, frame or decoder is off by 1e-3

@@ -1,10 +1,10 @@
 // Every sample image in ../shared/data/hdr cut short at several lengths, and the non-image
 // files beside them: all must give an Error naming the file (no crash, no hang, no partial
 // image). Run it under the asan preset as well.
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/io/environment_io.h"
 #include "probekit/testing/shared_data.h"
@@ -33,7 +33,8 @@ TEST(SharedImagesBadInput, TruncatedCopiesOfEverySampleFail) {
     const std::vector<unsigned char> bytes = probekit::testing::read_file_bytes(path);
     const std::size_t size = bytes.size();
     // The header, the offset table, and points through the pixel data up to one byte short.
-    const std::size_t cuts[] = {1, 4, 8, 20, 100, 400, size / 8, size / 3, size / 2, (size * 9) / 10, size - 64, size - 1};
+    const std::size_t cuts[] = {1,         4,       8, 20, 100, 400, size / 8, size / 3, size / 2, (size * 9) / 10,
+                                size - 64, size - 1};
     for (const std::size_t length : cuts) {
       if (length == 0 || length >= size) continue;
       const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length));

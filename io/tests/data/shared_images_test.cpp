@@ -2,10 +2,6 @@
 // against the oracle files, exact texel values where they are known independently (the analytic
 // sky_sun_cube64.exr, AllHalfValues.exr), and the OpenEXR cube re-layout checked against the
 // matching lat-long images texel by texel.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -15,10 +11,13 @@
 #include <ostream>
 #include <string>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
-#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/core/half.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/sh/latlong.h"
 #include "probekit/testing/shared_data.h"
 
@@ -133,7 +132,8 @@ std::array<double, 3> sky_sun(double x, double y, double z) {
   std::array<double, 3> out{};
   for (int k = 0; k < 3; ++k) {
     const double sky = horizon[k] + (zenith[k] - horizon[k]) * a;
-    out[static_cast<std::size_t>(k)] = ground[k] + (sky - ground[k]) * w + sun[k] * std::exp(48 * (x * s[0] + y * s[1] + z * s[2] - 1));
+    out[static_cast<std::size_t>(k)] =
+        ground[k] + (sky - ground[k]) * w + sun[k] * std::exp(48 * (x * s[0] + y * s[1] + z * s[2] - 1));
   }
   return out;
 }
@@ -265,7 +265,8 @@ TEST_P(CubeMatchesLatLong, ConvertedCubeShowsTheSameEnvironmentAsTheLatLongMap) 
 }
 
 INSTANTIATE_TEST_SUITE_P(OpenExrEnvironments, CubeMatchesLatLong,
-                         ::testing::Values(CubePair{"Orientation", "OrientationCube.exr", "OrientationLatLong.exr", 0.07},
+                         ::testing::Values(CubePair{"Orientation", "OrientationCube.exr", "OrientationLatLong.exr",
+                                                    0.07},
                                            CubePair{"WavyLines", "WavyLinesCube.exr", "WavyLinesLatLong.exr", 0.045},
                                            CubePair{"Kerner", "KernerEnvCube.exr", "KernerEnvLatLong.exr", 0.012}),
                          [](const ::testing::TestParamInfo<CubePair>& param) { return std::string(param.param.name); });

@@ -1,13 +1,13 @@
 // The OpenEXR-cube -> D3D/GL-cube permutation against the two direction tables of
 // ../shared/oracles/README.md, written out here independently of the library.
-#include <gtest/gtest.h>
+#include "probekit/io/cube_layout.h"
 
 #include <cmath>
 #include <random>
 #include <set>
 #include <tuple>
 
-#include "probekit/io/cube_layout.h"
+#include <gtest/gtest.h>
 
 namespace probekit::io {
 namespace {

@@ -1,16 +1,16 @@
 // Environment files: format sniffing, the layout rules of environment_io.h, and the round trips
 // of write_environment_exr.
-#include <gtest/gtest.h>
+#include "probekit/io/environment_io.h"
 
 #include <filesystem>
 #include <fstream>
 
 #include <ImfEnvmapAttribute.h>
 #include <ImfStandardAttributes.h>
+#include <gtest/gtest.h>
 
 #include "io_test_files.h"
 #include "probekit/io/cube_layout.h"
-#include "probekit/io/environment_io.h"
 
 namespace probekit::io {
 namespace {
@@ -74,10 +74,10 @@ TEST(EnvironmentIo, LayoutRules) {
   const Case cases[] = {
       {8, 4, ExrEnvmap::none, EnvironmentLayout::latlong, SourceLayout::latlong},
       {8, 4, ExrEnvmap::latlong, EnvironmentLayout::latlong, SourceLayout::openexr_latlong},
-      {5, 7, ExrEnvmap::none, EnvironmentLayout::latlong, SourceLayout::latlong},      // any aspect
-      {4, 24, ExrEnvmap::none, EnvironmentLayout::cube, SourceLayout::cube_strip},      // N x 6N
+      {5, 7, ExrEnvmap::none, EnvironmentLayout::latlong, SourceLayout::latlong},   // any aspect
+      {4, 24, ExrEnvmap::none, EnvironmentLayout::cube, SourceLayout::cube_strip},  // N x 6N
       {4, 24, ExrEnvmap::latlong, EnvironmentLayout::latlong, SourceLayout::openexr_latlong},
-      {24, 4, ExrEnvmap::none, EnvironmentLayout::latlong, SourceLayout::latlong},      // not a strip
+      {24, 4, ExrEnvmap::none, EnvironmentLayout::latlong, SourceLayout::latlong},  // not a strip
   };
   for (const Case& c : cases) {
     const ImageRgb image = numbered(c.w, c.h);
@@ -100,7 +100,8 @@ TEST(EnvironmentIo, RadianceFilesAreSniffedByContent) {
   Result<EnvironmentFile> map = read_environment_from_memory(test::make_rgbe_file(16, 8, texels, true), "map.hdr");
   ASSERT_TRUE(map.ok());
   EXPECT_EQ(map->environment.layout, EnvironmentLayout::latlong);
-  EXPECT_EQ(map->environment.image.at(3, 2), (Vec3{test::rgbe_to_float(128, 129), test::rgbe_to_float(64, 129), test::rgbe_to_float(32, 129)}));
+  EXPECT_EQ(map->environment.image.at(3, 2),
+            (Vec3{test::rgbe_to_float(128, 129), test::rgbe_to_float(64, 129), test::rgbe_to_float(32, 129)}));
 }
 
 TEST(EnvironmentIo, UnknownEmptyMissingAndDirectoryInputsAreErrors) {

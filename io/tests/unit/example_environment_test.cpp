@@ -3,11 +3,11 @@
 // ground, as a 256 x 128 half-float lat-long map. The test checks that the committed file is
 // exactly what the generator makes (to half precision), so the example can always be
 // reproduced; run it with PROBEKIT_UPDATE_EXAMPLES=1 to write the file afresh.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+
+#include <gtest/gtest.h>
 
 #include "probekit/io/environment_io.h"
 #include "probekit/runtime/core/half.h"
@@ -38,7 +38,7 @@ std::array<double, 3> sunny_sky(double x, double y, double z) {
   const double elevation = std::asin(std::clamp(y, -1.0, 1.0));
   const double sky_mix = std::pow(std::max(0.0, std::sin(elevation)), 0.6);   // horizon haze
   const double above = smoothstep(-0.02, 0.02, y);                            // soft horizon
-  const double disc = cos_sun > std::cos(2.0 * kPiD / 180.0) ? 1500.0 : 0.0;   // 2 degree radius
+  const double disc = cos_sun > std::cos(2.0 * kPiD / 180.0) ? 1500.0 : 0.0;  // 2 degree radius
   const double glow = 6.0 * std::exp(30.0 * (cos_sun - 1.0));
   std::array<double, 3> out{};
   for (int k = 0; k < 3; ++k) {
@@ -89,7 +89,8 @@ TEST(ExampleEnvironment, CommittedFileIsWhatTheGeneratorMakes) {
     const float got = file->environment.image.pixels[k];
     if (std::abs(got - expected) > 1e-3f * std::abs(expected)) ++differ;
   }
-  EXPECT_EQ(differ, 0) << "examples/sunny_sky.exr is not what the generator makes; regenerate with PROBEKIT_UPDATE_EXAMPLES=1";
+  EXPECT_EQ(differ, 0)
+      << "examples/sunny_sky.exr is not what the generator makes; regenerate with PROBEKIT_UPDATE_EXAMPLES=1";
 }
 
 TEST(ExampleEnvironment, HasSkyAboveGroundAndABrightSun) {

@@ -1,9 +1,9 @@
 // OpenEXR reader on damaged and forged input: every truncation of small files of each storage
 // kind, forged data windows and tile sizes, flag and byte corruption. Each must give an Error
 // (never a crash, a hang or a huge allocation); run under the asan preset too.
-#include <gtest/gtest.h>
-
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "io_test_files.h"
 #include "probekit/io/exr.h"
@@ -57,12 +57,12 @@ TEST(ExrBadInput, ForgedDataWindowsAreRefusedBeforeAllocation) {
     std::int32_t x0, y0, x1, y1;
   };
   const Case cases[] = {
-      {INT32_MIN, 0, INT32_MAX, 6},         // width 2^32
-      {0, INT32_MIN, 8, INT32_MAX},         // height 2^32
-      {0, 0, 99999, 99999},                 // 10^10 pixels
-      {0, 0, 16383, 16383},                 // 2^28 pixels: over the default 2^27
-      {0, 0, 8, -5},                        // inverted
-      {10, 0, 5, 6},                        // inverted
+      {INT32_MIN, 0, INT32_MAX, 6},  // width 2^32
+      {0, INT32_MIN, 8, INT32_MAX},  // height 2^32
+      {0, 0, 99999, 99999},          // 10^10 pixels
+      {0, 0, 16383, 16383},          // 2^28 pixels: over the default 2^27
+      {0, 0, 8, -5},                 // inverted
+      {10, 0, 5, 6},                 // inverted
   };
   for (const Case& c : cases) {
     Result<ExrImage> image = read_exr_from_memory(with_data_window(file, c.x0, c.y0, c.x1, c.y1), "forged.exr");
@@ -127,7 +127,8 @@ TEST(ExrBadInput, RandomByteCorruptionNeverCrashes) {
         ++errors;
         EXPECT_EQ(image.error().file, "damaged.exr");
       } else {
-        EXPECT_EQ(image->image.pixels.size(), static_cast<std::size_t>(image->image.width) * static_cast<std::size_t>(image->image.height) * 3);
+        EXPECT_EQ(image->image.pixels.size(),
+                  static_cast<std::size_t>(image->image.width) * static_cast<std::size_t>(image->image.height) * 3);
       }
     }
   }

@@ -1,13 +1,14 @@
 // Mip-mapped OpenEXR writing and reading (exr_mip.h): level sizes, every level round-trips,
 // cube maps keep their envmap attribute, wrong chains are refused, files written directly with
 // OpenEXR read back level by level, truncated files fail cleanly.
-#include <gtest/gtest.h>
+#include "probekit/io/exr_mip.h"
 
 #include <cmath>
 #include <cstring>
 
+#include <gtest/gtest.h>
+
 #include "io_test_files.h"
-#include "probekit/io/exr_mip.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
@@ -21,7 +22,8 @@ std::vector<ImageRgb> pattern_chain(int w, int h) {
     ImageRgb image(s.width, s.height);
     for (int y = 0; y < s.height; ++y) {
       for (int x = 0; x < s.width; ++x) {
-        image.set(x, y, {test::pattern_value(x, y, 0, l), test::pattern_value(x, y, 1, l), test::pattern_value(x, y, 2, l)});
+        image.set(x, y,
+                  {test::pattern_value(x, y, 0, l), test::pattern_value(x, y, 1, l), test::pattern_value(x, y, 2, l)});
       }
     }
     levels.push_back(std::move(image));
@@ -57,7 +59,8 @@ TEST(ExrMip, EveryLevelRoundTripsExactlyInFloatAndToHalfPrecision) {
       ASSERT_EQ(back->levels[l].width, levels[l].width);
       ASSERT_EQ(back->levels[l].height, levels[l].height);
       for (std::size_t i = 0; i < levels[l].pixels.size(); ++i) {
-        const float want = type == ExrPixelType::half ? half_to_float(float_to_half(levels[l].pixels[i])) : levels[l].pixels[i];
+        const float want =
+            type == ExrPixelType::half ? half_to_float(float_to_half(levels[l].pixels[i])) : levels[l].pixels[i];
         ASSERT_EQ(back->levels[l].pixels[i], want) << "level " << l << " value " << i;
       }
     }

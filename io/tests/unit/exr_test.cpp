@@ -1,6 +1,6 @@
 // OpenEXR reading and writing: round trips, attributes, tiled and mip-mapped files, data-window
 // offsets, luminance and partial channel sets.
-#include <gtest/gtest.h>
+#include "probekit/io/exr.h"
 
 #include <cmath>
 #include <cstring>
@@ -8,9 +8,9 @@
 #include <limits>
 
 #include <ImfRgbaFile.h>
+#include <gtest/gtest.h>
 
 #include "io_test_files.h"
-#include "probekit/io/exr.h"
 #include "probekit/runtime/core/half.h"
 
 namespace probekit::io {
@@ -36,9 +36,13 @@ TEST(Exr, MagicNumber) {
 
 TEST(Exr, Float32RoundTripIsBitExactIncludingSpecialValues) {
   ImageRgb image = ramp_image(5, 3);
-  const float specials[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
-                            -std::numeric_limits<float>::infinity(), -0.0f, 1e-40f /* denormal */,
-                            std::numeric_limits<float>::max(), -1e30f};
+  const float specials[] = {std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::infinity(),
+                            -std::numeric_limits<float>::infinity(),
+                            -0.0f,
+                            1e-40f /* denormal */,
+                            std::numeric_limits<float>::max(),
+                            -1e30f};
   for (std::size_t i = 0; i < std::size(specials); ++i) image.pixels[i * 2] = specials[i];
   for (ExrCompression compression : {ExrCompression::none, ExrCompression::zip, ExrCompression::piz}) {
     ExrWriteOptions options;
@@ -53,16 +57,16 @@ TEST(Exr, Float32RoundTripIsBitExactIncludingSpecialValues) {
     EXPECT_EQ(back->info.pixel_type, ExrPixelType::float32);
     EXPECT_EQ(back->info.channels, "R,G,B");
     for (std::size_t i = 0; i < image.pixels.size(); ++i) {
-      EXPECT_TRUE(same_bits(back->image.pixels[i], image.pixels[i])) << "value " << i << " compression " << int(compression);
+      EXPECT_TRUE(same_bits(back->image.pixels[i], image.pixels[i]))
+          << "value " << i << " compression " << int(compression);
     }
   }
 }
 
 TEST(Exr, HalfOutputRoundsLikeIeeeHalf) {
   ImageRgb image(4, 2);
-  image.pixels = {0.0f, 1.0f, -2.5f, 1.0f / 3.0f, 65504.0f, 70000.0f, 1e-5f, 3.14159f,
-                  -1e6f, 0.1f, 6.1e-5f, 100.0f, 2.0f, 4.0f, 8.0f, 1024.5f, 0.7f, 0.3f, 11.0f, -0.0f,
-                  1e-8f, 5.0f, 6.0f, 7.0f};
+  image.pixels = {0.0f, 1.0f, -2.5f, 1.0f / 3.0f, 65504.0f, 70000.0f, 1e-5f, 3.14159f, -1e6f, 0.1f, 6.1e-5f, 100.0f,
+                  2.0f, 4.0f, 8.0f,  1024.5f,     0.7f,     0.3f,     11.0f, -0.0f,    1e-8f, 5.0f, 6.0f,    7.0f};
   Result<std::vector<std::uint8_t>> bytes = encode_exr(image);  // half is the default
   ASSERT_TRUE(bytes.ok());
   Result<ExrImage> back = read_exr_from_memory(*bytes, "<test>");
@@ -70,7 +74,8 @@ TEST(Exr, HalfOutputRoundsLikeIeeeHalf) {
   EXPECT_EQ(back->info.pixel_type, ExrPixelType::half);
   for (std::size_t i = 0; i < image.pixels.size(); ++i) {
     const float expected = half_to_float(float_to_half(image.pixels[i]));
-    EXPECT_TRUE(same_bits(back->image.pixels[i], expected)) << i << ": " << image.pixels[i] << " -> " << back->image.pixels[i];
+    EXPECT_TRUE(same_bits(back->image.pixels[i], expected))
+        << i << ": " << image.pixels[i] << " -> " << back->image.pixels[i];
   }
   EXPECT_TRUE(std::isinf(back->image.pixels[5]));  // 70000 does not fit a half
 }
@@ -131,7 +136,8 @@ TEST(Exr, ReadsLevelZeroOfTiledMipMappedFiles) {
   for (int y = 0; y < 12; ++y) {
     for (int x = 0; x < 20; ++x) {
       for (int c = 0; c < 3; ++c) {
-        ASSERT_EQ(image->image.pixels[image->image.index(x, y) + static_cast<std::size_t>(c)], pattern_value(x, y, c, 0))
+        ASSERT_EQ(image->image.pixels[image->image.index(x, y) + static_cast<std::size_t>(c)],
+                  pattern_value(x, y, c, 0))
             << x << "," << y << " channel " << c;
       }
     }
@@ -148,7 +154,8 @@ TEST(Exr, DataWindowOriginMapsToRowZero) {
   // texel (x, y) of the result is data-window texel (x0 + x, y0 + y).
   for (int y = 0; y < 3; ++y) {
     for (int x = 0; x < 4; ++x) {
-      EXPECT_EQ(image->image.at(x, y), (Vec3{pattern_value(x, y, 0, 0), pattern_value(x, y, 1, 0), pattern_value(x, y, 2, 0)}));
+      EXPECT_EQ(image->image.at(x, y),
+                (Vec3{pattern_value(x, y, 0, 0), pattern_value(x, y, 1, 0), pattern_value(x, y, 2, 0)}));
     }
   }
 }
@@ -189,7 +196,8 @@ TEST(Exr, LuminanceChromaFilesAreConvertedBackToRgb) {
   }
   // And cut short, like every other kind of file, it is an Error.
   for (std::size_t length = 0; length < bytes.size(); length += 7) {
-    EXPECT_FALSE(read_exr_from_memory(Bytes(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length)), "<yc>").ok());
+    EXPECT_FALSE(
+        read_exr_from_memory(Bytes(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length)), "<yc>").ok());
   }
 }
 

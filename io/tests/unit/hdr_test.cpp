@@ -1,9 +1,10 @@
 // Radiance RGBE decoding: exact texel values in the flat and run-length forms, and every way a
 // file can be cut short or corrupted (stb_image alone would hang or read zeros on some).
+#include "probekit/io/hdr.h"
+
 #include <gtest/gtest.h>
 
 #include "io_test_files.h"
-#include "probekit/io/hdr.h"
 
 namespace probekit::io {
 namespace {
@@ -31,7 +32,8 @@ void expect_decodes(const Bytes& file, int width, int height, const std::vector<
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const Rgbe& t = texels[static_cast<std::size_t>(y * width + x)];
-      const Vec3 expected{test::rgbe_to_float(t[0], t[3]), test::rgbe_to_float(t[1], t[3]), test::rgbe_to_float(t[2], t[3])};
+      const Vec3 expected{test::rgbe_to_float(t[0], t[3]), test::rgbe_to_float(t[1], t[3]),
+                          test::rgbe_to_float(t[2], t[3])};
       ASSERT_EQ(image->at(x, y), expected) << "texel " << x << "," << y;
     }
   }
@@ -56,7 +58,7 @@ TEST(Hdr, DecodesRunLengthScanlinesExactly) {
 TEST(Hdr, DecodesFlatFilesExactly) {
   const auto narrow = texel_pattern(5, 4);  // width < 8 is always flat
   expect_decodes(test::make_rgbe_file(5, 4, narrow, false), 5, 4, narrow);
-  const auto wide = texel_pattern(16, 2);   // flat data at a width where RLE is possible
+  const auto wide = texel_pattern(16, 2);  // flat data at a width where RLE is possible
   expect_decodes(test::make_rgbe_file(16, 2, wide, false), 16, 2, wide);
 }
 
@@ -72,7 +74,8 @@ TEST(Hdr, DecodesRealRuns) {
   Result<ImageRgb> image = read_hdr_from_memory(file, "<runs>");
   ASSERT_TRUE(image.ok()) << image.error().to_string();
   for (int x = 0; x < 10; ++x) {
-    EXPECT_EQ(image->at(x, 0), (Vec3{test::rgbe_to_float(200, 130), test::rgbe_to_float(100, 130), test::rgbe_to_float(50, 130)}));
+    EXPECT_EQ(image->at(x, 0),
+              (Vec3{test::rgbe_to_float(200, 130), test::rgbe_to_float(100, 130), test::rgbe_to_float(50, 130)}));
   }
 }
 

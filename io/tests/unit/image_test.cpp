@@ -1,9 +1,9 @@
 // ImageRgb value statistics.
-#include <gtest/gtest.h>
+#include "probekit/io/image.h"
 
 #include <limits>
 
-#include "probekit/io/image.h"
+#include <gtest/gtest.h>
 
 namespace probekit::io {
 namespace {
@@ -12,7 +12,7 @@ TEST(ImageValueStats, CountsNanInfNegativeAndMax) {
   ImageRgb image(2, 2);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  image.pixels = {1.0f, nan, -2.0f,  inf, -inf, 0.5f,  -0.0f, 7.0f, nan,  3.0f, -1e-30f, 2.0f};
+  image.pixels = {1.0f, nan, -2.0f, inf, -inf, 0.5f, -0.0f, 7.0f, nan, 3.0f, -1e-30f, 2.0f};
   const ImageValueStats stats = image_value_stats(image);
   EXPECT_EQ(stats.nan_count, 2u);
   EXPECT_EQ(stats.inf_count, 2u);

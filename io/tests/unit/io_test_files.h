@@ -2,12 +2,6 @@
 // OpenEXR files written directly with OpenEXR (the shapes the library's writer does not make).
 #pragma once
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfOutputFile.h>
-#include <ImfTiledOutputFile.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,6 +9,12 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfTiledOutputFile.h>
 
 #include "probekit/runtime/core/half.h"
 #include "probekit/testing/shared_data.h"
@@ -82,7 +82,8 @@ inline Bytes make_tiled_mipmapped_exr(int width, int height, int tile) {
   return bytes_written_by([&](const std::string& path) {
     Imf::Header header(width, height);
     for (const char* ch : {"R", "G", "B", "A"}) header.channels().insert(ch, Imf::Channel(Imf::FLOAT));
-    header.setTileDescription(Imf::TileDescription(static_cast<unsigned>(tile), static_cast<unsigned>(tile), Imf::MIPMAP_LEVELS));
+    header.setTileDescription(
+        Imf::TileDescription(static_cast<unsigned>(tile), static_cast<unsigned>(tile), Imf::MIPMAP_LEVELS));
     Imf::TiledOutputFile file(path.c_str(), header);
     for (int level = 0; level < file.numLevels(); ++level) {
       const int w = file.levelWidth(level);
@@ -121,8 +122,8 @@ inline Bytes make_scanline_exr(int x0, int y0, int width, int height, const std:
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
         for (std::size_t c = 0; c < count; ++c) {
-          data[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * count + c] =
-              pattern_value(x, y, static_cast<int>(c), 0);
+          data[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * count +
+               c] = pattern_value(x, y, static_cast<int>(c), 0);
         }
       }
     }
@@ -135,8 +136,8 @@ inline Bytes make_scanline_exr(int x0, int y0, int width, int height, const std:
     Imf::OutputFile file(path.c_str(), header);
     Imf::FrameBuffer frame;
     for (std::size_t c = 0; c < count; ++c) {
-      frame.insert(channels[c], Imf::Slice::Make(type, static_cast<const char*>(base) + c * element, window, count * element,
-                                                 count * element * static_cast<std::size_t>(width)));
+      frame.insert(channels[c], Imf::Slice::Make(type, static_cast<const char*>(base) + c * element, window,
+                                                 count * element, count * element * static_cast<std::size_t>(width)));
     }
     file.setFrameBuffer(frame);
     file.writePixels(height);

@@ -1,11 +1,11 @@
 // PNG writing: decoded back with stb_image, the bytes are deterministic, writes are atomic.
-#include <gtest/gtest.h>
-
-#include <stb_image.h>
+#include "probekit/io/png.h"
 
 #include <filesystem>
 
-#include "probekit/io/png.h"
+#include <gtest/gtest.h>
+#include <stb_image.h>
+
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {

@@ -1,9 +1,9 @@
 // The SH coefficients JSON: round trip, the oracle layout, and malformed documents.
-#include <gtest/gtest.h>
+#include "probekit/io/sh_json.h"
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "probekit/io/sh_json.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {
@@ -11,7 +11,8 @@ namespace {
 
 ShDocument sample_document() {
   ShDocument doc;
-  for (std::size_t k = 0; k < 27; ++k) doc.coefficients[k] = 0.1 * static_cast<double>(k) - 1.3 + 1e-12 * static_cast<double>(k);
+  for (std::size_t k = 0; k < 27; ++k)
+    doc.coefficients[k] = 0.1 * static_cast<double>(k) - 1.3 + 1e-12 * static_cast<double>(k);
   doc.window = "hann";
   ShSourceInfo source;
   source.file = "dir/sky \"quoted\".exr";
@@ -57,7 +58,8 @@ TEST(ShJson, ToRadianceShIsChannelMajor) {
 
 TEST(ShJson, ReadsTheOracleLayout) {
   // An oracle file carries sh_radiance_rgb and no "format".
-  const std::string text = R"({"image": "x.hdr", "sh_radiance_rgb": [[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[4,5,6.5]], "layout": "latlong"})";
+  const std::string text =
+      R"({"image": "x.hdr", "sh_radiance_rgb": [[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[4,5,6.5]], "layout": "latlong"})";
   Result<ShDocument> doc = parse_sh_document(text, "oracle.json");
   ASSERT_TRUE(doc.ok()) << doc.error().to_string();
   EXPECT_EQ(doc->coefficients[0], 1.0);
@@ -81,9 +83,12 @@ TEST(ShJson, MalformedDocumentsAreErrorsNamingTheField) {
       {"[1, 2]", ""},
       {"{}", "sh_radiance_rgb"},
       {R"({"sh_radiance_rgb": [[1,2,3]]})", "sh_radiance_rgb"},
-      {R"({"sh_radiance_rgb": [[1,2],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})", "sh_radiance_rgb[0]"},
-      {R"({"sh_radiance_rgb": [[1,2,3],[0,"x",0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})", "sh_radiance_rgb[1]"},
-      {R"({"sh_radiance_rgb": [[1,2,3],[0,0,0],[0,0,1e39],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})", "sh_radiance_rgb[2]"},
+      {R"({"sh_radiance_rgb": [[1,2],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})",
+       "sh_radiance_rgb[0]"},
+      {R"({"sh_radiance_rgb": [[1,2,3],[0,"x",0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})",
+       "sh_radiance_rgb[1]"},
+      {R"({"sh_radiance_rgb": [[1,2,3],[0,0,0],[0,0,1e39],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})",
+       "sh_radiance_rgb[2]"},
       {R"({"format": "something.else", "sh_radiance_rgb": )" + nine + "}", "format"},
       {R"({"format": "probekit.sh", "sh_radiance_rgb": )" + nine + "}", "version"},
       {R"({"format": "probekit.sh", "version": 2, "sh_radiance_rgb": )" + nine + "}", "version"},

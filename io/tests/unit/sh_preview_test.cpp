@@ -1,12 +1,13 @@
 // The irradiance preview: panel layout, the E/pi scale (white furnace), and orientation.
-#include <gtest/gtest.h>
+#include "probekit/io/sh_preview.h"
 
 #include <cmath>
 
-#include "probekit/io/sh_preview.h"
-#include "probekit/runtime/sh/latlong.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/latlong.h"
 
 namespace probekit::io {
 namespace {

@@ -1,12 +1,13 @@
 // JSON import and export of probe worlds: exact round trips, the shortcuts hand-made worlds use,
 // and errors that name the field.
-#include <gtest/gtest.h>
+#include "probekit/io/world_json.h"
 
 #include <cmath>
 #include <filesystem>
 #include <string>
 
-#include "probekit/io/world_json.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::io {
@@ -15,7 +16,8 @@ namespace {
 RadianceSh probe_of(float seed) {
   RadianceSh sh;
   for (int c = 0; c < 3; ++c) {
-    for (int i = 0; i < kShCoeffCount; ++i) sh.at(c, i) = seed * (i == 0 ? 1.0f : 0.1f * std::sin(static_cast<float>(9 * c + i) + seed));
+    for (int i = 0; i < kShCoeffCount; ++i)
+      sh.at(c, i) = seed * (i == 0 ? 1.0f : 0.1f * std::sin(static_cast<float>(9 * c + i) + seed));
   }
   return sh;
 }
@@ -27,7 +29,8 @@ ProbeWorld sample_world() {
   w.settings.validity_fade = 0.1f;
   w.settings.global_environment_map = 1;
   w.environment_maps = {{"env/tunnel.exr", {1.5f, 2, -3}}, {"env/sky.exr", {0, 100, 0}}};
-  ProbeVolume a = make_probe_volume({{0.1f, 0.2f, 0.3f}, normalize(Quat{0.1f, 0.7f, 0.0f, 0.7f}), {4, 2, 3}}, {3, 2, 2}, {1, 0.5f, 1});
+  ProbeVolume a = make_probe_volume({{0.1f, 0.2f, 0.3f}, normalize(Quat{0.1f, 0.7f, 0.0f, 0.7f}), {4, 2, 3}}, {3, 2, 2},
+                                    {1, 0.5f, 1});
   for (std::size_t k = 0; k < a.probes.size(); ++k) a.probes[k] = probe_of(1.0f + 0.37f * static_cast<float>(k));
   a.validity[5] = 0;
   a.name = "pit \"lane\" \xc3\xa9";
@@ -116,7 +119,8 @@ std::string with_volume(const std::string& volume_fields) {
     "volumes": [{"centre": [0, 0, 0], "half_extents": [2, 2, 2], "fade_distance": [1, 1, 1], )" +
          volume_fields + "}]}";
 }
-const std::string kFill = R"("probes": {"fill": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})";
+const std::string kFill =
+    R"("probes": {"fill": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})";
 
 TEST(WorldJson, ErrorsNameTheField) {
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -139,9 +143,11 @@ TEST(WorldJson, ErrorsNameTheField) {
       {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "environment_map": 3)"), "volumes[0].environment_map"},
       {with_volume(R"("density": [1, 1, 1], "centre": [0, 0, 1e39], )" + kFill), "volumes[0].centre[2]"},
       {with_volume(R"("density": [1, 1, 1], "rotation": [0, 0, 0, 3], )" + kFill), "volumes[0].box.rotation"},
-      {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "overrides": {"spheres": [{"centre": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})"),
+      {with_volume(R"("density": [1, 1, 1], )" + kFill +
+                   R"(, "overrides": {"spheres": [{"centre": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})"),
        "volumes[0].overrides.spheres[0]"},
-      {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "overrides": {"lasers": []})"), "volumes[0].overrides.lasers"},
+      {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "overrides": {"lasers": []})"),
+       "volumes[0].overrides.lasers"},
   };
   for (const auto& [text, element] : cases) {
     const Result<ProbeWorld> r = parse_world_json(text, "bad.json");
@@ -150,9 +156,9 @@ TEST(WorldJson, ErrorsNameTheField) {
     EXPECT_EQ(r.error().element, element) << r.error().to_string();
     // A version this reader does not know is unsupported, a density over the probe budget a
     // limit; the others are malformed.
-    const ErrorKind kind = element == "version"                               ? ErrorKind::unsupported
+    const ErrorKind kind = element == "version"                                   ? ErrorKind::unsupported
                            : text.find("[4096, 4096, 4096]") != std::string::npos ? ErrorKind::limit
-                                                                                : ErrorKind::malformed;
+                                                                                  : ErrorKind::malformed;
     EXPECT_EQ(r.error().kind, kind) << element;
   }
   // The fill budget is the reader's limit on probes.

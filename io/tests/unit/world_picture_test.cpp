@@ -1,8 +1,9 @@
 // The top-down volume picture: where volumes, fades, outlines and probe dots land.
-#include <algorithm>
-#include <gtest/gtest.h>
-
 #include "probekit/io/world_picture.h"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
 
 namespace probekit::io {
 namespace {
@@ -13,7 +14,8 @@ ProbeWorld two_volumes() {
   a.validity[a.probe_index(2, 1, 2)] = 0;  // the column at corner (10, 5): both probes invalid, red
   a.validity[a.probe_index(2, 0, 2)] = 0;
   a.validity[a.probe_index(0, 1, 0)] = 0;  // the column at (-10, -5): one of two invalid, amber
-  ProbeVolume b = make_probe_volume({{15, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.5f), {4, 2, 2}}, {2, 2, 2}, {1, 1, 1});
+  ProbeVolume b =
+      make_probe_volume({{15, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.5f), {4, 2, 2}}, {2, 2, 2}, {1, 1, 1});
   b.priority = 1;
   w.volumes = {a, b};
   EXPECT_TRUE(validate_world(w).ok());
@@ -85,8 +87,8 @@ TEST(WorldPicture, TiltedVerticalAxesDoNotHideTheProbes) {
   // A banked road volume: its up axis leans 8 degrees, so its layers are 0.3 m apart seen from
   // above, but they are one column; the 4 m spacing along the road decides.
   ProbeWorld w;
-  w.volumes.push_back(make_probe_volume({{0, 0, 0}, quat_from_axis_angle({0, 0, 1}, 0.14f), {10, 3, 20}}, {6, 4, 11},
-                                        {1, 1, 1}));
+  w.volumes.push_back(
+      make_probe_volume({{0, 0, 0}, quat_from_axis_angle({0, 0, 1}, 0.14f), {10, 3, 20}}, {6, 4, 11}, {1, 1, 1}));
   EXPECT_TRUE(render_world_top_down(w, {400, 0.05f, true, {}}).probes_drawn);
 }
 

@@ -24,7 +24,7 @@ std::uint16_t float_to_half(float value) {
   if (abs >= 0x477ff000u) {  // >= 65520: rounds to Inf
     return static_cast<std::uint16_t>(sign | 0x7c00u);
   }
-  if (abs < 0x38800000u) {  // below 2^-14: denormal half or zero
+  if (abs < 0x38800000u) {               // below 2^-14: denormal half or zero
     if (abs < 0x33000000u) return sign;  // <= 2^-25 rounds to zero (the tie 2^-25 goes to even 0)
     const std::uint32_t exponent = abs >> 23;
     const std::uint32_t mantissa = (abs & 0x7fffffu) | 0x800000u;
@@ -64,20 +64,24 @@ float half_to_float(std::uint16_t bits) {
   return std::bit_cast<float>(out);
 }
 
-void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out, [[maybe_unused]] KernelChoice kernels) {
+void float_to_half_batch(std::span<const float> in, std::span<std::uint16_t> out,
+                         [[maybe_unused]] KernelChoice kernels) {
   PROBEKIT_ASSERT(in.size() == out.size(), "in and out must have the same size");
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (kernel_features(kernels).f16c) done = detail::float_to_half_f16c(in.data(), out.data(), in.size(), &float_to_half);
+  if (kernel_features(kernels).f16c)
+    done = detail::float_to_half_f16c(in.data(), out.data(), in.size(), &float_to_half);
 #endif
   for (std::size_t i = done; i < in.size(); ++i) out[i] = float_to_half(in[i]);
 }
 
-void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out, [[maybe_unused]] KernelChoice kernels) {
+void half_to_float_batch(std::span<const std::uint16_t> in, std::span<float> out,
+                         [[maybe_unused]] KernelChoice kernels) {
   PROBEKIT_ASSERT(in.size() == out.size(), "in and out must have the same size");
   std::size_t done = 0;
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-  if (kernel_features(kernels).f16c) done = detail::half_to_float_f16c(in.data(), out.data(), in.size(), &half_to_float);
+  if (kernel_features(kernels).f16c)
+    done = detail::half_to_float_f16c(in.data(), out.data(), in.size(), &half_to_float);
 #endif
   for (std::size_t i = done; i < in.size(); ++i) out[i] = half_to_float(in[i]);
 }

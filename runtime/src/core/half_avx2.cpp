@@ -4,12 +4,12 @@
 // NaN is redone by the scalar reference. NaNs are rare in real frames, so this costs one
 // compare and one branch per 8 values.
 #include <immintrin.h>
+
 #include "half_kernels.h"
 
 namespace probekit::detail {
 
-std::size_t float_to_half_f16c(const float* in, std::uint16_t* out, std::size_t count,
-                               std::uint16_t (*scalar)(float)) {
+std::size_t float_to_half_f16c(const float* in, std::uint16_t* out, std::size_t count, std::uint16_t (*scalar)(float)) {
   const std::size_t n = count & ~std::size_t{7};
   for (std::size_t i = 0; i < n; i += 8) {
     const __m256 x = _mm256_loadu_ps(in + i);
@@ -22,8 +22,7 @@ std::size_t float_to_half_f16c(const float* in, std::uint16_t* out, std::size_t 
   return n;
 }
 
-std::size_t half_to_float_f16c(const std::uint16_t* in, float* out, std::size_t count,
-                               float (*scalar)(std::uint16_t)) {
+std::size_t half_to_float_f16c(const std::uint16_t* in, float* out, std::size_t count, float (*scalar)(std::uint16_t)) {
   const std::size_t n = count & ~std::size_t{7};
   for (std::size_t i = 0; i < n; i += 8) {
     const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i));

@@ -37,7 +37,8 @@ Result<std::vector<std::uint8_t>> read_file(std::string_view path_text, std::siz
   const std::streamoff size = in.tellg();
   if (size < 0) return Error{name, "", "cannot determine the file size", ErrorKind::io};
   if (static_cast<std::uint64_t>(size) > max_bytes) {
-    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes", ErrorKind::limit};
+    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes",
+                 ErrorKind::limit};
   }
   in.seekg(0, std::ios::beg);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
@@ -57,9 +58,11 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno), ErrorKind::io};
+      return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno),
+                   ErrorKind::io};
     }
-    if (!bytes.empty()) out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    if (!bytes.empty())
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     out.flush();
     if (!out) {
       out.close();
@@ -79,7 +82,8 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
 }
 
 Status write_file_atomic(std::string_view path, std::string_view text) {
-  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  return write_file_atomic(
+      path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 
 }  // namespace probekit

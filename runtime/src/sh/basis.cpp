@@ -1,10 +1,9 @@
 // Batched L2 basis evaluation (scalar loop; AVX2 kernel in runtime/src/sh/eval_avx2.cpp).
 #include "probekit/runtime/sh/basis.h"
 
-
+#include "kernels.h"
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
-#include "kernels.h"
 
 namespace probekit {
 

@@ -17,7 +17,8 @@ double corner(double s, double t) { return std::atan2(s * t, std::sqrt(s * s + t
 }  // namespace
 
 Vec3 cube_texel_direction(CubeLayout layout, int face, int x, int y, int size) {
-  PROBEKIT_ASSERT(face >= 0 && face < 6 && size > 0 && x >= 0 && x < size && y >= 0 && y < size, "texel outside the cube map");
+  PROBEKIT_ASSERT(face >= 0 && face < 6 && size > 0 && x >= 0 && x < size && y >= 0 && y < size,
+                  "texel outside the cube map");
   const CubeFaceAxes& f = cube_face_axes(layout, face);
   const double u = cube_texel_coord(x, size), v = cube_texel_coord(y, size);
   const auto axis = [u, v](float a, float b, float c) {

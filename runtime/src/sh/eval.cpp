@@ -2,10 +2,9 @@
 // AVX2 kernels of runtime/src/sh/eval_avx2.cpp chosen at run time).
 #include "probekit/runtime/sh/eval.h"
 
-
+#include "kernels.h"
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
-#include "kernels.h"
 
 namespace probekit {
 namespace {
@@ -35,14 +34,12 @@ void eval_irradiance_batch(const IrradianceSh& sh, std::span<const Vec3> normals
   eval_batch(sh, normals, out, kernels);
 }
 
-void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out,
-                         KernelChoice kernels) {
+void eval_radiance_batch(const RadianceSh& sh, std::span<const Vec3> dirs, std::span<Vec3> out, KernelChoice kernels) {
   eval_batch(sh, dirs, out, kernels);
 }
 
 void eval_irradiance_batch_soa(const IrradianceSh& sh, const float* nx, const float* ny, const float* nz,
-                               std::size_t count, float* r, float* g, float* b,
-                               [[maybe_unused]] KernelChoice kernels) {
+                               std::size_t count, float* r, float* g, float* b, [[maybe_unused]] KernelChoice kernels) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   if (kernel_features(kernels).avx2) {
     detail::eval_rgb_batch_soa_avx2(&sh, nx, ny, nz, count, r, g, b);

@@ -7,12 +7,12 @@
 // with k0 = Y00 c0 - Y20 c6 (the constant part of Y6) and k6 = 3 Y20 c6.
 // Array-of-Vec3 input is transposed to x/y/z planes with six shuffles (and back for the output),
 // the technique of Intel's "3D Vector Normalization Using 256-Bit Intel AVX" note.
-#include <immintrin.h>
-
 #include <cstring>
 
-#include "probekit/runtime/sh/basis.h"  // constants only (see the rule in sh_kernels.h)
+#include <immintrin.h>
+
 #include "kernels.h"
+#include "probekit/runtime/sh/basis.h"  // constants only (see the rule in sh_kernels.h)
 
 namespace probekit::detail {
 namespace {

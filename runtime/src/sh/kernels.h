@@ -16,8 +16,8 @@ namespace probekit::detail {
 // Require cpu_features().avx2. sh: 27 floats, channel-major (the ShRgb layout, 108 bytes).
 // dirs: count xyz triples; out: count RGB triples (Vec3 arrays viewed as floats).
 void eval_rgb_batch_avx2(const void* sh, const float* dirs, std::size_t count, float* out);
-void eval_rgb_batch_soa_avx2(const void* sh, const float* nx, const float* ny, const float* nz,
-                             std::size_t count, float* r, float* g, float* b);
+void eval_rgb_batch_soa_avx2(const void* sh, const float* nx, const float* ny, const float* nz, std::size_t count,
+                             float* r, float* g, float* b);
 void sh_basis_batch_soa_avx2(const float* x, const float* y, const float* z, std::size_t count, float* out,
                              std::size_t out_stride);
 

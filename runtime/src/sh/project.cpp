@@ -26,12 +26,12 @@
 #include <mutex>
 #include <vector>
 
+#include "kernels.h"
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/half.h"
-#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/basis.h"
-#include "kernels.h"
+#include "probekit/runtime/sh/latlong.h"
 
 namespace probekit {
 namespace {
@@ -42,9 +42,9 @@ using detail::LatLongRowWeights;
 
 struct CubeTable {
   int size = 0;
-  int half_rows = 0;                 // rows 0 .. half_rows-1; row y uses row min(y, size-1-y)
-  std::vector<float> w0, w1, w2;     // half_rows * size
-  std::vector<float> u;              // size
+  int half_rows = 0;              // rows 0 .. half_rows-1; row y uses row min(y, size-1-y)
+  std::vector<float> w0, w1, w2;  // half_rows * size
+  std::vector<float> u;           // size
 };
 
 struct LatLongTable {
@@ -174,8 +174,10 @@ LatLongRowWeights offset(const LatLongRowWeights& w, std::size_t x) {
 }
 
 void assert_valid(const EnvImageView& v) {
-  PROBEKIT_ASSERT(v.pixels != nullptr && v.width > 0 && v.height > 0 && v.pixel_stride >= 3, "an image view needs pixels, a positive size and at least 3 floats per pixel");
-  PROBEKIT_ASSERT(v.row_stride == 0 || v.row_stride >= static_cast<std::size_t>(v.width) * v.pixel_stride, "row_stride must be 0 or at least one row");
+  PROBEKIT_ASSERT(v.pixels != nullptr && v.width > 0 && v.height > 0 && v.pixel_stride >= 3,
+                  "an image view needs pixels, a positive size and at least 3 floats per pixel");
+  PROBEKIT_ASSERT(v.row_stride == 0 || v.row_stride >= static_cast<std::size_t>(v.width) * v.pixel_stride,
+                  "row_stride must be 0 or at least one row");
   (void)v;
 }
 
@@ -324,8 +326,8 @@ std::array<double, 27> project_cubemap_double(const CubeMapView& cube, KernelCho
     const CubeFaceAxes& axes = cube_face_axes(cube.layout, face);
     for (int y = 0; y < n; ++y) {
       const auto trow = static_cast<std::size_t>(std::min(y, n - 1 - y));
-      const CubeRowWeights w{table->w0.data() + trow * un, table->w1.data() + trow * un,
-                             table->w2.data() + trow * un, table->u.data()};
+      const CubeRowWeights w{table->w0.data() + trow * un, table->w1.data() + trow * un, table->w2.data() + trow * un,
+                             table->u.data()};
       double m[3][6] = {};
       row_moments(img, y, w, kCubeF32, kCubeF16, cube_moments_scalar, kernel_features(kernels), m);
       fold_cube_row(axes, cube_texel_coord(y, n), m, out);
@@ -342,8 +344,7 @@ std::array<double, 27> project_latlong_double(const EnvImageView& image, KernelC
   for (int j = 0; j < image.height; ++j) {
     double m[3][6] = {};
     row_moments(image, j, w, kLatLongF32, kLatLongF16, latlong_moments_scalar, kernel_features(kernels), m);
-    fold_latlong_row(latlong_pixel_solid_angle(j, image.width, image.height), kPiD * (j + 0.5) / image.height, m,
-                     out);
+    fold_latlong_row(latlong_pixel_solid_angle(j, image.width, image.height), kPiD * (j + 0.5) / image.height, m, out);
   }
   return out;
 }

@@ -2,12 +2,12 @@
 // per iteration, float lanes folded into double at the end of each (at most 256-texel) run.
 // Compiled with -mavx2 -mfma -mf16c; called only after cpu_features() says so. No inline
 // function from a shared header is used here (see runtime/src/sh/kernels.h).
-#include <immintrin.h>
-
 #include <cstring>
 
-#include "probekit/runtime/core/compiler.h"
+#include <immintrin.h>
+
 #include "kernels.h"
+#include "probekit/runtime/core/compiler.h"
 
 namespace probekit::detail {
 namespace {
@@ -105,7 +105,8 @@ struct LatLongW {
 };
 
 inline double hsum_double(__m256 v) {
-  const __m256d s = _mm256_add_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(v)), _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)));
+  const __m256d s =
+      _mm256_add_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(v)), _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)));
   const __m128d t = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
   return _mm_cvtsd_f64(_mm_add_sd(t, _mm_unpackhi_pd(t, t)));
 }
@@ -122,10 +123,10 @@ void moments(const typename Load::Elem* rgb, std::size_t n, const Weights& w, do
     Load::load8(rgb + 3 * k, l[0], l[1], l[2]);
     __m256 wt[6];
     W::load8(w, k, wt);
-PROBEKIT_UNROLL(3)
+    PROBEKIT_UNROLL(3)
     for (int ch = 0; ch < 3; ++ch) {
       const __m256 v = finite_or_zero(l[ch]);
-PROBEKIT_UNROLL(6)
+      PROBEKIT_UNROLL(6)
       for (int j = 0; j < 6; ++j) a[ch][j] = _mm256_fmadd_ps(wt[j], v, a[ch][j]);
     }
   }

@@ -12,14 +12,16 @@ namespace probekit {
 void sample_lighting_batch(const WorldLookup& lookup, std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                            std::span<EnvBlend> env_out) {
   PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
-  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out is empty or has one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(),
+                  "env_out is empty or has one entry per position");
   lookup.sample_batch(positions, sh_out, env_out);
 }
 
 void sample_irradiance_sh_batch(const WorldLookup& lookup, std::span<const Vec3> positions,
                                 std::span<IrradianceSh> sh_out, std::span<EnvBlend> env_out) {
   PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
-  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out is empty or has one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(),
+                  "env_out is empty or has one entry per position");
   for (std::size_t k = 0; k < positions.size(); ++k) {
     if (env_out.empty()) {
       sh_out[k] = convolve_cosine(lookup.sample_sh(positions[k]));

@@ -10,8 +10,8 @@
 
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/half.h"
-#include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/world/overrides.h"
 
 namespace probekit {
 
@@ -48,7 +48,7 @@ struct Placement {
 // Each volume's block: density + 1 texels per axis (a zero gap on the high side).
 struct BlockExtents {
   std::vector<std::array<std::uint32_t, 3>> extent;
-  std::uint64_t area = 0;   // sum of the blocks' x * y
+  std::uint64_t area = 0;  // sum of the blocks' x * y
   std::uint32_t widest = 0;
 };
 
@@ -61,8 +61,8 @@ Result<BlockExtents> block_extents(const ProbeWorld& world, std::uint32_t max_ed
     e = {d.x + 1, d.y + 1, d.z + 1};
     for (int a = 0; a < 3; ++a) {
       if (e[static_cast<std::size_t>(a)] + 1 > max_edge) {
-        return Error{"", "volumes[" + std::to_string(v) + "]", "density does not fit in a " + std::to_string(max_edge) +
-                                                               "-texel texture", ErrorKind::limit};
+        return Error{"", "volumes[" + std::to_string(v) + "]",
+                     "density does not fit in a " + std::to_string(max_edge) + "-texel texture", ErrorKind::limit};
       }
     }
     b.area += std::uint64_t{e[0]} * e[1];
@@ -90,8 +90,9 @@ ShelfLayout pack_shelves(const BlockExtents& blocks, std::uint32_t max_edge) {
     return extent[a][0] > extent[b][0];
   });
   const auto width = static_cast<std::uint32_t>(std::min<std::uint64_t>(
-      max_edge, std::max<std::uint64_t>(blocks.widest + 1,
-                                        static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(blocks.area)))) + 1)));
+      max_edge,
+      std::max<std::uint64_t>(blocks.widest + 1,
+                              static_cast<std::uint64_t>(std::ceil(std::sqrt(static_cast<double>(blocks.area)))) + 1)));
   ShelfLayout l;
   std::uint32_t x = 1, y = 1, z = 1, row_h = 0, layer_d = 0;
   for (const std::uint32_t v : order) {
@@ -142,7 +143,8 @@ void write_block(GpuVolumeAtlas& atlas, const ProbeVolume& vol, const Placement&
 }
 
 // The shader's constants of one volume whose block starts at `block`.
-GpuVolumeConstants volume_constants(const ProbeVolume& vol, const std::array<std::uint32_t, 3>& block, GpuShContent content) {
+GpuVolumeConstants volume_constants(const ProbeVolume& vol, const std::array<std::uint32_t, 3>& block,
+                                    GpuShContent content) {
   GpuVolumeConstants c;
   const Mat3 r = to_mat3(normalize(vol.box.rotation));
   for (int a = 0; a < 3; ++a) {
@@ -205,9 +207,11 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   const ShelfLayout layout = pack_shelves(*blocks, max_edge);
   const std::uint32_t depth = layout.depth;
   if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
-    return Error{"", "atlas", "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
-                                  " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
-                                  std::to_string(max_edge), ErrorKind::limit};
+    return Error{"", "atlas",
+                 "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
+                     " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
+                     std::to_string(max_edge),
+                 ErrorKind::limit};
   }
   GpuVolumeAtlas atlas;
   atlas.format = settings.format;
@@ -222,7 +226,8 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
     atlas.blocks[pl.volume] = pl.origin;
     write_block(atlas, world.volumes[pl.volume], pl, settings.content);
   }
-  for (std::size_t v = 0; v < n; ++v) atlas.volumes[v] = volume_constants(world.volumes[v], atlas.blocks[v], settings.content);
+  for (std::size_t v = 0; v < n; ++v)
+    atlas.volumes[v] = volume_constants(world.volumes[v], atlas.blocks[v], settings.content);
   finish_atlas(atlas, world, settings.content);
   return atlas;
 }
@@ -243,9 +248,7 @@ std::array<float, 4> filter_linear(const GpuVolumeAtlas& atlas, const std::array
       const float steps = std::ldexp(1.0f, model.weight_bits);
       f = std::round(f * steps) / steps;
     }
-    const auto clampi = [&](float t) {
-      return static_cast<std::uint32_t>(std::clamp(t, 0.0f, size - 1.0f));
-    };
+    const auto clampi = [&](float t) { return static_cast<std::uint32_t>(std::clamp(t, 0.0f, size - 1.0f)); };
     i0[a] = clampi(fl);
     i1[a] = clampi(fl + 1.0f);
     frac[a] = f;

@@ -70,7 +70,8 @@ bool box_overlaps_aabb(const OrientedBox& box, const Aabb& aabb) {
     const auto iu = static_cast<std::size_t>(i), i1u = static_cast<std::size_t>(i1), i2u = static_cast<std::size_t>(i2);
     for (int k = 0; k < 3; ++k) {
       const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-      const auto ku = static_cast<std::size_t>(k), k1u = static_cast<std::size_t>(k1), k2u = static_cast<std::size_t>(k2);
+      const auto ku = static_cast<std::size_t>(k), k1u = static_cast<std::size_t>(k1),
+                 k2u = static_cast<std::size_t>(k2);
       const float ra = e[i1] * abs_r[i2u][ku] + e[i2] * abs_r[i1u][ku];
       const float rb = h[k1] * abs_r[iu][k2u] + h[k2] * abs_r[iu][k1u];
       const float proj = t[i2] * r.m[i1u][ku] - t[i1] * r.m[i2u][ku];

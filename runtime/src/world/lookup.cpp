@@ -2,7 +2,6 @@
 // layering of overlapping volumes, overrides and environment-map blending (the rule is stated in
 // world/lookup.h and argued in docs/probe-world.md).
 #include "probekit/runtime/world/lookup.h"
-#include "probekit/runtime/core/assert.h"
 
 #include <algorithm>
 #include <array>
@@ -12,10 +11,11 @@
 #include <numeric>
 #include <type_traits>
 
+#include "lookup_kernels.h"
+#include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/compiler.h"
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/world/overrides.h"
-#include "lookup_kernels.h"
 
 #if defined(PROBEKIT_HAVE_SSE2)
 #include <emmintrin.h>
@@ -53,7 +53,8 @@ inline float* floats(RadianceSh* sh) { return sh->ch[0].c.data(); }
 
 // acc[i] += sum_c w[c] base[offsets[c] + i] (or = when init: acc is then not read), portable
 // (SSE2 on x86-64, scalar elsewhere).
-void accumulate_corners_portable(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {
+void accumulate_corners_portable(float* acc, const float* base, const std::uint32_t* offsets, const float* w,
+                                 bool init) {
 #if defined(PROBEKIT_HAVE_SSE2)
   __m128 a[6];
   for (int j = 0; j < 6; ++j) a[j] = init ? _mm_setzero_ps() : _mm_load_ps(acc + 4 * j);
@@ -63,7 +64,8 @@ void accumulate_corners_portable(float* acc, const float* base, const std::uint3
     const __m128 wc = _mm_set1_ps(w[c]);
     for (int j = 0; j < 6; ++j) a[j] = _mm_add_ps(a[j], _mm_mul_ps(wc, _mm_loadu_ps(p + 4 * j)));
     // Floats 24..26: load 23..26 (inside the probe) and shift one lane down, zero on top.
-    tail = _mm_add_ps(tail, _mm_mul_ps(wc, _mm_castsi128_ps(_mm_srli_si128(_mm_castps_si128(_mm_loadu_ps(p + 23)), 4))));
+    tail =
+        _mm_add_ps(tail, _mm_mul_ps(wc, _mm_castsi128_ps(_mm_srli_si128(_mm_castps_si128(_mm_loadu_ps(p + 23)), 4))));
   }
   for (int j = 0; j < 6; ++j) _mm_store_ps(acc + 4 * j, a[j]);
   _mm_store_ps(acc + 24, tail);
@@ -114,7 +116,8 @@ inline void add_scaled(float* acc, const RadianceSh& sh, float s, bool init = fa
   const float* p = floats(&sh);
 #if defined(PROBEKIT_HAVE_SSE2)
   const __m128 sv = _mm_set1_ps(s);
-  for (int j = 0; j < 6; ++j) _mm_store_ps(acc + 4 * j, _mm_add_ps(_mm_load_ps(acc + 4 * j), _mm_mul_ps(sv, _mm_loadu_ps(p + 4 * j))));
+  for (int j = 0; j < 6; ++j)
+    _mm_store_ps(acc + 4 * j, _mm_add_ps(_mm_load_ps(acc + 4 * j), _mm_mul_ps(sv, _mm_loadu_ps(p + 4 * j))));
   for (int i = 24; i < 27; ++i) acc[i] += s * p[i];
 #else
   for (std::size_t i = 0; i < 27; ++i) acc[i] += s * p[i];
@@ -148,7 +151,8 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
   const __m128 a = _mm_andnot_ps(_mm_set1_ps(-0.0f), u);
   if (_mm_movemask_ps(_mm_cmplt_ps(a, one)) != 0xf) return false;  // NaN compares false
   // smoothstep(t) = t^2 (3 - 2t), t clamped to [0, 1]; the pad lane gives 1.
-  const __m128 t = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(one, a), _mm_load_ps(v.fade_scale)), _mm_setzero_ps()), one);
+  const __m128 t =
+      _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(one, a), _mm_load_ps(v.fade_scale)), _mm_setzero_ps()), one);
   const __m128 s = _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3.0f), _mm_add_ps(t, t)));
   const __m128 s2 = _mm_mul_ps(s, _mm_shuffle_ps(s, s, _MM_SHUFFLE(2, 3, 0, 1)));  // (s0 s1, s0 s1, s2 s3, s2 s3)
   const __m128 s4 = _mm_mul_ss(s2, _mm_movehl_ps(s2, s2));                         // s0 s1 s2 s3
@@ -174,9 +178,10 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
                         Hit& h) {
   std::uint32_t cell[3];
 #if defined(PROBEKIT_HAVE_SSE2)
-  const __m128 g = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
-                                         _mm_setzero_ps()),
-                              _mm_load_ps(v.grid_top));
+  const __m128 g =
+      _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
+                            _mm_setzero_ps()),
+                 _mm_load_ps(v.grid_top));
   // g >= 0, so truncation is floor; the last cell's first probe is n - 2.
   const __m128 i = _mm_min_ps(_mm_cvtepi32_ps(_mm_cvttps_epi32(g)), _mm_load_ps(v.max_cell));
   const __m128 f = _mm_sub_ps(g, i);
@@ -257,7 +262,8 @@ struct EnvScratch {
     for (std::size_t i = 1; i < n; ++i) {
       const Entry x = e[i];
       std::size_t j = i;
-      for (; j > 0 && (e[j - 1].weight != x.weight ? e[j - 1].weight < x.weight : e[j - 1].map > x.map); --j) e[j] = e[j - 1];
+      for (; j > 0 && (e[j - 1].weight != x.weight ? e[j - 1].weight < x.weight : e[j - 1].map > x.map); --j)
+        e[j] = e[j - 1];
       e[j] = x;
     }
     EnvBlend out;
@@ -277,15 +283,14 @@ struct Recorder {
   static constexpr bool kEnabled = true;
   std::vector<VolumeContribution>* out = nullptr;
   std::size_t layer_begin = 0;
-  void volume(const Hit& h) {
-    out->push_back({h.volume, h.fade, h.validity, h.weight, 0.0f, 0.0f});
-  }
+  void volume(const Hit& h) { out->push_back({h.volume, h.fade, h.validity, h.weight, 0.0f, 0.0f}); }
   void begin_layer() { layer_begin = out->size(); }
   void layer_light(float scale) {
     for (std::size_t k = layer_begin; k < out->size(); ++k) (*out)[k].effective = scale * (*out)[k].weight;
   }
   void layer_env(std::uint32_t volume, float share) {
-    for (std::size_t k = layer_begin; k < out->size(); ++k) if ((*out)[k].volume == volume) (*out)[k].environment = share;
+    for (std::size_t k = layer_begin; k < out->size(); ++k)
+      if ((*out)[k].volume == volume) (*out)[k].environment = share;
   }
 };
 
@@ -545,7 +550,8 @@ struct WorldLookupImpl {
     if (lk.use_avx2_ && !lk.any_overrides_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe), &hit)) {
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe),
+                                  &hit)) {
         detail::finish_layer_avx2(hit, out);
         if constexpr (kEnv) layer_env(lk, hit, env);
         return;
@@ -595,9 +601,10 @@ struct WorldLookupImpl {
       for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
         const std::size_t cn = std::min(kChunk, n - chunk);
         const VolumeIndex& index = lk.index_;
-        detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
-                                 static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
-                                 index.cell_lists_.data(), list_begin, list_count);
+        detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_,
+                                 index.extent_f_.data(), static_cast<std::uint32_t>(index.cells_[0]),
+                                 static_cast<std::uint32_t>(index.cells_[1]), index.cell_lists_.data(), list_begin,
+                                 list_count);
         const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
         // No sort where every point of the chunk has the same list, or the same lone volume.
         bool one_list = true;
@@ -605,7 +612,8 @@ struct WorldLookupImpl {
         const std::uint16_t* order = sorted_order;
         if (one_list) {
           // The caller's order (written once a call, when the first such chunk needs it).
-          for (; identity_filled < cn; ++identity_filled) identity[identity_filled] = static_cast<std::uint16_t>(identity_filled);
+          for (; identity_filled < cn; ++identity_filled)
+            identity[identity_filled] = static_cast<std::uint16_t>(identity_filled);
           order = identity;
         } else {
           // As many buckets as points (a power of two, at least 8), so a short batch (as
@@ -614,13 +622,14 @@ struct WorldLookupImpl {
           std::fill(bucket_start, bucket_start + buckets + 1, 0u);
           for (std::size_t i = 0; i < cn; ++i) {
             // The list's first entry index (4-byte entries), modulo the bucket count.
-            const auto b =
-                static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) & (buckets - 1));
+            const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) &
+                                                      (buckets - 1));
             bucket_of[i] = b;
             ++bucket_start[b + 1];
           }
           for (std::size_t b = 0; b < buckets; ++b) bucket_start[b + 1] += bucket_start[b];
-          for (std::size_t i = 0; i < cn; ++i) sorted_order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+          for (std::size_t i = 0; i < cn; ++i)
+            sorted_order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
         }
         const Vec3* cpos = positions.data() + chunk;
         RadianceSh* csh = sh + chunk;
@@ -679,13 +688,13 @@ struct WorldLookupImpl {
   // candidate is volume v: the run kernel, then the environment blend of the points it wrote,
   // the global probe for those outside v and the general rule for those it declined.
   template <bool kEnv>
-  static void one_volume_run(const WorldLookup& lk, std::uint32_t v, const Vec3* pos,
-                             const ChunkLists& chunk_cand, const std::uint16_t* order,
-                             std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade, std::uint8_t* status) {
+  static void one_volume_run(const WorldLookup& lk, std::uint32_t v, const Vec3* pos, const ChunkLists& chunk_cand,
+                             const std::uint16_t* order, std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade,
+                             std::uint8_t* status) {
     const Prepared& volume = lk.prepared_[v];
-    const std::size_t rest =
-        detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_, lk.cell_valid_.data(),
-                                           floats(&lk.world_->global_probe), floats(sh), fade, status);
+    const std::size_t rest = detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
+                                                                lk.cell_valid_.data(), floats(&lk.world_->global_probe),
+                                                                floats(sh), fade, status);
     if (!kEnv && rest == 0) return;  // every point written, and no environment to blend
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t k = order[i];
@@ -745,8 +754,8 @@ struct WorldLookupImpl {
       if (s < detail::kSlotPair) {
         one_volume_run<kEnv>(lk, list[s], pos, chunk_cand, sorted + start[k], n, sh, env, fade, status);
       } else {
-        two_volume_run<kEnv>(lk, list[(s >> 3) & 7u], list[s & 7u], pos, chunk_cand, sorted + start[k], n, sh, env, fade,
-                             status);
+        two_volume_run<kEnv>(lk, list[(s >> 3) & 7u], list[s & 7u], pos, chunk_cand, sorted + start[k], n, sh, env,
+                             fade, status);
       }
     }
     groups<kEnv>(lk, pos, chunk_cand, sorted, start[multi], start[multi + 1], sh, env);
@@ -762,16 +771,16 @@ struct WorldLookupImpl {
   // it declined. fade: 2 kChunk + 14 floats.
   template <bool kEnv>
   static void two_volume_run(const WorldLookup& lk, std::uint32_t a, std::uint32_t b, const Vec3* pos,
-                             const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count, RadianceSh* sh,
-                             EnvBlend* env, float* fade, std::uint8_t* status) {
+                             const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count,
+                             RadianceSh* sh, EnvBlend* env, float* fade, std::uint8_t* status) {
     const Prepared& va = lk.prepared_[a];
     const Prepared& vb = lk.prepared_[b];
     const bool same_priority = va.priority == vb.priority;
     float* fade_a = fade;
     float* fade_b = fade + kChunk + 7;
     detail::sample_two_volumes_run_avx2(va, vb, same_priority, kEnv, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                        lk.cell_valid_.data(), floats(&lk.world_->global_probe), floats(sh), fade_a, fade_b,
-                                        status);
+                                        lk.cell_valid_.data(), floats(&lk.world_->global_probe), floats(sh), fade_a,
+                                        fade_b, status);
     detail::LayerHit hit;  // only the fields layer_env reads
     hit.count = 2;
     hit.volume[0] = a;
@@ -804,8 +813,8 @@ struct WorldLookupImpl {
   // shared_run; an 8-lane box test of every candidate here, for groups that happen to share a
   // list, was measured to gain nothing once the runs existed.)
   template <bool kEnv>
-  static void groups(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand,
-                     const std::uint16_t* order, std::size_t from, std::size_t to, RadianceSh* sh, EnvBlend* env) {
+  static void groups(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand, const std::uint16_t* order,
+                     std::size_t from, std::size_t to, RadianceSh* sh, EnvBlend* env) {
     detail::LayerHit hits[kGroup];
     std::span<const std::uint32_t> cand[kGroup];
     std::size_t at[kGroup];
@@ -986,7 +995,8 @@ void WorldLookup::sample_sh_to(const Vec3& p, RadianceSh& sh) const {
 void WorldLookup::sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                                std::span<EnvBlend> env_out) const {
   PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
-  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(), "env_out must be empty or have one entry per position");
+  PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(),
+                  "env_out must be empty or have one entry per position");
   if (env_out.empty()) {
     WorldLookupImpl::batch<false>(*this, positions, sh_out.data(), nullptr);
   } else {

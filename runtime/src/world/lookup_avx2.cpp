@@ -1,11 +1,11 @@
 // AVX2/FMA kernels of the world lookup: the weighted sum of 8 probes (27 floats each), the inner
 // loop of every sample (runtime/src/world/lookup_kernels.h).
-#include <immintrin.h>
-
 #include <bit>
 
-#include "probekit/runtime/core/compiler.h"
+#include <immintrin.h>
+
 #include "lookup_kernels.h"
+#include "probekit/runtime/core/compiler.h"
 
 namespace probekit::detail {
 namespace {
@@ -24,14 +24,14 @@ template <int kStride = 1>
 PROBEKIT_FORCEINLINE CornerSums corner_sums(const float* base, const std::uint32_t* offsets, const float* w) {
   __m256 a0 = _mm256_setzero_ps(), a1 = _mm256_setzero_ps(), a2 = _mm256_setzero_ps(), a3 = _mm256_setzero_ps();
   __m256 b0 = _mm256_setzero_ps(), b1 = _mm256_setzero_ps(), b2 = _mm256_setzero_ps(), b3 = _mm256_setzero_ps();
-#define PROBEKIT_CORNER(c, s0, s1, s2, s3)                          \
-  {                                                                  \
-    const float* p = base + offsets[c];                              \
-    const __m256 wc = _mm256_broadcast_ss(w + (c) * kStride);        \
-    s0 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p), s0);                \
-    s1 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 8), s1);            \
-    s2 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 16), s2);           \
-    s3 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 19), s3);           \
+#define PROBEKIT_CORNER(c, s0, s1, s2, s3)                  \
+  {                                                         \
+    const float* p = base + offsets[c];                     \
+    const __m256 wc = _mm256_broadcast_ss(w + (c)*kStride); \
+    s0 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p), s0);       \
+    s1 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 8), s1);   \
+    s2 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 16), s2);  \
+    s3 = _mm256_fmadd_ps(wc, _mm256_loadu_ps(p + 19), s3);  \
   }
   PROBEKIT_CORNER(0, a0, a1, a2, a3)
   PROBEKIT_CORNER(4, b0, b1, b2, b3)
@@ -53,7 +53,8 @@ inline bool locate_box(const LookupVolume& v, __m128 px, __m128 py, __m128 pz, _
   const __m128 one = _mm_set1_ps(1.0f);
   const __m128 a = _mm_andnot_ps(_mm_set1_ps(-0.0f), u);
   if (_mm_movemask_ps(_mm_cmplt_ps(a, one)) != 0xf) return false;
-  const __m128 t = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(one, a), _mm_load_ps(v.fade_scale)), _mm_setzero_ps()), one);
+  const __m128 t =
+      _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(one, a), _mm_load_ps(v.fade_scale)), _mm_setzero_ps()), one);
   const __m128 s = _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3.0f), _mm_add_ps(t, t)));
   const __m128 s2 = _mm_mul_ps(s, _mm_shuffle_ps(s, s, _MM_SHUFFLE(2, 3, 0, 1)));
   const float f = _mm_cvtss_f32(_mm_mul_ss(s2, _mm_movehl_ps(s2, s2)));
@@ -82,7 +83,7 @@ PROBEKIT_FORCEINLINE void store_sums(float* out, CornerSums sums, const float* g
 
 template <int kStride = 1>
 PROBEKIT_FORCEINLINE void corners_to(float* out, const float* base, const std::uint32_t* offsets, const float* w,
-                                              const float* g, float g_scale) {
+                                     const float* g, float g_scale) {
   store_sums(out, corner_sums<kStride>(base, offsets, w), g, g_scale);
 }
 
@@ -132,8 +133,8 @@ inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_
 }  // namespace
 
 bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
-                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
-                     LayerHit* hit) {
+                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                     const float* global, LayerHit* hit) {
   const __m128 px = _mm_set1_ps(x), py = _mm_set1_ps(y), pz = _mm_set1_ps(z);
   std::size_t i = 0;
   __m128 u = _mm_setzero_ps();
@@ -213,7 +214,7 @@ void finish_layer_avx2(const LayerHit& hit, float* out) {
 void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t* offsets, const float* w, bool init) {
   const CornerSums sums = corner_sums(base, offsets, w);
   // Floats 24..26 with a zero on top: lanes 5, 6, 7 of s[3], then 0.
-  const __m128 hi = _mm256_extractf128_ps(sums.s[3], 1);                         // floats 23..26
+  const __m128 hi = _mm256_extractf128_ps(sums.s[3], 1);                          // floats 23..26
   const __m128 tail = _mm_castsi128_ps(_mm_srli_si128(_mm_castps_si128(hi), 4));  // 24, 25, 26, 0
   if (init) {
     _mm256_store_ps(acc, sums.s[0]);
@@ -238,10 +239,14 @@ inline void transpose8(__m256 r[8]) {
   const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
   const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
   const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
-  const __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-  const __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
-  const __m256 s4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), s5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
-  const __m256 s6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), s7 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)),
+               s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)),
+               s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)),
+               s5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)),
+               s7 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
   r[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
   r[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
   r[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
@@ -264,11 +269,13 @@ PROBEKIT_FORCEINLINE unsigned locate8(const LookupVolume& v, __m256 px, __m256 p
   __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
   PROBEKIT_UNROLL(8)
   for (int a = 0; a < 3; ++a) {
-    u[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
-                         _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[2][a]), pz), _mm256_set1_ps(v.col[3][a])));
+    u[a] = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[0][a]), px), _mm256_mul_ps(_mm256_set1_ps(v.col[1][a]), py)),
+        _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(v.col[2][a]), pz), _mm256_set1_ps(v.col[3][a])));
     const __m256 abs_u = _mm256_andnot_ps(sign, u[a]);
     inside = _mm256_and_ps(inside, _mm256_cmp_ps(abs_u, one, _CMP_LT_OQ));
-    const __m256 t = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(one, abs_u), _mm256_set1_ps(v.fade_scale[a])), zero), one);
+    const __m256 t = _mm256_min_ps(
+        _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(one, abs_u), _mm256_set1_ps(v.fade_scale[a])), zero), one);
     s[a] = _mm256_mul_ps(_mm256_mul_ps(t, t), _mm256_sub_ps(three, _mm256_add_ps(t, t)));
   }
   // locate_box's (s0 s1) (s2 s3) with s3 = 1: s2 s3 is s2 exactly.
@@ -299,7 +306,7 @@ PROBEKIT_FORCEINLINE void load_points8(const float* p, __m256& x, __m256& y, __m
 // measured). A full group's indices are loaded from idx directly: 8 scalar stores read back as
 // one vector cannot be forwarded from the store buffer and stall what follows.
 PROBEKIT_FORCEINLINE void load_points_at(const float* positions, const std::uint16_t* idx, std::size_t m,
-                                                  std::uint16_t* at, __m256& px, __m256& py, __m256& pz) {
+                                         std::uint16_t* at, __m256& px, __m256& py, __m256& pz) {
   __m128i a;
   if (m == 8) {
     a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx));
@@ -360,8 +367,8 @@ struct Interp8 {
   unsigned located;
 };
 
-PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz,
-                                                float inv_validity_fade, const std::uint8_t* cell_valid, Interp8& r) {
+PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
+                                       const std::uint8_t* cell_valid, Interp8& r) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
   __m256 u[3];
   __m256 f;
@@ -380,10 +387,11 @@ PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 
   // X_0 = 1 - fx, X_1 = fx and so on. (The clamps keep every lane's cell inside the grid.)
   __m256 lo[3], hi[3];
   __m256i ci[3];
-PROBEKIT_UNROLL(8)
+  PROBEKIT_UNROLL(8)
   for (int a = 0; a < 3; ++a) {
-    const __m256 g = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
-                                   _mm256_set1_ps(v.grid_top[a]));
+    const __m256 g =
+        _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(_mm256_add_ps(u[a], one), _mm256_set1_ps(v.grid_scale[a])), zero),
+                      _mm256_set1_ps(v.grid_top[a]));
     const __m256 cell = _mm256_min_ps(_mm256_cvtepi32_ps(_mm256_cvttps_epi32(g)), _mm256_set1_ps(v.max_cell[a]));
     hi[a] = _mm256_sub_ps(g, cell);
     lo[a] = _mm256_sub_ps(one, hi[a]);
@@ -403,8 +411,9 @@ PROBEKIT_UNROLL(8)
     corner[7] = _mm256_mul_ps(xy3, hi[2]);
   }
   // The cell's first probe (below 2^32: the volume holds fewer probes than that).
-  const __m256i base = _mm256_add_epi32(ci[0], _mm256_add_epi32(_mm256_mullo_epi32(ci[1], _mm256_set1_epi32(static_cast<int>(v.step[1]))),
-                                                                 _mm256_mullo_epi32(ci[2], _mm256_set1_epi32(static_cast<int>(v.step[2])))));
+  const __m256i base = _mm256_add_epi32(
+      ci[0], _mm256_add_epi32(_mm256_mullo_epi32(ci[1], _mm256_set1_epi32(static_cast<int>(v.step[1]))),
+                              _mm256_mullo_epi32(ci[2], _mm256_set1_epi32(static_cast<int>(v.step[2])))));
   _mm256_store_si256(reinterpret_cast<__m256i*>(r.base_at), base);
 
   r.weight = f;
@@ -413,11 +422,12 @@ PROBEKIT_UNROLL(8)
   if (!v.all_valid) {
     // The cell masks of the located lanes (the others read nothing and count as all valid).
     alignas(32) std::int32_t mask_at[8];
-    for (int j = 0; j < 8; ++j) mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + r.base_at[j]] : 0xff;
+    for (int j = 0; j < 8; ++j)
+      mask_at[j] = (located >> j) & 1u ? cell_valid[v.cell_valid_offset + r.base_at[j]] : 0xff;
     const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask_at));
     // Invalid corners weigh 0; the sum in corner order, as interpolate_box adds them.
     __m256 sum = zero;
-PROBEKIT_UNROLL(8)
+    PROBEKIT_UNROLL(8)
     for (int c = 0; c < 8; ++c) {
       const __m256i bit = _mm256_and_si256(mask, _mm256_set1_epi32(1 << c));
       corner[c] = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(bit, _mm256_setzero_si256())), corner[c]);
@@ -438,10 +448,10 @@ PROBEKIT_UNROLL(8)
 // A volume's corner weights times sk (lane-wise), transposed: w[j] gets lane j's 8 weights.
 PROBEKIT_FORCEINLINE void store_weights(const Interp8& r, __m256 sk, float (*w)[8]) {
   __m256 t[8];
-PROBEKIT_UNROLL(8)
+  PROBEKIT_UNROLL(8)
   for (int c = 0; c < 8; ++c) t[c] = _mm256_mul_ps(r.corner[c], sk);
   transpose8(t);
-PROBEKIT_UNROLL(8)
+  PROBEKIT_UNROLL(8)
   for (int j = 0; j < 8; ++j) _mm256_store_ps(w[j], t[j]);
 }
 
@@ -459,7 +469,7 @@ struct Decision8 {
 
 template <bool kByLane>
 PROBEKIT_FORCEINLINE void decide8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
-                                           const std::uint8_t* cell_valid, Decision8& d) {
+                                  const std::uint8_t* cell_valid, Decision8& d) {
   const __m256 one = _mm256_set1_ps(1.0f);
   Interp8 r;
   r.base_at = d.base_at;
@@ -476,7 +486,7 @@ PROBEKIT_FORCEINLINE void decide8(const LookupVolume& v, __m256 px, __m256 py, _
   } else {
     // Corner-major, for sums that read a lane's weights with a stride of 8 (no transpose).
     const __m256 sk = _mm256_mul_ps(one, r.k);
-PROBEKIT_UNROLL(8)
+    PROBEKIT_UNROLL(8)
     for (int c = 0; c < 8; ++c) _mm256_store_ps(d.w[c], _mm256_mul_ps(r.corner[c], sk));
   }
   _mm256_store_ps(d.fade_at, r.fade);
@@ -485,9 +495,9 @@ PROBEKIT_UNROLL(8)
 
 }  // namespace
 
-unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
-                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
-                               unsigned* outside) {
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y,
+                               const float* z, float inv_validity_fade, const std::uint8_t* cell_valid,
+                               const float* global, LayerHit* hits, unsigned* outside) {
   Decision8 d;
   decide8<true>(v, _mm256_loadu_ps(x), _mm256_loadu_ps(y), _mm256_loadu_ps(z), inv_validity_fade, cell_valid, d);
   *outside = ~d.located & 0xffu;
@@ -506,9 +516,9 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
   return d.ok;
 }
 
-std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
-                                       float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
-                                       float* fade, std::uint8_t* status) {
+std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx,
+                                       std::size_t n, float inv_validity_fade, const std::uint8_t* cell_valid,
+                                       const float* global, float* out, float* fade, std::uint8_t* status) {
   // Software-pipelined: group g + 1 is decided before group g is summed. The decision is a long
   // dependency chain of few instructions (gathers, box transform, smoothstep, grid, weights) and
   // the sums many independent ones; in this order the out-of-order core overlaps the two, where
@@ -540,8 +550,8 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
     for (unsigned j = 0; j < 8; ++j) {
       if (!((g.done >> j) & 1u)) continue;
       // finish_layer_avx2 for a layer of one volume.
-      corners_to<8>(out + std::size_t{g.at[j]} * 27, v.probes + std::size_t{g.d.base_at[j]} * 27, v.corner_offset, &g.d.w[0][j],
-                 global, g.d.global_at[j]);
+      corners_to<8>(out + std::size_t{g.at[j]} * 27, v.probes + std::size_t{g.d.base_at[j]} * 27, v.corner_offset,
+                    &g.d.w[0][j], global, g.d.global_at[j]);
     }
   };
   if (n == 0) return 0;
@@ -555,10 +565,9 @@ std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* posit
   return n - written;
 }
 
-
-void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
-                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_lists, std::uint32_t* begin,
-                      std::uint32_t* count) {
+void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size,
+                      const float* extent, std::uint32_t cells_x, std::uint32_t cells_y,
+                      const std::uint32_t* cell_lists, std::uint32_t* begin, std::uint32_t* count) {
   const __m256 inv = _mm256_set1_ps(inv_cell_size), zero = _mm256_setzero_ps();
   for (std::size_t start = 0; start < n; start += 8) {
     const std::size_t m = n - start < 8 ? n - start : 8;
@@ -578,7 +587,7 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
     }
     __m256 inside = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     __m256i c[3];
-PROBEKIT_UNROLL(3)
+    PROBEKIT_UNROLL(3)
     for (int a = 0; a < 3; ++a) {
       // candidates(): f = (p - origin) * inv, inside when 0 <= f < extent (NaN fails both).
       const __m256 f = _mm256_mul_ps(_mm256_sub_ps(pa[a], _mm256_set1_ps(origin[a])), inv);
@@ -588,8 +597,9 @@ PROBEKIT_UNROLL(3)
     }
     // cx + cells_x (cy + cells_y cz): below 2^24 (the index's cell limit), exact in 32 bits.
     const __m256i cell = _mm256_add_epi32(
-        c[0], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_x)),
-                                 _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_y)), c[2]))));
+        c[0], _mm256_mullo_epi32(
+                  _mm256_set1_epi32(static_cast<int>(cells_x)),
+                  _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<int>(cells_y)), c[2]))));
     // Lanes outside the grid read cell 0 and keep none of it (no branch: which points fall
     // outside is not predictable).
     alignas(32) std::uint32_t cell_at[8], keep[8];
@@ -603,8 +613,8 @@ PROBEKIT_UNROLL(3)
   }
 }
 
-void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count, const float* positions,
-                       const std::uint16_t* idx, std::size_t n, std::uint8_t* slot) {
+void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count,
+                       const float* positions, const std::uint16_t* idx, std::size_t n, std::uint8_t* slot) {
   for (std::size_t start = 0; start < n; start += 8) {
     const std::size_t m = n - start < 8 ? n - start : 8;
     alignas(16) std::uint16_t at[8];
@@ -619,7 +629,8 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
       __m256 f;
       const unsigned in = locate8(volumes[list[q]], px, py, pz, u, f);
       // The lane bits as a lane mask.
-      const __m256i bits = _mm256_and_si256(_mm256_set1_epi32(static_cast<int>(in)), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
+      const __m256i bits =
+          _mm256_and_si256(_mm256_set1_epi32(static_cast<int>(in)), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
       const __m256i lane = _mm256_cmpgt_epi32(bits, _mm256_setzero_si256());
       const __m256i qv = _mm256_set1_epi32(static_cast<int>(q));
       first = _mm256_blendv_epi8(first, qv, _mm256_and_si256(lane, _mm256_cmpeq_epi32(hits, _mm256_setzero_si256())));
@@ -629,7 +640,8 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
     const __m256i none = _mm256_cmpeq_epi32(hits, _mm256_setzero_si256());
     const __m256i two = _mm256_cmpeq_epi32(hits, _mm256_set1_epi32(2));
     const __m256i several = _mm256_cmpgt_epi32(hits, _mm256_set1_epi32(2));
-    const __m256i pair = _mm256_or_si256(_mm256_set1_epi32(kSlotPair), _mm256_or_si256(_mm256_slli_epi32(first, 3), last));
+    const __m256i pair =
+        _mm256_or_si256(_mm256_set1_epi32(kSlotPair), _mm256_or_si256(_mm256_slli_epi32(first, 3), last));
     __m256i sv = _mm256_blendv_epi8(last, _mm256_set1_epi32(kSlotOutside), none);
     sv = _mm256_blendv_epi8(sv, pair, two);
     sv = _mm256_blendv_epi8(sv, _mm256_set1_epi32(kSlotMulti), several);
@@ -638,9 +650,9 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
 }
 
 void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, bool same_priority, bool need_map,
-                                 const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
-                                 const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
-                                 std::uint8_t* status) {
+                                 const float* positions, const std::uint16_t* idx, std::size_t n,
+                                 float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
+                                 float* out, float* fade_a, float* fade_b, std::uint8_t* status) {
   const __m256 one = _mm256_set1_ps(1.0f);
   for (std::size_t start = 0; start < n; start += 8) {
     const std::size_t m = n - start < 8 ? n - start : 8;
@@ -698,7 +710,7 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
       // finish_layer_avx2 for a layer of two: the sums added, then the global probe's product.
       CornerSums acc = corner_sums(pa, a.corner_offset, wa[j]);
       const CornerSums next = corner_sums(b.probes + std::size_t{base_b[j]} * 27, b.corner_offset, wb[j]);
-PROBEKIT_UNROLL(4)
+      PROBEKIT_UNROLL(4)
       for (int k = 0; k < 4; ++k) acc.s[k] = _mm256_add_ps(acc.s[k], next.s[k]);
       store_sums(o, acc, global, global_at[j]);
     }

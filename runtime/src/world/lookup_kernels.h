@@ -50,27 +50,26 @@ void accumulate_corners_avx2(float* acc, const float* base, const std::uint32_t*
 // in its cell); either the layer covers p fully (its weights sum to at least 1 and, with
 // need_map, so do the fades of its volumes that have an environment map, as the environment
 // layering then looks further down) or no later candidate contains p. Then find_layer_avx2 fills
-// *hit (reading nothing from the probes) and returns true; otherwise false, and the caller runs the general rule. finish_layer_avx2 then
-// writes out[0..26] (any alignment): the layer's validity-renormalised trilinear
-// interpolations, normalised where their weights sum past 1, plus the global probe with the
-// rest. Every step is the general path's operation (locate, interpolate, accumulate, add_scaled
-// in runtime/src/world/lookup.cpp, and the same summation order), so the bits are the same. The world has
-// no overrides (the caller checks). cell_valid: the lookup's mask array
+// *hit (reading nothing from the probes) and returns true; otherwise false, and the caller runs the general rule.
+// finish_layer_avx2 then writes out[0..26] (any alignment): the layer's validity-renormalised trilinear interpolations,
+// normalised where their weights sum past 1, plus the global probe with the rest. Every step is the general path's
+// operation (locate, interpolate, accumulate, add_scaled in runtime/src/world/lookup.cpp, and the same summation
+// order), so the bits are the same. The world has no overrides (the caller checks). cell_valid: the lookup's mask array
 // (LookupVolume::cell_valid_offset).
 inline constexpr std::uint32_t kMaxLayerHit = 4;
 struct LayerHit {
-  alignas(16) float w[kMaxLayerHit][8];           // each volume's corner weights, times its scale k
-  const float* base[kMaxLayerHit];                // each volume's cell's first probe
-  const std::uint32_t* offsets[kMaxLayerHit];     // its corners' offsets from base, in floats
-  std::uint32_t volume[kMaxLayerHit];             // the volumes, in lookup order
-  float fade[kMaxLayerHit];                       // their fade weights f
-  std::uint32_t count;                            // volumes in the layer (1..kMaxLayerHit)
-  const float* global;                            // the global probe (added with global_scale, also 0)
+  alignas(16) float w[kMaxLayerHit][8];        // each volume's corner weights, times its scale k
+  const float* base[kMaxLayerHit];             // each volume's cell's first probe
+  const std::uint32_t* offsets[kMaxLayerHit];  // its corners' offsets from base, in floats
+  std::uint32_t volume[kMaxLayerHit];          // the volumes, in lookup order
+  float fade[kMaxLayerHit];                    // their fade weights f
+  std::uint32_t count;                         // volumes in the layer (1..kMaxLayerHit)
+  const float* global;                         // the global probe (added with global_scale, also 0)
   float global_scale;
 };
 bool find_layer_avx2(const LookupVolume* volumes, const std::uint32_t* candidates, std::size_t count, float x, float y,
-                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
-                     LayerHit* hit);
+                     float z, bool need_map, float inv_validity_fade, const std::uint8_t* cell_valid,
+                     const float* global, LayerHit* hit);
 void finish_layer_avx2(const LayerHit& hit, float* out);
 
 // find_layer_avx2 for 8 points at once (structure of arrays: lane j is point j), for points
@@ -83,9 +82,9 @@ void finish_layer_avx2(const LayerHit& hit, float* out);
 // filled as it would fill it (count 1); *outside gets the lanes not strictly inside v or of
 // fade 0 (their lookup is the global probe alone). Lanes in neither set (inside, but every probe
 // of the cell invalid) need the general rule. The world has no overrides (the caller checks).
-unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y, const float* z,
-                               float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, LayerHit* hits,
-                               unsigned* outside);
+unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, const float* x, const float* y,
+                               const float* z, float inv_validity_fade, const std::uint8_t* cell_valid,
+                               const float* global, LayerHit* hits, unsigned* outside);
 
 // find_one_volume8_avx2 then finish_layer_avx2 over a run of points whose only lookup candidate
 // is v, 8 at a time with no LayerHit in between: point i is the Vec3 at positions + 3 idx[i] and
@@ -96,18 +95,18 @@ unsigned find_one_volume8_avx2(const LookupVolume& v, std::uint32_t volume, cons
 // fade hold n + 7 entries (writes run up to 7 past n). Returns the number of points not
 // kRunInside. The world has no overrides.
 inline constexpr std::uint8_t kRunInside = 0, kRunOutside = 1, kRunDeclined = 2;
-std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx, std::size_t n,
-                                       float inv_validity_fade, const std::uint8_t* cell_valid, const float* global, float* out,
-                                       float* fade, std::uint8_t* status);
+std::size_t sample_one_volume_run_avx2(const LookupVolume& v, const float* positions, const std::uint16_t* idx,
+                                       std::size_t n, float inv_validity_fade, const std::uint8_t* cell_valid,
+                                       const float* global, float* out, float* fade, std::uint8_t* status);
 
 // VolumeIndex::candidates() for the n points at positions (Vec3s: 3 floats each), 8 at a time
 // by the same float operations, so the same cells: point i's list is count[i] entries of the
 // index's entry array from begin[i] (count 0, begin 0 outside the grid). origin, extent: 3
 // floats each (the index's origin_ and extent_f_); cells_x, cells_y: its cell counts on x and
 // y; cell_lists: its (first entry, count) pair per cell. begin and count hold n entries.
-void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size, const float* extent,
-                      std::uint32_t cells_x, std::uint32_t cells_y, const std::uint32_t* cell_lists, std::uint32_t* begin,
-                      std::uint32_t* count);
+void index_lists_avx2(const float* positions, std::size_t n, const float* origin, float inv_cell_size,
+                      const float* extent, std::uint32_t cells_x, std::uint32_t cells_y,
+                      const std::uint32_t* cell_lists, std::uint32_t* begin, std::uint32_t* count);
 
 // For the points idx[0, n) (Vec3s at positions + 3 idx[i]) whose candidate list is list[0, count)
 // (count <= kMaxRunList), by which candidates contain each (find_layer_avx2's box and fade test):
@@ -118,8 +117,8 @@ void index_lists_avx2(const float* positions, std::size_t n, const float* origin
 // if list[q], list[r] were (sample_two_volumes_run_avx2), with the same bits.
 inline constexpr std::size_t kMaxRunList = 8;
 inline constexpr std::uint8_t kSlotPair = 0x80, kSlotMulti = 0xfe, kSlotOutside = 0xff;
-void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count, const float* positions,
-                       const std::uint16_t* idx, std::size_t n, std::uint8_t* slot);
+void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, std::size_t count,
+                       const float* positions, const std::uint16_t* idx, std::size_t n, std::uint8_t* slot);
 
 // find_layer_avx2 then finish_layer_avx2 over a run of points that exactly two lookup candidates
 // contain, a before b in lookup order, 8 at a time: point i is the Vec3 at positions + 3 idx[i],
@@ -132,8 +131,8 @@ void classify_run_avx2(const LookupVolume* volumes, const std::uint32_t* list, s
 // environment blend, fade_b with same_priority or need_map) or kRunDeclined (the general rule;
 // nothing written). status, fade_a and fade_b hold n + 7 entries.
 void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, bool same_priority, bool need_map,
-                                 const float* positions, const std::uint16_t* idx, std::size_t n, float inv_validity_fade,
-                                 const std::uint8_t* cell_valid, const float* global, float* out, float* fade_a, float* fade_b,
-                                 std::uint8_t* status);
+                                 const float* positions, const std::uint16_t* idx, std::size_t n,
+                                 float inv_validity_fade, const std::uint8_t* cell_valid, const float* global,
+                                 float* out, float* fade_a, float* fade_b, std::uint8_t* status);
 
 }  // namespace probekit::detail

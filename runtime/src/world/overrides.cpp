@@ -29,7 +29,9 @@ DVec operator+(const DVec& a, const DVec& b) { return {a.x + b.x, a.y + b.y, a.z
 DVec operator-(const DVec& a, const DVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 DVec operator*(const DVec& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 double ddot(const DVec& a, const DVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-DVec dcross(const DVec& a, const DVec& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+DVec dcross(const DVec& a, const DVec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 double dlen(const DVec& a) { return std::sqrt(ddot(a, a)); }
 
 // The moments of the spherical polygon that the (planar, convex) polygon `v` subtends from the

@@ -82,7 +82,8 @@ bool names_environment_map(const ProbeWorld& world, std::int32_t m) {
 // The world settings, the global probe and the environment maps.
 Status validate_world_settings(const ProbeWorld& world, std::string_view file) {
   const WorldSettings& s = world.settings;
-  if (!(finite(s.time_averaging_half_life) && s.time_averaging_half_life >= 0.0f && s.time_averaging_half_life <= 3600.0f)) {
+  if (!(finite(s.time_averaging_half_life) && s.time_averaging_half_life >= 0.0f &&
+        s.time_averaging_half_life <= 3600.0f)) {
     return fail(file, "settings.time_averaging_half_life", "must be a number of seconds in [0, 3600]");
   }
   if (!(finite(s.validity_fade) && s.validity_fade > 0.0f && s.validity_fade <= 1.0f)) {
@@ -92,8 +93,8 @@ Status validate_world_settings(const ProbeWorld& world, std::string_view file) {
     return fail(file, "environment_maps", "more than 65536 environment maps", ErrorKind::limit);
   }
   if (!names_environment_map(world, s.global_environment_map)) {
-    return fail(file, "settings.global_environment_map", "index " + std::to_string(s.global_environment_map) +
-                                                             " does not name an environment map");
+    return fail(file, "settings.global_environment_map",
+                "index " + std::to_string(s.global_environment_map) + " does not name an environment map");
   }
   if (!finite(world.global_probe)) return fail(file, "global_probe", "non-finite coefficient");
   for (std::size_t k = 0; k < world.environment_maps.size(); ++k) {
@@ -119,8 +120,8 @@ Status validate_volume(const ProbeWorld& world, const ProbeVolume& v, const std:
     return fail(file, e + ".box.centre", "not finite or further than 1e6 m from the origin");
   }
   if (!finite(b.rotation)) return fail(file, e + ".box.rotation", "non-finite value");
-  const float qn = std::sqrt(b.rotation.x * b.rotation.x + b.rotation.y * b.rotation.y +
-                             b.rotation.z * b.rotation.z + b.rotation.w * b.rotation.w);
+  const float qn = std::sqrt(b.rotation.x * b.rotation.x + b.rotation.y * b.rotation.y + b.rotation.z * b.rotation.z +
+                             b.rotation.w * b.rotation.w);
   if (std::fabs(qn - 1.0f) > 1.0e-3f) return fail(file, e + ".box.rotation", "not a unit quaternion");
   for (int a = 0; a < 3; ++a) {
     if (!(b.half_extents[a] >= kMinHalfExtent && b.half_extents[a] <= kMaxWorldCoordinate)) {
@@ -150,12 +151,12 @@ Status validate_volume(const ProbeWorld& world, const ProbeVolume& v, const std:
                 "index " + std::to_string(v.environment_map) + " does not name an environment map");
   }
   if (v.probes.size() != count) {
-    return fail(file, e + ".probes", "holds " + std::to_string(v.probes.size()) + " probes, the density needs " +
-                                         std::to_string(count));
+    return fail(file, e + ".probes",
+                "holds " + std::to_string(v.probes.size()) + " probes, the density needs " + std::to_string(count));
   }
   if (v.validity.size() != count) {
-    return fail(file, e + ".validity", "holds " + std::to_string(v.validity.size()) + " flags, the density needs " +
-                                           std::to_string(count));
+    return fail(file, e + ".validity",
+                "holds " + std::to_string(v.validity.size()) + " flags, the density needs " + std::to_string(count));
   }
   for (std::size_t p = 0; p < v.probes.size(); ++p) {
     if (!finite(v.probes[p])) return fail(file, e + "." + idx("probes", p), "non-finite coefficient");

@@ -37,7 +37,8 @@ const RadianceSh& TemporalSh::update(const RadianceSh& target, float dt_seconds,
 
 void update_temporal_sh(std::span<RadianceSh> history, std::span<std::uint8_t> has_history,
                         std::span<const RadianceSh> targets, float dt_seconds, float half_life_seconds) {
-  PROBEKIT_ASSERT(history.size() == targets.size() && has_history.size() == targets.size(), "history and has_history need one entry per target");
+  PROBEKIT_ASSERT(history.size() == targets.size() && has_history.size() == targets.size(),
+                  "history and has_history need one entry per target");
   const float f = history_fraction(dt_seconds, half_life_seconds);
   for (std::size_t k = 0; k < targets.size(); ++k) {
     if (has_history[k] != 0) {

@@ -1,10 +1,10 @@
 // PROBEKIT_ASSERT fires on a caller's mistakes in the test build: spans of mismatched sizes and
 // output buffers that are too small stop the program with the file, the line and the message.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cstdint>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/half.h"

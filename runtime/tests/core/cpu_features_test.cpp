@@ -1,8 +1,8 @@
 // The kernel choice: portable calls may use no instruction-set extension, automatic ones what
 // the CPU and the build allow.
-#include <gtest/gtest.h>
-
 #include "probekit/runtime/core/cpu_features.h"
+
+#include <gtest/gtest.h>
 
 namespace probekit {
 namespace {

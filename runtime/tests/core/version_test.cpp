@@ -1,9 +1,9 @@
 // The version macros (generated from project(VERSION)) and the linked library's version string.
-#include <gtest/gtest.h>
+#include "probekit/runtime/core/version.h"
 
 #include <string>
 
-#include "probekit/runtime/core/version.h"
+#include <gtest/gtest.h>
 
 namespace probekit {
 namespace {

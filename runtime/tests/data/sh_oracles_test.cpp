@@ -3,26 +3,25 @@
 // SH of every real image (the oracles' double reference), evaluation at the 14 normals,
 // deringing non-negativity and the irradiance error of the storage encodings.
 // Images themselves are decoded in io/tests/data/sh_real_images_test.cpp (probekit::io).
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <algorithm>
-#include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/half.h"
-#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/runtime/sh/project.h"
 #include "probekit/runtime/sh/storage.h"
@@ -175,7 +174,8 @@ TEST(ShOracles, ConstantRadiance) {
   const json o = load(shared_path("oracles/synthetic/sh_constant.json"));
   const auto expected = oracle_coeffs(o.at("sh_radiance_rgb"));
   std::vector<float> ones(static_cast<std::size_t>(64 * 64 * 6 * 3), 1.0f);
-  const auto cube = project_cubemap_double(cube_from_vertical_strip(EnvImageView::rgb_f32(ones.data(), 64, 384), CubeLayout::gl));
+  const auto cube =
+      project_cubemap_double(cube_from_vertical_strip(EnvImageView::rgb_f32(ones.data(), 64, 384), CubeLayout::gl));
   // The oracle's own cube64 c0 is exact to 1e-14; our weight tables are float: 1e-7.
   EXPECT_NEAR(cube[0], expected[0], 1e-7 * expected[0]);
   for (std::size_t k = 1; k < 9; ++k) EXPECT_NEAR(cube[k], 0.0, 1e-6);
@@ -222,7 +222,9 @@ class SkySunCube : public ::testing::Test {
     ASSERT_EQ(exr_.width, 64);
     ASSERT_EQ(exr_.height, 384);
   }
-  CubeMapView cube() const { return cube_from_vertical_strip(EnvImageView::rgb_f32(exr_.rgb.data(), 64, 384), CubeLayout::gl); }
+  CubeMapView cube() const {
+    return cube_from_vertical_strip(EnvImageView::rgb_f32(exr_.rgb.data(), 64, 384), CubeLayout::gl);
+  }
   json oracle_;
   FloatExr exr_;
 };
@@ -238,8 +240,8 @@ TEST_F(SkySunCube, FloatAndDoubleProjectionMatchTheReference) {
     text << std::scientific << std::setprecision(2) << d << " (double), " << f << " (float)";
     RecordProperty(std::string("vs_reference_kernels_") + name, text.str());
     EXPECT_LT(d, 2e-7) << name;
-    EXPECT_LT(f, 2e-7) << name;  // the required bar is 2e-5
-    EXPECT_LT(f * 100.0, worst_rel_c0(dxm, ref));             // DirectXMath: 5.9e-5
+    EXPECT_LT(f, 2e-7) << name;                    // the required bar is 2e-5
+    EXPECT_LT(f * 100.0, worst_rel_c0(dxm, ref));  // DirectXMath: 5.9e-5
   }
   const RadianceSh sh = project_cubemap(cube());
   for (const json& e : oracle_.at("irradiance")) {
@@ -252,7 +254,8 @@ TEST_F(SkySunCube, HalfInputMatchesWithinHalfPrecision) {
   std::vector<std::uint16_t> h(exr_.rgb.size());
   for (std::size_t k = 0; k < h.size(); ++k) h[k] = float_to_half(exr_.rgb[k]);
   const auto ref = oracle_coeffs(oracle_.at("sh_radiance_rgb"));
-  const auto got = project_cubemap_double(cube_from_vertical_strip(EnvImageView::rgb_f16(h.data(), 64, 384), CubeLayout::gl));
+  const auto got =
+      project_cubemap_double(cube_from_vertical_strip(EnvImageView::rgb_f16(h.data(), 64, 384), CubeLayout::gl));
   EXPECT_LT(worst_rel_c0(got, ref), 4.9e-4);
   EXPECT_GT(worst_rel_c0(got, ref), 1e-7);  // it did read halves (rounding is visible)
 }
@@ -337,8 +340,8 @@ TEST(ShRealOracles, DeringingIsNonNegativeAndKeepsRingFreeImages) {
     // deringing scales down), and the minimum, in the green channel.
     const double mean = kPiD * 0.28209479177387814 * static_cast<double>(sh.at(1, 0));
     std::ostringstream s;
-    s << std::setprecision(4) << "t " << t.x << " " << t.y << " " << t.z << "; G max/mean " << before.max.y / mean << " -> "
-      << after.max.y / mean << ", G min/mean " << before.min.y / mean << " -> " << after.min.y / mean;
+    s << std::setprecision(4) << "t " << t.x << " " << t.y << " " << t.z << "; G max/mean " << before.max.y / mean
+      << " -> " << after.max.y / mean << ", G min/mean " << before.min.y / mean << " -> " << after.min.y / mean;
     RecordProperty(o.image, s.str());
   }
 }

@@ -4,17 +4,17 @@
 // that names the file, and none may crash or read out of bounds (run it under the asan preset).
 // Each damaged copy lives in its own exactly-sized allocation, so AddressSanitizer sees any
 // read past its end.
-#include <gtest/gtest.h>
-
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include <gtest/gtest.h>
+
+#include "format/probes_file_test_world.h"
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/probes_file.h"
-#include "format/probes_file_test_world.h"
 
 namespace probekit {
 namespace {
@@ -52,7 +52,8 @@ void fix_crcs(std::vector<std::uint8_t>& b) {
     const std::uint64_t off = get_u64(b, e + 8), size = get_u64(b, e + 16);
     if (off <= b.size() && size <= b.size() - off) put_u32(b, e + 24, crc32(std::span(b).subspan(off, size)));
   }
-  if (64 + 32 * static_cast<std::size_t>(n) <= b.size()) put_u32(b, 40, crc32(std::span(b).subspan(64, 32 * std::size_t{n})));
+  if (64 + 32 * static_cast<std::size_t>(n) <= b.size())
+    put_u32(b, 40, crc32(std::span(b).subspan(64, 32 * std::size_t{n})));
   put_u32(b, 60, crc32(std::span(b).first(60)));
 }
 
@@ -152,10 +153,14 @@ TEST(ProbesFileCorruption, ForgedCountsOffsetsAndSizes) {
       {"file size", [](auto& b) { put_u64(b, 16, ~0ull); }, ErrorKind::malformed, "header"},
       {"section count", [](auto& b) { put_u32(b, 24, 0xffffffffu); }, ErrorKind::limit, "section table"},
       {"table offset", [](auto& b) { put_u64(b, 32, ~0ull - 7); }, ErrorKind::malformed, "section table"},
-      {"section offset", [](auto& b) { put_u64(b, 64 + 8, ~0ull - 63); }, ErrorKind::malformed, "section table, entry 0 (WRLD)"},
-      {"section size", [](auto& b) { put_u64(b, 64 + 32 * 2 + 16, ~0ull); }, ErrorKind::malformed, "section table, entry 2 (PRBS)"},
-      {"unknown section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "ZZZZ", 4); }, ErrorKind::unsupported, "section table, entry 6 (ZZZZ)"},
-      {"duplicate section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "WRLD", 4); }, ErrorKind::malformed, "section table, entry 6 (WRLD)"},
+      {"section offset", [](auto& b) { put_u64(b, 64 + 8, ~0ull - 63); }, ErrorKind::malformed,
+       "section table, entry 0 (WRLD)"},
+      {"section size", [](auto& b) { put_u64(b, 64 + 32 * 2 + 16, ~0ull); }, ErrorKind::malformed,
+       "section table, entry 2 (PRBS)"},
+      {"unknown section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "ZZZZ", 4); }, ErrorKind::unsupported,
+       "section table, entry 6 (ZZZZ)"},
+      {"duplicate section", [](auto& b) { std::memcpy(&b[64 + 32 * 6], "WRLD", 4); }, ErrorKind::malformed,
+       "section table, entry 6 (WRLD)"},
       {"volume count", [wrld](auto& b) { put_u32(b, wrld + 120, 0xffffffffu); }, ErrorKind::limit, "section WRLD"},
       {"volume count vs size", [wrld](auto& b) { put_u32(b, wrld + 120, 4); }, ErrorKind::malformed, "section VOLS"},
       {"env count", [wrld](auto& b) { put_u32(b, wrld + 124, 0x7fffffffu); }, ErrorKind::limit, "section WRLD"},
@@ -163,29 +168,45 @@ TEST(ProbesFileCorruption, ForgedCountsOffsetsAndSizes) {
       {"probe count", [wrld](auto& b) { put_u64(b, wrld + 136, ~0ull); }, ErrorKind::limit, "section WRLD"},
       {"density", [vols](auto& b) { put_u32(b, vols + 52, 0xffffffffu); }, ErrorKind::limit, "section VOLS, volume 0"},
       {"density zero", [vols](auto& b) { put_u32(b, vols + 56, 0); }, ErrorKind::malformed, "section VOLS, volume 0"},
-      {"too many probes", [vols](auto& b) {
+      {"too many probes",
+       [vols](auto& b) {
          put_u32(b, vols + 52, 4096);
          put_u32(b, vols + 56, 4096);
          put_u32(b, vols + 60, 4096);
-       }, ErrorKind::limit, "section VOLS, volume 0"},
+       },
+       ErrorKind::limit, "section VOLS, volume 0"},
       {"encoding", [vols](auto& b) { put_u32(b, vols + 72, 9); }, ErrorKind::unsupported, "section VOLS, volume 0"},
-      {"probe offset", [vols](auto& b) { put_u64(b, vols + 80, ~0ull - 15); }, ErrorKind::malformed, "section VOLS, volume 0"},
-      {"probe offset alignment", [vols](auto& b) { put_u64(b, vols + 80, 4); }, ErrorKind::malformed, "section VOLS, volume 0"},
-      {"overlapping probe blocks", [vols](auto& b) { put_u64(b, vols + 128 + 80, 0); }, ErrorKind::malformed, "section VOLS, volume "},
-      {"validity offset", [vols](auto& b) { put_u64(b, vols + 88, ~0ull); }, ErrorKind::malformed, "section VOLS, volume 0"},
-      {"override range", [vols](auto& b) { put_u32(b, vols + 96, 0xfffffff0u); }, ErrorKind::malformed, "section VOLS, volume 0"},
-      {"name", [vols](auto& b) { put_u32(b, vols + 104, 0xfffffff0u); }, ErrorKind::malformed, "section VOLS, volume 0, name"},
-      {"path length", [envm](auto& b) { put_u32(b, envm + 16, 0x7fffffff); }, ErrorKind::limit, "section ENVM, environment map 0, path"},
+      {"probe offset", [vols](auto& b) { put_u64(b, vols + 80, ~0ull - 15); }, ErrorKind::malformed,
+       "section VOLS, volume 0"},
+      {"probe offset alignment", [vols](auto& b) { put_u64(b, vols + 80, 4); }, ErrorKind::malformed,
+       "section VOLS, volume 0"},
+      {"overlapping probe blocks", [vols](auto& b) { put_u64(b, vols + 128 + 80, 0); }, ErrorKind::malformed,
+       "section VOLS, volume "},
+      {"validity offset", [vols](auto& b) { put_u64(b, vols + 88, ~0ull); }, ErrorKind::malformed,
+       "section VOLS, volume 0"},
+      {"override range", [vols](auto& b) { put_u32(b, vols + 96, 0xfffffff0u); }, ErrorKind::malformed,
+       "section VOLS, volume 0"},
+      {"name", [vols](auto& b) { put_u32(b, vols + 104, 0xfffffff0u); }, ErrorKind::malformed,
+       "section VOLS, volume 0, name"},
+      {"path length", [envm](auto& b) { put_u32(b, envm + 16, 0x7fffffff); }, ErrorKind::limit,
+       "section ENVM, environment map 0, path"},
       {"override kind", [ovrd](auto& b) { put_u32(b, ovrd, 77); }, ErrorKind::unsupported, "section OVRD, light 0"},
-      {"NaN in a box", [vols](auto& b) { put_u32(b, vols + 28, 0x7fc00000u); }, ErrorKind::malformed, "section VOLS, volumes[0].box.half_extents"},
-      {"infinite probe", [file](auto& b) {
+      {"NaN in a box", [vols](auto& b) { put_u32(b, vols + 28, 0x7fc00000u); }, ErrorKind::malformed,
+       "section VOLS, volumes[0].box.half_extents"},
+      {"infinite probe",
+       [file](auto& b) {
          const std::size_t prbs = section_offset(file, "PRBS");
          put_u32(b, prbs + 8, 0x7f800000u);
-       }, ErrorKind::malformed, "section PRBS, volumes["},
-      {"rotation", [vols](auto& b) { put_u32(b, vols + 24, 0x40000000u); }, ErrorKind::malformed, "section VOLS, volumes[0].box.rotation"},
-      {"fade", [vols](auto& b) { put_u32(b, vols + 40, 0); }, ErrorKind::malformed, "section VOLS, volumes[0].fade_distance"},
-      {"env index", [vols](auto& b) { put_u32(b, vols + 68, 12); }, ErrorKind::malformed, "section VOLS, volumes[0].environment_map"},
-      {"settings", [wrld](auto& b) { put_u32(b, wrld + 112, 0xbf800000u); }, ErrorKind::malformed, "section WRLD, settings.validity_fade"},
+       },
+       ErrorKind::malformed, "section PRBS, volumes["},
+      {"rotation", [vols](auto& b) { put_u32(b, vols + 24, 0x40000000u); }, ErrorKind::malformed,
+       "section VOLS, volumes[0].box.rotation"},
+      {"fade", [vols](auto& b) { put_u32(b, vols + 40, 0); }, ErrorKind::malformed,
+       "section VOLS, volumes[0].fade_distance"},
+      {"env index", [vols](auto& b) { put_u32(b, vols + 68, 12); }, ErrorKind::malformed,
+       "section VOLS, volumes[0].environment_map"},
+      {"settings", [wrld](auto& b) { put_u32(b, wrld + 112, 0xbf800000u); }, ErrorKind::malformed,
+       "section WRLD, settings.validity_fade"},
       {"reserved", [vols](auto& b) { b[vols + 120] = 1; }, ErrorKind::malformed, "section VOLS, volume 0"},
       {"padding", [](auto& b) { b[64 + 7 * 32 + 3] = 1; }, ErrorKind::malformed, "padding"},
   };

@@ -1,18 +1,19 @@
 // The .probes file: round trips for every encoding, the layout facts another engine relies on,
 // determinism, atomic writes, and the CRC-32 it uses.
-#include <gtest/gtest.h>
+#include "probekit/runtime/format/probes_file.h"
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
+#include "format/probes_file_test_world.h"
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
-#include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/world/lookup.h"
-#include "format/probes_file_test_world.h"
 #include "world/world_test_util.h"
 
 namespace probekit {

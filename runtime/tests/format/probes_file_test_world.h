@@ -17,7 +17,8 @@ inline ProbeWorld file_test_world() {
   w.settings.validity_fade = 0.2f;
   w.settings.global_environment_map = 1;
   w.environment_maps = {{"env/tunnel.exr", {1, 2, 3}}, {"env/sky.exr", {0, 100, 0}}};
-  ProbeVolume a = make_probe_volume({{0, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {4, 2, 3}}, {3, 2, 2}, {1, 0.5f, 1});
+  ProbeVolume a =
+      make_probe_volume({{0, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {4, 2, 3}}, {3, 2, 2}, {1, 0.5f, 1});
   for (auto& p : a.probes) p = plausible_probe(rng);
   a.validity[4] = 0;
   a.name = "pit lane";
@@ -36,7 +37,8 @@ inline ProbeWorld file_test_world() {
   r.radiance = {3, 3, 3};
   r.two_sided = true;
   b.overrides.rectangles.push_back(r);
-  ProbeVolume c = make_probe_volume({{-5, 1, 2}, Quat{}, {1, 1, 1}}, {1, 1, 1}, {0.5f, 0.5f, 0.5f}, plausible_probe(rng));
+  ProbeVolume c =
+      make_probe_volume({{-5, 1, 2}, Quat{}, {1, 1, 1}}, {1, 1, 1}, {0.5f, 0.5f, 0.5f}, plausible_probe(rng));
   w.volumes = {a, b, c};
   EXPECT_TRUE(validate_world(w).ok()) << validate_world(w).error().to_string();
   return w;

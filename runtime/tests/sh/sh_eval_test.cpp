@@ -1,10 +1,10 @@
 // Basis and evaluation: known values, the white furnace, the unit directional light's L2
 // irradiance, batched == scalar on both the SIMD and the portable path.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/eval.h"
@@ -17,9 +17,14 @@ TEST(ShBasis, MatchesTheConventionTable) {
   const Vec3 d = normalize(Vec3{1.0f, -2.0f, 3.0f});
   const Sh9 y = sh_basis(d);
   const double x = d.x, yy = d.y, z = d.z;
-  const double expected[9] = {0.28209479177387814,       -0.48860251190291992 * yy,  0.48860251190291992 * z,
-                              -0.48860251190291992 * x,  1.0925484305920792 * x * yy, -1.0925484305920792 * yy * z,
-                              0.31539156525252005 * (3 * z * z - 1), -1.0925484305920792 * x * z,
+  const double expected[9] = {0.28209479177387814,
+                              -0.48860251190291992 * yy,
+                              0.48860251190291992 * z,
+                              -0.48860251190291992 * x,
+                              1.0925484305920792 * x * yy,
+                              -1.0925484305920792 * yy * z,
+                              0.31539156525252005 * (3 * z * z - 1),
+                              -1.0925484305920792 * x * z,
                               0.54627421529603959 * (x * x - yy * yy)};
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(y[i], expected[i], 2e-7) << i;
   const auto yd = sh_basis_double(x, yy, z);

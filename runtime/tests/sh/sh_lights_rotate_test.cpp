@@ -1,9 +1,9 @@
 // Analytic lights, rotation, windowing and deringing.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/eval.h"
@@ -78,9 +78,8 @@ TEST(ShLights, AmbientAndHemisphere) {
   // Tilted up axis: rotating the +Y version gives the same as asking for the tilted axis.
   const Vec3 up = normalize(Vec3{0.3f, 1.0f, -0.2f});
   const RadianceSh tilted = sh_hemisphere_light(up, {1, 1, 1}, {0.2f, 0.2f, 0.2f});
-  const Sh9 ref2 = project_numerically([&](double x, double y, double z) {
-    return x * up.x + y * up.y + z * up.z > 0 ? 1.0 : 0.2;
-  });
+  const Sh9 ref2 =
+      project_numerically([&](double x, double y, double z) { return x * up.x + y * up.y + z * up.z > 0 ? 1.0 : 0.2; });
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(tilted.at(1, i), ref2[i], 2e-4f) << i;
 }
 
@@ -91,7 +90,8 @@ TEST(ShLights, SphericalLightMatchesNumericalCap) {
     const RadianceSh sh = sh_spherical_light(d, omega, {3.0f, 3.0f, 3.0f});
     const Sh9 ref = project_numerically(
         [&](double x, double y, double z) { return x * d.x + y * d.y + z * d.z >= cos_a ? 3.0 : 0.0; }, 1200);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(sh.at(0, i), ref[i], 2e-3f * std::max(1.0f, std::fabs(ref[0]))) << omega << " " << i;
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(sh.at(0, i), ref[i], 2e-3f * std::max(1.0f, std::fabs(ref[0]))) << omega << " " << i;
     // c0 = L Omega Y00 exactly.
     EXPECT_NEAR(sh.at(1, 0), 3.0f * omega * 0.28209479f, 1e-5f);
   }
@@ -209,7 +209,7 @@ TEST(ShDering, ExtremaAreExact) {
     for (int c = 0; c < 3; ++c) {
       const float sampled = sampled_min(sh, c, dirs);
       const float scale = 1e-5f * (std::fabs(e.max[c]) + std::fabs(e.min[c]));
-      ASSERT_LE(e.min[c], sampled + scale);                 // a lower bound ...
+      ASSERT_LE(e.min[c], sampled + scale);                                  // a lower bound ...
       ASSERT_GE(e.min[c], sampled - 2e-3f * (e.max[c] - e.min[c]) - scale);  // ... and tight
       ASSERT_NEAR(eval_irradiance(irr, e.argmin[c])[c], e.min[c], 1e-4f * (e.max[c] - e.min[c]) + scale);
       ASSERT_NEAR(eval_irradiance(irr, e.argmax[c])[c], e.max[c], 1e-4f * (e.max[c] - e.min[c]) + scale);

@@ -1,19 +1,19 @@
 // Projection: geometry of cube faces and lat-long maps, exactness on constant and pure-L2
 // input, accuracy against a double reference on large images, SIMD == portable, half input,
 // strides, and the non-finite policy.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <thread>
 #include <vector>
 
-#include "probekit/runtime/sh/cubemap.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/core/half.h"
-#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/cubemap.h"
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/sh/latlong.h"
 #include "probekit/runtime/sh/project.h"
 #include "sh/sh_test_util.h"
 
@@ -41,16 +41,15 @@ struct CubeImage {
       }
     }
   }
-  CubeMapView view() const {
-    return cube_from_vertical_strip(EnvImageView::rgb_f32(pixels.data(), n, 6 * n), layout);
-  }
+  CubeMapView view() const { return cube_from_vertical_strip(EnvImageView::rgb_f32(pixels.data(), n, 6 * n), layout); }
 };
 
 struct LatLongImage {
   int w = 0, h = 0;
   std::vector<float> pixels;
   template <class F>
-  LatLongImage(int width, int height, F&& f) : w(width), h(height), pixels(static_cast<std::size_t>(width * height * 3)) {
+  LatLongImage(int width, int height, F&& f)
+      : w(width), h(height), pixels(static_cast<std::size_t>(width * height * 3)) {
     for (int j = 0; j < h; ++j) {
       for (int i = 0; i < w; ++i) {
         const Vec3 rgb = f(latlong_pixel_direction(i, j, w, h), i, j);
@@ -73,14 +72,16 @@ Coeffs reference_cube(const CubeImage& img) {
       for (int x = 0; x < img.n; ++x) {
         const double u = cube_texel_coord(x, img.n), v = cube_texel_coord(y, img.n);
         double p[3];
-        for (int k = 0; k < 3; ++k) p[k] = static_cast<double>(ax.a[k]) * u + static_cast<double>(ax.b[k]) * v + static_cast<double>(ax.c[k]);
+        for (int k = 0; k < 3; ++k)
+          p[k] = static_cast<double>(ax.a[k]) * u + static_cast<double>(ax.b[k]) * v + static_cast<double>(ax.c[k]);
         const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
         const auto yb = sh_basis_double(p[0] / len, p[1] / len, p[2] / len);
         const double w = cube_texel_solid_angle(x, y, img.n);
         const float* px = &img.pixels[static_cast<std::size_t>(((face * img.n + y) * img.n + x) * 3)];
         for (int ch = 0; ch < 3; ++ch) {
           if (!std::isfinite(px[ch])) continue;
-          for (int i = 0; i < 9; ++i) c[static_cast<std::size_t>(9 * ch + i)] += w * yb[static_cast<std::size_t>(i)] * px[ch];
+          for (int i = 0; i < 9; ++i)
+            c[static_cast<std::size_t>(9 * ch + i)] += w * yb[static_cast<std::size_t>(i)] * px[ch];
         }
       }
     }
@@ -95,11 +96,13 @@ Coeffs reference_latlong(const LatLongImage& img) {
     const double theta = kPiD * (j + 0.5) / img.h;
     for (int i = 0; i < img.w; ++i) {
       const double phi = 2.0 * kPiD * (i + 0.5) / img.w - kPiD;
-      const auto yb = sh_basis_double(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+      const auto yb =
+          sh_basis_double(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
       const float* px = &img.pixels[static_cast<std::size_t>((j * img.w + i) * 3)];
       for (int ch = 0; ch < 3; ++ch) {
         if (!std::isfinite(px[ch])) continue;
-        for (int i2 = 0; i2 < 9; ++i2) c[static_cast<std::size_t>(9 * ch + i2)] += w * yb[static_cast<std::size_t>(i2)] * px[ch];
+        for (int i2 = 0; i2 < 9; ++i2)
+          c[static_cast<std::size_t>(9 * ch + i2)] += w * yb[static_cast<std::size_t>(i2)] * px[ch];
       }
     }
   }
@@ -189,7 +192,7 @@ TEST(ShProject, ConstantIsExact) {
   const LatLongImage ll(1024, 512, [](Vec3, int, int) { return Vec3{1, 1, 1}; });
   const Coeffs l = project_latlong_double(ll.view());
   EXPECT_NEAR(l[0], 3.5449077018110318, 1e-12);  // every factor is exact in double here
-  EXPECT_NEAR(l[6], 0.0, 2e-5);  // the point-sampling of z^2 over rows (oracles README: ~1e-5)
+  EXPECT_NEAR(l[6], 0.0, 2e-5);                  // the point-sampling of z^2 over rows (oracles README: ~1e-5)
 }
 
 TEST(ShProject, PureL2FunctionIsReturned) {
@@ -200,12 +203,14 @@ TEST(ShProject, PureL2FunctionIsReturned) {
   const CubeImage cube(1024, CubeLayout::gl, [&](Vec3 d, int, int, int) { return eval_radiance(sh, d); });
   const Coeffs c = project_cubemap_double(cube.view());
   for (int ch = 0; ch < 3; ++ch) {
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(c[static_cast<std::size_t>(9 * ch + i)], sh.at(ch, i), 1e-6) << ch << " " << i;
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(c[static_cast<std::size_t>(9 * ch + i)], sh.at(ch, i), 1e-6) << ch << " " << i;
   }
   const LatLongImage ll(2048, 1024, [&](Vec3 d, int, int) { return eval_radiance(sh, d); });
   const Coeffs l = project_latlong_double(ll.view());
   for (int ch = 0; ch < 3; ++ch) {
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(l[static_cast<std::size_t>(9 * ch + i)], sh.at(ch, i), 1e-6) << ch << " " << i;
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(l[static_cast<std::size_t>(9 * ch + i)], sh.at(ch, i), 1e-6) << ch << " " << i;
   }
 }
 
@@ -300,7 +305,8 @@ TEST(ShProject, StridesAndAlphaAreHonoured) {
       for (int c = 0; c < 3; ++c) {
         const float v = ll.pixels[static_cast<std::size_t>((j * 67 + i) * 3 + c)];
         rgba[static_cast<std::size_t>(j) * row + static_cast<std::size_t>(i) * 4 + static_cast<std::size_t>(c)] = v;
-        rgba_h[static_cast<std::size_t>(j) * row + static_cast<std::size_t>(i) * 4 + static_cast<std::size_t>(c)] = float_to_half(v);
+        rgba_h[static_cast<std::size_t>(j) * row + static_cast<std::size_t>(i) * 4 + static_cast<std::size_t>(c)] =
+            float_to_half(v);
       }
     }
   }

@@ -1,13 +1,13 @@
 // Probe storage encodings: golden byte layouts, round-trip error within the documented bounds,
 // totality on arbitrary bytes.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/sh/storage.h"
 #include "sh/sh_test_util.h"
@@ -22,15 +22,15 @@ RadianceSh golden_probe() {
   const float sqrt3 = 1.7320508075688772f;
   for (int c = 0; c < 3; ++c) {
     sh.at(c, 0) = c0[c];
-    sh.at(c, 1) = c0[c] * sqrt3;          // band-1 ratio = sqrt(3): k1 = 255, q = 127
-    sh.at(c, 2) = c0[c] * sqrt3 * -0.25f; // q = round(-31.75) = -32 = 0xe0
+    sh.at(c, 1) = c0[c] * sqrt3;           // band-1 ratio = sqrt(3): k1 = 255, q = 127
+    sh.at(c, 2) = c0[c] * sqrt3 * -0.25f;  // q = round(-31.75) = -32 = 0xe0
     sh.at(c, 3) = 0.0f;
-    sh.at(c, 4) = c0[c] * 0.5f;           // band-2 max ratio 0.5: k2 = ceil(57.02) = 58 = 0x3a,
-                                          // range2 = 0.508596, q = round(124.85) = 125 = 0x7d
-    sh.at(c, 5) = c0[c] * -0.25f;         // q = round(-62.43) = -62 = 0xc2
+    sh.at(c, 4) = c0[c] * 0.5f;    // band-2 max ratio 0.5: k2 = ceil(57.02) = 58 = 0x3a,
+                                   // range2 = 0.508596, q = round(124.85) = 125 = 0x7d
+    sh.at(c, 5) = c0[c] * -0.25f;  // q = round(-62.43) = -62 = 0xc2
     sh.at(c, 6) = 0.0f;
-    sh.at(c, 7) = c0[c] * 0.1f;           // q = round(24.97) = 25 = 0x19
-    sh.at(c, 8) = c0[c] * -0.5f;          // q = -125 = 0x83
+    sh.at(c, 7) = c0[c] * 0.1f;   // q = round(24.97) = 25 = 0x19
+    sh.at(c, 8) = c0[c] * -0.5f;  // q = -125 = 0x83
   }
   return sh;
 }
@@ -54,12 +54,13 @@ TEST(ShStorage, SizesAndCodes) {
 
 TEST(ShStorage, Float32GoldenBytes) {
   RadianceSh sh;
-  sh.at(0, 0) = 1.0f;    // 0x3f800000 -> 00 00 80 3f at byte 0
-  sh.at(1, 2) = -2.0f;   // 0xc0000000 at byte 4 * (9 + 2) = 44
-  sh.at(2, 8) = 0.5f;    // 0x3f000000 at byte 104
+  sh.at(0, 0) = 1.0f;   // 0x3f800000 -> 00 00 80 3f at byte 0
+  sh.at(1, 2) = -2.0f;  // 0xc0000000 at byte 4 * (9 + 2) = 44
+  sh.at(2, 8) = 0.5f;   // 0x3f000000 at byte 104
   const auto bytes = encode_sh_float32(sh);
   std::array<std::uint8_t, 108> expected{};
-  expected[2] = 0x80; expected[3] = 0x3f;
+  expected[2] = 0x80;
+  expected[3] = 0x3f;
   expected[47] = 0xc0;
   expected[107] = 0x3f;
   EXPECT_EQ(bytes, expected);
@@ -79,12 +80,11 @@ TEST(ShStorage, HalfGoldenBytes) {
 
 TEST(ShStorage, Compact32GoldenBytes) {
   const auto bytes = encode_sh_compact32(golden_probe());
-  const std::array<std::uint8_t, 32> expected = {
-      0x00, 0x40, 0x00, 0x3c, 0x00, 0x38,  // c0 R, G, B as half: 2, 1, 0.5
-      0xff, 0x3a,                          // k1 = 255, k2 = 58
-      0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83,   // R, i = 1..8
-      0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83,   // G
-      0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83};  // B
+  const std::array<std::uint8_t, 32> expected = {0x00, 0x40, 0x00, 0x3c, 0x00, 0x38,  // c0 R, G, B as half: 2, 1, 0.5
+                                                 0xff, 0x3a,                          // k1 = 255, k2 = 58
+                                                 0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83,   // R, i = 1..8
+                                                 0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83,   // G
+                                                 0x7f, 0xe0, 0x00, 0x7d, 0xc2, 0x00, 0x19, 0x83};  // B
   EXPECT_EQ(bytes, expected);
   // The generic entry points write the same bytes.
   std::vector<std::uint8_t> buf(32);
@@ -112,7 +112,8 @@ TEST(ShStorage, RoundTripsWithinStatedBounds) {
       const float c0 = sh.at(c, 0);
       ASSERT_LE(std::fabs(q.at(c, 0) - c0), half_bound(c0));
       for (int i = 1; i < 9; ++i) {
-        const float bound = (i < 4 ? range1 : range2) / 254.0f * std::fabs(q.at(c, 0)) * 1.0001f + 1e-6f * std::fabs(c0);
+        const float bound =
+            (i < 4 ? range1 : range2) / 254.0f * std::fabs(q.at(c, 0)) * 1.0001f + 1e-6f * std::fabs(c0);
         ASSERT_LE(std::fabs(q.at(c, i) - sh.at(c, i)), bound) << "trial " << trial << " c " << c << " i " << i;
       }
     }

@@ -8,8 +8,8 @@
 
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
-#include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit::sh_test {
 

@@ -1,10 +1,11 @@
 // GPU packing: texel placement and packing, blocks that never touch, and the shader reference
 // against the CPU lookup (exact with RGBA32F, within half precision with RGBA16F).
-#include <gtest/gtest.h>
+#include "probekit/runtime/world/gpu_pack.h"
 
 #include <vector>
 
-#include "probekit/runtime/world/gpu_pack.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
 #include "world/world_test_util.h"
@@ -21,10 +22,11 @@ ProbeWorld gpu_world(std::uint64_t seed, int volumes) {
   w.settings.validity_fade = 0.2f;
   for (int k = 0; k < volumes; ++k) {
     const Vec3 h = rng.vec(1, 4);
-    ProbeVolume v = make_probe_volume({rng.vec(-6, 6), rng.rotation(), h},
-                                      {1 + static_cast<std::uint32_t>(rng.next() % 6), 1 + static_cast<std::uint32_t>(rng.next() % 6),
-                                       1 + static_cast<std::uint32_t>(rng.next() % 6)},
-                                      h * rng.uniform(0.2f, 0.8f));
+    ProbeVolume v = make_probe_volume(
+        {rng.vec(-6, 6), rng.rotation(), h},
+        {1 + static_cast<std::uint32_t>(rng.next() % 6), 1 + static_cast<std::uint32_t>(rng.next() % 6),
+         1 + static_cast<std::uint32_t>(rng.next() % 6)},
+        h * rng.uniform(0.2f, 0.8f));
     for (auto& p : v.probes) p = test::plausible_probe(rng);
     for (auto& b : v.validity) b = rng.next() % 5 == 0 ? 0 : 1;
     v.priority = static_cast<std::int32_t>(rng.next() % 3);

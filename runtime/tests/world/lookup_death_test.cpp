@@ -1,7 +1,7 @@
 // WorldLookup::sample_batch stops the program when its spans do not match (PROBEKIT_ASSERT).
-#include <gtest/gtest.h>
-
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/world/lookup.h"
@@ -15,7 +15,8 @@ TEST(LookupDeathTest, SampleBatchWithMismatchedSpans) {
   const WorldLookup lookup{ProbeWorld{}};
   const std::vector<Vec3> positions(4);
   std::vector<RadianceSh> sh(3);
-  EXPECT_DEATH(lookup.sample_batch(positions, sh, {}), "probekit assertion failed: .*sh_out needs one entry per position");
+  EXPECT_DEATH(lookup.sample_batch(positions, sh, {}),
+               "probekit assertion failed: .*sh_out needs one entry per position");
   std::vector<RadianceSh> enough(4);
   std::vector<EnvBlend> env(5);
   EXPECT_DEATH(lookup.sample_batch(positions, enough, env), "env_out must be empty or have one entry per position");

@@ -1,11 +1,11 @@
 // Batch assignment and per-vertex lighting: equal to single lookups, and a large mesh across two
 // volumes gets different light at its two ends.
-#include <gtest/gtest.h>
-
 #include <vector>
 
-#include "probekit/runtime/world/batch_lighting.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/sh/eval.h"
+#include "probekit/runtime/world/batch_lighting.h"
 #include "world/world_test_util.h"
 
 namespace probekit {
@@ -15,8 +15,10 @@ ProbeWorld two_rooms() {
   ProbeWorld w;
   w.global_probe = test::constant_probe(0.1f);
   w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
-  ProbeVolume dark = make_probe_volume(test::axis_box({-5, 0, 0}, {5, 3, 3}), {4, 2, 2}, {1, 1, 1}, test::ambient_probe(0.2f));
-  ProbeVolume bright = make_probe_volume(test::axis_box({5, 0, 0}, {5, 3, 3}), {4, 2, 2}, {1, 1, 1}, test::ambient_probe(4.0f));
+  ProbeVolume dark =
+      make_probe_volume(test::axis_box({-5, 0, 0}, {5, 3, 3}), {4, 2, 2}, {1, 1, 1}, test::ambient_probe(0.2f));
+  ProbeVolume bright =
+      make_probe_volume(test::axis_box({5, 0, 0}, {5, 3, 3}), {4, 2, 2}, {1, 1, 1}, test::ambient_probe(4.0f));
   dark.environment_map = 0;
   bright.environment_map = 1;
   w.volumes = {dark, bright};

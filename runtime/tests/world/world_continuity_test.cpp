@@ -7,11 +7,11 @@
 // coefficient seen on the line). A smooth function changes by slope * 1e-6 per step (well under
 // 1e-4 of the signal for the slopes of these worlds); a jump changes by a sizeable fraction of
 // the signal in one step. A control with a hard edge checks that the detector sees jumps.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/world/lookup.h"
 #include "world/world_test_util.h"
@@ -38,7 +38,8 @@ std::vector<float> crossings(const ProbeWorld& w, const Vec3& a, const Vec3& d, 
       const float h = v.box.half_extents[ax], f = v.fade_distance[ax];
       std::vector<float> planes = {-h, h, -(h - f), h - f};
       const std::uint32_t n = v.density[ax];
-      for (std::uint32_t i = 0; n > 1 && i < n; ++i) planes.push_back(-h + 2 * h * static_cast<float>(i) / static_cast<float>(n - 1));
+      for (std::uint32_t i = 0; n > 1 && i < n; ++i)
+        planes.push_back(-h + 2 * h * static_cast<float>(i) / static_cast<float>(n - 1));
       for (const float c : planes) {
         const float s = (c - la[ax]) / ld[ax];
         if (s > 0 && s < s_max) out.push_back(s);
@@ -50,8 +51,8 @@ std::vector<float> crossings(const ProbeWorld& w, const Vec3& a, const Vec3& d, 
 }
 
 struct LineResult {
-  float max_jump = 0;     // largest SH change between neighbouring samples
-  float max_env_jump = 0; // the same for environment-map weights
+  float max_jump = 0;      // largest SH change between neighbouring samples
+  float max_env_jump = 0;  // the same for environment-map weights
   float signal = 0;
   int crossings = 0;
 };
@@ -110,7 +111,8 @@ TEST(WorldContinuity, AcrossFacesAndFadeBoundariesOfOneVolume) {
   ProbeWorld w;
   w.global_probe = constant_probe(0.1f);
   w.environment_maps = {{"a.exr", {}}};
-  w.volumes.push_back(volume({{0.5f, 0, 0}, quat_from_axis_angle({1, 1, 0}, 0.6f), {3, 2, 2.5f}}, {4, 3, 5}, {1, 0.6f, 0.8f}, rng));
+  w.volumes.push_back(
+      volume({{0.5f, 0, 0}, quat_from_axis_angle({1, 1, 0}, 0.6f), {3, 2, 2.5f}}, {4, 3, 5}, {1, 0.6f, 0.8f}, rng));
   w.volumes[0].environment_map = 0;
   expect_continuous(w, {-5, 0.2f, 0.1f}, {1, 0, 0}, 11, "along x");
   expect_continuous(w, {0.3f, -5, 0.4f}, {0.1f, 1, 0.05f}, 11, "along y");
@@ -123,7 +125,8 @@ TEST(WorldContinuity, ThinVolumes) {
   for (const ProbeGridDims dims : {ProbeGridDims{1, 1, 1}, ProbeGridDims{5, 1, 1}, ProbeGridDims{4, 1, 3}}) {
     ProbeWorld w;
     w.global_probe = constant_probe(0.1f);
-    w.volumes.push_back(volume({{0, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {3, 0.5f, 2}}, dims, {1, 0.3f, 0.7f}, rng));
+    w.volumes.push_back(
+        volume({{0, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {3, 0.5f, 2}}, dims, {1, 0.3f, 0.7f}, rng));
     expect_continuous(w, {-4, 0.05f, 0.2f}, {1, 0.02f, 0.1f}, 8, "along");
     expect_continuous(w, {0.3f, -2, 0.2f}, {0, 1, 0.05f}, 4, "through the sheet");
   }
@@ -136,8 +139,10 @@ TEST(WorldContinuity, OverlapsOfDifferentAndEqualPriorities) {
   w.environment_maps = {{"a.exr", {}}, {"b.exr", {}}};
   w.settings.global_environment_map = 1;
   w.volumes.push_back(volume({{0, 0, 0}, quat_from_axis_angle({0, 1, 0}, 0.2f), {4, 3, 3}}, {5, 4, 4}, {1, 1, 1}, rng));
-  w.volumes.push_back(volume({{2.5f, 0.5f, 0}, quat_from_axis_angle({0, 0, 1}, 0.5f), {2, 2, 2}}, {3, 3, 3}, {0.7f, 0.7f, 0.7f}, rng));
-  w.volumes.push_back(volume({{-2, -0.5f, 0.5f}, quat_from_axis_angle({1, 0, 0}, 0.9f), {2.5f, 1.5f, 2}}, {4, 2, 3}, {0.8f, 0.5f, 0.6f}, rng));
+  w.volumes.push_back(
+      volume({{2.5f, 0.5f, 0}, quat_from_axis_angle({0, 0, 1}, 0.5f), {2, 2, 2}}, {3, 3, 3}, {0.7f, 0.7f, 0.7f}, rng));
+  w.volumes.push_back(volume({{-2, -0.5f, 0.5f}, quat_from_axis_angle({1, 0, 0}, 0.9f), {2.5f, 1.5f, 2}}, {4, 2, 3},
+                             {0.8f, 0.5f, 0.6f}, rng));
   w.volumes.push_back(volume({{-1, 0, -1}, Quat{}, {1.5f, 1.5f, 1.5f}}, {2, 2, 2}, {0.5f, 0.5f, 0.5f}, rng));
   w.volumes[1].priority = 2;
   w.volumes[2].priority = 1;
@@ -204,10 +209,11 @@ TEST(WorldContinuity, RandomWorldsRandomLines) {
     w.settings.global_environment_map = 2;
     for (int k = 0; k < 8; ++k) {
       const Vec3 h = rng.vec(1.0f, 3.0f);
-      ProbeVolume v = volume({rng.vec(-3, 3), rng.rotation(), h},
-                             {1 + static_cast<std::uint32_t>(rng.next() % 4), 1 + static_cast<std::uint32_t>(rng.next() % 4),
-                              1 + static_cast<std::uint32_t>(rng.next() % 4)},
-                             h * rng.uniform(0.3f, 0.8f), rng);
+      ProbeVolume v =
+          volume({rng.vec(-3, 3), rng.rotation(), h},
+                 {1 + static_cast<std::uint32_t>(rng.next() % 4), 1 + static_cast<std::uint32_t>(rng.next() % 4),
+                  1 + static_cast<std::uint32_t>(rng.next() % 4)},
+                 h * rng.uniform(0.3f, 0.8f), rng);
       for (auto& b : v.validity) b = rng.next() % 4 == 0 ? 0 : 1;
       v.priority = static_cast<std::int32_t>(rng.next() % 3);
       v.environment_map = static_cast<std::int32_t>(rng.next() % 4) - 1;

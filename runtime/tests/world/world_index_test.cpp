@@ -1,11 +1,11 @@
 // The volume index: the box/cell overlap test, completeness and order of candidate lists,
 // cost that does not grow with the number of volumes, determinism and limits.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/world/index.h"
 #include "probekit/runtime/world/lookup.h"
@@ -32,7 +32,8 @@ TEST(WorldIndex, BoxAabbOverlapAgreesWithPointSampling) {
     // Points of the box found inside the AABB prove an overlap; the test must then say so.
     bool seen = false;
     for (int k = 0; k < 400 && !seen; ++k) {
-      const Vec3 l{rng.uniform(-1, 1) * b.half_extents.x, rng.uniform(-1, 1) * b.half_extents.y, rng.uniform(-1, 1) * b.half_extents.z};
+      const Vec3 l{rng.uniform(-1, 1) * b.half_extents.x, rng.uniform(-1, 1) * b.half_extents.y,
+                   rng.uniform(-1, 1) * b.half_extents.z};
       seen = a.contains(local_to_world(b, l));
     }
     if (seen) {
@@ -101,7 +102,8 @@ std::vector<OrientedBox> track_boxes(int count, float length) {
   std::vector<Vec3> pts;
   for (int k = 0; k <= n; ++k) {
     const float t = 2 * kPi * static_cast<float>(k) / n;
-    pts.push_back({std::cos(t) + 0.3f * std::cos(3 * t), 0.01f * std::sin(5 * t), std::sin(t) + 0.25f * std::sin(2 * t)});
+    pts.push_back(
+        {std::cos(t) + 0.3f * std::cos(3 * t), 0.01f * std::sin(5 * t), std::sin(t) + 0.25f * std::sin(2 * t)});
   }
   std::vector<float> arc(pts.size(), 0.0f);
   for (std::size_t k = 1; k < pts.size(); ++k) arc[k] = arc[k - 1] + probekit::length(pts[k] - pts[k - 1]);
@@ -118,7 +120,8 @@ std::vector<OrientedBox> track_boxes(int count, float length) {
   for (int k = 0; k < count; ++k) {
     const Vec3 a = at(seg * static_cast<float>(k)), b = at(std::min(length, seg * static_cast<float>(k + 1)));
     const Vec3 t = normalize(b - a);
-    out.push_back({(a + b) * 0.5f, quat_from_axis_angle({0, 1, 0}, std::atan2(-t.z, t.x)),
+    out.push_back({(a + b) * 0.5f,
+                   quat_from_axis_angle({0, 1, 0}, std::atan2(-t.z, t.x)),
                    {0.5f * probekit::length(b - a) + 2.0f, 6.0f, 12.0f}});
   }
   return out;

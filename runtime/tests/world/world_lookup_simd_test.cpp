@@ -3,11 +3,11 @@
 // environment maps, points crowded onto box and fade boundaries, after a file round trip in
 // every probe encoding. (On a CPU without AVX2 both lookups are portable and the comparison is
 // trivially exact; the other checks still run.)
-#include <gtest/gtest.h>
-
 #include <limits>
 #include <span>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/format/probes_file.h"
@@ -26,7 +26,8 @@ ProbeWorld mixed_world(Rng& rng, int volumes, float spread, bool overrides) {
   w.settings.global_environment_map = 1;
   for (int k = 0; k < volumes; ++k) {
     const OrientedBox box{rng.vec(-spread, spread), rng.rotation(), rng.vec(1.0f, 5)};
-    const ProbeGridDims dims{1 + static_cast<std::uint32_t>(rng.next() % 5), 1 + static_cast<std::uint32_t>(rng.next() % 5),
+    const ProbeGridDims dims{1 + static_cast<std::uint32_t>(rng.next() % 5),
+                             1 + static_cast<std::uint32_t>(rng.next() % 5),
                              1 + static_cast<std::uint32_t>(rng.next() % 5)};
     ProbeVolume v = make_probe_volume(box, dims, box.half_extents * rng.uniform(0.05f, 0.6f));
     for (auto& p : v.probes) p = test::random_probe(rng, -0.5f, 2.0f);
@@ -55,7 +56,8 @@ std::vector<Vec3> probe_points(Rng& rng, const ProbeWorld& w, float spread, int 
       // Crowd one axis onto the face or the inner fade box.
       const float edge = rng.next() % 2 ? 1.0f : 1.0f - v.fade_distance[axis] / v.box.half_extents[axis];
       l[axis] = (rng.next() % 2 ? edge : -edge) + rng.uniform(-1e-3f, 1e-3f);
-      pts.push_back(local_to_world(v.box, {l.x * v.box.half_extents.x, l.y * v.box.half_extents.y, l.z * v.box.half_extents.z}));
+      pts.push_back(
+          local_to_world(v.box, {l.x * v.box.half_extents.x, l.y * v.box.half_extents.y, l.z * v.box.half_extents.z}));
     }
   }
   return pts;
@@ -139,7 +141,8 @@ TEST(WorldLookupSimd, FastAndPortablePathsAgreeInEveryEncoding) {
       }
       // The batch gives the per-point results, with and without the environment, in both
       // lookups.
-      for (const WorldLookup* lk : {&fast, &portable}) ASSERT_NO_FATAL_FAILURE(expect_batches_match_points(*lk, pts, 0));
+      for (const WorldLookup* lk : {&fast, &portable})
+        ASSERT_NO_FATAL_FAILURE(expect_batches_match_points(*lk, pts, 0));
       // Both the one-volume cases and the layered ones were exercised.
       EXPECT_GT(single, 1000);
       EXPECT_GT(several, 300);
@@ -153,9 +156,11 @@ TEST(WorldLookupSimd, InvalidCellsAndOverlapsFallBackCorrectly) {
   for (const std::int32_t lower_priority : {0, 1}) {
     ProbeWorld w;
     w.global_probe = test::constant_probe(0.3f);
-    ProbeVolume top = make_probe_volume(test::axis_box({0, 0, 0}, {4, 4, 4}), {3, 3, 3}, {1, 1, 1}, test::constant_probe(2.0f));
+    ProbeVolume top =
+        make_probe_volume(test::axis_box({0, 0, 0}, {4, 4, 4}), {3, 3, 3}, {1, 1, 1}, test::constant_probe(2.0f));
     top.priority = 1;
-    ProbeVolume holes = make_probe_volume(test::axis_box({2, 0, 0}, {4, 4, 4}), {3, 3, 3}, {2, 2, 2}, test::constant_probe(5.0f));
+    ProbeVolume holes =
+        make_probe_volume(test::axis_box({2, 0, 0}, {4, 4, 4}), {3, 3, 3}, {2, 2, 2}, test::constant_probe(5.0f));
     holes.priority = lower_priority;
     for (std::size_t k = 0; k < holes.validity.size(); ++k) holes.validity[k] = k % 2 == 0 ? 1 : 0;
     w.volumes = {top, holes};
@@ -220,12 +225,12 @@ TEST(WorldLookupSimd, BatchDecidesGroupsOfOneVolumeLikeThePointPath) {
     const int kind = run % 6;
     for (int j = 0; j < 8; ++j) {
       switch (kind) {
-        case 0: pts.push_back(in_volume(0, 0.95f)); break;                     // one volume, inside
-        case 1: pts.push_back(in_volume(run % 2 ? 0 : 4, 1.15f)); break;       // straddling faces and fades
-        case 2: pts.push_back(in_volume(1, 1.1f)); break;                      // holes, empty cells
+        case 0: pts.push_back(in_volume(0, 0.95f)); break;                                // one volume, inside
+        case 1: pts.push_back(in_volume(run % 2 ? 0 : 4, 1.15f)); break;                  // straddling faces and fades
+        case 2: pts.push_back(in_volume(1, 1.1f)); break;                                 // holes, empty cells
         case 3: pts.push_back(in_volume(static_cast<int>(rng.next() % 5), 1.1f)); break;  // mixed
-        case 4: pts.push_back(in_volume(j < 5 ? 0 : 2, 1.0f)); break;          // a lone and an overlapped volume
-        default: pts.push_back(in_volume(4, 0.9f)); break;                     // the flat volume
+        case 4: pts.push_back(in_volume(j < 5 ? 0 : 2, 1.0f)); break;  // a lone and an overlapped volume
+        default: pts.push_back(in_volume(4, 0.9f)); break;             // the flat volume
       }
     }
   }
@@ -261,7 +266,8 @@ TEST(WorldLookupSimd, BatchDecidesSharedCandidateListsLikeThePointPath) {
   constexpr int kSegments = 12;
   for (int k = 0; k < kSegments; ++k) {
     const float a = 0.15f * static_cast<float>(k);
-    const OrientedBox box{{60.0f * std::sin(a), 0.0f, 60.0f * (1.0f - std::cos(a))}, quat_from_axis_angle({0, 1, 0}, -a),
+    const OrientedBox box{{60.0f * std::sin(a), 0.0f, 60.0f * (1.0f - std::cos(a))},
+                          quat_from_axis_angle({0, 1, 0}, -a),
                           {6.0f, 3.0f, 5.0f}};
     ProbeVolume v = make_probe_volume(box, {4, 2, 3}, {2.0f, 1.0f, 1.5f});
     for (auto& p : v.probes) p = test::random_probe(rng, -0.5f, 2.0f);

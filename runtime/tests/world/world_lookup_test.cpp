@@ -1,10 +1,10 @@
 // The world lookup: trilinear interpolation, box shapes, thin volumes, invalid probes, the
 // priority/overlap rule, environment-map weights and the index against brute force.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cmath>
 #include <cstring>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/world/lookup.h"
 #include "world/world_test_util.h"
@@ -48,7 +48,8 @@ Corners reference_corners(const ProbeVolume& v, const Vec3& p) {
   Corners out;
   for (std::size_t c = 0; c < 8; ++c) {
     const std::size_t x = (c & 1) ? i1[0] : i0[0], y = (c & 2) ? i1[1] : i0[1], z = (c & 4) ? i1[2] : i0[2];
-    out.index[c] = v.probe_index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z));
+    out.index[c] =
+        v.probe_index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z));
     out.weight[c] = ((c & 1) ? f[0] : 1 - f[0]) * ((c & 2) ? f[1] : 1 - f[1]) * ((c & 4) ? f[2] : 1 - f[2]);
   }
   return out;
@@ -63,13 +64,15 @@ RadianceSh reference_renormalised(const ProbeVolume& v, const Vec3& p, double* v
     if (!v.is_valid(c.index[k])) continue;
     sum += c.weight[k];
     for (int ch = 0; ch < 3; ++ch) {
-      for (int i = 0; i < 9; ++i) acc[static_cast<std::size_t>(9 * ch + i)] += c.weight[k] * v.probes[c.index[k]].at(ch, i);
+      for (int i = 0; i < 9; ++i)
+        acc[static_cast<std::size_t>(9 * ch + i)] += c.weight[k] * v.probes[c.index[k]].at(ch, i);
     }
   }
   *validity = sum;
   RadianceSh out;
   for (int ch = 0; ch < 3; ++ch) {
-    for (int i = 0; i < 9; ++i) out.at(ch, i) = sum > 0 ? static_cast<float>(acc[static_cast<std::size_t>(9 * ch + i)] / sum) : 0.0f;
+    for (int i = 0; i < 9; ++i)
+      out.at(ch, i) = sum > 0 ? static_cast<float>(acc[static_cast<std::size_t>(9 * ch + i)] / sum) : 0.0f;
   }
   return out;
 }
@@ -112,8 +115,10 @@ TEST(WorldLookup, TrilinearReproducesAffineFieldsExactly) {
 TEST(WorldLookup, RotatedAndScaledBoxesReproduceAffineFields) {
   Rng rng(2);
   for (int trial = 0; trial < 20; ++trial) {
-    const OrientedBox box{rng.vec(-20, 20), rng.rotation(), {rng.uniform(0.5f, 6), rng.uniform(0.5f, 6), rng.uniform(0.5f, 6)}};
-    const ProbeGridDims dims{2 + static_cast<std::uint32_t>(rng.next() % 6), 2 + static_cast<std::uint32_t>(rng.next() % 6),
+    const OrientedBox box{
+        rng.vec(-20, 20), rng.rotation(), {rng.uniform(0.5f, 6), rng.uniform(0.5f, 6), rng.uniform(0.5f, 6)}};
+    const ProbeGridDims dims{2 + static_cast<std::uint32_t>(rng.next() % 6),
+                             2 + static_cast<std::uint32_t>(rng.next() % 6),
                              2 + static_cast<std::uint32_t>(rng.next() % 6)};
     const Vec3 fade = box.half_extents * 0.25f;
     const ProbeWorld w = world_with({make_affine_volume(box, dims, fade)});
@@ -227,7 +232,8 @@ TEST(WorldLookup, InvalidProbesAreDroppedAndTheRestRenormalised) {
 TEST(WorldLookup, AllInvalidCellFallsThroughToWhatIsBeneath) {
   const RadianceSh low = constant_probe(2.0f);
   ProbeVolume base = make_probe_volume(axis_box({0, 0, 0}, {10, 10, 10}), {2, 2, 2}, {1, 1, 1}, low);
-  ProbeVolume top = make_probe_volume(axis_box({0, 0, 0}, {2, 2, 2}), {2, 2, 2}, {0.5f, 0.5f, 0.5f}, constant_probe(7.0f));
+  ProbeVolume top =
+      make_probe_volume(axis_box({0, 0, 0}, {2, 2, 2}), {2, 2, 2}, {0.5f, 0.5f, 0.5f}, constant_probe(7.0f));
   top.priority = 1;
   std::fill(top.validity.begin(), top.validity.end(), 0);
   const ProbeWorld w = world_with({base, top});
@@ -314,7 +320,8 @@ TEST(WorldLookup, EnvironmentWeightsFollowTheFadeAndSumToOne) {
     EXPECT_NEAR(e.weight_of(1), 1 - f, 1e-6f);
   }
   // Between the two tunnel volumes (they overlap in x in [4, 6]): no switch at all.
-  for (float x = 3.0f; x <= 7.0f; x += 0.1f) EXPECT_NEAR(lk.sample({x, 0, 0}).environment.weight_of(0), 1.0f, 1e-6f) << x;
+  for (float x = 3.0f; x <= 7.0f; x += 0.1f)
+    EXPECT_NEAR(lk.sample({x, 0, 0}).environment.weight_of(0), 1.0f, 1e-6f) << x;
   // Weights always sum to one and come heaviest first.
   Rng rng(6);
   for (int k = 0; k < 2000; ++k) {
@@ -344,9 +351,11 @@ ProbeWorld random_world(Rng& rng, int volumes, float spread) {
   w.settings.global_environment_map = 2;
   for (int k = 0; k < volumes; ++k) {
     const OrientedBox box{rng.vec(-spread, spread), rng.rotation(), rng.vec(0.5f, 5)};
-    ProbeVolume v = make_probe_volume(box, {1 + static_cast<std::uint32_t>(rng.next() % 4), 1 + static_cast<std::uint32_t>(rng.next() % 4),
-                                            1 + static_cast<std::uint32_t>(rng.next() % 4)},
-                                      box.half_extents * rng.uniform(0.1f, 1.0f));
+    ProbeVolume v = make_probe_volume(
+        box,
+        {1 + static_cast<std::uint32_t>(rng.next() % 4), 1 + static_cast<std::uint32_t>(rng.next() % 4),
+         1 + static_cast<std::uint32_t>(rng.next() % 4)},
+        box.half_extents * rng.uniform(0.1f, 1.0f));
     for (auto& p : v.probes) p = test::random_probe(rng);
     for (auto& b : v.validity) b = rng.next() % 5 == 0 ? 0 : 1;
     v.priority = static_cast<std::int32_t>(rng.next() % 3);

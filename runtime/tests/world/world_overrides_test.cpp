@@ -1,14 +1,14 @@
 // Lighting overrides: the exact rectangle projection against brute-force quadrature, the sphere
 // light's limits, and area lights through the world lookup.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cmath>
 
-#include "probekit/runtime/world/overrides.h"
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/sh/basis.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/runtime/world/overrides.h"
 #include "world/world_test_util.h"
 
 namespace probekit {
@@ -22,7 +22,8 @@ using test::max_abs_diff;
 RadianceSh rect_quadrature(const RectLightOverride& r, const Vec3& p, int n) {
   std::array<double, 9> acc{};
   const Vec3 normal = normalize(cross(r.half_u, r.half_v));
-  const double patch_area = 4.0 * static_cast<double>(length(r.half_u)) * static_cast<double>(length(r.half_v)) / (n * n);
+  const double patch_area =
+      4.0 * static_cast<double>(length(r.half_u)) * static_cast<double>(length(r.half_v)) / (n * n);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
       const float su = -1.0f + (2.0f * static_cast<float>(a) + 1.0f) / static_cast<float>(n);
@@ -114,7 +115,8 @@ TEST(WorldOverrides, SphereLightLimits) {
 TEST(WorldOverrides, AreaLightsAreAddedInsideTheirVolumeOnly) {
   ProbeWorld w;
   w.global_probe = test::constant_probe(0.1f);
-  ProbeVolume v = make_probe_volume(test::axis_box({0, 0, 0}, {5, 5, 5}), {2, 2, 2}, {1, 1, 1}, test::constant_probe(1));
+  ProbeVolume v =
+      make_probe_volume(test::axis_box({0, 0, 0}, {5, 5, 5}), {2, 2, 2}, {1, 1, 1}, test::constant_probe(1));
   v.overrides.spheres.push_back({{0, 8, 0}, 1.0f, {4, 4, 4}});
   RectLightOverride r;
   r.centre = {7, 0, 0};
@@ -135,8 +137,9 @@ TEST(WorldOverrides, AreaLightsAreAddedInsideTheirVolumeOnly) {
   // In the fade region they are weighted by the fade.
   const Vec3 q{4.5f, 0, 0};
   const float f = fade_curve(0.5f);
-  const RadianceSh expect = (test::constant_probe(1) + sphere_light_sh(v.overrides.spheres[0], q) + rect_light_sh(r, q)) * f +
-                            w.global_probe * (1 - f);
+  const RadianceSh expect =
+      (test::constant_probe(1) + sphere_light_sh(v.overrides.spheres[0], q) + rect_light_sh(r, q)) * f +
+      w.global_probe * (1 - f);
   EXPECT_LT(max_abs_diff(lk.sample(q).sh, expect), 1e-5f);
 }
 

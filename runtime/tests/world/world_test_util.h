@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "probekit/runtime/core/math.h"
-#include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::test {
 

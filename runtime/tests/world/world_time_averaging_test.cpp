@@ -1,8 +1,8 @@
 // Time averaging: frame-rate independence, first frame and reset, the batch form.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/world/time_averaging.h"
 #include "world/world_test_util.h"

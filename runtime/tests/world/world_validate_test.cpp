@@ -1,12 +1,12 @@
 // validate_world: every invariant of the data model, each violation named.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <functional>
 #include <string>
 
-#include "probekit/runtime/world/probe_world.h"
+#include <gtest/gtest.h>
+
 #include "format/probes_file_test_world.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit {
 namespace {
@@ -32,10 +32,16 @@ TEST(WorldValidate, NamesEachViolation) {
       {[](ProbeWorld& w) { w.environment_maps[0].path = std::string("a\0b", 3); }, "environment_maps[0].path"},
       {[nan](ProbeWorld& w) { w.volumes[1].box.centre.y = nan; }, "volumes[1].box.centre"},
       {[](ProbeWorld& w) { w.volumes[1].box.centre.y = 2e6f; }, "volumes[1].box.centre"},
-      {[](ProbeWorld& w) { w.volumes[0].box.rotation = {0, 0, 0, 2}; }, "volumes[0].box.rotation"},
+      {[](ProbeWorld& w) {
+         w.volumes[0].box.rotation = {0, 0, 0, 2};
+       },
+       "volumes[0].box.rotation"},
       {[](ProbeWorld& w) { w.volumes[2].box.half_extents.z = 0; }, "volumes[2].box.half_extents"},
       {[](ProbeWorld& w) { w.volumes[0].density.x = 0; }, "volumes[0].density"},
-      {[](ProbeWorld& w) { w.volumes[0].density = {4096, 4096, 2}; }, "volumes[0].density", ErrorKind::limit},
+      {[](ProbeWorld& w) {
+         w.volumes[0].density = {4096, 4096, 2};
+       },
+       "volumes[0].density", ErrorKind::limit},
       {[](ProbeWorld& w) { w.volumes[0].density.x = 5000; }, "volumes[0].density", ErrorKind::limit},
       {[](ProbeWorld& w) { w.volumes[1].fade_distance.x = 0; }, "volumes[1].fade_distance"},
       {[](ProbeWorld& w) { w.volumes[1].fade_distance.x = 100; }, "volumes[1].fade_distance"},
@@ -46,11 +52,18 @@ TEST(WorldValidate, NamesEachViolation) {
       {[](ProbeWorld& w) { w.volumes[0].validity[2] = 7; }, "volumes[0].validity[2]"},
       {[](ProbeWorld& w) { w.volumes[0].probes[3].at(2, 8) = INFINITY; }, "volumes[0].probes[3]"},
       {[](ProbeWorld& w) { w.volumes[0].name = std::string(5000, 'x'); }, "volumes[0].name", ErrorKind::limit},
-      {[](ProbeWorld& w) { w.environment_maps[0].path = std::string(5000, 'x'); }, "environment_maps[0].path", ErrorKind::limit},
-      {[](ProbeWorld& w) { w.volumes[0].overrides.directional[0].direction = {0, 2, 0}; }, "volumes[0].overrides.directional[0]"},
+      {[](ProbeWorld& w) { w.environment_maps[0].path = std::string(5000, 'x'); }, "environment_maps[0].path",
+       ErrorKind::limit},
+      {[](ProbeWorld& w) {
+         w.volumes[0].overrides.directional[0].direction = {0, 2, 0};
+       },
+       "volumes[0].overrides.directional[0]"},
       {[nan](ProbeWorld& w) { w.volumes[0].overrides.ambient[0].radiance.x = nan; }, "volumes[0].overrides.ambient[0]"},
       {[](ProbeWorld& w) { w.volumes[1].overrides.spheres[0].radius = 0; }, "volumes[1].overrides.spheres[0]"},
-      {[](ProbeWorld& w) { w.volumes[1].overrides.rectangles[0].half_v = {1, 0, 0}; }, "volumes[1].overrides.rectangles[0]"},
+      {[](ProbeWorld& w) {
+         w.volumes[1].overrides.rectangles[0].half_v = {1, 0, 0};
+       },
+       "volumes[1].overrides.rectangles[0]"},
       {[](ProbeWorld& w) { w.volumes[1].overrides.rectangles[0].half_u = {}; }, "volumes[1].overrides.rectangles[0]"},
   };
   for (const auto& [damage, element, kind] : cases) {

@@ -4,14 +4,14 @@
 // file and says what is wrong; none may crash (the asan preset runs this under ASan). For the
 // files whose defect is known, the test also checks that the message is about that defect.
 // Skips when the package is not installed.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/scene/gltf_import.h"
 
@@ -26,7 +26,8 @@ std::vector<fs::path> corpus_files(const fs::path& folder) {
   std::vector<fs::path> out;
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) return out;
-  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     const std::string ext = it->path().extension().string();
     if (it->is_regular_file() && (ext == ".gltf" || ext == ".glb")) out.push_back(it->path());
   }
@@ -38,7 +39,8 @@ std::string corpus_name(const fs::path& p) { return fs::relative(p, kCorpus).gen
 
 TEST(AssimpCorpus, EveryGltf2FileImportsOrFailsCleanly) {
   const auto files = corpus_files(kCorpus / "glTF2");
-  if (files.empty()) GTEST_SKIP() << "Debian package assimp-testmodels is not installed (" << kCorpus << "/glTF2 is missing)";
+  if (files.empty())
+    GTEST_SKIP() << "Debian package assimp-testmodels is not installed (" << kCorpus << "/glTF2 is missing)";
   // Files whose defect is known: a fragment the error (element: message) must contain.
   const std::map<std::string, std::string> known = {
       {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf", "out of range"},
@@ -61,8 +63,8 @@ TEST(AssimpCorpus, EveryGltf2FileImportsOrFailsCleanly) {
         EXPECT_TRUE(valid.ok()) << file << ": " << valid.error().to_string();
         if (strict) ++imported;
         if (strict) {
-          std::cout << "  ok       " << corpus_name(file) << ": " << scene->meshes.size() << " meshes, " << scene->triangle_count()
-                    << " triangles, " << scene->report.warning_count() << " warnings\n";
+          std::cout << "  ok       " << corpus_name(file) << ": " << scene->meshes.size() << " meshes, "
+                    << scene->triangle_count() << " triangles, " << scene->report.warning_count() << " warnings\n";
         }
         continue;
       }
@@ -72,7 +74,8 @@ TEST(AssimpCorpus, EveryGltf2FileImportsOrFailsCleanly) {
       EXPECT_EQ(e.message.find('\n'), std::string::npos) << "one line per error: " << e.to_string();
       if (strict) {
         ++refused;
-        std::cout << "  refused  " << corpus_name(file) << ": " << (e.element.empty() ? "" : e.element + ": ") << e.message << "\n";
+        std::cout << "  refused  " << corpus_name(file) << ": " << (e.element.empty() ? "" : e.element + ": ")
+                  << e.message << "\n";
         if (auto it = known.find(corpus_name(file)); it != known.end()) {
           EXPECT_NE((e.element + ": " + e.message).find(it->second), std::string::npos) << e.to_string();
         }
@@ -90,7 +93,8 @@ TEST(AssimpCorpus, EveryGltf2FileImportsOrFailsCleanly) {
 
 TEST(AssimpCorpus, GltfVersion1FilesAreRefusedAsUnsupported) {
   const auto files = corpus_files(kCorpus / "glTF");
-  if (files.empty()) GTEST_SKIP() << "Debian package assimp-testmodels is not installed (" << kCorpus << "/glTF is missing)";
+  if (files.empty())
+    GTEST_SKIP() << "Debian package assimp-testmodels is not installed (" << kCorpus << "/glTF is missing)";
   for (const fs::path& file : files) {
     auto scene = import_gltf(file);
     ASSERT_FALSE(scene.ok()) << file;

@@ -40,9 +40,10 @@ TEST(CornellBox, ImportsGeometryMaterialsAndTheLight) {
     Vec3 normal;  // into the box
     Rgba albedo;
   };
-  const Wall walls[] = {{"floor", {0, 1, 0}, {0.725f, 0.71f, 0.68f, 1}},     {"ceiling", {0, -1, 0}, {0.725f, 0.71f, 0.68f, 1}},
-                        {"backWall", {0, 0, 1}, {0.725f, 0.71f, 0.68f, 1}},  {"leftWall", {1, 0, 0}, {0.63f, 0.065f, 0.05f, 1}},
-                        {"rightWall", {-1, 0, 0}, {0.14f, 0.45f, 0.091f, 1}}, {"light", {0, -1, 0}, {0.78f, 0.78f, 0.78f, 1}}};
+  const Wall walls[] = {
+      {"floor", {0, 1, 0}, {0.725f, 0.71f, 0.68f, 1}},      {"ceiling", {0, -1, 0}, {0.725f, 0.71f, 0.68f, 1}},
+      {"backWall", {0, 0, 1}, {0.725f, 0.71f, 0.68f, 1}},   {"leftWall", {1, 0, 0}, {0.63f, 0.065f, 0.05f, 1}},
+      {"rightWall", {-1, 0, 0}, {0.14f, 0.45f, 0.091f, 1}}, {"light", {0, -1, 0}, {0.78f, 0.78f, 0.78f, 1}}};
   for (const Wall& w : walls) {
     const Mesh& m = mesh_named(s, w.name);
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {

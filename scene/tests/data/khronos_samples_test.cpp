@@ -6,11 +6,11 @@
 // script: default scene, TRS/matrix hierarchy, EXT_mesh_gpu_instancing, triangles with exactly
 // zero area in double precision counted as degenerate), not from this importer; texel values
 // from a hand-written PNG decoder. They are quoted with the file they belong to.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/surface.h"
@@ -38,7 +38,8 @@ void expect_bounds(const Scene& s, const Vec3& lo, const Vec3& hi, float eps = 1
 }
 
 Vec3 centroid(const Mesh& m, std::size_t t) {
-  return (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) * (1.0f / 3.0f);
+  return (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) *
+         (1.0f / 3.0f);
 }
 
 // Every triangle's winding (geometric normal) agrees with the file's vertex normals.
@@ -136,7 +137,8 @@ TEST(KhronosSamples, EmissiveStrength) {
   expect_bounds(s, {-8.002613f, -6.001067f, -2.0f}, {8.001114f, 4.009398f, 1.998933f});
   for (const auto& [name, strength] : std::vector<std::pair<std::string, float>>{
            {"Emit1", 1.0f}, {"Emit2", 2.0f}, {"Emit4", 4.0f}, {"Emit8", 8.0f}, {"Emit16", 16.0f}}) {
-    const auto it = std::find_if(s.materials.begin(), s.materials.end(), [&](const Material& m) { return m.name == name; });
+    const auto it =
+        std::find_if(s.materials.begin(), s.materials.end(), [&](const Material& m) { return m.name == name; });
     ASSERT_NE(it, s.materials.end()) << name;
     EXPECT_FLOAT_EQ(it->emissive_strength, strength) << name;
     const Vec3 e = it->emission_factor();
@@ -243,7 +245,8 @@ TEST(KhronosSamples, OrientationArrowsPointAtTheirTargets) {
 }
 
 TEST(KhronosSamples, SimpleInstancingFlattensEveryInstance) {
-  for (const char* file : {"SimpleInstancing/glTF/SimpleInstancing.gltf", "SimpleInstancing/glTF-Binary/SimpleInstancing.glb"}) {
+  for (const char* file :
+       {"SimpleInstancing/glTF/SimpleInstancing.gltf", "SimpleInstancing/glTF-Binary/SimpleInstancing.glb"}) {
     PROBEKIT_REQUIRE_SHARED(kDir + file);
     const Scene s = load(file);
     ASSERT_EQ(s.meshes.size(), 125u) << file;

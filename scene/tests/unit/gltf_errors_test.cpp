@@ -2,14 +2,13 @@
 // that the import fails with an Error naming the file, the element and the reason (and that
 // "unsupported" and "malformed" are told apart). Then containers cut at every length and
 // randomly damaged files, which must fail cleanly or import, never crash.
-#include "probekit/scene/gltf_import.h"
-
-#include <gtest/gtest.h>
-
 #include <functional>
 #include <random>
 
+#include <gtest/gtest.h>
+
 #include "gltf_test_builder.h"
+#include "probekit/scene/gltf_import.h"
 
 namespace probekit::scene {
 namespace {
@@ -33,7 +32,8 @@ GltfBuilder base_file() {
   b.json["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1}}}}}});
   b.json["samplers"] = Json::array({Json::object()});
   b.json["textures"] = Json::array({{{"sampler", 0}}});
-  b.json["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}, {"zfar", 100}}}}});
+  b.json["cameras"] =
+      Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}, {"zfar", 100}}}}});
   b.json["extensionsUsed"] = {"KHR_lights_punctual"};
   b.json["extensions"]["KHR_lights_punctual"]["lights"] =
       Json::array({{{"type", "spot"}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}}}});
@@ -95,8 +95,10 @@ const Case kCases[] = {
     // Document level.
     {"asset_missing", [](GltfBuilder& b) { b.json.erase("asset"); }, "", ErrorKind::malformed},
     {"version_1", [](GltfBuilder& b) { b.json["asset"]["version"] = "1.0"; }, "asset.version", ErrorKind::unsupported},
-    {"version_garbage", [](GltfBuilder& b) { b.json["asset"]["version"] = "two"; }, "asset.version", ErrorKind::malformed},
-    {"min_version", [](GltfBuilder& b) { b.json["asset"]["minVersion"] = "2.1"; }, "asset.minVersion", ErrorKind::unsupported},
+    {"version_garbage", [](GltfBuilder& b) { b.json["asset"]["version"] = "two"; }, "asset.version",
+     ErrorKind::malformed},
+    {"min_version", [](GltfBuilder& b) { b.json["asset"]["minVersion"] = "2.1"; }, "asset.minVersion",
+     ErrorKind::unsupported},
     {"required_extension",
      [](GltfBuilder& b) {
        b.json["extensionsUsed"].push_back("KHR_draco_mesh_compression");
@@ -105,44 +107,71 @@ const Case kCases[] = {
      "extensionsRequired[0]", ErrorKind::unsupported},
     {"required_not_used", [](GltfBuilder& b) { b.json["extensionsRequired"] = {"KHR_materials_emissive_strength"}; },
      "extensionsRequired[0]", ErrorKind::malformed},
-    {"extensions_not_strings", [](GltfBuilder& b) { b.json["extensionsUsed"] = {1}; }, "extensionsUsed[0]", ErrorKind::malformed},
+    {"extensions_not_strings", [](GltfBuilder& b) { b.json["extensionsUsed"] = {1}; }, "extensionsUsed[0]",
+     ErrorKind::malformed},
     {"meshes_object", [](GltfBuilder& b) { b.json["meshes"] = Json::object(); }, "meshes", ErrorKind::malformed},
     {"node_not_object", [](GltfBuilder& b) { node(b, 0) = 3; }, "nodes[0]", ErrorKind::malformed},
     {"scene_out_of_range", [](GltfBuilder& b) { b.json["scene"] = 4; }, "scene", ErrorKind::malformed},
-    {"scene_name_number", [](GltfBuilder& b) { b.json["scenes"][0]["name"] = 42; }, "scenes[0].name", ErrorKind::malformed},
+    {"scene_name_number", [](GltfBuilder& b) { b.json["scenes"][0]["name"] = 42; }, "scenes[0].name",
+     ErrorKind::malformed},
     // Buffers, views, accessors.
-    {"buffer_no_length", [](GltfBuilder& b) { b.json["buffers"] = Json::array({{{"uri", "exact.bin"}}}); }, "buffers[0]", ErrorKind::malformed},
+    {"buffer_no_length",
+     [](GltfBuilder& b) {
+       b.json["buffers"] = Json::array({{{"uri", "exact.bin"}}});
+     },
+     "buffers[0]", ErrorKind::malformed},
     {"external_buffer_missing", [](GltfBuilder& b) { external(b, "gone.bin"); }, "buffers[0].uri", ErrorKind::io},
     {"external_buffer_short", [](GltfBuilder& b) { external(b, "short.bin"); }, "buffers[0]", ErrorKind::malformed},
     {"external_buffer_long", [](GltfBuilder& b) { external(b, "long.bin"); }, "buffers[0]", ErrorKind::malformed},
-    {"buffer_uri_http", [](GltfBuilder& b) { external(b, "http://x.org/a.bin"); }, "buffers[0].uri", ErrorKind::unsupported},
-    {"buffer_uri_escapes", [](GltfBuilder& b) { external(b, "../../etc/a.bin"); }, "buffers[0].uri", ErrorKind::malformed},
+    {"buffer_uri_http", [](GltfBuilder& b) { external(b, "http://x.org/a.bin"); }, "buffers[0].uri",
+     ErrorKind::unsupported},
+    {"buffer_uri_escapes", [](GltfBuilder& b) { external(b, "../../etc/a.bin"); }, "buffers[0].uri",
+     ErrorKind::malformed},
     {"buffer_data_uri_size",
-     [](GltfBuilder& b) { b.json["buffers"] = Json::array({{{"uri", "data:application/octet-stream;base64,AAAA"}, {"byteLength", b.bin.size()}}}); },
+     [](GltfBuilder& b) {
+       b.json["buffers"] =
+           Json::array({{{"uri", "data:application/octet-stream;base64,AAAA"}, {"byteLength", b.bin.size()}}});
+     },
      "buffers[0].uri", ErrorKind::malformed},
     {"buffer_data_uri_invalid",
-     [](GltfBuilder& b) { b.json["buffers"] = Json::array({{{"uri", "data:application/octet-stream;base64,AA*A"}, {"byteLength", b.bin.size()}}}); },
+     [](GltfBuilder& b) {
+       b.json["buffers"] =
+           Json::array({{{"uri", "data:application/octet-stream;base64,AA*A"}, {"byteLength", b.bin.size()}}});
+     },
      "buffers[0].uri", ErrorKind::malformed},
-    {"buffer_no_uri_in_gltf", [](GltfBuilder& b) { b.json["buffers"] = Json::array({{{"byteLength", b.bin.size()}}}); }, "buffers[0]", ErrorKind::malformed},
-    {"view_out_of_buffer", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteLength"] = 1000; }, "bufferViews[0]", ErrorKind::malformed},
+    {"buffer_no_uri_in_gltf",
+     [](GltfBuilder& b) {
+       b.json["buffers"] = Json::array({{{"byteLength", b.bin.size()}}});
+     },
+     "buffers[0]", ErrorKind::malformed},
+    {"view_out_of_buffer", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteLength"] = 1000; }, "bufferViews[0]",
+     ErrorKind::malformed},
     {"view_offset_overflow", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteOffset"] = 18446744073709551615ull; },
      "bufferViews[0]", ErrorKind::malformed},
-    {"view_bad_buffer", [](GltfBuilder& b) { b.json["bufferViews"][0]["buffer"] = 3; }, "bufferViews[0].buffer", ErrorKind::malformed},
-    {"view_stride_odd", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride", ErrorKind::malformed},
+    {"view_bad_buffer", [](GltfBuilder& b) { b.json["bufferViews"][0]["buffer"] = 3; }, "bufferViews[0].buffer",
+     ErrorKind::malformed},
+    {"view_stride_odd", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride",
+     ErrorKind::malformed},
     {"view_stride_small", [](GltfBuilder& b) { b.json["bufferViews"][0]["byteStride"] = 4; },
      "meshes[0].primitives[0].attributes.POSITION", ErrorKind::malformed},
     {"accessor_past_view", [](GltfBuilder& b) { b.json["accessors"][0]["count"] = 4; },
      "meshes[0].primitives[0].attributes.POSITION", ErrorKind::malformed},
     {"accessor_offset_past_view", [](GltfBuilder& b) { b.json["accessors"][3]["byteOffset"] = 4; },
      "meshes[0].primitives[0].indices", ErrorKind::malformed},
-    {"accessor_bad_view", [](GltfBuilder& b) { b.json["accessors"][0]["bufferView"] = 17; }, "accessors[0].bufferView", ErrorKind::malformed},
-    {"accessor_component", [](GltfBuilder& b) { b.json["accessors"][0]["componentType"] = 5130; }, "accessors[0].componentType", ErrorKind::malformed},
-    {"accessor_type", [](GltfBuilder& b) { b.json["accessors"][0]["type"] = "VEC5"; }, "accessors[0].type", ErrorKind::malformed},
-    {"accessor_count_zero", [](GltfBuilder& b) { b.json["accessors"][0]["count"] = 0; }, "accessors[0].count", ErrorKind::malformed},
-    {"accessor_count_negative", [](GltfBuilder& b) { b.json["accessors"][0]["count"] = -3; }, "accessors[0].count", ErrorKind::malformed},
+    {"accessor_bad_view", [](GltfBuilder& b) { b.json["accessors"][0]["bufferView"] = 17; }, "accessors[0].bufferView",
+     ErrorKind::malformed},
+    {"accessor_component", [](GltfBuilder& b) { b.json["accessors"][0]["componentType"] = 5130; },
+     "accessors[0].componentType", ErrorKind::malformed},
+    {"accessor_type", [](GltfBuilder& b) { b.json["accessors"][0]["type"] = "VEC5"; }, "accessors[0].type",
+     ErrorKind::malformed},
+    {"accessor_count_zero", [](GltfBuilder& b) { b.json["accessors"][0]["count"] = 0; }, "accessors[0].count",
+     ErrorKind::malformed},
+    {"accessor_count_negative", [](GltfBuilder& b) { b.json["accessors"][0]["count"] = -3; }, "accessors[0].count",
+     ErrorKind::malformed},
     {"position_vec2", [](GltfBuilder& b) { b.json["accessors"][0]["type"] = "VEC2"; },
      "meshes[0].primitives[0].attributes.POSITION", ErrorKind::malformed},
-    {"indices_float", [](GltfBuilder& b) { b.json["accessors"][3]["componentType"] = 5126; }, "meshes[0].primitives[0].indices", ErrorKind::malformed},
+    {"indices_float", [](GltfBuilder& b) { b.json["accessors"][3]["componentType"] = 5126; },
+     "meshes[0].primitives[0].indices", ErrorKind::malformed},
     {"normal_count", [](GltfBuilder& b) { b.json["accessors"][1]["count"] = 2; },
      "meshes[0].primitives[0].attributes.NORMAL", ErrorKind::malformed},
     {"sparse_index_out_of_range",
@@ -161,35 +190,65 @@ const Case kCases[] = {
      },
      "accessors[0].sparse.count", ErrorKind::malformed},
     // Meshes.
-    {"primitives_object", [](GltfBuilder& b) { b.json["meshes"][0]["primitives"] = {{"not an array", 1}}; },
+    {"primitives_object",
+     [](GltfBuilder& b) {
+       b.json["meshes"][0]["primitives"] = {{"not an array", 1}};
+     },
      "meshes[0].primitives", ErrorKind::malformed},
-    {"primitives_empty", [](GltfBuilder& b) { b.json["meshes"][0]["primitives"] = Json::array(); }, "meshes[0].primitives", ErrorKind::malformed},
-    {"indices_string", [](GltfBuilder& b) { prim(b)["indices"] = "3"; }, "meshes[0].primitives[0].indices", ErrorKind::malformed},
-    {"indices_out_of_range", [](GltfBuilder& b) { prim(b)["indices"] = 40; }, "meshes[0].primitives[0].indices", ErrorKind::malformed},
-    {"attribute_bad", [](GltfBuilder& b) { prim(b)["attributes"]["NORMAL"] = 99; }, "meshes[0].primitives[0].attributes.NORMAL", ErrorKind::malformed},
+    {"primitives_empty", [](GltfBuilder& b) { b.json["meshes"][0]["primitives"] = Json::array(); },
+     "meshes[0].primitives", ErrorKind::malformed},
+    {"indices_string", [](GltfBuilder& b) { prim(b)["indices"] = "3"; }, "meshes[0].primitives[0].indices",
+     ErrorKind::malformed},
+    {"indices_out_of_range", [](GltfBuilder& b) { prim(b)["indices"] = 40; }, "meshes[0].primitives[0].indices",
+     ErrorKind::malformed},
+    {"attribute_bad", [](GltfBuilder& b) { prim(b)["attributes"]["NORMAL"] = 99; },
+     "meshes[0].primitives[0].attributes.NORMAL", ErrorKind::malformed},
     {"mode_bad", [](GltfBuilder& b) { prim(b)["mode"] = 7; }, "meshes[0].primitives[0].mode", ErrorKind::malformed},
-    {"material_bad", [](GltfBuilder& b) { prim(b)["material"] = 5; }, "meshes[0].primitives[0].material", ErrorKind::malformed},
-    {"no_position", [](GltfBuilder& b) { prim(b)["attributes"].erase("POSITION"); }, "meshes[0].primitives[0].attributes", ErrorKind::malformed},
+    {"material_bad", [](GltfBuilder& b) { prim(b)["material"] = 5; }, "meshes[0].primitives[0].material",
+     ErrorKind::malformed},
+    {"no_position", [](GltfBuilder& b) { prim(b)["attributes"].erase("POSITION"); },
+     "meshes[0].primitives[0].attributes", ErrorKind::malformed},
     {"index_past_vertices",
      [](GltfBuilder& b) { b.bin[b.json["bufferViews"][3]["byteOffset"].get<std::size_t>()] = 3; },
      "meshes[0].primitives[0].indices", ErrorKind::malformed},
-    {"triangles_not_multiple_of_3", [](GltfBuilder& b) { b.json["accessors"][3]["count"] = 2; }, "meshes[0].primitives[0].indices", ErrorKind::malformed},
+    {"triangles_not_multiple_of_3", [](GltfBuilder& b) { b.json["accessors"][3]["count"] = 2; },
+     "meshes[0].primitives[0].indices", ErrorKind::malformed},
     // Nodes and scenes.
     {"node_cycle", [](GltfBuilder& b) { node(b, 1)["children"] = {0}; }, "nodes[0]", ErrorKind::malformed},
-    {"node_self_child", [](GltfBuilder& b) { node(b, 2)["children"] = {2}; }, "nodes[2].children[0]", ErrorKind::malformed},
-    {"node_two_parents", [](GltfBuilder& b) { node(b, 2)["children"] = {1}; }, "nodes[2].children[0]", ErrorKind::malformed},
-    {"scene_lists_child", [](GltfBuilder& b) { b.json["scenes"][0]["nodes"].push_back(1); }, "scenes[0].nodes[2]", ErrorKind::malformed},
-    {"scene_repeats_node", [](GltfBuilder& b) { b.json["scenes"][0]["nodes"].push_back(0); }, "scenes[0].nodes", ErrorKind::malformed},
+    {"node_self_child", [](GltfBuilder& b) { node(b, 2)["children"] = {2}; }, "nodes[2].children[0]",
+     ErrorKind::malformed},
+    {"node_two_parents", [](GltfBuilder& b) { node(b, 2)["children"] = {1}; }, "nodes[2].children[0]",
+     ErrorKind::malformed},
+    {"scene_lists_child", [](GltfBuilder& b) { b.json["scenes"][0]["nodes"].push_back(1); }, "scenes[0].nodes[2]",
+     ErrorKind::malformed},
+    {"scene_repeats_node", [](GltfBuilder& b) { b.json["scenes"][0]["nodes"].push_back(0); }, "scenes[0].nodes",
+     ErrorKind::malformed},
     {"matrix_and_trs",
      [](GltfBuilder& b) {
        node(b, 0)["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
        node(b, 0)["scale"] = {1, 1, 1};
      },
      "nodes[0]", ErrorKind::malformed},
-    {"matrix_short", [](GltfBuilder& b) { node(b, 0)["matrix"] = {1, 0, 0}; }, "nodes[0].matrix", ErrorKind::malformed},
-    {"rotation_not_unit", [](GltfBuilder& b) { node(b, 0)["rotation"] = {0, 0, 0, 2}; }, "nodes[0].rotation", ErrorKind::malformed},
-    {"rotation_zero", [](GltfBuilder& b) { node(b, 0)["rotation"] = {0, 0, 0, 0}; }, "nodes[0].rotation", ErrorKind::malformed},
-    {"translation_huge", [](GltfBuilder& b) { node(b, 0)["translation"] = {1e300, 0, 0}; }, "nodes[0].translation[0]", ErrorKind::malformed},
+    {"matrix_short",
+     [](GltfBuilder& b) {
+       node(b, 0)["matrix"] = {1, 0, 0};
+     },
+     "nodes[0].matrix", ErrorKind::malformed},
+    {"rotation_not_unit",
+     [](GltfBuilder& b) {
+       node(b, 0)["rotation"] = {0, 0, 0, 2};
+     },
+     "nodes[0].rotation", ErrorKind::malformed},
+    {"rotation_zero",
+     [](GltfBuilder& b) {
+       node(b, 0)["rotation"] = {0, 0, 0, 0};
+     },
+     "nodes[0].rotation", ErrorKind::malformed},
+    {"translation_huge",
+     [](GltfBuilder& b) {
+       node(b, 0)["translation"] = {1e300, 0, 0};
+     },
+     "nodes[0].translation[0]", ErrorKind::malformed},
     {"light_ref_bad", [](GltfBuilder& b) { node(b, 1)["extensions"]["KHR_lights_punctual"]["light"] = 2; },
      "nodes[1].extensions.KHR_lights_punctual.light", ErrorKind::malformed},
     {"instancing_bad_accessor",
@@ -199,24 +258,45 @@ const Case kCases[] = {
      [](GltfBuilder& b) { node(b, 0)["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]["TRANSLATION"] = 2; },
      "nodes[0].extensions.EXT_mesh_gpu_instancing.attributes.TRANSLATION", ErrorKind::malformed},
     // Materials, textures, images, samplers.
-    {"base_color_range", [](GltfBuilder& b) { b.json["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {2, 0, 0, 1}; },
+    {"base_color_range",
+     [](GltfBuilder& b) {
+       b.json["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {2, 0, 0, 1};
+     },
      "materials[0].pbrMetallicRoughness.baseColorFactor[0]", ErrorKind::malformed},
-    {"alpha_mode", [](GltfBuilder& b) { b.json["materials"][0]["alphaMode"] = "SOMETIMES"; }, "materials[0].alphaMode", ErrorKind::malformed},
-    {"double_sided_string", [](GltfBuilder& b) { b.json["materials"][0]["doubleSided"] = "yes"; }, "materials[0].doubleSided", ErrorKind::malformed},
+    {"alpha_mode", [](GltfBuilder& b) { b.json["materials"][0]["alphaMode"] = "SOMETIMES"; }, "materials[0].alphaMode",
+     ErrorKind::malformed},
+    {"double_sided_string", [](GltfBuilder& b) { b.json["materials"][0]["doubleSided"] = "yes"; },
+     "materials[0].doubleSided", ErrorKind::malformed},
     {"emissive_strength_negative",
-     [](GltfBuilder& b) { b.json["materials"][0]["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = -1; },
+     [](GltfBuilder& b) {
+       b.json["materials"][0]["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = -1;
+     },
      "materials[0].extensions.KHR_materials_emissive_strength.emissiveStrength", ErrorKind::malformed},
     {"texture_info_no_index", [](GltfBuilder& b) { b.json["materials"][0]["emissiveTexture"] = Json::object(); },
      "materials[0].emissiveTexture", ErrorKind::malformed},
-    {"texture_info_bad_index", [](GltfBuilder& b) { b.json["materials"][0]["emissiveTexture"] = {{"index", 4}}; },
+    {"texture_info_bad_index",
+     [](GltfBuilder& b) {
+       b.json["materials"][0]["emissiveTexture"] = {{"index", 4}};
+     },
      "materials[0].emissiveTexture.index", ErrorKind::malformed},
-    {"texture_source_bad", [](GltfBuilder& b) { b.json["textures"][0]["source"] = 0; }, "textures[0].source", ErrorKind::malformed},
-    {"sampler_wrap", [](GltfBuilder& b) { b.json["samplers"][0]["wrapS"] = 1; }, "samplers[0].wrapS", ErrorKind::malformed},
-    {"image_both", [](GltfBuilder& b) { b.json["images"] = Json::array({{{"uri", "a.png"}, {"bufferView", 0}}}); }, "images[0]", ErrorKind::malformed},
+    {"texture_source_bad", [](GltfBuilder& b) { b.json["textures"][0]["source"] = 0; }, "textures[0].source",
+     ErrorKind::malformed},
+    {"sampler_wrap", [](GltfBuilder& b) { b.json["samplers"][0]["wrapS"] = 1; }, "samplers[0].wrapS",
+     ErrorKind::malformed},
+    {"image_both",
+     [](GltfBuilder& b) {
+       b.json["images"] = Json::array({{{"uri", "a.png"}, {"bufferView", 0}}});
+     },
+     "images[0]", ErrorKind::malformed},
     {"image_bad_base64",
-     [](GltfBuilder& b) { b.json["images"] = Json::array({{{"uri", "data:image/png;base64,iVBOR!w0KGgo"}}}); },
+     [](GltfBuilder& b) {
+       b.json["images"] = Json::array({{{"uri", "data:image/png;base64,iVBOR!w0KGgo"}}});
+     },
      "images[0].uri", ErrorKind::malformed},
-    {"image_empty_data_uri", [](GltfBuilder& b) { b.json["images"] = Json::array({{{"uri", "data:image/png;base64,"}}}); },
+    {"image_empty_data_uri",
+     [](GltfBuilder& b) {
+       b.json["images"] = Json::array({{{"uri", "data:image/png;base64,"}}});
+     },
      "images[0].uri", ErrorKind::malformed},
     {"image_missing_file",
      [](GltfBuilder& b) {
@@ -233,29 +313,48 @@ const Case kCases[] = {
      },
      "images[0]", ErrorKind::unsupported},
     // Cameras and lights.
-    {"camera_zfar", [](GltfBuilder& b) { b.json["cameras"][0]["perspective"]["zfar"] = 0.05; }, "cameras[0].perspective", ErrorKind::malformed},
-    {"camera_no_yfov", [](GltfBuilder& b) { b.json["cameras"][0]["perspective"].erase("yfov"); }, "cameras[0].perspective", ErrorKind::malformed},
-    {"camera_type", [](GltfBuilder& b) { b.json["cameras"][0]["type"] = "fisheye"; }, "cameras[0].type", ErrorKind::malformed},
+    {"camera_zfar", [](GltfBuilder& b) { b.json["cameras"][0]["perspective"]["zfar"] = 0.05; },
+     "cameras[0].perspective", ErrorKind::malformed},
+    {"camera_no_yfov", [](GltfBuilder& b) { b.json["cameras"][0]["perspective"].erase("yfov"); },
+     "cameras[0].perspective", ErrorKind::malformed},
+    {"camera_type", [](GltfBuilder& b) { b.json["cameras"][0]["type"] = "fisheye"; }, "cameras[0].type",
+     ErrorKind::malformed},
     {"light_type", [](GltfBuilder& b) { b.json["extensions"]["KHR_lights_punctual"]["lights"][0]["type"] = "area"; },
      "extensions.KHR_lights_punctual.lights[0].type", ErrorKind::malformed},
-    {"light_cone", [](GltfBuilder& b) { b.json["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"]["innerConeAngle"] = 0.7; },
+    {"light_cone",
+     [](GltfBuilder& b) { b.json["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"]["innerConeAngle"] = 0.7; },
      "extensions.KHR_lights_punctual.lights[0].spot", ErrorKind::malformed},
-    {"light_negative", [](GltfBuilder& b) { b.json["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2; },
+    {"light_negative",
+     [](GltfBuilder& b) { b.json["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2; },
      "extensions.KHR_lights_punctual.lights[0].intensity", ErrorKind::malformed},
-    {"light_mode", [](GltfBuilder& b) { node(b, 1)["extras"] = {{"probekit_light", true}}; }, "nodes[1].extras.probekit_light", ErrorKind::malformed},
+    {"light_mode",
+     [](GltfBuilder& b) {
+       node(b, 1)["extras"] = {{"probekit_light", true}};
+     },
+     "nodes[1].extras.probekit_light", ErrorKind::malformed},
     // Volumes.
     {"volume_unknown_field", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_densty"] = 3; },
      "nodes[2].extras.probekit_densty", ErrorKind::malformed},
     {"volume_without_marker", [](GltfBuilder& b) { node(b, 2)["extras"].erase("probekit_volume"); },
      "nodes[2].extras.probekit_density", ErrorKind::malformed},
-    {"volume_both_density_and_spacing", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_spacing"] = 1; }, "nodes[2].extras", ErrorKind::malformed},
-    {"volume_fade_too_wide", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_fade"] = 2; }, "nodes[2]", ErrorKind::malformed},
-    {"volume_density_zero", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_density"] = {2, 0, 2}; },
+    {"volume_both_density_and_spacing", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_spacing"] = 1; },
+     "nodes[2].extras", ErrorKind::malformed},
+    {"volume_fade_too_wide", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_fade"] = 2; }, "nodes[2]",
+     ErrorKind::malformed},
+    {"volume_density_zero",
+     [](GltfBuilder& b) {
+       node(b, 2)["extras"]["probekit_density"] = {2, 0, 2};
+     },
      "nodes[2].extras.probekit_density", ErrorKind::malformed},
-    {"volume_flat", [](GltfBuilder& b) { node(b, 2)["scale"] = {1, 0, 1}; }, "nodes[2]", ErrorKind::malformed},
+    {"volume_flat",
+     [](GltfBuilder& b) {
+       node(b, 2)["scale"] = {1, 0, 1};
+     },
+     "nodes[2]", ErrorKind::malformed},
     {"volume_marker_string", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_volume"] = "yes"; },
      "nodes[2].extras.probekit_volume", ErrorKind::malformed},
-    {"volume_too_many_probes", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_density"] = 4096; }, "nodes[2]", ErrorKind::limit},
+    {"volume_too_many_probes", [](GltfBuilder& b) { node(b, 2)["extras"]["probekit_density"] = 4096; }, "nodes[2]",
+     ErrorKind::limit},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cases, GltfErrors, ::testing::ValuesIn(kCases),
@@ -265,10 +364,10 @@ INSTANTIATE_TEST_SUITE_P(Cases, GltfErrors, ::testing::ValuesIn(kCases),
 TEST(GltfErrorsLenient, RepairableViolationsImportWithWarnings) {
   ImportOptions lenient;
   lenient.strict = false;
-  const std::vector<std::string> repairable = {"required_not_used", "external_buffer_long", "matrix_and_trs",
-                                               "rotation_not_unit", "base_color_range", "index_past_vertices",
-                                               "no_position", "triangles_not_multiple_of_3", "image_missing_file",
-                                               "image_view_not_an_image"};
+  const std::vector<std::string> repairable = {
+      "required_not_used",  "external_buffer_long",   "matrix_and_trs", "rotation_not_unit",
+      "base_color_range",   "index_past_vertices",    "no_position",    "triangles_not_multiple_of_3",
+      "image_missing_file", "image_view_not_an_image"};
   for (const Case& c : kCases) {
     GltfBuilder b = base_file();
     c.change(b);

@@ -1,13 +1,13 @@
 // GLB export: container layout, determinism, and the round trip through the importer (counts,
 // bounds, materials, lights, cameras, volumes) on the procedural track and on a hand-made scene.
-#include <gtest/gtest.h>
+#include "probekit/scene/gltf_export.h"
 
 #include <cmath>
 #include <cstring>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "probekit/scene/gltf_export.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/track_export.h"
@@ -95,7 +95,8 @@ Result<Scene> import_text(const std::string& text) {
 }
 
 TEST(GltfExport, TheSceneSkyIsReadAndCheckedAsUntrustedInput) {
-  const Result<Scene> good = import_text(gltf_with_sky(R"({"sky_radiance":[0.2,0.3,0.4],"ground_radiance":[0,0,0.1]})"));
+  const Result<Scene> good =
+      import_text(gltf_with_sky(R"({"sky_radiance":[0.2,0.3,0.4],"ground_radiance":[0,0,0.1]})"));
   ASSERT_TRUE(good.ok()) << good.error().to_string();
   ASSERT_TRUE(good->sky.has_value());
   EXPECT_EQ(good->sky->sky_radiance, (Vec3{0.2f, 0.3f, 0.4f}));
@@ -103,9 +104,10 @@ TEST(GltfExport, TheSceneSkyIsReadAndCheckedAsUntrustedInput) {
   const Result<Scene> none = import_text(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[]}]})");
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none->sky.has_value());
-  for (const char* bad : {R"("blue")", R"({"sky_radiance":[1,1,1]})", R"({"sky_radiance":[1,1],"ground_radiance":[0,0,0]})",
-                          R"({"sky_radiance":[-1,1,1],"ground_radiance":[0,0,0]})",
-                          R"({"sky_radiance":[1,1,1],"ground_radiance":[0,"x",0]})"}) {
+  for (const char* bad :
+       {R"("blue")", R"({"sky_radiance":[1,1,1]})", R"({"sky_radiance":[1,1],"ground_radiance":[0,0,0]})",
+        R"({"sky_radiance":[-1,1,1],"ground_radiance":[0,0,0]})",
+        R"({"sky_radiance":[1,1,1],"ground_radiance":[0,"x",0]})"}) {
     const Result<Scene> r = import_text(gltf_with_sky(bad));
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().to_string().find("probekit_sky"), std::string::npos) << r.error().to_string();
@@ -211,7 +213,8 @@ TEST(GltfExport, HandMadeSceneWithEveryOptionalPart) {
   Result<std::vector<std::uint8_t>> glb = export_glb(s);
   ASSERT_TRUE(glb.ok()) << glb.error().to_string();
   const nlohmann::json doc = json_chunk(*glb);
-  EXPECT_FALSE(doc.contains("extensionsUsed") && doc["extensionsUsed"].dump().find("emissive_strength") != std::string::npos);
+  EXPECT_FALSE(doc.contains("extensionsUsed") &&
+               doc["extensionsUsed"].dump().find("emissive_strength") != std::string::npos);
   Result<Scene> back = import_gltf_from_memory(*glb, "hand.glb", no_resource_reader());
   ASSERT_TRUE(back.ok()) << back.error().to_string();
   ASSERT_EQ(back->meshes.size(), 1u);

@@ -2,12 +2,12 @@
 // instancing, materials and textures, lights, cameras, default-scene rules.
 #include "probekit/scene/gltf_import.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 #include "gltf_test_builder.h"
 #include "image_test_util.h"
@@ -123,7 +123,8 @@ TEST(GltfImport, ConvertsStripsAndFansKeepingTheWinding) {
   const int strip_positions = b.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 2, 0}, 3);
   const int strip = b.add_mesh({{"attributes", {{"POSITION", strip_positions}}}, {"mode", 5}});
   const int fan_positions = b.add_floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, 3);
-  const int fan = b.add_mesh({{"attributes", {{"POSITION", fan_positions}}}, {"mode", 6}, {"indices", b.add_indices16({0, 1, 2, 3})}});
+  const int fan = b.add_mesh(
+      {{"attributes", {{"POSITION", fan_positions}}}, {"mode", 6}, {"indices", b.add_indices16({0, 1, 2, 3})}});
   b.add_node({{"mesh", strip}});
   b.add_node({{"mesh", fan}});
   const Scene scene = import_ok(b.gltf());
@@ -131,7 +132,8 @@ TEST(GltfImport, ConvertsStripsAndFansKeepingTheWinding) {
   EXPECT_EQ(scene.meshes[0].triangle_count(), 3u);
   EXPECT_EQ(scene.meshes[1].triangle_count(), 2u);
   for (const Mesh& m : scene.meshes) {
-    for (std::size_t t = 0; t < m.triangle_count(); ++t) expect_vec(surface_point(m, t, 0.3f, 0.3f).geometric_normal, {0, 0, 1});
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+      expect_vec(surface_point(m, t, 0.3f, 0.3f).geometric_normal, {0, 0, 1});
   }
 }
 
@@ -200,7 +202,8 @@ TEST(GltfImport, FlattensGpuInstances) {
   b.json["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
   b.add_node({{"mesh", mesh},
               {"translation", {0, 0, 5}},
-              {"extensions", {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", t}, {"ROTATION", r}, {"SCALE", s}}}}}}}});
+              {"extensions",
+               {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", t}, {"ROTATION", r}, {"SCALE", s}}}}}}}});
   const Scene scene = import_ok(b.gltf());
   ASSERT_EQ(scene.meshes.size(), 3u);
   EXPECT_EQ(scene.report.instances_expanded, 3u);
@@ -216,7 +219,8 @@ TEST(GltfImport, InstancingCountsMustAgreeAndRespectTheTriangleLimit) {
   const int mesh = b.add_triangles(unit_triangle());
   const int t = b.add_floats({0, 0, 0, 10, 0, 0, 0, 10, 0}, 3);
   const int s = b.add_floats({1, 1, 1, 1, 1, 1}, 3);
-  b.add_node({{"mesh", mesh}, {"extensions", {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", t}, {"SCALE", s}}}}}}}});
+  b.add_node({{"mesh", mesh},
+              {"extensions", {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", t}, {"SCALE", s}}}}}}}});
   auto mismatch = import_bytes(b.gltf());
   ASSERT_FALSE(mismatch.ok());
   EXPECT_NE(mismatch.error().element.find("EXT_mesh_gpu_instancing.attributes.SCALE"), std::string::npos);
@@ -242,8 +246,10 @@ TEST(GltfImport, ImportsPunctualLightsWithTheirBakeMode) {
   const float s45 = std::sqrt(0.5f);
   b.add_node({{"rotation", {-s45, 0, 0, s45}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   b.add_node({{"name", "rig"}, {"extras", {{"probekit_light", "realtime"}}}, {"children", {2, 3}}});
-  b.add_node({{"name", "bulb"}, {"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}}, false);
-  b.add_node({{"extras", {{"probekit_light", "baked"}}}, {"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}}, false);
+  b.add_node({{"name", "bulb"}, {"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}},
+             false);
+  b.add_node({{"extras", {{"probekit_light", "baked"}}}, {"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}},
+             false);
   const Scene scene = import_ok(b.gltf());
   ASSERT_EQ(scene.lights.size(), 3u);
   const Light& sun = scene.lights[0];
@@ -275,8 +281,9 @@ TEST(GltfImport, ImportsPunctualLightsWithTheirBakeMode) {
 
 TEST(GltfImport, ImportsCameras) {
   GltfBuilder b;
-  b.json["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"aspectRatio", 1.5}}}},
-                                   {{"type", "orthographic"}, {"orthographic", {{"xmag", 2}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}}});
+  b.json["cameras"] = Json::array(
+      {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"aspectRatio", 1.5}}}},
+       {{"type", "orthographic"}, {"orthographic", {{"xmag", 2}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}}});
   const float s45 = std::sqrt(0.5f);
   b.add_node({{"camera", 0}, {"translation", {0, 1, 5}}, {"scale", {3, 3, 3}}});
   b.add_node({{"camera", 1}, {"rotation", {0, s45, 0, s45}}});
@@ -299,13 +306,14 @@ TEST(GltfImport, ImportsCameras) {
 TEST(GltfImport, ImportsMaterialFactorsAndEmissiveStrength) {
   GltfBuilder b;
   b.json["extensionsUsed"] = {"KHR_materials_emissive_strength"};
-  b.json["materials"] = Json::array(
-      {{{"name", "lamp"},
-        {"emissiveFactor", {1, 0.5, 0.25}},
-        {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 8}}}}},
-        {"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1, 0.75}}, {"metallicFactor", 0}, {"roughnessFactor", 0.3}}}},
-       {{"alphaMode", "MASK"}, {"alphaCutoff", 0.3}, {"doubleSided", true}},
-       {{"alphaMode", "BLEND"}}});
+  b.json["materials"] =
+      Json::array({{{"name", "lamp"},
+                    {"emissiveFactor", {1, 0.5, 0.25}},
+                    {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 8}}}}},
+                    {"pbrMetallicRoughness",
+                     {{"baseColorFactor", {0.5, 0.25, 1, 0.75}}, {"metallicFactor", 0}, {"roughnessFactor", 0.3}}}},
+                   {{"alphaMode", "MASK"}, {"alphaCutoff", 0.3}, {"doubleSided", true}},
+                   {{"alphaMode", "BLEND"}}});
   b.add_node({{"mesh", b.add_triangles(unit_triangle(), {}, {}, 0)}});
   const Scene scene = import_ok(b.gltf());
   ASSERT_EQ(scene.materials.size(), 3u);
@@ -339,10 +347,11 @@ GltfBuilder textured_triangle(const Json& image, int uv_set = 0) {
   b.json["images"] = Json::array({image});
   b.json["samplers"] = Json::array({{{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33648}}});
   b.json["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
-  b.json["materials"] = Json::array({{{"alphaMode", "MASK"},
-                                      {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", uv_set}}}}},
-                                      {"emissiveFactor", {1, 1, 1}},
-                                      {"emissiveTexture", {{"index", 0}}}}});
+  b.json["materials"] =
+      Json::array({{{"alphaMode", "MASK"},
+                    {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", uv_set}}}}},
+                    {"emissiveFactor", {1, 1, 1}},
+                    {"emissiveTexture", {{"index", 0}}}}});
   const int uvs = b.add_floats({0.25f, 0.25f, 0.75f, 0.25f, 0.25f, 0.75f}, 2);
   b.add_mesh({{"attributes", {{"POSITION", b.add_floats(unit_triangle(), 3)}, {"TEXCOORD_0", uvs}}}, {"material", 0}});
   b.add_node({{"mesh", 0}});
@@ -372,8 +381,10 @@ TEST(GltfImport, DecodesEmbeddedExternalAndBufferViewTextures) {
   const auto png = checker_png();
   expect_checker(import_ok(textured_triangle({{"uri", "data:image/png;base64," + testing::base64(png)}}).gltf()));
   // A data URI tinygltf does not recognise (media-type parameter) is decoded by the importer.
-  expect_checker(import_ok(textured_triangle({{"uri", "data:image/png;name=c.png;base64," + testing::base64(png)}}).gltf()));
-  expect_checker(import_ok(textured_triangle({{"uri", "tex/checker.png"}}).gltf(), {}, map_reader({{"tex/checker.png", png}})));
+  expect_checker(
+      import_ok(textured_triangle({{"uri", "data:image/png;name=c.png;base64," + testing::base64(png)}}).gltf()));
+  expect_checker(
+      import_ok(textured_triangle({{"uri", "tex/checker.png"}}).gltf(), {}, map_reader({{"tex/checker.png", png}})));
   GltfBuilder in_view = textured_triangle({{"mimeType", "image/png"}});
   in_view.json["images"][0]["bufferView"] = in_view.add_view(png.data(), png.size());
   auto glb = import_gltf_from_memory(in_view.glb(), "t.glb", no_resource_reader());
@@ -427,9 +438,11 @@ TEST(GltfImport, WarnsAboutTextureTransforms) {
   GltfBuilder b = textured_triangle({{"uri", "data:image/png;base64," + testing::base64(png)}});
   b.json["extensionsUsed"] = {"KHR_texture_transform"};
   b.json["extensionsRequired"] = {"KHR_texture_transform"};
-  b.json["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"] = {{"scale", {2, 2}}};
+  b.json["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"] = {
+      {"scale", {2, 2}}};
   const Scene scene = import_ok(b.gltf());
-  EXPECT_TRUE(has_warning(scene, "materials[0].pbrMetallicRoughness.baseColorTexture: KHR_texture_transform is ignored"));
+  EXPECT_TRUE(
+      has_warning(scene, "materials[0].pbrMetallicRoughness.baseColorTexture: KHR_texture_transform is ignored"));
 }
 
 TEST(GltfImport, ReadsVertexColoursAndQuantizedAttributes) {
@@ -468,7 +481,8 @@ TEST(GltfImport, ReadsSparseAccessors) {
 TEST(GltfImport, ChoosesTheSceneToImport) {
   GltfBuilder b;
   const int mesh = b.add_triangles(unit_triangle());
-  b.json["nodes"] = Json::array({{{"mesh", mesh}, {"translation", {1, 0, 0}}}, {{"mesh", mesh}, {"translation", {2, 0, 0}}}});
+  b.json["nodes"] =
+      Json::array({{{"mesh", mesh}, {"translation", {1, 0, 0}}}, {{"mesh", mesh}, {"translation", {2, 0, 0}}}});
   b.json["scenes"] = Json::array({{{"nodes", {0}}}, {{"nodes", {1}}}});
   b.json["scene"] = 1;
   Scene scene = import_ok(b.gltf());
@@ -493,8 +507,12 @@ TEST(GltfImport, ImportsVolumesFromNodeExtrasWithoutTheirMeshes) {
               {"translation", {1, 2, 3}},
               {"rotation", {0, s45, 0, s45}},
               {"scale", {2, 3, 4}},
-              {"extras", {{"probekit_volume", true}, {"probekit_density", {3, 4, 5}}, {"probekit_priority", 2},
-                          {"probekit_environment_map", 1}, {"blender_prop", "kept out of our way"}}}});
+              {"extras",
+               {{"probekit_volume", true},
+                {"probekit_density", {3, 4, 5}},
+                {"probekit_priority", 2},
+                {"probekit_environment_map", 1},
+                {"blender_prop", "kept out of our way"}}}});
   b.add_node({{"name", "yard"},
               {"scale", {5, 1, 1}},
               {"extras", {{"probekit_volume", {{"spacing", 2.5}, {"fade", {1, 0.5, 0.25}}}}}}});

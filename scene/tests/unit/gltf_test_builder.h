@@ -115,8 +115,8 @@ class GltfBuilder {
   std::vector<std::uint8_t> gltf() const {
     Json doc = json;
     if (!bin.empty() && !doc.contains("buffers")) {
-      doc["buffers"] = Json::array({{{"byteLength", bin.size()},
-                                     {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+      doc["buffers"] =
+          Json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     }
     return to_bytes(doc.dump());
   }

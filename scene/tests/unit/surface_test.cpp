@@ -1,9 +1,9 @@
 // Hit-point interpolation and material lookups (surface.h) on hand-built meshes.
 #include "probekit/scene/surface.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace probekit::scene {
 namespace {

@@ -1,10 +1,10 @@
 // Texture sampling: sRGB decoding, wrap modes, nearest and bilinear filtering (texture.h).
 #include "probekit/scene/texture.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace probekit::scene {
 namespace {
@@ -29,7 +29,7 @@ float red(const Rgba& c) { return c.r * 255.0f; }
 TEST(Srgb, MatchesTheStandardCurve) {
   EXPECT_FLOAT_EQ(srgb8_to_linear(0), 0.0f);
   EXPECT_FLOAT_EQ(srgb8_to_linear(255), 1.0f);
-  EXPECT_NEAR(srgb8_to_linear(128), 0.2158605f, 1e-6f);  // ((128/255 + 0.055) / 1.055)^2.4
+  EXPECT_NEAR(srgb8_to_linear(128), 0.2158605f, 1e-6f);              // ((128/255 + 0.055) / 1.055)^2.4
   EXPECT_NEAR(srgb8_to_linear(10), 10.0f / 255.0f / 12.92f, 1e-7f);  // linear segment
   for (int i = 0; i <= 255; ++i) {
     const float v = static_cast<float>(i) / 255.0f;
@@ -55,7 +55,7 @@ TEST(Sample, NearestHitsTexelCentresAndWraps) {
   EXPECT_FLOAT_EQ(red(sample(t, s, {0.125f, 0.5f})), 0.0f);
   EXPECT_FLOAT_EQ(red(sample(t, s, {0.375f, 0.5f})), 10.0f);
   EXPECT_FLOAT_EQ(red(sample(t, s, {0.875f, 0.5f})), 30.0f);
-  EXPECT_FLOAT_EQ(red(sample(t, s, {1.125f, 0.5f})), 0.0f);   // repeat
+  EXPECT_FLOAT_EQ(red(sample(t, s, {1.125f, 0.5f})), 0.0f);    // repeat
   EXPECT_FLOAT_EQ(red(sample(t, s, {-0.125f, 0.5f})), 30.0f);  // repeat, negative
   s.wrap_s = WrapMode::clamp_to_edge;
   EXPECT_FLOAT_EQ(red(sample(t, s, {1.5f, 0.5f})), 30.0f);
@@ -68,8 +68,8 @@ TEST(Sample, NearestHitsTexelCentresAndWraps) {
 
 TEST(Sample, BilinearInterpolatesBetweenCentres) {
   const TextureImage t = ramp(4, 1);
-  TextureSampler s;  // linear, repeat
-  EXPECT_NEAR(red(sample(t, s, {0.25f, 0.5f})), 5.0f, 1e-4f);   // half way between texels 0 and 1
+  TextureSampler s;                                              // linear, repeat
+  EXPECT_NEAR(red(sample(t, s, {0.25f, 0.5f})), 5.0f, 1e-4f);    // half way between texels 0 and 1
   EXPECT_NEAR(red(sample(t, s, {0.375f, 0.5f})), 10.0f, 1e-4f);  // on texel 1's centre
   EXPECT_NEAR(red(sample(t, s, {0.0f, 0.5f})), 15.0f, 1e-4f);    // repeat: between texel 3 and texel 0
   s.wrap_s = WrapMode::clamp_to_edge;

@@ -1,11 +1,11 @@
 // The procedural track: determinism, scene invariants, the features a race track needs
 // (tunnel, overpass, alpha-tested foliage, emissive gantry, sun), and size at 8 km.
-#include <gtest/gtest.h>
+#include "probekit/scene/track.h"
 
 #include <cmath>
 #include <set>
 
-#include "probekit/scene/track.h"
+#include <gtest/gtest.h>
 
 namespace probekit::scene {
 namespace {
@@ -46,7 +46,8 @@ float first_hit_up(const Scene& scene, const Vec3& p, const std::string& prefix)
     if (m.name.rfind(prefix, 0) != 0) continue;
     if (p.x < m.bounds.min.x || p.x > m.bounds.max.x || p.z < m.bounds.min.z || p.z > m.bounds.max.z) continue;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-      const float h = ray_triangle(p, d, m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]], m.positions[m.indices[3 * t + 2]]);
+      const float h = ray_triangle(p, d, m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]],
+                                   m.positions[m.indices[3 * t + 2]]);
       if (h > 0.0f && (best < 0.0f || h < best)) best = h;
     }
   }

@@ -31,7 +31,8 @@ TEST(DataUri, DecodesPercentEncodedPayloads) {
 }
 
 TEST(DataUri, SizeMatchesDecodeWithoutAllocating) {
-  for (const char* uri : {"data:;base64,", "data:;base64,QQ==", "data:;base64,QUI=", "data:;base64,QUJD", "data:,x%41y"}) {
+  for (const char* uri :
+       {"data:;base64,", "data:;base64,QQ==", "data:;base64,QUI=", "data:;base64,QUJD", "data:,x%41y"}) {
     auto size = data_uri_payload_size(uri);
     auto data = decode_data_uri(uri);
     ASSERT_TRUE(size.ok() && data.ok()) << uri;
@@ -40,15 +41,15 @@ TEST(DataUri, SizeMatchesDecodeWithoutAllocating) {
 }
 
 TEST(DataUri, RejectsMalformedPayloads) {
-  EXPECT_FALSE(decode_data_uri("data:;base64,QUJ!").ok());          // invalid character
-  EXPECT_FALSE(decode_data_uri("data:;base64,Q").ok());             // dangling character
-  EXPECT_FALSE(decode_data_uri("data:;base64,QQ=A").ok());          // padding in the middle
-  EXPECT_FALSE(decode_data_uri("data:;base64,QUJD=").ok());         // padding after a full group
-  EXPECT_FALSE(decode_data_uri("data:;base64,QU JD").ok());         // whitespace
+  EXPECT_FALSE(decode_data_uri("data:;base64,QUJ!").ok());              // invalid character
+  EXPECT_FALSE(decode_data_uri("data:;base64,Q").ok());                 // dangling character
+  EXPECT_FALSE(decode_data_uri("data:;base64,QQ=A").ok());              // padding in the middle
+  EXPECT_FALSE(decode_data_uri("data:;base64,QUJD=").ok());             // padding after a full group
+  EXPECT_FALSE(decode_data_uri("data:;base64,QU JD").ok());             // whitespace
   EXPECT_FALSE(decode_data_uri("data:application/octet-stream").ok());  // no comma
-  EXPECT_FALSE(decode_data_uri("data:,%4").ok());                   // truncated escape
-  EXPECT_FALSE(decode_data_uri("data:,%zz").ok());                  // bad escape
-  EXPECT_FALSE(decode_data_uri("file.bin").ok());                   // not a data URI
+  EXPECT_FALSE(decode_data_uri("data:,%4").ok());                       // truncated escape
+  EXPECT_FALSE(decode_data_uri("data:,%zz").ok());                      // bad escape
+  EXPECT_FALSE(decode_data_uri("file.bin").ok());                       // not a data URI
   EXPECT_FALSE(data_uri_payload_size("data:;base64,QUJ!").ok());
 }
 
@@ -78,8 +79,8 @@ TEST(RelativePath, RefusesEscapesUnlessAllowed) {
 }
 
 TEST(RelativePath, RefusesSchemesAbsolutePathsAndOddCharacters) {
-  for (const char* uri : {"http://example.com/a.bin", "file:///etc/passwd", "C:/x.bin", "/etc/passwd", "//host/share/a.bin",
-                          "%2Fetc%2Fpasswd"}) {
+  for (const char* uri : {"http://example.com/a.bin", "file:///etc/passwd", "C:/x.bin", "/etc/passwd",
+                          "//host/share/a.bin", "%2Fetc%2Fpasswd"}) {
     auto r = relative_uri_to_path(uri);
     ASSERT_FALSE(r.ok()) << uri;
     EXPECT_EQ(r.error().kind, ErrorKind::unsupported) << uri << ": " << r.error().message;

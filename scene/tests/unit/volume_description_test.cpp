@@ -2,10 +2,10 @@
 // runtime's ProbeVolume.
 #include "probekit/scene/volume_description.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "probekit/runtime/world/probe_world.h"
 #include "probekit/testing/shared_data.h"
@@ -14,13 +14,14 @@ namespace probekit::scene {
 namespace {
 
 Result<std::vector<VolumeDescription>> parse(const std::string& text) {
-  return read_volumes_json_from_memory({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, "volumes.json");
+  return read_volumes_json_from_memory({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()},
+                                       "volumes.json");
 }
 
 TEST(DensityForSpacing, PutsProbesOnTheFaces) {
-  EXPECT_EQ(density_for_spacing(5.0f, 1.0f), 11u);   // 10 m / 1 m + 1
-  EXPECT_EQ(density_for_spacing(5.0f, 3.0f), 4u);    // round(3.33) + 1
-  EXPECT_EQ(density_for_spacing(0.2f, 1.0f), 1u);    // smaller than one spacing: one slice
+  EXPECT_EQ(density_for_spacing(5.0f, 1.0f), 11u);    // 10 m / 1 m + 1
+  EXPECT_EQ(density_for_spacing(5.0f, 3.0f), 4u);     // round(3.33) + 1
+  EXPECT_EQ(density_for_spacing(0.2f, 1.0f), 1u);     // smaller than one spacing: one slice
   EXPECT_EQ(density_for_spacing(1.0e6f, 0.01f), 0u);  // beyond kMaxDensityPerAxis
   EXPECT_EQ(density_for_spacing(1.0f, 0.0f), 0u);
 }
@@ -98,20 +99,30 @@ TEST(VolumeSidecar, RefusesBadFilesNamingTheElement) {
       {R"({"volumes": [{"center": [0, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].center", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0].centre", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0]}]})", "volumes[0]", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "size": [2, 2, 2]}]})", "volumes[0]", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "size": [2, 2, 2]}]})", "volumes[0]",
+       ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 0, 1]}]})", "volumes[0]", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [2e6, 0, 0], "half_extents": [1, 1, 1]}]})", "volumes[0]", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 2]}]})", "volumes[0].rotation", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2, "spacing": 1}]})", "volumes[0]", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2.5}]})", "volumes[0].density", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": -1}]})", "volumes[0].spacing", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1000, 1, 1], "spacing": 0.1}]})", "volumes[0]", ErrorKind::limit},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": 0}]})", "volumes[0].fade", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": [0.5, 1.5, 0.5]}]})", "volumes[0]", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "priority": "high"}]})", "volumes[0].priority", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 2]}]})",
+       "volumes[0].rotation", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2, "spacing": 1}]})", "volumes[0]",
+       ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 2.5}]})", "volumes[0].density",
+       ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": -1}]})", "volumes[0].spacing",
+       ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1000, 1, 1], "spacing": 0.1}]})", "volumes[0]",
+       ErrorKind::limit},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": 0}]})", "volumes[0].fade",
+       ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "fade": [0.5, 1.5, 0.5]}]})", "volumes[0]",
+       ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "priority": "high"}]})", "volumes[0].priority",
+       ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "environment_map": "yes"}]})",
        "volumes[0].environment_map", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "name": 7}]})", "volumes[0].name", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "name": 7}]})", "volumes[0].name",
+       ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"point": []}}]})",
        "volumes[0].overrides.point", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"ambient": [{}]}}]})",
@@ -122,7 +133,8 @@ TEST(VolumeSidecar, RefusesBadFilesNamingTheElement) {
        "volumes[0].overrides.spheres[0].radius", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": {"rectangles": [{"centre": [0, 0, 0], "half_u": [1, 0, 0], "half_v": [1, 1, 0], "radiance": [1, 1, 1]}]}}]})",
        "volumes[0].overrides.rectangles[0]", ErrorKind::malformed},
-      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": "{broken"}]})", "volumes[0].overrides", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": "{broken"}]})",
+       "volumes[0].overrides", ErrorKind::malformed},
   };
   for (const BadSidecar& c : cases) {
     auto r = parse(c.text);
@@ -156,7 +168,8 @@ TEST(VolumeSidecar, ReadsFilesAndRefusesFolders) {
 }
 
 TEST(VolumeSidecar, ConvertsToARuntimeVolumeThatValidates) {
-  auto volumes = parse(R"({"volumes": [{"name": "a", "centre": [0, 1, 0], "half_extents": [2, 1, 1], "density": [3, 2, 2],
+  auto volumes =
+      parse(R"({"volumes": [{"name": "a", "centre": [0, 1, 0], "half_extents": [2, 1, 1], "density": [3, 2, 2],
                            "priority": 4, "overrides": {"ambient": [{"radiance": [1, 1, 1]}]}}]})");
   ASSERT_TRUE(volumes.ok());
   ProbeWorld world;

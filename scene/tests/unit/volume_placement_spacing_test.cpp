@@ -12,12 +12,12 @@
 // (inside a tunnel the light tends to zero, so an error relative to the local value would
 // measure nothing useful). Sun shadows are not in the field: a hard shadow edge has no spacing
 // at which linear interpolation is exact, and the renderer draws the sun's shadow itself.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "probekit/scene/volume_placement.h"
 
@@ -49,7 +49,8 @@ float sky_irradiance(const Vec3& p) {
   for (int i = 0; i < kN; ++i) {
     for (int j = 0; j < kN; ++j) {
       // Concentric map (Shirley and Chiu 1997) of the cell centre to the unit disc.
-      const float a = 2.0f * (static_cast<float>(i) + 0.5f) / kN - 1.0f, b = 2.0f * (static_cast<float>(j) + 0.5f) / kN - 1.0f;
+      const float a = 2.0f * (static_cast<float>(i) + 0.5f) / kN - 1.0f,
+                  b = 2.0f * (static_cast<float>(j) + 0.5f) / kN - 1.0f;
       float r, phi;
       if (std::fabs(a) > std::fabs(b)) {
         r = a;

@@ -1,12 +1,13 @@
 // Automatic volume placement: the whole drivable road lies in inner boxes, neighbours overlap
 // by their fades, tunnels carry environment maps, and the 1D/2D/point volumes are there.
-#include <gtest/gtest.h>
+#include "probekit/scene/volume_placement.h"
 
 #include <cmath>
 
+#include <gtest/gtest.h>
+
 #include "probekit/runtime/world/probe_world.h"
 #include "probekit/scene/track.h"
-#include "probekit/scene/volume_placement.h"
 
 namespace probekit::scene {
 namespace {
@@ -42,7 +43,8 @@ TEST(VolumePlacement, EveryRoadPointIsInAnInnerBox) {
         bool inside = false;
         for (std::size_t v = 0; v < p.placement.volumes.size() && !inside; ++v) {
           const PlacedVolumeKind k = p.placement.kinds[v];
-          if (k == PlacedVolumeKind::road || k == PlacedVolumeKind::tunnel) inside = inside_inner_box(p.placement.volumes[v], q);
+          if (k == PlacedVolumeKind::road || k == PlacedVolumeKind::tunnel)
+            inside = inside_inner_box(p.placement.volumes[v], q);
         }
         EXPECT_TRUE(inside) << "s = " << s << ", x = " << x;
         ++checked;
@@ -77,7 +79,8 @@ TEST(VolumePlacement, NeighboursOverlapByTheirFade) {
     EXPECT_EQ(a.fade_distance.z, st.fade_along_m);
     // The point fade/2 past this segment's end, on the road, is in this volume's outer box
     // (weight > 0) and in the next volume's inner box.
-    const float s_end = v + 1 < p.placement.segment_starts.size() ? p.placement.segment_starts[v + 1] : p.world.centreline.length();
+    const float s_end =
+        v + 1 < p.placement.segment_starts.size() ? p.placement.segment_starts[v + 1] : p.world.centreline.length();
     const Vec3 q = p.world.centreline.frame(s_end + 0.5f * st.fade_along_m).position + Vec3{0, 1, 0};
     const Vec3 l = world_to_local(a.box, q);
     EXPECT_GT(volume_fade_weight(l, a.box.half_extents, a.fade_distance), 0.0f) << a.name;

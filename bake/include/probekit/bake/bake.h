@@ -68,9 +68,9 @@ struct BakeSettings {
   ValiditySettings validity;
   GlobalProbeSettings global;
   std::uint64_t seed = 0;
-  unsigned threads = 0;                 // 0: all allowed
-  bool keep_cubemaps = false;           // return every probe's cubemap (for atlases)
-  bool keep_traced_scene = false;       // return the tracer, lights and path tracer (BakeResult)
+  unsigned threads = 0;            // 0: all allowed
+  bool keep_cubemaps = false;      // return every probe's cubemap (for atlases)
+  bool keep_traced_scene = false;  // return the tracer, lights and path tracer (BakeResult)
   std::uint64_t memory_limit_bytes = kDefaultMemoryLimitBytes;  // 0: no limit
 };
 
@@ -88,27 +88,27 @@ struct BakeInputs {
 // Shared with a progress reporter or signal handler; all fields are atomics.
 struct BakeControl {
   std::atomic<bool> cancel{false};
-  std::atomic<std::uint64_t> probes_total{0};  // set once the volumes are known
-  std::atomic<std::uint64_t> probes_done{0};   // first captures finished
+  std::atomic<std::uint64_t> probes_total{0};   // set once the volumes are known
+  std::atomic<std::uint64_t> probes_done{0};    // first captures finished
   std::atomic<std::uint64_t> repairs_total{0};  // invalid probes found (known after capture)
   std::atomic<std::uint64_t> repairs_done{0};
-  std::atomic<std::uint64_t> rays{0};          // rays traced so far
+  std::atomic<std::uint64_t> rays{0};  // rays traced so far
 };
 
 struct MemoryEstimate {
-  std::uint64_t world_bytes = 0;       // probes, validity flags and per-probe bookkeeping
-  std::uint64_t cubemap_bytes = 0;     // kept cubemaps (keep_cubemaps), plus one atlas image
-  std::uint64_t embree_bytes = 0;      // acceleration structure (Tracer::estimate_embree_bytes)
-  std::uint64_t workspace_bytes = 0;   // per-thread capture scratch
+  std::uint64_t world_bytes = 0;      // probes, validity flags and per-probe bookkeeping
+  std::uint64_t cubemap_bytes = 0;    // kept cubemaps (keep_cubemaps), plus one atlas image
+  std::uint64_t embree_bytes = 0;     // acceleration structure (Tracer::estimate_embree_bytes)
+  std::uint64_t workspace_bytes = 0;  // per-thread capture scratch
   std::uint64_t total() const { return world_bytes + cubemap_bytes + embree_bytes + workspace_bytes; }
 };
 
 struct VolumeReport {
   std::string name;
-  std::string source;           // where the volume was authored
+  std::string source;  // where the volume was authored
   ProbeGridDims density;
   std::uint64_t probes = 0;
-  float reach = 0.0f;           // metres, the reach used for this volume
+  float reach = 0.0f;                 // metres, the reach used for this volume
   std::uint64_t inside_geometry = 0;  // invalid probes found, by reason
   std::uint64_t outside_world = 0;
   std::uint64_t relocated = 0;  // repaired by moving within the cell (valid again)
@@ -121,21 +121,21 @@ struct VolumeReport {
 struct BakeReport {
   std::vector<VolumeReport> volumes;
   std::uint64_t probes = 0;
-  std::uint64_t captures = 0;        // full captures (first ones, recaptures, global point)
-  std::uint64_t surveys = 0;         // relocation candidates surveyed
-  RayCounts rays;                    // every ray traced
+  std::uint64_t captures = 0;          // full captures (first ones, recaptures, global point)
+  std::uint64_t surveys = 0;           // relocation candidates surveyed
+  RayCounts rays;                      // every ray traced
   std::uint64_t saturated_values = 0;  // cubemap values clamped to the half range
   std::uint64_t realtime_lights_skipped = 0;
   std::uint64_t punctual_lights = 0;  // baked punctual lights (and the sun) sampled
   std::uint64_t emissive_triangles = 0;
-  double setup_seconds = 0.0;        // Embree build, lights, global probe
-  double capture_seconds = 0.0;      // first captures
-  double repair_seconds = 0.0;       // relocation, recapture, fill
+  double setup_seconds = 0.0;    // Embree build, lights, global probe
+  double capture_seconds = 0.0;  // first captures
+  double repair_seconds = 0.0;   // relocation, recapture, fill
   double total_seconds = 0.0;
-  unsigned threads = 0;              // threads the arena used
+  unsigned threads = 0;  // threads the arena used
   MemoryEstimate memory;
-  std::uint64_t embree_bytes = 0;    // measured
-  std::string sky;                   // Sky::description()
+  std::uint64_t embree_bytes = 0;  // measured
+  std::string sky;                 // Sky::description()
 
   double rays_per_second() const {
     const double t = capture_seconds + repair_seconds;

@@ -9,11 +9,11 @@
 // map, sampling.h), stratified on a k x k grid when samples_per_texel = k^2. (Points uniform in
 // the face plane would crowd towards the face corners in solid angle: their plain mean is
 // biased wherever radiance varies inside a texel, by 4 % on the SH of a small lamp at face
-// size 8.) The texels are converted to IEEE half with round to nearest even. A value beyond the half range (65504) is saturated and
-// counted in CaptureStats::saturated_values (energy is lost there: such a scene needs its
-// emission in smaller units). The SH is project_cubemap() of the half cube (exact texel solid
-// angles, sh/project.h), plus, with include_direct, the punctual lights' direct light as exact
-// delta SH (path_tracer.h), which no cubemap texel could hold.
+// size 8.) The texels are converted to IEEE half with round to nearest even. A value beyond the half range (65504) is
+// saturated and counted in CaptureStats::saturated_values (energy is lost there: such a scene needs its emission in
+// smaller units). The SH is project_cubemap() of the half cube (exact texel solid angles, sh/project.h), plus, with
+// include_direct, the punctual lights' direct light as exact delta SH (path_tracer.h), which no cubemap texel could
+// hold.
 //
 // Emitters seen directly: a small bright emitter covers few texels, and which of the rays
 // through its edge texels hit it is the largest noise in a probe lit by one (a lamp seen from
@@ -22,10 +22,10 @@
 // emission with the power heuristic (Veach 1997): a camera ray that hit an emitter keeps the
 // weight w = (spp / W_t)^2 / ((spp / W_t)^2 + (K p_light)^2) of its emission (spp / W_t is the
 // camera rays' density in solid angle, W_t the solid angle of its texel, K the number of
-// emitter samples), an emitter sample the complement, evaluated at its own direction. The cubemap keeps the full emission (it shows what the probe
-// sees); only the SH is combined, so it differs from the projection of the stored cube by the
-// reweighting. With path emitter sampling off (PathSettings::sample_emitters) or no emitters,
-// the SH is the plain projection.
+// emitter samples), an emitter sample the complement, evaluated at its own direction. The cubemap keeps the full
+// emission (it shows what the probe sees); only the SH is combined, so it differs from the projection of the stored
+// cube by the reweighting. With path emitter sampling off (PathSettings::sample_emitters) or no emitters, the SH is the
+// plain projection.
 //
 // Randomness: path r (texel r / samples_per_texel in face-major order) draws from sub-stream r
 // of the probe's key (rng.h), so a capture is a pure function of (scene, point, settings, key).
@@ -46,9 +46,9 @@ inline constexpr int kMaxCaptureFaceSize = 1024;
 inline constexpr int kMaxSamplesPerTexel = 65536;
 
 struct CaptureSettings {
-  int face_size = 16;           // texels per cube face edge, 1..kMaxCaptureFaceSize
-  int samples_per_texel = 4;    // paths per texel, 1..kMaxSamplesPerTexel
-  bool include_direct = true;   // add the punctual lights' direct light (delta SH)
+  int face_size = 16;          // texels per cube face edge, 1..kMaxCaptureFaceSize
+  int samples_per_texel = 4;   // paths per texel, 1..kMaxSamplesPerTexel
+  bool include_direct = true;  // add the punctual lights' direct light (delta SH)
   // Emitter samples from the probe for the directly seen emission (see above): -1 for
   // 6 face_size^2 (one a texel), 0 for none.
   int emitter_samples = -1;
@@ -58,15 +58,15 @@ struct CaptureSettings {
 
 // What the capture rays (one per texel sample) found first.
 struct CaptureStats {
-  std::uint32_t rays = 0;             // camera rays cast
-  std::uint32_t hits = 0;             // of which hit something
-  std::uint32_t back_hits = 0;        // hit the back of a single-sided surface
+  std::uint32_t rays = 0;                 // camera rays cast
+  std::uint32_t hits = 0;                 // of which hit something
+  std::uint32_t back_hits = 0;            // hit the back of a single-sided surface
   std::uint32_t front_hits_in_reach = 0;  // hit a front (or double-sided) surface within reach
-  float nearest_back = kInfinity;     // distance to the nearest back-face hit
-  Vec3 nearest_back_direction{};      // unit direction of that hit
-  float nearest_front = kInfinity;    // distance to the nearest front-face hit
+  float nearest_back = kInfinity;         // distance to the nearest back-face hit
+  Vec3 nearest_back_direction{};          // unit direction of that hit
+  float nearest_front = kInfinity;        // distance to the nearest front-face hit
   Vec3 nearest_front_direction{};
-  std::uint32_t saturated_values = 0; // cubemap channel values clamped to the half range
+  std::uint32_t saturated_values = 0;  // cubemap channel values clamped to the half range
 
   float back_face_ratio() const { return rays > 0 ? static_cast<float>(back_hits) / static_cast<float>(rays) : 0.0f; }
 };

@@ -119,8 +119,8 @@ struct EnvMapRecord {
   std::string reference;       // the path stored in the world (relative to the world's folder)
   std::filesystem::path file;  // where it was written
   Vec3 capture_position{};
-  std::int64_t volume = -1;    // the volume index, or -1 for the global map
-  std::int32_t index = 0;      // in ProbeWorld::environment_maps
+  std::int64_t volume = -1;  // the volume index, or -1 for the global map
+  std::int32_t index = 0;    // in ProbeWorld::environment_maps
   EnvMapWriteInfo write;
   RayCounts rays;
   double seconds = 0.0;
@@ -152,7 +152,8 @@ struct EnvMapPlanEntry {
 // settings, a non-finite capture point, more than kMaxEnvironmentMaps maps.
 Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene::VolumeDescription> volumes,
                                                            const std::filesystem::path& world_file,
-                                                           const EnvMapBakeSettings& settings, std::size_t first_index = 0);
+                                                           const EnvMapBakeSettings& settings,
+                                                           std::size_t first_index = 0);
 
 // Captures, prefilters and writes the given maps (any subset of a plan, in any order) to
 // folder / reference, each through a temporary file and a rename. Touches no world. cancel as
@@ -167,10 +168,11 @@ Result<EnvMapBakeReport> write_environment_maps(const PathTracer& tracer, std::s
 // (world.volumes[i] was baked from volumes[i]; a size mismatch is an Error). The maps are
 // written to world_file's folder; world gains their references (maps it already had are kept,
 // new ones appended). Volume maps come first in volume order, the global map last. cancel, when
-// set by another thread, stops before the next map with cancelled_error() (bake.h); maps written before stay complete on disk, and the world is not
-// changed. sky is used by GlobalEnvMapSource::sky.
-Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer, std::span<const scene::VolumeDescription> volumes,
-                                                  ProbeWorld& world, const std::filesystem::path& world_file,
+// set by another thread, stops before the next map with cancelled_error() (bake.h); maps written before stay complete
+// on disk, and the world is not changed. sky is used by GlobalEnvMapSource::sky.
+Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer,
+                                                  std::span<const scene::VolumeDescription> volumes, ProbeWorld& world,
+                                                  const std::filesystem::path& world_file,
                                                   const EnvMapBakeSettings& settings,
                                                   const std::atomic<bool>* cancel = nullptr);
 

@@ -52,9 +52,9 @@ namespace probekit::bake {
 inline constexpr int kMaxPrefilterSamples = 65536;
 
 struct GgxPrefilterSettings {
-  int samples = 128;               // GGX samples per output texel, 1..kMaxPrefilterSamples
-  bool filtered_sampling = true;   // read the source at the pdf's mip level (see above)
-  float lod_bias = 1.0f;           // the + 1 of Krivanek and Colbert's level formula
+  int samples = 128;              // GGX samples per output texel, 1..kMaxPrefilterSamples
+  bool filtered_sampling = true;  // read the source at the pdf's mip level (see above)
+  float lod_bias = 1.0f;          // the + 1 of Krivanek and Colbert's level formula
 };
 
 // True for 1, 2, 4, ... (the face sizes prefilter_ggx accepts).

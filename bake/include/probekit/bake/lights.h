@@ -48,9 +48,9 @@ struct PunctualLight {
 
 // How a punctual light reaches a point.
 struct LightIncidence {
-  Vec3 direction{};   // unit, from the point towards the light
+  Vec3 direction{};       // unit, from the point towards the light
   float distance = 0.0f;  // to the light; infinity for directional lights
-  Vec3 irradiance{};  // on a surface facing the light, before shadowing; zero when out of reach
+  Vec3 irradiance{};      // on a surface facing the light, before shadowing; zero when out of reach
 };
 
 // glTF's range window and inverse square law, and the spot cone: see the top of this file.
@@ -66,8 +66,8 @@ PunctualLight make_punctual_light(const scene::Light& light);
 // A point sampled on an emissive triangle.
 struct EmitterSample {
   Vec3 position{};
-  Vec3 normal{};     // unit front normal of the triangle
-  Vec3 emission{};   // radiance leaving its front side at the point
+  Vec3 normal{};          // unit front normal of the triangle
+  Vec3 emission{};        // radiance leaving its front side at the point
   float pdf_area = 0.0f;  // probability density per unit area (triangle choice included)
   bool double_sided = false;
   std::uint32_t mesh = kNoHit;

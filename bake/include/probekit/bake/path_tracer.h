@@ -66,8 +66,8 @@ struct CameraRay {
 struct PrimaryHit {
   float distance = kInfinity;  // to the first hit; infinity on a miss
   bool hit = false;
-  bool back_face = false;      // the back of a single-sided surface (inside closed geometry)
-  Vec3 emission{};             // emission of the first hit towards the ray (counted in full in the radiance)
+  bool back_face = false;  // the back of a single-sided surface (inside closed geometry)
+  Vec3 emission{};         // emission of the first hit towards the ray (counted in full in the radiance)
   // Solid-angle density with which LightSet::sample_emitter, seen from the ray's origin, picks
   // this direction (0 when the first hit is not an emitter or emits nothing this way).
   float emitter_pdf = 0.0f;

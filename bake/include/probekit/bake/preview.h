@@ -39,10 +39,10 @@
 #include <vector>
 
 #include "probekit/bake/path_tracer.h"
+#include "probekit/hdr/tonemap.h"
 #include "probekit/io/png.h"
 #include "probekit/runtime/core/error.h"
 #include "probekit/runtime/world/probe_world.h"
-#include "probekit/hdr/tonemap.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::bake {
@@ -73,19 +73,19 @@ PreviewCamera automatic_camera(const Aabb& bounds, float vertical_fov_degrees, f
 PreviewCamera preview_camera(const scene::Scene& scene, float aspect);
 
 struct PreviewSettings {
-  int width = 960;             // main view and picture width, 64..kMaxPreviewSize
-  int height = 0;              // main view height; 0: width / aspect (the camera's, else 4:3)
-  int antialias = 2;           // subpixels per pixel side, 1..8
-  int spheres = 5;             // automatic placement, 0..kMaxPreviewSpheres (ignored with sphere_centres)
+  int width = 960;                   // main view and picture width, 64..kMaxPreviewSize
+  int height = 0;                    // main view height; 0: width / aspect (the camera's, else 4:3)
+  int antialias = 2;                 // subpixels per pixel side, 1..8
+  int spheres = 5;                   // automatic placement, 0..kMaxPreviewSpheres (ignored with sphere_centres)
   std::vector<Vec3> sphere_centres;  // explicit centres (at most kMaxPreviewSpheres)
-  float sphere_radius = 0.0f;  // metres; 0: automatic
+  float sphere_radius = 0.0f;        // metres; 0: automatic
   Vec3 sphere_albedo{0.8f, 0.8f, 0.8f};
-  int closeup_size = 112;      // largest close-up edge, pixels, 16..512
-  int reference_face_size = 32;           // path-traced cube at each sphere centre, 1..512
-  int reference_samples_per_texel = 16;   // 1..65536
-  bool include_direct = true;  // the punctual lights' direct light in the references (as the bake)
-  bool draw_probes = false;    // the probes as small spheres (see above)
-  float exposure = 0.0f;       // 0: automatic
+  int closeup_size = 112;                // largest close-up edge, pixels, 16..512
+  int reference_face_size = 32;          // path-traced cube at each sphere centre, 1..512
+  int reference_samples_per_texel = 16;  // 1..65536
+  bool include_direct = true;            // the punctual lights' direct light in the references (as the bake)
+  bool draw_probes = false;              // the probes as small spheres (see above)
+  float exposure = 0.0f;                 // 0: automatic
   TonemapSettings tonemap;
   std::uint64_t seed = 1;
 };
@@ -101,11 +101,11 @@ struct PreviewRect {
 struct PreviewSphere {
   Vec3 centre{};
   float radius = 0.0f;
-  bool on_screen = false;        // the centre projects into the main view, in front of the camera
-  int screen_x = 0, screen_y = 0;  // the centre's pixel in the picture (when on_screen)
+  bool on_screen = false;                     // the centre projects into the main view, in front of the camera
+  int screen_x = 0, screen_y = 0;             // the centre's pixel in the picture (when on_screen)
   PreviewRect probes, exact_l2, path_traced;  // its three close-ups in the picture
-  float probe_error = 0.0f;      // mean relative luminance error of the probe-lit sphere vs path traced
-  float exact_l2_error = 0.0f;   // the same for the exact L2 sphere
+  float probe_error = 0.0f;                   // mean relative luminance error of the probe-lit sphere vs path traced
+  float exact_l2_error = 0.0f;                // the same for the exact L2 sphere
 };
 
 struct PreviewResult {

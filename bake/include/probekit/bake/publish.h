@@ -61,8 +61,8 @@ class Publication {
   // world_file's folder, then stage_maps: the world gains the references to the final names.
   // Errors name the final files; cancellation is an Error of kind cancelled.
   Result<EnvMapBakeReport> capture_environment_maps(const PathTracer& tracer,
-                                                    std::span<const scene::VolumeDescription> volumes, ProbeWorld& world,
-                                                    const std::filesystem::path& world_file,
+                                                    std::span<const scene::VolumeDescription> volumes,
+                                                    ProbeWorld& world, const std::filesystem::path& world_file,
                                                     const EnvMapBakeSettings& settings,
                                                     const std::atomic<bool>* cancel = nullptr);
 

@@ -48,8 +48,8 @@
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/runtime/core/error.h"
-#include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/storage.h"
+#include "probekit/runtime/world/probe_world.h"
 #include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
@@ -79,8 +79,8 @@ ShardCostModel shard_cost_model(const BakeSettings& settings, const EnvMapBakeSe
 
 struct ShardAssignment {
   std::vector<std::vector<std::uint32_t>> volumes;  // per shard, the volume indices, ascending
-  std::int64_t global_map_shard = -1;              // who writes the global map (-1: none is made)
-  std::vector<std::uint64_t> cost;                 // per shard, in paths
+  std::int64_t global_map_shard = -1;               // who writes the global map (-1: none is made)
+  std::vector<std::uint64_t> cost;                  // per shard, in paths
 };
 
 // The longest-processing-time assignment of "Sharding". count >= 1 (asserted). A shard may get no
@@ -104,16 +104,16 @@ BakeFingerprint fingerprint_bake(const BakeInputs& inputs, const BakeSettings& s
 // One shard's result as stored in its part file.
 struct ShardPart {
   ShardSpec shard;
-  std::uint32_t world_volumes = 0;      // V, the volume count of the whole bake
-  std::vector<std::uint32_t> volumes;   // this shard's volume indices, ascending, each < V
+  std::uint32_t world_volumes = 0;     // V, the volume count of the whole bake
+  std::vector<std::uint32_t> volumes;  // this shard's volume indices, ascending, each < V
   BakeFingerprint fingerprint;
   ShEncoding encoding = ShEncoding::float32;  // of the final world
-  bool writes_global_map = false;       // this shard wrote the global environment map
+  bool writes_global_map = false;             // this shard wrote the global environment map
   // The shard's volumes (in `volumes` order) with their validity flags and map references, the
   // world settings, the whole bake's environment-map list, and the global probe (zero when the
   // shard has no volume: it computes none). Probes are stored losslessly (float32) in the part.
   ProbeWorld world;
-  std::string log_json;                 // the shard's bake log (bake_log.h), for the merged log
+  std::string log_json;  // the shard's bake log (bake_log.h), for the merged log
 };
 
 // What bake_shard needs besides the bake's own inputs and settings.
@@ -121,14 +121,14 @@ struct ShardBakeOptions {
   ShardSpec shard;
   const EnvMapBakeSettings* env = nullptr;  // null: no environment maps
   ShEncoding encoding = ShEncoding::float32;
-  std::filesystem::path world_file;         // the final world (its stem names the maps)
-  std::filesystem::path map_folder;         // where this shard writes its maps
+  std::filesystem::path world_file;  // the final world (its stem names the maps)
+  std::filesystem::path map_folder;  // where this shard writes its maps
 };
 
 struct ShardBakeResult {
-  ShardPart part;                          // log_json empty: the caller writes it (bake_log_json)
-  BakeReport report;                       // of this shard's volumes: report volume k is part.volumes[k]
-  EnvMapBakeReport maps;                   // the maps this shard wrote
+  ShardPart part;         // log_json empty: the caller writes it (bake_log_json)
+  BakeReport report;      // of this shard's volumes: report volume k is part.volumes[k]
+  EnvMapBakeReport maps;  // the maps this shard wrote
 };
 
 // Bakes shard options.shard of the bake (inputs, settings): assigns the shards, bakes this one's

@@ -32,8 +32,6 @@
 // The Tracer keeps a reference to the Scene: the Scene must outlive it and stay unchanged.
 #pragma once
 
-#include <embree3/rtcore.h>
-
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -44,6 +42,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include <embree3/rtcore.h>
 
 #include "probekit/runtime/core/error.h"
 #include "probekit/runtime/core/math.h"
@@ -109,17 +109,17 @@ enum class RayCoherence { incoherent, coherent };
 
 // What light transport needs at a hit.
 struct SurfaceInteraction {
-  Vec3 position{};          // the hit point, computed from the triangle (not origin + t dir)
-  Vec3 geometric_normal{};  // unit; faces the side the ray came from when the surface is shaded
-  Vec3 shading_normal{};    // unit, interpolated vertex normal, in the same hemisphere as geometric_normal
-  Vec3 albedo{};            // Lambertian reflectance in [0, 1]; zero on a black back face
-  Vec3 emission{};          // radiance leaving towards the ray; zero from an unlit side
-  bool front_face = true;   // the ray hit the front (counter-clockwise) side
+  Vec3 position{};               // the hit point, computed from the triangle (not origin + t dir)
+  Vec3 geometric_normal{};       // unit; faces the side the ray came from when the surface is shaded
+  Vec3 shading_normal{};         // unit, interpolated vertex normal, in the same hemisphere as geometric_normal
+  Vec3 albedo{};                 // Lambertian reflectance in [0, 1]; zero on a black back face
+  Vec3 emission{};               // radiance leaving towards the ray; zero from an unlit side
+  bool front_face = true;        // the ray hit the front (counter-clockwise) side
   bool back_face_black = false;  // back of a single-sided surface: absorbs, emits nothing
   bool double_sided = false;
   std::uint32_t mesh = kNoHit;
   std::uint32_t triangle = 0;
-  Vec3 ray_direction{};     // the direction of the ray that found the hit (unit when the ray's was)
+  Vec3 ray_direction{};  // the direction of the ray that found the hit (unit when the ray's was)
 };
 
 struct TracerOptions {
@@ -200,8 +200,8 @@ class Tracer {
     const scene::Material* material = nullptr;
     const scene::TextureImage* base_texture = nullptr;      // null: none
     const scene::TextureImage* emissive_texture = nullptr;  // null: none
-    Vec3 base_factor{};       // RGB of the base colour factor
-    Vec3 emission_factor{};   // emissive factor x strength
+    Vec3 base_factor{};                                     // RGB of the base colour factor
+    Vec3 emission_factor{};                                 // emissive factor x strength
     bool emissive = false;
     bool double_sided = false;
     bool constant_albedo = false;  // no texture, no vertex colours: albedo = clamp(base_factor)

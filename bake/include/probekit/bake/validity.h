@@ -48,8 +48,8 @@
 
 #include "probekit/bake/capture.h"
 #include "probekit/bake/tracer.h"
-#include "probekit/runtime/world/volume.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/volume.h"
 
 namespace probekit::bake {
 
@@ -65,9 +65,9 @@ inline constexpr std::size_t kMaxRelocationSurveys = 24;
 
 struct ValiditySettings {
   float back_face_threshold = kDefaultBackFaceThreshold;  // (0, 1]
-  float reach = 0.0f;                  // metres; 0: kDefaultReachCells cell diagonals per volume
-  float max_relocation = kDefaultMaxRelocation;  // fraction of the cell spacing, [0, 0.5)
-  int survey_face_size = kDefaultSurveyFaceSize;  // rays per candidate: 6 N^2
+  float reach = 0.0f;                                     // metres; 0: kDefaultReachCells cell diagonals per volume
+  float max_relocation = kDefaultMaxRelocation;           // fraction of the cell spacing, [0, 0.5)
+  int survey_face_size = kDefaultSurveyFaceSize;          // rays per candidate: 6 N^2
   bool relocate = true;
   bool fill = true;
 };

@@ -60,18 +60,18 @@ inline constexpr int kMaxVerifyNormals = 256;
 inline constexpr float kDefaultErrorFloorFraction = 0.05f;
 
 struct VerifySettings {
-  int points = 64;                  // 1..kMaxVerifyPoints
-  int normals = 6;                  // per point, 1..kMaxVerifyNormals
-  int reference_samples = 4096;     // cosine-weighted paths per (point, normal), 1..kMaxSamplesPerTexel * 64
-  int floor_face_size = 16;         // the SH-floor capture (capture.h), 1..kMaxCaptureFaceSize
-  int floor_samples_per_texel = 16; // 1..kMaxSamplesPerTexel
-  bool include_direct = true;       // as the bake: punctual lights' direct light in probes and reference
-  float back_face_threshold = kDefaultBackFaceThreshold;  // (0, 1]: rejects points inside geometry
-  bool reject_outside_world = false;  // also reject points with no front face within reach
-  int survey_face_size = kDefaultSurveyFaceSize;           // 1..256: 6 N^2 rays per candidate
-  int max_attempts = 64;            // candidates per point before it is given up, 1..65536
+  int points = 64;                   // 1..kMaxVerifyPoints
+  int normals = 6;                   // per point, 1..kMaxVerifyNormals
+  int reference_samples = 4096;      // cosine-weighted paths per (point, normal), 1..kMaxSamplesPerTexel * 64
+  int floor_face_size = 16;          // the SH-floor capture (capture.h), 1..kMaxCaptureFaceSize
+  int floor_samples_per_texel = 16;  // 1..kMaxSamplesPerTexel
+  bool include_direct = true;        // as the bake: punctual lights' direct light in probes and reference
+  float back_face_threshold = kDefaultBackFaceThreshold;    // (0, 1]: rejects points inside geometry
+  bool reject_outside_world = false;                        // also reject points with no front face within reach
+  int survey_face_size = kDefaultSurveyFaceSize;            // 1..256: 6 N^2 rays per candidate
+  int max_attempts = 64;                                    // candidates per point before it is given up, 1..65536
   float error_floor_fraction = kDefaultErrorFloorFraction;  // [0, 1], see "Errors"
-  int worst_samples = 8;            // how many of the worst samples the report lists, 0..1000
+  int worst_samples = 8;                                    // how many of the worst samples the report lists, 0..1000
   std::uint64_t seed = 1;
 };
 
@@ -84,14 +84,14 @@ struct VerifySample {
   std::uint32_t volume = 0;  // the volume it was drawn in
   Vec3 position{};
   Vec3 normal{};
-  Vec3 reference{};          // E_ref
+  Vec3 reference{};               // E_ref
   float reference_stderr = 0.0f;  // standard error of Y_ref (luminance)
-  Vec3 world{};              // E_world
-  Vec3 floor{};              // E_floor
-  float world_error = 0.0f;  // relative errors, see "Errors"
+  Vec3 world{};                   // E_world
+  Vec3 floor{};                   // E_floor
+  float world_error = 0.0f;       // relative errors, see "Errors"
   float floor_error = 0.0f;
   float interpolation_error = 0.0f;
-  float world_signed = 0.0f; // (Y_world - Y_ref) / d
+  float world_signed = 0.0f;  // (Y_world - Y_ref) / d
 };
 
 // Order statistics of one error over all samples. The p-th percentile is the nearest-rank
@@ -107,17 +107,17 @@ ErrorStats error_stats(std::vector<double> values);
 struct VerifyReport {
   VerifySettings settings;
   std::uint32_t points_requested = 0;
-  std::uint32_t points_used = 0;        // points placed in valid space
-  std::uint64_t candidates_rejected = 0; // candidates found inside geometry (or outside the world)
+  std::uint32_t points_used = 0;                 // points placed in valid space
+  std::uint64_t candidates_rejected = 0;         // candidates found inside geometry (or outside the world)
   std::vector<std::uint32_t> points_per_volume;  // where the used points fell
-  std::vector<VerifySample> samples;    // points_used * normals, point-major
+  std::vector<VerifySample> samples;             // points_used * normals, point-major
   double mean_reference_luminance = 0.0;
   double median_reference_noise = 0.0;  // median over samples of stderr / d: the measurement's own noise
   ErrorStats world;
   ErrorStats floor;
   ErrorStats interpolation;
-  double world_bias = 0.0;              // mean of world_signed
-  std::vector<std::uint32_t> worst;     // indices into samples, largest world error first
+  double world_bias = 0.0;           // mean of world_signed
+  std::vector<std::uint32_t> worst;  // indices into samples, largest world error first
   RayCounts rays;
   double seconds = 0.0;
 };

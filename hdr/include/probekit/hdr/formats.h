@@ -19,17 +19,17 @@
 namespace probekit {
 
 enum class HdrFormat : int {
-  srgb8,         // hdr/srgb.h: RGBA8 sRGB, the LDR baseline
-  rgbm,          // hdr/rgbm.h: RGBM, linear, range 6
-  rgbm_gamma,    // hdr/rgbm.h: RGBM of sqrt(colour), range 6 (36 linear)
-  logluv,        // hdr/logluv.h: 16-bit log2 luminance + u'v', RGBA8
-  ward_logluv,   // hdr/ward_logluv.h: Ward's LogLuv32
-  ps3luv,        // hdr/ps3luv.h: sqrt luminance in 3.13 fixed point + u'v'
-  r10g10b10_7e3, // hdr/7e3.h: Xbox 360 R10G10B10_7E3_A2
-  r11g11b10f,    // hdr/r11g11b10f.h
-  rgb9e5,        // hdr/rgb9e5.h: shared exponent
-  rgba16f,       // core/half.h: RGBA16F (64 bits per pixel, the reference HDR target)
-  rgbe,          // hdr/rgbe.h: Radiance RGBE
+  srgb8,          // hdr/srgb.h: RGBA8 sRGB, the LDR baseline
+  rgbm,           // hdr/rgbm.h: RGBM, linear, range 6
+  rgbm_gamma,     // hdr/rgbm.h: RGBM of sqrt(colour), range 6 (36 linear)
+  logluv,         // hdr/logluv.h: 16-bit log2 luminance + u'v', RGBA8
+  ward_logluv,    // hdr/ward_logluv.h: Ward's LogLuv32
+  ps3luv,         // hdr/ps3luv.h: sqrt luminance in 3.13 fixed point + u'v'
+  r10g10b10_7e3,  // hdr/7e3.h: Xbox 360 R10G10B10_7E3_A2
+  r11g11b10f,     // hdr/r11g11b10f.h
+  rgb9e5,         // hdr/rgb9e5.h: shared exponent
+  rgba16f,        // core/half.h: RGBA16F (64 bits per pixel, the reference HDR target)
+  rgbe,           // hdr/rgbe.h: Radiance RGBE
 };
 inline constexpr int kHdrFormatCount = 11;
 
@@ -42,22 +42,22 @@ enum class Support : int {
 
 struct HdrFormatInfo {
   HdrFormat format;
-  std::string_view name;        // short, for command lines and file names: "r11g11b10f"
-  std::string_view title;       // for tables and charts, short: "R11G11B10F"
-  std::string_view storage;     // the API format it lives in
+  std::string_view name;     // short, for command lines and file names: "r11g11b10f"
+  std::string_view title;    // for tables and charts, short: "R11G11B10F"
+  std::string_view storage;  // the API format it lives in
   int bits_per_pixel;
-  float max_value;              // largest decodable channel value (linear)
-  float min_positive;           // smallest positive decodable channel value (linear)
-  std::string_view precision;   // the error bound of the codec's header, in words
+  float max_value;             // largest decodable channel value (linear)
+  float min_positive;          // smallest positive decodable channel value (linear)
+  std::string_view precision;  // the error bound of the codec's header, in words
   Support alpha_blending;
   Support bilinear_filtering;
-  int decode_alu;               // approximate shader instructions to decode (0: free in hardware)
-  float preferred_average;      // where pre-exposure should store the frame's average luminance
-                                // (PreExposureSettings::expected_exposure) for the least display
-                                // error, as measured on real images (docs/hdr.md,
-                                // "Pre-exposure"); 1 where it does not matter
-  std::string_view decode_note; // what the decode costs, in words
-  std::string_view notes;       // one line on where it wins or loses
+  int decode_alu;                // approximate shader instructions to decode (0: free in hardware)
+  float preferred_average;       // where pre-exposure should store the frame's average luminance
+                                 // (PreExposureSettings::expected_exposure) for the least display
+                                 // error, as measured on real images (docs/hdr.md,
+                                 // "Pre-exposure"); 1 where it does not matter
+  std::string_view decode_note;  // what the decode costs, in words
+  std::string_view notes;        // one line on where it wins or loses
 };
 
 // All formats, in HdrFormat order.

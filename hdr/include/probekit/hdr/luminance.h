@@ -29,7 +29,7 @@ namespace probekit {
 inline float luminance(const Vec3& rgb) { return 0.2126f * rgb.x + 0.7152f * rgb.y + 0.0722f * rgb.z; }
 
 struct LogAverage {
-  float luminance = 0.0f;           // exp(mean(ln(delta + Y))); 0 when no pixel is finite
+  float luminance = 0.0f;  // exp(mean(ln(delta + Y))); 0 when no pixel is finite
   std::size_t finite_pixels = 0;
   std::size_t nonfinite_pixels = 0;  // pixels with a NaN or Inf channel (skipped)
 };
@@ -57,7 +57,8 @@ struct LuminanceHistogram {
   float bin_centre_log2(int bin) const { return settings.min_log2 + (static_cast<float>(bin) + 0.5f) * bin_width(); }
 };
 
-LuminanceHistogram build_luminance_histogram(std::span<const float> rgb, const LuminanceHistogramSettings& settings = {});
+LuminanceHistogram build_luminance_histogram(std::span<const float> rgb,
+                                             const LuminanceHistogramSettings& settings = {});
 
 // Mean log2 luminance of the pixels ranked between low_percent and high_percent (0 <= low <
 // high <= 100, asserted), each bin contributing its centre weighted by the part of its count
@@ -87,7 +88,10 @@ class EyeAdaptation {
   float update(float measured_luminance, float dt);
   float adapted() const { return adapted_; }
   bool has_history() const { return valid_; }
-  void reset() { valid_ = false; adapted_ = 0.0f; }
+  void reset() {
+    valid_ = false;
+    adapted_ = 0.0f;
+  }
 
  private:
   EyeAdaptationSettings settings_;

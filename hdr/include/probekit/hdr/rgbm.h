@@ -57,9 +57,9 @@ void encode_rgbm(std::span<const float> rgb, std::span<std::uint32_t> packed, fl
                  KernelChoice kernels = KernelChoice::automatic);
 void decode_rgbm(std::span<const std::uint32_t> packed, std::span<float> rgb, float range = kRgbmDefaultRange,
                  KernelChoice kernels = KernelChoice::automatic);
-void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed,
-                       float range = kRgbmDefaultRange, KernelChoice kernels = KernelChoice::automatic);
-void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb,
-                       float range = kRgbmDefaultRange, KernelChoice kernels = KernelChoice::automatic);
+void encode_rgbm_gamma(std::span<const float> rgb, std::span<std::uint32_t> packed, float range = kRgbmDefaultRange,
+                       KernelChoice kernels = KernelChoice::automatic);
+void decode_rgbm_gamma(std::span<const std::uint32_t> packed, std::span<float> rgb, float range = kRgbmDefaultRange,
+                       KernelChoice kernels = KernelChoice::automatic);
 
 }  // namespace probekit

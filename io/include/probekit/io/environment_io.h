@@ -59,8 +59,8 @@ Result<EnvironmentFile> read_environment(const std::filesystem::path& path, cons
 
 // How write_environment_exr stores a cube.
 enum class CubeFileLayout {
-  strip,          // our faces and orientation, N x 6N, no envmap attribute (rule 3 reads it back)
-  openexr_envmap, // OpenEXR's cube layout with envmap = cube, for OpenEXR-aware viewers
+  strip,           // our faces and orientation, N x 6N, no envmap attribute (rule 3 reads it back)
+  openexr_envmap,  // OpenEXR's cube layout with envmap = cube, for OpenEXR-aware viewers
 };
 
 struct EnvironmentWriteOptions {

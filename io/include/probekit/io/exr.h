@@ -41,15 +41,15 @@ enum class ExrPixelType { half, float32, uint32 };
 
 // What the header said, besides the pixels.
 struct ExrInfo {
-  int width = 0;             // data window width
-  int height = 0;            // data window height
-  bool tiled = false;        // tiled file (level 0 was read if it has mip or rip levels)
-  int level_count = 1;       // mip-map levels (rip maps: levels in x); 1 for scanline files
+  int width = 0;        // data window width
+  int height = 0;       // data window height
+  bool tiled = false;   // tiled file (level 0 was read if it has mip or rip levels)
+  int level_count = 1;  // mip-map levels (rip maps: levels in x); 1 for scanline files
   ExrEnvmap envmap = ExrEnvmap::none;
   ExrPixelType pixel_type = ExrPixelType::half;  // type of the first channel read
-  std::string channels;      // the channels the RGB came from: "R,G,B" (those present), "Y" or "Y,RY,BY"
-  bool has_alpha = false;    // an A channel exists (it is ignored)
-  std::string comments;      // the "comments" attribute, empty if absent
+  std::string channels;    // the channels the RGB came from: "R,G,B" (those present), "Y" or "Y,RY,BY"
+  bool has_alpha = false;  // an A channel exists (it is ignored)
+  std::string comments;    // the "comments" attribute, empty if absent
 };
 
 struct ExrImage {

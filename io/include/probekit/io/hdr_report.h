@@ -40,10 +40,10 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/core/error.h"
 #include "probekit/hdr/exposure.h"
 #include "probekit/hdr/formats.h"
 #include "probekit/hdr/tonemap.h"
+#include "probekit/runtime/core/error.h"
 
 namespace probekit::io {
 
@@ -52,14 +52,14 @@ struct HdrReportOptions {
   std::filesystem::path output_dir;           // created if missing
   // The banding study's gray-ramp image. Empty: an input named GrayRampsHorizontal.exr, if any.
   std::filesystem::path gray_ramp;
-  TonemapSettings tonemap;                    // the display pipeline's operator (ACES, Hill's fit)
-  float display_key = 0.18f;                  // the scene average maps to this before tone mapping
-  PreExposureSettings pre_exposure;           // min/max clamps; expected_exposure when not per format
+  TonemapSettings tonemap;           // the display pipeline's operator (ACES, Hill's fit)
+  float display_key = 0.18f;         // the scene average maps to this before tone mapping
+  PreExposureSettings pre_exposure;  // min/max clamps; expected_exposure when not per format
   // Pre-expose each format to the average its table entry prefers (HdrFormatInfo::
   // preferred_average), so every format is measured at its best; false: pre_exposure's
   // expected_exposure for all of them.
   bool per_format_pre_exposure = true;
-  int picture_width = 384;                    // width of each half of a clamped picture (<= input)
+  int picture_width = 384;  // width of each half of a clamped picture (<= input)
   int thumbnail_width = 256;
   std::vector<float> sweep_exposures = {1.0f / 256, 1.0f / 64, 1.0f / 16, 0.25f, 1.0f, 4.0f, 16.0f};
   std::function<void(const std::string&)> progress;  // one line per step (the CLI prints to stderr)
@@ -69,24 +69,24 @@ struct HdrReportOptions {
 struct HdrFormatErrors {
   double mean_relative = 0;  // over channel values above the floor
   double max_relative = 0;
-  double mean_code = 0;      // display error: max |code difference| over R, G, B, averaged over pixels
+  double mean_code = 0;  // display error: max |code difference| over R, G, B, averaged over pixels
   int max_code = 0;
-  std::size_t values = 0;            // channel values counted in the relative errors
-  std::size_t pixels = 0;            // pixels counted in the display error
-  std::size_t clamped_pixels = 0;    // pixels with a channel outside the format's range
-  std::size_t lossy_pixels = 0;      // pixels with a channel off by more than 1% (clamped included)
+  std::size_t values = 0;          // channel values counted in the relative errors
+  std::size_t pixels = 0;          // pixels counted in the display error
+  std::size_t clamped_pixels = 0;  // pixels with a channel outside the format's range
+  std::size_t lossy_pixels = 0;    // pixels with a channel off by more than 1% (clamped included)
 };
 
 struct HdrBandingResult {
-  std::string ramp;          // "smooth ramp" or the ramp image's file name
-  double mean_levels = 0;    // distinct 8-bit green levels per row, averaged over the rows
-  int max_step = 0;          // largest code step between horizontal neighbours (any row)
+  std::string ramp;        // "smooth ramp" or the ramp image's file name
+  double mean_levels = 0;  // distinct 8-bit green levels per row, averaged over the rows
+  int max_step = 0;        // largest code step between horizontal neighbours (any row)
 };
 
 struct HdrReportFormat {
   HdrFormat format;
-  HdrFormatErrors raw;           // scene values stored as they are
-  HdrFormatErrors pre_exposed;   // stored pre-exposed (the renderer's pipeline)
+  HdrFormatErrors raw;                  // scene values stored as they are
+  HdrFormatErrors pre_exposed;          // stored pre-exposed (the renderer's pipeline)
   std::vector<double> sweep_mean_code;  // per sweep_exposures entry: mean display error (codes)
   std::vector<HdrBandingResult> banding_raw, banding_pre_exposed;  // per ramp
 };
@@ -102,9 +102,9 @@ struct HdrReportImage {
 
 struct HdrReportSummary {
   std::vector<HdrReportImage> images;
-  std::vector<HdrReportFormat> formats;  // hdr_format_table() order
+  std::vector<HdrReportFormat> formats;             // hdr_format_table() order
   std::vector<HdrBandingResult> banding_reference;  // the float pipeline (no codec), per ramp
-  std::vector<std::string> files;        // written, relative to output_dir; index.html first
+  std::vector<std::string> files;                   // written, relative to output_dir; index.html first
 };
 
 // Reads every image, measures every format, writes the report. Fails (an Error, nothing

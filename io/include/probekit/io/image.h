@@ -19,7 +19,8 @@ struct ImageRgb {
   std::vector<float> pixels;  // width * height * 3
 
   ImageRgb() = default;
-  ImageRgb(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0.0f) {}
+  ImageRgb(int w, int h)
+      : width(w), height(h), pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0.0f) {}
 
   std::size_t index(int x, int y) const {
     return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
@@ -41,7 +42,7 @@ struct ImageRgb {
 // a forged or damaged header cannot make a reader ask for gigabytes. The defaults admit a
 // 16384 x 8192 lat-long map (2^27 pixels, 1.5 GiB as float RGB) and nothing larger.
 struct ImageLimits {
-  int max_dimension = 1 << 16;                  // largest width or height, in pixels
+  int max_dimension = 1 << 16;                        // largest width or height, in pixels
   std::uint64_t max_pixels = std::uint64_t{1} << 27;  // largest width * height
 };
 

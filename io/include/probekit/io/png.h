@@ -21,7 +21,8 @@ struct ImageRgb8 {
   std::vector<std::uint8_t> pixels;
 
   ImageRgb8() = default;
-  ImageRgb8(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0) {}
+  ImageRgb8(int w, int h)
+      : width(w), height(h), pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0) {}
 };
 
 // Encodes as a PNG file in memory (zlib-compressed, no ancillary chunks, so the same pixels

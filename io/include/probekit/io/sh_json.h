@@ -43,7 +43,7 @@ struct ShSourceInfo {
   std::string source_layout;  // to_string(SourceLayout)
   int width = 0;              // of the file
   int height = 0;
-  int face_size = 0;          // cubes only, else 0
+  int face_size = 0;  // cubes only, else 0
   std::size_t nan_channel_values = 0;
   std::size_t inf_channel_values = 0;
   std::size_t negative_channel_values = 0;

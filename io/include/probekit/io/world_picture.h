@@ -26,8 +26,8 @@
 namespace probekit::io {
 
 struct WorldPictureSettings {
-  int max_size = 1024;    // pixels along the longer side, 16..8192
-  float margin = 0.05f;   // empty border, as a fraction of the world's larger extent
+  int max_size = 1024;   // pixels along the longer side, 16..8192
+  float margin = 0.05f;  // empty border, as a fraction of the world's larger extent
   bool draw_probes = true;
   // The part of the world to show (its x and z ranges; y is ignored): a zoomed view. Empty:
   // the bounds of all volumes.
@@ -36,11 +36,11 @@ struct WorldPictureSettings {
 
 struct WorldPicture {
   ImageRgb image;
-  float min_x = 0.0f;             // world x at the left edge of the picture
-  float min_z = 0.0f;             // world z at the top edge
+  float min_x = 0.0f;  // world x at the left edge of the picture
+  float min_z = 0.0f;  // world z at the top edge
   float metres_per_pixel = 1.0f;
-  float grid_spacing = 1.0f;      // metres between grid lines
-  bool probes_drawn = false;      // false when probes would be closer than 3 pixels apart (or off)
+  float grid_spacing = 1.0f;         // metres between grid lines
+  bool probes_drawn = false;         // false when probes would be closer than 3 pixels apart (or off)
   std::vector<Vec3> volume_colours;  // the colour of each volume (display values)
 };
 

@@ -62,21 +62,24 @@ enum class AlphaMode { opaque, mask, blend };
 // roughness, normal and occlusion textures are not decoded (a probe baker uses the factors).
 struct Material {
   std::string name;
-  Rgba base_color_factor{};                    // linear RGBA, multiplies the texture
-  TextureRef base_color_texture;               // sRGB-encoded image
-  Vec3 emissive_factor{};                      // linear RGB in [0, 1], multiplies the texture
-  float emissive_strength = 1.0f;              // KHR_materials_emissive_strength, >= 0
-  TextureRef emissive_texture;                 // sRGB-encoded image
-  float metallic_factor = 1.0f;                // [0, 1]
-  float roughness_factor = 1.0f;               // [0, 1]
+  Rgba base_color_factor{};        // linear RGBA, multiplies the texture
+  TextureRef base_color_texture;   // sRGB-encoded image
+  Vec3 emissive_factor{};          // linear RGB in [0, 1], multiplies the texture
+  float emissive_strength = 1.0f;  // KHR_materials_emissive_strength, >= 0
+  TextureRef emissive_texture;     // sRGB-encoded image
+  float metallic_factor = 1.0f;    // [0, 1]
+  float roughness_factor = 1.0f;   // [0, 1]
   AlphaMode alpha_mode = AlphaMode::opaque;
-  float alpha_cutoff = 0.5f;                   // used by AlphaMode::mask
-  bool double_sided = false;                   // false: back faces are culled by rasterisers
-  bool is_default = false;                     // the glTF default material, for primitives without one
+  float alpha_cutoff = 0.5f;  // used by AlphaMode::mask
+  bool double_sided = false;  // false: back faces are culled by rasterisers
+  bool is_default = false;    // the glTF default material, for primitives without one
 
   // emissive_factor * emissive_strength, without the texture.
   Vec3 emission_factor() const { return emissive_factor * emissive_strength; }
-  bool emissive() const { return emissive_strength > 0.0f && (emissive_factor.x > 0.0f || emissive_factor.y > 0.0f || emissive_factor.z > 0.0f); }
+  bool emissive() const {
+    return emissive_strength > 0.0f &&
+           (emissive_factor.x > 0.0f || emissive_factor.y > 0.0f || emissive_factor.z > 0.0f);
+  }
 };
 
 // One triangle mesh in world space: a glTF primitive as placed by one node (and one instance,
@@ -86,17 +89,17 @@ struct Material {
 // normal normalize(cross(p1 - p0, p2 - p0)) points to the front side. Mirrored node transforms
 // (negative determinant) have had their winding flipped to keep this true.
 struct Mesh {
-  std::string name;    // "<node name>/<mesh name>" (or element paths where they have no name)
-  std::string source;  // where it came from: "nodes[4] meshes[1].primitives[0]" (+ " instance 7")
-  std::uint32_t material = 0;               // index into Scene::materials
-  std::vector<Vec3> positions;              // world space, metres
-  std::vector<Vec3> normals;                // world space, unit; empty: use the geometric normal (flat)
+  std::string name;             // "<node name>/<mesh name>" (or element paths where they have no name)
+  std::string source;           // where it came from: "nodes[4] meshes[1].primitives[0]" (+ " instance 7")
+  std::uint32_t material = 0;   // index into Scene::materials
+  std::vector<Vec3> positions;  // world space, metres
+  std::vector<Vec3> normals;    // world space, unit; empty: use the geometric normal (flat)
   std::array<std::vector<Uv>, kMaxUvSets> uvs;  // TEXCOORD_0, TEXCOORD_1; empty when absent
-  std::vector<Rgba> colors;                 // COLOR_0, linear; empty: white
-  std::vector<std::uint32_t> indices;       // three per triangle
-  Aabb bounds{};                            // of positions
-  std::int32_t node = -1;                   // glTF node index
-  std::uint32_t instance = 0;               // EXT_mesh_gpu_instancing instance, 0 without instancing
+  std::vector<Rgba> colors;                     // COLOR_0, linear; empty: white
+  std::vector<std::uint32_t> indices;           // three per triangle
+  Aabb bounds{};                                // of positions
+  std::int32_t node = -1;                       // glTF node index
+  std::uint32_t instance = 0;                   // EXT_mesh_gpu_instancing instance, 0 without instancing
 
   std::size_t triangle_count() const { return indices.size() / 3; }
   std::size_t vertex_count() const { return positions.size(); }
@@ -106,21 +109,21 @@ enum class LightType { directional, point, spot };
 
 // A KHR_lights_punctual light placed in the world.
 struct Light {
-  std::string name;               // the light's name, else its node's name
+  std::string name;  // the light's name, else its node's name
   LightType type = LightType::point;
-  Vec3 color{1.0f, 1.0f, 1.0f};   // linear RGB
-  float intensity = 1.0f;         // lux (directional) or candela (point, spot); >= 0
+  Vec3 color{1.0f, 1.0f, 1.0f};  // linear RGB
+  float intensity = 1.0f;        // lux (directional) or candela (point, spot); >= 0
   // Distance (metres) beyond which the light has no effect; +infinity when the file gives none.
   float range = std::numeric_limits<float>::infinity();
-  float inner_cone_angle = 0.0f;          // spot only: radians, full intensity inside
-  float outer_cone_angle = kPi / 4.0f;    // spot only: radians, zero outside; inner < outer <= pi/2
-  Vec3 position{};                        // world; unused for directional lights
-  Vec3 direction{0.0f, 0.0f, -1.0f};      // world, unit: where the light shines (its node's -Z)
+  float inner_cone_angle = 0.0f;        // spot only: radians, full intensity inside
+  float outer_cone_angle = kPi / 4.0f;  // spot only: radians, zero outside; inner < outer <= pi/2
+  Vec3 position{};                      // world; unused for directional lights
+  Vec3 direction{0.0f, 0.0f, -1.0f};    // world, unit: where the light shines (its node's -Z)
   // Baked lights are captured into the probes; realtime lights are drawn by the renderer and
   // must not be baked too (they would count twice). From the light node's extras, default baked.
   bool baked = true;
-  std::int32_t node = -1;                 // glTF node index
-  std::int32_t light_index = -1;          // index in the file's KHR_lights_punctual.lights
+  std::int32_t node = -1;         // glTF node index
+  std::int32_t light_index = -1;  // index in the file's KHR_lights_punctual.lights
 };
 
 enum class CameraType { perspective, orthographic };
@@ -129,13 +132,13 @@ enum class CameraType { perspective, orthographic };
 struct Camera {
   std::string name;
   CameraType type = CameraType::perspective;
-  float yfov = 0.0f;            // perspective: vertical field of view, radians
-  float aspect_ratio = 0.0f;    // perspective: width / height; 0 when the file leaves it to the viewer
+  float yfov = 0.0f;               // perspective: vertical field of view, radians
+  float aspect_ratio = 0.0f;       // perspective: width / height; 0 when the file leaves it to the viewer
   float xmag = 0.0f, ymag = 0.0f;  // orthographic: half width and half height of the view, metres
-  float znear = 0.0f;           // metres, > 0 for perspective
+  float znear = 0.0f;              // metres, > 0 for perspective
   float zfar = std::numeric_limits<float>::infinity();  // metres; infinity for an infinite projection
-  Vec3 position{};              // world
-  Mat3 orientation{};           // world rotation: columns are the camera's right, up and back (+Z)
+  Vec3 position{};                                      // world
+  Mat3 orientation{};  // world rotation: columns are the camera's right, up and back (+Z)
   Vec3 forward() const { return -orientation.column(2); }
   Vec3 up() const { return orientation.column(1); }
   std::int32_t node = -1;
@@ -182,7 +185,7 @@ struct Scene {
   std::vector<Camera> cameras;
   std::vector<VolumeDescription> volumes;  // authored in the scene (node extras), in node order
   std::optional<SceneSky> sky;             // the imported scene's extras.probekit_sky, when present
-  Aabb bounds{};  // world bounds of all vertices
+  Aabb bounds{};                           // world bounds of all vertices
   ImportReport report;
 
   bool has_geometry() const { return !meshes.empty(); }

@@ -38,27 +38,27 @@
 
 #include "probekit/runtime/core/error.h"
 #include "probekit/runtime/core/math.h"
-#include "probekit/runtime/world/volume.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/volume.h"
 #include "probekit/scene/scene.h"
 
 namespace probekit::scene {
 
-inline constexpr float kMinTrackLength = 200.0f;   // metres
+inline constexpr float kMinTrackLength = 200.0f;    // metres
 inline constexpr float kMaxTrackLength = 12000.0f;  // metres (tracks of up to 8 km are the supported range)
 
 struct TrackSettings {
-  float length_m = 3000.0f;        // centreline length in plan (the 3D length is a little longer)
+  float length_m = 3000.0f;  // centreline length in plan (the 3D length is a little longer)
   std::uint64_t seed = 1;
-  float road_width_m = 12.0f;      // asphalt, edge to edge
-  float shoulder_m = 1.5f;         // concrete from the asphalt edge to the barrier
+  float road_width_m = 12.0f;  // asphalt, edge to edge
+  float shoulder_m = 1.5f;     // concrete from the asphalt edge to the barrier
   float barrier_height_m = 1.0f;
-  float max_elevation_m = 10.0f;   // amplitude of the hills (the grade stays below ~5%)
-  float max_bank_deg = 7.0f;       // banking in the tightest corners
-  float terrain_width_m = 80.0f;   // terrain strip beyond each barrier (less inside small loops)
-  float sample_step_m = 2.0f;      // mesh resolution along the road, 0.5..10
-  float prop_density = 1.0f;       // scales the number of trees and buildings, 0..4
-  float tunnel_height_m = 6.5f;    // road to tunnel roof
+  float max_elevation_m = 10.0f;      // amplitude of the hills (the grade stays below ~5%)
+  float max_bank_deg = 7.0f;          // banking in the tightest corners
+  float terrain_width_m = 80.0f;      // terrain strip beyond each barrier (less inside small loops)
+  float sample_step_m = 2.0f;         // mesh resolution along the road, 0.5..10
+  float prop_density = 1.0f;          // scales the number of trees and buildings, 0..4
+  float tunnel_height_m = 6.5f;       // road to tunnel roof
   float overpass_clearance_m = 7.5f;  // road to the bridge deck's top
 };
 
@@ -116,12 +116,12 @@ struct TrackTunnel {
 // The overpass: a narrow crossing road on a bridge over the track at arc length s.
 struct TrackOverpass {
   float s = 0.0f;
-  Vec3 centre{};         // top of the deck above the track's centreline
-  Vec3 direction{};      // unit, horizontal, along the crossing road (the track's flat_right there)
-  float half_span = 0.0f;   // half length of the level deck, metres
-  float ramp_length = 0.0f; // each ramp, from the deck's end down to the ground
-  float half_width = 0.0f;  // half width of the crossing road
-  Vec3 ramp_end[2]{};       // where the two ramps meet the ground (- and + direction)
+  Vec3 centre{};             // top of the deck above the track's centreline
+  Vec3 direction{};          // unit, horizontal, along the crossing road (the track's flat_right there)
+  float half_span = 0.0f;    // half length of the level deck, metres
+  float ramp_length = 0.0f;  // each ramp, from the deck's end down to the ground
+  float half_width = 0.0f;   // half width of the crossing road
+  Vec3 ramp_end[2]{};        // where the two ramps meet the ground (- and + direction)
 };
 
 // A flat area beside the track (the paddock: a level concrete apron following the curve) and
@@ -129,17 +129,17 @@ struct TrackOverpass {
 // flat_right * side * (barrier offset + d) at the height of the barrier foot + 2 cm.
 struct TrackPaddock {
   float s_begin = 0.0f, s_end = 0.0f;  // along the track
-  int side = 1;                         // +1 right of the road, -1 left (always the infield)
-  float d_begin = 0.0f, d_end = 0.0f;   // metres beyond the barrier line
-  OrientedBox garage;                   // the garage's inside, floor to ceiling; open towards the track
+  int side = 1;                        // +1 right of the road, -1 left (always the infield)
+  float d_begin = 0.0f, d_end = 0.0f;  // metres beyond the barrier line
+  OrientedBox garage;                  // the garage's inside, floor to ceiling; open towards the track
 };
 
 // The sky and sun. The sky is a two-colour hemisphere (sky radiance above the horizon, ground
 // radiance below), the sun a directional light of sun_illuminance towards sun_direction.
 struct TrackSky {
-  Vec3 sun_direction{0, 1, 0};      // unit, from the ground towards the sun
+  Vec3 sun_direction{0, 1, 0};  // unit, from the ground towards the sun
   Vec3 sun_colour{1.0f, 0.96f, 0.9f};
-  float sun_illuminance = 3.0f;     // on a surface facing the sun (relative units, see top)
+  float sun_illuminance = 3.0f;  // on a surface facing the sun (relative units, see top)
   Vec3 sky_radiance{0.20f, 0.26f, 0.36f};
   Vec3 ground_radiance{0.05f, 0.05f, 0.04f};
 };

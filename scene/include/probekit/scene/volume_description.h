@@ -50,8 +50,8 @@
 #include <vector>
 
 #include "probekit/runtime/core/error.h"
-#include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/core/math.h"
+#include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/world/volume.h"
 
 namespace probekit::scene {
@@ -62,14 +62,14 @@ inline constexpr float kDefaultProbeSpacing = 1.0f;
 inline constexpr float kDefaultFadeDistance = 0.5f;
 
 struct VolumeDescription {
-  std::string name;    // the node's name, or the sidecar's "name"; may be empty
-  std::string source;  // where it was authored: "nodes[5]" or "volumes.json: volumes[2]"
-  OrientedBox box;     // world space
-  ProbeGridDims density;         // probes per local axis (from density, or derived from spacing)
-  std::optional<Vec3> spacing;   // the spacing asked for, when the volume gave one
-  Vec3 fade_distance{};          // per local axis, in (0, half extent]
+  std::string name;             // the node's name, or the sidecar's "name"; may be empty
+  std::string source;           // where it was authored: "nodes[5]" or "volumes.json: volumes[2]"
+  OrientedBox box;              // world space
+  ProbeGridDims density;        // probes per local axis (from density, or derived from spacing)
+  std::optional<Vec3> spacing;  // the spacing asked for, when the volume gave one
+  Vec3 fade_distance{};         // per local axis, in (0, half extent]
   std::int32_t priority = 0;
-  bool environment_map = false;  // capture a reflection cubemap for this volume
+  bool environment_map = false;      // capture a reflection cubemap for this volume
   Vec3 environment_capture_point{};  // world; the box centre unless given
   LightingOverrides overrides;
 };
@@ -85,7 +85,7 @@ ProbeVolume to_probe_volume(const VolumeDescription& description, std::int32_t e
 // Reads a sidecar: {"volumes": [ {...}, ... ]} (an optional "version": 1 is accepted; any other
 // top-level key is an error). name is the file name used in errors.
 Result<std::vector<VolumeDescription>> read_volumes_json_from_memory(std::span<const std::uint8_t> bytes,
-                                                                      const std::string& name);
+                                                                     const std::string& name);
 // Reads a whole file (at most 64 MiB) and parses it with read_volumes_json_from_memory.
 Result<std::vector<VolumeDescription>> read_volumes_json(const std::filesystem::path& path);
 

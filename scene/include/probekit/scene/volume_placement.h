@@ -40,23 +40,23 @@
 namespace probekit::scene {
 
 struct VolumePlacementSettings {
-  float segment_length_m = 40.0f;   // target inner length of a road volume, 5..500
+  float segment_length_m = 40.0f;  // target inner length of a road volume, 5..500
   // Probe spacing of the road chain (docs/track.md: the interpolated irradiance error along the
   // road stays below a few percent at these), metres, each 0.25..50.
   float spacing_across_m = 4.0f;
   float spacing_up_m = 3.0f;
   float spacing_along_m = 4.0f;
-  float height_m = 5.0f;            // above the road surface (a car and its reflections)
-  float below_m = 0.5f;             // under the road surface
-  float side_margin_m = 0.5f;       // beyond the barriers
-  float fade_along_m = 4.0f;        // fade widths of the road chain, each 0.05..50
+  float height_m = 5.0f;       // above the road surface (a car and its reflections)
+  float below_m = 0.5f;        // under the road surface
+  float side_margin_m = 0.5f;  // beyond the barriers
+  float fade_along_m = 4.0f;   // fade widths of the road chain, each 0.05..50
   float fade_across_m = 1.0f;
   float fade_up_m = 1.0f;
   std::int32_t tunnel_priority = 1;
   bool tunnel_environment_maps = true;
-  bool overpass_lines = true;       // 1D volumes on the overpass road
-  bool paddock_sheet = true;        // 2D volume over the paddock
-  bool garage_point = true;         // point volume in the garage
+  bool overpass_lines = true;  // 1D volumes on the overpass road
+  bool paddock_sheet = true;   // 2D volume over the paddock
+  bool garage_point = true;    // point volume in the garage
 };
 
 // Checks every field; the Error names it ("spacing_along_m").
@@ -67,9 +67,9 @@ const char* to_string(PlacedVolumeKind kind);  // "road", "tunnel", ...
 
 struct VolumePlacement {
   std::vector<VolumeDescription> volumes;
-  std::vector<PlacedVolumeKind> kinds;     // one per volume
-  std::vector<float> segment_starts;       // arc length where each road/tunnel volume's segment begins
-  RadianceSh global_probe{};               // the sky (see above)
+  std::vector<PlacedVolumeKind> kinds;  // one per volume
+  std::vector<float> segment_starts;    // arc length where each road/tunnel volume's segment begins
+  RadianceSh global_probe{};            // the sky (see above)
 
   std::uint64_t probe_count() const;
   std::size_t count(PlacedVolumeKind kind) const;

@@ -5,8 +5,6 @@
 // with the PROBEKIT_SHARED environment variable.
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +12,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace probekit::testing {
 
@@ -59,11 +59,11 @@ class ScratchDir {
 
 // Skips the current test (with a message naming the missing file) unless the file below
 // ../shared exists.
-#define PROBEKIT_REQUIRE_SHARED(relative)                                                    \
-  do {                                                                                       \
-    const auto probekit_required_path_ = ::probekit::testing::shared_path(relative);        \
-    if (!std::filesystem::exists(probekit_required_path_)) {                                 \
-      GTEST_SKIP() << "shared test data not found: " << probekit_required_path_.string()     \
-                   << " (clone with ../shared beside it, or set PROBEKIT_SHARED)";           \
-    }                                                                                        \
+#define PROBEKIT_REQUIRE_SHARED(relative)                                                \
+  do {                                                                                   \
+    const auto probekit_required_path_ = ::probekit::testing::shared_path(relative);     \
+    if (!std::filesystem::exists(probekit_required_path_)) {                             \
+      GTEST_SKIP() << "shared test data not found: " << probekit_required_path_.string() \
+                   << " (clone with ../shared beside it, or set PROBEKIT_SHARED)";       \
+    }                                                                                    \
   } while (0)

@@ -40,9 +40,9 @@ constexpr std::string_view to_string(ErrorKind kind) {
   return "internal";
 }
 constexpr std::optional<ErrorKind> error_kind_from_string(std::string_view name) {
-  for (ErrorKind k : {ErrorKind::malformed, ErrorKind::unsupported, ErrorKind::limit, ErrorKind::io,
-                      ErrorKind::cancelled, ErrorKind::invalid_argument, ErrorKind::out_of_memory,
-                      ErrorKind::internal}) {
+  for (ErrorKind k :
+       {ErrorKind::malformed, ErrorKind::unsupported, ErrorKind::limit, ErrorKind::io, ErrorKind::cancelled,
+        ErrorKind::invalid_argument, ErrorKind::out_of_memory, ErrorKind::internal}) {
     if (to_string(k) == name) return k;
   }
   return std::nullopt;
@@ -69,8 +69,8 @@ struct Error {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : state_(std::move(value)) {}            // NOLINT(google-explicit-constructor)
-  Result(Error error) : state_(std::move(error)) {}        // NOLINT(google-explicit-constructor)
+  Result(T value) : state_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
+  Result(Error error) : state_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return state_.index() == 0; }
   explicit operator bool() const { return ok(); }

@@ -32,8 +32,8 @@
 #include <vector>
 
 #include "probekit/runtime/core/error.h"
-#include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/storage.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit {
 

@@ -29,11 +29,11 @@
 namespace probekit {
 
 // The basis constants in double (exact to the last digit); the float versions round them.
-inline constexpr double kShY00 = 0.28209479177387814;   // 1 / (2 sqrt(pi))
-inline constexpr double kShY1 = 0.48860251190291992;    // sqrt(3 / (4 pi))
-inline constexpr double kShY2a = 1.0925484305920792;    // sqrt(15 / (4 pi))  (m = -2, -1, 1)
-inline constexpr double kShY20 = 0.31539156525252005;   // sqrt(5 / (16 pi))  (m = 0)
-inline constexpr double kShY22 = 0.54627421529603959;   // sqrt(15 / (16 pi)) (m = 2)
+inline constexpr double kShY00 = 0.28209479177387814;  // 1 / (2 sqrt(pi))
+inline constexpr double kShY1 = 0.48860251190291992;   // sqrt(3 / (4 pi))
+inline constexpr double kShY2a = 1.0925484305920792;   // sqrt(15 / (4 pi))  (m = -2, -1, 1)
+inline constexpr double kShY20 = 0.31539156525252005;  // sqrt(5 / (16 pi))  (m = 0)
+inline constexpr double kShY22 = 0.54627421529603959;  // sqrt(15 / (16 pi)) (m = 2)
 
 // Y_i(d) for i = 0..8, float.
 constexpr Sh9 sh_basis(const Vec3& d) {

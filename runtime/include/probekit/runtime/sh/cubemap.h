@@ -37,12 +37,12 @@ struct CubeFaceAxes {
 namespace detail {
 constexpr Vec3 exr_to_gltf(Vec3 d) { return {d.z, d.y, -d.x}; }
 inline constexpr std::array<CubeFaceAxes, 6> kGlFaceAxes = {{
-    {{0, 0, -1}, {0, -1, 0}, {1, 0, 0}},    // +X: (1, -v, -u)
-    {{0, 0, 1}, {0, -1, 0}, {-1, 0, 0}},    // -X: (-1, -v, u)
-    {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}},      // +Y: (u, 1, v)
-    {{1, 0, 0}, {0, 0, -1}, {0, -1, 0}},    // -Y: (u, -1, -v)
-    {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}},     // +Z: (u, -v, 1)
-    {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}},   // -Z: (-u, -v, -1)
+    {{0, 0, -1}, {0, -1, 0}, {1, 0, 0}},   // +X: (1, -v, -u)
+    {{0, 0, 1}, {0, -1, 0}, {-1, 0, 0}},   // -X: (-1, -v, u)
+    {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}},     // +Y: (u, 1, v)
+    {{1, 0, 0}, {0, 0, -1}, {0, -1, 0}},   // -Y: (u, -1, -v)
+    {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}},    // +Z: (u, -v, 1)
+    {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}},  // -Z: (-u, -v, -1)
 }};
 // OpenEXR frame first, then rotated: +X(1,-v,u) -X(-1,-v,-u) +Y(u,1,-v) -Y(u,-1,v) +Z(-u,-v,1) -Z(u,-v,-1).
 inline constexpr std::array<CubeFaceAxes, 6> kExrFaceAxes = {{
@@ -81,8 +81,8 @@ double cube_texel_solid_angle(int x, int y, int size);
 // Where a direction lands: face, texel and the continuous face coordinates.
 struct CubeTexel {
   int face = 0;
-  int x = 0, y = 0;     // the texel containing the direction (clamped to the face)
-  float u = 0, v = 0;   // face coordinates in [-1, 1]
+  int x = 0, y = 0;    // the texel containing the direction (clamped to the face)
+  float u = 0, v = 0;  // face coordinates in [-1, 1]
 };
 
 // The face whose axis is closest to d (ties go to the lower face index) and the texel hit there.

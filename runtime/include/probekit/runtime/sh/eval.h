@@ -18,15 +18,14 @@
 
 #include "probekit/runtime/core/cpu_features.h"
 #include "probekit/runtime/core/math.h"
-#include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/sh/basis.h"
+#include "probekit/runtime/sh/types.h"
 
 namespace probekit {
 
 // The cosine-lobe convolution factors per band.
 inline constexpr double kShCosineLobeD[3] = {kPiD, 2.0 * kPiD / 3.0, kPiD / 4.0};
-inline constexpr float kShCosineLobe[3] = {static_cast<float>(kShCosineLobeD[0]),
-                                           static_cast<float>(kShCosineLobeD[1]),
+inline constexpr float kShCosineLobe[3] = {static_cast<float>(kShCosineLobeD[0]), static_cast<float>(kShCosineLobeD[1]),
                                            static_cast<float>(kShCosineLobeD[2])};
 
 // The band l of coefficient index i (0 -> 0, 1..3 -> 1, 4..8 -> 2).
@@ -65,9 +64,7 @@ constexpr Vec3 eval_irradiance(const IrradianceSh& sh, const Vec3& n) {
   return {detail::dot9_tree(sh.ch[0], y), detail::dot9_tree(sh.ch[1], y), detail::dot9_tree(sh.ch[2], y)};
 }
 // Convenience: the same from radiance SH (convolves on every call; prefer convolve_cosine once).
-constexpr Vec3 eval_irradiance(const RadianceSh& sh, const Vec3& n) {
-  return eval_irradiance(convolve_cosine(sh), n);
-}
+constexpr Vec3 eval_irradiance(const RadianceSh& sh, const Vec3& n) { return eval_irradiance(convolve_cosine(sh), n); }
 
 // Batched irradiance: out[k] = eval_irradiance(sh, normals[k]). out.size() >= normals.size()
 // (asserted). AVX2+FMA path when kernel_features(kernels) allows (figures: docs/benchmarks.md);

@@ -43,8 +43,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <string_view>
 #include <span>
+#include <string_view>
 
 #include "probekit/runtime/sh/types.h"
 

@@ -93,13 +93,21 @@ struct ShRgb {
 };
 
 template <ShMeaning M>
-constexpr ShRgb<M> operator+(ShRgb<M> a, const ShRgb<M>& b) { return a += b; }
+constexpr ShRgb<M> operator+(ShRgb<M> a, const ShRgb<M>& b) {
+  return a += b;
+}
 template <ShMeaning M>
-constexpr ShRgb<M> operator-(ShRgb<M> a, const ShRgb<M>& b) { return a -= b; }
+constexpr ShRgb<M> operator-(ShRgb<M> a, const ShRgb<M>& b) {
+  return a -= b;
+}
 template <ShMeaning M>
-constexpr ShRgb<M> operator*(ShRgb<M> a, float s) { return a *= s; }
+constexpr ShRgb<M> operator*(ShRgb<M> a, float s) {
+  return a *= s;
+}
 template <ShMeaning M>
-constexpr ShRgb<M> operator*(float s, ShRgb<M> a) { return a *= s; }
+constexpr ShRgb<M> operator*(float s, ShRgb<M> a) {
+  return a *= s;
+}
 template <ShMeaning M>
 constexpr ShRgb<M> lerp(const ShRgb<M>& a, const ShRgb<M>& b, float t) {
   ShRgb<M> out;

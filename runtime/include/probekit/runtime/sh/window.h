@@ -41,9 +41,9 @@ RadianceSh apply_window(const RadianceSh& sh, const ShWindow& w);
 
 // Per-channel extremes of the L2 irradiance E(n) = sum A_l c_lm Y_lm(n) over unit normals n.
 struct ShIrradianceExtrema {
-  Vec3 min;            // per channel (x = R): a lower bound equal to the minimum to ~1e-6 relative
-  Vec3 max;            // per channel: an upper bound equal to the maximum likewise
-  Vec3 argmin[3];      // a unit normal where channel c reaches min (up to the same tolerance)
+  Vec3 min;        // per channel (x = R): a lower bound equal to the minimum to ~1e-6 relative
+  Vec3 max;        // per channel: an upper bound equal to the maximum likewise
+  Vec3 argmin[3];  // a unit normal where channel c reaches min (up to the same tolerance)
   Vec3 argmax[3];
 };
 ShIrradianceExtrema sh_irradiance_extrema(const RadianceSh& sh);

@@ -9,8 +9,9 @@
 // tunnel). light_vertices gives every vertex its own irradiance from the probes at its
 // position, evaluated at its normal.
 //
-// All functions here run on WorldLookup::sample_batch (grouped lookups); they allocate nothing, and the results equal per-point sample() calls exactly. They are const on the lookup, so callers may split a batch
-// across their own job threads (one sub-span per job) and get identical results.
+// All functions here run on WorldLookup::sample_batch (grouped lookups); they allocate nothing, and the results equal
+// per-point sample() calls exactly. They are const on the lookup, so callers may split a batch across their own job
+// threads (one sub-span per job) and get identical results.
 #pragma once
 
 #include <span>

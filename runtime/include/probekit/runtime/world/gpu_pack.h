@@ -29,8 +29,8 @@
 #include <vector>
 
 #include "probekit/runtime/core/error.h"
-#include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit {
 
@@ -53,17 +53,18 @@ struct GpuVolumeConstants {
   std::array<float, 4> grid_scale{};      //  64: xyz = (n - 1) / 2, w = 0
   std::array<float, 4> atlas_origin{};    //  80: xyz = texel coordinate of probe (0,0,0)'s centre (block + 0.5), w = 0
   std::array<std::int32_t, 4> info{};     //  96: x = priority, y = environment map (-1 none), z = flags, w = 0
-  std::array<float, 28> override_sh{};    // 112: constant override SH, 7 vec4, same packing as the texels (w of the last = 0)
-  std::array<float, 8> reserved{};        // 224: zero
+  std::array<float, 28>
+      override_sh{};                // 112: constant override SH, 7 vec4, same packing as the texels (w of the last = 0)
+  std::array<float, 8> reserved{};  // 224: zero
 };
 inline constexpr std::int32_t kGpuVolumeHasOverride = 1;  // info.z flag: override_sh is not zero
 
 // Atlas-wide constants, std140.
 struct GpuAtlasConstants {
-  std::array<float, 4> inv_size{};       //   0: xyz = 1 / texture size (W, H, 7 D), w = slab step D / (7 D) in texture z
-  std::array<float, 4> params{};         //  16: x = 1 / validity_fade, yzw = 0
+  std::array<float, 4> inv_size{};  //   0: xyz = 1 / texture size (W, H, 7 D), w = slab step D / (7 D) in texture z
+  std::array<float, 4> params{};    //  16: x = 1 / validity_fade, yzw = 0
   std::array<std::uint32_t, 4> counts{};  //  32: x = volume count, y = slab depth D, z = content (GpuShContent), w = 0
-  std::array<float, 28> global_sh{};     //  48: the global probe, 7 vec4, same packing
+  std::array<float, 28> global_sh{};      //  48: the global probe, 7 vec4, same packing
 };
 
 static_assert(sizeof(GpuVolumeConstants) == 256, "std140 volume constants are 256 bytes");
@@ -82,9 +83,9 @@ struct GpuVolumeAtlas {
   std::uint32_t slab_depth = 0;         // D
   std::vector<std::uint8_t> texels;     // W * H * 7D texels of 8 or 16 bytes, x fastest
   GpuAtlasConstants atlas;
-  std::vector<GpuVolumeConstants> volumes;    // one per world volume, in world order
+  std::vector<GpuVolumeConstants> volumes;           // one per world volume, in world order
   std::vector<std::array<std::uint32_t, 3>> blocks;  // each volume's block origin (texels, slab 0)
-  std::vector<std::uint32_t> draw_order;      // volume indices: priority descending, then index
+  std::vector<std::uint32_t> draw_order;             // volume indices: priority descending, then index
 
   std::size_t bytes_per_texel() const { return format == GpuTexelFormat::rgba16f ? 8 : 16; }
   // Channel c (0..3) of texel (x, y, z) as float (decoding halves). Coordinates must be in range.
@@ -105,9 +106,9 @@ struct GpuFilterModel {
 
 // One volume as the shader sees it at world point p.
 struct GpuVolumeSample {
-  float fade = 0.0f;      // f
-  float validity = 0.0f;  // V, from texel 6's alpha
-  float weight = 0.0f;    // f * min(1, V / validity_fade)
+  float fade = 0.0f;           // f
+  float validity = 0.0f;       // V, from texel 6's alpha
+  float weight = 0.0f;         // f * min(1, V / validity_fade)
   std::array<float, 27> sh{};  // coefficient-major (f[3 i + c]), renormalised by V (0 where V = 0)
 };
 
@@ -119,7 +120,8 @@ GpuVolumeSample gpu_reference_sample_volume(const GpuVolumeAtlas& atlas, std::ui
 // The shader's whole lookup at p: volumes in draw_order layered as in world/lookup.h, constant
 // overrides added by fade, the global probe beneath. Returns the 27 coefficients
 // coefficient-major, of the atlas's content (irradiance SH unless packed as radiance).
-std::array<float, 27> gpu_reference_sample(const GpuVolumeAtlas& atlas, const Vec3& p, const GpuFilterModel& filter = {});
+std::array<float, 27> gpu_reference_sample(const GpuVolumeAtlas& atlas, const Vec3& p,
+                                           const GpuFilterModel& filter = {});
 
 // The coefficient-major packing used by the texels and constants (f[3 i + c] = sh.at(c, i)).
 template <ShMeaning M>

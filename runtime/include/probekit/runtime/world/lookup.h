@@ -50,9 +50,9 @@
 #include <vector>
 
 #include "probekit/runtime/core/cpu_features.h"
-#include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/world/index.h"
+#include "probekit/runtime/world/probe_world.h"
 
 namespace probekit {
 
@@ -75,7 +75,8 @@ struct EnvBlend {
   std::span<const EnvMapWeight> entries() const { return {maps.data(), count}; }
   // The weight of one map (0 when absent).
   float weight_of(std::int32_t map) const {
-    for (std::uint32_t k = 0; k < count; ++k) if (maps[k].map == map) return maps[k].weight;
+    for (std::uint32_t k = 0; k < count; ++k)
+      if (maps[k].map == map) return maps[k].weight;
     return 0.0f;
   }
   friend constexpr bool operator==(const EnvBlend&, const EnvBlend&) = default;
@@ -89,10 +90,10 @@ struct LightingSample {
 // What sample() did at a point, for tools (probekit sample) and tests.
 struct VolumeContribution {
   std::uint32_t volume = 0;
-  float fade = 0.0f;      // f: the volume's fade weight
-  float validity = 0.0f;  // V: trilinear weight carried by valid probes (1 when all are valid)
-  float weight = 0.0f;    // w = f * min(1, V / validity_fade)
-  float effective = 0.0f; // e: its share of the final lighting after layering
+  float fade = 0.0f;         // f: the volume's fade weight
+  float validity = 0.0f;     // V: trilinear weight carried by valid probes (1 when all are valid)
+  float weight = 0.0f;       // w = f * min(1, V / validity_fade)
+  float effective = 0.0f;    // e: its share of the final lighting after layering
   float environment = 0.0f;  // its share of the environment-map blend (0 without a map)
 };
 struct SampleBreakdown {
@@ -139,7 +140,6 @@ class WorldLookup {
 
   const ProbeWorld& world() const { return *world_; }
   const VolumeIndex& index() const { return index_; }
-
 
   // Per-volume lookup data; opaque (defined in runtime/src/world/lookup.cpp).
   struct Prepared;

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "probekit/runtime/core/error.h"
-#include "probekit/runtime/world/volume.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/volume.h"
 
 namespace probekit {
 
@@ -57,7 +57,7 @@ inline constexpr std::uint64_t kMaxProbesPerVolume = std::uint64_t{1} << 24;
 inline constexpr std::uint64_t kMaxWorldProbes = std::uint64_t{1} << 28;
 inline constexpr std::size_t kMaxEnvironmentMaps = 1u << 16;
 inline constexpr std::size_t kMaxOverridesPerVolume = 1u << 12;
-inline constexpr std::size_t kMaxPathBytes = 4096;   // environment-map paths and volume names
+inline constexpr std::size_t kMaxPathBytes = 4096;    // environment-map paths and volume names
 inline constexpr float kMaxWorldCoordinate = 1.0e6f;  // metres from the origin
 inline constexpr float kMinHalfExtent = 1.0e-4f;      // metres
 

@@ -24,9 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/core/math.h"
 #include "probekit/runtime/sh/types.h"
+#include "probekit/runtime/world/overrides.h"
 
 namespace probekit {
 
@@ -45,8 +45,8 @@ struct Aabb {
 // A box that can be moved, rotated and scaled to fit anywhere.
 struct OrientedBox {
   Vec3 centre{};
-  Quat rotation{};            // local to world, unit length
-  Vec3 half_extents{1, 1, 1}; // metres, > 0 on every axis
+  Quat rotation{};             // local to world, unit length
+  Vec3 half_extents{1, 1, 1};  // metres, > 0 on every axis
   friend constexpr bool operator==(const OrientedBox&, const OrientedBox&) = default;
 };
 
@@ -75,7 +75,7 @@ struct ProbeGridDims {
 inline constexpr std::int32_t kNoEnvironmentMap = -1;
 
 struct ProbeVolume {
-  std::string name;            // for tools and messages; may be empty; not used by the lookup
+  std::string name;  // for tools and messages; may be empty; not used by the lookup
   OrientedBox box;
   ProbeGridDims density;
   // Width of the fade region per local axis, metres, measured inward from each face:
@@ -92,8 +92,8 @@ struct ProbeVolume {
   LightingOverrides overrides;         // lights added inside the volume, weighted by its fade
 
   constexpr std::size_t probe_index(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
-    return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(density.x) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(density.y) * k);
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(density.x) *
+                                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(density.y) * k);
   }
   std::size_t probe_count() const { return probes.size(); }
   bool is_valid(std::size_t index) const { return validity[index] != 0; }
