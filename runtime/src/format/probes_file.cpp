@@ -36,11 +36,11 @@ constexpr std::uint32_t kTagEnvMaps = make_tag("ENVM");
 constexpr std::uint32_t kTagOverrides = make_tag("OVRD");
 constexpr std::uint32_t kTagStrings = make_tag("STRS");
 // The order the writer emits them in (readers accept any order).
-constexpr std::array<std::uint32_t, 7> kRequiredTags = {kTagWorld, kTagVolumes, kTagProbes, kTagValidity,
+constexpr std::array<std::uint32_t, 7> kRequiredTags = {kTagWorld,   kTagVolumes,   kTagProbes, kTagValidity,
                                                         kTagEnvMaps, kTagOverrides, kTagStrings};
 
-constexpr std::uint32_t kSectionOptional = 1u;  // section flag: readers that do not know the tag skip it
-constexpr std::uint32_t kOverrideTwoSided = 1u; // override flag (rectangles)
+constexpr std::uint32_t kSectionOptional = 1u;   // section flag: readers that do not know the tag skip it
+constexpr std::uint32_t kOverrideTwoSided = 1u;  // override flag (rectangles)
 constexpr std::size_t kProbeBlockAlignment = 16;
 
 enum class OverrideKind : std::uint32_t { directional = 0, ambient = 1, sphere = 2, rectangle = 3 };
@@ -74,7 +74,9 @@ class ByteWriter {
     f32(v.z);
   }
   void zeros(std::size_t n) { bytes.insert(bytes.end(), n, 0); }
-  void pad_to(std::size_t alignment) { zeros(static_cast<std::size_t>(align_up(bytes.size(), alignment) - bytes.size())); }
+  void pad_to(std::size_t alignment) {
+    zeros(static_cast<std::size_t>(align_up(bytes.size(), alignment) - bytes.size()));
+  }
   void append(std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); }
   void put_u32(std::size_t at, std::uint32_t v) { store_le(bytes.data() + at, v); }
   void put_u64(std::size_t at, std::uint64_t v) { store_le(bytes.data() + at, v); }
@@ -145,6 +147,12 @@ struct Section {
   std::uint32_t crc = 0;
 };
 
+// A byte range [begin, end) of one section and the volume whose data it holds.
+struct Block {
+  std::uint64_t begin, end;
+  std::uint32_t volume;
+};
+
 class Reader {
  public:
   Reader(std::span<const std::uint8_t> bytes, std::string_view name, const ProbesReadOptions& options)
@@ -169,6 +177,9 @@ class Reader {
   Status read_world_record(ProbeWorld& world);
   Status read_strings_and_env_maps(ProbeWorld& world);
   Status read_volumes(ProbeWorld& world, ProbesFileInfo* info);
+  Status check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
+                             Block& validity);
+  Status fill_volume(std::uint32_t v, ShEncoding encoding, ProbeVolume& vol);
   Status read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out);
   Result<std::string> string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const;
 
@@ -192,11 +203,13 @@ Status Reader::read_header() {
   }
   version_ = r_.u32(8);
   if (version_ != kProbesFileVersion) {
-    return fail("header", "unsupported version " + std::to_string(version_) + " (this reader reads version " +
-                              std::to_string(kProbesFileVersion) + ")",
+    return fail("header",
+                "unsupported version " + std::to_string(version_) + " (this reader reads version " +
+                    std::to_string(kProbesFileVersion) + ")",
                 ErrorKind::unsupported);
   }
-  if (options_.verify_crc && crc32(r_.span(0, 60)) != r_.u32(60)) return fail("header", "CRC mismatch (damaged header)");
+  if (options_.verify_crc && crc32(r_.span(0, 60)) != r_.u32(60))
+    return fail("header", "CRC mismatch (damaged header)");
   if (r_.u32(12) != kProbesHeaderBytes) return fail("header", "header size is not 64");
   const std::uint64_t declared = r_.u64(16);
   if (declared != r_.size()) {
@@ -252,7 +265,8 @@ Status Reader::read_section_table() {
   std::sort(sorted.begin(), sorted.end(), [](const Section& a, const Section& b) { return a.offset < b.offset; });
   for (std::size_t k = 1; k < sorted.size(); ++k) {
     if (sorted[k].offset < sorted[k - 1].offset + sorted[k - 1].size) {
-      return fail("section table", "sections " + tag_name(sorted[k - 1].tag) + " and " + tag_name(sorted[k].tag) + " overlap");
+      return fail("section table",
+                  "sections " + tag_name(sorted[k - 1].tag) + " and " + tag_name(sorted[k].tag) + " overlap");
     }
   }
   for (const std::uint32_t tag : kRequiredTags) {
@@ -359,29 +373,17 @@ Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::ui
     const bool is_rect = kind == static_cast<std::uint32_t>(OverrideKind::rectangle);
     if ((flags & ~(is_rect ? kOverrideTwoSided : 0u)) != 0) return fail(element, "unknown flags");
     switch (kind) {
-      case static_cast<std::uint32_t>(OverrideKind::directional):
-        out.directional.push_back({a, colour});
-        break;
-      case static_cast<std::uint32_t>(OverrideKind::ambient):
-        out.ambient.push_back({colour});
-        break;
-      case static_cast<std::uint32_t>(OverrideKind::sphere):
-        out.spheres.push_back({a, b.x, colour});
-        break;
+      case static_cast<std::uint32_t>(OverrideKind::directional): out.directional.push_back({a, colour}); break;
+      case static_cast<std::uint32_t>(OverrideKind::ambient): out.ambient.push_back({colour}); break;
+      case static_cast<std::uint32_t>(OverrideKind::sphere): out.spheres.push_back({a, b.x, colour}); break;
       case static_cast<std::uint32_t>(OverrideKind::rectangle):
         out.rectangles.push_back({a, b, c, colour, (flags & kOverrideTwoSided) != 0});
         break;
-      default:
-        return fail(element, "unknown light kind " + std::to_string(kind), ErrorKind::unsupported);
+      default: return fail(element, "unknown light kind " + std::to_string(kind), ErrorKind::unsupported);
     }
   }
   return Ok{};
 }
-
-struct Block {
-  std::uint64_t begin, end;
-  std::uint32_t volume;
-};
 
 // Blocks of one section must not overlap: the memory a reader allocates then stays bounded by
 // the file's size.
@@ -393,10 +395,87 @@ const Block* first_overlap(std::vector<Block>& blocks) {
   return nullptr;
 }
 
-Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
+// Pass 1 of read_volumes for one record: its sizes and ranges, before anything is allocated.
+Status Reader::check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
+                                   Block& validity) {
   const Section& vs = *find(kTagVolumes);
   const Section& ps = *find(kTagProbes);
   const Section& ds = *find(kTagValidity);
+  const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
+  const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
+  const std::uint32_t nx = r_.u32(o + 52), ny = r_.u32(o + 56), nz = r_.u32(o + 60);
+  for (const std::uint32_t n : {nx, ny, nz}) {
+    if (n < 1 || n > kMaxDensityPerAxis) {
+      return fail(element, "density " + std::to_string(n) + " is not in [1, 4096]",
+                  n < 1 ? ErrorKind::malformed : ErrorKind::limit);
+    }
+  }
+  const std::uint64_t count = std::uint64_t{nx} * ny * nz;
+  if (count > kMaxProbesPerVolume) return fail(element, "more than 2^24 probes", ErrorKind::limit);
+  total += count;
+  if (total > kMaxWorldProbes) return fail(element, "the world has more than 2^28 probes", ErrorKind::limit);
+  const std::optional<ShEncoding> enc = sh_encoding_from_code(r_.u32(o + 72));
+  if (!enc) return fail(element, "unknown probe encoding " + std::to_string(r_.u32(o + 72)), ErrorKind::unsupported);
+  encoding = *enc;
+  if (r_.u32(o + 76) != 0) return fail(element, "unknown volume flags");
+  if (!r_.zero(o + 112, 16)) return fail(element, "reserved bytes are not zero");
+  const std::uint64_t po = r_.u64(o + 80), pbytes = count * sh_encoded_size(*enc);
+  if (po % kProbeBlockAlignment != 0) return fail(element, "probe block offset is not a multiple of 16");
+  if (!range_fits(po, pbytes, ps.size)) {
+    return fail(element, "probe block (offset " + std::to_string(po) + ", " + std::to_string(pbytes) +
+                             " bytes) lies outside section PRBS (" + std::to_string(ps.size) + " bytes)");
+  }
+  const std::uint64_t vo = r_.u64(o + 88), vbytes = (count + 7) / 8;
+  if (!range_fits(vo, vbytes, ds.size)) {
+    return fail(element, "validity bits (offset " + std::to_string(vo) + ", " + std::to_string(vbytes) +
+                             " bytes) lie outside section VALD (" + std::to_string(ds.size) + " bytes)");
+  }
+  probes = {po, po + pbytes, v};
+  validity = {vo, vo + vbytes, v};
+  return Ok{};
+}
+
+// Pass 2 of read_volumes for one volume, whose record pass 1 has checked.
+Status Reader::fill_volume(std::uint32_t v, ShEncoding encoding, ProbeVolume& vol) {
+  const Section& vs = *find(kTagVolumes);
+  const Section& ps = *find(kTagProbes);
+  const Section& ds = *find(kTagValidity);
+  const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
+  const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
+  vol.box.centre = r_.vec3(o);
+  vol.box.rotation = {r_.f32(o + 12), r_.f32(o + 16), r_.f32(o + 20), r_.f32(o + 24)};
+  vol.box.half_extents = r_.vec3(o + 28);
+  vol.fade_distance = r_.vec3(o + 40);
+  vol.density = {r_.u32(o + 52), r_.u32(o + 56), r_.u32(o + 60)};
+  vol.priority = r_.i32(o + 64);
+  vol.environment_map = r_.i32(o + 68);
+  const auto count = static_cast<std::size_t>(vol.density.count());
+  const ShEncoding enc = encoding;
+  vol.probes.resize(count);
+  decode_sh_array(enc, r_.span(ps.offset + r_.u64(o + 80), count * sh_encoded_size(enc)), vol.probes);
+  vol.validity.resize(count);
+  const std::uint64_t vo = ds.offset + r_.u64(o + 88);
+  for (std::size_t p = 0; p < count; ++p) {
+    const unsigned byte = r_.span(vo + p / 8, 1)[0];
+    vol.validity[p] = static_cast<std::uint8_t>((byte >> (p % 8)) & 1u);
+  }
+  if (count % 8 != 0 && (static_cast<unsigned>(r_.span(vo + count / 8, 1)[0]) >> (count % 8)) != 0) {
+    return fail(sec(kTagValidity) + ", volume " + std::to_string(v), "padding bits after the last probe are not zero");
+  }
+  if (Status st = read_overrides(v, r_.u32(o + 96), r_.u32(o + 100), vol.overrides); !st) return st;
+  const std::uint32_t name_length = r_.u32(o + 108);
+  if (name_length > 0) {
+    Result<std::string> name = string_at(r_.u32(o + 104), name_length, element + ", name");
+    if (!name) return name.error();
+    vol.name = std::move(name).value();
+  } else if (r_.u32(o + 104) != 0) {
+    return fail(element, "empty name with a non-zero offset");
+  }
+  return Ok{};
+}
+
+Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
+  const Section& vs = *find(kTagVolumes);
   const Section& os = *find(kTagOverrides);
   if (vs.size != std::uint64_t{volume_count_} * kProbesVolumeRecordBytes) {
     return fail(sec(vs.tag), "size " + std::to_string(vs.size) + " does not match " + std::to_string(volume_count_) +
@@ -411,37 +490,10 @@ Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
   std::vector<ShEncoding> encodings(volume_count_);
   std::uint64_t total = 0;
   for (std::uint32_t v = 0; v < volume_count_; ++v) {
-    const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
-    const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
-    const std::uint32_t nx = r_.u32(o + 52), ny = r_.u32(o + 56), nz = r_.u32(o + 60);
-    for (const std::uint32_t n : {nx, ny, nz}) {
-      if (n < 1 || n > kMaxDensityPerAxis) {
-        return fail(element, "density " + std::to_string(n) + " is not in [1, 4096]",
-                    n < 1 ? ErrorKind::malformed : ErrorKind::limit);
-      }
-    }
-    const std::uint64_t count = std::uint64_t{nx} * ny * nz;
-    if (count > kMaxProbesPerVolume) return fail(element, "more than 2^24 probes", ErrorKind::limit);
-    total += count;
-    if (total > kMaxWorldProbes) return fail(element, "the world has more than 2^28 probes", ErrorKind::limit);
-    const std::optional<ShEncoding> enc = sh_encoding_from_code(r_.u32(o + 72));
-    if (!enc) return fail(element, "unknown probe encoding " + std::to_string(r_.u32(o + 72)), ErrorKind::unsupported);
-    encodings[v] = *enc;
-    if (r_.u32(o + 76) != 0) return fail(element, "unknown volume flags");
-    if (!r_.zero(o + 112, 16)) return fail(element, "reserved bytes are not zero");
-    const std::uint64_t po = r_.u64(o + 80), pbytes = count * sh_encoded_size(*enc);
-    if (po % kProbeBlockAlignment != 0) return fail(element, "probe block offset is not a multiple of 16");
-    if (!range_fits(po, pbytes, ps.size)) {
-      return fail(element, "probe block (offset " + std::to_string(po) + ", " + std::to_string(pbytes) +
-                               " bytes) lies outside section PRBS (" + std::to_string(ps.size) + " bytes)");
-    }
-    const std::uint64_t vo = r_.u64(o + 88), vbytes = (count + 7) / 8;
-    if (!range_fits(vo, vbytes, ds.size)) {
-      return fail(element, "validity bits (offset " + std::to_string(vo) + ", " + std::to_string(vbytes) +
-                               " bytes) lie outside section VALD (" + std::to_string(ds.size) + " bytes)");
-    }
-    probe_blocks.push_back({po, po + pbytes, v});
-    valid_blocks.push_back({vo, vo + vbytes, v});
+    Block probes{}, validity{};
+    if (Status st = check_volume_record(v, total, encodings[v], probes, validity); !st) return st;
+    probe_blocks.push_back(probes);
+    valid_blocks.push_back(validity);
   }
   if (total != declared_probes_) {
     return fail(sec(kTagWorld), "probe count " + std::to_string(declared_probes_) + " does not match the volumes' " +
@@ -457,38 +509,7 @@ Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
   // Pass 2: fill the volumes.
   world.volumes.resize(volume_count_);
   for (std::uint32_t v = 0; v < volume_count_; ++v) {
-    const std::uint64_t o = vs.offset + std::uint64_t{v} * kProbesVolumeRecordBytes;
-    const std::string element = sec(vs.tag) + ", volume " + std::to_string(v);
-    ProbeVolume& vol = world.volumes[v];
-    vol.box.centre = r_.vec3(o);
-    vol.box.rotation = {r_.f32(o + 12), r_.f32(o + 16), r_.f32(o + 20), r_.f32(o + 24)};
-    vol.box.half_extents = r_.vec3(o + 28);
-    vol.fade_distance = r_.vec3(o + 40);
-    vol.density = {r_.u32(o + 52), r_.u32(o + 56), r_.u32(o + 60)};
-    vol.priority = r_.i32(o + 64);
-    vol.environment_map = r_.i32(o + 68);
-    const auto count = static_cast<std::size_t>(vol.density.count());
-    const ShEncoding enc = encodings[v];
-    vol.probes.resize(count);
-    decode_sh_array(enc, r_.span(ps.offset + r_.u64(o + 80), count * sh_encoded_size(enc)), vol.probes);
-    vol.validity.resize(count);
-    const std::uint64_t vo = ds.offset + r_.u64(o + 88);
-    for (std::size_t p = 0; p < count; ++p) {
-      const unsigned byte = r_.span(vo + p / 8, 1)[0];
-      vol.validity[p] = static_cast<std::uint8_t>((byte >> (p % 8)) & 1u);
-    }
-    if (count % 8 != 0 && (static_cast<unsigned>(r_.span(vo + count / 8, 1)[0]) >> (count % 8)) != 0) {
-      return fail(sec(kTagValidity) + ", volume " + std::to_string(v), "padding bits after the last probe are not zero");
-    }
-    if (Status st = read_overrides(v, r_.u32(o + 96), r_.u32(o + 100), vol.overrides); !st) return st;
-    const std::uint32_t name_length = r_.u32(o + 108);
-    if (name_length > 0) {
-      Result<std::string> name = string_at(r_.u32(o + 104), name_length, element + ", name");
-      if (!name) return name.error();
-      vol.name = std::move(name).value();
-    } else if (r_.u32(o + 104) != 0) {
-      return fail(element, "empty name with a non-zero offset");
-    }
+    if (Status st = fill_volume(v, encodings[v], world.volumes[v]); !st) return st;
   }
   if (info != nullptr) info->volume_encodings = std::move(encodings);
   return Ok{};
@@ -529,91 +550,104 @@ Result<ProbeWorld> Reader::read(ProbesFileInfo* info) {
 
 }  // namespace
 
-Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const ProbesWriteOptions& options) {
-  if (Status st = validate_world(world); !st) return st.error();
-  if (!options.per_volume_encoding.empty() && options.per_volume_encoding.size() != world.volumes.size()) {
-    return Error{"", "per_volume_encoding", "needs one encoding per volume", ErrorKind::invalid_argument};
-  }
-  auto encoding_of = [&](std::size_t v) {
-    return options.per_volume_encoding.empty() ? options.encoding : options.per_volume_encoding[v];
-  };
+namespace {
 
+// The sections write_probes fills, in the file's order (kRequiredTags).
+struct SectionWriters {
+  ByteWriter world, volumes, probes, validity, environment, overrides;
   StringPool strings;
-  ByteWriter env;
+  std::uint32_t override_count = 0;
+  std::uint64_t probe_count = 0;
+};
+
+void write_environment_maps(const ProbeWorld& world, SectionWriters& w) {
   for (const EnvironmentMap& m : world.environment_maps) {
-    env.vec3(m.capture_position);
-    env.u32(strings.add(m.path));
-    env.u32(static_cast<std::uint32_t>(m.path.size()));
-    env.zeros(12);
+    w.environment.vec3(m.capture_position);
+    w.environment.u32(w.strings.add(m.path));
+    w.environment.u32(static_cast<std::uint32_t>(m.path.size()));
+    w.environment.zeros(12);
   }
+}
 
-  ByteWriter vols, probes, valid, ovr;
-  std::uint32_t override_index = 0;
-  std::uint64_t total_probes = 0;
-  std::vector<std::uint8_t> encoded;
-  for (std::size_t v = 0; v < world.volumes.size(); ++v) {
-    const ProbeVolume& vol = world.volumes[v];
-    const ShEncoding enc = encoding_of(v);
-    probes.pad_to(kProbeBlockAlignment);
-    const std::uint64_t probe_offset = probes.bytes.size();
-    encoded.assign(vol.probes.size() * sh_encoded_size(enc), 0);
-    encode_sh_array(vol.probes, enc, encoded);
-    probes.append(encoded);
-    const std::uint64_t valid_offset = valid.bytes.size();
-    for (std::size_t p = 0; p < vol.validity.size(); p += 8) {
-      std::uint8_t byte = 0;
-      for (std::size_t b = 0; b < 8 && p + b < vol.validity.size(); ++b) {
-        byte = static_cast<std::uint8_t>(byte | ((vol.validity[p + b] != 0 ? 1u : 0u) << b));
-      }
-      valid.u8(byte);
+// The validity flags of a volume, 8 to a byte, least significant bit first.
+void write_validity_bits(const ProbeVolume& vol, ByteWriter& valid) {
+  for (std::size_t p = 0; p < vol.validity.size(); p += 8) {
+    std::uint8_t byte = 0;
+    for (std::size_t b = 0; b < 8 && p + b < vol.validity.size(); ++b) {
+      byte = static_cast<std::uint8_t>(byte | ((vol.validity[p + b] != 0 ? 1u : 0u) << b));
     }
-    const std::uint32_t first_override = override_index;
-    const LightingOverrides& o = vol.overrides;
-    for (const auto& d : o.directional) write_override(ovr, OverrideKind::directional, 0, d.illuminance, d.direction, {}, {});
-    for (const auto& a : o.ambient) write_override(ovr, OverrideKind::ambient, 0, a.radiance, {}, {}, {});
-    for (const auto& s : o.spheres) write_override(ovr, OverrideKind::sphere, 0, s.radiance, s.centre, {s.radius, 0, 0}, {});
-    for (const auto& r : o.rectangles) {
-      write_override(ovr, OverrideKind::rectangle, r.two_sided ? kOverrideTwoSided : 0u, r.radiance, r.centre, r.half_u, r.half_v);
-    }
-    override_index += static_cast<std::uint32_t>(o.size());
-
-    vols.vec3(vol.box.centre);
-    vols.f32(vol.box.rotation.x);
-    vols.f32(vol.box.rotation.y);
-    vols.f32(vol.box.rotation.z);
-    vols.f32(vol.box.rotation.w);
-    vols.vec3(vol.box.half_extents);
-    vols.vec3(vol.fade_distance);
-    vols.u32(vol.density.x);
-    vols.u32(vol.density.y);
-    vols.u32(vol.density.z);
-    vols.i32(vol.priority);
-    vols.i32(vol.environment_map);
-    vols.u32(static_cast<std::uint32_t>(enc));
-    vols.u32(0);
-    vols.u64(probe_offset);
-    vols.u64(valid_offset);
-    vols.u32(first_override);
-    vols.u32(static_cast<std::uint32_t>(o.size()));
-    vols.u32(vol.name.empty() ? 0u : strings.add(vol.name));
-    vols.u32(static_cast<std::uint32_t>(vol.name.size()));
-    vols.zeros(16);
-    total_probes += vol.probes.size();
+    valid.u8(byte);
   }
+}
 
-  ByteWriter wrld;
-  wrld.append(encode_sh_float32(world.global_probe));
-  wrld.f32(world.settings.time_averaging_half_life);
-  wrld.f32(world.settings.validity_fade);
-  wrld.i32(world.settings.global_environment_map);
-  wrld.u32(static_cast<std::uint32_t>(world.volumes.size()));
-  wrld.u32(static_cast<std::uint32_t>(world.environment_maps.size()));
-  wrld.u32(override_index);
-  wrld.u32(0);
-  wrld.u64(total_probes);
-  wrld.zeros(16);
+void write_volume_overrides(const LightingOverrides& o, ByteWriter& ovr) {
+  for (const auto& d : o.directional)
+    write_override(ovr, OverrideKind::directional, 0, d.illuminance, d.direction, {}, {});
+  for (const auto& a : o.ambient) write_override(ovr, OverrideKind::ambient, 0, a.radiance, {}, {}, {});
+  for (const auto& s : o.spheres)
+    write_override(ovr, OverrideKind::sphere, 0, s.radiance, s.centre, {s.radius, 0, 0}, {});
+  for (const auto& r : o.rectangles) {
+    write_override(ovr, OverrideKind::rectangle, r.two_sided ? kOverrideTwoSided : 0u, r.radiance, r.centre, r.half_u,
+                   r.half_v);
+  }
+}
 
-  const std::array<const ByteWriter*, 7> bodies = {&wrld, &vols, &probes, &valid, &env, &ovr, &strings.w};
+// One volume: its probes, validity bits and overrides into their sections, then its record.
+void write_volume(const ProbeVolume& vol, ShEncoding enc, SectionWriters& w, std::vector<std::uint8_t>& encoded) {
+  w.probes.pad_to(kProbeBlockAlignment);
+  const std::uint64_t probe_offset = w.probes.bytes.size();
+  encoded.assign(vol.probes.size() * sh_encoded_size(enc), 0);
+  encode_sh_array(vol.probes, enc, encoded);
+  w.probes.append(encoded);
+  const std::uint64_t valid_offset = w.validity.bytes.size();
+  write_validity_bits(vol, w.validity);
+  const std::uint32_t first_override = w.override_count;
+  write_volume_overrides(vol.overrides, w.overrides);
+  w.override_count += static_cast<std::uint32_t>(vol.overrides.size());
+
+  ByteWriter& r = w.volumes;
+  r.vec3(vol.box.centre);
+  r.f32(vol.box.rotation.x);
+  r.f32(vol.box.rotation.y);
+  r.f32(vol.box.rotation.z);
+  r.f32(vol.box.rotation.w);
+  r.vec3(vol.box.half_extents);
+  r.vec3(vol.fade_distance);
+  r.u32(vol.density.x);
+  r.u32(vol.density.y);
+  r.u32(vol.density.z);
+  r.i32(vol.priority);
+  r.i32(vol.environment_map);
+  r.u32(static_cast<std::uint32_t>(enc));
+  r.u32(0);
+  r.u64(probe_offset);
+  r.u64(valid_offset);
+  r.u32(first_override);
+  r.u32(static_cast<std::uint32_t>(vol.overrides.size()));
+  r.u32(vol.name.empty() ? 0u : w.strings.add(vol.name));
+  r.u32(static_cast<std::uint32_t>(vol.name.size()));
+  r.zeros(16);
+  w.probe_count += vol.probes.size();
+}
+
+void write_world_record(const ProbeWorld& world, SectionWriters& w) {
+  ByteWriter& r = w.world;
+  r.append(encode_sh_float32(world.global_probe));
+  r.f32(world.settings.time_averaging_half_life);
+  r.f32(world.settings.validity_fade);
+  r.i32(world.settings.global_environment_map);
+  r.u32(static_cast<std::uint32_t>(world.volumes.size()));
+  r.u32(static_cast<std::uint32_t>(world.environment_maps.size()));
+  r.u32(w.override_count);
+  r.u32(0);
+  r.u64(w.probe_count);
+  r.zeros(16);
+}
+
+// Header, section table and the sections, each aligned and checksummed.
+std::vector<std::uint8_t> assemble_file(const SectionWriters& w) {
+  const std::array<const ByteWriter*, 7> bodies = {&w.world,       &w.volumes,   &w.probes,   &w.validity,
+                                                   &w.environment, &w.overrides, &w.strings.w};
   ByteWriter file;
   file.zeros(kProbesHeaderBytes);
   const std::size_t table = file.bytes.size();
@@ -636,9 +670,29 @@ Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const Pr
   file.put_u32(24, static_cast<std::uint32_t>(kRequiredTags.size()));
   file.put_u32(28, 0);
   file.put_u64(32, table);
-  file.put_u32(40, crc32(std::span<const std::uint8_t>(file.bytes).subspan(table, kRequiredTags.size() * kProbesSectionEntryBytes)));
+  file.put_u32(
+      40,
+      crc32(std::span<const std::uint8_t>(file.bytes).subspan(table, kRequiredTags.size() * kProbesSectionEntryBytes)));
   file.put_u32(60, crc32(std::span<const std::uint8_t>(file.bytes).first(60)));
   return std::move(file.bytes);
+}
+
+}  // namespace
+
+Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const ProbesWriteOptions& options) {
+  if (Status st = validate_world(world); !st) return st.error();
+  if (!options.per_volume_encoding.empty() && options.per_volume_encoding.size() != world.volumes.size()) {
+    return Error{"", "per_volume_encoding", "needs one encoding per volume", ErrorKind::invalid_argument};
+  }
+  SectionWriters w;
+  write_environment_maps(world, w);
+  std::vector<std::uint8_t> encoded;
+  for (std::size_t v = 0; v < world.volumes.size(); ++v) {
+    const ShEncoding enc = options.per_volume_encoding.empty() ? options.encoding : options.per_volume_encoding[v];
+    write_volume(world.volumes[v], enc, w, encoded);
+  }
+  write_world_record(world, w);
+  return assemble_file(w);
 }
 
 Status write_probes_file(std::string_view path, const ProbeWorld& world, const ProbesWriteOptions& options) {
@@ -656,8 +710,7 @@ Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_
   return Reader(bytes, name, options).read(info);
 }
 
-Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info,
-                                    const ProbesReadOptions& options) {
+Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info, const ProbesReadOptions& options) {
   Result<std::vector<std::uint8_t>> bytes = read_file(path);
   if (!bytes) return bytes.error();
   return read_probes(*bytes, path, info, options);
