@@ -32,7 +32,8 @@ TEST_F(AssertDeathTest, HalfBatchWithMismatchedSpans) {
 }
 
 TEST_F(AssertDeathTest, SampleBatchWithMismatchedSpans) {
-  const WorldLookup lookup{ProbeWorld{}};
+  const ProbeWorld world;  // the lookup keeps pointers into it: it must outlive the lookup
+  const WorldLookup lookup{world};
   const std::vector<Vec3> positions(3);
   std::vector<RadianceSh> sh(2);
   EXPECT_DEATH(sample_lighting_batch(lookup, positions, sh, {}), "sh_out needs one entry per position");

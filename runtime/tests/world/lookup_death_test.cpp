@@ -12,7 +12,8 @@ namespace {
 TEST(LookupDeathTest, SampleBatchWithMismatchedSpans) {
   if (!PROBEKIT_ASSERTS_ENABLED) GTEST_SKIP() << "built without PROBEKIT_ASSERTS and with NDEBUG";
   GTEST_FLAG_SET(death_test_style, "threadsafe");
-  const WorldLookup lookup{ProbeWorld{}};
+  const ProbeWorld world;  // the lookup keeps pointers into it: it must outlive the lookup
+  const WorldLookup lookup{world};
   const std::vector<Vec3> positions(4);
   std::vector<RadianceSh> sh(3);
   EXPECT_DEATH(lookup.sample_batch(positions, sh, {}),
