@@ -28,7 +28,7 @@
 //   encode_<format>(rgb) / decode_<format>(word)     one pixel (Vec3 <-> uint32).
 //   encode_<format>(rgb_span, word_span), decode_...  batched, bit-identical to the scalar ones.
 //   hdr_encode(format, rgb, words), hdr_decode(...)   any format by HdrFormat.
-//   hdr_format_info(format), find_hdr_format(name)    the properties; names for command lines.
+//   hdr_format_info(format), hdr_format_from_string(name), to_string(format)   properties; names.
 //   PreExposure::exposure() / end_frame(measured)     per frame.
 //   histogram_average_luminance(build_luminance_histogram(rgb))   auto-exposure input.
 //   EyeAdaptation::update(measured, dt)               per frame.
