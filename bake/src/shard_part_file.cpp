@@ -221,9 +221,7 @@ Result<std::vector<std::uint8_t>> encode_shard_part(const ShardPart& p) {
 Status write_shard_part_file(const std::filesystem::path& path, const ShardPart& part) {
   auto bytes = encode_shard_part(part);
   if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, bytes.error().kind};
-  Status written = write_file_atomic(path, *bytes);
-  if (!written.ok()) return Error{path.string(), written.error().element, written.error().message, ErrorKind::io};
-  return written;
+  return write_file_atomic(path, *bytes);  // its errors name the path and carry their kind
 }
 
 Result<ShardPart> read_shard_part(std::span<const std::uint8_t> bytes, std::string_view name) {
@@ -243,7 +241,7 @@ Result<ShardPart> read_shard_part_file(const std::filesystem::path& path) {
                  ErrorKind::limit};
   }
   auto bytes = read_file(path, kMaxPartBytes);
-  if (!bytes.ok()) return Error{path.string(), bytes.error().element, bytes.error().message, ErrorKind::io};
+  if (!bytes.ok()) return bytes.error();  // read_file names the path and says io or limit
   return read_shard_part(*bytes, path.string());
 }
 
