@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/probes_view.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/storage.h"
 #include "probekit/runtime/world/batch_lighting.h"
@@ -268,6 +269,30 @@ void BM_Assign4Players2000Objects(benchmark::State& state) {
 }
 BENCHMARK(BM_Assign4Players2000Objects)->Unit(benchmark::kMicrosecond);
 
+// The same frame with caller scratch for the batch's chunks (1024 points a chunk instead of 128
+// on the stack): scattered objects of one cell are grouped over more of them.
+void BM_Assign4Players2000ObjectsScratch(benchmark::State& state) {
+  const WorldLookup lk(track().world);
+  std::vector<Vec3> pos;
+  for (int p = 0; p < 4; ++p) {
+    const std::vector<Vec3> near =
+        track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
+    pos.insert(pos.end(), near.begin(), near.end());
+  }
+  std::vector<RadianceSh> sh(pos.size());
+  std::vector<EnvBlend> env(pos.size());
+  std::vector<std::byte> scratch(WorldLookup::kSampleBatchScratchBytes);
+  for (auto _ : state) {
+    sample_lighting_batch(lk, pos, sh, env, scratch);
+    benchmark::DoNotOptimize(sh.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_object"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Assign4Players2000ObjectsScratch)->Unit(benchmark::kMicrosecond);
+
 // The same frame with the objects in spatial order (as an engine that keeps its objects sorted
 // by track position would pass them): consecutive lookups reuse the same probes in cache.
 void BM_Assign4Players2000ObjectsSpatialOrder(benchmark::State& state) {
@@ -332,6 +357,38 @@ void BM_ReadProbesFile(benchmark::State& state) {
   state.SetLabel(to_string(opt.encoding));
 }
 BENCHMARK(BM_ReadProbesFile)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The same bytes opened where they lie (every check of read_probes, nothing copied), and a
+// lookup built on the view (float32 volumes read in place, the others decoded into it).
+void BM_OpenProbesViewAndLookup(benchmark::State& state) {
+  ProbesWriteOptions opt;
+  opt.encoding = static_cast<ShEncoding>(state.range(0));
+  const std::vector<std::uint8_t> bytes = *write_probes(track().world, opt);
+  for (auto _ : state) {
+    Result<ProbesView> view = ProbesView::open(bytes);
+    const WorldLookup lookup(view->world());
+    benchmark::DoNotOptimize(lookup.memory_bytes());
+    state.counters["lookup_bytes"] = static_cast<double>(lookup.memory_bytes());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(bytes.size()));
+  state.SetLabel(to_string(opt.encoding));
+}
+BENCHMARK(BM_OpenProbesViewAndLookup)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// read_probes and a lookup on the copy, for comparison.
+void BM_ReadProbesAndLookup(benchmark::State& state) {
+  ProbesWriteOptions opt;
+  opt.encoding = static_cast<ShEncoding>(state.range(0));
+  const std::vector<std::uint8_t> bytes = *write_probes(track().world, opt);
+  for (auto _ : state) {
+    Result<ProbeWorld> w = read_probes(bytes);
+    const WorldLookup lookup(*w);
+    benchmark::DoNotOptimize(lookup.memory_bytes());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(bytes.size()));
+  state.SetLabel(to_string(opt.encoding));
+}
+BENCHMARK(BM_ReadProbesAndLookup)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_PackForGpu(benchmark::State& state) {
   for (auto _ : state) {

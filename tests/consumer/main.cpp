@@ -75,6 +75,13 @@ int main() {
             "the world read back equals the one written");
       check(info.version == kProbesFileVersion, "the file has the current version");
     }
+    // The same bytes used in place: the lookup reads the file's float32 probes.
+    const Result<ProbesView> view = ProbesView::open(*bytes, "<memory>");
+    check(view.ok(), "ProbesView opens what write_probes wrote");
+    if (view.ok()) {
+      const WorldLookup in_place(view->world());
+      check(in_place.sample_sh({1.0f, 2.0f, 3.0f}) == inside, "a lookup on the view samples like one on the world");
+    }
     std::vector<std::uint8_t> damaged = *bytes;
     damaged.resize(damaged.size() / 2);
     check(!read_probes(damaged).ok(), "a truncated file is an error, not a crash");

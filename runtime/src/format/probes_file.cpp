@@ -5,6 +5,8 @@
 // allocation that the file's own size does not justify.
 #include "probekit/runtime/format/probes_file.h"
 
+#include "probekit/runtime/format/probes_view.h"
+
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -153,12 +155,22 @@ struct Block {
   std::uint32_t volume;
 };
 
-class Reader {
+}  // namespace
+
+namespace detail {
+
+// Checks a file and describes it in a ProbesView; read_probes copies that view into a ProbeWorld.
+class ProbesReader {
  public:
-  Reader(std::span<const std::uint8_t> bytes, std::string_view name, const ProbesReadOptions& options)
+  ProbesReader(std::span<const std::uint8_t> bytes, std::string_view name, const ProbesReadOptions& options)
       : r_(bytes), name_(name), options_(options) {}
 
-  Result<ProbeWorld> read(ProbesFileInfo* info);
+  // Describes the file in `view`; with `world`, also copies it out, and checks the copy (one
+  // decode of the probes instead of two).
+  Status read(ProbesView& view, ProbesFileInfo* info, ProbeWorld* world = nullptr);
+  static ProbesView empty_view(std::span<const std::uint8_t> bytes, std::pmr::memory_resource* memory) {
+    return ProbesView(bytes, memory);
+  }
 
  private:
   Error fail(std::string element, std::string message, ErrorKind kind = ErrorKind::malformed) const {
@@ -174,14 +186,14 @@ class Reader {
 
   Status read_header();
   Status read_section_table();
-  Status read_world_record(ProbeWorld& world);
-  Status read_strings_and_env_maps(ProbeWorld& world);
-  Status read_volumes(ProbeWorld& world, ProbesFileInfo* info);
+  Status read_world_record(WorldView& world);
+  Status read_strings_and_env_maps(ProbesView& view);
+  Status read_volumes(ProbesView& view, ProbesFileInfo* info);
   Status check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
                              Block& validity);
-  Status fill_volume(std::uint32_t v, ShEncoding encoding, ProbeVolume& vol);
+  Status fill_volume(std::uint32_t v, ShEncoding encoding, ProbesView& view, VolumeView& vol);
   Status read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out);
-  Result<std::string> string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const;
+  Result<std::string_view> string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const;
 
   ByteReader r_;
   std::string_view name_;
@@ -194,7 +206,37 @@ class Reader {
   std::uint64_t declared_probes_ = 0;
 };
 
-Status Reader::read_header() {
+}  // namespace detail
+
+namespace {
+
+// Blocks of one section must not overlap: the memory a reader allocates then stays bounded by
+// the file's size.
+const Block* first_overlap(std::vector<Block>& blocks) {
+  std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) { return a.begin < b.begin; });
+  for (std::size_t k = 1; k < blocks.size(); ++k) {
+    if (blocks[k].begin < blocks[k - 1].end) return &blocks[k];
+  }
+  return nullptr;
+}
+
+// validate_world names elements of the data model ("volumes[3].probes[7]"); say which section
+// of the file holds them.
+std::string section_of(const std::string& element) {
+  if (element.rfind("settings", 0) == 0 || element.rfind("global_probe", 0) == 0) return "section WRLD";
+  if (element.rfind("environment_maps", 0) == 0) return "section ENVM";
+  if (element.find(".probes") != std::string::npos) return "section PRBS";
+  if (element.find(".validity") != std::string::npos) return "section VALD";
+  if (element.find(".overrides") != std::string::npos) return "section OVRD";
+  if (element.find(".name") != std::string::npos) return "section STRS";
+  return "section VOLS";
+}
+
+}  // namespace
+
+using detail::ProbesReader;
+
+Status ProbesReader::read_header() {
   if (r_.size() < kProbesHeaderBytes) {
     return fail("header", "file is too short for a .probes header (" + std::to_string(r_.size()) + " bytes, need 64)");
   }
@@ -223,7 +265,7 @@ Status Reader::read_header() {
   return Ok{};
 }
 
-Status Reader::read_section_table() {
+Status ProbesReader::read_section_table() {
   const std::uint32_t count = r_.u32(24);
   const std::uint64_t table = r_.u64(32);
   if (count == 0 || count > kProbesMaxSections) {
@@ -295,7 +337,7 @@ Status Reader::read_section_table() {
   return Ok{};
 }
 
-Status Reader::read_world_record(ProbeWorld& world) {
+Status ProbesReader::read_world_record(WorldView& world) {
   const Section& s = *find(kTagWorld);
   if (s.size != kProbesWorldRecordBytes) {
     return fail(sec(s.tag), "size " + std::to_string(s.size) + " is not " + std::to_string(kProbesWorldRecordBytes));
@@ -324,7 +366,7 @@ Status Reader::read_world_record(ProbeWorld& world) {
   return Ok{};
 }
 
-Result<std::string> Reader::string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const {
+Result<std::string_view> ProbesReader::string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const {
   const Section& s = *find(kTagStrings);
   if (length > kMaxPathBytes) return fail(element, "string longer than 4096 bytes", ErrorKind::limit);
   if (!range_fits(offset, length, s.size)) {
@@ -332,30 +374,30 @@ Result<std::string> Reader::string_at(std::uint32_t offset, std::uint32_t length
                              " bytes) lies outside section STRS");
   }
   const auto bytes = r_.span(s.offset + offset, length);
-  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-Status Reader::read_strings_and_env_maps(ProbeWorld& world) {
+Status ProbesReader::read_strings_and_env_maps(ProbesView& view) {
   const Section& s = *find(kTagEnvMaps);
   if (s.size != std::uint64_t{env_count_} * kProbesEnvRecordBytes) {
     return fail(sec(s.tag), "size " + std::to_string(s.size) + " does not match " + std::to_string(env_count_) +
                                 " records of 32 bytes (count from section WRLD)");
   }
-  world.environment_maps.resize(env_count_);
+  view.maps_.resize(env_count_);
   for (std::uint32_t k = 0; k < env_count_; ++k) {
     const std::uint64_t o = s.offset + std::uint64_t{k} * kProbesEnvRecordBytes;
     const std::string element = sec(s.tag) + ", environment map " + std::to_string(k);
     if (!r_.zero(o + 20, 12)) return fail(element, "reserved bytes are not zero");
-    EnvironmentMap& m = world.environment_maps[k];
+    EnvironmentMapView& m = view.maps_[k];
     m.capture_position = r_.vec3(o);
-    Result<std::string> path = string_at(r_.u32(o + 12), r_.u32(o + 16), element + ", path");
+    Result<std::string_view> path = string_at(r_.u32(o + 12), r_.u32(o + 16), element + ", path");
     if (!path) return path.error();
-    m.path = std::move(path).value();
+    m.path = *path;
   }
   return Ok{};
 }
 
-Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out) {
+Status ProbesReader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out) {
   const Section& s = *find(kTagOverrides);
   const std::string vol = sec(kTagVolumes) + ", volume " + std::to_string(volume);
   if (count > kMaxOverridesPerVolume) return fail(vol, "more than 4096 override lights", ErrorKind::limit);
@@ -385,18 +427,8 @@ Status Reader::read_overrides(std::uint32_t volume, std::uint32_t first, std::ui
   return Ok{};
 }
 
-// Blocks of one section must not overlap: the memory a reader allocates then stays bounded by
-// the file's size.
-const Block* first_overlap(std::vector<Block>& blocks) {
-  std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) { return a.begin < b.begin; });
-  for (std::size_t k = 1; k < blocks.size(); ++k) {
-    if (blocks[k].begin < blocks[k - 1].end) return &blocks[k];
-  }
-  return nullptr;
-}
-
 // Pass 1 of read_volumes for one record: its sizes and ranges, before anything is allocated.
-Status Reader::check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
+Status ProbesReader::check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
                                    Block& validity) {
   const Section& vs = *find(kTagVolumes);
   const Section& ps = *find(kTagProbes);
@@ -436,7 +468,7 @@ Status Reader::check_volume_record(std::uint32_t v, std::uint64_t& total, ShEnco
 }
 
 // Pass 2 of read_volumes for one volume, whose record pass 1 has checked.
-Status Reader::fill_volume(std::uint32_t v, ShEncoding encoding, ProbeVolume& vol) {
+Status ProbesReader::fill_volume(std::uint32_t v, ShEncoding encoding, ProbesView& view, VolumeView& vol) {
   const Section& vs = *find(kTagVolumes);
   const Section& ps = *find(kTagProbes);
   const Section& ds = *find(kTagValidity);
@@ -450,31 +482,29 @@ Status Reader::fill_volume(std::uint32_t v, ShEncoding encoding, ProbeVolume& vo
   vol.priority = r_.i32(o + 64);
   vol.environment_map = r_.i32(o + 68);
   const auto count = static_cast<std::size_t>(vol.density.count());
-  const ShEncoding enc = encoding;
-  vol.probes.resize(count);
-  decode_sh_array(enc, r_.span(ps.offset + r_.u64(o + 80), count * sh_encoded_size(enc)), vol.probes);
-  vol.validity.resize(count);
+  vol.encoding = encoding;
+  vol.probes = r_.span(ps.offset + r_.u64(o + 80), count * sh_encoded_size(encoding)).data();
   const std::uint64_t vo = ds.offset + r_.u64(o + 88);
-  for (std::size_t p = 0; p < count; ++p) {
-    const unsigned byte = r_.span(vo + p / 8, 1)[0];
-    vol.validity[p] = static_cast<std::uint8_t>((byte >> (p % 8)) & 1u);
-  }
+  vol.validity = r_.span(vo, (count + 7) / 8).data();
+  vol.validity_bits = true;
   if (count % 8 != 0 && (static_cast<unsigned>(r_.span(vo + count / 8, 1)[0]) >> (count % 8)) != 0) {
     return fail(sec(kTagValidity) + ", volume " + std::to_string(v), "padding bits after the last probe are not zero");
   }
-  if (Status st = read_overrides(v, r_.u32(o + 96), r_.u32(o + 100), vol.overrides); !st) return st;
+  LightingOverrides overrides;
+  if (Status st = read_overrides(v, r_.u32(o + 96), r_.u32(o + 100), overrides); !st) return st;
+  if (!overrides.empty()) vol.overrides = &view.overrides_.emplace_back(std::move(overrides));
   const std::uint32_t name_length = r_.u32(o + 108);
   if (name_length > 0) {
-    Result<std::string> name = string_at(r_.u32(o + 104), name_length, element + ", name");
+    Result<std::string_view> name = string_at(r_.u32(o + 104), name_length, element + ", name");
     if (!name) return name.error();
-    vol.name = std::move(name).value();
+    vol.name = *name;
   } else if (r_.u32(o + 104) != 0) {
     return fail(element, "empty name with a non-zero offset");
   }
   return Ok{};
 }
 
-Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
+Status ProbesReader::read_volumes(ProbesView& view, ProbesFileInfo* info) {
   const Section& vs = *find(kTagVolumes);
   const Section& os = *find(kTagOverrides);
   if (vs.size != std::uint64_t{volume_count_} * kProbesVolumeRecordBytes) {
@@ -506,35 +536,27 @@ Status Reader::read_volumes(ProbeWorld& world, ProbesFileInfo* info) {
     return fail(sec(vs.tag) + ", volume " + std::to_string(b->volume), "validity bits overlap another volume's");
   }
 
-  // Pass 2: fill the volumes.
-  world.volumes.resize(volume_count_);
+  // Pass 2: describe the volumes where they lie.
+  view.volumes_.resize(volume_count_);
+  view.overrides_.reserve(volume_count_);  // VolumeView::overrides points into it: no reallocation
   for (std::uint32_t v = 0; v < volume_count_; ++v) {
-    if (Status st = fill_volume(v, encodings[v], world.volumes[v]); !st) return st;
+    if (Status st = fill_volume(v, encodings[v], view, view.volumes_[v]); !st) return st;
   }
   if (info != nullptr) info->volume_encodings = std::move(encodings);
   return Ok{};
 }
 
-// validate_world names elements of the data model ("volumes[3].probes[7]"); say which section
-// of the file holds them.
-std::string section_of(const std::string& element) {
-  if (element.rfind("settings", 0) == 0 || element.rfind("global_probe", 0) == 0) return "section WRLD";
-  if (element.rfind("environment_maps", 0) == 0) return "section ENVM";
-  if (element.find(".probes") != std::string::npos) return "section PRBS";
-  if (element.find(".validity") != std::string::npos) return "section VALD";
-  if (element.find(".overrides") != std::string::npos) return "section OVRD";
-  if (element.find(".name") != std::string::npos) return "section STRS";
-  return "section VOLS";
-}
-
-Result<ProbeWorld> Reader::read(ProbesFileInfo* info) {
+Status ProbesReader::read(ProbesView& view, ProbesFileInfo* info, ProbeWorld* world) {
   if (Status st = read_header(); !st) return st.error();
   if (Status st = read_section_table(); !st) return st.error();
-  ProbeWorld world;
-  if (Status st = read_world_record(world); !st) return st.error();
-  if (Status st = read_strings_and_env_maps(world); !st) return st.error();
-  if (Status st = read_volumes(world, info); !st) return st.error();
-  if (Status st = validate_world(world, name_); !st) {
+  if (Status st = read_world_record(view.view_); !st) return st.error();
+  if (Status st = read_strings_and_env_maps(view); !st) return st.error();
+  if (Status st = read_volumes(view, info); !st) return st.error();
+  view.view_.volumes = view.volumes_;
+  view.view_.environment_maps = view.maps_;
+  // (The structure is checked: every block lies in the file, so the copy reads only the file.)
+  if (world != nullptr) *world = to_probe_world(view.view_);
+  if (Status st = world != nullptr ? validate_world(*world, name_) : validate_world(view.view_, name_); !st) {
     Error e = st.error();
     e.element = section_of(e.element) + ", " + e.element;
     return e;
@@ -545,10 +567,31 @@ Result<ProbeWorld> Reader::read(ProbesFileInfo* info) {
     info->sections.clear();
     for (const Section& s : sections_) info->sections.push_back({tag_name(s.tag), s.flags, s.offset, s.size, s.crc});
   }
-  return world;
+  return Ok{};
 }
 
-}  // namespace
+ProbesView::ProbesView(std::span<const std::uint8_t> bytes, std::pmr::memory_resource* memory)
+    : bytes_(bytes),
+      volumes_(memory != nullptr ? memory : std::pmr::get_default_resource()),
+      maps_(volumes_.get_allocator()),
+      overrides_(volumes_.get_allocator()) {}
+
+Result<ProbesView> ProbesView::open(std::span<const std::uint8_t> bytes, std::string_view name, ProbesFileInfo* info,
+                                    const ProbesReadOptions& options, std::pmr::memory_resource* memory) {
+  ProbesView view = ProbesReader::empty_view(bytes, memory);
+  if (Status st = ProbesReader(bytes, name, options).read(view, info); !st) return st.error();
+  return view;
+}
+
+std::size_t ProbesView::memory_bytes() const {
+  std::size_t n = volumes_.capacity() * sizeof(VolumeView) + maps_.capacity() * sizeof(EnvironmentMapView) +
+                  overrides_.capacity() * sizeof(LightingOverrides);
+  for (const LightingOverrides& o : overrides_) {
+    n += o.directional.capacity() * sizeof(DirectionalOverride) + o.ambient.capacity() * sizeof(AmbientOverride) +
+         o.spheres.capacity() * sizeof(SphereLightOverride) + o.rectangles.capacity() * sizeof(RectLightOverride);
+  }
+  return n;
+}
 
 namespace {
 
@@ -707,7 +750,10 @@ Status write_probes_file(std::string_view path, const ProbeWorld& world, const P
 
 Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_view name, ProbesFileInfo* info,
                                const ProbesReadOptions& options) {
-  return Reader(bytes, name, options).read(info);
+  ProbesView view = ProbesReader::empty_view(bytes, nullptr);
+  ProbeWorld world;
+  if (Status st = ProbesReader(bytes, name, options).read(view, info, &world); !st) return st.error();
+  return world;
 }
 
 Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info, const ProbesReadOptions& options) {

@@ -21,6 +21,10 @@ constexpr float kCellPadAbsolute = 1.0e-3f;
 // number of overlap tests while building); beyond it the cells grow.
 constexpr std::uint64_t kMaxEntries = std::uint64_t{1} << 21;
 
+std::pmr::memory_resource* or_default(std::pmr::memory_resource* m) {
+  return m != nullptr ? m : std::pmr::get_default_resource();
+}
+
 std::size_t cells_along(float extent, float cell) {
   const double n = std::ceil(static_cast<double>(extent) / static_cast<double>(cell));
   return static_cast<std::size_t>(std::max(1.0, n));
@@ -81,17 +85,29 @@ bool box_overlaps_aabb(const OrientedBox& box, const Aabb& aabb) {
   return true;
 }
 
+VolumeIndex::VolumeIndex(const VolumeIndex& other)
+    : bounds_(other.bounds_),
+      origin_(other.origin_),
+      cell_size_(other.cell_size_),
+      inv_cell_size_(other.inv_cell_size_),
+      cells_(other.cells_),
+      extent_f_(other.extent_f_),
+      max_candidates_(other.max_candidates_),
+      cell_lists_(other.cell_lists_, other.cell_lists_.get_allocator()),
+      entries_(other.entries_, other.entries_.get_allocator()) {}
+
 VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<const std::int32_t> priorities,
-                               const VolumeIndexSettings& settings) {
+                               const VolumeIndexSettings& settings, const BuildMemory& memory) {
   PROBEKIT_ASSERT(boxes.size() == priorities.size(), "one priority per box");
   PROBEKIT_ASSERT(settings.max_cells >= 1, "max_cells must be at least 1");
   // At most 2^24 cells: per-axis counts then stay exact in float and in int32 (candidates()).
   const std::size_t max_cells = std::min<std::size_t>(settings.max_cells, std::size_t{1} << 24);
-  VolumeIndex index;
+  std::pmr::memory_resource* scratch = or_default(memory.scratch);
+  VolumeIndex index(or_default(memory.storage));
   if (boxes.empty()) return index;
 
-  std::vector<Aabb> aabbs(boxes.size());
-  std::vector<float> largest(boxes.size());
+  std::pmr::vector<Aabb> aabbs(boxes.size(), scratch);
+  std::pmr::vector<float> largest(boxes.size(), scratch);
   Aabb bounds = world_aabb(boxes[0]);
   for (std::size_t v = 0; v < boxes.size(); ++v) {
     aabbs[v] = world_aabb(boxes[v]);
@@ -103,7 +119,7 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
 
   float cell = settings.cell_size;
   if (!(cell > 0.0f)) {
-    std::vector<float> sorted = largest;
+    std::pmr::vector<float> sorted(largest, scratch);
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
     cell = 0.5f * sorted[sorted.size() / 2];
   }
@@ -113,10 +129,13 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
 
   // Volumes in lookup order: priority descending, then index ascending. Filling cells in this
   // order leaves every cell's list sorted.
-  std::vector<std::uint32_t> order(boxes.size());
+  std::pmr::vector<std::uint32_t> order(boxes.size(), scratch);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return priorities[a] > priorities[b]; });
+  // Lookup order: priority descending, then index ascending (a total order: std::sort, which
+  // unlike std::stable_sort takes no temporary buffer from the global heap).
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return priorities[a] != priorities[b] ? priorities[a] > priorities[b] : a < b;
+  });
 
   for (;;) {
     // The grid covers the bounds widened by `pad`, so every point with a non-zero weight lies
@@ -172,7 +191,7 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
       }
     };
     // Two passes over the same overlap tests: count, then fill (compressed sparse rows).
-    std::vector<std::uint64_t> counts(cell_total + 1, 0);
+    std::pmr::vector<std::uint64_t> counts(cell_total + 1, 0, scratch);
     for (const std::uint32_t v : order) for_each_cell(v, [&](std::size_t c) { ++counts[c + 1]; });
     std::uint64_t max_count = 0;
     for (std::size_t c = 0; c < cell_total; ++c) {
@@ -186,16 +205,17 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
     index.cells_ = n;
     index.extent_f_ = {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])};
     index.max_candidates_ = static_cast<std::size_t>(max_count);
-    std::vector<std::uint32_t> csr(static_cast<std::size_t>(counts[cell_total]));
+    std::pmr::vector<std::uint32_t> csr(static_cast<std::size_t>(counts[cell_total]), scratch);
     {
-      std::vector<std::uint64_t> cursor(counts.begin(), counts.end() - 1);
+      std::pmr::vector<std::uint64_t> cursor(counts.begin(), counts.end() - 1, scratch);
       for (const std::uint32_t v : order) for_each_cell(v, [&](std::size_t c) { csr[cursor[c]++] = v; });
     }
     // One copy of each distinct list (the previous cell's is checked first: neighbours mostly
     // agree), addressed per cell by (first entry, count).
     index.cell_lists_.assign(2 * cell_total, 0);
-    std::unordered_map<std::u32string, std::uint32_t> seen;
-    std::u32string key;
+    std::pmr::vector<std::uint32_t> entries(scratch);
+    std::pmr::unordered_map<std::pmr::u32string, std::uint32_t> seen(scratch);
+    std::pmr::u32string key(scratch);
     std::size_t prev_begin = 0, prev_count = 0;
     bool have_prev = false;
     for (std::size_t c = 0; c < cell_total; ++c) {
@@ -204,12 +224,12 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
       if (count == 0) continue;
       const std::uint32_t* list = csr.data() + from;
       std::size_t begin = 0;
-      if (have_prev && prev_count == count && std::equal(list, list + count, index.entries_.data() + prev_begin)) {
+      if (have_prev && prev_count == count && std::equal(list, list + count, entries.data() + prev_begin)) {
         begin = prev_begin;
       } else {
         key.assign(list, list + count);
-        const auto [it, added] = seen.try_emplace(key, static_cast<std::uint32_t>(index.entries_.size()));
-        if (added) index.entries_.insert(index.entries_.end(), list, list + count);
+        const auto [it, added] = seen.try_emplace(key, static_cast<std::uint32_t>(entries.size()));
+        if (added) entries.insert(entries.end(), list, list + count);
         begin = it->second;
       }
       index.cell_lists_[2 * c] = static_cast<std::uint32_t>(begin);
@@ -218,7 +238,7 @@ VolumeIndex VolumeIndex::build(std::span<const OrientedBox> boxes, std::span<con
       prev_count = count;
       have_prev = true;
     }
-    index.entries_.shrink_to_fit();
+    index.entries_.assign(entries.begin(), entries.end());
     return index;
   }
 }

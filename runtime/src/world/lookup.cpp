@@ -8,6 +8,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <numeric>
 #include <type_traits>
 
@@ -15,6 +16,7 @@
 #include "probekit/runtime/core/assert.h"
 #include "probekit/runtime/core/compiler.h"
 #include "probekit/runtime/core/cpu_features.h"
+#include "probekit/runtime/sh/storage.h"
 #include "probekit/runtime/world/overrides.h"
 
 #if defined(PROBEKIT_HAVE_SSE2)
@@ -376,7 +378,7 @@ struct WorldLookupImpl {
           any_override = true;
         }
         add_scaled(override_acc, lk.constant_overrides_[vi], fade);
-        if (v.has_area_lights) add_scaled(override_acc, area_override_sh(lk.world_->volumes[vi].overrides, p), fade);
+        if (v.has_area_lights) add_scaled(override_acc, area_override_sh(*lk.overrides_[vi], p), fade);
       }
       if (need_env && env_size < kMaxVolumesPerLayer) {
         env_volume[env_size] = vi;
@@ -400,9 +402,9 @@ struct WorldLookupImpl {
     global_weight = transmit;
     // Added also with weight 0 (x + 0 g = x, the probes being finite), so the fast passes add it
     // without a branch that depends on the fade and still give these bits.
-    add_scaled(probes_acc, lk.world_->global_probe, transmit, !acc_ready);
+    add_scaled(probes_acc, lk.global_probe_, transmit, !acc_ready);
     if constexpr (kEnv) {
-      scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+      scratch.add(lk.global_environment_map_, env_transmit);
       *env = scratch.finish();
     }
   }
@@ -411,11 +413,11 @@ struct WorldLookupImpl {
   // accumulator (1 * g, i.e. g), and the global map takes the whole environment weight.
   template <bool kEnv>
   static void global_only(const WorldLookup& lk, float* out, EnvBlend* env) {
-    std::memcpy(out, floats(&lk.world_->global_probe), 27 * sizeof(float));
+    std::memcpy(out, floats(&lk.global_probe_), 27 * sizeof(float));
     if constexpr (kEnv) {
       *env = EnvBlend{};
       env->count = 1;
-      env->maps[0] = {lk.world_->settings.global_environment_map, 1.0f};
+      env->maps[0] = {lk.global_environment_map_, 1.0f};
     }
   }
 
@@ -463,7 +465,7 @@ struct WorldLookupImpl {
     // right either way.)
     alignas(32) float acc[32];
     accumulate(acc, h, 1.0f, accumulate_kernel(lk.use_avx2_), true);
-    add_scaled(acc, lk.world_->global_probe, global_scale);
+    add_scaled(acc, lk.global_probe_, global_scale);
     std::memcpy(out, acc, 27 * sizeof(float));
     if constexpr (kEnv) one_volume_env(lk, v.environment_map, loc.fade, env);
     return true;
@@ -493,7 +495,7 @@ struct WorldLookupImpl {
       }
       env_transmit *= 1.0f - cover;
     }
-    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    scratch.add(lk.global_environment_map_, env_transmit);
     *env = scratch.finish();
   }
 #endif
@@ -513,7 +515,7 @@ struct WorldLookupImpl {
     };
     if (map_a != kNoEnvironmentMap) layer(map_a, fa);
     if (env_transmit > 0.0f && map_b != kNoEnvironmentMap) layer(map_b, fb);
-    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    scratch.add(lk.global_environment_map_, env_transmit);
     *env = scratch.finish();
   }
 
@@ -535,7 +537,7 @@ struct WorldLookupImpl {
       scratch.add(map, scale * f);
       env_transmit *= 1.0f - cover;
     }
-    scratch.add(lk.world_->settings.global_environment_map, env_transmit);
+    scratch.add(lk.global_environment_map_, env_transmit);
     *env = scratch.finish();
   }
 
@@ -550,7 +552,7 @@ struct WorldLookupImpl {
     if (lk.use_avx2_ && !lk.any_overrides_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.world_->global_probe),
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_),
                                   &hit)) {
         detail::finish_layer_avx2(hit, out);
         if constexpr (kEnv) layer_env(lk, hit, env);
@@ -568,8 +570,10 @@ struct WorldLookupImpl {
   // sample_one_volume_run_avx2 (decision and sums 8 lanes at a time, results written straight
   // to the caller's array); other runs go in groups of 8 through groups(). Each point's result
   // depends only on its own position, so the order changes no bits: the same bits as compute()
-  // point by point. Uses about 34 KiB of stack and allocates nothing.
-  static constexpr std::size_t kChunk = 1024;
+  // point by point. Allocates nothing; kChunk sets the stack it needs (world.h: what was
+  // measured).
+  static constexpr std::size_t kChunk = 128;
+  static constexpr std::size_t kMaxChunk = 1024;  // with the caller's scratch
   static constexpr std::size_t kGroup = 8;
 
   // The shortest one-volume run for the run kernel: shorter runs wait with the other lists for
@@ -579,90 +583,20 @@ struct WorldLookupImpl {
   static constexpr std::size_t kMinSharedRun = 8;
 
   template <bool kEnv>
-  static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env) {
-    const std::size_t n = positions.size();
+  static void batch(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env,
+                    std::span<std::byte> scratch) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     // (A world without volumes has an index of no cells, which the SIMD passes may not read.)
     if (lk.use_avx2_ && !lk.any_overrides_ && lk.index_.cell_count() > 0) {
-      // A counting sort on a hash of the list's address (collisions only split runs: slower,
-      // never wrong).
-      constexpr std::size_t kBuckets = 1024;  // a power of two, and kChunk's
-      std::uint16_t sorted_order[kChunk];
-      std::uint16_t identity[kChunk];
-      std::size_t identity_filled = 0;
-      std::uint16_t bucket_of[kChunk];
-      std::uint32_t bucket_start[kBuckets + 1];
-      std::uint32_t list_begin[kChunk], list_count[kChunk];
-      float fade[2 * (kChunk + 7)];  // two runs of fades (two_volume_run)
-      std::uint8_t status[kChunk + 7];
-      std::uint8_t slot[kChunk + 7];
-      std::uint16_t sorted[kChunk];
-      static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 is 3 contiguous floats");
-      for (std::size_t chunk = 0; chunk < n; chunk += kChunk) {
-        const std::size_t cn = std::min(kChunk, n - chunk);
-        const VolumeIndex& index = lk.index_;
-        detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_,
-                                 index.extent_f_.data(), static_cast<std::uint32_t>(index.cells_[0]),
-                                 static_cast<std::uint32_t>(index.cells_[1]), index.cell_lists_.data(), list_begin,
-                                 list_count);
-        const ChunkLists chunk_cand{index.entries_.data(), list_begin, list_count};
-        // No sort where every point of the chunk has the same list, or the same lone volume.
-        bool one_list = true;
-        for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);
-        const std::uint16_t* order = sorted_order;
-        if (one_list) {
-          // The caller's order (written once a call, when the first such chunk needs it).
-          for (; identity_filled < cn; ++identity_filled)
-            identity[identity_filled] = static_cast<std::uint16_t>(identity_filled);
-          order = identity;
-        } else {
-          // As many buckets as points (a power of two, at least 8), so a short batch (as
-          // light_vertices passes) does not pay for clearing a thousand.
-          const std::size_t buckets = std::clamp<std::size_t>(std::bit_ceil(cn), 8, kBuckets);
-          std::fill(bucket_start, bucket_start + buckets + 1, 0u);
-          for (std::size_t i = 0; i < cn; ++i) {
-            // The list's first entry index (4-byte entries), modulo the bucket count.
-            const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) &
-                                                      (buckets - 1));
-            bucket_of[i] = b;
-            ++bucket_start[b + 1];
-          }
-          for (std::size_t b = 0; b < buckets; ++b) bucket_start[b + 1] += bucket_start[b];
-          for (std::size_t i = 0; i < cn; ++i)
-            sorted_order[bucket_start[bucket_of[i]]++] = static_cast<std::uint16_t>(i);
-        }
-        const Vec3* cpos = positions.data() + chunk;
-        RadianceSh* csh = sh + chunk;
-        EnvBlend* cenv = kEnv ? env + chunk : nullptr;
-        // Runs of one list: a one-volume run of kMinRun points or more through the run kernel,
-        // a run of a list of 2 to kMaxRunList volumes and kMinSharedRun points or more through
-        // shared_run, another run of kGroup or more in its own groups (so they share the list);
-        // everything else is gathered into groups of mixed lists.
-        std::size_t pending = 0;  // order[pending, r) waits for groups()
-        for (std::size_t r = 0; r < cn;) {
-          const std::span<const std::uint32_t> list = chunk_cand[order[r]];
-          std::size_t e = one_list ? cn : r + 1;  // (a chunk of one list is one run)
-          while (e < cn && same_list(chunk_cand[order[e]], list)) ++e;
-          if (list.size() == 1 && e - r >= kMinRun) {
-            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
-            one_volume_run<kEnv>(lk, list[0], cpos, chunk_cand, order + r, e - r, csh, cenv, fade, status);
-            pending = e;
-          } else if (list.size() >= 2 && list.size() <= detail::kMaxRunList && e - r >= kMinSharedRun) {
-            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
-            shared_run<kEnv>(lk, list, cpos, chunk_cand, order + r, e - r, csh, cenv, fade, status, slot, sorted);
-            pending = e;
-          } else if (e - r >= kGroup) {
-            groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
-            groups<kEnv>(lk, cpos, chunk_cand, order, r, e, csh, cenv);
-            pending = e;
-          }
-          r = e;
-        }
-        groups<kEnv>(lk, cpos, chunk_cand, order, pending, cn, csh, cenv);
+      if (scratch.size() >= WorldLookup::kSampleBatchScratchBytes) {
+        batch_avx2<kEnv>(lk, positions, sh, env, carve(scratch));
+      } else {
+        batch_avx2_on_stack<kEnv>(lk, positions, sh, env);
       }
       return;
     }
 #endif
+    const std::size_t n = positions.size();
     for (std::size_t k = 0; k < n; ++k) {
       compute<kEnv>(lk, lk.index_.candidates(positions[k]), positions[k], floats(&sh[k]), kEnv ? &env[k] : nullptr);
     }
@@ -684,6 +618,148 @@ struct WorldLookupImpl {
   }
 
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+  // The arrays of one chunk of up to `capacity` points (a power of two, at most kMaxChunk).
+  struct ChunkArrays {
+    std::size_t capacity;
+    std::uint16_t* sorted_order;   // capacity
+    std::uint16_t* bucket_of;      // capacity
+    std::uint32_t* bucket_start;   // capacity + 1
+    std::uint32_t* list_begin;     // capacity
+    std::uint32_t* list_count;     // capacity
+    float* fade;                   // 2 (capacity + 7): two runs of fades (two_volume_run)
+    std::uint8_t* status;          // capacity + 7
+    std::uint8_t* slot;            // capacity + 7
+    std::uint16_t* sorted;         // capacity
+  };
+  // Chunk arrays on the stack: kChunk points.
+  struct StackChunk {
+    std::uint16_t sorted_order[kChunk], bucket_of[kChunk], sorted[kChunk];
+    std::uint32_t bucket_start[kChunk + 1], list_begin[kChunk], list_count[kChunk];
+    float fade[2 * (kChunk + 7)];
+    std::uint8_t status[kChunk + 7], slot[kChunk + 7];
+    ChunkArrays arrays() {
+      return {kChunk, sorted_order, bucket_of, bucket_start, list_begin, list_count, fade, status, slot, sorted};
+    }
+  };
+  // `count` Ts from the front of [at, at + left), aligned; moves the front past them.
+  template <class T>
+  static T* take(void*& at, std::size_t& left, std::size_t count) {
+    void* p = std::align(alignof(T), count * sizeof(T), at, left);
+    PROBEKIT_ASSERT(p != nullptr, "kSampleBatchScratchBytes holds the chunk arrays");
+    at = static_cast<std::byte*>(p) + count * sizeof(T);
+    left -= count * sizeof(T);
+    return static_cast<T*>(p);
+  }
+  // Chunk arrays carved from caller memory: kMaxChunk points in kSampleBatchScratchBytes.
+  static ChunkArrays carve(std::span<std::byte> scratch) {
+    void* at = scratch.data();
+    std::size_t left = scratch.size();
+    constexpr std::size_t n = kMaxChunk;
+    ChunkArrays a{};
+    a.capacity = n;
+    a.sorted_order = take<std::uint16_t>(at, left, n);
+    a.bucket_of = take<std::uint16_t>(at, left, n);
+    a.bucket_start = take<std::uint32_t>(at, left, n + 1);
+    a.list_begin = take<std::uint32_t>(at, left, n);
+    a.list_count = take<std::uint32_t>(at, left, n);
+    a.fade = take<float>(at, left, 2 * (n + 7));
+    a.status = take<std::uint8_t>(at, left, n + 7);
+    a.slot = take<std::uint8_t>(at, left, n + 7);
+    a.sorted = take<std::uint16_t>(at, left, n);
+    return a;
+  }
+
+  // The caller's order within a chunk: 0, 1, 2, ... (read-only data, not stack).
+  static constexpr std::array<std::uint16_t, kMaxChunk> kIdentity = [] {
+    std::array<std::uint16_t, kMaxChunk> a{};
+    for (std::size_t k = 0; k < a.size(); ++k) a[k] = static_cast<std::uint16_t>(k);
+    return a;
+  }();
+
+  // The chunked batch, on the stack's chunk arrays (out of line: they are most of sample_batch's
+  // stack, which the point-by-point path need not pay for) or the caller's.
+  template <bool kEnv>
+  PROBEKIT_NOINLINE static void batch_avx2_on_stack(const WorldLookup& lk, std::span<const Vec3> positions,
+                                                    RadianceSh* sh, EnvBlend* env) {
+    StackChunk chunk;
+    batch_avx2<kEnv>(lk, positions, sh, env, chunk.arrays());
+  }
+
+  template <bool kEnv>
+  static void batch_avx2(const WorldLookup& lk, std::span<const Vec3> positions, RadianceSh* sh, EnvBlend* env,
+                         const ChunkArrays& a) {
+    const std::size_t n = positions.size();
+    static_assert(sizeof(Vec3) == 3 * sizeof(float), "Vec3 is 3 contiguous floats");
+    for (std::size_t chunk = 0; chunk < n; chunk += a.capacity) {
+      const std::size_t cn = std::min(a.capacity, n - chunk);
+      const VolumeIndex& index = lk.index_;
+      detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_,
+                               index.extent_f_.data(), static_cast<std::uint32_t>(index.cells_[0]),
+                               static_cast<std::uint32_t>(index.cells_[1]), index.cell_lists_.data(), a.list_begin,
+                               a.list_count);
+      const ChunkLists chunk_cand{index.entries_.data(), a.list_begin, a.list_count};
+      // No sort where every point of the chunk has the same list, or the same lone volume.
+      bool one_list = true;
+      for (std::size_t i = 1; i < cn && one_list; ++i) one_list = same_list(chunk_cand[i], chunk_cand[0]);
+      const std::uint16_t* order = one_list ? kIdentity.data() : sort_by_list(chunk_cand, cn, a);
+      chunk_runs<kEnv>(lk, positions.data() + chunk, chunk_cand, order, cn, one_list, sh + chunk,
+                       kEnv ? env + chunk : nullptr, a);
+    }
+  }
+
+  // A counting sort of a chunk's points on a hash of their list's address (collisions only split
+  // runs: slower, never wrong). As many buckets as points (a power of two, at least 8), so a
+  // short batch (as light_vertices passes) does not pay for clearing a thousand.
+  static const std::uint16_t* sort_by_list(const ChunkLists& chunk_cand, std::size_t cn, const ChunkArrays& a) {
+    const std::size_t buckets = std::clamp<std::size_t>(std::bit_ceil(cn), 8, a.capacity);
+    std::fill(a.bucket_start, a.bucket_start + buckets + 1, 0u);
+    for (std::size_t i = 0; i < cn; ++i) {
+      // The list's first entry index (4-byte entries), modulo the bucket count.
+      const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) &
+                                                (buckets - 1));
+      a.bucket_of[i] = b;
+      ++a.bucket_start[b + 1];
+    }
+    for (std::size_t b = 0; b < buckets; ++b) a.bucket_start[b + 1] += a.bucket_start[b];
+    for (std::size_t i = 0; i < cn; ++i) a.sorted_order[a.bucket_start[a.bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+    return a.sorted_order;
+  }
+
+  // Runs of one list in a chunk's order: a one-volume run of kMinRun points or more through the
+  // run kernel, a run of a list of 2 to kMaxRunList volumes and kMinSharedRun points or more
+  // through shared_run, another run of kGroup or more in its own groups (so they share the
+  // list); everything else is gathered into groups of mixed lists.
+  template <bool kEnv>
+  static void chunk_runs(const WorldLookup& lk, const Vec3* cpos, const ChunkLists& chunk_cand,
+                         const std::uint16_t* order, std::size_t cn, bool one_list, RadianceSh* csh, EnvBlend* cenv,
+                         const ChunkArrays& a) {
+    float* fade_b = a.fade + a.capacity + 7;
+    std::size_t pending = 0;  // order[pending, r) waits for groups()
+    for (std::size_t r = 0; r < cn;) {
+      const std::span<const std::uint32_t> list = chunk_cand[order[r]];
+      std::size_t e = one_list ? cn : r + 1;  // (a chunk of one list is one run)
+      while (e < cn && same_list(chunk_cand[order[e]], list)) ++e;
+      if (list.size() == 1 && e - r >= kMinRun) {
+        groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+        one_volume_run<kEnv>(lk, list[0], cpos, chunk_cand, order + r, e - r, csh, cenv, a.fade, a.status);
+        pending = e;
+      } else if (list.size() >= 2 && list.size() <= detail::kMaxRunList && e - r >= kMinSharedRun) {
+        groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+        shared_run<kEnv>(lk, list, cpos, chunk_cand, order + r, e - r, csh, cenv, a.fade, fade_b, a.status, a.slot,
+                         a.sorted);
+        pending = e;
+      } else if (e - r >= kGroup) {
+        groups<kEnv>(lk, cpos, chunk_cand, order, pending, r, csh, cenv);
+        groups<kEnv>(lk, cpos, chunk_cand, order, r, e, csh, cenv);
+        pending = e;
+      }
+      r = e;
+    }
+    groups<kEnv>(lk, cpos, chunk_cand, order, pending, cn, csh, cenv);
+  }
+#endif
+
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
   // The points order[0, count) of a chunk (positions pos, results sh and env), whose only
   // candidate is volume v: the run kernel, then the environment blend of the points it wrote,
   // the global probe for those outside v and the general rule for those it declined.
@@ -693,7 +769,7 @@ struct WorldLookupImpl {
                              std::uint8_t* status) {
     const Prepared& volume = lk.prepared_[v];
     const std::size_t rest = detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                                                lk.cell_valid_.data(), floats(&lk.world_->global_probe),
+                                                                lk.cell_valid_.data(), floats(&lk.global_probe_),
                                                                 floats(sh), fade, status);
     if (!kEnv && rest == 0) return;  // every point written, and no environment to blend
     for (std::size_t i = 0; i < count; ++i) {
@@ -717,7 +793,8 @@ struct WorldLookupImpl {
   template <bool kEnv>
   static void shared_run(const WorldLookup& lk, std::span<const std::uint32_t> list, const Vec3* pos,
                          const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count, RadianceSh* sh,
-                         EnvBlend* env, float* fade, std::uint8_t* status, std::uint8_t* slot, std::uint16_t* sorted) {
+                         EnvBlend* env, float* fade, float* fade_b, std::uint8_t* status, std::uint8_t* slot,
+                         std::uint16_t* sorted) {
     const std::size_t volumes = list.size();
     detail::classify_run_avx2(lk.prepared_.data(), list.data(), volumes, &pos[0].x, order, count, slot);
     // A counting sort by slot (a table: the slots come in no predictable order). Buckets: one
@@ -755,7 +832,7 @@ struct WorldLookupImpl {
         one_volume_run<kEnv>(lk, list[s], pos, chunk_cand, sorted + start[k], n, sh, env, fade, status);
       } else {
         two_volume_run<kEnv>(lk, list[(s >> 3) & 7u], list[s & 7u], pos, chunk_cand, sorted + start[k], n, sh, env,
-                             fade, status);
+                             fade, fade_b, status);
       }
     }
     groups<kEnv>(lk, pos, chunk_cand, sorted, start[multi], start[multi + 1], sh, env);
@@ -768,18 +845,16 @@ struct WorldLookupImpl {
   // The points order[0, count) of a chunk that exactly the volumes a and b (a first in lookup
   // order) of their candidate list contain: sample_two_volumes_run_avx2, then the environment
   // blend of the points it wrote (layer_env's, from their fades) and the general rule for those
-  // it declined. fade: 2 kChunk + 14 floats.
+  // it declined. fade_a, fade_b: count + 7 floats each.
   template <bool kEnv>
   static void two_volume_run(const WorldLookup& lk, std::uint32_t a, std::uint32_t b, const Vec3* pos,
                              const ChunkLists& chunk_cand, const std::uint16_t* order, std::size_t count,
-                             RadianceSh* sh, EnvBlend* env, float* fade, std::uint8_t* status) {
+                             RadianceSh* sh, EnvBlend* env, float* fade_a, float* fade_b, std::uint8_t* status) {
     const Prepared& va = lk.prepared_[a];
     const Prepared& vb = lk.prepared_[b];
     const bool same_priority = va.priority == vb.priority;
-    float* fade_a = fade;
-    float* fade_b = fade + kChunk + 7;
     detail::sample_two_volumes_run_avx2(va, vb, same_priority, kEnv, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                        lk.cell_valid_.data(), floats(&lk.world_->global_probe), floats(sh), fade_a,
+                                        lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade_a,
                                         fade_b, status);
     detail::LayerHit hit;  // only the fields layer_env reads
     hit.count = 2;
@@ -815,64 +890,81 @@ struct WorldLookupImpl {
   template <bool kEnv>
   static void groups(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand, const std::uint16_t* order,
                      std::size_t from, std::size_t to, RadianceSh* sh, EnvBlend* env) {
+    for (std::size_t start = from; start < to; start += kGroup) {
+      const std::size_t m = std::min(kGroup, to - start);
+      // The lanes group() leaves take the point-by-point passes here, after its frame is gone:
+      // the general rule's frame and the group's are never on the stack together.
+      const unsigned rest = group<kEnv>(lk, pos, chunk_cand, order + start, m, sh, env);
+      for (std::size_t j = 0; j < m; ++j) {
+        if (((rest >> j) & 1u) == 0) continue;
+        const std::size_t k = order[start + j];
+        float* out = floats(&sh[k]);
+        EnvBlend* e = kEnv ? &env[k] : nullptr;
+        if (!fast_path<kEnv>(lk, chunk_cand[k], pos[k], out, e)) general<kEnv>(lk, chunk_cand[k], pos[k], out, e);
+      }
+    }
+  }
+
+  // One group of m <= 8 points (order[0, m)): the lanes the layer passes decide are written; the
+  // others are returned as a mask.
+  template <bool kEnv>
+  PROBEKIT_NOINLINE static unsigned group(const WorldLookup& lk, const Vec3* pos, const ChunkLists& chunk_cand,
+                                          const std::uint16_t* order, std::size_t m, RadianceSh* sh, EnvBlend* env) {
     detail::LayerHit hits[kGroup];
     std::span<const std::uint32_t> cand[kGroup];
     std::size_t at[kGroup];
     alignas(32) float xs[kGroup], ys[kGroup], zs[kGroup];
-    const float* global = floats(&lk.world_->global_probe);
-    for (std::size_t start = from; start < to; start += kGroup) {
-      const std::size_t m = std::min(kGroup, to - start);
-      // Unused lanes of a tail group repeat its last point and are ignored.
-      std::uint32_t shared = 0;
-      unsigned soa = 0;
-      for (std::size_t j = 0; j < kGroup; ++j) {
-        const std::size_t i = order[start + std::min(j, m - 1)];
-        const Vec3& p = pos[i];
-        xs[j] = p.x;
-        ys[j] = p.y;
-        zs[j] = p.z;
-        if (j >= m) continue;
-        at[j] = i;
-        cand[j] = chunk_cand[i];
-        if (cand[j].size() != 1) continue;
-        if (soa == 0) shared = cand[j][0];
-        if (cand[j][0] == shared) soa |= 1u << j;
-      }
-      unsigned found = 0;
-      unsigned outside = 0;
-      // (One lane alone is cheaper through the point-by-point pass.)
-      if (std::popcount(soa) >= 2) {
-        found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
-                                              lk.cell_valid_.data(), global, hits, &outside) &
-                soa;
-        outside &= soa;
-      } else {
-        soa = 0;
-      }
-      for (std::size_t j = 0; j < m; ++j) {
-        if ((soa >> j) & 1u) continue;
-        const std::span<const std::uint32_t> c = cand[j];
-        if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
-                                    lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
-          found |= 1u << j;
-        }
-      }
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t k = at[j];
-        float* out = floats(&sh[k]);
-        EnvBlend* e = kEnv ? &env[k] : nullptr;
-        if ((found >> j) & 1u) {
-          detail::finish_layer_avx2(hits[j], out);
-          if constexpr (kEnv) layer_env(lk, hits[j], e);
-          continue;
-        }
-        if ((outside >> j) & 1u) {
-          global_only<kEnv>(lk, out, e);
-          continue;
-        }
-        if (!fast_path<kEnv>(lk, cand[j], pos[k], out, e)) general<kEnv>(lk, cand[j], pos[k], out, e);
+    const float* global = floats(&lk.global_probe_);
+    // Unused lanes of a tail group repeat its last point and are ignored.
+    std::uint32_t shared = 0;
+    unsigned soa = 0;
+    for (std::size_t j = 0; j < kGroup; ++j) {
+      const std::size_t i = order[std::min(j, m - 1)];
+      const Vec3& p = pos[i];
+      xs[j] = p.x;
+      ys[j] = p.y;
+      zs[j] = p.z;
+      if (j >= m) continue;
+      at[j] = i;
+      cand[j] = chunk_cand[i];
+      if (cand[j].size() != 1) continue;
+      if (soa == 0) shared = cand[j][0];
+      if (cand[j][0] == shared) soa |= 1u << j;
+    }
+    unsigned found = 0;
+    unsigned outside = 0;
+    // (One lane alone is cheaper through the point-by-point pass.)
+    if (std::popcount(soa) >= 2) {
+      found = detail::find_one_volume8_avx2(lk.prepared_[shared], shared, xs, ys, zs, lk.inv_validity_fade_,
+                                            lk.cell_valid_.data(), global, hits, &outside) &
+              soa;
+      outside &= soa;
+    } else {
+      soa = 0;
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      if ((soa >> j) & 1u) continue;
+      const std::span<const std::uint32_t> c = cand[j];
+      if (detail::find_layer_avx2(lk.prepared_.data(), c.data(), c.size(), xs[j], ys[j], zs[j], kEnv,
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), global, &hits[j])) {
+        found |= 1u << j;
       }
     }
+    unsigned rest = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t k = at[j];
+      float* out = floats(&sh[k]);
+      EnvBlend* e = kEnv ? &env[k] : nullptr;
+      if ((found >> j) & 1u) {
+        detail::finish_layer_avx2(hits[j], out);
+        if constexpr (kEnv) layer_env(lk, hits[j], e);
+      } else if ((outside >> j) & 1u) {
+        global_only<kEnv>(lk, out, e);
+      } else {
+        rest |= 1u << j;
+      }
+    }
+    return rest;
   }
 #endif
 
@@ -893,82 +985,210 @@ struct WorldLookupImpl {
   }
 };
 
-WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings, KernelChoice kernels)
-    : world_(&world) {
+namespace {
+
+std::pmr::memory_resource* or_default(std::pmr::memory_resource* m) {
+  return m != nullptr ? m : std::pmr::get_default_resource();
+}
+
+// The box transform, fade scale, grid and corner offsets of one volume.
+void prepare_geometry(const VolumeView& vol, Prepared& pr) {
+  // u = diag(1/h) R^T (p - c): row a of the matrix is column a of R over h_a.
+  const Mat3 r = to_mat3(normalize(vol.box.rotation));
+  const Vec3 c = vol.box.centre;
+  for (int a = 0; a < 3; ++a) {
+    const auto au = static_cast<std::size_t>(a);
+    const Vec3 axis = r.column(a) * (1.0f / vol.box.half_extents[a]);
+    pr.col[0][au] = axis.x;
+    pr.col[1][au] = axis.y;
+    pr.col[2][au] = axis.z;
+    pr.col[3][au] = -dot(axis, c);
+    pr.fade_scale[au] = vol.box.half_extents[a] / vol.fade_distance[a];
+    const std::uint32_t dim = vol.density[a];
+    pr.grid_scale[au] = 0.5f * static_cast<float>(dim - 1);
+    pr.grid_top[au] = static_cast<float>(dim - 1);
+    pr.max_cell[au] = static_cast<float>(dim >= 2 ? dim - 2 : 0);
+  }
+  for (int row = 0; row < 4; ++row) pr.col[row][3] = 0.0f;
+  pr.fade_scale[3] = 1.0f;  // the pad lane: |u| = 0 gives smoothstep(1) = 1
+  pr.grid_scale[3] = pr.grid_top[3] = pr.max_cell[3] = 0.0f;
+  pr.step[0] = vol.density.x >= 2 ? 1u : 0u;
+  pr.step[1] = vol.density.y >= 2 ? vol.density.x : 0u;
+  pr.step[2] = vol.density.z >= 2 ? vol.density.x * vol.density.y : 0u;
+  for (std::uint32_t corner = 0; corner < 8; ++corner) {
+    pr.corner_offset[corner] =
+        27u * ((corner & 1u) * pr.step[0] + ((corner >> 1) & 1u) * pr.step[1] + ((corner >> 2) & 1u) * pr.step[2]);
+  }
+  pr.priority = vol.priority;
+  pr.environment_map = vol.environment_map;
+}
+
+bool all_valid(const VolumeView& vol) {
+  for (std::size_t p = 0; p < vol.probe_count(); ++p) {
+    if (!vol.is_valid(p)) return false;
+  }
+  return true;
+}
+
+// Cell masks for every probe index of a volume with invalid probes (only cell-first probes are
+// read; corners past the end, which no cell has, count as invalid).
+void append_cell_masks(const VolumeView& vol, const Prepared& pr, std::pmr::vector<std::uint8_t>& out) {
+  const std::size_t count = vol.probe_count();
+  for (std::size_t b = 0; b < count; ++b) {
+    std::uint8_t mask = 0;
+    for (std::uint32_t corner = 0; corner < 8; ++corner) {
+      const std::size_t at = b + pr.corner_offset[corner] / 27u;
+      if (at < count && vol.is_valid(at)) mask = static_cast<std::uint8_t>(mask | (1u << corner));
+    }
+    out.push_back(mask);
+  }
+}
+
+// Float32 probes the kernels can read where they lie: 27 floats each, aligned for float loads,
+// in the host's byte order.
+bool readable_in_place(const VolumeView& vol) {
+  return vol.encoding == ShEncoding::float32 && std::endian::native == std::endian::little &&
+         reinterpret_cast<std::uintptr_t>(vol.probes) % alignof(float) == 0;
+}
+
+// The view of a ProbeWorld, once the world's own checks (its vectors' lengths, which a view
+// cannot see) have passed.
+ProbeWorldView checked_view(const ProbeWorld& world, std::pmr::memory_resource* scratch) {
   PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
+  return ProbeWorldView(world, scratch);
+}
+
+}  // namespace
+
+WorldLookup::WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings, KernelChoice kernels,
+                         const BuildMemory& memory)
+    : WorldLookup(checked_view(world, memory.scratch).view(), index_settings, kernels, memory) {}
+
+WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& index_settings, KernelChoice kernels,
+                         const BuildMemory& memory)
+    : index_(or_default(memory.storage)),
+      prepared_(or_default(memory.storage)),
+      constant_overrides_(or_default(memory.storage)),
+      overrides_(or_default(memory.storage)),
+      all_in_order_(or_default(memory.storage)),
+      cell_valid_(or_default(memory.storage)),
+      decoded_(or_default(memory.storage)),
+      decoded_at_(or_default(memory.storage)) {
+  PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
+  std::pmr::memory_resource* scratch = or_default(memory.scratch);
   const std::size_t n = world.volumes.size();
-  std::vector<OrientedBox> boxes(n);
-  std::vector<std::int32_t> priorities(n);
+  std::pmr::vector<OrientedBox> boxes(n, scratch);
+  std::pmr::vector<std::int32_t> priorities(n, scratch);
   prepared_.resize(n);
   constant_overrides_.resize(n);
+  overrides_.resize(n);
+  decoded_at_.assign(n, kInPlace);
+  std::size_t decoded_count = 0, masked_count = 0;
+  for (const VolumeView& vol : world.volumes) {
+    if (!readable_in_place(vol)) decoded_count += vol.probe_count();
+    if (!all_valid(vol)) masked_count += vol.probe_count();
+  }
+  decoded_.resize(decoded_count);
+  cell_valid_.reserve(masked_count);
+  std::size_t decoded_next = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const ProbeVolume& vol = world.volumes[k];
+    const VolumeView& vol = world.volumes[k];
     boxes[k] = vol.box;
     priorities[k] = vol.priority;
     Prepared& pr = prepared_[k];
-    // u = diag(1/h) R^T (p - c): row a of the matrix is column a of R over h_a.
-    const Mat3 r = to_mat3(normalize(vol.box.rotation));
-    const Vec3 c = vol.box.centre;
-    for (int a = 0; a < 3; ++a) {
-      const auto au = static_cast<std::size_t>(a);
-      const Vec3 axis = r.column(a) * (1.0f / vol.box.half_extents[a]);
-      pr.col[0][au] = axis.x;
-      pr.col[1][au] = axis.y;
-      pr.col[2][au] = axis.z;
-      pr.col[3][au] = -dot(axis, c);
-      pr.fade_scale[au] = vol.box.half_extents[a] / vol.fade_distance[a];
-      const std::uint32_t dim = vol.density[a];
-      pr.grid_scale[au] = 0.5f * static_cast<float>(dim - 1);
-      pr.grid_top[au] = static_cast<float>(dim - 1);
-      pr.max_cell[au] = static_cast<float>(dim >= 2 ? dim - 2 : 0);
+    prepare_geometry(vol, pr);
+    if (readable_in_place(vol)) {
+      pr.probes = reinterpret_cast<const float*>(vol.probes);
+    } else {
+      decode_sh_array(vol.encoding, {vol.probes, vol.probe_bytes()},
+                      std::span(decoded_).subspan(decoded_next, vol.probe_count()));
+      decoded_at_[k] = decoded_next;
+      decoded_next += vol.probe_count();
     }
-    for (int row = 0; row < 4; ++row) pr.col[row][3] = 0.0f;
-    pr.fade_scale[3] = 1.0f;  // the pad lane: |u| = 0 gives smoothstep(1) = 1
-    pr.grid_scale[3] = pr.grid_top[3] = pr.max_cell[3] = 0.0f;
-    pr.step[0] = vol.density.x >= 2 ? 1u : 0u;
-    pr.step[1] = vol.density.y >= 2 ? vol.density.x : 0u;
-    pr.step[2] = vol.density.z >= 2 ? vol.density.x * vol.density.y : 0u;
-    for (std::uint32_t corner = 0; corner < 8; ++corner) {
-      pr.corner_offset[corner] =
-          27u * ((corner & 1u) * pr.step[0] + ((corner >> 1) & 1u) * pr.step[1] + ((corner >> 2) & 1u) * pr.step[2]);
-    }
-    pr.probes = vol.probes.empty() ? nullptr : floats(vol.probes.data());
     pr.cell_valid_offset = static_cast<std::uint32_t>(cell_valid_.size());
-    pr.priority = vol.priority;
-    pr.environment_map = vol.environment_map;
-    pr.all_valid = std::all_of(vol.validity.begin(), vol.validity.end(), [](std::uint8_t b) { return b != 0; });
-    if (!pr.all_valid) {
-      // Cell masks for every probe index (only cell-first probes are read; corners past the
-      // end, which no cell has, count as invalid).
-      const std::size_t count = vol.validity.size();
-      for (std::size_t b = 0; b < count; ++b) {
-        std::uint8_t mask = 0;
-        for (std::uint32_t corner = 0; corner < 8; ++corner) {
-          const std::size_t at = b + pr.corner_offset[corner] / 27u;
-          if (at < count && vol.validity[at] != 0) mask = static_cast<std::uint8_t>(mask | (1u << corner));
-        }
-        cell_valid_.push_back(mask);
-      }
-    }
-    pr.has_overrides = !vol.overrides.empty();
-    pr.has_area_lights = vol.overrides.has_area_lights();
-    constant_overrides_[k] = constant_override_sh(vol.overrides);
+    pr.all_valid = all_valid(vol);
+    if (!pr.all_valid) append_cell_masks(vol, pr, cell_valid_);
+    pr.has_overrides = vol.overrides != nullptr && !vol.overrides->empty();
+    pr.has_area_lights = pr.has_overrides && vol.overrides->has_area_lights();
+    overrides_[k] = pr.has_overrides ? vol.overrides : nullptr;
+    constant_overrides_[k] = pr.has_overrides ? constant_override_sh(*vol.overrides) : RadianceSh{};
     any_overrides_ = any_overrides_ || pr.has_overrides;
   }
-  index_ = VolumeIndex::build(boxes, priorities, index_settings);
+  point_at_decoded_probes();
+  index_ = VolumeIndex::build(boxes, priorities, index_settings, memory);
   all_in_order_.resize(n);
   std::iota(all_in_order_.begin(), all_in_order_.end(), 0u);
-  std::stable_sort(all_in_order_.begin(), all_in_order_.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return priorities[a] > priorities[b]; });
+  // Lookup order: priority descending, then index ascending (a total order: std::sort, which
+  // unlike std::stable_sort takes no temporary buffer from the global heap).
+  std::sort(all_in_order_.begin(), all_in_order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return priorities[a] != priorities[b] ? priorities[a] > priorities[b] : a < b;
+  });
+  global_probe_ = world.global_probe;
+  global_environment_map_ = world.settings.global_environment_map;
   inv_validity_fade_ = 1.0f / world.settings.validity_fade;
   use_avx2_ = kernel_features(kernels).avx2;
 }
 
+// The kernels read probes through Prepared::probes; for decoded volumes that points into this
+// lookup's own array, so it is set again wherever the array may have moved (copies, assignment).
+void WorldLookup::point_at_decoded_probes() {
+  for (std::size_t k = 0; k < prepared_.size(); ++k) {
+    if (decoded_at_[k] != kInPlace) prepared_[k].probes = floats(decoded_.data() + decoded_at_[k]);
+  }
+}
+
 WorldLookup::~WorldLookup() = default;
-WorldLookup::WorldLookup(const WorldLookup&) = default;
-WorldLookup& WorldLookup::operator=(const WorldLookup&) = default;
+
+WorldLookup::WorldLookup(const WorldLookup& o)
+    : index_(o.index_),
+      prepared_(o.prepared_, o.prepared_.get_allocator()),
+      constant_overrides_(o.constant_overrides_, o.constant_overrides_.get_allocator()),
+      overrides_(o.overrides_, o.overrides_.get_allocator()),
+      all_in_order_(o.all_in_order_, o.all_in_order_.get_allocator()),
+      cell_valid_(o.cell_valid_, o.cell_valid_.get_allocator()),
+      decoded_(o.decoded_, o.decoded_.get_allocator()),
+      decoded_at_(o.decoded_at_, o.decoded_at_.get_allocator()),
+      global_probe_(o.global_probe_),
+      global_environment_map_(o.global_environment_map_),
+      inv_validity_fade_(o.inv_validity_fade_),
+      any_overrides_(o.any_overrides_),
+      use_avx2_(o.use_avx2_) {
+  point_at_decoded_probes();
+}
+
+WorldLookup& WorldLookup::operator=(const WorldLookup& o) {
+  if (this != &o) *this = WorldLookup(o);
+  return *this;
+}
+
+// A move keeps the arrays (same resource), so the decoded probes stay where they were.
 WorldLookup::WorldLookup(WorldLookup&&) noexcept = default;
-WorldLookup& WorldLookup::operator=(WorldLookup&&) noexcept = default;
+
+// Between lookups on different resources the arrays are copied element by element.
+WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
+  index_ = std::move(o.index_);
+  prepared_ = std::move(o.prepared_);
+  constant_overrides_ = std::move(o.constant_overrides_);
+  overrides_ = std::move(o.overrides_);
+  all_in_order_ = std::move(o.all_in_order_);
+  cell_valid_ = std::move(o.cell_valid_);
+  decoded_ = std::move(o.decoded_);
+  decoded_at_ = std::move(o.decoded_at_);
+  global_probe_ = o.global_probe_;
+  global_environment_map_ = o.global_environment_map_;
+  inv_validity_fade_ = o.inv_validity_fade_;
+  any_overrides_ = o.any_overrides_;
+  use_avx2_ = o.use_avx2_;
+  point_at_decoded_probes();
+  return *this;
+}
+
+std::size_t WorldLookup::memory_bytes() const {
+  return index_.memory_bytes() + prepared_.capacity() * sizeof(Prepared) +
+         constant_overrides_.capacity() * sizeof(RadianceSh) + overrides_.capacity() * sizeof(void*) +
+         all_in_order_.capacity() * sizeof(std::uint32_t) + cell_valid_.capacity() +
+         decoded_.capacity() * sizeof(RadianceSh) + decoded_at_.capacity() * sizeof(std::size_t);
+}
 
 LightingSample WorldLookup::sample(const Vec3& p) const {
   LightingSample s;
@@ -994,13 +1214,18 @@ void WorldLookup::sample_sh_to(const Vec3& p, RadianceSh& sh) const {
 
 void WorldLookup::sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                                std::span<EnvBlend> env_out) const {
+  sample_batch(positions, sh_out, env_out, {});
+}
+
+void WorldLookup::sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
+                               std::span<EnvBlend> env_out, std::span<std::byte> scratch) const {
   PROBEKIT_ASSERT(sh_out.size() == positions.size(), "sh_out needs one entry per position");
   PROBEKIT_ASSERT(env_out.empty() || env_out.size() == positions.size(),
                   "env_out must be empty or have one entry per position");
   if (env_out.empty()) {
-    WorldLookupImpl::batch<false>(*this, positions, sh_out.data(), nullptr);
+    WorldLookupImpl::batch<false>(*this, positions, sh_out.data(), nullptr, scratch);
   } else {
-    WorldLookupImpl::batch<true>(*this, positions, sh_out.data(), env_out.data());
+    WorldLookupImpl::batch<true>(*this, positions, sh_out.data(), env_out.data(), scratch);
   }
 }
 

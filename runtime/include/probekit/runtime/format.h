@@ -7,6 +7,8 @@
 // What is here, in reading order
 //   format/probes_file.h  write_probes / read_probes (memory) and write_probes_file /
 //                         read_probes_file (files); the sections and what a reader checks.
+//   format/probes_view.h  ProbesView: the same checks, then the world described where it lies
+//                         in the bytes (a WorldView a lookup is built on), nothing copied.
 //   format/crc32.h        crc32(): the zlib/PNG CRC each section carries.
 //   format/file_io.h      read_file (with a size cap) and write_file_atomic (temporary file
 //                         in the target's folder, then a rename).
@@ -17,6 +19,7 @@
 //   read_probes_file(path, info, options)       the same from a file (one read).
 //   write_probes(world, options)                Result<bytes>; per-volume probe encodings.
 //   write_probes_file(path, world, options)     the same, written atomically.
+//   ProbesView::open(bytes, name, ...)          Result<ProbesView>; view.world() for a lookup.
 //   ProbesFileInfo                              version, sections and encodings of a file.
 //
 // Who allocates
@@ -25,11 +28,15 @@
 //   and size against the file length and the limits of world/probe_world.h before it
 //   allocates, and probe blocks may not overlap, so what it allocates stays within a small
 //   multiple of the file's size. read_file refuses files above max_bytes (4 GiB by default).
-//   The reader copies every probe into the world's vectors; there is no zero-copy view over
-//   the file's bytes yet.
+//   read_probes copies every probe into the world's vectors. ProbesView copies none: it keeps
+//   one VolumeView (about 120 bytes) a volume and an EnvironmentMapView a map, through a
+//   std::pmr resource of the caller's choice, plus the decoded override lights; names, paths,
+//   probes and validity bits stay in the bytes, which must outlive the view and its lookups.
+//   A lookup on the view reads float32 probes in place (bytes 4-byte aligned, as a
+//   std::vector's data or a mapped file are) and decodes half and compact32 volumes.
 //
 // Untrusted data and caller contracts
-//   - read_probes is safe on any bytes (it is fuzzed and tested with every truncated length
+//   - read_probes and ProbesView::open are safe on any bytes (it is fuzzed and tested with every truncated length
 //     and with bit flips): every section's CRC is checked (unless ProbesReadOptions::verify_crc
 //     is off), the structure is checked field by field, and the assembled world must pass
 //     validate_world. Any violation is an Error naming the file, the section and the problem;
@@ -63,5 +70,6 @@
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/probes_file.h"
+#include "probekit/runtime/format/probes_view.h"
 #include "probekit/runtime/sh.h"
 #include "probekit/runtime/world.h"

@@ -11,6 +11,9 @@
 //                           sphere, rectangle), added as SH inside it.
 //   world/probe_world.h     ProbeWorld: global probe, volumes, environment maps, settings;
 //                           the size limits and validate_world().
+//   world/world_view.h      WorldView: a world that owns nothing (a ProbeWorld's, a .probes
+//                           file's bytes through format/probes_view.h, an engine's storage);
+//                           what the lookup is built from.
 //   world/lookup.h          WorldLookup: the sampling rule (fade, invalid probes, layering by
 //                           priority, overrides, environment-map blend) in full.
 //   world/index.h           VolumeIndex: the uniform grid that finds a point's volumes.
@@ -22,7 +25,8 @@
 // Main entry points
 //   validate_world(world)                 every invariant of the data model; an Error names the
 //                                         element. Run it on worlds you built by hand.
-//   WorldLookup lookup(world)             builds the index and per-volume data, once.
+//   WorldLookup lookup(world)             builds the index and per-volume data, once; world is
+//                                         a ProbeWorld or a WorldView (ProbesView::world()).
 //   lookup.sample(p) / sample_sh(p)       the SH (and EnvBlend) at a world point.
 //   lookup.sample_batch(positions, ...)   many points, the same bits as one at a time.
 //   sample_lighting_batch(), sample_irradiance_sh_batch(), light_vertices()   per frame.
@@ -32,16 +36,26 @@
 //
 // Who allocates
 //   - ProbeWorld and ProbeVolume are plain data owning std::vectors (probes, validity,
-//     overrides, maps); the caller builds them, or the .probes reader returns them.
-//   - WorldLookup allocates when it is built: about 200 bytes per volume, the index (8 bytes a
-//     cell plus 4 bytes per entry of each distinct candidate list; the cell count is capped by
-//     VolumeIndexSettings::max_cells) and one byte per probe of each volume that has invalid
-//     probes. It keeps pointers into the
-//     world: the world must outlive the lookup and must not change while it exists (rebuild
-//     the lookup after an edit).
+//     overrides, maps); the caller builds them, or the .probes reader returns them. A WorldView
+//     owns nothing: ProbesView (format) describes a file's bytes with one small record a volume.
+//   - WorldLookup allocates only when it is built, and only through BuildMemory (world/index.h:
+//     std::pmr resources, the default heap when null): `storage` for what it keeps, `scratch`
+//     for its build's temporaries, released before the constructor returns. With caller
+//     resources it makes no call to the global operator new (tested). What it keeps
+//     (memory_bytes() reports it): 224 bytes a volume, the index (8 bytes a cell plus 4 bytes per
+//     entry of each distinct candidate list; cells capped by VolumeIndexSettings::max_cells),
+//     one byte per probe of each volume that has invalid probes, and 108 bytes per probe of the
+//     volumes it cannot read in place (half and compact32 volumes, or float32 bytes that are not
+//     4-byte aligned), which it decodes. Float32 probes are read where they lie: the world or
+//     the file's bytes must outlive the lookup and not change (rebuild the lookup after an
+//     edit); a temporary ProbeWorld is refused at compile time.
 //   - Sampling allocates nothing, except explain(). sample_batch and the batch_lighting
-//     functions write into the caller's spans and use stack only: about 34 KiB for
-//     sample_batch (measured), so a job thread that calls it needs a stack larger than that.
+//     functions write into the caller's spans and use stack only. Measured deepest stack of
+//     sample_batch over every path (GCC 12 -O2, x86-64): 9.9 KiB with the AVX2 kernels, 4.5 KiB
+//     portable, so it runs on a 16 KiB job-thread stack (a test runs it on one). Its AVX2 path
+//     takes points 128 at a time on that stack; given WorldLookup::kSampleBatchScratchBytes
+//     (32 KiB) of caller scratch it takes them 1024 at a time, which groups scattered objects
+//     of one cell better: 1.4x faster for 8000 scattered objects (docs/benchmarks.md).
 //   - pack_volumes_for_gpu returns a GpuVolumeAtlas owning its texel and constant vectors.
 //   - TemporalSh is 112 bytes of state, one per object; update_temporal_sh works on the
 //     caller's arrays.
@@ -50,8 +64,9 @@
 //   - validate_world is safe on any contents: it is what the readers run on untrusted data
 //     after parsing, and the limits it enforces (kMaxVolumes, kMaxProbesPerVolume, ...) bound
 //     what a forged file can make a reader allocate.
-//   - A WorldLookup needs a world that passes validate_world (asserted in debug builds); give
-//     it worlds from the readers, or validate your own. Any point is then safe: a non-finite
+//   - A WorldLookup needs a world that passes validate_world (asserted when PROBEKIT_ASSERTS is
+//     on); give it worlds or views from the readers, or validate your own (validate_world takes
+//     a ProbeWorld or a WorldView). Any point is then safe: a non-finite
 //     p gives the global probe.
 //   - Caller contracts (asserted): output spans as long as the inputs (env_out may be empty);
 //     equal span lengths for light_vertices and update_temporal_sh; box and priority spans of
@@ -92,3 +107,4 @@
 #include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/world/time_averaging.h"
 #include "probekit/runtime/world/volume.h"
+#include "probekit/runtime/world/world_view.h"

@@ -14,6 +14,7 @@
 // threads (one sub-span per job) and get identical results.
 #pragma once
 
+#include <cstddef>
 #include <span>
 
 #include "probekit/runtime/core/math.h"
@@ -24,9 +25,10 @@ namespace probekit {
 
 // sh_out[k] = lookup.sample(positions[k]).sh and, when env_out is not empty,
 // env_out[k] = the environment blend. sh_out.size() == positions.size(); env_out.size() is
-// positions.size() or 0 (asserted).
+// positions.size() or 0 (asserted). scratch: as for WorldLookup::sample_batch (a thread's
+// kSampleBatchScratchBytes make scattered objects faster; the results are the same).
 void sample_lighting_batch(const WorldLookup& lookup, std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
-                           std::span<EnvBlend> env_out = {});
+                           std::span<EnvBlend> env_out = {}, std::span<std::byte> scratch = {});
 
 // The same with the cosine lobe already folded in (convolve_cosine): what a shader that
 // evaluates irradiance per pixel with one dot product per channel wants uploaded.

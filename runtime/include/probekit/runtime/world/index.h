@@ -9,12 +9,15 @@
 //
 // Deterministic: the same boxes and settings give the same cells and lists on every machine.
 // Memory: 8 bytes per cell plus 4 per entry of each distinct list (equal lists are stored once);
-// cells grow until they fit max_cells. Immutable after build; queries are thread-safe.
+// cells grow until they fit max_cells. Both arrays come from BuildMemory::storage; the build's
+// temporaries (8 bytes a cell and 4 per listed (cell, volume) pair at most, released before
+// build returns) from BuildMemory::scratch. Immutable after build; queries are thread-safe.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory_resource>
 #include <span>
 #include <vector>
 
@@ -30,15 +33,31 @@ struct VolumeIndexSettings {
   std::size_t max_cells = std::size_t{1} << 20;
 };
 
+// Where a structure's memory comes from when it is built (std::pmr resources; null means
+// std::pmr::get_default_resource(), which is new and delete unless the program changed it).
+// `storage` holds what the built structure keeps, `scratch` the build's temporaries, all
+// released before the build returns: an engine can pass its level heap and its frame allocator,
+// or a std::pmr::monotonic_buffer_resource over memory it owns.
+struct BuildMemory {
+  std::pmr::memory_resource* storage = nullptr;
+  std::pmr::memory_resource* scratch = nullptr;
+};
+
 class VolumeIndex {
  public:
   // An empty index: every query returns no volumes.
   VolumeIndex() = default;
+  explicit VolumeIndex(std::pmr::memory_resource* storage) : cell_lists_(storage), entries_(storage) {}
+  // A copy allocates from the same resource as the original.
+  VolumeIndex(const VolumeIndex& other);
+  VolumeIndex& operator=(const VolumeIndex&) = default;
+  VolumeIndex(VolumeIndex&&) noexcept = default;
+  VolumeIndex& operator=(VolumeIndex&&) = default;
 
   // boxes[i] and priorities[i] describe volume i (the two spans have equal length, asserted).
   // Boxes must be valid (finite, positive half extents; validate_world checks this).
   static VolumeIndex build(std::span<const OrientedBox> boxes, std::span<const std::int32_t> priorities,
-                           const VolumeIndexSettings& settings = {});
+                           const VolumeIndexSettings& settings = {}, const BuildMemory& memory = {});
 
   // Indices of the volumes whose box may contain p: every volume that contains p is listed;
   // volumes that do not may be listed too (the caller tests the box). Highest priority first,
@@ -83,8 +102,8 @@ class VolumeIndex {
   // Cell c lists cell_lists_[2c + 1] entries of entries_ from cell_lists_[2c]. Cells with the
   // same list share one copy of it (along a track most neighbouring cells list the same
   // volumes), so equal lists have equal addresses: the batches group points by list address.
-  std::vector<std::uint32_t> cell_lists_;
-  std::vector<std::uint32_t> entries_;
+  std::pmr::vector<std::uint32_t> cell_lists_;
+  std::pmr::vector<std::uint32_t> entries_;
 };
 
 // True when the oriented box and the axis-aligned box overlap (separating-axis test over the

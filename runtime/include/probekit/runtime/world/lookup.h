@@ -34,18 +34,25 @@
 //    one; when more than kMaxEnvBlend maps meet at a point the heaviest kMaxEnvBlend are kept
 //    and renormalised (the only place the rule is not continuous; it needs five maps at once).
 //
-// WorldLookup keeps a pointer to the world and pointers into its volumes: the world must outlive
-// the lookup and not change while it exists (rebuild the lookup after editing the world). The
-// world must pass validate_world() (asserted in debug builds). Lookups are const, allocate
-// nothing (except explain()), and are safe from any number of threads. The lookup's own memory:
-// about 200 bytes per volume, the index (world/index.h), and one byte per probe of each volume
-// that has invalid probes (which of a cell's 8 probes are valid). How the common cases are made
-// fast without changing a bit of the result: docs/probe-world.md, "Performance".
+// A lookup is built from a WorldView (world/world_view.h): a ProbeWorld, the bytes of a .probes
+// file (format/probes_view.h) or an engine's own storage. It keeps pointers to the float32 probes
+// and the override lights where they lie: that storage must outlive the lookup and not change
+// while it exists (rebuild the lookup after an edit). The world must pass validate_world()
+// (asserted when asserts are on). Lookups are const, allocate nothing (except explain()), and
+// are safe from any number of threads.
+//
+// The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 224 bytes
+// a volume, the index (world/index.h), one byte per probe of each volume that has invalid probes
+// (which of a cell's 8 probes are valid), and 108 bytes per probe of volumes it cannot read in
+// place (half or compact32 encodings, misaligned or big-endian float32), which it decodes. Its
+// build's temporaries come from BuildMemory::scratch. How the common cases are made fast without
+// changing a bit of the result: docs/probe-world.md, "Performance".
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory_resource>
 #include <span>
 #include <vector>
 
@@ -53,6 +60,7 @@
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/world/index.h"
 #include "probekit/runtime/world/probe_world.h"
+#include "probekit/runtime/world/world_view.h"
 
 namespace probekit {
 
@@ -107,13 +115,20 @@ struct SampleBreakdown {
 class WorldLookup {
  public:
   // kernels: whether sample_batch may use its AVX2 path (core/cpu_features.h); same results.
+  // memory: where the lookup and its build allocate (world/index.h).
+  explicit WorldLookup(const WorldView& world, const VolumeIndexSettings& index_settings = {},
+                       KernelChoice kernels = KernelChoice::automatic, const BuildMemory& memory = {});
   explicit WorldLookup(const ProbeWorld& world, const VolumeIndexSettings& index_settings = {},
-                       KernelChoice kernels = KernelChoice::automatic);
+                       KernelChoice kernels = KernelChoice::automatic, const BuildMemory& memory = {});
+  // A lookup keeps pointers into its world: a temporary one would be gone before the first sample.
+  explicit WorldLookup(const ProbeWorld&& world, const VolumeIndexSettings& index_settings = {},
+                       KernelChoice kernels = KernelChoice::automatic, const BuildMemory& memory = {}) = delete;
   ~WorldLookup();
+  // A copy allocates from the original's storage resource.
   WorldLookup(const WorldLookup&);
   WorldLookup& operator=(const WorldLookup&);
   WorldLookup(WorldLookup&&) noexcept;
-  WorldLookup& operator=(WorldLookup&&) noexcept;
+  WorldLookup& operator=(WorldLookup&&);
 
   // The lighting and environment-map blend at p. Non-finite p gives the global probe.
   LightingSample sample(const Vec3& p) const;
@@ -128,30 +143,49 @@ class WorldLookup {
   // small groups, all decided before any is summed, so their probe reads overlap; with AVX2 the
   // groups are formed from points of the same index cell (each chunk of 1024 points is sorted by
   // candidate list), so callers need not sort their objects. sh_out.size() == positions.size();
-  // env_out.size() is that or 0 (asserted). Allocates nothing (about 34 KiB of stack).
+  // env_out.size() is that or 0 (asserted). Allocates nothing; fits a 16 KiB job-thread stack
+  // (world.h states what was measured).
   // world/batch_lighting.h builds on it.
   void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out,
                     std::span<EnvBlend> env_out = {}) const;
+  // The same bits, with caller memory for the batch's chunks: given kSampleBatchScratchBytes or
+  // more (any alignment), the AVX2 path takes the points 1024 at a time instead of 128 on its own
+  // stack, which groups scattered objects of one cell better (docs/benchmarks.md, "Probe world").
+  // A smaller span is not used. One scratch per thread: calls must not share it.
+  static constexpr std::size_t kSampleBatchScratchBytes = 32 * 1024;
+  void sample_batch(std::span<const Vec3> positions, std::span<RadianceSh> sh_out, std::span<EnvBlend> env_out,
+                    std::span<std::byte> scratch) const;
   // The same result as sample(), bit for bit, from a loop over every volume instead of the index
   // (O(volumes); for tests and tools).
   LightingSample sample_without_index(const Vec3& p) const;
   // sample() with a record of what contributed. Allocates.
   SampleBreakdown explain(const Vec3& p) const;
 
-  const ProbeWorld& world() const { return *world_; }
   const VolumeIndex& index() const { return index_; }
+  std::size_t volume_count() const { return overrides_.size(); }
+  // Bytes the lookup holds (index included), all from BuildMemory::storage.
+  std::size_t memory_bytes() const;
 
   // Per-volume lookup data; opaque (defined in runtime/src/world/lookup.cpp).
   struct Prepared;
 
  private:
   friend struct WorldLookupImpl;
-  const ProbeWorld* world_ = nullptr;
+  void point_at_decoded_probes();
+
   VolumeIndex index_;
-  std::vector<Prepared> prepared_;
-  std::vector<RadianceSh> constant_overrides_;  // per volume: constant_override_sh()
-  std::vector<std::uint32_t> all_in_order_;     // every volume in lookup order (sample_without_index)
-  std::vector<std::uint8_t> cell_valid_;        // per probe of volumes with invalid probes: its cell's validity bits
+  std::pmr::vector<Prepared> prepared_;
+  std::pmr::vector<RadianceSh> constant_overrides_;      // per volume: constant_override_sh()
+  std::pmr::vector<const LightingOverrides*> overrides_;  // per volume: its lights where they lie, or null
+  std::pmr::vector<std::uint32_t> all_in_order_;         // every volume in lookup order (sample_without_index)
+  std::pmr::vector<std::uint8_t> cell_valid_;  // per probe of volumes with invalid probes: its cell's validity bits
+  // Probes of the volumes not read in place, decoded; decoded_at_[v] is volume v's first probe in
+  // it, or kInPlace.
+  std::pmr::vector<RadianceSh> decoded_;
+  std::pmr::vector<std::size_t> decoded_at_;
+  static constexpr std::size_t kInPlace = ~std::size_t{0};
+  RadianceSh global_probe_{};
+  std::int32_t global_environment_map_ = kNoEnvironmentMap;
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
   bool use_avx2_ = false;  // kernel_features(kernels).avx2 when the lookup was built
