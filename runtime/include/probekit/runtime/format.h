@@ -29,7 +29,7 @@
 //   allocates, and probe blocks may not overlap, so what it allocates stays within a small
 //   multiple of the file's size. read_file refuses files above max_bytes (4 GiB by default).
 //   read_probes copies every probe into the world's vectors. ProbesView copies none: it keeps
-//   one VolumeView (about 120 bytes) a volume and an EnvironmentMapView a map, through a
+//   one VolumeView (128 bytes) a volume and an EnvironmentMapView a map, through a
 //   std::pmr resource of the caller's choice, plus the decoded override lights; names, paths,
 //   probes and validity bits stay in the bytes, which must outlive the view and its lookups.
 //   A lookup on the view reads float32 probes in place (bytes 4-byte aligned, as a

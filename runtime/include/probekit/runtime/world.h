@@ -42,7 +42,7 @@
 //     std::pmr resources, the default heap when null): `storage` for what it keeps, `scratch`
 //     for its build's temporaries, released before the constructor returns. With caller
 //     resources it makes no call to the global operator new (tested). What it keeps
-//     (memory_bytes() reports it): 224 bytes a volume, the index (8 bytes a cell plus 4 bytes per
+//     (memory_bytes() reports it): 336 bytes a volume, the index (8 bytes a cell plus 4 bytes per
 //     entry of each distinct candidate list; cells capped by VolumeIndexSettings::max_cells),
 //     one byte per probe of each volume that has invalid probes, and 108 bytes per probe of the
 //     volumes it cannot read in place (half and compact32 volumes, or float32 bytes that are not
@@ -50,12 +50,15 @@
 //     the file's bytes must outlive the lookup and not change (rebuild the lookup after an
 //     edit); a temporary ProbeWorld is refused at compile time.
 //   - Sampling allocates nothing, except explain(). sample_batch and the batch_lighting
-//     functions write into the caller's spans and use stack only. Measured deepest stack of
-//     sample_batch over every path (GCC 12 -O2, x86-64): 9.9 KiB with the AVX2 kernels, 4.5 KiB
-//     portable, so it runs on a 16 KiB job-thread stack (a test runs it on one). Its AVX2 path
-//     takes points 128 at a time on that stack; given WorldLookup::kSampleBatchScratchBytes
-//     (32 KiB) of caller scratch it takes them 1024 at a time, which groups scattered objects
-//     of one cell better: 1.4x faster for 8000 scattered objects (docs/benchmarks.md).
+//     functions write into the caller's spans and use stack only. The deepest stack measured
+//     over every path, light_vertices over sample_batch (GCC 12 -O2, x86-64): 10.6 KiB with
+//     the AVX2 kernels, 7.4 KiB portable; 15.5 KiB counting glibc's thread descriptor and TLS,
+//     which sit at the top of a thread's stack. So they run on a 16 KiB job-thread stack (a
+//     test runs them on one). The AVX2 path of sample_batch takes points 128 at a time on that
+//     stack; given WorldLookup::kSampleBatchScratchBytes (32 KiB) of caller scratch, it takes
+//     them 1024 at a time, which groups scattered objects of one cell better: a frame of 8000
+//     objects scattered over four players' stretches of track is 1.4x faster with scratch
+//     (docs/benchmarks.md). The results are the same bits either way.
 //   - pack_volumes_for_gpu returns a GpuVolumeAtlas owning its texel and constant vectors.
 //   - TemporalSh is 112 bytes of state, one per object; update_temporal_sh works on the
 //     caller's arrays.

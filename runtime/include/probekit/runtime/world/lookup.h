@@ -41,10 +41,10 @@
 // (asserted when asserts are on). Lookups are const, allocate nothing (except explain()), and
 // are safe from any number of threads.
 //
-// The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 224 bytes
+// The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 336 bytes
 // a volume, the index (world/index.h), one byte per probe of each volume that has invalid probes
 // (which of a cell's 8 probes are valid), and 108 bytes per probe of volumes it cannot read in
-// place (half or compact32 encodings, misaligned or big-endian float32), which it decodes. Its
+// place (half or compact32 encodings, misaligned or float32 bytes not 4-byte aligned), which it decodes. Its
 // build's temporaries come from BuildMemory::scratch. How the common cases are made fast without
 // changing a bit of the result: docs/probe-world.md, "Performance".
 #pragma once
