@@ -42,7 +42,7 @@ struct VolumeView {
   std::size_t probe_count() const { return static_cast<std::size_t>(density.count()); }
   std::size_t probe_bytes() const { return probe_count() * sh_encoded_size(encoding); }
   bool is_valid(std::size_t i) const {
-    return validity_bits ? ((validity[i / 8] >> (i % 8)) & 1u) != 0 : validity[i] != 0;
+    return validity_bits ? ((static_cast<unsigned>(validity[i / 8]) >> (i % 8)) & 1u) != 0 : validity[i] != 0;
   }
   std::span<const std::uint8_t> probe(std::size_t i) const {
     const std::size_t stride = sh_encoded_size(encoding);
