@@ -7,6 +7,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -755,18 +756,43 @@ class Preflight {
         }
       }
     }
-    // With one parent per node, the graph is a forest unless it has a cycle; a walk up from
-    // every node that takes more than n steps has found one.
-    for (std::size_t i = 0; i < n; ++i) {
-      std::size_t steps = 0;
-      for (std::int64_t at = parent[i]; at >= 0; at = parent[static_cast<std::size_t>(at)]) {
-        if (++steps > n || static_cast<std::size_t>(at) == i) {
-          return base.index(i).error("the node hierarchy has a cycle through this node");
-        }
-      }
+    if (auto on_cycle = node_on_cycle(parent)) {
+      return base.index(*on_cycle).error("the node hierarchy has a cycle through this node");
     }
     parents_ = std::move(parent);
     return Ok{};
+  }
+
+  // With one parent per node, the graph is a forest unless it has a cycle. Each node is walked
+  // up from once: a walk marks its nodes as on the path and stops at a root or at a node an
+  // earlier walk finished (then the path is done), or at a node on its own path (a cycle). Linear
+  // in the node count (a walk up from every node was quadratic on a deep chain: 300,000 nodes
+  // took minutes). Returns the lowest index on a cycle, so the message does not depend on the
+  // walk order.
+  static std::optional<std::size_t> node_on_cycle(const std::vector<std::int64_t>& parent) {
+    enum : std::uint8_t { unseen, on_path, done };
+    std::vector<std::uint8_t> state(parent.size(), unseen);
+    std::vector<std::size_t> path;
+    for (std::size_t start = 0; start < parent.size(); ++start) {
+      path.clear();
+      std::int64_t at = static_cast<std::int64_t>(start);
+      while (at >= 0 && state[static_cast<std::size_t>(at)] == unseen) {
+        state[static_cast<std::size_t>(at)] = on_path;
+        path.push_back(static_cast<std::size_t>(at));
+        at = parent[static_cast<std::size_t>(at)];
+      }
+      if (at >= 0 && state[static_cast<std::size_t>(at)] == on_path) return lowest_on_cycle(parent, at);
+      for (const std::size_t k : path) state[k] = done;
+    }
+    return std::nullopt;
+  }
+
+  static std::size_t lowest_on_cycle(const std::vector<std::int64_t>& parent, std::int64_t first) {
+    auto lowest = static_cast<std::size_t>(first);
+    for (std::int64_t at = parent[lowest]; at != first; at = parent[static_cast<std::size_t>(at)]) {
+      lowest = std::min(lowest, static_cast<std::size_t>(at));
+    }
+    return lowest;
   }
 
   Status check_scenes() const {

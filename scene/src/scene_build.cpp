@@ -9,6 +9,7 @@
 #include <cmath>
 #include <optional>
 #include <unordered_map>
+#include <vector>
 
 #include "accessor_read.h"
 #include "mesh_repair.h"
@@ -36,6 +37,9 @@ struct DecodedPrimitive {
   std::vector<std::uint32_t> triangles;  // three indices per triangle
   std::uint32_t material = 0;
 };
+
+// What a node's probekit_light extra (or its nearest ancestor's) says about its lights.
+enum class LightMode : std::uint8_t { unset, baked, realtime };
 
 class SceneBuilder {
  public:
@@ -380,21 +384,48 @@ class SceneBuilder {
     light.direction = normalize(direction);
     light.node = static_cast<std::int32_t>(node_index);
     light.light_index = static_cast<std::int32_t>(light_index);
-    // The nearest node from the light's node up to the root that says.
-    for (int n = static_cast<int>(node_index); n >= 0; n = parents_[static_cast<std::size_t>(n)]) {
-      const Json* extras = find_member(node_json(static_cast<std::size_t>(n)), "extras");
-      const Json* mode = extras != nullptr ? find_member(*extras, "probekit_light") : nullptr;
-      if (mode == nullptr) continue;
-      const std::string key = at("nodes", static_cast<std::size_t>(n)) + ".extras.probekit_light";
-      if (!mode->is_string() || (mode->get<std::string>() != "baked" && mode->get<std::string>() != "realtime")) {
-        return error(key, "expected \"baked\" or \"realtime\", found " +
-                              (mode->is_string() ? "\"" + mode->get<std::string>() + "\"" : describe_kind(*mode)));
-      }
-      light.baked = mode->get<std::string>() == "baked";
-      break;
-    }
+    auto mode = light_mode(node_index);
+    if (!mode) return mode.error();
+    if (*mode != LightMode::unset) light.baked = *mode == LightMode::baked;
     scene_.lights.push_back(std::move(light));
     return Ok{};
+  }
+
+  // A node's own probekit_light extra: unset when it has none.
+  Result<LightMode> own_light_mode(std::size_t node) const {
+    const Json* extras = find_member(node_json(node), "extras");
+    const Json* mode = extras != nullptr ? find_member(*extras, "probekit_light") : nullptr;
+    if (mode == nullptr) return LightMode::unset;
+    if (mode->is_string() && mode->get<std::string>() == "baked") return LightMode::baked;
+    if (mode->is_string() && mode->get<std::string>() == "realtime") return LightMode::realtime;
+    return error(at("nodes", node) + ".extras.probekit_light",
+                 "expected \"baked\" or \"realtime\", found " +
+                     (mode->is_string() ? "\"" + mode->get<std::string>() + "\"" : describe_kind(*mode)));
+  }
+
+  // The mode of the nearest node from `node` up to the root that says. Each node's answer is
+  // kept, so a walk stops at the first node an earlier walk passed: many lights deep in one
+  // chain cost the chain's length once, not once per light.
+  Result<LightMode> light_mode(std::size_t node) {
+    if (light_modes_.empty()) light_modes_.assign(model_.nodes.size(), std::nullopt);
+    std::vector<std::size_t> path;
+    LightMode found = LightMode::unset;
+    for (int n = static_cast<int>(node); n >= 0; n = parents_[static_cast<std::size_t>(n)]) {
+      const auto k = static_cast<std::size_t>(n);
+      if (light_modes_[k]) {
+        found = *light_modes_[k];
+        break;
+      }
+      auto own = own_light_mode(k);
+      if (!own) return own.error();
+      path.push_back(k);
+      if (*own != LightMode::unset) {
+        found = *own;
+        break;
+      }
+    }
+    for (const std::size_t k : path) light_modes_[k] = found;
+    return found;
   }
 
   void emit_camera(std::size_t node_index, const Affine& world) {
@@ -752,6 +783,7 @@ class SceneBuilder {
   Scene& scene_;
   AccessorContext accessors_;
   std::vector<int> parents_;
+  std::vector<std::optional<LightMode>> light_modes_;  // light_mode's answers, per node
   std::unordered_map<std::size_t, Result<std::int32_t>> image_cache_;
   std::optional<std::uint32_t> default_material_;
   std::uint64_t triangles_ = 0;
