@@ -25,6 +25,7 @@
 #include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/runtime/sh/storage.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
 
@@ -106,8 +107,8 @@ Status validate_bake_settings(const BakeSettings& s) {
   }
   if (!(v.reach >= 0.0f) || !std::isfinite(v.reach)) return setting_error("reach", "must be a finite distance >= 0");
   if (v.survey_face_size < 1 || v.survey_face_size > 256) return setting_error("survey face size", "must be 1..256");
-  if (s.global.source == GlobalProbeSource::point && !is_finite(s.global.point)) {
-    return setting_error("global probe point", "must be finite");
+  if (s.global.source == GlobalProbeSource::point && !scene::within_world_limit(s.global.point)) {
+    return setting_error("global probe point", "must be finite and within 1e6 m of the origin");
   }
   if (s.global.source == GlobalProbeSource::light_rig && !sh_all_finite(s.global.rig)) {
     return setting_error("light rig", "must be finite");

@@ -27,6 +27,7 @@
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/latlong.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
 
@@ -316,8 +317,15 @@ io::ImageRgb8 render_environment_map_levels(std::span<const io::EnvironmentImage
 Result<EnvMapWriteInfo> bake_environment_map(const PathTracer& tracer, const Vec3& p, const EnvMapSettings& settings,
                                              std::uint64_t key, const std::filesystem::path& path, RayCounts& counts) {
   if (Status s = validate_env_map_settings(settings); !s.ok()) return s.error();
+  if (!scene::within_world_limit(p)) {
+    return Error{path.string(), "capture point", "must be finite and within 1e6 m of the origin",
+                 ErrorKind::invalid_argument};
+  }
   const io::EnvironmentImage cube =
       capture_radiance_cube(tracer, p, settings.face_size, settings.samples_per_texel, key, counts);
+  if (auto error = tracer.tracer().first_error()) {
+    return Error{path.string(), error->element, error->message, error->kind};
+  }
   auto chain = prefilter_ggx(cube, settings.prefilter);
   if (!chain.ok()) return Error{path.string(), chain.error().element, chain.error().message, chain.error().kind};
   return write_environment_map_exr(path, *chain, settings);
@@ -335,15 +343,16 @@ Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene
   if (Status s = validate_env_map_settings(settings.map); !s.ok()) {
     return Error{file, s.error().element, s.error().message, s.error().kind};
   }
-  if (settings.global == GlobalEnvMapSource::point && !is_finite(settings.global_point)) {
-    return Error{file, "global environment map", "the capture point must be finite"};
+  if (settings.global == GlobalEnvMapSource::point && !scene::within_world_limit(settings.global_point)) {
+    return Error{file, "global environment map", "the capture point must be finite and within 1e6 m of the origin",
+                 ErrorKind::invalid_argument};
   }
   std::vector<EnvMapPlanEntry> plan;
   for (std::size_t v = 0; v < volumes.size(); ++v) {
     if (!volumes[v].environment_map) continue;
-    if (!is_finite(volumes[v].environment_capture_point)) {
+    if (!scene::within_world_limit(volumes[v].environment_capture_point)) {
       return Error{file, volumes[v].source.empty() ? "volumes[" + std::to_string(v) + "]" : volumes[v].source,
-                   "the environment capture point must be finite"};
+                   "the environment capture point must be finite and within 1e6 m of the origin"};
     }
     plan.push_back({static_cast<std::int64_t>(v), 0, volumes[v].environment_capture_point, {}});
   }

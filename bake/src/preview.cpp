@@ -22,6 +22,7 @@
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/project.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
 
@@ -308,7 +309,7 @@ Status validate_preview_settings(const PreviewSettings& s) {
     return bad("spheres", "at most " + std::to_string(kMaxPreviewSpheres) + " sphere centres");
   }
   for (const Vec3& c : s.sphere_centres) {
-    if (!is_finite(c)) return bad("sphere centre", "must be finite");
+    if (!scene::within_world_limit(c)) return bad("sphere centre", "must be finite and within 1e6 m of the origin");
   }
   if (!(s.sphere_radius >= 0.0f) || !std::isfinite(s.sphere_radius))
     return bad("sphere radius", "must be a finite number >= 0");
@@ -387,11 +388,12 @@ std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWor
 namespace {
 
 Status validate_camera(const PreviewCamera& camera) {
-  if (!is_finite(camera.position) || !(length(camera.forward) > 0.0f) ||
+  if (!scene::within_world_limit(camera.position) || !(length(camera.forward) > 0.0f) ||
       !(length(cross(camera.forward, camera.up)) > 1e-6f) ||
       !(camera.vertical_fov > 0.0f && camera.vertical_fov < kPi)) {
     return Error{"", "camera",
-                 "needs a finite position, a forward and an up direction that are not parallel, and a field of "
+                 "needs a finite position within 1e6 m of the origin, a forward and an up direction that are not "
+                 "parallel, and a field of "
                  "view between 0 and 180 degrees"};
   }
   return Ok{};
@@ -863,6 +865,8 @@ Result<PreviewResult> render_preview(const PathTracer& tracer, const ProbeWorld&
   }
   draw_row_labels(image, layout);
   draw_footer(image, layout, result.exposure, settings.tonemap);
+  // A ray the tracer refused (a point out of its range) leaves a wrong picture: refuse it.
+  if (auto error = tracer.tracer().first_error()) return *error;
   result.image = std::move(image);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

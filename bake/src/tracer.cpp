@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -283,28 +284,61 @@ std::optional<Error> Tracer::first_error() const {
   return first_error_;
 }
 
+bool ray_in_range(const RTCRay& ray) {
+  // Each comparison is false for NaN, so NaN fails too.
+  const auto in_range = [](float v) { return std::fabs(v) <= kMaxRayComponent; };
+  return in_range(ray.org_x) && in_range(ray.org_y) && in_range(ray.org_z) && in_range(ray.dir_x) &&
+         in_range(ray.dir_y) && in_range(ray.dir_z) && ray.tnear >= 0.0f && !std::isnan(ray.tfar);
+}
+
+bool Tracer::accept(const RTCRay& ray) const {
+  if (ray_in_range(ray)) return true;
+  std::lock_guard<std::mutex> lock(error_mutex_);
+  if (!first_error_) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "a ray from (%g, %g, %g) along (%g, %g, %g) is outside the range Embree accepts (components up to "
+                  "%g); it was not traced",
+                  static_cast<double>(ray.org_x), static_cast<double>(ray.org_y), static_cast<double>(ray.org_z),
+                  static_cast<double>(ray.dir_x), static_cast<double>(ray.dir_y), static_cast<double>(ray.dir_z),
+                  static_cast<double>(kMaxRayComponent));
+    first_error_ = Error{scene_->source, "ray", text, ErrorKind::invalid_argument};
+  }
+  return false;
+}
+
+// A batch goes to Embree's stream entry point only when every ray in it is in range; otherwise
+// ray by ray, skipping the refused ones (their hit stays invalid, their tfar unchanged).
 void Tracer::intersect(std::span<RTCRayHit> rays, RayCoherence coherence) const {
   if (rays.empty()) return;
+  bool all_in_range = true;
+  for (const RTCRayHit& ray : rays) all_in_range = accept(ray.ray) && all_in_range;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (coherence == RayCoherence::coherent && streams_supported_) {
+  if (all_in_range && coherence == RayCoherence::coherent && streams_supported_) {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect1M(rtc_scene_, &context, rays.data(), static_cast<unsigned>(rays.size()), sizeof(RTCRayHit));
     return;
   }
-  for (RTCRayHit& ray : rays) rtcIntersect1(rtc_scene_, &context, &ray);
+  for (RTCRayHit& ray : rays) {
+    if (all_in_range || ray_in_range(ray.ray)) rtcIntersect1(rtc_scene_, &context, &ray);
+  }
 }
 
 void Tracer::occluded(std::span<RTCRay> rays, RayCoherence coherence) const {
   if (rays.empty()) return;
+  bool all_in_range = true;
+  for (const RTCRay& ray : rays) all_in_range = accept(ray) && all_in_range;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (coherence == RayCoherence::coherent && streams_supported_) {
+  if (all_in_range && coherence == RayCoherence::coherent && streams_supported_) {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcOccluded1M(rtc_scene_, &context, rays.data(), static_cast<unsigned>(rays.size()), sizeof(RTCRay));
     return;
   }
-  for (RTCRay& ray : rays) rtcOccluded1(rtc_scene_, &context, &ray);
+  for (RTCRay& ray : rays) {
+    if (all_in_range || ray_in_range(ray)) rtcOccluded1(rtc_scene_, &context, &ray);
+  }
 }
 
 namespace {
@@ -323,10 +357,11 @@ Hit Tracer::intersect(const Ray& ray) const {
   rh.ray = to_rtc(ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  Hit hit;
+  if (!accept(rh.ray)) return hit;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   rtcIntersect1(rtc_scene_, &context, &rh);
-  Hit hit;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
   hit.mesh = rh.hit.geomID;
   hit.triangle = rh.hit.primID;
@@ -338,6 +373,7 @@ Hit Tracer::intersect(const Ray& ray) const {
 
 bool Tracer::occluded(const Ray& ray) const {
   RTCRay r = to_rtc(ray);
+  if (!accept(r)) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   rtcOccluded1(rtc_scene_, &context, &r);

@@ -383,6 +383,8 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
         for (std::size_t i = range.begin(); i != range.end(); ++i) verify_point(context, i, work[i], s);
       },
       tbb::simple_partitioner());
+  // A ray the tracer refused (a point out of its range) leaves a wrong reference: refuse it.
+  if (auto error = tracer.tracer().first_error()) return *error;
 
   VerifyReport report;
   report.settings = settings;

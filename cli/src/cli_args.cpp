@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "command_registry.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::cli {
 
@@ -27,6 +28,7 @@ Vec3 parse_point(const std::string& text, const std::string& what) {
     ++n;
   }
   if (n != 3 || !is_finite(p)) throw UsageError(what + ": expected three finite numbers X,Y,Z");
+  if (!scene::within_world_limit(p)) throw UsageError(what + ": " + kOutsideWorld);
   return p;
 }
 

@@ -29,6 +29,7 @@
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
+#include "probekit/scene/volume_description.h"
 #include "sky_option.h"
 
 namespace probekit::cli {
@@ -173,6 +174,9 @@ void run_preview(PreviewOptions& o) {
     if (!is_finite(position) || !is_finite(target) || !(length(target - position) > 0.0f)) {
       throw UsageError("--camera needs a finite position and a different finite target");
     }
+    if (!scene::within_world_limit(position) || !scene::within_world_limit(target)) {
+      throw UsageError(std::string("--camera: ") + kOutsideWorld);
+    }
     camera = bake::camera_look_at(position, target, o.fov > 0.0f ? o.fov : 45.0f);
     camera.description = "--camera";
   } else {
@@ -228,6 +232,7 @@ void run_envmap(EnvMapOptions& o) {
   bake::RayCounts rays;
   const io::EnvironmentImage cube = bake::capture_radiance_cube(
       out->traced->paths(), at, o.settings.face_size, o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
+  if (auto error = out->traced->tracer().first_error()) throw ToolError(*error);
   const auto chain = value_or_throw(bake::prefilter_ggx(cube, o.settings.prefilter));
   const bake::EnvMapWriteInfo info = value_or_throw(bake::write_environment_map_exr(o.output, chain, o.settings));
   std::printf(

@@ -23,6 +23,7 @@
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::cli {
 namespace {
@@ -293,6 +294,7 @@ struct SampleOptions {
 void run_sample(const SampleOptions& o) {
   const Vec3 p{o.point[0], o.point[1], o.point[2]};
   if (!is_finite(p)) throw UsageError("the point must be three finite numbers");
+  if (!scene::within_world_limit(p)) throw UsageError(std::string("the point: ") + kOutsideWorld);
   std::optional<Vec3> n;
   if (!o.normal.empty()) {
     const Vec3 raw{o.normal[0], o.normal[1], o.normal[2]};

@@ -90,6 +90,10 @@ Status read_common_field(VolumeFields& fields, std::string_view name, const Json
   } else if (name == "environment_capture_point") {
     auto v = read_vec3(value, where);
     if (!v) return v.error();
+    if (!within_world_limit(*v)) {
+      return where.error("the capture point lies more than " + std::to_string(static_cast<int>(kMaxWorldCoordinate)) +
+                         " m from the origin");
+    }
     fields.environment_capture_point = *v;
   } else if (name == "overrides") {
     auto v = read_overrides(value, where);
@@ -396,6 +400,12 @@ Result<VolumeDescription> finish_volume(const VolumeFields& fields, const Orient
 }
 
 }  // namespace detail
+
+bool within_world_limit(const Vec3& p) {
+  // Written so that NaN fails.
+  return std::fabs(p.x) <= kMaxWorldCoordinate && std::fabs(p.y) <= kMaxWorldCoordinate &&
+         std::fabs(p.z) <= kMaxWorldCoordinate;
+}
 
 std::uint32_t density_for_spacing(float half_extent, float spacing) {
   if (!(spacing > 0.0f) || !(half_extent >= 0.0f)) return 0;

@@ -552,6 +552,21 @@ TEST(GltfImport, WarnsWhenAVolumeCubeIsNotTheUnitCube) {
   expect_vec(scene.volumes[0].box.half_extents, {3, 3, 3});  // the node decides, not the mesh
 }
 
+TEST(GltfImport, RefusesAVolumeCapturePointBeyondTheWorldLimit) {
+  // Embree aborts on rays from 1e19 m; the point is refused where it enters, naming the node.
+  for (const double x : {1e19, 1e30, 2e6}) {
+    GltfBuilder b;
+    b.add_node({{"extras",
+                 {{"probekit_volume", true},
+                  {"probekit_environment_map", true},
+                  {"probekit_environment_capture_point", {x, 0, 0}}}}});
+    auto scene = import_bytes(b.gltf(), {}, no_resource_reader());
+    ASSERT_FALSE(scene.ok()) << x;
+    EXPECT_EQ(scene.error().kind, ErrorKind::malformed);
+    EXPECT_EQ(scene.error().element, "nodes[0].extras.probekit_environment_capture_point") << scene.error().to_string();
+  }
+}
+
 TEST(GltfImport, MirroredAndShearedVolumeNodesGiveProperBoxes) {
   GltfBuilder b;
   b.add_node({{"scale", {-2, 1, 1}}, {"extras", {{"probekit_volume", 1}, {"probekit_density", 2}}}});

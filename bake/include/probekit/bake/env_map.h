@@ -64,7 +64,9 @@ struct EnvMapSettings {
 Status validate_env_map_settings(const EnvMapSettings& settings);
 
 // The radiance cube at p (see "Capture"). face_size >= 1 and samples_per_texel >= 1 (asserted).
-// Runs texel rows in parallel (oneTBB); counts receives the rays traced.
+// Runs texel rows in parallel (oneTBB); counts receives the rays traced. p should be within the
+// world limit (scene::within_world_limit); a p the tracer cannot take gives a meaningless cube
+// and sets tracer.tracer().first_error(), which a caller checks (bake_environment_map does).
 io::EnvironmentImage capture_radiance_cube(const PathTracer& tracer, const Vec3& p, int face_size,
                                            int samples_per_texel, std::uint64_t key, RayCounts& counts);
 

@@ -28,6 +28,10 @@
 // Errors: create() returns an Error when Embree cannot make the device or build the scene (for
 // instance when it runs out of memory or exceeds TracerOptions::memory_limit_bytes). Embree errors
 // during queries (only possible on API misuse) are recorded; first_error() returns the first.
+// Rays outside what Embree accepts (ray_in_range: a NaN, or an origin or direction component
+// beyond kMaxRayComponent, where Embree asserts and aborts the process) are not traced: they
+// report a miss (not occluded) and the first one is recorded as an invalid_argument error, so a
+// caller that checks first_error() after its queries refuses instead of aborting.
 //
 // The Tracer keeps a reference to the Scene: the Scene must outlive it and stay unchanged.
 #pragma once
@@ -78,6 +82,14 @@ inline void set_ray_hit(RTCRayHit& rh, const Vec3& origin, const Vec3& dir) {
 namespace detail {
 struct AlphaMaskGeometry;  // per-geometry data of the alpha filter (tracer.cpp)
 }  // namespace detail
+
+// The largest origin or direction component the tracer hands Embree: Embree's own bound is
+// 1.844e18 (its FLT_LARGE); beyond it, its ray checks assert.
+inline constexpr float kMaxRayComponent = 1.0e18f;
+
+// Whether Embree accepts a ray: origin and direction components finite and at most
+// kMaxRayComponent in magnitude, tnear >= 0, tfar not NaN.
+bool ray_in_range(const RTCRay& ray);
 
 inline constexpr std::uint32_t kNoHit = RTC_INVALID_GEOMETRY_ID;
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
@@ -185,6 +197,8 @@ class Tracer {
  private:
   explicit Tracer(const scene::Scene& scene);
   static void on_embree_error(void* user, RTCError code, const char* message);
+  // Whether ray_in_range accepts a ray; the first refused one becomes first_error().
+  bool accept(const RTCRay& ray) const;
   static bool on_embree_memory(void* user, ssize_t bytes, bool post);
   // The steps of create(): the device with its callbacks, the shading data and face normals of
   // every mesh, one Embree geometry per mesh, and the committed scene.
@@ -220,7 +234,7 @@ class Tracer {
   std::atomic<std::uint64_t> embree_bytes_{0};
   bool streams_supported_ = false;
   mutable std::mutex error_mutex_;
-  std::optional<Error> first_error_;
+  mutable std::optional<Error> first_error_;  // also set by const queries that refuse a ray
 };
 
 }  // namespace probekit::bake

@@ -23,7 +23,8 @@
 //                              [fx, fy, fz], in (0, half extent]; default min(0.5 m, half extent)
 //   priority                   integer, higher lies on top; default 0
 //   environment_map            true: capture a reflection cubemap for this volume; default false
-//   environment_capture_point  [x, y, z] world point of that capture; default the box centre
+//   environment_capture_point  [x, y, z] world point of that capture, each coordinate within
+//                              kMaxWorldCoordinate (1e6 m) of the origin; default the box centre
 //   overrides                  local lighting overrides (object, or a string holding one):
 //                              {"directional": [{"direction": [..], "illuminance": [..]}],
 //                               "ambient": [{"radiance": [..]}],
@@ -73,6 +74,13 @@ struct VolumeDescription {
   Vec3 environment_capture_point{};  // world; the box centre unless given
   LightingOverrides overrides;
 };
+
+// Whether every coordinate of p is finite and at most kMaxWorldCoordinate (1e6 m, in
+// probekit/runtime/world/probe_world.h) from the origin: the bound every point that reaches the
+// tracer (a capture point, a preview sphere or camera) is checked against where it enters, as
+// volume centres are. Embree aborts on rays that start near 1e19 m; the world limit is far
+// inside that and inside what the lookup handles.
+bool within_world_limit(const Vec3& p);
 
 // Probes per axis for a spacing: round(2 h / s) + 1, at least 1; 0 when it would exceed
 // kMaxDensityPerAxis (the caller reports that).
