@@ -2,6 +2,8 @@
 // number is read and written through core/bytes.h, and every section is range-checked before it
 // is read.
 #include <cstring>
+#include <limits>
+#include <span>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -233,16 +235,24 @@ Result<ShardPart> read_shard_part(std::span<const std::uint8_t> bytes, std::stri
 }
 
 Result<ShardPart> read_shard_part_file(const std::filesystem::path& path) {
-  // The size cap first, so a huge or wrong file is refused without reading it.
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxPartBytes) {
-    return Error{path.string(), "", "larger than a part may be (" + std::to_string(kMaxPartBytes) + " bytes)",
-                 ErrorKind::limit};
-  }
-  auto bytes = read_file(path, kMaxPartBytes);
-  if (!bytes.ok()) return bytes.error();  // read_file names the path and says io or limit
-  return read_shard_part(*bytes, path.string());
+  // The size cap and the magic first, so a huge or wrong file is refused without reading it.
+  const std::string name = path.string();
+  const auto check = [&](std::span<const std::uint8_t> head, std::uint64_t size) -> Status {
+    if (size > kMaxPartBytes) {
+      return Error{name, "", "larger than a part may be (" + std::to_string(kMaxPartBytes) + " bytes)",
+                   ErrorKind::limit};
+    }
+    // (A file too short for the magic is left to the reader, which says so.)
+    if (head.size() == sizeof kPartMagic && std::memcmp(head.data(), kPartMagic, sizeof kPartMagic) != 0) {
+      return Error{name, "header",
+                   "not a probekit bake part (a file written by probekit bake --shard starts with PKBAKEPT)"};
+    }
+    return Ok{};
+  };
+  // read_file_checked names the path and says io or limit; the limit itself is the check's.
+  auto bytes = read_file_checked(path, std::numeric_limits<std::size_t>::max(), sizeof kPartMagic, check);
+  if (!bytes.ok()) return bytes.error();
+  return read_shard_part(*bytes, name);
 }
 
 }  // namespace probekit::bake

@@ -146,7 +146,13 @@ void run_project(const ProjectOptions& options) {
 // The SH to render: projected from an image, or read from a coefficients file. The content
 // decides, not the name.
 io::ShDocument load_sh(const RenderOptions& options) {
-  std::vector<std::uint8_t> bytes = value_or_throw(read_file(options.input, std::size_t{1} << 31));
+  // What the content must start with is checked before the whole file is read.
+  const auto check = [&](std::span<const std::uint8_t> head, std::uint64_t) -> Status {
+    const auto first = std::find_if(head.begin(), head.end(), [](std::uint8_t c) { return !std::isspace(c); });
+    if (io::is_exr(head) || io::is_radiance_hdr(head) || first == head.end() || *first == '{') return Ok{};
+    return Error{options.input, "", "not an OpenEXR or Radiance HDR image, nor an SH coefficients JSON file"};
+  };
+  std::vector<std::uint8_t> bytes = value_or_throw(read_file_checked(options.input, std::size_t{1} << 31, 16, check));
   if (io::is_exr(bytes) || io::is_radiance_hdr(bytes)) {
     const io::EnvironmentFile file = value_or_throw(io::read_environment_from_memory(bytes, options.input));
     return project(options.input, file, options.window, options.window_width);

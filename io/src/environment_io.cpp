@@ -9,6 +9,7 @@
 #include "probekit/io/hdr.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "signed_read.h"
 
 namespace probekit::io {
 namespace {
@@ -91,7 +92,8 @@ Result<EnvironmentFile> read_environment_from_memory(std::span<const std::uint8_
 Result<EnvironmentFile> read_environment(const std::filesystem::path& path, const ImageLimits& limits) {
   // A file's size bounds what decoding can need only loosely (EXR compresses); the byte limit
   // here just stops a wrong path (a disk image, a device) from being read whole.
-  Result<std::vector<std::uint8_t>> bytes = read_file(path, std::size_t{1} << 31);
+  Result<std::vector<std::uint8_t>> bytes =
+      detail::read_signed_file(path, detail::Signature::openexr_or_radiance_hdr, std::size_t{1} << 31);
   if (!bytes.ok()) return bytes.error();
   return read_environment_from_memory(*bytes, path.string(), limits);
 }

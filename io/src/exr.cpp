@@ -24,6 +24,7 @@
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "signed_read.h"
 
 namespace probekit::io {
 namespace {
@@ -289,7 +290,8 @@ Result<ExrImage> read_exr_from_memory(std::span<const std::uint8_t> bytes, const
 }
 
 Result<ExrImage> read_exr(const std::filesystem::path& path, const ImageLimits& limits) {
-  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  Result<std::vector<std::uint8_t>> bytes =
+      detail::read_signed_file(path, detail::Signature::openexr, kMaxReadFileBytes);
   if (!bytes.ok()) return bytes.error();
   return read_exr_from_memory(*bytes, path.string(), limits);
 }

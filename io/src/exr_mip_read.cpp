@@ -13,6 +13,7 @@
 #include "probekit/io/exr_mip.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "signed_read.h"
 
 namespace probekit::io {
 namespace {
@@ -84,7 +85,8 @@ Result<ExrMipChain> read_exr_mip_levels_from_memory(std::span<const std::uint8_t
 }
 
 Result<ExrMipChain> read_exr_mip_levels(const std::filesystem::path& path, const ImageLimits& limits) {
-  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  Result<std::vector<std::uint8_t>> bytes =
+      detail::read_signed_file(path, detail::Signature::openexr, kMaxReadFileBytes);
   if (!bytes.ok()) return bytes.error();
   return read_exr_mip_levels_from_memory(*bytes, path.string(), limits);
 }

@@ -11,6 +11,7 @@
 
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "signed_read.h"
 
 namespace probekit::io {
 namespace {
@@ -137,7 +138,8 @@ Result<ImageRgb> read_hdr_from_memory(std::span<const std::uint8_t> bytes, const
 }
 
 Result<ImageRgb> read_hdr(const std::filesystem::path& path, const ImageLimits& limits) {
-  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  Result<std::vector<std::uint8_t>> bytes =
+      detail::read_signed_file(path, detail::Signature::radiance_hdr, kMaxReadFileBytes);
   if (!bytes.ok()) return bytes.error();
   return read_hdr_from_memory(*bytes, path.string(), limits);
 }

@@ -22,6 +22,7 @@
 #include "probekit/io/svg_chart.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "signed_read.h"
 
 namespace probekit::io {
 namespace {
@@ -52,7 +53,7 @@ std::string percent(std::size_t part, std::size_t whole) {
 }
 
 Result<ImageRgb> read_image(const fs::path& path) {
-  auto bytes = read_file(path);
+  auto bytes = detail::read_signed_file(path, detail::Signature::openexr_or_radiance_hdr, kMaxReadFileBytes);
   if (!bytes) return Error{path.string(), "", bytes.error().message, bytes.error().kind};
   if (is_exr(*bytes)) {
     auto exr = read_exr_from_memory(*bytes, path.string());

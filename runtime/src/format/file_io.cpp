@@ -1,6 +1,7 @@
 // Whole-file reads and temporary-file-plus-rename writes.
 #include "probekit/runtime/format/file_io.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -10,6 +11,13 @@
 #include <fstream>
 #include <string>
 #include <system_error>
+#include <utility>
+
+#if !defined(_WIN32)
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#endif
 
 namespace probekit {
 namespace {
@@ -24,28 +32,149 @@ std::filesystem::path to_path(std::string_view path) {
 #endif
 }
 
+// What a path that is not a regular file is, for the message (a FIFO or a device would block or
+// never end; a folder cannot be read as bytes).
+std::string not_a_file(std::filesystem::file_type type) {
+  switch (type) {
+    case std::filesystem::file_type::directory: return "is a directory, not a file";
+    case std::filesystem::file_type::fifo: return "is a FIFO (named pipe), not a regular file";
+    case std::filesystem::file_type::character:
+    case std::filesystem::file_type::block: return "is a device, not a regular file";
+    case std::filesystem::file_type::socket: return "is a socket, not a regular file";
+    default: return "is not a regular file";
+  }
+}
+
+Error too_large(const std::string& name, std::size_t max_bytes) {
+  return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes", ErrorKind::limit};
+}
+
+#if defined(_WIN32)
+
+// An open regular file: its size, read front to back.
+class InputFile {
+ public:
+  // Windows has no FIFOs or device files under ordinary paths that opening would block on; the
+  // type is checked before opening.
+  static Result<InputFile> open(const std::string& name, const std::filesystem::path& path) {
+    std::error_code ec;
+    const std::filesystem::file_status status = std::filesystem::status(path, ec);
+    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+      return Error{name, "", not_a_file(status.type()), ErrorKind::io};
+    }
+    InputFile f;
+    f.in_.open(path, std::ios::binary);
+    if (!f.in_) return Error{name, "", std::string("cannot open: ") + std::strerror(errno), ErrorKind::io};
+    f.in_.seekg(0, std::ios::end);
+    const std::streamoff size = f.in_.tellg();
+    if (size < 0) return Error{name, "", "cannot determine the file size", ErrorKind::io};
+    f.in_.seekg(0, std::ios::beg);
+    f.size_ = static_cast<std::uint64_t>(size);
+    return f;
+  }
+  std::uint64_t size() const { return size_; }
+  Status read(const std::string& name, std::uint8_t* data, std::size_t n) {
+    if (n > 0 && !in_.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(n))) {
+      return Error{name, "", "read failed", ErrorKind::io};
+    }
+    return Ok{};
+  }
+
+ private:
+  std::ifstream in_;
+  std::uint64_t size_ = 0;
+};
+
+#else
+
+std::filesystem::file_type type_of(mode_t mode) {
+  if (S_ISDIR(mode)) return std::filesystem::file_type::directory;
+  if (S_ISFIFO(mode)) return std::filesystem::file_type::fifo;
+  if (S_ISCHR(mode)) return std::filesystem::file_type::character;
+  if (S_ISBLK(mode)) return std::filesystem::file_type::block;
+  if (S_ISSOCK(mode)) return std::filesystem::file_type::socket;
+  return std::filesystem::file_type::unknown;
+}
+
+Error os_error(const std::string& name, const char* what) {
+  return Error{name, "", std::string(what) + ": " + std::strerror(errno), ErrorKind::io};
+}
+
+// An open regular file: its size, read front to back. Opened once, without blocking (opening a
+// FIFO for reading waits for a writer), and checked to be a regular file by fstat on that
+// descriptor before a byte is read, so the path cannot be swapped between the check and the
+// read; the size comes from the same fstat.
+class InputFile {
+ public:
+  static Result<InputFile> open(const std::string& name, const std::filesystem::path& path) {
+    InputFile f;
+    f.fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (f.fd_ < 0) return os_error(name, "cannot open");
+    struct stat st {};
+    if (::fstat(f.fd_, &st) != 0) return os_error(name, "cannot stat");
+    if (!S_ISREG(st.st_mode)) return Error{name, "", not_a_file(type_of(st.st_mode)), ErrorKind::io};
+    const int flags = ::fcntl(f.fd_, F_GETFL);
+    if (flags < 0 || ::fcntl(f.fd_, F_SETFL, flags & ~O_NONBLOCK) != 0) return os_error(name, "cannot read");
+    if (st.st_size < 0) return Error{name, "", "cannot determine the file size", ErrorKind::io};
+    f.size_ = static_cast<std::uint64_t>(st.st_size);
+    return f;
+  }
+  InputFile(InputFile&& other) noexcept : fd_(std::exchange(other.fd_, -1)), size_(other.size_) {}
+  InputFile& operator=(InputFile&&) = delete;
+  ~InputFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  std::uint64_t size() const { return size_; }
+  Status read(const std::string& name, std::uint8_t* data, std::size_t n) {
+    std::size_t done = 0;
+    while (done < n) {
+      const ssize_t got = ::read(fd_, data + done, n - done);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) return os_error(name, "read failed");
+      if (got == 0) return Error{name, "", "the file became shorter while it was read", ErrorKind::io};
+      done += static_cast<std::size_t>(got);
+    }
+    return Ok{};
+  }
+
+ private:
+  InputFile() = default;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+};
+
+#endif
+
+// The whole file, its size checked against the cap and its first bytes shown to `check` (when
+// given) before the rest is allocated or read.
+Result<std::vector<std::uint8_t>> read_whole(const std::string& name, const std::filesystem::path& path,
+                                             std::size_t max_bytes, std::size_t head_bytes,
+                                             const FileHeadCheck* check) {
+  auto file = InputFile::open(name, path);
+  if (!file.ok()) return file.error();
+  const std::uint64_t size = file->size();
+  if (size > max_bytes) return too_large(name, max_bytes);
+  std::vector<std::uint8_t> bytes;
+  if (check != nullptr) {
+    bytes.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, head_bytes)));
+    if (Status s = file->read(name, bytes.data(), bytes.size()); !s.ok()) return s.error();
+    if (Status s = (*check)(bytes, size); !s.ok()) return s.error();
+  }
+  const std::size_t head = bytes.size();
+  bytes.resize(static_cast<std::size_t>(size));
+  if (Status s = file->read(name, bytes.data() + head, bytes.size() - head); !s.ok()) return s.error();
+  return bytes;
+}
+
 }  // namespace
 
 Result<std::vector<std::uint8_t>> read_file(std::string_view path_text, std::size_t max_bytes) {
-  const std::string name(path_text);
-  const std::filesystem::path path = to_path(path_text);
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{name, "", "is a directory, not a file", ErrorKind::io};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{name, "", std::string("cannot open: ") + std::strerror(errno), ErrorKind::io};
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return Error{name, "", "cannot determine the file size", ErrorKind::io};
-  if (static_cast<std::uint64_t>(size) > max_bytes) {
-    return Error{name, "", "file is larger than the limit of " + std::to_string(max_bytes) + " bytes",
-                 ErrorKind::limit};
-  }
-  in.seekg(0, std::ios::beg);
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-    return Error{name, "", "read failed", ErrorKind::io};
-  }
-  return bytes;
+  return read_whole(std::string(path_text), to_path(path_text), max_bytes, 0, nullptr);
+}
+
+Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path_text, std::size_t max_bytes,
+                                                    std::size_t head_bytes, const FileHeadCheck& check) {
+  return read_whole(std::string(path_text), to_path(path_text), max_bytes, head_bytes, &check);
 }
 
 Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_t> bytes) {

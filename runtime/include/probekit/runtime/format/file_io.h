@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -22,8 +23,20 @@ namespace probekit {
 inline constexpr std::size_t kMaxReadFileBytes = std::size_t{4} << 30;
 
 // Reads a whole file. Refuses files larger than max_bytes (a forged or wrong path must not make
-// us allocate gigabytes).
+// us allocate gigabytes; kind limit) and paths that are not regular files: a FIFO, a device, a
+// socket or a folder is an io Error naming the path, found without blocking (POSIX: the path is
+// opened once with O_NONBLOCK and checked by fstat before anything is read).
 Result<std::vector<std::uint8_t>> read_file(std::string_view path, std::size_t max_bytes = kMaxReadFileBytes);
+
+// A reader's look at a file before it is read whole: its first bytes (at most the head_bytes
+// asked for; fewer when the file is shorter) and its size. A reader with a magic number
+// refuses a wrong file here, before gigabytes of it are allocated and read.
+using FileHeadCheck = std::function<Status(std::span<const std::uint8_t> head, std::uint64_t size)>;
+
+// read_file, with check called on the file's first bytes before the rest is read; an Error
+// from check is returned as it is. The file is still opened once and read once.
+Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path, std::size_t max_bytes,
+                                                    std::size_t head_bytes, const FileHeadCheck& check);
 
 // Writes bytes to path through a temporary file and a rename. On failure the old file (if any)
 // is untouched and the temporary is removed.

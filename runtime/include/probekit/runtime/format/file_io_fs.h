@@ -44,6 +44,12 @@ Result<std::vector<std::uint8_t>> read_file(const P& path, std::size_t max_bytes
 }
 
 template <detail::FilesystemPath P>
+Result<std::vector<std::uint8_t>> read_file_checked(const P& path, std::size_t max_bytes, std::size_t head_bytes,
+                                                    const FileHeadCheck& check) {
+  return read_file_checked(std::string_view(detail::path_argument(path)), max_bytes, head_bytes, check);
+}
+
+template <detail::FilesystemPath P>
 Status write_file_atomic(const P& path, std::span<const std::uint8_t> bytes) {
   return write_file_atomic(std::string_view(detail::path_argument(path)), bytes);
 }

@@ -1,0 +1,124 @@
+// Inputs that are not ordinary files, through the real program. A FIFO given as an input used to
+// block forever (inspect, convert, sh project, hdr report, merge, bake --volumes); now every
+// reader refuses it at once with an i/o error naming it, and a large wrong file is refused from
+// its first bytes. Every run has a time limit, so a regression fails instead of hanging the
+// suite.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "cli_runner.h"
+
+namespace probekit::cli::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kIo = 3;
+constexpr std::chrono::milliseconds kLimit{30000};  // far more than any of these needs
+
+// One black quad far below and a one-probe volume node: a scene that bakes in a moment.
+constexpr const char* kSceneGltf =
+    R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],"nodes":[{"name":"floor","mesh":0},)"
+    R"({"name":"probes","extras":{"probekit_volume":true,"probekit_density":1}}],)"
+    R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"material":0}]}],)"
+    R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0,0,0,1]}}],)"
+    R"("buffers":[{"byteLength":60,"uri":"data:application/octet-stream;base64,AAAAvwAASMIAAAC/AAAAvwAASMIAAAA/AAAAPwAASMIAAAA/AAAAPwAASMIAAAC/AAABAAIAAAACAAMA"}],)"
+    R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48,"target":34962},{"buffer":0,"byteOffset":48,"byteLength":12,"target":34963}],)"
+    R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-0.5,-50,-0.5],"max":[0.5,-50,0.5]},)"
+    R"({"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}]})";
+
+class CliSpecialFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::ofstream(scene_) << kSceneGltf;
+    ASSERT_EQ(mkfifo(fifo_.c_str(), 0600), 0);
+  }
+
+  // A FIFO with a name a command accepts (world commands want .probes or .json).
+  std::string fifo(const std::string& name) const {
+    const std::string path = (dir_ / name).string();
+    if (!fs::exists(path)) {
+      EXPECT_EQ(mkfifo(path.c_str(), 0600), 0) << path;
+    }
+    return path;
+  }
+
+  std::vector<std::string> bake(const std::string& out, std::vector<std::string> extra = {}) const {
+    std::vector<std::string> a = {
+        "bake",      scene_, "-o",         out,    "--face-size",   "2", "--samples",        "1",
+        "--bounces", "0",    "--progress", "none", "--envmap-size", "1", "--envmap-samples", "1"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+
+  probekit::testing::ScratchDir dir_{"probekit-cli-special"};
+  std::string scene_ = (dir_ / "scene.gltf").string();
+  std::string fifo_ = (dir_ / "pipe").string();
+};
+
+// The run ended in time with an i/o error whose message names `file`.
+void expect_io_error_naming(const RunResult& r, const std::string& file) {
+  ASSERT_FALSE(r.timed_out) << "blocked (killed after the time limit)";
+  EXPECT_EQ(r.exit_code, kIo) << r.err;
+  EXPECT_NE(r.err.find("probekit: error: " + file), std::string::npos) << r.err;
+}
+
+TEST_F(CliSpecialFiles, AFifoAsAnInputIsRefusedAtOnce) {
+  const std::string out = (dir_ / "out.probes").string();
+  const std::string probes = fifo("pipe.probes"), json = fifo("pipe.json"), exr = fifo("pipe.exr");
+  const std::string part = fifo("pipe.part"), gltf = fifo("pipe.gltf");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> commands = {
+      {{"inspect", probes}, probes},
+      {{"inspect", json}, json},
+      {{"convert", json, out}, json},
+      {{"sample", probes, "0", "0", "0"}, probes},
+      {{"sh", "project", exr}, exr},
+      {{"sh", "render", exr, "-o", (dir_ / "r.png").string()}, exr},
+      {{"hdr", "report", exr, "-o", (dir_ / "report").string()}, exr},
+      {{"merge", part, "-o", out}, part},
+      {{"bake", gltf, "-o", out}, gltf},
+      {bake(out, {"--volumes", json}), json},
+      {bake(out, {"--sky", exr}), exr},
+      {bake(out, {"--global", "rig:" + json}), json},
+  };
+  for (const auto& [args, named] : commands) {
+    SCOPED_TRACE(args[0] + " " + args[1]);
+    expect_io_error_naming(run_probekit_within(args, kLimit), named);
+  }
+  EXPECT_FALSE(fs::exists(out));
+  for (const std::string& f : {probes, json, exr, part, gltf}) EXPECT_TRUE(fs::is_fifo(f)) << f;
+}
+
+// A large file that is not what the command reads (a disk image, a wrong path) is refused by
+// its first bytes: it is not read whole first. The file is sparse (no disk space); the program's
+// peak memory shows whether it was read.
+TEST_F(CliSpecialFiles, AWrongLargeFileIsRefusedByItsFirstBytes) {
+  const fs::path big = dir_ / "disk.img";
+  { std::ofstream(big, std::ios::binary) << "NOT A KNOWN FORMAT"; }
+  fs::resize_file(big, std::uintmax_t{1} << 30);  // 1 GiB, under every reader's size cap
+  const std::vector<std::vector<std::string>> commands = {
+      {"sh", "project", big.string()},
+      {"sh", "render", big.string(), "-o", (dir_ / "r.png").string()},
+      {"hdr", "report", big.string(), "-o", (dir_ / "report").string()},
+      {"merge", big.string(), "-o", (dir_ / "m.probes").string()},
+      bake((dir_ / "b.probes").string(), {"--sky", big.string()}),
+  };
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0] + " " + args[1]);
+    const RunResult r = run_probekit_within(args, kLimit);
+    ASSERT_FALSE(r.timed_out);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("probekit: error: " + big.string()), std::string::npos) << r.err;
+    EXPECT_LT(r.max_rss_kib, 256 * 1024) << "the file was read whole";
+  }
+}
+
+}  // namespace
+}  // namespace probekit::cli::test

@@ -1,0 +1,89 @@
+// read_file (format/file_io.h): whole files read once, and only regular files: a FIFO, a folder
+// or a device is refused without blocking.
+#include "probekit/runtime/format/file_io.h"
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include "probekit/testing/shared_data.h"
+
+namespace probekit {
+namespace {
+
+namespace fs = std::filesystem;
+
+// read_file's error on another thread, with a time limit: a read that blocks fails the test
+// instead of hanging it (the blocked thread is then left behind, detached). nullopt when the
+// read succeeded.
+std::optional<Error> read_error_within(const std::string& path, std::chrono::seconds limit) {
+  struct Outcome {
+    std::atomic<bool> done{false};
+    std::optional<Error> error;
+  };
+  auto outcome = std::make_shared<Outcome>();
+  std::thread([outcome, path] {
+    auto r = read_file(path);
+    if (!r.ok()) outcome->error = r.error();
+    outcome->done.store(true, std::memory_order_release);
+  }).detach();
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!outcome->done.load(std::memory_order_acquire)) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      ADD_FAILURE() << "read_file(" << path << ") blocked";
+      return Error{path, "", "blocked", ErrorKind::internal};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return outcome->error;
+}
+
+TEST(ReadFile, ReadsARegularFileWhole) {
+  probekit::testing::ScratchDir dir("probekit-file-io");
+  std::ofstream(dir / "a.bin", std::ios::binary) << "hello";
+  auto bytes = read_file((dir / "a.bin").string());
+  ASSERT_TRUE(bytes.ok()) << bytes.error().to_string();
+  EXPECT_EQ(std::string(bytes->begin(), bytes->end()), "hello");
+  auto capped = read_file((dir / "a.bin").string(), 4);
+  ASSERT_FALSE(capped.ok());
+  EXPECT_EQ(capped.error().kind, ErrorKind::limit);
+}
+
+TEST(ReadFile, RefusesAFifoWithoutBlocking) {
+  probekit::testing::ScratchDir dir("probekit-file-io");
+  const std::string fifo = (dir / "pipe.bin").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const auto error = read_error_within(fifo, std::chrono::seconds(10));
+  ASSERT_TRUE(error.has_value());
+  EXPECT_EQ(error->kind, ErrorKind::io);
+  EXPECT_EQ(error->file, fifo);
+  EXPECT_NE(error->message.find("FIFO"), std::string::npos) << error->to_string();
+}
+
+TEST(ReadFile, RefusesFoldersAndDevices) {
+  probekit::testing::ScratchDir dir("probekit-file-io");
+  auto folder = read_file(dir.path().string());
+  ASSERT_FALSE(folder.ok());
+  EXPECT_EQ(folder.error().kind, ErrorKind::io);
+  // /dev/zero never ends: a reader that trusted it would read until it ran out of memory.
+  if (fs::exists("/dev/zero")) {
+    const auto device = read_error_within("/dev/zero", std::chrono::seconds(10));
+    ASSERT_TRUE(device.has_value());
+    EXPECT_EQ(device->kind, ErrorKind::io);
+    EXPECT_NE(device->message.find("device"), std::string::npos) << device->to_string();
+  }
+  auto missing = read_file((dir / "none").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, ErrorKind::io);
+}
+
+}  // namespace
+}  // namespace probekit
