@@ -153,6 +153,12 @@ Status Publication::place(const Staged& s, std::size_t n, std::vector<Placed>& d
   if (folder == nullptr) return Error{s.target.string(), "", "was not staged", ErrorKind::internal};
   Placed placed{s.target, {}};
   std::error_code ec;
+  // Only a regular file (or a link to one) is replaced: a device node, a FIFO or a folder where
+  // an output goes is refused, as write_file_atomic refuses it.
+  const fs::file_status followed = fs::status(s.target, ec);
+  if (fs::exists(followed) && !fs::is_regular_file(followed)) {
+    return io_error(s.target, "exists and is not a regular file; it is not replaced");
+  }
   const fs::file_status status = fs::symlink_status(s.target, ec);
   if (fs::exists(status) && !fs::is_directory(status)) {
     placed.previous = folder->staging / "old" / std::to_string(n);

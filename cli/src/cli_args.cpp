@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include "command_registry.h"
 #include "probekit/scene/volume_description.h"
@@ -30,6 +31,49 @@ Vec3 parse_point(const std::string& text, const std::string& what) {
   if (n != 3 || !is_finite(p)) throw UsageError(what + ": expected three finite numbers X,Y,Z");
   if (!scene::within_world_limit(p)) throw UsageError(what + ": " + kOutsideWorld);
   return p;
+}
+
+namespace {
+
+// Whether two paths name one file: by identity when both exist, else by spelling.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const std::filesystem::path pa(a), pb(b);
+  if (std::filesystem::exists(pa, ec) && std::filesystem::exists(pb, ec)) {
+    const bool same = std::filesystem::equivalent(pa, pb, ec);
+    return !ec && same;
+  }
+  const std::filesystem::path ca = std::filesystem::weakly_canonical(pa, ec);
+  if (ec) return false;
+  const std::filesystem::path cb = std::filesystem::weakly_canonical(pb, ec);
+  return !ec && ca == cb;
+}
+
+}  // namespace
+
+void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
+  for (std::size_t o = 0; o < outputs.size(); ++o) {
+    const NamedPath& out = outputs[o];
+    if (out.path.empty()) continue;
+    std::error_code ec;
+    const std::filesystem::file_status status = std::filesystem::status(out.path, ec);
+    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+      throw ToolError(out.path, "(" + out.role + ") exists and is not a regular file; it is not replaced",
+                      ErrorKind::io);
+    }
+    for (const NamedPath& in : inputs) {
+      if (!in.path.empty() && same_file(out.path, in.path)) {
+        throw UsageError(out.role + ": '" + out.path + "' is the same file as " + in.role +
+                         "; the command would overwrite its own input");
+      }
+    }
+    for (std::size_t k = o + 1; k < outputs.size(); ++k) {
+      if (!outputs[k].path.empty() && same_file(out.path, outputs[k].path)) {
+        throw UsageError(outputs[k].role + ": '" + outputs[k].path + "' is the same file as " + out.role +
+                         "; each output needs its own file");
+      }
+    }
+  }
 }
 
 std::string lower_extension(const std::string& path) {

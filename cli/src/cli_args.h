@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "probekit/runtime/core/math.h"
 
@@ -14,6 +15,23 @@ inline constexpr const char* kOutsideWorld = "each coordinate must be within 1e6
 // of every point that reaches the tracer or the lookup; anything else is a UsageError naming
 // `what` (the option).
 Vec3 parse_point(const std::string& text, const std::string& what);
+
+// A path a command reads or writes, and what the user calls it in a message ("-o", "the scene").
+struct NamedPath {
+  std::string role;
+  std::string path;  // empty: not given (skipped)
+};
+
+// Checks a command's outputs before it does its work:
+//  - an output that exists and is not a regular file (a device node such as /dev/null, a FIFO, a
+//    folder) is refused, a ToolError of kind io naming it (exit 3): it would be replaced by a
+//    regular file (the writers refuse too; this finds it before a long bake);
+//  - an output that is the same file as one of the inputs or as another output (bake t.glb -o
+//    t.glb; --log equal to -o) is a UsageError (exit 2): the command would overwrite what it
+//    reads, or one output the other. Files that exist are compared by identity
+//    (std::filesystem::equivalent: links and other spellings of one file match); a path that
+//    does not exist yet is compared by its absolute, normalised spelling.
+void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
 
 // The file extension of path, lower case, with its dot (".png"); empty when there is none.
 std::string lower_extension(const std::string& path);

@@ -357,6 +357,9 @@ OutputPaths output_paths(const BakeOptions& o) {
   if (!o.atlas_dir.empty() && !fs::is_directory(o.atlas_dir)) {
     throw ToolError(o.atlas_dir, "the atlas folder does not exist");
   }
+  const std::string rig = o.global.rfind("rig:", 0) == 0 ? o.global.substr(4) : std::string();
+  check_outputs({{"-o", p.world.string()}, {"--log", p.log.string()}, {"--part", p.part.string()}},
+                {{"the scene", o.scene}, {"--volumes", o.volumes}, {"--sky", sky_file(o.sky)}, {"--global rig", rig}});
   return p;
 }
 

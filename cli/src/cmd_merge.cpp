@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/publish.h"
 #include "probekit/bake/shard.h"
@@ -59,6 +60,9 @@ int run_merge(const MergeOptions& o) {
   if (!fs::is_directory(out_dir)) throw ToolError(o.output, "the folder " + out_dir.string() + " does not exist");
   if (fs::is_directory(output)) throw ToolError(o.output, "is a folder, not a world file");
   const fs::path log_path = o.log.empty() ? fs::path(output).replace_extension(".bake.json") : fs::path(o.log);
+  std::vector<NamedPath> inputs;
+  for (const std::string& part : o.parts) inputs.push_back({"the part " + part, part});
+  check_outputs({{"-o", o.output}, {"--log", o.no_log ? std::string() : log_path.string()}}, inputs);
 
   std::vector<bake::ShardPart> parts;
   parts.reserve(o.parts.size());

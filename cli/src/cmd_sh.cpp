@@ -176,6 +176,7 @@ constexpr float kAutoExposureTarget = 0.35f;
 void run_render(const RenderOptions& options) {
   const std::string ext = lower_extension(options.output);
   if (ext != ".png" && ext != ".exr") throw UsageError("-o must name a .png or .exr file: " + options.output);
+  check_outputs({{"-o", options.output}}, {{"the input", options.input}});
   const io::ShDocument doc = load_sh(options);
   io::ImageRgb picture = io::render_sh_preview(doc.to_radiance_sh(), options.size);
 

@@ -34,6 +34,7 @@ void run_track(const TrackOptions& o) {
     throw UsageError(o.glb + ": the track is written as binary glTF (use a .glb name)");
   if (!o.picture.empty() && lower_extension(o.picture) != ".png")
     throw UsageError(o.picture + ": the map is written as PNG (use a .png name)");
+  check_outputs({{"the track", o.glb}, {"--volumes-json", o.volumes_json}, {"--picture", o.picture}}, {});
   const auto t0 = std::chrono::steady_clock::now();
   Result<scene::TrackWorld> generated = scene::generate_track(o.track);
   if (!generated.ok()) throw UsageError(generated.error().to_string());

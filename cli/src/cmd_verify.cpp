@@ -115,6 +115,8 @@ void run_verify(const VerifyOptions& o) {
   if (const auto s = bake::validate_verify_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
   if (!o.figure.empty()) require_png(o.figure, "--figure");
+  check_outputs({{"--json-file", o.json_file}, {"--figure", o.figure}},
+                {{"the scene", o.scene}, {"the world", o.world}, {"--sky", sky_file(o.light.sky)}});
   const auto loaded = load(o.scene, o.world, o.light);
   bake::VerifySettings settings = o.settings;
   settings.include_direct = !o.light.indirect_only;
@@ -159,6 +161,7 @@ struct PreviewOptions {
 
 void run_preview(PreviewOptions& o) {
   require_png(o.output, "-o");
+  check_outputs({{"-o", o.output}}, {{"the scene", o.scene}, {"the world", o.world}, {"--sky", sky_file(o.light.sky)}});
   o.settings.include_direct = !o.light.indirect_only;
   for (const std::string& s : o.spheres_at) o.settings.sphere_centres.push_back(parse_point(s, "--sphere"));
   if (const auto s = bake::validate_preview_settings(o.settings); !s.ok())
@@ -216,6 +219,8 @@ struct EnvMapOptions {
 void run_envmap(EnvMapOptions& o) {
   const Vec3 at = parse_point(o.at, "--at");
   if (!o.picture.empty()) require_png(o.picture, "--picture");
+  check_outputs({{"-o", o.output}, {"--picture", o.picture}},
+                {{"the scene", o.scene}, {"--sky", sky_file(o.light.sky)}});
   if (o.float32) o.settings.pixel_type = io::ExrPixelType::float32;
   if (const auto s = bake::validate_env_map_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);

@@ -32,6 +32,10 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o) {
       ->check(CLI::Range(0.0f, 1e9f));
 }
 
+std::string sky_file(const SkyOptions& o) {
+  return o.sky == "auto" || o.sky == "none" || o.sky == "analytic" ? std::string() : o.sky;
+}
+
 bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene) {
   if (o.sky == "auto") {
     if (!scene.sky) return bake::Sky{};

@@ -26,6 +26,9 @@ struct SkyOptions {
 // --sun-illuminance to cmd, bound to o.
 void add_sky_options(CLI::App& cmd, SkyOptions& o);
 
+// The image file --sky names; empty for auto, none and analytic.
+std::string sky_file(const SkyOptions& o);
+
 // The Sky the options describe for scene. Throws ToolError for an unreadable image.
 bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene);
 

@@ -1,8 +1,10 @@
-// Inputs that are not ordinary files, through the real program. A FIFO given as an input used to
-// block forever (inspect, convert, sh project, hdr report, merge, bake --volumes); now every
-// reader refuses it at once with an i/o error naming it, and a large wrong file is refused from
-// its first bytes. Every run has a time limit, so a regression fails instead of hanging the
-// suite.
+// Inputs and outputs that are not ordinary files, through the real program. A FIFO given as an
+// input used to block forever (inspect, convert, sh project, hdr report, merge, bake
+// --volumes); now every reader refuses it at once with an i/o error naming it. An output that
+// exists and is not a regular file (a FIFO, a folder; a device node such as /dev/null as root)
+// is refused, not replaced; and an output that is one of the command's own inputs, or another
+// of its outputs, is a usage error. Every run has a time limit, so a regression fails instead of
+// hanging the suite.
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -20,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kIo = 3;
+constexpr int kUsage = 2, kIo = 3;
 constexpr std::chrono::milliseconds kLimit{30000};  // far more than any of these needs
 
 // One black quad far below and a one-probe volume node: a scene that bakes in a moment.
@@ -118,6 +120,71 @@ TEST_F(CliSpecialFiles, AWrongLargeFileIsRefusedByItsFirstBytes) {
     EXPECT_NE(r.err.find("probekit: error: " + big.string()), std::string::npos) << r.err;
     EXPECT_LT(r.max_rss_kib, 256 * 1024) << "the file was read whole";
   }
+}
+
+TEST_F(CliSpecialFiles, AnOutputThatIsNotARegularFileIsNotReplaced) {
+  fs::create_directories(dir_ / "folder.json");
+  const std::string world = (dir_ / "w.probes").string();
+  ASSERT_EQ(run_probekit_within(bake(world, {"--no-log"}), kLimit).exit_code, 0);
+  const std::string fifo_world = fifo("pipe.probes");
+  const std::vector<std::vector<std::string>> commands = {
+      bake(fifo_),
+      bake(fifo_world),
+      bake((dir_ / "w2.probes").string(), {"--log", fifo_}),
+      {"convert", world, fifo_world},
+      {"verify", scene_, world, "--points", "1", "--normals", "1", "--samples", "1", "--floor-face-size", "1",
+       "--floor-samples", "1", "--json-file", fifo_},
+      {"verify", scene_, world, "--points", "1", "--normals", "1", "--samples", "1", "--floor-face-size", "1",
+       "--floor-samples", "1", "--json-file", (dir_ / "folder.json").string()},
+      {"envmap", scene_, "--at", "0,0,0", "-o", fifo_, "--face-size", "1", "--samples", "1"},
+      {"track", "--length", "200", "--export", (dir_ / "t.glb").string(), "--volumes-json", fifo_},
+  };
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0] + " " + args.back());
+    const RunResult r = run_probekit_within(args, kLimit);
+    ASSERT_FALSE(r.timed_out);
+    EXPECT_EQ(r.exit_code, kIo) << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(fs::is_fifo(fifo_));
+  EXPECT_TRUE(fs::is_fifo(fifo_world));
+  EXPECT_TRUE(fs::is_directory(dir_ / "folder.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "w2.probes"));
+}
+
+TEST_F(CliSpecialFiles, AnOutputThatIsAnInputIsAUsageError) {
+  const std::string world = (dir_ / "w.probes").string();
+  ASSERT_EQ(run_probekit_within(bake(world, {"--no-log"}), kLimit).exit_code, 0);
+  const std::string scene_bytes = slurp(scene_);
+  const std::string world_bytes = slurp(world);
+  fs::create_symlink(scene_, dir_ / "link.gltf");
+  std::ofstream(dir_ / "v.json") << R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "density": 1}]})";
+  const std::string log = (dir_ / "x.bake.json").string();
+  const std::vector<std::vector<std::string>> commands = {
+      bake(scene_),                                                                 // bake t.gltf -o t.gltf
+      bake((dir_ / "link.gltf").string()),                                          // the same file by another name
+      bake((dir_ / "x.probes").string(), {"--log", scene_}),                        // the log over the scene
+      bake((dir_ / "x.probes").string(), {"--log", (dir_ / "x.probes").string()}),  // --log equal to -o
+      bake((dir_ / "v.json").string(), {"--volumes", (dir_ / "v.json").string()}),
+      {"verify", scene_, world, "--json-file", world},
+      {"verify", scene_, world, "--json-file", (dir_ / "." / "w.probes").string()},
+      {"preview", scene_, world, "-o", (dir_ / "p.png").string(), "--sky", (dir_ / "p.png").string()},
+      {"envmap", scene_, "--at", "0,0,0", "-o", scene_},
+      {"merge", world, "-o", world},
+      {"merge", world, "-o", (dir_ / "m.probes").string(), "--log", world},
+      {"track", "--length", "200", "--export", (dir_ / "t.glb").string(), "--volumes-json", (dir_ / "t.glb").string()},
+  };
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0] + " ... " + args.back());
+    const RunResult r = run_probekit_within(args, kLimit);
+    ASSERT_FALSE(r.timed_out);
+    EXPECT_EQ(r.exit_code, kUsage) << r.err;
+    EXPECT_NE(r.err.find("the same file as"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(scene_), scene_bytes);
+  EXPECT_EQ(slurp(world), world_bytes);
+  EXPECT_FALSE(fs::exists(dir_ / "x.probes"));
+  EXPECT_FALSE(fs::exists(dir_ / "t.glb"));
 }
 
 }  // namespace

@@ -180,6 +180,13 @@ Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path_text, 
 Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_t> bytes) {
   const std::string name(path_text);
   const std::filesystem::path path = to_path(path_text);
+  // A rename would put a regular file where a device node, a FIFO or a folder was (as root,
+  // -o /dev/null would replace /dev/null): only a regular file, or nothing, is replaced.
+  std::error_code status_error;
+  const std::filesystem::file_status status = std::filesystem::status(path, status_error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    return Error{name, "", not_a_file(status.type()) + "; it is not replaced", ErrorKind::io};
+  }
   static std::atomic<unsigned> counter{0};
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
   std::filesystem::path temp = path;

@@ -1,5 +1,5 @@
-// read_file (format/file_io.h): whole files read once, and only regular files: a FIFO, a folder
-// or a device is refused without blocking.
+// read_file and write_file_atomic (format/file_io.h): whole files read once, and only regular
+// files: a FIFO, a folder or a device is refused without blocking and without being replaced.
 #include "probekit/runtime/format/file_io.h"
 
 #include <atomic>
@@ -83,6 +83,36 @@ TEST(ReadFile, RefusesFoldersAndDevices) {
   auto missing = read_file((dir / "none").string());
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().kind, ErrorKind::io);
+}
+
+TEST(WriteFileAtomic, ReplacesOnlyRegularFiles) {
+  probekit::testing::ScratchDir dir("probekit-file-io");
+  const std::string file = (dir / "out.bin").string();
+  ASSERT_TRUE(write_file_atomic(file, std::string_view("one")).ok());
+  ASSERT_TRUE(write_file_atomic(file, std::string_view("two")).ok());
+  auto back = read_file(file);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(std::string(back->begin(), back->end()), "two");
+
+  const std::string fifo = (dir / "pipe.bin").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const Status s = write_file_atomic(fifo, std::string_view("data"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().kind, ErrorKind::io);
+  EXPECT_EQ(s.error().file, fifo);
+  EXPECT_TRUE(fs::is_fifo(fifo));  // still the FIFO, not a regular file in its place
+
+  fs::create_directories(dir / "folder.bin");
+  EXPECT_FALSE(write_file_atomic((dir / "folder.bin").string(), std::string_view("data")).ok());
+  EXPECT_TRUE(fs::is_directory(dir / "folder.bin"));
+  // A link to a FIFO is followed: refused too.
+  fs::create_symlink(fifo, dir / "link.bin");
+  EXPECT_FALSE(write_file_atomic((dir / "link.bin").string(), std::string_view("data")).ok());
+  EXPECT_TRUE(fs::is_symlink(dir / "link.bin"));
+  // Nothing else was left in the folder (no temporaries).
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 4u);  // out.bin, pipe.bin, folder.bin, link.bin
 }
 
 }  // namespace

@@ -39,7 +39,9 @@ Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path, std::
                                                     std::size_t head_bytes, const FileHeadCheck& check);
 
 // Writes bytes to path through a temporary file and a rename. On failure the old file (if any)
-// is untouched and the temporary is removed.
+// is untouched and the temporary is removed. A path that exists and is not a regular file (a
+// device node, a FIFO, a folder; symbolic links followed) is refused, an io Error, and left as
+// it is.
 Status write_file_atomic(std::string_view path, std::span<const std::uint8_t> bytes);
 // The same for text (its bytes as they are: no newline conversion).
 Status write_file_atomic(std::string_view path, std::string_view text);
