@@ -3,6 +3,9 @@
 // gltf_import.h for the behaviour and gltf_preflight.h for why tinygltf is fenced in.
 #include "probekit/scene/gltf_import.h"
 
+#include <cctype>
+#include <cstring>
+#include <span>
 #include <system_error>
 
 #include "glb.h"
@@ -223,7 +226,16 @@ Result<Scene> import_gltf(const std::filesystem::path& path, const ImportOptions
   if (ec || !std::filesystem::exists(status)) return Error{name, {}, "no such file", ErrorKind::io};
   if (std::filesystem::is_directory(status)) return Error{name, {}, "is a folder, not a glTF file", ErrorKind::io};
   if (!std::filesystem::is_regular_file(status)) return Error{name, {}, "not a regular file", ErrorKind::io};
-  auto bytes = read_file(path, static_cast<std::size_t>(options.max_file_bytes));
+  // A binary glTF starts with its magic, a .gltf with a JSON object: anything else is refused
+  // from its first bytes, before a large wrong file is read whole.
+  const auto check = [&](std::span<const std::uint8_t> head, std::uint64_t) -> Status {
+    if (head.size() >= 4 && std::memcmp(head.data(), "glTF", 4) == 0) return Ok{};
+    std::size_t i = head.size() >= 3 && head[0] == 0xEF && head[1] == 0xBB && head[2] == 0xBF ? 3 : 0;  // BOM
+    while (i < head.size() && std::isspace(head[i]) != 0) ++i;
+    if (i == head.size() || head[i] == '{') return Ok{};
+    return Error{name, {}, "not a glTF file (neither a JSON object nor a binary glTF container)"};
+  };
+  auto bytes = read_file_checked(path, static_cast<std::size_t>(options.max_file_bytes), 64, check);
   if (!bytes) return Error{name, {}, bytes.error().message, bytes.error().kind};
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   return import_gltf_from_memory(*bytes, name, folder_resource_reader(folder, options.max_file_bytes), options);

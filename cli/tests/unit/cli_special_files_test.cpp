@@ -111,6 +111,7 @@ TEST_F(CliSpecialFiles, AWrongLargeFileIsRefusedByItsFirstBytes) {
       {"hdr", "report", big.string(), "-o", (dir_ / "report").string()},
       {"merge", big.string(), "-o", (dir_ / "m.probes").string()},
       bake((dir_ / "b.probes").string(), {"--sky", big.string()}),
+      {"bake", big.string(), "-o", (dir_ / "b.probes").string()},
   };
   for (const auto& args : commands) {
     SCOPED_TRACE(args[0] + " " + args[1]);
