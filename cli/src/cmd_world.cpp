@@ -390,6 +390,10 @@ void run_render(const RenderOptions& o) {
               o.output.c_str(), pic.image.width, pic.image.height, static_cast<double>(pic.metres_per_pixel),
               static_cast<double>(pic.grid_spacing),
               pic.probes_drawn ? ", probes: green valid, red invalid" : ", probes too dense to draw");
+  if (pic.reduced) {
+    std::printf("  (drawn smaller than --size %d: the volumes overlap too much to draw at that size quickly)\n",
+                o.size);
+  }
   for (std::size_t v = 0; v < in.world.volumes.size(); ++v) {
     const Vec3 c = pic.volume_colours[v];
     std::printf("  volume %zu%s%s%s: #%02x%02x%02x\n", v, in.world.volumes[v].name.empty() ? "" : " '",

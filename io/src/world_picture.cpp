@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 #include "probekit/runtime/core/assert.h"
@@ -18,6 +19,12 @@ constexpr Vec3 kValid{0.25f, 0.95f, 0.35f};
 constexpr Vec3 kInvalid{1.0f, 0.15f, 0.15f};
 constexpr Vec3 kMixed{1.0f, 0.7f, 0.1f};  // a column with valid and invalid probes
 constexpr int kLineSamples = 9;
+// The drawing of the volumes costs a column test per pixel of every volume's pixel box: pixels x
+// (volumes over a pixel). Volumes stacked on one spot made that pixels x volumes (4096 of them
+// took five minutes at 1024 pixels). Past this many column tests, and past kMaxMeanOverlap per
+// pixel of the picture, the picture is drawn smaller until it fits (WorldPicture::reduced).
+constexpr std::uint64_t kCoverageBudget = std::uint64_t{1} << 24;
+constexpr std::uint64_t kMaxMeanOverlap = 8;
 
 Vec3 lerp3(const Vec3& a, const Vec3& b, float t) { return a + (b - a) * t; }
 
@@ -79,9 +86,9 @@ float nice_spacing(float extent) {
   return 10.0f * p;
 }
 
-// The picture's frame: the region (the volumes' bounds unless given), its scale and origin.
-WorldPicture frame_picture(const ProbeWorld& world, const WorldPictureSettings& settings) {
-  const int max_size = std::clamp(settings.max_size, 16, 8192);
+// The picture's frame: the region (the volumes' bounds unless given), its scale and origin,
+// max_size pixels along the longer side.
+WorldPicture frame_picture(const ProbeWorld& world, const WorldPictureSettings& settings, int max_size) {
   WorldPicture pic;
   Aabb bounds{{-5, 0, -5}, {5, 0, 5}};
   for (std::size_t v = 0; v < world.volumes.size(); ++v) {
@@ -116,18 +123,45 @@ void draw_grid(WorldPicture& pic) {
   }
 }
 
+// The pixels a volume's footprint can touch, with a one-pixel border for its outline, clamped
+// to the picture (inclusive bounds).
+struct PixelBox {
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  std::uint64_t area() const {
+    return static_cast<std::uint64_t>(x1 - x0 + 1) * static_cast<std::uint64_t>(y1 - y0 + 1);
+  }
+};
+
+PixelBox pixel_box(const WorldPicture& pic, const OrientedBox& box) {
+  const float mpp = pic.metres_per_pixel;
+  const int width = pic.image.width, height = pic.image.height;
+  const Aabb a = world_aabb(box);
+  PixelBox b;
+  b.x0 = std::clamp(static_cast<int>(std::floor((a.min.x - pic.min_x) / mpp)) - 1, 0, width - 1);
+  b.x1 = std::clamp(static_cast<int>(std::ceil((a.max.x - pic.min_x) / mpp)) + 1, 0, width - 1);
+  b.y0 = std::clamp(static_cast<int>(std::floor((a.min.z - pic.min_z) / mpp)) - 1, 0, height - 1);
+  b.y1 = std::clamp(static_cast<int>(std::ceil((a.max.z - pic.min_z) / mpp)) + 1, 0, height - 1);
+  return b;
+}
+
+// The column tests drawing every volume takes.
+std::uint64_t coverage_work(const WorldPicture& pic, const ProbeWorld& world) {
+  std::uint64_t work = 0;
+  for (const ProbeVolume& v : world.volumes) work += pixel_box(pic, v.box).area();
+  return work;
+}
+
 // Per pixel of one volume's pixel box: -1 where the volume does not cover the pixel, else the
 // largest fade weight on the pixel's vertical line.
 class CoverageMap {
  public:
   CoverageMap(const WorldPicture& pic, const ProbeVolume& v) {
     const float mpp = pic.metres_per_pixel;
-    const int width = pic.image.width, height = pic.image.height;
-    const Aabb a = world_aabb(v.box);
-    x0_ = std::clamp(static_cast<int>(std::floor((a.min.x - pic.min_x) / mpp)) - 1, 0, width - 1);
-    x1_ = std::clamp(static_cast<int>(std::ceil((a.max.x - pic.min_x) / mpp)) + 1, 0, width - 1);
-    y0_ = std::clamp(static_cast<int>(std::floor((a.min.z - pic.min_z) / mpp)) - 1, 0, height - 1);
-    y1_ = std::clamp(static_cast<int>(std::ceil((a.max.z - pic.min_z) / mpp)) + 1, 0, height - 1);
+    const PixelBox b = pixel_box(pic, v.box);
+    x0_ = b.x0;
+    x1_ = b.x1;
+    y0_ = b.y0;
+    y1_ = b.y1;
     weight_.resize(static_cast<std::size_t>(x1_ - x0_ + 1) * static_cast<std::size_t>(y1_ - y0_ + 1));
     for (int y = y0_; y <= y1_; ++y) {
       for (int x = x0_; x <= x1_; ++x) {
@@ -259,6 +293,27 @@ void draw_probes(WorldPicture& pic, const ProbeWorld& world) {
   }
 }
 
+// The frame at the size asked for, or smaller when overlapping volumes would make the drawing
+// cost more than the budget (kCoverageBudget): the cost falls with the pixel count, so each step
+// scales the size by the square root of budget / cost. At 16 pixels the cost is at most 256
+// column tests a volume.
+WorldPicture fitted_frame(const ProbeWorld& world, const WorldPictureSettings& settings) {
+  const int asked = std::clamp(settings.max_size, 16, 8192);
+  int size = asked;
+  WorldPicture pic = frame_picture(world, settings, size);
+  for (;;) {
+    const std::uint64_t pixels = pic.image.pixels.size() / 3;
+    const std::uint64_t budget = std::max(kCoverageBudget, kMaxMeanOverlap * pixels);
+    const std::uint64_t work = coverage_work(pic, world);
+    if (work <= budget || size == 16) break;
+    const double scale = 0.9 * std::sqrt(static_cast<double>(budget) / static_cast<double>(work));
+    size = std::max(16, std::min(size - 1, static_cast<int>(static_cast<double>(size) * scale)));
+    pic = frame_picture(world, settings, size);
+  }
+  pic.reduced = size < asked;
+  return pic;
+}
+
 }  // namespace
 
 Vec3 volume_colour(std::size_t index) {
@@ -268,7 +323,7 @@ Vec3 volume_colour(std::size_t index) {
 
 WorldPicture render_world_top_down(const ProbeWorld& world, const WorldPictureSettings& settings) {
   PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
-  WorldPicture pic = frame_picture(world, settings);
+  WorldPicture pic = fitted_frame(world, settings);
   draw_grid(pic);
   pic.volume_colours.resize(world.volumes.size());
   for (std::size_t v = 0; v < world.volumes.size(); ++v) pic.volume_colours[v] = volume_colour(v);

@@ -101,5 +101,20 @@ TEST(WorldPicture, DenseProbesAreLeftOut) {
   EXPECT_EQ(p.image.width, 64);
 }
 
+// Volumes stacked on one spot: every volume covers every pixel, so drawing them at the size asked
+// for costs pixels x volumes (4096 volumes at 1024 pixels took five minutes). The picture is
+// drawn smaller instead, and says so; an ordinary world is drawn at the size asked for.
+TEST(WorldPicture, StackedVolumesAreDrawnSmallerInsteadOfTakingMinutes) {
+  ProbeWorld stacked;
+  for (int k = 0; k < 4096; ++k)
+    stacked.volumes.push_back(make_probe_volume({{0, 0, 0}, Quat{}, {1, 1, 1}}, {1, 1, 1}, {0.5f, 0.5f, 0.5f}));
+  ASSERT_TRUE(validate_world(stacked).ok());
+  const WorldPicture pic = render_world_top_down(stacked, {1024, 0.05f, true, {}});
+  EXPECT_TRUE(pic.reduced);
+  EXPECT_LT(pic.image.width, 1024);
+  EXPECT_GE(pic.image.width, 16);
+  EXPECT_FALSE(render_world_top_down(two_volumes(), {1024, 0.05f, true, {}}).reduced);
+}
+
 }  // namespace
 }  // namespace probekit::io

@@ -14,6 +14,9 @@
 // The image holds display values in [0, 1] (sRGB-encoded, ready to quantise: to_rgb8), not
 // linear radiance: it is a diagram. Deterministic. The cost is about
 // pixels * (volumes over a pixel) * 9 fade evaluations: a second or less for 1024 pixels across.
+// When volumes overlap so much that this would exceed about 2^24 column tests (and 8 per pixel
+// of the picture), the picture is drawn smaller than max_size until it fits, down to 16 pixels
+// (WorldPicture::reduced): the cost stays linear in the number of volumes.
 #pragma once
 
 #include <optional>
@@ -42,6 +45,7 @@ struct WorldPicture {
   float grid_spacing = 1.0f;         // metres between grid lines
   bool probes_drawn = false;         // false when probes would be closer than 3 pixels apart (or off)
   std::vector<Vec3> volume_colours;  // the colour of each volume (display values)
+  bool reduced = false;              // drawn smaller than max_size: the volumes overlap too much
 };
 
 // The colour of volume i (golden-ratio hues, the same in every picture).
