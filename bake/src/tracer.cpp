@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace probekit::bake {
@@ -307,37 +308,53 @@ bool Tracer::accept(const RTCRay& ray) const {
   return false;
 }
 
-// A batch goes to Embree's stream entry point only when every ray in it is in range; otherwise
-// ray by ray, skipping the refused ones (their hit stays invalid, their tfar unchanged).
+namespace {
+
+template <class R>
+const RTCRay& ray_of(const R& r) {
+  if constexpr (std::is_same_v<R, RTCRayHit>) {
+    return r.ray;
+  } else {
+    return r;
+  }
+}
+
+// Whether every ray of a batch is in range (stops at the first that is not).
+template <class R>
+bool all_in_range(std::span<const R> rays) {
+  return std::all_of(rays.begin(), rays.end(), [](const R& r) { return ray_in_range(ray_of(r)); });
+}
+
+}  // namespace
+
+// A batch goes to Embree's stream entry point only when every ray in it is in range; otherwise,
+// and for incoherent batches, ray by ray, each checked in the same pass (a refused ray's hit
+// stays invalid, its tfar unchanged).
 void Tracer::intersect(std::span<RTCRayHit> rays, RayCoherence coherence) const {
   if (rays.empty()) return;
-  bool all_in_range = true;
-  for (const RTCRayHit& ray : rays) all_in_range = accept(ray.ray) && all_in_range;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (all_in_range && coherence == RayCoherence::coherent && streams_supported_) {
+  if (coherence == RayCoherence::coherent && streams_supported_ && all_in_range<RTCRayHit>(rays)) {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect1M(rtc_scene_, &context, rays.data(), static_cast<unsigned>(rays.size()), sizeof(RTCRayHit));
     return;
   }
   for (RTCRayHit& ray : rays) {
-    if (all_in_range || ray_in_range(ray.ray)) rtcIntersect1(rtc_scene_, &context, &ray);
+    if (accept(ray.ray)) rtcIntersect1(rtc_scene_, &context, &ray);
   }
 }
 
 void Tracer::occluded(std::span<RTCRay> rays, RayCoherence coherence) const {
   if (rays.empty()) return;
-  bool all_in_range = true;
-  for (const RTCRay& ray : rays) all_in_range = accept(ray) && all_in_range;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (all_in_range && coherence == RayCoherence::coherent && streams_supported_) {
+  if (coherence == RayCoherence::coherent && streams_supported_ && all_in_range<RTCRay>(rays)) {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcOccluded1M(rtc_scene_, &context, rays.data(), static_cast<unsigned>(rays.size()), sizeof(RTCRay));
     return;
   }
   for (RTCRay& ray : rays) {
-    if (all_in_range || ray_in_range(ray)) rtcOccluded1(rtc_scene_, &context, &ray);
+    if (accept(ray)) rtcOccluded1(rtc_scene_, &context, &ray);
   }
 }
 
