@@ -29,6 +29,7 @@
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/gltf_import.h"
+#include "probekit/scene/volume_description.h"
 #include "sky_option.h"
 
 namespace probekit::cli {
@@ -114,6 +115,8 @@ void run_verify(const VerifyOptions& o) {
   if (const auto s = bake::validate_verify_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
   if (!o.figure.empty()) require_png(o.figure, "--figure");
+  check_outputs({{"--json-file", o.json_file}, {"--figure", o.figure}},
+                {{"the scene", o.scene}, {"the world", o.world}, {"--sky", sky_file(o.light.sky)}});
   const auto loaded = load(o.scene, o.world, o.light);
   bake::VerifySettings settings = o.settings;
   settings.include_direct = !o.light.indirect_only;
@@ -158,6 +161,7 @@ struct PreviewOptions {
 
 void run_preview(PreviewOptions& o) {
   require_png(o.output, "-o");
+  check_outputs({{"-o", o.output}}, {{"the scene", o.scene}, {"the world", o.world}, {"--sky", sky_file(o.light.sky)}});
   o.settings.include_direct = !o.light.indirect_only;
   for (const std::string& s : o.spheres_at) o.settings.sphere_centres.push_back(parse_point(s, "--sphere"));
   if (const auto s = bake::validate_preview_settings(o.settings); !s.ok())
@@ -172,6 +176,9 @@ void run_preview(PreviewOptions& o) {
     const Vec3 target{o.camera[3], o.camera[4], o.camera[5]};
     if (!is_finite(position) || !is_finite(target) || !(length(target - position) > 0.0f)) {
       throw UsageError("--camera needs a finite position and a different finite target");
+    }
+    if (!scene::within_world_limit(position) || !scene::within_world_limit(target)) {
+      throw UsageError(std::string("--camera: ") + kOutsideWorld);
     }
     camera = bake::camera_look_at(position, target, o.fov > 0.0f ? o.fov : 45.0f);
     camera.description = "--camera";
@@ -212,6 +219,8 @@ struct EnvMapOptions {
 void run_envmap(EnvMapOptions& o) {
   const Vec3 at = parse_point(o.at, "--at");
   if (!o.picture.empty()) require_png(o.picture, "--picture");
+  check_outputs({{"-o", o.output}, {"--picture", o.picture}},
+                {{"the scene", o.scene}, {"--sky", sky_file(o.light.sky)}});
   if (o.float32) o.settings.pixel_type = io::ExrPixelType::float32;
   if (const auto s = bake::validate_env_map_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
@@ -228,6 +237,7 @@ void run_envmap(EnvMapOptions& o) {
   bake::RayCounts rays;
   const io::EnvironmentImage cube = bake::capture_radiance_cube(
       out->traced->paths(), at, o.settings.face_size, o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
+  if (auto error = out->traced->tracer().first_error()) throw ToolError(*error);
   const auto chain = value_or_throw(bake::prefilter_ggx(cube, o.settings.prefilter));
   const bake::EnvMapWriteInfo info = value_or_throw(bake::write_environment_map_exr(o.output, chain, o.settings));
   std::printf(

@@ -23,6 +23,7 @@
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/scene/volume_description.h"
 
 namespace probekit::cli {
 namespace {
@@ -293,6 +294,7 @@ struct SampleOptions {
 void run_sample(const SampleOptions& o) {
   const Vec3 p{o.point[0], o.point[1], o.point[2]};
   if (!is_finite(p)) throw UsageError("the point must be three finite numbers");
+  if (!scene::within_world_limit(p)) throw UsageError(std::string("the point: ") + kOutsideWorld);
   std::optional<Vec3> n;
   if (!o.normal.empty()) {
     const Vec3 raw{o.normal[0], o.normal[1], o.normal[2]};
@@ -388,6 +390,10 @@ void run_render(const RenderOptions& o) {
               o.output.c_str(), pic.image.width, pic.image.height, static_cast<double>(pic.metres_per_pixel),
               static_cast<double>(pic.grid_spacing),
               pic.probes_drawn ? ", probes: green valid, red invalid" : ", probes too dense to draw");
+  if (pic.reduced) {
+    std::printf("  (drawn smaller than --size %d: the volumes overlap too much to draw at that size quickly)\n",
+                o.size);
+  }
   for (std::size_t v = 0; v < in.world.volumes.size(); ++v) {
     const Vec3 c = pic.volume_colours[v];
     std::printf("  volume %zu%s%s%s: #%02x%02x%02x\n", v, in.world.volumes[v].name.empty() ? "" : " '",
