@@ -58,6 +58,29 @@ std::string tag_name(std::uint32_t tag) {
 
 std::uint64_t align_up(std::uint64_t v, std::uint64_t a) { return (v + a - 1) / a * a; }
 
+constexpr const char* kNotProbesFile = "not a .probes file (the magic number is not PKPROBES)";
+
+bool has_magic(std::span<const std::uint8_t> first8) {
+  return first8.size() >= kMagic.size() && std::memcmp(first8.data(), kMagic.data(), kMagic.size()) == 0;
+}
+
+std::string size_mismatch(std::uint64_t declared, std::uint64_t size) {
+  return declared > size ? "file is truncated: the header says " + std::to_string(declared) + " bytes, the file has " +
+                               std::to_string(size)
+                         : "the file has " + std::to_string(size - declared) + " bytes after its declared end";
+}
+
+// What read_probes_file can tell from a file's first 24 bytes before reading the rest: the magic
+// and the size the header declares (so a wrong or truncated multi-gigabyte file is refused
+// without being read). Shorter files are left to the reader, which says why.
+Status check_head(std::span<const std::uint8_t> head, std::uint64_t size, std::string_view path) {
+  if (head.size() < 24) return Ok{};
+  if (!has_magic(head)) return Error{std::string(path), "header", kNotProbesFile, ErrorKind::malformed};
+  const std::uint64_t declared = load_le<std::uint64_t>(head.data() + 16);
+  if (declared != size) return Error{std::string(path), "header", size_mismatch(declared, size), ErrorKind::malformed};
+  return Ok{};
+}
+
 // ---------------------------------------------------------------------------------------------
 // Writing
 
@@ -240,9 +263,7 @@ Status ProbesReader::read_header() {
   if (r_.size() < kProbesHeaderBytes) {
     return fail("header", "file is too short for a .probes header (" + std::to_string(r_.size()) + " bytes, need 64)");
   }
-  if (std::memcmp(r_.span(0, 8).data(), kMagic.data(), kMagic.size()) != 0) {
-    return fail("header", "not a .probes file (the magic number is not PKPROBES)");
-  }
+  if (!has_magic(r_.span(0, 8))) return fail("header", kNotProbesFile);
   version_ = r_.u32(8);
   if (version_ != kProbesFileVersion) {
     return fail("header",
@@ -255,10 +276,7 @@ Status ProbesReader::read_header() {
   if (r_.u32(12) != kProbesHeaderBytes) return fail("header", "header size is not 64");
   const std::uint64_t declared = r_.u64(16);
   if (declared != r_.size()) {
-    return fail("header", declared > r_.size() ? "file is truncated: the header says " + std::to_string(declared) +
-                                                     " bytes, the file has " + std::to_string(r_.size())
-                                               : "the file has " + std::to_string(r_.size() - declared) +
-                                                     " bytes after its declared end");
+    return fail("header", size_mismatch(declared, r_.size()));
   }
   if (r_.u32(28) != 0) return fail("header", "unknown header flags");
   if (!r_.zero(44, 16)) return fail("header", "reserved bytes are not zero");
@@ -757,7 +775,9 @@ Result<ProbeWorld> read_probes(std::span<const std::uint8_t> bytes, std::string_
 }
 
 Result<ProbeWorld> read_probes_file(std::string_view path, ProbesFileInfo* info, const ProbesReadOptions& options) {
-  Result<std::vector<std::uint8_t>> bytes = read_file(path);
+  Result<std::vector<std::uint8_t>> bytes = read_file_checked(
+      path, kMaxReadFileBytes, 24,
+      [&](std::span<const std::uint8_t> head, std::uint64_t size) { return check_head(head, size, path); });
   if (!bytes) return bytes.error();
   return read_probes(*bytes, path, info, options);
 }

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include <sys/resource.h>
+
 #include <gtest/gtest.h>
 
 #include "format/probes_file_test_world.h"
@@ -205,6 +207,40 @@ TEST(ProbesFile, FileFailuresAreIoAndTheSizeCapIsALimit) {
   const Status no_folder = write_file_atomic(dir / "no" / "such" / "folder.bin", eight);
   ASSERT_FALSE(no_folder.ok());
   EXPECT_EQ(no_folder.error().kind, ErrorKind::io);
+  std::filesystem::remove_all(dir);
+}
+
+// The high-water mark of this process's resident memory, in bytes.
+std::uint64_t peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;
+}
+
+TEST(ProbesFile, AWrongOrMisSizedFileIsRefusedFromItsHeaderBeforeItIsRead) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "probekit_probes_head_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::vector<std::uint8_t> good = *write_probes(test::file_test_world());
+  // 1 GiB, sparse: a good header whose declared size is the original's, and a file of zeros.
+  const std::filesystem::path grown = dir / "grown.probes", zeros = dir / "zeros.probes";
+  ASSERT_TRUE(write_file_atomic(grown, good).ok());
+  std::filesystem::resize_file(grown, std::uint64_t{1} << 30);
+  ASSERT_TRUE(write_file_atomic(zeros, std::vector<std::uint8_t>(64, 0)).ok());
+  std::filesystem::resize_file(zeros, std::uint64_t{1} << 30);
+  const std::uint64_t before = peak_rss_bytes();
+  const Result<ProbeWorld> a = read_probes_file(grown.string());
+  const Result<ProbeWorld> b = read_probes_file(zeros.string());
+  ASSERT_FALSE(a.ok());
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(a.error().kind, ErrorKind::malformed);
+  EXPECT_EQ(a.error().file, grown.string());
+  EXPECT_NE(a.error().message.find("after its declared end"), std::string::npos) << a.error().to_string();
+  EXPECT_EQ(b.error().kind, ErrorKind::malformed);
+  EXPECT_NE(b.error().message.find("not a .probes file"), std::string::npos) << b.error().to_string();
+  EXPECT_LT(peak_rss_bytes() - before, std::uint64_t{256} << 20);  // neither gigabyte was read
+  std::filesystem::resize_file(grown, good.size());
+  EXPECT_TRUE(read_probes_file(grown.string()).ok());
   std::filesystem::remove_all(dir);
 }
 
