@@ -2,6 +2,7 @@
 #include "cli_args.h"
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -74,6 +75,19 @@ void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<Name
       }
     }
   }
+}
+
+CLI::Validator finite_range(double lo, double hi) {
+  const CLI::Range range(lo, hi);
+  CLI::Validator v(
+      [range](std::string& text) {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(text, value)) return std::string("Value " + text + " is not a number");
+        if (!std::isfinite(value)) return std::string("Value " + text + " is not a finite number");
+        return range(text);
+      },
+      range.get_description());
+  return v;
 }
 
 std::string lower_extension(const std::string& path) {

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "probekit/runtime/core/math.h"
 
 namespace probekit::cli {
@@ -32,6 +34,10 @@ struct NamedPath {
 //    (std::filesystem::equivalent: links and other spellings of one file match); a path that
 //    does not exist yet is compared by its absolute, normalised spelling.
 void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
+
+// CLI::Range(lo, hi) that also refuses NaN and infinities (which every comparison of a plain
+// range lets through): the check of every number option. A usage error, exit 2.
+CLI::Validator finite_range(double lo, double hi);
 
 // The file extension of path, lower case, with its dot (".png"); empty when there is none.
 std::string lower_extension(const std::string& path);

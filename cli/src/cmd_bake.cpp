@@ -739,14 +739,14 @@ void add_quality_options(CLI::App& cmd, BakeOptions& o) {
 void add_validity_options(CLI::App& cmd, BakeOptions& o) {
   cmd.add_option("--backface-threshold", o.backface_threshold,
                  "a probe whose capture rays hit back faces more often than this is inside geometry (default 0.25)")
-      ->check(CLI::Range(0.001f, 1.0f));
+      ->check(finite_range(0.001f, 1.0f));
   cmd.add_option("--reach", o.reach,
                  "metres within which a probe must see a front face, else it is outside the world; 0: 4 cell "
                  "diagonals of its volume (default 0)")
-      ->check(CLI::Range(0.0f, 1e6f));
+      ->check(finite_range(0.0f, 1e6f));
   cmd.add_option("--max-relocation", o.max_relocation,
                  "how far an invalid probe may move to a valid spot, as a fraction of the cell (default 0.45)")
-      ->check(CLI::Range(0.0f, 0.499f));
+      ->check(finite_range(0.0f, 0.499f));
   cmd.add_flag("--no-relocate", o.no_relocate, "do not move invalid probes");
   cmd.add_flag("--no-fill", o.no_fill, "keep the captured light of invalid probes instead of filling from neighbours");
 }

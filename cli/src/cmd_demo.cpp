@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "demo_pipeline.h"
 
@@ -34,7 +35,7 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
   cmd->footer("Every output lands in the --out folder; see docs/demo.md for what each file shows.");
   cmd->add_option("--out", *out, "output folder, created if missing (default demo)");
   cmd->add_option("--length", s->length_m, "track length in metres (default 3000; 200..12000, 8000 = 5 miles)")
-      ->check(CLI::Range(200.0f, 12000.0f));
+      ->check(finite_range(200.0f, 12000.0f));
   cmd->add_option("--seed", s->seed, "seed of the track and the bake (default 1)");
   cmd->add_option("--threads", s->threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
   cmd->add_option("--face-size", s->face_size, "bake: cubemap face size per probe (default 16)")

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/hdr/formats.h"
 #include "probekit/hdr/tonemap.h"
@@ -147,11 +148,11 @@ const CommandRegistration kHdrCommands(30, [](CLI::App& app, int& exit_code) {
       ->add_option("--expected-exposure", report_options->expected_exposure,
                    "pre-exposure target for every format: where the average luminance is stored (default: each "
                    "format's preferred average)")
-      ->check(CLI::Range(0x1p-16f, 0x1p16f));
+      ->check(finite_range(0x1p-16f, 0x1p16f));
   report_cmd
       ->add_option("--key", report_options->key,
                    "display key: the average maps to this before tone mapping (default 0.18)")
-      ->check(CLI::Range(0x1p-16f, 0x1p16f));
+      ->check(finite_range(0x1p-16f, 0x1p16f));
   report_cmd->add_flag("-q,--quiet", report_options->quiet, "no progress lines on stderr");
   report_cmd->callback([report_options, &exit_code]() {
     run_report(*report_options);

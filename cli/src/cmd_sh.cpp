@@ -228,7 +228,7 @@ void add_window_options(CLI::App* command, std::string& window, float& width) {
                    "ringing control: none (default), hann, lanczos, or dering (non-negative irradiance)")
       ->check(CLI::IsMember({"none", "hann", "lanczos", "dering"}));
   command->add_option("--window-width", width, "width in bands of the hann and lanczos windows (default 3)")
-      ->check(CLI::Range(1.0f, 64.0f));
+      ->check(finite_range(1.0f, 64.0f));
 }
 
 const CommandRegistration kShCommands(20, [](CLI::App& app, int& exit_code) {

@@ -283,7 +283,8 @@ void add_verify_command(CLI::App& app, int& exit_code) {
   verify->add_option("--json-file", v->json_file, "also write the JSON report to this file");
   verify->add_option("--figure", v->figure, "write the error distributions as a PNG figure");
   verify->add_option("--max-p95", v->max_p95,
-                     "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)");
+                     "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)")
+      ->check(finite_range(0.0, 1e9));
   add_light_options(verify, v->light);
   verify->callback([v, &exit_code]() {
     run_verify(*v);

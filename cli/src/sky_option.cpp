@@ -3,6 +3,7 @@
 
 #include <utility>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/hemisphere_sky.h"
 #include "probekit/io/environment_io.h"
@@ -15,21 +16,21 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o) {
                  "probekit track writes, else none), none (black), analytic (Preetham sky and sun), or an environment "
                  "image (.exr/.hdr, lat-long or cube)");
   cmd.add_option("--sky-intensity", o.intensity, "multiplies the sky's radiance (default 1)")
-      ->check(CLI::Range(0.0f, 1e9f));
+      ->check(finite_range(0.0f, 1e9f));
   cmd.add_option("--sky-rotation", o.rotation_degrees, "turns an environment sky about +Y, degrees (default 0)")
-      ->check(CLI::Range(-3600.0f, 3600.0f));
+      ->check(finite_range(-3600.0f, 3600.0f));
   cmd.add_option("--sun-elevation", o.analytic.sun_elevation_degrees,
                  "analytic sky: sun above the horizon, degrees (default 45)")
-      ->check(CLI::Range(0.0f, 90.0f));
+      ->check(finite_range(0.0f, 90.0f));
   cmd.add_option("--sun-azimuth", o.analytic.sun_azimuth_degrees,
                  "analytic sky: sun azimuth from -Z towards +X, degrees (default 0)")
-      ->check(CLI::Range(-3600.0f, 3600.0f));
+      ->check(finite_range(-3600.0f, 3600.0f));
   cmd.add_option("--turbidity", o.analytic.turbidity, "analytic sky: haze, 1.7 (clear) to 10 (hazy) (default 3)")
-      ->check(CLI::Range(1.7f, 10.0f));
+      ->check(finite_range(1.7f, 10.0f));
   cmd.add_option(
          "--sun-illuminance", o.analytic.sun_illuminance,
          "analytic sky: the sun's illuminance in lux, a directional light with shadows; 0: no sun (default 100000)")
-      ->check(CLI::Range(0.0f, 1e9f));
+      ->check(finite_range(0.0f, 1e9f));
 }
 
 std::string sky_file(const SkyOptions& o) {

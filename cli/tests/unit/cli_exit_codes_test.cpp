@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -53,6 +54,27 @@ TEST(CliExitCodes, AnOutputThatCannotBeWrittenIsAnIoError) {
       run_probekit({"convert", example("pit_lane.json").string(), (dir / "no" / "such" / "w.probes").string()});
   EXPECT_EQ(r.exit_code, kIo) << r.err;
   EXPECT_EQ(r.err.rfind("probekit: error: ", 0), 0u) << r.err;
+}
+
+TEST(CliExitCodes, NonFiniteNumberOptionsAreUsageErrors) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const std::string world = example("pit_lane.json").string();
+  // Each passes a plain range check (every comparison with NaN is false); each must exit 2
+  // before any work, naming the option.
+  const std::vector<std::vector<std::string>> cases = {
+      {"bake", world, "-o", (dir / "w.probes").string(), "--sun-elevation", "nan"},
+      {"bake", world, "-o", (dir / "w.probes").string(), "--turbidity", "inf"},
+      {"verify", world, "--max-p95", "nan"},
+      {"verify", world, "--max-p95", "-1"},
+      {"hdr", "report", "-o", (dir / "r").string(), "--key", "inf", world},
+      {"demo", "--out", (dir / "d").string(), "--length", "nan"},
+  };
+  for (const auto& args : cases) {
+    const auto r = run_probekit(args);
+    EXPECT_EQ(r.exit_code, kUsage) << args[0] << " " << args[args.size() - 1] << ": " << r.err;
+    EXPECT_NE(r.err.find(args[0] == "hdr" ? "--key" : args[args.size() - 2]), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "w.probes"));
 }
 
 TEST(CliExitCodes, BadDataExitsOne) {
