@@ -1,14 +1,18 @@
-# probekit_add_test_suites(<module> LIBS <libs...> [UNIT_DIRS <dirs...>])
+# probekit_add_test_suites(<module> LIBS <libs...> [UNIT_DIRS <dirs...>] [GL_ENVIRONMENT <VAR=value...>]
+#                          [DATA_NEEDS_GL])
 # Builds <module>_unit_tests from the .cpp files of UNIT_DIRS (default: unit; CTest label
-# "unit": no data, no GPU) and <module>_data_tests from data/*.cpp (label "data": reads
-# ../shared, skips when absent). Test sources include their helpers by folder
+# "unit": no data, no GPU), <module>_data_tests from data/*.cpp (label "data": reads
+# ../shared, skips when absent) and <module>_gl_tests from gl/*.cpp (label "gl": needs an
+# OpenGL 4.5 context, skips with a message when the machine cannot give one; GL_ENVIRONMENT is
+# set for each of its tests). DATA_NEEDS_GL gives the data suite the label "gl" and the GL
+# environment too. Test sources include their helpers by folder
 # ("world/world_test_util.h"), so the tests folder is on the include path.
 function(probekit_add_test_suites module)
-  cmake_parse_arguments(ARG "" "" "LIBS;UNIT_DIRS" ${ARGN})
+  cmake_parse_arguments(ARG "DATA_NEEDS_GL" "" "LIBS;UNIT_DIRS;GL_ENVIRONMENT" ${ARGN})
   if(NOT ARG_UNIT_DIRS)
     set(ARG_UNIT_DIRS unit)
   endif()
-  foreach(kind unit data)
+  foreach(kind unit data gl)
     set(dirs ${kind})
     if(kind STREQUAL "unit")
       set(dirs ${ARG_UNIT_DIRS})
@@ -26,8 +30,20 @@ function(probekit_add_test_suites module)
     target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${exe} PRIVATE ${ARG_LIBS} probekit_testing GTest::gtest GTest::gtest_main)
     probekit_warnings_relaxed(${exe})
+    set(labels ${kind})
+    set(uses_gl OFF)
+    if(kind STREQUAL "gl" OR (kind STREQUAL "data" AND ARG_DATA_NEEDS_GL))
+      set(uses_gl ON)
+    endif()
+    if(uses_gl AND NOT kind STREQUAL "gl")
+      list(APPEND labels gl)
+    endif()
+    set(properties LABELS "${labels}")
+    if(uses_gl AND ARG_GL_ENVIRONMENT)
+      list(APPEND properties ENVIRONMENT "${ARG_GL_ENVIRONMENT}")
+    endif()
     gtest_discover_tests(${exe}
-      PROPERTIES LABELS ${kind}
+      PROPERTIES ${properties}
       DISCOVERY_TIMEOUT 60
       TEST_PREFIX "${module}.")
   endforeach()
