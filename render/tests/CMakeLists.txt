@@ -4,6 +4,11 @@
 # count so that reruns are comparable byte for byte.
 probekit_add_test_suites(render LIBS probekit::render PkgConfig::EPOXY GL_ENVIRONMENT LP_NUM_THREADS=2
                          DATA_NEEDS_GL)
+foreach(t render_unit_tests render_gl_tests render_data_tests)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/shaders)
+  endif()
+endforeach()
 
 # A bad GL environment: Mesa told to offer OpenGL 3.3 at most, so the 4.5 core request fails
 # and the error must quote the version the machine has and how to install Mesa.

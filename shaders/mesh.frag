@@ -1,0 +1,49 @@
+#version 450 core
+// Scene meshes into the HDR target: glTF base colour (factor, vertex colour, sRGB texture),
+// alpha mask and blend, double-sided, emission; diffuse light from the environment's
+// irradiance SH (sh.glsl) and the realtime directional lights. Output is scene-referred linear
+// colour; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
+#include "blocks.h"
+#include "sh.glsl"
+
+layout(binding = PK_UNIT_BASE_COLOR) uniform sampler2D base_color_texture;
+layout(binding = PK_UNIT_EMISSIVE) uniform sampler2D emissive_texture;
+
+in vec3 v_world;
+in vec3 v_normal;
+in vec2 v_uv0;
+in vec2 v_uv1;
+in vec4 v_color;
+layout(location = 0) out vec4 out_color;
+
+const float kPi = 3.14159265358979;
+
+vec2 uv_set(uint set) { return set == 1u ? v_uv1 : v_uv0; }
+
+vec3 shading_normal() {
+  // Meshes without normals have zero vertex normals: shade them flat with the geometric normal
+  // from screen derivatives, which faces the camera on both sides.
+  if (dot(v_normal, v_normal) < 1e-12) return normalize(cross(dFdx(v_world), dFdy(v_world)));
+  vec3 n = normalize(v_normal);
+  return gl_FrontFacing ? n : -n;  // back faces are drawn only for double-sided materials
+}
+
+void main() {
+  vec4 base = material.base_color_factor * v_color;
+  if ((material.flags.x & uint(PK_MATERIAL_BASE_TEXTURE)) != 0u) {
+    base *= texture(base_color_texture, uv_set(material.flags.z));
+  }
+  if (material.flags.y == uint(PK_ALPHA_MASK) && base.a < material.alpha.x) discard;
+
+  vec3 n = shading_normal();
+  vec3 irradiance = max(pk_sh_irradiance(frame.environment_sh, n), vec3(0.0));
+  for (uint i = 0u; i < frame.counts.x; ++i) {
+    irradiance += frame.light_illuminance[i].rgb * max(dot(n, frame.light_direction[i].xyz), 0.0);
+  }
+  vec3 emission = material.emission.rgb;
+  if ((material.flags.x & uint(PK_MATERIAL_EMISSIVE_TEXTURE)) != 0u) {
+    emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
+  }
+  vec3 color = base.rgb / kPi * irradiance + emission;
+  out_color = vec4(color, material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0);
+}
