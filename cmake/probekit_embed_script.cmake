@@ -8,8 +8,6 @@ foreach(file ${files})
   file(READ ${file} hex HEX)
   file(SIZE ${file} size)
   string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
-  # 24 bytes a line keeps the generated file readable.
-  string(REGEX REPLACE "((0x..,){24})" "\\1\n    " bytes "${bytes}")
   file(RELATIVE_PATH name ${BASE_DIR} ${file})
   string(APPEND arrays "// ${name}\nconstexpr unsigned char kFile${index}[] = {\n    ${bytes}0x00};\n")
   string(APPEND entries "    {\"${name}\", std::string_view(reinterpret_cast<const char*>(kFile${index}), ${size})},\n")

@@ -1,0 +1,74 @@
+// The tone-mapping pass: a full-screen triangle, one source texel per output pixel.
+#include "probekit/render/tonemap_pass.h"
+
+#include <epoxy/gl.h>
+
+#include "blocks.h"
+
+namespace probekit::render {
+namespace {
+
+gpu::TonemapConstants constants_for(const TonemapPassSettings& s) {
+  gpu::TonemapConstants c{};
+  c.exposure = {s.exposure, s.tonemap.white, 0.0f, 0.0f};
+  c.tone_operator = {static_cast<std::int32_t>(s.tonemap.op), 0, 0, 0};
+  const HableParams& h = s.tonemap.hable;
+  c.hable_abcd = {h.a, h.b, h.c, h.d};
+  c.hable_efw = {h.e, h.f, h.white, 0.0f};
+  return c;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<TonemapPass>> TonemapPass::create(const TonemapPassSettings& settings) {
+  const ShaderFile files[] = {{ShaderStage::vertex, "fullscreen.vert"}, {ShaderStage::fragment, "tonemap.frag"}};
+  Result<ShaderProgram> program = build_program(files);
+  if (!program) return program.error();
+  return std::unique_ptr<TonemapPass>(new TonemapPass(settings, std::move(*program)));
+}
+
+TonemapPass::TonemapPass(TonemapPassSettings settings, ShaderProgram program)
+    : settings_(std::move(settings)),
+      program_(std::move(program)),
+      vao_(create_vertex_array()),
+      constants_(create_buffer()) {
+  glNamedBufferStorage(constants_.get(), sizeof(gpu::TonemapConstants), nullptr, GL_DYNAMIC_STORAGE_BIT);
+}
+
+Status TonemapPass::run(TargetSet& targets) {
+  Result<const Target*> source = targets.get(settings_.source);
+  if (!source) return source.error();
+  const Extent size = (*source)->size;
+  if (Status s = targets.ensure(settings_.output, settings_.output_format, size); !s) return s;
+  const Target* output = targets.find(settings_.output);
+  if (!framebuffer_ || framebuffer_texture_ != output->texture.get()) {
+    const Target* colors[] = {output};
+    Result<GlObject> fbo = make_framebuffer(colors, nullptr);
+    if (!fbo) return fbo.error();
+    framebuffer_ = std::move(*fbo);
+    framebuffer_texture_ = output->texture.get();
+  }
+  const gpu::TonemapConstants c = constants_for(settings_);
+  glNamedBufferSubData(constants_.get(), 0, sizeof(c), &c);
+
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
+  glViewport(0, 0, size.width, size.height);
+  if (settings_.output_format == TargetFormat::srgb8_alpha8) {
+    glEnable(GL_FRAMEBUFFER_SRGB);
+  } else {
+    glDisable(GL_FRAMEBUFFER_SRGB);
+  }
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(program_.id());
+  glBindBufferBase(GL_UNIFORM_BUFFER, PK_BINDING_TONEMAP, constants_.get());
+  glBindTextureUnit(PK_UNIT_SOURCE, (*source)->texture.get());
+  glBindSampler(PK_UNIT_SOURCE, 0);
+  glBindVertexArray(vao_.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_FRAMEBUFFER_SRGB);
+  return Ok{};
+}
+
+}  // namespace probekit::render
