@@ -9,8 +9,8 @@
 // Timings: cpu_ms is the time run() took on the calling thread (submission, and on llvmpipe
 // whatever the driver did synchronously); gpu_ms is the GPU time between the timestamps around
 // the pass. Timestamps rather than GL_TIME_ELAPSED queries: they need no begin/end pair per
-// pass (so passes may nest their own queries later), and on llvmpipe 22.3.6 a TIME_ELAPSED
-// query begun before any framebuffer was bound measured from the epoch (hours). Timestamps that
+// pass (so passes may nest their own queries later), and on llvmpipe 22.3.6 the first pass's
+// TIME_ELAPSED query reported about the machine's uptime (docs/rendering.md). Timestamps that
 // go backwards or span more than the frame's wall time are dropped (gpu_ms stays empty).
 // render() waits for the GPU results at the end of the frame (one frame, no ring of queries
 // yet), so it suits tests, reports and offline rendering rather than a real-time loop.
