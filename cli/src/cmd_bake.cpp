@@ -141,6 +141,10 @@ std::uint64_t parse_size(const std::string& text) {
   if (!std::isfinite(value) || value < 0.0 || value * scale > 1.8e19) {
     throw UsageError("--memory-limit: '" + text + "' is out of range");
   }
+  // Only 0 means "no limit": a value under one byte (0.4, 1e-30) would round to it.
+  if (value != 0.0 && value * scale < 1.0) {
+    throw UsageError("--memory-limit: '" + text + "' is less than one byte (0 means no limit)");
+  }
   return static_cast<std::uint64_t>(value * scale);
 }
 

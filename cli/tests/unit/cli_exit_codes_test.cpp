@@ -56,7 +56,7 @@ TEST(CliExitCodes, AnOutputThatCannotBeWrittenIsAnIoError) {
   EXPECT_EQ(r.err.rfind("probekit: error: ", 0), 0u) << r.err;
 }
 
-TEST(CliExitCodes, NonFiniteNumberOptionsAreUsageErrors) {
+TEST(CliExitCodes, NonFiniteOrMeaninglessNumberOptionsAreUsageErrors) {
   probekit::testing::ScratchDir dir("probekit-cli-exit");
   const std::string world = example("pit_lane.json").string();
   // Each passes a plain range check (every comparison with NaN is false); each must exit 2
@@ -68,6 +68,9 @@ TEST(CliExitCodes, NonFiniteNumberOptionsAreUsageErrors) {
       {"verify", world, "--max-p95", "-1"},
       {"hdr", "report", "-o", (dir / "r").string(), "--key", "inf", world},
       {"demo", "--out", (dir / "d").string(), "--length", "nan"},
+      // Not "no limit" (only 0 says that), and below any bake.
+      {"bake", world, "-o", (dir / "w.probes").string(), "--memory-limit", "0.4"},
+      {"bake", world, "-o", (dir / "w.probes").string(), "--memory-limit", "1e-30"},
   };
   for (const auto& args : cases) {
     const auto r = run_probekit(args);
