@@ -55,7 +55,7 @@ Result<RadianceSh> parse_light_rig(std::string_view text, const std::string& nam
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // also a number too large for a double ("1e400")
     return Error{name, "", std::string("not valid JSON: ") + e.what()};
   }
   if (!doc.is_object()) return Error{name, "", "a light rig is a JSON object"};

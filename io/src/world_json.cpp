@@ -454,7 +454,8 @@ Result<ProbeWorld> parse_world_json(std::string_view text, std::string_view file
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // Every parse failure, also a number too large for a double (out_of_range.406, "1e400"):
     // e.what() carries the byte position ("parse error at line 3, column 14: ...").
     return Error{std::string(file), "", std::string("invalid JSON: ") + e.what()};
   }

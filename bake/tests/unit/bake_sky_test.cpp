@@ -167,6 +167,7 @@ TEST(LightRig, ErrorsNameTheElement) {
       {"{\"version\": 2}", "version"},
       {"{\"hemisphere\": [{\"up\": [0, 1, 0], \"sky\": 1, \"ground\": 1e39}]}", "hemisphere[0].ground"},
       {"{\"ambient\": [", ""},
+      {"{\"ambient\": [{\"radiance\": [1e400, 1, 1]}]}", ""},  // too large for a double: a JSON error
   };
   for (const Case& c : cases) {
     auto rig = parse_light_rig(c.text, "rig.json");

@@ -125,6 +125,7 @@ const std::string kFill =
 TEST(WorldJson, ErrorsNameTheField) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{", ""},
+      {R"({"format": "probekit.world", "version": 1, "global_probe": 1e400})", ""},  // over a double
       {R"({"format": "other", "version": 1})", "format"},
       {R"({"format": "probekit.world", "version": 2})", "version"},
       {R"({"format": "probekit.world", "version": 1})", "global_probe"},
