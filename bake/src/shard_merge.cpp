@@ -284,6 +284,34 @@ ProbeWorld assemble_world(const ShardPart& first, const Owners& owners) {
 
 }  // namespace
 
+// A part's log, when it has one, must describe the part: a JSON object whose volume records are
+// the part's volumes, in its order (a log damaged before its CRC was computed would otherwise merge into a
+// log that leaves volumes out).
+Status check_part_log(const ShardPart& part, const std::string& name) {
+  if (part.log_json.empty()) return Ok{};  // parts merged in memory, before any log was written
+  const ordered_json log = ordered_json::parse(part.log_json, nullptr, false);
+  if (log.is_discarded() || !log.is_object()) return Error{name, "bake log", "is not a JSON object"};
+  if (!log.contains("volumes") || !log["volumes"].is_array()) {
+    return Error{name, "bake log", "has no list of volumes"};
+  }
+  const ordered_json& volumes = log["volumes"];
+  if (volumes.size() != part.volumes.size()) {
+    return Error{name, "bake log",
+                 "lists " + std::to_string(volumes.size()) + " volumes; the part holds " +
+                     std::to_string(part.volumes.size())};
+  }
+  for (std::size_t k = 0; k < volumes.size(); ++k) {
+    const ordered_json& v = volumes[k];
+    if (!v.is_object() || !v.contains("index") || !v["index"].is_number_unsigned() ||
+        v["index"].get<std::uint64_t>() != part.volumes[k]) {
+      return Error{name, "bake log, volumes[" + std::to_string(k) + "]",
+                   "is not the record of volume " + std::to_string(part.volumes[k]) + ", the part's " +
+                       std::to_string(k + 1) + "th"};
+    }
+  }
+  return Ok{};
+}
+
 Result<MergedBake> merge_shard_parts(std::span<const ShardPart> parts, std::span<const std::string> names,
                                      const std::string& world_file) {
   PROBEKIT_ASSERT(names.size() == parts.size(), "one name per part");
@@ -293,6 +321,9 @@ Result<MergedBake> merge_shard_parts(std::span<const ShardPart> parts, std::span
   if (Status s = check_no_shard_missing(set, names[0]); !s.ok()) return s.error();
   Owners owners;
   if (Status s = find_owners(set, parts[0], names[0], owners); !s.ok()) return s.error();
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    if (Status s = check_part_log(parts[k], names[k]); !s.ok()) return s.error();
+  }
 
   MergedBake out;
   out.encoding = parts[0].encoding;

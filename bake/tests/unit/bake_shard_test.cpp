@@ -108,7 +108,13 @@ std::vector<ShardPart> shard_parts(const BakeInputs& in, const BakeSettings& set
     auto r = bake_shard(in, settings, o);
     EXPECT_TRUE(r.ok()) << r.error().to_string();
     if (!r.ok()) return {};
-    r->part.log_json = "{\"probes\": {\"total\": " + std::to_string(r->report.probes) + "}, \"volumes\": []}";
+    // The parts of a log merge reads: the probe total and one record per volume of the part.
+    std::string records;
+    for (const std::uint32_t v : r->part.volumes) {
+      records += (records.empty() ? "" : ", ") + ("{\"index\": " + std::to_string(v) + "}");
+    }
+    r->part.log_json =
+        "{\"probes\": {\"total\": " + std::to_string(r->report.probes) + "}, \"volumes\": [" + records + "]}";
     parts.push_back(std::move(r->part));
   }
   return parts;
@@ -358,6 +364,17 @@ TEST(Shard, MergeRefusesPartsThatDoNotMakeOneBake) {
   drifted[1].world.global_probe.at(0, 0) += 1.0f;
   ASSERT_FALSE(drifted[1].volumes.empty());
   refuse(drifted, {"a", "b", "c"}, "b", "global probe");
+  // A log that does not describe its part (damaged before its CRC was computed).
+  const std::vector<ShardPart> logged = {parts[0], parts[1], parts[2]};  // their logs list their volumes
+  const std::vector<std::string> abc = {"a", "b", "c"};
+  ASSERT_TRUE(merge_shard_parts(logged, abc, "w.probes").ok());
+  std::vector<ShardPart> unparsable = logged;
+  unparsable[1].log_json.pop_back();
+  refuse(unparsable, {"a", "b", "c"}, "b", "is not a JSON object");
+  ASSERT_NE(logged[0].volumes, logged[2].volumes);
+  std::vector<ShardPart> swapped = logged;
+  swapped[2].log_json = logged[0].log_json;  // another part's records
+  refuse(swapped, {"a", "b", "c"}, "c", "volume");
 }
 
 }  // namespace
