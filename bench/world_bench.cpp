@@ -246,7 +246,9 @@ void BM_SampleTrack500ScatteredBatch(benchmark::State& state) {
 BENCHMARK(BM_SampleTrack500ScatteredBatch)->Unit(benchmark::kMicrosecond);
 
 // 4 players spread around the track, 2000 objects within 200 m of each: one frame's assignment
-// (SH and environment blend per object), as a game would do it.
+// (SH and environment blend per object), as a game would do it. Arg 1: with caller scratch for
+// the batch's chunks (1024 points a chunk instead of 128 on the stack), which groups scattered
+// objects of one cell over more of them.
 void BM_Assign4Players2000Objects(benchmark::State& state) {
   const WorldLookup lk(track().world);
   std::vector<Vec3> pos;
@@ -257,8 +259,9 @@ void BM_Assign4Players2000Objects(benchmark::State& state) {
   }
   std::vector<RadianceSh> sh(pos.size());
   std::vector<EnvBlend> env(pos.size());
+  std::vector<std::byte> scratch(state.range(0) != 0 ? WorldLookup::kSampleBatchScratchBytes : 0);
   for (auto _ : state) {
-    sample_lighting_batch(lk, pos, sh, env);
+    sample_lighting_batch(lk, pos, sh, env, scratch);
     benchmark::DoNotOptimize(sh.data());
     benchmark::ClobberMemory();
   }
@@ -266,32 +269,9 @@ void BM_Assign4Players2000Objects(benchmark::State& state) {
   state.counters["ns_per_object"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(state.range(0) != 0 ? "scratch" : "stack");
 }
-BENCHMARK(BM_Assign4Players2000Objects)->Unit(benchmark::kMicrosecond);
-
-// The same frame with caller scratch for the batch's chunks (1024 points a chunk instead of 128
-// on the stack): scattered objects of one cell are grouped over more of them.
-void BM_Assign4Players2000ObjectsScratch(benchmark::State& state) {
-  const WorldLookup lk(track().world);
-  std::vector<Vec3> pos;
-  for (int p = 0; p < 4; ++p) {
-    const std::vector<Vec3> near =
-        track_objects(2000, 2000.0f * static_cast<float>(p) + 150.0f, 200.0f, 10u + static_cast<std::uint64_t>(p));
-    pos.insert(pos.end(), near.begin(), near.end());
-  }
-  std::vector<RadianceSh> sh(pos.size());
-  std::vector<EnvBlend> env(pos.size());
-  std::vector<std::byte> scratch(WorldLookup::kSampleBatchScratchBytes);
-  for (auto _ : state) {
-    sample_lighting_batch(lk, pos, sh, env, scratch);
-    benchmark::DoNotOptimize(sh.data());
-    benchmark::ClobberMemory();
-  }
-  state.counters["ns_per_object"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pos.size()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_Assign4Players2000ObjectsScratch)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Assign4Players2000Objects)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The same frame with the objects in spatial order (as an engine that keeps its objects sorted
 // by track position would pass them): consecutive lookups reuse the same probes in cache.
