@@ -53,8 +53,8 @@
 //     functions write into the caller's spans and use stack only. The deepest stack measured
 //     over every path, light_vertices over sample_batch (GCC 12 -O2, x86-64): 10.6 KiB with
 //     the AVX2 kernels, 7.0 KiB portable (7.4 KiB with overrides); 15.5 KiB counting glibc's
-//     thread descriptor and TLS, which sit at the top of a thread's stack. So they run on a 16 KiB job-thread stack (a
-//     test runs them on one). The AVX2 path of sample_batch takes points 128 at a time on that
+//     thread descriptor and TLS, which sit at the top of a thread's stack. So they run on a
+//     16 KiB job-thread stack (a test runs them on one). The AVX2 path of sample_batch takes points 128 at a time on that
 //     stack; given WorldLookup::kSampleBatchScratchBytes (32 KiB) of caller scratch, it takes
 //     them 1024 at a time, which groups scattered objects of one cell better: a frame of 8000
 //     objects scattered over four players' stretches of track is 1.4x faster with scratch
