@@ -20,20 +20,29 @@ struct uvec4 { std::uint32_t x, y, z, w; };
 struct mat4 { vec4 columns[4]; };  // column-major, as GLSL
 #define PK_BLOCK_BEGIN(name, binding_index) struct name {
 #define PK_BLOCK_END(instance) };
+#define PK_STRUCT_BEGIN(name) struct name {
+#define PK_STRUCT_END };
 #else
 #define PK_BLOCK_BEGIN(name, binding_index) layout(std140, binding = binding_index) uniform name {
 #define PK_BLOCK_END(instance) } instance;
+#define PK_STRUCT_BEGIN(name) struct name {
+#define PK_STRUCT_END };
 #endif
 
 // Uniform buffer binding points.
 #define PK_BINDING_FRAME 0
 #define PK_BINDING_MATERIAL 1
 #define PK_BINDING_TONEMAP 2
+#define PK_BINDING_PROBE_ATLAS 3
+
+// Shader storage buffer binding points (a namespace of their own).
+#define PK_STORAGE_PROBE_VOLUMES 0
 
 // Texture units.
 #define PK_UNIT_BASE_COLOR 0
 #define PK_UNIT_EMISSIVE 1
 #define PK_UNIT_SOURCE 2
+#define PK_UNIT_PROBE_ATLAS 3
 
 // Most realtime directional lights drawn per pixel.
 #define PK_MAX_DIRECTIONAL_LIGHTS 4
@@ -76,6 +85,28 @@ PK_BLOCK_BEGIN(TonemapConstants, PK_BINDING_TONEMAP)
   vec4 hable_efw;              //  48: Hable's E, F, W; w = 0
 PK_BLOCK_END(tonemap)
 
+// The probe world on the GPU (runtime world/gpu_pack.h; docs/probe-world.md, "GPU layout"):
+// the atlas-wide constants and one element per volume, laid out byte for byte as
+// GpuAtlasConstants and GpuVolumeConstants (render/src/probe_lighting.cpp asserts it). The
+// volumes are uploaded in the atlas's draw order (priority descending), so a shader walks them
+// from 0 to count - 1.
+PK_BLOCK_BEGIN(ProbeAtlasConstants, PK_BINDING_PROBE_ATLAS)
+  vec4 inv_size;               //   0: xyz = 1 / texture size (W, H, 7D), w = slab step in texture z
+  vec4 params;                 //  16: x = 1 / validity_fade
+  uvec4 counts;                //  32: x = volumes, y = slab depth D, z = content (0 irradiance, 1 radiance)
+  vec4 global_sh[7];           //  48: the global probe, packed like the texels
+PK_BLOCK_END(probe_atlas)
+
+PK_STRUCT_BEGIN(ProbeVolume)   // std430 array element of the storage buffer, 256 bytes
+  vec4 world_to_unit[3];       //   0: rows of the world-to-unit matrix; inside when every |u| < 1
+  vec4 fade_scale;             //  48: xyz = half extent / fade distance
+  vec4 grid_scale;             //  64: xyz = (n - 1) / 2
+  vec4 atlas_origin;           //  80: xyz = texel coordinate of probe (0,0,0)'s centre
+  ivec4 info;                  //  96: x = priority, y = environment map, z = flags (1: override)
+  vec4 override_sh[7];         // 112: the constant overrides as SH, packed like the texels
+  vec4 reserved[2];            // 224
+PK_STRUCT_END
+
 #ifdef __cplusplus
 static_assert(sizeof(vec4) == 16 && sizeof(ivec4) == 16 && sizeof(uvec4) == 16 && sizeof(mat4) == 64);
 static_assert(sizeof(FrameConstants) == 336);
@@ -86,9 +117,15 @@ static_assert(sizeof(MaterialConstants) == 64);
 static_assert(offsetof(MaterialConstants, emission) == 16 && offsetof(MaterialConstants, flags) == 32 &&
               offsetof(MaterialConstants, alpha) == 48);
 static_assert(sizeof(TonemapConstants) == 64);
+static_assert(sizeof(ProbeAtlasConstants) == 160 && offsetof(ProbeAtlasConstants, counts) == 32 &&
+              offsetof(ProbeAtlasConstants, global_sh) == 48);
+static_assert(sizeof(ProbeVolume) == 256 && offsetof(ProbeVolume, info) == 96 &&
+              offsetof(ProbeVolume, override_sh) == 112);
 static_assert(offsetof(TonemapConstants, tone_operator) == 16 && offsetof(TonemapConstants, hable_abcd) == 32 &&
               offsetof(TonemapConstants, hable_efw) == 48);
 }  // namespace probekit::render::gpu
 #undef PK_BLOCK_BEGIN
 #undef PK_BLOCK_END
+#undef PK_STRUCT_BEGIN
+#undef PK_STRUCT_END
 #endif
