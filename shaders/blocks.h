@@ -34,9 +34,11 @@ struct mat4 { vec4 columns[4]; };  // column-major, as GLSL
 #define PK_BINDING_MATERIAL 1
 #define PK_BINDING_TONEMAP 2
 #define PK_BINDING_PROBE_ATLAS 3
+#define PK_BINDING_OBJECT 4
 
 // Shader storage buffer binding points (a namespace of their own).
 #define PK_STORAGE_PROBE_VOLUMES 0
+#define PK_STORAGE_EXPOSURE 1
 
 // Texture units.
 #define PK_UNIT_BASE_COLOR 0
@@ -46,6 +48,18 @@ struct mat4 { vec4 columns[4]; };  // column-major, as GLSL
 
 // Most realtime directional lights drawn per pixel.
 #define PK_MAX_DIRECTIONAL_LIGHTS 4
+
+// Vertex attribute locations of the scene meshes (gpu_scene.h).
+#define PK_ATTRIBUTE_VERTEX_LIGHT 5
+
+// ObjectConstants.mode.x: where a draw's diffuse light comes from.
+#define PK_LIGHTING_ENVIRONMENT 0  // the frame's environment SH (no probe world)
+#define PK_LIGHTING_OBJECT 1       // the object's own SH (the CPU lookup at its centre)
+#define PK_LIGHTING_VERTEX 2       // irradiance per vertex (the CPU lookup per vertex, a vertex stream)
+#define PK_LIGHTING_PIXEL 3        // the probe atlas per pixel (probe_lookup.glsl)
+
+// Most viewports (players) of one frame.
+#define PK_MAX_VIEWS 4
 
 // MaterialConstants.flags.x bits.
 #define PK_MATERIAL_BASE_TEXTURE 1
@@ -67,7 +81,16 @@ PK_BLOCK_BEGIN(FrameConstants, PK_BINDING_FRAME)
   vec4 light_direction[PK_MAX_DIRECTIONAL_LIGHTS];   // 192: xyz unit, towards the light; w = 0
   vec4 light_illuminance[PK_MAX_DIRECTIONAL_LIGHTS]; // 256: rgb illuminance (lux), w = 0
   uvec4 counts;                // 320: x = directional lights in use
+  vec4 exposure;               // 336: x = pre-exposure, multiplies the colour written to the target
 PK_BLOCK_END(frame)
+
+// Per draw: where the object is and how it is lit. Rigid objects only: normals are transformed
+// by the matrix's upper 3x3, which must be a rotation (static meshes have the identity).
+PK_BLOCK_BEGIN(ObjectConstants, PK_BINDING_OBJECT)
+  mat4 world_from_object;      //   0
+  vec4 sh[7];                  //  64: PK_LIGHTING_OBJECT: irradiance SH, packed like the atlas texels
+  uvec4 mode;                  // 176: x = PK_LIGHTING_*
+PK_BLOCK_END(object)
 
 // Per draw: the glTF material of the mesh.
 PK_BLOCK_BEGIN(MaterialConstants, PK_BINDING_MATERIAL)
@@ -109,7 +132,9 @@ PK_STRUCT_END
 
 #ifdef __cplusplus
 static_assert(sizeof(vec4) == 16 && sizeof(ivec4) == 16 && sizeof(uvec4) == 16 && sizeof(mat4) == 64);
-static_assert(sizeof(FrameConstants) == 336);
+static_assert(sizeof(FrameConstants) == 352 && offsetof(FrameConstants, exposure) == 336);
+static_assert(sizeof(ObjectConstants) == 192 && offsetof(ObjectConstants, sh) == 64 &&
+              offsetof(ObjectConstants, mode) == 176);
 static_assert(offsetof(FrameConstants, camera_position) == 64 && offsetof(FrameConstants, environment_sh) == 80 &&
               offsetof(FrameConstants, light_direction) == 192 && offsetof(FrameConstants, light_illuminance) == 256 &&
               offsetof(FrameConstants, counts) == 320);

@@ -1,10 +1,12 @@
 #version 450 core
 // Scene meshes into the HDR target: glTF base colour (factor, vertex colour, sRGB texture),
-// alpha mask and blend, double-sided, emission; diffuse light from the environment's
-// irradiance SH (sh.glsl) and the realtime directional lights. Output is scene-referred linear
-// colour; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
+// alpha mask and blend, double-sided, emission; diffuse light from the draw's lighting mode
+// (the environment SH, the object's SH, a per-vertex stream or the probe atlas per pixel) plus
+// the realtime directional lights. Output is scene-referred linear colour times the view's
+// pre-exposure; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
 #include "blocks.h"
 #include "sh.glsl"
+#include "probe_lookup.glsl"
 
 layout(binding = PK_UNIT_BASE_COLOR) uniform sampler2D base_color_texture;
 layout(binding = PK_UNIT_EMISSIVE) uniform sampler2D emissive_texture;
@@ -14,6 +16,7 @@ in vec3 v_normal;
 in vec2 v_uv0;
 in vec2 v_uv1;
 in vec4 v_color;
+in vec3 v_vertex_light;
 layout(location = 0) out vec4 out_color;
 
 const float kPi = 3.14159265358979;
@@ -28,6 +31,18 @@ vec3 shading_normal() {
   return gl_FrontFacing ? n : -n;  // back faces are drawn only for double-sided materials
 }
 
+vec3 diffuse_irradiance(vec3 n) {
+  uint mode = object.mode.x;
+  if (mode == uint(PK_LIGHTING_VERTEX)) return max(v_vertex_light, vec3(0.0));
+  if (mode == uint(PK_LIGHTING_PIXEL)) {
+    vec4 sh[7];
+    pk_probe_world_sh(v_world, sh);
+    return max(pk_sh_irradiance(sh, n), vec3(0.0));
+  }
+  if (mode == uint(PK_LIGHTING_OBJECT)) return max(pk_sh_irradiance(object.sh, n), vec3(0.0));
+  return max(pk_sh_irradiance(frame.environment_sh, n), vec3(0.0));
+}
+
 void main() {
   vec4 base = material.base_color_factor * v_color;
   if ((material.flags.x & uint(PK_MATERIAL_BASE_TEXTURE)) != 0u) {
@@ -36,7 +51,7 @@ void main() {
   if (material.flags.y == uint(PK_ALPHA_MASK) && base.a < material.alpha.x) discard;
 
   vec3 n = shading_normal();
-  vec3 irradiance = max(pk_sh_irradiance(frame.environment_sh, n), vec3(0.0));
+  vec3 irradiance = diffuse_irradiance(n);
   for (uint i = 0u; i < frame.counts.x; ++i) {
     irradiance += frame.light_illuminance[i].rgb * max(dot(n, frame.light_direction[i].xyz), 0.0);
   }
@@ -45,5 +60,5 @@ void main() {
     emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
   }
   vec3 color = base.rgb / kPi * irradiance + emission;
-  out_color = vec4(color, material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0);
+  out_color = vec4(color * frame.exposure.x, material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0);
 }

@@ -70,6 +70,11 @@ void set_vertex_format(GLuint vao) {
     glVertexArrayAttribFormat(vao, a.location, a.size, GL_FLOAT, GL_FALSE, a.offset);
     glVertexArrayAttribBinding(vao, a.location, 0);
   }
+  // The per-vertex light stream lives in a buffer of its own (binding 1), bound per draw by
+  // whoever computes it; disabled, the attribute reads as zero.
+  glVertexArrayAttribFormat(vao, PK_ATTRIBUTE_VERTEX_LIGHT, 3, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(vao, PK_ATTRIBUTE_VERTEX_LIGHT, 1);
+  glDisableVertexArrayAttrib(vao, PK_ATTRIBUTE_VERTEX_LIGHT);
 }
 
 GLint gl_wrap(scene::WrapMode mode) {
@@ -172,11 +177,12 @@ Result<GpuScene> GpuScene::upload(const scene::Scene& scene) {
   for (const scene::Mesh& mesh : scene.meshes) {
     g.draws_.push_back({static_cast<std::uint32_t>(mesh.indices.size()), static_cast<std::uint32_t>(indices.size()),
                         static_cast<std::int32_t>(vertices.size()), mesh.material,
-                        (mesh.bounds.min + mesh.bounds.max) * 0.5f});
+                        (mesh.bounds.min + mesh.bounds.max) * 0.5f, mesh.bounds});
     append_vertices(mesh, vertices);
     indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
   }
   g.triangles_ = indices.size() / 3;
+  g.vertex_count_ = vertices.size();
   g.vertices_ = create_buffer();
   g.indices_ = create_buffer();
   glNamedBufferStorage(g.vertices_.get(),
@@ -228,6 +234,15 @@ Result<GpuScene> GpuScene::upload(const scene::Scene& scene) {
   g.material_buffer_ = create_buffer();
   glNamedBufferStorage(g.material_buffer_.get(), static_cast<GLsizeiptr>(blocks.size()), blocks.data(), 0);
   return g;
+}
+
+void GpuScene::bind_vertex_light(std::uint32_t buffer, std::size_t offset) const {
+  if (buffer == 0) {
+    glDisableVertexArrayAttrib(vao_.get(), PK_ATTRIBUTE_VERTEX_LIGHT);
+    return;
+  }
+  glVertexArrayVertexBuffer(vao_.get(), 1, buffer, static_cast<GLintptr>(offset), 3 * sizeof(float));
+  glEnableVertexArrayAttrib(vao_.get(), PK_ATTRIBUTE_VERTEX_LIGHT);
 }
 
 }  // namespace probekit::render

@@ -1,7 +1,8 @@
-// The forward scene pass into the HDR target (reverse-Z depth, glTF material states).
+// The forward scene pass into the HDR target (reverse-Z depth, glTF material states), per view.
 #include "probekit/render/scene_pass.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include <epoxy/gl.h>
 
@@ -19,28 +20,75 @@ gpu::mat4 to_gpu(const Mat4& m) {
   return out;
 }
 
-gpu::FrameConstants frame_constants(const ScenePassSettings& s) {
+// The atlas texels' packing (world/gpu_pack.h): f[3 i + c], 4 to a vec4.
+void pack_sh(const IrradianceSh& sh, gpu::vec4 (&out)[7]) {
+  const std::array<float, 27> f = gpu_coefficients(sh);
+  for (std::size_t k = 0; k < 28; ++k) (&out[k / 4].x)[k % 4] = k < 27 ? f[k] : 0.0f;
+}
+
+gpu::FrameConstants frame_constants(const SceneView& view, const SceneLighting& lighting) {
   gpu::FrameConstants f{};
-  const float aspect = static_cast<float>(s.size.width) / static_cast<float>(s.size.height);
-  f.clip_from_world = to_gpu(s.camera.clip_from_world(aspect));
-  f.camera_position = {s.camera.position.x, s.camera.position.y, s.camera.position.z, 0.0f};
-  // The atlas texels' packing (world/gpu_pack.h): f[3 i + c], 4 to a vec4.
-  const std::array<float, 27> sh = gpu_coefficients(s.lighting.environment);
-  for (std::size_t k = 0; k < 28; ++k) {
-    float* v = &f.environment_sh[k / 4].x;
-    v[k % 4] = k < 27 ? sh[k] : 0.0f;
-  }
-  const std::size_t n = std::min<std::size_t>(s.lighting.realtime.size(), PK_MAX_DIRECTIONAL_LIGHTS);
+  f.clip_from_world = to_gpu(view.camera.clip_from_world(view.viewport.aspect()));
+  f.camera_position = {view.camera.position.x, view.camera.position.y, view.camera.position.z, 0.0f};
+  pack_sh(lighting.environment, f.environment_sh);
+  const std::size_t n = std::min<std::size_t>(lighting.realtime.size(), PK_MAX_DIRECTIONAL_LIGHTS);
   for (std::size_t i = 0; i < n; ++i) {
-    const DirectionalLight& l = s.lighting.realtime[i];
+    const DirectionalLight& l = lighting.realtime[i];
     f.light_direction[i] = {l.direction.x, l.direction.y, l.direction.z, 0.0f};
     f.light_illuminance[i] = {l.illuminance.x, l.illuminance.y, l.illuminance.z, 0.0f};
   }
   f.counts = {static_cast<std::uint32_t>(n), 0, 0, 0};
+  f.exposure = {view.pre_exposure, 0.0f, 0.0f, 0.0f};
   return f;
 }
 
+std::uint32_t gpu_mode(LightingMode mode) {
+  switch (mode) {
+    case LightingMode::object: return std::uint32_t{PK_LIGHTING_OBJECT};
+    case LightingMode::vertex: return std::uint32_t{PK_LIGHTING_VERTEX};
+    case LightingMode::pixel: return std::uint32_t{PK_LIGHTING_PIXEL};
+    case LightingMode::environment: break;
+  }
+  return std::uint32_t{PK_LIGHTING_ENVIRONMENT};
+}
+
+std::size_t aligned(std::size_t size, GLenum alignment_query) {
+  GLint alignment = 0;
+  glGetIntegerv(alignment_query, &alignment);
+  const auto a = static_cast<std::size_t>(std::max(alignment, 1));
+  return (size + a - 1) / a * a;
+}
+
 }  // namespace
+
+std::string_view to_string(LightingMode mode) {
+  switch (mode) {
+    case LightingMode::environment: return "environment";
+    case LightingMode::object: return "object";
+    case LightingMode::vertex: return "vertex";
+    case LightingMode::pixel: return "pixel";
+  }
+  return "?";
+}
+
+bool box_in_frustum(const Mat4& clip_from_world, const Aabb& box) {
+  // Bit k set: the corner is outside plane k (x < -w, x > w, y < -w, y > w, z < 0, z > w).
+  unsigned all_outside = 0x3f;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 p{(corner & 1) ? box.max.x : box.min.x, (corner & 2) ? box.max.y : box.min.y,
+                 (corner & 4) ? box.max.z : box.min.z};
+    const std::array<float, 4> c = transform_point(clip_from_world, p);
+    unsigned outside = 0;
+    if (c[0] < -c[3]) outside |= 1;
+    if (c[0] > c[3]) outside |= 2;
+    if (c[1] < -c[3]) outside |= 4;
+    if (c[1] > c[3]) outside |= 8;
+    if (c[2] < 0.0f) outside |= 16;
+    if (c[2] > c[3]) outside |= 32;
+    all_outside &= outside;
+  }
+  return all_outside == 0;
+}
 
 Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, const ScenePassSettings& settings) {
   const ShaderFile files[] = {{ShaderStage::vertex, "mesh.vert"}, {ShaderStage::fragment, "mesh.frag"}};
@@ -50,36 +98,162 @@ Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, cons
 }
 
 ScenePass::ScenePass(const GpuScene& scene, ScenePassSettings settings, ShaderProgram program)
-    : scene_(scene), settings_(std::move(settings)), program_(std::move(program)), frame_constants_(create_buffer()) {
-  glNamedBufferStorage(frame_constants_.get(), sizeof(gpu::FrameConstants), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    : scene_(scene), settings_(std::move(settings)), program_(std::move(program)) {
+  frame_stride_ = aligned(sizeof(gpu::FrameConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
+  object_stride_ = aligned(sizeof(gpu::ObjectConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
+  frame_constants_ = create_buffer();
+  glNamedBufferStorage(frame_constants_.get(), static_cast<GLsizeiptr>(frame_stride_ * PK_MAX_VIEWS), nullptr,
+                       GL_DYNAMIC_STORAGE_BIT);
 }
 
-void ScenePass::upload_frame_constants() {
-  const gpu::FrameConstants f = frame_constants(settings_);
-  glNamedBufferSubData(frame_constants_.get(), 0, sizeof(f), &f);
+std::vector<SceneView> ScenePass::views() const {
+  if (!settings_.views.empty()) return settings_.views;
+  return {SceneView{{0, 0, settings_.size.width, settings_.size.height}, settings_.camera, 1.0f}};
 }
 
-void ScenePass::draw(const GpuScene::Draw& d) {
-  const GpuScene::MaterialState& m = scene_.materials()[d.material];
+void ScenePass::set_vertex_light(std::span<const Vec3> irradiance) {
+  const std::size_t bytes = std::max<std::size_t>(irradiance.size(), 1) * sizeof(Vec3);
+  if (bytes > vertex_light_capacity_) {
+    vertex_light_ = create_buffer();
+    glNamedBufferStorage(vertex_light_.get(), static_cast<GLsizeiptr>(bytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    vertex_light_capacity_ = bytes;
+  }
+  static_assert(sizeof(Vec3) == 12);
+  if (!irradiance.empty()) {
+    glNamedBufferSubData(vertex_light_.get(), 0, static_cast<GLsizeiptr>(irradiance.size() * sizeof(Vec3)),
+                         irradiance.data());
+  }
+}
+
+void ScenePass::upload_constants(const std::vector<SceneView>& views) {
+  std::vector<std::uint8_t> frames(frame_stride_ * views.size(), 0);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const gpu::FrameConstants f = frame_constants(views[v], settings_.lighting);
+    std::memcpy(frames.data() + v * frame_stride_, &f, sizeof(f));
+  }
+  glNamedBufferSubData(frame_constants_.get(), 0, static_cast<GLsizeiptr>(frames.size()), frames.data());
+
+  const std::size_t blocks = 1 + settings_.objects.size();
+  if (blocks > object_capacity_) {
+    object_constants_ = create_buffer();
+    glNamedBufferStorage(object_constants_.get(), static_cast<GLsizeiptr>(blocks * object_stride_), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+    object_capacity_ = blocks;
+  }
+  std::vector<std::uint8_t> objects(blocks * object_stride_, 0);
+  gpu::ObjectConstants o{};
+  o.world_from_object = to_gpu(Mat4{});
+  o.mode = {gpu_mode(settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment), 0, 0, 0};
+  std::memcpy(objects.data(), &o, sizeof(o));
+  for (std::size_t i = 0; i < settings_.objects.size(); ++i) {
+    const SceneObject& so = settings_.objects[i];
+    o = {};
+    o.world_from_object = to_gpu(so.world_from_object);
+    pack_sh(so.sh, o.sh);
+    const LightingMode mode =
+        so.lighting == LightingMode::pixel && settings_.probes == nullptr ? LightingMode::object : so.lighting;
+    o.mode = {gpu_mode(mode), 0, 0, 0};
+    std::memcpy(objects.data() + (1 + i) * object_stride_, &o, sizeof(o));
+  }
+  glNamedBufferSubData(object_constants_.get(), 0, static_cast<GLsizeiptr>(objects.size()), objects.data());
+}
+
+void ScenePass::draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block) {
+  const GpuScene::MaterialState& m = mesh.materials()[d.material];
   if (m.double_sided) {
     glDisable(GL_CULL_FACE);
   } else {
     glEnable(GL_CULL_FACE);
   }
-  glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_MATERIAL, scene_.material_buffer(),
-                    static_cast<GLintptr>(d.material * scene_.material_stride()), sizeof(gpu::MaterialConstants));
-  glBindTextureUnit(PK_UNIT_BASE_COLOR, m.base_color_texture != 0 ? m.base_color_texture : scene_.white_texture());
+  glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_OBJECT, object_constants_.get(),
+                    static_cast<GLintptr>(object_block * object_stride_), sizeof(gpu::ObjectConstants));
+  glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_MATERIAL, mesh.material_buffer(),
+                    static_cast<GLintptr>(d.material * mesh.material_stride()), sizeof(gpu::MaterialConstants));
+  glBindTextureUnit(PK_UNIT_BASE_COLOR, m.base_color_texture != 0 ? m.base_color_texture : mesh.white_texture());
   glBindSampler(PK_UNIT_BASE_COLOR, m.base_color_sampler);
-  glBindTextureUnit(PK_UNIT_EMISSIVE, m.emissive_texture != 0 ? m.emissive_texture : scene_.white_texture());
+  glBindTextureUnit(PK_UNIT_EMISSIVE, m.emissive_texture != 0 ? m.emissive_texture : mesh.white_texture());
   glBindSampler(PK_UNIT_EMISSIVE, m.emissive_sampler);
   glDrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
                            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u),
                            d.base_vertex);
 }
 
+void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats) {
+  const Viewport& r = v.viewport;
+  glViewport(r.x, r.y, r.width, r.height);
+  glScissor(r.x, r.y, r.width, r.height);
+  const Vec3& bg = settings_.lighting.background;
+  const float clear_color[4] = {bg.x * v.pre_exposure, bg.y * v.pre_exposure, bg.z * v.pre_exposure, 0.0f};
+  const float clear_depth = 0.0f;  // reverse-Z: 0 is the far plane
+  glDepthMask(GL_TRUE);
+  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, clear_color);  // scissored to the view
+  glClearNamedFramebufferfv(framebuffer_.get(), GL_DEPTH, 0, &clear_depth);
+  glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_FRAME, frame_constants_.get(),
+                    static_cast<GLintptr>(view * frame_stride_), sizeof(gpu::FrameConstants));
+  const Mat4 clip = v.camera.clip_from_world(r.aspect());
+
+  struct Item {
+    const GpuScene* mesh;
+    const GpuScene::Draw* draw;
+    std::size_t block;
+    Vec3 centre;  // of the draw's bounds, placed: blended draws are sorted by it
+  };
+  std::vector<Item> blended;
+  auto submit = [&](const Item& item) {
+    if (item.mesh->materials()[item.draw->material].blend) {
+      blended.push_back(item);
+      return;
+    }
+    draw(*item.mesh, *item.draw, item.block);
+    ++stats.draws;
+    stats.triangles += item.draw->index_count / 3;
+  };
+  glBindVertexArray(scene_.vertex_array());
+  for (const GpuScene::Draw& d : scene_.draws()) {
+    if (box_in_frustum(clip, d.bounds)) {
+      submit({&scene_, &d, 0, d.centre});
+    } else {
+      ++stats.culled;
+    }
+  }
+  for (std::size_t i = 0; i < settings_.objects.size(); ++i) {
+    const SceneObject& o = settings_.objects[i];
+    if (!box_in_frustum(clip, o.world_bounds)) {
+      stats.culled += o.mesh->draws().size();
+      continue;
+    }
+    glBindVertexArray(o.mesh->vertex_array());
+    o.mesh->bind_vertex_light(o.lighting == LightingMode::vertex ? vertex_light_.get() : 0,
+                              o.vertex_light * sizeof(Vec3));
+    for (const GpuScene::Draw& d : o.mesh->draws()) {
+      const std::array<float, 4> c = transform_point(o.world_from_object, d.centre);
+      submit({o.mesh, &d, 1 + i, {c[0], c[1], c[2]}});
+    }
+  }
+  if (blended.empty()) return;
+  const Vec3 eye = v.camera.position;
+  std::stable_sort(blended.begin(), blended.end(),
+                   [&](const Item& x, const Item& y) { return length(x.centre - eye) > length(y.centre - eye); });
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  for (const Item& item : blended) {
+    glBindVertexArray(item.mesh->vertex_array());
+    draw(*item.mesh, *item.draw, item.block);
+    ++stats.draws;
+    stats.triangles += item.draw->index_count / 3;
+  }
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+}
+
 Status ScenePass::run(TargetSet& targets) {
   if (Status s = targets.ensure(settings_.color, TargetFormat::rgba16f, settings_.size); !s) return s;
   if (Status s = targets.ensure(settings_.depth, TargetFormat::depth32f, settings_.size); !s) return s;
+  const std::vector<SceneView> views = this->views();
+  if (views.size() > PK_MAX_VIEWS) {
+    return Error{"", "views", "at most " + std::to_string(PK_MAX_VIEWS) + " views", ErrorKind::invalid_argument};
+  }
   const Target* color = targets.find(settings_.color);
   if (!framebuffer_ || framebuffer_texture_ != color->texture.get()) {
     const Target* colors[] = {color};
@@ -88,45 +262,21 @@ Status ScenePass::run(TargetSet& targets) {
     framebuffer_ = std::move(*fbo);
     framebuffer_texture_ = color->texture.get();
   }
-  upload_frame_constants();
+  upload_constants(views);
 
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
-  glViewport(0, 0, settings_.size.width, settings_.size.height);
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  const Vec3& bg = settings_.lighting.background;
-  const float clear_color[4] = {bg.x, bg.y, bg.z, 0.0f};
-  const float clear_depth = 0.0f;  // reverse-Z: 0 is the far plane
-  glDepthMask(GL_TRUE);
-  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, clear_color);
-  glClearNamedFramebufferfv(framebuffer_.get(), GL_DEPTH, 0, &clear_depth);
+  glEnable(GL_SCISSOR_TEST);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_GREATER);
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
   glDisable(GL_BLEND);
   glUseProgram(program_.id());
-  glBindBufferBase(GL_UNIFORM_BUFFER, PK_BINDING_FRAME, frame_constants_.get());
-  glBindVertexArray(scene_.vertex_array());
-
-  std::vector<const GpuScene::Draw*> blended;
-  for (const GpuScene::Draw& d : scene_.draws()) {
-    if (scene_.materials()[d.material].blend) {
-      blended.push_back(&d);
-    } else {
-      draw(d);
-    }
-  }
-  if (!blended.empty()) {
-    const Vec3 eye = settings_.camera.position;
-    std::stable_sort(blended.begin(), blended.end(),
-                     [&](const auto* a, const auto* b) { return length(a->centre - eye) > length(b->centre - eye); });
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glDepthMask(GL_FALSE);
-    for (const GpuScene::Draw* d : blended) draw(*d);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_BLEND);
-  }
+  if (settings_.probes != nullptr) settings_.probes->bind();
+  stats_.assign(views.size(), ViewStats{});
+  for (std::size_t v = 0; v < views.size(); ++v) draw_view(v, views[v], stats_[v]);
+  glDisable(GL_SCISSOR_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_DEPTH_TEST);
   return Ok{};

@@ -75,6 +75,17 @@ void expect_member(GLuint program, const std::string& name, std::size_t offset) 
   EXPECT_EQ(static_cast<std::size_t>(value), offset) << name;
 }
 
+// A storage buffer variable: its offset and, for arrays of structures, the top-level stride.
+void expect_buffer_variable(GLuint program, const std::string& name, std::size_t offset, std::size_t stride) {
+  const GLuint index = glGetProgramResourceIndex(program, GL_BUFFER_VARIABLE, name.c_str());
+  ASSERT_NE(index, GL_INVALID_INDEX) << name;
+  const GLenum properties[] = {GL_OFFSET, GL_TOP_LEVEL_ARRAY_STRIDE};
+  GLint values[2] = {-1, -1};
+  glGetProgramResourceiv(program, GL_BUFFER_VARIABLE, index, 2, properties, 2, nullptr, values);
+  EXPECT_EQ(static_cast<std::size_t>(values[0]), offset) << name;
+  EXPECT_EQ(static_cast<std::size_t>(values[1]), stride) << name;
+}
+
 void expect_block(GLuint program, const char* block, std::size_t size, GLint binding) {
   const GLuint index = glGetProgramResourceIndex(program, GL_UNIFORM_BLOCK, block);
   ASSERT_NE(index, GL_INVALID_INDEX) << block;
@@ -104,6 +115,23 @@ TEST(SharedBlocks, DriverLayoutMatchesTheCppStructs) {
   expect_member(m, "MaterialConstants.emission", offsetof(MaterialConstants, emission));
   expect_member(m, "MaterialConstants.flags", offsetof(MaterialConstants, flags));
   expect_member(m, "MaterialConstants.alpha", offsetof(MaterialConstants, alpha));
+  using gpu::ObjectConstants, gpu::ProbeAtlasConstants, gpu::ProbeVolume;
+  expect_block(m, "ObjectConstants", sizeof(ObjectConstants), PK_BINDING_OBJECT);
+  expect_member(m, "ObjectConstants.world_from_object", offsetof(ObjectConstants, world_from_object));
+  expect_member(m, "ObjectConstants.sh[0]", offsetof(ObjectConstants, sh));
+  expect_member(m, "ObjectConstants.mode", offsetof(ObjectConstants, mode));
+  expect_block(m, "ProbeAtlasConstants", sizeof(ProbeAtlasConstants), PK_BINDING_PROBE_ATLAS);
+  expect_member(m, "ProbeAtlasConstants.inv_size", offsetof(ProbeAtlasConstants, inv_size));
+  expect_member(m, "ProbeAtlasConstants.params", offsetof(ProbeAtlasConstants, params));
+  expect_member(m, "ProbeAtlasConstants.counts", offsetof(ProbeAtlasConstants, counts));
+  expect_member(m, "ProbeAtlasConstants.global_sh[0]", offsetof(ProbeAtlasConstants, global_sh));
+  const std::size_t stride = sizeof(ProbeVolume);
+  expect_buffer_variable(m, "pk_probe_volumes[0].world_to_unit[0]", offsetof(ProbeVolume, world_to_unit), stride);
+  expect_buffer_variable(m, "pk_probe_volumes[0].fade_scale", offsetof(ProbeVolume, fade_scale), stride);
+  expect_buffer_variable(m, "pk_probe_volumes[0].grid_scale", offsetof(ProbeVolume, grid_scale), stride);
+  expect_buffer_variable(m, "pk_probe_volumes[0].atlas_origin", offsetof(ProbeVolume, atlas_origin), stride);
+  expect_buffer_variable(m, "pk_probe_volumes[0].info", offsetof(ProbeVolume, info), stride);
+  expect_buffer_variable(m, "pk_probe_volumes[0].override_sh[0]", offsetof(ProbeVolume, override_sh), stride);
   expect_block(t, "TonemapConstants", sizeof(TonemapConstants), PK_BINDING_TONEMAP);
   expect_member(t, "TonemapConstants.exposure", offsetof(TonemapConstants, exposure));
   expect_member(t, "TonemapConstants.tone_operator", offsetof(TonemapConstants, tone_operator));

@@ -51,6 +51,7 @@ class GpuScene {
     std::int32_t base_vertex = 0;
     std::uint32_t material = 0;
     Vec3 centre{};  // of the mesh's bounds, for sorting blended draws
+    Aabb bounds;    // the mesh's, in the scene's frame (culling)
   };
   struct MaterialState {
     std::uint32_t base_color_texture = 0;  // GL names; 0: a white texture is bound
@@ -72,6 +73,11 @@ class GpuScene {
   std::size_t material_stride() const { return material_stride_; }
   std::uint32_t white_texture() const { return white_.get(); }
   std::size_t triangle_count() const { return triangles_; }
+  std::size_t vertex_count() const { return vertex_count_; }
+
+  // Per-vertex light (PK_LIGHTING_VERTEX): RGB floats, one per vertex in upload order (the
+  // scene's meshes in order), read from `buffer` at `offset` bytes; buffer 0 turns it off.
+  void bind_vertex_light(std::uint32_t buffer, std::size_t offset) const;
 
  private:
   GlObject vertices_, indices_, vao_, material_buffer_, white_;
@@ -81,6 +87,7 @@ class GpuScene {
   std::vector<MaterialState> materials_;
   std::size_t material_stride_ = 0;
   std::size_t triangles_ = 0;
+  std::size_t vertex_count_ = 0;
 };
 
 }  // namespace probekit::render

@@ -1,25 +1,71 @@
-// The scene pass: draws a GpuScene from a camera into the HDR colour target (RGBA16F,
-// scene-referred linear colour; alpha is coverage: 0 where nothing was drawn, 1 on opaque and
-// masked surfaces) with a reverse-Z float depth target. Opaque and alpha-masked draws go first
-// in scene order; alpha-blended draws follow, back to front by the distance of their bounds'
-// centre, without depth writes.
+// The scene pass: draws the static scene and the dynamic objects (cars) into the HDR colour
+// target (RGBA16F, scene-referred linear colour times each view's pre-exposure; alpha is
+// coverage: 0 where nothing was drawn, 1 on opaque and masked surfaces) with a reverse-Z float
+// depth target, once per view (split screen: each player a viewport of the same targets).
+//
+// Per view: the viewport is cleared, every static draw and object whose bounds touch the view's
+// frustum is drawn (the rest are culled; ViewStats counts what was drawn), opaque and
+// alpha-masked draws first in scene order, alpha-blended ones after them back to front by the
+// distance of their bounds' centre, without depth writes.
+//
+// Lighting (ObjectConstants.mode, shaders/blocks.h): static draws are lit per pixel from the
+// probe world when one is set (GpuProbeWorld), else by the environment SH; each object has its
+// own mode: its SH (the CPU lookup at its centre), a per-vertex light stream, or per pixel.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "probekit/render/camera.h"
 #include "probekit/render/frame.h"
 #include "probekit/render/gpu_scene.h"
+#include "probekit/render/probe_lighting.h"
 #include "probekit/render/shader.h"
 
 namespace probekit::render {
+
+// A rectangle of a target in pixels, GL's origin (x, y from the bottom-left corner).
+struct Viewport {
+  int x = 0, y = 0, width = 0, height = 0;
+  float aspect() const { return static_cast<float>(width) / static_cast<float>(height); }
+  friend constexpr bool operator==(const Viewport&, const Viewport&) = default;
+};
+
+struct SceneView {
+  Viewport viewport;
+  CameraView camera;
+  float pre_exposure = 1.0f;  // multiplies the colour written (hdr/exposure.h)
+};
+
+enum class LightingMode { environment, object, vertex, pixel };
+std::string_view to_string(LightingMode mode);  // "environment", "object", "vertex", "pixel"
+
+// A dynamic object: a GpuScene drawn at a placement (a rotation and a translation), lit by its
+// mode. The GpuScene must outlive the frames that draw it.
+struct SceneObject {
+  const GpuScene* mesh = nullptr;
+  Mat4 world_from_object;
+  Aabb world_bounds;  // for culling
+  LightingMode lighting = LightingMode::object;
+  IrradianceSh sh;                // LightingMode::object
+  std::size_t vertex_light = 0;   // LightingMode::vertex: first of its vertices in the pass's light stream
+};
+
+struct ViewStats {
+  std::size_t draws = 0;      // static draws and object draws issued
+  std::size_t triangles = 0;  // in those draws
+  std::size_t culled = 0;     // draws skipped by the frustum test
+};
 
 struct ScenePassSettings {
   std::string color = "hdr";    // created RGBA16F at `size`
   std::string depth = "depth";  // created DEPTH32F at `size`
   Extent size{320, 180};
+  std::vector<SceneView> views;  // none: one view of the whole target from `camera`
   CameraView camera;
   SceneLighting lighting;
+  const GpuProbeWorld* probes = nullptr;  // per-pixel light for the static scene; must outlive the pass
+  std::vector<SceneObject> objects;
 };
 
 class ScenePass final : public Pass {
@@ -30,17 +76,33 @@ class ScenePass final : public Pass {
   Status run(TargetSet& targets) override;
   ScenePassSettings& settings() { return settings_; }
 
+  // The per-vertex light stream of the objects in LightingMode::vertex, RGB per vertex.
+  void set_vertex_light(std::span<const Vec3> irradiance);
+  // What the last run drew, per view.
+  const std::vector<ViewStats>& view_stats() const { return stats_; }
+
  private:
   ScenePass(const GpuScene& scene, ScenePassSettings settings, ShaderProgram program);
-  void upload_frame_constants();
-  void draw(const GpuScene::Draw& d);
+  std::vector<SceneView> views() const;
+  void upload_constants(const std::vector<SceneView>& views);
+  void draw_view(std::size_t view, const SceneView& v, ViewStats& stats);
+  void draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block);
 
   const GpuScene& scene_;
   ScenePassSettings settings_;
   ShaderProgram program_;
-  GlObject frame_constants_;
+  GlObject frame_constants_;   // one FrameConstants per view, at frame_stride_
+  GlObject object_constants_;  // block 0: the static scene; block 1 + i: object i
+  std::size_t frame_stride_ = 0, object_stride_ = 0, object_capacity_ = 0;
+  GlObject vertex_light_;
+  std::size_t vertex_light_capacity_ = 0;
   GlObject framebuffer_;
   std::uint32_t framebuffer_texture_ = 0;
+  std::vector<ViewStats> stats_;
 };
+
+// Whether a box in world space can be seen through clip_from_world (reverse-Z, zero-to-one
+// depth): false only when all eight corners lie outside one clip plane.
+bool box_in_frustum(const Mat4& clip_from_world, const Aabb& box);
 
 }  // namespace probekit::render
