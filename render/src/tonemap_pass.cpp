@@ -1,6 +1,10 @@
 // The tone-mapping pass: a full-screen triangle, one source texel per output pixel.
 #include "probekit/render/tonemap_pass.h"
 
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
 #include <epoxy/gl.h>
 
 #include "blocks.h"
@@ -8,9 +12,9 @@
 namespace probekit::render {
 namespace {
 
-gpu::TonemapConstants constants_for(const TonemapPassSettings& s) {
+gpu::TonemapConstants constants_for(const TonemapPassSettings& s, float exposure) {
   gpu::TonemapConstants c{};
-  c.exposure = {s.exposure, s.tonemap.white, 0.0f, 0.0f};
+  c.exposure = {exposure, s.tonemap.white, 0.0f, 0.0f};
   c.tone_operator = {static_cast<std::int32_t>(s.tonemap.op), 0, 0, 0};
   const HableParams& h = s.tonemap.hable;
   c.hable_abcd = {h.a, h.b, h.c, h.d};
@@ -32,7 +36,12 @@ TonemapPass::TonemapPass(TonemapPassSettings settings, ShaderProgram program)
       program_(std::move(program)),
       vao_(create_vertex_array()),
       constants_(create_buffer()) {
-  glNamedBufferStorage(constants_.get(), sizeof(gpu::TonemapConstants), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  GLint alignment = 0;
+  glGetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &alignment);
+  const auto a = static_cast<std::size_t>(std::max(alignment, 1));
+  constants_stride_ = (sizeof(gpu::TonemapConstants) + a - 1) / a * a;
+  glNamedBufferStorage(constants_.get(), static_cast<GLsizeiptr>(constants_stride_ * PK_MAX_VIEWS), nullptr,
+                       GL_DYNAMIC_STORAGE_BIT);
 }
 
 Status TonemapPass::run(TargetSet& targets) {
@@ -48,11 +57,19 @@ Status TonemapPass::run(TargetSet& targets) {
     framebuffer_ = std::move(*fbo);
     framebuffer_texture_ = output->texture.get();
   }
-  const gpu::TonemapConstants c = constants_for(settings_);
-  glNamedBufferSubData(constants_.get(), 0, sizeof(c), &c);
+  std::vector<TonemapPassSettings::View> views = settings_.views;
+  if (views.empty()) views.push_back({{0, 0, size.width, size.height}, settings_.exposure});
+  if (views.size() > PK_MAX_VIEWS) {
+    return Error{"", "views", "at most " + std::to_string(PK_MAX_VIEWS) + " views", ErrorKind::invalid_argument};
+  }
+  std::vector<std::uint8_t> blocks(views.size() * constants_stride_, 0);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const gpu::TonemapConstants c = constants_for(settings_, views[v].exposure);
+    std::memcpy(blocks.data() + v * constants_stride_, &c, sizeof(c));
+  }
+  glNamedBufferSubData(constants_.get(), 0, static_cast<GLsizeiptr>(blocks.size()), blocks.data());
 
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
-  glViewport(0, 0, size.width, size.height);
   if (settings_.output_format == TargetFormat::srgb8_alpha8) {
     glEnable(GL_FRAMEBUFFER_SRGB);
   } else {
@@ -62,11 +79,16 @@ Status TonemapPass::run(TargetSet& targets) {
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   glUseProgram(program_.id());
-  glBindBufferBase(GL_UNIFORM_BUFFER, PK_BINDING_TONEMAP, constants_.get());
   glBindTextureUnit(PK_UNIT_SOURCE, (*source)->texture.get());
   glBindSampler(PK_UNIT_SOURCE, 0);
   glBindVertexArray(vao_.get());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const Viewport& r = views[v].viewport;
+    glViewport(r.x, r.y, r.width, r.height);
+    glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_TONEMAP, constants_.get(),
+                      static_cast<GLintptr>(v * constants_stride_), sizeof(gpu::TonemapConstants));
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
   glDisable(GL_FRAMEBUFFER_SRGB);
   return Ok{};
 }

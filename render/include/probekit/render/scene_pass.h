@@ -24,13 +24,6 @@
 
 namespace probekit::render {
 
-// A rectangle of a target in pixels, GL's origin (x, y from the bottom-left corner).
-struct Viewport {
-  int x = 0, y = 0, width = 0, height = 0;
-  float aspect() const { return static_cast<float>(width) / static_cast<float>(height); }
-  friend constexpr bool operator==(const Viewport&, const Viewport&) = default;
-};
-
 struct SceneView {
   Viewport viewport;
   CameraView camera;

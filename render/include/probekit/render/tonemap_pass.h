@@ -6,10 +6,12 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "probekit/hdr/tonemap.h"
 #include "probekit/render/frame.h"
 #include "probekit/render/shader.h"
+#include "probekit/render/targets.h"
 
 namespace probekit::render {
 
@@ -19,6 +21,13 @@ struct TonemapPassSettings {
   TargetFormat output_format = TargetFormat::srgb8_alpha8;
   float exposure = 1.0f;
   TonemapSettings tonemap;
+  // Split screen: each viewport tone mapped with its own exposure (the display exposure divided
+  // by the view's pre-exposure, hdr/exposure.h). Empty: the whole target with `exposure`.
+  struct View {
+    Viewport viewport;
+    float exposure = 1.0f;
+  };
+  std::vector<View> views;
 };
 
 class TonemapPass final : public Pass {
@@ -34,6 +43,7 @@ class TonemapPass final : public Pass {
   ShaderProgram program_;
   GlObject vao_;
   GlObject constants_;
+  std::size_t constants_stride_ = 0;
   GlObject framebuffer_;
   std::uint32_t framebuffer_texture_ = 0;  // the output texture framebuffer_ was made for
 };
