@@ -7,6 +7,7 @@
 #include "probekit/scene/gltf_export.h"
 
 #include <cassert>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -30,6 +31,32 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 
 Json vec3(const Vec3& v) { return Json::array({v.x, v.y, v.z}); }
 Json quat(const Quat& q) { return Json::array({q.x, q.y, q.z, q.w}); }
+
+// The float's shortest decimal form, as the double that prints the same way: "12.3456" rather
+// than the 17 digits of the double equal to the float. Read back as a float it is the same
+// float. Used where one element holds many numbers (the track's centreline).
+double short_float(float f) {
+  char text[32];
+  const std::to_chars_result r = std::to_chars(text, text + sizeof text, f);
+  double d = 0.0;
+  std::from_chars(text, r.ptr, d);
+  return d;
+}
+
+Json track_json(const SceneTrack& track) {
+  const TrackCentreline& line = track.centreline;
+  Json points = Json::array();
+  for (const Vec3& p : line.points()) points.push_back({short_float(p.x), short_float(p.y), short_float(p.z)});
+  Json banks = Json::array();
+  for (const float b : line.banks()) banks.push_back(short_float(b));
+  Json tunnels = Json::array();
+  for (const SceneTrack::Tunnel& t : track.tunnels) tunnels.push_back({short_float(t.s_begin), short_float(t.s_end)});
+  return {{"plan_length", short_float(line.length())},
+          {"road_width", short_float(track.road_width)},
+          {"points", std::move(points)},
+          {"banks", std::move(banks)},
+          {"tunnels", std::move(tunnels)}};
+}
 
 void append_bytes(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<std::uint8_t>*>(context);
@@ -134,13 +161,20 @@ class GlbWriter {
       scene_nodes.push_back(add_node(std::move(node)));
     }
     Json sc = {{"nodes", scene_nodes}};
+    Json extras = Json::object();
     if (!options_.scene_extras_json.empty()) {
-      Json extras = Json::parse(options_.scene_extras_json, nullptr, false);
+      extras = Json::parse(options_.scene_extras_json, nullptr, false);
       if (extras.is_discarded() || !extras.is_object()) {
         return Error{"", "scene_extras_json", "is not a JSON object"};
       }
-      sc["extras"] = std::move(extras);
     }
+    if (scene.track.has_value()) {
+      if (extras.contains("probekit_track")) {
+        return Error{"", "scene_extras_json", "has a probekit_track while the Scene carries its own track"};
+      }
+      extras["probekit_track"] = track_json(*scene.track);
+    }
+    if (!options_.scene_extras_json.empty() || scene.track.has_value()) sc["extras"] = std::move(extras);
     doc_["scene"] = 0;
     doc_["scenes"] = Json::array({sc});
     if (!nodes_.empty()) doc_["nodes"] = std::move(nodes_);

@@ -63,6 +63,23 @@ bool inside(const Aabb& box, const Vec3& p) { return box.contains(p); }
 
 }  // namespace
 
+Status validate_scene_track(const SceneTrack& track) {
+  const TrackCentreline& line = track.centreline;
+  if (auto s = validate_centreline(line.points(), line.banks(), line.length()); !s) return s;
+  if (!(std::isfinite(track.road_width) && track.road_width > 0.0f && track.road_width <= kMaxTrackRoadWidth)) {
+    return Error{"", "road_width", "must be a finite number above 0 and at most 1000 m"};
+  }
+  for (std::size_t i = 0; i < track.tunnels.size(); ++i) {
+    const SceneTrack::Tunnel& t = track.tunnels[i];
+    // Written so that NaN fails.
+    if (!(t.s_begin >= 0.0f && t.s_begin < t.s_end && t.s_end <= line.length())) {
+      return Error{"", "tunnels[" + std::to_string(i) + "]",
+                   "a tunnel needs 0 <= s_begin < s_end <= plan_length (" + std::to_string(line.length()) + " m)"};
+    }
+  }
+  return Ok{};
+}
+
 Status validate_scene(const Scene& scene) {
   for (std::size_t mi = 0; mi < scene.materials.size(); ++mi) {
     const std::string element = "materials[" + std::to_string(mi) + "]";
@@ -116,6 +133,14 @@ Status validate_scene(const Scene& scene) {
       if (!inside(m.bounds, m.positions[v]) || !inside(scene.bounds, m.positions[v])) {
         return Error{scene.source, element, "vertex " + std::to_string(v) + " lies outside the bounds"};
       }
+    }
+  }
+  if (scene.track.has_value()) {
+    if (Status s = validate_scene_track(*scene.track); !s) {
+      Error e = s.error();
+      e.file = scene.source;
+      e.element = "track." + e.element;
+      return e;
     }
   }
   return Ok{};

@@ -57,6 +57,7 @@ class SceneBuilder {
     if (auto s = build_materials(); !s) return s;
     auto roots = choose_roots();
     if (auto s = read_scene_sky(); !s) return s;
+    if (auto s = read_scene_track(); !s) return s;
     if (auto s = traverse(roots); !s) return s;
     update_bounds(scene_);
     return Ok{};
@@ -220,15 +221,23 @@ class SceneBuilder {
 
   // ---- the scene's sky (extras.probekit_sky of the imported scene) --------------------------
 
-  Status read_scene_sky() {
+  // The default scene's extras member `key` (probekit_sky, probekit_track), or nullptr; `where`
+  // gets its path.
+  const Json* scene_extra(const char* key, JsonPath* where) const {
     const Json* scenes = find_member(doc_, "scenes");
-    if (scenes == nullptr || !scenes->is_array() || scenes->empty()) return Ok{};
+    if (scenes == nullptr || !scenes->is_array() || scenes->empty()) return nullptr;
     const std::size_t index = model_.defaultScene >= 0 ? static_cast<std::size_t>(model_.defaultScene) : 0;
-    if (index >= scenes->size()) return Ok{};
+    if (index >= scenes->size()) return nullptr;
     const Json* extras = find_member((*scenes)[index], "extras");
-    const Json* sky = extras != nullptr && extras->is_object() ? find_member(*extras, "probekit_sky") : nullptr;
+    const Json* value = extras != nullptr && extras->is_object() ? find_member(*extras, key) : nullptr;
+    *where = JsonPath{&file_, at("scenes", index) + ".extras." + key};
+    return value;
+  }
+
+  Status read_scene_sky() {
+    JsonPath where;
+    const Json* sky = scene_extra("probekit_sky", &where);
     if (sky == nullptr) return Ok{};
-    const JsonPath where{&file_, at("scenes", index) + ".extras.probekit_sky"};
     if (!sky->is_object()) return where.error("must be an object");
     SceneSky out;
     for (const auto& [key, target] : {std::pair<const char*, Vec3*>{"sky_radiance", &out.sky_radiance},
@@ -241,6 +250,80 @@ class SceneBuilder {
       *target = *v;
     }
     scene_.sky = out;
+    return Ok{};
+  }
+
+  // ---- the scene's track (extras.probekit_track of the imported scene) ----------------------
+
+  Status read_scene_track() {
+    JsonPath where;
+    const Json* track = scene_extra("probekit_track", &where);
+    if (track == nullptr) return Ok{};
+    if (!track->is_object()) return where.error("must be an object, found " + describe_kind(*track));
+    auto member = [&](const char* key) -> Result<const Json*> {
+      const Json* value = find_member(*track, key);
+      if (value == nullptr) return where.error(std::string("has no \"") + key + "\"");
+      return value;
+    };
+    auto plan_json = member("plan_length");
+    if (!plan_json) return plan_json.error();
+    auto plan_length = read_float(**plan_json, where.member("plan_length"));
+    if (!plan_length) return plan_length.error();
+    auto width_json = member("road_width");
+    if (!width_json) return width_json.error();
+    auto road_width = read_float(**width_json, where.member("road_width"));
+    if (!road_width) return road_width.error();
+
+    // Counts first, so that an over-long array is refused before it is copied.
+    auto array_of = [&](const char* key) -> Result<const Json*> {
+      auto value = member(key);
+      if (!value) return value.error();
+      if (!(*value)->is_array()) return where.member(key).error("expected an array, found " + describe_kind(**value));
+      if ((*value)->size() > kMaxCentrelinePoints) {
+        return where.member(key).error("more than " + std::to_string(kMaxCentrelinePoints) + " entries",
+                                       ErrorKind::limit);
+      }
+      return value;
+    };
+    auto points_json = array_of("points");
+    if (!points_json) return points_json.error();
+    auto banks_json = array_of("banks");
+    if (!banks_json) return banks_json.error();
+    std::vector<Vec3> points;
+    points.reserve((*points_json)->size());
+    for (std::size_t i = 0; i < (*points_json)->size(); ++i) {
+      auto p = read_vec3((**points_json)[i], where.member("points").index(i));
+      if (!p) return p.error();
+      points.push_back(*p);
+    }
+    std::vector<float> banks;
+    banks.reserve((*banks_json)->size());
+    for (std::size_t i = 0; i < (*banks_json)->size(); ++i) {
+      auto b = read_float((**banks_json)[i], where.member("banks").index(i));
+      if (!b) return b.error();
+      banks.push_back(*b);
+    }
+    auto prefixed = [&](const Error& e) { return Error{file_, where.element + "." + e.element, e.message, e.kind}; };
+    if (Status s = validate_centreline(points, banks, *plan_length); !s) return prefixed(s.error());
+
+    SceneTrack out;
+    out.centreline = TrackCentreline(std::move(points), std::move(banks), *plan_length);
+    out.road_width = *road_width;
+    if (const Json* tunnels = find_member(*track, "tunnels")) {
+      if (!tunnels->is_array())
+        return where.member("tunnels").error("expected an array, found " + describe_kind(*tunnels));
+      if (tunnels->size() > kMaxCentrelinePoints) {
+        return where.member("tunnels").error("more than " + std::to_string(kMaxCentrelinePoints) + " entries",
+                                             ErrorKind::limit);
+      }
+      for (std::size_t i = 0; i < tunnels->size(); ++i) {
+        auto range = read_float_array((*tunnels)[i], 2, where.member("tunnels").index(i));
+        if (!range) return range.error();
+        out.tunnels.push_back({(*range)[0], (*range)[1]});
+      }
+    }
+    if (Status s = validate_scene_track(out); !s) return prefixed(s.error());
+    scene_.track = std::move(out);
     return Ok{};
   }
 

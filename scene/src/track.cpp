@@ -927,6 +927,11 @@ Result<TrackWorld> generate_track(const TrackSettings& settings) {
   }
   TrackWorld world;
   TrackBuilder(settings, world).build();
+  SceneTrack track;
+  track.centreline = resample_centreline(world.centreline, kTrackRecordSpacing);
+  track.road_width = settings.road_width_m;
+  for (const TrackTunnel& t : world.tunnels) track.tunnels.push_back({t.s_begin, t.s_end});
+  world.scene.track = std::move(track);
   world.scene.source = "procedural track (seed " + std::to_string(settings.seed) + ", " +
                        std::to_string(static_cast<int>(std::lround(settings.length_m))) + " m)";
   return world;

@@ -20,6 +20,13 @@
 //    volume node shows the unit cube [-1, 1]^3 as 12 edges (a LINES primitive): a wire box in
 //    viewers and in Blender, never baked.
 //  - Optional scene extras (a JSON object given as text), e.g. the sky description.
+//  - Scene::track, when present, as scenes[0].extras.probekit_track (after the options' extras):
+//      {"plan_length": L, "road_width": w, "points": [[x, y, z], ...], "banks": [b, ...],
+//       "tunnels": [[s_begin, s_end], ...]}
+//    the centreline's stored samples (point i at plan arc length i * L / points.size(), the
+//    last not repeating the first), banks in radians (> 0 raises the right edge), every number
+//    in the shortest decimal form that reads back as the same float (the importer rebuilds
+//    the identical centreline). docs/track.md describes it.
 //
 // Byte-identical output for identical input: keys in a fixed order, floats printed in their
 // shortest exact form (they read back bit for bit), no time stamps, no unordered containers.
@@ -46,7 +53,8 @@ struct GltfExportOptions {
 };
 
 // The .glb bytes. Fails only when the Scene breaks an invariant (validate_scene), a texture
-// cannot be encoded, scene_extras_json is not a JSON object, or the buffer would exceed 4 GiB.
+// cannot be encoded, scene_extras_json is not a JSON object (or holds a probekit_track while
+// the Scene has a track), or the buffer would exceed 4 GiB.
 Result<std::vector<std::uint8_t>> export_glb(const Scene& scene, const GltfExportOptions& options = {});
 
 // export_glb, then write_file_atomic (a temporary file beside `path`, renamed into place).

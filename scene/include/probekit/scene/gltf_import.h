@@ -22,6 +22,11 @@
 //    (default baked). Cameras, placed by their node.
 //  - Probe volumes: nodes whose extras hold a probekit volume (volume_description.h). Their own
 //    meshes are not imported as geometry.
+//  - The imported scene's extras: probekit_sky (Scene::sky) and probekit_track (Scene::track,
+//    the format in gltf_export.h), each checked as untrusted input: wrong types, numbers that
+//    do not fit a float, a centreline that fails validate_centreline (track_centreline.h) or
+//    tunnels outside the lap are Errors naming "scenes[0].extras.probekit_track.points[3][1]"
+//    and the like. Without the key the member stays empty.
 //
 // Buffers and images
 //  - Embedded (data URIs, any media type, base64 or percent-encoded), in the GLB BIN chunk,

@@ -20,7 +20,8 @@
 //  - every Mesh's material indexes Scene::materials, and every texture a Material names indexes
 //    Scene::textures;
 //  - Scene::bounds is the smallest box holding every vertex (all zeros when the scene has no
-//    meshes, see has_geometry()).
+//    meshes, see has_geometry());
+//  - a track, when present, passes validate_scene_track.
 #pragma once
 
 #include <array>
@@ -36,6 +37,7 @@
 #include "probekit/runtime/core/math.h"
 #include "probekit/runtime/world/volume.h"
 #include "probekit/scene/texture.h"
+#include "probekit/scene/track_centreline.h"
 #include "probekit/scene/volume_description.h"
 
 namespace probekit::scene {
@@ -176,6 +178,25 @@ struct SceneSky {
   Vec3 ground_radiance{};
 };
 
+inline constexpr float kMaxTrackRoadWidth = 1000.0f;  // metres
+
+// A road the scene file describes for anything that drives it (a renderer's cars, a camera
+// rig): scenes[i].extras.probekit_track (gltf_export.h writes it, gltf_import.h reads it; the
+// procedural track records its centreline every ~4 m, track.h). Arc lengths are plan arc
+// lengths along the centreline, in [0, centreline.length()].
+struct SceneTrack {
+  struct Tunnel {
+    float s_begin = 0.0f;  // s_begin < s_end; a tunnel does not wrap past s = 0
+    float s_end = 0.0f;
+    friend constexpr bool operator==(const Tunnel&, const Tunnel&) = default;
+  };
+  TrackCentreline centreline;
+  float road_width = 0.0f;      // asphalt, edge to edge, metres; (0, kMaxTrackRoadWidth]
+  std::vector<Tunnel> tunnels;  // stretches under a roof, in file order
+
+  friend bool operator==(const SceneTrack&, const SceneTrack&) = default;
+};
+
 struct Scene {
   std::string source;  // the file (or memory name) it was imported from
   std::vector<Mesh> meshes;
@@ -185,6 +206,7 @@ struct Scene {
   std::vector<Camera> cameras;
   std::vector<VolumeDescription> volumes;  // authored in the scene (node extras), in node order
   std::optional<SceneSky> sky;             // the imported scene's extras.probekit_sky, when present
+  std::optional<SceneTrack> track;         // extras.probekit_track: exported and imported, when present
   Aabb bounds{};                           // world bounds of all vertices
   ImportReport report;
 
@@ -195,6 +217,13 @@ struct Scene {
 
 // Recomputes Mesh::bounds of every mesh and Scene::bounds from the positions.
 void update_bounds(Scene& scene);
+
+// Checks a track: its centreline's samples pass validate_centreline (track_centreline.h), the
+// road width is finite, above 0 and at most kMaxTrackRoadWidth, and every tunnel has
+// 0 <= s_begin < s_end <= centreline.length(). The Error's element is "points[3]", "banks[0]",
+// "plan_length", "road_width" or "tunnels[1]" (the keys of extras.probekit_track); its file is
+// empty. Safe on any SceneTrack.
+Status validate_scene_track(const SceneTrack& track);
 
 // Checks the invariants listed at the top of this file; returns the first violation naming
 // the element ("meshes[3].indices"). For scenes built by hand or changed after import.

@@ -41,11 +41,18 @@
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/world/volume.h"
 #include "probekit/scene/scene.h"
+#include "probekit/scene/track_centreline.h"
 
 namespace probekit::scene {
 
 inline constexpr float kMinTrackLength = 200.0f;    // metres
 inline constexpr float kMaxTrackLength = 12000.0f;  // metres (tracks of up to 8 km are the supported range)
+
+// The sample spacing of the centreline a track's Scene records (Scene::track, and so the .glb's
+// extras.probekit_track), metres: the exact spacing is length / round(length / 4). The 4 m
+// chords stay within about 2 / R metres (R the bend radius) of the generator's 0.5 m samples:
+// 2.6 cm on the default 3 km lap, 9 cm on a 500 m one, a few millimetres vertically.
+inline constexpr float kTrackRecordSpacing = 4.0f;
 
 struct TrackSettings {
   float length_m = 3000.0f;  // centreline length in plan (the 3D length is a little longer)
@@ -64,46 +71,6 @@ struct TrackSettings {
 
 // Checks every field (finite, in range); the Error names the field ("length_m").
 Status validate_track_settings(const TrackSettings& settings);
-
-// A point of the road: where the centreline is and how the road surface is oriented there.
-struct TrackFrame {
-  float s = 0.0f;     // arc length, [0, length)
-  Vec3 position{};    // on the road surface, at the centreline
-  Vec3 tangent{};     // unit, direction of travel (includes the grade)
-  Vec3 right{};       // unit, across the road surface to the right (includes the banking)
-  Vec3 up{};          // unit, the road surface normal: cross(right, tangent)
-  Vec3 flat_right{};  // unit, horizontal, to the right (terrain and props are laid out on it)
-  float bank = 0.0f;  // radians, > 0 raises the right edge
-};
-
-// The closed centreline, resampled at uniform arc length. Cheap to copy-free query: frame()
-// interpolates between stored samples (spacing sample_spacing()).
-class TrackCentreline {
- public:
-  TrackCentreline() = default;
-  // points: uniformly spaced (by plan arc length) positions of a closed curve, the last one
-  // NOT repeating the first; banks: radians per point. Asserts on sizes below 4.
-  TrackCentreline(std::vector<Vec3> points, std::vector<float> banks, float plan_length);
-
-  float length() const { return length_; }  // plan length, metres
-  float sample_spacing() const { return spacing_; }
-  std::size_t sample_count() const { return points_.size(); }
-  // The road frame at arc length s (any finite s: wrapped into [0, length)).
-  TrackFrame frame(float s) const;
-  // Wraps s into [0, length).
-  float wrap(float s) const;
-  // Road surface point at lateral offset `lateral` (metres, + to the right) from the centreline.
-  Vec3 surface_point(float s, float lateral) const;
-  // The 3D length (with the grades), metres.
-  float length_3d() const;
-
- private:
-  std::vector<Vec3> points_;
-  std::vector<Vec3> tangents_;
-  std::vector<float> banks_;
-  float length_ = 0.0f;
-  float spacing_ = 1.0f;
-};
 
 // A tunnel: the road between s_begin and s_end (s_begin < s_end, no wrap) runs under a roof.
 struct TrackTunnel {
@@ -165,7 +132,10 @@ struct TrackWorld {
   TrackPaddock paddock;
   TrackSky sky;
   TrackStats stats;
-  Scene scene;  // meshes, materials, the foliage texture, the sun; no volumes (volume_placement.h)
+  // Meshes, materials, the foliage texture, the sun, and the track description (Scene::track:
+  // the centreline resampled every ~kTrackRecordSpacing, the road width and the tunnels'
+  // [s_begin, s_end], what the .glb records); no volumes (volume_placement.h).
+  Scene scene;
 
   // True when arc length s lies in a tunnel.
   bool in_tunnel(float s) const;

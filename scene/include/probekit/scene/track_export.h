@@ -5,7 +5,10 @@
 //     "global_probe": "sky"}
 // (directions towards the sun, glTF frame; the same relative units as the scene's lights, see
 // track.h). "global_probe": "sky" records that the world's global probe is the analytic sky
-// (sky_global_probe) rather than a capture. Byte-identical for identical inputs.
+// (sky_global_probe) rather than a capture. Beside it, scenes[0].extras.probekit_track holds the
+// road for anything that drives it: the centreline every ~4 m (kTrackRecordSpacing), the road
+// width and the tunnels (Scene::track, written by export_glb, gltf_export.h). Byte-identical for
+// identical inputs.
 #pragma once
 
 #include <cstdint>
