@@ -9,6 +9,11 @@ if(NOT EPOXY_FOUND)
   message(FATAL_ERROR "probekit::render needs libepoxy (Debian: apt-get install libepoxy-dev, or run "
                       "scripts/setup.sh); configure with -DPROBEKIT_BUILD_RENDER=OFF to build without the renderer")
 endif()
+pkg_check_modules(GLFW IMPORTED_TARGET GLOBAL glfw3)
+if(NOT GLFW_FOUND)
+  message(FATAL_ERROR "probekit::render needs GLFW 3 for `probekit play` (Debian: apt-get install libglfw3-dev, or "
+                      "run scripts/setup.sh)")
+endif()
 include(ProbekitEmbed)
 
 file(GLOB PROBEKIT_RENDER_SOURCES CONFIGURE_DEPENDS src/*.cpp)
@@ -23,5 +28,5 @@ probekit_embed_files(probekit_render NAMESPACE probekit::render FUNCTION embedde
 target_include_directories(probekit_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(probekit_render PUBLIC probekit::runtime probekit::hdr probekit::io probekit::scene
-                                      PRIVATE PkgConfig::EPOXY ${CMAKE_DL_LIBS})
+                                      PRIVATE PkgConfig::EPOXY PkgConfig::GLFW ${CMAKE_DL_LIBS})
 probekit_warnings(probekit_render)

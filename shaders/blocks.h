@@ -39,6 +39,7 @@ struct mat4 { vec4 columns[4]; };  // column-major, as GLSL
 // Shader storage buffer binding points (a namespace of their own).
 #define PK_STORAGE_PROBE_VOLUMES 0
 #define PK_STORAGE_EXPOSURE 1
+#define PK_STORAGE_VOLUME_LIST 2
 
 // Texture units.
 #define PK_UNIT_BASE_COLOR 0
@@ -89,7 +90,7 @@ PK_BLOCK_END(frame)
 PK_BLOCK_BEGIN(ObjectConstants, PK_BINDING_OBJECT)
   mat4 world_from_object;      //   0
   vec4 sh[7];                  //  64: PK_LIGHTING_OBJECT: irradiance SH, packed like the atlas texels
-  uvec4 mode;                  // 176: x = PK_LIGHTING_*
+  uvec4 mode;                  // 176: x = PK_LIGHTING_*, y = first entry of its volume list, z = entries
 PK_BLOCK_END(object)
 
 // Per draw: the glTF material of the mesh.
@@ -112,7 +113,8 @@ PK_BLOCK_END(tonemap)
 // the atlas-wide constants and one element per volume, laid out byte for byte as
 // GpuAtlasConstants and GpuVolumeConstants (render/src/probe_lighting.cpp asserts it). The
 // volumes are uploaded in the atlas's draw order (priority descending), so a shader walks them
-// from 0 to count - 1.
+// from 0 to count - 1. Each draw walks only the volumes its bounds touch: a list of volume
+// indices (ascending, so in draw order) in the PK_STORAGE_VOLUME_LIST storage buffer.
 PK_BLOCK_BEGIN(ProbeAtlasConstants, PK_BINDING_PROBE_ATLAS)
   vec4 inv_size;               //   0: xyz = 1 / texture size (W, H, 7D), w = slab step in texture z
   vec4 params;                 //  16: x = 1 / validity_fade

@@ -36,7 +36,7 @@ vec3 diffuse_irradiance(vec3 n) {
   if (mode == uint(PK_LIGHTING_VERTEX)) return max(v_vertex_light, vec3(0.0));
   if (mode == uint(PK_LIGHTING_PIXEL)) {
     vec4 sh[7];
-    pk_probe_world_sh(v_world, sh);
+    pk_probe_world_sh(v_world, object.mode.y, object.mode.z, sh);
     return max(pk_sh_irradiance(sh, n), vec3(0.0));
   }
   if (mode == uint(PK_LIGHTING_OBJECT)) return max(pk_sh_irradiance(object.sh, n), vec3(0.0));

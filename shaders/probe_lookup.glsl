@@ -8,12 +8,16 @@
 // equal priority, each covering what lies beneath by min(1, sum of its weights), the global probe
 // under everything, the constant overrides added by fade.
 //
-// Every volume's box is tested at every point: a handful of volumes per view is what a frame
-// walks; a world with hundreds needs a per-tile or per-cluster list of the volumes that touch it.
+// A point walks a list of volumes (indices into the draw-ordered volumes, ascending): the ones
+// whose boxes touch the bounds of what is being drawn (the scene pass builds one list per draw),
+// or all of them. Volumes left out cannot reach the point, so the result is the same.
 
 layout(binding = PK_UNIT_PROBE_ATLAS) uniform sampler3D pk_probe_atlas_texture;
 layout(std430, binding = PK_STORAGE_PROBE_VOLUMES) readonly buffer ProbeVolumes {
   ProbeVolume pk_probe_volumes[];
+};
+layout(std430, binding = PK_STORAGE_VOLUME_LIST) readonly buffer ProbeVolumeList {
+  uint pk_probe_volume_list[];
 };
 
 // fade_curve of world/volume.h: smoothstep on [0, 1].
@@ -48,9 +52,10 @@ float pk_sample_probe_volume(uint v, vec3 p, out float fade, out vec4 sh[7]) {
   return fade * min(1.0, validity * probe_atlas.params.x);
 }
 
-// The world's SH at p, 27 floats coefficient-major packed 4 to a vec4 (result[6].w = 0), of the
-// atlas's content: irradiance SH unless it was packed as radiance.
-void pk_probe_world_sh(vec3 p, out vec4 result[7]) {
+// The world's SH at p over the volumes pk_probe_volume_list[first .. first + count - 1], 27
+// floats coefficient-major packed 4 to a vec4 (result[6].w = 0), of the atlas's content:
+// irradiance SH unless it was packed as radiance.
+void pk_probe_world_sh(vec3 p, uint first, uint count, out vec4 result[7]) {
   vec4 acc[7], layer[7], overrides[7];
   for (int k = 0; k < 7; ++k) {
     acc[k] = vec4(0.0);
@@ -60,11 +65,11 @@ void pk_probe_world_sh(vec3 p, out vec4 result[7]) {
   float transmit = 1.0;
   float layer_sum = 0.0;
   int priority = 0;
-  uint count = probe_atlas.counts.x;
-  for (uint v = 0u; v <= count; ++v) {
+  for (uint i = 0u; i <= count; ++i) {
     // A layer ends at a change of priority and after the last volume.
-    bool last = v == count;
-    if (v > 0u && (last || pk_probe_volumes[v].info.x != priority)) {
+    bool last = i == count;
+    uint v = last ? 0u : pk_probe_volume_list[first + i];
+    if (i > 0u && (last || pk_probe_volumes[v].info.x != priority)) {
       if (layer_sum > 0.0) {
         float cover = min(1.0, layer_sum);
         float scale = transmit * cover / layer_sum;

@@ -189,18 +189,6 @@ std::string best_available_version(EGLDisplay display) {
   return text;
 }
 
-GlInfo query_info() {
-  GlInfo info;
-  info.renderer = gl_string(GL_RENDERER);
-  info.version = gl_string(GL_VERSION);
-  info.vendor = gl_string(GL_VENDOR);
-  info.glsl_version = gl_string(GL_SHADING_LANGUAGE_VERSION);
-  GLint bits = 0;
-  glGetQueryiv(GL_TIMESTAMP, GL_QUERY_COUNTER_BITS, &bits);
-  info.timer_queries = bits > 0;
-  return info;
-}
-
 // Opens (or reuses) the display and counts one more user of it.
 Result<EGLDisplay> acquire_display() {
   std::lock_guard lock(g_display_mutex);
@@ -222,6 +210,18 @@ GlContext::State::~State() {
     eglDestroyContext(display, context);
   }
   if (display != EGL_NO_DISPLAY) release_display(display);
+}
+
+GlInfo current_gl_info() {
+  GlInfo info;
+  info.renderer = gl_string(GL_RENDERER);
+  info.version = gl_string(GL_VERSION);
+  info.vendor = gl_string(GL_VENDOR);
+  info.glsl_version = gl_string(GL_SHADING_LANGUAGE_VERSION);
+  GLint bits = 0;
+  glGetQueryiv(GL_TIMESTAMP, GL_QUERY_COUNTER_BITS, &bits);
+  info.timer_queries = bits > 0;
+  return info;
 }
 
 std::string GlInfo::summary() const { return renderer + ", OpenGL " + version; }
@@ -246,7 +246,7 @@ Result<GlContext> GlContext::create_headless(const ContextOptions& options) {
     return unsupported("EGL cannot make a context current without a surface (EGL_KHR_surfaceless_context, " +
                        egl_error_name(eglGetError()) + "); " + kMesaInstallHint);
   }
-  state->info = query_info();
+  state->info = current_gl_info();
   if (epoxy_gl_version() < 45) {
     return unsupported("the context EGL made is not OpenGL 4.5 (GL_VERSION '" + state->info.version + "'); " +
                        kMesaInstallHint);

@@ -1,6 +1,8 @@
 // Upload of the probe atlas (world/gpu_pack.h) for probe_lookup.glsl.
 #include "probekit/render/probe_lighting.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,36 @@ static_assert(offsetof(gpu::ProbeVolume, fade_scale) == offsetof(GpuVolumeConsta
               offsetof(gpu::ProbeVolume, info) == offsetof(GpuVolumeConstants, info) &&
               offsetof(gpu::ProbeVolume, override_sh) == offsetof(GpuVolumeConstants, override_sh) &&
               offsetof(gpu::ProbeVolume, reserved) == offsetof(GpuVolumeConstants, reserved));
+
+namespace {
+
+// The world box of a volume from its world-to-unit map u = A p + b: the unit cube's corners
+// mapped back, p = A^-1 (u - b).
+Aabb unit_box_bounds(const GpuVolumeConstants& c) {
+  const float* m = c.world_to_unit.data();
+  const Vec3 r0{m[0], m[1], m[2]}, r1{m[4], m[5], m[6]}, r2{m[8], m[9], m[10]};
+  const Vec3 b{m[3], m[7], m[11]};
+  // Rows of A^-1 = the cross products of A's rows over the determinant, as columns.
+  const Vec3 c0 = cross(r1, r2), c1 = cross(r2, r0), c2 = cross(r0, r1);
+  const float det = dot(r0, c0);
+  Aabb out{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 u = Vec3{(corner & 1) ? 1.0f : -1.0f, (corner & 2) ? 1.0f : -1.0f, (corner & 4) ? 1.0f : -1.0f} - b;
+    const Vec3 p = (c0 * u.x + c1 * u.y + c2 * u.z) * (1.0f / det);
+    out.min = {std::min(out.min.x, p.x), std::min(out.min.y, p.y), std::min(out.min.z, p.z)};
+    out.max = {std::max(out.max.x, p.x), std::max(out.max.y, p.y), std::max(out.max.z, p.z)};
+  }
+  // Rounding in the inverse must not cut off the box's faces.
+  const Vec3 pad = out.size() * 1e-4f + Vec3{1e-3f, 1e-3f, 1e-3f};
+  return {out.min - pad, out.max + pad};
+}
+
+bool overlap(const Aabb& a, const Aabb& b) {
+  return a.min.x <= b.max.x && b.min.x <= a.max.x && a.min.y <= b.max.y && b.min.y <= a.max.y && a.min.z <= b.max.z &&
+         b.min.z <= a.max.z;
+}
+
+}  // namespace
 
 Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
   GLint max_edge = 0;
@@ -58,8 +90,15 @@ Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
   // Storage buffers of size 0 cannot be bound: an empty world keeps one zero element.
   std::vector<GpuVolumeConstants> ordered;
   ordered.reserve(atlas.draw_order.size() + 1);
-  for (const std::uint32_t v : atlas.draw_order) ordered.push_back(atlas.volumes[v]);
+  for (const std::uint32_t v : atlas.draw_order) {
+    ordered.push_back(atlas.volumes[v]);
+    out.bounds_.push_back(unit_box_bounds(atlas.volumes[v]));
+  }
   out.volume_count_ = ordered.size();
+  std::vector<std::uint32_t> all(std::max<std::size_t>(ordered.size(), 1), 0);
+  for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+  out.all_volumes_ = create_buffer();
+  glNamedBufferStorage(out.all_volumes_.get(), static_cast<GLsizeiptr>(all.size() * 4), all.data(), 0);
   if (ordered.empty()) ordered.emplace_back();
   out.volumes_ = create_buffer();
   glNamedBufferStorage(out.volumes_.get(), static_cast<GLsizeiptr>(ordered.size() * sizeof(GpuVolumeConstants)),
@@ -72,6 +111,13 @@ void GpuProbeWorld::bind() const {
   glBindSampler(PK_UNIT_PROBE_ATLAS, 0);
   glBindBufferBase(GL_UNIFORM_BUFFER, PK_BINDING_PROBE_ATLAS, constants_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_PROBE_VOLUMES, volumes_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, all_volumes_.get());
+}
+
+void GpuProbeWorld::volumes_touching(const Aabb& box, std::vector<std::uint32_t>& out) const {
+  for (std::uint32_t i = 0; i < bounds_.size(); ++i) {
+    if (overlap(bounds_[i], box)) out.push_back(i);
+  }
 }
 
 }  // namespace probekit::render

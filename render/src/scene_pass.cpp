@@ -133,29 +133,52 @@ void ScenePass::upload_constants(const std::vector<SceneView>& views) {
   }
   glNamedBufferSubData(frame_constants_.get(), 0, static_cast<GLsizeiptr>(frames.size()), frames.data());
 
-  const std::size_t blocks = 1 + settings_.objects.size();
+  // One block per static draw, then one per object; each with its list of nearby volumes.
+  const std::size_t statics = scene_.draws().size();
+  const std::size_t blocks = statics + settings_.objects.size();
   if (blocks > object_capacity_) {
     object_constants_ = create_buffer();
     glNamedBufferStorage(object_constants_.get(), static_cast<GLsizeiptr>(blocks * object_stride_), nullptr,
                          GL_DYNAMIC_STORAGE_BIT);
     object_capacity_ = blocks;
   }
+  std::vector<std::uint32_t> lists;
   std::vector<std::uint8_t> objects(blocks * object_stride_, 0);
-  gpu::ObjectConstants o{};
-  o.world_from_object = to_gpu(Mat4{});
-  o.mode = {gpu_mode(settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment), 0, 0, 0};
-  std::memcpy(objects.data(), &o, sizeof(o));
+  auto list_for = [&](const Aabb& bounds, gpu::ObjectConstants& o) {
+    const auto first = static_cast<std::uint32_t>(lists.size());
+    if (settings_.probes != nullptr) settings_.probes->volumes_touching(bounds, lists);
+    o.mode.y = first;
+    o.mode.z = static_cast<std::uint32_t>(lists.size()) - first;
+  };
+  const LightingMode static_mode = settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment;
+  for (std::size_t d = 0; d < statics; ++d) {
+    gpu::ObjectConstants o{};
+    o.world_from_object = to_gpu(Mat4{});
+    o.mode = {gpu_mode(static_mode), 0, 0, 0};
+    list_for(scene_.draws()[d].bounds, o);
+    std::memcpy(objects.data() + d * object_stride_, &o, sizeof(o));
+  }
   for (std::size_t i = 0; i < settings_.objects.size(); ++i) {
     const SceneObject& so = settings_.objects[i];
-    o = {};
+    gpu::ObjectConstants o{};
     o.world_from_object = to_gpu(so.world_from_object);
     pack_sh(so.sh, o.sh);
     const LightingMode mode =
         so.lighting == LightingMode::pixel && settings_.probes == nullptr ? LightingMode::object : so.lighting;
     o.mode = {gpu_mode(mode), 0, 0, 0};
-    std::memcpy(objects.data() + (1 + i) * object_stride_, &o, sizeof(o));
+    list_for(so.world_bounds, o);
+    std::memcpy(objects.data() + (statics + i) * object_stride_, &o, sizeof(o));
   }
   glNamedBufferSubData(object_constants_.get(), 0, static_cast<GLsizeiptr>(objects.size()), objects.data());
+  volume_list_entries_ = lists.size();
+  if (lists.empty()) lists.push_back(0);
+  if (lists.size() * 4 > volume_list_capacity_) {
+    volume_lists_ = create_buffer();
+    volume_list_capacity_ = lists.size() * 4 * 2;
+    glNamedBufferStorage(volume_lists_.get(), static_cast<GLsizeiptr>(volume_list_capacity_), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+  }
+  glNamedBufferSubData(volume_lists_.get(), 0, static_cast<GLsizeiptr>(lists.size() * 4), lists.data());
 }
 
 void ScenePass::draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block) {
@@ -211,7 +234,7 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
   glBindVertexArray(scene_.vertex_array());
   for (const GpuScene::Draw& d : scene_.draws()) {
     if (box_in_frustum(clip, d.bounds)) {
-      submit({&scene_, &d, 0, d.centre});
+      submit({&scene_, &d, static_cast<std::size_t>(&d - scene_.draws().data()), d.centre});
     } else {
       ++stats.culled;
     }
@@ -227,7 +250,7 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
                               o.vertex_light * sizeof(Vec3));
     for (const GpuScene::Draw& d : o.mesh->draws()) {
       const std::array<float, 4> c = transform_point(o.world_from_object, d.centre);
-      submit({o.mesh, &d, 1 + i, {c[0], c[1], c[2]}});
+      submit({o.mesh, &d, scene_.draws().size() + i, {c[0], c[1], c[2]}});
     }
   }
   if (blended.empty()) return;
@@ -273,7 +296,10 @@ Status ScenePass::run(TargetSet& targets) {
   glFrontFace(GL_CCW);
   glDisable(GL_BLEND);
   glUseProgram(program_.id());
-  if (settings_.probes != nullptr) settings_.probes->bind();
+  if (settings_.probes != nullptr) {
+    settings_.probes->bind();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, volume_lists_.get());
+  }
   stats_.assign(views.size(), ViewStats{});
   for (std::size_t v = 0; v < views.size(); ++v) draw_view(v, views[v], stats_[v]);
   glDisable(GL_SCISSOR_TEST);

@@ -36,14 +36,18 @@ const char* kTwinShader = R"(#version 450 core
 layout(local_size_x = 64) in;
 #include "blocks.h"
 #include "probe_lookup.glsl"
-layout(std430, binding = 1) readonly buffer Points { vec4 points[]; };
-layout(std430, binding = 2) writeonly buffer Results { vec4 results[]; };
+// Bindings 5 to 7 stay clear of the storage buffers blocks.h assigns.
+layout(std430, binding = 5) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = 6) writeonly buffer Results { vec4 results[]; };
+layout(std430, binding = 7) readonly buffer Ranges { uvec2 ranges[]; };
 uniform uint point_count;
+uniform bool use_ranges;
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= point_count) return;
   vec4 sh[7];
-  pk_probe_world_sh(points[i].xyz, sh);
+  uvec2 range = use_ranges ? ranges[i] : uvec2(0u, probe_atlas.counts.x);
+  pk_probe_world_sh(points[i].xyz, range.x, range.y, sh);
   for (int k = 0; k < 7; ++k) results[7u * i + uint(k)] = sh[k];
 }
 )";
@@ -92,8 +96,15 @@ ProbeWorld random_world(std::uint64_t seed, int volumes) {
   return w;
 }
 
+// Per point, the volumes of a list (first entry, count) in `lists`; empty: every volume.
+struct VolumeLists {
+  std::vector<std::uint32_t> entries;
+  std::vector<std::uint32_t> ranges;  // first, count per point
+};
+
 // Runs the shader at `points`; returns 28 floats a point (27 coefficients, then 0).
-std::vector<float> run_twin(const GpuProbeWorld& world, const std::vector<Vec3>& points) {
+std::vector<float> run_twin(const GpuProbeWorld& world, const std::vector<Vec3>& points,
+                            const VolumeLists& lists = {}) {
   ShaderSources sources = ShaderSources::embedded();
   sources.add("probe_twin.comp", kTwinShader);
   const ShaderFile files[] = {{ShaderStage::compute, "probe_twin.comp"}};
@@ -107,9 +118,19 @@ std::vector<float> run_twin(const GpuProbeWorld& world, const std::vector<Vec3>&
   glNamedBufferStorage(out.get(), static_cast<GLsizeiptr>(points.size() * 28 * 4), nullptr, GL_MAP_READ_BIT);
   glUseProgram(program->id());
   world.bind();
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, in.get());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, out.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, in.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, out.get());
   glUniform1ui(glGetUniformLocation(program->id(), "point_count"), static_cast<GLuint>(points.size()));
+  const bool use_ranges = !lists.ranges.empty();
+  glUniform1i(glGetUniformLocation(program->id(), "use_ranges"), use_ranges ? 1 : 0);
+  GlObject entries = create_buffer(), ranges = create_buffer();
+  if (use_ranges) {
+    const std::vector<std::uint32_t> e = lists.entries.empty() ? std::vector<std::uint32_t>{0} : lists.entries;
+    glNamedBufferStorage(entries.get(), static_cast<GLsizeiptr>(e.size() * 4), e.data(), 0);
+    glNamedBufferStorage(ranges.get(), static_cast<GLsizeiptr>(lists.ranges.size() * 4), lists.ranges.data(), 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, entries.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, ranges.get());
+  }
   glDispatchCompute(static_cast<GLuint>((points.size() + 63) / 64), 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   std::vector<float> result(points.size() * 28);
@@ -180,6 +201,34 @@ TEST(ProbeLookupTwin, MatchesTheShaderReferenceAndTheCpuLookup) {
     const float cpu_tolerance = !exact_weights ? 0.05f : format == GpuTexelFormat::rgba32f ? 2e-4f : 4e-3f;
     EXPECT_LT(vs_cpu.worst_relative, cpu_tolerance);
   }
+}
+
+// The lists a renderer builds per draw (the volumes touching a box around the points) give the
+// same bits as walking every volume: a volume whose box misses the points cannot reach them.
+TEST(ProbeLookupTwin, VolumeListsOfNearbyVolumesGiveTheSameBits) {
+  PROBEKIT_REQUIRE_GL();
+  const ProbeWorld world = random_world(5, 16);
+  const Result<GpuVolumeAtlas> atlas = pack_volumes_for_gpu(world);
+  ASSERT_TRUE(atlas.ok());
+  const Result<GpuProbeWorld> gpu_world = GpuProbeWorld::upload(*atlas);
+  ASSERT_TRUE(gpu_world.ok());
+  const std::vector<Vec3> points = random_points(6, 2000);
+  VolumeLists lists;
+  std::size_t total = 0;
+  for (const Vec3& p : points) {
+    // The 3 m grid cell around the point, as a draw's bounds.
+    const Vec3 lo{std::floor(p.x / 3) * 3, std::floor(p.y / 3) * 3, std::floor(p.z / 3) * 3};
+    const auto first = static_cast<std::uint32_t>(lists.entries.size());
+    gpu_world->volumes_touching({lo, lo + Vec3{3, 3, 3}}, lists.entries);
+    const auto count = static_cast<std::uint32_t>(lists.entries.size()) - first;
+    lists.ranges.insert(lists.ranges.end(), {first, count});
+    total += count;
+  }
+  EXPECT_LT(total, points.size() * world.volumes.size() / 2);  // the lists are short
+  const std::vector<float> all = run_twin(*gpu_world, points);
+  const std::vector<float> listed = run_twin(*gpu_world, points, lists);
+  ASSERT_EQ(all.size(), listed.size());
+  for (std::size_t k = 0; k < all.size(); ++k) ASSERT_EQ(all[k], listed[k]) << "value " << k;
 }
 
 TEST(ProbeLookupTwin, AWorldWithoutVolumesGivesTheGlobalProbe) {

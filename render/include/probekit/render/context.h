@@ -43,6 +43,10 @@ struct GlInfo {
   std::string summary() const;
 };
 
+// The strings and capabilities of the context current on this thread (whoever made it: EGL
+// here, GLFW for a window).
+GlInfo current_gl_info();
+
 enum class DebugSeverity { notification, low, medium, high };
 
 // One KHR_debug message.

@@ -4,10 +4,15 @@
 //
 // The texture is RGBA16F or RGBA32F as packed, one mip level, GL_LINEAR with clamp-to-edge on
 // every axis (what gpu_reference_sample models). Volumes are uploaded in the atlas's draw order.
+//
+// Volume lists: the shader walks a list of volume indices (probe_lookup.glsl). bind() binds the
+// list of all volumes; a renderer binds its own lists per draw, built with volumes_touching(),
+// so that a pixel tests only the few volumes near what is drawn.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "probekit/render/gl_object.h"
 #include "probekit/runtime/core/error.h"
@@ -25,10 +30,15 @@ class GpuProbeWorld {
   void bind() const;
 
   std::size_t volume_count() const { return volume_count_; }
+  // Appends to `out` the indices (draw order, ascending) of the volumes whose boxes touch `box`.
+  void volumes_touching(const Aabb& box, std::vector<std::uint32_t>& out) const;
+  // The world-space bounds of each volume's box, in draw order.
+  const std::vector<Aabb>& volume_bounds() const { return bounds_; }
   std::size_t texture_bytes() const { return texture_bytes_; }
 
  private:
-  GlObject texture_, constants_, volumes_;
+  GlObject texture_, constants_, volumes_, all_volumes_;
+  std::vector<Aabb> bounds_;
   std::size_t volume_count_ = 0;
   std::size_t texture_bytes_ = 0;
 };

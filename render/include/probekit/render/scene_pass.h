@@ -11,6 +11,8 @@
 // Lighting (ObjectConstants.mode, shaders/blocks.h): static draws are lit per pixel from the
 // probe world when one is set (GpuProbeWorld), else by the environment SH; each object has its
 // own mode: its SH (the CPU lookup at its centre), a per-vertex light stream, or per pixel.
+// Every draw carries the list of the volumes its bounds touch, so a pixel of a 200 m track chunk
+// walks the handful of volumes around it rather than every volume of the world.
 #pragma once
 
 #include <string>
@@ -73,6 +75,8 @@ class ScenePass final : public Pass {
   void set_vertex_light(std::span<const Vec3> irradiance);
   // What the last run drew, per view.
   const std::vector<ViewStats>& view_stats() const { return stats_; }
+  // Entries of all the draws' volume lists in the last run (what the per-pixel lookup walks).
+  std::size_t volume_list_entries() const { return volume_list_entries_; }
 
  private:
   ScenePass(const GpuScene& scene, ScenePassSettings settings, ShaderProgram program);
@@ -85,7 +89,9 @@ class ScenePass final : public Pass {
   ScenePassSettings settings_;
   ShaderProgram program_;
   GlObject frame_constants_;   // one FrameConstants per view, at frame_stride_
-  GlObject object_constants_;  // block 0: the static scene; block 1 + i: object i
+  GlObject object_constants_;  // one block per static draw, then one per object
+  GlObject volume_lists_;      // each block's volumes (GpuProbeWorld::volumes_touching)
+  std::size_t volume_list_capacity_ = 0, volume_list_entries_ = 0;
   std::size_t frame_stride_ = 0, object_stride_ = 0, object_capacity_ = 0;
   GlObject vertex_light_;
   std::size_t vertex_light_capacity_ = 0;
