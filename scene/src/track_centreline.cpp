@@ -107,17 +107,39 @@ Status validate_centreline(std::span<const Vec3> points, std::span<const float> 
       return fail("banks[" + std::to_string(i) + "]", "a bank must be finite and between -pi/2 and pi/2 radians");
     }
   }
-  double perimeter = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  // In double: the differences of coordinates near 1e6 m lose nothing that matters here.
+  auto d = [](float v) { return static_cast<double>(v); };
+  // The unit central difference at i (what the tangent becomes), or an error.
+  struct Direction {
+    double x = 0.0, y = 0.0, z = 0.0;
+  };
+  auto direction = [&](std::size_t i, Direction* out) -> Status {
     const Vec3& prev = points[(i + n - 1) % n];
     const Vec3& next = points[(i + 1) % n];
-    // In double: the differences of coordinates near 1e6 m lose nothing that matters here.
-    auto d = [](float v) { return static_cast<double>(v); };
     const double dx = d(next.x) - d(prev.x), dy = d(next.y) - d(prev.y), dz = d(next.z) - d(prev.z);
     const double horizontal = std::sqrt(dx * dx + dz * dz);
-    if (!(horizontal > 0.0) || std::fabs(dy) > horizontal) {
+    if (!(horizontal >= 1e-3) || std::fabs(dy) > horizontal) {
       return fail(point(i), "the centreline is steeper than 45 degrees here or turns back on itself");
     }
+    const double len = std::sqrt(horizontal * horizontal + dy * dy);
+    *out = {dx / len, dy / len, dz / len};
+    return Ok{};
+  };
+  Direction first, previous;
+  double perimeter = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Direction t;
+    if (Status s = direction(i, &t); !s) return s;
+    if (i == 0) first = t;
+    // Interpolated tangents stay well away from zero only if neighbours turn by less than 90 degrees.
+    if (i > 0 && !(previous.x * t.x + previous.y * t.y + previous.z * t.z > 0.0)) {
+      return fail(point(i - 1), "the centreline turns by 90 degrees or more before the next point");
+    }
+    if (i + 1 == n && !(t.x * first.x + t.y * first.y + t.z * first.z > 0.0)) {
+      return fail(point(i), "the centreline turns by 90 degrees or more before the next point");
+    }
+    previous = t;
+    const Vec3& next = points[(i + 1) % n];
     const double sx = d(next.x) - d(points[i].x), sz = d(next.z) - d(points[i].z);
     perimeter += std::sqrt(sx * sx + sz * sz);
   }

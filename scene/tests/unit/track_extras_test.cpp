@@ -274,6 +274,8 @@ TEST(TrackExtras, MalformedExtrasFailNamingTheFileAndElement) {
        [](nlohmann::ordered_json& t) { t["points"][5] = t["points"][3]; }},
       {"probekit_track.points[7]: the centreline is steeper",
        [](nlohmann::ordered_json& t) { t["points"][8][1] = 50; }},
+      {"probekit_track.points[4]: the centreline turns by 90 degrees",
+       [](nlohmann::ordered_json& t) { t["points"][6] = t["points"][3]; }},
       {"probekit_track.tunnels: expected an array", [](nlohmann::ordered_json& t) { t["tunnels"] = 3; }},
       {"probekit_track.tunnels[0]: expected an array of 2", [](nlohmann::ordered_json& t) { t["tunnels"][0] = {1}; }},
       {"probekit_track.tunnels[0]: a tunnel needs",

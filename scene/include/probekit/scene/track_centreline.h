@@ -89,7 +89,9 @@ TrackCentreline resample_centreline(const TrackCentreline& line, float target_sp
 //  - every coordinate finite and within kMaxWorldCoordinate of the origin (within_world_limit);
 //  - every bank finite and strictly between -pi/2 and pi/2;
 //  - at every point the central difference (next - previous) is no steeper than 45 degrees
-//    and has a horizontal extent (a road is not vertical and does not turn back on itself);
+//    and spans at least 1 mm horizontally (a road is not vertical and does not stop), and
+//    the central differences of neighbouring points differ by less than 90 degrees (it does
+//    not turn back on itself);
 //  - the points' closed plan perimeter is within 10% of plan_length (the samples are spaced by
 //    plan arc length).
 // The Error's element is "points[7]", "banks[2]" or "plan_length" (callers prefix their path);
