@@ -6,7 +6,13 @@
 // pre-exposure; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
 #include "blocks.h"
 #include "sh.glsl"
+// PK_MESH_LIGHTING: the lighting mode this program is built for (ScenePass builds one program
+// per mode, so that no fragment pays for the code of another mode: llvmpipe runs both sides
+// of a branch under a mask, texture fetches included).
+#include "mesh_options.glsl"
+#if PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
 #include "probe_lookup.glsl"
+#endif
 
 layout(binding = PK_UNIT_BASE_COLOR) uniform sampler2D base_color_texture;
 layout(binding = PK_UNIT_EMISSIVE) uniform sampler2D emissive_texture;
@@ -32,15 +38,17 @@ vec3 shading_normal() {
 }
 
 vec3 diffuse_irradiance(vec3 n) {
-  uint mode = object.mode.x;
-  if (mode == uint(PK_LIGHTING_VERTEX)) return max(v_vertex_light, vec3(0.0));
-  if (mode == uint(PK_LIGHTING_PIXEL)) {
-    vec4 sh[7];
-    pk_probe_world_sh(v_world, object.mode.y, object.mode.z, sh);
-    return max(pk_sh_irradiance(sh, n), vec3(0.0));
-  }
-  if (mode == uint(PK_LIGHTING_OBJECT)) return max(pk_sh_irradiance(object.sh, n), vec3(0.0));
+#if PK_MESH_LIGHTING == PK_LIGHTING_VERTEX
+  return max(v_vertex_light, vec3(0.0));
+#elif PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
+  vec4 sh[7];
+  pk_probe_world_sh(v_world, object.mode.y, object.mode.z, sh);
+  return max(pk_sh_irradiance(sh, n), vec3(0.0));
+#elif PK_MESH_LIGHTING == PK_LIGHTING_OBJECT
+  return max(pk_sh_irradiance(object.sh, n), vec3(0.0));
+#else
   return max(pk_sh_irradiance(frame.environment_sh, n), vec3(0.0));
+#endif
 }
 
 void main() {

@@ -90,15 +90,26 @@ bool box_in_frustum(const Mat4& clip_from_world, const Aabb& box) {
   return all_outside == 0;
 }
 
-Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, const ScenePassSettings& settings) {
+Result<ShaderProgram> build_mesh_program(LightingMode mode) {
+  ShaderSources sources = ShaderSources::embedded();
+  sources.add("mesh_options.glsl", "#define PK_MESH_LIGHTING " + std::to_string(gpu_mode(mode)) + "\n");
   const ShaderFile files[] = {{ShaderStage::vertex, "mesh.vert"}, {ShaderStage::fragment, "mesh.frag"}};
-  Result<ShaderProgram> program = build_program(files);
-  if (!program) return program.error();
-  return std::unique_ptr<ScenePass>(new ScenePass(scene, settings, std::move(*program)));
+  return build_program(files, sources);
 }
 
-ScenePass::ScenePass(const GpuScene& scene, ScenePassSettings settings, ShaderProgram program)
-    : scene_(scene), settings_(std::move(settings)), program_(std::move(program)) {
+Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, const ScenePassSettings& settings) {
+  std::array<ShaderProgram, 4> programs;
+  for (const LightingMode mode :
+       {LightingMode::environment, LightingMode::object, LightingMode::vertex, LightingMode::pixel}) {
+    Result<ShaderProgram> program = build_mesh_program(mode);
+    if (!program) return program.error();
+    programs[static_cast<std::size_t>(mode)] = std::move(*program);
+  }
+  return std::unique_ptr<ScenePass>(new ScenePass(scene, settings, std::move(programs)));
+}
+
+ScenePass::ScenePass(const GpuScene& scene, ScenePassSettings settings, std::array<ShaderProgram, 4> programs)
+    : scene_(scene), settings_(std::move(settings)), programs_(std::move(programs)) {
   frame_stride_ = aligned(sizeof(gpu::FrameConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
   object_stride_ = aligned(sizeof(gpu::ObjectConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
   frame_constants_ = create_buffer();
@@ -150,7 +161,7 @@ void ScenePass::upload_constants(const std::vector<SceneView>& views) {
     o.mode.y = first;
     o.mode.z = static_cast<std::uint32_t>(lists.size()) - first;
   };
-  const LightingMode static_mode = settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment;
+  const LightingMode static_mode = this->static_mode();
   for (std::size_t d = 0; d < statics; ++d) {
     gpu::ObjectConstants o{};
     o.world_from_object = to_gpu(Mat4{});
@@ -163,9 +174,7 @@ void ScenePass::upload_constants(const std::vector<SceneView>& views) {
     gpu::ObjectConstants o{};
     o.world_from_object = to_gpu(so.world_from_object);
     pack_sh(so.sh, o.sh);
-    const LightingMode mode =
-        so.lighting == LightingMode::pixel && settings_.probes == nullptr ? LightingMode::object : so.lighting;
-    o.mode = {gpu_mode(mode), 0, 0, 0};
+    o.mode = {gpu_mode(object_mode(so)), 0, 0, 0};
     list_for(so.world_bounds, o);
     std::memcpy(objects.data() + (statics + i) * object_stride_, &o, sizeof(o));
   }
@@ -179,6 +188,21 @@ void ScenePass::upload_constants(const std::vector<SceneView>& views) {
                          GL_DYNAMIC_STORAGE_BIT);
   }
   glNamedBufferSubData(volume_lists_.get(), 0, static_cast<GLsizeiptr>(lists.size() * 4), lists.data());
+}
+
+LightingMode ScenePass::static_mode() const {
+  return settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment;
+}
+
+LightingMode ScenePass::object_mode(const SceneObject& o) const {
+  // Without a probe world there is no atlas to sample: per pixel falls back to the object's SH.
+  return o.lighting == LightingMode::pixel && settings_.probes == nullptr ? LightingMode::object : o.lighting;
+}
+
+void ScenePass::use_program(LightingMode mode) {
+  const std::uint32_t id = programs_[static_cast<std::size_t>(mode)].id();
+  if (id != current_program_) glUseProgram(id);
+  current_program_ = id;
 }
 
 void ScenePass::draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block) {
@@ -220,21 +244,27 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
     const GpuScene::Draw* draw;
     std::size_t block;
     Vec3 centre;  // of the draw's bounds, placed: blended draws are sorted by it
+    LightingMode mode;
   };
   std::vector<Item> blended;
+  auto count = [&](const Item& item) {
+    ++stats.draws;
+    stats.static_draws += item.mesh == &scene_ ? 1 : 0;
+    stats.triangles += item.draw->index_count / 3;
+  };
   auto submit = [&](const Item& item) {
     if (item.mesh->materials()[item.draw->material].blend) {
       blended.push_back(item);
       return;
     }
+    use_program(item.mode);
     draw(*item.mesh, *item.draw, item.block);
-    ++stats.draws;
-    stats.triangles += item.draw->index_count / 3;
+    count(item);
   };
   glBindVertexArray(scene_.vertex_array());
   for (const GpuScene::Draw& d : scene_.draws()) {
     if (box_in_frustum(clip, d.bounds)) {
-      submit({&scene_, &d, static_cast<std::size_t>(&d - scene_.draws().data()), d.centre});
+      submit({&scene_, &d, static_cast<std::size_t>(&d - scene_.draws().data()), d.centre, static_mode()});
     } else {
       ++stats.culled;
     }
@@ -250,7 +280,7 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
                               o.vertex_light * sizeof(Vec3));
     for (const GpuScene::Draw& d : o.mesh->draws()) {
       const std::array<float, 4> c = transform_point(o.world_from_object, d.centre);
-      submit({o.mesh, &d, scene_.draws().size() + i, {c[0], c[1], c[2]}});
+      submit({o.mesh, &d, scene_.draws().size() + i, {c[0], c[1], c[2]}, object_mode(o)});
     }
   }
   if (blended.empty()) return;
@@ -262,9 +292,9 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
   glDepthMask(GL_FALSE);
   for (const Item& item : blended) {
     glBindVertexArray(item.mesh->vertex_array());
+    use_program(item.mode);
     draw(*item.mesh, *item.draw, item.block);
-    ++stats.draws;
-    stats.triangles += item.draw->index_count / 3;
+    count(item);
   }
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
@@ -295,7 +325,7 @@ Status ScenePass::run(TargetSet& targets) {
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
   glDisable(GL_BLEND);
-  glUseProgram(program_.id());
+  current_program_ = 0;
   if (settings_.probes != nullptr) {
     settings_.probes->bind();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, volume_lists_.get());

@@ -1,5 +1,6 @@
 // Compilation and linking of the embedded shaders, errors that name their file, and the
 // shared blocks' layout as the driver sees it against the C++ structs of shaders/blocks.h.
+#include "probekit/render/scene_pass.h"
 #include "probekit/render/shader.h"
 
 #include <cstddef>
@@ -16,6 +17,15 @@ namespace {
 
 const ShaderFile kMesh[] = {{ShaderStage::vertex, "mesh.vert"}, {ShaderStage::fragment, "mesh.frag"}};
 const ShaderFile kTonemap[] = {{ShaderStage::vertex, "fullscreen.vert"}, {ShaderStage::fragment, "tonemap.frag"}};
+
+TEST(Shader, EveryLightingVariantOfTheMeshProgramLinks) {
+  PROBEKIT_REQUIRE_GL();
+  for (const LightingMode mode :
+       {LightingMode::environment, LightingMode::object, LightingMode::vertex, LightingMode::pixel}) {
+    Result<ShaderProgram> p = build_mesh_program(mode);
+    EXPECT_TRUE(p.ok()) << to_string(mode) << ": " << (p.ok() ? "" : p.error().to_string());
+  }
+}
 
 TEST(Shader, EveryEmbeddedProgramLinks) {
   PROBEKIT_REQUIRE_GL();
@@ -98,7 +108,8 @@ void expect_block(GLuint program, const char* block, std::size_t size, GLint bin
 
 TEST(SharedBlocks, DriverLayoutMatchesTheCppStructs) {
   PROBEKIT_REQUIRE_GL();
-  Result<ShaderProgram> mesh = build_program(kMesh);
+  // The per-pixel variant declares every block the others do, and the probe world's.
+  Result<ShaderProgram> mesh = build_mesh_program(LightingMode::pixel);
   Result<ShaderProgram> tone = build_program(kTonemap);
   ASSERT_TRUE(mesh.ok() && tone.ok());
   const GLuint m = mesh->id(), t = tone->id();

@@ -15,6 +15,7 @@
 // walks the handful of volumes around it rather than every volume of the world.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,7 @@ struct SceneObject {
 
 struct ViewStats {
   std::size_t draws = 0;      // static draws and object draws issued
+  std::size_t static_draws = 0;  // of them, the static scene's
   std::size_t triangles = 0;  // in those draws
   std::size_t culled = 0;     // draws skipped by the frustum test
 };
@@ -62,6 +64,9 @@ struct ScenePassSettings {
   const GpuProbeWorld* probes = nullptr;  // per-pixel light for the static scene; must outlive the pass
   std::vector<SceneObject> objects;
 };
+
+// The scene's program (mesh.vert, mesh.frag) built for one lighting mode.
+Result<ShaderProgram> build_mesh_program(LightingMode mode);
 
 class ScenePass final : public Pass {
  public:
@@ -79,15 +84,19 @@ class ScenePass final : public Pass {
   std::size_t volume_list_entries() const { return volume_list_entries_; }
 
  private:
-  ScenePass(const GpuScene& scene, ScenePassSettings settings, ShaderProgram program);
+  ScenePass(const GpuScene& scene, ScenePassSettings settings, std::array<ShaderProgram, 4> programs);
   std::vector<SceneView> views() const;
   void upload_constants(const std::vector<SceneView>& views);
   void draw_view(std::size_t view, const SceneView& v, ViewStats& stats);
   void draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block);
+  LightingMode static_mode() const;
+  LightingMode object_mode(const SceneObject& o) const;
+  void use_program(LightingMode mode);
 
   const GpuScene& scene_;
   ScenePassSettings settings_;
-  ShaderProgram program_;
+  std::array<ShaderProgram, 4> programs_;  // by LightingMode
+  std::uint32_t current_program_ = 0;
   GlObject frame_constants_;   // one FrameConstants per view, at frame_stride_
   GlObject object_constants_;  // one block per static draw, then one per object
   GlObject volume_lists_;      // each block's volumes (GpuProbeWorld::volumes_touching)

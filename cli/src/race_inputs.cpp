@@ -1,0 +1,94 @@
+// The options and inputs of the race commands.
+#include "race_inputs.h"
+
+#include <cstdio>
+
+#include "cli_args.h"
+#include "command_registry.h"
+#include "probekit/render/render_report.h"
+#include "probekit/runtime/format/probes_file.h"
+#include "probekit/scene/car.h"
+#include "probekit/scene/gltf_import.h"
+
+namespace probekit::cli {
+namespace {
+
+render::Extent parse_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
+      h < 16 || w > 8192 || h > 8192) {
+    throw UsageError("--size " + text + ": give WIDTHxHEIGHT, each 16 to 8192 (e.g. 1280x720)");
+  }
+  return {w, h};
+}
+
+render::LightingMode parse_lighting(const std::string& text) {
+  for (const auto mode : {render::LightingMode::object, render::LightingMode::vertex, render::LightingMode::pixel}) {
+    if (text == render::to_string(mode)) return mode;
+  }
+  throw UsageError("--lighting " + text + ": one of object, vertex, pixel");
+}
+
+}  // namespace
+
+void add_race_options(CLI::App* cmd, RaceOptions& o) {
+  cmd->add_option("scene", o.scene, "the scene (.glb/.gltf); a track from `probekit track` is raced")->required();
+  cmd->add_option("world", o.world, "the baked world (.probes); without it, the scene's own sky and lights");
+  cmd->add_option("--car", o.car,
+                  "a car .glb (local frame: +Y up, facing -Z, origin on the ground) instead of the built-in car");
+  cmd->add_option("--players", o.players, "split-screen players: 1, 2 or 4 (default 4)")->check(CLI::IsMember({1, 2, 4}));
+  cmd->add_option("--size", o.size, "the whole frame, WIDTHxHEIGHT (default 1280x720)");
+  cmd->add_option("--fps", o.fps, "frames per second of race time (default 30)")->check(finite_range(1, 240));
+  cmd->add_option("--start", o.start, "race time of the first frame, seconds (default 3)")->check(finite_range(0, 1e6));
+  cmd->add_option("--lighting", o.lighting, "how the cars are lit: object, vertex or pixel (default object)");
+  cmd->add_option("--tonemap", o.tonemap, "tone-mapping operator (default aces-hill)");
+  cmd->add_option("--exposure", o.exposure, "fixed display exposure (default: automatic from each view's average)")
+      ->check(finite_range(1e-6, 1e6));
+}
+
+render::RaceSettings race_settings(const RaceOptions& o) {
+  render::RaceSettings s;
+  s.size = parse_size(o.size);
+  s.players = o.players;
+  s.lighting = parse_lighting(o.lighting);
+  s.frame_seconds = static_cast<float>(1.0 / o.fps);
+  s.start_time = static_cast<float>(o.start);
+  if (o.exposure > 0.0) s.exposure = static_cast<float>(o.exposure);
+  const std::optional<ToneOperator> op = tone_operator_from_string(o.tonemap);
+  if (!op) {
+    throw UsageError("--tonemap " + o.tonemap + ": one of clamp, reinhard, reinhard-white, hable, aces-narkowicz, aces-hill");
+  }
+  s.tonemap.op = *op;
+  return s;
+}
+
+RaceInputs load_race_inputs(const RaceOptions& o) {
+  RaceInputs in;
+  in.scene = value_or_throw(scene::import_gltf(o.scene));
+  if (!o.world.empty()) {
+    in.world = value_or_throw(read_probes_file(o.world));
+    if (Status s = render::check_world_matches_scene(*in.world, in.scene, o.world); !s) throw ToolError(s.error());
+  }
+  if (!o.car.empty()) {
+    in.cars.push_back(value_or_throw(scene::import_gltf(o.car)));
+    return in;
+  }
+  for (std::size_t i = 0; i < 4; ++i) {
+    scene::CarSettings c;
+    c.name = "car" + std::to_string(i);
+    c.paint = scene::car_palette_colour(i);
+    in.cars.push_back(scene::make_car(c));
+  }
+  return in;
+}
+
+render::LightingMode next_lighting_mode(render::LightingMode mode) {
+  switch (mode) {
+    case render::LightingMode::object: return render::LightingMode::vertex;
+    case render::LightingMode::vertex: return render::LightingMode::pixel;
+    default: return render::LightingMode::object;
+  }
+}
+
+}  // namespace probekit::cli
