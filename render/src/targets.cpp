@@ -16,8 +16,28 @@ GLenum internal_format(TargetFormat f) {
     case TargetFormat::rgba32f: return GL_RGBA32F;
     case TargetFormat::srgb8_alpha8: return GL_SRGB8_ALPHA8;
     case TargetFormat::depth32f: return GL_DEPTH_COMPONENT32F;
+    case TargetFormat::rgba8: return GL_RGBA8;
+    case TargetFormat::rgb10_a2: return GL_RGB10_A2;
+    case TargetFormat::r11g11b10f: return GL_R11F_G11F_B10F;
   }
   return GL_RGBA16F;
+}
+
+// The client format and type that transfer a target's texels as read_words() lays them out.
+struct PixelTransfer {
+  GLenum format, type;
+};
+PixelTransfer raw_transfer(TargetFormat f) {
+  switch (f) {
+    case TargetFormat::rgba16f: return {GL_RGBA, GL_HALF_FLOAT};
+    case TargetFormat::rgba32f: return {GL_RGBA, GL_FLOAT};
+    case TargetFormat::srgb8_alpha8:
+    case TargetFormat::rgba8: return {GL_RGBA, GL_UNSIGNED_BYTE};
+    case TargetFormat::depth32f: return {GL_DEPTH_COMPONENT, GL_FLOAT};
+    case TargetFormat::rgb10_a2: return {GL_RGBA, GL_UNSIGNED_INT_2_10_10_10_REV};
+    case TargetFormat::r11g11b10f: return {GL_RGB, GL_UNSIGNED_INT_10F_11F_11F_REV};
+  }
+  return {GL_RGBA, GL_UNSIGNED_BYTE};
 }
 
 std::size_t pixel_count(const Target& t) {
@@ -41,8 +61,19 @@ std::string_view to_string(TargetFormat format) {
     case TargetFormat::rgba32f: return "rgba32f";
     case TargetFormat::srgb8_alpha8: return "srgb8_alpha8";
     case TargetFormat::depth32f: return "depth32f";
+    case TargetFormat::rgba8: return "rgba8";
+    case TargetFormat::rgb10_a2: return "rgb10_a2";
+    case TargetFormat::r11g11b10f: return "r11g11b10f";
   }
   return "?";
+}
+
+std::size_t words_per_pixel(TargetFormat format) {
+  switch (format) {
+    case TargetFormat::rgba16f: return 2;
+    case TargetFormat::rgba32f: return 4;
+    default: return 1;
+  }
 }
 
 Status TargetSet::ensure(const std::string& name, TargetFormat format, Extent size) {
@@ -106,6 +137,23 @@ void upload_rgba32f(const Target& target, std::span<const float> rgba) {
   PROBEKIT_ASSERT(rgba.size() == pixel_count(target) * 4, "upload needs 4 floats per pixel");
   glTextureSubImage2D(target.texture.get(), 0, 0, 0, target.size.width, target.size.height, GL_RGBA, GL_FLOAT,
                       rgba.data());
+}
+
+std::vector<std::uint32_t> read_words(const Target& target) {
+  std::vector<std::uint32_t> out(pixel_count(target) * words_per_pixel(target.format));
+  const PixelTransfer t = raw_transfer(target.format);
+  // Rows of every format are a multiple of 4 bytes, so the default pack alignment fits.
+  glGetTextureImage(target.texture.get(), 0, t.format, t.type, static_cast<GLsizei>(out.size() * sizeof(std::uint32_t)),
+                    out.data());
+  return out;
+}
+
+void upload_words(const Target& target, std::span<const std::uint32_t> words) {
+  PROBEKIT_ASSERT(words.size() == pixel_count(target) * words_per_pixel(target.format),
+                  "upload needs words_per_pixel(format) words per pixel");
+  const PixelTransfer t = raw_transfer(target.format);
+  glTextureSubImage2D(target.texture.get(), 0, 0, 0, target.size.width, target.size.height, t.format, t.type,
+                      words.data());
 }
 
 io::ImageRgb8 read_display_image(const Target& target) {

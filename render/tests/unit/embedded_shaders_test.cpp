@@ -24,8 +24,8 @@ TEST(EmbeddedShaders, AreTheFilesOfTheShadersFolder) {
     EXPECT_EQ(f.text.data()[f.text.size()], '\0') << f.name;  // zero-terminated beyond its size
   }
   const ShaderSources sources = ShaderSources::embedded();
-  for (const char* name :
-       {"blocks.h", "mesh.vert", "mesh.frag", "fullscreen.vert", "tonemap.frag", "tonemap.glsl", "sh.glsl"}) {
+  for (const char* name : {"blocks.h", "mesh.vert", "mesh.frag", "fullscreen.vert", "tonemap.frag", "tonemap.glsl",
+                           "sh.glsl", "hdr_target.glsl", "hdr_target.h"}) {
     EXPECT_NE(sources.find(name), nullptr) << name;
   }
 }

@@ -1,7 +1,8 @@
 // Render targets: named textures a frame's passes draw into and read from, and framebuffers
-// over them. Formats are the ones the frame uses so far: RGBA16F (the HDR colour target),
-// RGBA32F (exact read-backs in tests), SRGB8_ALPHA8 (the display target: the hardware applies
-// the sRGB transfer on write) and DEPTH32F (reverse-Z depth).
+// over them. Formats: RGBA16F (the HDR colour target), RGBA32F (exact read-backs in tests),
+// SRGB8_ALPHA8 (the display target: the hardware applies the sRGB transfer on write), DEPTH32F
+// (reverse-Z depth), and the storage of the 32-bit HDR encodings (render/hdr_target.h): RGBA8
+// (UNORM: RGBM, LogLuv, PS3Luv), RGB10_A2 (UNORM: 7e3 codes) and R11F_G11F_B10F.
 //
 // Pixel order of the raw read-backs and uploads is GL's: row 0 is the bottom row.
 // read_display_image() returns a picture, rows top to bottom, as io::write_png expects.
@@ -19,7 +20,7 @@
 
 namespace probekit::render {
 
-enum class TargetFormat { rgba16f, rgba32f, srgb8_alpha8, depth32f };
+enum class TargetFormat { rgba16f, rgba32f, srgb8_alpha8, depth32f, rgba8, rgb10_a2, r11g11b10f };
 std::string_view to_string(TargetFormat format);
 
 struct Extent {
@@ -65,6 +66,16 @@ Result<GlObject> make_framebuffer(std::span<const Target* const> colors, const T
 std::vector<float> read_rgba32f(const Target& target);
 // Fills an RGBA32F or RGBA16F target with RGBA floats in GL row order (size asserted).
 void upload_rgba32f(const Target& target, std::span<const float> rgba);
+// The stored bits of a target, GL row order, words_per_pixel(format) little-endian uint32 words per
+// pixel: rgba8 and srgb8_alpha8 hold R in bits 0-7 up to A in 24-31 (the bytes R, G, B, A);
+// rgb10_a2 R in 0-9, G 10-19, B 20-29, A 30-31; r11g11b10f R in 0-10, G 11-21, B 22-31 (the
+// layout of hdr/r11g11b10f.h); rgba16f two words of binary16, R | G << 16 then B | A << 16 (the
+// words of hdr/formats.h's RGBA16F); rgba32f and depth32f the float bits. So the words of a
+// target that holds an HDR encoding go to hdr_decode() as they are.
+std::size_t words_per_pixel(TargetFormat format);
+std::vector<std::uint32_t> read_words(const Target& target);
+// Fills a colour target with words in that layout, GL row order (size asserted).
+void upload_words(const Target& target, std::span<const std::uint32_t> words);
 // The RGB bytes of an SRGB8_ALPHA8 target as a picture: rows top to bottom.
 io::ImageRgb8 read_display_image(const Target& target);
 
