@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "gl/gl_test_util.h"
+#include "probekit/hdr/7e3.h"
 #include "probekit/hdr/formats.h"
 #include "probekit/hdr/logluv.h"
 #include "probekit/hdr/srgb.h"
@@ -150,9 +151,42 @@ std::vector<Vec3> gradient(HdrFormat f) {
   return px;
 }
 
-// The gradient plus a row of special values: black, the format's largest grey (decoded from the
-// C++ encoding of its maximum, so it is representable), greys from 2^-12 to 2^-8 (denormal
-// ranges), and a few saturated colours.
+// Inputs on a codec's decision boundaries, where a twin that computes in another order or rounds
+// another way would pick another code: 7e3 ties (midway between two codes, which rounds to
+// even); RGBM multiplier boundaries (the brightest channel exactly at, one float below and one
+// above the top of multiplier m in the decoder's arithmetic, which decides between m and m + 1)
+// with the other channels at code ties (n + 1/2 steps), squared for the gamma variant. The Luv
+// formats' boundaries are logs and square roots of float sums, which inputs cannot hit exactly.
+std::vector<Vec3> boundary_pixels(HdrFormat f) {
+  std::vector<Vec3> px;
+  if (f == HdrFormat::r10g10b10_7e3) {
+    for (std::uint32_t c = 0; c < 1023; c += 4) {
+      const float a = decode_7e3_channel(c), b = decode_7e3_channel(c + 1);
+      px.push_back({(a + b) * 0.5f, a, b});
+    }
+  }
+  if (f == HdrFormat::rgbm || f == HdrFormat::rgbm_gamma) {
+    const float decode_scale = 6.0f / 65025.0f;
+    for (int m = 1; m <= 255; m += 2) {
+      const float mult = static_cast<float>(m) * decode_scale;
+      const float top = 255.0f * mult;
+      const float g = (static_cast<float>(m % 200) + 0.5f) * mult, b = 0.5f * mult;
+      for (float v : {top, std::nextafter(top, 0.0f), std::nextafter(top, 100.0f)}) {
+        if (f == HdrFormat::rgbm) {
+          px.push_back({v, std::min(g, v), b});
+        } else {
+          px.push_back({v * v, std::min(g * g, v * v), b * b});
+        }
+      }
+    }
+  }
+  return px;
+}
+
+// The gradient plus rows of special values: black, the format's largest grey (decoded from the
+// C++ encoding of its maximum, so it is representable), saturated colours, greys from 2^-12 to
+// 2^-8 (denormal ranges), and the boundary pixels inside the format's range; padded with black
+// to whole rows.
 std::vector<Vec3> round_trip_pixels(HdrFormat f) {
   std::vector<Vec3> px = gradient(f);
   const float max = hdr_format_info(f).max_value;
@@ -162,13 +196,20 @@ std::vector<Vec3> round_trip_pixels(HdrFormat f) {
   hdr_encode(f, grey, w);
   hdr_decode(f, w, top);
   const float t = top_level(f);
-  std::vector<Vec3> extra = {{0.0f, 0.0f, 0.0f},       {top[0], top[1], top[2]},  {t, t * 0.05f, t * 0.02f},
-                             {t * 0.03f, t, t * 0.1f}, {t * 0.05f, t * 0.08f, t}, {t, t, t * 0.01f}};
-  for (int i = 0; static_cast<int>(extra.size()) < kWidth; ++i) {
-    const float g = std::exp2(-12.0f + 4.0f * static_cast<float>(i) / static_cast<float>(kWidth - 7));
-    extra.push_back({g, g * 0.9f, g * 0.8f});
+  px.insert(px.end(), {{0.0f, 0.0f, 0.0f},
+                       {top[0], top[1], top[2]},
+                       {t, t * 0.05f, t * 0.02f},
+                       {t * 0.03f, t, t * 0.1f},
+                       {t * 0.05f, t * 0.08f, t},
+                       {t, t, t * 0.01f}});
+  for (int i = 0; i < 58; ++i) {
+    const float g = std::exp2(-12.0f + 4.0f * static_cast<float>(i) / 57.0f);
+    px.push_back({g, g * 0.9f, g * 0.8f});
   }
-  px.insert(px.end(), extra.begin(), extra.end());
+  for (const Vec3& b : boundary_pixels(f)) {
+    if (std::max({b.x, b.y, b.z}) <= t) px.push_back(b);
+  }
+  while (px.size() % kWidth != 0) px.push_back({0.0f, 0.0f, 0.0f});
   return px;
 }
 
@@ -341,10 +382,13 @@ double bound_ratio(HdrFormat f, const Vec3& in, const Vec3& out, std::uint32_t w
       const float largest = std::max({in.x, in.y, in.z});
       for (int c = 0; c < 3; ++c) {
         const double e = in[c] == largest ? s : s / 2;
+        // Float slack: the C++ compares and rounds in float, so a value at a boundary may sit
+        // a few ulps beyond the exact bound.
+        const double slack = 2e-6 * in[c] + 1e-9;
         if (f == HdrFormat::rgbm) {
-          upd(std::fabs(out[c] - in[c]), e + 1e-7);
+          upd(std::fabs(out[c] - in[c]), e + slack);
         } else {
-          upd(std::fabs(out[c] - in[c]), e * (2.0 * std::sqrt(static_cast<double>(in[c])) + e) + 1e-7);
+          upd(std::fabs(out[c] - in[c]), e * (2.0 * std::sqrt(static_cast<double>(in[c])) + e) + slack);
         }
       }
       break;
