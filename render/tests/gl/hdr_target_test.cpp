@@ -470,6 +470,7 @@ std::vector<Encoding> encodings() {
 
 TEST(HdrTarget, RoundTripThroughEveryTargetMatchesTheCppCodec) {
   PROBEKIT_REQUIRE_GL();
+  std::printf("%s\n", testing::shared_context()->info().summary().c_str());
   std::printf("%-32s %8s %10s %14s %14s\n", "encoding", "max LSB", "pixels", "below/above", "error/bound");
   for (const Encoding& e : encodings()) {
     const std::vector<Vec3> input = round_trip_pixels(e.format);
