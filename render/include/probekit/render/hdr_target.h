@@ -18,7 +18,7 @@
 // - srgb8: an SRGB8_ALPHA8 target written with GL_FRAMEBUFFER_SRGB enabled: the hardware applies
 //   the transfer on write, blends in linear and decodes before filtering. No HDR: [0, 1] only.
 // Not render targets here: ward-logluv (an integer R32UI target; LogLuv does the same job in
-// RGBA8), rgb9e5 (GL cannot render into it), rgbe (RGBM does the same job with a cheaper decode).
+// RGBA8), rgb9e5 (not colour-renderable in GL), rgbe (RGBM does the same job with a cheaper decode).
 #pragma once
 
 #include <span>
