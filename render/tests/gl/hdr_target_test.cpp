@@ -1,13 +1,15 @@
 // shaders/hdr_target.glsl against the runtime's codecs (hdr/formats.h), for every render-target
 // encoding of render/hdr_target.h, on the GL formats that hold them:
-// - RoundTrip: an HDR gradient encoded in a fragment shader into the format's target, read back
-//   raw; the stored bits against the C++ encoder's, and the C++ decode of them against the input
-//   within the codec header's error bound;
-// - DecodeTwin: C++-encoded words uploaded, decoded in GLSL, against the C++ decoder;
-// - Blending / Filtering: a half-transparent overlay blended over the gradient, and a 2x
-//   bilinear magnification, in each format against the same operation on float values; the
-//   formats whose table entry says they blend (filter) correctly must be close, the others must
-//   show the large error that makes them unusable for it.
+// - RoundTripThroughEveryTargetMatchesTheCppCodec: an HDR gradient encoded in a fragment shader
+//   into the format's target and read back raw; the stored bits against the C++ encoder's, and
+//   the C++ decode of them against the input within the codec header's error bound;
+// - GlslDecodeMatchesTheCppDecoder: C++-encoded words uploaded, decoded in GLSL, against the
+//   C++ decoder;
+// - BlendingIsCorrectOnlyWhereTheTableSaysSo / FilteringIsCorrectOnlyWhereTheTableSaysSo: a
+//   half-transparent overlay blended over the gradient, and a 2x bilinear magnification, in each
+//   format against the same operation on float values; the formats whose table entry says they
+//   blend (filter) correctly must be close, the others must show the large error that makes
+//   them unusable for it.
 // Every test prints its measured figures (docs/rendering.md, "Render-target formats", quotes
 // them with the GL_RENDERER they came from).
 #include "hdr_target.h"  // shaders/: PK_TARGET_*
@@ -21,6 +23,7 @@
 #include <epoxy/gl.h>
 #include <gtest/gtest.h>
 
+#include "blocks.h"  // shaders/: PK_UNIT_SOURCE
 #include "gl/gl_test_util.h"
 #include "probekit/hdr/7e3.h"
 #include "probekit/hdr/formats.h"
@@ -39,16 +42,15 @@ constexpr int kWidth = 64, kHeight = 8;  // the gradient: level along x, hue alo
 // one of the per-format functions instead of the switch.
 std::string encode_shader(const std::string& encode_expr) {
   return R"(#version 450 core
+#include "blocks.h"
 #include "hdr_target.glsl"
-layout(binding = 2) uniform sampler2D source;
+layout(binding = PK_UNIT_SOURCE) uniform sampler2D source;
 layout(location = 0) uniform int format;
-layout(location = 0, index = 0) out vec4 out_color;
-layout(location = 0, index = 1) out vec4 out_coverage;
+layout(location = 0) out vec4 out_color;
 void main() {
   vec3 rgb = texelFetch(source, ivec2(gl_FragCoord.xy), 0).rgb;
   out_color = )" +
          encode_expr + R"(;
-  out_coverage = vec4(1.0);
 }
 )";
 }
@@ -75,8 +77,9 @@ void main() {
 // with the bound sampler's filter (scale 2: sampled at the output pixel's centre).
 std::string decode_shader(const std::string& decode_expr) {
   return R"(#version 450 core
+#include "blocks.h"
 #include "hdr_target.glsl"
-layout(binding = 2) uniform sampler2D stored;
+layout(binding = PK_UNIT_SOURCE) uniform sampler2D stored;
 layout(location = 0) uniform int format;
 layout(location = 1) uniform vec2 output_size;
 layout(location = 0) out vec4 out_color;
@@ -272,7 +275,7 @@ void encode_into(TargetSet& targets, const std::string& name, TargetFormat stora
   upload_rgba32f(*targets.find(name + ".source"), rgba_of(pixels));
   const GlObject fbo = framebuffer_of(*targets.find(name));
   glProgramUniform1i(program.id(), 0, shader_id);
-  glBindTextureUnit(2, targets.find(name + ".source")->texture.get());
+  glBindTextureUnit(PK_UNIT_SOURCE, targets.find(name + ".source")->texture.get());
   if (storage == TargetFormat::srgb8_alpha8) glEnable(GL_FRAMEBUFFER_SRGB);
   draw(program, fbo, size);
   glDisable(GL_FRAMEBUFFER_SRGB);
@@ -294,10 +297,10 @@ std::vector<Vec3> decode_on_gpu(const Target& stored, int shader_id, int scale,
   glSamplerParameteri(sampler.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   glProgramUniform1i(p.id(), 0, shader_id);
   glProgramUniform2f(p.id(), 1, static_cast<float>(size.width), static_cast<float>(size.height));
-  glBindTextureUnit(2, stored.texture.get());
-  glBindSampler(2, sampler.get());
+  glBindTextureUnit(PK_UNIT_SOURCE, stored.texture.get());
+  glBindSampler(PK_UNIT_SOURCE, sampler.get());
   draw(p, fbo, size);
-  glBindSampler(2, 0);
+  glBindSampler(PK_UNIT_SOURCE, 0);
   return rgb_pixels(read_rgba32f(*out.find("decoded")));
 }
 
