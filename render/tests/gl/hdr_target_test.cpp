@@ -471,6 +471,43 @@ std::vector<Encoding> encodings() {
   return out;
 }
 
+// read_words lays each storage out as targets.h documents: pure red (and alpha 1) uploaded as
+// floats lands in the documented bits, and words uploaded read back unchanged.
+TEST(HdrTarget, RawWordsHaveTheDocumentedLayout) {
+  PROBEKIT_REQUIRE_GL();
+  struct Case {
+    TargetFormat format;
+    std::vector<std::uint32_t> red;
+  };
+  const Case cases[] = {
+      {TargetFormat::rgba8, {0xff0000ffu}},
+      {TargetFormat::srgb8_alpha8, {0xff0000ffu}},
+      {TargetFormat::rgb10_a2, {0xc00003ffu}},
+      {TargetFormat::r11g11b10f, {15u << 6}},               // R exponent 15 (bias 15), mantissa 0
+      {TargetFormat::rgba16f, {0x00003c00u, 0x3c000000u}},  // R | G << 16, B | A << 16
+  };
+  for (const Case& c : cases) {
+    TargetSet targets;
+    ASSERT_TRUE(targets.ensure("t", c.format, {2, 1}).ok());
+    const Target& t = *targets.find("t");
+    const float red[] = {1.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f, 0.0f, 1.0f};
+    glTextureSubImage2D(t.texture.get(), 0, 0, 0, 2, 1, GL_RGBA, GL_FLOAT, red);
+    std::vector<std::uint32_t> want = c.red;
+    want.insert(want.end(), c.red.begin(), c.red.end());
+    EXPECT_EQ(read_words(t), want) << to_string(c.format);
+    std::vector<std::uint32_t> words(2 * words_per_pixel(c.format));
+    for (std::size_t i = 0; i < words.size(); ++i) words[i] = 0x3a1b5c27u * static_cast<std::uint32_t>(i + 1);
+    if (c.format == TargetFormat::rgba16f) {
+      for (std::uint32_t& w : words) w &= 0x3bff3bffu;  // finite halves below 1
+    }
+    if (c.format == TargetFormat::r11g11b10f) {
+      for (std::uint32_t& w : words) w &= 0x77bbfdffu;  // exponents below 31: finite
+    }
+    upload_words(t, words);
+    EXPECT_EQ(read_words(t), words) << to_string(c.format);
+  }
+}
+
 TEST(HdrTarget, RoundTripThroughEveryTargetMatchesTheCppCodec) {
   PROBEKIT_REQUIRE_GL();
   std::printf("%s\n", testing::shared_context()->info().summary().c_str());
