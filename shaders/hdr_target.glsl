@@ -1,8 +1,9 @@
 // GLSL twins of the runtime's 32-bit HDR pixel codecs (hdr/include/probekit/hdr/: rgbm.h,
 // logluv.h, ps3luv.h, 7e3.h, srgb.h) for render targets: pk_encode_<format>(rgb) returns the
 // normalized channel values a UNORM target stores, so that writing them to a GL_RGBA8 target
-// (GL_RGB10_A2 for 7e3) stores the code the C++ encoder computes (the hardware turns code / 255
-// back into code exactly); pk_decode_<format>(stored) takes what sampling such a target returns.
+// (GL_RGB10_A2 for 7e3) stores the code the C++ encoder computes (the UNORM conversion rounds to
+// nearest, as GL recommends and Direct3D requires, so code / 255 comes back as the code);
+// pk_decode_<format>(stored) takes what sampling such a target returns.
 //
 // The encoders follow the C++ operation by operation, with `precise` so that the driver neither
 // reorders nor fuses them into multiply-adds: the codes equal the C++ encoder's where the GPU's
@@ -24,8 +25,8 @@
 
 // ---- RGBM (hdr/rgbm.h): rgb * M * range, M in alpha; range 6.
 const float PK_RGBM_RANGE = 6.0;
-const float PK_RGBM_INV_MULT_STEP = 42.5;              // 255 / range
-const float PK_RGBM_DECODE_SCALE = 9.22722029e-05;     // range / 65025, as the C++ float
+const float PK_RGBM_INV_MULT_STEP = 42.5;           // 255 / range
+const float PK_RGBM_DECODE_SCALE = 9.22722029e-05;  // range / 65025, as the C++ float
 
 float pk_clamp_in(float x, float hi) {
   float c = x > 0.0 ? x : 0.0;  // negatives and NaN -> 0
