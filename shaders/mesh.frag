@@ -6,9 +6,12 @@
 // pre-exposure; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
 #include "blocks.h"
 #include "sh.glsl"
-// PK_MESH_LIGHTING: the lighting mode this program is built for (ScenePass builds one program
-// per mode, so that no fragment pays for the code of another mode: llvmpipe runs both sides
-// of a branch under a mask, texture fetches included).
+// The program's variant (mesh_options.glsl, MeshVariant in scene_pass.h): PK_MESH_LIGHTING, the
+// lighting mode; PK_MESH_ALPHA_MASK, whether it draws alpha-masked materials; PK_MESH_BASE_TEXTURE
+// and PK_MESH_EMISSIVE_TEXTURE, whether the material has those textures. ScenePass builds each
+// variant it needs, so that no fragment pays for the code of another: llvmpipe runs both sides
+// of a branch under a mask, texture fetches included, and a shader that may discard loses the
+// early depth test.
 #include "mesh_options.glsl"
 #if PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
 #include "probe_lookup.glsl"
@@ -53,10 +56,14 @@ vec3 diffuse_irradiance(vec3 n) {
 
 void main() {
   vec4 base = material.base_color_factor * v_color;
-  if ((material.flags.x & uint(PK_MATERIAL_BASE_TEXTURE)) != 0u) {
-    base *= texture(base_color_texture, uv_set(material.flags.z));
-  }
-  if (material.flags.y == uint(PK_ALPHA_MASK) && base.a < material.alpha.x) discard;
+#if PK_MESH_BASE_TEXTURE
+  base *= texture(base_color_texture, uv_set(material.flags.z));
+#endif
+#if PK_MESH_ALPHA_MASK
+  // Only the masked materials' program may discard: a shader that can discard turns off the
+  // early depth test for every draw it is used for.
+  if (base.a < material.alpha.x) discard;
+#endif
 
   vec3 n = shading_normal();
   vec3 irradiance = diffuse_irradiance(n);
@@ -64,9 +71,9 @@ void main() {
     irradiance += frame.light_illuminance[i].rgb * max(dot(n, frame.light_direction[i].xyz), 0.0);
   }
   vec3 emission = material.emission.rgb;
-  if ((material.flags.x & uint(PK_MATERIAL_EMISSIVE_TEXTURE)) != 0u) {
-    emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
-  }
+#if PK_MESH_EMISSIVE_TEXTURE
+  emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
+#endif
   vec3 color = base.rgb / kPi * irradiance + emission;
   out_color = vec4(color * frame.exposure.x, material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0);
 }

@@ -10,7 +10,13 @@
 //
 // A point walks a list of volumes (indices into the draw-ordered volumes, ascending): the ones
 // whose boxes touch the bounds of what is being drawn (the scene pass builds one list per draw),
-// or all of them. Volumes left out cannot reach the point, so the result is the same.
+// or all of them. Volumes left out cannot reach the point, so the result is the same. The walk
+// has two steps: box tests over the list find the volumes that contain the point (at most
+// PK_MAX_VOLUMES_AT_A_POINT, the first in draw order; the CPU lookup has no such limit), then
+// only those are sampled. On a SIMD rasteriser such as llvmpipe a loop runs as long as its
+// slowest lane and masked-off lanes still fetch, so sampling inside the list loop would cost
+// seven 3D fetches per list entry instead of per volume that matters.
+#define PK_MAX_VOLUMES_AT_A_POINT 8
 
 layout(binding = PK_UNIT_PROBE_ATLAS) uniform sampler3D pk_probe_atlas_texture;
 layout(std430, binding = PK_STORAGE_PROBE_VOLUMES) readonly buffer ProbeVolumes {
@@ -62,13 +68,22 @@ void pk_probe_world_sh(vec3 p, uint first, uint count, out vec4 result[7]) {
     layer[k] = vec4(0.0);
     overrides[k] = vec4(0.0);
   }
+  uint hits[PK_MAX_VOLUMES_AT_A_POINT];
+  uint hit_count = 0u;
+  for (uint i = 0u; i < count && hit_count < uint(PK_MAX_VOLUMES_AT_A_POINT); ++i) {
+    uint v = pk_probe_volume_list[first + i];
+    vec3 u = vec3(dot(pk_probe_volumes[v].world_to_unit[0].xyz, p) + pk_probe_volumes[v].world_to_unit[0].w,
+                  dot(pk_probe_volumes[v].world_to_unit[1].xyz, p) + pk_probe_volumes[v].world_to_unit[1].w,
+                  dot(pk_probe_volumes[v].world_to_unit[2].xyz, p) + pk_probe_volumes[v].world_to_unit[2].w);
+    if (all(lessThan(abs(u), vec3(1.0)))) hits[hit_count++] = v;
+  }
   float transmit = 1.0;
   float layer_sum = 0.0;
   int priority = 0;
-  for (uint i = 0u; i <= count; ++i) {
+  for (uint i = 0u; i <= hit_count; ++i) {
     // A layer ends at a change of priority and after the last volume.
-    bool last = i == count;
-    uint v = last ? 0u : pk_probe_volume_list[first + i];
+    bool last = i == hit_count;
+    uint v = last ? 0u : hits[i];
     if (i > 0u && (last || pk_probe_volumes[v].info.x != priority)) {
       if (layer_sum > 0.0) {
         float cover = min(1.0, layer_sum);

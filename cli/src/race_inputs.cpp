@@ -23,11 +23,11 @@ render::Extent parse_size(const std::string& text) {
   return {w, h};
 }
 
-render::LightingMode parse_lighting(const std::string& text) {
+render::LightingMode parse_lighting(const std::string& option, const std::string& text, bool object_allowed) {
   for (const auto mode : {render::LightingMode::object, render::LightingMode::vertex, render::LightingMode::pixel}) {
-    if (text == render::to_string(mode)) return mode;
+    if (text == render::to_string(mode) && (object_allowed || mode != render::LightingMode::object)) return mode;
   }
-  throw UsageError("--lighting " + text + ": one of object, vertex, pixel");
+  throw UsageError(option + " " + text + (object_allowed ? ": one of object, vertex, pixel" : ": pixel or vertex"));
 }
 
 }  // namespace
@@ -42,6 +42,9 @@ void add_race_options(CLI::App* cmd, RaceOptions& o) {
   cmd->add_option("--fps", o.fps, "frames per second of race time (default 30)")->check(finite_range(1, 240));
   cmd->add_option("--start", o.start, "race time of the first frame, seconds (default 3)")->check(finite_range(0, 1e6));
   cmd->add_option("--lighting", o.lighting, "how the cars are lit: object, vertex or pixel (default object)");
+  cmd->add_option("--static-lighting", o.static_lighting,
+                  "how the track is lit from the probes: pixel (the atlas per pixel) or vertex (looked up once "
+                  "per vertex at load) (default pixel)");
   cmd->add_option("--tonemap", o.tonemap, "tone-mapping operator (default aces-hill)");
   cmd->add_option("--exposure", o.exposure, "fixed display exposure (default: automatic from each view's average)")
       ->check(finite_range(1e-6, 1e6));
@@ -51,7 +54,8 @@ render::RaceSettings race_settings(const RaceOptions& o) {
   render::RaceSettings s;
   s.size = parse_size(o.size);
   s.players = o.players;
-  s.lighting = parse_lighting(o.lighting);
+  s.lighting = parse_lighting("--lighting", o.lighting, true);
+  s.static_lighting = parse_lighting("--static-lighting", o.static_lighting, false);
   s.frame_seconds = static_cast<float>(1.0 / o.fps);
   s.start_time = static_cast<float>(o.start);
   if (o.exposure > 0.0) s.exposure = static_cast<float>(o.exposure);

@@ -23,6 +23,7 @@ struct RaceOptions {
   double fps = 30.0;
   double start = 3.0;
   std::string lighting = "object";
+  std::string static_lighting = "pixel";
   std::string tonemap = "aces-hill";
   double exposure = 0.0;  // 0: automatic
 };

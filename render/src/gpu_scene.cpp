@@ -219,6 +219,7 @@ Result<GpuScene> GpuScene::upload(const scene::Scene& scene) {
     MaterialState state;
     state.double_sided = m.double_sided;
     state.blend = m.alpha_mode == scene::AlphaMode::blend;
+    state.alpha_mask = m.alpha_mode == scene::AlphaMode::mask;
     if (m.base_color_texture.present()) {
       state.base_color_texture = g.textures_[static_cast<std::size_t>(m.base_color_texture.texture)].get();
       g.samplers_.push_back(make_sampler(m.base_color_texture.sampler));

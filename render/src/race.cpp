@@ -32,6 +32,22 @@ double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The static scene's irradiance per vertex, in GpuScene's upload order (meshes in order).
+std::vector<Vec3> static_vertex_light(const WorldLookup& lookup, const scene::Scene& scene) {
+  std::vector<Vec3> positions, normals;
+  for (const scene::Mesh& mesh : scene.meshes) {
+    positions.insert(positions.end(), mesh.positions.begin(), mesh.positions.end());
+    if (mesh.normals.empty()) {
+      normals.insert(normals.end(), mesh.positions.size(), Vec3{0.0f, 1.0f, 0.0f});
+    } else {
+      normals.insert(normals.end(), mesh.normals.begin(), mesh.normals.end());
+    }
+  }
+  std::vector<Vec3> light(positions.size());
+  light_vertices(lookup, positions, normals, light);
+  return light;
+}
+
 }  // namespace
 
 std::vector<RaceCar> race_grid(std::size_t n) {
@@ -151,8 +167,12 @@ Result<std::unique_ptr<RaceRenderer>> RaceRenderer::create(const scene::Scene& s
   scene_settings.size = settings.size;
   scene_settings.lighting = lighting_for_scene(scene);
   scene_settings.probes = r->gpu_world_.get();
+  scene_settings.static_lighting = settings.static_lighting;
   Result<std::unique_ptr<ScenePass>> scene_pass = ScenePass::create(*r->scene_, scene_settings);
   if (!scene_pass) return scene_pass.error();
+  if (r->lookup_ != nullptr && settings.static_lighting == LightingMode::vertex) {
+    (*scene_pass)->set_static_vertex_light(static_vertex_light(*r->lookup_, scene));
+  }
   ExposurePassSettings exposure_settings;
   exposure_settings.views = r->viewports_;
   Result<std::unique_ptr<ExposurePass>> exposure_pass = ExposurePass::create(exposure_settings);

@@ -90,26 +90,26 @@ bool box_in_frustum(const Mat4& clip_from_world, const Aabb& box) {
   return all_outside == 0;
 }
 
-Result<ShaderProgram> build_mesh_program(LightingMode mode) {
+Result<ShaderProgram> build_mesh_program(const MeshVariant& variant) {
   ShaderSources sources = ShaderSources::embedded();
-  sources.add("mesh_options.glsl", "#define PK_MESH_LIGHTING " + std::to_string(gpu_mode(mode)) + "\n");
+  const auto flag = [](bool b) { return b ? "1\n" : "0\n"; };
+  sources.add("mesh_options.glsl", "#define PK_MESH_LIGHTING " + std::to_string(gpu_mode(variant.lighting)) +
+                                       "\n#define PK_MESH_ALPHA_MASK " + flag(variant.alpha_mask) +
+                                       "#define PK_MESH_BASE_TEXTURE " + flag(variant.base_texture) +
+                                       "#define PK_MESH_EMISSIVE_TEXTURE " + flag(variant.emissive_texture));
   const ShaderFile files[] = {{ShaderStage::vertex, "mesh.vert"}, {ShaderStage::fragment, "mesh.frag"}};
   return build_program(files, sources);
 }
 
 Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, const ScenePassSettings& settings) {
-  std::array<ShaderProgram, 4> programs;
-  for (const LightingMode mode :
-       {LightingMode::environment, LightingMode::object, LightingMode::vertex, LightingMode::pixel}) {
-    Result<ShaderProgram> program = build_mesh_program(mode);
-    if (!program) return program.error();
-    programs[static_cast<std::size_t>(mode)] = std::move(*program);
-  }
-  return std::unique_ptr<ScenePass>(new ScenePass(scene, settings, std::move(programs)));
+  // The variant every scene draws needs: a shader error is reported here rather than mid-frame.
+  auto pass = std::unique_ptr<ScenePass>(new ScenePass(scene, settings));
+  if (Status s = pass->use_program(MeshVariant{pass->static_mode()}); !s) return s.error();
+  return pass;
 }
 
-ScenePass::ScenePass(const GpuScene& scene, ScenePassSettings settings, std::array<ShaderProgram, 4> programs)
-    : scene_(scene), settings_(std::move(settings)), programs_(std::move(programs)) {
+ScenePass::ScenePass(const GpuScene& scene, ScenePassSettings settings)
+    : scene_(scene), settings_(std::move(settings)) {
   frame_stride_ = aligned(sizeof(gpu::FrameConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
   object_stride_ = aligned(sizeof(gpu::ObjectConstants), GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
   frame_constants_ = create_buffer();
@@ -191,7 +191,16 @@ void ScenePass::upload_constants(const std::vector<SceneView>& views) {
 }
 
 LightingMode ScenePass::static_mode() const {
-  return settings_.probes != nullptr ? LightingMode::pixel : LightingMode::environment;
+  if (settings_.probes == nullptr) return LightingMode::environment;
+  return settings_.static_lighting == LightingMode::vertex && static_vertex_light_ ? LightingMode::vertex
+                                                                                   : LightingMode::pixel;
+}
+
+void ScenePass::set_static_vertex_light(std::span<const Vec3> irradiance) {
+  static_vertex_light_ = create_buffer();
+  glNamedBufferStorage(static_vertex_light_.get(),
+                       static_cast<GLsizeiptr>(std::max<std::size_t>(irradiance.size(), 1) * sizeof(Vec3)),
+                       irradiance.empty() ? nullptr : irradiance.data(), 0);
 }
 
 LightingMode ScenePass::object_mode(const SceneObject& o) const {
@@ -199,10 +208,17 @@ LightingMode ScenePass::object_mode(const SceneObject& o) const {
   return o.lighting == LightingMode::pixel && settings_.probes == nullptr ? LightingMode::object : o.lighting;
 }
 
-void ScenePass::use_program(LightingMode mode) {
-  const std::uint32_t id = programs_[static_cast<std::size_t>(mode)].id();
+Status ScenePass::use_program(const MeshVariant& variant) {
+  auto it = programs_.find(variant.key());
+  if (it == programs_.end()) {
+    Result<ShaderProgram> program = build_mesh_program(variant);
+    if (!program) return program.error();
+    it = programs_.emplace(variant.key(), std::move(*program)).first;
+  }
+  const std::uint32_t id = it->second.id();
   if (id != current_program_) glUseProgram(id);
   current_program_ = id;
+  return Ok{};
 }
 
 void ScenePass::draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block) {
@@ -225,7 +241,7 @@ void ScenePass::draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t 
                            d.base_vertex);
 }
 
-void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats) {
+Status ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats) {
   const Viewport& r = v.viewport;
   glViewport(r.x, r.y, r.width, r.height);
   glScissor(r.x, r.y, r.width, r.height);
@@ -243,31 +259,22 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
     const GpuScene* mesh;
     const GpuScene::Draw* draw;
     std::size_t block;
-    Vec3 centre;  // of the draw's bounds, placed: blended draws are sorted by it
+    const SceneObject* object;  // null for the static scene
+    float distance;             // from the eye to the draw's placed bounds centre
     LightingMode mode;
   };
-  std::vector<Item> blended;
-  auto count = [&](const Item& item) {
-    ++stats.draws;
-    stats.static_draws += item.mesh == &scene_ ? 1 : 0;
-    stats.triangles += item.draw->index_count / 3;
+  const Vec3 eye = v.camera.position;
+  std::vector<Item> opaque, blended;
+  auto add = [&](const Item& item) {
+    (item.mesh->materials()[item.draw->material].blend ? blended : opaque).push_back(item);
   };
-  auto submit = [&](const Item& item) {
-    if (item.mesh->materials()[item.draw->material].blend) {
-      blended.push_back(item);
-      return;
-    }
-    use_program(item.mode);
-    draw(*item.mesh, *item.draw, item.block);
-    count(item);
-  };
-  glBindVertexArray(scene_.vertex_array());
   for (const GpuScene::Draw& d : scene_.draws()) {
-    if (box_in_frustum(clip, d.bounds)) {
-      submit({&scene_, &d, static_cast<std::size_t>(&d - scene_.draws().data()), d.centre, static_mode()});
-    } else {
+    if (!box_in_frustum(clip, d.bounds)) {
       ++stats.culled;
+      continue;
     }
+    add({&scene_, &d, static_cast<std::size_t>(&d - scene_.draws().data()), nullptr, length(d.centre - eye),
+         static_mode()});
   }
   for (std::size_t i = 0; i < settings_.objects.size(); ++i) {
     const SceneObject& o = settings_.objects[i];
@@ -275,29 +282,52 @@ void ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& stats
       stats.culled += o.mesh->draws().size();
       continue;
     }
-    glBindVertexArray(o.mesh->vertex_array());
-    o.mesh->bind_vertex_light(o.lighting == LightingMode::vertex ? vertex_light_.get() : 0,
-                              o.vertex_light * sizeof(Vec3));
     for (const GpuScene::Draw& d : o.mesh->draws()) {
       const std::array<float, 4> c = transform_point(o.world_from_object, d.centre);
-      submit({o.mesh, &d, scene_.draws().size() + i, {c[0], c[1], c[2]}, object_mode(o)});
+      add({o.mesh, &d, scene_.draws().size() + i, &o, length(Vec3{c[0], c[1], c[2]} - eye), object_mode(o)});
     }
   }
-  if (blended.empty()) return;
-  const Vec3 eye = v.camera.position;
+  std::stable_sort(opaque.begin(), opaque.end(), [](const Item& x, const Item& y) { return x.distance < y.distance; });
   std::stable_sort(blended.begin(), blended.end(),
-                   [&](const Item& x, const Item& y) { return length(x.centre - eye) > length(y.centre - eye); });
+                   [](const Item& x, const Item& y) { return x.distance > y.distance; });
+  const SceneObject* bound_object = nullptr;
+  const GpuScene* bound_mesh = nullptr;
+  auto submit = [&](const Item& item) -> Status {
+    if (item.mesh != bound_mesh || item.object != bound_object) {
+      glBindVertexArray(item.mesh->vertex_array());
+      if (item.object != nullptr) {
+        item.mesh->bind_vertex_light(item.object->lighting == LightingMode::vertex ? vertex_light_.get() : 0,
+                                     item.object->vertex_light * sizeof(Vec3));
+      } else {
+        item.mesh->bind_vertex_light(item.mode == LightingMode::vertex ? static_vertex_light_.get() : 0, 0);
+      }
+      bound_mesh = item.mesh;
+      bound_object = item.object;
+    }
+    const GpuScene::MaterialState& m = item.mesh->materials()[item.draw->material];
+    if (Status s = use_program({item.mode, m.alpha_mask, m.base_color_texture != 0, m.emissive_texture != 0}); !s) {
+      return s;
+    }
+    draw(*item.mesh, *item.draw, item.block);
+    ++stats.draws;
+    stats.static_draws += item.object == nullptr ? 1 : 0;
+    stats.triangles += item.draw->index_count / 3;
+    return Ok{};
+  };
+  for (const Item& item : opaque) {
+    if (Status s = submit(item); !s) return s;
+  }
+  if (blended.empty()) return Ok{};
   glEnable(GL_BLEND);
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
+  Status status = Ok{};
   for (const Item& item : blended) {
-    glBindVertexArray(item.mesh->vertex_array());
-    use_program(item.mode);
-    draw(*item.mesh, *item.draw, item.block);
-    count(item);
+    if (status) status = submit(item);
   }
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
+  return status;
 }
 
 Status ScenePass::run(TargetSet& targets) {
@@ -331,11 +361,12 @@ Status ScenePass::run(TargetSet& targets) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, volume_lists_.get());
   }
   stats_.assign(views.size(), ViewStats{});
-  for (std::size_t v = 0; v < views.size(); ++v) draw_view(v, views[v], stats_[v]);
+  Status status = Ok{};
+  for (std::size_t v = 0; v < views.size() && status; ++v) status = draw_view(v, views[v], stats_[v]);
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_DEPTH_TEST);
-  return Ok{};
+  return status;
 }
 
 }  // namespace probekit::render

@@ -18,12 +18,13 @@ namespace {
 const ShaderFile kMesh[] = {{ShaderStage::vertex, "mesh.vert"}, {ShaderStage::fragment, "mesh.frag"}};
 const ShaderFile kTonemap[] = {{ShaderStage::vertex, "fullscreen.vert"}, {ShaderStage::fragment, "tonemap.frag"}};
 
-TEST(Shader, EveryLightingVariantOfTheMeshProgramLinks) {
+TEST(Shader, EveryVariantOfTheMeshProgramLinks) {
   PROBEKIT_REQUIRE_GL();
-  for (const LightingMode mode :
-       {LightingMode::environment, LightingMode::object, LightingMode::vertex, LightingMode::pixel}) {
-    Result<ShaderProgram> p = build_mesh_program(mode);
-    EXPECT_TRUE(p.ok()) << to_string(mode) << ": " << (p.ok() ? "" : p.error().to_string());
+  for (unsigned bits = 0; bits < 32; ++bits) {
+    const MeshVariant v{static_cast<LightingMode>(bits & 3), (bits & 4) != 0, (bits & 8) != 0, (bits & 16) != 0};
+    EXPECT_EQ(v.key(), bits);
+    Result<ShaderProgram> p = build_mesh_program(v);
+    EXPECT_TRUE(p.ok()) << to_string(v.lighting) << " " << bits << ": " << (p.ok() ? "" : p.error().to_string());
   }
 }
 
@@ -109,7 +110,7 @@ void expect_block(GLuint program, const char* block, std::size_t size, GLint bin
 TEST(SharedBlocks, DriverLayoutMatchesTheCppStructs) {
   PROBEKIT_REQUIRE_GL();
   // The per-pixel variant declares every block the others do, and the probe world's.
-  Result<ShaderProgram> mesh = build_mesh_program(LightingMode::pixel);
+  Result<ShaderProgram> mesh = build_mesh_program({LightingMode::pixel, true, true, true});
   Result<ShaderProgram> tone = build_program(kTonemap);
   ASSERT_TRUE(mesh.ok() && tone.ok());
   const GLuint m = mesh->id(), t = tone->id();

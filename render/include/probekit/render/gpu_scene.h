@@ -60,6 +60,7 @@ class GpuScene {
     std::uint32_t emissive_sampler = 0;
     bool double_sided = false;
     bool blend = false;
+    bool alpha_mask = false;
   };
 
   // Uploads the scene (a valid Scene, scene.h's invariants). Errors: limit when it has more

@@ -85,6 +85,7 @@ struct RaceSettings {
   int players = 4;  // 1 to 4
   std::size_t cars = 6;
   LightingMode lighting = LightingMode::object;  // for the cars
+  LightingMode static_lighting = LightingMode::pixel;  // for the track: pixel or vertex (ScenePassSettings)
   float frame_seconds = 1.0f / 30.0f;
   float start_time = 3.0f;  // seconds into the race at the first frame
   std::optional<float> exposure;  // fixed display exposure; none: automatic (key / average)

@@ -5,8 +5,9 @@
 //
 // Per view: the viewport is cleared, every static draw and object whose bounds touch the view's
 // frustum is drawn (the rest are culled; ViewStats counts what was drawn), opaque and
-// alpha-masked draws first in scene order, alpha-blended ones after them back to front by the
-// distance of their bounds' centre, without depth writes.
+// alpha-masked draws first, front to back by the distance of their bounds' centre (so that the
+// early depth test rejects what is hidden before it is shaded), alpha-blended ones after them
+// back to front, without depth writes.
 //
 // Lighting (ObjectConstants.mode, shaders/blocks.h): static draws are lit per pixel from the
 // probe world when one is set (GpuProbeWorld), else by the environment SH; each object has its
@@ -16,6 +17,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,12 +63,26 @@ struct ScenePassSettings {
   std::vector<SceneView> views;  // none: one view of the whole target from `camera`
   CameraView camera;
   SceneLighting lighting;
-  const GpuProbeWorld* probes = nullptr;  // per-pixel light for the static scene; must outlive the pass
+  const GpuProbeWorld* probes = nullptr;  // the probe world on the GPU; must outlive the pass
+  // How the static scene is lit when there is a probe world: pixel (the atlas per pixel) or
+  // vertex (a light stream per vertex, set_static_vertex_light: the CPU lookup once at load,
+  // since nothing static moves). Without a probe world: the environment SH.
+  LightingMode static_lighting = LightingMode::pixel;
   std::vector<SceneObject> objects;
 };
 
-// The scene's program (mesh.vert, mesh.frag) built for one lighting mode.
-Result<ShaderProgram> build_mesh_program(LightingMode mode);
+// One variant of the scene's program (mesh.vert, mesh.frag): what its draws need and nothing else.
+struct MeshVariant {
+  LightingMode lighting = LightingMode::environment;
+  bool alpha_mask = false;
+  bool base_texture = false;
+  bool emissive_texture = false;
+  unsigned key() const {
+    return static_cast<unsigned>(lighting) | (alpha_mask ? 4u : 0u) | (base_texture ? 8u : 0u) |
+           (emissive_texture ? 16u : 0u);
+  }
+};
+Result<ShaderProgram> build_mesh_program(const MeshVariant& variant);
 
 class ScenePass final : public Pass {
  public:
@@ -78,31 +94,33 @@ class ScenePass final : public Pass {
 
   // The per-vertex light stream of the objects in LightingMode::vertex, RGB per vertex.
   void set_vertex_light(std::span<const Vec3> irradiance);
+  // The static scene's light per vertex (its vertices in upload order), for static_lighting vertex.
+  void set_static_vertex_light(std::span<const Vec3> irradiance);
   // What the last run drew, per view.
   const std::vector<ViewStats>& view_stats() const { return stats_; }
   // Entries of all the draws' volume lists in the last run (what the per-pixel lookup walks).
   std::size_t volume_list_entries() const { return volume_list_entries_; }
 
  private:
-  ScenePass(const GpuScene& scene, ScenePassSettings settings, std::array<ShaderProgram, 4> programs);
+  ScenePass(const GpuScene& scene, ScenePassSettings settings);
   std::vector<SceneView> views() const;
   void upload_constants(const std::vector<SceneView>& views);
-  void draw_view(std::size_t view, const SceneView& v, ViewStats& stats);
+  Status draw_view(std::size_t view, const SceneView& v, ViewStats& stats);
   void draw(const GpuScene& mesh, const GpuScene::Draw& d, std::size_t object_block);
   LightingMode static_mode() const;
   LightingMode object_mode(const SceneObject& o) const;
-  void use_program(LightingMode mode);
+  Status use_program(const MeshVariant& variant);
 
   const GpuScene& scene_;
   ScenePassSettings settings_;
-  std::array<ShaderProgram, 4> programs_;  // by LightingMode
+  std::map<unsigned, ShaderProgram> programs_;  // by MeshVariant::key(), built when first drawn
   std::uint32_t current_program_ = 0;
   GlObject frame_constants_;   // one FrameConstants per view, at frame_stride_
   GlObject object_constants_;  // one block per static draw, then one per object
   GlObject volume_lists_;      // each block's volumes (GpuProbeWorld::volumes_touching)
   std::size_t volume_list_capacity_ = 0, volume_list_entries_ = 0;
   std::size_t frame_stride_ = 0, object_stride_ = 0, object_capacity_ = 0;
-  GlObject vertex_light_;
+  GlObject vertex_light_, static_vertex_light_;
   std::size_t vertex_light_capacity_ = 0;
   GlObject framebuffer_;
   std::uint32_t framebuffer_texture_ = 0;
