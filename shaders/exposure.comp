@@ -2,8 +2,12 @@
 // The log-average luminance of each view's rectangle of the HDR target (hdr/luminance.h's
 // log_average: exp2(mean(log2(delta + max(Y, 0)))) over the finite pixels), one work group per
 // view. Each invocation sums a strided subset in float, then the group sums the 256 partial
-// sums as a tree; the result is in the target's units (pre-exposed), what PreExposure wants.
+// sums as a tree; the result is in the target's units (pre-exposed, decoded from the target's
+// encoding, PK_TARGET_FORMAT), what PreExposure wants.
 #include "blocks.h"
+#include "hdr_target.h"
+#include "target_options.glsl"
+#include "hdr_target.glsl"
 
 layout(local_size_x = 256) in;
 layout(binding = PK_UNIT_SOURCE) uniform sampler2D source;
@@ -24,7 +28,7 @@ void main() {
   uint finite = 0u;
   int n = r.z * r.w;
   for (int i = int(t); i < n; i += 256) {
-    vec3 c = texelFetch(source, r.xy + ivec2(i % r.z, i / r.z), 0).rgb;
+    vec3 c = pk_decode_target(texelFetch(source, r.xy + ivec2(i % r.z, i / r.z), 0), PK_TARGET_FORMAT);
     float v = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.0) + delta;
     if (any(isnan(c)) || any(isinf(c)) || isinf(v)) continue;
     sum += log2(v);

@@ -3,7 +3,8 @@
 // alpha mask and blend, double-sided, emission; diffuse light from the draw's lighting mode
 // (the environment SH, the object's SH, a per-vertex stream or the probe atlas per pixel) plus
 // the realtime directional lights. Output is scene-referred linear colour times the view's
-// pre-exposure; alpha is 1 for opaque and masked surfaces (the tests use it as coverage).
+// pre-exposure, encoded for the target (PK_TARGET_FORMAT, hdr_target.glsl); alpha is 1 for
+// opaque and masked surfaces (the tests use it as coverage) where the encoding leaves it free.
 #include "blocks.h"
 #include "sh.glsl"
 // The program's variant (mesh_options.glsl, MeshVariant in scene_pass.h): PK_MESH_LIGHTING, the
@@ -13,6 +14,9 @@
 // of a branch under a mask, texture fetches included, and a shader that may discard loses the
 // early depth test.
 #include "mesh_options.glsl"
+#include "hdr_target.h"
+#include "target_options.glsl"
+#include "hdr_target.glsl"
 #if PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
 #include "probe_lookup.glsl"
 #endif
@@ -75,5 +79,9 @@ void main() {
   emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
 #endif
   vec3 color = base.rgb / kPi * irradiance + emission;
-  out_color = vec4(color * frame.exposure.x, material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0);
+  vec4 stored = pk_encode_target(color * frame.exposure.x, PK_TARGET_FORMAT);
+#if PK_TARGET_FORMAT == PK_TARGET_RGBA16F || PK_TARGET_FORMAT == PK_TARGET_R11G11B10F || PK_TARGET_FORMAT == PK_TARGET_SRGB8
+  stored.a = material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0;  // coverage
+#endif
+  out_color = stored;
 }

@@ -5,6 +5,7 @@
 
 #include "cli_args.h"
 #include "command_registry.h"
+#include "probekit/render/hdr_target.h"
 #include "probekit/render/render_report.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/scene/car.h"
@@ -45,6 +46,9 @@ void add_race_options(CLI::App* cmd, RaceOptions& o) {
   cmd->add_option("--static-lighting", o.static_lighting,
                   "how the track is lit from the probes: pixel (the atlas per pixel) or vertex (looked up once "
                   "per vertex at load) (default pixel)");
+  cmd->add_option("--target", o.target,
+                  "the HDR target's encoding: rgba16f, r11g11b10f, 7e3, rgbm, rgbm-gamma, logluv, ps3luv, srgb8 "
+                  "(default rgba16f)");
   cmd->add_option("--tonemap", o.tonemap, "tone-mapping operator (default aces-hill)");
   cmd->add_option("--exposure", o.exposure, "fixed display exposure (default: automatic from each view's average)")
       ->check(finite_range(1e-6, 1e6));
@@ -56,6 +60,9 @@ render::RaceSettings race_settings(const RaceOptions& o) {
   s.players = o.players;
   s.lighting = parse_lighting("--lighting", o.lighting, true);
   s.static_lighting = parse_lighting("--static-lighting", o.static_lighting, false);
+  Result<render::HdrTarget> target = render::parse_hdr_target(o.target);
+  if (!target) throw UsageError("--target " + target.error().message);
+  s.target = target->format;
   s.frame_seconds = static_cast<float>(1.0 / o.fps);
   s.start_time = static_cast<float>(o.start);
   if (o.exposure > 0.0) s.exposure = static_cast<float>(o.exposure);

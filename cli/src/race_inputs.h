@@ -24,6 +24,7 @@ struct RaceOptions {
   double start = 3.0;
   std::string lighting = "object";
   std::string static_lighting = "pixel";
+  std::string target = "rgba16f";
   std::string tonemap = "aces-hill";
   double exposure = 0.0;  // 0: automatic
 };

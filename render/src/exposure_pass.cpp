@@ -6,12 +6,15 @@
 #include <epoxy/gl.h>
 
 #include "blocks.h"
+#include "probekit/render/hdr_target.h"
 
 namespace probekit::render {
 
 Result<std::unique_ptr<ExposurePass>> ExposurePass::create(const ExposurePassSettings& settings) {
+  const HdrTarget* target = find_hdr_target(settings.target);
+  if (target == nullptr) return Error{"", "target", "not a render-target format", ErrorKind::invalid_argument};
   const ShaderFile files[] = {{ShaderStage::compute, "exposure.comp"}};
-  Result<ShaderProgram> program = build_program(files);
+  Result<ShaderProgram> program = build_program(files, shader_sources_for_target(*target));
   if (!program) return program.error();
   return std::unique_ptr<ExposurePass>(new ExposurePass(settings, std::move(*program)));
 }

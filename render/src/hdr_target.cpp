@@ -62,4 +62,25 @@ Result<HdrTarget> parse_hdr_target(std::string_view name) {
                ErrorKind::invalid_argument};
 }
 
+ShaderSources shader_sources_for_target(const HdrTarget& target) {
+  ShaderSources sources = ShaderSources::embedded();
+  sources.add("target_options.glsl", "#define PK_TARGET_FORMAT " + std::to_string(target.shader_id) + "\n");
+  return sources;
+}
+
+std::array<float, 4> target_clear_value(const HdrTarget& target, const Vec3& rgb) {
+  if (target.storage != TargetFormat::rgba8 && target.storage != TargetFormat::rgb10_a2) {
+    return {rgb.x, rgb.y, rgb.z, 0.0f};
+  }
+  const float in[3] = {rgb.x, rgb.y, rgb.z};
+  std::uint32_t word = 0;
+  hdr_encode(target.format, in, std::span<std::uint32_t>(&word, 1));
+  if (target.storage == TargetFormat::rgba8) {
+    return {static_cast<float>(word & 0xffu) / 255.0f, static_cast<float>((word >> 8) & 0xffu) / 255.0f,
+            static_cast<float>((word >> 16) & 0xffu) / 255.0f, static_cast<float>(word >> 24) / 255.0f};
+  }
+  return {static_cast<float>(word & 0x3ffu) / 1023.0f, static_cast<float>((word >> 10) & 0x3ffu) / 1023.0f,
+          static_cast<float>((word >> 20) & 0x3ffu) / 1023.0f, static_cast<float>(word >> 30) / 3.0f};
+}
+
 }  // namespace probekit::render

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "probekit/hdr/formats.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/batch_lighting.h"
 #include "probekit/runtime/world/gpu_pack.h"
@@ -161,13 +162,16 @@ Result<std::unique_ptr<RaceRenderer>> RaceRenderer::create(const scene::Scene& s
   }
   r->car_light_.resize(r->cars_.size());
   r->viewports_ = split_screen(settings.size, settings.players);
-  r->exposure_.assign(r->viewports_.size(), PreExposure(settings.pre_exposure));
+  PreExposureSettings pre = settings.pre_exposure;
+  if (!(pre.expected_exposure > 0.0f)) pre.expected_exposure = hdr_format_info(settings.target).preferred_average;
+  r->exposure_.assign(r->viewports_.size(), PreExposure(pre));
 
   ScenePassSettings scene_settings;
   scene_settings.size = settings.size;
   scene_settings.lighting = lighting_for_scene(scene);
   scene_settings.probes = r->gpu_world_.get();
   scene_settings.static_lighting = settings.static_lighting;
+  scene_settings.target = settings.target;
   Result<std::unique_ptr<ScenePass>> scene_pass = ScenePass::create(*r->scene_, scene_settings);
   if (!scene_pass) return scene_pass.error();
   if (r->lookup_ != nullptr && settings.static_lighting == LightingMode::vertex) {
@@ -175,10 +179,12 @@ Result<std::unique_ptr<RaceRenderer>> RaceRenderer::create(const scene::Scene& s
   }
   ExposurePassSettings exposure_settings;
   exposure_settings.views = r->viewports_;
+  exposure_settings.target = settings.target;
   Result<std::unique_ptr<ExposurePass>> exposure_pass = ExposurePass::create(exposure_settings);
   if (!exposure_pass) return exposure_pass.error();
   TonemapPassSettings tone;
   tone.tonemap = settings.tonemap;
+  tone.source_encoding = settings.target;
   Result<std::unique_ptr<TonemapPass>> tone_pass = TonemapPass::create(tone);
   if (!tone_pass) return tone_pass.error();
   r->scene_pass_ = scene_pass->get();

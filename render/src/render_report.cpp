@@ -119,7 +119,8 @@ std::string RenderReport::json_text() const {
                    {"exposure", settings_.exposure ? Json(*settings_.exposure) : Json("automatic")},
                    {"frame_seconds", settings_.frame_seconds},
                    {"start_time", settings_.start_time},
-                   {"target", "rgba16f"},
+                   {"target", std::string(to_string(settings_.target))},
+                   {"static_lighting", std::string(to_string(settings_.static_lighting))},
                    {"probe_lighting", probe_world_}};
   j["video"] = video_.empty() ? Json(nullptr) : Json(video_);
   if (video_.empty()) j["no_video_because"] = video_reason_;

@@ -91,7 +91,12 @@ bool box_in_frustum(const Mat4& clip_from_world, const Aabb& box) {
 }
 
 Result<ShaderProgram> build_mesh_program(const MeshVariant& variant) {
-  ShaderSources sources = ShaderSources::embedded();
+  const HdrTarget* target = find_hdr_target(variant.target);
+  if (target == nullptr) {
+    return Error{"", "target", std::string(to_string(variant.target)) + " is not a render-target format",
+                 ErrorKind::invalid_argument};
+  }
+  ShaderSources sources = shader_sources_for_target(*target);
   const auto flag = [](bool b) { return b ? "1\n" : "0\n"; };
   sources.add("mesh_options.glsl", "#define PK_MESH_LIGHTING " + std::to_string(gpu_mode(variant.lighting)) +
                                        "\n#define PK_MESH_ALPHA_MASK " + flag(variant.alpha_mask) +
@@ -104,7 +109,9 @@ Result<ShaderProgram> build_mesh_program(const MeshVariant& variant) {
 Result<std::unique_ptr<ScenePass>> ScenePass::create(const GpuScene& scene, const ScenePassSettings& settings) {
   // The variant every scene draws needs: a shader error is reported here rather than mid-frame.
   auto pass = std::unique_ptr<ScenePass>(new ScenePass(scene, settings));
-  if (Status s = pass->use_program(MeshVariant{pass->static_mode()}); !s) return s.error();
+  MeshVariant first{pass->static_mode()};
+  first.target = settings.target;
+  if (Status s = pass->use_program(first); !s) return s.error();
   return pass;
 }
 
@@ -245,11 +252,11 @@ Status ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& sta
   const Viewport& r = v.viewport;
   glViewport(r.x, r.y, r.width, r.height);
   glScissor(r.x, r.y, r.width, r.height);
-  const Vec3& bg = settings_.lighting.background;
-  const float clear_color[4] = {bg.x * v.pre_exposure, bg.y * v.pre_exposure, bg.z * v.pre_exposure, 0.0f};
+  const std::array<float, 4> clear_color =
+      target_clear_value(*find_hdr_target(settings_.target), settings_.lighting.background * v.pre_exposure);
   const float clear_depth = 0.0f;  // reverse-Z: 0 is the far plane
   glDepthMask(GL_TRUE);
-  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, clear_color);  // scissored to the view
+  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, clear_color.data());  // scissored to the view
   glClearNamedFramebufferfv(framebuffer_.get(), GL_DEPTH, 0, &clear_depth);
   glBindBufferRange(GL_UNIFORM_BUFFER, PK_BINDING_FRAME, frame_constants_.get(),
                     static_cast<GLintptr>(view * frame_stride_), sizeof(gpu::FrameConstants));
@@ -305,7 +312,9 @@ Status ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& sta
       bound_object = item.object;
     }
     const GpuScene::MaterialState& m = item.mesh->materials()[item.draw->material];
-    if (Status s = use_program({item.mode, m.alpha_mask, m.base_color_texture != 0, m.emissive_texture != 0}); !s) {
+    if (Status s = use_program(
+            {item.mode, m.alpha_mask, m.base_color_texture != 0, m.emissive_texture != 0, settings_.target});
+        !s) {
       return s;
     }
     draw(*item.mesh, *item.draw, item.block);
@@ -331,7 +340,12 @@ Status ScenePass::draw_view(std::size_t view, const SceneView& v, ViewStats& sta
 }
 
 Status ScenePass::run(TargetSet& targets) {
-  if (Status s = targets.ensure(settings_.color, TargetFormat::rgba16f, settings_.size); !s) return s;
+  const HdrTarget* target = find_hdr_target(settings_.target);
+  if (target == nullptr) {
+    return Error{"", "target", std::string(to_string(settings_.target)) + " is not a render-target format",
+                 ErrorKind::invalid_argument};
+  }
+  if (Status s = targets.ensure(settings_.color, target->storage, settings_.size); !s) return s;
   if (Status s = targets.ensure(settings_.depth, TargetFormat::depth32f, settings_.size); !s) return s;
   const std::vector<SceneView> views = this->views();
   if (views.size() > PK_MAX_VIEWS) {
@@ -348,6 +362,8 @@ Status ScenePass::run(TargetSet& targets) {
   upload_constants(views);
 
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
+  // An sRGB target is encoded by the hardware on write (and on clear).
+  if (target->storage == TargetFormat::srgb8_alpha8) glEnable(GL_FRAMEBUFFER_SRGB);
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   glEnable(GL_SCISSOR_TEST);
   glEnable(GL_DEPTH_TEST);
@@ -366,6 +382,7 @@ Status ScenePass::run(TargetSet& targets) {
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_DEPTH_TEST);
+  glDisable(GL_FRAMEBUFFER_SRGB);
   return status;
 }
 

@@ -8,6 +8,7 @@
 #include <epoxy/gl.h>
 
 #include "blocks.h"
+#include "probekit/render/hdr_target.h"
 
 namespace probekit::render {
 namespace {
@@ -26,7 +27,9 @@ gpu::TonemapConstants constants_for(const TonemapPassSettings& s, float exposure
 
 Result<std::unique_ptr<TonemapPass>> TonemapPass::create(const TonemapPassSettings& settings) {
   const ShaderFile files[] = {{ShaderStage::vertex, "fullscreen.vert"}, {ShaderStage::fragment, "tonemap.frag"}};
-  Result<ShaderProgram> program = build_program(files);
+  const HdrTarget* target = find_hdr_target(settings.source_encoding);
+  if (target == nullptr) return Error{"", "target", "not a render-target format", ErrorKind::invalid_argument};
+  Result<ShaderProgram> program = build_program(files, shader_sources_for_target(*target));
   if (!program) return program.error();
   return std::unique_ptr<TonemapPass>(new TonemapPass(settings, std::move(*program)));
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "probekit/hdr/formats.h"
 #include "probekit/render/frame.h"
 #include "probekit/render/shader.h"
 #include "probekit/render/targets.h"
@@ -21,6 +22,7 @@ struct ExposurePassSettings {
   std::string source = "hdr";
   std::vector<Viewport> views;  // empty: the whole source
   float delta = 1e-4f;          // log_average's delta
+  HdrFormat target = HdrFormat::rgba16f;  // the source's encoding, decoded before measuring
 };
 
 struct ViewLuminance {

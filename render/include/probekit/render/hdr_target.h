@@ -21,12 +21,15 @@
 // RGBA8), rgb9e5 (not colour-renderable in GL), rgbe (RGBM does the same job with a cheaper decode).
 #pragma once
 
+#include <array>
 #include <span>
 #include <string_view>
 
 #include "probekit/hdr/formats.h"
+#include "probekit/render/shader.h"
 #include "probekit/render/targets.h"
 #include "probekit/runtime/core/error.h"
+#include "probekit/runtime/core/math.h"
 
 namespace probekit::render {
 
@@ -52,5 +55,14 @@ const HdrTarget* find_hdr_target(HdrFormat format);
 // For a `--target <name>` option: the entry of that name (case-sensitive), or an Error of kind
 // invalid_argument whose message quotes the name and lists the valid ones.
 Result<HdrTarget> parse_hdr_target(std::string_view name);
+
+// The embedded shader sources with target_options.glsl set to `target`'s encoding, for the
+// programs that write or read a target of it (the scene, exposure and tone-mapping passes).
+ShaderSources shader_sources_for_target(const HdrTarget& target);
+
+// What glClearNamedFramebufferfv must be given so that a target of this encoding holds `rgb`:
+// the encoded channels as normalised values (RGBA8, RGB10_A2), or the colour itself (float
+// formats; sRGB, which the hardware encodes). Encoded with the runtime's codec.
+std::array<float, 4> target_clear_value(const HdrTarget& target, const Vec3& rgb);
 
 }  // namespace probekit::render

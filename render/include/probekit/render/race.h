@@ -86,12 +86,15 @@ struct RaceSettings {
   std::size_t cars = 6;
   LightingMode lighting = LightingMode::object;  // for the cars
   LightingMode static_lighting = LightingMode::pixel;  // for the track: pixel or vertex (ScenePassSettings)
+  // The HDR target's encoding (hdr_target.h). Pre-exposure aims each view's average at the
+  // format's preferred average (HdrFormatInfo::preferred_average) unless pre_exposure says otherwise.
+  HdrFormat target = HdrFormat::rgba16f;
   float frame_seconds = 1.0f / 30.0f;
   float start_time = 3.0f;  // seconds into the race at the first frame
   std::optional<float> exposure;  // fixed display exposure; none: automatic (key / average)
   float key = 0.18f;              // the automatic exposure's target average
   TonemapSettings tonemap;
-  PreExposureSettings pre_exposure;
+  PreExposureSettings pre_exposure{0.0f};  // expected_exposure 0: the target's preferred average
   float light_half_life = 0.1f;  // seconds, the cars' SH smoothing (LightingMode::object)
   ChaseCameraSettings chase;
   OrbitSettings orbit;  // scenes without a track: one orbit camera per player, turning slowly

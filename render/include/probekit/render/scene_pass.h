@@ -24,6 +24,7 @@
 #include "probekit/render/camera.h"
 #include "probekit/render/frame.h"
 #include "probekit/render/gpu_scene.h"
+#include "probekit/render/hdr_target.h"
 #include "probekit/render/probe_lighting.h"
 #include "probekit/render/shader.h"
 
@@ -57,7 +58,8 @@ struct ViewStats {
 };
 
 struct ScenePassSettings {
-  std::string color = "hdr";    // created RGBA16F at `size`
+  std::string color = "hdr";    // created at `size` in the storage of `target`
+  HdrFormat target = HdrFormat::rgba16f;  // the colour target's encoding (hdr_target.h)
   std::string depth = "depth";  // created DEPTH32F at `size`
   Extent size{320, 180};
   std::vector<SceneView> views;  // none: one view of the whole target from `camera`
@@ -77,9 +79,10 @@ struct MeshVariant {
   bool alpha_mask = false;
   bool base_texture = false;
   bool emissive_texture = false;
+  HdrFormat target = HdrFormat::rgba16f;  // the encoding written (hdr_target.h)
   unsigned key() const {
     return static_cast<unsigned>(lighting) | (alpha_mask ? 4u : 0u) | (base_texture ? 8u : 0u) |
-           (emissive_texture ? 16u : 0u);
+           (emissive_texture ? 16u : 0u) | (static_cast<unsigned>(target) << 5);
   }
 };
 Result<ShaderProgram> build_mesh_program(const MeshVariant& variant);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "probekit/hdr/formats.h"
 #include "probekit/hdr/tonemap.h"
 #include "probekit/render/frame.h"
 #include "probekit/render/shader.h"
@@ -17,6 +18,7 @@ namespace probekit::render {
 
 struct TonemapPassSettings {
   std::string source = "hdr";      // a colour target of the frame
+  HdrFormat source_encoding = HdrFormat::rgba16f;  // decoded before tone mapping (hdr_target.h)
   std::string output = "display";  // created by the pass, the source's size
   TargetFormat output_format = TargetFormat::srgb8_alpha8;
   float exposure = 1.0f;
