@@ -207,6 +207,11 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
   const detail::ExrHeaderScanResult scan = detail::scan_exr_header(bytes);
   if (!scan.ok) return Error{name, "", scan.problem, scan.kind};
   if (Status st = check_header_against_limits(scan.header, limits, name); !st) return st.error();
+  // A small file whose header declares a large image: refused before OpenEXR sizes its tables
+  // and before the frame buffer is allocated (and zeroed: 12 bytes a pixel) from the header.
+  if (std::string problem = detail::check_exr_chunks(scan.header, bytes); !problem.empty()) {
+    return Error{name, "pixels", problem};
+  }
 
   detail::ExrMemoryIStream stream(bytes, name);
   Imf::InputFile file(stream);
@@ -237,12 +242,12 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
     return out;
   }
 
+  // A truncated file can still have a readable header and offset table; OpenEXR knows from the
+  // offsets whether every chunk lies inside the data. Asked before the frame buffer exists.
+  if (!file.isComplete()) return Error{name, "pixels", "incomplete OpenEXR file (pixel data missing: truncated?)"};
   out.image = ImageRgb(info.width, info.height);
   Imf::FrameBuffer frame;
   if (Status s = fill_frame_buffer(name, ch, window, out.image, info, frame); !s) return s.error();
-  // A truncated file can still have a readable header and offset table; OpenEXR knows from the
-  // offsets whether every chunk lies inside the data.
-  if (!file.isComplete()) return Error{name, "pixels", "incomplete OpenEXR file (pixel data missing: truncated?)"};
   file.setFrameBuffer(frame);
   file.readPixels(window.min.y, window.max.y);
 

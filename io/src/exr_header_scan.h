@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "probekit/runtime/core/error.h"
 
@@ -29,6 +30,17 @@ struct ExrHeaderScan {
   bool has_tiles = false;
   std::uint32_t tile_width = 0;
   std::uint32_t tile_height = 0;
+  std::uint8_t tile_level_mode = 0;  // 0 one level, 1 mip-map, 2 rip-map (the tiledesc mode's low 4 bits)
+  bool tile_round_up = false;        // the tiledesc mode's rounding bit
+  int compression = -1;              // the compression attribute (Imf::Compression's values), -1 when absent
+  // The channel list's sample sizes and sampling rates; empty when the list was not readable.
+  struct Channel {
+    int bytes = 0;  // 2 for half, 4 for float and uint
+    int x_sampling = 1;
+    int y_sampling = 1;
+  };
+  std::vector<Channel> channels;
+  std::size_t header_end = 0;  // offset just past the header's terminating empty name
 };
 
 struct ExrHeaderScanResult {
@@ -42,5 +54,14 @@ struct ExrHeaderScanResult {
 // truncated or malformed header, and a data window or tile attribute of the wrong size; it does
 // not check attributes it does not read (OpenEXR does that next).
 ExrHeaderScanResult scan_exr_header(std::span<const std::uint8_t> bytes);
+
+// Checks that a single-part file can hold the image its header declares, before anything is
+// sized from the header: the offset table and a chunk header per chunk must fit in the file,
+// every offset must point inside it, and the bytes after the table must be enough for the
+// pixel data at the best ratio the file's compression can reach (1:1 uncompressed, 64:1 RLE,
+// 1032:1 deflate, ...; PIZ and DWA have no useful bound and get the structural checks only).
+// Returns the problem, or an empty string. Multi-part files and headers this scan could not
+// fully read (unknown compression, no tile description) are left to OpenEXR.
+std::string check_exr_chunks(const ExrHeaderScan& header, std::span<const std::uint8_t> bytes);
 
 }  // namespace probekit::io::detail

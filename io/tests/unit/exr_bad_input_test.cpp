@@ -4,6 +4,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include "io_test_files.h"
 #include "probekit/io/exr.h"
@@ -71,6 +72,101 @@ TEST(ExrBadInput, ForgedDataWindowsAreRefusedBeforeAllocation) {
   }
   // Within the limits but far larger than the data: OpenEXR notices the missing chunks.
   EXPECT_FALSE(read_exr_from_memory(with_data_window(file, 0, 0, 2000, 2000), "forged.exr").ok());
+}
+
+std::uint64_t peak_rss_bytes() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
+}
+
+// Where a single-part file's header ends (after the empty name), so its offset table starts.
+std::size_t header_end(const Bytes& file) {
+  std::size_t pos = 8;
+  while (file.at(pos) != 0) {
+    while (file.at(pos) != 0) ++pos;  // name
+    ++pos;
+    while (file.at(pos) != 0) ++pos;  // type
+    ++pos;
+    const std::uint32_t size =
+        static_cast<std::uint32_t>(file.at(pos)) | (static_cast<std::uint32_t>(file.at(pos + 1)) << 8) |
+        (static_cast<std::uint32_t>(file.at(pos + 2)) << 16) | (static_cast<std::uint32_t>(file.at(pos + 3)) << 24);
+    pos += 4 + size;
+  }
+  return pos + 1;
+}
+
+// The header of a small R, G, B half file with the given compression, its data window made
+// side x side.
+Bytes large_header(Imf::Compression compression, std::int32_t side) {
+  const Bytes small = small_scanline(compression);
+  const Bytes header(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(header_end(small)));
+  return with_data_window(header, 0, 0, side - 1, side - 1);
+}
+
+void append_u64(Bytes& out, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+}
+
+void expect_refused_early(const Bytes& file, const std::string& name, const std::string& says) {
+  Result<ExrImage> image = read_exr_from_memory(file, name);
+  ASSERT_FALSE(image.ok()) << name;
+  EXPECT_EQ(image.error().file, name);
+  EXPECT_EQ(image.error().element, "pixels") << image.error().message;
+  EXPECT_NE(image.error().message.find(says), std::string::npos) << image.error().message;
+}
+
+// The case of a 93 KB file that declared 11585 x 11585 (2^27 pixels, just inside the default
+// limit) with an all-zero offset table: the 1.6 GB frame buffer used to be allocated and zeroed
+// before OpenEXR reported the file incomplete. Each forgery is refused by the header and offset
+// checks, with the declared size in the message, before anything is sized from the header.
+TEST(ExrBadInput, SmallFilesDeclaringLargeImagesAreRefusedBeforeAllocation) {
+  constexpr std::int32_t kSide = 11585;
+  const std::uint64_t before = peak_rss_bytes();
+
+  // Uncompressed, a chunk per line: the zero table fits (93 KB) but the chunks cannot.
+  Bytes flat = large_header(Imf::NO_COMPRESSION, kSide);
+  for (int k = 0; k < kSide; ++k) append_u64(flat, 0);
+  EXPECT_GT(flat.size(), std::size_t{90000});
+  expect_refused_early(flat, "flat.exr", "declares 11585 x 11585 pixels in 11585 chunks");
+
+  // PIZ (32 lines a chunk) has no useful compression bound; its zero offsets give it away.
+  constexpr int kPizChunks = (kSide + 31) / 32;
+  Bytes piz = large_header(Imf::PIZ_COMPRESSION, kSide);
+  for (int k = 0; k < kPizChunks; ++k) append_u64(piz, 0);
+  piz.resize(piz.size() + 64 * kPizChunks, 0);
+  expect_refused_early(piz, "piz.exr", "offset table entry 0 of 363 (0) is outside the pixel data");
+
+  // ZIP (16 lines a chunk) with a consistent table, each entry pointing at its own 32-byte
+  // chunk: 805 MB of half RGB cannot come out of 23 KB of deflate data.
+  constexpr int kZipChunks = (kSide + 15) / 16;
+  Bytes zip = large_header(Imf::ZIP_COMPRESSION, kSide);
+  const std::uint64_t table_end = zip.size() + 8 * std::uint64_t{kZipChunks};
+  for (int k = 0; k < kZipChunks; ++k) append_u64(zip, table_end + 32 * static_cast<std::uint64_t>(k));
+  for (int k = 0; k < kZipChunks; ++k) {
+    Bytes chunk(32, 0);
+    test::store_i32(chunk, 0, 16 * k);  // first line
+    test::store_i32(chunk, 4, 24);      // data size
+    zip.insert(zip.end(), chunk.begin(), chunk.end());
+  }
+  expect_refused_early(zip, "zip.exr", "best ratio of its compression (1032:1)");
+
+  EXPECT_LT(peak_rss_bytes() - before, std::uint64_t{256} << 20);  // no frame buffer (1.6 GB)
+}
+
+// The ratio bound must not refuse real files compressed as well as they can be: all-black
+// images, which deflate and PIZ reduce the most.
+TEST(ExrBadInput, AllBlackImagesStillRead) {
+  const ImageRgb black(1024, 1024);
+  for (const ExrCompression c : {ExrCompression::zip, ExrCompression::piz, ExrCompression::none}) {
+    ExrWriteOptions options;
+    options.compression = c;
+    Result<std::vector<std::uint8_t>> file = encode_exr(black, options);
+    ASSERT_TRUE(file.ok());
+    Result<ExrImage> image = read_exr_from_memory(*file, "black.exr");
+    ASSERT_TRUE(image.ok()) << static_cast<int>(c) << ": " << image.error().message;
+    EXPECT_EQ(image->image.width, 1024);
+  }
 }
 
 TEST(ExrBadInput, ForgedTileSizesAreRefused) {
