@@ -1,9 +1,11 @@
-// Radiance RGBE decoding through stb_image (implementation compiled in stb_image_impl.cpp).
+// Radiance RGBE decoding: the header through stb_image (implementation compiled in
+// stb_image_impl.cpp), the pixel data here, checked first and decoded as stb would.
 #include "probekit/io/hdr.h"
 
+#include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstring>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,14 +23,9 @@ bool starts_with(std::span<const std::uint8_t> bytes, const char* text) {
   return bytes.size() >= n && std::memcmp(bytes.data(), text, n) == 0;
 }
 
-// stb_image 2.27 reads past the end of a memory buffer as zero bytes instead of failing: a
-// truncated flat file decodes with black rows, and a truncated run-length-encoded scanline
-// reads "runs" of length 0 and never finishes (an endless loop). So the pixel data is walked
-// here first, exactly as stbi__hdr_load will walk it, and any shortfall or zero-length run is an
-// error before stb sees the bytes. Returns the problem, or an empty string when the data is
-// complete.
-std::string check_rgbe_pixel_data(std::span<const std::uint8_t> bytes, int width, int height) {
-  // Header: lines up to an empty line, then the size line (stbi__hdr_gettoken splits on '\n').
+// Where the pixel data starts: after the lines up to an empty line, and the size line
+// (stbi__hdr_gettoken splits on '\n').
+std::size_t pixel_data_start(std::span<const std::uint8_t> bytes) {
   std::size_t pos = 0;
   auto next_line_is_empty = [&]() {
     const std::size_t start = pos;
@@ -41,6 +38,16 @@ std::string check_rgbe_pixel_data(std::span<const std::uint8_t> bytes, int width
   while (pos < bytes.size() && !next_line_is_empty()) {
   }
   next_line_is_empty();  // the size line, already parsed by stbi_info
+  return pos;
+}
+
+// The pixel data is walked first, as stbi__hdr_load walks it, and any shortfall or zero-length
+// run is an error before the image is allocated; decode_rgbe_pixels then trusts the bytes.
+// (stb_image 2.27 itself reads past the end of a memory buffer as zero bytes: a truncated flat
+// file decoded with black rows, and a truncated run-length scanline never finished.) Returns the problem, or an empty
+// string when the data is complete.
+std::string check_rgbe_pixel_data(std::span<const std::uint8_t> bytes, int width, int height) {
+  std::size_t pos = pixel_data_start(bytes);
   const std::size_t w = static_cast<std::size_t>(width);
   const std::size_t h = static_cast<std::size_t>(height);
   const std::size_t flat_bytes = 4 * w * h;
@@ -85,9 +92,64 @@ std::string check_rgbe_pixel_data(std::span<const std::uint8_t> bytes, int width
   return {};
 }
 
-struct StbFree {
-  void operator()(float* p) const { stbi_image_free(p); }
-};
+// stbi__hdr_convert for three components: m * 2^(e - 136), black when e is 0.
+void rgbe_to_rgb(const std::uint8_t* rgbe, float* out) {
+  if (rgbe[3] == 0) {
+    out[0] = out[1] = out[2] = 0.0f;
+    return;
+  }
+  const float f = std::ldexp(1.0f, static_cast<int>(rgbe[3]) - (128 + 8));
+  out[0] = static_cast<float>(rgbe[0]) * f;
+  out[1] = static_cast<float>(rgbe[1]) * f;
+  out[2] = static_cast<float>(rgbe[2]) * f;
+}
+
+// Decodes pixel data that check_rgbe_pixel_data accepted, straight into the image, exactly as
+// stbi__hdr_load does (including its restart at pixel 1 of row 0 when a row is not
+// run-length encoded). stb would decode into a buffer of its own that then had to be copied:
+// two full-size float images at once instead of one.
+void decode_rgbe_pixels(std::span<const std::uint8_t> bytes, std::size_t pos, ImageRgb& image) {
+  const auto w = static_cast<std::size_t>(image.width);
+  const auto h = static_cast<std::size_t>(image.height);
+  float* const out = image.pixels.data();
+  auto flat_from = [&](std::size_t first_pixel) {
+    for (std::size_t p = first_pixel; p < w * h; ++p, pos += 4) rgbe_to_rgb(&bytes[pos], out + 3 * p);
+  };
+  if (image.width < 8 || image.width >= 32768) return flat_from(0);
+  std::vector<std::uint8_t> scanline(4 * w);
+  for (std::size_t row = 0; row < h; ++row) {
+    if (!(bytes[pos] == 2 && bytes[pos + 1] == 2 && (bytes[pos + 2] & 0x80) == 0)) {
+      rgbe_to_rgb(&bytes[pos], out);
+      pos += 4;
+      return flat_from(1);
+    }
+    pos += 4;
+    for (std::size_t component = 0; component < 4; ++component) {
+      for (std::size_t x = 0; x < w;) {
+        std::size_t count = bytes[pos++];
+        if (count > 128) {
+          count -= 128;
+          const std::uint8_t value = bytes[pos++];
+          for (std::size_t k = 0; k < count; ++k) scanline[4 * (x + k) + component] = value;
+        } else {
+          for (std::size_t k = 0; k < count; ++k) scanline[4 * (x + k) + component] = bytes[pos + k];
+          pos += count;
+        }
+        x += count;
+      }
+    }
+    for (std::size_t x = 0; x < w; ++x) rgbe_to_rgb(&scanline[4 * x], out + 3 * (row * w + x));
+  }
+}
+
+// The fewest bytes of pixel data that can hold width x height: 4 a pixel when flat; with
+// run-length rows, 4 bytes of row header and, per component, a 2-byte run for every 127 pixels.
+std::uint64_t least_pixel_bytes(int width, int height) {
+  const auto w = static_cast<std::uint64_t>(width);
+  const auto h = static_cast<std::uint64_t>(height);
+  if (width < 8 || width >= 32768) return 4 * w * h;
+  return h * (4 + 4 * 2 * ((w + 126) / 127));
+}
 
 }  // namespace
 
@@ -121,19 +183,19 @@ Result<ImageRgb> read_hdr_from_memory(std::span<const std::uint8_t> bytes, const
                  ErrorKind::limit};
   }
 
+  // Before the data is walked, and long before the image is allocated (12 bytes a pixel).
+  const std::uint64_t data_bytes = bytes.size() - std::min(bytes.size(), pixel_data_start(bytes));
+  if (const std::uint64_t least = least_pixel_bytes(width, height); data_bytes < least) {
+    return Error{name, "pixels",
+                 "the header declares " + std::to_string(width) + " x " + std::to_string(height) +
+                     " pixels, which need at least " + std::to_string(least) + " bytes of pixel data; the file has " +
+                     std::to_string(data_bytes) + " (truncated, or a forged size line)"};
+  }
   if (std::string problem = check_rgbe_pixel_data(bytes, width, height); !problem.empty()) {
     return Error{name, "pixels", problem};
   }
-
-  int w = 0;
-  int h = 0;
-  const std::unique_ptr<float, StbFree> pixels(stbi_loadf_from_memory(data, length, &w, &h, &components, 3));
-  if (pixels == nullptr) {
-    return Error{name, "", std::string("cannot decode the Radiance image: ") + stbi_failure_reason()};
-  }
-  if (w != width || h != height) return Error{name, "", "inconsistent Radiance header"};
-  ImageRgb image(w, h);
-  std::memcpy(image.pixels.data(), pixels.get(), image.pixels.size() * sizeof(float));
+  ImageRgb image(width, height);
+  decode_rgbe_pixels(bytes, pixel_data_start(bytes), image);
   return image;
 }
 

@@ -2,7 +2,11 @@
 // file can be cut short or corrupted (stb_image alone would hang or read zeros on some).
 #include "probekit/io/hdr.h"
 
+#include <memory>
+
 #include <gtest/gtest.h>
+#include <stb_image.h>
+#include <sys/resource.h>
 
 #include "io_test_files.h"
 
@@ -133,6 +137,89 @@ TEST(Hdr, HugeOrInvalidSizesAreRefusedBeforeDecoding) {
   ASSERT_FALSE(limited.ok());
   EXPECT_EQ(limited.error().element, "header");
   EXPECT_EQ(limited.error().kind, ErrorKind::limit);
+}
+
+// A file of width x height whose every scanline is run-length encoded with real runs (127
+// texels from two bytes a component): as small as the form allows.
+Bytes make_run_file(int width, int height, const std::string& size_line = "") {
+  Bytes file;
+  test::append(file, "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n");
+  test::append(file,
+               size_line.empty() ? "-Y " + std::to_string(height) + " +X " + std::to_string(width) + "\n" : size_line);
+  for (int y = 0; y < height; ++y) {
+    for (int b : {2, 2, width >> 8, width & 0xff}) file.push_back(static_cast<std::uint8_t>(b));
+    for (std::uint8_t value : {std::uint8_t(200), std::uint8_t(100), std::uint8_t(y % 256), std::uint8_t(130)}) {
+      for (int x = 0; x < width; x += 127) {
+        file.push_back(static_cast<std::uint8_t>(128 + std::min(127, width - x)));
+        file.push_back(value);
+      }
+    }
+  }
+  return file;
+}
+
+std::uint64_t peak_rss_bytes() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
+}
+
+// A size line the data cannot back is refused before the data is walked or the image
+// allocated, naming the declared size (a 16384 x 8192 header on two rows of runs).
+TEST(Hdr, SmallFilesDeclaringLargeImagesAreRefusedBeforeDecoding) {
+  const std::uint64_t before = peak_rss_bytes();
+  const Bytes rle = make_run_file(16384, 2, "-Y 8192 +X 16384\n");
+  Result<ImageRgb> image = read_hdr_from_memory(rle, "forged.hdr");
+  ASSERT_FALSE(image.ok());
+  EXPECT_EQ(image.error().file, "forged.hdr");
+  EXPECT_EQ(image.error().element, "pixels");
+  EXPECT_NE(image.error().message.find("declares 16384 x 8192 pixels, which need at least"), std::string::npos)
+      << image.error().message;
+  // Flat (width < 8): 4 bytes a texel.
+  const Bytes flat = test::make_rgbe_file(4, 2, texel_pattern(4, 2), false, "-Y 60000 +X 4\n");
+  Result<ImageRgb> narrow = read_hdr_from_memory(flat, "narrow.hdr");
+  ASSERT_FALSE(narrow.ok());
+  EXPECT_NE(narrow.error().message.find("declares 4 x 60000 pixels, which need at least 960000 bytes"),
+            std::string::npos)
+      << narrow.error().message;
+  EXPECT_LT(peak_rss_bytes() - before, std::uint64_t{64} << 20);  // not the 1.5 GiB image
+}
+
+// The image is decoded in place: one float image at a time (stb's own buffer and a copy of it
+// were two). A 4096 x 2048 file of runs (0.5 MB) decodes to 96 MiB.
+TEST(Hdr, LargeRunLengthImagesDecodeWithoutASecondCopy) {
+  const Bytes file = make_run_file(4096, 2048);
+  EXPECT_LT(file.size(), std::size_t{1} << 20);
+  const std::uint64_t before = peak_rss_bytes();
+  Result<ImageRgb> image = read_hdr_from_memory(file, "runs.hdr");
+  ASSERT_TRUE(image.ok()) << image.error().to_string();
+  const std::uint64_t one_image = std::uint64_t{4096} * 2048 * 12;
+  EXPECT_LT(peak_rss_bytes() - before, one_image + one_image / 4);
+  EXPECT_EQ(image->at(4095, 2047),
+            (Vec3{test::rgbe_to_float(200, 130), test::rgbe_to_float(100, 130), test::rgbe_to_float(2047 % 256, 130)}));
+}
+
+// The decoder is stb_image's, value for value, in every form: runs, dumps, flat files, and a
+// row that is not run-length encoded after one that is (stb then starts again at pixel 1 of
+// row 0 and reads flat quadruples).
+TEST(Hdr, DecodesAsStbImageDoes) {
+  std::vector<Bytes> files = {make_run_file(300, 3), test::make_rgbe_file(200, 3, texel_pattern(200, 3), true),
+                              test::make_rgbe_file(5, 4, texel_pattern(5, 4), false),
+                              test::make_rgbe_file(16, 2, texel_pattern(16, 2), false)};
+  Bytes restart = make_run_file(10, 1, "-Y 3 +X 10\n");
+  for (int k = 0; k < 3 * 10 * 4; ++k) restart.push_back(static_cast<std::uint8_t>(128 + (k * 7) % 128));
+  files.push_back(restart);
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    Result<ImageRgb> ours = read_hdr_from_memory(files[f], "<file>");
+    ASSERT_TRUE(ours.ok()) << f << ": " << ours.error().to_string();
+    int w = 0, h = 0, n = 0;
+    const std::unique_ptr<float, void (*)(void*)> stb(
+        stbi_loadf_from_memory(files[f].data(), static_cast<int>(files[f].size()), &w, &h, &n, 3), stbi_image_free);
+    ASSERT_NE(stb, nullptr) << f;
+    ASSERT_EQ(w, ours->width);
+    ASSERT_EQ(h, ours->height);
+    for (std::size_t i = 0; i < ours->pixels.size(); ++i) ASSERT_EQ(ours->pixels[i], stb.get()[i]) << f << " at " << i;
+  }
 }
 
 TEST(Hdr, MissingFormatLineIsAnError) {

@@ -1,14 +1,17 @@
-// Radiance RGBE (.hdr, .pic) images, decoded with stb_image 2.27 (Debian libstb-dev).
+// Radiance RGBE (.hdr, .pic) images: the header read by stb_image 2.27 (Debian libstb-dev),
+// the pixels decoded here exactly as stb_image's stbi_loadf would, straight into the image.
 //
-// Decoding is stb_image's stbi_loadf: a pixel (m_r, m_g, m_b, e) becomes m * 2^(e - 136), and 0
+// Decoding: a pixel (m_r, m_g, m_b, e) becomes m * 2^(e - 136), and 0
 // when e = 0 (so three.js's RGBELoader gives exactly 256/255 of these values, and Radiance's
 // own (m + 0.5) * 2^(e - 136) differs by half a mantissa step). Both the flat and the
 // run-length-encoded scanline forms are read; the orientation must be "-Y H +X W" (the usual
 // one), rows come out top to bottom.
 //
-// Safe on untrusted data: the header's size is checked against ImageLimits before the pixel
-// buffer is allocated, and any decoding failure (truncated data, bad header, bad RLE) is an
-// Error naming the file and stb's reason.
+// Safe on untrusted data: the header's size is checked against ImageLimits and against the least
+// pixel data that could hold it (4 bytes a texel flat; 4 bytes a row plus a 2-byte run per 127
+// texels and component run-length encoded) before the pixel data is walked; the walk finds
+// any truncation or bad run before the image is allocated; any failure is an Error naming the
+// file. Peak memory is the file plus one float image (12 bytes a texel).
 #pragma once
 
 #include <cstdint>
