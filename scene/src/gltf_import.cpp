@@ -3,6 +3,7 @@
 // gltf_import.h for the behaviour and gltf_preflight.h for why tinygltf is fenced in.
 #include "probekit/scene/gltf_import.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstring>
 #include <span>
@@ -178,25 +179,48 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
 
 bool is_unsupported(const Error& error) { return error.kind == ErrorKind::unsupported; }
 
-ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::uint64_t max_bytes) {
-  return [folder, max_bytes](const std::string& relative_path) -> Result<std::vector<std::uint8_t>> {
-    const std::filesystem::path path = folder / std::filesystem::path(relative_path);
-    std::error_code ec;
-    const auto status = std::filesystem::status(path, ec);
-    if (ec || !std::filesystem::exists(status)) return Error{path.string(), {}, "no such file", ErrorKind::io};
-    if (!std::filesystem::is_regular_file(status)) return Error{path.string(), {}, "not a regular file", ErrorKind::io};
-    const auto size = std::filesystem::file_size(path, ec);
-    if (ec) return Error{path.string(), {}, "cannot get the file size: " + ec.message(), ErrorKind::io};
-    if (size > max_bytes) {
-      return Error{path.string(),
-                   {},
-                   "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes),
-                   ErrorKind::limit};
-    }
-    auto bytes = read_file(path, static_cast<std::size_t>(max_bytes));
-    if (!bytes) return Error{path.string(), {}, bytes.error().message, bytes.error().kind};
-    return bytes;
-  };
+ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::uint64_t max_bytes,
+                                      bool allow_outside_folder) {
+  return
+      [folder, max_bytes, allow_outside_folder](const std::string& relative_path) -> Result<std::vector<std::uint8_t>> {
+        std::filesystem::path path = folder / std::filesystem::path(relative_path);
+        std::error_code ec;
+        const auto status = std::filesystem::status(path, ec);
+        if (ec || !std::filesystem::exists(status)) return Error{path.string(), {}, "no such file", ErrorKind::io};
+        if (!std::filesystem::is_regular_file(status))
+          return Error{path.string(), {}, "not a regular file", ErrorKind::io};
+        if (!allow_outside_folder) {
+          // The URI was already refused if it climbs out textually; a symbolic link inside the folder
+          // can still lead out of it. Both sides are resolved, so a folder that is itself reached
+          // through links (a symlinked checkout, /tmp on macOS) keeps working: what counts is where
+          // the file lies against where the folder lies. The resolved path is the one read.
+          const std::filesystem::path base = std::filesystem::canonical(folder.empty() ? "." : folder, ec);
+          if (ec)
+            return Error{folder.string(), {}, "cannot resolve the glTF file's folder: " + ec.message(), ErrorKind::io};
+          const std::filesystem::path target = std::filesystem::canonical(path, ec);
+          if (ec) return Error{path.string(), {}, "cannot resolve the path: " + ec.message(), ErrorKind::io};
+          const auto [b, t] = std::mismatch(base.begin(), base.end(), target.begin(), target.end());
+          if (b != base.end()) {
+            return Error{path.string(),
+                         {},
+                         "leads through a symbolic link to '" + target.string() +
+                             "', outside the glTF file's folder '" + base.string() + "'",
+                         ErrorKind::malformed};
+          }
+          path = target;
+        }
+        const auto size = std::filesystem::file_size(path, ec);
+        if (ec) return Error{path.string(), {}, "cannot get the file size: " + ec.message(), ErrorKind::io};
+        if (size > max_bytes) {
+          return Error{path.string(),
+                       {},
+                       "file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes),
+                       ErrorKind::limit};
+        }
+        auto bytes = read_file(path, static_cast<std::size_t>(max_bytes));
+        if (!bytes) return Error{path.string(), {}, bytes.error().message, bytes.error().kind};
+        return bytes;
+      };
 }
 
 ResourceReader no_resource_reader() {
@@ -238,7 +262,9 @@ Result<Scene> import_gltf(const std::filesystem::path& path, const ImportOptions
   auto bytes = read_file_checked(path, static_cast<std::size_t>(options.max_file_bytes), 64, check);
   if (!bytes) return Error{name, {}, bytes.error().message, bytes.error().kind};
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  return import_gltf_from_memory(*bytes, name, folder_resource_reader(folder, options.max_file_bytes), options);
+  return import_gltf_from_memory(
+      *bytes, name, folder_resource_reader(folder, options.max_file_bytes, options.allow_paths_outside_folder),
+      options);
 }
 
 }  // namespace probekit::scene

@@ -79,7 +79,8 @@ struct ImportOptions {
   // Strict (the default) fails on every specification violation; lenient repairs the ones
   // listed above and warns.
   bool strict = true;
-  // Let external references climb out of the glTF file's folder ("../textures/a.png").
+  // Let external references climb out of the glTF file's folder ("../textures/a.png"), by their
+  // text or through a symbolic link inside the folder.
   bool allow_paths_outside_folder = false;
   // Decode base-colour and emissive textures. Off: materials keep their factors only.
   bool decode_textures = true;
@@ -96,9 +97,13 @@ struct ImportOptions {
 // separators). Returns the bytes or an Error with a reason (no file, too large, ...).
 using ResourceReader = std::function<Result<std::vector<std::uint8_t>>(const std::string& relative_path)>;
 
-// A reader for files below `folder` (symbolic links are followed), refusing anything that is not
-// a regular file and files larger than max_bytes.
-ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::uint64_t max_bytes);
+// A reader for files below `folder`, refusing anything that is not a regular file and files
+// larger than max_bytes. Symbolic links are followed, but unless allow_outside_folder the file
+// they lead to must lie inside the folder, both resolved (std::filesystem::canonical): a link
+// out of the folder is refused (malformed), while a folder that is itself reached through a
+// link reads as usual. The resolved path is the one opened.
+ResourceReader folder_resource_reader(const std::filesystem::path& folder, std::uint64_t max_bytes,
+                                      bool allow_outside_folder = false);
 
 // A reader that has no files: every external reference fails with a clear message.
 ResourceReader no_resource_reader();
