@@ -27,18 +27,32 @@ using detail::JsonPath;
 // Reads every buffer that tinygltf will ask its file callback for (in the order it asks) and
 // checks every buffer's bytes against its byteLength, so that tinygltf's own checks cannot fail
 // with a message that does not name the buffer.
-Status prepare_buffers(const Json& doc, const std::string& file, const ResourceReader& resources,
-                       const ImportOptions& options, ImportReport& report, detail::TinyGltfInput& input) {
-  const Json* buffers = detail::find_member(doc, "buffers");
+//
+// Data URIs are decoded here, and the buffer's URI in `doc` replaced by a short placeholder
+// that tinygltf then asks the callback for like a file (embedded_buffers counts them). Left to
+// tinygltf, a data URI was copied five times over (its JSON tree, the buffer's uri, a substring,
+// the decoded string, the data): 8 bytes of memory for every byte of the file. Here the URI
+// text is dropped from the tree as soon as it is decoded.
+Status prepare_buffers(Json& doc, const std::string& file, const ResourceReader& resources,
+                       const ImportOptions& options, ImportReport& report, detail::TinyGltfInput& input,
+                       std::size_t& embedded_buffers) {
+  embedded_buffers = 0;
+  Json* buffers = doc.is_object() && doc.contains("buffers") ? &doc["buffers"] : nullptr;
   if (buffers == nullptr) return Ok{};
   for (std::size_t i = 0; i < buffers->size(); ++i) {
-    const Json& b = (*buffers)[i];
+    Json& b = (*buffers)[i];
     const std::string element = "buffers[" + std::to_string(i) + "]";
     const Json* uri_value = detail::find_member(b, "uri");
     if (uri_value == nullptr) continue;  // the GLB BIN chunk, checked by the preflight
     const std::string& uri = uri_value->get_ref<const std::string&>();
     const auto length = b["byteLength"].get<std::uint64_t>();
     if (is_data_uri(uri)) {
+      if (length > options.max_data_uri_bytes) {
+        return Error{file, element,
+                     "byteLength " + std::to_string(length) + " is over the limit of " +
+                         std::to_string(options.max_data_uri_bytes) + " bytes for a data URI",
+                     ErrorKind::limit};
+      }
       auto size = data_uri_payload_size(uri);
       if (!size) return Error{file, element + ".uri", "invalid data URI: " + size.error().message};
       if (*size != length) {
@@ -46,10 +60,11 @@ Status prepare_buffers(const Json& doc, const std::string& file, const ResourceR
             file, element + ".uri",
             "the data URI holds " + std::to_string(*size) + " bytes but byteLength is " + std::to_string(length)};
       }
-      if (tinygltf::IsDataURI(uri)) continue;  // tinygltf decodes these forms itself
       auto data = decode_data_uri(uri);
       if (!data) return Error{file, element + ".uri", "invalid data URI: " + data.error().message};
       input.callback_buffers.push_back(std::move(data->bytes));
+      b["uri"] = "probekit-embedded-buffer-" + std::to_string(i) + ".bin";
+      ++embedded_buffers;
       continue;
     }
     auto path = relative_uri_to_path(uri, options.allow_paths_outside_folder);
@@ -148,8 +163,26 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
   context.is_glb = glb.has_value();
   if (glb && glb->bin) context.glb_bin_size = glb->bin->size();
   context.report = &scene.report;
+  context.max_data_uri_bytes = options.max_data_uri_bytes;
   if (auto s = detail::preflight_gltf(*doc, context); !s) return s.error();
-  if (auto s = prepare_buffers(*doc, name, resources, options, scene.report, input); !s) return s.error();
+  std::size_t embedded_buffers = 0;
+  if (auto s = prepare_buffers(*doc, name, resources, options, scene.report, input, embedded_buffers); !s) {
+    return s.error();
+  }
+  // tinygltf reads the JSON without the data URIs decoded above.
+  std::vector<std::uint8_t> rewritten;
+  if (embedded_buffers > 0) {
+    std::string text = doc->dump();
+    if (glb) {
+      while (text.size() % 4 != 0) text += ' ';
+      detail::GlbChunks chunks = *glb;
+      chunks.json = {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
+      rewritten = rebuild_glb(chunks);
+    } else {
+      rewritten.assign(text.begin(), text.end());
+    }
+    input.bytes = rewritten;
+  }
 
   // tinygltf, then our checks of what it loaded.
   auto model = detail::load_with_tinygltf(input, name);

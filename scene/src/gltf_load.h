@@ -16,8 +16,8 @@ struct TinyGltfInput {
   std::span<const std::uint8_t> bytes;  // JSON text, or a whole GLB container
   bool binary = false;
   // The bytes of the buffers that tinygltf will ask its file callback for, in the order it asks:
-  // every buffer with a URI that tinygltf::IsDataURI does not recognise, in index order (files
-  // and the data URIs it cannot decode). Moved into the model as they are served.
+  // every buffer with a URI, in index order (files, and data URIs decoded by the importer and
+  // replaced by placeholder names). Moved into the model as they are served.
   std::vector<std::vector<std::uint8_t>> callback_buffers;
 };
 

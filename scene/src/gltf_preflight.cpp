@@ -473,6 +473,10 @@ class Preflight {
             return p.member("uri").error("invalid data URI: " + size.error().message);
           } else if (*size == 0) {
             return p.member("uri").error("the data URI holds no bytes");
+          } else if (*size > ctx_.max_data_uri_bytes) {
+            return p.member("uri").error("the data URI holds " + std::to_string(*size) + " bytes, over the limit of " +
+                                             std::to_string(ctx_.max_data_uri_bytes),
+                                         ErrorKind::limit);
           }
         }
       }

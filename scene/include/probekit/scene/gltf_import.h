@@ -86,6 +86,10 @@ struct ImportOptions {
   bool decode_textures = true;
   // Largest .gltf/.glb and largest external buffer or image file, bytes.
   std::uint64_t max_file_bytes = std::uint64_t{2} << 30;
+  // Largest decoded data URI (a buffer's byteLength, an image's payload), bytes: checked before
+  // it is decoded. Embedding is meant for small assets; the import holds about three times the
+  // URI's size while it decodes one (the file, the parsed text, the bytes).
+  std::uint64_t max_data_uri_bytes = std::uint64_t{512} << 20;
   // Largest texture accepted (checked from the image header before decoding).
   io::ImageLimits texture_limits{};
   // Most triangles the flattened scene may have (after instancing), so that a small file with
