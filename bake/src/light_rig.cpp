@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "probekit/io/json_parse.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/sh/lights.h"
@@ -54,7 +55,9 @@ struct Parser {
 Result<RadianceSh> parse_light_rig(std::string_view text, const std::string& name) {
   json doc;
   try {
-    doc = json::parse(text.begin(), text.end());
+    doc = io::parse_json_unique_keys(text);
+  } catch (const io::DuplicateJsonKey& e) {
+    return Error{name, e.element(), e.what()};
   } catch (const json::exception& e) {  // also a number too large for a double ("1e400")
     return Error{name, "", std::string("not valid JSON: ") + e.what()};
   }

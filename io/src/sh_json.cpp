@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "probekit/io/json_parse.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 
@@ -91,8 +92,14 @@ std::string sh_document_to_json(const ShDocument& document) {
 }
 
 Result<ShDocument> parse_sh_document(std::string_view text, const std::string& name) {
-  const json j = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return Error{name, "", "not valid JSON"};
+  json j;
+  try {
+    j = parse_json_unique_keys(text);
+  } catch (const DuplicateJsonKey& e) {
+    return Error{name, e.element(), e.what()};
+  } catch (const json::exception& e) {
+    return Error{name, "", std::string("not valid JSON: ") + e.what()};
+  }
   if (!j.is_object()) return Error{name, "", "expected a JSON object"};
   if (const auto it = j.find("format"); it != j.end()) {
     if (!it->is_string() || it->get<std::string>() != kShJsonFormat) {

@@ -12,6 +12,7 @@
 #include <span>
 #include <vector>
 
+#include "probekit/io/json_parse.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 
@@ -453,7 +454,9 @@ Result<ProbeWorld> world_from_json(const nlohmann::json& json_doc, std::string_v
 Result<ProbeWorld> parse_world_json(std::string_view text, std::string_view file, const WorldJsonReadOptions& options) {
   json doc;
   try {
-    doc = json::parse(text.begin(), text.end());
+    doc = parse_json_unique_keys(text);
+  } catch (const DuplicateJsonKey& e) {
+    return Error{std::string(file), e.element(), e.what()};
   } catch (const nlohmann::json::exception& e) {
     // Every parse failure, also a number too large for a double (out_of_range.406, "1e400"):
     // e.what() carries the byte position ("parse error at line 3, column 14: ...").

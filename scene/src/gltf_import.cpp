@@ -149,7 +149,8 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
 
   // JSON and the checks tinygltf does not make.
   const JsonPath root{&name, {}};
-  auto doc = detail::parse_json(json_text, root);
+  // Duplicate keys are left to nlohmann's rule (the last counts), as tinygltf reads them.
+  auto doc = detail::parse_json(json_text, root, /*allow_duplicate_keys=*/true);
   if (!doc) {
     if (!glb && !bytes.empty() && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' &&
         bytes[0] != '\t' && bytes[0] != 0xEF) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "probekit/io/json_parse.h"
+
 namespace probekit::scene::detail {
 
 std::size_t json_nesting_depth(std::span<const std::uint8_t> text) {
@@ -30,7 +32,7 @@ std::size_t json_nesting_depth(std::span<const std::uint8_t> text) {
   return deepest;
 }
 
-Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& where) {
+Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& where, bool allow_duplicate_keys) {
   const std::size_t depth = json_nesting_depth(text);
   if (depth > kMaxJsonDepth) {
     return where.error("JSON nests " + std::to_string(depth) + " levels deep; at most " +
@@ -38,7 +40,11 @@ Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& wher
                        ErrorKind::limit);
   }
   try {
-    return Json::parse(text.begin(), text.end());
+    if (allow_duplicate_keys) return Json::parse(text.begin(), text.end());
+    return io::parse_json_unique_keys({reinterpret_cast<const char*>(text.data()), text.size()});
+  } catch (const io::DuplicateJsonKey& e) {
+    return JsonPath{where.file, where.element.empty() ? e.element() : where.element + "." + e.element()}.error(
+        e.what());
   } catch (const Json::exception& e) {
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 3, column 7: ..."
     std::string message = e.what();

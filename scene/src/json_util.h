@@ -43,8 +43,10 @@ inline constexpr std::size_t kMaxJsonDepth = 128;
 std::size_t json_nesting_depth(std::span<const std::uint8_t> text);
 
 // Parses JSON text after checking its depth against kMaxJsonDepth. Syntax errors carry the
-// parser's line/column message. Never throws.
-Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& where);
+// parser's line/column message; an object with a key twice is an Error naming the member
+// ("duplicate key 'density'" at volumes[1].density) unless allow_duplicate_keys (then the last
+// value counts, nlohmann's way). Never throws.
+Result<Json> parse_json(std::span<const std::uint8_t> text, const JsonPath& where, bool allow_duplicate_keys = false);
 
 // "an object", "a string", "a number", ... for messages.
 std::string describe_kind(const Json& value);

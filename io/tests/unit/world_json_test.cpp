@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "probekit/io/json_parse.h"
 #include "probekit/runtime/world/probe_world.h"
 
 namespace probekit::io {
@@ -122,6 +123,13 @@ std::string with_volume(const std::string& volume_fields) {
 const std::string kFill =
     R"("probes": {"fill": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]})";
 
+// A volume whose centre is beyond a float.
+std::string far_volume() {
+  std::string text = with_volume(R"("density": [1, 1, 1], )" + kFill);
+  const std::string centre = R"("centre": [0, 0, 0])";
+  return text.replace(text.find(centre), centre.size(), R"("centre": [0, 0, 1e39])");
+}
+
 TEST(WorldJson, ErrorsNameTheField) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{", ""},
@@ -142,13 +150,16 @@ TEST(WorldJson, ErrorsNameTheField) {
       {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "validity": [2])"), "volumes[0].validity[0]"},
       {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "priority": 1.5)"), "volumes[0].priority"},
       {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "environment_map": 3)"), "volumes[0].environment_map"},
-      {with_volume(R"("density": [1, 1, 1], "centre": [0, 0, 1e39], )" + kFill), "volumes[0].centre[2]"},
+      {far_volume(), "volumes[0].centre[2]"},
       {with_volume(R"("density": [1, 1, 1], "rotation": [0, 0, 0, 3], )" + kFill), "volumes[0].box.rotation"},
       {with_volume(R"("density": [1, 1, 1], )" + kFill +
                    R"(, "overrides": {"spheres": [{"centre": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})"),
        "volumes[0].overrides.spheres[0]"},
       {with_volume(R"("density": [1, 1, 1], )" + kFill + R"(, "overrides": {"lasers": []})"),
        "volumes[0].overrides.lasers"},
+      // A key twice in one object: the first value would have been dropped without a word.
+      {R"({"format": "probekit.world", "format": "probekit.world", "version": 1})", "format"},
+      {with_volume(R"("density": [2, 2, 2], "density": [3, 3, 3], )" + kFill), "volumes[0].density"},
   };
   for (const auto& [text, element] : cases) {
     const Result<ProbeWorld> r = parse_world_json(text, "bad.json");
@@ -170,6 +181,36 @@ TEST(WorldJson, ErrorsNameTheField) {
   EXPECT_EQ(over.error().kind, ErrorKind::limit);
   EXPECT_EQ(over.error().element, "volumes[0].density");
   EXPECT_TRUE(parse_world_json(with_volume(R"("density": [2, 2, 2], )" + kFill), "x").ok());
+}
+
+TEST(WorldJson, DuplicateKeysAreNamed) {
+  const Result<ProbeWorld> r =
+      parse_world_json(with_volume(R"("density": [2, 2, 2], "fade_distance": [0, 0, 0], )" + kFill), "dup.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().to_string().find("dup.json"), 0u) << r.error().to_string();
+  EXPECT_EQ(r.error().element, "volumes[0].fade_distance");
+  EXPECT_EQ(r.error().message, "duplicate key 'fade_distance'");
+}
+
+// The parser's paths: members, array elements, nested objects; equal keys in different
+// objects are fine.
+TEST(JsonUniqueKeys, FindsTheRepeatedMemberAndItsPath) {
+  EXPECT_NO_THROW(parse_json_unique_keys(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})"));
+  const std::pair<std::string, std::string> cases[] = {
+      {R"({"a": 1, "a": 2})", "a"},
+      {R"({"a": {"b": [0, {"c": 1}, {"d": 1, "d": 2}]}})", "a.b[2].d"},
+      {R"([1, [2, 3], {"k": 1, "k": 1}])", "[2].k"},
+      {R"({"a": [[], [{"x": {}, "x": []}]]})", "a[1][0].x"},
+  };
+  for (const auto& [text, element] : cases) {
+    try {
+      parse_json_unique_keys(text);
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const DuplicateJsonKey& e) {
+      EXPECT_EQ(e.element(), element) << text;
+    }
+  }
+  EXPECT_THROW(parse_json_unique_keys("{\"a\": "), nlohmann::json::exception);
 }
 
 TEST(WorldJson, FileRoundTrip) {
