@@ -233,12 +233,15 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
   ExrImage out;
   ExrInfo& info = out.info;
   info = header_info(header, width, height);
+  // Levels beyond the first, which InputFile does not read. Not level_count > 1: a rip map's
+  // level count is that of its x levels, and one 1 pixel wide has y levels only.
+  const bool more_levels = info.tiled && header.tileDescription().mode != Imf::ONE_LEVEL;
 
   if (ch.luminance_chroma) {
     info.channels = "Y,RY,BY";
     info.pixel_type = to_pixel_type(ch.luminance->type);
     read_luminance_chroma(bytes, name, info, out.image);
-    if (info.level_count > 1) check_every_tile_present(bytes, name);
+    if (more_levels) check_every_tile_present(bytes, name);
     return out;
   }
 
@@ -251,7 +254,7 @@ Result<ExrImage> decode(std::span<const std::uint8_t> bytes, const std::string& 
   file.setFrameBuffer(frame);
   file.readPixels(window.min.y, window.max.y);
 
-  if (info.level_count > 1) check_every_tile_present(bytes, name);
+  if (more_levels) check_every_tile_present(bytes, name);
 
   if (ch.use_luminance) {
     for (std::size_t i = 0; i < out.image.pixels.size(); i += 3) {

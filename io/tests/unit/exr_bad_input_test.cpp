@@ -1,6 +1,7 @@
 // OpenEXR reader on damaged and forged input: every truncation of small files of each storage
 // kind, forged data windows and tile sizes, flag and byte corruption. Each must give an Error
 // (never a crash, a hang or a huge allocation); run under the asan preset too.
+#include <array>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -166,6 +167,51 @@ TEST(ExrBadInput, AllBlackImagesStillRead) {
     Result<ExrImage> image = read_exr_from_memory(*file, "black.exr");
     ASSERT_TRUE(image.ok()) << static_cast<int>(c) << ": " << image.error().message;
     EXPECT_EQ(image->image.width, 1024);
+  }
+}
+
+// A tiled float RGB file of every level mode and rounding, each level written: the chunk count
+// the size check derives must match OpenEXR's, or these would be refused.
+Bytes tiled_exr(int width, int height, int tile, Imf::LevelMode mode, Imf::LevelRoundingMode rounding) {
+  return test::bytes_written_by([&](const std::string& path) {
+    Imf::Header header(width, height);
+    for (const char* ch : {"R", "G", "B"}) header.channels().insert(ch, Imf::Channel(Imf::FLOAT));
+    header.setTileDescription(
+        Imf::TileDescription(static_cast<unsigned>(tile), static_cast<unsigned>(tile), mode, rounding));
+    Imf::TiledOutputFile file(path.c_str(), header);
+    for (int ly = 0; ly < file.numYLevels(); ++ly) {
+      for (int lx = 0; lx < file.numXLevels(); ++lx) {
+        if (mode != Imf::RIPMAP_LEVELS && lx != ly) continue;
+        const int w = file.levelWidth(lx);
+        const int h = file.levelHeight(ly);
+        std::vector<float> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0.5f);
+        Imf::FrameBuffer frame;
+        const char* names[3] = {"R", "G", "B"};
+        for (int c = 0; c < 3; ++c) {
+          frame.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(rgb.data() + c), 3 * sizeof(float),
+                                            3 * sizeof(float) * static_cast<std::size_t>(w)));
+        }
+        file.setFrameBuffer(frame);
+        file.writeTiles(0, file.numXTiles(lx) - 1, 0, file.numYTiles(ly) - 1, lx, ly);
+      }
+    }
+  });
+}
+
+TEST(ExrBadInput, EveryTileLevelModeAndRoundingPassesTheSizeCheck) {
+  for (const Imf::LevelMode mode : {Imf::ONE_LEVEL, Imf::MIPMAP_LEVELS, Imf::RIPMAP_LEVELS}) {
+    for (const Imf::LevelRoundingMode rounding : {Imf::ROUND_DOWN, Imf::ROUND_UP}) {
+      for (const auto& [w, h, tile] :
+           {std::array<int, 3>{13, 7, 4}, std::array<int, 3>{17, 33, 8}, std::array<int, 3>{1, 9, 2}}) {
+        const Bytes file = tiled_exr(w, h, tile, mode, rounding);
+        Result<ExrImage> image = read_exr_from_memory(file, "tiled.exr");
+        EXPECT_TRUE(image.ok()) << mode << " " << rounding << " " << w << "x" << h << ": "
+                                << (image.ok() ? "" : image.error().message);
+        // And cut by one byte, still refused.
+        const Bytes cut(file.begin(), file.end() - 1);
+        EXPECT_FALSE(read_exr_from_memory(cut, "cut.exr").ok()) << mode << " " << rounding << " " << w << "x" << h;
+      }
+    }
   }
 }
 
