@@ -39,6 +39,12 @@ void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<Name
 // range lets through): the check of every number option. A usage error, exit 2.
 CLI::Validator finite_range(double lo, double hi);
 
+// Makes an empty value of every option and positional argument of app and its subcommands
+// (`--seed ''`, `--shard ''`, `sample '' 0 0`) a usage error naming the option: CLI11 assigns
+// a number option's default (0) for an empty string, and the commands took an empty string as
+// "not given". Flags are left alone. Call once, after every option is declared.
+void refuse_empty_values(CLI::App& app);
+
 // The file extension of path, lower case, with its dot (".png"); empty when there is none.
 std::string lower_extension(const std::string& path);
 

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <new>
 
+#include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/runtime/core/version.h"
 
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   std::stable_sort(commands.begin(), commands.end(),
                    [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
   for (auto& command : commands) command.setup(app, exit_code);
+  refuse_empty_values(app);
 
   try {
     app.parse(argc, argv);

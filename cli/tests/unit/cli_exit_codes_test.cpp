@@ -80,6 +80,30 @@ TEST(CliExitCodes, NonFiniteOrMeaninglessNumberOptionsAreUsageErrors) {
   EXPECT_FALSE(std::filesystem::exists(dir / "w.probes"));
 }
 
+// An empty value is not "0" nor "not given": `--seed ''` baked with seed 0, coordinates read
+// '' as 0, and `--shard ''` baked the whole world instead of a part.
+TEST(CliExitCodes, EmptyOptionValuesAreUsageErrors) {
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const std::string world = example("pit_lane.json").string();
+  const std::string out = (dir / "w.probes").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"bake", world, "-o", out, "--seed", ""}, "--seed"},
+      {{"bake", world, "-o", out, "--shard", ""}, "--shard"},
+      {{"bake", world, "-o", out, "--global", "point:,,"}, "--global point"},
+      {{"bake", world, "-o", out, "--log", ""}, "--log"},
+      {{"sample", world, "", "0", "0"}, "point"},
+      {{"demo", "--out", (dir / "d").string(), "--seed", ""}, "--seed"},
+  };
+  for (const auto& [args, option] : cases) {
+    const auto r = run_probekit(args);
+    EXPECT_EQ(r.exit_code, kUsage) << option << ": " << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(dir / "d"));
+}
+
 TEST(CliExitCodes, BadDataExitsOne) {
   probekit::testing::ScratchDir dir("probekit-cli-exit");
   const std::string bytes = good_probes(dir);
