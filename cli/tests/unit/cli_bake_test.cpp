@@ -305,6 +305,9 @@ TEST(CliBake, InputErrorsNameTheFileAndExitByKind) {
   write_text(dir / "empty.gltf", "{\"asset\": {\"version\": \"2.0\"}}");
   write_text(dir / "bad_volumes.json", "{\"volumes\": [{\"centre\": [0, 0]}]}");
   write_text(dir / "box.gltf", box_gltf(2));
+  write_text(dir / "twice_volumes.json",
+             R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": 1, "spacing": 0.01}]})");
+  write_text(dir / "twice_rig.json", R"({"ambient": [{"radiance": [1, 1, 1], "radiance": [9, 9, 9]}]})");
   struct Case {
     std::vector<std::string> args;
     std::string names;
@@ -319,6 +322,11 @@ TEST(CliBake, InputErrorsNameTheFileAndExitByKind) {
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--sky", (dir / "nosky.exr").string()}, "nosky.exr", 3},
       {{"bake", (dir / "box.gltf").string(), "-o", (dir / "nofolder" / "o.probes").string()}, "does not exist"},
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--memory-limit", "1K"}, "memory: the bake needs about"},
+      // A key twice in one object: the file and the member are named.
+      {{"bake", (dir / "box.gltf").string(), "-o", out, "--volumes", (dir / "twice_volumes.json").string()},
+       "twice_volumes.json: volumes[0].spacing: duplicate key 'spacing'"},
+      {{"bake", (dir / "box.gltf").string(), "-o", out, "--global", "rig:" + (dir / "twice_rig.json").string()},
+       "twice_rig.json: ambient[0].radiance: duplicate key 'radiance'"},
   };
   for (const Case& c : cases) {
     const RunResult r = run_probekit(args(c.args));

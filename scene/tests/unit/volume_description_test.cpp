@@ -139,6 +139,14 @@ TEST(VolumeSidecar, RefusesBadFilesNamingTheElement) {
        "volumes[0].overrides.rectangles[0]", ErrorKind::malformed},
       {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "overrides": "{broken"}]})",
        "volumes[0].overrides", ErrorKind::malformed},
+      // A key twice in one object (nlohmann would keep the last without a word), also in
+      // overrides given as a string.
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1], "spacing": 0.5, "spacing": 2}]})",
+       "volumes[0].spacing", ErrorKind::malformed},
+      {R"({"volumes": [], "volumes": []})", "volumes", ErrorKind::malformed},
+      {R"({"volumes": [{"centre": [0, 0, 0], "half_extents": [1, 1, 1],
+                        "overrides": "{\"ambient\": [{\"radiance\": [1, 1, 1], \"radiance\": [2, 2, 2]}]}"}]})",
+       "volumes[0].overrides.ambient[0].radiance", ErrorKind::malformed},
   };
   for (const BadSidecar& c : cases) {
     auto r = parse(c.text);
