@@ -168,6 +168,10 @@ TEST(LightRig, ErrorsNameTheElement) {
       {"{\"hemisphere\": [{\"up\": [0, 1, 0], \"sky\": 1, \"ground\": 1e39}]}", "hemisphere[0].ground"},
       {"{\"ambient\": [", ""},
       {"{\"ambient\": [{\"radiance\": [1e400, 1, 1]}]}", ""},  // too large for a double: a JSON error
+      // A key twice: the first light list, or the first radiance, would be dropped silently.
+      {"{\"ambient\": [], \"ambient\": []}", "ambient"},
+      {"{\"directional\": [{\"direction\": [0, 1, 0], \"illuminance\": 1, \"direction\": [1, 0, 0]}]}",
+       "directional[0].direction"},
   };
   for (const Case& c : cases) {
     auto rig = parse_light_rig(c.text, "rig.json");
