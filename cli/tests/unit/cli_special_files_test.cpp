@@ -5,7 +5,9 @@
 // is refused, not replaced; and an output that is one of the command's own inputs, or another
 // of its outputs, is a usage error. Every run has a time limit, so a regression fails instead of
 // hanging the suite.
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -120,6 +122,69 @@ TEST_F(CliSpecialFiles, AWrongLargeFileIsRefusedByItsFirstBytes) {
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_NE(r.err.find("probekit: error: " + big.string()), std::string::npos) << r.err;
     EXPECT_LT(r.max_rss_kib, 256 * 1024) << "the file was read whole";
+  }
+}
+
+// An OpenEXR header (R, G, B half, uncompressed) declaring side x side pixels, then an all-zero
+// offset table: 93 KB for 11585 x 11585.
+std::string forged_exr(std::int32_t side) {
+  std::string out("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+  const auto i32 = [](std::int32_t v) {
+    std::string b(4, '\0');
+    for (int k = 0; k < 4; ++k)
+      b[static_cast<std::size_t>(k)] = static_cast<char>((static_cast<std::uint32_t>(v) >> (8 * k)) & 0xffu);
+    return b;
+  };
+  const auto attribute = [&](const std::string& name, const std::string& type, const std::string& value) {
+    out += name + '\0' + type + '\0' + i32(static_cast<std::int32_t>(value.size())) + value;
+  };
+  std::string channels;
+  for (const char* c : {"B", "G", "R"})
+    channels += std::string(c) + '\0' + i32(1) + std::string(4, '\0') + i32(1) + i32(1);
+  channels += '\0';
+  const std::string window = i32(0) + i32(0) + i32(side - 1) + i32(side - 1);
+  const std::string one("\x00\x00\x80\x3f", 4);  // 1.0f
+  attribute("channels", "chlist", channels);
+  attribute("compression", "compression", std::string(1, '\0'));
+  attribute("dataWindow", "box2i", window);
+  attribute("displayWindow", "box2i", window);
+  attribute("lineOrder", "lineOrder", std::string(1, '\0'));
+  attribute("pixelAspectRatio", "float", one);
+  attribute("screenWindowCenter", "v2f", std::string(8, '\0'));
+  attribute("screenWindowWidth", "float", one);
+  out += '\0';
+  out += std::string(8 * static_cast<std::size_t>(side), '\0');
+  return out;
+}
+
+// Small files whose headers declare images of 2^27 pixels (1.5 GiB as float RGB, inside the
+// pixel limit) that their data cannot hold: refused from the header, the program staying small
+// (the EXR cost 1.5 GB before).
+TEST_F(CliSpecialFiles, SmallImagesDeclaringLargeOnesAreRefusedBeforeAllocation) {
+  const fs::path exr = dir_ / "forged.exr";
+  { std::ofstream(exr, std::ios::binary) << forged_exr(11585); }
+  const fs::path hdr = dir_ / "forged.hdr";
+  {
+    std::ofstream out(hdr, std::ios::binary);
+    out << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8192 +X 16384\n";
+    for (int row = 0; row < 2; ++row) {  // two run-length rows of the 8192 declared
+      out << std::string("\x02\x02\x40\x00", 4);
+      for (int c = 0; c < 4; ++c) {
+        for (int x = 0; x < 16384; x += 127) out << static_cast<char>(128 + std::min(127, 16384 - x)) << 'a';
+      }
+    }
+  }
+  for (const fs::path& image : {exr, hdr}) {
+    for (const auto& args : std::vector<std::vector<std::string>>{
+             {"sh", "project", image.string()}, {"hdr", "report", image.string(), "-o", (dir_ / "report").string()}}) {
+      SCOPED_TRACE(args[0] + " " + args[1] + " " + image.filename().string());
+      const RunResult r = run_probekit_within(args, kLimit);
+      ASSERT_FALSE(r.timed_out);
+      EXPECT_EQ(r.exit_code, 1) << r.err;
+      EXPECT_NE(r.err.find("probekit: error: " + image.string() + ": pixels: the header declares"), std::string::npos)
+          << r.err;
+      EXPECT_LT(r.max_rss_kib, 256 * 1024) << "the declared image was allocated";
+    }
   }
 }
 
