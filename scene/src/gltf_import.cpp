@@ -8,6 +8,7 @@
 #include <cstring>
 #include <span>
 #include <system_error>
+#include <utility>
 
 #include "glb.h"
 #include "gltf_load.h"
@@ -170,9 +171,21 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
   if (auto s = prepare_buffers(*doc, name, resources, options, scene.report, input, embedded_buffers); !s) {
     return s.error();
   }
-  // tinygltf reads the JSON without the data URIs decoded above.
+  // Data-URI images go past tinygltf as placeholder file names (with TINYGLTF_NO_EXTERNAL_IMAGE it
+  // only records those) and are put back into the model afterwards, where the scene build
+  // decodes them once; tinygltf would have copied each four times over.
+  std::vector<std::pair<std::size_t, std::string>> embedded_images;
+  if (Json* images = doc->contains("images") ? &(*doc)["images"] : nullptr) {
+    for (std::size_t i = 0; i < images->size(); ++i) {
+      Json* uri = (*images)[i].contains("uri") ? &(*images)[i]["uri"] : nullptr;
+      if (uri == nullptr || !is_data_uri(uri->get_ref<const std::string&>())) continue;
+      embedded_images.emplace_back(i, std::move(uri->get_ref<std::string&>()));
+      *uri = "probekit-embedded-image-" + std::to_string(i);
+    }
+  }
+  // tinygltf reads the JSON without the data URIs.
   std::vector<std::uint8_t> rewritten;
-  if (embedded_buffers > 0) {
+  if (embedded_buffers > 0 || !embedded_images.empty()) {
     std::string text = doc->dump();
     if (glb) {
       while (text.size() % 4 != 0) text += ' ';
@@ -190,6 +203,12 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
   if (!model) return model.error();
   if (model->buffers.size() != (doc->contains("buffers") ? (*doc)["buffers"].size() : 0)) {
     return Error{name, "buffers", "tinygltf loaded a different number of buffers than the file lists"};
+  }
+  for (auto& [index, uri] : embedded_images) {
+    if (index >= model->images.size()) {
+      return Error{name, "images", "tinygltf loaded fewer images than the file lists"};
+    }
+    model->images[index].uri = std::move(uri);
   }
   for (std::size_t i = 0; i < model->buffers.size(); ++i) {
     const auto length = (*doc)["buffers"][i]["byteLength"].get<std::uint64_t>();

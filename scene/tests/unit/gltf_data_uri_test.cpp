@@ -128,5 +128,41 @@ TEST(GltfDataUri, LargeEmbeddedBuffersCostAFewCopies) {
   EXPECT_LT(ratio, 4.0);
 }
 
+// The same for an image: a 24 MiB PNG of noise (it does not compress) as a data URI, decoded
+// once by the scene build; tinygltf decoded it and it was copied again on the way.
+TEST(GltfDataUri, LargeEmbeddedImagesCostAFewCopies) {
+  constexpr int kSide = 2048;
+  std::vector<std::uint8_t> noise(std::size_t{kSide} * kSide * 4);
+  std::uint32_t state = 12345;
+  for (std::uint8_t& v : noise) {
+    state = state * 1664525u + 1013904223u;
+    v = static_cast<std::uint8_t>(state >> 24);
+  }
+  probekit::testing::ScratchDir dir("probekit-gltf-data-uri");
+  std::uintmax_t file_size = 0;
+  {
+    GltfBuilder b;
+    b.json["images"] = Json::array(
+        {{{"uri", "data:image/png;base64," + testing::base64(testing::encode_png_rgba(kSide, kSide, noise))}}});
+    b.json["textures"] = Json::array({{{"source", 0}}});
+    b.json["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    const int uvs = b.add_floats({0.25f, 0.25f, 0.75f, 0.25f, 0.25f, 0.75f}, 2);
+    b.add_mesh(
+        {{"attributes", {{"POSITION", b.add_floats(unit_triangle(), 3)}, {"TEXCOORD_0", uvs}}}, {"material", 0}});
+    b.add_node({{"mesh", 0}});
+    const auto text = b.gltf();
+    std::ofstream(dir / "image.gltf", std::ios::binary)
+        .write(reinterpret_cast<const char*>(text.data()), static_cast<std::streamsize>(text.size()));
+    file_size = text.size();
+  }
+  noise = {};
+  const long before = resident_bytes();
+  const long peak = import_peak_in_child(dir / "image.gltf");
+  const double ratio = static_cast<double>(peak - before) / static_cast<double>(file_size);
+  std::printf("import of a %.0f MiB file with one image: peak %.0f MiB above the forked process (%.2f x the file)\n",
+              static_cast<double>(file_size) / (1 << 20), static_cast<double>(peak - before) / (1 << 20), ratio);
+  EXPECT_LT(ratio, 4.0);
+}
+
 }  // namespace
 }  // namespace probekit::scene
