@@ -31,7 +31,7 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "demo",
       "The main job: generate the race track, bake its probe volumes, verify the world against path tracing, "
-      "render previews, and write an HTML report (OUT/index.html)");
+      "render previews, race four cars on the real-time renderer, and write an HTML report (OUT/index.html)");
   cmd->footer("Every output lands in the --out folder; see docs/demo.md for what each file shows.");
   cmd->add_option("--out", *out, "output folder, created if missing (default demo)");
   cmd->add_option("--length", s->length_m, "track length in metres (default 3000; 200..12000, 8000 = 5 miles)")
@@ -57,7 +57,11 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
       ->check(CLI::Range(64, 8192));
   cmd->add_option("--previews", s->preview_places, "previews: places along the track, 0..4 (default 4)")
       ->check(CLI::Range(0, 4));
+  cmd->add_option("--race-frames", s->render.frames,
+                  "render: frames of the four-player race at 30 fps, 0 to skip it (default 90)")
+      ->check(CLI::Range(0, 3600));
   cmd->callback([s, out, &exit_code]() {
+    s->render_race = s->render.frames > 0;
     s->out_dir = *out;
     exit_code = run_demo_command(*s);
   });

@@ -371,6 +371,16 @@ std::string previews_phase(DemoRun& run) {
   return printf_string("%zu places", run.result.places.size());
 }
 
+// --- render: the race on the real-time renderer.
+std::string render_phase(DemoRun& run) {
+  DemoRender& r = run.result.race =
+      render_demo_race(run.track->scene, run.baked.world, run.dir, run.settings.render);
+  if (!r.done) return "skipped: " + r.skipped_because;
+  const DemoPassTime& frame = r.passes.back();
+  return printf_string("%d frames of 4 players at %dx%d, %.0f ms a frame%s", r.frames, r.width, r.height,
+                       frame.cpu_mean_ms, r.video.empty() ? " (no video)" : ", race.webm");
+}
+
 // --- report: the maps (the HTML and JSON are written once every phase is timed).
 std::string maps_phase(DemoRun& run) {
   const scene::TrackWorld& track = *run.track;
@@ -443,6 +453,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   timer.run("write", [&] { return write_phase(run); });
   timer.run("verify", [&] { return verify_phase(run); });
   timer.run("previews", [&] { return previews_phase(run); });
+  if (settings.render_race) timer.run("render", [&] { return render_phase(run); });
   timer.run_last(
       "report", [&] { return maps_phase(run); },
       [&] {

@@ -12,6 +12,7 @@
 //   envmaps   world.env<k>.exr (the tunnels' reflection maps and the sky's, GGX mip chains)
 //   verify    verify.png (error distribution), verify.json (every sample)
 //   previews  preview-<place>.png (one per place)
+//   render    race/: the four-player race drawn by the real-time renderer (demo_render.h)
 //   report    map.png and map-<place>.png (top-down: volumes and probe validity),
 //             index.html (the report), demo.json (the figures, for scripts and benchmarks)
 //
@@ -30,6 +31,7 @@
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/preview.h"
 #include "probekit/bake/verify.h"
+#include "demo_render.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/volume_placement.h"
 
@@ -55,6 +57,9 @@ struct DemoSettings {
   int preview_width = 640;
   int preview_places = 4;
   int map_size = 1400;  // the overview map's longer side, pixels
+  // The race on the real-time renderer (demo_render.h); render_frames 0 skips it.
+  DemoRenderSettings render;
+  bool render_race = true;
 };
 
 // Throws UsageError (command_registry.h) naming the setting when one is out of range.
@@ -117,6 +122,7 @@ struct DemoResult {
   std::vector<DemoValidity> validity;
   std::vector<DemoEncodingSize> encodings;
   std::vector<DemoMap> maps;
+  DemoRender race;
   std::vector<DemoPhase> phases;  // in order; "total" last
   std::string machine;            // CPU model and core count
   std::string date;               // UTC, ISO 8601

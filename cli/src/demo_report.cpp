@@ -243,6 +243,52 @@ void html_previews(Html& h, const DemoResult& r) {
   }
 }
 
+std::string ms(double value) { return value < 0.0 ? "-" : fmt("%.1f", value); }
+
+void html_race(Html& h, const DemoResult& r) {
+  auto& o = h.out;
+  const DemoRender& race = r.race;
+  o << "<h2>The race on the real-time renderer</h2>\n";
+  if (!race.done) {
+    if (!race.skipped_because.empty()) {
+      o << "<p>Not rendered: " << escape(race.skipped_because) << "</p>\n";
+    } else {
+      o << "<p>Not rendered (--race-frames 0).</p>\n";
+    }
+    return;
+  }
+  o << "<p>Four players in split screen, " << race.width << "x" << race.height << " in all, " << race.frames
+    << " frames at 30 fps, drawn headless by the OpenGL 4.5 renderer on <b>" << escape(race.renderer)
+    << "</b>. The track is lit per pixel from the probe atlas, the cars by one CPU lookup at their centre smoothed "
+       "over time; each player has its own exposure from its previous frame's average (docs/rendering.md).</p>\n";
+  if (!race.video.empty()) {
+    o << "<figure><video src=\"" << escape(race.video) << "\" poster=\"" << escape(race.first_frame)
+      << "\" controls autoplay loop muted playsinline width=\"1040\"></video><figcaption>" << escape(race.video)
+      << "</figcaption></figure>\n";
+  } else {
+    o << "<figure><img src=\"" << escape(race.first_frame) << "\" alt=\"the first frame\"><figcaption>The first "
+      << "frame; no video: " << escape(race.no_video_because) << " (the frames are in race/).</figcaption></figure>\n";
+  }
+  o << "<h3>Frame time per pass</h3>\n<table>\n";
+  h.row({"pass", "CPU mean ms", "CPU p95 ms", "GPU mean ms", "GPU p95 ms"}, true);
+  for (const DemoPassTime& p : race.passes) {
+    h.row({escape(p.name), ms(p.cpu_mean_ms), ms(p.cpu_p95_ms), ms(p.gpu_mean_ms), ms(p.gpu_p95_ms)});
+  }
+  o << "</table>\n<p class=\"muted\">CPU: the time each pass took on the calling thread (on llvmpipe that includes "
+       "vertex processing and, in the pass after the scene, waiting for the rasteriser); GPU: between timestamps. "
+       "The talk's budget is 33 ms a frame.</p>\n<table>\n";
+  h.row({"view", "after culling (last frame)"}, true);
+  for (std::size_t v = 0; v < race.views.size(); ++v) h.row({"player " + std::to_string(v + 1), race.views[v]});
+  o << "</table>\n<h3>The cars' lighting modes on the same frame</h3>\n<div class=\"maps\">";
+  for (const DemoModeCost& m : race.modes) {
+    o << "<figure><img src=\"" << escape(m.still) << "\" alt=\"" << escape(m.mode) << "\"><figcaption><b>"
+      << escape(m.mode) << "</b>: " << ms(m.frame_ms) << " ms a frame (GPU " << ms(m.gpu_ms) << " ms)</figcaption></figure>";
+  }
+  o << "</div>\n<p class=\"muted\">object: the CPU lookup at each car's centre; vertex: at every car vertex; pixel: "
+       "the probe atlas per pixel on the GPU; vertex (track too): the track also lit per vertex, looked up once at "
+       "load instead of per pixel.</p>\n";
+}
+
 void html_maps(Html& h, const DemoResult& r) {
   auto& o = h.out;
   o << "<h2>Volumes and probe validity from above</h2>\n<p>Each volume in its own colour, full in its inner box and "
@@ -279,7 +325,7 @@ std::string demo_report_html(const DemoResult& r) {
   Html h;
   for (const auto section :
        {html_head_and_cards, html_phases, html_track, html_bake, html_invalid_probes, html_encodings,
-        html_environment_maps, html_verification, html_previews, html_maps, html_files}) {
+        html_environment_maps, html_verification, html_previews, html_race, html_maps, html_files}) {
     section(h, r);
   }
   return h.out.str();
@@ -403,6 +449,21 @@ Json maps_json(const DemoResult& r) {
   return pics;
 }
 
+Json race_json(const DemoRender& race) {
+  if (!race.done) return {{"rendered", false}, {"skipped_because", race.skipped_because}};
+  Json passes = Json::array(), modes = Json::array();
+  for (const DemoPassTime& p : race.passes) {
+    passes.push_back({{"name", p.name}, {"cpu_mean_ms", p.cpu_mean_ms}, {"cpu_p95_ms", p.cpu_p95_ms},
+                      {"gpu_mean_ms", p.gpu_mean_ms}, {"gpu_p95_ms", p.gpu_p95_ms}});
+  }
+  for (const DemoModeCost& m : race.modes) {
+    modes.push_back({{"mode", m.mode}, {"still", m.still}, {"frame_ms", m.frame_ms}, {"gpu_ms", m.gpu_ms}});
+  }
+  return {{"rendered", true},      {"renderer", race.renderer}, {"size", {race.width, race.height}},
+          {"frames", race.frames}, {"video", race.video},       {"no_video_because", race.no_video_because},
+          {"passes", passes},      {"views", race.views},       {"lighting_modes", modes}};
+}
+
 }  // namespace
 
 std::string demo_report_json(const DemoResult& r) {
@@ -421,6 +482,7 @@ std::string demo_report_json(const DemoResult& r) {
   j["verify"] = verify_json(r.verify);
   j["previews"] = previews_json(r);
   j["maps"] = maps_json(r);
+  j["race"] = race_json(r.race);
   return j.dump(1) + "\n";
 }
 

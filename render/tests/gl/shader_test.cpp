@@ -1,9 +1,9 @@
 // Compilation and linking of the embedded shaders, errors that name their file, and the
 // shared blocks' layout as the driver sees it against the C++ structs of shaders/blocks.h.
-#include "probekit/render/scene_pass.h"
 #include "probekit/render/shader.h"
 
 #include <cstddef>
+#include <set>
 #include <string>
 
 #include <epoxy/gl.h>
@@ -11,6 +11,7 @@
 
 #include "blocks.h"
 #include "gl/gl_test_util.h"
+#include "probekit/render/scene_pass.h"
 
 namespace probekit::render {
 namespace {
@@ -22,10 +23,18 @@ TEST(Shader, EveryVariantOfTheMeshProgramLinks) {
   PROBEKIT_REQUIRE_GL();
   for (unsigned bits = 0; bits < 32; ++bits) {
     const MeshVariant v{static_cast<LightingMode>(bits & 3), (bits & 4) != 0, (bits & 8) != 0, (bits & 16) != 0};
-    EXPECT_EQ(v.key(), bits);
+    EXPECT_EQ(v.key() & 31u, bits);
     Result<ShaderProgram> p = build_mesh_program(v);
     EXPECT_TRUE(p.ok()) << to_string(v.lighting) << " " << bits << ": " << (p.ok() ? "" : p.error().to_string());
   }
+  std::set<unsigned> keys;
+  for (const HdrTarget& t : hdr_targets()) {
+    const MeshVariant v{LightingMode::pixel, true, true, true, t.format};
+    keys.insert(v.key());
+    Result<ShaderProgram> p = build_mesh_program(v);
+    EXPECT_TRUE(p.ok()) << t.name << ": " << (p.ok() ? "" : p.error().to_string());
+  }
+  EXPECT_EQ(keys.size(), hdr_targets().size());  // one program per target encoding
 }
 
 TEST(Shader, EveryEmbeddedProgramLinks) {
