@@ -48,6 +48,16 @@ void run_render(const RenderOptions& o) {
     value_or_throw(io::write_png(fs::path(o.out) / name, renderer->display_image()));
     report.add(frame);
   }
+  // Frames of an earlier, longer render into the same folder would join the video (ffmpeg reads
+  // the numbers until the first gap) and disagree with render.json: remove them.
+  int stale = 0;
+  for (int f = o.frames;; ++f, ++stale) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f);
+    std::error_code remove_ec;
+    if (!fs::remove(fs::path(o.out) / name, remove_ec)) break;
+  }
+  if (stale > 0) std::printf("removed %d later frames of an earlier render from %s\n", stale, o.out.c_str());
   report.set_scene_stats(renderer->static_draw_count(), in.scene.triangle_count(), renderer->has_track(),
                          renderer->has_probe_world());
   const render::VideoResult video = o.video ? render::encode_webm(o.out, "frame_%04d.png", o.race.fps, "race.webm")

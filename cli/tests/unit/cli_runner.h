@@ -3,6 +3,8 @@
 #pragma once
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -14,6 +16,7 @@
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "probekit/testing/shared_data.h"
 
@@ -95,6 +98,85 @@ inline RunResult run_probekit_within(const std::vector<std::string>& args, std::
   result.out = slurp(out_path);
   result.err = slurp(err_path);
   return result;
+}
+
+// Runs any program (argv[0] searched on PATH when it has no slash) with the environment changed
+// by env_changes: "VAR=value" sets VAR, a bare "VAR" removes it. The child leads a process group
+// of its own; past `limit` the whole group is killed (SIGKILL), so that a wrapper such as
+// xvfb-run does not leave its server behind, and the result says timed_out. exit_code is -1
+// when the program could not be started or did not exit normally.
+inline RunResult run_program(const std::vector<std::string>& args, const std::vector<std::string>& env_changes,
+                             std::chrono::milliseconds limit) {
+  probekit::testing::ScratchDir dir("probekit-cli-run");
+  const std::string out_path = (dir / "stdout").string();
+  const std::string err_path = (dir / "stderr").string();
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    bool changed = false;
+    for (const std::string& c : env_changes) changed = changed || c.substr(0, c.find('=')) == name;
+    if (!changed) env.push_back(entry);
+  }
+  for (const std::string& c : env_changes) {
+    if (c.find('=') != std::string::npos) env.push_back(c);
+  }
+  std::vector<std::string> storage = args;
+  std::vector<char*> argv, envp;
+  for (auto& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  pid_t pid = -1;
+  const int spawned = posix_spawnp(&pid, argv[0], &actions, &attr, argv.data(), envp.data());
+  posix_spawnattr_destroy(&attr);
+  posix_spawn_file_actions_destroy(&actions);
+  RunResult result;
+  if (spawned != 0) {
+    result.err = "could not start " + args[0];
+    return result;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  pid_t done = 0;
+  while ((done = waitpid(pid, &status, WNOHANG)) == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (done == 0) {
+    result.timed_out = true;
+    kill(-pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  } else if (done == pid && WIFEXITED(status)) {
+    result.exit_code = WEXITSTATUS(status);
+  }
+  result.out = slurp(out_path);
+  result.err = slurp(err_path);
+  return result;
+}
+
+// Whether a program of that name is an executable file in a folder of PATH.
+inline bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return false;
+  std::string folders = path;
+  for (std::size_t start = 0; start <= folders.size();) {
+    std::size_t end = folders.find(':', start);
+    if (end == std::string::npos) end = folders.size();
+    const std::string folder = folders.substr(start, end - start);
+    const std::string candidate = (folder.empty() ? std::string(".") : folder) + "/" + program;
+    if (access(candidate.c_str(), X_OK) == 0 && !std::filesystem::is_directory(candidate)) return true;
+    start = end + 1;
+  }
+  return false;
 }
 
 // Number of lines in text (a final line without a newline counts).
