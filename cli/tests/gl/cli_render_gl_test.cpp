@@ -213,27 +213,34 @@ TEST(CliRenderGl, RendersTheSameBytesTwiceWithAProbeWorld) {
   EXPECT_EQ(frames[0][1], frames[1][1]) << "frame 1 differs between two identical runs";
 }
 
-TEST(CliPlayGl, ARunUnderXvfbWritesTheScreenshot) {
+TEST(CliPlayGl, ARunUnderXvfbWritesTheScreenshotThatRenderWrites) {
   if (!on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run is not on PATH (Debian: apt-get install xvfb xauth)";
   probekit::testing::ScratchDir dir("probekit-cli-play");
   const std::string track = small_track(dir.path());
-  // A headless render first: without OpenGL 4.5 at all the test skips; with it, play must work.
-  const RunResult probe =
-      run_render({"render", track, "-o", (dir / "probe").string(), "--size", "160x90", "--frames", "1", "--no-video"});
-  PROBEKIT_SKIP_WITHOUT_GL(probe);
-  ASSERT_EQ(probe.exit_code, 0) << probe.err;
+  // The same race headless first: without OpenGL 4.5 at all the test skips; with it, play must
+  // work, and its last frame is the frame render writes for the same settings and time (a frame
+  // is a function of the settings and the time, whichever context draws it).
+  const std::vector<std::string> race = {track, "--size", "320x180", "--frames", "3"};
+  std::vector<std::string> render_args = {"render", "-o", (dir / "render").string(), "--no-video"};
+  render_args.insert(render_args.end(), race.begin(), race.end());
+  const RunResult headless = run_render(render_args);
+  PROBEKIT_SKIP_WITHOUT_GL(headless);
+  ASSERT_EQ(headless.exit_code, 0) << headless.err;
   const fs::path shot = dir / "shot.png";
-  const RunResult r = run_program({"xvfb-run", "-a", "-s", "-screen 0 1280x720x24", PROBEKIT_CLI_PATH, "play", track,
-                                   "--size", "320x180", "--frames", "3", "--screenshot", shot.string()},
-                                  kRenderEnv, std::chrono::seconds(120));
+  std::vector<std::string> play = {"xvfb-run", "-a", "-s", "-screen 0 1280x720x24", PROBEKIT_CLI_PATH, "play"};
+  play.insert(play.end(), race.begin(), race.end());
+  play.insert(play.end(), {"--screenshot", shot.string()});
+  const RunResult r = run_program(play, kRenderEnv, std::chrono::seconds(120));
   ASSERT_FALSE(r.timed_out) << r.out << r.err;
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("renderer: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("OpenGL 4.5"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wrote " + shot.string()), std::string::npos) << r.out;
   const Png png = read_png(shot);
   EXPECT_EQ(png.width, 320);
   EXPECT_EQ(png.height, 180);
   EXPECT_GT(png.distinct_colours(), 16u) << "the screenshot is (nearly) a single colour";
+  EXPECT_EQ(slurp(shot), slurp(dir / "render" / "frame_0002.png")) << "play's third frame is not render's";
 }
 
 }  // namespace
