@@ -62,6 +62,13 @@ void run_render(const RenderOptions& o) {
                          renderer->has_probe_world());
   const render::VideoResult video = o.video ? render::encode_webm(o.out, "frame_%04d.png", o.race.fps, "race.webm")
                                             : render::VideoResult{"", "--no-video was given"};
+  if (video.path.empty()) {
+    // Nor may a video of an earlier render stay beside frames it does not show.
+    std::error_code remove_ec;
+    if (fs::remove(fs::path(o.out) / "race.webm", remove_ec)) {
+      std::printf("removed race.webm of an earlier render from %s\n", o.out.c_str());
+    }
+  }
   report.set_video(video.path.empty() ? "" : "race.webm", video.reason);
   if (Status s = write_file_atomic((fs::path(o.out) / "render.json").string(), std::string_view(report.json_text()));
       !s) {

@@ -169,20 +169,28 @@ TEST(CliRenderGl, WithoutFfmpegTheReportSaysWhyThereIsNoVideo) {
   EXPECT_EQ(j["frames"][0]["views"].size(), 2u);
 }
 
-TEST(CliRenderGl, AShorterRenderIntoTheSameFolderRemovesTheEarlierRendersLaterFrames) {
+TEST(CliRenderGl, ARenderIntoTheFolderOfALongerOneLeavesNothingOfIt) {
   probekit::testing::ScratchDir dir("probekit-cli-render");
   const std::string track = small_track(dir.path());
   const fs::path out = dir / "out";
-  const RunResult first = run_render(
-      {"render", track, "-o", out.string(), "--players", "1", "--size", "160x90", "--frames", "3", "--no-video"});
+  const bool video = on_path("ffmpeg");
+  std::vector<std::string> first_args = {"render", track,    "-o",     out.string(), "--players",
+                                         "1",      "--size", "160x90", "--frames",   "3"};
+  if (!video) first_args.push_back("--no-video");
+  const RunResult first = run_render(first_args);
   PROBEKIT_SKIP_WITHOUT_GL(first);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   ASSERT_TRUE(fs::exists(out / "frame_0002.png"));
-  // frame_0001 and frame_0002 would otherwise stay, and ffmpeg would put them into the video.
+  ASSERT_EQ(fs::exists(out / "race.webm"), video);
+  // frame_0001 and frame_0002 would otherwise stay (and ffmpeg would put them into a video), and
+  // so would a race.webm of the three frames.
   const RunResult second = run_render(
       {"render", track, "-o", out.string(), "--players", "1", "--size", "160x90", "--frames", "1", "--no-video"});
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.out.find("removed 2 later frames of an earlier render"), std::string::npos) << second.out;
+  if (video) {
+    EXPECT_NE(second.out.find("removed race.webm of an earlier render"), std::string::npos) << second.out;
+  }
   EXPECT_EQ(files_in(out), (std::set<std::string>{"frame_0000.png", "render.json"}));
 }
 

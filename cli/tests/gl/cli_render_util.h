@@ -20,12 +20,18 @@ inline bool no_gl_45(const RunResult& r) {
   return r.exit_code == 1 && r.err.find("install Mesa's EGL and GL drivers") != std::string::npos;
 }
 
+// The program's error line (drivers may print warnings before it), or all of stderr.
+inline std::string error_line(const RunResult& r) {
+  const std::size_t at = r.err.find("probekit: error: ");
+  return at == std::string::npos ? r.err : r.err.substr(at);
+}
+
 // Skips the test, quoting the program's message, when `probekit render` could not get a context.
-#define PROBEKIT_SKIP_WITHOUT_GL(result)                              \
-  do {                                                                \
-    if (::probekit::cli::test::no_gl_45(result)) {                    \
-      GTEST_SKIP() << "no OpenGL 4.5 core context: " << (result).err; \
-    }                                                                 \
+#define PROBEKIT_SKIP_WITHOUT_GL(result)                                                           \
+  do {                                                                                             \
+    if (::probekit::cli::test::no_gl_45(result)) {                                                 \
+      GTEST_SKIP() << "no OpenGL 4.5 core context: " << ::probekit::cli::test::error_line(result); \
+    }                                                                                              \
   } while (0)
 
 // `probekit track --length 400` into folder/track.glb (a second of work); the path.
