@@ -221,6 +221,42 @@ TEST(CliRenderGl, RendersTheSameBytesTwiceWithAProbeWorld) {
   EXPECT_EQ(frames[0][1], frames[1][1]) << "frame 1 differs between two identical runs";
 }
 
+// A draft bake of the 400 m track takes under a second; every lighting mode of the cars and of
+// the track then gives its own picture, and all of them differ from the scene's own light.
+TEST(CliRenderGl, EveryLightingModeDrawsItsOwnPictureOfABakedWorld) {
+  probekit::testing::ScratchDir dir("probekit-cli-render");
+  const std::string track = small_track(dir.path());
+  const std::string world = (dir / "track.probes").string();
+  const RunResult bake = run_probekit({"bake", track, "-o", world, "--face-size", "4", "--samples", "1", "--bounces",
+                                       "1", "--no-envmaps", "--progress", "none", "--no-log"});
+  ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  const std::vector<std::vector<std::string>> variants = {{},
+                                                          {world, "--lighting", "object"},
+                                                          {world, "--lighting", "vertex"},
+                                                          {world, "--lighting", "pixel"},
+                                                          {world, "--static-lighting", "vertex"}};
+  std::vector<std::string> pictures;
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const fs::path out = dir / ("v" + std::to_string(i));
+    std::vector<std::string> args = {"render", track,      "-o", out.string(), "--players", "1",         "--size",
+                                     "160x90", "--frames", "1",  "--exposure", "1",         "--no-video"};
+    args.insert(args.begin() + 2, variants[i].begin(), variants[i].end());
+    const RunResult r = run_render(args);
+    PROBEKIT_SKIP_WITHOUT_GL(r);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    const Json j = Json::parse(slurp(out / "render.json"), nullptr, false);
+    ASSERT_FALSE(j.is_discarded());
+    EXPECT_EQ(j["settings"]["probe_lighting"], !variants[i].empty()) << i;
+    pictures.push_back(slurp(out / "frame_0000.png"));
+    ASSERT_FALSE(pictures.back().empty());
+  }
+  for (std::size_t a = 0; a < pictures.size(); ++a) {
+    for (std::size_t b = a + 1; b < pictures.size(); ++b) {
+      EXPECT_NE(pictures[a], pictures[b]) << "variants " << a << " and " << b << " draw the same picture";
+    }
+  }
+}
+
 TEST(CliPlayGl, ARunUnderXvfbWritesTheScreenshotThatRenderWrites) {
   if (!on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run is not on PATH (Debian: apt-get install xvfb xauth)";
   probekit::testing::ScratchDir dir("probekit-cli-play");
