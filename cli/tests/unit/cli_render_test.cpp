@@ -81,7 +81,7 @@ TEST(CliRender, BadRaceOptionsAreUsageErrorsThatNameTheOption) {
   EXPECT_NE(no_out.err.find("--out"), std::string::npos) << no_out.err;
 }
 
-TEST(CliRender, AMissingSceneIsAnIoErrorNamingTheFile) {
+TEST(CliRender, AMissingSceneOrCarIsAnIoErrorNamingTheFile) {
   probekit::testing::ScratchDir dir("probekit-cli-render");
   const std::string missing = (dir / "no-such-track.glb").string();
   for (const std::string command : {"render", "play"}) {
@@ -92,6 +92,12 @@ TEST(CliRender, AMissingSceneIsAnIoErrorNamingTheFile) {
     EXPECT_EQ(r.err.rfind("probekit: error: " + missing, 0), 0u) << command << ": " << r.err;
     EXPECT_EQ(line_count(r.err), 1) << r.err;
   }
+  // So is a missing --car model.
+  const std::string track = small_track(dir.path());
+  const std::string car = (dir / "no-such-car.glb").string();
+  const RunResult r = run_probekit({"render", track, "--car", car, "-o", (dir / "out").string(), "--no-video"});
+  EXPECT_EQ(r.exit_code, kIo) << r.err;
+  EXPECT_EQ(r.err.rfind("probekit: error: " + car, 0), 0u) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
