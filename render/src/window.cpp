@@ -34,7 +34,7 @@ struct Window::State {
     read_framebuffer = GlObject{};
     std::lock_guard lock(g_glfw_mutex);
     if (window != nullptr) glfwDestroyWindow(window);
-    if (--g_windows == 0) glfwTerminate();
+    if (--g_windows == 0) glfwTerminate();  // also after a failed glfwInit, which GLFW allows
   }
 };
 
@@ -42,8 +42,8 @@ Result<Window> Window::open(const std::string& title, Extent size) {
   auto state = std::make_unique<State>();
   {
     std::lock_guard lock(g_glfw_mutex);
+    // The State counts as a window from here: its destructor undoes this count, also on failure.
     if (g_windows++ == 0 && glfwInit() != GLFW_TRUE) {
-      --g_windows;
       return Error{"", "window", "cannot open a window: " + glfw_error() + " (is DISPLAY set? Xvfb gives one headless)",
                    ErrorKind::unsupported};
     }
