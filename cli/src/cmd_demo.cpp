@@ -1,4 +1,5 @@
 // probekit demo: the project's main job (demo_pipeline.h). This file is the command line only.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -60,8 +61,19 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--race-frames", s->render.frames,
                   "render: frames of the four-player race at 30 fps, 0 to skip it (default 90)")
       ->check(CLI::Range(0, 3600));
-  cmd->callback([s, out, &exit_code]() {
+  auto race_size = std::make_shared<std::string>("1280x720");
+  cmd->add_option("--race-size", *race_size, "render: the whole frame of the race, WIDTHxHEIGHT (default 1280x720)");
+  cmd->callback([s, out, race_size, &exit_code]() {
     s->render_race = s->render.frames > 0;
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(race_size->c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 || h < 16 ||
+        w > 8192 || h > 8192) {
+      throw UsageError("--race-size " + *race_size + ": give WIDTHxHEIGHT, each 16 to 8192");
+    }
+    s->render.width = w;
+    s->render.height = h;
+    s->render.mode_frames = std::min(s->render.mode_frames, std::max(s->render.frames, 1));
     s->out_dir = *out;
     exit_code = run_demo_command(*s);
   });

@@ -20,7 +20,7 @@ std::vector<std::string> small_demo(const fs::path& out) {
       "demo", "--out",           out.string(), "--length",         "300", "--seed",           "2",  "--face-size",
       "4",    "--samples",       "1",          "--bounces",        "1",   "--envmap-size",    "8",  "--envmap-samples",
       "1",    "--verify-points", "6",          "--verify-normals", "2",   "--verify-samples", "16", "--preview-width",
-      "128",  "--previews",      "2",          "--threads",        "2"};
+      "128",  "--previews",      "2",          "--race-frames",    "2",   "--race-size",      "160x90", "--threads", "2"};
 }
 
 TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
@@ -52,6 +52,22 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
 
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "demo.json"));
   EXPECT_EQ(j["format"], "probekit.demo");
+  // The race: rendered where the machine has OpenGL 4.5, else skipped saying why.
+  const nlohmann::json& race = j["race"];
+  if (race["rendered"].get<bool>()) {
+    EXPECT_EQ(race["frames"], 2);
+    EXPECT_EQ(race["size"][0], 160);
+    EXPECT_EQ(slurp(out / "race" / "frame_0000.png").substr(1, 3), "PNG");
+    EXPECT_EQ(race["lighting_modes"].size(), 4u);
+    for (const auto& m : race["lighting_modes"]) {
+      EXPECT_EQ(slurp(out / m["still"].get<std::string>()).substr(1, 3), "PNG") << m["mode"];
+    }
+    EXPECT_EQ(race["views"].size(), 4u);
+    EXPECT_EQ(race["passes"].back()["name"], "frame");
+    EXPECT_NE(slurp(out / "index.html").find("The race on the real-time renderer"), std::string::npos);
+  } else {
+    EXPECT_FALSE(race["skipped_because"].get<std::string>().empty());
+  }
   // The figures agree with each other ...
   std::uint64_t probes = 0, found = 0, relocated = 0, filled = 0, left_invalid = 0;
   for (const auto& v : j["validity"]) {

@@ -4,11 +4,13 @@
 // follows the probe world (twice the light, clearly brighter cars).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "gl/gl_test_util.h"
+#include "probekit/render/hdr_target.h"
 #include "probekit/render/race.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/scene/car.h"
@@ -166,6 +168,33 @@ TEST(Race, LightingModesAgreeOnTheCarsAndFollowTheProbes) {
     EXPECT_LT(mean_abs_diff(object, other, car), 2.0) << to_string(mode);
     const io::ImageRgb8 bright = frame_of(brighter, mode, true);
     EXPECT_GT(mean_over(bright, car), mean_over(other, car) + 15.0) << to_string(mode);
+  }
+}
+
+// Every target encoding draws the same race: the scene pass encodes, the exposure and
+// tone-mapping passes decode, pre-exposure aims at the format's preferred average. Against the
+// RGBA16F frame, each display picture differs by less than one 8-bit step on average (measured
+// on llvmpipe: 0.09 to 0.15); sRGB8 clips what pre-exposure puts above 1 and quantises the
+// darks, so it gets four steps (measured 0.9).
+TEST(Race, EveryTargetEncodingDrawsTheSameRace) {
+  PROBEKIT_REQUIRE_GL();
+  const ProbeWorld world = uniform_world(fixture().track.scene, 1.0f);
+  auto frame_in = [&](HdrFormat target) {
+    RaceSettings s = small(2);
+    s.target = target;
+    auto r = make(&world, s);
+    EXPECT_TRUE(r && r->render_frame().ok()) << to_string(target);
+    return r ? r->display_image() : io::ImageRgb8{};
+  };
+  const io::ImageRgb8 reference = frame_in(HdrFormat::rgba16f);
+  const std::vector<bool> all(reference.pixels.size() / 3, true);
+  for (const HdrTarget& t : hdr_targets()) {
+    if (t.format == HdrFormat::rgba16f) continue;
+    const io::ImageRgb8 image = frame_in(t.format);
+    ASSERT_EQ(image.pixels.size(), reference.pixels.size());
+    const double diff = mean_abs_diff(reference, image, all);
+    std::printf("%-11s mean |display - rgba16f display| = %.2f of 255\n", std::string(t.name).c_str(), diff);
+    EXPECT_LT(diff, t.format == HdrFormat::srgb8 ? 4.0 : 1.0) << t.name;
   }
 }
 
