@@ -98,7 +98,7 @@ PK_BLOCK_BEGIN(MaterialConstants, PK_BINDING_MATERIAL)
   vec4 base_color_factor;      //   0: linear RGBA
   vec4 emission;               //  16: rgb = emissive factor * strength, w = 0
   uvec4 flags;                 //  32: x = PK_MATERIAL_* bits, y = PK_ALPHA_*, z = base colour UV set, w = emissive UV set
-  vec4 alpha;                  //  48: x = alpha cutoff
+  vec4 alpha;                  //  48: x = alpha cutoff, y = metallic, z = roughness (factors)
 PK_BLOCK_END(material)
 
 // The tone-mapping pass: the operators of hdr/tonemap.h.

@@ -1,6 +1,7 @@
 #version 450 core
 // Scene meshes into the HDR target: glTF base colour (factor, vertex colour, sRGB texture),
-// alpha mask and blend, double-sided, emission; diffuse light from the draw's lighting mode
+// alpha mask and blend, double-sided, emission, metallic-roughness (the glossy reflection of the
+// probes' L2 light, sh.glsl's pk_sh_glossy); diffuse light from the draw's lighting mode
 // (the environment SH, the object's SH, a per-vertex stream or the probe atlas per pixel) plus
 // the realtime directional lights. Output is scene-referred linear colour times the view's
 // pre-exposure, encoded for the target (PK_TARGET_FORMAT, hdr_target.glsl); alpha is 1 for
@@ -44,18 +45,34 @@ vec3 shading_normal() {
   return gl_FrontFacing ? n : -n;  // back faces are drawn only for double-sided materials
 }
 
-vec3 diffuse_irradiance(vec3 n) {
+// The SH this draw is lit by (irradiance, the atlas's packing), where it has one: per pixel the
+// atlas, per object and per vertex the object's own (a vertex-lit static draw has none: zeros).
+void light_sh(out vec4 sh[7]) {
+#if PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
+  pk_probe_world_sh(v_world, object.mode.y, object.mode.z, sh);
+#elif PK_MESH_LIGHTING == PK_LIGHTING_ENVIRONMENT
+  sh = frame.environment_sh;
+#else
+  sh = object.sh;
+#endif
+}
+
+vec3 diffuse_irradiance(vec3 n, vec4 sh[7]) {
 #if PK_MESH_LIGHTING == PK_LIGHTING_VERTEX
   return max(v_vertex_light, vec3(0.0));
-#elif PK_MESH_LIGHTING == PK_LIGHTING_PIXEL
-  vec4 sh[7];
-  pk_probe_world_sh(v_world, object.mode.y, object.mode.z, sh);
-  return max(pk_sh_irradiance(sh, n), vec3(0.0));
-#elif PK_MESH_LIGHTING == PK_LIGHTING_OBJECT
-  return max(pk_sh_irradiance(object.sh, n), vec3(0.0));
 #else
-  return max(pk_sh_irradiance(frame.environment_sh, n), vec3(0.0));
+  return max(pk_sh_irradiance(sh, n), vec3(0.0));
 #endif
+}
+
+// Karis's analytic fit of the split-sum environment BRDF ("Physically Based Shading on Mobile",
+// 2014): the scale and bias of F0 for a roughness and n . v.
+vec2 env_brdf(float roughness, float n_dot_v) {
+  const vec4 c0 = vec4(-1.0, -0.0275, -0.572, 0.022);
+  const vec4 c1 = vec4(1.0, 0.0425, 1.04, -0.04);
+  vec4 r = roughness * c0 + c1;
+  float a004 = min(r.x * r.x, exp2(-9.28 * n_dot_v)) * r.x + r.y;
+  return vec2(-1.04, 1.04) * a004 + r.zw;
 }
 
 void main() {
@@ -70,7 +87,9 @@ void main() {
 #endif
 
   vec3 n = shading_normal();
-  vec3 irradiance = diffuse_irradiance(n);
+  vec4 sh[7];
+  light_sh(sh);
+  vec3 irradiance = diffuse_irradiance(n, sh);
   for (uint i = 0u; i < frame.counts.x; ++i) {
     irradiance += frame.light_illuminance[i].rgb * max(dot(n, frame.light_direction[i].xyz), 0.0);
   }
@@ -78,7 +97,15 @@ void main() {
 #if PK_MESH_EMISSIVE_TEXTURE
   emission *= texture(emissive_texture, uv_set(material.flags.w)).rgb;
 #endif
-  vec3 color = base.rgb / kPi * irradiance + emission;
+  // Metallic-roughness: dielectrics reflect 4% at normal incidence, metals their base colour and
+  // diffuse nothing. The glossy reflection of the probes' light, scaled by the environment BRDF.
+  float metallic = material.alpha.y, roughness = material.alpha.z;
+  vec3 v = normalize(frame.camera_position.xyz - v_world);
+  float n_dot_v = clamp(dot(n, v), 1e-4, 1.0);
+  vec3 f0 = mix(vec3(0.04), base.rgb, metallic);
+  vec2 ab = env_brdf(roughness, n_dot_v);
+  vec3 specular = pk_sh_glossy(sh, reflect(-v, n), roughness) * (f0 * ab.x + ab.y);
+  vec3 color = base.rgb * (1.0 - metallic) / kPi * irradiance + specular + emission;
   vec4 stored = pk_encode_target(color * frame.exposure.x, PK_TARGET_FORMAT);
 #if PK_TARGET_FORMAT == PK_TARGET_RGBA16F || PK_TARGET_FORMAT == PK_TARGET_R11G11B10F || PK_TARGET_FORMAT == PK_TARGET_SRGB8
   stored.a = material.flags.y == uint(PK_ALPHA_BLEND) ? base.a : 1.0;  // coverage

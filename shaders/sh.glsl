@@ -33,3 +33,24 @@ vec3 pk_sh_irradiance(vec4 coeffs[7], vec3 n) {
   for (int i = 0; i < 9; ++i) e += pk_sh_coefficient(coeffs, i) * y[i];
   return e;
 }
+
+// Glossy reflection from irradiance SH: the radiance SH (irradiance over the cosine lobe's band
+// factors A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4) convolved with a reflection lobe of the given
+// GGX roughness, evaluated along the reflected direction r. The lobe is a Phong lobe of
+// exponent s = 2 / alpha^2 - 2 (alpha = roughness^2), at least 1 (a GGX lobe of roughness 1 is
+// still about as directional as the cosine lobe, not uniform), with band factors
+// exp(-l^2 / (2 s)): an L2 world holds only the low frequencies, so this is the blurred sky and
+// ground of a rough or satin surface; a mirror needs the environment maps.
+vec3 pk_sh_glossy(vec4 coeffs[7], vec3 r, float roughness) {
+  float alpha = max(roughness * roughness, 1e-3);
+  float s = max(2.0 / (alpha * alpha) - 2.0, 1.0);
+  float band[3] = float[3](1.0 / 3.14159265, exp(-0.5 / s) * 3.0 / (2.0 * 3.14159265), exp(-2.0 / s) * 4.0 / 3.14159265);
+  float y[9];
+  pk_sh_basis(r, y);
+  vec3 e = vec3(0.0);
+  for (int i = 0; i < 9; ++i) {
+    int l = i == 0 ? 0 : (i < 4 ? 1 : 2);
+    e += pk_sh_coefficient(coeffs, i) * (y[i] * band[l]);
+  }
+  return max(e, vec3(0.0));
+}

@@ -45,6 +45,13 @@ CLI::Validator finite_range(double lo, double hi);
 // "not given". Flags are left alone. Call once, after every option is declared.
 void refuse_empty_values(CLI::App& app);
 
+// "WIDTHxHEIGHT", each 16 to 8192 (a picture or frame size); anything else is a UsageError naming
+// `option`.
+struct PixelSize {
+  int width = 0, height = 0;
+};
+PixelSize parse_pixel_size(const std::string& text, const std::string& option);
+
 // The file extension of path, lower case, with its dot (".png"); empty when there is none.
 std::string lower_extension(const std::string& path);
 

@@ -65,14 +65,9 @@ const CommandRegistration kDemoCommand(5, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--race-size", *race_size, "render: the whole frame of the race, WIDTHxHEIGHT (default 1280x720)");
   cmd->callback([s, out, race_size, &exit_code]() {
     s->render_race = s->render.frames > 0;
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(race_size->c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 || h < 16 ||
-        w > 8192 || h > 8192) {
-      throw UsageError("--race-size " + *race_size + ": give WIDTHxHEIGHT, each 16 to 8192");
-    }
-    s->render.width = w;
-    s->render.height = h;
+    const PixelSize size = parse_pixel_size(*race_size, "--race-size");
+    s->render.width = size.width;
+    s->render.height = size.height;
     s->render.mode_frames = std::min(s->render.mode_frames, std::max(s->render.frames, 1));
     s->out_dir = *out;
     exit_code = run_demo_command(*s);

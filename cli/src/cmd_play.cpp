@@ -1,5 +1,5 @@
 // probekit play: the race in a window (GLFW). Keys: 1, 2, 4 players; L the cars' lighting mode
-// (object, vertex, pixel); T the tone-mapping operator; Escape quits. The window title shows the
+// (object, vertex, pixel); T the tone-mapping operator; F the HDR target's encoding; Escape quits. The window title shows the
 // frame time and the modes. --frames N --screenshot FILE renders N frames, writes the last as
 // PNG and exits (a scripted run; the test runs it under Xvfb).
 #include <chrono>
@@ -10,6 +10,7 @@
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/io/png.h"
+#include "probekit/render/hdr_target.h"
 #include "probekit/render/window.h"
 #include "race_inputs.h"
 
@@ -29,17 +30,31 @@ std::unique_ptr<render::RaceRenderer> make_renderer(const RaceInputs& in, const 
 
 std::string title(const render::RaceRenderer& r, double frame_ms) {
   char text[200];
-  std::snprintf(text, sizeof text, "probekit play - %.1f ms (%.0f fps) - %d players - lighting %s - %s", frame_ms,
-                frame_ms > 0.0 ? 1000.0 / frame_ms : 0.0, r.settings().players,
+  std::snprintf(text, sizeof text, "probekit play - %.1f ms (%.0f fps) - %d players - lighting %s - %s - %s",
+                frame_ms, frame_ms > 0.0 ? 1000.0 / frame_ms : 0.0, r.settings().players,
                 std::string(render::to_string(r.settings().lighting)).c_str(),
-                std::string(to_string(r.settings().tonemap.op)).c_str());
+                std::string(to_string(r.settings().tonemap.op)).c_str(),
+                std::string(to_string(r.settings().target)).c_str());
   return text;
 }
 
-// Applies one key to the settings; returns whether the renderer must be rebuilt (players).
+// The encoding after `format` in hdr_targets()' order.
+HdrFormat next_target(HdrFormat format) {
+  const auto targets = render::hdr_targets();
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    if (targets[i].format == format) return targets[(i + 1) % targets.size()].format;
+  }
+  return targets.front().format;
+}
+
+// Applies one key to the settings; returns whether the renderer must be rebuilt (players, target).
 bool apply_key(int key, render::RaceRenderer& r, render::RaceSettings& settings) {
   if (key == '1' || key == '2' || key == '4') {
     settings.players = key - '0';
+    return true;
+  }
+  if (key == 'F') {
+    settings.target = next_target(settings.target);
     return true;
   }
   if (key == 'L') {
@@ -87,7 +102,8 @@ void run_play(const PlayOptions& o) {
 const CommandRegistration kPlayCommand(71, [](CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PlayOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "play", "The split-screen race in a window (keys: 1/2/4 players, L lighting mode, T tone mapping, Esc)");
+      "play",
+      "The split-screen race in a window (keys: 1/2/4 players, L lighting mode, T tone mapping, F target format, Esc)");
   add_race_options(cmd, o->race);
   cmd->add_option("--frames", o->frames, "stop after this many frames (default: when the window closes)")
       ->check(CLI::Range(0, 10000000));

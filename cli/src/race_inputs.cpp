@@ -1,8 +1,6 @@
 // The options and inputs of the race commands.
 #include "race_inputs.h"
 
-#include <cstdio>
-
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/render/hdr_target.h"
@@ -13,16 +11,6 @@
 
 namespace probekit::cli {
 namespace {
-
-render::Extent parse_size(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 8192 || h > 8192) {
-    throw UsageError("--size " + text + ": give WIDTHxHEIGHT, each 16 to 8192 (e.g. 1280x720)");
-  }
-  return {w, h};
-}
 
 render::LightingMode parse_lighting(const std::string& option, const std::string& text, bool object_allowed) {
   for (const auto mode : {render::LightingMode::object, render::LightingMode::vertex, render::LightingMode::pixel}) {
@@ -56,7 +44,8 @@ void add_race_options(CLI::App* cmd, RaceOptions& o) {
 
 render::RaceSettings race_settings(const RaceOptions& o) {
   render::RaceSettings s;
-  s.size = parse_size(o.size);
+  const PixelSize size = parse_pixel_size(o.size, "--size");
+  s.size = {size.width, size.height};
   s.players = o.players;
   s.lighting = parse_lighting("--lighting", o.lighting, true);
   s.static_lighting = parse_lighting("--static-lighting", o.static_lighting, false);

@@ -136,7 +136,7 @@ gpu::MaterialConstants material_constants(const scene::Material& m) {
                               : m.alpha_mode == scene::AlphaMode::blend ? PK_ALPHA_BLEND
                                                                         : PK_ALPHA_OPAQUE;
   c.flags = {flags, alpha, m.base_color_texture.uv_set, m.emissive_texture.uv_set};
-  c.alpha = {m.alpha_cutoff, 0.0f, 0.0f, 0.0f};
+  c.alpha = {m.alpha_cutoff, m.metallic_factor, m.roughness_factor, 0.0f};
   return c;
 }
 

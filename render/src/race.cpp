@@ -33,9 +33,9 @@ double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The static scene's irradiance per vertex, in GpuScene's upload order (meshes in order).
-std::vector<Vec3> static_vertex_light(const WorldLookup& lookup, const scene::Scene& scene) {
-  std::vector<Vec3> positions, normals;
+// Every vertex's position and normal in GpuScene's upload order (the meshes in order); meshes
+// without normals (shaded flat from screen derivatives) are lit as facing up.
+void flatten_vertices(const scene::Scene& scene, std::vector<Vec3>& positions, std::vector<Vec3>& normals) {
   for (const scene::Mesh& mesh : scene.meshes) {
     positions.insert(positions.end(), mesh.positions.begin(), mesh.positions.end());
     if (mesh.normals.empty()) {
@@ -44,6 +44,12 @@ std::vector<Vec3> static_vertex_light(const WorldLookup& lookup, const scene::Sc
       normals.insert(normals.end(), mesh.normals.begin(), mesh.normals.end());
     }
   }
+}
+
+// The static scene's irradiance per vertex, in GpuScene's upload order.
+std::vector<Vec3> static_vertex_light(const WorldLookup& lookup, const scene::Scene& scene) {
+  std::vector<Vec3> positions, normals;
+  flatten_vertices(scene, positions, normals);
   std::vector<Vec3> light(positions.size());
   light_vertices(lookup, positions, normals, light);
   return light;
@@ -139,14 +145,7 @@ Result<std::unique_ptr<RaceRenderer>> RaceRenderer::create(const scene::Scene& s
       Result<GpuScene> car = GpuScene::upload(model);
       if (!car) return car.error();
       CarModel m{std::make_unique<GpuScene>(std::move(*car)), model.bounds, {}, {}};
-      for (const scene::Mesh& mesh : model.meshes) {
-        m.positions.insert(m.positions.end(), mesh.positions.begin(), mesh.positions.end());
-        if (mesh.normals.empty()) {
-          m.normals.insert(m.normals.end(), mesh.positions.size(), Vec3{0.0f, 1.0f, 0.0f});
-        } else {
-          m.normals.insert(m.normals.end(), mesh.normals.begin(), mesh.normals.end());
-        }
-      }
+      flatten_vertices(model, m.positions, m.normals);
       r->models_.push_back(std::move(m));
     }
     if (!r->models_.empty()) r->cars_ = race_grid(std::max<std::size_t>(settings.cars, 1));
@@ -221,7 +220,9 @@ std::vector<CameraView> RaceRenderer::cameras(float t) const {
 double RaceRenderer::light_cars(const std::vector<CarPose>& poses, float dt) {
   const auto start = std::chrono::steady_clock::now();
   if (lookup_ == nullptr || poses.empty()) return 0.0;
-  if (settings_.lighting == LightingMode::object) {
+  // Every mode but per pixel uses the car's own SH: per object for its light, per vertex for the
+  // glossy reflection of its paint.
+  if (settings_.lighting != LightingMode::pixel) {
     std::vector<Vec3> centres;
     for (std::size_t i = 0; i < poses.size(); ++i) {
       const Aabb& b = models_[i % models_.size()].bounds;
@@ -231,7 +232,8 @@ double RaceRenderer::light_cars(const std::vector<CarPose>& poses, float dt) {
     std::vector<RadianceSh> sh(poses.size());
     sample_lighting_batch(*lookup_, centres, sh);
     for (std::size_t i = 0; i < poses.size(); ++i) car_light_[i].update(sh[i], dt, settings_.light_half_life);
-  } else if (settings_.lighting == LightingMode::vertex) {
+  }
+  if (settings_.lighting == LightingMode::vertex) {
     std::vector<Vec3> positions, normals;
     for (std::size_t i = 0; i < poses.size(); ++i) {
       const CarModel& m = models_[i % models_.size()];
