@@ -79,36 +79,38 @@ struct BakeOptions {
   std::string part;   // where the part goes (default: beside the world, <stem>.shard-I-of-N.part)
 };
 
-// --- Ctrl-C: the first SIGINT asks the bake to stop (it finishes the probes in flight and
-// writes nothing); the handler then restores the default action, so a second one ends the
-// process at once (still without touching earlier output: files are only ever renamed into
-// place complete).
+// --- Ctrl-C, and the SIGTERM and SIGHUP that batch schedulers (Slurm, Kubernetes) and closing
+// terminals send: the first asks the bake to stop (it finishes the probes in flight and writes
+// nothing, exit 130 as for Ctrl-C); the handler then restores the default action of that
+// signal, so a second one ends the process at once (still without touching earlier output:
+// files are only ever renamed into place complete).
 std::atomic<bool>* g_cancel = nullptr;
 
-extern "C" void on_sigint(int) {
+extern "C" void on_cancel_signal(int sig) {
   if (g_cancel != nullptr) g_cancel->store(true);
-  signal(SIGINT, SIG_DFL);
+  signal(sig, SIG_DFL);
 }
 
-class SigintGuard {
+class CancelSignalGuard {
  public:
-  explicit SigintGuard(std::atomic<bool>& flag) {
+  static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
+  explicit CancelSignalGuard(std::atomic<bool>& flag) {
     g_cancel = &flag;
     struct sigaction sa {};
-    sa.sa_handler = &on_sigint;
+    sa.sa_handler = &on_cancel_signal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = 0;
-    sigaction(SIGINT, &sa, &previous_);
+    for (std::size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &sa, &previous_[i]);
   }
-  ~SigintGuard() {
-    sigaction(SIGINT, &previous_, nullptr);
+  ~CancelSignalGuard() {
+    for (std::size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &previous_[i], nullptr);
     g_cancel = nullptr;
   }
-  SigintGuard(const SigintGuard&) = delete;
-  SigintGuard& operator=(const SigintGuard&) = delete;
+  CancelSignalGuard(const CancelSignalGuard&) = delete;
+  CancelSignalGuard& operator=(const CancelSignalGuard&) = delete;
 
  private:
-  struct sigaction previous_ {};
+  struct sigaction previous_[std::size(kSignals)] {};
 };
 
 // --- Parsing helpers.
@@ -702,7 +704,7 @@ int run_bake(const BakeOptions& o) {
   // once the handler is in place). Once the bake is done, the short final writes finish
   // whatever happens: the outputs are published together (publish.h).
   bake::BakeControl control;
-  const SigintGuard sigint(control.cancel);
+  const CancelSignalGuard cancel_signals(control.cancel);
   if (job.paths.shard) return run_shard(o, job, inputs, control, start);
   return run_single_bake(o, job, scene, inputs, control, start);
 }

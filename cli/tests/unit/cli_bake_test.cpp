@@ -349,7 +349,10 @@ TEST(CliBake, AFailedBakeLeavesEarlierOutputUntouched) {
   EXPECT_FALSE(fs::exists(dir / "box.bake.json"));
 }
 
-TEST(CliBake, CtrlCStopsCleanlyAndWritesNothing) {
+// Ctrl-C, and what schedulers and closing terminals send: each stops the bake cleanly.
+class CliBakeCancel : public ::testing::TestWithParam<int> {};
+
+TEST_P(CliBakeCancel, StopsCleanlyAndWritesNothing) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   write_text(dir / "box.gltf", box_gltf(12));  // 1728 probes at 6 x 64^2 x 4 paths: minutes of work
   const fs::path world = dir / "box.probes";
@@ -367,10 +370,10 @@ TEST(CliBake, CtrlCStopsCleanlyAndWritesNothing) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGINT);
+  kill(pid, GetParam());
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping: " << slurp(err);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << GetParam() << " instead of stopping: " << slurp(err);
   EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(err);
   EXPECT_NE(slurp(err).find("cancelled"), std::string::npos);
   EXPECT_EQ(slurp(world), "an earlier world");
@@ -381,6 +384,11 @@ TEST(CliBake, CtrlCStopsCleanlyAndWritesNothing) {
     EXPECT_TRUE(name == "box.gltf" || name == "box.probes" || name == "stdout" || name == "stderr") << name;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Signals, CliBakeCancel, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           return std::string(p.param == SIGINT ? "SIGINT" : p.param == SIGTERM ? "SIGTERM" : "SIGHUP");
+                         });
 
 TEST(CliBake, CtrlCDuringEnvironmentMapsWritesNothing) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
