@@ -1,9 +1,14 @@
 // probekit demo end to end through the real program, on a short track at draft quality: every
 // phase runs, every file the report links exists, and the report's figures agree with the world
 // file and with each other.
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
 #include <filesystem>
 #include <regex>
 #include <set>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -105,6 +110,34 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
   ASSERT_TRUE(log["environment_maps"].is_object()) << log["environment_maps"].dump();
   EXPECT_EQ(log["environment_maps"]["count"].get<std::size_t>(), j["envmaps"].size());
   EXPECT_TRUE(log["timings"].contains("environment_map_seconds"));
+}
+
+// A demo killed part way (SIGKILL: no handler runs) leaves the output folder as the last
+// complete run left it, not a mix of the two runs; the next run removes the dead run's staging.
+TEST(CliDemo, AKilledDemoLeavesTheLastCompleteRunInPlace) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  const fs::path out = dir / "demo";
+  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  const std::string track = slurp(out / "track.glb"), world = slurp(out / "world.probes");
+  std::vector<std::string> other = small_demo(out);
+  other[6] = "7";  // another seed: another track and world
+  const std::string log_out = (dir / "stdout").string(), log_err = (dir / "stderr").string();
+  const pid_t pid = spawn_probekit(other, log_out, log_err);
+  ASSERT_GT(pid, 0);
+  const auto start = std::chrono::steady_clock::now();
+  while (slurp(log_out).find("  bake ") == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGKILL);  // after generate wrote the new track.glb (into the staging folder)
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(slurp(out / "track.glb") == track) << "the killed run replaced track.glb";
+  EXPECT_TRUE(slurp(out / "world.probes") == world);
+  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  for (const auto& entry : fs::directory_iterator(out)) {
+    EXPECT_NE(entry.path().filename().string().rfind(".partial-", 0), 0u) << entry.path() << " was left behind";
+  }
 }
 
 TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
