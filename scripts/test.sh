@@ -7,10 +7,11 @@ bash scripts/setup.sh
 preset=${PROBEKIT_PRESET:-ci}
 cmake --preset "$preset"
 cmake --build --preset "$preset"
-# The .probes reader fuzzer, briefly, where clang (libFuzzer) is installed; it builds its own
-# clang tree in build/fuzz. PROBEKIT_FUZZ_SECONDS=0 skips it.
-if [ "${PROBEKIT_FUZZ_SECONDS:-20}" != 0 ]; then
-  PROBEKIT_CLI="build/$preset/probekit" bash fuzz/run.sh "${PROBEKIT_FUZZ_SECONDS:-20}"
+# The fuzz targets (every reader of untrusted bytes), briefly, where clang (libFuzzer) is
+# installed: 60 s shared among them; they build their own clang tree in build/fuzz.
+# PROBEKIT_FUZZ_SECONDS=0 skips them.
+if [ "${PROBEKIT_FUZZ_SECONDS:-60}" != 0 ]; then
+  PROBEKIT_CLI="build/$preset/probekit" bash fuzz/run.sh "${PROBEKIT_FUZZ_SECONDS:-60}"
 fi
 # The test suite last, so its summary closes the output.
 ctest --preset "$preset"
