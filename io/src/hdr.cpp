@@ -24,13 +24,15 @@ bool starts_with(std::span<const std::uint8_t> bytes, const char* text) {
 }
 
 // Where the pixel data starts: after the lines up to an empty line, and the size line
-// (stbi__hdr_gettoken splits on '\n').
+// (stbi__hdr_gettoken splits on '\n'). stb tests a line for emptiness by its first character
+// as a C string, so a line that begins with a NUL byte ends the header too: the size line is
+// the one after it, and so must it be here, or the pixels would be read from another place.
 std::size_t pixel_data_start(std::span<const std::uint8_t> bytes) {
   std::size_t pos = 0;
   auto next_line_is_empty = [&]() {
     const std::size_t start = pos;
     while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
-    const bool empty = pos == start;
+    const bool empty = pos == start || bytes[start] == 0;
     if (pos < bytes.size()) ++pos;  // the newline
     return empty;
   };

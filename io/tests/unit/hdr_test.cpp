@@ -222,6 +222,29 @@ TEST(Hdr, DecodesAsStbImageDoes) {
   }
 }
 
+// stb_image ends the header at a line whose first byte is NUL (it tests the line as a C
+// string); the size line and the pixels come after it. Found by fuzz/hdr_reader_fuzz: the
+// reader looked for a truly empty line instead, and so refused such a file, or read its
+// pixels from another place than stb_image.
+TEST(Hdr, AHeaderLineStartingWithNulEndsTheHeaderAsInStbImage) {
+  Bytes file;
+  test::append(file, "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n");
+  file.push_back(0);
+  test::append(file, "junk\n-Y 1 +X 2\n");
+  for (const std::uint8_t b : {100, 50, 25, 129, 200, 100, 50, 130}) file.push_back(b);
+  const Result<ImageRgb> ours = read_hdr_from_memory(file, "nul-line.hdr");
+  ASSERT_TRUE(ours.ok()) << ours.error().to_string();
+  int w = 0, h = 0, n = 0;
+  const std::unique_ptr<float, void (*)(void*)> stb(
+      stbi_loadf_from_memory(file.data(), static_cast<int>(file.size()), &w, &h, &n, 3), stbi_image_free);
+  ASSERT_NE(stb, nullptr);
+  ASSERT_EQ(ours->width, 2);
+  ASSERT_EQ(ours->height, 1);
+  for (std::size_t i = 0; i < ours->pixels.size(); ++i) EXPECT_EQ(ours->pixels[i], stb.get()[i]) << i;
+  EXPECT_EQ(ours->at(1, 0),
+            (Vec3{test::rgbe_to_float(200, 130), test::rgbe_to_float(100, 130), test::rgbe_to_float(50, 130)}));
+}
+
 TEST(Hdr, MissingFormatLineIsAnError) {
   Bytes file;
   test::append(file, "#?RADIANCE\n\n-Y 1 +X 2\n");
