@@ -5,10 +5,64 @@
 #include <climits>
 #include <cstring>
 #include <memory>
+#include <string>
 
 #include <stb_image.h>
 
 namespace probekit::scene {
+
+namespace {
+
+// stb_image 2.27 (Debian's libstb-dev) trusts the code counts of a JPEG Huffman table (a DHT
+// segment): counts that sum past 256 make stbi__build_huffman and the loop that reads the
+// symbols write past the table's 257- and 256-entry arrays, into the decoder's other tables and
+// beyond its allocation (stb_image 2.28 refuses such tables). stbi_info already reads the
+// tables before the frame header, so every DHT segment is checked here first, found as stb
+// finds it: bytes between segments are skipped up to the next 0xFF, fill bytes are skipped, a
+// table is read past its segment's end as stb reads it, and after a scan's header the
+// entropy-coded data runs to the next marker that is neither a stuffed zero nor a restart.
+// Returns the problem, or an empty string.
+std::string check_jpeg_huffman_tables(std::span<const std::uint8_t> b) {
+  const std::size_t n = b.size();
+  const auto at = [&](std::size_t i) -> std::size_t { return i < n ? b[i] : 0; };  // stb reads 0 past the end
+  std::size_t pos = 2;                                                             // after SOI
+  while (pos < n) {
+    if (b[pos] != 0xFF) {
+      ++pos;
+      continue;
+    }
+    while (pos < n && b[pos] == 0xFF) ++pos;
+    if (pos >= n) break;
+    const std::size_t marker = b[pos++];
+    if (marker == 0xD9) break;                                                             // EOI
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // no length
+    const std::size_t length = (at(pos) << 8) | at(pos + 1);
+    if (marker == 0xC4) {
+      std::size_t p = pos + 2;
+      for (std::ptrdiff_t left = static_cast<std::ptrdiff_t>(length) - 2; left > 0;) {
+        const std::size_t q = at(p);
+        if ((q >> 4) > 1 || (q & 15) > 3) break;  // stb refuses the table before building it
+        std::size_t codes = 0;
+        for (std::size_t i = 1; i <= 16; ++i) codes += at(p + i);
+        if (codes > 256) {
+          return "JPEG Huffman table at byte " + std::to_string(p) + " declares " + std::to_string(codes) +
+                 " codes (at most 256: corrupt file)";
+        }
+        p += 17 + codes;
+        left -= static_cast<std::ptrdiff_t>(17 + codes);
+      }
+    }
+    pos += length;
+    if (marker == 0xDA) {
+      while (pos + 1 < n && !(b[pos] == 0xFF && b[pos + 1] != 0x00 && (b[pos + 1] < 0xD0 || b[pos + 1] > 0xD7))) {
+        ++pos;
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace
 
 EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes) {
   static constexpr std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
@@ -31,6 +85,9 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
     return Error{
         name, {}, "image of " + std::to_string(bytes.size()) + " bytes is too large to decode", ErrorKind::limit};
+  }
+  if (format == EncodedImageFormat::jpeg) {
+    if (std::string problem = check_jpeg_huffman_tables(bytes); !problem.empty()) return Error{name, {}, problem};
   }
   const int size = static_cast<int>(bytes.size());
   int width = 0;

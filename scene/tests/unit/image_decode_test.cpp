@@ -100,5 +100,28 @@ TEST(ImageDecode, SurvivesTruncationAndCorruption) {
   EXPECT_EQ(truncated.error().file, "t.png");
 }
 
+// A JPEG Huffman table whose 16 code counts sum past 256 made stb_image 2.27 write past its
+// tables (found by fuzz/image_decode_fuzz: UBSan, index 257 out of bounds in
+// stbi__build_huffman); it is refused before stb_image sees it, naming the file and the table.
+TEST(ImageDecode, JpegHuffmanTablesWithTooManyCodesAreRefused) {
+  std::vector<std::uint8_t> rgb(16 * 16 * 3, 90);
+  auto jpg = encode_jpeg_rgb(16, 16, rgb, 90);
+  ASSERT_TRUE(decode_image_rgba8(jpg, "good.jpg").ok());
+  std::size_t dht = 0;
+  for (std::size_t i = 2; i + 1 < jpg.size(); ++i) {
+    if (jpg[i] == 0xFF && jpg[i + 1] == 0xC4) {
+      dht = i;
+      break;
+    }
+  }
+  ASSERT_NE(dht, 0u) << "no Huffman table in the encoded JPEG";
+  for (std::size_t k = 0; k < 16; ++k) jpg[dht + 5 + k] = 200;  // 16 counts after marker, length, class/id
+  const auto r = decode_image_rgba8(jpg, "huffman.jpg");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().file, "huffman.jpg");
+  EXPECT_NE(r.error().message.find("Huffman table"), std::string::npos) << r.error().to_string();
+  EXPECT_NE(r.error().message.find("3200 codes"), std::string::npos) << r.error().to_string();
+}
+
 }  // namespace
 }  // namespace probekit::scene
