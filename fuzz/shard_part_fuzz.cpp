@@ -106,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto part = read_shard_part(bytes, "fuzz.part");
   if (!part.ok()) {
     PROBEKIT_FUZZ_CHECK(!part.error().message.empty());
-    PROBEKIT_FUZZ_CHECK(part.error().file == "fuzz.part");  // errors name the part
+    PROBEKIT_FUZZ_CHECK(part.error().file.starts_with("fuzz.part"));  // errors name the part (and section)
     return 0;
   }
   PROBEKIT_FUZZ_CHECK(part->volumes.size() == part->world.volumes.size());
