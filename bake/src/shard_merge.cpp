@@ -39,6 +39,11 @@ double num(const ordered_json& j, const char* a, const char* b = nullptr) {
   return v->is_number() ? v->get<double>() : 0.0;
 }
 
+// A count for the merged log: v as an integer, or 0 when v is not one a log can hold (negative,
+// NaN, or 2^64 and beyond: a damaged or hand-edited log), as num() gives 0 for a value that is
+// not a number. Converting such a double to an integer would be undefined behaviour.
+std::uint64_t count_of(double v) { return v >= 0.0 && v < 18446744073709551616.0 ? static_cast<std::uint64_t>(v) : 0; }
+
 double sum_of(const std::vector<ordered_json>& logs, const char* a, const char* b = nullptr) {
   double sum = 0.0;
   for (const auto& j : logs) sum += num(j, a, b);
@@ -59,16 +64,16 @@ std::vector<ordered_json> parse_logs(std::span<const ShardPart* const> parts) {
 // capture and repair time of the shards.
 void sum_totals(ordered_json& out, const std::vector<ordered_json>& logs) {
   for (const char* key : {"closest_hit", "occlusion", "total"}) {
-    out["rays"][key] = static_cast<std::uint64_t>(sum_of(logs, "rays", key));
+    out["rays"][key] = count_of(sum_of(logs, "rays", key));
   }
   for (const char* key :
        {"total", "captures", "relocation_surveys", "invalid_found", "relocated", "filled", "unfilled"}) {
-    out["probes"][key] = static_cast<std::uint64_t>(sum_of(logs, "probes", key));
+    out["probes"][key] = count_of(sum_of(logs, "probes", key));
   }
   double busy = 0.0;
   for (const auto& j : logs) busy += num(j, "timings", "capture_seconds") + num(j, "timings", "repair_seconds");
   const double capture = sum_of(logs, "timings", "capture_seconds");
-  out["saturated_values"] = static_cast<std::uint64_t>(sum_of(logs, "saturated_values"));
+  out["saturated_values"] = count_of(sum_of(logs, "saturated_values"));
   out["rays"]["per_second"] = busy > 0.0 ? num(out, "rays", "total") / busy : 0.0;
   out["probes"]["per_second"] = capture > 0.0 ? num(out, "probes", "total") / capture : 0.0;
 }
@@ -111,7 +116,7 @@ void merge_volumes_and_maps(ordered_json& out, const std::vector<ordered_json>& 
       if (e.contains("maps") && e["maps"].is_array()) {
         for (const auto& m : e["maps"]) maps.push_back(m);
       }
-      map_rays += static_cast<std::uint64_t>(num(e, "rays"));
+      map_rays += count_of(num(e, "rays"));
       map_seconds += num(e, "seconds");
     }
   }
@@ -149,8 +154,8 @@ ordered_json shard_records(std::span<const ShardPart* const> parts, std::span<co
     s["writes_global_map"] = parts[k]->writes_global_map;
     s["threads_used"] = logs[k].value("threads_used", ordered_json(0));
     s["timings"] = logs[k].contains("timings") ? logs[k]["timings"] : ordered_json::object();
-    s["rays"] = static_cast<std::uint64_t>(num(logs[k], "rays", "total"));
-    s["probes"] = static_cast<std::uint64_t>(num(logs[k], "probes", "total"));
+    s["rays"] = count_of(num(logs[k], "rays", "total"));
+    s["probes"] = count_of(num(logs[k], "probes", "total"));
     shards.push_back(s);
   }
   return ordered_json{{"count", parts.size()}, {"parts", shards}};
@@ -296,9 +301,9 @@ Status check_part_log(const ShardPart& part, const std::string& name) {
   }
   const ordered_json& volumes = log["volumes"];
   if (volumes.size() != part.volumes.size()) {
-    return Error{name, "bake log",
-                 "lists " + std::to_string(volumes.size()) + " volumes; the part holds " +
-                     std::to_string(part.volumes.size())};
+    return Error{
+        name, "bake log",
+        "lists " + std::to_string(volumes.size()) + " volumes; the part holds " + std::to_string(part.volumes.size())};
   }
   for (std::size_t k = 0; k < volumes.size(); ++k) {
     const ordered_json& v = volumes[k];

@@ -377,5 +377,36 @@ TEST(Shard, MergeRefusesPartsThatDoNotMakeOneBake) {
   refuse(swapped, {"a", "b", "c"}, "c", "volume");
 }
 
+// A log's totals are summed into the merged log as integers; a damaged or hand-edited log may
+// hold numbers that are no count (found by fuzz/json_readers_fuzz: UBSan, 1e+300 is outside the
+// range of unsigned long in the merge). They count as 0, as values that are not numbers do.
+TEST(Shard, MergeCountsNumbersThatAreNoCountAsZero) {
+  const scene::Scene s = room();
+  const BakeInputs in = inputs_for(s);
+  probekit::testing::ScratchDir dir("probekit-shard");
+  auto parts = shard_parts(in, fast(), nullptr, dir / "w.probes", ShEncoding::float32, 1);
+  ASSERT_EQ(parts.size(), 1u);
+  std::string records;
+  for (const std::uint32_t v : parts[0].volumes) {
+    records += (records.empty() ? "" : ", ") + ("{\"index\": " + std::to_string(v) + "}");
+  }
+  parts[0].log_json =
+      "{\"rays\": {\"closest_hit\": 1e300, \"occlusion\": -1, \"total\": -1e300}, "
+      "\"probes\": {\"total\": 1.8446744073709552e19, \"captures\": 7.9}, \"saturated_values\": -3, "
+      "\"environment_maps\": {\"rays\": 1e300, \"maps\": []}, \"volumes\": [" +
+      records + "]}";
+  const auto merged = merge_shard_parts(parts, names_for(1), "w.probes");
+  ASSERT_TRUE(merged.ok()) << merged.error().to_string();
+  const auto log = nlohmann::json::parse(merged->log_json);
+  EXPECT_EQ(log["rays"]["closest_hit"], 0u) << "damaged.part: a ray count of 1e300";
+  EXPECT_EQ(log["rays"]["occlusion"], 0u) << "damaged.part: a negative ray count";
+  EXPECT_EQ(log["rays"]["total"], 0u);
+  EXPECT_EQ(log["probes"]["total"], 0u) << "damaged.part: a probe count of 2^64";
+  EXPECT_EQ(log["probes"]["captures"], 7u);
+  EXPECT_EQ(log["saturated_values"], 0u);
+  EXPECT_EQ(log["environment_maps"]["rays"], 0u);
+  EXPECT_EQ(log["shards"]["parts"][0]["rays"], 0u);
+}
+
 }  // namespace
 }  // namespace probekit::bake
