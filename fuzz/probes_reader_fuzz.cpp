@@ -6,15 +6,52 @@
 // bytes, read_probes must return without crashing or reading out of bounds; when it accepts a
 // file, the world must pass validation, serve lookups, and survive a write/read round trip, and
 // ProbesView::open must accept the same bytes and sample the same lighting in place.
+// Seeds (PROBEKIT_FUZZ_SEEDS, fuzz_util.h): a small hand-built world in every probe encoding,
+// with CRC checking on and off; fuzz/run.sh adds examples/worlds converted when it can.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <span>
+#include <string>
 
+#include "fuzz_util.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/format/probes_view.h"
 #include "probekit/runtime/world/lookup.h"
+
+void probekit::fuzz::write_seeds(SeedWriter& seeds) {
+  ProbeWorld world;
+  world.global_probe.at(0, 0) = 1.0f;
+  world.environment_maps.push_back({"env/hall.exr", {0.0f, 1.5f, 0.0f}});
+  for (int v = 0; v < 2; ++v) {
+    ProbeVolume vol;
+    vol.name = "v" + std::to_string(v);
+    vol.box.centre = {3.0f * static_cast<float>(v), 0.0f, 0.0f};
+    vol.box.rotation = v == 0 ? Quat{} : Quat{0.0f, 0.38268343f, 0.0f, 0.9238795f};
+    vol.box.half_extents = {2.0f, 1.0f, 1.0f};
+    vol.density = {3, 2, 1 + static_cast<std::uint32_t>(v)};
+    vol.priority = v;
+    vol.environment_map = v == 1 ? 0 : kNoEnvironmentMap;
+    vol.probes.resize(vol.density.count());
+    for (std::size_t p = 0; p < vol.probes.size(); ++p) {
+      for (int c = 0; c < 3; ++c) vol.probes[p].at(c, static_cast<int>(p % 9)) = 0.25f * static_cast<float>(c + 1);
+    }
+    vol.validity.assign(vol.probes.size(), 1);
+    vol.validity[1] = 0;
+    world.volumes.push_back(vol);
+  }
+  for (const auto& [name, encoding] : {std::pair<const char*, ShEncoding>{"float32", ShEncoding::float32},
+                                       {"half", ShEncoding::half},
+                                       {"compact32", ShEncoding::compact32}}) {
+    ProbesWriteOptions options;
+    options.encoding = encoding;
+    const auto bytes = write_probes(world, options);
+    PROBEKIT_FUZZ_CHECK(bytes.ok());
+    seeds.write(std::string("small.") + name + ".crc", *bytes, 1);
+    seeds.write(std::string("small.") + name + ".nocrc", *bytes, 0);
+  }
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

@@ -5,9 +5,9 @@
 # Targets (fuzz/*_fuzz.cpp): the .probes reader, OpenEXR, Radiance HDR, PNG/JPEG textures,
 # glTF import, shard parts, and the JSON readers (world, volume sidecar, light rig, bake log).
 # Seeds are made at run time: each target writes its own from the library's writers and a few
-# hand-made inputs (PROBEKIT_FUZZ_SEEDS), plus examples/sunny_sky.exr; the .probes seeds are the
-# hand-made worlds in examples/worlds converted with an already built probekit program when one
-# is found (build/<preset>/probekit), each in every probe encoding.
+# hand-made inputs (PROBEKIT_FUZZ_SEEDS), plus examples/sunny_sky.exr and, for the .probes
+# reader, the hand-made worlds in examples/worlds converted with an already built probekit
+# program when one is found (build/<preset>/probekit), each in every probe encoding.
 # What a run finds is kept in $dir/corpora/<target> and used again by the next run; logs are in
 # $dir/logs. Exits non-zero when a target crashes, naming the reproducer in $dir/artifacts and
 # the command that replays it (dir: PROBEKIT_FUZZ_BUILD_DIR, default build/fuzz).
@@ -40,7 +40,7 @@ seed_probes() {  # $1: seed folder
     if [ -x "$candidate" ]; then cli=$candidate; break; fi
   done
   if [ -z "$cli" ]; then
-    echo "fuzz/run.sh: no probekit program built; probes_reader_fuzz starts without seeds" >&2
+    echo "fuzz/run.sh: no probekit program built; probes_reader_fuzz starts from its own seeds only" >&2
     return
   fi
   for world in examples/worlds/*.json; do
@@ -64,7 +64,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$seeds" "$corpus"
   max_len=65536
   case $t in
-    probes_reader_fuzz) seed_probes "$seeds" ;;
+    probes_reader_fuzz) PROBEKIT_FUZZ_SEEDS=$seeds "$bin"; seed_probes "$seeds" ;;
     exr_reader_fuzz) PROBEKIT_FUZZ_SEEDS=$seeds "$bin"; cp examples/sunny_sky.exr "$seeds/" ;;
     gltf_import_fuzz | json_readers_fuzz) PROBEKIT_FUZZ_SEEDS=$seeds "$bin"; max_len=16384 ;;
     *) PROBEKIT_FUZZ_SEEDS=$seeds "$bin" ;;
