@@ -10,7 +10,8 @@
 // 8 bits (stb_image rounds value * 255 / 65535).
 //
 // Safe on untrusted data: the header's size is checked against io::ImageLimits before the pixel
-// buffer is allocated, and every failure (unknown format, truncated or corrupt data) is an Error
+// buffer is allocated, JPEG Huffman tables that would overflow stb_image 2.27's tables (more
+// than 256 codes) are refused before stb_image reads them, and every failure (unknown format, truncated or corrupt data) is an Error
 // naming `name` and stb_image's reason. Errors for formats other than PNG and JPEG are of kind
 // unsupported (and begin with "unsupported:"); images over the limits are of kind limit.
 #pragma once
