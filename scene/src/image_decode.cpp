@@ -62,6 +62,32 @@ std::string check_jpeg_huffman_tables(std::span<const std::uint8_t> b) {
   return {};
 }
 
+// stb_image 2.27 copies a zero-length IDAT chunk that comes before any image data into its
+// image-data buffer while that is still null (memcpy(NULL, p, 0): undefined behaviour, after
+// which a compiler may drop its later "no IDAT" check). Encoders do not write such chunks, so
+// such a file is refused as unsupported. The chunks are walked as stb_image walks them, by
+// their lengths, up to IEND or the end of the bytes. Returns the problem, or an empty string.
+std::string check_png_chunks(std::span<const std::uint8_t> b) {
+  const auto be32 = [&](std::size_t i) {
+    return (std::uint32_t{b[i]} << 24) | (std::uint32_t{b[i + 1]} << 16) | (std::uint32_t{b[i + 2]} << 8) | b[i + 3];
+  };
+  bool data_seen = false;
+  for (std::size_t pos = 8; b.size() - pos >= 8;) {
+    const std::uint32_t length = be32(pos);
+    if (std::memcmp(&b[pos + 4], "IEND", 4) == 0) break;
+    if (std::memcmp(&b[pos + 4], "IDAT", 4) == 0) {
+      if (length == 0 && !data_seen) {
+        return "unsupported: PNG with an empty IDAT chunk at byte " + std::to_string(pos) + " before its image data";
+      }
+      data_seen = data_seen || length > 0;
+    }
+    const std::uint64_t next = std::uint64_t{pos} + 12 + length;
+    if (next > b.size()) break;
+    pos = static_cast<std::size_t>(next);
+  }
+  return {};
+}
+
 }  // namespace
 
 EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes) {
@@ -88,6 +114,11 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   }
   if (format == EncodedImageFormat::jpeg) {
     if (std::string problem = check_jpeg_huffman_tables(bytes); !problem.empty()) return Error{name, {}, problem};
+  }
+  if (format == EncodedImageFormat::png) {
+    if (std::string problem = check_png_chunks(bytes); !problem.empty()) {
+      return Error{name, {}, problem, ErrorKind::unsupported};
+    }
   }
   const int size = static_cast<int>(bytes.size());
   int width = 0;

@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,30 @@ TEST(ImageDecode, ACorruptJpegDecodesToTheSamePixelsEveryTime) {
     ASSERT_TRUE(again.ok()) << again.error().to_string();
     EXPECT_EQ(again->pixels, first->pixels) << "uninitialised.jpg: decoding " << round + 2 << " gave other pixels";
   }
+}
+
+// A zero-length IDAT chunk before a PNG's image data made stb_image 2.27 copy into a null buffer
+// (found by fuzz/gltf_import_fuzz: UBSan, null pointer passed to memcpy in stbi__getn). Encoders
+// do not write one; the file is refused as unsupported, naming the file and the chunk.
+TEST(ImageDecode, PngWithAnEmptyIdatBeforeItsDataIsRefused) {
+  auto png = encode_png_rgba(6, 4, gradient_rgba(6, 4));
+  ASSERT_TRUE(decode_image_rgba8(png, "good.png").ok());
+  std::size_t idat = 0;
+  for (std::size_t i = 8; i + 4 <= png.size(); ++i) {
+    if (std::memcmp(&png[i], "IDAT", 4) == 0) {
+      idat = i - 4;  // the chunk's length field
+      break;
+    }
+  }
+  ASSERT_NE(idat, 0u);
+  const std::uint8_t empty_idat[12] = {0, 0, 0, 0, 'I', 'D', 'A', 'T', 0x35, 0xAF, 0x06, 0x1E};  // CRC of "IDAT"
+  png.insert(png.begin() + static_cast<std::ptrdiff_t>(idat), std::begin(empty_idat), std::end(empty_idat));
+  const auto r = decode_image_rgba8(png, "empty-idat.png");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::unsupported) << r.error().to_string();
+  EXPECT_EQ(r.error().file, "empty-idat.png");
+  EXPECT_NE(r.error().message.find("empty IDAT chunk at byte " + std::to_string(idat)), std::string::npos)
+      << r.error().to_string();
 }
 
 }  // namespace

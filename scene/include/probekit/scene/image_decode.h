@@ -11,7 +11,9 @@
 //
 // Safe on untrusted data: the header's size is checked against io::ImageLimits before the pixel
 // buffer is allocated, JPEG Huffman tables that would overflow stb_image 2.27's tables (more
-// than 256 codes) are refused before stb_image reads them, and every failure (unknown format, truncated or corrupt data) is an Error
+// than 256 codes) are refused before stb_image reads them, as are PNGs with an empty IDAT chunk
+// before their image data (which stb_image 2.27 copies into a null buffer; unsupported), and
+// every failure (unknown format, truncated or corrupt data) is an Error
 // naming `name` and stb_image's reason. Errors for formats other than PNG and JPEG are of kind
 // unsupported (and begin with "unsupported:"); images over the limits are of kind limit.
 #pragma once
