@@ -9,6 +9,7 @@
 #include <epoxy/gl.h>
 
 #include "blocks.h"
+#include "bounds.h"
 
 namespace probekit::render {
 
@@ -47,11 +48,6 @@ Aabb unit_box_bounds(const GpuVolumeConstants& c) {
   // Rounding in the inverse must not cut off the box's faces.
   const Vec3 pad = out.size() * 1e-4f + Vec3{1e-3f, 1e-3f, 1e-3f};
   return {out.min - pad, out.max + pad};
-}
-
-bool overlap(const Aabb& a, const Aabb& b) {
-  return a.min.x <= b.max.x && b.min.x <= a.max.x && a.min.y <= b.max.y && b.min.y <= a.max.y && a.min.z <= b.max.z &&
-         b.min.z <= a.max.z;
 }
 
 }  // namespace
@@ -116,7 +112,7 @@ void GpuProbeWorld::bind() const {
 
 void GpuProbeWorld::volumes_touching(const Aabb& box, std::vector<std::uint32_t>& out) const {
   for (std::uint32_t i = 0; i < bounds_.size(); ++i) {
-    if (overlap(bounds_[i], box)) out.push_back(i);
+    if (overlaps(bounds_[i], box)) out.push_back(i);
   }
 }
 

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bounds.h"
+
 extern char** environ;
 
 namespace probekit::render {
@@ -44,11 +46,6 @@ PassSummary summarise(std::string name, const std::vector<double>& cpu, const st
 Aabb grown(const Aabb& b) {
   const Vec3 margin = b.size() * 0.1f + Vec3{1.0f, 1.0f, 1.0f};
   return {b.min - margin, b.max + margin};
-}
-
-bool overlaps(const Aabb& a, const Aabb& b) {
-  return a.min.x <= b.max.x && b.min.x <= a.max.x && a.min.y <= b.max.y && b.min.y <= a.max.y && a.min.z <= b.max.z &&
-         b.min.z <= a.max.z;
 }
 
 }  // namespace
