@@ -22,17 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<scene::Scene> demo_cars() {
-  std::vector<scene::Scene> cars;
-  for (std::size_t i = 0; i < 4; ++i) {
-    scene::CarSettings c;
-    c.name = "car" + std::to_string(i);
-    c.paint = scene::car_palette_colour(i);
-    cars.push_back(scene::make_car(c));
-  }
-  return cars;
-}
-
 void write_png_or_throw(const fs::path& path, const io::ImageRgb8& image) {
   if (Status s = io::write_png(path, image); !s) throw ToolError(s.error());
 }
@@ -90,7 +79,7 @@ DemoRender render_demo_race(const scene::Scene& track, const ProbeWorld& world, 
   std::error_code ec;
   fs::create_directories(race_dir, ec);
   if (ec) throw ToolError(race_dir.string(), "cannot create the folder: " + ec.message(), ErrorKind::io);
-  const std::vector<scene::Scene> cars = demo_cars();
+  const std::vector<scene::Scene> cars = scene::make_palette_cars(4);
   render::RaceSettings s;
   s.size = {settings.width, settings.height};
   s.players = 4;

@@ -74,12 +74,7 @@ RaceInputs load_race_inputs(const RaceOptions& o) {
     in.cars.push_back(value_or_throw(scene::import_gltf(o.car)));
     return in;
   }
-  for (std::size_t i = 0; i < 4; ++i) {
-    scene::CarSettings c;
-    c.name = "car" + std::to_string(i);
-    c.paint = scene::car_palette_colour(i);
-    in.cars.push_back(scene::make_car(c));
-  }
+  in.cars = scene::make_palette_cars(4);
   return in;
 }
 

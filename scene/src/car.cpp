@@ -228,6 +228,17 @@ std::array<Vec3, 4> car_wheel_centres() {
 
 Mat3 car_rotation_on_road(const TrackFrame& frame) { return Mat3::from_columns(frame.right, frame.up, -frame.tangent); }
 
+std::vector<Scene> make_palette_cars(std::size_t count) {
+  std::vector<Scene> cars;
+  for (std::size_t i = 0; i < count; ++i) {
+    CarSettings c;
+    c.name = "car" + std::to_string(i);
+    c.paint = car_palette_colour(i);
+    cars.push_back(make_car(c));
+  }
+  return cars;
+}
+
 Scene make_car(const CarSettings& settings) {
   const Rgba& p = settings.paint;
   PROBEKIT_ASSERT(p.r >= 0.0f && p.r <= 1.0f && p.g >= 0.0f && p.g <= 1.0f && p.b >= 0.0f && p.b <= 1.0f &&

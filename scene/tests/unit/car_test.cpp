@@ -276,3 +276,19 @@ TEST(Car, AnAssetFacingPlusZMovesIntoTheCarFrame) {
 
 }  // namespace
 }  // namespace probekit::scene
+
+namespace probekit::scene {
+namespace {
+
+TEST(Car, PaletteCarsTakeTheirColoursAndNamesInOrder) {
+  const std::vector<Scene> cars = make_palette_cars(3);
+  ASSERT_EQ(cars.size(), 3u);
+  for (std::size_t i = 0; i < cars.size(); ++i) {
+    EXPECT_EQ(cars[i].materials.front().base_color_factor, car_palette_colour(i)) << i;
+    EXPECT_EQ(cars[i].meshes.front().name.rfind("car" + std::to_string(i) + "/", 0), 0u) << cars[i].meshes.front().name;
+  }
+  EXPECT_TRUE(make_palette_cars(0).empty());
+}
+
+}  // namespace
+}  // namespace probekit::scene

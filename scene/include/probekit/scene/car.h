@@ -32,6 +32,7 @@
 #include <array>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "probekit/runtime/core/math.h"
 #include "probekit/scene/scene.h"
@@ -60,6 +61,10 @@ struct CarSettings {
 // The car in its local frame (above); Scene::source is "procedural car". Asserts that the
 // paint components are in [0, 1].
 Scene make_car(const CarSettings& settings = {});
+
+// `count` cars in the palette's colours (car i: car_palette_colour(i), named "car<i>"): the
+// built-in cars of a race.
+std::vector<Scene> make_palette_cars(std::size_t count);
 
 // The wheel centres (on the axles, mid-tyre): front left, front right, rear left, rear right,
 // the order of the wheel meshes. A renderer spins wheel meshes about +X through these.
