@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
+#include "image_fuzz_util.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/exr.h"
 #include "probekit/io/exr_mip.h"
@@ -19,14 +20,6 @@
 namespace {
 
 using probekit::io::ImageRgb;
-
-// Small limits: the size checks are what is under test, and large images only slow the run.
-probekit::io::ImageLimits fuzz_limits() {
-  probekit::io::ImageLimits limits;
-  limits.max_dimension = 4096;
-  limits.max_pixels = std::uint64_t{1} << 18;
-  return limits;
-}
 
 bool same_bits(const ImageRgb& a, const ImageRgb& b) {
   return a.width == b.width && a.height == b.height && a.pixels.size() == b.pixels.size() &&
@@ -82,7 +75,7 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probekit::io;
   const std::span<const std::uint8_t> file(data, size);
-  const ImageLimits limits = fuzz_limits();
+  const ImageLimits limits = probekit::fuzz::small_image_limits();
   const auto image = read_exr_from_memory(file, "fuzz.exr", limits);
   const auto chain = read_exr_mip_levels_from_memory(file, "fuzz.exr", limits);
   const auto environment = read_environment_from_memory(file, "fuzz.exr", limits);

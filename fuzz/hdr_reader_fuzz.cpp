@@ -17,23 +17,11 @@
 #include <stb_image_write.h>
 
 #include "fuzz_util.h"
+#include "image_fuzz_util.h"
 #include "probekit/io/environment_io.h"
 #include "probekit/io/hdr.h"
 
 namespace {
-
-probekit::io::ImageLimits fuzz_limits() {
-  probekit::io::ImageLimits limits;
-  limits.max_dimension = 4096;
-  limits.max_pixels = std::uint64_t{1} << 18;
-  return limits;
-}
-
-void append(void* context, void* data, int size) {
-  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  out->insert(out->end(), bytes, bytes + size);
-}
 
 // stb_image_write's encoder: flat rows below 8 texels, run-length rows (with runs where values
 // repeat) from 8 on.
@@ -41,7 +29,7 @@ std::vector<std::uint8_t> encode_hdr(int w, int h) {
   std::vector<float> pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
   for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = i % 7 < 4 ? 0.5f : static_cast<float>(i) * 0.01f;
   std::vector<std::uint8_t> out;
-  PROBEKIT_FUZZ_CHECK(stbi_write_hdr_to_func(append, &out, w, h, 3, pixels.data()) != 0);
+  PROBEKIT_FUZZ_CHECK(stbi_write_hdr_to_func(probekit::fuzz::append_bytes, &out, w, h, 3, pixels.data()) != 0);
   return out;
 }
 
@@ -62,7 +50,7 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probekit::io;
   const std::span<const std::uint8_t> file(data, size);
-  const ImageLimits limits = fuzz_limits();
+  const ImageLimits limits = probekit::fuzz::small_image_limits();
   const auto image = read_hdr_from_memory(file, "fuzz.hdr", limits);
   const auto environment = read_environment_from_memory(file, "fuzz.hdr", limits);
   if (!image.ok()) {

@@ -19,6 +19,7 @@
 
 #include "fuzz_util.h"
 #include "glb_builder.h"
+#include "image_fuzz_util.h"
 #include "probekit/io/png.h"
 #include "probekit/scene/gltf_import.h"
 #include "probekit/scene/image_decode.h"
@@ -26,19 +27,6 @@
 namespace {
 
 using probekit::scene::ImageRgba8;
-
-probekit::io::ImageLimits fuzz_limits() {
-  probekit::io::ImageLimits limits;
-  limits.max_dimension = 2048;
-  limits.max_pixels = std::uint64_t{1} << 18;
-  return limits;
-}
-
-void append(void* context, void* data, int size) {
-  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  out->insert(out->end(), bytes, bytes + size);
-}
 
 std::vector<std::uint8_t> pattern(int w, int h, int components) {
   std::vector<std::uint8_t> p(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * components);
@@ -58,7 +46,7 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
   for (const int components : {1, 2, 3, 4}) {
     std::vector<std::uint8_t> out;
     const auto pixels = pattern(5, 3, components);
-    PROBEKIT_FUZZ_CHECK(stbi_write_png_to_func(append, &out, 5, 3, components, pixels.data(), 0) != 0);
+    PROBEKIT_FUZZ_CHECK(stbi_write_png_to_func(probekit::fuzz::append_bytes, &out, 5, 3, components, pixels.data(), 0) != 0);
     seeds.write("stb_" + std::to_string(components) + "ch.png", out);
   }
   probekit::io::ImageRgb8 rgb(4, 4);
@@ -69,7 +57,7 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
   for (const int components : {1, 3}) {
     std::vector<std::uint8_t> out;
     const auto pixels = pattern(16, 9, components);
-    PROBEKIT_FUZZ_CHECK(stbi_write_jpg_to_func(append, &out, 16, 9, components, pixels.data(), 80) != 0);
+    PROBEKIT_FUZZ_CHECK(stbi_write_jpg_to_func(probekit::fuzz::append_bytes, &out, 16, 9, components, pixels.data(), 80) != 0);
     seeds.write("stb_" + std::to_string(components) + "ch.jpg", out);
   }
 }
@@ -77,7 +65,7 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probekit::scene;
   const std::span<const std::uint8_t> file(data, size);
-  const probekit::io::ImageLimits limits = fuzz_limits();
+  const probekit::io::ImageLimits limits = probekit::fuzz::small_image_limits(2048);
   const auto decoded = decode_image_rgba8(file, "fuzz.png", limits);
   const EncodedImageFormat format = detect_image_format(file);
   if (decoded.ok()) {
