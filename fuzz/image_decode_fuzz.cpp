@@ -79,8 +79,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     PROBEKIT_FUZZ_CHECK(std::memcmp(reference.get(), decoded->pixels.data(), decoded->pixels.size()) == 0);
   } else {
     PROBEKIT_FUZZ_CHECK(!decoded.error().message.empty());
-    PROBEKIT_FUZZ_CHECK((decoded.error().kind == probekit::ErrorKind::unsupported) ==
-                        (format == EncodedImageFormat::unknown));
+    // A file that is neither PNG nor JPEG is unsupported; of the two formats only a PNG with an
+    // empty IDAT chunk before its data is (valid, but not decodable by stb_image).
+    const bool unsupported = decoded.error().kind == probekit::ErrorKind::unsupported;
+    if (format == EncodedImageFormat::unknown) PROBEKIT_FUZZ_CHECK(unsupported);
+    if (unsupported && format != EncodedImageFormat::unknown) {
+      PROBEKIT_FUZZ_CHECK(format == EncodedImageFormat::png &&
+                          decoded.error().message.find("empty IDAT") != std::string::npos);
+    }
   }
 
   if (size == 0) return 0;  // a glTF bufferView cannot be empty
