@@ -19,9 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include <signal.h>
 #include <unistd.h>
 
+#include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/atlas.h"
@@ -77,40 +77,6 @@ struct BakeOptions {
   bool no_envmaps = false;
   std::string shard;  // "I/N": bake one part of a distributed bake (shard.h)
   std::string part;   // where the part goes (default: beside the world, <stem>.shard-I-of-N.part)
-};
-
-// --- Ctrl-C, and the SIGTERM and SIGHUP that batch schedulers (Slurm, Kubernetes) and closing
-// terminals send: the first asks the bake to stop (it finishes the probes in flight and writes
-// nothing, exit 130 as for Ctrl-C); the handler then restores the default action of that
-// signal, so a second one ends the process at once (still without touching earlier output:
-// files are only ever renamed into place complete).
-std::atomic<bool>* g_cancel = nullptr;
-
-extern "C" void on_cancel_signal(int sig) {
-  if (g_cancel != nullptr) g_cancel->store(true);
-  signal(sig, SIG_DFL);
-}
-
-class CancelSignalGuard {
- public:
-  static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
-  explicit CancelSignalGuard(std::atomic<bool>& flag) {
-    g_cancel = &flag;
-    struct sigaction sa {};
-    sa.sa_handler = &on_cancel_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;
-    for (std::size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &sa, &previous_[i]);
-  }
-  ~CancelSignalGuard() {
-    for (std::size_t i = 0; i < std::size(kSignals); ++i) sigaction(kSignals[i], &previous_[i], nullptr);
-    g_cancel = nullptr;
-  }
-  CancelSignalGuard(const CancelSignalGuard&) = delete;
-  CancelSignalGuard& operator=(const CancelSignalGuard&) = delete;
-
- private:
-  struct sigaction previous_[std::size(kSignals)] {};
 };
 
 // --- Parsing helpers.
@@ -296,7 +262,7 @@ void parse_global_envmap(const std::string& text, bake::EnvMapBakeSettings& env)
 template <class T>
 bool cancelled(const bake::BakeControl& control, const Result<T>& r, const std::string& untouched) {
   if (!control.cancel.load() && (r.ok() || r.error().kind != ErrorKind::cancelled)) return false;
-  std::fprintf(stderr, "probekit: bake cancelled; nothing was written (%s untouched)\n", untouched.c_str());
+  report_cancelled("bake", untouched);
   return true;
 }
 
