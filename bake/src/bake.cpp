@@ -63,20 +63,6 @@ Error setting_error(const std::string& element, const std::string& message) {
   return Error{"", element, message, ErrorKind::invalid_argument};
 }
 
-// "12.3 MiB", "512 KiB", "8.0 GiB".
-std::string format_bytes(std::uint64_t bytes) {
-  char text[32];
-  const double b = static_cast<double>(bytes);
-  if (bytes < (std::uint64_t{1} << 20)) {
-    std::snprintf(text, sizeof text, "%.0f KiB", std::ceil(b / 1024.0));
-  } else if (bytes < (std::uint64_t{1} << 30)) {
-    std::snprintf(text, sizeof text, "%.1f MiB", b / 1048576.0);
-  } else {
-    std::snprintf(text, sizeof text, "%.1f GiB", b / 1073741824.0);
-  }
-  return text;
-}
-
 }  // namespace
 
 std::uint64_t probe_key(std::uint64_t seed, std::uint64_t volume, std::uint64_t probe, std::uint64_t attempt) {
@@ -128,10 +114,12 @@ MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings
     const std::uint64_t values = cubemap_value_count(settings.capture.face_size);
     m.cubemap_bytes = probes * values * sizeof(std::uint16_t) + largest * values * sizeof(float);
   }
-  if (inputs.scene != nullptr) m.embree_bytes = Tracer::estimate_embree_bytes(*inputs.scene);
-  const std::size_t lights = (inputs.scene != nullptr ? inputs.scene->lights.size() : 0) + 1;
-  m.workspace_bytes = static_cast<std::uint64_t>(resolve_threads(settings.threads)) *
-                      CaptureWorkspace::max_bytes(settings.capture, lights);
+  if (inputs.scene != nullptr) {
+    m.embree_bytes = Tracer::estimate_embree_bytes(*inputs.scene);
+    m.scene_bytes = inputs.scene->memory_bytes();
+  }
+  m.workspace_bytes =
+      static_cast<std::uint64_t>(resolve_threads(settings.threads)) * CaptureWorkspace::max_bytes(settings.capture);
   return m;
 }
 
@@ -455,6 +443,33 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
   return result;
 }
 
+// Adds volume v's probe count to total, refusing a volume or a world beyond the limits.
+Status count_probes(const scene::VolumeDescription& d, std::size_t v, const std::string& file, std::uint64_t& total) {
+  const std::uint64_t count = d.density.count();
+  const std::string element = d.source.empty() ? "volumes[" + std::to_string(v) + "]" : d.source;
+  if (count == 0 || count > kMaxProbesPerVolume) {
+    return Error{file, element, "a volume must have between 1 and " + std::to_string(kMaxProbesPerVolume) + " probes"};
+  }
+  total += count;
+  if (total > kMaxWorldProbes) {
+    return Error{file, element, "the world would exceed " + std::to_string(kMaxWorldProbes) + " probes"};
+  }
+  return Ok{};
+}
+
+Status check_memory_limit(const MemoryEstimate& estimate, const BakeSettings& settings, const std::string& file) {
+  if (settings.memory_limit_bytes == 0 || estimate.total() <= settings.memory_limit_bytes) return Ok{};
+  return Error{file, "memory",
+               "the bake needs about " + format_bytes(estimate.total()) + " (probes " +
+                   format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
+                   ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
+                   format_bytes(estimate.workspace_bytes) + ", scene " + format_bytes(estimate.scene_bytes) +
+                   "), more than the limit of " +
+                   format_bytes(settings.memory_limit_bytes) +
+                   "; raise it with --memory-limit or lower the face size, the probe count or the threads",
+               ErrorKind::limit};
+}
+
 }  // namespace
 
 Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settings) {
@@ -482,39 +497,27 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
   if (Status s = validate_bake_inputs(inputs, settings); !s.ok()) return s.error();
   const std::string& file = inputs.scene->source;
 
-  std::vector<VolumeSetup> volumes;
-  volumes.reserve(inputs.volumes.size());
+  // Counts and the memory estimate come first: a volume's probes are allocated when it is set
+  // up, so a bake over the limit must be refused before that.
   std::uint64_t total = 0;
   for (std::size_t v = 0; v < inputs.volumes.size(); ++v) {
-    const scene::VolumeDescription& d = inputs.volumes[v];
-    const std::uint64_t count = d.density.count();
-    const std::string element = d.source.empty() ? "volumes[" + std::to_string(v) + "]" : d.source;
-    if (count == 0 || count > kMaxProbesPerVolume) {
-      return Error{file, element,
-                   "a volume must have between 1 and " + std::to_string(kMaxProbesPerVolume) + " probes"};
-    }
-    total += count;
-    if (total > kMaxWorldProbes)
-      return Error{file, element, "the world would exceed " + std::to_string(kMaxWorldProbes) + " probes"};
-    VolumeSetup setup;
-    setup.volume = scene::to_probe_volume(d);
-    setup.index = inputs.volume_keys.empty() ? v : inputs.volume_keys[v];
-    setup.first = total - count;
-    setup.reach = volume_reach(setup.volume, settings.validity);
-    volumes.push_back(std::move(setup));
+    if (Status s = count_probes(inputs.volumes[v], v, file, total); !s.ok()) return s.error();
   }
   if (control != nullptr) control->probes_total.store(total);
-
   const MemoryEstimate estimate = estimate_bake_memory(inputs, settings);
-  if (settings.memory_limit_bytes != 0 && estimate.total() > settings.memory_limit_bytes) {
-    return Error{file, "memory",
-                 "the bake needs about " + format_bytes(estimate.total()) + " (probes " +
-                     format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
-                     ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
-                     format_bytes(estimate.workspace_bytes) + "), more than the limit of " +
-                     format_bytes(settings.memory_limit_bytes) +
-                     "; raise it with --memory-limit or lower the face size, the probe count or the threads",
-                 ErrorKind::limit};
+  if (Status s = check_memory_limit(estimate, settings, file); !s.ok()) return s.error();
+
+  std::vector<VolumeSetup> volumes;
+  volumes.reserve(inputs.volumes.size());
+  std::uint64_t first = 0;
+  for (std::size_t v = 0; v < inputs.volumes.size(); ++v) {
+    VolumeSetup setup;
+    setup.volume = scene::to_probe_volume(inputs.volumes[v]);
+    setup.index = inputs.volume_keys.empty() ? v : inputs.volume_keys[v];
+    setup.first = first;
+    setup.reach = volume_reach(setup.volume, settings.validity);
+    first += inputs.volumes[v].density.count();
+    volumes.push_back(std::move(setup));
   }
 
   tbb::task_arena arena(static_cast<int>(resolve_threads(settings.threads)));

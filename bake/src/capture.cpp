@@ -158,12 +158,12 @@ std::span<const SphericalRectangle> CaptureWorkspace::texel_rectangles(int n) {
   return rectangles;
 }
 
-std::size_t CaptureWorkspace::max_bytes(const CaptureSettings& settings, std::size_t punctual_lights) {
+std::size_t CaptureWorkspace::max_bytes(const CaptureSettings& settings) {
   const std::size_t texels = cubemap_value_count(settings.face_size) / 3;
   const std::size_t rays = texels * static_cast<std::size_t>(settings.samples_per_texel);
   const std::size_t emitter_samples =
       settings.emitter_samples < 0 ? texels : static_cast<std::size_t>(settings.emitter_samples);
-  return PathWorkspace::max_bytes(punctual_lights) + rays * (sizeof(CameraRay) + sizeof(Vec3) + sizeof(PrimaryHit)) +
+  return PathWorkspace::max_bytes() + rays * (sizeof(CameraRay) + sizeof(Vec3) + sizeof(PrimaryHit)) +
          static_cast<std::size_t>(settings.face_size) * static_cast<std::size_t>(settings.face_size) *
              (sizeof(double) + sizeof(SphericalRectangle)) +
          texels * 3 * (sizeof(float) + sizeof(std::uint16_t)) +

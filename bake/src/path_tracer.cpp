@@ -45,10 +45,10 @@ PathWorkspace::~PathWorkspace() = default;
 PathWorkspace::PathWorkspace(PathWorkspace&&) noexcept = default;
 PathWorkspace& PathWorkspace::operator=(PathWorkspace&&) noexcept = default;
 
-std::size_t PathWorkspace::max_bytes(std::size_t punctual_lights) {
-  const std::size_t per_path = sizeof(PathState) + 2 * sizeof(RTCRayHit) + 2 * sizeof(std::uint32_t) +
-                               (punctual_lights + 1) * (sizeof(RTCRay) + sizeof(Vec3) + sizeof(std::uint32_t));
-  return kPathChunk * per_path;
+std::size_t PathWorkspace::max_bytes() {
+  const std::size_t per_path = sizeof(PathState) + 2 * sizeof(RTCRayHit) + 2 * sizeof(std::uint32_t);
+  const std::size_t per_shadow_ray = sizeof(RTCRay) + sizeof(Vec3) + sizeof(std::uint32_t);
+  return kPathChunk * per_path + kShadowBatch * per_shadow_ray;
 }
 
 PathTracer::PathTracer(const Tracer& tracer, const LightSet& lights, const Sky& sky, const PathSettings& settings)
@@ -67,6 +67,7 @@ struct Bounce {
   bool emitter_nee;               // next-event estimation towards the emissive triangles
   std::uint32_t depth;            // 0: the camera rays
   std::span<PrimaryHit> primary;  // this chunk's first hits, or empty
+  RayCounts& counts;
 };
 
 void begin_chunk(Buffers& b, std::span<const CameraRay> rays) {
@@ -109,6 +110,30 @@ void add_emission(const Bounce& c, PathState& path, const RTCRayHit& rh, const S
   path.radiance += mul(path.throughput, si.emission) * weight;
 }
 
+// Traces the queued shadow rays, adds the light of those that arrive and empties the queue. A
+// path's contributions are added in the order they were queued, so when the queue is traced
+// (at the end of a bounce or when full) does not change the sums.
+void resolve_shadows(const Tracer& tracer, Buffers& b, RayCounts& counts) {
+  if (b.shadow.empty()) return;
+  tracer.occluded(std::span<RTCRay>(b.shadow), RayCoherence::incoherent);
+  counts.occlusion += b.shadow.size();
+  for (std::size_t j = 0; j < b.shadow.size(); ++j) {
+    if (b.shadow[j].tfar != -kInfinity) b.paths[b.shadow_path[j]].radiance += b.shadow_contribution[j];
+  }
+  b.shadow.clear();
+  b.shadow_contribution.clear();
+  b.shadow_path.clear();
+}
+
+// Queues a shadow ray for path pi carrying `contribution` when it arrives (kShadowBatch at most).
+void queue_shadow_ray(const Bounce& c, Buffers& b, std::uint32_t pi, const Vec3& origin, const Vec3& dir, float tfar,
+                      const Vec3& contribution) {
+  if (b.shadow.size() == kShadowBatch) resolve_shadows(c.tracer, b, c.counts);
+  set_ray(b.shadow.emplace_back(), origin, dir, tfar);
+  b.shadow_contribution.push_back(contribution);
+  b.shadow_path.push_back(pi);
+}
+
 // Next-event estimation: a shadow ray towards every punctual light that faces the vertex.
 void add_punctual_shadow_rays(const Bounce& c, Buffers& b, std::uint32_t pi, const SurfaceInteraction& si,
                               const Vec3& origin, const Vec3& brdf_weight) {
@@ -119,10 +144,9 @@ void add_punctual_shadow_rays(const Bounce& c, Buffers& b, std::uint32_t pi, con
     if (!punctual_incidence(light, si.position, inc)) continue;
     const float cos_s = dot(n, inc.direction);
     if (!(cos_s > 0.0f) || !(dot(ng, inc.direction) > 0.0f)) continue;
-    RTCRay& r = b.shadow.emplace_back();
-    set_ray(r, origin, inc.direction, std::isfinite(inc.distance) ? inc.distance * kShadowRayShorten : kInfinity);
-    b.shadow_contribution.push_back(mul(brdf_weight, inc.irradiance) * cos_s);
-    b.shadow_path.push_back(pi);
+    queue_shadow_ray(c, b, pi, origin, inc.direction,
+                     std::isfinite(inc.distance) ? inc.distance * kShadowRayShorten : kInfinity,
+                     mul(brdf_weight, inc.irradiance) * cos_s);
   }
 }
 
@@ -152,10 +176,8 @@ void add_emitter_shadow_ray(const Bounce& c, Buffers& b, std::uint32_t pi, const
   const float weight = power_heuristic(pdf_light, cos_s / kPi);
   // The shadow ray stops a relative 1e-4 short of the emitter (ten float steps of the distance
   // at any scale), so the emitter itself cannot stop it.
-  RTCRay& r = b.shadow.emplace_back();
-  set_ray(r, origin, wi, dist2 * inv_dist * kShadowRayShorten);
-  b.shadow_contribution.push_back(mul(brdf_weight, s.emission) * (cos_s * weight / pdf_light));
-  b.shadow_path.push_back(pi);
+  queue_shadow_ray(c, b, pi, origin, wi, dist2 * inv_dist * kShadowRayShorten,
+                   mul(brdf_weight, s.emission) * (cos_s * weight / pdf_light));
 }
 
 // Scatter: cosine-weighted around the shading normal (f cos / pdf = albedo), then Russian
@@ -206,16 +228,6 @@ void shade_vertex(const Bounce& c, Buffers& b, std::size_t k, std::size_t& next)
   ++next;
 }
 
-// Traces the bounce's shadow rays and adds the light of those that arrive.
-void resolve_shadows(const Tracer& tracer, Buffers& b, RayCounts& counts) {
-  if (b.shadow.empty()) return;
-  tracer.occluded(std::span<RTCRay>(b.shadow), RayCoherence::incoherent);
-  counts.occlusion += b.shadow.size();
-  for (std::size_t j = 0; j < b.shadow.size(); ++j) {
-    if (b.shadow[j].tfar != -kInfinity) b.paths[b.shadow_path[j]].radiance += b.shadow_contribution[j];
-  }
-}
-
 }  // namespace
 
 void PathTracer::trace(std::span<const CameraRay> rays, std::span<Vec3> radiance, std::span<PrimaryHit> primary,
@@ -234,10 +246,7 @@ void PathTracer::trace(std::span<const CameraRay> rays, std::span<Vec3> radiance
       tracer_->intersect(std::span<RTCRayHit>(b.rays.data(), active),
                          depth == 0 ? primary_coherence : RayCoherence::incoherent);
       counts.intersect += active;
-      b.shadow.clear();
-      b.shadow_contribution.clear();
-      b.shadow_path.clear();
-      const Bounce bounce{*tracer_, *lights_, *sky_, settings_, emitter_nee, depth, chunk_primary};
+      const Bounce bounce{*tracer_, *lights_, *sky_, settings_, emitter_nee, depth, chunk_primary, counts};
       std::size_t next = 0;
       for (std::size_t k = 0; k < active; ++k) shade_vertex(bounce, b, k, next);
       resolve_shadows(*tracer_, b, counts);

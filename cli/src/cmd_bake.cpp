@@ -370,9 +370,12 @@ bake::EnvMapBakeSettings env_map_settings(const BakeOptions& o, const bake::Bake
   return env;
 }
 
-scene::Scene load_scene(const BakeOptions& o) {
+// The decoded textures count against --memory-limit as they are imported (the bake's estimate
+// then counts them with the rest).
+scene::Scene load_scene(const BakeOptions& o, std::uint64_t memory_limit_bytes) {
   scene::ImportOptions import_options;
   import_options.strict = !o.lenient;
+  import_options.max_texture_bytes = memory_limit_bytes;
   return value_or_throw(scene::import_gltf(o.scene, import_options));
 }
 
@@ -660,7 +663,7 @@ BakeJob prepare_bake(const BakeOptions& o) {
 int run_bake(const BakeOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   BakeJob job = prepare_bake(o);
-  const scene::Scene scene = load_scene(o);
+  const scene::Scene scene = load_scene(o, job.settings.memory_limit_bytes);
   const bake::BakeInputs inputs = bake_inputs(o, scene);
   job.make_maps = wants_maps(o, inputs, job.env);
   job.settings.keep_traced_scene = job.make_maps;  // the maps reuse the bake's ray-tracing structure

@@ -99,8 +99,8 @@ EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes) {
   return EncodedImageFormat::unknown;
 }
 
-Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const std::string& name,
-                                      const io::ImageLimits& limits) {
+Result<EncodedImageSize> read_image_size(std::span<const std::uint8_t> bytes, const std::string& name,
+                                         const io::ImageLimits& limits) {
   const EncodedImageFormat format = detect_image_format(bytes);
   if (format == EncodedImageFormat::unknown) {
     return Error{name,
@@ -120,11 +120,10 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
       return Error{name, {}, problem, ErrorKind::unsupported};
     }
   }
-  const int size = static_cast<int>(bytes.size());
   int width = 0;
   int height = 0;
   int channels = 0;
-  if (stbi_info_from_memory(bytes.data(), size, &width, &height, &channels) == 0) {
+  if (stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &width, &height, &channels) == 0) {
     return Error{name, {}, std::string("cannot read the image header: ") + stbi_failure_reason()};
   }
   if (width <= 0 || height <= 0) {
@@ -139,6 +138,18 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
                      std::to_string(limits.max_pixels) + " pixels)",
                  ErrorKind::limit};
   }
+  return EncodedImageSize{width, height};
+}
+
+Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const std::string& name,
+                                      const io::ImageLimits& limits) {
+  const auto header = read_image_size(bytes, name, limits);
+  if (!header) return header.error();
+  const EncodedImageFormat format = detect_image_format(bytes);
+  const int size = static_cast<int>(bytes.size());
+  const int width = header->width;
+  const int height = header->height;
+  int channels = 0;
   int decoded_width = 0;
   int decoded_height = 0;
   // Owned at once, so that a failed allocation below cannot leak stb's buffer.
@@ -156,8 +167,7 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   ImageRgba8 image;
   image.width = width;
   image.height = height;
-  const std::size_t byte_count = static_cast<std::size_t>(pixels) * 4;
-  image.pixels.assign(data.get(), data.get() + byte_count);
+  image.pixels.assign(data.get(), data.get() + header->rgba8_bytes());
   return image;
 }
 

@@ -27,6 +27,17 @@ std::size_t Scene::vertex_count() const {
   return n;
 }
 
+std::uint64_t Scene::memory_bytes() const {
+  std::uint64_t n = 0;
+  for (const Mesh& m : meshes) {
+    n += m.positions.size() * sizeof(Vec3) + m.normals.size() * sizeof(Vec3) + m.colors.size() * sizeof(Rgba) +
+         m.indices.size() * sizeof(std::uint32_t);
+    for (const auto& uv : m.uvs) n += uv.size() * sizeof(Uv);
+  }
+  for (const TextureImage& t : textures) n += t.image.pixels.size();
+  return n;
+}
+
 void update_bounds(Scene& scene) {
   bool first = true;
   scene.bounds = Aabb{};

@@ -159,12 +159,30 @@ class SceneBuilder {
     ref.uv_set = static_cast<std::uint32_t>(info.texCoord);
     auto image = decoded_image(static_cast<std::size_t>(texture.source));
     if (!image) {
-      if (options_.strict) return image.error();
+      if (options_.strict || image.error().kind == ErrorKind::limit) return image.error();
       warn(element, image.error().to_string() + "; the material keeps its factors (lenient mode)");
       return TextureRef{};
     }
     ref.texture = *image;
     return ref;
+  }
+
+  // Counts an image's decoded size against ImportOptions::max_texture_bytes before it is decoded.
+  Status reserve_texture_bytes(std::span<const std::uint8_t> bytes, const std::string& name,
+                               const std::string& element) {
+    if (options_.max_texture_bytes == 0) return Ok{};
+    const auto size = read_image_size(bytes, name, options_.texture_limits);
+    if (!size) return Ok{};  // decode_image_rgba8 reports the same error
+    const std::uint64_t needed = texture_bytes_ + 2 * size->rgba8_bytes();
+    if (needed > options_.max_texture_bytes) {
+      return error(element,
+                   "decoding " + name + " (" + std::to_string(size->width) + " x " + std::to_string(size->height) +
+                       ") would bring the decoded textures to " + format_bytes(needed) +
+                       ", more than the memory limit of " + format_bytes(options_.max_texture_bytes),
+                   ErrorKind::limit);
+    }
+    texture_bytes_ += size->rgba8_bytes();
+    return Ok{};
   }
 
   // Index into scene.textures of glTF image `index`, decoding it on first use.
@@ -209,6 +227,7 @@ class SceneBuilder {
       bytes = image.image;  // a data URI tinygltf decoded (gltf_load.cpp keeps the bytes)
     }
     if (bytes.empty()) return error(element, "the image is empty");
+    if (Status s = reserve_texture_bytes(bytes, name, element); !s.ok()) return s.error();
     auto decoded = decode_image_rgba8(bytes, name, options_.texture_limits);
     if (!decoded) return error(element, decoded.error().message, decoded.error().kind);
     TextureImage texture;
@@ -870,6 +889,7 @@ class SceneBuilder {
   std::unordered_map<std::size_t, Result<std::int32_t>> image_cache_;
   std::optional<std::uint32_t> default_material_;
   std::uint64_t triangles_ = 0;
+  std::uint64_t texture_bytes_ = 0;  // decoded textures so far, for max_texture_bytes
 };
 
 }  // namespace

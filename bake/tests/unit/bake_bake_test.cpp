@@ -6,6 +6,8 @@
 #include <cstring>
 #include <thread>
 
+#include <sys/resource.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -139,6 +141,51 @@ TEST(Bake, RefusesABakeAboveTheMemoryLimit) {
   settings.keep_cubemaps = true;
   EXPECT_EQ(estimate_bake_memory(in, settings).cubemap_bytes,
             (27u + 8u) * cubemap_value_count(6) * 2 + 27u * cubemap_value_count(6) * 4);
+}
+
+std::uint64_t peak_rss_bytes() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
+}
+
+// The estimate is checked before anything it counts is allocated: one volume of 2^24 probes
+// (1.8 GiB of SH alone) under a 100 MiB limit is refused without the process growing.
+TEST(Bake, RefusesAVolumeOverTheLimitBeforeAllocatingIt) {
+  const scene::Scene s = test_room();
+  BakeInputs in = inputs_for(s);
+  in.volumes.resize(1);
+  in.volumes[0].density = {256, 256, 256};
+  BakeSettings settings = fast();
+  settings.memory_limit_bytes = std::uint64_t{100} << 20;
+  const std::uint64_t before = peak_rss_bytes();
+  auto r = bake(in, settings);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
+  EXPECT_NE(r.error().message.find("more than the limit of 100.0 MiB"), std::string::npos) << r.error().message;
+  EXPECT_LT(peak_rss_bytes() - before, std::uint64_t{64} << 20);
+}
+
+// The per-thread scratch does not grow with the lights (shadow rays are traced in batches), and
+// the scene's decoded textures are part of the estimate.
+TEST(Bake, TheEstimateCountsTexturesAndNotLights) {
+  scene::Scene s = test_room();
+  BakeInputs in = inputs_for(s);
+  const MemoryEstimate base = estimate_bake_memory(in, fast());
+  EXPECT_EQ(base.scene_bytes, s.memory_bytes());
+  for (int i = 0; i < 20000; ++i) {
+    scene::Light light;
+    light.type = scene::LightType::point;
+    light.position = {0.5f, 0.5f, 0.5f};
+    s.lights.push_back(light);
+  }
+  scene::TextureImage texture;
+  texture.image.width = texture.image.height = 512;
+  texture.image.pixels.resize(512 * 512 * 4);
+  s.textures.push_back(texture);
+  const MemoryEstimate more = estimate_bake_memory(in, fast());
+  EXPECT_EQ(more.workspace_bytes, base.workspace_bytes);
+  EXPECT_EQ(more.scene_bytes, base.scene_bytes + 512 * 512 * 4);
 }
 
 TEST(Bake, ChecksSettingsAndVolumes) {

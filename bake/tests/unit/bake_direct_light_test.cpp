@@ -126,6 +126,31 @@ TEST(DirectLight, FloorUnderTheSunGivesTheHemisphereClosedForm) {
   EXPECT_EQ(c.stats.hits * 2, c.stats.rays);
 }
 
+// 64 suns of E/64 light the floor as one sun of E does: the 192 floor hits queue 12,288 shadow
+// rays in one bounce, more than a workspace holds (kShadowBatch), so they are traced in batches.
+TEST(DirectLight, ManyLightsTracedInBatchesAddUpToOne) {
+  constexpr float kLux = 10.0f;
+  const auto capture_with = [&](int lights) {
+    scene::Scene s;
+    const auto m = add_material(s, {0.6f, 0.6f, 0.6f});
+    add_quad(s, m, {-1000.0f, 0.0f, -1000.0f}, {0.0f, 0.0f, 2000.0f}, {2000.0f, 0.0f, 0.0f});
+    s.lights.assign(static_cast<std::size_t>(lights), directional_down(kLux / static_cast<float>(lights)));
+    finish(s);
+    PathSettings ps;
+    ps.max_bounces = 1;
+    TraceRig rig(s, ps);
+    CaptureSettings cs = small_capture();
+    cs.include_direct = false;
+    CaptureWorkspace ws;
+    return capture_probe(*rig.paths, {0.0f, 1.0f, 0.0f}, cs, 3, ws);
+  };
+  const ProbeCapture one = capture_with(1);
+  const ProbeCapture many = capture_with(64);
+  ASSERT_GT(static_cast<std::size_t>(many.stats.hits) * 64, kShadowBatch);
+  EXPECT_LT(max_abs_difference(one.sh, many.sh), 1e-4f * kLux);
+  EXPECT_NEAR(irradiance(many.sh, {0, -1, 0}).x / (0.6f * kLux), 1.0f, 0.01f);
+}
+
 TEST(DirectLight, EmitterSamplingAndBsdfSamplingAgree) {
   // A grey room lit by a small bright panel under its ceiling. Facing down, a probe receives
   // only light that bounced, mostly once off the floor: exactly the light that next-event

@@ -420,6 +420,55 @@ TEST(GltfImport, MissingOrBrokenImagesFailStrictlyAndDropTheTextureLeniently) {
   EXPECT_TRUE(plain.textures.empty());
 }
 
+// A PNG of only a header declaring width x height (RGBA, 8 bits): enough for its size to be
+// read, not to be decoded.
+std::vector<std::uint8_t> png_header_only(std::uint32_t width, std::uint32_t height) {
+  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+  for (const std::uint32_t v : {width, height}) {
+    for (int shift = 24; shift >= 0; shift -= 8) b.push_back(static_cast<std::uint8_t>(v >> shift));
+  }
+  b.insert(b.end(), {8, 6, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 'I', 'E', 'N', 'D', 0, 0, 0, 0});
+  return b;
+}
+
+TEST(GltfImport, DecodedTexturesCountAgainstTheMemoryLimitBeforeDecoding) {
+  // Two 64 x 64 images, 16 KiB each decoded; the one being decoded counts twice.
+  const auto png = testing::encode_png_rgba(64, 64, std::vector<std::uint8_t>(64 * 64 * 4, 200));
+  const std::string uri = "data:image/png;base64," + testing::base64(png);
+  GltfBuilder two = textured_triangle({{"uri", uri}});
+  two.json["images"].push_back({{"uri", uri}});
+  two.json["textures"].push_back({{"source", 1}, {"sampler", 0}});
+  two.json["materials"][0]["emissiveTexture"]["index"] = 1;
+  ImportOptions enough;
+  enough.max_texture_bytes = 48 << 10;
+  EXPECT_EQ(import_ok(two.gltf(), enough).textures.size(), 2u);
+
+  ImportOptions tight;
+  tight.max_texture_bytes = 40 << 10;  // the first fits (32 KiB), the second would need 48 KiB
+  tight.strict = false;                // a memory limit fails the lenient import too
+  auto refused = import_bytes(two.gltf(), tight);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().kind, ErrorKind::limit);
+  EXPECT_EQ(refused.error().element, "images[1]");
+  EXPECT_NE(refused.error().message.find("more than the memory limit of 40 KiB"), std::string::npos)
+      << refused.error().message;
+
+  // A header declaring 16384 x 8192 (512 MiB decoded) is refused from the header: its pixel data,
+  // which is not there, is never decoded.
+  const GltfBuilder huge = textured_triangle({{"uri", "data:image/png;base64," + testing::base64(png_header_only(16384, 8192))}});
+  ImportOptions limit;
+  limit.max_texture_bytes = std::uint64_t{100} << 20;
+  auto big = import_bytes(huge.gltf(), limit);
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.error().kind, ErrorKind::limit);
+  EXPECT_NE(big.error().message.find("(16384 x 8192) would bring the decoded textures to 1.0 GiB"), std::string::npos)
+      << big.error().message;
+  // Without the limit the same file reaches the decoder, which finds no image data.
+  auto undecodable = import_bytes(huge.gltf());
+  ASSERT_FALSE(undecodable.ok());
+  EXPECT_NE(undecodable.error().message.find("decoding failed"), std::string::npos) << undecodable.error().message;
+}
+
 TEST(GltfImport, MaterialsNeedTheUvSetTheySample) {
   const auto png = checker_png();
   const GltfBuilder b = textured_triangle({{"uri", "data:image/png;base64," + testing::base64(png)}}, 1);

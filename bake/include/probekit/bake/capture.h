@@ -104,7 +104,7 @@ struct CaptureWorkspace {
   void prepare_texel_tables(int face_size);
 
   // Bytes a workspace holds at most for these settings.
-  static std::size_t max_bytes(const CaptureSettings& settings, std::size_t punctual_lights);
+  static std::size_t max_bytes(const CaptureSettings& settings);
 };
 
 // Half values per cubemap of this face size: 6 N^2 * 3.

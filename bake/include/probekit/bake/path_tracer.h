@@ -46,6 +46,9 @@
 namespace probekit::bake {
 
 inline constexpr std::size_t kPathChunk = 2048;
+// Shadow rays a workspace queues before tracing them: a bounce with more (many lights facing
+// many vertices) traces them in batches, so a workspace's size does not grow with the lights.
+inline constexpr std::size_t kShadowBatch = 4 * kPathChunk;
 
 struct PathSettings {
   std::uint32_t max_bounces = 3;               // see "Bounces" above
@@ -93,8 +96,8 @@ class PathWorkspace {
   PathWorkspace& operator=(PathWorkspace&&) noexcept;
   struct Buffers;
   Buffers& buffers() { return *buffers_; }
-  // Bytes one workspace holds at most for a scene with this many punctual lights.
-  static std::size_t max_bytes(std::size_t punctual_lights);
+  // Bytes one workspace holds at most, whatever the scene.
+  static std::size_t max_bytes();
 
  private:
   std::unique_ptr<Buffers> buffers_;

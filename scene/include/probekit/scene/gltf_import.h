@@ -92,6 +92,11 @@ struct ImportOptions {
   std::uint64_t max_data_uri_bytes = std::uint64_t{512} << 20;
   // Largest texture accepted (checked from the image header before decoding).
   io::ImageLimits texture_limits{};
+  // Most bytes the decoded textures may hold together, 0 for no limit (the bake's
+  // --memory-limit): each image's width x height x 4 is read from its header and added before
+  // it is decoded, counting twice the one being decoded (the decoder's buffer and the copy kept).
+  // Over it the import fails with a limit error naming the image, in lenient mode too.
+  std::uint64_t max_texture_bytes = 0;
   // Most triangles the flattened scene may have (after instancing), so that a small file with
   // a huge instance count cannot exhaust memory.
   std::uint64_t max_triangles = std::uint64_t{1} << 27;

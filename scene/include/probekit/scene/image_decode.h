@@ -40,6 +40,16 @@ enum class EncodedImageFormat { unknown, png, jpeg };
 // Recognises PNG and JPEG by their first bytes.
 EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes);
 
+// The size a PNG or JPEG declares, from its header, after the checks above (format, the stb_image
+// 2.27 pitfalls, io::ImageLimits): what decode_image_rgba8 would allocate, known before it does.
+struct EncodedImageSize {
+  int width = 0;
+  int height = 0;
+  std::uint64_t rgba8_bytes() const { return std::uint64_t(width) * std::uint64_t(height) * 4; }
+};
+Result<EncodedImageSize> read_image_size(std::span<const std::uint8_t> bytes, const std::string& name,
+                                         const io::ImageLimits& limits = {});
+
 // Decodes a PNG or JPEG held in memory. name is used in error messages only (as Error::file).
 Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const std::string& name,
                                       const io::ImageLimits& limits = {});

@@ -213,6 +213,9 @@ struct Scene {
   bool has_geometry() const { return !meshes.empty(); }
   std::size_t triangle_count() const;
   std::size_t vertex_count() const;
+  // Bytes the meshes' arrays and the decoded textures hold (what a bake's memory estimate adds
+  // for the scene it was given).
+  std::uint64_t memory_bytes() const;
 };
 
 // Recomputes Mesh::bounds of every mesh and Scene::bounds from the positions.

@@ -5,6 +5,9 @@
 // Result. No exception leaves the runtime for bad data.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -92,5 +95,19 @@ class [[nodiscard]] Result {
 // Result for operations that produce nothing but can fail.
 struct Ok {};
 using Status = Result<Ok>;
+
+// A size for messages: "512 KiB", "12.3 MiB", "8.0 GiB".
+inline std::string format_bytes(std::uint64_t bytes) {
+  char text[32];
+  const double b = static_cast<double>(bytes);
+  if (bytes < (std::uint64_t{1} << 20)) {
+    std::snprintf(text, sizeof text, "%.0f KiB", std::ceil(b / 1024.0));
+  } else if (bytes < (std::uint64_t{1} << 30)) {
+    std::snprintf(text, sizeof text, "%.1f MiB", b / 1048576.0);
+  } else {
+    std::snprintf(text, sizeof text, "%.1f GiB", b / 1073741824.0);
+  }
+  return text;
+}
 
 }  // namespace probekit
