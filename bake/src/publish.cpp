@@ -2,8 +2,15 @@
 // undo.
 #include "probekit/bake/publish.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <random>
+#include <set>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -55,7 +62,60 @@ Result<fs::path> make_staging_root(const fs::path& folder, const std::string& st
                               (ec ? ec.message() : std::string("no free name")));
 }
 
+// The lock file of a target: .<name>.lock beside it (a folder target: beside the folder).
+fs::path lock_file_of(const fs::path& target) {
+  fs::path normal = fs::absolute(target).lexically_normal();
+  if (!normal.has_filename()) normal = normal.parent_path();
+  return normal.parent_path() / ("." + normal.filename().string() + ".lock");
+}
+
+std::string lock_holder(int fd) {
+  char text[32] = {};
+  const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+  const std::string pid = n > 0 ? std::string(text, static_cast<std::size_t>(n)) : std::string();
+  return pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos ? "another process"
+                                                                                 : "process " + pid;
+}
+
 }  // namespace
+
+Result<OutputLock> OutputLock::acquire(const fs::path& target) {
+  const fs::path file = lock_file_of(target);
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOCTTY, 0644);
+  if (fd < 0) {
+    return io_error(target, "cannot create the lock file " + file.string() + ": " + std::strerror(errno));
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int failure = errno;
+    const std::string holder = lock_holder(fd);
+    ::close(fd);
+    if (failure == EWOULDBLOCK) {
+      return io_error(target, "is being written by " + holder + " (lock " + file.string() +
+                                  "); wait for it to finish or write elsewhere");
+    }
+    return io_error(target, "cannot lock " + file.string() + ": " + std::strerror(failure));
+  }
+  const std::string pid = std::to_string(::getpid());
+  // The pid is only for a later command's message: the lock is held whether or not it is noted.
+  const bool noted =
+      ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+  static_cast<void>(noted);
+  return OutputLock(fd);
+}
+
+OutputLock::OutputLock(OutputLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+
+OutputLock& OutputLock::operator=(OutputLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
+}
 
 // A target put in place by commit(), and where its previous file is kept until the commit ends.
 struct Publication::Placed {
@@ -146,6 +206,16 @@ std::vector<fs::path> Publication::targets() const {
   return out;
 }
 
+// After the renames: the target folders' entries on the disk (the renames themselves durable).
+Status Publication::sync_target_folders(const std::vector<Staged>& order) const {
+  std::set<fs::path> folders;
+  for (const Staged& s : order) folders.insert(folder_of(s.target));
+  for (const fs::path& folder : folders) {
+    if (Status s = sync_to_disk(folder.string()); !s.ok()) return s;
+  }
+  return Ok{};
+}
+
 // Puts one staged file in place, keeping the target's previous file (the n-th of the commit) in
 // the staging folder first. A hard link keeps it without a moment where the target is missing.
 Status Publication::place(const Staged& s, std::size_t n, std::vector<Placed>& done) const {
@@ -177,7 +247,12 @@ Status Publication::commit() {
   order.insert(order.end(), files_.begin(), files_.end());
   std::vector<Placed> done;
   Status status = Ok{};
+  for (std::size_t n = 0; n < order.size() && status.ok(); ++n) {
+    Status synced = sync_to_disk(order[n].file.string());
+    if (!synced.ok()) status = io_error(order[n].target, synced.error().message);
+  }
   for (std::size_t n = 0; n < order.size() && status.ok(); ++n) status = place(order[n], n, done);
+  if (status.ok()) status = sync_target_folders(order);
   if (!status.ok()) {
     // Undo in reverse order. Best effort: a rename back inside one folder fails only when the
     // file system itself does, and then there is nothing better to do.

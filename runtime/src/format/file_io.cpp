@@ -13,7 +13,9 @@
 #include <system_error>
 #include <utility>
 
-#if !defined(_WIN32)
+#if defined(_WIN32)
+#include <io.h>
+#else
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -166,7 +168,69 @@ Result<std::vector<std::uint8_t>> read_whole(const std::string& name, const std:
   return bytes;
 }
 
+// Creates `temp` and writes bytes to it, synced to the disk before it is closed. Errors name
+// `name` (the target).
+Status write_durably(const std::string& name, const std::filesystem::path& temp, std::span<const std::uint8_t> bytes) {
+#if defined(_WIN32)
+  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+  if (!out) {
+    return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno),
+                 ErrorKind::io};
+  }
+  if (!bytes.empty()) out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.flush();
+  if (!out) return Error{name, "", "write failed (disk full?)", ErrorKind::io};
+  return Ok{};
+#else
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOCTTY, 0666);
+  if (fd < 0) {
+    return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno),
+                 ErrorKind::io};
+  }
+  std::size_t done = 0;
+  int failure = 0;
+  while (done < bytes.size() && failure == 0) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno != EINTR) {
+      failure = errno;
+    }
+  }
+  if (failure == 0 && ::fsync(fd) != 0) failure = errno;
+  if (::close(fd) != 0 && failure == 0) failure = errno;
+  if (failure != 0) {
+    return Error{name, "", std::string("write failed: ") + std::strerror(failure), ErrorKind::io};
+  }
+  return Ok{};
+#endif
+}
+
 }  // namespace
+
+Status sync_to_disk(std::string_view path_text) {
+  const std::string name(path_text);
+#if defined(_WIN32)
+  std::error_code ec;
+  if (std::filesystem::is_directory(to_path(path_text), ec)) return Ok{};
+  std::FILE* f = _wfopen(to_path(path_text).c_str(), L"r+b");
+  if (f == nullptr) return Error{name, "", "cannot open it to flush it to disk", ErrorKind::io};
+  const bool ok = std::fflush(f) == 0 && _commit(_fileno(f)) == 0;
+  std::fclose(f);
+  if (!ok) return Error{name, "", "cannot flush it to disk", ErrorKind::io};
+  return Ok{};
+#else
+  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return Error{name, "", std::string("cannot open it to sync it to disk: ") + std::strerror(errno), ErrorKind::io};
+  const int failure = ::fsync(fd) == 0 ? 0 : errno;
+  ::close(fd);
+  // Some file systems cannot sync a folder (EINVAL): the rename is then as durable as they make it.
+  if (failure != 0 && failure != EINVAL) {
+    return Error{name, "", std::string("cannot sync it to disk: ") + std::strerror(failure), ErrorKind::io};
+  }
+  return Ok{};
+#endif
+}
 
 Result<std::vector<std::uint8_t>> read_file(std::string_view path_text, std::size_t max_bytes) {
   return read_whole(std::string(path_text), to_path(path_text), max_bytes, 0, nullptr);
@@ -191,21 +255,10 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
   std::filesystem::path temp = path;
   temp += ".tmp-" + std::to_string(stamp) + "-" + std::to_string(counter.fetch_add(1));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      return Error{name, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno),
-                   ErrorKind::io};
-    }
-    if (!bytes.empty())
-      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      return Error{name, "", "write failed (disk full?)", ErrorKind::io};
-    }
+  if (Status written = write_durably(name, temp, bytes); !written.ok()) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    return written;
   }
   std::error_code ec;
   std::filesystem::rename(temp, path, ec);
@@ -214,7 +267,8 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
     std::filesystem::remove(temp, ignored);
     return Error{name, "", "cannot rename the temporary file into place: " + ec.message(), ErrorKind::io};
   }
-  return Ok{};
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  return sync_to_disk(folder.string());
 }
 
 Status write_file_atomic(std::string_view path, std::string_view text) {

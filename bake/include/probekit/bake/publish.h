@@ -11,9 +11,15 @@
 // outputs as they were. A Publication destroyed without a successful commit (a failed or
 // cancelled bake) removes its staging folders with whatever was written into them.
 //
-// What it does not promise: a crash or power loss in the middle of commit() can leave some
-// targets new and some old (the hidden staging folder then stays behind, with the previous
-// files in it).
+// Durability: every staged file is synced to the disk (fsync) before the first rename, and each
+// target folder after the last, so that once commit() returns the new set survives a power loss.
+//
+// What it does not promise: a crash or power loss in the middle of commit() (its renames, a few
+// system calls after the whole bake) can leave some targets new and some old; the hidden staging
+// folder then stays behind, with the previous files in it.
+//
+// Two commands writing one output at once are kept apart by OutputLock (below), which the
+// commands take before they start their work.
 //
 // Used by every command that writes a bake: bake, bake --shard, merge and demo. Not thread safe
 // (one Publication per bake).
@@ -35,6 +41,27 @@
 #include "probekit/scene/volume_description.h"
 
 namespace probekit::bake {
+
+// An exclusive claim on one output for as long as it lives, so that two commands writing it at
+// once (two bakes to one -o) do not mix their files: the second fails at once, naming the output
+// and the process that holds it. The claim is a flock(2) on a hidden file beside the target,
+// .<name>.lock, holding the holder's process id; the system releases it when the process ends,
+// however it ends. The file is left in place: removing it would let a third command lock a new
+// file while a second still holds the old one.
+class OutputLock {
+ public:
+  // Errors: io, naming target (held by another process, or the lock file cannot be created).
+  static Result<OutputLock> acquire(const std::filesystem::path& target);
+  OutputLock(OutputLock&& other) noexcept;
+  OutputLock& operator=(OutputLock&& other) noexcept;
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+  ~OutputLock();
+
+ private:
+  explicit OutputLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
 
 class Publication {
  public:
@@ -86,6 +113,7 @@ class Publication {
   };
   const Folder* find_folder(const std::filesystem::path& folder) const;
   Status place(const Staged& s, std::size_t n, std::vector<Placed>& done) const;
+  Status sync_target_folders(const std::vector<Staged>& order) const;
   void remove_staging();
 
   std::string stem_;

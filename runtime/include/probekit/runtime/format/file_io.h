@@ -39,11 +39,18 @@ Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path, std::
                                                     std::size_t head_bytes, const FileHeadCheck& check);
 
 // Writes bytes to path through a temporary file and a rename. On failure the old file (if any)
-// is untouched and the temporary is removed. A path that exists and is not a regular file (a
+// is untouched and the temporary is removed. The temporary's bytes reach the disk (fsync)
+// before the rename, and the rename itself (the folder is synced after it), so that after a
+// power loss the path holds the old bytes or the new ones, never an empty or partial file. A path that exists and is not a regular file (a
 // device node, a FIFO, a folder; symbolic links followed) is refused, an io Error, and left as
 // it is.
 Status write_file_atomic(std::string_view path, std::span<const std::uint8_t> bytes);
 // The same for text (its bytes as they are: no newline conversion).
 Status write_file_atomic(std::string_view path, std::string_view text);
+
+// Asks the operating system to put a file's bytes, or a folder's entries (the names renamed into
+// it), on the disk before returning (fsync). An io Error names the path. On Windows folders are
+// not synced (the system offers no way) and files are flushed with their handle.
+Status sync_to_disk(std::string_view path);
 
 }  // namespace probekit
