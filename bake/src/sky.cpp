@@ -201,6 +201,18 @@ Result<Sky> Sky::environment(io::EnvironmentImage image, float intensity, float 
   sky.description_ = "environment " + name + " (" + (latlong ? "latlong " : "cube ") + std::to_string(w) + "x" +
                      std::to_string(h) + ", intensity " + format_number(intensity) + ", rotation " +
                      format_number(rotation_degrees) + " degrees)";
+  // Radiance near the float range (an EXR of 3.4e38) projects to infinite SH: refused here,
+  // where the file is known, rather than as a non-finite world after the bake.
+  const RadianceSh sh = sky.radiance_sh();
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 0; i < kShCoeffCount; ++i) {
+      if (!std::isfinite(sh.at(c, i))) {
+        return Error{name, "sky",
+                     "the image's radiance (times the intensity) is too large: its SH projection overflows single "
+                     "precision"};
+      }
+    }
+  }
   return sky;
 }
 

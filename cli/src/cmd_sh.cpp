@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -72,6 +73,14 @@ io::ShDocument project(const std::string& path, const io::EnvironmentFile& file,
   doc.coefficients = env.layout == io::EnvironmentLayout::cube
                          ? project_cubemap_double(cube_from_vertical_strip(view, CubeLayout::gl))
                          : project_latlong_double(view);
+  for (const double c : doc.coefficients) {
+    if (!(std::fabs(c) <= static_cast<double>(std::numeric_limits<float>::max()))) {
+      char largest[32];
+      std::snprintf(largest, sizeof largest, "%g", static_cast<double>(io::image_value_stats(env.image).max_finite));
+      throw ToolError(path, std::string("the image's values are too large (largest ") + largest +
+                                "): its SH projection overflows single precision");
+    }
+  }
   doc.window = window;
   doc.source = describe(path, file);
   if (window != "none") {

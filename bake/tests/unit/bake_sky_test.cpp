@@ -96,6 +96,16 @@ TEST(Sky, EnvironmentRejectsBadArguments) {
   EXPECT_FALSE(Sky::environment(io::EnvironmentImage{}, 1.0f, 0.0f, "empty").ok());
   EXPECT_FALSE(Sky::environment(gradient_latlong(8, 4), -1.0f, 0.0f, "x").ok());
   EXPECT_FALSE(Sky::environment(gradient_latlong(8, 4), 1.0f, NAN, "x").ok());
+  // Radiance whose projection no float holds (3.4e38 in a row, or a finite image times a huge
+  // intensity) is refused, naming the file, instead of becoming an infinite global probe.
+  io::EnvironmentImage huge = gradient_latlong(8, 4);
+  for (int x = 0; x < 8; ++x) huge.image.set(x, 1, {3.4e38f, 3.4e38f, 3.4e38f});
+  const auto refused = Sky::environment(huge, 1.0f, 0.0f, "huge.exr");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().file, "huge.exr");
+  EXPECT_NE(refused.error().message.find("overflows single precision"), std::string::npos);
+  EXPECT_FALSE(Sky::environment(gradient_latlong(8, 4), 3e38f, 0.0f, "x").ok());
+  EXPECT_TRUE(Sky::environment(gradient_latlong(8, 4), 1e30f, 0.0f, "x").ok());
 }
 
 TEST(Sky, AnalyticSkyIsPreethamWithADirectionalSun) {

@@ -168,6 +168,25 @@ TEST_F(CliSh, TruncatedNonImageAndDirectoryInputsFail) {
   EXPECT_FALSE(std::filesystem::exists(out)) << "a failed render must not leave a picture";
 }
 
+// Radiance at the top of the float range projects to coefficients no float can hold: refused
+// naming the file (it was infinite SH, printed as null, with exit 0).
+TEST_F(CliSh, RadianceBeyondWhatSingleSHCoefficientsHoldIsRefused) {
+  io::EnvironmentImage env = sky_and_ground();
+  for (int x = 0; x < 64; ++x) env.image.set(x, 3, {3.4e38f, 3.4e38f, 3.4e38f});
+  const std::string huge = (dir_ / "huge.exr").string();
+  io::EnvironmentWriteOptions options;
+  options.pixel_type = io::ExrPixelType::float32;
+  ASSERT_TRUE(io::write_environment_exr(huge, env, options).ok());
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"sh", "project", huge}, std::vector<std::string>{"sh", "project", huge, "--json"},
+        std::vector<std::string>{"sh", "render", huge, "-o", (dir_ / "o.png").string()}}) {
+    const auto r = run_probekit(args);
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_NE(r.err.find(huge), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("overflows single precision"), std::string::npos) << r.err;
+  }
+}
+
 TEST_F(CliSh, UnwritableOutputFailsWithTheIoCode) {
   const std::string out = (dir_ / "no-such-dir" / "o.png").string();
   expect_failure_naming({"sh", "render", image_, "-o", out}, out, 3);
