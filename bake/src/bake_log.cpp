@@ -186,7 +186,7 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
     j["environment_maps"] = envmaps_json(r, c);
     j["timings"]["environment_map_seconds"] = c.environment_maps->seconds;
   }
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 Status write_bake_log(const std::filesystem::path& path, const BakeReport& report, const BakeSettings& settings,

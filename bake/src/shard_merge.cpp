@@ -174,7 +174,7 @@ std::string merge_logs(std::span<const ShardPart* const> parts, std::span<const 
   merge_volumes_and_maps(out, logs);
   out["atlases"] = all_atlases(logs);
   out["shards"] = shard_records(parts, names, logs);
-  return out.dump(2) + "\n";
+  return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 // --- The checks and the world.

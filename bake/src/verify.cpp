@@ -487,7 +487,7 @@ std::string verify_report_json(const VerifyReport& r) {
   j["samples"] = std::move(samples);
   j["rays"] = r.rays.total();
   j["seconds"] = r.seconds;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 namespace {

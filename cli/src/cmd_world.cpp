@@ -205,7 +205,7 @@ void print_inspect_json(const InspectOptions& o, const LoadedWorld& in, const Wo
     j["sections"] = std::move(sections);
   }
   j["volume_list"] = volume_list_json(in);
-  std::printf("%s\n", j.dump(2).c_str());
+  std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
 }
 
 // The file, the totals, the settings, the index, the sections and the maps, one line each.
@@ -339,7 +339,7 @@ void run_sample(const SampleOptions& o) {
       j["normal"] = vec_json(*n);
       j["irradiance"] = vec_json(e);
     }
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return;
   }
   std::printf("point %s\n", vec_text(p).c_str());

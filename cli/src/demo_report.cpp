@@ -483,7 +483,7 @@ std::string demo_report_json(const DemoResult& r) {
   j["previews"] = previews_json(r);
   j["maps"] = maps_json(r);
   j["race"] = race_json(r.race);
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace probekit::cli

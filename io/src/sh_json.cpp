@@ -78,7 +78,7 @@ std::string sh_document_to_json(const ShDocument& document) {
   }
   out += "  ]";
   if (document.source) {
-    std::string image = source_to_json(*document.source).dump(2);
+    std::string image = source_to_json(*document.source).dump(2, ' ', false, json::error_handler_t::replace);
     // Indent the nested object by one level.
     std::string indented;
     for (const char c : image) {

@@ -103,7 +103,7 @@ void pretty(const ojson& j, int depth, std::string& out) {
     out += "{\n";
     std::size_t k = 0;
     for (auto it = j.begin(); it != j.end(); ++it, ++k) {
-      out += pad_in + ojson(it.key()).dump() + ": ";
+      out += pad_in + ojson(it.key()).dump(-1, ' ', false, ojson::error_handler_t::replace) + ": ";
       pretty(it.value(), depth + 1, out);
       out += k + 1 < j.size() ? ",\n" : "\n";
     }
@@ -118,7 +118,7 @@ void pretty(const ojson& j, int depth, std::string& out) {
     out += pad + "]";
   } else {
     // Leaves: nlohmann writes the shortest text that reads back to the same double.
-    std::string s = j.dump();
+    std::string s = j.dump(-1, ' ', false, ojson::error_handler_t::replace);
     // One space after commas keeps long probe lines readable.
     std::string spaced;
     spaced.reserve(s.size() + s.size() / 8);

@@ -154,7 +154,7 @@ std::string RenderReport::json_text() const {
     frames.push_back(e);
   }
   j["frames"] = frames;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string RenderReport::summary() const {
