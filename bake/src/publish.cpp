@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -81,40 +82,58 @@ std::string lock_holder(int fd) {
 
 Result<OutputLock> OutputLock::acquire(const fs::path& target) {
   const fs::path file = lock_file_of(target);
-  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOCTTY, 0644);
-  if (fd < 0) {
-    return io_error(target, "cannot create the lock file " + file.string() + ": " + std::strerror(errno));
-  }
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int failure = errno;
-    const std::string holder = lock_holder(fd);
-    ::close(fd);
-    if (failure == EWOULDBLOCK) {
-      return io_error(target, "is being written by " + holder + " (lock " + file.string() +
-                                  "); wait for it to finish or write elsewhere");
+  // A holder removes the file before it lets go, so a lock taken on a file that is no longer at
+  // the path (removed or made anew between the open and the flock) is no claim: try again.
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOCTTY, 0644);
+    if (fd < 0) {
+      return io_error(target, "cannot create the lock file " + file.string() + ": " + std::strerror(errno));
     }
-    return io_error(target, "cannot lock " + file.string() + ": " + std::strerror(failure));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int failure = errno;
+      const std::string holder = lock_holder(fd);
+      ::close(fd);
+      if (failure == EWOULDBLOCK) {
+        return io_error(target, "is being written by " + holder + " (lock " + file.string() +
+                                    "); wait for it to finish or write elsewhere");
+      }
+      return io_error(target, "cannot lock " + file.string() + ": " + std::strerror(failure));
+    }
+    struct stat locked {}, at_path {};
+    if (::fstat(fd, &locked) == 0 && ::stat(file.c_str(), &at_path) == 0 && locked.st_ino == at_path.st_ino &&
+        locked.st_dev == at_path.st_dev) {
+      // The pid is only for a later command's message: the lock is held whether or not it is noted.
+      const std::string pid = std::to_string(::getpid());
+      const bool noted =
+          ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+      static_cast<void>(noted);
+      return OutputLock(fd, file);
+    }
+    ::close(fd);
   }
-  const std::string pid = std::to_string(::getpid());
-  // The pid is only for a later command's message: the lock is held whether or not it is noted.
-  const bool noted =
-      ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
-  static_cast<void>(noted);
-  return OutputLock(fd);
+  return io_error(target, "cannot lock " + file.string() + ": it keeps being removed");
 }
 
-OutputLock::OutputLock(OutputLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+OutputLock::OutputLock(OutputLock&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)), file_(std::move(other.file_)) {}
 
 OutputLock& OutputLock::operator=(OutputLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0) ::close(fd_);
+    release();
     fd_ = std::exchange(other.fd_, -1);
+    file_ = std::move(other.file_);
   }
   return *this;
 }
 
-OutputLock::~OutputLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
+OutputLock::~OutputLock() { release(); }
+
+void OutputLock::release() {
+  if (fd_ < 0) return;
+  std::error_code ec;
+  fs::remove(file_, ec);  // while still held: see acquire()
+  ::close(fd_);           // closing the last descriptor releases the flock
+  fd_ = -1;
 }
 
 // A target put in place by commit(), and where its previous file is kept until the commit ends.

@@ -195,8 +195,15 @@ TEST(PublishFaults, ASecondWriterOfOneOutputIsKeptOutUntilTheFirstEnds) {
     const OutputLock moved = std::move(*first);                    // the claim moves with it
     EXPECT_FALSE(OutputLock::acquire(world).ok());
   }
-  EXPECT_TRUE(OutputLock::acquire(world).ok());  // released with the last holder
-  EXPECT_TRUE(fs::exists(dir / ".w.probes.lock"));
+  {
+    auto again = OutputLock::acquire(world);  // released with the last holder
+    ASSERT_TRUE(again.ok());
+    EXPECT_TRUE(fs::exists(dir / ".w.probes.lock"));
+  }
+  EXPECT_FALSE(fs::exists(dir / ".w.probes.lock"));  // and its file removed
+  // A lock file left by a killed command does not stand in the way.
+  std::ofstream(dir / ".w.probes.lock") << "4000000";
+  EXPECT_TRUE(OutputLock::acquire(world).ok());
 }
 
 }  // namespace

@@ -32,6 +32,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "probekit/bake/env_map.h"
@@ -45,9 +46,10 @@ namespace probekit::bake {
 // An exclusive claim on one output for as long as it lives, so that two commands writing it at
 // once (two bakes to one -o) do not mix their files: the second fails at once, naming the output
 // and the process that holds it. The claim is a flock(2) on a hidden file beside the target,
-// .<name>.lock, holding the holder's process id; the system releases it when the process ends,
-// however it ends. The file is left in place: removing it would let a third command lock a new
-// file while a second still holds the old one.
+// .<name>.lock, holding the holder's process id, removed when the claim ends; the system
+// releases the flock when the process ends, however it ends (a killed process leaves the file,
+// which the next command simply locks). Local file systems and NFS (which maps flock to its
+// byte-range locks) keep writers apart; file systems without locks fail the acquire, naming it.
 class OutputLock {
  public:
   // Errors: io, naming target (held by another process, or the lock file cannot be created).
@@ -59,8 +61,10 @@ class OutputLock {
   ~OutputLock();
 
  private:
-  explicit OutputLock(int fd) : fd_(fd) {}
+  OutputLock(int fd, std::filesystem::path file) : fd_(fd), file_(std::move(file)) {}
+  void release();
   int fd_ = -1;
+  std::filesystem::path file_;
 };
 
 class Publication {
