@@ -1,9 +1,14 @@
 // Shared argument parsing (cli_args.h).
 #include "cli_args.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -51,6 +56,27 @@ bool same_file(const std::string& a, const std::string& b) {
   return !ec && ca == cb;
 }
 
+// Whether a command can create files in the folder an output goes to, tried by creating one:
+// a read-only folder is found before the work, not after it. A folder that does not exist yet
+// is the command's to create (or to report).
+void check_folder_writable(const NamedPath& out) {
+  std::filesystem::path folder = std::filesystem::path(out.path).parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) return;
+  const std::filesystem::path probe = folder / (".probekit-write-check-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0 && errno != EEXIST) {
+    throw ToolError(out.path, "(" + out.role + ") cannot be written: its folder " + folder.string() + " refuses new files (" +
+                                  std::strerror(errno) + ")",
+                    ErrorKind::io);
+  }
+  if (fd >= 0) {
+    ::close(fd);
+    std::filesystem::remove(probe, ec);
+  }
+}
+
 }  // namespace
 
 void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
@@ -63,6 +89,7 @@ void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<Name
       throw ToolError(out.path, "(" + out.role + ") exists and is not a regular file; it is not replaced",
                       ErrorKind::io);
     }
+    check_folder_writable(out);
     for (const NamedPath& in : inputs) {
       if (!in.path.empty() && same_file(out.path, in.path)) {
         throw UsageError(out.role + ": '" + out.path + "' is the same file as " + in.role +

@@ -32,7 +32,10 @@ struct NamedPath {
 //    t.glb; --log equal to -o) is a UsageError (exit 2): the command would overwrite what it
 //    reads, or one output the other. Files that exist are compared by identity
 //    (std::filesystem::equivalent: links and other spellings of one file match); a path that
-//    does not exist yet is compared by its absolute, normalised spelling.
+//    does not exist yet is compared by its absolute, normalised spelling;
+//  - an output whose folder exists but refuses new files (read-only, no permission, a full or
+//    read-only file system) is a ToolError of kind io, found by creating and removing a file
+//    there, before the work rather than after it.
 void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
 
 // CLI::Range(lo, hi) that also refuses NaN and infinities (which every comparison of a plain

@@ -429,6 +429,7 @@ struct BakeJob {
   ShEncoding encoding = ShEncoding::float32;
   bake::EnvMapBakeSettings env;
   bool make_maps = false;
+  std::optional<bake::OutputLock> lock;  // the world's (a shard: its part's), held to the end
   const bake::EnvMapBakeSettings* maps() const { return make_maps ? &env : nullptr; }
 };
 
@@ -655,6 +656,7 @@ BakeJob prepare_bake(const BakeOptions& o) {
   job.encoding = parse_encoding(o.encoding);
   throw_if_invalid(bake::validate_bake_settings(job.settings));
   job.paths = output_paths(o);
+  job.lock = value_or_throw(bake::OutputLock::acquire(job.paths.shard ? job.paths.part : job.paths.world));
   job.settings.global = parse_global(o.global);
   job.env = env_map_settings(o, job.settings);
   return job;

@@ -1,12 +1,14 @@
 // probekit merge: joins the part files of a distributed bake (probekit bake --shard I/N) into the
 // world the single-process bake writes, byte for byte, and a merged bake log. Thin glue over
 // probekit::bake (shard.h, publish.h) and the .probes writer; docs/distributed.md is the manual.
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/publish.h"
@@ -63,12 +65,16 @@ int run_merge(const MergeOptions& o) {
   std::vector<NamedPath> inputs;
   for (const std::string& part : o.parts) inputs.push_back({"the part " + part, part});
   check_outputs({{"-o", o.output}, {"--log", o.no_log ? std::string() : log_path.string()}}, inputs);
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(output));
+  std::atomic<bool> cancel{false};
+  const CancelSignalGuard cancel_signals(cancel);
 
   std::vector<bake::ShardPart> parts;
   parts.reserve(o.parts.size());
   for (const std::string& p : o.parts) parts.push_back(value_or_throw(bake::read_shard_part_file(p)));
   const bake::MergedBake merged = value_or_throw(bake::merge_shard_parts(parts, o.parts, o.output));
   if (!o.no_check_maps) check_maps_present(merged.world, out_dir);
+  if (cancel.load()) return report_cancelled("merge", o.output);
   publish_merged(o, merged, log_path);
   std::printf("merged %zu parts: %zu volumes, %zu probes, %zu environment maps\n", parts.size(),
               merged.world.volumes.size(), merged.world.probe_count(), merged.world.environment_maps.size());

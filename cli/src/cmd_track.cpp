@@ -1,16 +1,20 @@
 // probekit track: generates the procedural race track (probekit/scene/track.h), places probe
 // volumes along it (volume_placement.h) and writes it as a .glb with the volumes as node extras
 // (track_export.h), optionally with the volumes as a sidecar JSON and a top-down map. Thin glue.
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 
+#include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
+#include "probekit/bake/publish.h"
 #include "probekit/io/png.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/gltf_export.h"
 #include "probekit/scene/track.h"
 #include "probekit/scene/track_export.h"
@@ -29,12 +33,16 @@ struct TrackOptions {
   int picture_size = 1024;
 };
 
-void run_track(const TrackOptions& o) {
+// The track, its sidecar and its picture are published together (publish.h).
+int run_track(const TrackOptions& o) {
   if (lower_extension(o.glb) != ".glb")
     throw UsageError(o.glb + ": the track is written as binary glTF (use a .glb name)");
   if (!o.picture.empty() && lower_extension(o.picture) != ".png")
     throw UsageError(o.picture + ": the map is written as PNG (use a .png name)");
   check_outputs({{"the track", o.glb}, {"--volumes-json", o.volumes_json}, {"--picture", o.picture}}, {});
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(o.glb));
+  std::atomic<bool> cancel{false};
+  const CancelSignalGuard cancel_signals(cancel);
   const auto t0 = std::chrono::steady_clock::now();
   Result<scene::TrackWorld> generated = scene::generate_track(o.track);
   if (!generated.ok()) throw UsageError(generated.error().to_string());
@@ -44,15 +52,19 @@ void run_track(const TrackOptions& o) {
   const scene::VolumePlacement& placement = *placed;
   const auto t1 = std::chrono::steady_clock::now();
   const std::vector<std::uint8_t> glb = value_or_throw(scene::export_track_glb(world, placement));
-  if (Status s = write_file_atomic(o.glb, glb); !s.ok()) throw ToolError(s.error());
+  bake::Publication publication(std::filesystem::path(o.glb).stem().string());
+  value_or_throw(publication.stage(o.glb, [&](const std::filesystem::path& p) { return write_file_atomic(p, glb); }));
   if (!o.volumes_json.empty()) {
-    const std::string text = scene::volumes_sidecar_json(placement.volumes);
-    if (Status s = write_file_atomic(o.volumes_json, std::string_view(text)); !s.ok()) throw ToolError(s.error());
+    value_or_throw(publication.stage_text(o.volumes_json, scene::volumes_sidecar_json(placement.volumes)));
   }
   if (!o.picture.empty()) {
     const io::WorldPicture pic = scene::render_track_map(world, placement, o.picture_size);
-    value_or_throw(io::write_png(o.picture, io::to_rgb8(pic.image)));
+    value_or_throw(publication.stage(o.picture, [&](const std::filesystem::path& p) {
+      return io::write_png(p, io::to_rgb8(pic.image));
+    }));
   }
+  if (cancel.load()) return report_cancelled("track", o.glb);
+  value_or_throw(publication.commit());
   const auto t2 = std::chrono::steady_clock::now();
   const double km = static_cast<double>(world.centreline.length()) / 1000.0;
   const std::uint64_t probes = placement.probe_count();
@@ -78,6 +90,7 @@ void run_track(const TrackOptions& o) {
               o.volumes_json.c_str(), o.picture.empty() ? "" : ", ", o.picture.c_str());
   std::fprintf(stderr, "generate + place %.2f s, export %.2f s\n", std::chrono::duration<double>(t1 - t0).count(),
                std::chrono::duration<double>(t2 - t1).count());
+  return 0;
 }
 
 const CommandRegistration kTrackCommand(60, [](CLI::App& app, int& exit_code) {
@@ -100,8 +113,7 @@ const CommandRegistration kTrackCommand(60, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--spacing-across", o->volumes.spacing_across_m, "probe spacing across the road, metres (default 4)");
   cmd->add_option("--spacing-up", o->volumes.spacing_up_m, "probe spacing upwards, metres (default 3)");
   cmd->callback([o, &exit_code]() {
-    run_track(*o);
-    exit_code = 0;
+    exit_code = run_track(*o);
   });
 });
 

@@ -3,6 +3,7 @@
 // spheres lit by the world beside the same spheres path traced. Thin glue over probekit/bake
 // (verify.h, preview.h) and the scene importer.
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -13,11 +14,13 @@
 
 #include <tbb/global_control.h>
 
+#include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/preview.h"
+#include "probekit/bake/publish.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sky.h"
 #include "probekit/bake/traced_scene.h"
@@ -216,11 +219,16 @@ struct EnvMapOptions {
   std::uint64_t seed = 0;
 };
 
-void run_envmap(EnvMapOptions& o) {
+// The map and its picture are published together (publish.h); Ctrl-C during the capture stops
+// the command after it, with nothing written.
+int run_envmap(EnvMapOptions& o) {
   const Vec3 at = parse_point(o.at, "--at");
   if (!o.picture.empty()) require_png(o.picture, "--picture");
   check_outputs({{"-o", o.output}, {"--picture", o.picture}},
                 {{"the scene", o.scene}, {"--sky", sky_file(o.light.sky)}});
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(o.output));
+  std::atomic<bool> cancel{false};
+  const CancelSignalGuard cancel_signals(cancel);
   if (o.float32) o.settings.pixel_type = io::ExrPixelType::float32;
   if (const auto s = bake::validate_env_map_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
@@ -239,7 +247,21 @@ void run_envmap(EnvMapOptions& o) {
       out->traced->paths(), at, o.settings.face_size, o.settings.samples_per_texel, bake::hash_key({o.seed, 1}), rays);
   if (auto error = out->traced->tracer().first_error()) throw ToolError(*error);
   const auto chain = value_or_throw(bake::prefilter_ggx(cube, o.settings.prefilter));
-  const bake::EnvMapWriteInfo info = value_or_throw(bake::write_environment_map_exr(o.output, chain, o.settings));
+  bake::Publication publication(std::filesystem::path(o.output).stem().string());
+  bake::EnvMapWriteInfo info;
+  value_or_throw(publication.stage(o.output, [&](const std::filesystem::path& staged) -> Status {
+    auto written = bake::write_environment_map_exr(staged, chain, o.settings);
+    if (!written.ok()) return written.error();
+    info = *written;
+    return Ok{};
+  }));
+  if (!o.picture.empty()) {
+    value_or_throw(publication.stage(o.picture, [&](const std::filesystem::path& staged) {
+      return io::write_png(staged, bake::render_environment_map_levels(chain));
+    }));
+  }
+  if (cancel.load()) return report_cancelled("envmap", o.output);
+  value_or_throw(publication.commit());
   std::printf(
       "wrote %s (%llu bytes): %d x %d x 6 at (%g, %g, %g), %zu prefiltered levels (roughness k / %zu), %llu rays%s\n",
       o.output.c_str(), static_cast<unsigned long long>(info.bytes), o.settings.face_size, o.settings.face_size,
@@ -248,10 +270,8 @@ void run_envmap(EnvMapOptions& o) {
       info.saturated_values > 0
           ? (", " + std::to_string(info.saturated_values) + " values saturated to the half range").c_str()
           : "");
-  if (!o.picture.empty()) {
-    value_or_throw(io::write_png(o.picture, bake::render_environment_map_levels(chain)));
-    std::printf("wrote %s\n", o.picture.c_str());
-  }
+  if (!o.picture.empty()) std::printf("wrote %s\n", o.picture.c_str());
+  return 0;
 }
 
 void add_verify_command(CLI::App& app, int& exit_code) {
@@ -352,8 +372,7 @@ void add_envmap_command(CLI::App& app, int& exit_code) {
   envmap->add_option("--seed", e->seed, "random seed (default 0)");
   add_light_options(envmap, e->light);
   envmap->callback([e, &exit_code]() {
-    run_envmap(*e);
-    exit_code = 0;
+    exit_code = run_envmap(*e);
   });
 }
 

@@ -17,6 +17,7 @@
 #include <unistd.h>
 #include <tbb/global_control.h>
 
+#include "cancel_signals.h"
 #include "command_registry.h"
 #include "demo_report.h"
 #include "probekit/bake/bake_log.h"
@@ -189,6 +190,7 @@ struct DemoRun {
   std::unique_ptr<bake::TracedScene> traced;
   bake::EnvMapBakeSettings env;
   bake::Publication publication{"world"};
+  bake::BakeControl control;  // its cancel flag is raised by Ctrl-C, SIGTERM or SIGHUP
   fs::path published;  // where dir's files go when the run is complete (the output folder)
   fs::path world_path() const { return dir / "world.probes"; }
 };
@@ -196,11 +198,19 @@ struct DemoRun {
 // Times each phase (wall clock and process CPU time) and reports it as one progress line.
 class PhaseTimer {
  public:
-  PhaseTimer(DemoResult& result, const std::function<void(const std::string&)>& progress)
-      : result_(result), progress_(progress), start_(Clock::now()), cpu_start_(cpu_now()), cpu_mark_(cpu_start_) {}
+  PhaseTimer(DemoResult& result, const std::function<void(const std::string&)>& progress,
+             const std::atomic<bool>& cancel)
+      : result_(result),
+        progress_(progress),
+        cancel_(cancel),
+        start_(Clock::now()),
+        cpu_start_(cpu_now()),
+        cpu_mark_(cpu_start_) {}
 
+  // A cancelled run stops before its next phase (the bake and the maps also stop inside theirs).
   template <class F>
   void run(const char* name, F&& phase) {
+    if (cancel_.load()) throw ToolError("", "cancelled", ErrorKind::cancelled);
     const auto t0 = Clock::now();
     const std::string what = phase();
     record(name, t0);
@@ -210,6 +220,7 @@ class PhaseTimer {
   // every phase.
   template <class F>
   void run_last(const char* name, F&& phase, const std::function<void()>& finish) {
+    if (cancel_.load()) throw ToolError("", "cancelled", ErrorKind::cancelled);
     const auto t0 = Clock::now();
     const std::string what = phase();
     record(name, t0);
@@ -236,6 +247,7 @@ class PhaseTimer {
 
   DemoResult& result_;
   const std::function<void(const std::string&)>& progress_;
+  const std::atomic<bool>& cancel_;
   Clock::time_point start_;
   double cpu_start_;
   double cpu_mark_;
@@ -287,7 +299,7 @@ std::string bake_phase(DemoRun& run) {
   // object far from every volume sees.
   bs.global.source = bake::GlobalProbeSource::light_rig;
   bs.global.rig = run.placement.global_probe;
-  run.baked = value_or_throw(bake::bake(run.inputs, bs));
+  run.baked = value_or_throw(bake::bake(run.inputs, bs, &run.control));
   run.result.bake = run.baked.report;
   run.traced = std::move(run.baked.traced_scene);
   if (!run.traced) throw ToolError("the bake returned no traced scene");
@@ -304,7 +316,7 @@ std::string envmaps_phase(DemoRun& run) {
   run.env.map.face_size = run.settings.envmap_size;
   run.env.map.samples_per_texel = run.settings.envmap_samples;
   run.result.envmaps = value_or_throw(run.publication.capture_environment_maps(
-      run.traced->paths(), run.inputs.volumes, run.baked.world, run.world_path(), run.env));
+      run.traced->paths(), run.inputs.volumes, run.baked.world, run.world_path(), run.env, &run.control.cancel));
   return printf_string("%zu maps of %d^2 texels a face", run.result.envmaps.maps.size(), run.settings.envmap_size);
 }
 
@@ -431,15 +443,28 @@ void remove_stale_staging(const fs::path& out) {
   }
 }
 
-fs::path make_staging_folder(const fs::path& out) {
-  remove_stale_staging(out);
-  const fs::path staging = out / (kStagingPrefix + std::to_string(getpid()));
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging, ec);
-  if (ec) throw ToolError(staging.string(), "cannot create the staging folder: " + ec.message(), ErrorKind::io);
-  return staging;
-}
+// This run's staging folder, removed with whatever is left in it when the run ends (published,
+// failed or cancelled).
+class StagingFolder {
+ public:
+  explicit StagingFolder(const fs::path& out) : path_(out / (kStagingPrefix + std::to_string(getpid()))) {
+    remove_stale_staging(out);
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    fs::create_directories(path_, ec);
+    if (ec) throw ToolError(path_.string(), "cannot create the staging folder: " + ec.message(), ErrorKind::io);
+  }
+  ~StagingFolder() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
 
 // Moves every entry of staging into out (a folder replaces the folder of that name), then
 // removes staging. Renames within one file system: the window in which out holds files of two
@@ -453,6 +478,24 @@ void publish_staging(const fs::path& staging, const fs::path& out) {
     if (ec) throw ToolError(target.string(), "cannot move the demo's output into place: " + ec.message(), ErrorKind::io);
   }
   fs::remove_all(staging, ec);
+}
+
+// Every phase in order; the last writes the report and moves the run's files into out.
+void run_phases(DemoRun& run, PhaseTimer& timer, const fs::path& out) {
+  timer.run("generate", [&] { return generate_phase(run); });
+  timer.run("bake", [&] { return bake_phase(run); });
+  timer.run("envmaps", [&] { return envmaps_phase(run); });
+  timer.run("write", [&] { return write_phase(run); });
+  timer.run("verify", [&] { return verify_phase(run); });
+  timer.run("previews", [&] { return previews_phase(run); });
+  if (run.settings.render_race) timer.run("render", [&] { return render_phase(run); });
+  timer.run_last(
+      "report", [&] { return maps_phase(run); },
+      [&] {
+        write_text(run.dir / "index.html", demo_report_html(run.result));
+        write_text(run.dir / "demo.json", demo_report_json(run.result));
+        publish_staging(run.dir, out);
+      });
 }
 
 }  // namespace
@@ -488,27 +531,23 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   std::optional<tbb::global_control> threads;
   if (settings.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, settings.threads);
   DemoResult result;
-  PhaseTimer timer(result, progress);
   result.settings = settings;
   result.machine = machine_description();
   result.date = utc_now();
   const fs::path out = make_output_folder(settings.out_dir);
-  DemoRun run(settings, make_staging_folder(out), result);
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(out));
+  const StagingFolder staging(out);
+  DemoRun run(settings, staging.path(), result);
   run.published = out;
-  timer.run("generate", [&] { return generate_phase(run); });
-  timer.run("bake", [&] { return bake_phase(run); });
-  timer.run("envmaps", [&] { return envmaps_phase(run); });
-  timer.run("write", [&] { return write_phase(run); });
-  timer.run("verify", [&] { return verify_phase(run); });
-  timer.run("previews", [&] { return previews_phase(run); });
-  if (settings.render_race) timer.run("render", [&] { return render_phase(run); });
-  timer.run_last(
-      "report", [&] { return maps_phase(run); },
-      [&] {
-        write_text(run.dir / "index.html", demo_report_html(result));
-        write_text(run.dir / "demo.json", demo_report_json(result));
-        publish_staging(run.dir, out);
-      });
+  const CancelSignalGuard cancel_signals(run.control.cancel);
+  PhaseTimer timer(result, progress, run.control.cancel);
+  try {
+    run_phases(run, timer, out);
+  } catch (const ToolError& e) {
+    if (e.kind() != ErrorKind::cancelled) throw;
+    throw ToolError(out.string(), "the demo was cancelled; nothing was written (the folder holds the last complete run)",
+                    ErrorKind::cancelled);
+  }
   return result;
 }
 

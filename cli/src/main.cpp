@@ -1,6 +1,7 @@
 // probekit: the command-line program. It holds no algorithms; each subcommand is a thin layer over
 // the libraries (see command_registry.h).
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -30,6 +31,23 @@ namespace {
 std::string first_line(const std::string& text) {
   const auto end = text.find('\n');
   return end == std::string::npos ? text : text.substr(0, end);
+}
+
+// What an allocation failure, which has no file of its own, can still say: the command and the
+// files its command line names ("out of memory in 'probekit sh render' (its files: a.exr, b.png)").
+std::string out_of_memory_message(int argc, char** argv) {
+  std::string command = "probekit";
+  std::string files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    std::error_code ec;
+    if (!arg.empty() && arg[0] != '-' && std::filesystem::is_regular_file(arg, ec)) {
+      files += (files.empty() ? "" : ", ") + arg;
+    } else if (i <= 2 && !arg.empty() && std::islower(static_cast<unsigned char>(arg[0]))) {
+      command += " " + arg;  // the subcommand ("bake", "sh render")
+    }
+  }
+  return "out of memory in '" + command + "'" + (files.empty() ? "" : " (its files: " + files + ")");
 }
 
 }  // namespace
@@ -67,7 +85,7 @@ int main(int argc, char** argv) {
     std::cerr << "probekit: error: " << e.what() << "\n";
     return exit_code_for(e.kind());
   } catch (const std::bad_alloc&) {
-    std::cerr << "probekit: error: out of memory\n";
+    std::cerr << "probekit: error: " << out_of_memory_message(argc, argv) << "\n";
     return kExitOutOfMemory;
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "probekit: error: " << e.what() << "\n";

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
@@ -389,6 +390,71 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliBakeCancel, ::testing::Values(SIGINT, SIGTE
                          [](const ::testing::TestParamInfo<int>& p) {
                            return std::string(p.param == SIGINT ? "SIGINT" : p.param == SIGTERM ? "SIGTERM" : "SIGHUP");
                          });
+
+// Two bakes to one -o: the second fails at once, naming the first, and the first goes on; once
+// it is gone the output is free again, and no lock file is left beside it.
+TEST(CliBake, ASecondBakeToTheSameOutputFailsAtOnce) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(12));
+  write_text(dir / "small.gltf", box_gltf(2));
+  const fs::path world = dir / "box.probes";
+  const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
+  const pid_t first = spawn_probekit(
+      {"bake", (dir / "box.gltf").string(), "-o", world.string(), "--face-size", "64", "--samples", "4"}, out, err);
+  ASSERT_GT(first, 0);
+  const auto start = std::chrono::steady_clock::now();
+  while (slurp(out).find("memory estimate") == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto second = run_probekit({"bake", (dir / "small.gltf").string(), "-o", world.string(), "--face-size", "4",
+                                    "--samples", "1", "--no-envmaps"});
+  EXPECT_EQ(second.exit_code, 3) << second.err;
+  EXPECT_NE(second.err.find("is being written by process " + std::to_string(first)), std::string::npos) << second.err;
+  EXPECT_EQ(second.out.find("baking"), std::string::npos) << "refused before its bake";
+  kill(first, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(first, &status, 0), first);
+  const auto third = run_probekit({"bake", (dir / "small.gltf").string(), "-o", world.string(), "--face-size", "4",
+                                   "--samples", "1", "--no-envmaps"});
+  EXPECT_EQ(third.exit_code, 0) << third.err;
+  EXPECT_FALSE(fs::exists(dir / ".box.probes.lock"));
+}
+
+// A folder that refuses new files is found before the bake, not after it (/sys refuses even
+// root; a read-only folder refuses everyone else).
+TEST(CliBake, AnOutputFolderThatRefusesFilesIsFoundBeforeTheBake) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2));
+  std::vector<fs::path> refusing = {"/sys/w.probes"};
+  if (geteuid() != 0) {
+    fs::create_directories(dir / "ro");
+    fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    refusing.push_back(dir / "ro" / "w.probes");
+  }
+  for (const fs::path& world : refusing) {
+    const auto r = run_probekit({"bake", (dir / "box.gltf").string(), "-o", world.string()});
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("refuses new files"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("baking"), std::string::npos) << world;
+  }
+  if (geteuid() != 0) fs::permissions(dir / "ro", fs::perms::owner_all);
+}
+
+// File names are bytes: a scene and a world whose names are not UTF-8 (Latin-1 here) bake, and
+// the log, which is JSON, shows the bytes it cannot hold as U+FFFD.
+TEST(CliBake, FileNamesThatAreNotUtf8Bake) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  const fs::path scene = dir / "caf\xe9.gltf", world = dir / "w\xe9.probes";
+  write_text(scene, box_gltf(2, true));
+  const auto r = run_probekit(
+      {"bake", scene.string(), "-o", world.string(), "--face-size", "4", "--samples", "1", "--envmap-size", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(world));
+  const nlohmann::json log = nlohmann::json::parse(slurp(dir / "w\xe9.bake.json"));
+  EXPECT_NE(log.dump().find("caf\xef\xbf\xbd.gltf"), std::string::npos) << log.dump();
+  EXPECT_TRUE(fs::exists(dir / "w\xe9.env0.exr"));
+}
 
 TEST(CliBake, CtrlCDuringEnvironmentMapsWritesNothing) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");

@@ -140,6 +140,54 @@ TEST(CliDemo, AKilledDemoLeavesTheLastCompleteRunInPlace) {
   }
 }
 
+// Ctrl-C, SIGTERM or SIGHUP at two moments (once the bake is done; once verify is):
+// the demo stops, exit 130, the folder holds the last complete run and nothing of this one.
+struct DemoSignal {
+  int signal;
+  const char* after;  // the progress line the signal follows
+};
+
+class CliDemoCancel : public ::testing::TestWithParam<DemoSignal> {};
+
+TEST_P(CliDemoCancel, StopsAndLeavesTheLastCompleteRun) {
+  probekit::testing::ScratchDir dir("probekit-cli-demo");
+  const fs::path out = dir / "demo";
+  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  std::set<std::string> before;
+  for (const auto& entry : fs::directory_iterator(out)) before.insert(entry.path().filename().string());
+  const std::string track = slurp(out / "track.glb"), world = slurp(out / "world.probes");
+  std::vector<std::string> other = small_demo(out);
+  other[6] = "7";
+  const std::string log_out = (dir / "stdout").string(), log_err = (dir / "stderr").string();
+  const pid_t pid = spawn_probekit(other, log_out, log_err);
+  ASSERT_GT(pid, 0);
+  const auto start = std::chrono::steady_clock::now();
+  while (slurp(log_out).find(GetParam().after) == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, GetParam().signal);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping: " << slurp(log_err);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(log_err) << slurp(log_out);
+  EXPECT_NE(slurp(log_err).find("cancelled"), std::string::npos) << slurp(log_err);
+  EXPECT_TRUE(slurp(out / "track.glb") == track);
+  EXPECT_TRUE(slurp(out / "world.probes") == world);
+  std::set<std::string> after;
+  for (const auto& entry : fs::directory_iterator(out)) after.insert(entry.path().filename().string());
+  EXPECT_EQ(after, before) << "a staging folder or a lock file was left, or a file added";
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, CliDemoCancel,
+                         ::testing::Values(DemoSignal{SIGINT, "  bake "}, DemoSignal{SIGTERM, "  bake "},
+                                           DemoSignal{SIGHUP, "verify "}),
+                         [](const ::testing::TestParamInfo<DemoSignal>& p) {
+                           const int s = p.param.signal;
+                           return std::string(s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "SIGHUP") +
+                                  (p.param.after[0] == ' ' ? "AfterTheBake" : "AfterVerify");
+                         });
+
 TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   std::vector<std::string> one = small_demo(dir / "one"), two = small_demo(dir / "two");

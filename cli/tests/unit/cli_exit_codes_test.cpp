@@ -132,6 +132,22 @@ TEST(CliExitCodes, UsageErrorsExitTwo) {
   EXPECT_EQ(run_probekit({"convert", example("pit_lane.json").string(), (dir / "x.txt").string()}).exit_code, kUsage);
 }
 
+// An allocation that fails outside any reader (a 4096^2 picture under a 160 MB address-space
+// limit) exits 4 and still names the command and its input.
+TEST(CliExitCodes, OutOfMemoryExitsFourNamingTheCommandAndItsFiles) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves more address space than the limit allows";
+#endif
+  probekit::testing::ScratchDir dir("probekit-cli-exit");
+  const std::string sky = (probekit::testing::source_dir() / "examples" / "sunny_sky.exr").string();
+  const std::string command = "ulimit -v 160000; exec '" + std::string(PROBEKIT_CLI_PATH) + "' sh render '" + sky +
+                              "' -o '" + (dir / "big.png").string() + "' --size 4096";
+  const test::RunResult r = test::run_program({"sh", "-c", command}, {}, std::chrono::seconds(60));
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("out of memory in 'probekit sh render' (its files: " + sky + ")"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "big.png"));
+}
+
 TEST(CliExitCodes, HelpListsTheTable) {
   const auto r = run_probekit({"--help"});
   ASSERT_EQ(r.exit_code, 0);

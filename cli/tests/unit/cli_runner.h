@@ -187,4 +187,27 @@ inline int line_count(const std::string& text) {
   return lines;
 }
 
+// Starts probekit, waits until `ready` exists (a lock file a command creates just before it
+// installs its signal handler) and a little longer, sends `signal`, and waits for the end.
+// Returns the exit code, or -1 when the program was killed by the signal instead of stopping.
+inline int signal_probekit_once(const std::vector<std::string>& args, const std::filesystem::path& ready, int signal,
+                                const std::filesystem::path& log_dir, std::string* err = nullptr) {
+  const std::string out_path = (log_dir / "signal.stdout").string(), err_path = (log_dir / "signal.stderr").string();
+  const pid_t pid = spawn_probekit(args, out_path, err_path);
+  if (pid <= 0) return -2;
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  while (!std::filesystem::exists(ready, ec) && std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(pid, signal);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (err != nullptr) *err = slurp(err_path);
+  std::filesystem::remove(out_path, ec);
+  std::filesystem::remove(err_path, ec);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 }  // namespace probekit::cli::test

@@ -36,6 +36,20 @@ TEST(CliTrack, WritesTheSameBytesForASeed) {
   EXPECT_EQ(slurp(png).substr(1, 3), "PNG");
 }
 
+// A signal while the track is generated or exported: exit 130, none of its three files written.
+TEST(CliTrack, ASignalStopsItWithNothingWritten) {
+  probekit::testing::ScratchDir dir("probekit-cli-track");
+  const std::string glb = (dir / "t.glb").string();
+  std::string err;
+  const int code = signal_probekit_once({"track", "--length", "12000", "--export", glb, "--volumes-json",
+                                         (dir / "v.json").string(), "--picture", (dir / "map.png").string(),
+                                         "--picture-size", "4096"},
+                                        dir / ".t.glb.lock", SIGTERM, dir.path(), &err);
+  EXPECT_EQ(code, 130) << err;
+  EXPECT_NE(err.find("track cancelled"), std::string::npos) << err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "a file, a staging folder or the lock was left";
+}
+
 TEST(CliTrack, UsageErrors) {
   probekit::testing::ScratchDir dir("probekit-cli-track");
   EXPECT_EQ(run_probekit({"track"}).exit_code, 2);  // --export is required

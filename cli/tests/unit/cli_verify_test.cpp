@@ -189,6 +189,20 @@ TEST_F(CliVerify, PreviewWritesAPictureOfTheAskedWidth) {
   stbi_image_free(pixels);
 }
 
+// A signal during the capture: exit 130, neither the map nor its picture written.
+TEST_F(CliVerify, EnvmapStopsOnASignalWithNothingWritten) {
+  const std::string exr = (dir_ / "env.exr").string();
+  std::ofstream(exr) << "an earlier map";
+  std::string err;
+  const int code = signal_probekit_once({"envmap", scene_, "--at", "0,1,0", "-o", exr, "--sky", sky_, "--face-size",
+                                         "256", "--samples", "16", "--picture", (dir_ / "levels.png").string()},
+                                        dir_ / ".env.exr.lock", SIGINT, dir_.path(), &err);
+  EXPECT_EQ(code, 130) << err;
+  EXPECT_EQ(slurp(exr), "an earlier map");
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "levels.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / ".env.exr.lock"));
+}
+
 TEST_F(CliVerify, EnvmapWritesAMipMappedCubeOfTheSky) {
   const std::string exr = (dir_ / "env.exr").string();
   const std::string picture = (dir_ / "levels.png").string();
