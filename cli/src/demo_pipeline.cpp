@@ -4,17 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <thread>
 
-#include <signal.h>
 #include <sys/resource.h>
-#include <unistd.h>
 #include <tbb/global_control.h>
 
 #include "command_registry.h"
@@ -23,6 +19,7 @@
 #include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/publish.h"
 #include "probekit/bake/traced_scene.h"
+#include "probekit/io/staging_folder.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -414,47 +411,6 @@ fs::path make_output_folder(const fs::path& dir) {
   return dir;
 }
 
-// The demo writes into a staging folder inside the output folder and moves its files into place
-// only when every phase has finished, so an interrupted or failed demo leaves the output folder
-// as the last complete run left it (its files from one run, not some from each). A staging
-// folder of a run that was killed is removed by the next run, unless its process still runs.
-constexpr const char* kStagingPrefix = ".partial-";
-
-void remove_stale_staging(const fs::path& out) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind(kStagingPrefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + std::strlen(kStagingPrefix), nullptr, 10);
-    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) == 0) continue;  // another demo is writing it
-    fs::remove_all(e.path(), ec);
-  }
-}
-
-fs::path make_staging_folder(const fs::path& out) {
-  remove_stale_staging(out);
-  const fs::path staging = out / (kStagingPrefix + std::to_string(getpid()));
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging, ec);
-  if (ec) throw ToolError(staging.string(), "cannot create the staging folder: " + ec.message(), ErrorKind::io);
-  return staging;
-}
-
-// Moves every entry of staging into out (a folder replaces the folder of that name), then
-// removes staging. Renames within one file system: the window in which out holds files of two
-// runs is these few renames, not the minutes of the run.
-void publish_staging(const fs::path& staging, const fs::path& out) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(staging)) {
-    const fs::path target = out / e.path().filename();
-    if (e.is_directory()) fs::remove_all(target, ec);
-    fs::rename(e.path(), target, ec);
-    if (ec) throw ToolError(target.string(), "cannot move the demo's output into place: " + ec.message(), ErrorKind::io);
-  }
-  fs::remove_all(staging, ec);
-}
-
 }  // namespace
 
 void validate_demo_settings(const DemoSettings& s) {
@@ -493,7 +449,10 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   result.machine = machine_description();
   result.date = utc_now();
   const fs::path out = make_output_folder(settings.out_dir);
-  DemoRun run(settings, make_staging_folder(out), result);
+  // Every file goes into a staging folder first and into out at the end (staging_folder.h): an
+  // interrupted or failed demo leaves out as the last complete run left it.
+  io::StagingFolder staging = value_or_throw(io::StagingFolder::create(out));
+  DemoRun run(settings, staging.path(), result);
   run.published = out;
   timer.run("generate", [&] { return generate_phase(run); });
   timer.run("bake", [&] { return bake_phase(run); });
@@ -507,7 +466,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
       [&] {
         write_text(run.dir / "index.html", demo_report_html(result));
         write_text(run.dir / "demo.json", demo_report_json(result));
-        publish_staging(run.dir, out);
+        value_or_throw(staging.publish());
       });
   return result;
 }
