@@ -1,5 +1,6 @@
 // The HDR format report (hdr_report.h): measurements of every runtime codec on real images,
-// written as an HTML page with SVG charts and PNG pictures.
+// written as an HTML page with SVG charts and PNG pictures. Each image is measured in bands of
+// rows, so that nothing but the decoded image itself is ever held at full size.
 #include "probekit/io/hdr_report.h"
 
 #include <algorithm>
@@ -9,19 +10,22 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
-#include <system_error>
 #include <utility>
+#include <vector>
 
 #include "probekit/hdr/luminance.h"
 #include "probekit/io/exr.h"
 #include "probekit/io/hdr.h"
 #include "probekit/io/image.h"
 #include "probekit/io/png.h"
+#include "probekit/io/staging_folder.h"
 #include "probekit/io/svg_chart.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "box_downscale.h"
 #include "signed_read.h"
 
 namespace probekit::io {
@@ -76,7 +80,7 @@ std::string format_file_name(HdrFormat f) { return std::string(hdr_format_info(f
 
 struct Writer {
   fs::path dir;
-  std::vector<std::string>* files;
+  std::vector<std::string>* files = nullptr;
 
   Status text(const std::string& name, const std::string& content) {
     const auto* p = reinterpret_cast<const std::uint8_t*>(content.data());
@@ -91,63 +95,50 @@ struct Writer {
   }
 };
 
-// Scene values with NaN replaced by 0 (what the renderer writes after apply_pre_exposure).
-std::vector<float> sanitized(std::span<const float> rgb) {
-  std::vector<float> out(rgb.size());
-  apply_pre_exposure(rgb, 1.0f, out);
-  return out;
+// Through a format: stored = scene * pre (NaN replaced by 0, as the renderer writes it), then
+// decoded / pre, into decoded; words is scratch. The buffers are resized and reused.
+void round_trip(HdrFormat f, std::span<const float> scene, float pre, std::vector<std::uint32_t>& words,
+                std::vector<float>& decoded) {
+  decoded.resize(scene.size());
+  apply_pre_exposure(scene, pre, decoded);
+  words.resize(scene.size() / 3 * words_per_pixel(f));
+  hdr_encode(f, decoded, words);
+  hdr_decode(f, words, decoded);
+  for (float& v : decoded) v = v / pre;
 }
 
-// Through a format: stored = scene * pre, decoded / pre.
-std::vector<float> round_trip(HdrFormat f, std::span<const float> scene, float pre) {
-  std::vector<float> stored(scene.size());
-  apply_pre_exposure(scene, pre, stored);
-  std::vector<std::uint32_t> words(scene.size() / 3 * words_per_pixel(f));
-  hdr_encode(f, stored, words);
-  hdr_decode(f, words, stored);
-  for (float& v : stored) v = v / pre;
-  return stored;
+// The display pipeline's 8-bit codes of rgb, into codes (resized).
+void display(std::span<const float> rgb, float exposure, const TonemapSettings& tm, std::vector<std::uint32_t>& codes) {
+  codes.resize(rgb.size() / 3);
+  tonemap_to_srgb8(rgb, exposure, tm, codes);
 }
 
 std::vector<std::uint32_t> display(std::span<const float> rgb, float exposure, const TonemapSettings& tm) {
-  std::vector<std::uint32_t> codes(rgb.size() / 3);
-  tonemap_to_srgb8(rgb, exposure, tm, codes);
+  std::vector<std::uint32_t> codes;
+  display(rgb, exposure, tm, codes);
   return codes;
+}
+
+void put_codes(std::span<const std::uint32_t> codes, std::uint8_t* rgb8) {
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    for (std::size_t c = 0; c < 3; ++c) rgb8[3 * i + c] = static_cast<std::uint8_t>((codes[i] >> (8 * c)) & 0xffu);
+  }
 }
 
 ImageRgb8 to_image8(const std::vector<std::uint32_t>& codes, int w, int h) {
   ImageRgb8 out(w, h);
-  for (std::size_t i = 0; i < codes.size(); ++i) {
-    out.pixels[3 * i] = static_cast<std::uint8_t>(codes[i] & 0xffu);
-    out.pixels[3 * i + 1] = static_cast<std::uint8_t>((codes[i] >> 8) & 0xffu);
-    out.pixels[3 * i + 2] = static_cast<std::uint8_t>((codes[i] >> 16) & 0xffu);
-  }
+  put_codes(codes, out.pixels.data());
   return out;
 }
 
-// Box downscale by an integer factor (linear values; the caller has removed NaNs).
-std::vector<float> downscale(std::span<const float> rgb, int w, int h, int factor, int& out_w, int& out_h) {
-  out_w = std::max(1, w / factor);
-  out_h = std::max(1, h / factor);
-  std::vector<float> out(static_cast<std::size_t>(out_w) * static_cast<std::size_t>(out_h) * 3, 0.0f);
-  for (int y = 0; y < out_h; ++y) {
-    for (int x = 0; x < out_w; ++x) {
-      double sum[3] = {0, 0, 0};
-      int n = 0;
-      for (int sy = y * factor; sy < std::min(h, (y + 1) * factor); ++sy) {
-        for (int sx = x * factor; sx < std::min(w, (x + 1) * factor); ++sx) {
-          const std::size_t i =
-              (static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx)) * 3;
-          for (int c = 0; c < 3; ++c) sum[c] += static_cast<double>(rgb[i + static_cast<std::size_t>(c)]);
-          ++n;
-        }
-      }
-      const std::size_t o =
-          (static_cast<std::size_t>(y) * static_cast<std::size_t>(out_w) + static_cast<std::size_t>(x)) * 3;
-      for (int c = 0; c < 3; ++c) out[o + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] / std::max(n, 1));
-    }
-  }
-  return out;
+// Rows per band of an image `width` wide: about 2^16 pixels, so that the buffers of a band stay
+// a few MB whatever the size of the image.
+int band_rows(int width) { return std::max(1, (1 << 16) / std::max(width, 1)); }
+
+// The band of `rows` rows from row y0.
+std::span<const float> band_of(const ImageRgb& image, int y0, int rows) {
+  return std::span<const float>(image.pixels)
+      .subspan(image.index(0, y0), static_cast<std::size_t>(rows) * static_cast<std::size_t>(image.width) * 3);
 }
 
 // Per pixel flags for the clamped map.
@@ -170,17 +161,17 @@ void accumulate(HdrFormatErrors& into, double& sum_rel, double& sum_code, const 
   into.lossy_pixels += add.lossy_pixels;
 }
 
-// Errors of one format on one image, one pipeline; fills flags when given.
-ImageFormatStats measure(const HdrFormatInfo& info, std::span<const float> scene, std::span<const float> decoded,
-                         const std::vector<std::uint32_t>& ref_codes, const std::vector<std::uint32_t>& codes,
-                         float pre, float floor, std::vector<std::uint8_t>* flags) {
-  ImageFormatStats s;
+// Errors of one format on one band of an image, one pipeline, added to s; fills flags (one a
+// pixel) when given.
+void measure(const HdrFormatInfo& info, std::span<const float> scene, std::span<const float> decoded,
+             std::span<const std::uint32_t> ref_codes, std::span<const std::uint32_t> codes, float pre, float floor,
+             ImageFormatStats& s, std::uint8_t* flags) {
   const std::size_t n = scene.size() / 3;
   for (std::size_t p = 0; p < n; ++p) {
     const float* x = &scene[3 * p];
     const float* d = &decoded[3 * p];
     if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]))) {
-      if (flags) (*flags)[p] = kFlagNonFinite;
+      if (flags) flags[p] = kFlagNonFinite;
       continue;
     }
     std::uint8_t flag = 0;
@@ -210,9 +201,8 @@ ImageFormatStats measure(const HdrFormatInfo& info, std::span<const float> scene
     ++s.errors.pixels;
     if (flag & kFlagClamped) ++s.errors.clamped_pixels;
     if (flag != 0) ++s.errors.lossy_pixels;
-    if (flags) (*flags)[p] = flag;
+    if (flags) flags[p] = flag;
   }
-  return s;
 }
 
 // Sum over pixels with a finite input of the largest |code difference| of R, G, B.
@@ -232,106 +222,126 @@ double code_error_sum(std::span<const float> scene, const std::vector<std::uint3
   return sum;
 }
 
-// The clamped picture: decoded image (left) beside the reference in dim grey with red where the
-// format clamped or lost more than 1% and magenta where the input was not finite (right).
-ImageRgb8 clamped_picture(std::span<const float> decoded, const std::vector<std::uint32_t>& ref_codes,
-                          const std::vector<std::uint8_t>& flags, int w, int h, int factor, float exposure,
-                          const TonemapSettings& tm) {
-  int dw = 0, dh = 0;
-  const std::vector<float> small = downscale(decoded, w, h, factor, dw, dh);
-  const std::vector<std::uint32_t> codes = display(small, exposure, tm);
-  const int gap = 4;
-  ImageRgb8 out(2 * dw + gap, dh);
-  std::fill(out.pixels.begin(), out.pixels.end(), std::uint8_t{255});
-  for (int y = 0; y < dh; ++y) {
-    for (int x = 0; x < dw; ++x) {
-      const std::size_t src = static_cast<std::size_t>(y) * static_cast<std::size_t>(dw) + static_cast<std::size_t>(x);
-      std::uint8_t* left = &out.pixels[(static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) +
-                                        static_cast<std::size_t>(x)) *
-                                       3];
-      for (int c = 0; c < 3; ++c) left[c] = static_cast<std::uint8_t>((codes[src] >> (8 * c)) & 0xffu);
-      // Map: OR of the block's flags over a dimmed grey reference.
-      std::uint8_t flag = 0;
-      double grey = 0;
-      int count = 0;
-      for (int sy = y * factor; sy < std::min(h, (y + 1) * factor); ++sy) {
-        for (int sx = x * factor; sx < std::min(w, (x + 1) * factor); ++sx) {
-          const std::size_t i =
-              static_cast<std::size_t>(sy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(sx);
-          flag |= flags[i];
-          grey += 0.2126 * (ref_codes[i] & 0xffu) + 0.7152 * ((ref_codes[i] >> 8) & 0xffu) +
-                  0.0722 * ((ref_codes[i] >> 16) & 0xffu);
-          ++count;
-        }
-      }
-      std::uint8_t* right = left + static_cast<std::size_t>(dw + gap) * 3;
-      const auto g = static_cast<std::uint8_t>(40 + 0.5 * grey / std::max(count, 1));
-      if (flag & kFlagNonFinite) {
+// The clamped picture of one format, built band by band: the decoded image box-downscaled and
+// tone-mapped (left) beside a map of the same blocks (right): magenta where an input pixel was
+// not finite, red where the format clamped or lost more than 1%, else the reference in dim grey.
+class ClampedPicture {
+ public:
+  static constexpr int kGap = 4;
+
+  ClampedPicture(const detail::BlockGrid& grid, float exposure, const TonemapSettings& tm)
+      : decoded_(grid), exposure_(exposure), tm_(tm), image_(2 * grid.out_width + kGap, grid.out_height),
+        flags_(static_cast<std::size_t>(grid.out_width), 0), grey_(static_cast<std::size_t>(grid.out_width), 0.0) {
+    std::fill(image_.pixels.begin(), image_.pixels.end(), std::uint8_t{255});
+  }
+
+  // One band: its decoded values, the reference's codes and the flags measure() gave its pixels.
+  void add_rows(int y0, std::span<const float> decoded, std::span<const std::uint32_t> ref_codes,
+                std::span<const std::uint8_t> flags) {
+    decoded_.add_rows(y0, decoded, [&](int by, std::span<const float> rgb) {
+      display(rgb, exposure_, tm_, codes_);
+      put_codes(codes_, row_pixels(by));
+    });
+    const detail::BlockGrid& g = decoded_.grid();
+    detail::walk_blocks(
+        g, y0, static_cast<int>(flags.size() / static_cast<std::size_t>(g.width)),
+        [&](int bx, std::size_t i) {
+          const std::uint32_t c = ref_codes[i];
+          flags_[static_cast<std::size_t>(bx)] |= flags[i];
+          grey_[static_cast<std::size_t>(bx)] +=
+              0.2126 * (c & 0xffu) + 0.7152 * ((c >> 8) & 0xffu) + 0.0722 * ((c >> 16) & 0xffu);
+        },
+        [&](int by) { put_map_row(by); });
+  }
+
+  const ImageRgb8& image() const { return image_; }
+
+ private:
+  std::uint8_t* row_pixels(int y) {
+    return &image_.pixels[static_cast<std::size_t>(y) * static_cast<std::size_t>(image_.width) * 3];
+  }
+
+  void put_map_row(int by) {
+    const detail::BlockGrid& g = decoded_.grid();
+    std::uint8_t* right = row_pixels(by) + static_cast<std::size_t>(g.out_width + kGap) * 3;
+    for (std::size_t bx = 0; bx < flags_.size(); ++bx, right += 3) {
+      const auto grey = static_cast<std::uint8_t>(40 + 0.5 * grey_[bx] / g.block_pixels(static_cast<int>(bx), by));
+      if (flags_[bx] & kFlagNonFinite) {
         right[0] = 255, right[1] = 0, right[2] = 255;
-      } else if (flag & (kFlagClamped | kFlagLossy)) {
+      } else if (flags_[bx] & (kFlagClamped | kFlagLossy)) {
         right[0] = 230, right[1] = 0, right[2] = 0;
       } else {
-        right[0] = g, right[1] = g, right[2] = g;
+        right[0] = grey, right[1] = grey, right[2] = grey;
       }
     }
+    std::fill(flags_.begin(), flags_.end(), std::uint8_t{0});
+    std::fill(grey_.begin(), grey_.end(), 0.0);
   }
-  return out;
-}
 
+  detail::BoxDownscale decoded_;
+  float exposure_;
+  TonemapSettings tm_;
+  ImageRgb8 image_;
+  std::vector<std::uint8_t> flags_;  // the block row being gathered: OR of its pixels' flags
+  std::vector<double> grey_;         // and the sum of the reference's grey
+  std::vector<std::uint32_t> codes_;
+};
+
+// A gray ramp for the banding study, NaN-free.
 struct Ramp {
   std::string name;  // for tables
   std::string stem;  // for file names
-  int width = 0, height = 0;
-  std::vector<float> rgb;
+  ImageRgb image;
   int crop_row = 0;  // the row shown in the crops
 };
 
 Ramp smooth_ramp() {
   // A dim linear gradient from 0 to 2^-6 (a night sky): with auto-exposure it fills the display
   // range, stored as is it sits in the formats' least precise range.
-  Ramp r{"smooth ramp (0 to 1/64, linear)", "smooth", 1024, 8, {}, 4};
-  r.rgb.resize(static_cast<std::size_t>(r.width * r.height * 3));
-  for (int y = 0; y < r.height; ++y) {
-    for (int x = 0; x < r.width; ++x) {
-      const float v = (static_cast<float>(x) + 0.5f) / static_cast<float>(r.width) * 0x1p-6f;
-      for (int c = 0; c < 3; ++c) r.rgb[static_cast<std::size_t>((y * r.width + x) * 3 + c)] = v;
+  Ramp r{"smooth ramp (0 to 1/64, linear)", "smooth", ImageRgb(1024, 8), 4};
+  for (int y = 0; y < r.image.height; ++y) {
+    for (int x = 0; x < r.image.width; ++x) {
+      const float v = (static_cast<float>(x) + 0.5f) / static_cast<float>(r.image.width) * 0x1p-6f;
+      for (std::size_t c = 0; c < 3; ++c) r.image.pixels[r.image.index(x, y) + c] = v;
     }
   }
   return r;
 }
 
-// Distinct green codes per row (averaged) and the largest step between neighbours.
-HdrBandingResult banding(const std::string& name, const std::vector<std::uint32_t>& codes, int w, int h) {
-  HdrBandingResult r;
-  r.ramp = name;
+// The banding of one pipeline on a ramp, counted band by band: distinct green codes per row
+// (averaged over the rows at the end) and the largest step between horizontal neighbours; and
+// the codes of the crop row, for its strip.
+struct BandingCount {
   double levels = 0;
-  for (int y = 0; y < h; ++y) {
-    std::bitset<256> seen;
-    int previous = -1;
-    for (int x = 0; x < w; ++x) {
-      const int g = static_cast<int>((codes[static_cast<std::size_t>(y * w + x)] >> 8) & 0xffu);
-      seen.set(static_cast<std::size_t>(g));
-      if (previous >= 0) r.max_step = std::max(r.max_step, std::abs(g - previous));
-      previous = g;
-    }
-    levels += static_cast<double>(seen.count());
-  }
-  r.mean_levels = levels / std::max(h, 1);
-  return r;
-}
+  int max_step = 0;
+  std::vector<std::uint32_t> crop;
 
-// One row of a ramp, magnified to a strip (w x 24).
-ImageRgb8 strip(const std::vector<std::uint32_t>& codes, int w, int row, int height = 24) {
-  ImageRgb8 out(w, height);
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const std::uint32_t c = codes[static_cast<std::size_t>(row * w + x)];
-      for (int k = 0; k < 3; ++k) {
-        out.pixels[(static_cast<std::size_t>(y * w + x)) * 3 + static_cast<std::size_t>(k)] =
-            static_cast<std::uint8_t>((c >> (8 * k)) & 0xffu);
+  void add_rows(std::span<const std::uint32_t> codes, int width, int y0, int crop_row) {
+    const std::size_t w = static_cast<std::size_t>(width);
+    for (std::size_t r = 0; r < codes.size() / w; ++r) {
+      const std::span<const std::uint32_t> row = codes.subspan(r * w, w);
+      std::bitset<256> seen;
+      int previous = -1;
+      for (const std::uint32_t c : row) {
+        const int g = static_cast<int>((c >> 8) & 0xffu);
+        seen.set(static_cast<std::size_t>(g));
+        if (previous >= 0) max_step = std::max(max_step, std::abs(g - previous));
+        previous = g;
       }
+      levels += static_cast<double>(seen.count());
+      if (y0 + static_cast<int>(r) == crop_row) crop.assign(row.begin(), row.end());
     }
   }
+
+  HdrBandingResult result(const std::string& ramp, int height) const {
+    return {ramp, levels / std::max(height, 1), max_step};
+  }
+};
+
+// One row of a ramp's codes, magnified to a strip (width x 24).
+ImageRgb8 strip(std::span<const std::uint32_t> row, int height = 24) {
+  ImageRgb8 out(static_cast<int>(row.size()), height);
+  for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) put_codes(row, &out.pixels[y * row.size() * 3]);
   return out;
 }
 
@@ -389,13 +399,21 @@ struct FormatSums {
 // What the phases of write_hdr_report share: the summary they fill, the files they write and
 // what the page needs besides the summary.
 struct ReportState {
+  ReportState(const HdrReportOptions& report_options, const std::atomic<bool>* cancel_flag)
+      : options(report_options), cancel(cancel_flag), table(hdr_format_table()) {}
+
   const HdrReportOptions& options;
+  const std::atomic<bool>* cancel;
   std::span<const HdrFormatInfo> table;
   HdrReportSummary summary;
   Writer out;
   std::vector<FormatSums> sums;
   std::size_t sweep_pixels = 0;
+  std::vector<std::string> stems;                 // per image: its name in the report's file names
+  fs::path gray_ramp;                             // the banding study's ramp image; empty: none
+  std::optional<ImageRgb> kept_image;             // the only input, so that it is decoded once
   std::vector<std::vector<PictureRow>> pictures;  // per image, per format
+  std::vector<detail::BlockGrid> picture_grids;   // per image: the clamped pictures' size
   std::vector<std::string> thumbnails;            // per image
   std::vector<Ramp> ramps;
   std::vector<RampPictures> ramp_pictures;  // per ramp
@@ -403,13 +421,19 @@ struct ReportState {
   void progress(const std::string& line) const {
     if (options.progress) options.progress(line);
   }
+  bool cancelled() const { return cancel != nullptr && cancel->load(); }
+  Error cancelled_error() const { return Error{options.output_dir.string(), "", "cancelled", ErrorKind::cancelled}; }
 };
 
-Status create_output_dir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    return Error{dir.string(), "", "cannot create the output folder: " + ec.message(), ErrorKind::io};
+// Calls work(y0, rows) for the bands of an image `width` x `height`, top to bottom; a raised
+// cancel flag stops it between two bands.
+template <class Work>
+Status for_each_band(const ReportState& st, int width, int height, Work&& work) {
+  const int step = band_rows(width);
+  for (int y0 = 0; y0 < height; y0 += step) {
+    if (st.cancelled()) return st.cancelled_error();
+    work(y0, std::min(step, height - y0));
+  }
   return Ok{};
 }
 
@@ -429,112 +453,169 @@ HdrReportImage describe_image(const fs::path& path, const ImageRgb& image) {
   return info;
 }
 
-// One image under its display pipeline: the input, its NaN-free copy and the reference codes.
-struct DisplayedImage {
-  const ImageRgb& image;
-  std::string stem;
-  float average = 0;
-  float exposure = 0;
-  std::vector<float> scene;
-  std::vector<std::uint32_t> ref_codes;
+// Reads every input once before anything is written, so that a file that cannot be read fails
+// the report before the output folder is touched: records each image's description and
+// file-name stem, finds the gray ramp and reads it too. Only a single input is kept for
+// measuring; with more, each is decoded again when its turn comes, so that one is held at a time.
+Status check_inputs(ReportState& st) {
+  const std::size_t count = st.options.images.size();
+  std::map<std::string, int> stems;
+  st.gray_ramp = st.options.gray_ramp;
+  for (std::size_t index = 0; index < count; ++index) {
+    if (st.cancelled()) return st.cancelled_error();
+    const fs::path& path = st.options.images[index];
+    st.progress("reading image " + std::to_string(index + 1) + "/" + std::to_string(count) + ": " + path.string());
+    auto read = read_image(path);
+    if (!read) return read.error();
+    const HdrReportImage& info = st.summary.images.emplace_back(describe_image(path, *read));
+    if (info.nonfinite_pixels > 0) {
+      st.progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" +
+                  std::to_string(info.nan_values) + " NaN, " + std::to_string(info.inf_values) +
+                  " Inf channel values): skipped in the statistics");
+    }
+    std::string stem = safe_stem(path);
+    if (const int seen = stems[stem]++; seen > 0) stem += "_" + std::to_string(seen + 1);
+    st.stems.push_back(stem);
+    if (st.gray_ramp.empty() && path.filename() == "GrayRampsHorizontal.exr") st.gray_ramp = path;
+    if (count == 1) st.kept_image = std::move(*read);
+  }
+  if (st.options.gray_ramp.empty()) return Ok{};
+  if (st.cancelled()) return st.cancelled_error();
+  st.progress("reading gray ramp: " + st.gray_ramp.string());
+  auto ramp = read_image(st.gray_ramp);
+  return ramp ? Status(Ok{}) : Status(ramp.error());
+}
+
+// The previews' sizes: at most `width` wide and twice that tall (a latitude-longitude map or a
+// cube cross gets the size its width gives; a tall strip is made narrower).
+detail::BlockGrid preview_grid(const ImageRgb& image, int width) {
+  return {image.width, image.height, detail::BlockGrid::factor_to_fit(image.width, image.height, width, 2 * width)};
+}
+
+constexpr int kSweepWidth = 256;  // the pre-exposure sweep's copy of each image
+
+// Scratch buffers of one band, reused from band to band and from format to format.
+struct BandBuffers {
+  std::vector<float> scene, decoded;
+  std::vector<std::uint32_t> words, ref_codes, codes;
+  std::vector<std::uint8_t> flags;
 };
 
-Status write_thumbnail(ReportState& st, const DisplayedImage& d) {
-  const int width = st.options.thumbnail_width;
-  const int factor = std::max(1, (d.image.width + width - 1) / std::max(width, 1));
-  int tw = 0, th = 0;
-  const std::vector<float> thumb = downscale(d.scene, d.image.width, d.image.height, factor, tw, th);
-  const std::string name = "input_" + d.stem + ".png";
-  if (Status s = st.out.png(name, to_image8(display(thumb, d.exposure, st.options.tonemap), tw, th)); !s) return s;
-  st.thumbnails.push_back(name);
-  return Ok{};
-}
-
-// Every format, stored as is (mode 0) and pre-exposed (mode 1), with the pre-exposed clamped
-// pictures.
-Status measure_formats(ReportState& st, const DisplayedImage& d) {
-  const TonemapSettings& tm = st.options.tonemap;
-  const ImageRgb& image = d.image;
-  const float floor = d.average * kFloorBelowAverage;
-  const int pic_factor =
-      std::max(1, (image.width + st.options.picture_width - 1) / std::max(st.options.picture_width, 1));
-  st.pictures.emplace_back();
-  for (std::size_t f = 0; f < st.table.size(); ++f) {
-    const HdrFormatInfo& fi = st.table[f];
-    const float pre = pre_exposure_for(d.average, target_settings(st.options, fi));
-    HdrReportFormat& r = st.summary.formats[f];
-    FormatSums& sums = st.sums[f];
-    for (int mode = 0; mode < 2; ++mode) {
-      const float p = mode == 0 ? 1.0f : pre;
-      const std::vector<float> decoded = round_trip(fi.format, image.pixels, p);
-      const std::vector<std::uint32_t> codes = display(decoded, d.exposure, tm);
-      std::vector<std::uint8_t> flags(mode == 1 ? d.scene.size() / 3 : 0);
-      const ImageFormatStats s =
-          measure(fi, image.pixels, decoded, d.ref_codes, codes, p, floor, mode == 1 ? &flags : nullptr);
-      if (mode == 0) {
-        accumulate(r.raw, sums.relative_raw, sums.code_raw, s.errors, s.sum_relative, s.sum_code);
-        continue;
-      }
-      accumulate(r.pre_exposed, sums.relative_pre, sums.code_pre, s.errors, s.sum_relative, s.sum_code);
-      const std::string name = "clamped_" + d.stem + "_" + format_file_name(fi.format) + ".png";
-      const ImageRgb8 pic =
-          clamped_picture(decoded, d.ref_codes, flags, image.width, image.height, pic_factor, d.exposure, tm);
-      if (Status written = st.out.png(name, pic); !written) return written;
-      st.pictures.back().push_back({name, s.errors});
+// What measuring one image gathers over its bands: per format its errors stored as is and
+// pre-exposed and its clamped picture, and the small copies for the thumbnail and the sweep.
+struct ImageMeasurement {
+  ImageMeasurement(const ReportState& st, const ImageRgb& input, const HdrReportImage& description)
+      : image(input), info(description), exposure(st.options.display_key / description.log_average),
+        floor(description.log_average * kFloorBelowAverage), picture_grid(preview_grid(input, st.options.picture_width)),
+        stats(st.table.size()), thumbnail(preview_grid(input, st.options.thumbnail_width)),
+        sweep(preview_grid(input, kSweepWidth)) {
+    for (const HdrFormatInfo& fi : st.table) {
+      pre.push_back(pre_exposure_for(info.log_average, target_settings(st.options, fi)));
+      pictures.emplace_back(picture_grid, exposure, st.options.tonemap);
     }
   }
-  return Ok{};
+
+  const ImageRgb& image;
+  const HdrReportImage& info;
+  float exposure, floor;
+  detail::BlockGrid picture_grid;
+  std::vector<float> pre;                              // per format: its pre-exposure
+  std::vector<std::array<ImageFormatStats, 2>> stats;  // per format: stored as is, pre-exposed
+  std::vector<ClampedPicture> pictures;                // per format, pre-exposed
+  detail::BoxDownscale thumbnail, sweep;
+  std::vector<float> thumbnail_pixels, sweep_pixels;
+  BandBuffers band;
+};
+
+// One band of an image through every format, stored as is (mode 0) and pre-exposed (mode 1).
+void measure_band(const ReportState& st, ImageMeasurement& m, int y0, int rows) {
+  const TonemapSettings& tm = st.options.tonemap;
+  const std::span<const float> pixels = band_of(m.image, y0, rows);
+  BandBuffers& b = m.band;
+  b.scene.resize(pixels.size());
+  apply_pre_exposure(pixels, 1.0f, b.scene);  // NaN-free, for the reference and the small copies
+  display(b.scene, m.exposure, tm, b.ref_codes);
+  m.thumbnail.add_rows(y0, b.scene, detail::append_rows_to(m.thumbnail_pixels));
+  m.sweep.add_rows(y0, b.scene, detail::append_rows_to(m.sweep_pixels));
+  b.flags.resize(pixels.size() / 3);
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    for (std::size_t mode = 0; mode < 2; ++mode) {
+      const float p = mode == 0 ? 1.0f : m.pre[f];
+      round_trip(st.table[f].format, pixels, p, b.words, b.decoded);
+      display(b.decoded, m.exposure, tm, b.codes);
+      measure(st.table[f], pixels, b.decoded, b.ref_codes, b.codes, p, m.floor, m.stats[f][mode],
+              mode == 1 ? b.flags.data() : nullptr);
+      if (mode == 1) m.pictures[f].add_rows(y0, b.decoded, b.ref_codes, b.flags);
+    }
+  }
 }
 
-// The pre-exposure sweep, on a copy at most 256 pixels wide.
-void sweep_pre_exposure(ReportState& st, const DisplayedImage& d) {
+// The pre-exposure sweep, on the image's small copy.
+void sweep_pre_exposure(ReportState& st, const ImageMeasurement& m) {
   const HdrReportOptions& options = st.options;
   if (options.sweep_exposures.empty()) return;
-  const int factor = std::max(1, (d.image.width + 255) / 256);
-  int sw = 0, sh = 0;
-  const std::vector<float> small = downscale(d.scene, d.image.width, d.image.height, factor, sw, sh);
-  const std::vector<std::uint32_t> small_ref = display(small, d.exposure, options.tonemap);
+  const std::vector<std::uint32_t> small_ref = display(m.sweep_pixels, m.exposure, options.tonemap);
+  std::vector<std::uint32_t> words, codes;
+  std::vector<float> decoded;
   std::size_t pixels = 0;
   for (std::size_t f = 0; f < st.table.size(); ++f) {
     for (std::size_t k = 0; k < options.sweep_exposures.size(); ++k) {
       PreExposureSettings settings = options.pre_exposure;
       settings.expected_exposure = options.sweep_exposures[k];
-      const std::vector<float> decoded = round_trip(st.table[f].format, small, pre_exposure_for(d.average, settings));
+      round_trip(st.table[f].format, m.sweep_pixels, pre_exposure_for(m.info.log_average, settings), words, decoded);
+      display(decoded, m.exposure, options.tonemap, codes);
       pixels = 0;
-      st.summary.formats[f].sweep_mean_code[k] +=
-          code_error_sum(small, small_ref, display(decoded, d.exposure, options.tonemap), pixels);
+      st.summary.formats[f].sweep_mean_code[k] += code_error_sum(m.sweep_pixels, small_ref, codes, pixels);
     }
   }
   st.sweep_pixels += pixels;
 }
 
-// Reads one input, records it in the summary and measures every format on it.
-Status measure_image(ReportState& st, std::size_t index, std::map<std::string, int>& stems, fs::path& gray_ramp_path) {
+// After an image's last band: its thumbnail and clamped pictures, its errors added to every
+// format's, and the sweep.
+Status finish_image(ReportState& st, const ImageMeasurement& m, const std::string& stem) {
+  const detail::BlockGrid& tg = m.thumbnail.grid();
+  const std::string thumbnail = "input_" + stem + ".png";
+  const ImageRgb8 thumb = to_image8(display(m.thumbnail_pixels, m.exposure, st.options.tonemap), tg.out_width,
+                                    tg.out_height);
+  if (Status s = st.out.png(thumbnail, thumb); !s) return s;
+  st.thumbnails.push_back(thumbnail);
+  st.picture_grids.push_back(m.picture_grid);
+  st.pictures.emplace_back();
+  for (std::size_t f = 0; f < st.table.size(); ++f) {
+    HdrReportFormat& r = st.summary.formats[f];
+    FormatSums& sums = st.sums[f];
+    const ImageFormatStats& raw = m.stats[f][0];
+    const ImageFormatStats& pre = m.stats[f][1];
+    accumulate(r.raw, sums.relative_raw, sums.code_raw, raw.errors, raw.sum_relative, raw.sum_code);
+    accumulate(r.pre_exposed, sums.relative_pre, sums.code_pre, pre.errors, pre.sum_relative, pre.sum_code);
+    const std::string name = "clamped_" + stem + "_" + format_file_name(st.table[f].format) + ".png";
+    if (Status s = st.out.png(name, m.pictures[f].image()); !s) return s;
+    st.pictures.back().push_back({name, pre.errors});
+  }
+  sweep_pre_exposure(st, m);
+  return Ok{};
+}
+
+// Measures every format on one input, band by band (the input read again unless it was kept).
+Status measure_image(ReportState& st, std::size_t index) {
   const fs::path& path = st.options.images[index];
   st.progress("image " + std::to_string(index + 1) + "/" + std::to_string(st.options.images.size()) + ": " +
               path.string());
-  auto read = read_image(path);
-  if (!read) return read.error();
-  const ImageRgb& image = *read;
-  if (gray_ramp_path.empty() && path.filename() == "GrayRampsHorizontal.exr") gray_ramp_path = path;
-
-  std::string stem = safe_stem(path);
-  if (const int seen = stems[stem]++; seen > 0) stem += "_" + std::to_string(seen + 1);
-
-  const HdrReportImage info = describe_image(path, image);
-  st.summary.images.push_back(info);
-  if (info.nonfinite_pixels > 0) {
-    st.progress("  " + std::to_string(info.nonfinite_pixels) + " non-finite pixels (" +
-                std::to_string(info.nan_values) + " NaN, " + std::to_string(info.inf_values) +
-                " Inf channel values): skipped in the statistics");
+  ImageRgb image;
+  if (st.kept_image) {
+    image = std::move(*st.kept_image);
+    st.kept_image.reset();
+  } else {
+    auto read = read_image(path);
+    if (!read) return read.error();
+    image = std::move(*read);
   }
-  DisplayedImage d{image, stem, info.log_average, st.options.display_key / info.log_average, sanitized(image.pixels),
-                   {}};
-  d.ref_codes = display(d.scene, d.exposure, st.options.tonemap);
-  if (Status s = write_thumbnail(st, d); !s) return s;
-  if (Status s = measure_formats(st, d); !s) return s;
-  sweep_pre_exposure(st, d);
-  return Ok{};
+  ImageMeasurement m(st, image, st.summary.images[index]);
+  const Status bands =
+      for_each_band(st, image.width, image.height, [&](int y0, int rows) { measure_band(st, m, y0, rows); });
+  if (!bands) return bands;
+  return finish_image(st, m, st.stems[index]);
 }
 
 void finish_means(ReportState& st) {
@@ -549,43 +630,37 @@ void finish_means(ReportState& st) {
   }
 }
 
-// The smooth ramp, and the gray-ramp image when there is one.
-Status load_ramps(ReportState& st, const fs::path& gray_ramp_path) {
+// The smooth ramp, and the gray-ramp image when there is one (made NaN-free in place).
+Status load_ramps(ReportState& st) {
   st.ramps.push_back(smooth_ramp());
-  if (gray_ramp_path.empty()) return Ok{};
-  st.progress("banding: " + gray_ramp_path.string());
-  auto read = read_image(gray_ramp_path);
+  if (st.gray_ramp.empty()) return Ok{};
+  st.progress("banding: " + st.gray_ramp.string());
+  auto read = read_image(st.gray_ramp);
   if (!read) return read.error();
-  Ramp r{
-      gray_ramp_path.filename().string(), safe_stem(gray_ramp_path), read->width, read->height, sanitized(read->pixels),
-      std::min(read->height - 1, 25)};
-  st.ramps.push_back(std::move(r));
+  ImageRgb& image = *read;
+  apply_pre_exposure(image.pixels, 1.0f, image.pixels);
+  const int crop_row = std::min(image.height - 1, 25);
+  st.ramps.push_back({st.gray_ramp.filename().string(), safe_stem(st.gray_ramp), std::move(image), crop_row});
   return Ok{};
 }
 
-// The banding of one ramp through every format, with its strips.
-Status study_banding(ReportState& st, const Ramp& ramp) {
-  const TonemapSettings& tm = st.options.tonemap;
-  st.progress("banding: " + ramp.name);
-  const float average = log_average(ramp.rgb, kAverageDelta).luminance;
-  const float exposure = st.options.display_key / average;
-  const std::vector<std::uint32_t> ref = display(ramp.rgb, exposure, tm);
-  st.summary.banding_reference.push_back(banding(ramp.name, ref, ramp.width, ramp.height));
+// A ramp's banding results into the summary, and its strips.
+Status write_banding(ReportState& st, const Ramp& ramp, const BandingCount& reference,
+                     const std::vector<std::array<BandingCount, 2>>& counts) {
+  const int height = ramp.image.height;
+  st.summary.banding_reference.push_back(reference.result(ramp.name, height));
   RampPictures pics;
   pics.reference = "banding_" + ramp.stem + "_reference.png";
-  const ImageRgb8 ref_strip = strip(ref, ramp.width, ramp.crop_row);
+  const ImageRgb8 ref_strip = strip(reference.crop);
   if (Status s = st.out.png(pics.reference, ref_strip); !s) return s;
   std::vector<ImageRgb8> all_raw{ref_strip}, all_pre{ref_strip};
   for (std::size_t f = 0; f < st.table.size(); ++f) {
-    const float pre = pre_exposure_for(average, target_settings(st.options, st.table[f]));
-    for (int mode = 0; mode < 2; ++mode) {
-      const std::vector<float> decoded = round_trip(st.table[f].format, ramp.rgb, mode == 0 ? 1.0f : pre);
-      const std::vector<std::uint32_t> codes = display(decoded, exposure, tm);
+    for (std::size_t mode = 0; mode < 2; ++mode) {
       (mode == 0 ? st.summary.formats[f].banding_raw : st.summary.formats[f].banding_pre_exposed)
-          .push_back(banding(ramp.name, codes, ramp.width, ramp.height));
+          .push_back(counts[f][mode].result(ramp.name, height));
       const std::string name =
           "banding_" + ramp.stem + "_" + format_file_name(st.table[f].format) + (mode == 0 ? "_raw" : "_pre") + ".png";
-      const ImageRgb8 s8 = strip(codes, ramp.width, ramp.crop_row);
+      const ImageRgb8 s8 = strip(counts[f][mode].crop);
       if (Status s = st.out.png(name, s8); !s) return s;
       (mode == 0 ? pics.raw : pics.pre).push_back(name);
       (mode == 0 ? all_raw : all_pre).push_back(s8);
@@ -597,6 +672,33 @@ Status study_banding(ReportState& st, const Ramp& ramp) {
   if (Status s = st.out.png(pics.combined_pre, stack(all_pre)); !s) return s;
   st.ramp_pictures.push_back(pics);
   return Ok{};
+}
+
+// The banding of one ramp through every format, stored as is and pre-exposed, band by band.
+Status study_banding(ReportState& st, const Ramp& ramp) {
+  const TonemapSettings& tm = st.options.tonemap;
+  st.progress("banding: " + ramp.name);
+  const ImageRgb& image = ramp.image;
+  const float average = log_average(image.pixels, kAverageDelta).luminance;
+  const float exposure = st.options.display_key / average;
+  BandingCount reference;
+  std::vector<std::array<BandingCount, 2>> counts(st.table.size());
+  BandBuffers b;
+  const Status bands = for_each_band(st, image.width, image.height, [&](int y0, int rows) {
+    const std::span<const float> pixels = band_of(image, y0, rows);
+    display(pixels, exposure, tm, b.ref_codes);
+    reference.add_rows(b.ref_codes, image.width, y0, ramp.crop_row);
+    for (std::size_t f = 0; f < st.table.size(); ++f) {
+      const float pre = pre_exposure_for(average, target_settings(st.options, st.table[f]));
+      for (std::size_t mode = 0; mode < 2; ++mode) {
+        round_trip(st.table[f].format, pixels, mode == 0 ? 1.0f : pre, b.words, b.decoded);
+        display(b.decoded, exposure, tm, b.codes);
+        counts[f][mode].add_rows(b.codes, image.width, y0, ramp.crop_row);
+      }
+    }
+  });
+  if (!bands) return bands;
+  return write_banding(st, ramp, reference, counts);
 }
 
 std::vector<std::string> format_titles(std::span<const HdrFormatInfo> table) {
@@ -745,7 +847,9 @@ std::string inputs_section(const ReportState& st) {
          std::to_string(im.negative_values) + "</td><td class=\"l\"><img src=\"" + st.thumbnails[i] + "\" alt=\"" +
          html_escape(im.path) + "\"></td></tr>\n";
   }
-  h += "</table>\n";
+  h += "</table>\n<p class=\"note\">Thumbnails: each image box-filtered to at most " +
+       std::to_string(st.options.thumbnail_width) + " pixels wide (" + std::to_string(2 * st.options.thumbnail_width) +
+       " tall).</p>\n";
   return h;
 }
 
@@ -843,6 +947,15 @@ std::string banding_section(const ReportState& st) {
   return h;
 }
 
+// Says how much smaller than the input a clamped picture is, when it is.
+std::string downscale_note(const detail::BlockGrid& g) {
+  if (g.factor == 1) return {};
+  const std::string f = std::to_string(g.factor);
+  return "<p class=\"note\">Each half " + std::to_string(g.out_width) + "&times;" + std::to_string(g.out_height) +
+         " pixels: the " + std::to_string(g.width) + "&times;" + std::to_string(g.height) + " image box-filtered, " + f +
+         "&times;" + f + " pixels to one.</p>\n";
+}
+
 std::string clamped_section(const ReportState& st) {
   std::string h;
   h += "<h2>Clamped pictures</h2>\n<p class=\"note\">Pre-exposed pipeline. Left: decoded and tone-mapped. Right: red "
@@ -850,7 +963,8 @@ std::string clamped_section(const ReportState& st) {
        "format clamped or lost more than 1%, magenta where the input was NaN or Inf, over the reference in dim "
        "grey.</p>\n";
   for (std::size_t i = 0; i < st.summary.images.size(); ++i) {
-    h += "<h3>" + html_escape(st.summary.images[i].path) + "</h3>\n<table>\n";
+    h += "<h3>" + html_escape(st.summary.images[i].path) + "</h3>\n" + downscale_note(st.picture_grids[i]) +
+         "<table>\n";
     for (std::size_t f = 0; f < st.table.size(); ++f) {
       const PictureRow& row = st.pictures[i][f];
       h += "<tr><td class=\"l\">" + html_escape(std::string(st.table[f].title)) + "<br>clamped " +
@@ -868,39 +982,42 @@ std::string report_page(const ReportState& st) {
          sweep_section(st) + banding_section(st) + clamped_section(st) + "</body></html>\n";
 }
 
-}  // namespace
-
-Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options) {
-  if (options.images.empty()) return Error{"", "", "no input images"};
-  if (Status s = create_output_dir(options.output_dir); !s) return s.error();
-
-  ReportState st{options, hdr_format_table(), {}, {options.output_dir, nullptr}, {}, 0, {}, {}, {}, {}};
-  st.out.files = &st.summary.files;
+// Every phase after the inputs were checked, writing into st.out: the measurements, the banding
+// study, the charts and the page.
+Status write_report(ReportState& st) {
   st.summary.files.push_back("index.html");  // written last, listed first
   st.summary.formats.resize(st.table.size());
   st.sums.resize(st.table.size());
   for (std::size_t f = 0; f < st.table.size(); ++f) {
     st.summary.formats[f].format = st.table[f].format;
-    st.summary.formats[f].sweep_mean_code.assign(options.sweep_exposures.size(), 0.0);
+    st.summary.formats[f].sweep_mean_code.assign(st.options.sweep_exposures.size(), 0.0);
   }
-
-  fs::path gray_ramp_path = options.gray_ramp;
-  std::map<std::string, int> stems;
-  for (std::size_t index = 0; index < options.images.size(); ++index) {
-    if (Status s = measure_image(st, index, stems, gray_ramp_path); !s) return s.error();
+  for (std::size_t index = 0; index < st.options.images.size(); ++index) {
+    if (Status s = measure_image(st, index); !s) return s;
   }
   finish_means(st);
-  if (Status s = load_ramps(st, gray_ramp_path); !s) return s.error();
+  if (Status s = load_ramps(st); !s) return s;
   for (const Ramp& ramp : st.ramps) {
-    if (Status s = study_banding(st, ramp); !s) return s.error();
+    if (Status s = study_banding(st, ramp); !s) return s;
   }
-  if (Status s = write_charts(st); !s) return s.error();
+  if (Status s = write_charts(st); !s) return s;
+  const std::string page = report_page(st);
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(page.data());
+  return write_file_atomic(st.out.dir / "index.html", std::span<const std::uint8_t>(bytes, page.size()));
+}
 
-  const std::string h = report_page(st);
-  const auto* p = reinterpret_cast<const std::uint8_t*>(h.data());
-  if (Status s = write_file_atomic(options.output_dir / "index.html", std::span<const std::uint8_t>(p, h.size())); !s) {
-    return s.error();
-  }
+}  // namespace
+
+Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options, const std::atomic<bool>* cancel) {
+  if (options.images.empty()) return Error{"", "", "no input images"};
+  ReportState st(options, cancel);
+  if (Status s = check_inputs(st); !s) return s.error();
+  auto staging = StagingFolder::create(options.output_dir);
+  if (!staging) return staging.error();
+  st.out = Writer{staging->path(), &st.summary.files};
+  if (Status s = write_report(st); !s) return s.error();
+  if (st.cancelled()) return st.cancelled_error();
+  if (Status s = staging->publish(); !s) return s.error();
   return std::move(st.summary);
 }
 

@@ -26,14 +26,26 @@
 // a bright one is invisible too); a finite input decoded as Inf (half overflow) counts as 100%
 // and as clamped. NaN and Inf inputs are skipped and counted.
 //  - Pre-exposure sweep: the mean display error of every format for several expected_exposure
-//    values (sweep_exposures), on the images downscaled to at most 256 pixels wide: where each
-//    format wants the average stored.
+//    values (sweep_exposures), on the images downscaled to at most 256 pixels wide (512 tall):
+//    where each format wants the average stored.
+// Every statistic but the sweep counts every pixel. The pictures are box-filtered by a whole
+// factor to at most picture_width (thumbnails: thumbnail_width) wide and twice that tall; the
+// page says by how much.
 //
-// Safe on untrusted input files: a file that cannot be read is an Error naming it; pixels may
-// hold anything (NaN, Inf, negatives). Output files are written through a temporary file and a
-// rename each.
+// Memory: one decoded input (12 bytes a pixel) and a few MB besides, whatever the image size.
+// The image is measured in bands of rows (about 2^16 pixels each), every format in turn on a
+// band, and the pictures and the sweep's copy are filtered down as the bands pass; the gray
+// ramp is studied the same way. Each input is read once to check it before anything is
+// written, and again when it is measured (a single input only once).
+//
+// Outputs appear together or not at all: everything is written into a staging folder inside
+// output_dir (staging_folder.h) and moved into place at the end; a failure or a cancellation
+// removes the staging folder and leaves output_dir as it was (not even created when it did
+// not exist). Safe on untrusted input files: a file that cannot be read is an Error naming it,
+// before anything is written; pixels may hold anything (NaN, Inf, negatives).
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -59,7 +71,7 @@ struct HdrReportOptions {
   // preferred_average), so every format is measured at its best; false: pre_exposure's
   // expected_exposure for all of them.
   bool per_format_pre_exposure = true;
-  int picture_width = 384;  // width of each half of a clamped picture (<= input)
+  int picture_width = 384;  // largest width of each half of a clamped picture
   int thumbnail_width = 256;
   std::vector<float> sweep_exposures = {1.0f / 256, 1.0f / 64, 1.0f / 16, 0.25f, 1.0f, 4.0f, 16.0f};
   std::function<void(const std::string&)> progress;  // one line per step (the CLI prints to stderr)
@@ -107,9 +119,11 @@ struct HdrReportSummary {
   std::vector<std::string> files;                   // written, relative to output_dir; index.html first
 };
 
-// Reads every image, measures every format, writes the report. Fails (an Error, nothing
-// written after it) when an image cannot be read, no image is given, or a file cannot be
-// written.
-Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options);
+// Reads every image, measures every format, writes the report. Fails (an Error, with nothing
+// written) when an image cannot be read, no image is given, or a file cannot be written. cancel,
+// when given, is polled between bands and images: once it is raised the report stops with an
+// Error of kind cancelled, naming output_dir, and writes nothing.
+Result<HdrReportSummary> write_hdr_report(const HdrReportOptions& options,
+                                          const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace probekit::io
