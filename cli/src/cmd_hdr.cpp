@@ -1,14 +1,17 @@
 // probekit hdr formats | report: the HDR render-target format table, and the report that
 // measures every format on real images. Thin glue over probekit/hdr/formats.h and
 // probekit/io/hdr_report.h.
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/hdr/formats.h"
@@ -82,7 +85,7 @@ std::vector<std::string> tone_operator_names() {
   return names;
 }
 
-void run_report(const ReportOptions& options) {
+int run_report(const ReportOptions& options) {
   io::HdrReportOptions r;
   for (const std::string& image : options.images) r.images.emplace_back(image);
   r.output_dir = options.output;
@@ -95,7 +98,13 @@ void run_report(const ReportOptions& options) {
   }
   if (!options.quiet)
     r.progress = [](const std::string& line) { std::cerr << "probekit hdr report: " << line << "\n"; };
-  const io::HdrReportSummary summary = value_or_throw(io::write_hdr_report(r));
+  // Ctrl-C, SIGTERM and SIGHUP stop the report between two bands of rows; the library then
+  // removes its staging folder, so the output folder is left as it was.
+  std::atomic<bool> cancel{false};
+  const CancelSignalGuard cancel_signals(cancel);
+  auto written = io::write_hdr_report(r, &cancel);
+  if (!written && written.error().kind == ErrorKind::cancelled) return report_cancelled("hdr report", options.output);
+  const io::HdrReportSummary summary = value_or_throw(std::move(written));
 
   std::size_t nonfinite = 0;
   for (const io::HdrReportImage& im : summary.images) {
@@ -117,6 +126,7 @@ void run_report(const ReportOptions& options) {
   std::printf("wrote %zu files to %s (open %s); %zu images, %zu non-finite pixels\n", summary.files.size(),
               options.output.c_str(), (std::filesystem::path(options.output) / "index.html").string().c_str(),
               summary.images.size(), nonfinite);
+  return 0;
 }
 
 const CommandRegistration kHdrCommands(30, [](CLI::App& app, int& exit_code) {
@@ -154,10 +164,7 @@ const CommandRegistration kHdrCommands(30, [](CLI::App& app, int& exit_code) {
                    "display key: the average maps to this before tone mapping (default 0.18)")
       ->check(finite_range(0x1p-16f, 0x1p16f));
   report_cmd->add_flag("-q,--quiet", report_options->quiet, "no progress lines on stderr");
-  report_cmd->callback([report_options, &exit_code]() {
-    run_report(*report_options);
-    exit_code = 0;
-  });
+  report_cmd->callback([report_options, &exit_code]() { exit_code = run_report(*report_options); });
 });
 
 }  // namespace
