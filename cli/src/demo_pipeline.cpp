@@ -4,17 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <thread>
 
-#include <signal.h>
 #include <sys/resource.h>
-#include <unistd.h>
 #include <tbb/global_control.h>
 
 #include "cancel_signals.h"
@@ -24,6 +20,7 @@
 #include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/publish.h"
 #include "probekit/bake/traced_scene.h"
+#include "probekit/io/staging_folder.h"
 #include "probekit/io/world_picture.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
@@ -426,62 +423,9 @@ fs::path make_output_folder(const fs::path& dir) {
   return dir;
 }
 
-// The demo writes into a staging folder inside the output folder and moves its files into place
-// only when every phase has finished, so an interrupted or failed demo leaves the output folder
-// as the last complete run left it (its files from one run, not some from each). A staging
-// folder of a run that was killed is removed by the next run, unless its process still runs.
-constexpr const char* kStagingPrefix = ".partial-";
-
-void remove_stale_staging(const fs::path& out) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind(kStagingPrefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + std::strlen(kStagingPrefix), nullptr, 10);
-    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) == 0) continue;  // another demo is writing it
-    fs::remove_all(e.path(), ec);
-  }
-}
-
-// This run's staging folder, removed with whatever is left in it when the run ends (published,
-// failed or cancelled).
-class StagingFolder {
- public:
-  explicit StagingFolder(const fs::path& out) : path_(out / (kStagingPrefix + std::to_string(getpid()))) {
-    remove_stale_staging(out);
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-    fs::create_directories(path_, ec);
-    if (ec) throw ToolError(path_.string(), "cannot create the staging folder: " + ec.message(), ErrorKind::io);
-  }
-  ~StagingFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  StagingFolder(const StagingFolder&) = delete;
-  StagingFolder& operator=(const StagingFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-// Moves every entry of staging into out (a folder replaces the folder of that name), then
-// removes staging. Renames within one file system: the window in which out holds files of two
-// runs is these few renames, not the minutes of the run.
-void publish_staging(const fs::path& staging, const fs::path& out) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(staging)) {
-    const fs::path target = out / e.path().filename();
-    if (e.is_directory()) fs::remove_all(target, ec);
-    fs::rename(e.path(), target, ec);
-    if (ec) throw ToolError(target.string(), "cannot move the demo's output into place: " + ec.message(), ErrorKind::io);
-  }
-  fs::remove_all(staging, ec);
-}
-
-// Every phase in order; the last writes the report and moves the run's files into out.
-void run_phases(DemoRun& run, PhaseTimer& timer, const fs::path& out) {
+// Every phase in order; the last writes the report and moves the run's files into the output
+// folder.
+void run_phases(DemoRun& run, PhaseTimer& timer, io::StagingFolder& staging) {
   timer.run("generate", [&] { return generate_phase(run); });
   timer.run("bake", [&] { return bake_phase(run); });
   timer.run("envmaps", [&] { return envmaps_phase(run); });
@@ -494,7 +438,7 @@ void run_phases(DemoRun& run, PhaseTimer& timer, const fs::path& out) {
       [&] {
         write_text(run.dir / "index.html", demo_report_html(run.result));
         write_text(run.dir / "demo.json", demo_report_json(run.result));
-        publish_staging(run.dir, out);
+        value_or_throw(staging.publish());
       });
 }
 
@@ -536,13 +480,15 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   result.date = utc_now();
   const fs::path out = make_output_folder(settings.out_dir);
   const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(out));
-  const StagingFolder staging(out);
+  // Every file goes into a staging folder first and into out at the end (staging_folder.h): an
+  // interrupted or failed demo leaves out as the last complete run left it.
+  io::StagingFolder staging = value_or_throw(io::StagingFolder::create(out));
   DemoRun run(settings, staging.path(), result);
   run.published = out;
   const CancelSignalGuard cancel_signals(run.control.cancel);
   PhaseTimer timer(result, progress, run.control.cancel);
   try {
-    run_phases(run, timer, out);
+    run_phases(run, timer, staging);
   } catch (const ToolError& e) {
     if (e.kind() != ErrorKind::cancelled) throw;
     throw ToolError(out.string(), "the demo was cancelled; nothing was written (the folder holds the last complete run)",
