@@ -118,6 +118,7 @@ MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings
     m.embree_bytes = Tracer::estimate_embree_bytes(*inputs.scene);
     m.scene_bytes = inputs.scene->memory_bytes();
   }
+  m.scene_bytes += inputs.sky.memory_bytes();
   m.workspace_bytes =
       static_cast<std::uint64_t>(resolve_threads(settings.threads)) * CaptureWorkspace::max_bytes(settings.capture);
   return m;

@@ -268,6 +268,10 @@ std::optional<PunctualLight> Sky::sun() const {
   return light;
 }
 
+std::uint64_t Sky::memory_bytes() const {
+  return environment_ ? environment_->image.image.pixels.size() * sizeof(float) : 0;
+}
+
 RadianceSh Sky::radiance_sh() const {
   switch (kind_) {
     case SkyKind::none: return {};

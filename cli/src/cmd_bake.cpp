@@ -397,7 +397,7 @@ bake::BakeInputs bake_inputs(const BakeOptions& o, const scene::Scene& scene) {
     std::vector<scene::VolumeDescription> extra = value_or_throw(scene::read_volumes_json(o.volumes));
     inputs.volumes.insert(inputs.volumes.end(), extra.begin(), extra.end());
   }
-  inputs.sky = load_sky(o.sky, scene);
+  inputs.sky = load_sky(o.sky, scene, parse_size(o.memory_limit));
   if (inputs.volumes.empty()) {
     throw ToolError(o.scene,
                     o.no_scene_volumes || o.volumes.empty()

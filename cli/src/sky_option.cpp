@@ -37,7 +37,7 @@ std::string sky_file(const SkyOptions& o) {
   return o.sky == "auto" || o.sky == "none" || o.sky == "analytic" ? std::string() : o.sky;
 }
 
-bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene) {
+bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene, std::uint64_t memory_limit_bytes) {
   if (o.sky == "auto") {
     if (!scene.sky) return bake::Sky{};
     return bake::scene_sky({scene.sky->sky_radiance * o.intensity, scene.sky->ground_radiance * o.intensity});
@@ -48,7 +48,17 @@ bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene) {
     p.sky_intensity = o.intensity;
     return value_or_throw(bake::Sky::analytic(p));
   }
-  io::EnvironmentFile file = value_or_throw(io::read_environment(o.sky));
+  io::ImageLimits limits;
+  const std::uint64_t affordable = memory_limit_bytes / (3 * sizeof(float));  // the float RGB image
+  if (memory_limit_bytes != 0 && affordable < limits.max_pixels) limits.max_pixels = affordable;
+  auto read = io::read_environment(o.sky, limits);
+  if (!read.ok() && read.error().kind == ErrorKind::limit && limits.max_pixels == affordable) {
+    Error e = read.error();
+    e.message += "; --memory-limit " + format_bytes(memory_limit_bytes) + " leaves room for " +
+                 std::to_string(affordable) + " pixels";
+    throw ToolError(e);
+  }
+  io::EnvironmentFile file = value_or_throw(std::move(read));
   return value_or_throw(bake::Sky::environment(std::move(file.environment), o.intensity, o.rotation_degrees, o.sky));
 }
 

@@ -3,6 +3,7 @@
 // bake saw when given the same arguments.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -29,7 +30,8 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o);
 // The image file --sky names; empty for auto, none and analytic.
 std::string sky_file(const SkyOptions& o);
 
-// The Sky the options describe for scene. Throws ToolError for an unreadable image.
-bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene);
+// The Sky the options describe for scene. Throws ToolError for an unreadable image, and for one
+// larger (as float RGB, from its header) than memory_limit_bytes when that is not 0.
+bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene, std::uint64_t memory_limit_bytes = 0);
 
 }  // namespace probekit::cli

@@ -6,7 +6,6 @@
 #include <cstring>
 #include <thread>
 
-#include <sys/resource.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -18,6 +17,7 @@
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/format/probes_file.h"
 #include "probekit/runtime/sh/lights.h"
+#include "probekit/testing/peak_memory.h"
 
 namespace probekit::bake {
 namespace {
@@ -143,11 +143,7 @@ TEST(Bake, RefusesABakeAboveTheMemoryLimit) {
             (27u + 8u) * cubemap_value_count(6) * 2 + 27u * cubemap_value_count(6) * 4);
 }
 
-std::uint64_t peak_rss_bytes() {
-  struct rusage usage {};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
-}
+using ::probekit::testing::peak_rss_bytes;
 
 // The estimate is checked before anything it counts is allocated: one volume of 2^24 probes
 // (1.8 GiB of SH alone) under a 100 MiB limit is refused without the process growing.

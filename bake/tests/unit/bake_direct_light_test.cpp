@@ -98,15 +98,14 @@ TEST(DirectLight, RealtimeLightsAreNotBaked) {
   EXPECT_LT(max_abs_difference(rig.paths->punctual_direct_sh({0, 0, 0}, counts), RadianceSh{}), 1e-9f);
 }
 
-TEST(DirectLight, FloorUnderTheSunGivesTheHemisphereClosedForm) {
-  constexpr float kAlbedo = 0.6f;
-  constexpr float kLux = 10.0f;
+// A probe 1 m above a 2 km square floor of this albedo (front face up: it fills the lower
+// hemisphere but for a sliver of 1e-3 rad at the horizon), lit by `lights` suns straight above
+// sharing `lux` between them; one bounce, the direct light left out.
+ProbeCapture capture_floor_under_suns(float albedo, float lux, int lights) {
   scene::Scene s;
-  const auto m = add_material(s, {kAlbedo, kAlbedo, kAlbedo});
-  // 2 km square, front face up; seen from 1 m above it fills the lower hemisphere but for
-  // a sliver of 1e-3 rad at the horizon.
+  const auto m = add_material(s, {albedo, albedo, albedo});
   add_quad(s, m, {-1000.0f, 0.0f, -1000.0f}, {0.0f, 0.0f, 2000.0f}, {2000.0f, 0.0f, 0.0f});
-  s.lights = {directional_down(kLux)};
+  s.lights.assign(static_cast<std::size_t>(lights), directional_down(lux / static_cast<float>(lights)));
   finish(s);
   PathSettings ps;
   ps.max_bounces = 1;
@@ -114,7 +113,13 @@ TEST(DirectLight, FloorUnderTheSunGivesTheHemisphereClosedForm) {
   CaptureSettings cs = small_capture();
   cs.include_direct = false;
   CaptureWorkspace ws;
-  const ProbeCapture c = capture_probe(*rig.paths, {0.0f, 1.0f, 0.0f}, cs, 3, ws);
+  return capture_probe(*rig.paths, {0.0f, 1.0f, 0.0f}, cs, 3, ws);
+}
+
+TEST(DirectLight, FloorUnderTheSunGivesTheHemisphereClosedForm) {
+  constexpr float kAlbedo = 0.6f;
+  constexpr float kLux = 10.0f;
+  const ProbeCapture c = capture_floor_under_suns(kAlbedo, kLux, 1);
   // Every floor hit gets exactly r E / pi (the light is straight above, unshadowed): no
   // noise; the remaining error is the cubemap quadrature and half rounding, below 1 %.
   const float down = irradiance(c.sh, {0, -1, 0}).x;
@@ -130,22 +135,8 @@ TEST(DirectLight, FloorUnderTheSunGivesTheHemisphereClosedForm) {
 // rays in one bounce, more than a workspace holds (kShadowBatch), so they are traced in batches.
 TEST(DirectLight, ManyLightsTracedInBatchesAddUpToOne) {
   constexpr float kLux = 10.0f;
-  const auto capture_with = [&](int lights) {
-    scene::Scene s;
-    const auto m = add_material(s, {0.6f, 0.6f, 0.6f});
-    add_quad(s, m, {-1000.0f, 0.0f, -1000.0f}, {0.0f, 0.0f, 2000.0f}, {2000.0f, 0.0f, 0.0f});
-    s.lights.assign(static_cast<std::size_t>(lights), directional_down(kLux / static_cast<float>(lights)));
-    finish(s);
-    PathSettings ps;
-    ps.max_bounces = 1;
-    TraceRig rig(s, ps);
-    CaptureSettings cs = small_capture();
-    cs.include_direct = false;
-    CaptureWorkspace ws;
-    return capture_probe(*rig.paths, {0.0f, 1.0f, 0.0f}, cs, 3, ws);
-  };
-  const ProbeCapture one = capture_with(1);
-  const ProbeCapture many = capture_with(64);
+  const ProbeCapture one = capture_floor_under_suns(0.6f, kLux, 1);
+  const ProbeCapture many = capture_floor_under_suns(0.6f, kLux, 64);
   ASSERT_GT(static_cast<std::size_t>(many.stats.hits) * 64, kShadowBatch);
   EXPECT_LT(max_abs_difference(one.sh, many.sh), 1e-4f * kLux);
   EXPECT_NEAR(irradiance(many.sh, {0, -1, 0}).x / (0.6f * kLux), 1.0f, 0.01f);

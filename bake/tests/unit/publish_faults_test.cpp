@@ -75,10 +75,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string slurp(const fs::path& p) { return ::probekit::testing::read_file_text(p); }
 
 // Every file of the folder (hidden ones too) and its bytes.
 std::map<std::string, std::string> contents(const fs::path& folder) {

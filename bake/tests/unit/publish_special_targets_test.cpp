@@ -16,10 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string slurp(const fs::path& p) { return ::probekit::testing::read_file_text(p); }
 
 TEST(PublishSpecialTargets, AFifoTargetIsRefusedAndTheCommitUndone) {
   ::probekit::testing::ScratchDir dir("probekit-publish-special");

@@ -23,10 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string slurp(const fs::path& p) { return ::probekit::testing::read_file_text(p); }
 
 void write(const fs::path& p, const std::string& text) { ASSERT_TRUE(write_file_atomic(p, text).ok()) << p; }
 

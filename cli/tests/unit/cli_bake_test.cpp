@@ -16,6 +16,7 @@
 
 #include "cli_runner.h"
 #include "probekit/bake/env_map.h"
+#include "probekit/io/environment_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/format/probes_file.h"
 
@@ -390,6 +391,20 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliBakeCancel, ::testing::Values(SIGINT, SIGTE
                          [](const ::testing::TestParamInfo<int>& p) {
                            return std::string(p.param == SIGINT ? "SIGINT" : p.param == SIGTERM ? "SIGTERM" : "SIGHUP");
                          });
+
+// The --sky image counts against --memory-limit from its header, before its pixels are decoded.
+TEST(CliBake, ASkyImageOverTheMemoryLimitIsRefusedFromItsHeader) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2));
+  io::EnvironmentImage sky{io::EnvironmentLayout::latlong, io::ImageRgb(1024, 512)};  // 6 MiB as float RGB
+  const fs::path exr = dir / "sky.exr";
+  ASSERT_TRUE(io::write_environment_exr(exr, sky, {}).ok());
+  const auto r = run_probekit({"bake", (dir / "box.gltf").string(), "-o", (dir / "w.probes").string(), "--sky",
+                               exr.string(), "--memory-limit", "4M"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(exr.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--memory-limit 4.0 MiB leaves room for 349525 pixels"), std::string::npos) << r.err;
+}
 
 // Two bakes to one -o: the second fails at once, naming the first, and the first goes on; once
 // it is gone the output is free again, and no lock file is left beside it.

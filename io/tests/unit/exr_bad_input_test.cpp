@@ -5,10 +5,10 @@
 #include <random>
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 
 #include "io_test_files.h"
 #include "probekit/io/exr.h"
+#include "probekit/testing/peak_memory.h"
 
 namespace probekit::io {
 namespace {
@@ -75,11 +75,7 @@ TEST(ExrBadInput, ForgedDataWindowsAreRefusedBeforeAllocation) {
   EXPECT_FALSE(read_exr_from_memory(with_data_window(file, 0, 0, 2000, 2000), "forged.exr").ok());
 }
 
-std::uint64_t peak_rss_bytes() {
-  struct rusage usage {};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
-}
+using ::probekit::testing::peak_rss_bytes;
 
 // Where a single-part file's header ends (after the empty name), so its offset table starts.
 std::size_t header_end(const Bytes& file) {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 #include <stb_image.h>
-#include <sys/resource.h>
 
 #include "io_test_files.h"
+#include "probekit/testing/peak_memory.h"
 
 namespace probekit::io {
 namespace {
@@ -158,11 +158,7 @@ Bytes make_run_file(int width, int height, const std::string& size_line = "") {
   return file;
 }
 
-std::uint64_t peak_rss_bytes() {
-  struct rusage usage {};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;  // Linux reports KiB
-}
+using ::probekit::testing::peak_rss_bytes;
 
 // A size line the data cannot back is refused before the data is walked or the image
 // allocated, naming the declared size (a 16384 x 8192 header on two rows of runs).

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <string>
 
-#include <sys/resource.h>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +16,7 @@
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/world/lookup.h"
 #include "world/world_test_util.h"
+#include "probekit/testing/peak_memory.h"
 
 namespace probekit {
 namespace {
@@ -210,12 +210,7 @@ TEST(ProbesFile, FileFailuresAreIoAndTheSizeCapIsALimit) {
   std::filesystem::remove_all(dir);
 }
 
-// The high-water mark of this process's resident memory, in bytes.
-std::uint64_t peak_rss_bytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;
-}
+using ::probekit::testing::peak_rss_bytes;
 
 TEST(ProbesFile, AWrongOrMisSizedFileIsRefusedFromItsHeaderBeforeItIsRead) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "probekit_probes_head_test";

@@ -100,7 +100,7 @@ struct MemoryEstimate {
   std::uint64_t cubemap_bytes = 0;    // kept cubemaps (keep_cubemaps), plus one atlas image
   std::uint64_t embree_bytes = 0;     // acceleration structure (Tracer::estimate_embree_bytes)
   std::uint64_t workspace_bytes = 0;  // per-thread capture scratch
-  std::uint64_t scene_bytes = 0;      // the imported scene: meshes and decoded textures (Scene::memory_bytes)
+  std::uint64_t scene_bytes = 0;      // the scene's meshes and decoded textures, and the sky's image
   std::uint64_t total() const { return world_bytes + cubemap_bytes + embree_bytes + workspace_bytes + scene_bytes; }
 };
 

@@ -22,6 +22,7 @@
 // A Sky is immutable and cheap to copy (an environment image is shared); safe from any thread.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -69,6 +70,8 @@ class Sky {
   RadianceSh radiance_sh() const;
   // A one-line description for logs: "environment sky.exr (latlong 2048x1024, intensity 1, rotation 0)".
   const std::string& description() const { return description_; }
+  // Bytes its environment image holds (0 for the other kinds), for a bake's memory estimate.
+  std::uint64_t memory_bytes() const;
 
  private:
   struct Environment;

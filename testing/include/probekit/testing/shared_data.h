@@ -34,6 +34,12 @@ inline std::vector<unsigned char> read_file_bytes(const std::filesystem::path& p
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// The file's bytes as a string (empty when it cannot be read).
+inline std::string read_file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 // A fresh, empty folder under the system temp dir, removed when the object goes away.
 class ScratchDir {
  public:
