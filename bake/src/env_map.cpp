@@ -3,6 +3,7 @@
 #include "probekit/bake/env_map.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -331,8 +332,30 @@ Result<EnvMapWriteInfo> bake_environment_map(const PathTracer& tracer, const Vec
   return write_environment_map_exr(path, *chain, settings);
 }
 
-std::string environment_map_file_name(const std::filesystem::path& world_file, std::int32_t index) {
-  return world_file.stem().string() + ".env" + std::to_string(index) + ".exr";
+std::string environment_map_file_name(const std::filesystem::path& world_file, std::int32_t index,
+                                      std::string_view tag) {
+  const std::string tagged = tag.empty() ? std::string() : "." + std::string(tag);
+  return world_file.stem().string() + ".env" + std::to_string(index) + tagged + ".exr";
+}
+
+bool is_environment_map_file_name(std::string_view name, std::string_view stem) {
+  const auto take = [&](std::string_view prefix) {
+    if (name.substr(0, prefix.size()) != prefix) return false;
+    name.remove_prefix(prefix.size());
+    return true;
+  };
+  const auto digits = [&](bool hex) {
+    std::size_t n = 0;
+    while (n < name.size() && (std::isdigit(static_cast<unsigned char>(name[n])) ||
+                               (hex && std::isxdigit(static_cast<unsigned char>(name[n]))))) {
+      ++n;
+    }
+    name.remove_prefix(n);
+    return n > 0;
+  };
+  if (!take(stem) || !take(".env") || !digits(false)) return false;
+  if (name == ".exr") return true;
+  return take(".") && digits(true) && name == ".exr";
 }
 
 Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene::VolumeDescription> volumes,
@@ -363,7 +386,7 @@ Result<std::vector<EnvMapPlanEntry>> plan_environment_maps(std::span<const scene
   }
   for (std::size_t k = 0; k < plan.size(); ++k) {
     plan[k].index = static_cast<std::int32_t>(first_index + k);
-    plan[k].reference = environment_map_file_name(world_file, plan[k].index);
+    plan[k].reference = environment_map_file_name(world_file, plan[k].index, settings.name_tag);
   }
   return plan;
 }

@@ -136,6 +136,22 @@ void OutputLock::release() {
   fd_ = -1;
 }
 
+void remove_unreferenced_maps(const fs::path& world_file, const ProbeWorld& world) {
+  const fs::path folder = folder_of(world_file);
+  const std::string stem = world_file.stem().string();
+  std::set<std::string> named;
+  for (const EnvironmentMap& map : world.environment_maps) named.insert(fs::path(map.path).filename().string());
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file(ec) && is_environment_map_file_name(name, stem) && named.count(name) == 0) {
+      stale.push_back(e.path());
+    }
+  }
+  for (const fs::path& file : stale) fs::remove(file, ec);
+}
+
 // A target put in place by commit(), and where its previous file is kept until the commit ends.
 struct Publication::Placed {
   fs::path target;

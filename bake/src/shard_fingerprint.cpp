@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 
 #include "probekit/bake/shard.h"
 #include "probekit/runtime/core/bytes.h"
@@ -229,6 +230,14 @@ BakeFingerprint fingerprint_bake(const BakeInputs& inputs, const BakeSettings& s
   f.sky = hash_sky(inputs.sky);
   f.settings = hash_settings(settings, env, encoding, world_name);
   return f;
+}
+
+std::string environment_map_tag(const BakeFingerprint& f) {
+  Hasher h;
+  for (const std::uint64_t part : {f.scene, f.volumes, f.sky, f.settings}) h.u64(part);
+  char text[17];
+  std::snprintf(text, sizeof text, "%08llx", static_cast<unsigned long long>(h.value() & 0xffffffffull));
+  return text;
 }
 
 }  // namespace probekit::bake

@@ -569,6 +569,7 @@ bake::BakeLogContext publish_bake(const BakeOptions& o, const BakeJob& job, cons
     value_or_throw(publication.stage_text(job.paths.log, bake::bake_log_json(result.report, job.settings, context)));
   }
   value_or_throw(publication.commit());
+  bake::remove_unreferenced_maps(job.paths.world, result.world);
   return context;
 }
 
@@ -669,6 +670,11 @@ int run_bake(const BakeOptions& o) {
   const bake::BakeInputs inputs = bake_inputs(o, scene);
   job.make_maps = wants_maps(o, inputs, job.env);
   job.settings.keep_traced_scene = job.make_maps;  // the maps reuse the bake's ray-tracing structure
+  if (job.make_maps) {
+    // Names of this bake's own, so that the world at -o always finds its maps (publish.h).
+    job.env.name_tag = bake::environment_map_tag(
+        bake::fingerprint_bake(inputs, job.settings, &job.env, job.encoding, job.paths.world.filename().string()));
+  }
   warn_about_import(o, scene);
 
   // Ctrl-C from here on cancels the bake instead of killing the process (the plan is printed

@@ -54,6 +54,7 @@ void publish_merged(const MergeOptions& o, const bake::MergedBake& merged, const
       publication.stage(output, [&](const fs::path& p) { return write_probes_file(p, merged.world, write_options); }));
   if (!o.no_log) value_or_throw(publication.stage_text(log_path, merged.log_json));
   value_or_throw(publication.commit());
+  bake::remove_unreferenced_maps(output, merged.world);
 }
 
 int run_merge(const MergeOptions& o) {

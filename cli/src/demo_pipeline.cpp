@@ -19,6 +19,7 @@
 #include "probekit/bake/bake_log.h"
 #include "probekit/bake/hemisphere_sky.h"
 #include "probekit/bake/publish.h"
+#include "probekit/bake/shard.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/io/staging_folder.h"
 #include "probekit/io/world_picture.h"
@@ -312,6 +313,8 @@ std::string envmaps_phase(DemoRun& run) {
   run.env.global = bake::GlobalEnvMapSource::sky;
   run.env.map.face_size = run.settings.envmap_size;
   run.env.map.samples_per_texel = run.settings.envmap_samples;
+  run.env.name_tag = bake::environment_map_tag(
+      bake::fingerprint_bake(run.inputs, run.bake_settings, &run.env, ShEncoding::float32, "world.probes"));
   run.result.envmaps = value_or_throw(run.publication.capture_environment_maps(
       run.traced->paths(), run.inputs.volumes, run.baked.world, run.world_path(), run.env, &run.control.cancel));
   return printf_string("%zu maps of %d^2 texels a face", run.result.envmaps.maps.size(), run.settings.envmap_size);
@@ -439,6 +442,7 @@ void run_phases(DemoRun& run, PhaseTimer& timer, io::StagingFolder& staging) {
         write_text(run.dir / "index.html", demo_report_html(run.result));
         write_text(run.dir / "demo.json", demo_report_json(run.result));
         value_or_throw(staging.publish());
+        bake::remove_unreferenced_maps(run.published / "world.probes", run.baked.world);
       });
 }
 

@@ -186,5 +186,27 @@ TEST(Publish, CancelledMapsLeaveNothingHalfWritten) {
   EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.env0.exr"}));
 }
 
+// Once a world is published, the maps of its stem that it does not name are the previous
+// bakes'; nothing else beside it is touched.
+TEST(Publish, MapsNoWorldNamesAreRemovedAfterIt) {
+  EXPECT_TRUE(is_environment_map_file_name("w.env0.exr", "w"));
+  EXPECT_TRUE(is_environment_map_file_name("w.env12.0badc0de.exr", "w"));
+  EXPECT_EQ(environment_map_file_name("dir/w.probes", 3, "0badc0de"), "w.env3.0badc0de.exr");
+  for (const char* other : {"w.env.exr", "w.envx.exr", "w.env1.exr.bak", "w.env1..exr", "x.env1.exr", "w.env1.tag!.exr",
+                            "w.probes", "w2.env1.exr"}) {
+    EXPECT_FALSE(is_environment_map_file_name(other, "w")) << other;
+  }
+  ::probekit::testing::ScratchDir dir("probekit-publish");
+  for (const char* name : {"w.env0.exr", "w.env0.11111111.exr", "w.env1.22222222.exr", "w.env0.22222222.exr",
+                           "w2.env0.exr", "notes.txt", "w.probes"}) {
+    write(dir / name, name);
+  }
+  ProbeWorld world;
+  world.environment_maps = {{"w.env0.22222222.exr", {}}, {"w.env1.22222222.exr", {}}};
+  remove_unreferenced_maps(dir / "w.probes", world);
+  EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.env0.22222222.exr", "w.env1.22222222.exr", "w2.env0.exr",
+                                                          "notes.txt", "w.probes"}));
+}
+
 }  // namespace
 }  // namespace probekit::bake

@@ -61,7 +61,9 @@ TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {
                                       "4"});
     ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
     bytes[t - 1] = slurp(world);
-    map_bytes[t - 1] = slurp(folder / "cornell.env0.exr");
+    const auto baked = read_probes_file(world);
+    ASSERT_TRUE(baked.ok() && !baked->environment_maps.empty());
+    map_bytes[t - 1] = slurp(folder / baked->environment_maps[0].path);
     const auto log = nlohmann::json::parse(slurp(folder / "cornell.bake.json"));
     EXPECT_EQ(log["threads_used"], t);
     EXPECT_EQ(log["lights"]["emissive_triangles"], 2);

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <regex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -177,15 +179,17 @@ TEST(CliBake, WritesEnvironmentMapsTheWorldReferences) {
   auto w = read_probes_file(world);
   ASSERT_TRUE(w.ok()) << w.error().to_string();
   // The volume's map first, the global (sky) map last; references relative to the world's folder.
+  // Their names carry the bake's tag (eight hex digits of its fingerprint), the same for both.
   ASSERT_EQ(w->environment_maps.size(), 2u);
-  EXPECT_EQ(w->environment_maps[0].path, "box.env0.exr");
-  EXPECT_EQ(w->environment_maps[1].path, "box.env1.exr");
+  const std::string map0 = w->environment_maps[0].path, map1 = w->environment_maps[1].path;
+  EXPECT_TRUE(std::regex_match(map0, std::regex(R"(box\.env0\.[0-9a-f]{8}\.exr)"))) << map0;
+  EXPECT_EQ(map1, "box.env1" + map0.substr(8));
   EXPECT_EQ(w->volumes[0].environment_map, 0);
   EXPECT_EQ(w->settings.global_environment_map, 1);
   EXPECT_NEAR(w->environment_maps[0].capture_position.x, 0.0f, 1e-6f);
   // The maps read back as 8, 4, 2, 1 cube chains. Inside the furnace every direction sees
   // radiance 3 (emission 2 plus one bounce of half of it) on every level; the sky is black.
-  const auto room = bake::read_environment_map_exr(dir / "box.env0.exr");
+  const auto room = bake::read_environment_map_exr(dir / map0);
   ASSERT_TRUE(room.ok()) << room.error().to_string();
   ASSERT_EQ(room->size(), 4u);
   EXPECT_EQ((*room)[0].face_size(), 8);
@@ -194,7 +198,7 @@ TEST(CliBake, WritesEnvironmentMapsTheWorldReferences) {
     for (const float v : level.image.pixels) sum += v;
     EXPECT_NEAR(sum / static_cast<double>(level.image.pixels.size()), 3.0, 0.5);
   }
-  const auto sky = bake::read_environment_map_exr(dir / "box.env1.exr");
+  const auto sky = bake::read_environment_map_exr(dir / map1);
   ASSERT_TRUE(sky.ok()) << sky.error().to_string();
   for (const float v : (*sky)[0].image.pixels) EXPECT_EQ(v, 0.0f);
   // The log lists them; the summary names them.
@@ -207,17 +211,56 @@ TEST(CliBake, WritesEnvironmentMapsTheWorldReferences) {
   ASSERT_EQ(maps.size(), 2u);
   EXPECT_EQ(maps[0]["volume"], 0);
   EXPECT_EQ(maps[0]["name"], "probes");
-  EXPECT_EQ(maps[0]["reference"], "box.env0.exr");
-  EXPECT_EQ(fs::path(maps[0]["file"].get<std::string>()), dir / "box.env0.exr");
+  EXPECT_EQ(maps[0]["reference"], map0);
+  EXPECT_EQ(fs::path(maps[0]["file"].get<std::string>()), dir / map0);
   EXPECT_GT(maps[0]["rays"].get<std::uint64_t>(), 0u);
   EXPECT_TRUE(maps[1]["volume"].is_null());
   EXPECT_EQ(maps[1]["rays"], 0);  // the sky map traces nothing
   EXPECT_NE(r.out.find("environment maps: 2"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("box.env0.exr: volume 0 'probes'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(map0 + ": volume 0 'probes'"), std::string::npos) << r.out;
   // Nothing of the staging folder is left.
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
   }
+}
+
+// A bake with other inputs gives its maps other names, so no map the previous world names is
+// replaced before the new world is in place (a crash between the renames leaves each world with
+// its own maps); once it is, the previous bake's maps are removed. The same bake again gives the
+// same names.
+TEST(CliBake, ANewBakeNeverReplacesTheMapsTheOldWorldNames) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2, true));
+  const fs::path world = dir / "box.probes";
+  const auto bake_with_seed = [&](const char* seed) {
+    EXPECT_EQ(run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--seed", seed})).exit_code,
+              0);
+    const auto baked = read_probes_file(world);
+    std::set<std::string> names;
+    if (!baked.ok()) return names;
+    for (const EnvironmentMap& m : baked->environment_maps) names.insert(m.path);
+    return names;
+  };
+  const auto maps_on_disk = [&] {
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir.path())) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("box.env", 0) == 0) names.insert(name);
+    }
+    return names;
+  };
+  const std::set<std::string> first = bake_with_seed("1");
+  ASSERT_EQ(first.size(), 2u);
+  const std::set<std::string> second = bake_with_seed("2");
+  ASSERT_EQ(second.size(), 2u);
+  for (const std::string& name : second) EXPECT_EQ(first.count(name), 0u) << name;
+  EXPECT_EQ(maps_on_disk(), second);  // the first bake's maps are gone
+  EXPECT_EQ(bake_with_seed("2"), second);
+  EXPECT_EQ(maps_on_disk(), second);
+  // Without maps, none is named and none is left.
+  ASSERT_EQ(run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--no-envmaps"})).exit_code,
+            0);
+  EXPECT_TRUE(maps_on_disk().empty());
 }
 
 TEST(CliBake, EnvironmentMapOptions) {
@@ -231,7 +274,9 @@ TEST(CliBake, EnvironmentMapOptions) {
     ASSERT_TRUE(w.ok());
     EXPECT_TRUE(w->environment_maps.empty());
     EXPECT_EQ(w->volumes[0].environment_map, kNoEnvironmentMap);
-    EXPECT_FALSE(fs::exists(dir / "a.env0.exr"));
+    for (const auto& entry : fs::directory_iterator(dir.path())) {
+      EXPECT_NE(entry.path().filename().string().rfind("a.env", 0), 0u) << entry.path();
+    }
     EXPECT_TRUE(nlohmann::json::parse(slurp(dir / "a.bake.json"))["environment_maps"].is_null());
   }
   {  // A global map captured at a point, the volume's map, no other.
@@ -261,16 +306,22 @@ TEST(CliBake, AFailedEnvironmentMapWriteLeavesNoWorld) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   write_text(dir / "box.gltf", box_gltf(2, true));
   const fs::path world = dir / "box.probes";
+  // The names this bake gives its maps, from a first run (the same inputs give the same names).
+  ASSERT_EQ(run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string()})).exit_code, 0);
+  const std::vector<EnvironmentMap> maps = read_probes_file(world)->environment_maps;
+  ASSERT_EQ(maps.size(), 2u);
+  for (const char* name : {"box.probes", "box.bake.json"}) fs::remove(dir / name);
+  for (const EnvironmentMap& m : maps) fs::remove(dir / m.path);
   write_text(world, "an earlier world");
   // A folder where the first map should go: the map cannot be put in place.
-  fs::create_directories(dir / "box.env0.exr" / "in-the-way");
+  fs::create_directories(dir / maps[0].path / "in-the-way");
   const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string()}));
   EXPECT_EQ(r.exit_code, 3) << r.err << r.out;  // an i/o error: the map could not be moved into place
   EXPECT_NE(r.err.find("probekit: error: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("box.env0.exr"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(maps[0].path), std::string::npos) << r.err;
   EXPECT_EQ(slurp(world), "an earlier world");
   EXPECT_FALSE(fs::exists(dir / "box.bake.json"));
-  EXPECT_FALSE(fs::exists(dir / "box.env1.exr"));
+  EXPECT_FALSE(fs::exists(dir / maps[1].path));
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << "staging left behind: " << entry.path();
   }
@@ -468,7 +519,11 @@ TEST(CliBake, FileNamesThatAreNotUtf8Bake) {
   EXPECT_TRUE(fs::exists(world));
   const nlohmann::json log = nlohmann::json::parse(slurp(dir / "w\xe9.bake.json"));
   EXPECT_NE(log.dump().find("caf\xef\xbf\xbd.gltf"), std::string::npos) << log.dump();
-  EXPECT_TRUE(fs::exists(dir / "w\xe9.env0.exr"));
+  const auto baked = read_probes_file(world);
+  ASSERT_TRUE(baked.ok());
+  ASSERT_FALSE(baked->environment_maps.empty());
+  EXPECT_EQ(baked->environment_maps[0].path.rfind("w\xe9.env0.", 0), 0u);
+  EXPECT_TRUE(fs::exists(dir / baked->environment_maps[0].path));
 }
 
 TEST(CliBake, CtrlCDuringEnvironmentMapsWritesNothing) {

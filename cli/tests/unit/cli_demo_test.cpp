@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
+#include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/runtime/format/probes_file.h"
 
 namespace probekit::cli::test {
 namespace {
@@ -194,7 +196,11 @@ TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
   two.back() = "1";  // --threads 1 against 2: the bake is deterministic across thread counts
   ASSERT_EQ(run_probekit(one).exit_code, 0);
   ASSERT_EQ(run_probekit(two).exit_code, 0);
-  for (const char* file : {"track.glb", "world.probes", "world.env0.exr", "preview-tunnel.png"}) {
+  const auto world = read_probes_file(dir / "one" / "world.probes");
+  ASSERT_TRUE(world.ok() && !world->environment_maps.empty());
+  const std::string map = world->environment_maps[0].path;
+  for (const std::string& file : {std::string("track.glb"), std::string("world.probes"), map,
+                                  std::string("preview-tunnel.png")}) {
     const std::string a = slurp(dir / "one" / file), b = slurp(dir / "two" / file);
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_TRUE(a == b) << file << " differs between two runs with the same seed";

@@ -218,7 +218,7 @@ TEST(CliShard, MergeRefusesPartsThatAreNotOneWholeBake) {
   fs::create_directories(dir / "other");
   const RunResult elsewhere = run_probekit({"merge", p0, p1, p2, "-o", (dir / "other" / "w.probes").string()});
   EXPECT_EQ(elsewhere.exit_code, 1) << elsewhere.err;
-  EXPECT_NE(elsewhere.err.find("w.env0.exr"), std::string::npos) << elsewhere.err;
+  EXPECT_NE(elsewhere.err.find("w.env0."), std::string::npos) << elsewhere.err;
   EXPECT_FALSE(fs::exists(dir / "other" / "w.probes"));
   EXPECT_EQ(
       run_probekit({"merge", p0, p1, p2, "-o", (dir / "other" / "w.probes").string(), "--no-check-maps"}).exit_code, 0);

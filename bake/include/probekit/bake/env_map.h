@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "probekit/bake/ggx_prefilter.h"
@@ -115,6 +116,11 @@ struct EnvMapBakeSettings {
   Vec3 global_point{};
   std::uint64_t seed = 0;  // the bake's seed: maps are keyed by (seed, volume)
   unsigned threads = 0;    // worker threads for write_environment_maps (0: all allowed); no effect on the bytes
+  // When not empty, part of every map's file name (environment_map_file_name): a bake whose
+  // inputs differ gets other names, so publishing its maps never replaces the ones the previous
+  // world names (environment_map_tag gives one from the bake's fingerprint). Not hashed into
+  // the fingerprint.
+  std::string name_tag;
 };
 
 struct EnvMapRecord {
@@ -134,8 +140,14 @@ struct EnvMapBakeReport {
   double seconds = 0.0;
 };
 
-// The file name of map `index` of a world written to world_file: "<stem>.env<index>.exr".
-std::string environment_map_file_name(const std::filesystem::path& world_file, std::int32_t index);
+// The file name of map `index` of a world written to world_file: "<stem>.env<index>.exr", or
+// "<stem>.env<index>.<tag>.exr" with a tag (EnvMapBakeSettings::name_tag).
+std::string environment_map_file_name(const std::filesystem::path& world_file, std::int32_t index,
+                                      std::string_view tag = {});
+
+// Whether a file name is one environment_map_file_name gives for this world stem (any index, any
+// tag or none): what a publication may remove once the world no longer names it.
+bool is_environment_map_file_name(std::string_view file_name, std::string_view world_stem);
 
 // One map of a bake's plan: which volume (or -1: the global map), its index in the world's list
 // (ProbeWorld::environment_maps), where it is captured, and its file name relative to the world's

@@ -14,9 +14,14 @@
 // Durability: every staged file is synced to the disk (fsync) before the first rename, and each
 // target folder after the last, so that once commit() returns the new set survives a power loss.
 //
-// What it does not promise: a crash or power loss in the middle of commit() (its renames, a few
-// system calls after the whole bake) can leave some targets new and some old; the hidden staging
-// folder then stays behind, with the previous files in it.
+// A crash or power loss in the middle of commit() (its renames, a few system calls after the
+// whole bake) can leave some targets new and some old; the hidden staging folder then stays
+// behind, with the previous files in it. What still holds then: when the maps carry a tag
+// (EnvMapBakeSettings::name_tag, which the commands set from the bake's fingerprint), a new
+// bake's maps have names of their own and replace no file the previous world names, so the
+// world at the path, old or new, always finds its own maps beside it; the log (and atlases),
+// which no world names, can be one bake behind. remove_unreferenced_maps then clears the maps
+// no world names any more.
 //
 // Two commands writing one output at once are kept apart by OutputLock (below), which the
 // commands take before they start their work.
@@ -66,6 +71,11 @@ class OutputLock {
   int fd_ = -1;
   std::filesystem::path file_;
 };
+
+// After a world is published at world_file: removes the files beside it that are environment
+// maps of its stem (is_environment_map_file_name) and that `world` does not name, the maps of
+// earlier bakes. Best effort: a file that cannot be removed stays.
+void remove_unreferenced_maps(const std::filesystem::path& world_file, const ProbeWorld& world);
 
 class Publication {
  public:

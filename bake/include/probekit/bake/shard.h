@@ -101,6 +101,11 @@ struct BakeFingerprint {
 BakeFingerprint fingerprint_bake(const BakeInputs& inputs, const BakeSettings& settings, const EnvMapBakeSettings* env,
                                  ShEncoding encoding, std::string_view world_name);
 
+// Eight hex digits from a fingerprint, for EnvMapBakeSettings::name_tag: the same for every
+// shard of one bake and for a rerun of the same bake, different when anything the fingerprint
+// covers changes.
+std::string environment_map_tag(const BakeFingerprint& fingerprint);
+
 // One shard's result as stored in its part file.
 struct ShardPart {
   ShardSpec shard;
