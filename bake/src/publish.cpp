@@ -3,12 +3,14 @@
 #include "probekit/bake/publish.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <charconv>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <set>
@@ -41,13 +43,34 @@ std::string random_suffix(std::random_device& random) {
   return std::string(text, end);
 }
 
-// A new folder ".<stem>.staging-<random>" in `folder`: created exclusively, so two bakes into
-// one folder never share one.
+// Whether the process that a staging folder's name records still runs (or cannot be asked).
+bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+// Removes the staging folders of `stem` in `folder` whose process is gone (a run killed
+// outright, SIGKILL or a crash, cannot remove its own); those of live runs (a shard writing its
+// maps beside another's) are left alone.
+void remove_dead_staging(const fs::path& folder, const std::string& stem) {
+  const std::string prefix = "." + stem + ".staging-";
+  std::error_code ec;
+  std::vector<fs::path> dead;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (!process_alive(pid)) dead.push_back(e.path());
+  }
+  for (const fs::path& d : dead) fs::remove_all(d, ec);
+}
+
+// A new folder ".<stem>.staging-<pid>-<random>" in `folder`: created exclusively, so two bakes
+// into one folder never share one.
 Result<fs::path> make_staging_root(const fs::path& folder, const std::string& stem) {
+  remove_dead_staging(folder, stem);
   std::random_device random;
   std::error_code ec;
   for (int attempt = 0; attempt < 64; ++attempt) {
-    const fs::path root = folder / ("." + stem + ".staging-" + random_suffix(random));
+    const fs::path root =
+        folder / ("." + stem + ".staging-" + std::to_string(::getpid()) + "-" + random_suffix(random));
     if (fs::create_directory(root, ec)) {
       fs::create_directory(root / "new", ec);
       if (!ec) fs::create_directory(root / "old", ec);

@@ -65,26 +65,57 @@ io::ShSourceInfo describe(const std::string& path, const io::EnvironmentFile& fi
 
 // Projects an environment; without a window the double sums are kept, with one the float probe
 // is windowed or deringed by the runtime.
+// Radiance near the float range (an OpenEXR image of 1.7e38) projects to coefficients that only
+// a double holds: refused where they would become infinite, naming the file.
+ToolError overflow_error(const std::string& path, const io::ImageRgb& image, const char* precision) {
+  char largest[32];
+  std::snprintf(largest, sizeof largest, "%g", static_cast<double>(io::image_value_stats(image).max_finite));
+  return ToolError(path, std::string("the image's values are too large (largest ") + largest +
+                             "): its SH projection overflows " + precision + "precision");
+}
+
+// The document's coefficients as the float SH the runtime works with; image (when known) names
+// the largest value in the error.
+RadianceSh single_precision_sh(const io::ShDocument& doc, const std::string& path, const io::ImageRgb* image) {
+  for (const double c : doc.coefficients) {
+    if (!(std::fabs(c) <= static_cast<double>(std::numeric_limits<float>::max()))) {
+      if (image != nullptr) throw overflow_error(path, *image, "single ");
+      throw ToolError(path, "its SH projection overflows single precision");
+    }
+  }
+  return doc.to_radiance_sh();
+}
+
+std::array<double, 27> project_double(const io::ImageRgb& image, io::EnvironmentLayout layout) {
+  const EnvImageView view = EnvImageView::rgb_f32(image.pixels.data(), image.width, image.height);
+  return layout == io::EnvironmentLayout::cube ? project_cubemap_double(cube_from_vertical_strip(view, CubeLayout::gl))
+                                               : project_latlong_double(view);
+}
+
+bool all_finite(const std::array<double, 27>& coefficients) {
+  return std::all_of(coefficients.begin(), coefficients.end(), [](double c) { return std::isfinite(c); });
+}
+
 io::ShDocument project(const std::string& path, const io::EnvironmentFile& file, const std::string& window,
                        float window_width) {
   const io::EnvironmentImage& env = file.environment;
-  const EnvImageView view = EnvImageView::rgb_f32(env.image.pixels.data(), env.image.width, env.image.height);
   io::ShDocument doc;
-  doc.coefficients = env.layout == io::EnvironmentLayout::cube
-                         ? project_cubemap_double(cube_from_vertical_strip(view, CubeLayout::gl))
-                         : project_latlong_double(view);
-  for (const double c : doc.coefficients) {
-    if (!(std::fabs(c) <= static_cast<double>(std::numeric_limits<float>::max()))) {
-      char largest[32];
-      std::snprintf(largest, sizeof largest, "%g", static_cast<double>(io::image_value_stats(env.image).max_finite));
-      throw ToolError(path, std::string("the image's values are too large (largest ") + largest +
-                                "): its SH projection overflows single precision");
-    }
+  doc.coefficients = project_double(env.image, env.layout);
+  if (!all_finite(doc.coefficients)) {
+    // The kernels weight texels in single precision, which values near the float range overflow
+    // (an OpenEXR test image reaches 1.7e38): project a copy scaled by 2^-64 and scale the sums
+    // back in double, exactly (powers of two; values below 2^-62 then drop out, which next to
+    // such values is no change).
+    io::ImageRgb scaled = env.image;
+    for (float& v : scaled.pixels) v = std::ldexp(v, -64);
+    doc.coefficients = project_double(scaled, env.layout);
+    for (double& c : doc.coefficients) c = std::ldexp(c, 64);
   }
+  if (!all_finite(doc.coefficients)) throw overflow_error(path, file.environment.image, "double ");
   doc.window = window;
   doc.source = describe(path, file);
   if (window != "none") {
-    RadianceSh sh = doc.to_radiance_sh();
+    RadianceSh sh = single_precision_sh(doc, path, &env.image);
     if (window == "hann") {
       sh = apply_window(sh, sh_window_hann(window_width));
     } else if (window == "lanczos") {
@@ -129,7 +160,8 @@ void print_table(const io::ShDocument& doc) {
                 doc.coefficients[static_cast<std::size_t>(9 + i)], doc.coefficients[static_cast<std::size_t>(18 + i)]);
   }
   std::printf("\nirradiance E(n) on surfaces facing\n");
-  const IrradianceSh irradiance = convolve_cosine(doc.to_radiance_sh());
+  const IrradianceSh irradiance =
+      convolve_cosine(single_precision_sh(doc, doc.source ? doc.source->file : std::string(), nullptr));
   const struct {
     const char* name;
     Vec3 n;
@@ -187,7 +219,8 @@ void run_render(const RenderOptions& options) {
   if (ext != ".png" && ext != ".exr") throw UsageError("-o must name a .png or .exr file: " + options.output);
   check_outputs({{"-o", options.output}}, {{"the input", options.input}});
   const io::ShDocument doc = load_sh(options);
-  io::ImageRgb picture = io::render_sh_preview(doc.to_radiance_sh(), options.size);
+  const RadianceSh sh = single_precision_sh(doc, options.input, nullptr);
+  io::ImageRgb picture = io::render_sh_preview(sh, options.size);
 
   std::string exposure_note;
   if (ext == ".exr") {
@@ -208,7 +241,7 @@ void run_render(const RenderOptions& options) {
     if (options.exposure_ev) {
       ev = *options.exposure_ev;
     } else {
-      const float mean = io::sh_preview_mean_luminance(doc.to_radiance_sh());
+      const float mean = io::sh_preview_mean_luminance(sh);
       ev = mean > 0.0f && std::isfinite(mean) ? std::log2(kAutoExposureTarget / mean) : 0.0f;
     }
     // Exposure, ACES (Stephen Hill's fit, the runtime's default tone curve), 8-bit sRGB.

@@ -16,6 +16,7 @@
 #include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
+#include "probekit/testing/dead_pid.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::bake {
@@ -188,6 +189,24 @@ TEST(Publish, CancelledMapsLeaveNothingHalfWritten) {
 
 // Once a world is published, the maps of its stem that it does not name are the previous
 // bakes'; nothing else beside it is touched.
+// A bake killed outright leaves its staging folder; the next publication of that stem in the
+// folder removes it, and leaves those of live processes (other shards) alone.
+TEST(Publish, StagingFoldersOfKilledRunsAreRemovedByTheNext) {
+  ::probekit::testing::ScratchDir dir("probekit-publish");
+  const fs::path dead = dir / (".w.staging-" + std::to_string(::probekit::testing::dead_pid()) + "-1f");
+  const fs::path live = dir / (".w.staging-" + std::to_string(::getpid()) + "-2f");
+  fs::create_directories(dead / "new");
+  write(dead / "new" / "w.env0.exr", "half a map");
+  fs::create_directories(live / "new");
+  Publication p("w");
+  ASSERT_TRUE(p.stage_text(dir / "w.probes", "world").ok());
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  ASSERT_TRUE(p.commit().ok());
+  fs::remove_all(live);
+  EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.probes"}));
+}
+
 TEST(Publish, MapsNoWorldNamesAreRemovedAfterIt) {
   EXPECT_TRUE(is_environment_map_file_name("w.env0.exr", "w"));
   EXPECT_TRUE(is_environment_map_file_name("w.env12.0badc0de.exr", "w"));

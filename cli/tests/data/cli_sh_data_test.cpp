@@ -51,6 +51,9 @@ TEST(CliShData, ProjectAndRenderWorkOnEverySampleImage) {
     ASSERT_EQ(project.exit_code, 0) << project.err;
     const nlohmann::json j = nlohmann::json::parse(project.out);
     ASSERT_EQ(j.at("sh_radiance_rgb").size(), 9u);
+    for (const auto& coefficient : j["sh_radiance_rgb"]) {
+      for (const auto& value : coefficient) EXPECT_TRUE(value.is_number()) << value;  // not null: finite
+    }
     if (const auto it = expected.find(relative); it != expected.end()) {
       for (int c = 0; c < 3; ++c) {
         const double c0 = std::abs(it->second[0][c].get<double>());

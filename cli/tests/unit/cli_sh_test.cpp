@@ -168,23 +168,30 @@ TEST_F(CliSh, TruncatedNonImageAndDirectoryInputsFail) {
   EXPECT_FALSE(std::filesystem::exists(out)) << "a failed render must not leave a picture";
 }
 
-// Radiance at the top of the float range projects to coefficients no float can hold: refused
-// naming the file (it was infinite SH, printed as null, with exit 0).
+// Radiance at the top of the float range: the projection is exact in double (the JSON prints
+// it; it printed null before), and what needs float SH (the table's irradiance, the picture)
+// is refused naming the file instead of showing infinities.
 TEST_F(CliSh, RadianceBeyondWhatSingleSHCoefficientsHoldIsRefused) {
   io::EnvironmentImage env = sky_and_ground();
-  for (int x = 0; x < 64; ++x) env.image.set(x, 3, {3.4e38f, 3.4e38f, 3.4e38f});
+  for (float& v : env.image.pixels) v = 3.4e38f;  // c0 = 2 sqrt(pi) L = 1.2e39
   const std::string huge = (dir_ / "huge.exr").string();
   io::EnvironmentWriteOptions options;
   options.pixel_type = io::ExrPixelType::float32;
   ASSERT_TRUE(io::write_environment_exr(huge, env, options).ok());
+  const auto json = run_probekit({"sh", "project", huge, "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const double c0 = nlohmann::json::parse(json.out)["sh_radiance_rgb"][0][0].get<double>();
+  EXPECT_NEAR(c0 / (2.0 * std::sqrt(kPiD) * 3.4e38), 1.0, 1e-6);
   for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"sh", "project", huge}, std::vector<std::string>{"sh", "project", huge, "--json"},
+       {std::vector<std::string>{"sh", "project", huge},
+        std::vector<std::string>{"sh", "project", huge, "--window", "hann"},
         std::vector<std::string>{"sh", "render", huge, "-o", (dir_ / "o.png").string()}}) {
     const auto r = run_probekit(args);
     EXPECT_EQ(r.exit_code, 1) << r.out;
     EXPECT_NE(r.err.find(huge), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("overflows single precision"), std::string::npos) << r.err;
   }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "o.png"));
 }
 
 TEST_F(CliSh, UnwritableOutputFailsWithTheIoCode) {

@@ -6,17 +6,20 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #if defined(_WIN32)
 #include <io.h>
 #else
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #endif
@@ -168,6 +171,38 @@ Result<std::vector<std::uint8_t>> read_whole(const std::string& name, const std:
   return bytes;
 }
 
+// A temporary is "<target>.tmp-<pid>-<stamp>-<n>": the pid tells a later write whether the
+// process that made it is gone.
+constexpr const char* kTempMarker = ".tmp-";
+
+long current_pid() {
+#if defined(_WIN32)
+  return 0;
+#else
+  return static_cast<long>(::getpid());
+#endif
+}
+
+// Removes the temporaries of `path` that a process killed outright (SIGKILL, a crash) left
+// beside it; those of live processes are left alone. POSIX only (Windows keeps them).
+void remove_dead_temporaries(const std::filesystem::path& path) {
+#if !defined(_WIN32)
+  const std::string prefix = path.filename().string() + kTempMarker;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  std::vector<std::filesystem::path> dead;
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) dead.push_back(e.path());
+  }
+  for (const auto& d : dead) std::filesystem::remove(d, ec);
+#else
+  static_cast<void>(path);
+#endif
+}
+
 // Creates `temp` and writes bytes to it, synced to the disk before it is closed. Errors name
 // `name` (the target).
 Status write_durably(const std::string& name, const std::filesystem::path& temp, std::span<const std::uint8_t> bytes) {
@@ -253,8 +288,10 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
   }
   static std::atomic<unsigned> counter{0};
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+  remove_dead_temporaries(path);
   std::filesystem::path temp = path;
-  temp += ".tmp-" + std::to_string(stamp) + "-" + std::to_string(counter.fetch_add(1));
+  temp += kTempMarker + std::to_string(current_pid()) + "-" + std::to_string(stamp) + "-" +
+          std::to_string(counter.fetch_add(1));
   if (Status written = write_durably(name, temp, bytes); !written.ok()) {
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);
