@@ -3,7 +3,6 @@
 #include "probekit/bake/publish.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -43,34 +42,31 @@ std::string random_suffix(std::random_device& random) {
   return std::string(text, end);
 }
 
-// Whether the process that a staging folder's name records still runs (or cannot be asked).
-bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
-
-// Removes the staging folders of `stem` in `folder` whose process is gone (a run killed
-// outright, SIGKILL or a crash, cannot remove its own); those of live runs (a shard writing its
-// maps beside another's) are left alone.
+// Removes the staging folders of `stem` in `folder` that a process of this machine killed
+// outright (SIGKILL, a crash) left, as it cannot remove its own; those of live processes and of
+// other machines (shards writing their maps into a shared folder) are left alone.
 void remove_dead_staging(const fs::path& folder, const std::string& stem) {
   const std::string prefix = "." + stem + ".staging-";
   std::error_code ec;
   std::vector<fs::path> dead;
   for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (!process_alive(pid)) dead.push_back(e.path());
+    if (name.rfind(prefix, 0) == 0 && marked_by_dead_local_process(name.substr(prefix.size()))) {
+      dead.push_back(e.path());
+    }
   }
   for (const fs::path& d : dead) fs::remove_all(d, ec);
 }
 
-// A new folder ".<stem>.staging-<pid>-<random>" in `folder`: created exclusively, so two bakes
-// into one folder never share one.
+// A new folder ".<stem>.staging-<mark>-<random>" (process_mark) in `folder`: created
+// exclusively, so two bakes into one folder never share one.
 Result<fs::path> make_staging_root(const fs::path& folder, const std::string& stem) {
   remove_dead_staging(folder, stem);
   std::random_device random;
   std::error_code ec;
   for (int attempt = 0; attempt < 64; ++attempt) {
     const fs::path root =
-        folder / ("." + stem + ".staging-" + std::to_string(::getpid()) + "-" + random_suffix(random));
+        folder / ("." + stem + ".staging-" + process_mark() + "-" + random_suffix(random));
     if (fs::create_directory(root, ec)) {
       fs::create_directory(root / "new", ec);
       if (!ec) fs::create_directory(root / "old", ec);
@@ -103,8 +99,20 @@ std::string lock_holder(int fd) {
 
 }  // namespace
 
-Result<OutputLock> OutputLock::acquire(const fs::path& target) {
-  const fs::path file = lock_file_of(target);
+Result<OutputLock> OutputLock::acquire(const fs::path& target) { return lock(target, lock_file_of(target)); }
+
+Result<OutputLock> OutputLock::acquire_folder(const fs::path& folder) {
+  std::error_code ec;
+  const bool existed = fs::exists(folder, ec);
+  fs::create_directories(folder, ec);
+  if (!fs::is_directory(folder, ec)) return io_error(folder, "cannot create the output folder");
+  auto claim = lock(folder, folder / ".probekit.lock");
+  if (claim.ok() && !existed) claim->created_folder_ = folder;
+  if (!claim.ok() && !existed) fs::remove(folder, ec);
+  return claim;
+}
+
+Result<OutputLock> OutputLock::lock(const fs::path& target, const fs::path& file) {
   // A holder removes the file before it lets go, so a lock taken on a file that is no longer at
   // the path (removed or made anew between the open and the flock) is no claim: try again.
   for (int attempt = 0; attempt < 64; ++attempt) {
@@ -138,13 +146,16 @@ Result<OutputLock> OutputLock::acquire(const fs::path& target) {
 }
 
 OutputLock::OutputLock(OutputLock&& other) noexcept
-    : fd_(std::exchange(other.fd_, -1)), file_(std::move(other.file_)) {}
+    : fd_(std::exchange(other.fd_, -1)),
+      file_(std::move(other.file_)),
+      created_folder_(std::exchange(other.created_folder_, {})) {}
 
 OutputLock& OutputLock::operator=(OutputLock&& other) noexcept {
   if (this != &other) {
     release();
     fd_ = std::exchange(other.fd_, -1);
     file_ = std::move(other.file_);
+    created_folder_ = std::exchange(other.created_folder_, {});
   }
   return *this;
 }
@@ -157,6 +168,7 @@ void OutputLock::release() {
   fs::remove(file_, ec);  // while still held: see acquire()
   ::close(fd_);           // closing the last descriptor releases the flock
   fd_ = -1;
+  if (!created_folder_.empty()) fs::remove(created_folder_, ec);  // only when nothing was put there
 }
 
 void remove_unreferenced_maps(const fs::path& world_file, const ProbeWorld& world) {

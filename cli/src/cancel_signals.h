@@ -1,9 +1,10 @@
 // Ctrl-C, and the SIGTERM and SIGHUP that batch schedulers (Slurm, Kubernetes) and closing
 // terminals send, for every command that writes: while a CancelSignalGuard lives, the first of
 // these signals only raises a flag that the command polls between steps (it then stops, removes
-// what it staged, writes nothing and exits kExitCancelled). The handler restores the default
-// action of that signal, so a second one ends the process at once (still without touching
-// earlier outputs: files are only ever renamed into place complete).
+// what it staged, writes nothing and exits kExitCancelled). The signal's default action is then
+// back, so a second one ends the process at once (still without touching earlier outputs: files
+// are only ever renamed into place complete). Guards nest: the inner one's flag is raised while
+// it lives, the outer one's again after.
 #pragma once
 
 #include <signal.h>
@@ -25,6 +26,7 @@ class CancelSignalGuard {
   CancelSignalGuard& operator=(const CancelSignalGuard&) = delete;
 
  private:
+  std::atomic<bool>* outer_ = nullptr;
   struct sigaction previous_[std::size(kSignals)] {};
 };
 

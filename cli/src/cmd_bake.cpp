@@ -501,7 +501,7 @@ int run_shard(const BakeOptions& o, const BakeJob& job, const bake::BakeInputs& 
   options.map_folder = value_or_throw(publication.staging_folder(job.paths.folder));
   auto baked = with_progress(o, control, o.progress != "none" && volumes > 0,
                              [&] { return bake::bake_shard(inputs, job.settings, options, &control); });
-  if (cancelled(control, baked, job.paths.part.string())) return 130;
+  if (cancelled(control, baked, job.paths.part.string())) return kExitCancelled;
   if (!baked.ok()) {
     Error e = baked.error();
     if (e.file.rfind(options.map_folder.string(), 0) == 0)
@@ -636,13 +636,13 @@ int run_single_bake(const BakeOptions& o, const BakeJob& job, const scene::Scene
   print_bake_plan(o, scene, inputs, job.settings);
   auto baked =
       with_progress(o, control, o.progress != "none", [&] { return bake::bake(inputs, job.settings, &control); });
-  if (cancelled(control, baked, o.output)) return 130;
+  if (cancelled(control, baked, o.output)) return kExitCancelled;
   bake::BakeResult result = value_or_throw(std::move(baked));
   bake::Publication publication(job.paths.world.stem().string());
   std::optional<bake::EnvMapBakeReport> maps;
   if (job.make_maps) {
     maps = capture_maps(o, job, inputs, result, publication, control);
-    if (!maps) return 130;
+    if (!maps) return kExitCancelled;
   }
   result.traced_scene.reset();  // the ray-tracing structure is no longer needed
   const bake::BakeLogContext context = publish_bake(o, job, result, maps, publication);

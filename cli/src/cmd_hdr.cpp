@@ -99,7 +99,7 @@ int run_report(const ReportOptions& options) {
   }
   if (!options.quiet)
     r.progress = [](const std::string& line) { std::cerr << "probekit hdr report: " << line << "\n"; };
-  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(options.output));
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire_folder(options.output));
   // Ctrl-C, SIGTERM and SIGHUP stop the report between two bands of rows; the library then
   // removes its staging folder, so the output folder is left as it was.
   std::atomic<bool> cancel{false};

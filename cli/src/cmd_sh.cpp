@@ -63,8 +63,6 @@ io::ShSourceInfo describe(const std::string& path, const io::EnvironmentFile& fi
   return info;
 }
 
-// Projects an environment; without a window the double sums are kept, with one the float probe
-// is windowed or deringed by the runtime.
 // Radiance near the float range (an OpenEXR image of 1.7e38) projects to coefficients that only
 // a double holds: refused where they would become infinite, naming the file.
 ToolError overflow_error(const std::string& path, const io::ImageRgb& image, const char* precision) {
@@ -96,6 +94,8 @@ bool all_finite(const std::array<double, 27>& coefficients) {
   return std::all_of(coefficients.begin(), coefficients.end(), [](double c) { return std::isfinite(c); });
 }
 
+// Projects an environment; without a window the double sums are kept, with one the float probe
+// is windowed or deringed by the runtime.
 io::ShDocument project(const std::string& path, const io::EnvironmentFile& file, const std::string& window,
                        float window_width) {
   const io::EnvironmentImage& env = file.environment;
@@ -104,8 +104,8 @@ io::ShDocument project(const std::string& path, const io::EnvironmentFile& file,
   if (!all_finite(doc.coefficients)) {
     // The kernels weight texels in single precision, which values near the float range overflow
     // (an OpenEXR test image reaches 1.7e38): project a copy scaled by 2^-64 and scale the sums
-    // back in double, exactly (powers of two; values below 2^-62 then drop out, which next to
-    // such values is no change).
+    // back in double, exactly (powers of two; only values below about 2^-85 are lost, which
+    // next to such values is no change).
     io::ImageRgb scaled = env.image;
     for (float& v : scaled.pixels) v = std::ldexp(v, -64);
     doc.coefficients = project_double(scaled, env.layout);

@@ -483,7 +483,7 @@ DemoResult run_demo(const DemoSettings& settings, const std::function<void(const
   result.machine = machine_description();
   result.date = utc_now();
   const fs::path out = make_output_folder(settings.out_dir);
-  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire(out));
+  const bake::OutputLock lock = value_or_throw(bake::OutputLock::acquire_folder(out));
   // Every file goes into a staging folder first and into out at the end (staging_folder.h): an
   // interrupted or failed demo leaves out as the last complete run left it.
   io::StagingFolder staging = value_or_throw(io::StagingFolder::create(out));

@@ -85,7 +85,11 @@ int main(int argc, char** argv) {
     std::cerr << "probekit: error: " << e.what() << "\n";
     return exit_code_for(e.kind());
   } catch (const std::bad_alloc&) {
-    std::cerr << "probekit: error: " << out_of_memory_message(argc, argv) << "\n";
+    try {
+      std::cerr << "probekit: error: " << out_of_memory_message(argc, argv) << "\n";
+    } catch (const std::bad_alloc&) {
+      std::cerr << "probekit: error: out of memory\n";  // not even the message's few bytes
+    }
     return kExitOutOfMemory;
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "probekit: error: " << e.what() << "\n";

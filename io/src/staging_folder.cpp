@@ -1,29 +1,19 @@
 // The staging folder of a command's outputs (staging_folder.h).
 #include "probekit/io/staging_folder.h"
 
-#include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
 
-#include <signal.h>
-#include <unistd.h>
+#include "probekit/runtime/format/file_io.h"
 
 namespace probekit::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Whether the staging folder `name` belongs to a process that still runs (EPERM: it runs, as
-// another user).
-bool owner_is_running(const std::string& name) {
-  const long pid = std::strtol(name.c_str() + std::strlen(kStagingFolderPrefix), nullptr, 10);
-  if (pid <= 0) return false;
-  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
 
 // The entries of a folder, listed without exceptions (ec says why the list is incomplete).
 std::vector<fs::path> entries_of(const fs::path& dir, std::error_code& ec) {
@@ -36,7 +26,10 @@ void remove_stale_staging(const fs::path& out) {
   std::error_code ec;
   for (const fs::path& entry : entries_of(out, ec)) {
     const std::string name = entry.filename().string();
-    if (name.rfind(kStagingFolderPrefix, 0) == 0 && !owner_is_running(name)) fs::remove_all(entry, ec);
+    if (name.rfind(kStagingFolderPrefix, 0) == 0 &&
+        marked_by_dead_local_process(std::string_view(name).substr(std::strlen(kStagingFolderPrefix)))) {
+      fs::remove_all(entry, ec);
+    }
   }
 }
 
@@ -51,7 +44,7 @@ Result<StagingFolder> StagingFolder::create(const fs::path& out) {
                  ErrorKind::io};
   }
   remove_stale_staging(out);
-  fs::path staging = out / (kStagingFolderPrefix + std::to_string(getpid()));
+  fs::path staging = out / (kStagingFolderPrefix + process_mark());
   fs::remove_all(staging, ec);  // this process's own, from an earlier call
   if (!fs::create_directory(staging, ec) || ec) {
     Error error{staging.string(), "", "cannot create the staging folder: " + ec.message(), ErrorKind::io};

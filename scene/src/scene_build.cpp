@@ -159,7 +159,7 @@ class SceneBuilder {
     ref.uv_set = static_cast<std::uint32_t>(info.texCoord);
     auto image = decoded_image(static_cast<std::size_t>(texture.source));
     if (!image) {
-      if (options_.strict || image.error().kind == ErrorKind::limit) return image.error();
+      if (options_.strict || over_texture_budget_) return image.error();
       warn(element, image.error().to_string() + "; the material keeps its factors (lenient mode)");
       return TextureRef{};
     }
@@ -175,6 +175,7 @@ class SceneBuilder {
     if (!size) return Ok{};  // decode_image_rgba8 reports the same error
     const std::uint64_t needed = texture_bytes_ + 2 * size->rgba8_bytes();
     if (needed > options_.max_texture_bytes) {
+      over_texture_budget_ = true;  // a memory limit fails a lenient import too
       return error(element,
                    "decoding " + name + " (" + std::to_string(size->width) + " x " + std::to_string(size->height) +
                        ") would bring the decoded textures to " + format_bytes(needed) +
@@ -890,6 +891,7 @@ class SceneBuilder {
   std::optional<std::uint32_t> default_material_;
   std::uint64_t triangles_ = 0;
   std::uint64_t texture_bytes_ = 0;  // decoded textures so far, for max_texture_bytes
+  bool over_texture_budget_ = false;
 };
 
 }  // namespace

@@ -187,14 +187,12 @@ TEST(Publish, CancelledMapsLeaveNothingHalfWritten) {
   EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.env0.exr"}));
 }
 
-// Once a world is published, the maps of its stem that it does not name are the previous
-// bakes'; nothing else beside it is touched.
 // A bake killed outright leaves its staging folder; the next publication of that stem in the
 // folder removes it, and leaves those of live processes (other shards) alone.
 TEST(Publish, StagingFoldersOfKilledRunsAreRemovedByTheNext) {
   ::probekit::testing::ScratchDir dir("probekit-publish");
-  const fs::path dead = dir / (".w.staging-" + std::to_string(::probekit::testing::dead_pid()) + "-1f");
-  const fs::path live = dir / (".w.staging-" + std::to_string(::getpid()) + "-2f");
+  const fs::path dead = dir / (".w.staging-" + process_mark(::probekit::testing::dead_pid()) + "-1f");
+  const fs::path live = dir / (".w.staging-" + process_mark() + "-2f");
   fs::create_directories(dead / "new");
   write(dead / "new" / "w.env0.exr", "half a map");
   fs::create_directories(live / "new");
@@ -207,6 +205,8 @@ TEST(Publish, StagingFoldersOfKilledRunsAreRemovedByTheNext) {
   EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"w.probes"}));
 }
 
+// Once a world is published, the maps of its stem that it does not name are the previous
+// bakes'; nothing else beside it is touched.
 TEST(Publish, MapsNoWorldNamesAreRemovedAfterIt) {
   EXPECT_TRUE(is_environment_map_file_name("w.env0.exr", "w"));
   EXPECT_TRUE(is_environment_map_file_name("w.env12.0badc0de.exr", "w"));

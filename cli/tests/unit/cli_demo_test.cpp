@@ -142,7 +142,7 @@ TEST(CliDemo, AKilledDemoLeavesTheLastCompleteRunInPlace) {
   }
 }
 
-// Ctrl-C, SIGTERM or SIGHUP at two moments (once the bake is done; once verify is):
+// Ctrl-C, SIGTERM or SIGHUP at two moments (once the bake is done; once the maps are):
 // the demo stops, exit 130, the folder holds the last complete run and nothing of this one.
 struct DemoSignal {
   int signal;
@@ -159,7 +159,7 @@ TEST_P(CliDemoCancel, StopsAndLeavesTheLastCompleteRun) {
   for (const auto& entry : fs::directory_iterator(out)) before.insert(entry.path().filename().string());
   const std::string track = slurp(out / "track.glb"), world = slurp(out / "world.probes");
   std::vector<std::string> other = small_demo(out);
-  other[6] = "7";
+  other[6] = "7";  // --seed
   const std::string log_out = (dir / "stdout").string(), log_err = (dir / "stderr").string();
   const pid_t pid = spawn_probekit(other, log_out, log_err);
   ASSERT_GT(pid, 0);
@@ -183,11 +183,11 @@ TEST_P(CliDemoCancel, StopsAndLeavesTheLastCompleteRun) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, CliDemoCancel,
                          ::testing::Values(DemoSignal{SIGINT, "  bake "}, DemoSignal{SIGTERM, "  bake "},
-                                           DemoSignal{SIGHUP, "verify "}),
+                                           DemoSignal{SIGHUP, "envmaps "}),
                          [](const ::testing::TestParamInfo<DemoSignal>& p) {
                            const int s = p.param.signal;
                            return std::string(s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "SIGHUP") +
-                                  (p.param.after[0] == ' ' ? "AfterTheBake" : "AfterVerify");
+                                  (p.param.after[0] == ' ' ? "AfterTheBake" : "AfterTheMaps");
                          });
 
 TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {

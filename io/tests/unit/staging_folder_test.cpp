@@ -10,6 +10,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "probekit/runtime/format/file_io.h"
+#include "probekit/testing/dead_pid.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::io {
@@ -19,24 +21,12 @@ namespace fs = std::filesystem;
 
 void write_text(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read_text(const fs::path& path) { return probekit::testing::read_file_text(path); }
 
 int entry_count(const fs::path& dir) {
   int n = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
   return n;
-}
-
-// The id of a process that has ended (a child that exited and was reaped).
-pid_t dead_pid() {
-  const pid_t child = fork();
-  if (child == 0) _exit(0);
-  int status = 0;
-  waitpid(child, &status, 0);
-  return child;
 }
 
 TEST(StagingFolder, PublishMovesEverythingIntoPlace) {
@@ -88,15 +78,19 @@ TEST(StagingFolder, AnUnpublishedFolderLeavesTheOutputFolderAsItWas) {
 TEST(StagingFolder, StagingFoldersOfDeadRunsAreRemovedAndLiveOnesKept) {
   probekit::testing::ScratchDir dir("probekit-staging");
   const fs::path out = dir / "out";
-  const fs::path dead = out / (kStagingFolderPrefix + std::to_string(dead_pid()));
-  const fs::path live = out / (kStagingFolderPrefix + std::to_string(getppid()));
+  const fs::path dead = out / (kStagingFolderPrefix + process_mark(probekit::testing::dead_pid()));
+  const fs::path live = out / (kStagingFolderPrefix + process_mark(getppid()));
+  const fs::path elsewhere = out / (std::string(kStagingFolderPrefix) + "another_host-" +
+                                    std::to_string(probekit::testing::dead_pid()));
   fs::create_directories(dead);
   fs::create_directories(live);
+  fs::create_directories(elsewhere);
   write_text(dead / "index.html", "left by a killed run");
   auto staging = StagingFolder::create(out);
   ASSERT_TRUE(staging.ok());
   EXPECT_FALSE(fs::exists(dead));
   EXPECT_TRUE(fs::exists(live)) << "another run may still be writing it";
+  EXPECT_TRUE(fs::exists(elsewhere)) << "a run on another machine sharing the folder is not ours to judge";
 }
 
 TEST(StagingFolder, AnOutputPathThatIsAFileIsAnIoError) {

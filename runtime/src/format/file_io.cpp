@@ -17,6 +17,7 @@
 
 #if defined(_WIN32)
 #include <io.h>
+#include <process.h>
 #else
 #include <fcntl.h>
 #include <signal.h>
@@ -171,36 +172,36 @@ Result<std::vector<std::uint8_t>> read_whole(const std::string& name, const std:
   return bytes;
 }
 
-// A temporary is "<target>.tmp-<pid>-<stamp>-<n>": the pid tells a later write whether the
-// process that made it is gone.
+// A temporary is "<target>.tmp-<mark>-<stamp>-<n>" (process_mark): a later write of the target
+// can tell whether the process that made it is gone.
 constexpr const char* kTempMarker = ".tmp-";
 
-long current_pid() {
+std::string host_name() {
 #if defined(_WIN32)
-  return 0;
+  return "host";
 #else
-  return static_cast<long>(::getpid());
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "host";
+  std::string host(name);
+  std::replace(host.begin(), host.end(), '-', '_');
+  return host;
 #endif
 }
 
-// Removes the temporaries of `path` that a process killed outright (SIGKILL, a crash) left
-// beside it; those of live processes are left alone. POSIX only (Windows keeps them).
+// Removes the temporaries of `path` that a process of this machine killed outright (SIGKILL, a
+// crash) left beside it.
 void remove_dead_temporaries(const std::filesystem::path& path) {
-#if !defined(_WIN32)
   const std::string prefix = path.filename().string() + kTempMarker;
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   std::error_code ec;
   std::vector<std::filesystem::path> dead;
   for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) dead.push_back(e.path());
+    if (name.compare(0, prefix.size(), prefix) == 0 && marked_by_dead_local_process(name.substr(prefix.size()))) {
+      dead.push_back(e.path());
+    }
   }
   for (const auto& d : dead) std::filesystem::remove(d, ec);
-#else
-  static_cast<void>(path);
-#endif
 }
 
 // Creates `temp` and writes bytes to it, synced to the disk before it is closed. Errors name
@@ -228,7 +229,9 @@ Status write_durably(const std::string& name, const std::filesystem::path& temp,
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n > 0) {
       done += static_cast<std::size_t>(n);
-    } else if (n < 0 && errno != EINTR) {
+    } else if (n == 0) {
+      failure = EIO;  // no progress and no error: do not spin
+    } else if (errno != EINTR) {
       failure = errno;
     }
   }
@@ -242,6 +245,31 @@ Status write_durably(const std::string& name, const std::filesystem::path& temp,
 }
 
 }  // namespace
+
+std::string process_mark(long pid) {
+#if defined(_WIN32)
+  if (pid == 0) pid = static_cast<long>(_getpid());
+#else
+  if (pid == 0) pid = static_cast<long>(::getpid());
+#endif
+  static const std::string host = host_name();
+  return host + "-" + std::to_string(pid);
+}
+
+bool marked_by_dead_local_process(std::string_view name) {
+#if defined(_WIN32)
+  static_cast<void>(name);
+  return false;
+#else
+  const std::string prefix = process_mark(1);  // "<host>-1": the host part and its dash
+  const std::size_t host_part = prefix.size() - 1;
+  if (name.size() <= host_part || name.compare(0, host_part, prefix, 0, host_part) != 0) return false;
+  const std::string digits(name.substr(host_part, name.find_first_not_of("0123456789", host_part) - host_part));
+  if (digits.empty() || digits.size() > 9) return false;
+  const long pid = std::stol(digits);
+  return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM;
+#endif
+}
 
 Status sync_to_disk(std::string_view path_text) {
   const std::string name(path_text);
@@ -290,8 +318,7 @@ Status write_file_atomic(std::string_view path_text, std::span<const std::uint8_
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
   remove_dead_temporaries(path);
   std::filesystem::path temp = path;
-  temp += kTempMarker + std::to_string(current_pid()) + "-" + std::to_string(stamp) + "-" +
-          std::to_string(counter.fetch_add(1));
+  temp += kTempMarker + process_mark() + "-" + std::to_string(stamp) + "-" + std::to_string(counter.fetch_add(1));
   if (Status written = write_durably(name, temp, bytes); !written.ok()) {
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);

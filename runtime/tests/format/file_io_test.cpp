@@ -86,18 +86,21 @@ TEST(ReadFile, RefusesFoldersAndDevices) {
   EXPECT_EQ(missing.error().kind, ErrorKind::io);
 }
 
-// A temporary that a killed writer left beside its target (named after its process) is removed
-// by the next write of that target; one of a live process, or of another target, is not.
+// A temporary that a killed writer of this machine left beside its target (named after its
+// process) is removed by the next write of that target; one of a live process, of another
+// machine or of another target is not.
 TEST(WriteFileAtomic, RemovesTheTemporariesOfDeadWriters) {
   ::probekit::testing::ScratchDir dir("probekit-file-io");
-  const std::string dead = "w.probes.tmp-" + std::to_string(::probekit::testing::dead_pid()) + "-1-0";
-  const std::string live = "w.probes.tmp-" + std::to_string(::getpid()) + "-1-0";
-  const std::string other = "x.probes.tmp-" + std::to_string(::probekit::testing::dead_pid()) + "-1-0";
-  for (const std::string& name : {dead, live, other}) std::ofstream(dir / name) << "half";
+  const std::string dead = "w.probes.tmp-" + process_mark(::probekit::testing::dead_pid()) + "-1-0";
+  const std::string live = "w.probes.tmp-" + process_mark() + "-1-0";
+  const std::string other = "x.probes.tmp-" + process_mark(::probekit::testing::dead_pid()) + "-1-0";
+  const std::string elsewhere = "w.probes.tmp-another_host-" + std::to_string(::probekit::testing::dead_pid()) + "-1-0";
+  for (const std::string& name : {dead, live, other, elsewhere}) std::ofstream(dir / name) << "half";
   ASSERT_TRUE(write_file_atomic((dir / "w.probes").string(), std::string_view("world")).ok());
   EXPECT_FALSE(fs::exists(dir / dead));
   EXPECT_TRUE(fs::exists(dir / live));
   EXPECT_TRUE(fs::exists(dir / other));
+  EXPECT_TRUE(fs::exists(dir / elsewhere));  // another machine's, in a shared folder
   EXPECT_EQ(::probekit::testing::read_file_text(dir / "w.probes"), "world");
 }
 

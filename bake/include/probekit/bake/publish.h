@@ -59,6 +59,10 @@ class OutputLock {
  public:
   // Errors: io, naming target (held by another process, or the lock file cannot be created).
   static Result<OutputLock> acquire(const std::filesystem::path& target);
+  // The claim on an output folder (a demo's, a report's), which needs no right to write beside
+  // it: .probekit.lock inside it. The folder (and its parents) is made when missing, and removed
+  // again with the claim when nothing was put in it.
+  static Result<OutputLock> acquire_folder(const std::filesystem::path& folder);
   OutputLock(OutputLock&& other) noexcept;
   OutputLock& operator=(OutputLock&& other) noexcept;
   OutputLock(const OutputLock&) = delete;
@@ -67,9 +71,11 @@ class OutputLock {
 
  private:
   OutputLock(int fd, std::filesystem::path file) : fd_(fd), file_(std::move(file)) {}
+  static Result<OutputLock> lock(const std::filesystem::path& target, const std::filesystem::path& file);
   void release();
   int fd_ = -1;
   std::filesystem::path file_;
+  std::filesystem::path created_folder_;  // made by acquire_folder: removed with the claim if empty
 };
 
 // After a world is published at world_file: removes the files beside it that are environment

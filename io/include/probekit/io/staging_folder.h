@@ -1,9 +1,10 @@
 // A hidden staging folder inside an output folder, so that the files of one run of a command
 // (probekit demo, probekit hdr report) appear in the output folder together or not at all.
 //
-// How: create(out) makes out when it is missing and then out/.partial-<pid>, after removing the
-// staging folders that earlier runs left when they were killed (those whose process is gone; a
-// folder of a run still going is left alone). The command writes every output into path().
+// How: create(out) makes out when it is missing and then out/.partial-<host>-<pid>
+// (process_mark, file_io.h), after removing the staging folders that earlier runs of this machine
+// left when they were killed (those whose process is gone; a folder of a run still going, or of
+// another machine, is left alone). The command writes every output into path().
 // publish() renames each entry of the staging folder into out (a folder replaces the folder of
 // that name) and removes the staging folder: the renames stay inside one file system, so the
 // window in which out holds files of two runs is these few renames, not the whole run.

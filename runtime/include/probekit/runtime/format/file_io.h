@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -47,6 +48,15 @@ Result<std::vector<std::uint8_t>> read_file_checked(std::string_view path, std::
 Status write_file_atomic(std::string_view path, std::span<const std::uint8_t> bytes);
 // The same for text (its bytes as they are: no newline conversion).
 Status write_file_atomic(std::string_view path, std::string_view text);
+
+// A process's mark in the names of what it leaves while it writes (temporaries, staging
+// folders): "<host>-<pid>", the host name with '-' read as '_', so that a later run can tell what
+// a process of its own machine left and is gone. pid 0: this process.
+std::string process_mark(long pid = 0);
+// Whether `name` begins with the process_mark() of a process of this machine that no longer
+// runs. Marks of other machines (a shard on another host writing into a shared folder) and of
+// live processes give false, as do names without a mark. POSIX; false on Windows.
+bool marked_by_dead_local_process(std::string_view name);
 
 // Asks the operating system to put a file's bytes, or a folder's entries (the names renamed into
 // it), on the disk before returning (fsync). An io Error names the path. On Windows folders are
