@@ -13,6 +13,7 @@
 
 #include "cli_runner.h"
 #include "probekit/hdr/formats.h"
+#include "probekit/testing/sanitizers.h"
 
 namespace probekit::cli {
 namespace {
@@ -92,6 +93,7 @@ TEST_F(CliHdrReport, PeakMemoryIsAboutOneImage) {
   const auto r = test::run_probekit_within({"hdr", "report", large.string(), "-o", out_.string(), "-q"},
                                            std::chrono::seconds(60));
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  if (probekit::testing::kAddressSanitizer) GTEST_SKIP() << probekit::testing::kPeakMemoryUnderAsan;
   const long image_kib = 2048L * 1024 * 12 / 1024;
   EXPECT_LT(r.max_rss_kib, image_kib * 5 / 4 + 20 * 1024) << "KiB at the peak, for a " << image_kib << " KiB image";
 }

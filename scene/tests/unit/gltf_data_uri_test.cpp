@@ -14,6 +14,7 @@
 #include "gltf_test_builder.h"
 #include "image_test_util.h"
 #include "probekit/scene/gltf_import.h"
+#include "probekit/testing/sanitizers.h"
 #include "probekit/testing/shared_data.h"
 
 namespace probekit::scene {
@@ -153,6 +154,7 @@ TEST(GltfDataUri, LargeEmbeddedBuffersCostAFewCopies) {
   const double ratio = static_cast<double>(peak) / static_cast<double>(file_size);
   std::printf("import of a %.0f MiB file: peak %.0f MiB above the process before it (%.2f x the file)\n",
               static_cast<double>(file_size) / (1 << 20), static_cast<double>(peak) / (1 << 20), ratio);
+  if (probekit::testing::kAddressSanitizer) GTEST_SKIP() << probekit::testing::kPeakMemoryUnderAsan;
   EXPECT_LT(ratio, 5.0);
 }
 
@@ -189,6 +191,7 @@ TEST(GltfDataUri, LargeEmbeddedImagesCostAFewCopies) {
   const double ratio = static_cast<double>(peak) / static_cast<double>(file_size);
   std::printf("import of a %.0f MiB file with one image: peak %.0f MiB above the process before it (%.2f x the file)\n",
               static_cast<double>(file_size) / (1 << 20), static_cast<double>(peak) / (1 << 20), ratio);
+  if (probekit::testing::kAddressSanitizer) GTEST_SKIP() << probekit::testing::kPeakMemoryUnderAsan;
   EXPECT_LT(ratio, 5.0);
 }
 
