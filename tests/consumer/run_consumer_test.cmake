@@ -1,5 +1,6 @@
 # Installs the build tree into a scratch prefix, configures and builds tests/consumer against
-# it with find_package(probekit), and runs the result.
+# it with find_package(probekit) and the flags the package was built with (PACKAGE_CXX_FLAGS,
+# PACKAGE_EXE_LINKER_FLAGS), and runs the result.
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${PROBEKIT_BUILD_DIR} --prefix ${prefix}
@@ -9,6 +10,7 @@ if(NOT rc EQUAL 0)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
                         -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                        "-DCMAKE_CXX_FLAGS=${PACKAGE_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${PACKAGE_EXE_LINKER_FLAGS}"
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "configuring the consumer against the installed package failed (${rc})")
