@@ -30,6 +30,13 @@ std::vector<std::string> small_demo(const fs::path& out) {
       "128",  "--previews",      "2",          "--race-frames",    "2",   "--race-size",      "160x90", "--threads", "2"};
 }
 
+// A run that must succeed: when it does not, its exit code and error output are the message.
+::testing::AssertionResult runs(const std::vector<std::string>& args) {
+  const RunResult r = run_probekit(args);
+  if (r.exit_code == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "exit " << r.exit_code << ": " << r.err;
+}
+
 TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   const fs::path out = dir / "demo";  // created by the demo
@@ -119,7 +126,7 @@ TEST(CliDemo, RunsEndToEndAndTheReportAgreesWithTheWorld) {
 TEST(CliDemo, AKilledDemoLeavesTheLastCompleteRunInPlace) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   const fs::path out = dir / "demo";
-  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  ASSERT_TRUE(runs(small_demo(out)));
   const std::string track = slurp(out / "track.glb"), world = slurp(out / "world.probes");
   std::vector<std::string> other = small_demo(out);
   other[6] = "7";  // another seed: another track and world
@@ -136,7 +143,7 @@ TEST(CliDemo, AKilledDemoLeavesTheLastCompleteRunInPlace) {
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   EXPECT_TRUE(slurp(out / "track.glb") == track) << "the killed run replaced track.glb";
   EXPECT_TRUE(slurp(out / "world.probes") == world);
-  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  ASSERT_TRUE(runs(small_demo(out)));
   for (const auto& entry : fs::directory_iterator(out)) {
     EXPECT_NE(entry.path().filename().string().rfind(".partial-", 0), 0u) << entry.path() << " was left behind";
   }
@@ -154,7 +161,7 @@ class CliDemoCancel : public ::testing::TestWithParam<DemoSignal> {};
 TEST_P(CliDemoCancel, StopsAndLeavesTheLastCompleteRun) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   const fs::path out = dir / "demo";
-  ASSERT_EQ(run_probekit(small_demo(out)).exit_code, 0);
+  ASSERT_TRUE(runs(small_demo(out)));
   std::set<std::string> before;
   for (const auto& entry : fs::directory_iterator(out)) before.insert(entry.path().filename().string());
   const std::string track = slurp(out / "track.glb"), world = slurp(out / "world.probes");
@@ -194,8 +201,8 @@ TEST(CliDemo, TheSameSeedGivesTheSameTrackAndWorldBytes) {
   probekit::testing::ScratchDir dir("probekit-cli-demo");
   std::vector<std::string> one = small_demo(dir / "one"), two = small_demo(dir / "two");
   two.back() = "1";  // --threads 1 against 2: the bake is deterministic across thread counts
-  ASSERT_EQ(run_probekit(one).exit_code, 0);
-  ASSERT_EQ(run_probekit(two).exit_code, 0);
+  ASSERT_TRUE(runs(one));
+  ASSERT_TRUE(runs(two));
   const auto world = read_probes_file(dir / "one" / "world.probes");
   ASSERT_TRUE(world.ok() && !world->environment_maps.empty());
   const std::string map = world->environment_maps[0].path;
