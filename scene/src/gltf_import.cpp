@@ -14,6 +14,7 @@
 #include "gltf_load.h"
 #include "gltf_preflight.h"
 #include "json_util.h"
+#include "meshopt_decode.h"
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/scene/uri.h"
@@ -29,13 +30,17 @@ using detail::JsonPath;
 // checks every buffer's bytes against its byteLength, so that tinygltf's own checks cannot fail
 // with a message that does not name the buffer.
 //
+// EXT_meshopt_compression fallback buffers are never read: tinygltf is served zeros of their
+// byteLength under a placeholder name, which the compressed views are decoded into after the load
+// (meshopt_decode.h).
+//
 // Data URIs are decoded here, and the buffer's URI in `doc` replaced by a short placeholder
 // that tinygltf then asks the callback for like a file (embedded_buffers counts them). Left to
 // tinygltf, a data URI was copied five times over (its JSON tree, the buffer's uri, a substring,
 // the decoded string, the data): 8 bytes of memory for every byte of the file. Here the URI
 // text is dropped from the tree as soon as it is decoded.
 Status prepare_buffers(Json& doc, const std::string& file, const ResourceReader& resources,
-                       const ImportOptions& options, ImportReport& report, detail::TinyGltfInput& input,
+                       const ImportOptions& options, bool is_glb, ImportReport& report, detail::TinyGltfInput& input,
                        std::size_t& embedded_buffers) {
   embedded_buffers = 0;
   Json* buffers = doc.is_object() && doc.contains("buffers") ? &doc["buffers"] : nullptr;
@@ -43,10 +48,17 @@ Status prepare_buffers(Json& doc, const std::string& file, const ResourceReader&
   for (std::size_t i = 0; i < buffers->size(); ++i) {
     Json& b = (*buffers)[i];
     const std::string element = "buffers[" + std::to_string(i) + "]";
+    const auto length = b["byteLength"].get<std::uint64_t>();
+    if (detail::is_meshopt_fallback_buffer(doc, i, is_glb)) {
+      // Never read: the compressed views decode into these zeros (counted by the preflight).
+      input.callback_buffers.emplace_back(static_cast<std::size_t>(length), std::uint8_t{0});
+      b["uri"] = "probekit-fallback-buffer-" + std::to_string(i) + ".bin";
+      ++embedded_buffers;
+      continue;
+    }
     const Json* uri_value = detail::find_member(b, "uri");
     if (uri_value == nullptr) continue;  // the GLB BIN chunk, checked by the preflight
     const std::string& uri = uri_value->get_ref<const std::string&>();
-    const auto length = b["byteLength"].get<std::uint64_t>();
     if (is_data_uri(uri)) {
       if (length > options.max_data_uri_bytes) {
         return Error{file, element,
@@ -166,9 +178,11 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
   if (glb && glb->bin) context.glb_bin_size = glb->bin->size();
   context.report = &scene.report;
   context.max_data_uri_bytes = options.max_data_uri_bytes;
+  context.max_decompressed_bytes = options.max_decompressed_bytes;
   if (auto s = detail::preflight_gltf(*doc, context); !s) return s.error();
   std::size_t embedded_buffers = 0;
-  if (auto s = prepare_buffers(*doc, name, resources, options, scene.report, input, embedded_buffers); !s) {
+  if (auto s = prepare_buffers(*doc, name, resources, options, glb.has_value(), scene.report, input, embedded_buffers);
+      !s) {
     return s.error();
   }
   // Data-URI images go past tinygltf as placeholder file names (with TINYGLTF_NO_EXTERNAL_IMAGE it
@@ -218,6 +232,7 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
                        std::to_string(length)};
     }
   }
+  if (auto s = detail::decode_meshopt_views(*doc, *model, name); !s) return s.error();
   detail::BuildContext build;
   build.doc = &*doc;
   build.model = &*model;

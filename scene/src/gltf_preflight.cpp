@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "meshopt_decode.h"
 #include "probekit/runtime/core/bytes.h"
 #include "probekit/scene/uri.h"
 
@@ -24,11 +25,15 @@ namespace {
     }                                      \
   } while (0)
 
-constexpr std::array<std::string_view, 5> kSupportedExtensions = {
+constexpr std::array<std::string_view, 9> kSupportedExtensions = {
     "KHR_lights_punctual", "KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing", "KHR_mesh_quantization",
     // Accepted but not applied: textures are sampled without their transform (a warning says
     // so). A baker's albedo lookup is the only thing it affects.
-    "KHR_texture_transform"};
+    "KHR_texture_transform",
+    // Compressed geometry and images (meshopt_decode.h, draco_decode.h, image_decode.h).
+    "EXT_meshopt_compression", "KHR_draco_mesh_compression", "EXT_texture_webp",
+    // Read only where a material has no pbrMetallicRoughness: diffuse as base colour.
+    "KHR_materials_pbrSpecularGlossiness"};
 
 constexpr std::array<std::string_view, 13> kCollections = {
     "accessors", "animations", "buffers",  "bufferViews", "cameras", "images",  "materials",
@@ -330,8 +335,31 @@ class Preflight {
     return Ok{};
   }
 
+  // The buffer's EXT_meshopt_compression object, and the bytes a fallback buffer will take
+  // (it is allocated at its byteLength and decoded into).
+  Status check_meshopt_buffer(const Json& b, std::size_t i, std::uint64_t length, const JsonPath& p,
+                              std::uint64_t& fallback_bytes) const {
+    if (const Json* ext = find_member(b, "extensions")) {
+      if (const Json* m = find_member(*ext, kMeshoptExtension)) {
+        const JsonPath mp = p.member("extensions").member(kMeshoptExtension);
+        if (!m->is_object()) return mp.error("expected an object, found " + describe_kind(*m));
+        PROBEKIT_TRY(opt_bool(*m, "fallback", mp));
+      }
+    }
+    if (!is_meshopt_fallback_buffer(doc_, i, ctx_.is_glb)) return Ok{};
+    fallback_bytes += length;
+    if (fallback_bytes > ctx_.max_decompressed_bytes) {
+      return p.error("the EXT_meshopt_compression fallback buffers declare " + std::to_string(fallback_bytes) +
+                         " bytes together, over the limit of " + std::to_string(ctx_.max_decompressed_bytes) +
+                         " for decompressed data",
+                     ErrorKind::limit);
+    }
+    return Ok{};
+  }
+
   Status check_buffers() const {
     const JsonPath base = root_.member("buffers");
+    std::uint64_t fallback_bytes = 0;
     for (std::size_t i = 0; i < count("buffers"); ++i) {
       const Json& b = item("buffers", i);
       const JsonPath p = base.index(i);
@@ -340,7 +368,8 @@ class Preflight {
       auto length = opt_uint(b, "byteLength", p, 1);
       if (!length) return length.error();
       PROBEKIT_TRY(opt_string(b, "uri", p));
-      if (find_member(b, "uri") != nullptr) continue;
+      PROBEKIT_TRY(check_meshopt_buffer(b, i, **length, p, fallback_bytes));
+      if (find_member(b, "uri") != nullptr || is_meshopt_fallback_buffer(doc_, i, ctx_.is_glb)) continue;
       // No URI: the GLB's BIN chunk, which only the first buffer of a GLB may use.
       if (!ctx_.is_glb) return p.error("buffer has no uri (only the first buffer of a .glb may omit it)");
       if (i != 0) return p.error("only the first buffer of a .glb may omit its uri");
@@ -389,6 +418,76 @@ class Preflight {
                        " run past the end of buffer " + std::to_string(v["buffer"].get<std::size_t>()) + " (" +
                        std::to_string(buffer_length) + " bytes)");
       }
+      PROBEKIT_TRY(check_meshopt_view(v, **length, *stride, p));
+    }
+    return Ok{};
+  }
+
+  // A view's EXT_meshopt_compression object against the extension's rules, and a view in a
+  // fallback buffer (which has no bytes of its own) against having one.
+  Status check_meshopt_view(const Json& v, std::uint64_t length, std::optional<std::uint64_t> view_stride,
+                            const JsonPath& p) const {
+    const Json* ext = find_member(v, "extensions");
+    const Json* m = ext != nullptr ? find_member(*ext, kMeshoptExtension) : nullptr;
+    const auto buffer = v["buffer"].get<std::size_t>();
+    if (m == nullptr) {
+      if (is_meshopt_fallback_buffer(doc_, buffer, ctx_.is_glb)) {
+        return p.error("refers to buffer " + std::to_string(buffer) +
+                       ", an EXT_meshopt_compression fallback buffer without data, but is not compressed");
+      }
+      return Ok{};
+    }
+    const JsonPath mp = p.member("extensions").member(kMeshoptExtension);
+    if (!m->is_object()) return mp.error("expected an object, found " + describe_kind(*m));
+    for (std::string_view key : {"buffer", "byteLength", "byteStride", "count", "mode"})
+      PROBEKIT_TRY(require(*m, key, mp));
+    PROBEKIT_TRY(opt_ref(*m, "buffer", mp, "buffers"));
+    PROBEKIT_TRY(opt_enum_string(*m, "mode", mp, {"ATTRIBUTES", "TRIANGLES", "INDICES"}));
+    PROBEKIT_TRY(opt_enum_string(*m, "filter", mp, {"NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL"}));
+    auto offset = opt_uint(*m, "byteOffset", mp);
+    if (!offset) return offset.error();
+    auto compressed = opt_uint(*m, "byteLength", mp, 1);
+    if (!compressed) return compressed.error();
+    auto stride_value = opt_uint(*m, "byteStride", mp, 1, 256);
+    if (!stride_value) return stride_value.error();
+    auto count_value = opt_uint(*m, "count", mp, 1);
+    if (!count_value) return count_value.error();
+    const std::uint64_t stride = **stride_value;
+    const std::uint64_t n = **count_value;
+    const std::string mode = (*m)["mode"].get<std::string>();
+    const std::string filter = m->value("filter", std::string("NONE"));
+    const JsonPath sp = mp.member("byteStride");
+    if (mode == "ATTRIBUTES" && stride % 4 != 0) {
+      return sp.error("byteStride " + std::to_string(stride) + " is not a multiple of 4 (mode ATTRIBUTES)");
+    }
+    if (mode != "ATTRIBUTES") {
+      if (stride != 2 && stride != 4) return sp.error("byteStride must be 2 or 4 for index data (mode " + mode + ")");
+      if (filter != "NONE") return mp.member("filter").error("mode " + mode + " allows no filter");
+      if (mode == "TRIANGLES" && n % 3 != 0) {
+        return mp.member("count").error("count " + std::to_string(n) + " is not a multiple of 3 (mode TRIANGLES)");
+      }
+    }
+    if ((filter == "OCTAHEDRAL" && stride != 4 && stride != 8) || (filter == "QUATERNION" && stride != 8)) {
+      return sp.error("byteStride " + std::to_string(stride) + " is not one the " + filter + " filter allows");
+    }
+    if (view_stride && *view_stride != stride) {
+      return sp.error("byteStride " + std::to_string(stride) + " differs from the bufferView's " +
+                      std::to_string(*view_stride));
+    }
+    if (auto size = checked_mul_add(n, stride, 0); !size || *size != length) {
+      return mp.error("count x byteStride (" + std::to_string(n) + " x " + std::to_string(stride) +
+                      ") is not the bufferView's byteLength " + std::to_string(length));
+    }
+    const auto source = (*m)["buffer"].get<std::size_t>();
+    if (is_meshopt_fallback_buffer(doc_, source, ctx_.is_glb)) {
+      return mp.member("buffer").error("refers to fallback buffer " + std::to_string(source) +
+                                       ", which holds no compressed data");
+    }
+    const std::uint64_t source_length = item("buffers", source)["byteLength"].get<std::uint64_t>();
+    if (!range_fits(offset->value_or(0), **compressed, source_length)) {
+      return mp.error("compressed bytes " + std::to_string(offset->value_or(0)) + " + " + std::to_string(**compressed) +
+                      " run past the end of buffer " + std::to_string(source) + " (" + std::to_string(source_length) +
+                      " bytes)");
     }
     return Ok{};
   }
@@ -509,6 +608,14 @@ class Preflight {
       PROBEKIT_TRY(check_common(t, p));
       PROBEKIT_TRY(opt_ref(t, "sampler", p, "samplers"));
       PROBEKIT_TRY(opt_ref(t, "source", p, "images"));
+      if (const Json* ext = find_member(t, "extensions")) {
+        if (const Json* webp = find_member(*ext, "EXT_texture_webp")) {
+          const JsonPath wp = p.member("extensions").member("EXT_texture_webp");
+          if (!webp->is_object()) return wp.error("expected an object, found " + describe_kind(*webp));
+          PROBEKIT_TRY(require(*webp, "source", wp));
+          PROBEKIT_TRY(opt_ref(*webp, "source", wp, "images"));
+        }
+      }
     }
     return Ok{};
   }
@@ -559,6 +666,15 @@ class Preflight {
           if (!strength->is_object()) return sp.error("expected an object, found " + describe_kind(*strength));
           PROBEKIT_TRY(opt_number(*strength, "emissiveStrength", sp, 0.0, std::numeric_limits<double>::infinity()));
         }
+        if (const Json* sg = find_member(*ext, "KHR_materials_pbrSpecularGlossiness")) {
+          const JsonPath sp = p.member("extensions").member("KHR_materials_pbrSpecularGlossiness");
+          if (!sg->is_object()) return sp.error("expected an object, found " + describe_kind(*sg));
+          PROBEKIT_TRY(opt_numbers(*sg, "diffuseFactor", 4, sp, 0.0, 1.0, true));
+          PROBEKIT_TRY(opt_numbers(*sg, "specularFactor", 3, sp, 0.0, 1.0, true));
+          PROBEKIT_TRY(opt_number(*sg, "glossinessFactor", sp, 0.0, 1.0, true));
+          PROBEKIT_TRY(check_texture_info(*sg, "diffuseTexture", sp));
+          PROBEKIT_TRY(check_texture_info(*sg, "specularGlossinessTexture", sp));
+        }
       }
     }
     return Ok{};
@@ -603,14 +719,36 @@ class Preflight {
             }
           }
         }
-        if (const Json* ext = find_member(prim, "extensions")) {
-          if (find_member(*ext, "KHR_draco_mesh_compression") != nullptr) {
-            // Only reached when the file lists draco as used but not required: the primitive
-            // then also has uncompressed fallback data, which is what gets imported.
-            warn(pp, "KHR_draco_mesh_compression is not implemented; the uncompressed fallback is used");
-          }
-        }
+        PROBEKIT_TRY(check_draco_primitive(prim, pp));
       }
+    }
+    return Ok{};
+  }
+
+  // A primitive's KHR_draco_mesh_compression object: the view with the compressed mesh, and
+  // the Draco attribute ids of a subset of the primitive's attributes. Draco meshes are
+  // triangle lists.
+  Status check_draco_primitive(const Json& prim, const JsonPath& pp) const {
+    const Json* ext = find_member(prim, "extensions");
+    const Json* draco = ext != nullptr ? find_member(*ext, "KHR_draco_mesh_compression") : nullptr;
+    if (draco == nullptr) return Ok{};
+    const JsonPath dp = pp.member("extensions").member("KHR_draco_mesh_compression");
+    if (!draco->is_object()) return dp.error("expected an object, found " + describe_kind(*draco));
+    PROBEKIT_TRY(require(*draco, "bufferView", dp));
+    PROBEKIT_TRY(require(*draco, "attributes", dp));
+    PROBEKIT_TRY(opt_ref(*draco, "bufferView", dp, "bufferViews"));
+    const Json& attributes = (*draco)["attributes"];
+    const JsonPath ap = dp.member("attributes");
+    if (!attributes.is_object()) return ap.error("expected an object, found " + describe_kind(attributes));
+    for (auto it = attributes.begin(); it != attributes.end(); ++it) {
+      if (auto id = read_uint(it.value(), ap.member(it.key())); !id) return id.error();
+      if (find_member(prim["attributes"], it.key()) == nullptr) {
+        return ap.member(it.key()).error("the primitive has no attribute " + it.key());
+      }
+    }
+    if (const Json* mode = find_member(prim, "mode"); mode != nullptr && mode->get<std::uint64_t>() != 4) {
+      return pp.member("mode").error("unsupported: a KHR_draco_mesh_compression primitive must be a triangle list",
+                                     ErrorKind::unsupported);
     }
     return Ok{};
   }

@@ -36,7 +36,8 @@ struct PreflightContext {
   bool is_glb = false;
   std::optional<std::size_t> glb_bin_size;  // size of the GLB BIN chunk when there is one
   ImportReport* report = nullptr;
-  std::uint64_t max_data_uri_bytes = ~std::uint64_t{0};  // ImportOptions::max_data_uri_bytes
+  std::uint64_t max_data_uri_bytes = ~std::uint64_t{0};      // ImportOptions::max_data_uri_bytes
+  std::uint64_t max_decompressed_bytes = ~std::uint64_t{0};  // ImportOptions::max_decompressed_bytes
 };
 
 // The extensions the importer implements (they may appear in extensionsRequired).

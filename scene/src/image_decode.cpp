@@ -1,5 +1,6 @@
 // PNG and JPEG decoding to 8-bit RGBA with stb_image (its implementation lives in
-// io/src/stb_image_impl.cpp; this file only calls it). See image_decode.h.
+// io/src/stb_image_impl.cpp; this file only calls it), and WebP (EXT_texture_webp) with libwebp
+// 1.2 (Debian libwebp-dev). See image_decode.h.
 #include "probekit/scene/image_decode.h"
 
 #include <climits>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include <stb_image.h>
+#include <webp/decode.h>
 
 namespace probekit::scene {
 
@@ -88,6 +90,52 @@ std::string check_png_chunks(std::span<const std::uint8_t> b) {
   return {};
 }
 
+// The size a WebP's headers declare, and why it cannot be decoded (an empty string when it can).
+struct WebpHeader {
+  int width = 0;
+  int height = 0;
+  std::string problem;
+  ErrorKind kind = ErrorKind::malformed;
+};
+
+WebpHeader read_webp_header(std::span<const std::uint8_t> bytes) {
+  WebpHeader out;
+  WebPBitstreamFeatures features{};
+  const VP8StatusCode status = WebPGetFeatures(bytes.data(), bytes.size(), &features);
+  if (status != VP8_STATUS_OK) {
+    out.problem = status == VP8_STATUS_NOT_ENOUGH_DATA ? "cannot read the WebP header: the file is truncated"
+                                                       : "cannot read the WebP header (corrupt file, libwebp status " +
+                                                             std::to_string(static_cast<int>(status)) + ")";
+    return out;
+  }
+  if (features.has_animation != 0) {
+    out.problem = "unsupported: animated WebP (a texture has one frame)";
+    out.kind = ErrorKind::unsupported;
+    return out;
+  }
+  out.width = features.width;
+  out.height = features.height;
+  return out;
+}
+
+Result<ImageRgba8> decode_webp(std::span<const std::uint8_t> bytes, const std::string& name,
+                               const EncodedImageSize& header) {
+  int width = 0;
+  int height = 0;
+  // Owned at once, so that a failed allocation below cannot leak libwebp's buffer.
+  std::unique_ptr<std::uint8_t, void (*)(void*)> data(WebPDecodeRGBA(bytes.data(), bytes.size(), &width, &height),
+                                                      &WebPFree);
+  if (data == nullptr) return Error{name, {}, "WebP decoding failed (corrupt or truncated file)"};
+  if (width != header.width || height != header.height) {
+    return Error{name, {}, "image size changed between header and decoding (corrupt file)"};
+  }
+  ImageRgba8 image;
+  image.width = width;
+  image.height = height;
+  image.pixels.assign(data.get(), data.get() + header.rgba8_bytes());
+  return image;
+}
+
 }  // namespace
 
 EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes) {
@@ -96,6 +144,10 @@ EncodedImageFormat detect_image_format(std::span<const std::uint8_t> bytes) {
     return EncodedImageFormat::png;
   }
   if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return EncodedImageFormat::jpeg;
+  if (bytes.size() >= 12 && std::memcmp(bytes.data(), "RIFF", 4) == 0 &&
+      std::memcmp(bytes.data() + 8, "WEBP", 4) == 0) {
+    return EncodedImageFormat::webp;
+  }
   return EncodedImageFormat::unknown;
 }
 
@@ -105,7 +157,8 @@ Result<EncodedImageSize> read_image_size(std::span<const std::uint8_t> bytes, co
   if (format == EncodedImageFormat::unknown) {
     return Error{name,
                  {},
-                 "unsupported: image is neither PNG nor JPEG (the only formats glTF 2.0 core allows)",
+                 "unsupported: image is neither PNG, JPEG nor WebP (glTF 2.0 core allows PNG and JPEG, "
+                 "EXT_texture_webp adds WebP)",
                  ErrorKind::unsupported};
   }
   if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
@@ -123,7 +176,12 @@ Result<EncodedImageSize> read_image_size(std::span<const std::uint8_t> bytes, co
   int width = 0;
   int height = 0;
   int channels = 0;
-  if (stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &width, &height, &channels) == 0) {
+  if (format == EncodedImageFormat::webp) {
+    const WebpHeader webp = read_webp_header(bytes);
+    if (!webp.problem.empty()) return Error{name, {}, webp.problem, webp.kind};
+    width = webp.width;
+    height = webp.height;
+  } else if (stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &width, &height, &channels) == 0) {
     return Error{name, {}, std::string("cannot read the image header: ") + stbi_failure_reason()};
   }
   if (width <= 0 || height <= 0) {
@@ -146,6 +204,7 @@ Result<ImageRgba8> decode_image_rgba8(std::span<const std::uint8_t> bytes, const
   const auto header = read_image_size(bytes, name, limits);
   if (!header) return header.error();
   const EncodedImageFormat format = detect_image_format(bytes);
+  if (format == EncodedImageFormat::webp) return decode_webp(bytes, name, *header);
   const int size = static_cast<int>(bytes.size());
   const int width = header->width;
   const int height = header->height;

@@ -1,6 +1,8 @@
 // Flattening a glTF 2.0 document into world-space meshes, materials, lights, cameras and probe
 // volumes (glTF 2.0 sections 3.5 nodes, 3.7 meshes, 3.9 materials, 3.8 textures, 3.10 cameras;
-// KHR_lights_punctual; EXT_mesh_gpu_instancing; KHR_materials_emissive_strength).
+// KHR_lights_punctual; EXT_mesh_gpu_instancing; KHR_materials_emissive_strength;
+// KHR_materials_pbrSpecularGlossiness as a fallback; EXT_texture_webp sources;
+// KHR_draco_mesh_compression primitives, draco_decode.h).
 // gltf_import.h states the behaviour; the preflight has already checked every type and
 // reference, so this file only checks what depends on the data (accessor contents, indices).
 #include "scene_build.h"
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "accessor_read.h"
+#include "draco_decode.h"
 #include "mesh_repair.h"
 #include "probekit/runtime/core/bytes.h"
 #include "probekit/scene/image_decode.h"
@@ -95,7 +98,8 @@ class SceneBuilder {
       if (g.emissiveFactor.size() == 3) {
         m.emissive_factor = {clamp01(g.emissiveFactor[0]), clamp01(g.emissiveFactor[1]), clamp01(g.emissiveFactor[2])};
       }
-      if (const Json* ext = materials != nullptr ? find_member((*materials)[i], "extensions") : nullptr) {
+      const Json* ext = materials != nullptr ? find_member((*materials)[i], "extensions") : nullptr;
+      if (ext != nullptr) {
         if (const Json* es = find_member(*ext, "KHR_materials_emissive_strength")) {
           if (const Json* v = find_member(*es, "emissiveStrength")) m.emissive_strength = v->get<float>();
         }
@@ -104,15 +108,52 @@ class SceneBuilder {
           g.alphaMode == "MASK" ? AlphaMode::mask : (g.alphaMode == "BLEND" ? AlphaMode::blend : AlphaMode::opaque);
       m.alpha_cutoff = static_cast<float>(std::max(0.0, g.alphaCutoff));
       m.double_sided = g.doubleSided;
-      auto base =
-          resolve_texture(g.pbrMetallicRoughness.baseColorTexture, element + ".pbrMetallicRoughness.baseColorTexture");
-      if (!base) return base.error();
-      m.base_color_texture = *base;
+      const Json* spec_gloss = ext != nullptr ? find_member(*ext, kSpecularGlossiness) : nullptr;
+      if (spec_gloss != nullptr && find_member((*materials)[i], "pbrMetallicRoughness") == nullptr) {
+        if (auto s = apply_specular_glossiness(*spec_gloss, element, m); !s) return s;
+      } else {
+        auto base = resolve_texture(g.pbrMetallicRoughness.baseColorTexture,
+                                    element + ".pbrMetallicRoughness.baseColorTexture");
+        if (!base) return base.error();
+        m.base_color_texture = *base;
+      }
       auto emissive = resolve_texture(g.emissiveTexture, element + ".emissiveTexture");
       if (!emissive) return emissive.error();
       m.emissive_texture = *emissive;
       scene_.materials.push_back(std::move(m));
     }
+    return Ok{};
+  }
+
+  static constexpr const char* kSpecularGlossiness = "KHR_materials_pbrSpecularGlossiness";
+
+  // A material with no pbrMetallicRoughness but KHR_materials_pbrSpecularGlossiness: the diffuse
+  // colour and texture are the albedo a baker needs, so they become the base colour; the
+  // surface is taken as a dielectric (metallic 0) with roughness 1 - glossiness. Specular colour
+  // and the specular-glossiness texture are not converted (a warning says so).
+  Status apply_specular_glossiness(const Json& sg, const std::string& element, Material& m) {
+    const std::string where = element + ".extensions." + kSpecularGlossiness;
+    m.base_color_factor = {1.0f, 1.0f, 1.0f, 1.0f};
+    if (const Json* d = find_member(sg, "diffuseFactor")) {
+      m.base_color_factor = {clamp01((*d)[0].get<double>()), clamp01((*d)[1].get<double>()),
+                             clamp01((*d)[2].get<double>()), clamp01((*d)[3].get<double>())};
+    }
+    m.metallic_factor = 0.0f;
+    m.roughness_factor = 1.0f - clamp01(sg.value("glossinessFactor", 1.0));
+    if (const Json* t = find_member(sg, "diffuseTexture")) {
+      tinygltf::TextureInfo info;
+      info.index = t->value("index", -1);
+      info.texCoord = t->value("texCoord", 0);
+      if (const Json* te = find_member(*t, "extensions"); te != nullptr && find_member(*te, "KHR_texture_transform")) {
+        info.extensions["KHR_texture_transform"] = tinygltf::Value();
+      }
+      auto base = resolve_texture(info, where + ".diffuseTexture");
+      if (!base) return base.error();
+      m.base_color_texture = *base;
+    }
+    warn(element, std::string(kSpecularGlossiness) +
+                      " converted: diffuse as base colour, metallic 0, roughness 1 - glossiness (specular colour "
+                      "ignored)");
     return Ok{};
   }
 
@@ -139,9 +180,10 @@ class SceneBuilder {
       return ref;
     }
     const tinygltf::Texture& texture = model_.textures[static_cast<std::size_t>(info.index)];
-    if (texture.source < 0) {
+    const int source = texture_source(static_cast<std::size_t>(info.index));
+    if (source < 0) {
       warn(element, "textures[" + std::to_string(info.index) +
-                        "] has no PNG or JPEG source (it may need an image extension); texture ignored");
+                        "] has no PNG, JPEG or WebP source (it may need an image extension); texture ignored");
       return ref;
     }
     if (texture.sampler >= 0) {
@@ -157,7 +199,7 @@ class SceneBuilder {
           s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? TextureFilter::nearest : TextureFilter::linear;
     }
     ref.uv_set = static_cast<std::uint32_t>(info.texCoord);
-    auto image = decoded_image(static_cast<std::size_t>(texture.source));
+    auto image = decoded_image(static_cast<std::size_t>(source));
     if (!image) {
       if (options_.strict || over_texture_budget_) return image.error();
       warn(element, image.error().to_string() + "; the material keeps its factors (lenient mode)");
@@ -165,6 +207,16 @@ class SceneBuilder {
     }
     ref.texture = *image;
     return ref;
+  }
+
+  // The image a texture samples: its EXT_texture_webp source when it has one (a loader that
+  // reads WebP takes it over the core source, which is then a PNG/JPEG fallback), else "source".
+  int texture_source(std::size_t index) const {
+    const Json& t = doc_["textures"][index];
+    if (const Json* ext = find_member(t, "extensions")) {
+      if (const Json* webp = find_member(*ext, "EXT_texture_webp")) return (*webp)["source"].get<int>();
+    }
+    return model_.textures[index].source;
   }
 
   // Counts an image's decoded size against ImportOptions::max_texture_bytes before it is decoded.
@@ -657,7 +709,7 @@ class SceneBuilder {
                          " triangles (ImportOptions::max_triangles) after flattening " + element,
                      ErrorKind::limit);
       }
-      auto decoded = decode_primitive(prim, element);
+      auto decoded = decode_primitive(prim, doc_["meshes"][mesh_index]["primitives"][k], element);
       if (!decoded) return decoded.error();
       if (!*decoded) continue;
       const DecodedPrimitive& d = **decoded;
@@ -717,7 +769,7 @@ class SceneBuilder {
 
   // Reads one primitive's vertices and builds its triangle list (still in mesh space). nullopt
   // when the primitive is skipped (points, lines, no positions in lenient mode).
-  Result<std::optional<DecodedPrimitive>> decode_primitive(const tinygltf::Primitive& prim,
+  Result<std::optional<DecodedPrimitive>> decode_primitive(const tinygltf::Primitive& prim, const Json& prim_json,
                                                            const std::string& element) {
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
@@ -734,11 +786,75 @@ class SceneBuilder {
       return std::optional<DecodedPrimitive>{};
     }
     const std::string attributes = element + ".attributes";
+    std::optional<DracoGeometry> draco;
+    if (const Json* ext = find_member(prim_json, "extensions")) {
+      if (const Json* dj = find_member(*ext, "KHR_draco_mesh_compression")) {
+        auto decoded = decode_draco(prim, *dj, position->second, element + ".extensions.KHR_draco_mesh_compression");
+        if (!decoded) return decoded.error();
+        draco = std::move(*decoded);
+      }
+    }
+    draco_ = draco ? &*draco : nullptr;
     DecodedPrimitive d;
-    if (auto s = read_vertices(prim, position->second, attributes, d); !s) return s.error();
-    if (auto s = assign_material(prim, attributes, d); !s) return s.error();
-    if (auto s = build_triangles(prim, mode, element, attributes, d); !s) return s.error();
+    Status s = read_vertices(prim, position->second, attributes, d);
+    if (s.ok()) s = assign_material(prim, attributes, d);
+    if (s.ok()) s = build_triangles(prim, mode, element, attributes, d);
+    draco_ = nullptr;
+    if (!s.ok()) return s.error();
     return std::optional<DecodedPrimitive>{std::move(d)};
+  }
+
+  static int accessor_components(const tinygltf::Accessor& a) {
+    return a.type == TINYGLTF_TYPE_SCALAR ? 1 : (a.type >= 2 && a.type <= 4 ? a.type : 0);
+  }
+
+  // The Draco mesh of a KHR_draco_mesh_compression primitive: the attributes the importer reads
+  // (POSITION, NORMAL, TEXCOORD_0/1, COLOR_0) that the extension maps, and the triangles. Its
+  // decoded size, from the accessors, is checked against max_decompressed_bytes first.
+  Result<DracoGeometry> decode_draco(const tinygltf::Primitive& prim, const Json& ext, int position,
+                                     const std::string& element) {
+    std::vector<DracoAttributeRequest> wanted;
+    std::uint64_t floats_per_vertex = 0;
+    for (const char* name : {"POSITION", "NORMAL", "TEXCOORD_0", "TEXCOORD_1", "COLOR_0"}) {
+      const Json* id = find_member(ext["attributes"], name);
+      const auto it = prim.attributes.find(name);
+      if (id == nullptr || it == prim.attributes.end()) continue;
+      const int components = accessor_components(model_.accessors[static_cast<std::size_t>(it->second)]);
+      wanted.push_back({name, id->get<std::uint32_t>(), components});
+      floats_per_vertex += static_cast<std::uint64_t>(components);
+    }
+    DracoExpectation expected;
+    expected.vertex_count = accessor_count(accessors_, position);
+    expected.index_count = prim.indices >= 0 ? accessor_count(accessors_, prim.indices) : 0;
+    const auto bytes = checked_mul_add(expected.vertex_count, 4 * floats_per_vertex, 4 * expected.index_count);
+    if (!bytes || *bytes > options_.max_decompressed_bytes) {
+      return error(element,
+                   "the decoded mesh would take more than the limit of " +
+                       std::to_string(options_.max_decompressed_bytes) + " bytes for decompressed data",
+                   ErrorKind::limit);
+    }
+    const auto view_index = ext["bufferView"].get<std::size_t>();
+    const tinygltf::BufferView& view = model_.bufferViews[view_index];
+    auto span =
+        checked_subspan(model_.buffers[static_cast<std::size_t>(view.buffer)].data, view.byteOffset, view.byteLength);
+    if (!span) return error(element, "bufferView " + std::to_string(view_index) + " runs past its buffer");
+    return decode_draco_mesh(*span, wanted, expected, file_, element);
+  }
+
+  // Attribute values from the primitive's Draco mesh when it maps `name`, else from the
+  // accessor (read_accessor_floats).
+  Status read_attribute(int accessor, const std::string& name, int components, std::initializer_list<int> allowed,
+                        const std::string& element, std::vector<float>& values) {
+    if (draco_ != nullptr) {
+      if (auto it = draco_->attributes.find(name); it != draco_->attributes.end()) {
+        if (accessor_components(model_.accessors[static_cast<std::size_t>(accessor)]) != components) {
+          return error(element, "accessor " + std::to_string(accessor) + " has the wrong type for " + name);
+        }
+        values = it->second;
+        return Ok{};
+      }
+    }
+    return read_accessor_floats(accessors_, accessor, components, allowed, element, values);
   }
 
   // The primitive's POSITION (accessor `position`) and its optional NORMAL, TEXCOORD_n and
@@ -749,7 +865,7 @@ class SceneBuilder {
                                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
                                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
     std::vector<float> values;
-    if (auto s = read_accessor_floats(accessors_, position, 3, kAnyType, attributes + ".POSITION", values); !s)
+    if (auto s = read_attribute(position, "POSITION", 3, kAnyType, attributes + ".POSITION", values); !s)
       return s.error();
     const std::size_t n = values.size() / 3;
     d.positions.resize(n);
@@ -763,8 +879,8 @@ class SceneBuilder {
       return Ok{};
     };
     if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-      if (auto s = read_accessor_floats(
-              accessors_, it->second, 3,
+      if (auto s = read_attribute(
+              it->second, "NORMAL", 3,
               {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT},
               attributes + ".NORMAL", values);
           !s) {
@@ -778,18 +894,17 @@ class SceneBuilder {
       const std::string name = "TEXCOORD_" + std::to_string(set);
       auto it = prim.attributes.find(name);
       if (it == prim.attributes.end()) continue;
-      if (auto s = read_accessor_floats(accessors_, it->second, 2, kAnyType, attributes + "." + name, values); !s)
-        return s.error();
+      if (auto s = read_attribute(it->second, name, 2, kAnyType, attributes + "." + name, values); !s) return s.error();
       if (auto s = same_count(name, values.size() / 2); !s) return s.error();
       d.uvs[set].resize(n);
       for (std::size_t v = 0; v < n; ++v) d.uvs[set][v] = {values[2 * v], values[2 * v + 1]};
     }
     if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
       const int components = model_.accessors[static_cast<std::size_t>(it->second)].type == TINYGLTF_TYPE_VEC3 ? 3 : 4;
-      if (auto s = read_accessor_floats(accessors_, it->second, components,
-                                        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                                         TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                                        attributes + ".COLOR_0", values);
+      if (auto s = read_attribute(it->second, "COLOR_0", components,
+                                  {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                                  attributes + ".COLOR_0", values);
           !s) {
         return s.error();
       }
@@ -830,7 +945,9 @@ class SceneBuilder {
                          const std::string& attributes, DecodedPrimitive& d) {
     const std::size_t n = d.positions.size();
     std::vector<std::uint32_t> indices;
-    if (prim.indices >= 0) {
+    if (draco_ != nullptr) {
+      indices = draco_->indices;
+    } else if (prim.indices >= 0) {
       if (auto s = read_accessor_indices(accessors_, prim.indices, element + ".indices", indices); !s) return s.error();
     } else {
       indices.resize(n);
@@ -888,6 +1005,7 @@ class SceneBuilder {
   std::vector<int> parents_;
   std::vector<std::optional<LightMode>> light_modes_;  // light_mode's answers, per node
   std::unordered_map<std::size_t, Result<std::int32_t>> image_cache_;
+  const DracoGeometry* draco_ = nullptr;  // the Draco mesh of the primitive being decoded, if any
   std::optional<std::uint32_t> default_material_;
   std::uint64_t triangles_ = 0;
   std::uint64_t texture_bytes_ = 0;  // decoded textures so far, for max_texture_bytes

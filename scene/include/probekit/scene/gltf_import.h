@@ -90,6 +90,12 @@ struct ImportOptions {
   // it is decoded. Embedding is meant for small assets; the import holds about three times the
   // URI's size while it decodes one (the file, the parsed text, the bytes).
   std::uint64_t max_data_uri_bytes = std::uint64_t{512} << 20;
+  // Most bytes of decompressed geometry: the EXT_meshopt_compression fallback buffers without
+  // data together (each is allocated at its byteLength and the compressed views decoded into
+  // it), and each KHR_draco_mesh_compression mesh's decoded vertices and indices (counted from
+  // the accessors before decoding). Checked before allocation; a small file can otherwise
+  // declare gigabytes.
+  std::uint64_t max_decompressed_bytes = std::uint64_t{2} << 30;
   // Largest texture accepted (checked from the image header before decoding).
   io::ImageLimits texture_limits{};
   // Most bytes the decoded textures may hold together, 0 for no limit (the bake's
