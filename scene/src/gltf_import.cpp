@@ -9,6 +9,7 @@
 #include <span>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "glb.h"
 #include "gltf_load.h"
@@ -126,6 +127,26 @@ std::vector<std::uint8_t> rebuild_glb(const detail::GlbChunks& chunks) {
   return out;
 }
 
+// tinygltf 2.7 refuses a primitive whose indices accessor has no bufferView, which is how a
+// KHR_draco_mesh_compression primitive declares its indices (the triangles are in the Draco
+// mesh). Such "indices" are taken out of the JSON that tinygltf reads, and put back for the
+// scene build, which reads them from the JSON (scene_build.cpp). Returns what was taken out.
+std::vector<std::pair<Json*, Json>> hide_draco_indices(Json& doc) {
+  std::vector<std::pair<Json*, Json>> hidden;
+  Json* meshes = doc.contains("meshes") ? &doc["meshes"] : nullptr;
+  if (meshes == nullptr) return hidden;
+  for (Json& mesh : *meshes) {
+    for (Json& prim : mesh["primitives"]) {
+      const Json* ext = detail::find_member(prim, "extensions");
+      if (ext == nullptr || detail::find_member(*ext, "KHR_draco_mesh_compression") == nullptr) continue;
+      if (!prim.contains("indices")) continue;
+      hidden.emplace_back(&prim, std::move(prim["indices"]));
+      prim.erase("indices");
+    }
+  }
+  return hidden;
+}
+
 Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::string& name,
                              const ResourceReader& resources, const ImportOptions& options) {
   if (bytes.size() > options.max_file_bytes) {
@@ -197,9 +218,10 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
       *uri = "probekit-embedded-image-" + std::to_string(i);
     }
   }
-  // tinygltf reads the JSON without the data URIs.
+  auto hidden_indices = hide_draco_indices(*doc);
+  // tinygltf reads the JSON without the data URIs (and without the Draco primitives' indices).
   std::vector<std::uint8_t> rewritten;
-  if (embedded_buffers > 0 || !embedded_images.empty()) {
+  if (embedded_buffers > 0 || !embedded_images.empty() || !hidden_indices.empty()) {
     std::string text = doc->dump();
     if (glb) {
       while (text.size() % 4 != 0) text += ' ';
@@ -211,6 +233,7 @@ Result<Scene> import_checked(std::span<const std::uint8_t> bytes, const std::str
     }
     input.bytes = rewritten;
   }
+  for (auto& [prim, indices] : hidden_indices) (*prim)["indices"] = std::move(indices);
 
   // tinygltf, then our checks of what it loaded.
   auto model = detail::load_with_tinygltf(input, name);

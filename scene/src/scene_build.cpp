@@ -670,11 +670,11 @@ class SceneBuilder {
   }
 
   // Upper bound on the triangles a primitive makes, from its accessor counts (before decoding).
-  std::uint64_t triangle_estimate(const tinygltf::Primitive& p) const {
+  std::uint64_t triangle_estimate(const tinygltf::Primitive& p, const Json& prim_json) const {
     const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
     std::uint64_t n = 0;
-    if (p.indices >= 0) {
-      n = accessor_count(accessors_, p.indices);
+    if (const int indices = index_accessor(p, prim_json); indices >= 0) {
+      n = accessor_count(accessors_, indices);
     } else if (auto it = p.attributes.find("POSITION"); it != p.attributes.end()) {
       n = accessor_count(accessors_, it->second);
     }
@@ -702,14 +702,15 @@ class SceneBuilder {
     for (std::size_t k = 0; k < mesh.primitives.size(); ++k) {
       const tinygltf::Primitive& prim = mesh.primitives[k];
       const std::string element = at("meshes", mesh_index) + ".primitives[" + std::to_string(k) + "]";
-      const auto budget = checked_mul_add(triangle_estimate(prim), instances->size(), triangles_);
+      const Json& prim_json = doc_["meshes"][mesh_index]["primitives"][k];
+      const auto budget = checked_mul_add(triangle_estimate(prim, prim_json), instances->size(), triangles_);
       if (!budget || *budget > options_.max_triangles) {
         return error(node_element,
                      "the scene would have more than " + std::to_string(options_.max_triangles) +
                          " triangles (ImportOptions::max_triangles) after flattening " + element,
                      ErrorKind::limit);
       }
-      auto decoded = decode_primitive(prim, doc_["meshes"][mesh_index]["primitives"][k], element);
+      auto decoded = decode_primitive(prim, prim_json, element);
       if (!decoded) return decoded.error();
       if (!*decoded) continue;
       const DecodedPrimitive& d = **decoded;
@@ -789,7 +790,8 @@ class SceneBuilder {
     std::optional<DracoGeometry> draco;
     if (const Json* ext = find_member(prim_json, "extensions")) {
       if (const Json* dj = find_member(*ext, "KHR_draco_mesh_compression")) {
-        auto decoded = decode_draco(prim, *dj, position->second, element + ".extensions.KHR_draco_mesh_compression");
+        auto decoded = decode_draco(prim, *dj, position->second, index_accessor(prim, prim_json),
+                                    element + ".extensions.KHR_draco_mesh_compression");
         if (!decoded) return decoded.error();
         draco = std::move(*decoded);
       }
@@ -804,6 +806,14 @@ class SceneBuilder {
     return std::optional<DecodedPrimitive>{std::move(d)};
   }
 
+  // The primitive's indices accessor, or -1. tinygltf does not see those of Draco primitives
+  // (gltf_import.cpp hides them: they have no bufferView), so they are read from the JSON.
+  static int index_accessor(const tinygltf::Primitive& p, const Json& prim_json) {
+    if (p.indices >= 0) return p.indices;
+    const Json* indices = find_member(prim_json, "indices");
+    return indices != nullptr ? indices->get<int>() : -1;
+  }
+
   static int accessor_components(const tinygltf::Accessor& a) {
     return a.type == TINYGLTF_TYPE_SCALAR ? 1 : (a.type >= 2 && a.type <= 4 ? a.type : 0);
   }
@@ -811,7 +821,7 @@ class SceneBuilder {
   // The Draco mesh of a KHR_draco_mesh_compression primitive: the attributes the importer reads
   // (POSITION, NORMAL, TEXCOORD_0/1, COLOR_0) that the extension maps, and the triangles. Its
   // decoded size, from the accessors, is checked against max_decompressed_bytes first.
-  Result<DracoGeometry> decode_draco(const tinygltf::Primitive& prim, const Json& ext, int position,
+  Result<DracoGeometry> decode_draco(const tinygltf::Primitive& prim, const Json& ext, int position, int indices,
                                      const std::string& element) {
     std::vector<DracoAttributeRequest> wanted;
     std::uint64_t floats_per_vertex = 0;
@@ -825,7 +835,7 @@ class SceneBuilder {
     }
     DracoExpectation expected;
     expected.vertex_count = accessor_count(accessors_, position);
-    expected.index_count = prim.indices >= 0 ? accessor_count(accessors_, prim.indices) : 0;
+    expected.index_count = indices >= 0 ? accessor_count(accessors_, indices) : 0;
     const auto bytes = checked_mul_add(expected.vertex_count, 4 * floats_per_vertex, 4 * expected.index_count);
     if (!bytes || *bytes > options_.max_decompressed_bytes) {
       return error(element,

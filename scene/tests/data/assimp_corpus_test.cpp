@@ -1,6 +1,6 @@
 // The bad-input corpus: every glTF file in Debian's assimp-testmodels package (many of them
 // deliberately broken: wrong types, out-of-range indices, recursive nodes, missing buffers,
-// infinite vertices, Draco, glTF 1.0). Each must import or fail with an Error that names the
+// infinite vertices, glTF 1.0; the Draco sample now imports). Each must import or fail with an Error that names the
 // file and says what is wrong; none may crash (the asan preset runs this under ASan). For the
 // files whose defect is known, the test also checks that the message is about that defect.
 // Skips when the package is not installed.
@@ -49,7 +49,6 @@ TEST(AssimpCorpus, EveryGltf2FileImportsOrFailsCleanly) {
       {"glTF2/RecursiveNodes/RecursiveNodes.gltf", "cycle"},
       {"glTF2/wrongTypes/badArray.gltf", "meshes[0].primitives: expected an array"},
       {"glTF2/wrongTypes/badString.gltf", "scenes[0].name: expected a string"},
-      {"glTF2/draco/2CylinderEngine.gltf", "KHR_draco_mesh_compression"},
   };
   std::size_t imported = 0;
   std::size_t refused = 0;

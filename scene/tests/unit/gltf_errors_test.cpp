@@ -101,8 +101,8 @@ const Case kCases[] = {
      ErrorKind::unsupported},
     {"required_extension",
      [](GltfBuilder& b) {
-       b.json["extensionsUsed"].push_back("KHR_draco_mesh_compression");
-       b.json["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+       b.json["extensionsUsed"].push_back("KHR_texture_basisu");
+       b.json["extensionsRequired"] = {"KHR_texture_basisu"};
      },
      "extensionsRequired[0]", ErrorKind::unsupported},
     {"required_not_used", [](GltfBuilder& b) { b.json["extensionsRequired"] = {"KHR_materials_emissive_strength"}; },
