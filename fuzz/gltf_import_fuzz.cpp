@@ -8,12 +8,21 @@
 // lenient one succeeds with the same scene (repairs apply only to what strict refuses), and
 // the same import without texture decoding gives the same geometry; an accepted scene passes
 // validate_scene, and the exporter writes it as a GLB that imports again, strictly, to the
-// same triangles.
+// same triangles. Seeds for the compressed forms (EXT_meshopt_compression views with all three
+// codecs and two filters, a KHR_draco_mesh_compression primitive, an EXT_texture_webp image, a
+// KHR_materials_pbrSpecularGlossiness material) are made with the libraries' own encoders, so
+// that mutations reach the decoders (meshoptimizer, Draco and libwebp are system libraries:
+// their code is exercised, not instrumented).
 #include <cstdint>
 #include <cstring>
 #include <span>
 #include <string>
 #include <vector>
+
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
+#include <meshoptimizer.h>
+#include <webp/encode.h>
 
 #include "fuzz_util.h"
 #include "glb_builder.h"
@@ -51,6 +60,7 @@ ImportOptions fuzz_options(bool strict, bool textures) {
   options.texture_limits.max_dimension = 1024;
   options.texture_limits.max_pixels = 1 << 16;
   options.max_triangles = 1 << 16;
+  options.max_decompressed_bytes = 1 << 20;
   return options;
 }
 
@@ -115,6 +125,121 @@ std::string quad_gltf(const std::string& uri) {
          R"({"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}]})";
 }
 
+const float kQuad[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+const std::uint32_t kQuadTriangles[6] = {0, 1, 2, 2, 1, 3};
+
+void append(std::vector<std::uint8_t>& bin, const std::vector<std::uint8_t>& bytes) {
+  while (bin.size() % 4 != 0) bin.push_back(0);
+  bin.insert(bin.end(), bytes.begin(), bytes.end());
+}
+
+// The quad with EXPONENTIAL positions, OCTAHEDRAL normals, TRIANGLES indices and an INDICES
+// copy of them (a second primitive), all decoded into a fallback buffer without data.
+std::vector<std::uint8_t> meshopt_quad_glb() {
+  std::vector<std::uint8_t> exp(sizeof kQuad);
+  meshopt_encodeFilterExp(exp.data(), 4, 12, 16, kQuad);
+  const float normals[16] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::vector<std::uint8_t> oct(16);
+  meshopt_encodeFilterOct(oct.data(), 4, 4, 8, normals);
+  std::vector<std::uint8_t> streams[4];
+  streams[0].resize(meshopt_encodeVertexBufferBound(4, 12));
+  streams[0].resize(meshopt_encodeVertexBuffer(streams[0].data(), streams[0].size(), exp.data(), 4, 12));
+  streams[1].resize(meshopt_encodeVertexBufferBound(4, 4));
+  streams[1].resize(meshopt_encodeVertexBuffer(streams[1].data(), streams[1].size(), oct.data(), 4, 4));
+  streams[2].resize(meshopt_encodeIndexBufferBound(6, 4));
+  streams[2].resize(meshopt_encodeIndexBuffer(streams[2].data(), streams[2].size(), kQuadTriangles, 6));
+  streams[3].resize(meshopt_encodeIndexSequenceBound(6, 4));
+  streams[3].resize(meshopt_encodeIndexSequence(streams[3].data(), streams[3].size(), kQuadTriangles, 6));
+  const char* modes[4] = {"ATTRIBUTES", "ATTRIBUTES", "TRIANGLES", "INDICES"};
+  const char* filters[4] = {"EXPONENTIAL", "OCTAHEDRAL", "NONE", "NONE"};
+  const std::size_t strides[4] = {12, 4, 2, 4};
+  const std::size_t counts[4] = {4, 4, 6, 6};
+  std::vector<std::uint8_t> bin;
+  std::string views;
+  std::size_t fallback = 0;
+  for (int i = 0; i < 4; ++i) {
+    append(bin, streams[i]);
+    views += std::string(i > 0 ? "," : "") + R"({"buffer":1,"byteOffset":)" + std::to_string(fallback) +
+             R"(,"byteLength":)" + std::to_string(counts[i] * strides[i]) +
+             R"(,"extensions":{"EXT_meshopt_compression":{"buffer":0,"byteOffset":)" +
+             std::to_string(bin.size() - streams[i].size()) + R"(,"byteLength":)" + std::to_string(streams[i].size()) +
+             R"(,"byteStride":)" + std::to_string(strides[i]) + R"(,"count":)" + std::to_string(counts[i]) +
+             R"(,"mode":")" + modes[i] + R"(","filter":")" + filters[i] + R"("}}})";
+    fallback += (counts[i] * strides[i] + 3) / 4 * 4;
+  }
+  const std::string json =
+      std::string(R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_meshopt_compression"],)") +
+      R"("extensionsRequired":["EXT_meshopt_compression"],"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)" +
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2},)" +
+      R"({"attributes":{"POSITION":0},"indices":3}]}],)" + R"("buffers":[{"byteLength":)" + std::to_string(bin.size()) +
+      R"(},{"byteLength":)" + std::to_string(fallback) +
+      R"(,"extensions":{"EXT_meshopt_compression":{"fallback":true}}}],"bufferViews":[)" + views + "]," +
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"},)" +
+      R"({"bufferView":1,"componentType":5120,"normalized":true,"count":4,"type":"VEC3"},)" +
+      R"({"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"},)" +
+      R"({"bufferView":3,"componentType":5125,"count":6,"type":"SCALAR"}]})";
+  return probekit::fuzz::glb(json, bin);
+}
+
+// The quad as a Draco mesh with positions and texture coordinates.
+std::vector<std::uint8_t> draco_quad_glb() {
+  draco::TriangleSoupMeshBuilder builder;
+  builder.Start(2);
+  const int pos = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int uv = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+  for (std::uint32_t f = 0; f < 2; ++f) {
+    const float* c[3] = {&kQuad[3 * kQuadTriangles[3 * f]], &kQuad[3 * kQuadTriangles[3 * f + 1]],
+                         &kQuad[3 * kQuadTriangles[3 * f + 2]]};
+    builder.SetAttributeValuesForFace(pos, draco::FaceIndex(f), c[0], c[1], c[2]);
+    builder.SetAttributeValuesForFace(uv, draco::FaceIndex(f), c[0], c[1], c[2]);
+  }
+  const std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+  PROBEKIT_FUZZ_CHECK(mesh != nullptr);
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 12);
+  draco::EncoderBuffer encoded;
+  PROBEKIT_FUZZ_CHECK(encoder.EncodeMeshToBuffer(*mesh, &encoded).ok());
+  const std::vector<std::uint8_t> bin(encoded.data(), encoded.data() + encoded.size());
+  const std::string points = std::to_string(mesh->num_points());
+  const std::string json =
+      std::string(R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],)") +
+      R"("extensionsRequired":["KHR_draco_mesh_compression"],"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)" +
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,)" +
+      R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":)" +
+      std::to_string(mesh->attribute(pos)->unique_id()) + R"(,"TEXCOORD_0":)" +
+      std::to_string(mesh->attribute(uv)->unique_id()) + R"(}}}}]}],)" + R"("buffers":[{"byteLength":)" +
+      std::to_string(bin.size()) + R"(}],"bufferViews":[{"buffer":0,"byteLength":)" + std::to_string(bin.size()) +
+      "}]," + R"("accessors":[{"componentType":5126,"count":)" + points + R"(,"type":"VEC3"},)" +
+      R"({"componentType":5126,"count":)" + points + R"(,"type":"VEC2"},)" +
+      R"({"componentType":5123,"count":6,"type":"SCALAR"}]})";
+  return probekit::fuzz::glb(json, bin);
+}
+
+// A triangle whose material has only KHR_materials_pbrSpecularGlossiness, its diffuse texture
+// a lossy WebP through EXT_texture_webp.
+std::vector<std::uint8_t> webp_spec_gloss_glb() {
+  std::vector<std::uint8_t> rgba(8 * 8 * 4);
+  for (std::size_t i = 0; i < rgba.size(); ++i) rgba[i] = static_cast<std::uint8_t>(i * 29);
+  std::uint8_t* encoded = nullptr;
+  const std::size_t size = WebPEncodeRGBA(rgba.data(), 8, 8, 32, 80.0f, &encoded);
+  PROBEKIT_FUZZ_CHECK(size > 0);
+  const std::vector<std::uint8_t> webp(encoded, encoded + size);
+  WebPFree(encoded);
+  auto out = probekit::fuzz::textured_triangle_glb(webp, "image/webp");
+  // Rewritten in place: the JSON chunk keeps its length (the replacements are padded with spaces).
+  std::string json(out.begin() + 20, out.begin() + 20 + static_cast<std::ptrdiff_t>(out[12] | (out[13] << 8)));
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    json.replace(json.find(from), from.size(), to);
+  };
+  replace(R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}])",
+          R"("materials":[{"extensions":{"KHR_materials_pbrSpecularGlossiness":{"diffuseFactor":[1,0.5,0.5,1],)"
+          R"("glossinessFactor":0.4,"diffuseTexture":{"index":0}}}}])");
+  replace(R"("textures":[{"source":0}])", R"("textures":[{"extensions":{"EXT_texture_webp":{"source":0}}}])");
+  const std::vector<std::uint8_t> bin(out.begin() + 28 + static_cast<std::ptrdiff_t>(out[12] | (out[13] << 8)),
+                                      out.end());
+  return probekit::fuzz::glb(json, bin);
+}
+
 }  // namespace
 
 void probekit::fuzz::write_seeds(SeedWriter& seeds) {
@@ -127,6 +252,14 @@ void probekit::fuzz::write_seeds(SeedWriter& seeds) {
   const auto png = probekit::io::encode_png(rgb);
   PROBEKIT_FUZZ_CHECK(png.ok());
   seeds.write("textured_triangle.glb", textured_triangle_glb(*png, "image/png"));
+  for (const auto& [name, bytes] :
+       {std::pair<std::string, std::vector<std::uint8_t>>{"meshopt_quad.glb", meshopt_quad_glb()},
+        {"draco_quad.glb", draco_quad_glb()},
+        {"webp_spec_gloss.glb", webp_spec_gloss_glb()}}) {
+    // Each seed must import, or the fuzzer would start from a file refused at its first check.
+    PROBEKIT_FUZZ_CHECK(import_gltf_from_memory(bytes, name, fuzz_resources(), fuzz_options(true, true)).ok());
+    seeds.write(name, bytes);
+  }
   // The exporter's GLB of the quad scene (volume cube, lights, camera, sky) and of the textured one.
   for (const auto& [name, bytes] :
        {std::pair<std::string, std::vector<std::uint8_t>>{"exported_quad.glb", {embedded.begin(), embedded.end()}},

@@ -13,7 +13,10 @@
 //  - the node graph: every node has at most one parent, there are no cycles, scenes list
 //    root nodes only, without repeats;
 //  - asset.version 2.x, and every extension in extensionsRequired being one the importer
-//    implements ("unsupported:" errors otherwise).
+//    implements ("unsupported:" errors otherwise);
+//  - the extension objects it implements: EXT_meshopt_compression on buffers and views (the
+//    rules of meshopt_decode.h), KHR_draco_mesh_compression on primitives, EXT_texture_webp on
+//    textures, KHR_materials_pbrSpecularGlossiness on materials.
 // Accessor ranges inside buffer views are checked when an accessor is read (accessor_read.h),
 // where the message can name the element that uses it.
 //

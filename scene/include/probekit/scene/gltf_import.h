@@ -14,12 +14,25 @@
 //    times instance transform) becomes its own Mesh.
 //  - Materials: base colour factor and texture (sRGB), emissive factor and texture (sRGB) with
 //    KHR_materials_emissive_strength, metallic and roughness factors, alpha mode and cutoff,
-//    double-sided. Textures are decoded from PNG and JPEG (image_decode.h) with their sampler's
-//    wrap modes and magnification filter. KHR_texture_transform is ignored with a warning.
-//    Primitives without a material get the glTF default material (Material::is_default).
+//    double-sided. Textures are decoded from PNG, JPEG and (EXT_texture_webp, whose source is
+//    preferred to a texture's core source) WebP (image_decode.h) with their sampler's wrap modes
+//    and magnification filter. KHR_texture_transform is ignored with a warning. A material
+//    without pbrMetallicRoughness but with KHR_materials_pbrSpecularGlossiness takes its diffuse
+//    factor and texture as base colour, metallic 0 and roughness 1 - glossiness (a warning per
+//    material says so; the specular colour is dropped). Primitives without a material get the
+//    glTF default material (Material::is_default).
 //  - KHR_lights_punctual lights, placed by their node; the node's extras (or those of its
 //    nearest ancestor that has the key) may say "probekit_light": "realtime" or "baked"
 //    (default baked). Cameras, placed by their node.
+//  - Compressed geometry: EXT_meshopt_compression buffer views (all three codecs and the
+//    OCTAHEDRAL, QUATERNION and EXPONENTIAL filters; fallback buffers without data), decoded
+//    before anything reads them (meshopt_decode.h in src/), and KHR_draco_mesh_compression
+//    primitives (positions, normals, texture coordinates, colours and triangles from the Draco
+//    mesh; draco_decode.h in src/). Both are checked as untrusted input: every count, stride,
+//    offset and length from the file before use, the decoded size against
+//    max_decompressed_bytes before allocation, the decoders' results after; a corrupt stream is
+//    an Error naming "bufferViews[3].extensions.EXT_meshopt_compression" or
+//    "meshes[0].primitives[1].extensions.KHR_draco_mesh_compression".
 //  - Probe volumes: nodes whose extras hold a probekit volume (volume_description.h). Their own
 //    meshes are not imported as geometry.
 //  - The imported scene's extras: probekit_sky (Scene::sky) and probekit_track (Scene::track,
