@@ -36,12 +36,13 @@ if(TARGET probekit_io)
   target_include_directories(hdr_reader_fuzz SYSTEM PRIVATE ${PROBEKIT_FUZZ_STB_DIR})
   probekit_add_fuzzer(image_decode_fuzz probekit::scene)
   target_include_directories(image_decode_fuzz SYSTEM PRIVATE ${PROBEKIT_FUZZ_STB_DIR})
-  # Its seeds are made with the encoders of meshoptimizer, Draco and libwebp.
+  # Its seeds are made with the encoders of meshoptimizer, Draco and libwebp; io before Draco,
+  # whose shared library exports a stb_image of its own (scene/tests/CMakeLists.txt).
   find_package(meshoptimizer REQUIRED)
   find_package(draco REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
-  probekit_add_fuzzer(gltf_import_fuzz probekit::scene meshoptimizer::meshoptimizer draco::draco PkgConfig::WEBP)
+  probekit_add_fuzzer(gltf_import_fuzz probekit::scene probekit::io meshoptimizer::meshoptimizer draco::draco PkgConfig::WEBP)
   probekit_add_fuzzer(shard_part_fuzz probekit::bake)
   probekit_add_fuzzer(json_readers_fuzz probekit::io probekit::scene probekit::bake)
 endif()

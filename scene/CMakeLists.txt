@@ -11,7 +11,10 @@
 # is a tool library; nothing of them reaches runtime or an installed target):
 # EXT_meshopt_compression with libmeshoptimizer-dev (CMake package meshoptimizer),
 # KHR_draco_mesh_compression with libdraco-dev (CMake package draco) and EXT_texture_webp with
-# libwebp-dev (pkg-config module libwebp: Debian 12's libwebp ships no CMake package).
+# libwebp-dev (pkg-config module libwebp: Debian 12's libwebp ships no CMake package). Debian's
+# libdraco.so exports its own stb_image: a program must have probekit::io (whose stb_image the
+# scene's image decoding is written against) before draco on its link line, as CMake orders it
+# when draco comes to a program through this library only.
 find_package(nlohmann_json REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(draco REQUIRED)

@@ -14,10 +14,12 @@
 #include <string>
 #include <vector>
 
+#include <dlfcn.h>
 #include <draco/compression/encode.h>
 #include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
 #include <meshoptimizer.h>
+#include <stb_image.h>
 #include <webp/encode.h>
 
 #include "gltf_test_builder.h"
@@ -87,6 +89,18 @@ void expect_error(const Result<Scene>& scene, const std::string& element, ErrorK
 
 Result<Scene> import_glb(const GltfBuilder& b, const ImportOptions& options = {}) {
   return import_bytes(b.glb(), options, no_resource_reader(), "test.glb");
+}
+
+// ---- linking ------------------------------------------------------------------------------
+
+// Debian's libdraco.so exports a stb_image of its own; the scene's PNG/JPEG decoding is written
+// against the one probekit::io compiles (its zeroed allocations, the 2.27 checks in
+// image_decode.cpp). This program links Draco directly, so a wrong link order would show here.
+TEST(GltfCompressionLinking, StbImageComesFromProbekitIoNotFromDraco) {
+  Dl_info info{};
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&stbi_load_from_memory), &info), 0);
+  ASSERT_NE(info.dli_fname, nullptr);
+  EXPECT_EQ(std::string(info.dli_fname).find("draco"), std::string::npos) << info.dli_fname;
 }
 
 // ---- EXT_meshopt_compression -------------------------------------------------------------
