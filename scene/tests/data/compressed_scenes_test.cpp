@@ -8,8 +8,8 @@
 //    against japanese-bridge-garden-decoded.glb (glTF-Transform's metalRough(): diffuse as base
 //    colour, metallic 0, roughness 1 - glossiness).
 //  - truck-town: original/town_model.gltf (EXT_texture_webp, percent-encoded image URIs) against
-//    truck-town-png.glb (WebP decoded by sharp, i.e. libwebp, and stored as PNG): pixels within
-//    1 of each other.
+//    truck-town-png.glb (WebP decoded by sharp, i.e. libwebp with its default upsampling, and
+//    stored as PNG): pixels identical.
 // And the assimp-testmodels Draco sample (KHR_draco_mesh_compression), against the counts its
 // own accessors declare.
 #include <algorithm>
@@ -145,7 +145,7 @@ TEST(CompressedScenes, TruckTownWebpMatchesThePngCopy) {
   // Both textures are read through their percent-encoded URIs ("textures%2Fgrass_lossy.webp").
   ASSERT_EQ(a.textures.size(), 2u);
   EXPECT_EQ(a.textures[0].name, "textures%2Fgrass_lossy.webp");
-  expect_same_materials(a, b, 1);
+  expect_same_materials(a, b, 0);
 }
 
 // The Draco sample of Debian's assimp-testmodels: every primitive is compressed; the importer's
