@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
@@ -19,6 +21,42 @@ namespace probekit::bake {
 namespace {
 
 constexpr float kHalfMax = 65504.0f;
+
+// The power of two that brings the largest texel value to at most half the half range (1 when it
+// is there already). A power of two scales floats exactly, so dividing it back out of the SH
+// gives the SH of the unscaled cube; the headroom keeps rounding to half below infinity.
+float pre_exposure(std::span<const float> texels) {
+  float peak = 0.0f;
+  for (const float v : texels) {
+    if (std::isfinite(v)) peak = std::max(peak, std::fabs(v));
+  }
+  constexpr float kTarget = 0.5f * kHalfMax;
+  if (!(peak > kTarget)) return 1.0f;
+  int exponent = 0;
+  std::frexp(peak / kTarget, &exponent);
+  return std::ldexp(1.0f, -exponent);
+}
+
+// texels * exposure to half, saturating to the half range (infinities, and values beyond the
+// range when the exposure is 1); returns how many values saturated. scaled is scratch.
+std::uint32_t convert_to_half(std::span<const float> texels, float exposure, std::span<std::uint16_t> out,
+                              std::vector<float>& scaled) {
+  std::uint32_t saturated = 0;
+  scaled.resize(texels.size());
+  for (std::size_t i = 0; i < texels.size(); ++i) {
+    float v = texels[i] * exposure;
+    if (v > kHalfMax) {
+      v = kHalfMax;
+      ++saturated;
+    } else if (v < -kHalfMax) {
+      v = -kHalfMax;
+      ++saturated;
+    }
+    scaled[i] = v;
+  }
+  float_to_half_batch(scaled, out);
+  return saturated;
+}
 
 int stratum_side(int samples) {
   const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
@@ -166,7 +204,7 @@ std::size_t CaptureWorkspace::max_bytes(const CaptureSettings& settings) {
   return PathWorkspace::max_bytes() + rays * (sizeof(CameraRay) + sizeof(Vec3) + sizeof(PrimaryHit)) +
          static_cast<std::size_t>(settings.face_size) * static_cast<std::size_t>(settings.face_size) *
              (sizeof(double) + sizeof(SphericalRectangle)) +
-         texels * 3 * (sizeof(float) + sizeof(std::uint16_t)) +
+         texels * 3 * (2 * sizeof(float) + sizeof(std::uint16_t)) +
          emitter_samples * (sizeof(RTCRay) + sizeof(CaptureWorkspace::EmitterValue));
 }
 
@@ -233,20 +271,12 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
       add_first_hit(out.stats, ws.primary[i], ws.camera_rays[i].direction, settings.reach);
     }
     const Vec3 mean = sum * inv_spp;
-    for (int c = 0; c < 3; ++c) {
-      float v = mean[c];
-      if (v > kHalfMax) {
-        v = kHalfMax;
-        ++out.stats.saturated_values;
-      } else if (v < -kHalfMax) {
-        v = -kHalfMax;
-        ++out.stats.saturated_values;
-      }
-      ws.texels[3 * t + static_cast<std::size_t>(c)] = v;
-    }
+    for (int c = 0; c < 3; ++c) ws.texels[3 * t + static_cast<std::size_t>(c)] = mean[c];
   }
+  // The SH is projected from a pre-exposed half cube and the exposure divided back out.
+  const float exposure = pre_exposure(ws.texels);
   ws.cube16.resize(values);
-  float_to_half_batch(ws.texels, ws.cube16);
+  out.stats.saturated_values = convert_to_half(ws.texels, exposure, ws.cube16, ws.scaled);
 
   CubeMapView view;
   view.layout = CubeLayout::gl;
@@ -256,12 +286,15 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
         EnvImageView::rgb_f16(ws.cube16.data() + static_cast<std::size_t>(f) * face_values, n, n);
   }
   out.sh = project_cubemap(view);
+  if (exposure != 1.0f) out.sh *= 1.0f / exposure;
   const int emitter_samples = settings.emitter_samples < 0 ? 6 * n * n : settings.emitter_samples;
   if (emitter_samples > 0 && tracer.settings().sample_emitters && tracer.lights().has_emitters()) {
     out.sh += direct_emitter_correction(tracer, p, n, spp, emitter_samples, key, ws, out.rays);
   }
   if (settings.include_direct) out.sh += tracer.punctual_direct_sh(p, out.rays);
-  if (!cubemap.empty()) std::copy(ws.cube16.begin(), ws.cube16.end(), cubemap.begin());
+  // The kept cube holds radiance itself (the atlas shows what the probe saw): values beyond the
+  // half range saturate there, and only there.
+  if (!cubemap.empty()) out.stats.saturated_values = convert_to_half(ws.texels, 1.0f, cubemap, ws.scaled);
   return out;
 }
 

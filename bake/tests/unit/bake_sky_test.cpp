@@ -1,6 +1,7 @@
 // Skies (uniform, environment image with rotation and intensity, Preetham analytic) and light
 // rigs for the global probe.
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -63,6 +64,60 @@ TEST(Sky, UniformSkyIsCapturedWithoutBias) {
   }
   EXPECT_NEAR(expected.ch[2][0], 2.0f * 2.0f * std::sqrt(kPi), 1e-5f);
   EXPECT_EQ(c.stats.hits, 0u);
+}
+
+// A sky brighter than the half range: the capture pre-exposes the cube, so the SH keeps every
+// bit of the radiance; only the cube handed back (the atlas's) saturates.
+TEST(Sky, RadianceBeyondTheHalfRangeIsCapturedWithoutSaturating) {
+  const scene::Scene s = empty_scene();
+  testing::TraceRig rig(s, PathSettings{}, Sky::uniform({1e5f, 3e5f, 5e4f}));
+  CaptureSettings cs;
+  cs.face_size = 4;
+  cs.samples_per_texel = 4;
+  CaptureWorkspace ws;
+  const ProbeCapture c = capture_probe(*rig.paths, {0, 0, 0}, cs, 1, ws);
+  EXPECT_EQ(c.stats.saturated_values, 0u);
+  const RadianceSh expected = rig.sky.radiance_sh();
+  for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(c.sh.at(ch, 0) / expected.at(ch, 0), 1.0f, 2e-3f) << ch;
+
+  std::vector<std::uint16_t> cube(cubemap_value_count(cs.face_size));
+  const ProbeCapture kept = capture_probe(*rig.paths, {0, 0, 0}, cs, 1, ws, cube);
+  EXPECT_EQ(kept.stats.saturated_values, cube.size() / 3 * 2);  // red and green, not blue
+  EXPECT_EQ(max_abs_difference(kept.sh, c.sh), 0.0f);
+}
+
+// The analytic sky in nits, the default one and a clear low sun (whose circumsolar sky exceeds
+// the half range at face size 16): no texel saturates, and the SH is the sky's own projection.
+// The cube kept as radiance (an atlas's) shows what the capture stored before pre-exposure.
+TEST(Sky, AnalyticSkiesAreCapturedWithoutSaturating) {
+  const scene::Scene s = empty_scene();
+  AnalyticSkyParams low_sun;
+  low_sun.sun_elevation_degrees = 15.0f;
+  low_sun.turbidity = 2.0f;
+  for (const AnalyticSkyParams& params : {AnalyticSkyParams{}, low_sun}) {
+    auto sky = Sky::analytic(params);
+    ASSERT_TRUE(sky.ok()) << sky.error().to_string();
+    testing::TraceRig rig(s, PathSettings{}, *sky);
+    CaptureSettings cs;
+    cs.face_size = 16;
+    cs.samples_per_texel = 4;
+    cs.include_direct = false;
+    CaptureWorkspace ws;
+    const ProbeCapture c = capture_probe(*rig.paths, {0, 0, 0}, cs, 3, ws);
+    EXPECT_EQ(c.stats.saturated_values, 0u);
+    const RadianceSh expected = sky->radiance_sh();
+    float worst = 0.0f;
+    for (int ch = 0; ch < 3; ++ch) {
+      for (int i = 0; i < kShCoeffCount; ++i)
+        worst = std::max(worst, std::fabs(c.sh.at(ch, i) - expected.at(ch, i)) / expected.at(ch, 0));
+    }
+    std::vector<std::uint16_t> cube(cubemap_value_count(cs.face_size));
+    const ProbeCapture kept = capture_probe(*rig.paths, {0, 0, 0}, cs, 3, ws, cube);
+    std::printf("sun %g deg, turbidity %g: SH within %.4f of the sky's; radiance cube saturates %u values\n",
+                static_cast<double>(params.sun_elevation_degrees), static_cast<double>(params.turbidity),
+                static_cast<double>(worst), kept.stats.saturated_values);
+    EXPECT_LT(worst, 0.02f);
+  }
 }
 
 TEST(Sky, EnvironmentLookupRotatesAndScales) {

@@ -9,9 +9,12 @@
 // map, sampling.h), stratified on a k x k grid when samples_per_texel = k^2. (Points uniform in
 // the face plane would crowd towards the face corners in solid angle: their plain mean is
 // biased wherever radiance varies inside a texel, by 4 % on the SH of a small lamp at face
-// size 8.) The texels are converted to IEEE half with round to nearest even. A value beyond the half range (65504) is
-// saturated and counted in CaptureStats::saturated_values (energy is lost there: such a scene needs its emission in
-// smaller units). The SH is project_cubemap() of the half cube (exact texel solid angles, sh/project.h), plus, with
+// size 8.) Before the texels are converted to IEEE half (round to nearest even) they are pre-exposed: multiplied
+// by the power of two that brings the probe's brightest value under half the half range (1 when it is already
+// there), so that a scene in physical units (the analytic sky's nits) never saturates. The SH is project_cubemap() of
+// the half cube (exact texel solid angles, sh/project.h) with the exposure divided back out (exact: a power of two),
+// so it holds radiance whatever the exposure. The cube returned to the caller holds radiance itself: a value beyond
+// the half range (65504) saturates there, counted in CaptureStats::saturated_values; the SH is unaffected. Plus, with
 // include_direct, the punctual lights' direct light as exact delta SH (path_tracer.h), which no cubemap texel could
 // hold.
 //
@@ -66,7 +69,9 @@ struct CaptureStats {
   Vec3 nearest_back_direction{};          // unit direction of that hit
   float nearest_front = kInfinity;        // distance to the nearest front-face hit
   Vec3 nearest_front_direction{};
-  std::uint32_t saturated_values = 0;  // cubemap channel values clamped to the half range
+  // Values clamped to the half range: of the returned cube when one is asked for, else of the
+  // pre-exposed cube the SH is projected from (only non-finite radiance saturates there).
+  std::uint32_t saturated_values = 0;
 
   float back_face_ratio() const { return rays > 0 ? static_cast<float>(back_hits) / static_cast<float>(rays) : 0.0f; }
 };
@@ -85,6 +90,7 @@ struct CaptureWorkspace {
   std::vector<PrimaryHit> primary;
   std::vector<float> texels;          // 6 N^2 * 3 floats
   std::vector<std::uint16_t> cube16;  // 6 N^2 * 3 halves
+  std::vector<float> scaled;          // 6 N^2 * 3 floats: the texels pre-exposed
   // Emitter samples seen from the probe and their shadow rays.
   struct EmitterValue {
     Vec3 emission;
