@@ -465,8 +465,7 @@ Status check_memory_limit(const MemoryEstimate& estimate, const BakeSettings& se
                    format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
                    ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
                    format_bytes(estimate.workspace_bytes) + ", scene " + format_bytes(estimate.scene_bytes) +
-                   "), more than the limit of " +
-                   format_bytes(settings.memory_limit_bytes) +
+                   "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
                    "; raise it with --memory-limit or lower the face size, the probe count or the threads",
                ErrorKind::limit};
 }
@@ -480,10 +479,6 @@ Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settin
     Error e = status.error();
     e.file = file;
     return e;
-  }
-  if (inputs.volumes.empty()) {
-    return Error{file, "volumes",
-                 "there is nothing to bake: the scene has no probe volumes and none were given (--volumes)"};
   }
   if (inputs.volumes.size() > kMaxVolumes)
     return Error{file, "volumes", "more than " + std::to_string(kMaxVolumes) + " volumes"};

@@ -6,7 +6,6 @@
 #include <cstring>
 #include <thread>
 
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -215,9 +214,20 @@ TEST(Bake, ChecksSettingsAndVolumes) {
   st.global.source = GlobalProbeSource::point;
   st.global.point = {NAN, 0, 0};
   fails(st, "global probe point");
-  in.volumes.clear();
-  fails(fast(), "volumes", ErrorKind::malformed);
   EXPECT_FALSE(bake(BakeInputs{}, fast()).ok());
+}
+
+// Without volumes the world is the global probe alone: what lights everything.
+TEST(Bake, WithoutVolumesTheWorldHoldsTheGlobalProbeOnly) {
+  const scene::Scene s = test_room();
+  BakeInputs in = inputs_for(s);
+  in.volumes.clear();
+  in.sky = Sky::uniform({0.25f, 0.5f, 1.0f});
+  auto r = bake(in, fast());
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_TRUE(r->world.volumes.empty());
+  EXPECT_EQ(r->report.probes, 0u);
+  EXPECT_EQ(r->world.global_probe, in.sky.radiance_sh());
 }
 
 TEST(Bake, GlobalProbeComesFromTheChosenSource) {

@@ -9,7 +9,8 @@
 //  4. Captures every probe of every volume (capture.h) in parallel, one probe per task.
 //  5. Classifies each probe, relocates invalid ones and recaptures them, then fills the rest
 //     from their neighbours (validity.h).
-//  6. Returns the world (every volume with its probes and validity flags, the global probe),
+//  6. Returns the world (every volume with its probes and validity flags, the global probe; with
+//     no volumes the global probe alone),
 //     the report, and (when keep_cubemaps) every probe's 16F cubemap for an atlas (atlas.h).
 // bake() writes no files: the caller writes the world (format/probes_file.h) and the log (bake_log.h)
 // when it returns, so an interrupted bake leaves nothing behind.
@@ -164,12 +165,11 @@ struct BakeResult {
   std::unique_ptr<TracedScene> traced_scene;
 };
 
-// Checks ranges (face size, samples, bounces, thresholds ...) and that there is at least one
-// volume; the Error names the setting.
+// Checks ranges (face size, samples, bounces, thresholds ...); the Error names the setting.
 Status validate_bake_settings(const BakeSettings& settings);
 
 // What bake() checks before any work: a scene, valid settings (validate_bake_settings, the
-// Error then naming the scene's file), 1 to kMaxVolumes volumes, and volume_keys empty or one
+// Error then naming the scene's file), at most kMaxVolumes volumes, and volume_keys empty or one
 // per volume. bake_shard() makes the same checks, also for a shard that bakes no volume.
 Status validate_bake_inputs(const BakeInputs& inputs, const BakeSettings& settings);
 
