@@ -1,6 +1,11 @@
 // The bake log JSON (bake_log.h), through nlohmann-json.
 #include "probekit/bake/bake_log.h"
 
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <type_traits>
+
 #include <nlohmann/json.hpp>
 
 #include "probekit/runtime/format/file_io.h"
@@ -165,7 +170,158 @@ ordered_json envmaps_json(const BakeReport& r, const BakeLogContext& c) {
   return maps;
 }
 
+ordered_json lighting_json(const BakeLighting& l, const BakeSettings& s) {
+  ordered_json o;
+  o["sky"] = l.sky;
+  if (l.sky == "file") o["sky_file"] = l.sky_file;
+  o["sky_intensity"] = l.sky_intensity;
+  o["sky_rotation_degrees"] = l.sky_rotation_degrees;
+  o["sun_elevation_degrees"] = l.analytic.sun_elevation_degrees;
+  o["sun_azimuth_degrees"] = l.analytic.sun_azimuth_degrees;
+  o["turbidity"] = l.analytic.turbidity;
+  o["sun_illuminance"] = l.analytic.sun_illuminance;
+  o["include_direct"] = s.capture.include_direct;
+  o["bounces"] = s.path.max_bounces;
+  o["russian_roulette_bounces"] = s.path.russian_roulette_bounces;
+  o["sample_emitters"] = s.path.sample_emitters;
+  return o;
+}
+
+ordered_json import_json(const scene::Scene& scene) {
+  const scene::ImportReport& r = scene.report;
+  ordered_json o;
+  o["warnings"] = r.warning_count();
+  ordered_json kinds = ordered_json::array();
+  for (const ImportWarningKind& k : import_warning_kinds(r))
+    kinds.push_back({{"kind", k.kind}, {"warnings", k.warnings}, {"total", k.total}});
+  o["kinds"] = kinds;
+  ordered_json list = ordered_json::array();
+  for (const scene::ImportWarning& w : r.warnings) {
+    ordered_json entry{{"element", w.element}, {"message", w.message}};
+    if (const std::string mesh = mesh_of_warning(scene, w); !mesh.empty()) entry["mesh"] = mesh;
+    list.push_back(entry);
+  }
+  o["list"] = list;
+  o["repairs"] = {{"degenerate_triangles_dropped", r.degenerate_triangles_dropped},
+                  {"nonfinite_triangles_dropped", r.nonfinite_triangles_dropped},
+                  {"out_of_range_triangles_dropped", r.out_of_range_triangles_dropped},
+                  {"normals_repaired", r.normals_repaired},
+                  {"primitives_skipped", r.primitives_skipped},
+                  {"instances_expanded", r.instances_expanded}};
+  return o;
+}
+
+// The message with every run of digits written as #, and the value of the first run.
+std::string warning_kind(const std::string& message, std::uint64_t& first_number) {
+  std::string kind;
+  bool seen = false;
+  for (std::size_t i = 0; i < message.size();) {
+    if (std::isdigit(static_cast<unsigned char>(message[i])) == 0) {
+      kind += message[i++];
+      continue;
+    }
+    std::uint64_t value = 0;
+    while (i < message.size() && std::isdigit(static_cast<unsigned char>(message[i])) != 0) {
+      if (value < (~0ull - 9) / 10) value = value * 10 + static_cast<std::uint64_t>(message[i] - '0');
+      ++i;
+    }
+    if (!seen) first_number = value;
+    seen = true;
+    kind += '#';
+  }
+  if (!seen) first_number = 1;  // a warning without a number counts once
+  return kind;
+}
+
+template <class T>
+bool read_number(const ordered_json& j, const char* key, T& out) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number()) return false;
+  const double v = it->get<double>();
+  if (!std::isfinite(v)) return false;
+  if constexpr (std::is_unsigned_v<T>) {
+    if (v < 0.0 || v > 1e6 || v != std::floor(v)) return false;
+  }
+  out = static_cast<T>(v);
+  return true;
+}
+
+bool read_flag(const ordered_json& j, const char* key, bool& out) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_boolean()) return false;
+  out = it->get<bool>();
+  return true;
+}
+
+bool read_lighting_record(const ordered_json& o, BakeLighting& l) {
+  if (!o.is_object()) return false;
+  const auto sky = o.find("sky");
+  if (sky == o.end() || !sky->is_string()) return false;
+  l.sky = sky->get<std::string>();
+  if (l.sky != "auto" && l.sky != "none" && l.sky != "analytic" && l.sky != "file") return false;
+  if (l.sky == "file") {
+    const auto file = o.find("sky_file");
+    if (file == o.end() || !file->is_string() || file->get<std::string>().empty()) return false;
+    l.sky_file = file->get<std::string>();
+  }
+  return read_number(o, "sky_intensity", l.sky_intensity) &&
+         read_number(o, "sky_rotation_degrees", l.sky_rotation_degrees) &&
+         read_number(o, "sun_elevation_degrees", l.analytic.sun_elevation_degrees) &&
+         read_number(o, "sun_azimuth_degrees", l.analytic.sun_azimuth_degrees) &&
+         read_number(o, "turbidity", l.analytic.turbidity) &&
+         read_number(o, "sun_illuminance", l.analytic.sun_illuminance) &&
+         read_flag(o, "include_direct", l.include_direct) && read_number(o, "bounces", l.bounces) &&
+         read_number(o, "russian_roulette_bounces", l.russian_roulette_bounces) &&
+         read_flag(o, "sample_emitters", l.sample_emitters);
+}
+
 }  // namespace
+
+std::filesystem::path bake_log_path(const std::filesystem::path& world) {
+  return std::filesystem::path(world).replace_extension(".bake.json");
+}
+
+Result<BakeLighting> read_bake_lighting(const std::filesystem::path& path) {
+  auto bytes = read_file(path, std::size_t{64} << 20);  // a log is kilobytes; a huge file is not one
+  if (!bytes.ok()) return bytes.error();
+  const std::string_view text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  const ordered_json j = ordered_json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("format", std::string()) != kBakeLogFormat)
+    return Error{path.string(), "format", "is not a probekit bake log"};
+  const auto record = j.find("lighting");
+  if (record == j.end()) return Error{path.string(), "lighting", "records no lighting (an older bake log)"};
+  BakeLighting lighting;
+  if (!read_lighting_record(*record, lighting))
+    return Error{path.string(), "lighting", "the lighting record is malformed"};
+  lighting.analytic.sky_intensity = lighting.sky_intensity;
+  return lighting;
+}
+
+std::vector<ImportWarningKind> import_warning_kinds(const scene::ImportReport& report) {
+  std::vector<ImportWarningKind> kinds;
+  std::map<std::string, std::size_t> index;
+  for (const scene::ImportWarning& w : report.warnings) {
+    std::uint64_t number = 0;
+    std::string kind = warning_kind(w.message, number);
+    auto [it, added] = index.emplace(kind, kinds.size());
+    if (added) kinds.push_back({std::move(kind), 0, 0});
+    ImportWarningKind& k = kinds[it->second];
+    ++k.warnings;
+    k.total += number;
+  }
+  return kinds;
+}
+
+std::string mesh_of_warning(const scene::Scene& scene, const scene::ImportWarning& warning) {
+  if (warning.element.empty()) return {};
+  for (const scene::Mesh& m : scene.meshes) {
+    const std::string& source = m.source;
+    if (source.rfind(warning.element, 0) == 0 &&
+        (source.size() == warning.element.size() || source[warning.element.size()] == ' '))
+      return m.name;
+  }
+  return {};
+}
 
 std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const BakeLogContext& c) {
   ordered_json j;
@@ -186,6 +342,8 @@ std::string bake_log_json(const BakeReport& r, const BakeSettings& s, const Bake
     j["environment_maps"] = envmaps_json(r, c);
     j["timings"]["environment_map_seconds"] = c.environment_maps->seconds;
   }
+  if (c.lighting != nullptr) j["lighting"] = lighting_json(*c.lighting, s);
+  if (c.imported != nullptr) j["import"] = import_json(*c.imported);
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 

@@ -77,6 +77,7 @@ struct BakeOptions {
   bool no_envmaps = false;
   std::string shard;  // "I/N": bake one part of a distributed bake (shard.h)
   std::string part;   // where the part goes (default: beside the world, <stem>.shard-I-of-N.part)
+  bool verbose = false;
 };
 
 // --- Parsing helpers.
@@ -379,13 +380,64 @@ scene::Scene load_scene(const BakeOptions& o, std::uint64_t memory_limit_bytes) 
   return value_or_throw(scene::import_gltf(o.scene, import_options));
 }
 
+// "3,537": counts people read.
+std::string grouped(std::uint64_t n) {
+  std::string digits = std::to_string(n);
+  for (int i = static_cast<int>(digits.size()) - 3; i > 0; i -= 3) digits.insert(static_cast<std::size_t>(i), ",");
+  return digits;
+}
+
+// One line on stderr that the import warned; with --verbose every warning, naming the mesh it
+// became where there is one (the kinds go into the summary, every warning into the log).
 void warn_about_import(const BakeOptions& o, const scene::Scene& scene) {
-  if (scene.report.warning_count() > 0) {
-    std::fprintf(stderr, "probekit: warning: %s: %zu import warnings (first: %s: %s)\n", o.scene.c_str(),
-                 scene.report.warning_count(),
-                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().element.c_str(),
-                 scene.report.warnings.empty() ? "" : scene.report.warnings.front().message.c_str());
+  const scene::ImportReport& report = scene.report;
+  if (report.warning_count() == 0) return;
+  std::fprintf(stderr, "probekit: warning: %s: %zu import warnings (%s; all in the bake log)\n", o.scene.c_str(),
+               report.warning_count(), o.verbose ? "each below" : "by kind in the summary; each with --verbose");
+  if (!o.verbose) return;
+  for (const scene::ImportWarning& w : report.warnings) {
+    const std::string mesh = bake::mesh_of_warning(scene, w);
+    std::fprintf(stderr, "  %s%s: %s\n", w.element.c_str(), mesh.empty() ? "" : (" (mesh '" + mesh + "')").c_str(),
+                 w.message.c_str());
   }
+  if (report.dropped_warnings > 0) std::fprintf(stderr, "  and %zu more not kept\n", report.dropped_warnings);
+}
+
+// The import warnings by kind: how many of each, and the sum of what they count.
+void print_import_kinds(const scene::ImportReport& report) {
+  if (report.warning_count() == 0) return;
+  std::printf("import warnings: %zu\n", report.warning_count());
+  for (const bake::ImportWarningKind& k : bake::import_warning_kinds(report)) {
+    const bool counted = k.kind.find('#') != std::string::npos;
+    std::printf("  %zu x %s%s\n", k.warnings, k.kind.c_str(),
+                counted && k.warnings > 1 ? (" (# = " + grouped(k.total) + " in all)").c_str() : "");
+  }
+  if (report.dropped_warnings > 0) std::printf("  %zu more not kept\n", report.dropped_warnings);
+}
+
+bool has_emissive_surface(const scene::Scene& scene) {
+  for (const scene::Mesh& m : scene.meshes) {
+    if (m.material < scene.materials.size() && scene.materials[m.material].emissive()) return true;
+  }
+  return false;
+}
+
+bool has_light(const scene::Scene& scene) {
+  for (const scene::Light& l : scene.lights) {
+    if (l.intensity > 0.0f && (l.color.x > 0.0f || l.color.y > 0.0f || l.color.z > 0.0f)) return true;
+  }
+  return false;
+}
+
+// A scene that nothing lights would bake a black world: refused, naming the ways to light it.
+// An artist light rig (--global rig:) lights the global probe, so it counts as light.
+void refuse_a_scene_without_light(const BakeOptions& o, const scene::Scene& scene, const bake::Sky& sky) {
+  if (sky.kind() != bake::SkyKind::none || has_light(scene) || has_emissive_surface(scene)) return;
+  if (o.global.rfind("rig:", 0) == 0) return;
+  throw ToolError(o.scene, std::string("nothing lights the scene: it has no lights and no emissive surfaces, and ") +
+                               (o.sky.sky == "auto" ? "--sky auto (the default) found no sky in it" : "--sky is none") +
+                               "; give a sky: --sky analytic (a daylight sky and sun), or --sky FILE.exr|FILE.hdr "
+                               "(an environment image)");
 }
 
 // The scene's volumes (unless --no-scene-volumes), then those of --volumes, and the sky.
@@ -398,12 +450,7 @@ bake::BakeInputs bake_inputs(const BakeOptions& o, const scene::Scene& scene) {
     inputs.volumes.insert(inputs.volumes.end(), extra.begin(), extra.end());
   }
   inputs.sky = load_sky(o.sky, scene, parse_size(o.memory_limit));
-  if (inputs.volumes.empty()) {
-    throw ToolError(o.scene,
-                    o.no_scene_volumes || o.volumes.empty()
-                        ? "no probe volumes to bake: author them in the scene (node extras) or pass --volumes FILE.json"
-                        : "no probe volumes to bake");
-  }
+  refuse_a_scene_without_light(o, scene, inputs.sky);
   return inputs;
 }
 
@@ -430,6 +477,8 @@ struct BakeJob {
   bake::EnvMapBakeSettings env;
   bool make_maps = false;
   std::optional<bake::OutputLock> lock;  // the world's (a shard: its part's), held to the end
+  bake::BakeLighting lighting;           // the sky options, for the log
+  const scene::Scene* scene = nullptr;   // the imported scene, whose warnings the log lists
   const bake::EnvMapBakeSettings* maps() const { return make_maps ? &env : nullptr; }
 };
 
@@ -462,6 +511,8 @@ void publish_shard(const BakeOptions& o, const BakeJob& job, bake::Publication& 
                    bake::ShardBakeResult& result) {
   publication.stage_maps(result.maps, job.paths.folder);
   bake::BakeLogContext context = log_context(o, job.paths.world, job.encoding);
+  context.lighting = &job.lighting;
+  context.imported = job.scene;
   context.volume_indices.assign(result.part.volumes.begin(), result.part.volumes.end());
   if (job.make_maps) {
     context.environment_maps = &result.maps;
@@ -523,6 +574,11 @@ void print_bake_plan(const BakeOptions& o, const scene::Scene& scene, const bake
   std::printf("baking %s: %zu triangles, %zu lights, %zu volumes, %llu probes; sky %s\n", o.scene.c_str(),
               scene.triangle_count(), scene.lights.size(), inputs.volumes.size(),
               static_cast<unsigned long long>(probe_count), inputs.sky.description().c_str());
+  if (inputs.volumes.empty()) {
+    std::printf(
+        "no probe volumes: the world holds the global probe only (author volumes in the scene's node extras or "
+        "pass --volumes FILE.json)\n");
+  }
   std::printf("memory estimate %s (limit %s)\n", megabytes(estimate.total()).c_str(),
               settings.memory_limit_bytes == 0 ? "none" : megabytes(settings.memory_limit_bytes).c_str());
   std::fflush(stdout);
@@ -548,6 +604,8 @@ bake::BakeLogContext publish_bake(const BakeOptions& o, const BakeJob& job, cons
                                   const std::optional<bake::EnvMapBakeReport>& maps, bake::Publication& publication) {
   const auto write_start = std::chrono::steady_clock::now();
   bake::BakeLogContext context = log_context(o, job.paths.world, job.encoding);
+  context.lighting = &job.lighting;
+  context.imported = job.scene;
   for (std::size_t v = 0; v < result.cubemaps.size() && !o.atlas_dir.empty(); ++v) {
     const std::string name = result.world.volumes[v].name;
     const fs::path path = fs::path(o.atlas_dir) / (job.paths.world.stem().string() + "." + std::to_string(v) +
@@ -622,6 +680,7 @@ void print_bake_summary(const BakeOptions& o, const BakeJob& job, const bake::Ba
                         const std::optional<bake::EnvMapBakeReport>& maps, const bake::BakeLogContext& context,
                         std::chrono::steady_clock::time_point start) {
   print_rates(report);
+  if (job.scene != nullptr) print_import_kinds(job.scene->report);
   print_volumes(report);
   if (maps) print_maps(job, report, *maps);
   std::printf("wrote %s (%s, %s)", o.output.c_str(), context.encoding.c_str(),
@@ -667,7 +726,10 @@ int run_bake(const BakeOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   BakeJob job = prepare_bake(o);
   const scene::Scene scene = load_scene(o, job.settings.memory_limit_bytes);
+  warn_about_import(o, scene);
   const bake::BakeInputs inputs = bake_inputs(o, scene);
+  job.lighting = sky_lighting(o.sky);
+  job.scene = &scene;
   job.make_maps = wants_maps(o, inputs, job.env);
   job.settings.keep_traced_scene = job.make_maps;  // the maps reuse the bake's ray-tracing structure
   if (job.make_maps) {
@@ -675,7 +737,6 @@ int run_bake(const BakeOptions& o) {
     job.env.name_tag = bake::environment_map_tag(
         bake::fingerprint_bake(inputs, job.settings, &job.env, job.encoding, job.paths.world.filename().string()));
   }
-  warn_about_import(o, scene);
 
   // Ctrl-C from here on cancels the bake instead of killing the process (the plan is printed
   // once the handler is in place). Once the bake is done, the short final writes finish
@@ -694,6 +755,9 @@ void add_input_options(CLI::App& cmd, BakeOptions& o) {
   cmd.add_option("--volumes", o.volumes, "JSON sidecar of probe volumes, added after the scene's own (default: none)");
   cmd.add_flag("--no-scene-volumes", o.no_scene_volumes, "ignore the volumes authored in the scene");
   cmd.add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
+  cmd.add_flag("-v,--verbose", o.verbose,
+               "print every import warning with what was repaired or dropped (default: counted by kind in the "
+               "summary; the bake log lists them all)");
 
   add_sky_options(cmd, o.sky);
   cmd.add_option(

@@ -1,6 +1,8 @@
 // The shared sky options (sky_option.h).
 #include "sky_option.h"
 
+#include <cstdio>
+#include <filesystem>
 #include <utility>
 
 #include "cli_args.h"
@@ -35,6 +37,42 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o) {
 
 std::string sky_file(const SkyOptions& o) {
   return o.sky == "auto" || o.sky == "none" || o.sky == "analytic" ? std::string() : o.sky;
+}
+
+bake::BakeLighting sky_lighting(const SkyOptions& o) {
+  bake::BakeLighting l;
+  const std::string file = sky_file(o);
+  l.sky = file.empty() ? o.sky : "file";
+  if (!file.empty()) {
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(file, ec);
+    l.sky_file = ec ? file : absolute.lexically_normal().string();
+  }
+  l.sky_intensity = o.intensity;
+  l.sky_rotation_degrees = o.rotation_degrees;
+  l.analytic = o.analytic;
+  l.analytic.sky_intensity = o.intensity;
+  return l;
+}
+
+std::string describe_sky(const SkyOptions& o) {
+  char text[256];
+  if (o.sky == "analytic") {
+    std::snprintf(text, sizeof text,
+                  "analytic (intensity %g, sun %g deg elevation, %g deg azimuth, turbidity %g, sun %g lux)",
+                  static_cast<double>(o.intensity), static_cast<double>(o.analytic.sun_elevation_degrees),
+                  static_cast<double>(o.analytic.sun_azimuth_degrees), static_cast<double>(o.analytic.turbidity),
+                  static_cast<double>(o.analytic.sun_illuminance));
+    return text;
+  }
+  if (o.sky == "none") return "none";
+  if (!sky_file(o).empty()) {
+    std::snprintf(text, sizeof text, " (intensity %g, rotation %g deg)", static_cast<double>(o.intensity),
+                  static_cast<double>(o.rotation_degrees));
+    return o.sky + text;
+  }
+  std::snprintf(text, sizeof text, "auto (intensity %g)", static_cast<double>(o.intensity));
+  return text;
 }
 
 bake::Sky load_sky(const SkyOptions& o, const scene::Scene& scene, std::uint64_t memory_limit_bytes) {

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "probekit/bake/bake_log.h"
 #include "probekit/bake/sky.h"
 #include "probekit/scene/scene.h"
 
@@ -29,6 +30,14 @@ void add_sky_options(CLI::App& cmd, SkyOptions& o);
 
 // The image file --sky names; empty for auto, none and analytic.
 std::string sky_file(const SkyOptions& o);
+
+// The sky part of a bake log's lighting record (bake_log.h) for these options; an image's path
+// is made absolute, so that the tools find it from any folder.
+bake::BakeLighting sky_lighting(const SkyOptions& o);
+
+// What --sky and its parameters say, for messages: "analytic (intensity 1, sun 45 deg elevation,
+// 0 deg azimuth, turbidity 3, sun 100000 lux)", "sky.exr (intensity 2, rotation 90 deg)", "auto", "none".
+std::string describe_sky(const SkyOptions& o);
 
 // The Sky the options describe for scene. Throws ToolError for an unreadable image, and for one
 // larger (as float RGB, from its header) than memory_limit_bytes when that is not 0.

@@ -17,11 +17,45 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kCornell = "data/scenes/cornell-box/CornellBox-Original.gltf";
+constexpr const char* kLivingRoom = "data/scenes/living-room/living_room.glb";
 constexpr const char* kLamp = "data/scenes/khronos-gltf-sample-assets/LightsPunctualLamp/glTF/LightsPunctualLamp.gltf";
 
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+// The living room's importer repairs (zero-area triangles in five primitives of one mesh): counted
+// by kind in the summary, each with --verbose naming its mesh, each in the log. It has no volumes
+// and no lights: under a sky it bakes the global probe alone.
+TEST(CliBakeData, TheLivingRoomsImportWarningsAreAllListed) {
+  PROBEKIT_REQUIRE_SHARED(kLivingRoom);
+  probekit::testing::ScratchDir dir("probekit-cli-bake-data");
+  const std::string scene = probekit::testing::shared_path(kLivingRoom).string();
+  const fs::path world = dir / "room.probes";
+  const RunResult r = run_probekit({"bake", scene, "-o", world.string(), "--sky", "analytic", "--verbose", "--progress",
+                                    "none", "--no-envmaps", "--face-size", "4", "--samples", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("5 import warnings"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(mesh 'Cube/Cube#4'): 92 degenerate triangles dropped"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("5 x # degenerate triangles dropped (zero area or a repeated vertex) (# = 3,537 in all)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("the world holds the global probe only"), std::string::npos) << r.out;
+  const auto log = nlohmann::json::parse(slurp(dir / "room.bake.json"));
+  EXPECT_EQ(log["import"]["list"].size(), 5u);
+  EXPECT_EQ(log["import"]["kinds"][0]["total"], 3537);
+  EXPECT_EQ(log["import"]["repairs"]["degenerate_triangles_dropped"], 3537);
+  auto baked = read_probes_file(world);
+  ASSERT_TRUE(baked.ok()) << baked.error().to_string();
+  EXPECT_TRUE(baked->volumes.empty());
+  EXPECT_GT(baked->global_probe.ch[1][0], 0.0f);
+  // Without a sky nothing lights it: refused, naming the choices.
+  const RunResult dark = run_probekit({"bake", scene, "-o", (dir / "dark.probes").string(), "--progress", "none"});
+  EXPECT_EQ(dark.exit_code, 1);
+  EXPECT_NE(dark.err.find("nothing lights the scene"), std::string::npos) << dark.err;
+  EXPECT_NE(dark.err.find("--sky analytic"), std::string::npos) << dark.err;
+  EXPECT_FALSE(fs::exists(dir / "dark.probes"));
 }
 
 TEST(CliBakeData, CornellBoxIsTheSameOnOneAndTwoThreads) {

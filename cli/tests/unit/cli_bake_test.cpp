@@ -327,6 +327,54 @@ TEST(CliBake, AFailedEnvironmentMapWriteLeavesNoWorld) {
   }
 }
 
+TEST(CliBake, ASceneWithoutVolumesBakesTheGlobalProbeOnly) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2));
+  const fs::path world = dir / "box.probes";
+  const RunResult r =
+      run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--no-scene-volumes"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("no probe volumes: the world holds the global probe only"), std::string::npos) << r.out;
+  auto w = read_probes_file(world);
+  ASSERT_TRUE(w.ok()) << w.error().to_string();
+  EXPECT_TRUE(w->volumes.empty());
+}
+
+TEST(CliBake, ASceneNothingLightsIsRefusedNamingTheSkyChoices) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  // The box without its emission: no lights, no emissive surface, no sky in the scene.
+  nlohmann::json g = nlohmann::json::parse(box_gltf(2));
+  g["materials"][0].erase("emissiveFactor");
+  write_text(dir / "dark.gltf", g.dump());
+  const std::string out = (dir / "dark.probes").string();
+  for (const char* sky : {"auto", "none"}) {
+    const RunResult r = run_probekit(args({"bake", (dir / "dark.gltf").string(), "-o", out, "--sky", sky}));
+    EXPECT_EQ(r.exit_code, 1) << sky;
+    EXPECT_EQ(r.err.rfind("probekit: error: " + (dir / "dark.gltf").string() + ": nothing lights the scene", 0), 0u)
+        << r.err;
+    EXPECT_NE(r.err.find("--sky analytic"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--sky FILE.exr"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  const RunResult lit = run_probekit(args({"bake", (dir / "dark.gltf").string(), "-o", out, "--sky", "analytic"}));
+  EXPECT_EQ(lit.exit_code, 0) << lit.err;
+}
+
+TEST(CliBake, TheLogRecordsTheLightAndTheImportWarnings) {
+  probekit::testing::ScratchDir dir("probekit-cli-bake");
+  write_text(dir / "box.gltf", box_gltf(2));
+  const fs::path world = dir / "box.probes";
+  const RunResult r = run_probekit(args({"bake", (dir / "box.gltf").string(), "-o", world.string(), "--sky", "analytic",
+                                         "--sun-elevation", "20", "--sky-intensity", "0.5"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(dir / "box.bake.json"));
+  EXPECT_EQ(j["lighting"]["sky"], "analytic");
+  EXPECT_EQ(j["lighting"]["sun_elevation_degrees"], 20.0);
+  EXPECT_EQ(j["lighting"]["sky_intensity"], 0.5);
+  EXPECT_EQ(j["lighting"]["bounces"], 1);
+  EXPECT_EQ(j["import"]["warnings"], 0);
+}
+
 TEST(CliBake, UsageErrorsExitTwo) {
   probekit::testing::ScratchDir dir("probekit-cli-bake");
   write_text(dir / "box.gltf", box_gltf(2));
@@ -369,7 +417,7 @@ TEST(CliBake, InputErrorsNameTheFileAndExitByKind) {
   const Case cases[] = {
       {{"bake", (dir / "missing.gltf").string(), "-o", out}, "missing.gltf", 3},
       {{"bake", (dir / "broken.gltf").string(), "-o", out}, "broken.gltf"},
-      {{"bake", (dir / "empty.gltf").string(), "-o", out}, "no probe volumes"},
+      {{"bake", (dir / "empty.gltf").string(), "-o", out}, "nothing lights the scene"},
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--volumes", (dir / "bad_volumes.json").string()},
        "bad_volumes.json"},
       {{"bake", (dir / "box.gltf").string(), "-o", out, "--sky", (dir / "nosky.exr").string()}, "nosky.exr", 3},

@@ -2,6 +2,7 @@
 // scene or a sidecar is checked against the world limit (1e6 m) where it enters. Embree aborted
 // (exit 134) on rays from 1e19 m and left a hidden staging folder behind; now options exit 2
 // (usage, NaN and inf too) and data exits 1 naming the file and element, with nothing written.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -72,6 +73,8 @@ class CliPointRange : public ::testing::Test {
                                   "--progress",
                                   "none"};
     a.insert(a.end(), extra.begin(), extra.end());
+    // The scene has no light of its own: a bake needs a sky.
+    if (std::find(extra.begin(), extra.end(), "--sky") == extra.end()) a.insert(a.end(), {"--sky", "analytic"});
     return a;
   }
 

@@ -59,6 +59,8 @@ class CliSpecialFiles : public ::testing::Test {
         "bake",      scene_, "-o",         out,    "--face-size",   "2", "--samples",        "1",
         "--bounces", "0",    "--progress", "none", "--envmap-size", "1", "--envmap-samples", "1"};
     a.insert(a.end(), extra.begin(), extra.end());
+    // The scene has no light of its own: a bake needs a sky.
+    if (std::find(extra.begin(), extra.end(), "--sky") == extra.end()) a.insert(a.end(), {"--sky", "analytic"});
     return a;
   }
 

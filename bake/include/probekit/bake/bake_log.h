@@ -28,9 +28,21 @@
 //        "maps": [{"index", "volume" (index, or null for the global map), "name" (the volume's,
 //                  or "global"), "reference" (as stored in the world), "file" (as written),
 //                  "capture_position": [x, y, z], "rays", "seconds", "bytes",
-//                  "saturated_values"}]}
+//                  "saturated_values"}]},
+//     "lighting": {"sky" (auto | none | analytic | file), "sky_file" (absolute path, a file sky),
+//                  "sky_intensity", "sky_rotation_degrees", "sun_elevation_degrees",
+//                  "sun_azimuth_degrees", "turbidity", "sun_illuminance", "include_direct",
+//                  "bounces", "russian_roulette_bounces", "sample_emitters"} (when the caller gave it),
+//     "import": {"warnings" (count, those left unstored included), "kinds": [{"kind", "warnings",
+//                "total"}], "list": [{"element", "message", "mesh"? (the imported mesh the element became)}],
+//                "repairs": {"degenerate_triangles_dropped", "nonfinite_triangles_dropped",
+//                "out_of_range_triangles_dropped", "normals_repaired", "primitives_skipped", "instances_expanded"}}
+//                (when the caller gave the import report)
 //   }
 // "timings" then also holds "environment_map_seconds".
+//
+// The "lighting" record is what probekit verify, preview and the renderers read back
+// (read_bake_lighting) so that they see the light the probes saw without being told again.
 // Rays per second count every ray (closest hit and shadow) over the capture and repair time.
 #pragma once
 
@@ -41,12 +53,53 @@
 
 #include "probekit/bake/bake.h"
 #include "probekit/bake/env_map.h"
+#include "probekit/bake/sky.h"
 #include "probekit/runtime/core/error.h"
+#include "probekit/scene/scene.h"
 
 namespace probekit::bake {
 
 inline constexpr const char* kBakeLogFormat = "probekit.bake_log";
 inline constexpr int kBakeLogVersion = 1;
+
+// The light a bake saw, as the command line described it: the sky option and its parameters,
+// and how light was transported (the bake's path settings and direct light).
+struct BakeLighting {
+  std::string sky = "auto";  // auto | none | analytic | file (then sky_file)
+  std::string sky_file;      // the environment image, absolute
+  float sky_intensity = 1.0f;
+  float sky_rotation_degrees = 0.0f;
+  AnalyticSkyParams analytic;  // its sky_intensity is sky_intensity
+  bool include_direct = true;
+  unsigned bounces = PathSettings{}.max_bounces;
+  unsigned russian_roulette_bounces = PathSettings{}.russian_roulette_bounces;
+  bool sample_emitters = true;
+};
+
+// The bake log beside a world: the world's path with the extension .bake.json (what probekit
+// bake writes by default).
+std::filesystem::path bake_log_path(const std::filesystem::path& world);
+
+// The "lighting" record of the bake log at path. Errors: the file cannot be read, is not a bake
+// log, or has no (or a malformed) lighting record (a log written before it was kept); safe on
+// any bytes.
+Result<BakeLighting> read_bake_lighting(const std::filesystem::path& path);
+
+// One kind of import warning: warnings whose messages differ only in their numbers ("3
+// degenerate triangles dropped ..." and "12 degenerate ..." are one kind), with how many there
+// are and the sum of the first number of each (the triangles dropped over all meshes).
+struct ImportWarningKind {
+  std::string kind;  // the message with each number written as #
+  std::size_t warnings = 0;
+  std::uint64_t total = 0;
+};
+
+// The stored warnings of report grouped by kind, in order of first appearance.
+std::vector<ImportWarningKind> import_warning_kinds(const scene::ImportReport& report);
+
+// The name of the first mesh of scene imported from a warning's element (a mesh's source starts
+// with it); empty when none is (the element is not a mesh's, or nothing of it was left).
+std::string mesh_of_warning(const scene::Scene& scene, const scene::ImportWarning& warning);
 
 // What the caller did around bake(): the files involved and the time spent writing.
 struct BakeLogContext {
@@ -63,6 +116,11 @@ struct BakeLogContext {
   // The environment maps made after the bake (env_map.h), or null when none were asked for.
   const EnvMapBakeReport* environment_maps = nullptr;
   EnvMapBakeSettings environment_map_settings;
+  // The light the bake saw (the "lighting" record, whose path settings the writer takes from the
+  // bake's settings), and the imported scene whose report is logged ("import"); each left out
+  // when null.
+  const BakeLighting* lighting = nullptr;
+  const scene::Scene* imported = nullptr;
 };
 
 // The log text (pretty-printed, newline at the end).
