@@ -322,13 +322,98 @@ Status validate_preview_settings(const PreviewSettings& s) {
   if (s.reference_samples_per_texel < 1 || s.reference_samples_per_texel > 65536) {
     return bad("reference samples", "must be between 1 and 65536");
   }
-  if (!(s.exposure >= 0.0f) || !std::isfinite(s.exposure))
-    return bad("exposure", "must be a finite number >= 0 (0: automatic)");
+  if (!(s.exposure > 0.0f) || !std::isfinite(s.exposure))
+    return bad("exposure", "must be a finite number > 0 (a multiplier of the automatic exposure)");
   return Ok{};
 }
 
+namespace {
+
+// Where one sphere may go: what the spot tests need, shared by every candidate.
+struct SpotTest {
+  const PathTracer& tracer;
+  const PreviewCamera& camera;
+  ViewBasis basis;
+  float radius = 0.0f;
+  std::uint64_t seed = 0;
+  RayCounts counts;
+
+  // On screen with its whole disc (and in front of the camera), and not hidden behind geometry.
+  bool in_view(const Vec3& p) {
+    const Vec3 d = p - camera.position;
+    const float depth = dot(d, basis.forward);
+    if (!(depth > 2.0f * radius)) return false;
+    const float margin = radius / (depth * basis.tan_half);
+    const float x = dot(d, basis.right) / (depth * basis.tan_half * basis.aspect);
+    const float y = dot(d, basis.up) / (depth * basis.tan_half);
+    if (std::fabs(x) > 0.95f - margin / basis.aspect || std::fabs(y) > 0.95f - margin) return false;
+    Ray r;
+    r.origin = camera.position;
+    r.direction = normalize(d);
+    r.tfar = std::max(length(d) - 1.01f * radius, 0.0f);
+    ++counts.occlusion;
+    return !tracer.tracer().occluded(r);
+  }
+
+  // Not under the ground: the surface below, if any, is seen from its front (or is double-sided),
+  // and no surface above is seen from beneath (the underside of a floor or of terrain). Open
+  // air with nothing below is allowed.
+  bool above_ground(const Vec3& p) {
+    const scene::Scene& scene = tracer.tracer().scene();
+    const auto faces = [&](const Vec3& dir, const Hit& hit) {
+      const Vec3 n = tracer.tracer().front_normal(hit.mesh, hit.triangle);
+      return std::pair<bool, bool>{scene.materials[scene.meshes[hit.mesh].material].double_sided, dot(n, dir) < 0.0f};
+    };
+    Ray down;
+    down.origin = p;
+    down.direction = {0.0f, -1.0f, 0.0f};
+    ++counts.intersect;
+    const Hit below = tracer.tracer().intersect(down);
+    if (below.valid()) {
+      const auto [below_double, below_front] = faces(down.direction, below);
+      if (!below_double && !below_front) return false;
+    }
+    Ray up = down;
+    up.direction = {0.0f, 1.0f, 0.0f};
+    ++counts.intersect;
+    const Hit above = tracer.tracer().intersect(up);
+    if (!above.valid()) return true;
+    const auto [above_double, above_front] = faces(up.direction, above);
+    // A single-sided surface seen from its back, or one whose front faces up (away from p): p is
+    // under it, inside or beneath the ground.
+    return above_double || above_front;
+  }
+
+  bool free_space(const Vec3& p, std::uint64_t key) {
+    const CaptureStats stats = survey_probe(tracer.tracer(), p, 8, kInfinity, key, counts);
+    return stats.back_face_ratio() <= kDefaultBackFaceThreshold &&
+           std::min(stats.nearest_front, stats.nearest_back) >= kClearance * radius;
+  }
+};
+
+// Spots seen through the screen column x (normalised device coordinates), a little below the
+// middle first: where the camera ray meets the scene, pulled back towards the camera, and above.
+std::vector<Vec3> view_candidates(SpotTest& test, float x, float fallback_distance) {
+  std::vector<Vec3> out;
+  for (const float y : {-0.25f, -0.45f, -0.05f, -0.65f, 0.15f}) {
+    Ray r;
+    r.origin = test.camera.position;
+    r.direction = view_ray(test.basis, x, y);
+    ++test.counts.intersect;
+    const Hit hit = test.tracer.tracer().intersect(r);
+    const float t = hit.valid() ? hit.t : fallback_distance;
+    const float along = std::max(t - 2.5f * test.radius, 3.0f * test.radius);
+    const Vec3 base = r.origin + r.direction * along;
+    for (const float dy : {0.0f, 1.5f, 3.0f, -1.5f}) out.push_back(base + Vec3{0.0f, dy * test.radius, 0.0f});
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWorld& world, const PreviewCamera& camera,
-                                        int count, float requested_radius, std::uint64_t seed, float& radius) {
+                                        int count, float requested_radius, std::uint64_t seed, float& radius,
+                                        float aspect) {
   radius = requested_radius;
   std::vector<Vec3> out;
   if (count <= 0) return out;
@@ -354,7 +439,8 @@ std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWor
     if (size.y > 0.0f) radius = std::min(radius, 0.2f * size.y);
     radius = std::max(radius, 1e-3f);
   }
-  // Candidate displacements, smallest first: up and down, then towards and away from the camera.
+  // Candidate displacements along the row, smallest first: up and down, then towards and away
+  // from the camera.
   std::vector<Vec3> offsets;
   for (const float dz : {0.0f, 2.0f, -2.0f, 4.0f, -4.0f}) {
     for (const float dy : {0.0f, 1.5f, -1.5f, 3.0f, -3.0f, 4.5f, -4.5f, 6.0f}) {
@@ -363,23 +449,32 @@ std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWor
   }
   std::stable_sort(offsets.begin(), offsets.end(), [](const Vec3& a, const Vec3& b) { return length(a) < length(b); });
   const float y0 = region.min.y + 0.35f * size.y;
-  RayCounts counts;
+  const float view_aspect = aspect > 0.0f ? aspect : (camera.aspect > 0.0f ? camera.aspect : kDefaultAspect);
+  SpotTest test{tracer, camera, basis_of(camera, view_aspect), radius, seed, {}};
+  const float fallback_distance = std::max(length(centre - camera.position), 4.0f * radius);
   for (int k = 0; k < count; ++k) {
+    // Candidates: through the sphere's screen column first, then along the row across the volumes.
+    const float x = -0.8f + 1.6f * (static_cast<float>(k) + 0.5f) / static_cast<float>(count);
+    std::vector<Vec3> candidates = view_candidates(test, x, fallback_distance);
     const float t = lo + span * (0.1f + 0.8f * (static_cast<float>(k) + 0.5f) / static_cast<float>(count));
     Vec3 base = centre + axis * (t - dot(centre, axis));
     base.y = y0;
-    for (std::size_t o = 0; o < offsets.size(); ++o) {
-      const Vec3 p = base + offsets[o];
-      if (!region.contains(p)) continue;
-      bool overlaps = false;
-      for (const Vec3& q : out) overlaps = overlaps || length(p - q) < 2.2f * radius;
-      if (overlaps) continue;
-      const CaptureStats stats = survey_probe(tracer.tracer(), p, 8, kInfinity,
-                                              hash_key({seed, kPreviewTag, static_cast<std::uint64_t>(k), o}), counts);
-      if (stats.back_face_ratio() > kDefaultBackFaceThreshold) continue;
-      if (std::min(stats.nearest_front, stats.nearest_back) < kClearance * radius) continue;
-      out.push_back(p);
-      break;
+    for (const Vec3& o : offsets) candidates.push_back(base + o);
+    // Inside the volumes when a spot there is in view; else anywhere in view.
+    for (const bool in_volumes : {true, false}) {
+      bool placed = false;
+      for (std::size_t c = 0; c < candidates.size() && !placed; ++c) {
+        const Vec3& p = candidates[c];
+        if (in_volumes && !region.contains(p)) continue;
+        if (!scene::within_world_limit(p)) continue;
+        bool overlaps = false;
+        for (const Vec3& q : out) overlaps = overlaps || length(p - q) < 2.2f * radius;
+        if (overlaps || !test.in_view(p) || !test.above_ground(p)) continue;
+        if (!test.free_space(p, hash_key({seed, kPreviewTag, static_cast<std::uint64_t>(k), c}))) continue;
+        out.push_back(p);
+        placed = true;
+      }
+      if (placed) break;
     }
   }
   return out;
@@ -423,7 +518,7 @@ void choose_spheres(PreviewScene& p, const ProbeWorld& world, RayCounts& rays) {
   p.centres = settings.sphere_centres;
   if (p.centres.empty()) {
     p.centres = place_preview_spheres(p.tracer, world, p.camera, settings.spheres, settings.sphere_radius,
-                                      settings.seed, p.radius);
+                                      settings.seed, p.radius, p.basis.aspect);
   } else if (!(p.radius > 0.0f)) {
     const Vec3 size = sphere_region(p.tracer, world).size();
     p.radius = std::max(0.05f * std::max({size.x, size.y, size.z}), 1e-3f);
@@ -693,11 +788,10 @@ PreviewSphere sphere_record(const PreviewScene& p, std::size_t k, const PanelLay
   return ps;
 }
 
-// Exposure: the path-traced spheres at a bright mid-grey when there are any (they are the truth,
-// and a dark or empty background cannot throw them off), else the log-average of the lit part of
-// the main view.
-float choose_exposure(float requested, const std::vector<float>& view, double metered, std::size_t metered_pixels) {
-  if (requested > 0.0f) return requested;
+// The automatic exposure: the path-traced spheres at a bright mid-grey when there are any (they
+// are the truth, and a dark or empty background cannot throw them off), else the log-average of
+// the lit part of the main view.
+float automatic_exposure(const std::vector<float>& view, double metered, std::size_t metered_pixels) {
   double average = 0.0;
   if (metered_pixels > 0) {
     average = metered / static_cast<double>(metered_pixels) / static_cast<double>(kSphereKey);
@@ -710,6 +804,11 @@ float choose_exposure(float requested, const std::vector<float>& view, double me
     average = lit.empty() ? 0.0 : static_cast<double>(log_average_luminance(lit)) / static_cast<double>(kExposureKey);
   }
   return average > 1e-12 && std::isfinite(average) ? static_cast<float>(1.0 / average) : 1.0f;
+}
+
+// What the picture is shown at: the user's multiplier of the automatic exposure.
+float choose_exposure(float multiplier, const std::vector<float>& view, double metered, std::size_t metered_pixels) {
+  return multiplier * automatic_exposure(view, metered, metered_pixels);
 }
 
 // Title and main view.

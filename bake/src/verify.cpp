@@ -3,6 +3,7 @@
 #include "probekit/bake/verify.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,7 @@ struct PointWork {
   std::uint32_t volume = 0;
   Vec3 position{};
   std::uint64_t rejected = 0;
+  std::uint64_t outside = 0;  // outside the region or the height band
   std::vector<VerifySample> samples;
   RayCounts rays;
 };
@@ -160,7 +162,30 @@ Status validate_verify_settings(const VerifySettings& s) {
     return setting_error("error floor", "must be in [0, 1]");
   }
   if (s.worst_samples < 0 || s.worst_samples > 1000) return setting_error("worst samples", "must be 0..1000");
+  if (s.region) {
+    const Aabb& b = *s.region;
+    if (!is_finite(b.min) || !is_finite(b.max) || !(b.min.x <= b.max.x && b.min.y <= b.max.y && b.min.z <= b.max.z))
+      return setting_error("region",
+                           "needs finite MINX,MINY,MINZ,MAXX,MAXY,MAXZ with each minimum at most its maximum");
+  }
+  if (s.height_band) {
+    const auto [lo, hi] = *s.height_band;
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo >= 0.0f && lo <= hi))
+      return setting_error("height band", "needs finite LO,HI with 0 <= LO <= HI (metres above the surface below)");
+  }
+  if (!(s.leak_ratio > 0.0f && std::isfinite(s.leak_ratio))) return setting_error("leak ratio", "must be above 0");
   return Ok{};
+}
+
+std::string volume_kind(const std::string& name) {
+  std::size_t end = name.size();
+  while (end > 0 && std::isdigit(static_cast<unsigned char>(name[end - 1])) != 0) --end;
+  if (end < name.size()) {
+    while (end > 0 && (name[end - 1] == ' ' || name[end - 1] == '_' || name[end - 1] == '-' || name[end - 1] == '#' ||
+                       name[end - 1] == '.'))
+      --end;
+  }
+  return end == 0 ? std::string("volume") : name.substr(0, end);
 }
 
 ErrorStats error_stats(std::vector<double> values) {
@@ -221,14 +246,70 @@ Vec3 reference_irradiance(const PathTracer& tracer, const Vec3& p, const Vec3& n
 
 namespace {
 
+Aabb bounding_box(const OrientedBox& box) {
+  Aabb b{Vec3{kInfinity, kInfinity, kInfinity}, Vec3{-kInfinity, -kInfinity, -kInfinity}};
+  for (int corner = 0; corner < 8; ++corner) {
+    Vec3 local;
+    for (int a = 0; a < 3; ++a) local[a] = ((corner >> a) & 1) != 0 ? box.half_extents[a] : -box.half_extents[a];
+    const Vec3 p = local_to_world(box, local);
+    for (int a = 0; a < 3; ++a) {
+      b.min[a] = std::min(b.min[a], p[a]);
+      b.max[a] = std::max(b.max[a], p[a]);
+    }
+  }
+  return b;
+}
+
+Aabb intersection(const Aabb& a, const Aabb& b) {
+  Aabb out;
+  for (int k = 0; k < 3; ++k) {
+    out.min[k] = std::max(a.min[k], b.min[k]);
+    out.max[k] = std::max(out.min[k], std::min(a.max[k], b.max[k]));
+  }
+  return out;
+}
+
+double box_volume(const Aabb& b) {
+  const Vec3 d = b.size();
+  return static_cast<double>(d.x) * static_cast<double>(d.y) * static_cast<double>(d.z);
+}
+
+bool inside_box(const OrientedBox& box, const Vec3& p) {
+  const Vec3 local = world_to_local(box, p);
+  // A hair of slack: a point drawn on the box's own face must not be lost to rounding.
+  for (int a = 0; a < 3; ++a) {
+    if (std::fabs(local[a]) > box.half_extents[a] * (1.0f + 1e-5f)) return false;
+  }
+  return true;
+}
+
+// Metres from p down (-Y) to the first surface; infinity when there is none.
+float height_above_surface(const Tracer& tracer, const Vec3& p, RayCounts& counts) {
+  Ray down;
+  down.origin = p;
+  down.direction = {0.0f, -1.0f, 0.0f};
+  ++counts.intersect;
+  const Hit hit = tracer.intersect(down);
+  return hit.valid() ? hit.t : kInfinity;
+}
+
 // What placing and measuring one point needs: the world, its lookup, and how points are drawn.
 struct PointContext {
   PointContext(const PathTracer& t, const ProbeWorld& w, const VerifySettings& s)
       : tracer(t), world(w), settings(s), lookup(w) {
-    // Volumes are drawn by box volume.
+    // Volumes are drawn by box volume; in a region, by the volume of the part of their bounding
+    // box inside it (times the share of that box the volume fills).
     for (const ProbeVolume& v : world.volumes) {
       const Vec3 h = v.box.half_extents;
-      total += 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
+      const double box = 8.0 * static_cast<double>(h.x) * static_cast<double>(h.y) * static_cast<double>(h.z);
+      if (settings.region) {
+        const Aabb bounds = bounding_box(v.box);
+        draw_boxes.push_back(intersection(bounds, *settings.region));
+        const double whole = box_volume(bounds);
+        total += whole > 0.0 ? box * box_volume(draw_boxes.back()) / whole : 0.0;
+      } else {
+        total += box;
+      }
       cumulative.push_back(total);
     }
     // The bake's reach per volume, for reject_outside_world.
@@ -254,6 +335,7 @@ struct PointContext {
   std::vector<float> reach;
   std::vector<Vec3> base_normals;
   CaptureSettings floor_capture;
+  std::vector<Aabb> draw_boxes;  // with a region: per volume, where its points are drawn
 };
 
 // The samples of a placed point: its normals (the base set under a random turn), each with the
@@ -279,6 +361,30 @@ void measure_point(const PointContext& c, std::size_t i, std::uint64_t key, Rng&
   }
 }
 
+// A candidate in volume vi: uniform in its box, or in the part of its bounding box inside the region.
+Vec3 draw_candidate(const PointContext& c, std::size_t vi, Rng& rng) {
+  const ProbeVolume& vol = c.world.volumes[vi];
+  Vec3 p;
+  if (c.settings.region) {
+    const Aabb& b = c.draw_boxes[vi];
+    for (int a = 0; a < 3; ++a) p[a] = b.min[a] + rng.next_float() * (b.max[a] - b.min[a]);
+    return p;
+  }
+  for (int a = 0; a < 3; ++a) p[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
+  return local_to_world(vol.box, p);
+}
+
+// Whether a candidate lies in its volume (drawn from a region's box, it may not), in the region
+// and in the height band.
+bool within_limits(const PointContext& c, std::size_t vi, const Vec3& p, PointWork& w) {
+  if (c.settings.region && (!inside_box(c.world.volumes[vi].box, p) || !c.settings.region->contains(p))) return false;
+  if (c.settings.height_band) {
+    const float h = height_above_surface(c.tracer.tracer(), p, w.rays);
+    if (!(h >= (*c.settings.height_band)[0] && h <= (*c.settings.height_band)[1])) return false;
+  }
+  return true;
+}
+
 // Point i: candidates drawn until one lies in valid space (or the attempts run out), then measured.
 void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s) {
   const VerifySettings& settings = c.settings;
@@ -287,10 +393,11 @@ void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s
     const std::uint64_t key = hash_key({settings.seed, kVerifyTag, point, static_cast<std::uint64_t>(attempt)});
     Rng rng(key);
     const std::size_t vi = c.pick_volume(static_cast<double>(rng.next_float()) * c.total);
-    const ProbeVolume& vol = c.world.volumes[vi];
-    Vec3 local;
-    for (int a = 0; a < 3; ++a) local[a] = (2.0f * rng.next_float() - 1.0f) * vol.box.half_extents[a];
-    const Vec3 p = local_to_world(vol.box, local);
+    const Vec3 p = draw_candidate(c, vi, rng);
+    if (!within_limits(c, vi, p, w)) {
+      ++w.outside;
+      continue;
+    }
     const CaptureStats survey =
         survey_probe(c.tracer.tracer(), p, settings.survey_face_size, c.reach[vi], hash_key({key, 1}), w.rays);
     const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
@@ -310,6 +417,7 @@ void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s
 Status gather_samples(const std::vector<PointWork>& work, VerifyReport& report) {
   for (const PointWork& w : work) {
     report.candidates_rejected += w.rejected;
+    report.candidates_outside += w.outside;
     report.rays += w.rays;
     if (!w.placed) continue;
     ++report.points_used;
@@ -317,9 +425,18 @@ Status gather_samples(const std::vector<PointWork>& work, VerifyReport& report) 
     report.samples.insert(report.samples.end(), w.samples.begin(), w.samples.end());
   }
   if (report.samples.empty()) {
+    if (report.candidates_outside > 0 && report.candidates_rejected == 0) {
+      return Error{"", "verify",
+                   "no point was found: every candidate (" + std::to_string(report.candidates_outside) +
+                       ") lay outside the region or the height band (do they meet the volumes?)"};
+    }
     return Error{"", "verify",
                  "no point in valid space was found: every candidate lay inside geometry (" +
-                     std::to_string(report.candidates_rejected) + " tried)"};
+                     std::to_string(report.candidates_rejected) + " tried" +
+                     (report.candidates_outside > 0
+                          ? ", " + std::to_string(report.candidates_outside) + " more outside the region or band"
+                          : std::string()) +
+                     ")"};
   }
   return Ok{};
 }
@@ -355,6 +472,54 @@ void score_samples(VerifyReport& report, float error_floor_fraction) {
   report.world_bias = signed_sum / static_cast<double>(report.samples.size());
 }
 
+bool is_leak(const VerifySample& s, float ratio) { return s.world_error > ratio * s.floor_error; }
+
+double leak_share(const std::vector<const VerifySample*>& samples, float ratio) {
+  if (samples.empty()) return 0.0;
+  std::size_t leaks = 0;
+  for (const VerifySample* s : samples) leaks += is_leak(*s, ratio) ? 1u : 0u;
+  return static_cast<double>(leaks) / static_cast<double>(samples.size());
+}
+
+// The errors per volume kind, kinds in order of their first volume.
+std::vector<VerifyGroup> group_by_kind(const VerifyReport& report) {
+  std::vector<VerifyGroup> groups;
+  std::vector<std::size_t> group_of(report.volume_names.size());
+  for (std::size_t v = 0; v < report.volume_names.size(); ++v) {
+    const std::string kind = volume_kind(report.volume_names[v]);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const VerifyGroup& g) { return g.kind == kind; });
+    if (it == groups.end()) it = groups.insert(groups.end(), VerifyGroup{kind, {}, 0, {}, {}, 0.0});
+    it->volumes.push_back(static_cast<std::uint32_t>(v));
+    it->points += report.points_per_volume[v];
+    group_of[v] = static_cast<std::size_t>(it - groups.begin());
+  }
+  std::vector<std::vector<const VerifySample*>> members(groups.size());
+  for (const VerifySample& s : report.samples) members[group_of[s.volume]].push_back(&s);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    std::vector<double> world, floor;
+    for (const VerifySample* s : members[g]) {
+      world.push_back(s->world_error);
+      floor.push_back(s->floor_error);
+    }
+    groups[g].world = error_stats(world);
+    groups[g].floor = error_stats(floor);
+    groups[g].leak_share = leak_share(members[g], report.settings.leak_ratio);
+  }
+  return groups;
+}
+
+VerifyLitBy lit_by(const WorldLookup& lookup, const Vec3& p) {
+  const SampleBreakdown breakdown = lookup.explain(p);
+  VerifyLitBy out;
+  out.global = breakdown.global_weight;
+  for (const VolumeContribution& v : breakdown.volumes) {
+    if (v.effective > 0.0f) out.volumes.push_back({v.volume, v.effective});
+  }
+  std::stable_sort(out.volumes.begin(), out.volumes.end(),
+                   [](const VerifyLitBy::Share& a, const VerifyLitBy::Share& b) { return a.effective > b.effective; });
+  return out;
+}
+
 // The indices of the `count` samples with the largest world error, largest first.
 std::vector<std::uint32_t> worst_samples(const std::vector<VerifySample>& samples, int count) {
   std::vector<std::uint32_t> order(samples.size());
@@ -373,6 +538,8 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
   if (Status s = validate_world(world); !s.ok()) return s.error();
   if (world.volumes.empty()) return Error{"", "volumes", "the world has no volumes to place verification points in"};
   const PointContext context(tracer, world, settings);
+  if (settings.region && !(context.total > 0.0))
+    return Error{"", "region", "the region meets no volume of the world", ErrorKind::invalid_argument};
   std::vector<PointWork> work(static_cast<std::size_t>(settings.points));
   tbb::enumerable_thread_specific<Scratch> scratch;
   tbb::parallel_for(
@@ -393,9 +560,69 @@ Result<VerifyReport> verify_world(const PathTracer& tracer, const ProbeWorld& wo
   if (Status s = gather_samples(work, report); !s.ok()) return s.error();
   score_samples(report, settings.error_floor_fraction);
   report.worst = worst_samples(report.samples, settings.worst_samples);
+  for (const std::uint32_t i : report.worst)
+    report.worst_lit_by.push_back(lit_by(context.lookup, report.samples[i].position));
+  for (const ProbeVolume& v : world.volumes) report.volume_names.push_back(v.name);
+  std::vector<const VerifySample*> all;
+  for (const VerifySample& x : report.samples) all.push_back(&x);
+  report.leak_share = leak_share(all, settings.leak_ratio);
+  report.kinds = group_by_kind(report);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
+
+namespace {
+
+std::string volume_label(const VerifyReport& r, std::uint32_t v) {
+  const std::string name = v < r.volume_names.size() ? r.volume_names[v] : std::string();
+  return "volume " + std::to_string(v) + (name.empty() ? "" : " '" + name + "'");
+}
+
+// "volume 2 'road 2' 70%, global 30%".
+std::string lit_by_text(const VerifyReport& r, const VerifyLitBy& l) {
+  std::string out;
+  char buf[32];
+  for (const VerifyLitBy::Share& s : l.volumes) {
+    std::snprintf(buf, sizeof buf, " %.0f%%", 100.0 * static_cast<double>(s.effective));
+    out += (out.empty() ? "" : ", ") + volume_label(r, s.volume) + buf;
+  }
+  if (l.global > 0.0f || out.empty()) {
+    std::snprintf(buf, sizeof buf, "global probe %.0f%%", 100.0 * static_cast<double>(l.global));
+    out += (out.empty() ? "" : ", ") + std::string(buf);
+  }
+  return out;
+}
+
+std::string kinds_table(const VerifyReport& r) {
+  std::string out =
+      "\nper volume kind                    volumes points  world median     p95  floor median     p95   leaks\n";
+  char buf[256];
+  for (const VerifyGroup& g : r.kinds) {
+    std::snprintf(buf, sizeof buf, "  %-32.32s %7zu %6u      %s %s      %s %s %s\n", g.kind.c_str(), g.volumes.size(),
+                  g.points, percent(g.world.median).c_str(), percent(g.world.p95).c_str(),
+                  percent(g.floor.median).c_str(), percent(g.floor.p95).c_str(), percent(g.leak_share).c_str());
+    out += buf;
+  }
+  return out;
+}
+
+std::string limits_text(const VerifySettings& s) {
+  std::string out;
+  char buf[192];
+  if (s.region) {
+    std::snprintf(buf, sizeof buf, "; region %s to %s", vec_text(s.region->min).c_str(),
+                  vec_text(s.region->max).c_str());
+    out += buf;
+  }
+  if (s.height_band) {
+    std::snprintf(buf, sizeof buf, "; %g to %g m above the surface below", static_cast<double>((*s.height_band)[0]),
+                  static_cast<double>((*s.height_band)[1]));
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string format_verify_table(const VerifyReport& r) {
   std::string out;
@@ -403,11 +630,15 @@ std::string format_verify_table(const VerifyReport& r) {
   std::snprintf(
       buf, sizeof buf,
       "%u of %u points placed (%llu candidates inside geometry%s redrawn), %d normals each, %d reference paths per "
-      "normal, SH floor from %d x %d x 6 captures at %d paths per texel\n",
+      "normal, SH floor from %d x %d x 6 captures at %d paths per texel",
       r.points_used, r.points_requested, static_cast<unsigned long long>(r.candidates_rejected),
       r.settings.reject_outside_world ? " or outside the world" : "", r.settings.normals, r.settings.reference_samples,
       r.settings.floor_face_size, r.settings.floor_face_size, r.settings.floor_samples_per_texel);
   out += buf;
+  out += limits_text(r.settings);
+  if (r.candidates_outside > 0)
+    out += " (" + std::to_string(r.candidates_outside) + " candidates outside them redrawn)";
+  out += "\n";
   out += "\nrelative irradiance error (luminance)          median       p95       max      mean\n";
   const auto row = [&](const char* name, const ErrorStats& s) {
     std::snprintf(buf, sizeof buf, "  %-44s%s  %s  %s  %s\n", name, percent(s.median).c_str(), percent(s.p95).c_str(),
@@ -424,21 +655,26 @@ std::string format_verify_table(const VerifyReport& r) {
                 100.0 * r.world_bias, 100.0 * r.median_reference_noise, r.mean_reference_luminance,
                 100.0 * static_cast<double>(r.settings.error_floor_fraction));
   out += buf;
+  std::snprintf(buf, sizeof buf, "leaks (world error above %gx the floor error): %.2f%% of samples\n",
+                static_cast<double>(r.settings.leak_ratio), 100.0 * r.leak_share);
+  out += buf;
   out += "points per volume:";
   for (std::size_t v = 0; v < r.points_per_volume.size(); ++v) out += " " + std::to_string(r.points_per_volume[v]);
   out += "\n";
+  out += kinds_table(r);
   if (!r.worst.empty()) {
     out += "\nworst samples (luminance of irradiance):\n";
     std::snprintf(buf, sizeof buf, "  %5s %6s  %-26s %-26s %10s %10s %10s %8s\n", "point", "volume", "position",
                   "normal", "reference", "world", "floor", "error");
     out += buf;
-    for (const std::uint32_t i : r.worst) {
-      const VerifySample& s = r.samples[i];
+    for (std::size_t k = 0; k < r.worst.size(); ++k) {
+      const VerifySample& s = r.samples[r.worst[k]];
       std::snprintf(buf, sizeof buf, "  %5u %6u  %-26s %-26s %10.4g %10.4g %10.4g %s\n", s.point, s.volume,
                     vec_text(s.position).c_str(), vec_text(s.normal).c_str(),
                     static_cast<double>(luminance(s.reference)), static_cast<double>(luminance(s.world)),
                     static_cast<double>(luminance(s.floor)), percent(s.world_error).c_str());
       out += buf;
+      if (k < r.worst_lit_by.size()) out += "                lit by " + lit_by_text(r, r.worst_lit_by[k]) + "\n";
     }
   }
   std::snprintf(buf, sizeof buf, "\n%llu rays in %.2f s\n", static_cast<unsigned long long>(r.rays.total()), r.seconds);
@@ -459,7 +695,12 @@ std::string verify_report_json(const VerifyReport& r) {
                    {"back_face_threshold", s.back_face_threshold},
                    {"reject_outside_world", s.reject_outside_world},
                    {"error_floor_fraction", s.error_floor_fraction},
+                   {"leak_ratio", s.leak_ratio},
                    {"seed", s.seed}};
+  j["settings"]["region"] =
+      s.region ? ojson{{"min", vec_json(s.region->min)}, {"max", vec_json(s.region->max)}} : ojson(nullptr);
+  j["settings"]["height_band"] =
+      s.height_band ? ojson::array({(*s.height_band)[0], (*s.height_band)[1]}) : ojson(nullptr);
   j["points_requested"] = r.points_requested;
   j["points_used"] = r.points_used;
   j["candidates_rejected"] = r.candidates_rejected;
@@ -469,7 +710,38 @@ std::string verify_report_json(const VerifyReport& r) {
   j["error"] = {
       {"world", stats_json(r.world)}, {"floor", stats_json(r.floor)}, {"interpolation", stats_json(r.interpolation)}};
   j["world_bias"] = r.world_bias;
+  j["candidates_outside"] = r.candidates_outside;
+  j["leak_share"] = r.leak_share;
+  ojson kinds = ojson::array();
+  for (const VerifyGroup& g : r.kinds) {
+    kinds.push_back({{"kind", g.kind},
+                     {"volumes", g.volumes},
+                     {"points", g.points},
+                     {"world", stats_json(g.world)},
+                     {"floor", stats_json(g.floor)},
+                     {"leak_share", g.leak_share}});
+  }
+  j["kinds"] = std::move(kinds);
   j["worst"] = r.worst;
+  ojson worst_points = ojson::array();
+  for (std::size_t k = 0; k < r.worst.size() && k < r.worst_lit_by.size(); ++k) {
+    const VerifySample& x = r.samples[r.worst[k]];
+    const VerifyLitBy& l = r.worst_lit_by[k];
+    ojson lit = ojson::array();
+    for (const VerifyLitBy::Share& v : l.volumes) {
+      lit.push_back({{"volume", v.volume},
+                     {"name", v.volume < r.volume_names.size() ? r.volume_names[v.volume] : std::string()},
+                     {"share", v.effective}});
+    }
+    worst_points.push_back({{"sample", r.worst[k]},
+                            {"point", x.point},
+                            {"position", vec_json(x.position)},
+                            {"normal", vec_json(x.normal)},
+                            {"world_error", x.world_error},
+                            {"floor_error", x.floor_error},
+                            {"lit_by", {{"volumes", lit}, {"global", l.global}}}});
+  }
+  j["worst_points"] = std::move(worst_points);
   ojson samples = ojson::array();
   for (const VerifySample& x : r.samples) {
     samples.push_back({{"point", x.point},

@@ -1,9 +1,6 @@
 // Shared argument parsing (cli_args.h).
 #include "cli_args.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -13,6 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "command_registry.h"
 #include "probekit/scene/volume_description.h"
@@ -38,6 +38,26 @@ Vec3 parse_point(const std::string& text, const std::string& what) {
   if (n != 3 || !is_finite(p)) throw UsageError(what + ": expected three finite numbers X,Y,Z");
   if (!scene::within_world_limit(p)) throw UsageError(what + ": " + kOutsideWorld);
   return p;
+}
+
+std::vector<float> parse_numbers(const std::string& text, std::size_t count, const std::string& what,
+                                 const std::string& form) {
+  std::vector<float> values;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    try {
+      std::size_t used = 0;
+      values.push_back(std::stof(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw UsageError(what + ": '" + part + "' is not a number (expected " + form + ")");
+    }
+    if (!std::isfinite(values.back())) throw UsageError(what + ": expected finite numbers " + form);
+  }
+  if (values.size() != count || (!text.empty() && text.back() == ','))
+    throw UsageError(what + ": expected " + std::to_string(count) + " numbers " + form);
+  return values;
 }
 
 namespace {
@@ -67,8 +87,9 @@ void check_folder_writable(const NamedPath& out) {
   const std::filesystem::path probe = folder / (".probekit-write-check-" + std::to_string(::getpid()));
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0 && errno != EEXIST) {
-    throw ToolError(out.path, "(" + out.role + ") cannot be written: its folder " + folder.string() + " refuses new files (" +
-                                  std::strerror(errno) + ")",
+    throw ToolError(out.path,
+                    "(" + out.role + ") cannot be written: its folder " + folder.string() + " refuses new files (" +
+                        std::strerror(errno) + ")",
                     ErrorKind::io);
   }
   if (fd >= 0) {
@@ -138,8 +159,8 @@ std::string lower_extension(const std::string& path) {
 PixelSize parse_pixel_size(const std::string& text, const std::string& option) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 8192 || h > 8192) {
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+      w > 8192 || h > 8192) {
     throw UsageError(option + " " + text + ": give WIDTHxHEIGHT, each 16 to 8192 (e.g. 1280x720)");
   }
   return {w, h};

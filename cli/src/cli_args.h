@@ -18,6 +18,11 @@ inline constexpr const char* kOutsideWorld = "each coordinate must be within 1e6
 // `what` (the option).
 Vec3 parse_point(const std::string& text, const std::string& what);
 
+// "A,B,..." as exactly `count` finite numbers; anything else is a UsageError naming `what` and
+// `form` (how the value is written, e.g. "LO,HI").
+std::vector<float> parse_numbers(const std::string& text, std::size_t count, const std::string& what,
+                                 const std::string& form);
+
 // A path a command reads or writes, and what the user calls it in a message ("-o", "the scene").
 struct NamedPath {
   std::string role;

@@ -18,6 +18,7 @@
 #include "cli_args.h"
 #include "command_registry.h"
 #include "probekit/bake/bake.h"
+#include "probekit/bake/bake_log.h"
 #include "probekit/bake/env_map.h"
 #include "probekit/bake/preview.h"
 #include "probekit/bake/publish.h"
@@ -50,9 +51,11 @@ struct LightOptions {
   bool indirect_only = false;
   bool lenient = false;
   unsigned threads = 0;
+  bool no_bake_log = false;
+  CLI::App* cmd = nullptr;  // to tell the options the user gave from the defaults
 };
 
-void add_light_options(CLI::App* cmd, LightOptions& o) {
+void add_light_options(CLI::App* cmd, LightOptions& o, bool world = true) {
   add_sky_options(*cmd, o.sky);
   cmd->add_option("--bounces", o.bounces, "diffuse bounces of the reference, as the bake's (default 3)")
       ->check(CLI::Range(0u, bake::kMaxBounces));
@@ -64,6 +67,116 @@ void add_light_options(CLI::App* cmd, LightOptions& o) {
       "the world was baked with --indirect-only: leave the punctual lights' direct light out of the references");
   cmd->add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
   cmd->add_option("--threads", o.threads, "worker threads (default 0: all cores)")->check(CLI::Range(0u, 4096u));
+  o.cmd = cmd;
+  if (!world) return;
+  cmd->add_flag("--no-bake-log", o.no_bake_log,
+                "do not read the sky and light settings from the bake log beside the world (<world>.bake.json); by "
+                "default they are, and the options above override them with a warning");
+}
+
+// --- The bake's lighting, from the log beside the world.
+
+bool given(const LightOptions& o, const char* option) { return o.cmd != nullptr && o.cmd->count(option) > 0; }
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::equivalent(a, b, ec)) return true;
+  return fs::absolute(a, ec).lexically_normal() == fs::absolute(b, ec).lexically_normal();
+}
+
+// Whether two sky descriptions give the same light (only the parameters their kind uses).
+bool same_sky(const SkyOptions& a, const SkyOptions& b) {
+  const std::string fa = sky_file(a), fb = sky_file(b);
+  if (fa.empty() != fb.empty()) return false;
+  if (!fa.empty()) return same_file(fa, fb) && a.intensity == b.intensity && a.rotation_degrees == b.rotation_degrees;
+  if (a.sky != b.sky) return false;
+  if (a.sky == "none") return true;
+  if (a.sky == "auto") return a.intensity == b.intensity;
+  const bake::AnalyticSkyParams &p = a.analytic, &q = b.analytic;
+  return a.intensity == b.intensity && p.sun_elevation_degrees == q.sun_elevation_degrees &&
+         p.sun_azimuth_degrees == q.sun_azimuth_degrees && p.turbidity == q.turbidity &&
+         p.sun_illuminance == q.sun_illuminance;
+}
+
+// The sky options a log's lighting record describes.
+SkyOptions baked_sky(const bake::BakeLighting& l) {
+  SkyOptions s;
+  s.sky = l.sky == "file" ? l.sky_file : l.sky;
+  s.intensity = l.sky_intensity;
+  s.rotation_degrees = l.sky_rotation_degrees;
+  s.analytic = l.analytic;
+  return s;
+}
+
+// Each sky option the user left out takes the bake's value; a sky that then differs from the
+// bake's is warned about, naming both.
+bool sky_given(const LightOptions& o) {
+  return given(o, "--sky") || given(o, "--sky-intensity") || given(o, "--sky-rotation") ||
+         given(o, "--sun-elevation") || given(o, "--sun-azimuth") || given(o, "--turbidity") ||
+         given(o, "--sun-illuminance");
+}
+
+void adopt_sky(LightOptions& o, const SkyOptions& baked, const std::string& log) {
+  if (!sky_given(o)) {
+    o.sky = baked;
+    return;
+  }
+  SkyOptions& s = o.sky;
+  if (!given(o, "--sky")) s.sky = baked.sky;
+  if (!given(o, "--sky-intensity")) s.intensity = baked.intensity;
+  if (!given(o, "--sky-rotation")) s.rotation_degrees = baked.rotation_degrees;
+  if (!given(o, "--sun-elevation")) s.analytic.sun_elevation_degrees = baked.analytic.sun_elevation_degrees;
+  if (!given(o, "--sun-azimuth")) s.analytic.sun_azimuth_degrees = baked.analytic.sun_azimuth_degrees;
+  if (!given(o, "--turbidity")) s.analytic.turbidity = baked.analytic.turbidity;
+  if (!given(o, "--sun-illuminance")) s.analytic.sun_illuminance = baked.analytic.sun_illuminance;
+  if (same_sky(s, baked)) return;
+  std::fprintf(stderr,
+               "probekit: warning: the sky given, %s, differs from the sky the world was baked with, %s (%s): the "
+               "references see other light than the probes\n",
+               describe_sky(s).c_str(), describe_sky(baked).c_str(), log.c_str());
+}
+
+// One light-transport setting: the bake's unless given; given differently, a warning.
+template <class T>
+void adopt_setting(const LightOptions& o, const char* option, T& value, T baked, const std::string& log) {
+  if (!given(o, option)) {
+    value = baked;
+  } else if (value != baked) {
+    std::fprintf(stderr, "probekit: warning: %s differs from the bake's setting (%s): the references see other light\n",
+                 option, log.c_str());
+  }
+}
+
+// The sky and light settings of the bake log beside the world, for the options the user left
+// out (a note says so when there is no log to read).
+void adopt_bake_lighting(LightOptions& o, const std::string& world) {
+  if (o.no_bake_log) return;
+  const fs::path log_path = bake::bake_log_path(world);
+  const std::string log = log_path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(log_path, ec)) {
+    if (sky_given(o)) return;  // the user said which sky: nothing is missing
+    std::fprintf(stderr,
+                 "probekit: note: no bake log beside the world (%s): the sky the bake used was not found; using %s "
+                 "(give the bake's --sky if it differs)\n",
+                 log.c_str(), describe_sky(o.sky).c_str());
+    return;
+  }
+  auto lighting = bake::read_bake_lighting(log_path);
+  if (!lighting.ok()) {
+    if (sky_given(o)) return;
+    std::fprintf(stderr, "probekit: note: %s; the sky the bake used was not found; using %s\n",
+                 lighting.error().to_string().c_str(), describe_sky(o.sky).c_str());
+    return;
+  }
+  const bake::BakeLighting& l = *lighting;
+  adopt_sky(o, baked_sky(l), log);
+  adopt_setting(o, "--bounces", o.bounces, l.bounces, log);
+  adopt_setting(o, "--roulette", o.roulette, l.russian_roulette_bounces, log);
+  adopt_setting(o, "--no-emitter-sampling", o.no_emitter_sampling, !l.sample_emitters, log);
+  adopt_setting(o, "--indirect-only", o.indirect_only, !l.include_direct, log);
+  std::fprintf(stderr, "probekit: note: the bake's light (%s): sky %s, %u bounces%s\n", log.c_str(),
+               describe_sky(o.sky).c_str(), o.bounces, o.indirect_only ? ", indirect only" : "");
 }
 
 // A world from .json (by extension) or .probes (anything else: the reader names what is wrong).
@@ -81,13 +194,16 @@ struct Loaded {
   std::optional<tbb::global_control> threads;
 };
 
-std::unique_ptr<Loaded> load(const std::string& scene_path, const std::string& world_path, const LightOptions& o) {
+// The light options are completed from the bake log once the inputs have been read (an input's
+// error comes first).
+std::unique_ptr<Loaded> load(const std::string& scene_path, const std::string& world_path, LightOptions& o) {
   auto out = std::make_unique<Loaded>();
   if (o.threads > 0) out->threads.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
   scene::ImportOptions import_options;
   import_options.strict = !o.lenient;
   out->scene = value_or_throw(scene::import_gltf(scene_path, import_options));
   out->world = load_world(world_path);
+  adopt_bake_lighting(o, world_path);
   bake::PathSettings ps;
   ps.max_bounces = o.bounces;
   ps.russian_roulette_bounces = o.roulette;
@@ -112,9 +228,30 @@ struct VerifyOptions {
   std::string json_file;
   std::string figure;
   double max_p95 = -1.0;
+  std::string region;       // MINX,MINY,MINZ,MAXX,MAXY,MAXZ
+  std::string height_band;  // LO,HI
 };
 
-void run_verify(const VerifyOptions& o) {
+// --region and --height-band into the settings.
+void parse_limits(VerifyOptions& o) {
+  if (!o.region.empty()) {
+    const std::vector<float> v = parse_numbers(o.region, 6, "--region", "MINX,MINY,MINZ,MAXX,MAXY,MAXZ");
+    const Aabb box{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+    if (!(box.min.x <= box.max.x && box.min.y <= box.max.y && box.min.z <= box.max.z))
+      throw UsageError("--region: each minimum must be at most its maximum (MINX,MINY,MINZ,MAXX,MAXY,MAXZ)");
+    if (!scene::within_world_limit(box.min) || !scene::within_world_limit(box.max))
+      throw UsageError(std::string("--region: ") + kOutsideWorld);
+    o.settings.region = box;
+  }
+  if (!o.height_band.empty()) {
+    const std::vector<float> v = parse_numbers(o.height_band, 2, "--height-band", "LO,HI");
+    if (!(v[0] >= 0.0f && v[0] <= v[1])) throw UsageError("--height-band: needs 0 <= LO <= HI (metres)");
+    o.settings.height_band = std::array<float, 2>{v[0], v[1]};
+  }
+}
+
+void run_verify(VerifyOptions& o) {
+  parse_limits(o);
   if (const auto s = bake::validate_verify_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
   if (!o.figure.empty()) require_png(o.figure, "--figure");
@@ -165,15 +302,12 @@ struct PreviewOptions {
 void run_preview(PreviewOptions& o) {
   require_png(o.output, "-o");
   check_outputs({{"-o", o.output}}, {{"the scene", o.scene}, {"the world", o.world}, {"--sky", sky_file(o.light.sky)}});
-  o.settings.include_direct = !o.light.indirect_only;
   for (const std::string& s : o.spheres_at) o.settings.sphere_centres.push_back(parse_point(s, "--sphere"));
   if (const auto s = bake::validate_preview_settings(o.settings); !s.ok())
     throw UsageError(s.error().element + ": " + s.error().message);
   if (o.fov < 0.0f || o.fov >= 180.0f) throw UsageError("--fov must be between 0 and 180 degrees");
-  const auto loaded = load(o.scene, o.world, o.light);
-  const float aspect =
-      o.settings.height > 0 ? static_cast<float>(o.settings.width) / static_cast<float>(o.settings.height) : 0.0f;
-  bake::PreviewCamera camera;
+  // A bad --camera is a usage error, found before the inputs are read.
+  std::optional<bake::PreviewCamera> given_camera;
   if (!o.camera.empty()) {
     const Vec3 position{o.camera[0], o.camera[1], o.camera[2]};
     const Vec3 target{o.camera[3], o.camera[4], o.camera[5]};
@@ -183,8 +317,16 @@ void run_preview(PreviewOptions& o) {
     if (!scene::within_world_limit(position) || !scene::within_world_limit(target)) {
       throw UsageError(std::string("--camera: ") + kOutsideWorld);
     }
-    camera = bake::camera_look_at(position, target, o.fov > 0.0f ? o.fov : 45.0f);
-    camera.description = "--camera";
+    given_camera = bake::camera_look_at(position, target, o.fov > 0.0f ? o.fov : 45.0f);
+    given_camera->description = "--camera";
+  }
+  const auto loaded = load(o.scene, o.world, o.light);
+  o.settings.include_direct = !o.light.indirect_only;
+  const float aspect =
+      o.settings.height > 0 ? static_cast<float>(o.settings.width) / static_cast<float>(o.settings.height) : 0.0f;
+  bake::PreviewCamera camera;
+  if (given_camera) {
+    camera = *given_camera;
   } else {
     camera = bake::preview_camera(loaded->scene, aspect > 0.0f ? aspect : 4.0f / 3.0f);
     if (o.fov > 0.0f) camera.vertical_fov = o.fov * kPi / 180.0f;
@@ -299,11 +441,22 @@ void add_verify_command(CLI::App& app, int& exit_code) {
   verify->add_flag("--reject-outside-world", v->settings.reject_outside_world,
                    "also redraw points with no front-facing surface within the bake's reach (the void behind walls)");
   verify->add_option("--seed", v->settings.seed, "random seed (default 1)");
+  verify->add_option("--region", v->region,
+                     "MINX,MINY,MINZ,MAXX,MAXY,MAXZ: place points only inside this world box (default: the whole "
+                     "volumes)");
+  verify->add_option("--height-band", v->height_band,
+                     "LO,HI: place points only LO to HI metres above the surface below them (a ray cast down); "
+                     "others are redrawn (default: any height)");
+  verify
+      ->add_option("--leak-ratio", v->settings.leak_ratio,
+                   "a sample is a leak when its world error is above this times its floor error (default 3)")
+      ->check(finite_range(1e-3, 1e6));
   verify->add_flag("--json", v->json, "print the report (every sample) as JSON instead of the table");
   verify->add_option("--json-file", v->json_file, "also write the JSON report to this file");
   verify->add_option("--figure", v->figure, "write the error distributions as a PNG figure");
-  verify->add_option("--max-p95", v->max_p95,
-                     "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)")
+  verify
+      ->add_option("--max-p95", v->max_p95,
+                   "fail (exit 1) when the world's 95th-percentile error is above this (0.1 = 10%)")
       ->check(finite_range(0.0, 1e9));
   add_light_options(verify, v->light);
   verify->callback([v, &exit_code]() {
@@ -335,7 +488,10 @@ void add_preview_command(CLI::App& app, int& exit_code) {
   preview->add_option("--sphere", p->spheres_at, "X,Y,Z: a sphere here instead (repeat for more)");
   preview->add_option("--radius", p->settings.sphere_radius, "sphere radius, metres (default: automatic)");
   preview->add_flag("--probes", p->settings.draw_probes, "draw every probe as a small sphere (invalid ones red)");
-  preview->add_option("--exposure", p->settings.exposure, "exposure multiplier (default 0: automatic)");
+  preview
+      ->add_option("--exposure", p->settings.exposure,
+                   "multiplies the automatic exposure (default 1; 2 is one stop brighter, 0.5 one darker)")
+      ->check(finite_range(1e-6, 1e6));
   preview->add_option("--antialias", p->settings.antialias, "rays per pixel side (default 2)")->check(CLI::Range(1, 8));
   preview
       ->add_option("--reference-face-size", p->settings.reference_face_size,
@@ -370,10 +526,8 @@ void add_envmap_command(CLI::App& app, int& exit_code) {
   envmap->add_flag("--float", e->float32, "write 32-bit float pixels (default half)");
   envmap->add_option("--picture", e->picture, "also write the prefiltered levels as a PNG picture");
   envmap->add_option("--seed", e->seed, "random seed (default 0)");
-  add_light_options(envmap, e->light);
-  envmap->callback([e, &exit_code]() {
-    exit_code = run_envmap(*e);
-  });
+  add_light_options(envmap, e->light, false);
+  envmap->callback([e, &exit_code]() { exit_code = run_envmap(*e); });
 }
 
 void add_verify_commands(CLI::App& app, int& exit_code) {

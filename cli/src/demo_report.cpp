@@ -221,6 +221,15 @@ void html_verification(Html& h, const DemoResult& r) {
   stats_row("interpolation (world vs floor)", v.interpolation);
   o << "</table>\n<p class=\"muted\">Mean signed world error " << fmt("%+.1f %%", 100.0 * v.world_bias)
     << "; the reference's own noise (median standard error) " << percent(v.median_reference_noise) << ".</p>\n";
+  o << "<p>Leaks: " << percent(v.leak_share) << " of the samples have a world error above "
+    << fmt("%g", static_cast<double>(v.settings.leak_ratio))
+    << "x their floor error (interpolation, fading or light through walls, not L2, made the error).</p>\n<table>\n";
+  h.row({"volume kind", "volumes", "points", "world median", "world p95", "floor median", "floor p95", "leaks"}, true);
+  for (const bake::VerifyGroup& g : v.kinds) {
+    h.row({escape(g.kind), std::to_string(g.volumes.size()), std::to_string(g.points), percent(g.world.median),
+           percent(g.world.p95), percent(g.floor.median), percent(g.floor.p95), percent(g.leak_share)});
+  }
+  o << "</table>\n";
   o << "<figure><img src=\"verify.png\" alt=\"error distribution\"><figcaption>Share of samples whose error is at most "
        "x: the world, the L2 floor and the interpolation error.</figcaption></figure>\n";
 }
@@ -282,7 +291,8 @@ void html_race(Html& h, const DemoResult& r) {
   o << "</table>\n<h3>The cars' lighting modes on the same frame</h3>\n<div class=\"maps\">";
   for (const DemoModeCost& m : race.modes) {
     o << "<figure><img src=\"" << escape(m.still) << "\" alt=\"" << escape(m.mode) << "\"><figcaption><b>"
-      << escape(m.mode) << "</b>: " << ms(m.frame_ms) << " ms a frame (GPU " << ms(m.gpu_ms) << " ms)</figcaption></figure>";
+      << escape(m.mode) << "</b>: " << ms(m.frame_ms) << " ms a frame (GPU " << ms(m.gpu_ms)
+      << " ms)</figcaption></figure>";
   }
   o << "</div>\n<p class=\"muted\">object: the CPU lookup at each car's centre; vertex: at every car vertex; pixel: "
        "the probe atlas per pixel on the GPU; vertex (track too): the track also lit per vertex, looked up once at "
@@ -419,6 +429,18 @@ Json stats_json(const bake::ErrorStats& e) {
   return Json{{"median", e.median}, {"p95", e.p95}, {"max", e.max}, {"mean", e.mean}};
 }
 
+Json kinds_json(const bake::VerifyReport& v) {
+  Json kinds = Json::array();
+  for (const bake::VerifyGroup& g : v.kinds) {
+    kinds.push_back({{"kind", g.kind},
+                     {"points", g.points},
+                     {"world", stats_json(g.world)},
+                     {"floor", stats_json(g.floor)},
+                     {"leak_share", g.leak_share}});
+  }
+  return kinds;
+}
+
 Json verify_json(const bake::VerifyReport& v) {
   return {{"points", v.points_used},
           {"normals", v.settings.normals},
@@ -426,6 +448,8 @@ Json verify_json(const bake::VerifyReport& v) {
           {"floor", stats_json(v.floor)},
           {"interpolation", stats_json(v.interpolation)},
           {"world_bias", v.world_bias},
+          {"leak_share", v.leak_share},
+          {"kinds", kinds_json(v)},
           {"seconds", v.seconds}};
 }
 
@@ -453,8 +477,11 @@ Json race_json(const DemoRender& race) {
   if (!race.done) return {{"rendered", false}, {"skipped_because", race.skipped_because}};
   Json passes = Json::array(), modes = Json::array();
   for (const DemoPassTime& p : race.passes) {
-    passes.push_back({{"name", p.name}, {"cpu_mean_ms", p.cpu_mean_ms}, {"cpu_p95_ms", p.cpu_p95_ms},
-                      {"gpu_mean_ms", p.gpu_mean_ms}, {"gpu_p95_ms", p.gpu_p95_ms}});
+    passes.push_back({{"name", p.name},
+                      {"cpu_mean_ms", p.cpu_mean_ms},
+                      {"cpu_p95_ms", p.cpu_p95_ms},
+                      {"gpu_mean_ms", p.gpu_mean_ms},
+                      {"gpu_p95_ms", p.gpu_p95_ms}});
   }
   for (const DemoModeCost& m : race.modes) {
     modes.push_back({{"mode", m.mode}, {"still", m.still}, {"frame_ms", m.frame_ms}, {"gpu_ms", m.gpu_ms}});

@@ -180,6 +180,43 @@ TEST(Preview, AutomaticSpheresStayInFreeSpaceInsideTheVolumes) {
   EXPECT_EQ(r->spheres.size(), centres.size());
 }
 
+TEST(Preview, AutomaticSpheresAreInViewAndAboveTheGroundForAnyCamera) {
+  // Open ground facing up at y = 0; the volume reaches 2 m below it as well as above, and the
+  // camera stands in a corner looking across it, away from the volume's middle.
+  scene::Scene s;
+  const auto grey = add_material(s, {0.5f, 0.5f, 0.5f});
+  testing::add_quad(s, grey, {-10.0f, 0.0f, 10.0f}, {20.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -20.0f});
+  finish(s);
+  const Sky sky = Sky::uniform({1.0f, 1.0f, 1.0f});
+  const auto t = traced(s, sky, 1);
+  const ProbeWorld world = uniform_world({{0.0f, 0.0f, 0.0f}, {}, {8.0f, 2.0f, 8.0f}}, sky.radiance_sh());
+  const PreviewCamera camera = camera_look_at({-6.0f, 1.2f, 6.0f}, {-3.0f, 0.6f, 1.0f}, 50.0f);
+  PreviewSettings settings = small_settings();
+  settings.sphere_centres.clear();
+  settings.sphere_radius = 0.0f;
+  settings.spheres = 4;
+  auto r = render_preview(t->paths(), world, camera, settings);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_GE(r->spheres.size(), 3u);
+  for (const PreviewSphere& sphere : r->spheres) {
+    EXPECT_TRUE(sphere.on_screen) << sphere.centre.x << " " << sphere.centre.y << " " << sphere.centre.z;
+    EXPECT_GT(sphere.centre.y, sphere.radius) << "sphere in or under the ground";
+  }
+}
+
+TEST(Preview, ExposureMultipliesTheAutomaticExposure) {
+  OpenSky o;
+  PreviewSettings settings = small_settings();
+  auto automatic = render_preview(o.traced_scene->paths(), o.world, o.camera, settings);
+  settings.exposure = 2.0f;
+  auto brighter = render_preview(o.traced_scene->paths(), o.world, o.camera, settings);
+  ASSERT_TRUE(automatic.ok() && brighter.ok());
+  EXPECT_GT(std::fabs(automatic->exposure - 1.0f), 0.1f);  // the test tells a multiplier from a value
+  EXPECT_FLOAT_EQ(brighter->exposure, 2.0f * automatic->exposure);
+  settings.exposure = 0.0f;
+  EXPECT_FALSE(validate_preview_settings(settings).ok());
+}
+
 TEST(Preview, SamePictureWithOneOrTwoThreads) {
   OpenSky o;
   std::vector<std::uint8_t> one, two;

@@ -299,6 +299,115 @@ TEST(Verify, SameReportWithOneOrTwoThreads) {
   EXPECT_EQ(one, two);
 }
 
+TEST(Verify, RegionAndHeightBandLimitWherePointsGo) {
+  // A floor facing up at y = 0 under an open sky; the volume reaches from the floor to 2 m.
+  scene::Scene s;
+  const auto grey = add_material(s, {0.5f, 0.5f, 0.5f});
+  add_quad(s, grey, {-5.0f, 0.0f, 5.0f}, {10.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -10.0f});
+  finish(s);
+  const auto t = traced(s, Sky::uniform({1, 1, 1}), 1);
+  const ProbeWorld world = uniform_world({{0, 1, 0}, {}, {3, 1, 3}}, {2, 2, 2}, Sky::uniform({1, 1, 1}).radiance_sh());
+  VerifySettings vs = small_settings();
+  vs.reference_samples = 16;
+  vs.floor_face_size = 2;
+  vs.floor_samples_per_texel = 1;
+  vs.region = Aabb{{1.0f, -1.0f, -5.0f}, {9.0f, 9.0f, 0.0f}};  // the +x, -z quarter of the volume
+  vs.height_band = std::array<float, 2>{0.25f, 0.5f};
+  auto report = verify_world(t->paths(), world, vs);
+  ASSERT_TRUE(report.ok()) << report.error().to_string();
+  EXPECT_EQ(report->points_used, 12u);
+  EXPECT_GT(report->candidates_outside, 0u);  // most of the region's height is outside the band
+  for (const VerifySample& x : report->samples) {
+    EXPECT_GE(x.position.x, 1.0f);
+    EXPECT_LE(x.position.x, 3.0f);
+    EXPECT_LE(x.position.z, 0.0f);
+    EXPECT_GE(x.position.y, 0.25f - 1e-4f);
+    EXPECT_LE(x.position.y, 0.5f + 1e-4f);
+  }
+  EXPECT_NE(format_verify_table(*report).find("above the surface below"), std::string::npos);
+  // A region beside every volume, or a band no point reaches, is said so.
+  vs.region = Aabb{{10.0f, 0.0f, 10.0f}, {11.0f, 1.0f, 11.0f}};
+  auto missed = verify_world(t->paths(), world, vs);
+  ASSERT_FALSE(missed.ok());
+  EXPECT_NE(missed.error().message.find("meets no volume"), std::string::npos);
+  vs.region.reset();
+  vs.height_band = std::array<float, 2>{5.0f, 6.0f};
+  vs.max_attempts = 8;
+  auto above = verify_world(t->paths(), world, vs);
+  ASSERT_FALSE(above.ok());
+  EXPECT_NE(above.error().message.find("height band"), std::string::npos);
+  vs.height_band = std::array<float, 2>{2.0f, 1.0f};
+  EXPECT_FALSE(validate_verify_settings(vs).ok());
+}
+
+TEST(Verify, VolumeKindsDropATrailingNumber) {
+  EXPECT_EQ(volume_kind("road 3"), "road");
+  EXPECT_EQ(volume_kind("overpass ramp 0"), "overpass ramp");
+  EXPECT_EQ(volume_kind("tunnel_12"), "tunnel");
+  EXPECT_EQ(volume_kind("paddock sheet"), "paddock sheet");
+  EXPECT_EQ(volume_kind("probes"), "probes");
+  EXPECT_EQ(volume_kind(""), "volume");
+  EXPECT_EQ(volume_kind("7"), "volume");
+}
+
+TEST(Verify, ReportsLeaksPerKindAndWhatLitTheWorstPoints) {
+  const auto s = empty_scene();
+  const Sky sky = lobe_sky();
+  const auto t = traced(s, sky);
+  // Half the light in the "road" volumes (a wrong world: far worse than the floor), the sky's own
+  // SH in the "tunnel" one (the floor's error only).
+  ProbeWorld world;
+  world.global_probe = sky.radiance_sh();
+  world.volumes.push_back(
+      make_probe_volume({{-4, 1, 0}, {}, {1, 1, 1}}, {2, 2, 2}, {0.25f, 0.25f, 0.25f}, sky.radiance_sh() * 0.5f));
+  world.volumes.push_back(
+      make_probe_volume({{0, 1, 0}, {}, {1, 1, 1}}, {2, 2, 2}, {0.25f, 0.25f, 0.25f}, sky.radiance_sh() * 0.5f));
+  world.volumes.push_back(
+      make_probe_volume({{4, 1, 0}, {}, {1, 1, 1}}, {2, 2, 2}, {0.25f, 0.25f, 0.25f}, sky.radiance_sh()));
+  world.volumes[0].name = "road 0";
+  world.volumes[1].name = "road 1";
+  world.volumes[2].name = "tunnel 0";
+  VerifySettings vs = small_settings();
+  vs.points = 24;
+  vs.reference_samples = 256;
+  vs.floor_face_size = 16;
+  auto report = verify_world(t->paths(), world, vs);
+  ASSERT_TRUE(report.ok()) << report.error().to_string();
+  ASSERT_EQ(report->kinds.size(), 2u);
+  const VerifyGroup& road = report->kinds[0];
+  const VerifyGroup& tunnel = report->kinds[1];
+  EXPECT_EQ(road.kind, "road");
+  EXPECT_EQ(road.volumes, (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(tunnel.kind, "tunnel");
+  EXPECT_EQ(road.points + tunnel.points, report->points_used);
+  ASSERT_GT(road.points, 0u);
+  ASSERT_GT(tunnel.points, 0u);
+  EXPECT_GT(road.world.median, 0.3);
+  EXPECT_GT(road.leak_share, 0.6);  // all but points in the fade bands, where the sky's global probe mixes in
+  EXPECT_LT(tunnel.leak_share, road.leak_share);
+  EXPECT_LT(tunnel.world.median, road.world.median);
+  EXPECT_GT(report->leak_share, 0.5 * road.leak_share * road.points / report->points_used);
+  EXPECT_LE(report->leak_share, 1.0);
+  // The worst points are in the roads, lit by their own volume (and the global probe in the fade).
+  ASSERT_EQ(report->worst_lit_by.size(), report->worst.size());
+  for (std::size_t k = 0; k < report->worst.size(); ++k) {
+    const VerifyLitBy& l = report->worst_lit_by[k];
+    float total = l.global;
+    for (const VerifyLitBy::Share& v : l.volumes) total += v.effective;
+    EXPECT_NEAR(total, 1.0f, 1e-3f);
+    ASSERT_FALSE(l.volumes.empty());
+    EXPECT_EQ(l.volumes[0].volume, report->samples[report->worst[k]].volume);
+  }
+  const std::string table = format_verify_table(*report);
+  EXPECT_NE(table.find("per volume kind"), std::string::npos);
+  EXPECT_NE(table.find("lit by volume"), std::string::npos);
+  EXPECT_NE(table.find("leaks (world error above 3x"), std::string::npos);
+  const std::string json = verify_report_json(*report);
+  EXPECT_NE(json.find("\"leak_share\""), std::string::npos);
+  EXPECT_NE(json.find("\"lit_by\""), std::string::npos);
+  EXPECT_NE(json.find("\"kind\": \"tunnel\""), std::string::npos);
+}
+
 TEST(Verify, BadInputIsAnError) {
   const auto s = empty_scene();
   const auto t = traced(s, Sky::uniform({1, 1, 1}));

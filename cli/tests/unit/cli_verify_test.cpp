@@ -128,6 +128,105 @@ TEST_F(CliVerify, MaxP95CatchesAWrongWorld) {
   EXPECT_EQ(run_probekit(args).exit_code, 0);
 }
 
+// A world baked under the constant sky, its log beside it; verify finds the sky there.
+class CliVerifyBakedSky : public CliVerify {
+ protected:
+  void SetUp() override {
+    CliVerify::SetUp();
+    std::ofstream(volumes_) << R"({"volumes": [{"name": "air", "centre": [0, 1, 0], "half_extents": [1, 0.5, 1],)"
+                               R"( "density": [2, 2, 2]}]})";
+    const RunResult r = run_probekit({"bake", scene_, "-o", baked_, "--volumes", volumes_, "--sky", sky_, "--face-size",
+                                      "4", "--samples", "1", "--bounces", "1", "--progress", "none", "--no-envmaps"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  nlohmann::json verify_json(std::vector<std::string> extra, RunResult* run = nullptr) const {
+    auto args = quick_verify(baked_);
+    args.erase(args.begin() + 3, args.begin() + 5);  // the --sky of quick_verify
+    args.push_back("--json");
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run_probekit(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    if (run != nullptr) *run = r;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  }
+  std::string volumes_ = (dir_ / "volumes.json").string();
+  std::string baked_ = (dir_ / "baked.probes").string();
+};
+
+TEST_F(CliVerifyBakedSky, VerifyUsesTheSkyOfTheBakeLog) {
+  RunResult plain_run;
+  const nlohmann::json plain = verify_json({}, &plain_run);
+  const nlohmann::json given = verify_json({"--sky", sky_});
+  ASSERT_FALSE(plain.is_null());
+  ASSERT_FALSE(given.is_null());
+  // Without --sky the references see the bake's sky: the same report as with it.
+  EXPECT_EQ(plain["error"]["world"], given["error"]["world"]);
+  EXPECT_EQ(plain["mean_reference_luminance"], given["mean_reference_luminance"]);
+  EXPECT_LT(plain["error"]["world"]["median"].get<double>(), 0.02);
+  EXPECT_NE(plain_run.err.find("the bake's light"), std::string::npos) << plain_run.err;
+  // Without the log, the old default (no sky: black references) is far off, and a note says so.
+  RunResult no_log_run;
+  const nlohmann::json no_log = verify_json({"--no-bake-log"}, &no_log_run);
+  EXPECT_GT(no_log["error"]["world"]["median"].get<double>(), 1.0);
+  std::filesystem::remove(dir_ / "baked.bake.json");
+  RunResult missing_run;
+  const nlohmann::json missing = verify_json({}, &missing_run);
+  EXPECT_GT(missing["error"]["world"]["median"].get<double>(), 1.0);
+  EXPECT_NE(missing_run.err.find("no bake log beside the world"), std::string::npos) << missing_run.err;
+  EXPECT_NE(missing_run.err.find("was not found"), std::string::npos) << missing_run.err;
+}
+
+TEST_F(CliVerifyBakedSky, ASkyOtherThanTheBakesIsWarnedAbout) {
+  RunResult r;
+  verify_json({"--sky", "none"}, &r);
+  EXPECT_NE(r.err.find("probekit: warning: the sky given, none, differs from the sky the world was baked with"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("sky.exr"), std::string::npos) << r.err;
+  verify_json({"--sky-intensity", "2"}, &r);
+  EXPECT_NE(r.err.find("differs from the sky the world was baked with"), std::string::npos) << r.err;
+  verify_json({"--bounces", "2"}, &r);
+  EXPECT_NE(r.err.find("--bounces differs from the bake's setting"), std::string::npos) << r.err;
+  verify_json({"--sky", sky_}, &r);
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+}
+
+TEST_F(CliVerifyBakedSky, PreviewUsesTheSkyOfTheBakeLog) {
+  auto args = quick_preview((dir_ / "p.png").string());
+  args[2] = baked_;
+  args.erase(args.begin() + 5, args.begin() + 7);  // its --sky
+  const RunResult r = run_probekit(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("the bake's light"), std::string::npos) << r.err;
+  // The constant sky is exact in L2 and the world holds it: the spheres' probe error is small
+  // (it is 100 % against a black reference).
+  EXPECT_NE(r.out.find("probe error 0."), std::string::npos) << r.out;
+}
+
+TEST_F(CliVerifyBakedSky, RegionHeightBandKindsAndLeaks) {
+  RunResult r;
+  const nlohmann::json j = verify_json({"--region", "0,0.5,-1,1,1.5,1", "--height-band", "50.7,51.2"}, &r);
+  ASSERT_FALSE(j.is_null());
+  for (const auto& sample : j["samples"]) {
+    EXPECT_GE(sample["position"][0].get<double>(), 0.0);
+    EXPECT_GE(sample["position"][1].get<double>(), 0.7 - 1e-4);
+    EXPECT_LE(sample["position"][1].get<double>(), 1.2 + 1e-4);
+  }
+  EXPECT_EQ(j["kinds"][0]["kind"], "air");
+  EXPECT_TRUE(j.contains("leak_share"));
+  EXPECT_TRUE(j["worst_points"][0].contains("lit_by"));
+  const RunResult table =
+      run_probekit({"verify", scene_, baked_, "--points", "2", "--normals", "2", "--samples", "16", "--floor-face-size",
+                    "2", "--floor-samples", "1", "--region", "0,0.5,-1,1,1.5,1"});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("per volume kind"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("lit by"), std::string::npos) << table.out;
+  EXPECT_EQ(run_probekit({"verify", scene_, baked_, "--region", "1,1,1"}).exit_code, 2);
+  EXPECT_EQ(run_probekit({"verify", scene_, baked_, "--region", "1,1,1,0,0,0"}).exit_code, 2);
+  EXPECT_EQ(run_probekit({"verify", scene_, baked_, "--height-band", "2,1"}).exit_code, 2);
+  EXPECT_EQ(run_probekit({"verify", scene_, baked_, "--height-band", "x,1"}).exit_code, 2);
+}
+
 TEST_F(CliVerify, MissingAndBadFilesFailNamingTheFile) {
   // Exit 3 for a file that cannot be read or written, 1 for one that holds bad data.
   const std::string missing_scene = (dir_ / "nope.gltf").string();

@@ -27,8 +27,8 @@
 // Display: one exposure for the whole picture, tone mapped with runtime/tonemap.h (ACES fit by
 // default) to 8-bit sRGB. Automatic exposure meters the path-traced spheres (their mean luminance
 // lands at 0.45: the truth, which a black background or a bright lamp in view cannot throw off),
-// or without spheres the log-average of the lit pixels of the main view (at 0.18). Labels use a
-// built-in bitmap font.
+// or without spheres the log-average of the lit pixels of the main view (at 0.18); the exposure
+// setting multiplies it. Labels use a built-in bitmap font.
 //
 // Determinism: random numbers keyed by (seed, sphere); rows run in parallel (oneTBB) with
 // per-pixel results, so the picture is the same for any thread count.
@@ -85,7 +85,7 @@ struct PreviewSettings {
   int reference_samples_per_texel = 16;  // 1..65536
   bool include_direct = true;            // the punctual lights' direct light in the references (as the bake)
   bool draw_probes = false;              // the probes as small spheres (see above)
-  float exposure = 0.0f;                 // 0: automatic
+  float exposure = 1.0f;                 // > 0: multiplies the automatic exposure (2: one stop brighter)
   TonemapSettings tonemap;
   std::uint64_t seed = 1;
 };
@@ -118,12 +118,18 @@ struct PreviewResult {
   double seconds = 0.0;
 };
 
-// Sphere centres for the automatic row: spread along the camera's horizontal right direction
-// across the volumes (their inner boxes; the scene bounds without volumes) at 35 % of their
-// height, each moved to the nearest candidate spot with clearance of 1.5 radii from every
-// surface and not inside geometry; spots that find none are left out. radius receives the radius used.
+// Sphere centres for the automatic row, each in view of the camera (its whole disc on screen, not
+// hidden behind geometry), in free space (not inside geometry, clearance of 1.5 radii from every
+// surface) and not under the ground (the surface below, if any, seen from its front; none seen
+// from beneath above it). Sphere k is looked for first through the screen column k of count (10 % to 90 % of the
+// width), where the camera ray below the middle meets the scene, pulled back towards the camera;
+// then along a row across the volumes' inner boxes (the scene bounds without volumes) at 35 % of
+// their height along the camera's right. Spots inside the volumes are preferred; a sphere that
+// finds no spot is left out. radius receives the radius used (requested_radius when > 0). aspect
+// is the picture's width over height (0: the camera's, else 4:3).
 std::vector<Vec3> place_preview_spheres(const PathTracer& tracer, const ProbeWorld& world, const PreviewCamera& camera,
-                                        int count, float requested_radius, std::uint64_t seed, float& radius);
+                                        int count, float requested_radius, std::uint64_t seed, float& radius,
+                                        float aspect = 0.0f);
 
 // Renders the picture. The world must pass validate_world. Errors: bad settings or world.
 Result<PreviewResult> render_preview(const PathTracer& tracer, const ProbeWorld& world, const PreviewCamera& camera,

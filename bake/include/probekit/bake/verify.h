@@ -12,6 +12,11 @@
 //     reject_outside_world asks for the bake's other test too: no front-facing surface within
 //     the volume's reach (validity.h's volume_reach with the default settings), which keeps the
 //     measurement to where a player can be (the void behind a closed room's walls is left out).
+//     With a region, only the part of each volume inside that world box is drawn from (volumes
+//     are weighted by the part of their bounding box inside it, the point drawn there and redrawn
+//     when it falls outside the volume's oriented box); with a height band, a candidate whose
+//     height above the surface below it (a ray cast down, -Y) is outside [lo, hi], or that has no
+//     surface below, is redrawn. Both count in candidates_outside.
 //  2. Normals: the spherical Fibonacci set of `normals` directions (Gonzalez 2010, "Measurement of
 //     areas on a sphere using Fibonacci and latitude-longitude lattices"), turned by a random
 //     rotation per point, so that many points cover every direction evenly.
@@ -34,7 +39,13 @@
 // with d = max(Y_ref, error_floor_fraction * mean Y_ref over all samples), so that a normal facing
 // a black corner (Y_ref near 0) does not dominate the statistics with a meaningless ratio. The
 // report gives median, 95th percentile, maximum and mean of each, the signed mean of the world
-// error (negative: the world is too dark), and the worst samples.
+// error (negative: the world is too dark), the worst samples with what lit them (the lookup's
+// breakdown, WorldLookup::explain: which volumes and the global probe, with their shares), and
+// the leak figure: the share of samples whose world error is above leak_ratio times their floor
+// error (both relative to the same d), where interpolation, fading or light through walls, not
+// L2 itself, made the error. The same figures per volume kind: volumes are grouped by name with
+// a trailing number taken off ("road 3" and "road 4" are the kind "road"; unnamed volumes are
+// "volume").
 //
 // Determinism: every random number is keyed by (seed, point, attempt, ...) (rng.h); points run in
 // parallel (oneTBB) but each is computed by one task, and the statistics are computed after, in
@@ -42,7 +53,9 @@
 // (timings aside).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +86,11 @@ struct VerifySettings {
   float error_floor_fraction = kDefaultErrorFloorFraction;  // [0, 1], see "Errors"
   int worst_samples = 8;                                    // how many of the worst samples the report lists, 0..1000
   std::uint64_t seed = 1;
+  // Points only inside this world box (min <= max on each axis, finite); none: the whole volumes.
+  std::optional<Aabb> region;
+  // Points only at heights in [lo, hi] metres above the surface below them (0 <= lo <= hi, finite).
+  std::optional<std::array<float, 2>> height_band;
+  float leak_ratio = 3.0f;  // > 0: a sample is a leak when its world error is above this times its floor error
 };
 
 // Checks the ranges above; the Error names the setting.
@@ -104,11 +122,35 @@ struct ErrorStats {
 };
 ErrorStats error_stats(std::vector<double> values);
 
+// The errors of a group of samples: one volume kind.
+struct VerifyGroup {
+  std::string kind;                    // the volumes' name with a trailing number taken off
+  std::vector<std::uint32_t> volumes;  // world indices of the volumes of this kind
+  std::uint32_t points = 0;
+  ErrorStats world;
+  ErrorStats floor;
+  double leak_share = 0.0;  // share of its samples that are leaks (see "Errors")
+};
+
+// The kind of a volume's name (see "Errors").
+std::string volume_kind(const std::string& name);
+
+// What lit a point: the lookup's shares (WorldLookup::explain), largest first.
+struct VerifyLitBy {
+  struct Share {
+    std::uint32_t volume = 0;
+    float effective = 0.0f;  // its share of the final lighting
+  };
+  std::vector<Share> volumes;
+  float global = 0.0f;  // the global probe's share
+};
+
 struct VerifyReport {
   VerifySettings settings;
   std::uint32_t points_requested = 0;
   std::uint32_t points_used = 0;                 // points placed in valid space
   std::uint64_t candidates_rejected = 0;         // candidates found inside geometry (or outside the world)
+  std::uint64_t candidates_outside = 0;          // candidates outside the region or the height band
   std::vector<std::uint32_t> points_per_volume;  // where the used points fell
   std::vector<VerifySample> samples;             // points_used * normals, point-major
   double mean_reference_luminance = 0.0;
@@ -116,8 +158,12 @@ struct VerifyReport {
   ErrorStats world;
   ErrorStats floor;
   ErrorStats interpolation;
-  double world_bias = 0.0;           // mean of world_signed
-  std::vector<std::uint32_t> worst;  // indices into samples, largest world error first
+  double world_bias = 0.0;                // mean of world_signed
+  std::vector<std::uint32_t> worst;       // indices into samples, largest world error first
+  std::vector<VerifyLitBy> worst_lit_by;  // for each of worst, what lit its point
+  std::vector<std::string> volume_names;  // the world's, by index
+  double leak_share = 0.0;                // share of all samples that are leaks (see "Errors")
+  std::vector<VerifyGroup> kinds;         // per volume kind, in order of the kind's first volume
   RayCounts rays;
   double seconds = 0.0;
 };
@@ -140,7 +186,8 @@ Vec3 punctual_direct_irradiance(const PathTracer& tracer, const Vec3& p, const V
 std::vector<Vec3> fibonacci_directions(int count);
 
 // A human-readable summary: settings, the three error rows (median, p95, max, mean), the noise
-// of the reference, and the worst samples.
+// of the reference, the leak share, the errors per volume kind, and the worst samples with what
+// lit them.
 std::string format_verify_table(const VerifyReport& report);
 
 // The whole report as JSON (settings, counts, statistics, and every sample).
