@@ -286,8 +286,9 @@ Result<BakeLighting> read_bake_lighting(const std::filesystem::path& path) {
   if (!bytes.ok()) return bytes.error();
   const std::string_view text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
   const ordered_json j = ordered_json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || j.value("format", std::string()) != kBakeLogFormat)
-    return Error{path.string(), "format", "is not a probekit bake log"};
+  const bool is_log = !j.is_discarded() && j.is_object() && j.contains("format") && j["format"].is_string() &&
+                      j["format"].get<std::string>() == kBakeLogFormat;
+  if (!is_log) return Error{path.string(), "format", "is not a probekit bake log"};
   const auto record = j.find("lighting");
   if (record == j.end()) return Error{path.string(), "lighting", "records no lighting (an older bake log)"};
   BakeLighting lighting;

@@ -66,6 +66,10 @@ TEST(BakeLog, ALogWithoutOrWithABrokenLightingRecordIsAnErrorNamingIt) {
       "\"sun_illuminance\": 1, \"include_direct\": true, \"bounces\": -2, \"russian_roulette_bounces\": 3, "
       "\"sample_emitters\": true}}");
   EXPECT_FALSE(read_bake_lighting(dir / "bounces.bake.json").ok());
+  write_text(dir / "number.json", "{\"format\": 3, \"lighting\": 1}");
+  EXPECT_FALSE(read_bake_lighting(dir / "number.json").ok());
+  write_text(dir / "record.json", "{\"format\": \"probekit.bake_log\", \"lighting\": [1]}");
+  EXPECT_FALSE(read_bake_lighting(dir / "record.json").ok());
   write_text(dir / "other.json", "[1, 2, 3]");
   EXPECT_FALSE(read_bake_lighting(dir / "other.json").ok());
   write_text(dir / "text.json", "not json \xff");
