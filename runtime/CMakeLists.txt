@@ -14,8 +14,8 @@ set(PROBEKIT_RUNTIME_SH_SOURCES
   src/sh/project.cpp src/sh/rotate.cpp src/sh/storage.cpp src/sh/window.cpp)
 set(PROBEKIT_RUNTIME_WORLD_SOURCES
   src/world/batch_lighting.cpp src/world/gpu_pack.cpp src/world/index.cpp src/world/lookup.cpp
-  src/world/overrides.cpp src/world/probe_world.cpp src/world/time_averaging.cpp src/world/volume.cpp
-  src/world/world_view.cpp)
+  src/world/overrides.cpp src/world/probe_world.cpp src/world/time_averaging.cpp src/world/visibility.cpp
+  src/world/volume.cpp src/world/world_view.cpp)
 set(PROBEKIT_RUNTIME_FORMAT_SOURCES
   src/format/crc32.cpp src/format/file_io.cpp src/format/probes_file.cpp)
 # Kernels for x86-64 with AVX2, FMA and F16C, chosen at run time (cmake/ProbekitSimd.cmake).

@@ -175,10 +175,32 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
   return out.fade > 0.0f;
 }
 
+// Corner c's visibility of the point (world/visibility.h) scales its weight; the volume's weight w
+// stays what validity gives it, and only the renormalisation (k) changes. A point that no
+// corner sees (inside a wall) keeps the weights validity alone gives.
+inline void hide_occluded_corners(const Prepared& v, std::size_t base, const float* frac, const float* u, Hit& h) {
+  float hidden[8];
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 d{(frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0],
+                 (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1],
+                 (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2]};
+    const std::size_t probe = base + h.offsets[c] / 27u;
+    std::uint32_t word;
+    std::memcpy(&word, v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(7 - c)) * 4, 4);
+    hidden[c] = h.corner[c] * occluder_visibility(word, d, v.cell_diagonal);
+    sum += hidden[c];
+  }
+  if (!(sum > 0.0f)) return;
+  std::memcpy(h.corner, hidden, sizeof(hidden));
+  h.k = h.weight / sum;
+}
+
 // Fills the 8 probes, their trilinear weights, V, w and k for a located point.
 inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
-                        Hit& h) {
+                        const std::uint8_t* cell_occluded, Hit& h) {
   std::uint32_t cell[3];
+  alignas(16) float frac[4];
 #if defined(PROBEKIT_HAVE_SSE2)
   const __m128 g =
       _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
@@ -187,6 +209,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
   // g >= 0, so truncation is floor; the last cell's first probe is n - 2.
   const __m128 i = _mm_min_ps(_mm_cvtepi32_ps(_mm_cvttps_epi32(g)), _mm_load_ps(v.max_cell));
   const __m128 f = _mm_sub_ps(g, i);
+  _mm_store_ps(frac, f);
   const __m128i ii = _mm_cvttps_epi32(i);
   cell[0] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(ii));
   cell[1] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(ii, _MM_SHUFFLE(1, 1, 1, 1))));
@@ -198,7 +221,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
   _mm_store_ps(h.corner, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 0))));
   _mm_store_ps(h.corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
 #else
-  float f[3];
+  float* f = frac;
   for (int a = 0; a < 3; ++a) {
     const float g = std::min(std::max((loc.u[a] + 1.0f) * v.grid_scale[a], 0.0f), v.grid_top[a]);
     const float i = std::min(std::trunc(g), v.max_cell[a]);
@@ -221,21 +244,23 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
     h.validity = 1.0f;
     h.weight = loc.fade;
     h.k = loc.fade;
-    return;
+  } else {
+    float sum = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      h.corner[c] = (mask >> c) & 1u ? h.corner[c] : 0.0f;
+      sum += h.corner[c];
+    }
+    h.validity = sum;
+    if (!(sum > 0.0f)) {
+      h.weight = 0.0f;
+      h.k = 0.0f;
+      return;
+    }
+    h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
+    h.k = h.weight / sum;
   }
-  float sum = 0.0f;
-  for (int c = 0; c < 8; ++c) {
-    h.corner[c] = (mask >> c) & 1u ? h.corner[c] : 0.0f;
-    sum += h.corner[c];
-  }
-  h.validity = sum;
-  if (!(sum > 0.0f)) {
-    h.weight = 0.0f;
-    h.k = 0.0f;
-    return;
-  }
-  h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
-  h.k = h.weight / sum;
+  if (v.has_visibility && cell_occluded[v.cell_occluded_offset + base] != 0)
+    hide_occluded_corners(v, base, frac, loc.u, h);
 }
 
 // A small table of environment-map weights: at most kScratch distinct maps at one point.
@@ -389,7 +414,7 @@ struct WorldLookupImpl {
       }
       if (need_light && layer_size < kMaxVolumesPerLayer) {
         Hit& h = layer[layer_size];
-        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
+        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.cell_occluded_.data(), h);
         h.volume = vi;
         if constexpr (Rec::kEnabled) rec.volume(h);
         if (h.weight > 0.0f) {
@@ -447,7 +472,7 @@ struct WorldLookupImpl {
     }
     const Prepared& v = prepared[candidates[i]];
     Hit h;
-    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
+    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.cell_occluded_.data(), h);
     if (!(h.weight > 0.0f)) return false;  // all 8 probes invalid: what lies beneath shows through
     const bool has_map = v.environment_map != kNoEnvironmentMap;
     const bool covers = h.weight == 1.0f && (!kEnv || has_map);
@@ -549,11 +574,10 @@ struct WorldLookupImpl {
   static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                       EnvBlend* env) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-    if (lk.use_avx2_ && !lk.any_overrides_) {
+    if (lk.use_avx2_ && !lk.any_overrides_ && !lk.any_visibility_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_),
-                                  &hit)) {
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_), &hit)) {
         detail::finish_layer_avx2(hit, out);
         if constexpr (kEnv) layer_env(lk, hit, env);
         return;
@@ -587,7 +611,7 @@ struct WorldLookupImpl {
                     std::span<std::byte> scratch) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     // (A world without volumes has an index of no cells, which the SIMD passes may not read.)
-    if (lk.use_avx2_ && !lk.any_overrides_ && lk.index_.cell_count() > 0) {
+    if (lk.use_avx2_ && !lk.any_overrides_ && !lk.any_visibility_ && lk.index_.cell_count() > 0) {
       if (scratch.size() >= WorldLookup::kSampleBatchScratchBytes) {
         batch_avx2<kEnv>(lk, positions, sh, env, carve(scratch));
       } else {
@@ -621,15 +645,15 @@ struct WorldLookupImpl {
   // The arrays of one chunk of up to `capacity` points (a power of two, at most kMaxChunk).
   struct ChunkArrays {
     std::size_t capacity;
-    std::uint16_t* sorted_order;   // capacity
-    std::uint16_t* bucket_of;      // capacity
-    std::uint32_t* bucket_start;   // capacity + 1
-    std::uint32_t* list_begin;     // capacity
-    std::uint32_t* list_count;     // capacity
-    float* fade;                   // 2 (capacity + 7): two runs of fades (two_volume_run)
-    std::uint8_t* status;          // capacity + 7
-    std::uint8_t* slot;            // capacity + 7
-    std::uint16_t* sorted;         // capacity
+    std::uint16_t* sorted_order;  // capacity
+    std::uint16_t* bucket_of;     // capacity
+    std::uint32_t* bucket_start;  // capacity + 1
+    std::uint32_t* list_begin;    // capacity
+    std::uint32_t* list_count;    // capacity
+    float* fade;                  // 2 (capacity + 7): two runs of fades (two_volume_run)
+    std::uint8_t* status;         // capacity + 7
+    std::uint8_t* slot;           // capacity + 7
+    std::uint16_t* sorted;        // capacity
   };
   // Chunk arrays on the stack: kChunk points.
   struct StackChunk {
@@ -693,10 +717,9 @@ struct WorldLookupImpl {
     for (std::size_t chunk = 0; chunk < n; chunk += a.capacity) {
       const std::size_t cn = std::min(a.capacity, n - chunk);
       const VolumeIndex& index = lk.index_;
-      detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_,
-                               index.extent_f_.data(), static_cast<std::uint32_t>(index.cells_[0]),
-                               static_cast<std::uint32_t>(index.cells_[1]), index.cell_lists_.data(), a.list_begin,
-                               a.list_count);
+      detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
+                               static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
+                               index.cell_lists_.data(), a.list_begin, a.list_count);
       const ChunkLists chunk_cand{index.entries_.data(), a.list_begin, a.list_count};
       // No sort where every point of the chunk has the same list, or the same lone volume.
       bool one_list = true;
@@ -715,13 +738,14 @@ struct WorldLookupImpl {
     std::fill(a.bucket_start, a.bucket_start + buckets + 1, 0u);
     for (std::size_t i = 0; i < cn; ++i) {
       // The list's first entry index (4-byte entries), modulo the bucket count.
-      const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) &
-                                                (buckets - 1));
+      const auto b =
+          static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) & (buckets - 1));
       a.bucket_of[i] = b;
       ++a.bucket_start[b + 1];
     }
     for (std::size_t b = 0; b < buckets; ++b) a.bucket_start[b + 1] += a.bucket_start[b];
-    for (std::size_t i = 0; i < cn; ++i) a.sorted_order[a.bucket_start[a.bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+    for (std::size_t i = 0; i < cn; ++i)
+      a.sorted_order[a.bucket_start[a.bucket_of[i]]++] = static_cast<std::uint16_t>(i);
     return a.sorted_order;
   }
 
@@ -768,9 +792,9 @@ struct WorldLookupImpl {
                              const std::uint16_t* order, std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade,
                              std::uint8_t* status) {
     const Prepared& volume = lk.prepared_[v];
-    const std::size_t rest = detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                                                lk.cell_valid_.data(), floats(&lk.global_probe_),
-                                                                floats(sh), fade, status);
+    const std::size_t rest =
+        detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
+                                           lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade, status);
     if (!kEnv && rest == 0) return;  // every point written, and no environment to blend
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t k = order[i];
@@ -854,8 +878,8 @@ struct WorldLookupImpl {
     const Prepared& vb = lk.prepared_[b];
     const bool same_priority = va.priority == vb.priority;
     detail::sample_two_volumes_run_avx2(va, vb, same_priority, kEnv, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                        lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade_a,
-                                        fade_b, status);
+                                        lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade_a, fade_b,
+                                        status);
     detail::LayerHit hit;  // only the fields layer_env reads
     hit.count = 2;
     hit.volume[0] = a;
@@ -1021,6 +1045,16 @@ void prepare_geometry(const VolumeView& vol, Prepared& pr) {
   }
   pr.priority = vol.priority;
   pr.environment_map = vol.environment_map;
+  pr.has_visibility = vol.visibility != nullptr;
+  pr.visibility = vol.visibility;
+  pr.cell_diagonal = cell_diagonal(vol.box, vol.density);
+  for (int a = 0; a < 4; ++a) {
+    const auto au = static_cast<std::size_t>(a);
+    const bool axis = a < 3;
+    const bool single = axis && vol.density[a] == 1;
+    pr.spacing[au] = axis && !single ? 2.0f * vol.box.half_extents[a] / static_cast<float>(vol.density[a] - 1) : 0.0f;
+    pr.single_h[au] = single ? vol.box.half_extents[a] : 0.0f;
+  }
 }
 
 bool all_valid(const VolumeView& vol) {
@@ -1041,6 +1075,21 @@ void append_cell_masks(const VolumeView& vol, const Prepared& pr, std::pmr::vect
       if (at < count && vol.is_valid(at)) mask = static_cast<std::uint8_t>(mask | (1u << corner));
     }
     out.push_back(mask);
+  }
+}
+
+// One flag per probe index of a volume with visibility: 1 when some corner of the cell whose
+// first probe it is has an occluder plane facing into the cell (only those cells need the
+// per-corner test; corners past the end, which no cell has, count as clear).
+void append_occluded_cells(const VolumeView& vol, const Prepared& pr, std::pmr::vector<std::uint8_t>& out) {
+  const std::size_t count = vol.probe_count();
+  for (std::size_t b = 0; b < count; ++b) {
+    std::uint8_t occluded = 0;
+    for (std::uint32_t corner = 0; corner < 8; ++corner) {
+      const std::size_t at = b + pr.corner_offset[corner] / 27u;
+      if (at < count && vol.occluder_word(at, static_cast<int>(7 - corner)) != kClearOctant) occluded = 1;
+    }
+    out.push_back(occluded);
   }
 }
 
@@ -1072,6 +1121,7 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
       overrides_(or_default(memory.storage)),
       all_in_order_(or_default(memory.storage)),
       cell_valid_(or_default(memory.storage)),
+      cell_occluded_(or_default(memory.storage)),
       decoded_(or_default(memory.storage)),
       decoded_at_(or_default(memory.storage)) {
   PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
@@ -1083,13 +1133,15 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
   constant_overrides_.resize(n);
   overrides_.resize(n);
   decoded_at_.assign(n, kInPlace);
-  std::size_t decoded_count = 0, masked_count = 0;
+  std::size_t decoded_count = 0, masked_count = 0, visible_count = 0;
   for (const VolumeView& vol : world.volumes) {
     if (!readable_in_place(vol)) decoded_count += vol.probe_count();
     if (!all_valid(vol)) masked_count += vol.probe_count();
+    if (vol.visibility != nullptr) visible_count += vol.probe_count();
   }
   decoded_.resize(decoded_count);
   cell_valid_.reserve(masked_count);
+  cell_occluded_.reserve(visible_count);
   std::size_t decoded_next = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const VolumeView& vol = world.volumes[k];
@@ -1108,6 +1160,9 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
     pr.cell_valid_offset = static_cast<std::uint32_t>(cell_valid_.size());
     pr.all_valid = all_valid(vol);
     if (!pr.all_valid) append_cell_masks(vol, pr, cell_valid_);
+    pr.cell_occluded_offset = static_cast<std::uint32_t>(cell_occluded_.size());
+    if (pr.has_visibility) append_occluded_cells(vol, pr, cell_occluded_);
+    any_visibility_ = any_visibility_ || pr.has_visibility;
     pr.has_overrides = vol.overrides != nullptr && !vol.overrides->empty();
     pr.has_area_lights = pr.has_overrides && vol.overrides->has_area_lights();
     overrides_[k] = pr.has_overrides ? vol.overrides : nullptr;
@@ -1146,12 +1201,14 @@ WorldLookup::WorldLookup(const WorldLookup& o)
       overrides_(o.overrides_, o.overrides_.get_allocator()),
       all_in_order_(o.all_in_order_, o.all_in_order_.get_allocator()),
       cell_valid_(o.cell_valid_, o.cell_valid_.get_allocator()),
+      cell_occluded_(o.cell_occluded_, o.cell_occluded_.get_allocator()),
       decoded_(o.decoded_, o.decoded_.get_allocator()),
       decoded_at_(o.decoded_at_, o.decoded_at_.get_allocator()),
       global_probe_(o.global_probe_),
       global_environment_map_(o.global_environment_map_),
       inv_validity_fade_(o.inv_validity_fade_),
       any_overrides_(o.any_overrides_),
+      any_visibility_(o.any_visibility_),
       use_avx2_(o.use_avx2_) {
   point_at_decoded_probes();
 }
@@ -1172,12 +1229,14 @@ WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
   overrides_ = std::move(o.overrides_);
   all_in_order_ = std::move(o.all_in_order_);
   cell_valid_ = std::move(o.cell_valid_);
+  cell_occluded_ = std::move(o.cell_occluded_);
   decoded_ = std::move(o.decoded_);
   decoded_at_ = std::move(o.decoded_at_);
   global_probe_ = o.global_probe_;
   global_environment_map_ = o.global_environment_map_;
   inv_validity_fade_ = o.inv_validity_fade_;
   any_overrides_ = o.any_overrides_;
+  any_visibility_ = o.any_visibility_;
   use_avx2_ = o.use_avx2_;
   point_at_decoded_probes();
   return *this;
@@ -1186,7 +1245,7 @@ WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
 std::size_t WorldLookup::memory_bytes() const {
   return index_.memory_bytes() + prepared_.capacity() * sizeof(Prepared) +
          constant_overrides_.capacity() * sizeof(RadianceSh) + overrides_.capacity() * sizeof(void*) +
-         all_in_order_.capacity() * sizeof(std::uint32_t) + cell_valid_.capacity() +
+         all_in_order_.capacity() * sizeof(std::uint32_t) + cell_valid_.capacity() + cell_occluded_.capacity() +
          decoded_.capacity() * sizeof(RadianceSh) + decoded_at_.capacity() * sizeof(std::size_t);
 }
 

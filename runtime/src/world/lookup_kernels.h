@@ -31,9 +31,19 @@ struct LookupVolume {
   // has bit c set when corner c of the cell whose first probe is b is valid (unused for
   // all_valid volumes).
   std::uint32_t cell_valid_offset;
+  // Probe visibility (world/visibility.h), for volumes that have it: the box-local offset in
+  // metres from corner c's probe to a point at fractional cell position f is
+  // (f_a - bit_a(c)) spacing_a + u_a single_h_a (spacing 0 and single_h = h on an axis of one
+  // slice, where the probe sits at the centre).
+  alignas(16) float spacing[4];        // probe spacing per axis, 0 for a single slice (pad: 0)
+  alignas(16) float single_h[4];       // h_a on an axis of a single slice, else 0 (pad: 0)
+  const std::uint8_t* visibility;      // 8 little-endian u32 words a probe, or null
+  std::uint32_t cell_occluded_offset;  // where its cells' flags start in the lookup's occlusion array
+  float cell_diagonal;                 // D
   std::int32_t priority;
   std::int32_t environment_map;
   bool all_valid;
+  bool has_visibility;
   bool has_overrides;
   bool has_area_lights;
 };

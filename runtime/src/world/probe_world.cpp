@@ -231,6 +231,11 @@ Status check_vector_sizes(const ProbeWorld& world, std::string_view file) {
       return fail(file, e + ".validity",
                   "holds " + std::to_string(v.validity.size()) + " flags, the density needs " + std::to_string(count));
     }
+    if (!v.visibility.empty() && v.visibility.size() != count * kOctantsPerProbe) {
+      return fail(file, e + ".visibility",
+                  "holds " + std::to_string(v.visibility.size()) + " words, the density needs " +
+                      std::to_string(count * kOctantsPerProbe) + " (8 a probe) or none");
+    }
   }
   return Ok{};
 }
@@ -267,7 +272,9 @@ Status validate_world(const ProbeWorld& world, std::string_view file) {
   if (Status st = check_vector_sizes(world, file); !st) return st;
   return validate_parts(
       world.settings, world.global_probe, world.environment_maps.size(),
-      [&](std::size_t k) { return EnvironmentMapView{world.environment_maps[k].path, world.environment_maps[k].capture_position}; },
+      [&](std::size_t k) {
+        return EnvironmentMapView{world.environment_maps[k].path, world.environment_maps[k].capture_position};
+      },
       world.volumes.size(), [&](std::size_t k) { return view_of(world.volumes[k]); }, file);
 }
 

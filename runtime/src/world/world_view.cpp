@@ -34,6 +34,7 @@ VolumeView view_of(const ProbeVolume& v) {
   out.validity = v.validity.data();
   out.validity_bits = false;
   out.overrides = v.overrides.empty() ? nullptr : &v.overrides;
+  out.visibility = v.visibility.empty() ? nullptr : reinterpret_cast<const std::uint8_t*>(v.visibility.data());
   return out;
 }
 
@@ -73,6 +74,10 @@ ProbeWorld to_probe_world(const WorldView& view) {
     out.validity.resize(count);
     for (std::size_t p = 0; p < count; ++p) out.validity[p] = v.is_valid(p) ? 1 : 0;
     if (v.overrides != nullptr) out.overrides = *v.overrides;
+    if (v.visibility != nullptr) {
+      out.visibility.resize(count * kOctantsPerProbe);
+      std::memcpy(out.visibility.data(), v.visibility, v.visibility_bytes());
+    }
   }
   return world;
 }

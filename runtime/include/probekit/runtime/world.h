@@ -7,6 +7,8 @@
 // What is here, in reading order
 //   world/volume.h          ProbeVolume: an oriented box of probes (density, validity, fade,
 //                           priority, environment map, overrides); the fade curve.
+//   world/visibility.h      occluder planes per probe octant: what keeps interpolation from
+//                           carrying light through walls.
 //   world/overrides.h       lights an artist attaches to a volume (directional, ambient,
 //                           sphere, rectangle), added as SH inside it.
 //   world/probe_world.h     ProbeWorld: global probe, volumes, environment maps, settings;
@@ -109,5 +111,6 @@
 #include "probekit/runtime/world/overrides.h"
 #include "probekit/runtime/world/probe_world.h"
 #include "probekit/runtime/world/time_averaging.h"
+#include "probekit/runtime/world/visibility.h"
 #include "probekit/runtime/world/volume.h"
 #include "probekit/runtime/world/world_view.h"

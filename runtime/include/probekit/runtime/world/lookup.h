@@ -175,10 +175,12 @@ class WorldLookup {
 
   VolumeIndex index_;
   std::pmr::vector<Prepared> prepared_;
-  std::pmr::vector<RadianceSh> constant_overrides_;      // per volume: constant_override_sh()
+  std::pmr::vector<RadianceSh> constant_overrides_;       // per volume: constant_override_sh()
   std::pmr::vector<const LightingOverrides*> overrides_;  // per volume: its lights where they lie, or null
-  std::pmr::vector<std::uint32_t> all_in_order_;         // every volume in lookup order (sample_without_index)
+  std::pmr::vector<std::uint32_t> all_in_order_;          // every volume in lookup order (sample_without_index)
   std::pmr::vector<std::uint8_t> cell_valid_;  // per probe of volumes with invalid probes: its cell's validity bits
+  // per probe of volumes with visibility: 1 when its cell needs the per-corner visibility test
+  std::pmr::vector<std::uint8_t> cell_occluded_;
   // Probes of the volumes not read in place, decoded; decoded_at_[v] is volume v's first probe in
   // it, or kInPlace.
   std::pmr::vector<RadianceSh> decoded_;
@@ -188,6 +190,7 @@ class WorldLookup {
   std::int32_t global_environment_map_ = kNoEnvironmentMap;
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
+  bool any_visibility_ = false;
   bool use_avx2_ = false;  // kernel_features(kernels).avx2 when the lookup was built
 };
 

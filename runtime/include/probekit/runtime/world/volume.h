@@ -90,6 +90,10 @@ struct ProbeVolume {
   std::vector<RadianceSh> probes;      // density.count() probes, x fastest, then y, then z
   std::vector<std::uint8_t> validity;  // one entry per probe: 1 valid, 0 invalid (inside geometry)
   LightingOverrides overrides;         // lights added inside the volume, weighted by its fade
+  // Empty, or kOctantsPerProbe (8) occluder-plane words per probe, probe-major: what stops the
+  // lookup carrying light through walls (world/visibility.h). Empty: every probe sees its
+  // whole neighbourhood, the rule of worlds baked without visibility.
+  std::vector<std::uint32_t> visibility;
 
   constexpr std::size_t probe_index(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
     return static_cast<std::size_t>(i) + static_cast<std::size_t>(density.x) *

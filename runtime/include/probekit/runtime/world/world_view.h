@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory_resource>
 #include <span>
 #include <string_view>
@@ -21,6 +22,7 @@
 #include "probekit/runtime/core/error.h"
 #include "probekit/runtime/sh/storage.h"
 #include "probekit/runtime/world/probe_world.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace probekit {
 
@@ -38,9 +40,19 @@ struct VolumeView {
   const std::uint8_t* validity = nullptr;
   bool validity_bits = false;
   const LightingOverrides* overrides = nullptr;  // nullptr: none
+  // nullptr, or kOctantsPerProbe little-endian u32 occluder-plane words per probe
+  // (world/visibility.h), any alignment.
+  const std::uint8_t* visibility = nullptr;
 
   std::size_t probe_count() const { return static_cast<std::size_t>(density.count()); }
   std::size_t probe_bytes() const { return probe_count() * sh_encoded_size(encoding); }
+  std::size_t visibility_bytes() const { return visibility == nullptr ? 0 : probe_count() * kOctantsPerProbe * 4; }
+  // Octant o's word of probe i (visibility must be set).
+  std::uint32_t occluder_word(std::size_t i, int o) const {
+    std::uint32_t w;
+    std::memcpy(&w, visibility + (i * kOctantsPerProbe + static_cast<std::size_t>(o)) * 4, 4);
+    return w;
+  }
   bool is_valid(std::size_t i) const {
     return validity_bits ? ((static_cast<unsigned>(validity[i / 8]) >> (i % 8)) & 1u) != 0 : validity[i] != 0;
   }
