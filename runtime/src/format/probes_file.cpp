@@ -5,8 +5,6 @@
 // allocation that the file's own size does not justify.
 #include "probekit/runtime/format/probes_file.h"
 
-#include "probekit/runtime/format/probes_view.h"
-
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -16,6 +14,7 @@
 #include "probekit/runtime/core/bytes.h"
 #include "probekit/runtime/format/crc32.h"
 #include "probekit/runtime/format/file_io.h"
+#include "probekit/runtime/format/probes_view.h"
 
 namespace probekit {
 
@@ -37,6 +36,10 @@ constexpr std::uint32_t kTagValidity = make_tag("VALD");
 constexpr std::uint32_t kTagEnvMaps = make_tag("ENVM");
 constexpr std::uint32_t kTagOverrides = make_tag("OVRD");
 constexpr std::uint32_t kTagStrings = make_tag("STRS");
+// Optional: probe visibility (world/visibility.h), written only when a volume has it.
+constexpr std::uint32_t kTagVisibility = make_tag("VISB");
+constexpr std::uint64_t kNoVisibility = ~std::uint64_t{0};  // a VISB directory entry's offset for none
+constexpr std::uint64_t kVisibilityEntryBytes = 16;
 // The order the writer emits them in (readers accept any order).
 constexpr std::array<std::uint32_t, 7> kRequiredTags = {kTagWorld,   kTagVolumes,   kTagProbes, kTagValidity,
                                                         kTagEnvMaps, kTagOverrides, kTagStrings};
@@ -215,6 +218,7 @@ class ProbesReader {
   Status check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
                              Block& validity);
   Status fill_volume(std::uint32_t v, ShEncoding encoding, ProbesView& view, VolumeView& vol);
+  Status read_visibility(ProbesView& view);
   Status read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out);
   Result<std::string_view> string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const;
 
@@ -312,7 +316,8 @@ Status ProbesReader::read_section_table() {
                                " bytes) does not lie inside the file after the section table");
     }
     all.push_back(s);
-    const bool known = std::find(kRequiredTags.begin(), kRequiredTags.end(), s.tag) != kRequiredTags.end();
+    const bool known =
+        std::find(kRequiredTags.begin(), kRequiredTags.end(), s.tag) != kRequiredTags.end() || s.tag == kTagVisibility;
     if (!known) {
       if ((s.flags & kSectionOptional) != 0) continue;  // a newer writer's extra data: skip it
       return fail(element, "unsupported section (not marked optional)", ErrorKind::unsupported);
@@ -384,7 +389,8 @@ Status ProbesReader::read_world_record(WorldView& world) {
   return Ok{};
 }
 
-Result<std::string_view> ProbesReader::string_at(std::uint32_t offset, std::uint32_t length, const std::string& element) const {
+Result<std::string_view> ProbesReader::string_at(std::uint32_t offset, std::uint32_t length,
+                                                 const std::string& element) const {
   const Section& s = *find(kTagStrings);
   if (length > kMaxPathBytes) return fail(element, "string longer than 4096 bytes", ErrorKind::limit);
   if (!range_fits(offset, length, s.size)) {
@@ -415,7 +421,8 @@ Status ProbesReader::read_strings_and_env_maps(ProbesView& view) {
   return Ok{};
 }
 
-Status ProbesReader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count, LightingOverrides& out) {
+Status ProbesReader::read_overrides(std::uint32_t volume, std::uint32_t first, std::uint32_t count,
+                                    LightingOverrides& out) {
   const Section& s = *find(kTagOverrides);
   const std::string vol = sec(kTagVolumes) + ", volume " + std::to_string(volume);
   if (count > kMaxOverridesPerVolume) return fail(vol, "more than 4096 override lights", ErrorKind::limit);
@@ -447,7 +454,7 @@ Status ProbesReader::read_overrides(std::uint32_t volume, std::uint32_t first, s
 
 // Pass 1 of read_volumes for one record: its sizes and ranges, before anything is allocated.
 Status ProbesReader::check_volume_record(std::uint32_t v, std::uint64_t& total, ShEncoding& encoding, Block& probes,
-                                   Block& validity) {
+                                         Block& validity) {
   const Section& vs = *find(kTagVolumes);
   const Section& ps = *find(kTagProbes);
   const Section& ds = *find(kTagValidity);
@@ -564,12 +571,47 @@ Status ProbesReader::read_volumes(ProbesView& view, ProbesFileInfo* info) {
   return Ok{};
 }
 
+// Section VISB: a directory of one 16-byte entry a volume (u64 offset of its words in the
+// section, or all ones for none; u32 flags 0; u32 reserved 0), then the blocks of 8 u32 words a
+// probe, each at a multiple of 16 after the directory, not overlapping.
+Status ProbesReader::read_visibility(ProbesView& view) {
+  const Section* s = find(kTagVisibility);
+  if (s == nullptr) return Ok{};
+  const std::string element = sec(kTagVisibility);
+  const std::uint64_t directory = std::uint64_t{volume_count_} * kVisibilityEntryBytes;
+  if (s->size < directory) {
+    return fail(element, "size " + std::to_string(s->size) + " is smaller than its directory (" +
+                             std::to_string(volume_count_) + " entries of 16 bytes)");
+  }
+  std::vector<Block> blocks;
+  for (std::uint32_t v = 0; v < volume_count_; ++v) {
+    const std::uint64_t e = s->offset + std::uint64_t{v} * kVisibilityEntryBytes;
+    const std::string entry = element + ", volume " + std::to_string(v);
+    if (r_.u32(e + 8) != 0 || r_.u32(e + 12) != 0) return fail(entry, "flags or reserved field is not zero");
+    const std::uint64_t at = r_.u64(e);
+    if (at == kNoVisibility) continue;
+    VolumeView& vol = view.volumes_[v];
+    const std::uint64_t bytes = vol.density.count() * kOctantsPerProbe * 4;
+    if (at < directory || at % 16 != 0 || !range_fits(at, bytes, s->size)) {
+      return fail(entry, "visibility block (offset " + std::to_string(at) + ", " + std::to_string(bytes) +
+                             " bytes) does not lie in the section after its directory at a multiple of 16");
+    }
+    blocks.push_back({at, at + bytes, v});
+    vol.visibility = r_.span(s->offset + at, bytes).data();
+  }
+  if (const Block* b = first_overlap(blocks)) {
+    return fail(element + ", volume " + std::to_string(b->volume), "visibility block overlaps another volume's");
+  }
+  return Ok{};
+}
+
 Status ProbesReader::read(ProbesView& view, ProbesFileInfo* info, ProbeWorld* world) {
   if (Status st = read_header(); !st) return st.error();
   if (Status st = read_section_table(); !st) return st.error();
   if (Status st = read_world_record(view.view_); !st) return st.error();
   if (Status st = read_strings_and_env_maps(view); !st) return st.error();
   if (Status st = read_volumes(view, info); !st) return st.error();
+  if (Status st = read_visibility(view); !st) return st.error();
   view.view_.volumes = view.volumes_;
   view.view_.environment_maps = view.maps_;
   // (The structure is checked: every block lies in the file, so the copy reads only the file.)
@@ -615,7 +657,7 @@ namespace {
 
 // The sections write_probes fills, in the file's order (kRequiredTags).
 struct SectionWriters {
-  ByteWriter world, volumes, probes, validity, environment, overrides;
+  ByteWriter world, volumes, probes, validity, environment, overrides, visibility;
   StringPool strings;
   std::uint32_t override_count = 0;
   std::uint64_t probe_count = 0;
@@ -705,35 +747,60 @@ void write_world_record(const ProbeWorld& world, SectionWriters& w) {
   r.zeros(16);
 }
 
+// Section VISB (ProbesReader::read_visibility) for the volumes that have visibility.
+void write_visibility(const ProbeWorld& world, ByteWriter& out) {
+  std::uint64_t at = world.volumes.size() * kVisibilityEntryBytes;
+  for (const ProbeVolume& vol : world.volumes) {
+    out.u64(vol.visibility.empty() ? kNoVisibility : at);
+    out.zeros(8);
+    at += vol.visibility.size() * 4;
+  }
+  for (const ProbeVolume& vol : world.volumes) {
+    for (const std::uint32_t word : vol.visibility) out.u32(word);
+  }
+}
+
+bool any_visibility(const ProbeWorld& world) {
+  return std::any_of(world.volumes.begin(), world.volumes.end(),
+                     [](const ProbeVolume& v) { return !v.visibility.empty(); });
+}
+
 // Header, section table and the sections, each aligned and checksummed.
 std::vector<std::uint8_t> assemble_file(const SectionWriters& w) {
-  const std::array<const ByteWriter*, 7> bodies = {&w.world,       &w.volumes,   &w.probes,   &w.validity,
-                                                   &w.environment, &w.overrides, &w.strings.w};
+  struct Body {
+    std::uint32_t tag;
+    std::uint32_t flags;
+    const ByteWriter* bytes;
+  };
+  std::vector<Body> bodies = {{kTagWorld, 0, &w.world},         {kTagVolumes, 0, &w.volumes},
+                              {kTagProbes, 0, &w.probes},       {kTagValidity, 0, &w.validity},
+                              {kTagEnvMaps, 0, &w.environment}, {kTagOverrides, 0, &w.overrides},
+                              {kTagStrings, 0, &w.strings.w}};
+  if (!w.visibility.bytes.empty()) bodies.push_back({kTagVisibility, kSectionOptional, &w.visibility});
   ByteWriter file;
   file.zeros(kProbesHeaderBytes);
   const std::size_t table = file.bytes.size();
-  file.zeros(kRequiredTags.size() * kProbesSectionEntryBytes);
+  file.zeros(bodies.size() * kProbesSectionEntryBytes);
   for (std::size_t k = 0; k < bodies.size(); ++k) {
     file.pad_to(kProbesSectionAlignment);
     const std::size_t offset = file.bytes.size();
-    file.append(bodies[k]->bytes);
+    file.append(bodies[k].bytes->bytes);
     const std::size_t e = table + k * kProbesSectionEntryBytes;
-    file.put_u32(e, kRequiredTags[k]);
-    file.put_u32(e + 4, 0);
+    file.put_u32(e, bodies[k].tag);
+    file.put_u32(e + 4, bodies[k].flags);
     file.put_u64(e + 8, offset);
-    file.put_u64(e + 16, bodies[k]->bytes.size());
-    file.put_u32(e + 24, crc32(bodies[k]->bytes));
+    file.put_u64(e + 16, bodies[k].bytes->bytes.size());
+    file.put_u32(e + 24, crc32(bodies[k].bytes->bytes));
   }
   std::copy(kMagic.begin(), kMagic.end(), file.bytes.begin());
   file.put_u32(8, kProbesFileVersion);
   file.put_u32(12, kProbesHeaderBytes);
   file.put_u64(16, file.bytes.size());
-  file.put_u32(24, static_cast<std::uint32_t>(kRequiredTags.size()));
+  file.put_u32(24, static_cast<std::uint32_t>(bodies.size()));
   file.put_u32(28, 0);
   file.put_u64(32, table);
   file.put_u32(
-      40,
-      crc32(std::span<const std::uint8_t>(file.bytes).subspan(table, kRequiredTags.size() * kProbesSectionEntryBytes)));
+      40, crc32(std::span<const std::uint8_t>(file.bytes).subspan(table, bodies.size() * kProbesSectionEntryBytes)));
   file.put_u32(60, crc32(std::span<const std::uint8_t>(file.bytes).first(60)));
   return std::move(file.bytes);
 }
@@ -753,6 +820,7 @@ Result<std::vector<std::uint8_t>> write_probes(const ProbeWorld& world, const Pr
     write_volume(world.volumes[v], enc, w, encoded);
   }
   write_world_record(world, w);
+  if (any_visibility(world)) write_visibility(world, w.visibility);
   return assemble_file(w);
 }
 

@@ -70,15 +70,16 @@ std::optional<Error> read_copy(const std::vector<std::uint8_t>& bytes, std::size
 
 bool starts_with(const std::string& text, const std::string& prefix) { return text.rfind(prefix, 0) == 0; }
 
-std::vector<std::uint8_t> small_file(ShEncoding enc = ShEncoding::float32) {
+std::vector<std::uint8_t> small_file(ShEncoding enc = ShEncoding::float32, bool visibility = false) {
   ProbesWriteOptions opt;
   opt.encoding = enc;
-  return *write_probes(test::file_test_world(), opt);
+  return *write_probes(visibility ? test::file_test_world_with_visibility() : test::file_test_world(), opt);
 }
 
 TEST(ProbesFileCorruption, EveryTruncationIsAnError) {
-  for (const ShEncoding enc : {ShEncoding::float32, ShEncoding::compact32}) {
-    const std::vector<std::uint8_t> file = small_file(enc);
+  for (const auto& [enc, visibility] : {std::pair{ShEncoding::float32, false}, std::pair{ShEncoding::compact32, false},
+                                        std::pair{ShEncoding::float32, true}}) {
+    const std::vector<std::uint8_t> file = small_file(enc, visibility);
     ASSERT_FALSE(read_copy(file, file.size()));
     for (std::size_t n = 0; n < file.size(); ++n) {
       const std::optional<Error> e = read_copy(file, n);
@@ -231,6 +232,31 @@ TEST(ProbesFileCorruption, ForgedCountsOffsetsAndSizes) {
   ASSERT_TRUE(e);
   EXPECT_EQ(e->element, "section VOLS");
   EXPECT_EQ(e->kind, ErrorKind::malformed);
+}
+
+TEST(ProbesFileCorruption, ForgedVisibilityDirectoriesAreRefused) {
+  const std::vector<std::uint8_t> good = small_file(ShEncoding::float32, true);
+  const std::size_t visb = section_offset(good, "VISB");
+  const auto refused = [&](const std::function<void(std::vector<std::uint8_t>&)>& forge, const std::string& element) {
+    std::vector<std::uint8_t> b = good;
+    forge(b);
+    fix_crcs(b);
+    const std::optional<Error> e = read_copy(b, b.size());
+    ASSERT_TRUE(e) << element;
+    EXPECT_EQ(e->element, element) << e->to_string();
+  };
+  refused([&](auto& b) { put_u64(b, visb, 8); }, "section VISB, volume 0");         // inside the directory
+  refused([&](auto& b) { put_u64(b, visb, 1u << 30); }, "section VISB, volume 0");  // past the end
+  refused([&](auto& b) { put_u64(b, visb + 32, get_u64(b, visb) + 16); }, "section VISB, volume 2");  // overlaps
+  refused([&](auto& b) { put_u32(b, visb + 16 + 8, 1); }, "section VISB, volume 1");                  // flags
+  // A missing block is fine: that volume has no visibility.
+  std::vector<std::uint8_t> b = good;
+  put_u64(b, visb, ~std::uint64_t{0});
+  fix_crcs(b);
+  const Result<ProbeWorld> w = read_probes(b, "ok.probes");
+  ASSERT_TRUE(w.ok()) << w.error().to_string();
+  EXPECT_TRUE(w->volumes[0].visibility.empty());
+  EXPECT_FALSE(w->volumes[2].visibility.empty());
 }
 
 TEST(ProbesFileCorruption, OptionalUnknownSectionsAreSkipped) {

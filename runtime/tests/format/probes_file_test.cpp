@@ -7,7 +7,6 @@
 #include <fstream>
 #include <string>
 
-
 #include <gtest/gtest.h>
 
 #include "format/probes_file_test_world.h"
@@ -15,8 +14,8 @@
 #include "probekit/runtime/format/file_io.h"
 #include "probekit/runtime/format/file_io_fs.h"
 #include "probekit/runtime/world/lookup.h"
-#include "world/world_test_util.h"
 #include "probekit/testing/peak_memory.h"
+#include "world/world_test_util.h"
 
 namespace probekit {
 namespace {
@@ -62,6 +61,24 @@ TEST(ProbesFile, Float32RoundTripIsExact) {
   EXPECT_EQ(info.sections.size(), 7u);
   ASSERT_EQ(info.volume_encodings.size(), w.volumes.size());
   for (const ShEncoding e : info.volume_encodings) EXPECT_EQ(e, ShEncoding::float32);
+}
+
+TEST(ProbesFile, VisibilityRoundTripsInAnOptionalSection) {
+  const ProbeWorld w = test::file_test_world_with_visibility();
+  const auto bytes = write_probes(w);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().to_string();
+  ProbesFileInfo info;
+  const Result<ProbeWorld> back = read_probes(*bytes, "test.probes", &info);
+  ASSERT_TRUE(back.ok()) << back.error().to_string();
+  test::expect_worlds_equal(w, *back);
+  ASSERT_EQ(info.sections.size(), 8u);
+  EXPECT_EQ(info.sections.back().tag, "VISB");
+  EXPECT_EQ(info.sections.back().flags, 1u);  // optional: older readers skip it
+  // A world without visibility is written exactly as before: the seven sections alone.
+  const auto plain = write_probes(test::file_test_world());
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(u32_at(*plain, 24), 7u);
+  EXPECT_TRUE(read_probes(*plain, "plain.probes")->volumes[0].visibility.empty());
 }
 
 TEST(ProbesFile, EveryEncodingRoundTripsWithinItsError) {

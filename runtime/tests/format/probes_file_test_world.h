@@ -61,7 +61,22 @@ inline void expect_worlds_equal(const ProbeWorld& a, const ProbeWorld& b) {
     EXPECT_EQ(x.probes, y.probes);
     EXPECT_EQ(x.validity, y.validity);
     EXPECT_EQ(x.overrides, y.overrides);
+    EXPECT_EQ(x.visibility, y.visibility);
   }
+}
+
+// file_test_world() with occluder planes (random words, some octants clear) on its first and
+// last volumes: the file then has the optional section VISB.
+inline ProbeWorld file_test_world_with_visibility() {
+  ProbeWorld w = file_test_world();
+  Rng rng(7);
+  for (const std::size_t v : {std::size_t{0}, std::size_t{2}}) {
+    ProbeVolume& vol = w.volumes[v];
+    vol.visibility.resize(vol.probe_count() * 8);
+    for (std::uint32_t& word : vol.visibility) word = rng.next() % 3 == 0 ? 0u : static_cast<std::uint32_t>(rng.next());
+  }
+  EXPECT_TRUE(validate_world(w).ok());
+  return w;
 }
 
 }  // namespace probekit::test

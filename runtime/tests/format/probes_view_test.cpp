@@ -47,21 +47,23 @@ void expect_same_samples(const WorldLookup& a, const WorldLookup& b, std::span<c
 }
 
 TEST(ProbesView, SamplesLikeTheWorldReadFromTheSameBytesInEveryEncoding) {
-  const ProbeWorld w = test::file_test_world();
-  const std::vector<Vec3> points = points_around(3000);
-  for (const ShEncoding enc : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
-    const std::vector<std::uint8_t> bytes = file_of(w, enc);
-    const Result<ProbeWorld> read = read_probes(bytes, "t.probes");
-    ASSERT_TRUE(read.ok()) << read.error().to_string();
-    const Result<ProbesView> view = ProbesView::open(bytes, "t.probes");
-    ASSERT_TRUE(view.ok()) << view.error().to_string();
-    for (const KernelChoice k : {KernelChoice::portable, KernelChoice::automatic}) {
-      const WorldLookup from_world(*read, {}, k);
-      const WorldLookup from_view(view->world(), {}, k);
-      expect_same_samples(from_world, from_view, points);
+  for (const bool visibility : {false, true}) {
+    const ProbeWorld w = visibility ? test::file_test_world_with_visibility() : test::file_test_world();
+    const std::vector<Vec3> points = points_around(3000);
+    for (const ShEncoding enc : {ShEncoding::float32, ShEncoding::half, ShEncoding::compact32}) {
+      const std::vector<std::uint8_t> bytes = file_of(w, enc);
+      const Result<ProbeWorld> read = read_probes(bytes, "t.probes");
+      ASSERT_TRUE(read.ok()) << read.error().to_string();
+      const Result<ProbesView> view = ProbesView::open(bytes, "t.probes");
+      ASSERT_TRUE(view.ok()) << view.error().to_string();
+      for (const KernelChoice k : {KernelChoice::portable, KernelChoice::automatic}) {
+        const WorldLookup from_world(*read, {}, k);
+        const WorldLookup from_view(view->world(), {}, k);
+        expect_same_samples(from_world, from_view, points);
+      }
+      // The view holds what the reader copies out.
+      test::expect_worlds_equal(*read, to_probe_world(view->world()));
     }
-    // The view holds what the reader copies out.
-    test::expect_worlds_equal(*read, to_probe_world(view->world()));
   }
 }
 
