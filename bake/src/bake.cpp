@@ -21,6 +21,7 @@
 #include <tbb/task_arena.h>
 
 #include "ftz_guard.h"
+#include "probekit/bake/probe_visibility.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/traced_scene.h"
 #include "probekit/runtime/sh/lights.h"
@@ -50,6 +51,8 @@ struct ProbeRecord {
   std::uint32_t surveys = 0;
   std::uint32_t captures = 0;
   std::uint32_t saturated = 0;
+  Vec3 eye{};  // where its light was captured: the grid point, or where relocation moved it
+  std::array<std::uint32_t, kOctantsPerProbe> planes{};  // occluder planes (BakeSettings::visibility)
 };
 
 unsigned resolve_threads(unsigned requested) {
@@ -109,7 +112,8 @@ MemoryEstimate estimate_bake_memory(const BakeInputs& inputs, const BakeSettings
     probes += d.density.count();
     largest = std::max(largest, d.density.count());
   }
-  m.world_bytes = probes * (sizeof(RadianceSh) + 1 + sizeof(ProbeRecord));
+  m.world_bytes = probes * (sizeof(RadianceSh) + 1 + sizeof(ProbeRecord) +
+                            (settings.visibility ? kOctantsPerProbe * sizeof(std::uint32_t) : 0));
   if (settings.keep_cubemaps) {
     const std::uint64_t values = cubemap_value_count(settings.capture.face_size);
     m.cubemap_bytes = probes * values * sizeof(std::uint16_t) + largest * values * sizeof(float);
@@ -189,6 +193,8 @@ class Baker {
                      std::vector<ProbeRecord>& records, Workspaces& workspaces) const;
   Status repair_all(const PathTracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
                     std::vector<ProbeRecord>& records, Workspaces& workspaces) const;
+  Status fit_visibility_all(const Tracer& tracer, std::span<const VolumeSetup> volumes, const ProbeLocator& locator,
+                            std::vector<ProbeRecord>& records) const;
   VolumeReport assemble_volume(VolumeSetup& setup, std::size_t v, std::span<const ProbeRecord> records,
                                const RadianceSh& global, BakeReport& report) const;
   RadianceSh global_probe(const PathTracer& tracer, BakeReport& report) const;
@@ -237,8 +243,9 @@ void Baker::capture(const PathTracer& tracer, const VolumeSetup& setup, std::uin
   grid_indices(setup.volume, local, i, j, k);
   CaptureSettings cs = settings_.capture;
   cs.reach = setup.reach;
-  const ProbeCapture c = capture_probe(tracer, setup.volume.probe_position(i, j, k), cs,
-                                       probe_key(settings_.seed, setup.index, local, 0), ws, cubemap);
+  record.eye = setup.volume.probe_position(i, j, k);
+  const ProbeCapture c =
+      capture_probe(tracer, record.eye, cs, probe_key(settings_.seed, setup.index, local, 0), ws, cubemap);
   record.sh = c.sh;
   record.stats = c.stats;
   record.rays = c.rays;
@@ -282,6 +289,7 @@ void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint
     record.sh = full.sh;
     record.saturated = full.stats.saturated_values;
     record.status = ProbeStatus::relocated;
+    record.eye = p;
     return;
   }
 }
@@ -367,6 +375,34 @@ Status Baker::repair_all(const PathTracer& tracer, std::span<const VolumeSetup> 
   return Ok{};
 }
 
+// Visibility: the occluder planes of every probe with good light, in parallel (the others get
+// no weight in the lookup, so their planes would never be read).
+Status Baker::fit_visibility_all(const Tracer& tracer, std::span<const VolumeSetup> volumes,
+                                 const ProbeLocator& locator, std::vector<ProbeRecord>& records) const {
+  if (!settings_.visibility) return Ok{};
+  tbb::parallel_for(
+      tbb::blocked_range<std::uint64_t>(0, records.size(), 64), [&](const tbb::blocked_range<std::uint64_t>& range) {
+        for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
+          if (cancelled()) return;
+          ProbeRecord& rec = records[flat];
+          if (rec.status != ProbeStatus::valid && rec.status != ProbeStatus::relocated) continue;
+          std::size_t v = 0;
+          std::uint64_t local = 0;
+          locator.locate(flat, v, local);
+          const ProbeVolume& vol = volumes[v].volume;
+          std::uint32_t i = 0, j = 0, k = 0;
+          grid_indices(vol, local, i, j, k);
+          RayCounts rays;
+          rec.planes =
+              fit_occluder_planes(tracer, rec.eye, vol.probe_position(i, j, k), vol.box, probe_spacing(vol), rays);
+          rec.rays += rays;
+          add_rays(rays);
+        }
+      });
+  if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
+  return Ok{};
+}
+
 // One volume of the world from its records, with what relocation could not save filled from
 // valid neighbours; the totals go into report.
 VolumeReport Baker::assemble_volume(VolumeSetup& setup, std::size_t v, std::span<const ProbeRecord> records,
@@ -380,9 +416,12 @@ VolumeReport Baker::assemble_volume(VolumeSetup& setup, std::size_t v, std::span
   vr.probes = count;
   vr.reach = setup.reach;
   std::vector<std::uint8_t> usable(count, 0);
+  if (settings_.visibility) vol.visibility.assign(count * kOctantsPerProbe, kClearOctant);
   for (std::uint64_t p = 0; p < count; ++p) {
     const ProbeRecord& rec = records[setup.first + p];
     vol.probes[p] = rec.sh;
+    if (settings_.visibility)
+      std::copy(rec.planes.begin(), rec.planes.end(), vol.visibility.data() + p * kOctantsPerProbe);
     if (rec.reason == InvalidReason::inside_geometry) ++vr.inside_geometry;
     if (rec.reason == InvalidReason::outside_world) ++vr.outside_world;
     if (rec.status == ProbeStatus::relocated) ++vr.relocated;
@@ -428,6 +467,11 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
   report.capture_seconds = seconds_since(capture_start);
   const auto repair_start = Clock::now();
   if (Status s = repair_all(path_tracer, volumes, locator, records, workspaces); !s.ok()) return s.error();
+  report.repair_seconds = seconds_since(repair_start);
+  const auto visibility_start = Clock::now();
+  if (Status s = fit_visibility_all(tracer, volumes, locator, records); !s.ok()) return s.error();
+  report.visibility_seconds = seconds_since(visibility_start);
+  const auto assemble_start = Clock::now();
 
   result.world.global_probe = global;
   result.world.volumes.reserve(volumes.size());
@@ -435,7 +479,7 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
     report.volumes.push_back(assemble_volume(volumes[v], v, records, global, report));
     result.world.volumes.push_back(std::move(volumes[v].volume));
   }
-  report.repair_seconds = seconds_since(repair_start);
+  report.repair_seconds += seconds_since(assemble_start);
   if (auto embree_error = tracer.first_error()) return *embree_error;
   report.embree_bytes = tracer.embree_bytes();
   if (settings_.keep_traced_scene) result.traced_scene = std::move(*traced);
@@ -465,8 +509,7 @@ Status check_memory_limit(const MemoryEstimate& estimate, const BakeSettings& se
                    format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
                    ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
                    format_bytes(estimate.workspace_bytes) + ", scene " + format_bytes(estimate.scene_bytes) +
-                   "), more than the limit of " +
-                   format_bytes(settings.memory_limit_bytes) +
+                   "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
                    "; raise it with --memory-limit or lower the face size, the probe count or the threads",
                ErrorKind::limit};
 }

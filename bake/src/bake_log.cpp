@@ -61,6 +61,7 @@ void add_totals(ordered_json& j, const BakeReport& r, const BakeLogContext& c) {
   j["timings"] = {{"setup_seconds", r.setup_seconds},
                   {"capture_seconds", r.capture_seconds},
                   {"repair_seconds", r.repair_seconds},
+                  {"visibility_seconds", r.visibility_seconds},
                   {"bake_seconds", r.total_seconds},
                   {"write_seconds", c.write_seconds}};
   j["rays"] = {{"closest_hit", r.rays.intersect},

@@ -198,6 +198,7 @@ std::uint64_t hash_settings(const BakeSettings& s, const EnvMapBakeSettings* env
   h.i64(s.validity.survey_face_size);
   h.u64(s.validity.relocate ? 1 : 0);
   h.u64(s.validity.fill ? 1 : 0);
+  h.u64(s.visibility ? 1 : 0);
   h.i64(static_cast<std::int64_t>(s.global.source));
   h.sh(s.global.rig);
   h.vec3(s.global.point);

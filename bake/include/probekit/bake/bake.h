@@ -71,6 +71,9 @@ struct BakeSettings {
   unsigned threads = 0;            // 0: all allowed
   bool keep_cubemaps = false;      // return every probe's cubemap (for atlases)
   bool keep_traced_scene = false;  // return the tracer, lights and path tracer (BakeResult)
+  // Fit every usable probe's occluder planes (probe_visibility.h), so that the lookup does not
+  // carry light through walls (runtime world/visibility.h): 32 bytes a probe in the world.
+  bool visibility = true;
   std::uint64_t memory_limit_bytes = kDefaultMemoryLimitBytes;  // 0: no limit
 };
 
@@ -129,9 +132,10 @@ struct BakeReport {
   std::uint64_t realtime_lights_skipped = 0;
   std::uint64_t punctual_lights = 0;  // baked punctual lights (and the sun) sampled
   std::uint64_t emissive_triangles = 0;
-  double setup_seconds = 0.0;    // Embree build, lights, global probe
-  double capture_seconds = 0.0;  // first captures
-  double repair_seconds = 0.0;   // relocation, recapture, fill
+  double setup_seconds = 0.0;       // Embree build, lights, global probe
+  double capture_seconds = 0.0;     // first captures
+  double repair_seconds = 0.0;      // relocation, recapture, fill
+  double visibility_seconds = 0.0;  // occluder planes
   double total_seconds = 0.0;
   unsigned threads = 0;  // threads the arena used
   MemoryEstimate memory;
