@@ -12,6 +12,7 @@
 #include "probekit/runtime/core/half.h"
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/overrides.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace probekit {
 
@@ -142,6 +143,22 @@ void write_block(GpuVolumeAtlas& atlas, const ProbeVolume& vol, const Placement&
   }
 }
 
+// One volume's plane words into the visibility texture: word o in slab o.
+void write_visibility_block(GpuVolumeAtlas& atlas, const ProbeVolume& vol, const Placement& pl) {
+  const std::uint32_t depth = atlas.slab_depth;
+  for (std::uint32_t k = 0; k < vol.density.z; ++k) {
+    for (std::uint32_t j = 0; j < vol.density.y; ++j) {
+      for (std::uint32_t i = 0; i < vol.density.x; ++i) {
+        const std::size_t p = vol.probe_index(i, j, k);
+        for (std::uint32_t o = 0; o < kOctantsPerProbe; ++o) {
+          const std::size_t tx = pl.origin[0] + i, ty = pl.origin[1] + j, tz = pl.origin[2] + k + o * depth;
+          atlas.visibility[(tz * atlas.size[1] + ty) * atlas.size[0] + tx] = vol.visibility[p * kOctantsPerProbe + o];
+        }
+      }
+    }
+  }
+}
+
 // The shader's constants of one volume whose block starts at `block`.
 GpuVolumeConstants volume_constants(const ProbeVolume& vol, const std::array<std::uint32_t, 3>& block,
                                     GpuShContent content) {
@@ -159,6 +176,18 @@ GpuVolumeConstants volume_constants(const ProbeVolume& vol, const std::array<std
     c.atlas_origin[au] = static_cast<float>(block[au]) + 0.5f;
   }
   c.info = {vol.priority, vol.environment_map, 0, 0};
+  if (!vol.visibility.empty()) {
+    c.info[2] |= kGpuVolumeHasVisibility;
+    const Vec3 spacing = probe_spacing(vol);
+    const float diagonal = length(spacing);
+    for (std::size_t a = 0; a < 3; ++a) {
+      const bool single = vol.density[static_cast<int>(a)] == 1;
+      c.cell[a] = single ? 0.0f : spacing[static_cast<int>(a)];
+      c.slice[a] = single ? vol.box.half_extents[static_cast<int>(a)] : 0.0f;
+    }
+    c.cell[3] = diagonal;
+    c.slice[3] = 1.0f / (kVisibilityBand * diagonal);
+  }
   const RadianceSh constant = constant_override_sh(vol.overrides);
   if (!(vol.overrides.directional.empty() && vol.overrides.ambient.empty())) {
     c.info[2] |= kGpuVolumeHasOverride;
@@ -220,11 +249,15 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   atlas.slab_depth = depth;
   const std::size_t texel_count = static_cast<std::size_t>(atlas.size[0]) * atlas.size[1] * atlas.size[2];
   atlas.texels.assign(texel_count * atlas.bytes_per_texel(), 0);
+  const bool any_visibility = std::any_of(world.volumes.begin(), world.volumes.end(),
+                                          [](const ProbeVolume& v) { return !v.visibility.empty(); });
+  if (any_visibility) atlas.visibility.assign(texel_count / kGpuTexelsPerProbe * kOctantsPerProbe, 0u);
   atlas.blocks.assign(n, {0, 0, 0});
   atlas.volumes.assign(n, GpuVolumeConstants{});
   for (const Placement& pl : layout.placed) {
     atlas.blocks[pl.volume] = pl.origin;
     write_block(atlas, world.volumes[pl.volume], pl, settings.content);
+    if (!world.volumes[pl.volume].visibility.empty()) write_visibility_block(atlas, world.volumes[pl.volume], pl);
   }
   for (std::size_t v = 0; v < n; ++v)
     atlas.volumes[v] = volume_constants(world.volumes[v], atlas.blocks[v], settings.content);
@@ -233,6 +266,14 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
 }
 
 namespace {
+
+// occluder_visibility (world/visibility.h) as the shader computes it, from the constants' D and
+// 1 / (band D).
+float gpu_occluder_visibility(std::uint32_t word, const Vec3& d, float diagonal, float inv_band) {
+  if (word == kClearOctant) return 1.0f;
+  const OccluderPlane plane = decode_occluder_plane(word, diagonal);
+  return std::clamp(1.0f + (dot(plane.normal, d) + plane.offset) * inv_band, 0.0f, 1.0f);
+}
 
 // texture(sampler3D, coord) with GL_LINEAR and GL_CLAMP_TO_EDGE, all four channels.
 std::array<float, 4> filter_linear(const GpuVolumeAtlas& atlas, const std::array<float, 3>& coord,
@@ -266,6 +307,69 @@ std::array<float, 4> filter_linear(const GpuVolumeAtlas& atlas, const std::array
   return out;
 }
 
+// The shader's probe-visibility branch (probe_lookup.glsl, pk_hidden_corners): for a volume with
+// planes, the 8 corners' visibility of the point; when one of them is below 1, t gets the 8
+// probes' texels (texelFetch) weighted by trilinear weight times visibility, with t[27] the
+// validity the trilinear weights alone give, and t[0..26] divided by the weighted validity
+// already folded into a renormalisation by t[27] (so the caller's division by t[27] gives the
+// visibility-weighted mean). Returns false (t untouched) where no plane hides a corner, or
+// where the hidden corners leave no weight: the filtered fetch then applies.
+bool hidden_corners_fetch(const GpuVolumeAtlas& atlas, const GpuVolumeConstants& c, const std::array<float, 3>& u,
+                          std::array<float, 28>& t) {
+  if ((c.info[2] & kGpuVolumeHasVisibility) == 0) return false;
+  std::array<float, 3> f{};
+  std::array<std::uint32_t, 3> cell{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const float g = std::clamp((u[a] + 1.0f) * c.grid_scale[a], 0.0f, 2.0f * c.grid_scale[a]);
+    const float top = std::max(2.0f * c.grid_scale[a] - 1.0f, 0.0f);
+    const float i = std::min(std::floor(g), top);
+    cell[a] = static_cast<std::uint32_t>(i);
+    f[a] = g - i;
+  }
+  const std::uint32_t depth = atlas.slab_depth;
+  std::array<float, 8> trilinear{}, visible{};
+  std::array<std::array<std::uint32_t, 3>, 8> texel{};
+  bool hidden = false;
+  for (std::uint32_t corner = 0; corner < 8; ++corner) {
+    Vec3 d;
+    int octant = 0;
+    float w = 1.0f;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::uint32_t bit = (corner >> a) & 1u;
+      d[static_cast<int>(a)] = (f[a] - static_cast<float>(bit)) * c.cell[a] + u[a] * c.slice[a];
+      const bool positive = c.slice[a] > 0.0f ? u[a] >= 0.0f : bit == 0;
+      octant |= positive ? 1 << a : 0;
+      w *= bit ? f[a] : 1.0f - f[a];
+      texel[corner][a] = static_cast<std::uint32_t>(c.atlas_origin[a] - 0.5f) + cell[a] + bit;
+    }
+    const std::uint32_t z = texel[corner][2] + static_cast<std::uint32_t>(octant) * depth;
+    const std::uint32_t word =
+        atlas.visibility[(std::size_t{z} * atlas.size[1] + texel[corner][1]) * atlas.size[0] + texel[corner][0]];
+    trilinear[corner] = w;
+    visible[corner] = gpu_occluder_visibility(word, d, c.cell[3], c.slice[3]);
+    hidden = hidden || visible[corner] < 1.0f;
+  }
+  if (!hidden) return false;
+  std::array<float, 28> sum{};
+  float weighted_validity = 0.0f, validity = 0.0f;
+  for (std::size_t corner = 0; corner < 8; ++corner) {
+    const float w = trilinear[corner] * visible[corner];
+    for (std::uint32_t k = 0; k < kGpuTexelsPerProbe; ++k) {
+      const std::uint32_t z = texel[corner][2] + k * depth;
+      for (int ch = 0; ch < 4; ++ch) {
+        sum[4 * k + static_cast<std::size_t>(ch)] += w * atlas.texel(texel[corner][0], texel[corner][1], z, ch);
+      }
+    }
+    validity += trilinear[corner] * atlas.texel(texel[corner][0], texel[corner][1], texel[corner][2] + 6 * depth, 3);
+  }
+  weighted_validity = sum[27];
+  if (!(weighted_validity > 0.0f)) return false;
+  const float scale = validity / weighted_validity;
+  for (std::size_t k = 0; k < 27; ++k) t[k] = sum[k] * scale;
+  t[27] = validity;
+  return true;
+}
+
 }  // namespace
 
 GpuVolumeSample gpu_reference_sample_volume(const GpuVolumeAtlas& atlas, std::uint32_t volume, const Vec3& p,
@@ -291,10 +395,12 @@ GpuVolumeSample gpu_reference_sample_volume(const GpuVolumeAtlas& atlas, std::ui
     coord[a] = (c.atlas_origin[a] + g) * atlas.atlas.inv_size[a];
   }
   std::array<float, 28> t{};
-  for (std::size_t k = 0; k < kGpuTexelsPerProbe; ++k) {
-    const std::array<float, 3> ck = {coord[0], coord[1], coord[2] + static_cast<float>(k) * atlas.atlas.inv_size[3]};
-    const std::array<float, 4> texel = filter_linear(atlas, ck, filter);
-    for (std::size_t ch = 0; ch < 4; ++ch) t[4 * k + ch] = texel[ch];
+  if (!hidden_corners_fetch(atlas, c, u, t)) {
+    for (std::size_t k = 0; k < kGpuTexelsPerProbe; ++k) {
+      const std::array<float, 3> ck = {coord[0], coord[1], coord[2] + static_cast<float>(k) * atlas.atlas.inv_size[3]};
+      const std::array<float, 4> texel = filter_linear(atlas, ck, filter);
+      for (std::size_t ch = 0; ch < 4; ++ch) t[4 * k + ch] = texel[ch];
+    }
   }
   out.validity = t[27];
   if (!(out.validity > 0.0f)) return out;

@@ -185,9 +185,15 @@ inline void hide_occluded_corners(const Prepared& v, std::size_t base, const flo
     const Vec3 d{(frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0],
                  (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1],
                  (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2]};
+    // The octant facing the cell; on an axis of one slice the point may lie on either side.
+    int octant = 0;
+    for (int a = 0; a < 3; ++a) {
+      const bool positive = v.single_h[a] > 0.0f ? u[a] >= 0.0f : ((c >> a) & 1) == 0;
+      octant |= positive ? 1 << a : 0;
+    }
     const std::size_t probe = base + h.offsets[c] / 27u;
     std::uint32_t word;
-    std::memcpy(&word, v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(7 - c)) * 4, 4);
+    std::memcpy(&word, v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(octant)) * 4, 4);
     hidden[c] = h.corner[c] * occluder_visibility(word, d, v.cell_diagonal);
     sum += hidden[c];
   }
@@ -1083,11 +1089,16 @@ void append_cell_masks(const VolumeView& vol, const Prepared& pr, std::pmr::vect
 // per-corner test; corners past the end, which no cell has, count as clear).
 void append_occluded_cells(const VolumeView& vol, const Prepared& pr, std::pmr::vector<std::uint8_t>& out) {
   const std::size_t count = vol.probe_count();
+  // On an axis of one slice either octant along it may be read.
+  const bool single = vol.density.x == 1 || vol.density.y == 1 || vol.density.z == 1;
   for (std::size_t b = 0; b < count; ++b) {
     std::uint8_t occluded = 0;
     for (std::uint32_t corner = 0; corner < 8; ++corner) {
       const std::size_t at = b + pr.corner_offset[corner] / 27u;
-      if (at < count && vol.occluder_word(at, static_cast<int>(7 - corner)) != kClearOctant) occluded = 1;
+      if (at >= count) continue;
+      for (int o = 0; o < kOctantsPerProbe; ++o) {
+        if ((single || o == static_cast<int>(7 - corner)) && vol.occluder_word(at, o) != kClearOctant) occluded = 1;
+      }
     }
     out.push_back(occluded);
   }

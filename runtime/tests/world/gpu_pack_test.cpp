@@ -8,6 +8,7 @@
 
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/runtime/world/visibility.h"
 #include "world/world_test_util.h"
 
 namespace probekit {
@@ -134,6 +135,57 @@ TEST(GpuPack, ShaderReferenceReproducesTheCpuLookup) {
     // 8-bit filter weights move a sample by up to 1/512 of a cell: a small, bounded change.
     EXPECT_LT(worst8, 0.05f);
     EXPECT_GT(worst8, worst);  // the model is not a no-op
+  }
+}
+
+// gpu_world() with occluder planes on every other volume: random walls through the cells.
+ProbeWorld gpu_world_with_walls(std::uint64_t seed, int volumes) {
+  ProbeWorld w = gpu_world(seed, volumes);
+  Rng rng(seed + 100);
+  for (std::size_t v = 0; v < w.volumes.size(); v += 2) {
+    ProbeVolume& vol = w.volumes[v];
+    const float diagonal = cell_diagonal(vol);
+    vol.visibility.resize(vol.probe_count() * kOctantsPerProbe);
+    for (std::uint32_t& word : vol.visibility) {
+      word = rng.next() % 2 == 0
+                 ? kClearOctant
+                 : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(0.0f, 0.7f) * diagonal}, diagonal);
+    }
+  }
+  EXPECT_TRUE(validate_world(w).ok());
+  return w;
+}
+
+TEST(GpuPack, ShaderReferenceReproducesTheCpuLookupWithVisibility) {
+  const ProbeWorld w = gpu_world_with_walls(5, 12);
+  const ProbeWorld open = gpu_world(5, 12);
+  const WorldLookup lk(w), open_lk(open);
+  for (const GpuTexelFormat format : {GpuTexelFormat::rgba32f, GpuTexelFormat::rgba16f}) {
+    GpuPackSettings s;
+    s.format = format;
+    const auto atlas = pack_volumes_for_gpu(w, s);
+    ASSERT_TRUE(atlas.ok());
+    ASSERT_EQ(atlas->visibility.size(), std::size_t{atlas->size[0]} * atlas->size[1] * atlas->slab_depth * 8);
+    // Word o of probe (i, j, k) at (block + (i, j, k + o D)).
+    const ProbeVolume& v0 = w.volumes[0];
+    const auto& b = atlas->blocks[0];
+    const std::size_t p = v0.probe_index(v0.density.x - 1, 0, v0.density.z - 1);
+    const std::size_t z = b[2] + v0.density.z - 1 + 5 * atlas->slab_depth;
+    EXPECT_EQ(atlas->visibility[(z * atlas->size[1] + b[1]) * atlas->size[0] + b[0] + v0.density.x - 1],
+              v0.visibility[p * kOctantsPerProbe + 5]);
+    Rng rng(6);
+    float worst = 0;
+    int changed = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 q = rng.vec(-9, 9);
+      const auto cpu = gpu_coefficients(convolve_cosine(lk.sample(q).sh));
+      const auto gpu = gpu_reference_sample(*atlas, q);
+      const float scale = std::max(1.0f, *std::max_element(cpu.begin(), cpu.end()));
+      worst = std::max(worst, max_diff(cpu, gpu) / scale);
+      changed += max_diff(cpu, gpu_coefficients(convolve_cosine(open_lk.sample(q).sh))) > 1e-3f * scale ? 1 : 0;
+    }
+    EXPECT_GT(changed, 40);  // the walls hide corners at many of the points inside volumes
+    EXPECT_LT(worst, format == GpuTexelFormat::rgba32f ? 5e-5f : 3e-3f);  // sums in another order
   }
 }
 

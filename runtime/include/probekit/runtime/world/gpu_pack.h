@@ -15,6 +15,11 @@
 //    (convolve_cosine folded in: E(n) = sum_i c_i Y_i(n)) unless radiance is asked for.
 //  - Blocks are separated by one zero texel on every side, so filtering never reads a neighbour.
 //  - Texel data is x fastest, then y, then z; channels R, G, B, A; little-endian halves/floats.
+//  - Volumes with probe visibility (world/visibility.h) put their plane words in a second 3D
+//    texture, R32UI, (W, H, 8 D): word o of probe (i, j, l) at (ox + i, oy + j, oz + l + o D).
+//    The shader then tests the 8 corners of the point's cell; where a plane hides one it reads
+//    the 8 probes with texelFetch and weighs each by its visibility (the CPU lookup's rule),
+//    elsewhere one filtered fetch per texel as before.
 // Constants: GpuAtlasConstants once, GpuVolumeConstants per volume (std140, 256 bytes). The
 // shader loops over the volumes in `draw_order` (priority descending, then index) and combines
 // them with the layering rule of world/lookup.h; the constant overrides (directional and
@@ -54,10 +59,14 @@ struct GpuVolumeConstants {
   std::array<float, 4> atlas_origin{};    //  80: xyz = texel coordinate of probe (0,0,0)'s centre (block + 0.5), w = 0
   std::array<std::int32_t, 4> info{};     //  96: x = priority, y = environment map (-1 none), z = flags, w = 0
   std::array<float, 28>
-      override_sh{};                // 112: constant override SH, 7 vec4, same packing as the texels (w of the last = 0)
-  std::array<float, 8> reserved{};  // 224: zero
+      override_sh{};  // 112: constant override SH, 7 vec4, same packing as the texels (w of the last = 0)
+  // Probe visibility (world/visibility.h; zero without it): the box-local offset in metres from
+  // corner c of a cell to a point at fractional position f is (f - bit(c)) * cell.xyz + u * slice.xyz.
+  std::array<float, 4> cell{};   // 224: xyz = probe spacing (0 on an axis of one slice), w = cell diagonal D
+  std::array<float, 4> slice{};  // 240: xyz = half extent on an axis of one slice (else 0), w = 1 / (kVisibilityBand D)
 };
-inline constexpr std::int32_t kGpuVolumeHasOverride = 1;  // info.z flag: override_sh is not zero
+inline constexpr std::int32_t kGpuVolumeHasOverride = 1;    // info.z flag: override_sh is not zero
+inline constexpr std::int32_t kGpuVolumeHasVisibility = 2;  // info.z flag: its planes are in the visibility texture
 
 // Atlas-wide constants, std140.
 struct GpuAtlasConstants {
@@ -70,7 +79,8 @@ struct GpuAtlasConstants {
 static_assert(sizeof(GpuVolumeConstants) == 256, "std140 volume constants are 256 bytes");
 static_assert(offsetof(GpuVolumeConstants, fade_scale) == 48 && offsetof(GpuVolumeConstants, grid_scale) == 64 &&
                   offsetof(GpuVolumeConstants, atlas_origin) == 80 && offsetof(GpuVolumeConstants, info) == 96 &&
-                  offsetof(GpuVolumeConstants, override_sh) == 112 && offsetof(GpuVolumeConstants, reserved) == 224,
+                  offsetof(GpuVolumeConstants, override_sh) == 112 && offsetof(GpuVolumeConstants, cell) == 224 &&
+                  offsetof(GpuVolumeConstants, slice) == 240,
               "GpuVolumeConstants offsets are part of the documented layout");
 static_assert(sizeof(GpuAtlasConstants) == 160 && offsetof(GpuAtlasConstants, params) == 16 &&
                   offsetof(GpuAtlasConstants, counts) == 32 && offsetof(GpuAtlasConstants, global_sh) == 48,
@@ -82,6 +92,9 @@ struct GpuVolumeAtlas {
   std::array<std::uint32_t, 3> size{};  // texture size in texels: W, H, 7 D
   std::uint32_t slab_depth = 0;         // D
   std::vector<std::uint8_t> texels;     // W * H * 7D texels of 8 or 16 bytes, x fastest
+  // Probe visibility, when a volume has it (else empty): one R32UI 3D texture of size (W, H, 8 D)
+  // in the same block layout, slab o holding octant o's plane word of every probe (0 elsewhere).
+  std::vector<std::uint32_t> visibility;
   GpuAtlasConstants atlas;
   std::vector<GpuVolumeConstants> volumes;           // one per world volume, in world order
   std::vector<std::array<std::uint32_t, 3>> blocks;  // each volume's block origin (texels, slab 0)
