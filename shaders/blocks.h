@@ -46,6 +46,7 @@ struct mat4 { vec4 columns[4]; };  // column-major, as GLSL
 #define PK_UNIT_EMISSIVE 1
 #define PK_UNIT_SOURCE 2
 #define PK_UNIT_PROBE_ATLAS 3
+#define PK_UNIT_PROBE_VISIBILITY 4
 
 // Most realtime directional lights drawn per pixel.
 #define PK_MAX_DIRECTIONAL_LIGHTS 4
@@ -127,9 +128,10 @@ PK_STRUCT_BEGIN(ProbeVolume)   // std430 array element of the storage buffer, 25
   vec4 fade_scale;             //  48: xyz = half extent / fade distance
   vec4 grid_scale;             //  64: xyz = (n - 1) / 2
   vec4 atlas_origin;           //  80: xyz = texel coordinate of probe (0,0,0)'s centre
-  ivec4 info;                  //  96: x = priority, y = environment map, z = flags (1: override)
+  ivec4 info;                  //  96: x = priority, y = environment map, z = flags (1: override, 2: visibility)
   vec4 override_sh[7];         // 112: the constant overrides as SH, packed like the texels
-  vec4 reserved[2];            // 224
+  vec4 cell;                   // 224: xyz = probe spacing (0 on an axis of one slice), w = cell diagonal D
+  vec4 slice;                  // 240: xyz = half extent on an axis of one slice (else 0), w = 1 / (band D)
 PK_STRUCT_END
 
 #ifdef __cplusplus

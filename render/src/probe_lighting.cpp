@@ -10,6 +10,7 @@
 
 #include "blocks.h"
 #include "bounds.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace probekit::render {
 
@@ -25,7 +26,8 @@ static_assert(offsetof(gpu::ProbeVolume, fade_scale) == offsetof(GpuVolumeConsta
               offsetof(gpu::ProbeVolume, atlas_origin) == offsetof(GpuVolumeConstants, atlas_origin) &&
               offsetof(gpu::ProbeVolume, info) == offsetof(GpuVolumeConstants, info) &&
               offsetof(gpu::ProbeVolume, override_sh) == offsetof(GpuVolumeConstants, override_sh) &&
-              offsetof(gpu::ProbeVolume, reserved) == offsetof(GpuVolumeConstants, reserved));
+              offsetof(gpu::ProbeVolume, cell) == offsetof(GpuVolumeConstants, cell) &&
+              offsetof(gpu::ProbeVolume, slice) == offsetof(GpuVolumeConstants, slice));
 
 namespace {
 
@@ -50,6 +52,24 @@ Aabb unit_box_bounds(const GpuVolumeConstants& c) {
   return {out.min - pad, out.max + pad};
 }
 
+// The plane words as an R32UI texture read with texelFetch (one zero texel when no volume has
+// any, so the sampler the shader declares is always complete).
+GlObject upload_visibility(const GpuVolumeAtlas& atlas) {
+  GlObject texture = create_texture(GL_TEXTURE_3D);
+  const bool any = !atlas.visibility.empty();
+  const std::uint32_t zero = 0;
+  const std::uint32_t one = 1;
+  const auto w = static_cast<GLsizei>(any ? atlas.size[0] : one);
+  const auto h = static_cast<GLsizei>(any ? atlas.size[1] : one);
+  const auto d = static_cast<GLsizei>(any ? atlas.slab_depth * kOctantsPerProbe : one);
+  glTextureStorage3D(texture.get(), 1, GL_R32UI, w, h, d);
+  glTextureSubImage3D(texture.get(), 0, 0, 0, 0, w, h, d, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                      any ? atlas.visibility.data() : &zero);
+  glTextureParameteri(texture.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(texture.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  return texture;
+}
+
 }  // namespace
 
 Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
@@ -58,8 +78,8 @@ Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
   for (const std::uint32_t edge : atlas.size) {
     if (edge == 0 || edge > static_cast<std::uint32_t>(max_edge)) {
       return Error{"", "probe atlas",
-                   "a texture edge of " + std::to_string(edge) + " texels is outside this driver's 3D texture limit of " +
-                       std::to_string(max_edge),
+                   "a texture edge of " + std::to_string(edge) +
+                       " texels is outside this driver's 3D texture limit of " + std::to_string(max_edge),
                    ErrorKind::limit};
     }
   }
@@ -79,6 +99,8 @@ Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
     glTextureParameteri(tex, wrap, GL_CLAMP_TO_EDGE);
   }
   out.texture_bytes_ = atlas.texels.size();
+  out.visibility_ = upload_visibility(atlas);
+  out.texture_bytes_ += atlas.visibility.size() * sizeof(std::uint32_t);
 
   out.constants_ = create_buffer();
   glNamedBufferStorage(out.constants_.get(), sizeof(GpuAtlasConstants), &atlas.atlas, 0);
@@ -105,6 +127,8 @@ Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
 void GpuProbeWorld::bind() const {
   glBindTextureUnit(PK_UNIT_PROBE_ATLAS, texture_.get());
   glBindSampler(PK_UNIT_PROBE_ATLAS, 0);
+  glBindTextureUnit(PK_UNIT_PROBE_VISIBILITY, visibility_.get());
+  glBindSampler(PK_UNIT_PROBE_VISIBILITY, 0);
   glBindBufferBase(GL_UNIFORM_BUFFER, PK_BINDING_PROBE_ATLAS, constants_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_PROBE_VOLUMES, volumes_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PK_STORAGE_VOLUME_LIST, all_volumes_.get());

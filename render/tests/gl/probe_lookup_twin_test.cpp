@@ -28,6 +28,7 @@
 #include "probekit/runtime/sh/eval.h"
 #include "probekit/runtime/sh/lights.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace probekit::render {
 namespace {
@@ -85,7 +86,8 @@ ProbeWorld random_world(std::uint64_t seed, int volumes) {
   for (int k = 0; k < volumes; ++k) {
     const Vec3 h = rng.vec(1, 4);
     const auto n = [&] { return 1 + static_cast<std::uint32_t>(rng.next() % 6); };
-    ProbeVolume v = make_probe_volume({rng.vec(-6, 6), rng.rotation(), h}, {n(), n(), n()}, h * rng.uniform(0.2f, 0.8f));
+    ProbeVolume v =
+        make_probe_volume({rng.vec(-6, 6), rng.rotation(), h}, {n(), n(), n()}, h * rng.uniform(0.2f, 0.8f));
     for (auto& p : v.probes) p = rng.probe();
     for (auto& b : v.validity) b = rng.next() % 5 == 0 ? 0 : 1;
     v.priority = static_cast<std::int32_t>(rng.next() % 3);
@@ -94,6 +96,21 @@ ProbeWorld random_world(std::uint64_t seed, int volumes) {
     w.volumes.push_back(std::move(v));
   }
   return w;
+}
+
+// Occluder planes on every other volume: random walls through its cells (world/visibility.h).
+void add_walls(ProbeWorld& w, std::uint64_t seed) {
+  Rng rng{seed};
+  for (std::size_t v = 0; v < w.volumes.size(); v += 2) {
+    ProbeVolume& vol = w.volumes[v];
+    const float diagonal = cell_diagonal(vol);
+    vol.visibility.resize(vol.probe_count() * kOctantsPerProbe);
+    for (std::uint32_t& word : vol.visibility) {
+      word = rng.next() % 2 == 0
+                 ? kClearOctant
+                 : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(0.0f, 0.7f) * diagonal}, diagonal);
+    }
+  }
 }
 
 // Per point, the volumes of a list (first entry, count) in `lists`; empty: every volume.
@@ -167,39 +184,43 @@ std::vector<Vec3> random_points(std::uint64_t seed, int n) {
 
 TEST(ProbeLookupTwin, MatchesTheShaderReferenceAndTheCpuLookup) {
   PROBEKIT_REQUIRE_GL();
-  const ProbeWorld world = random_world(3, 12);
-  ASSERT_TRUE(validate_world(world).ok());
-  const WorldLookup lookup(world);
-  const std::vector<Vec3> points = random_points(4, 3000);
-  int inside = 0;
-  for (const Vec3& p : points) inside += lookup.explain(p).volumes.empty() ? 0 : 1;
-  EXPECT_GT(inside, 400);  // the test exercises volumes, not only the global probe
+  for (const bool walls : {false, true}) {
+    ProbeWorld world = random_world(3, 12);
+    if (walls) add_walls(world, 9);
+    ASSERT_TRUE(validate_world(world).ok());
+    const WorldLookup lookup(world);
+    const std::vector<Vec3> points = random_points(4, 3000);
+    int inside = 0;
+    for (const Vec3& p : points) inside += lookup.explain(p).volumes.empty() ? 0 : 1;
+    EXPECT_GT(inside, 400);  // the test exercises volumes, not only the global probe
 
-  for (const GpuTexelFormat format : {GpuTexelFormat::rgba32f, GpuTexelFormat::rgba16f}) {
-    GpuPackSettings settings;
-    settings.format = format;
-    const Result<GpuVolumeAtlas> atlas = pack_volumes_for_gpu(world, settings);
-    ASSERT_TRUE(atlas.ok()) << atlas.error().to_string();
-    const Result<GpuProbeWorld> gpu_world = GpuProbeWorld::upload(*atlas);
-    ASSERT_TRUE(gpu_world.ok()) << gpu_world.error().to_string();
-    EXPECT_EQ(gpu_world->volume_count(), world.volumes.size());
-    const std::vector<float> gpu = run_twin(*gpu_world, points);
-    ASSERT_EQ(gpu.size(), points.size() * 28);
+    for (const GpuTexelFormat format : {GpuTexelFormat::rgba32f, GpuTexelFormat::rgba16f}) {
+      GpuPackSettings settings;
+      settings.format = format;
+      const Result<GpuVolumeAtlas> atlas = pack_volumes_for_gpu(world, settings);
+      ASSERT_TRUE(atlas.ok()) << atlas.error().to_string();
+      const Result<GpuProbeWorld> gpu_world = GpuProbeWorld::upload(*atlas);
+      ASSERT_TRUE(gpu_world.ok()) << gpu_world.error().to_string();
+      EXPECT_EQ(gpu_world->volume_count(), world.volumes.size());
+      const std::vector<float> gpu = run_twin(*gpu_world, points);
+      ASSERT_EQ(gpu.size(), points.size() * 28);
 
-    const Comparison vs_reference =
-        compare(gpu, points, [&](const Vec3& p) { return gpu_reference_sample(*atlas, p); });
-    const Comparison vs_reference8 =
-        compare(gpu, points, [&](const Vec3& p) { return gpu_reference_sample(*atlas, p, GpuFilterModel{8}); });
-    const Comparison vs_cpu =
-        compare(gpu, points, [&](const Vec3& p) { return gpu_coefficients(convolve_cosine(lookup.sample(p).sh)); });
-    std::printf("%s: GLSL vs reference %.3g (8-bit weights model %.3g), vs CPU lookup %.3g\n",
-                format == GpuTexelFormat::rgba32f ? "rgba32f" : "rgba16f", static_cast<double>(vs_reference.worst_relative),
-                static_cast<double>(vs_reference8.worst_relative), static_cast<double>(vs_cpu.worst_relative));
-    const bool exact_weights = vs_reference.worst_relative < 2e-4f;
-    EXPECT_TRUE(exact_weights || vs_reference8.worst_relative < 2e-4f) << "matches neither filter model";
-    // 8-bit weights move a sample by up to 1/512 of a cell (gpu_pack_test bounds that by 0.05).
-    const float cpu_tolerance = !exact_weights ? 0.05f : format == GpuTexelFormat::rgba32f ? 2e-4f : 4e-3f;
-    EXPECT_LT(vs_cpu.worst_relative, cpu_tolerance);
+      const Comparison vs_reference =
+          compare(gpu, points, [&](const Vec3& p) { return gpu_reference_sample(*atlas, p); });
+      const Comparison vs_reference8 =
+          compare(gpu, points, [&](const Vec3& p) { return gpu_reference_sample(*atlas, p, GpuFilterModel{8}); });
+      const Comparison vs_cpu =
+          compare(gpu, points, [&](const Vec3& p) { return gpu_coefficients(convolve_cosine(lookup.sample(p).sh)); });
+      std::printf("%s%s: GLSL vs reference %.3g (8-bit weights model %.3g), vs CPU lookup %.3g\n",
+                  format == GpuTexelFormat::rgba32f ? "rgba32f" : "rgba16f", walls ? " with visibility" : "",
+                  static_cast<double>(vs_reference.worst_relative), static_cast<double>(vs_reference8.worst_relative),
+                  static_cast<double>(vs_cpu.worst_relative));
+      const bool exact_weights = vs_reference.worst_relative < 2e-4f;
+      EXPECT_TRUE(exact_weights || vs_reference8.worst_relative < 2e-4f) << "matches neither filter model";
+      // 8-bit weights move a sample by up to 1/512 of a cell (gpu_pack_test bounds that by 0.05).
+      const float cpu_tolerance = !exact_weights ? 0.05f : format == GpuTexelFormat::rgba32f ? 2e-4f : 4e-3f;
+      EXPECT_LT(vs_cpu.worst_relative, cpu_tolerance);
+    }
   }
 }
 

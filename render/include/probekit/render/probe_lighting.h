@@ -37,7 +37,7 @@ class GpuProbeWorld {
   std::size_t texture_bytes() const { return texture_bytes_; }
 
  private:
-  GlObject texture_, constants_, volumes_, all_volumes_;
+  GlObject texture_, visibility_, constants_, volumes_, all_volumes_;
   std::vector<Aabb> bounds_;
   std::size_t volume_count_ = 0;
   std::size_t texture_bytes_ = 0;
