@@ -46,6 +46,7 @@ ordered_json settings_json(const BakeReport& r, const BakeSettings& s) {
   settings["survey_face_size"] = s.validity.survey_face_size;
   settings["relocate"] = s.validity.relocate;
   settings["fill"] = s.validity.fill;
+  settings["visibility"] = s.visibility;
   settings["memory_limit_bytes"] = s.memory_limit_bytes;
   ordered_json global;
   global["source"] = global_source_name(s.global.source);

@@ -68,6 +68,7 @@ struct BakeOptions {
   float max_relocation = bake::kDefaultMaxRelocation;
   bool no_relocate = false;
   bool no_fill = false;
+  bool no_visibility = false;
   unsigned threads = 0;
   std::string memory_limit = "8G";
   std::string progress = "auto";
@@ -348,6 +349,7 @@ bake::BakeSettings bake_settings(const BakeOptions& o) {
   settings.validity.max_relocation = o.max_relocation;
   settings.validity.relocate = !o.no_relocate;
   settings.validity.fill = !o.no_fill;
+  settings.visibility = !o.no_visibility;
   settings.seed = o.seed;
   settings.threads = o.threads;
   settings.memory_limit_bytes = parse_size(o.memory_limit);
@@ -732,6 +734,8 @@ void add_validity_options(CLI::App& cmd, BakeOptions& o) {
       ->check(finite_range(0.0f, 0.499f));
   cmd.add_flag("--no-relocate", o.no_relocate, "do not move invalid probes");
   cmd.add_flag("--no-fill", o.no_fill, "keep the captured light of invalid probes instead of filling from neighbours");
+  cmd.add_flag("--no-visibility", o.no_visibility,
+               "store no occluder planes: the lookup then interpolates through walls (32 bytes a probe less)");
 }
 
 void add_envmap_options(CLI::App& cmd, BakeOptions& o) {

@@ -204,7 +204,7 @@ inline void hide_occluded_corners(const Prepared& v, std::size_t base, const flo
 
 // Fills the 8 probes, their trilinear weights, V, w and k for a located point.
 inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
-                        const std::uint8_t* cell_occluded, Hit& h) {
+                        Hit& h) {
   std::uint32_t cell[3];
   alignas(16) float frac[4];
 #if defined(PROBEKIT_HAVE_SSE2)
@@ -265,8 +265,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
     h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
     h.k = h.weight / sum;
   }
-  if (v.has_visibility && cell_occluded[v.cell_occluded_offset + base] != 0)
-    hide_occluded_corners(v, base, frac, loc.u, h);
+  if (v.has_visibility && v.cell_occluded[base] != 0) hide_occluded_corners(v, base, frac, loc.u, h);
 }
 
 // A small table of environment-map weights: at most kScratch distinct maps at one point.
@@ -420,7 +419,7 @@ struct WorldLookupImpl {
       }
       if (need_light && layer_size < kMaxVolumesPerLayer) {
         Hit& h = layer[layer_size];
-        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.cell_occluded_.data(), h);
+        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
         h.volume = vi;
         if constexpr (Rec::kEnabled) rec.volume(h);
         if (h.weight > 0.0f) {
@@ -478,7 +477,7 @@ struct WorldLookupImpl {
     }
     const Prepared& v = prepared[candidates[i]];
     Hit h;
-    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.cell_occluded_.data(), h);
+    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
     if (!(h.weight > 0.0f)) return false;  // all 8 probes invalid: what lies beneath shows through
     const bool has_map = v.environment_map != kNoEnvironmentMap;
     const bool covers = h.weight == 1.0f && (!kEnv || has_map);
@@ -580,7 +579,7 @@ struct WorldLookupImpl {
   static void compute(const WorldLookup& lk, std::span<const std::uint32_t> candidates, const Vec3& p, float* out,
                       EnvBlend* env) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
-    if (lk.use_avx2_ && !lk.any_overrides_ && !lk.any_visibility_) {
+    if (lk.use_avx2_ && !lk.any_overrides_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
                                   lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_), &hit)) {
@@ -617,7 +616,7 @@ struct WorldLookupImpl {
                     std::span<std::byte> scratch) {
 #if defined(PROBEKIT_HAVE_AVX2_KERNELS)
     // (A world without volumes has an index of no cells, which the SIMD passes may not read.)
-    if (lk.use_avx2_ && !lk.any_overrides_ && !lk.any_visibility_ && lk.index_.cell_count() > 0) {
+    if (lk.use_avx2_ && !lk.any_overrides_ && lk.index_.cell_count() > 0) {
       if (scratch.size() >= WorldLookup::kSampleBatchScratchBytes) {
         batch_avx2<kEnv>(lk, positions, sh, env, carve(scratch));
       } else {
@@ -1173,14 +1172,13 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
     if (!pr.all_valid) append_cell_masks(vol, pr, cell_valid_);
     pr.cell_occluded_offset = static_cast<std::uint32_t>(cell_occluded_.size());
     if (pr.has_visibility) append_occluded_cells(vol, pr, cell_occluded_);
-    any_visibility_ = any_visibility_ || pr.has_visibility;
     pr.has_overrides = vol.overrides != nullptr && !vol.overrides->empty();
     pr.has_area_lights = pr.has_overrides && vol.overrides->has_area_lights();
     overrides_[k] = pr.has_overrides ? vol.overrides : nullptr;
     constant_overrides_[k] = pr.has_overrides ? constant_override_sh(*vol.overrides) : RadianceSh{};
     any_overrides_ = any_overrides_ || pr.has_overrides;
   }
-  point_at_decoded_probes();
+  point_into_own_arrays();
   index_ = VolumeIndex::build(boxes, priorities, index_settings, memory);
   all_in_order_.resize(n);
   std::iota(all_in_order_.begin(), all_in_order_.end(), 0u);
@@ -1195,11 +1193,14 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
   use_avx2_ = kernel_features(kernels).avx2;
 }
 
-// The kernels read probes through Prepared::probes; for decoded volumes that points into this
-// lookup's own array, so it is set again wherever the array may have moved (copies, assignment).
-void WorldLookup::point_at_decoded_probes() {
+// The kernels read probes through Prepared::probes and occlusion flags through
+// Prepared::cell_occluded; for decoded volumes and for the flags those point into this lookup's
+// own arrays, so they are set again wherever the arrays may have moved (copies, assignment).
+void WorldLookup::point_into_own_arrays() {
   for (std::size_t k = 0; k < prepared_.size(); ++k) {
     if (decoded_at_[k] != kInPlace) prepared_[k].probes = floats(decoded_.data() + decoded_at_[k]);
+    prepared_[k].cell_occluded =
+        prepared_[k].has_visibility ? cell_occluded_.data() + prepared_[k].cell_occluded_offset : nullptr;
   }
 }
 
@@ -1219,9 +1220,8 @@ WorldLookup::WorldLookup(const WorldLookup& o)
       global_environment_map_(o.global_environment_map_),
       inv_validity_fade_(o.inv_validity_fade_),
       any_overrides_(o.any_overrides_),
-      any_visibility_(o.any_visibility_),
       use_avx2_(o.use_avx2_) {
-  point_at_decoded_probes();
+  point_into_own_arrays();
 }
 
 WorldLookup& WorldLookup::operator=(const WorldLookup& o) {
@@ -1247,9 +1247,8 @@ WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
   global_environment_map_ = o.global_environment_map_;
   inv_validity_fade_ = o.inv_validity_fade_;
   any_overrides_ = o.any_overrides_;
-  any_visibility_ = o.any_visibility_;
   use_avx2_ = o.use_avx2_;
-  point_at_decoded_probes();
+  point_into_own_arrays();
   return *this;
 }
 

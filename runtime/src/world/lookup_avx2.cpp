@@ -109,6 +109,8 @@ inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_
   _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
   const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
   base_out = v.probes + base * 27;
+  // A cell where an occluder plane may hide a corner: the general rule weighs its corners.
+  if (v.has_visibility && v.cell_occluded[base] != 0) return false;
   // All 8 valid: V = 1, w = k = f. Otherwise invalid corners weigh 0 and the rest are
   // renormalised.
   const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
@@ -442,6 +444,12 @@ PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 
     r.k = _mm256_blendv_ps(k_part, f, full);
     const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(r.weight, zero, _CMP_GT_OQ));
     r.ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
+  }
+  if (v.has_visibility) {
+    // Cells where an occluder plane may hide a corner go to the general rule.
+    for (int j = 0; j < 8; ++j) {
+      if ((located >> j) & 1u && v.cell_occluded[r.base_at[j]] != 0) r.ok &= ~(1u << j);
+    }
   }
 }
 

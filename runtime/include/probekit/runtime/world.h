@@ -46,7 +46,8 @@
 //     resources it makes no call to the global operator new (tested). What it keeps
 //     (memory_bytes() reports it): 336 bytes a volume, the index (8 bytes a cell plus 4 bytes per
 //     entry of each distinct candidate list; cells capped by VolumeIndexSettings::max_cells),
-//     one byte per probe of each volume that has invalid probes, and 108 bytes per probe of the
+//     one byte per probe of each volume that has invalid probes, one per probe of each volume
+//     with probe visibility (whose plane words it reads where they lie), and 108 bytes per probe of the
 //     volumes it cannot read in place (half and compact32 volumes, or float32 bytes that are not
 //     4-byte aligned), which it decodes. Float32 probes are read where they lie: the world or
 //     the file's bytes must outlive the lookup and not change (rebuild the lookup after an

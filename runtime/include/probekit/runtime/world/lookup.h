@@ -11,6 +11,11 @@
 //    the weight (usually everywhere) the result is exactly the renormalised interpolation; as a
 //    cell goes all-invalid the volume fades out in proportion instead of snapping, and where all
 //    8 probes are invalid (V = 0) it contributes nothing and what lies beneath shows through.
+//    In a volume with probe visibility (world/visibility.h), each valid probe's trilinear
+//    weight is also multiplied by its visibility of p (1 unless one of its occluder planes lies
+//    between it and p): L_v = sum_valid t_i s_i L_i / sum_valid t_i s_i, so light does not pass
+//    through walls. w keeps V (visibility changes which probes light p, not how much the
+//    volume covers), and where no valid probe sees p (p inside a wall) the weights are t_i.
 //
 // 2. Overlapping volumes. Volumes are taken by priority, highest first. The volumes of one
 //    priority at p form a layer: with weights w_k summing to S, the layer's lighting is
@@ -43,7 +48,8 @@
 //
 // The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 336 bytes
 // a volume, the index (world/index.h), one byte per probe of each volume that has invalid probes
-// (which of a cell's 8 probes are valid), and 108 bytes per probe of volumes it cannot read in
+// (which of a cell's 8 probes are valid), one byte per probe of each volume with visibility
+// (whether a plane faces into its cell), and 108 bytes per probe of volumes it cannot read in
 // place (half or compact32 encodings, misaligned or float32 bytes not 4-byte aligned), which it decodes. Its
 // build's temporaries come from BuildMemory::scratch. How the common cases are made fast without
 // changing a bit of the result: docs/probe-world.md, "Performance".
@@ -171,7 +177,7 @@ class WorldLookup {
 
  private:
   friend struct WorldLookupImpl;
-  void point_at_decoded_probes();
+  void point_into_own_arrays();
 
   VolumeIndex index_;
   std::pmr::vector<Prepared> prepared_;
@@ -190,7 +196,6 @@ class WorldLookup {
   std::int32_t global_environment_map_ = kNoEnvironmentMap;
   float inv_validity_fade_ = 10.0f;
   bool any_overrides_ = false;
-  bool any_visibility_ = false;
   bool use_avx2_ = false;  // kernel_features(kernels).avx2 when the lookup was built
 };
 
