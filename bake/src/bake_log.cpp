@@ -51,6 +51,7 @@ ordered_json settings_json(const BakeReport& r, const BakeSettings& s) {
   settings["survey_face_size"] = s.validity.survey_face_size;
   settings["relocate"] = s.validity.relocate;
   settings["fill"] = s.validity.fill;
+  settings["visibility"] = s.visibility;
   settings["memory_limit_bytes"] = s.memory_limit_bytes;
   ordered_json global;
   global["source"] = global_source_name(s.global.source);
@@ -66,6 +67,7 @@ void add_totals(ordered_json& j, const BakeReport& r, const BakeLogContext& c) {
   j["timings"] = {{"setup_seconds", r.setup_seconds},
                   {"capture_seconds", r.capture_seconds},
                   {"repair_seconds", r.repair_seconds},
+                  {"visibility_seconds", r.visibility_seconds},
                   {"bake_seconds", r.total_seconds},
                   {"write_seconds", c.write_seconds}};
   j["rays"] = {{"closest_hit", r.rays.intersect},

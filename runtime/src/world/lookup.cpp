@@ -175,10 +175,38 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
   return out.fade > 0.0f;
 }
 
+// Corner c's visibility of the point (world/visibility.h) scales its weight; the volume's weight w
+// stays what validity gives it, and only the renormalisation (k) changes. A point that no
+// corner sees (inside a wall) keeps the weights validity alone gives.
+inline void hide_occluded_corners(const Prepared& v, std::size_t base, const float* frac, const float* u, Hit& h) {
+  float hidden[8];
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 d{(frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0],
+                 (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1],
+                 (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2]};
+    // The octant facing the cell; on an axis of one slice the point may lie on either side.
+    int octant = 0;
+    for (int a = 0; a < 3; ++a) {
+      const bool positive = v.single_h[a] > 0.0f ? u[a] >= 0.0f : ((c >> a) & 1) == 0;
+      octant |= positive ? 1 << a : 0;
+    }
+    const std::size_t probe = base + h.offsets[c] / 27u;
+    std::uint32_t word;
+    std::memcpy(&word, v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(octant)) * 4, 4);
+    hidden[c] = h.corner[c] * occluder_visibility(word, d, v.cell_diagonal);
+    sum += hidden[c];
+  }
+  if (!(sum > 0.0f)) return;
+  std::memcpy(h.corner, hidden, sizeof(hidden));
+  h.k = h.weight / sum;
+}
+
 // Fills the 8 probes, their trilinear weights, V, w and k for a located point.
 inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
                         Hit& h) {
   std::uint32_t cell[3];
+  alignas(16) float frac[4];
 #if defined(PROBEKIT_HAVE_SSE2)
   const __m128 g =
       _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_add_ps(_mm_load_ps(loc.u), _mm_set1_ps(1.0f)), _mm_load_ps(v.grid_scale)),
@@ -187,6 +215,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
   // g >= 0, so truncation is floor; the last cell's first probe is n - 2.
   const __m128 i = _mm_min_ps(_mm_cvtepi32_ps(_mm_cvttps_epi32(g)), _mm_load_ps(v.max_cell));
   const __m128 f = _mm_sub_ps(g, i);
+  _mm_store_ps(frac, f);
   const __m128i ii = _mm_cvttps_epi32(i);
   cell[0] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(ii));
   cell[1] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(ii, _MM_SHUFFLE(1, 1, 1, 1))));
@@ -198,7 +227,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
   _mm_store_ps(h.corner, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(0, 0, 0, 0))));
   _mm_store_ps(h.corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
 #else
-  float f[3];
+  float* f = frac;
   for (int a = 0; a < 3; ++a) {
     const float g = std::min(std::max((loc.u[a] + 1.0f) * v.grid_scale[a], 0.0f), v.grid_top[a]);
     const float i = std::min(std::trunc(g), v.max_cell[a]);
@@ -221,21 +250,22 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
     h.validity = 1.0f;
     h.weight = loc.fade;
     h.k = loc.fade;
-    return;
+  } else {
+    float sum = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      h.corner[c] = (mask >> c) & 1u ? h.corner[c] : 0.0f;
+      sum += h.corner[c];
+    }
+    h.validity = sum;
+    if (!(sum > 0.0f)) {
+      h.weight = 0.0f;
+      h.k = 0.0f;
+      return;
+    }
+    h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
+    h.k = h.weight / sum;
   }
-  float sum = 0.0f;
-  for (int c = 0; c < 8; ++c) {
-    h.corner[c] = (mask >> c) & 1u ? h.corner[c] : 0.0f;
-    sum += h.corner[c];
-  }
-  h.validity = sum;
-  if (!(sum > 0.0f)) {
-    h.weight = 0.0f;
-    h.k = 0.0f;
-    return;
-  }
-  h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
-  h.k = h.weight / sum;
+  if (v.has_visibility && v.cell_occluded[base] != 0) hide_occluded_corners(v, base, frac, loc.u, h);
 }
 
 // A small table of environment-map weights: at most kScratch distinct maps at one point.
@@ -552,8 +582,7 @@ struct WorldLookupImpl {
     if (lk.use_avx2_ && !lk.any_overrides_) {
       detail::LayerHit hit;
       if (detail::find_layer_avx2(lk.prepared_.data(), candidates.data(), candidates.size(), p.x, p.y, p.z, kEnv,
-                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_),
-                                  &hit)) {
+                                  lk.inv_validity_fade_, lk.cell_valid_.data(), floats(&lk.global_probe_), &hit)) {
         detail::finish_layer_avx2(hit, out);
         if constexpr (kEnv) layer_env(lk, hit, env);
         return;
@@ -621,15 +650,15 @@ struct WorldLookupImpl {
   // The arrays of one chunk of up to `capacity` points (a power of two, at most kMaxChunk).
   struct ChunkArrays {
     std::size_t capacity;
-    std::uint16_t* sorted_order;   // capacity
-    std::uint16_t* bucket_of;      // capacity
-    std::uint32_t* bucket_start;   // capacity + 1
-    std::uint32_t* list_begin;     // capacity
-    std::uint32_t* list_count;     // capacity
-    float* fade;                   // 2 (capacity + 7): two runs of fades (two_volume_run)
-    std::uint8_t* status;          // capacity + 7
-    std::uint8_t* slot;            // capacity + 7
-    std::uint16_t* sorted;         // capacity
+    std::uint16_t* sorted_order;  // capacity
+    std::uint16_t* bucket_of;     // capacity
+    std::uint32_t* bucket_start;  // capacity + 1
+    std::uint32_t* list_begin;    // capacity
+    std::uint32_t* list_count;    // capacity
+    float* fade;                  // 2 (capacity + 7): two runs of fades (two_volume_run)
+    std::uint8_t* status;         // capacity + 7
+    std::uint8_t* slot;           // capacity + 7
+    std::uint16_t* sorted;        // capacity
   };
   // Chunk arrays on the stack: kChunk points.
   struct StackChunk {
@@ -693,10 +722,9 @@ struct WorldLookupImpl {
     for (std::size_t chunk = 0; chunk < n; chunk += a.capacity) {
       const std::size_t cn = std::min(a.capacity, n - chunk);
       const VolumeIndex& index = lk.index_;
-      detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_,
-                               index.extent_f_.data(), static_cast<std::uint32_t>(index.cells_[0]),
-                               static_cast<std::uint32_t>(index.cells_[1]), index.cell_lists_.data(), a.list_begin,
-                               a.list_count);
+      detail::index_lists_avx2(&positions[chunk].x, cn, &index.origin_.x, index.inv_cell_size_, index.extent_f_.data(),
+                               static_cast<std::uint32_t>(index.cells_[0]), static_cast<std::uint32_t>(index.cells_[1]),
+                               index.cell_lists_.data(), a.list_begin, a.list_count);
       const ChunkLists chunk_cand{index.entries_.data(), a.list_begin, a.list_count};
       // No sort where every point of the chunk has the same list, or the same lone volume.
       bool one_list = true;
@@ -715,13 +743,14 @@ struct WorldLookupImpl {
     std::fill(a.bucket_start, a.bucket_start + buckets + 1, 0u);
     for (std::size_t i = 0; i < cn; ++i) {
       // The list's first entry index (4-byte entries), modulo the bucket count.
-      const auto b = static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) &
-                                                (buckets - 1));
+      const auto b =
+          static_cast<std::uint16_t>((reinterpret_cast<std::uintptr_t>(chunk_cand[i].data()) >> 2) & (buckets - 1));
       a.bucket_of[i] = b;
       ++a.bucket_start[b + 1];
     }
     for (std::size_t b = 0; b < buckets; ++b) a.bucket_start[b + 1] += a.bucket_start[b];
-    for (std::size_t i = 0; i < cn; ++i) a.sorted_order[a.bucket_start[a.bucket_of[i]]++] = static_cast<std::uint16_t>(i);
+    for (std::size_t i = 0; i < cn; ++i)
+      a.sorted_order[a.bucket_start[a.bucket_of[i]]++] = static_cast<std::uint16_t>(i);
     return a.sorted_order;
   }
 
@@ -768,9 +797,9 @@ struct WorldLookupImpl {
                              const std::uint16_t* order, std::size_t count, RadianceSh* sh, EnvBlend* env, float* fade,
                              std::uint8_t* status) {
     const Prepared& volume = lk.prepared_[v];
-    const std::size_t rest = detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                                                lk.cell_valid_.data(), floats(&lk.global_probe_),
-                                                                floats(sh), fade, status);
+    const std::size_t rest =
+        detail::sample_one_volume_run_avx2(volume, &pos[0].x, order, count, lk.inv_validity_fade_,
+                                           lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade, status);
     if (!kEnv && rest == 0) return;  // every point written, and no environment to blend
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t k = order[i];
@@ -854,8 +883,8 @@ struct WorldLookupImpl {
     const Prepared& vb = lk.prepared_[b];
     const bool same_priority = va.priority == vb.priority;
     detail::sample_two_volumes_run_avx2(va, vb, same_priority, kEnv, &pos[0].x, order, count, lk.inv_validity_fade_,
-                                        lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade_a,
-                                        fade_b, status);
+                                        lk.cell_valid_.data(), floats(&lk.global_probe_), floats(sh), fade_a, fade_b,
+                                        status);
     detail::LayerHit hit;  // only the fields layer_env reads
     hit.count = 2;
     hit.volume[0] = a;
@@ -1021,6 +1050,16 @@ void prepare_geometry(const VolumeView& vol, Prepared& pr) {
   }
   pr.priority = vol.priority;
   pr.environment_map = vol.environment_map;
+  pr.has_visibility = vol.visibility != nullptr;
+  pr.visibility = vol.visibility;
+  pr.cell_diagonal = cell_diagonal(vol.box, vol.density);
+  for (int a = 0; a < 4; ++a) {
+    const auto au = static_cast<std::size_t>(a);
+    const bool axis = a < 3;
+    const bool single = axis && vol.density[a] == 1;
+    pr.spacing[au] = axis && !single ? 2.0f * vol.box.half_extents[a] / static_cast<float>(vol.density[a] - 1) : 0.0f;
+    pr.single_h[au] = single ? vol.box.half_extents[a] : 0.0f;
+  }
 }
 
 bool all_valid(const VolumeView& vol) {
@@ -1041,6 +1080,26 @@ void append_cell_masks(const VolumeView& vol, const Prepared& pr, std::pmr::vect
       if (at < count && vol.is_valid(at)) mask = static_cast<std::uint8_t>(mask | (1u << corner));
     }
     out.push_back(mask);
+  }
+}
+
+// One flag per probe index of a volume with visibility: 1 when some corner of the cell whose
+// first probe it is has an occluder plane facing into the cell (only those cells need the
+// per-corner test; corners past the end, which no cell has, count as clear).
+void append_occluded_cells(const VolumeView& vol, const Prepared& pr, std::pmr::vector<std::uint8_t>& out) {
+  const std::size_t count = vol.probe_count();
+  // On an axis of one slice either octant along it may be read.
+  const bool single = vol.density.x == 1 || vol.density.y == 1 || vol.density.z == 1;
+  for (std::size_t b = 0; b < count; ++b) {
+    std::uint8_t occluded = 0;
+    for (std::uint32_t corner = 0; corner < 8; ++corner) {
+      const std::size_t at = b + pr.corner_offset[corner] / 27u;
+      if (at >= count) continue;
+      for (int o = 0; o < kOctantsPerProbe; ++o) {
+        if ((single || o == static_cast<int>(7 - corner)) && vol.occluder_word(at, o) != kClearOctant) occluded = 1;
+      }
+    }
+    out.push_back(occluded);
   }
 }
 
@@ -1072,6 +1131,7 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
       overrides_(or_default(memory.storage)),
       all_in_order_(or_default(memory.storage)),
       cell_valid_(or_default(memory.storage)),
+      cell_occluded_(or_default(memory.storage)),
       decoded_(or_default(memory.storage)),
       decoded_at_(or_default(memory.storage)) {
   PROBEKIT_ASSERT(validate_world(world).ok(), "the world must pass validate_world");
@@ -1083,13 +1143,15 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
   constant_overrides_.resize(n);
   overrides_.resize(n);
   decoded_at_.assign(n, kInPlace);
-  std::size_t decoded_count = 0, masked_count = 0;
+  std::size_t decoded_count = 0, masked_count = 0, visible_count = 0;
   for (const VolumeView& vol : world.volumes) {
     if (!readable_in_place(vol)) decoded_count += vol.probe_count();
     if (!all_valid(vol)) masked_count += vol.probe_count();
+    if (vol.visibility != nullptr) visible_count += vol.probe_count();
   }
   decoded_.resize(decoded_count);
   cell_valid_.reserve(masked_count);
+  cell_occluded_.reserve(visible_count);
   std::size_t decoded_next = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const VolumeView& vol = world.volumes[k];
@@ -1108,13 +1170,15 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
     pr.cell_valid_offset = static_cast<std::uint32_t>(cell_valid_.size());
     pr.all_valid = all_valid(vol);
     if (!pr.all_valid) append_cell_masks(vol, pr, cell_valid_);
+    pr.cell_occluded_offset = static_cast<std::uint32_t>(cell_occluded_.size());
+    if (pr.has_visibility) append_occluded_cells(vol, pr, cell_occluded_);
     pr.has_overrides = vol.overrides != nullptr && !vol.overrides->empty();
     pr.has_area_lights = pr.has_overrides && vol.overrides->has_area_lights();
     overrides_[k] = pr.has_overrides ? vol.overrides : nullptr;
     constant_overrides_[k] = pr.has_overrides ? constant_override_sh(*vol.overrides) : RadianceSh{};
     any_overrides_ = any_overrides_ || pr.has_overrides;
   }
-  point_at_decoded_probes();
+  point_into_own_arrays();
   index_ = VolumeIndex::build(boxes, priorities, index_settings, memory);
   all_in_order_.resize(n);
   std::iota(all_in_order_.begin(), all_in_order_.end(), 0u);
@@ -1129,11 +1193,14 @@ WorldLookup::WorldLookup(const WorldView& world, const VolumeIndexSettings& inde
   use_avx2_ = kernel_features(kernels).avx2;
 }
 
-// The kernels read probes through Prepared::probes; for decoded volumes that points into this
-// lookup's own array, so it is set again wherever the array may have moved (copies, assignment).
-void WorldLookup::point_at_decoded_probes() {
+// The kernels read probes through Prepared::probes and occlusion flags through
+// Prepared::cell_occluded; for decoded volumes and for the flags those point into this lookup's
+// own arrays, so they are set again wherever the arrays may have moved (copies, assignment).
+void WorldLookup::point_into_own_arrays() {
   for (std::size_t k = 0; k < prepared_.size(); ++k) {
     if (decoded_at_[k] != kInPlace) prepared_[k].probes = floats(decoded_.data() + decoded_at_[k]);
+    prepared_[k].cell_occluded =
+        prepared_[k].has_visibility ? cell_occluded_.data() + prepared_[k].cell_occluded_offset : nullptr;
   }
 }
 
@@ -1146,6 +1213,7 @@ WorldLookup::WorldLookup(const WorldLookup& o)
       overrides_(o.overrides_, o.overrides_.get_allocator()),
       all_in_order_(o.all_in_order_, o.all_in_order_.get_allocator()),
       cell_valid_(o.cell_valid_, o.cell_valid_.get_allocator()),
+      cell_occluded_(o.cell_occluded_, o.cell_occluded_.get_allocator()),
       decoded_(o.decoded_, o.decoded_.get_allocator()),
       decoded_at_(o.decoded_at_, o.decoded_at_.get_allocator()),
       global_probe_(o.global_probe_),
@@ -1153,7 +1221,7 @@ WorldLookup::WorldLookup(const WorldLookup& o)
       inv_validity_fade_(o.inv_validity_fade_),
       any_overrides_(o.any_overrides_),
       use_avx2_(o.use_avx2_) {
-  point_at_decoded_probes();
+  point_into_own_arrays();
 }
 
 WorldLookup& WorldLookup::operator=(const WorldLookup& o) {
@@ -1172,6 +1240,7 @@ WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
   overrides_ = std::move(o.overrides_);
   all_in_order_ = std::move(o.all_in_order_);
   cell_valid_ = std::move(o.cell_valid_);
+  cell_occluded_ = std::move(o.cell_occluded_);
   decoded_ = std::move(o.decoded_);
   decoded_at_ = std::move(o.decoded_at_);
   global_probe_ = o.global_probe_;
@@ -1179,14 +1248,14 @@ WorldLookup& WorldLookup::operator=(WorldLookup&& o) {
   inv_validity_fade_ = o.inv_validity_fade_;
   any_overrides_ = o.any_overrides_;
   use_avx2_ = o.use_avx2_;
-  point_at_decoded_probes();
+  point_into_own_arrays();
   return *this;
 }
 
 std::size_t WorldLookup::memory_bytes() const {
   return index_.memory_bytes() + prepared_.capacity() * sizeof(Prepared) +
          constant_overrides_.capacity() * sizeof(RadianceSh) + overrides_.capacity() * sizeof(void*) +
-         all_in_order_.capacity() * sizeof(std::uint32_t) + cell_valid_.capacity() +
+         all_in_order_.capacity() * sizeof(std::uint32_t) + cell_valid_.capacity() + cell_occluded_.capacity() +
          decoded_.capacity() * sizeof(RadianceSh) + decoded_at_.capacity() * sizeof(std::size_t);
 }
 
