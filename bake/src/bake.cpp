@@ -93,6 +93,13 @@ Status validate_bake_settings(const BakeSettings& s) {
   }
   if (!(v.reach >= 0.0f) || !std::isfinite(v.reach)) return setting_error("reach", "must be a finite distance >= 0");
   if (v.survey_face_size < 1 || v.survey_face_size > 256) return setting_error("survey face size", "must be 1..256");
+  if (!(v.solid_threshold >= 0.0f && v.solid_threshold < 1.0f))
+    return setting_error("solid threshold", "must be in [0, 1)");
+  if (!(v.enclosure_cells >= 0.0f && v.enclosure_cells <= 4.0f)) {
+    return setting_error("enclosure", "must be in [0, 4] cells (0 turns the enclosure test off)");
+  }
+  if (!(v.enclosed_share > 0.0f && v.enclosed_share <= 1.0f))
+    return setting_error("enclosed share", "must be in (0, 1]");
   if (s.global.source == GlobalProbeSource::point && !scene::within_world_limit(s.global.point)) {
     return setting_error("global probe point", "must be finite and within 1e6 m of the origin");
   }
@@ -130,6 +137,7 @@ struct VolumeSetup {
   ProbeVolume volume;
   std::uint64_t index = 0;  // in BakeInputs::volumes
   float reach = 0.0f;
+  float enclosure = 0.0f;   // metres (validity.h)
   std::uint64_t first = 0;  // index of its first probe in the flat list
 };
 
@@ -196,10 +204,14 @@ class Baker {
                CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) const;
   void repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint64_t local, ProbeRecord& record,
               CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) const;
+  // The closed-solid survey at p (closed_solids.h), into stats (when the test is on).
+  void survey_solids_at(const Tracer& tracer, const Vec3& p, std::uint64_t key, CaptureStats& stats,
+                        RayCounts& rays) const;
 
   const BakeInputs& inputs_;
   const BakeSettings& settings_;
   BakeControl* control_;
+  ClosedSolids solids_;
 };
 
 RadianceSh Baker::global_probe(const PathTracer& tracer, BakeReport& report) const {
@@ -231,22 +243,30 @@ RadianceSh Baker::global_probe(const PathTracer& tracer, BakeReport& report) con
   return sh;
 }
 
+void Baker::survey_solids_at(const Tracer& tracer, const Vec3& p, std::uint64_t key, CaptureStats& stats,
+                             RayCounts& rays) const {
+  if (settings_.validity.detect_solids) survey_solids(tracer, solids_, p, hash_key({key, 2}), stats, rays);
+}
+
 void Baker::capture(const PathTracer& tracer, const VolumeSetup& setup, std::uint64_t local, ProbeRecord& record,
                     CaptureWorkspace& ws, std::span<std::uint16_t> cubemap) const {
   std::uint32_t i = 0, j = 0, k = 0;
   grid_indices(setup.volume, local, i, j, k);
   CaptureSettings cs = settings_.capture;
   cs.reach = setup.reach;
-  const ProbeCapture c = capture_probe(tracer, setup.volume.probe_position(i, j, k), cs,
-                                       probe_key(settings_.seed, setup.index, local, 0), ws, cubemap);
+  cs.enclosure = setup.enclosure;
+  const Vec3 p = setup.volume.probe_position(i, j, k);
+  const std::uint64_t key = probe_key(settings_.seed, setup.index, local, 0);
+  const ProbeCapture c = capture_probe(tracer, p, cs, key, ws, cubemap);
   record.sh = c.sh;
   record.stats = c.stats;
   record.rays = c.rays;
+  survey_solids_at(tracer.tracer(), p, key, record.stats, record.rays);
   record.captures = 1;
   record.saturated = c.stats.saturated_values;
-  record.reason = classify_probe(c.stats, settings_.validity.back_face_threshold);
+  record.reason = classify_probe(record.stats, settings_.validity);
   record.status = record.reason == InvalidReason::none ? ProbeStatus::valid : ProbeStatus::invalid_kept;
-  add_rays(c.rays);
+  add_rays(record.rays);
 }
 
 void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint64_t local, ProbeRecord& record,
@@ -257,28 +277,34 @@ void Baker::repair(const PathTracer& tracer, const VolumeSetup& setup, std::uint
   const Vec3 origin = vol.probe_position(i, j, k);
   RayCounts plan_rays;
   const std::vector<Vec3> candidates = plan_relocation(tracer.tracer(), origin, record.stats, record.reason, vol.box,
-                                                       cell_spacing(vol), settings_.validity, plan_rays);
+                                                       cell_spacing(vol), settings_.validity, plan_rays, solids_);
   record.rays += plan_rays;
   add_rays(plan_rays);
   CaptureSettings cs = settings_.capture;
   cs.reach = setup.reach;
-  const float threshold = settings_.validity.back_face_threshold;
+  cs.enclosure = setup.enclosure;
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     if (cancelled()) return;
     const Vec3 p = origin + candidates[c];
     const std::uint64_t key = probe_key(settings_.seed, setup.index, local, 1 + c);
     RayCounts survey_rays;
-    const CaptureStats survey = survey_probe(tracer.tracer(), p, settings_.validity.survey_face_size, setup.reach,
-                                             hash_key({key, 1}), survey_rays);
+    CaptureStats survey = survey_probe(tracer.tracer(), p, settings_.validity.survey_face_size, setup.reach,
+                                       hash_key({key, 1}), survey_rays, setup.enclosure);
+    survey_solids_at(tracer.tracer(), p, key, survey, survey_rays);
     ++record.surveys;
     record.rays += survey_rays;
     add_rays(survey_rays);
-    if (classify_probe(survey, threshold) != InvalidReason::none) continue;
-    const ProbeCapture full = capture_probe(tracer, p, cs, key, ws, cubemap);
+    if (classify_probe(survey, settings_.validity) != InvalidReason::none) continue;
+    ProbeCapture full = capture_probe(tracer, p, cs, key, ws, cubemap);
     ++record.captures;
     record.rays += full.rays;
     add_rays(full.rays);
-    if (classify_probe(full.stats, threshold) != InvalidReason::none) continue;
+    // The same point: the survey's closed-solid rays hold for the capture too.
+    full.stats.solid_rays = survey.solid_rays;
+    full.stats.solid_back_hits = survey.solid_back_hits;
+    full.stats.nearest_solid_back = survey.nearest_solid_back;
+    full.stats.nearest_solid_back_direction = survey.nearest_solid_back_direction;
+    if (classify_probe(full.stats, settings_.validity) != InvalidReason::none) continue;
     record.sh = full.sh;
     record.saturated = full.stats.saturated_values;
     record.status = ProbeStatus::relocated;
@@ -385,6 +411,8 @@ VolumeReport Baker::assemble_volume(VolumeSetup& setup, std::size_t v, std::span
     vol.probes[p] = rec.sh;
     if (rec.reason == InvalidReason::inside_geometry) ++vr.inside_geometry;
     if (rec.reason == InvalidReason::outside_world) ++vr.outside_world;
+    if (rec.reason == InvalidReason::inside_solid) ++vr.inside_solid;
+    if (rec.reason == InvalidReason::enclosed) ++vr.enclosed;
     if (rec.status == ProbeStatus::relocated) ++vr.relocated;
     usable[p] = rec.status == ProbeStatus::valid || rec.status == ProbeStatus::relocated ? 1 : 0;
     vol.validity[p] = usable[p];
@@ -412,6 +440,8 @@ Result<BakeResult> Baker::run(std::vector<VolumeSetup>& volumes, std::uint64_t t
   report.probes = total_probes;
   auto traced = trace_scene(estimate, report);
   if (!traced.ok()) return traced.error();
+  if (settings_.validity.detect_solids) solids_ = ClosedSolids::find(*inputs_.scene);
+  report.closed_solids = solids_.count();
   const Tracer& tracer = (*traced)->tracer();
   const PathTracer& path_tracer = (*traced)->paths();
   const RadianceSh global = global_probe(path_tracer, report);
@@ -465,8 +495,7 @@ Status check_memory_limit(const MemoryEstimate& estimate, const BakeSettings& se
                    format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
                    ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
                    format_bytes(estimate.workspace_bytes) + ", scene " + format_bytes(estimate.scene_bytes) +
-                   "), more than the limit of " +
-                   format_bytes(settings.memory_limit_bytes) +
+                   "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
                    "; raise it with --memory-limit or lower the face size, the probe count or the threads",
                ErrorKind::limit};
 }
@@ -517,6 +546,7 @@ Result<BakeResult> bake(const BakeInputs& inputs, const BakeSettings& settings, 
     setup.index = inputs.volume_keys.empty() ? v : inputs.volume_keys[v];
     setup.first = first;
     setup.reach = volume_reach(setup.volume, settings.validity);
+    setup.enclosure = volume_enclosure(setup.volume, settings.validity);
     first += inputs.volumes[v].density.count();
     volumes.push_back(std::move(setup));
   }

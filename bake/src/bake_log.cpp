@@ -41,6 +41,10 @@ ordered_json settings_json(const BakeReport& r, const BakeSettings& s) {
   settings["seed"] = s.seed;
   settings["threads"] = s.threads;
   settings["back_face_threshold"] = s.validity.back_face_threshold;
+  settings["detect_solids"] = s.validity.detect_solids;
+  settings["solid_threshold"] = s.validity.solid_threshold;
+  settings["enclosure_cells"] = s.validity.enclosure_cells;
+  settings["enclosed_share"] = s.validity.enclosed_share;
   settings["reach"] = s.validity.reach;
   settings["max_relocation"] = s.validity.max_relocation;
   settings["survey_face_size"] = s.validity.survey_face_size;
@@ -103,8 +107,11 @@ ordered_json volumes_json(const BakeReport& r, const BakeLogContext& c) {
     o["probes"] = v.probes;
     o["reach"] = v.reach;
     o["valid"] = v.valid;
-    o["invalid"] = {
-        {"inside_geometry", v.inside_geometry}, {"outside_world", v.outside_world}, {"total", v.invalid_found()}};
+    o["invalid"] = {{"inside_geometry", v.inside_geometry},
+                    {"outside_world", v.outside_world},
+                    {"inside_solid", v.inside_solid},
+                    {"enclosed", v.enclosed},
+                    {"total", v.invalid_found()}};
     o["relocated"] = v.relocated;
     o["filled"] = v.filled;
     o["unfilled"] = v.unfilled;

@@ -29,6 +29,7 @@ void add_first_hit(CaptureStats& stats, const PrimaryHit& ph, const Vec3& dir, f
   ++stats.rays;
   if (!ph.hit) return;
   ++stats.hits;
+  if (ph.distance <= stats.enclosure) ++stats.near_hits;
   if (ph.back_face) {
     ++stats.back_hits;
     if (ph.distance < stats.nearest_back) {
@@ -220,6 +221,7 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
   }
 
   ProbeCapture out;
+  out.stats.enclosure = settings.enclosure;
   tracer.trace(ws.camera_rays, ws.radiance, ws.primary, ws.paths, out.rays, RayCoherence::coherent);
 
   // Texel means, then half. The mean is summed in a fixed order, so it is reproducible.
@@ -265,11 +267,12 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
   return out;
 }
 
-CaptureStats survey_probe(const Tracer& tracer, const Vec3& p, int n, float reach, std::uint64_t key,
-                          RayCounts& counts) {
+CaptureStats survey_probe(const Tracer& tracer, const Vec3& p, int n, float reach, std::uint64_t key, RayCounts& counts,
+                          float enclosure) {
   PROBEKIT_ASSERT(n >= 1 && n <= kMaxCaptureFaceSize, "face size out of range");
   const scene::Scene& scene = tracer.scene();
   CaptureStats stats;
+  stats.enclosure = enclosure;
   constexpr std::size_t kBatch = 256;
   RTCRayHit batch[kBatch];
   Vec3 dirs[kBatch];

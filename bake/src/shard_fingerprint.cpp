@@ -196,6 +196,10 @@ std::uint64_t hash_settings(const BakeSettings& s, const EnvMapBakeSettings* env
   h.f32(s.validity.reach);
   h.f32(s.validity.max_relocation);
   h.i64(s.validity.survey_face_size);
+  h.u64(s.validity.detect_solids ? 1 : 0);
+  h.f32(s.validity.solid_threshold);
+  h.f32(s.validity.enclosure_cells);
+  h.f32(s.validity.enclosed_share);
   h.u64(s.validity.relocate ? 1 : 0);
   h.u64(s.validity.fill ? 1 : 0);
   h.i64(static_cast<std::int64_t>(s.global.source));

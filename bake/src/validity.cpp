@@ -5,14 +5,27 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 
 namespace probekit::bake {
 
-InvalidReason classify_probe(const CaptureStats& stats, float back_face_threshold) {
+namespace {
+Vec3 walk_direction(const Vec3& c) { return c * (1.0f / length(c)); }
+}  // namespace
+
+InvalidReason classify_probe(const CaptureStats& stats, const ValiditySettings& settings) {
   if (stats.rays == 0) return InvalidReason::outside_world;
-  if (stats.back_face_ratio() > back_face_threshold) return InvalidReason::inside_geometry;
+  if (stats.back_face_ratio() > settings.back_face_threshold) return InvalidReason::inside_geometry;
+  if (stats.solid_rays > 0 && stats.solid_back_ratio() > settings.solid_threshold) return InvalidReason::inside_solid;
+  if (stats.enclosure > 0.0f && stats.near_ratio() >= settings.enclosed_share) return InvalidReason::enclosed;
   if (stats.front_hits_in_reach == 0) return InvalidReason::outside_world;
   return InvalidReason::none;
+}
+
+InvalidReason classify_probe(const CaptureStats& stats, float back_face_threshold) {
+  ValiditySettings settings;
+  settings.back_face_threshold = back_face_threshold;
+  return classify_probe(stats, settings);
 }
 
 Vec3 cell_spacing(const ProbeVolume& volume) {
@@ -28,6 +41,11 @@ Vec3 cell_spacing(const ProbeVolume& volume) {
 float volume_reach(const ProbeVolume& volume, const ValiditySettings& settings) {
   if (settings.reach > 0.0f) return settings.reach;
   return kDefaultReachCells * length(cell_spacing(volume));
+}
+
+float volume_enclosure(const ProbeVolume& volume, const ValiditySettings& settings) {
+  const Vec3 s = cell_spacing(volume);
+  return settings.enclosure_cells * std::min({s.x, s.y, s.z});
 }
 
 namespace {
@@ -57,9 +75,12 @@ std::vector<Vec3> relocation_candidates(const CaptureStats& stats, const Oriente
     if (dot(c, c) > 0.0f) out.push_back(to_world * c);
   };
 
-  // 1. Through the nearest back face: the probe is most likely just behind it.
+  // 1. Through the nearest back face (of a single-sided surface, else of a closed solid): the
+  //    probe is most likely just behind it.
   if (std::isfinite(stats.nearest_back)) {
     push_local(to_local * (stats.nearest_back_direction * (stats.nearest_back + margin)));
+  } else if (std::isfinite(stats.nearest_solid_back)) {
+    push_local(to_local * (stats.nearest_solid_back_direction * (stats.nearest_solid_back + margin)));
   }
   // 2. Towards the nearest front face (a probe outside the world, or one whose way out is
   //    the surface it sees): as far as the cell allows, then half way.
@@ -84,14 +105,59 @@ std::vector<Vec3> relocation_candidates(const CaptureStats& stats, const Oriente
   return out;
 }
 
+namespace {
+
+// The surfaces along a segment from p of direction dir and length distance. Surfaces after
+// the first are found by restarting just past each hit, at most kMaxCrossings
+// of them; more, and the segment is given up (overflow).
+class SegmentWalk {
+ public:
+  static constexpr int kMaxCrossings = 8;
+
+  SegmentWalk(const Tracer& tracer, const ClosedSolids& solids, RayCounts& counts)
+      : tracer_(tracer), solids_(solids), counts_(counts) {}
+
+  // Calls on_hit(hit, solid) for every surface along the segment, in order. Returns false on
+  // overflow.
+  template <typename OnHit>
+  bool walk(const Vec3& p, const Vec3& dir, float distance, OnHit&& on_hit) {
+    float t = 0.0f;
+    for (int n = 0; n < kMaxCrossings; ++n) {
+      Ray ray;
+      ray.origin = p;
+      ray.direction = dir;
+      ray.tnear = t;
+      ray.tfar = distance;
+      const Hit hit = tracer_.intersect(ray);
+      ++counts_.intersect;
+      if (!hit.valid()) return true;
+      const std::uint32_t solid = solids_.solid(hit.mesh, hit.triangle);
+      on_hit(hit, solid);
+      t = hit.t + 1e-4f * std::max(hit.t, 1e-2f);
+      if (!(t < distance)) return true;
+    }
+    return false;
+  }
+
+ private:
+  const Tracer& tracer_;
+  const ClosedSolids& solids_;
+  RayCounts& counts_;
+};
+
+std::vector<Vec3> capped(std::vector<Vec3> candidates) {
+  if (candidates.size() > kMaxRelocationSurveys) candidates.resize(kMaxRelocationSurveys);
+  return candidates;
+}
+
+}  // namespace
+
 std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const CaptureStats& stats, InvalidReason reason,
                                   const OrientedBox& box, const Vec3& spacing, const ValiditySettings& settings,
-                                  RayCounts& counts) {
+                                  RayCounts& counts, const ClosedSolids& solids) {
   std::vector<Vec3> candidates = relocation_candidates(stats, box, spacing, settings.max_relocation);
-  if (reason != InvalidReason::inside_geometry) {
-    if (candidates.size() > kMaxRelocationSurveys) candidates.resize(kMaxRelocationSurveys);
-    return candidates;
-  }
+  const bool in_solid = reason == InvalidReason::inside_solid;
+  if (reason != InvalidReason::inside_geometry && !in_solid) return capped(std::move(candidates));
   const bool slanted = stats.back_face_ratio() < kParallaxShare * settings.back_face_threshold;
   const bool has_back = std::isfinite(stats.nearest_back);
   // The first hit along a ray: 1 for the back of a single-sided surface, 0 for a front (or
@@ -106,39 +172,29 @@ std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const Cap
     if (!hit.valid()) return -1;
     return !tracer.mesh_double_sided(hit.mesh) && dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
   };
-  // The last surface the segment from p to p + c passes through: 1 for the back of a
-  // single-sided surface (the segment comes out of a solid), 0 for a front face (it goes into
-  // one), -1 for none. Surfaces after the first are found by restarting just past each hit,
-  // at most kMaxCrossings of them (a segment through more is treated as going in).
-  constexpr int kMaxCrossings = 8;
+  // The last surface the segment from p to p + c passes through that bounds a solid (a
+  // single-sided one, or any triangle of a closed solid, closed_solids.h): 1 when the segment
+  // comes out through its back, 0 when it goes in through its front, -1 for none. An open
+  // double-sided surface (foliage, a fence, a quad deck) bounds no solid: passing it changes
+  // nothing. A segment through more than SegmentWalk::kMaxCrossings surfaces is treated as
+  // going in.
+  SegmentWalk walk(tracer, solids, counts);
   const auto last_side = [&](const Vec3& c) {
     const float distance = length(c);
-    const Vec3 dir = c * (1.0f / distance);
     int side = -1;
-    float t = 0.0f;
-    for (int crossings = 0; crossings < kMaxCrossings; ++crossings) {
-      Ray ray;
-      ray.origin = p;
-      ray.direction = dir;
-      ray.tnear = t;
-      ray.tfar = distance;
-      const Hit hit = tracer.intersect(ray);
-      ++counts.intersect;
-      if (!hit.valid()) return side;
-      // A double-sided surface (foliage, a fence) bounds no solid: passing it changes nothing.
-      if (!tracer.mesh_double_sided(hit.mesh))
-        side = dot(tracer.front_normal(hit.mesh, hit.triangle), dir) > 0.0f ? 1 : 0;
-      t = hit.t + 1e-4f * std::max(hit.t, 1e-2f);
-      if (!(t < distance)) return side;
-    }
-    return 0;
+    const bool complete = walk.walk(p, c * (1.0f / distance), distance, [&](const Hit& hit, std::uint32_t solid) {
+      if (solid != kNoSolid || !tracer.mesh_double_sided(hit.mesh)) {
+        side = dot(tracer.front_normal(hit.mesh, hit.triangle), walk_direction(c)) > 0.0f ? 1 : 0;
+      }
+    });
+    return complete ? side : 0;
   };
   std::vector<Vec3> crossing, open;
   for (const Vec3& c : candidates) {
     const int side = last_side(c);
     if (side == 1) {
       crossing.push_back(c);
-    } else if (side == -1) {
+    } else if (side == -1 && !in_solid) {
       // Still in the probe's pocket. Worth a survey when the probe only sees back faces at a
       // slant, or when the candidate is no longer behind the surface the probe was nearest to
       // (it has moved out from under a deck's edge, not along under it).
@@ -146,8 +202,7 @@ std::vector<Vec3> plan_relocation(const Tracer& tracer, const Vec3& p, const Cap
     }
   }
   crossing.insert(crossing.end(), open.begin(), open.end());
-  if (crossing.size() > kMaxRelocationSurveys) crossing.resize(kMaxRelocationSurveys);
-  return crossing;
+  return capped(std::move(crossing));
 }
 
 std::size_t fill_invalid_probes(const ProbeVolume& volume, std::span<RadianceSh> probes,

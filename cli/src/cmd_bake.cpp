@@ -586,10 +586,11 @@ void print_volumes(const bake::BakeReport& report) {
   for (std::size_t v = 0; v < report.volumes.size(); ++v) {
     const bake::VolumeReport& r = report.volumes[v];
     std::printf(
-        "  volume %zu%s%s%s: %ux%ux%u, %llu invalid (%llu inside geometry, %llu outside the world), %llu "
-        "relocated, %llu filled\n",
+        "  volume %zu%s%s%s: %ux%ux%u, %llu invalid (%llu inside geometry, %llu inside solids, %llu enclosed, %llu "
+        "outside the world), %llu relocated, %llu filled\n",
         v, r.name.empty() ? "" : " '", r.name.c_str(), r.name.empty() ? "" : "'", r.density.x, r.density.y, r.density.z,
         static_cast<unsigned long long>(r.invalid_found()), static_cast<unsigned long long>(r.inside_geometry),
+        static_cast<unsigned long long>(r.inside_solid), static_cast<unsigned long long>(r.enclosed),
         static_cast<unsigned long long>(r.outside_world), static_cast<unsigned long long>(r.relocated),
         static_cast<unsigned long long>(r.filled + r.unfilled));
   }

@@ -110,13 +110,15 @@ struct VolumeReport {
   ProbeGridDims density;
   std::uint64_t probes = 0;
   float reach = 0.0f;                 // metres, the reach used for this volume
-  std::uint64_t inside_geometry = 0;  // invalid probes found, by reason
+  std::uint64_t inside_geometry = 0;  // invalid probes found, by reason (validity.h)
   std::uint64_t outside_world = 0;
+  std::uint64_t inside_solid = 0;
+  std::uint64_t enclosed = 0;
   std::uint64_t relocated = 0;  // repaired by moving within the cell (valid again)
   std::uint64_t filled = 0;     // filled from neighbours (stay invalid in the world)
   std::uint64_t unfilled = 0;   // set to the global probe (the volume had no valid probe)
   std::uint64_t valid = 0;      // valid probes in the world (including relocated ones)
-  std::uint64_t invalid_found() const { return inside_geometry + outside_world; }
+  std::uint64_t invalid_found() const { return inside_geometry + outside_world + inside_solid + enclosed; }
 };
 
 struct BakeReport {
@@ -129,9 +131,10 @@ struct BakeReport {
   std::uint64_t realtime_lights_skipped = 0;
   std::uint64_t punctual_lights = 0;  // baked punctual lights (and the sun) sampled
   std::uint64_t emissive_triangles = 0;
-  double setup_seconds = 0.0;    // Embree build, lights, global probe
-  double capture_seconds = 0.0;  // first captures
-  double repair_seconds = 0.0;   // relocation, recapture, fill
+  std::uint64_t closed_solids = 0;  // closed solids the inside-solid test looked for (closed_solids.h)
+  double setup_seconds = 0.0;       // Embree build, lights, closed solids, global probe
+  double capture_seconds = 0.0;     // first captures
+  double repair_seconds = 0.0;      // relocation, recapture, fill
   double total_seconds = 0.0;
   unsigned threads = 0;  // threads the arena used
   MemoryEstimate memory;

@@ -6,6 +6,7 @@
 //     "atlases": ["..."],
 //     "settings": {"face_size", "samples_per_texel", "bounces", "russian_roulette_bounces",
 //                  "sample_emitters", "include_direct", "seed", "threads", "back_face_threshold",
+//                  "detect_solids", "solid_threshold", "enclosure_cells", "enclosed_share",
 //                  "reach" (0 = automatic), "max_relocation", "survey_face_size", "relocate",
 //                  "fill", "memory_limit_bytes", "global_probe": {"source", "point"?}, "sky"},
 //     "threads_used": n,
@@ -19,7 +20,8 @@
 //     "memory": {"estimate_bytes": {"world", "cubemaps", "embree", "workspaces", "total"},
 //                "embree_bytes": n},
 //     "volumes": [{"index"? (shards only), "name", "source", "density": [nx, ny, nz], "probes", "reach", "valid",
-//                  "invalid": {"inside_geometry", "outside_world", "total"}, "relocated",
+//                  "invalid": {"inside_geometry", "outside_world", "inside_solid", "enclosed",
+//                              "total"}, "relocated",
 //                  "filled", "unfilled"}],
 //     "environment_maps": null (none were made: --no-envmaps) |
 //       {"settings": {"face_size", "samples_per_texel", "prefilter_samples", "pixels": "half" |

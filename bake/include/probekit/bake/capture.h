@@ -54,6 +54,9 @@ struct CaptureSettings {
   int emitter_samples = -1;
   // Distance within which a front-facing hit counts as "in reach" (metres; validity.h).
   float reach = kInfinity;
+  // Distance within which any hit counts as near, for the enclosure test (metres; validity.h);
+  // 0: not counted.
+  float enclosure = 0.0f;
 };
 
 // What the capture rays (one per texel sample) found first.
@@ -67,8 +70,22 @@ struct CaptureStats {
   float nearest_front = kInfinity;        // distance to the nearest front-face hit
   Vec3 nearest_front_direction{};
   std::uint32_t saturated_values = 0;  // cubemap channel values clamped to the half range
+  // Enclosure (validity.h): hits of either side within `enclosure` metres (0: not counted).
+  float enclosure = 0.0f;
+  std::uint32_t near_hits = 0;
+  // The closed-solid survey (closed_solids.h, survey_solids): rays cast, rays whose first
+  // closed-solid hit was a back face, and the nearest of those. All zero (and infinite) when no
+  // survey was made.
+  std::uint32_t solid_rays = 0;
+  std::uint32_t solid_back_hits = 0;
+  float nearest_solid_back = kInfinity;
+  Vec3 nearest_solid_back_direction{};
 
   float back_face_ratio() const { return rays > 0 ? static_cast<float>(back_hits) / static_cast<float>(rays) : 0.0f; }
+  float near_ratio() const { return rays > 0 ? static_cast<float>(near_hits) / static_cast<float>(rays) : 0.0f; }
+  float solid_back_ratio() const {
+    return solid_rays > 0 ? static_cast<float>(solid_back_hits) / static_cast<float>(solid_rays) : 0.0f;
+  }
 };
 
 struct ProbeCapture {
@@ -120,9 +137,9 @@ ProbeCapture capture_probe(const PathTracer& tracer, const Vec3& p, const Captur
 
 // The same first-hit statistics from one ray per texel of a face_size cube (jittered inside the
 // texel with numbers drawn from key), without shading: the cheap test of a candidate position
-// when a probe is relocated.
+// when a probe is relocated. enclosure as in CaptureSettings (0: near hits not counted).
 CaptureStats survey_probe(const Tracer& tracer, const Vec3& p, int face_size, float reach, std::uint64_t key,
-                          RayCounts& counts);
+                          RayCounts& counts, float enclosure = 0.0f);
 
 // The unit direction through the continuous face position (fx, fy) in [0, n]^2 of a face of
 // size n (texel (x, y) covers [x, x + 1) x [y, y + 1)).
