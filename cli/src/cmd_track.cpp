@@ -112,6 +112,13 @@ const CommandRegistration kTrackCommand(60, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--spacing-along", o->volumes.spacing_along_m, "probe spacing along the road, metres (default 4)");
   cmd->add_option("--spacing-across", o->volumes.spacing_across_m, "probe spacing across the road, metres (default 4)");
   cmd->add_option("--spacing-up", o->volumes.spacing_up_m, "probe spacing upwards, metres (default 3)");
+  cmd->add_flag("--double-sided-deck", o->track.double_sided_deck,
+                "hard case: the road is a closed deck of double-sided materials (--deck-thickness)");
+  cmd->add_option("--deck-thickness", o->track.deck_thickness_m, "deck thickness in metres (default 1.4, 0.2..5)");
+  cmd->add_flag("--open-tunnel", o->track.open_tunnel,
+                "hard case: the tunnel is a thin shell in the open, with no floor at road level");
+  cmd->add_flag("--bridge-over-water", o->track.bridge_over_water,
+                "hard case: the road crosses a basin of blended water on a bridge");
   cmd->callback([o, &exit_code]() {
     exit_code = run_track(*o);
   });

@@ -257,7 +257,8 @@ Status validate_track_settings(const TrackSettings& s) {
         check(s.terrain_width_m, 10.0f, 400.0f, "terrain_width_m"),
         check(s.sample_step_m, 0.5f, 10.0f, "sample_step_m"), check(s.prop_density, 0.0f, 4.0f, "prop_density"),
         check(s.tunnel_height_m, 4.0f, 20.0f, "tunnel_height_m"),
-        check(s.overpass_clearance_m, 5.0f, 20.0f, "overpass_clearance_m")}) {
+        check(s.overpass_clearance_m, 5.0f, 20.0f, "overpass_clearance_m"),
+        check(s.deck_thickness_m, 0.2f, 5.0f, "deck_thickness_m")}) {
     if (!st.ok()) return st;
   }
   if (s.overpass_clearance_m < s.barrier_height_m + 4.0f) {
@@ -288,6 +289,11 @@ class TrackBuilder {
     w_.settings = st_;
     build_centreline();
     w_.scene.materials = track_materials();
+    if (st_.double_sided_deck) {
+      w_.scene.materials[kAsphalt].double_sided = true;
+      w_.scene.materials[kShoulder].double_sided = true;
+    }
+    if (st_.bridge_over_water) w_.scene.materials.push_back(water_material());
     w_.scene.textures.push_back(foliage_texture());
     build_road();
     build_props();
@@ -317,6 +323,7 @@ class TrackBuilder {
     std::vector<float> bank = bank_angles(pts, spacing);
     w_.centreline = TrackCentreline(std::move(pts), std::move(bank), plan);
     lay_out_sides();
+    if (st_.bridge_over_water) place_bridge();
     lay_out_ground_waves();
     place_sun();
   }
@@ -471,13 +478,88 @@ class TrackBuilder {
     y = lerp(y, lay_.fallback_y + 0.02f, smoothstep(0.7f * width, width, d));  // meets the fallback ground
     y = lerp(y, yb - 0.3f, flatten(s, side, d));
     for (const TrackTunnel& t : w_.tunnels) {
-      if (s >= t.s_begin && s <= t.s_end) {
+      if (s >= t.s_begin && s <= t.s_end && !st_.open_tunnel) {
         // The earth mound over the tunnel: at the roof by the wall, falling away outwards.
         y = std::max(y, yb + t.height * (1.0f - smoothstep(0.0f, 0.6f * width, d)));
       }
     }
+    if (st_.bridge_over_water) y = lerp(y, w_.bridge.water_y - kBasinDepth, basin_weight(s, d, width));
     p.y = y;
     return p;
+  }
+
+  // ---- the bridge over water ----------------------------------------------------------------
+
+  static constexpr float kBasinDepth = 1.5f;  // water surface to the basin's floor
+
+  // The stretch of kBridgeLength around the lap's highest point, and the water 3 m under the
+  // lowest barrier foot there.
+  void place_bridge() {
+    constexpr float kBridgeLength = 60.0f;
+    const float margin = 0.5f * kBridgeLength + 10.0f;
+    float best_s = 0.3f * length(), best_y = -1e30f;  // where it goes when nothing is clear
+    for (float s = 0.0f; s < length(); s += 5.0f) {
+      const bool clear = s > margin && s < length() - margin && !near_feature(s, margin);
+      if (clear && line().frame(s).position.y > best_y) {
+        best_y = line().frame(s).position.y;
+        best_s = s;
+      }
+    }
+    TrackBridge& b = w_.bridge;
+    b.s_begin = best_s - 0.5f * kBridgeLength;
+    b.s_end = best_s + 0.5f * kBridgeLength;
+    float lowest = 1e30f;
+    for (float s = b.s_begin; s <= b.s_end; s += 1.0f) {
+      const TrackFrame f = line().frame(s);
+      for (const float side : {-1.0f, 1.0f})
+        lowest = std::min(lowest, (f.position + f.right * (side * lay_.barrier)).y);
+    }
+    b.water_y = lowest - 3.0f;
+    // The flat ground goes under the basin's floor, or its plane would cover the water.
+    lay_.fallback_y = std::min(lay_.fallback_y, b.water_y - kBasinDepth - 0.5f);
+  }
+
+  // Whether s is within margin of a tunnel, the start area or the overpass.
+  bool near_feature(float s, float margin) const {
+    for (const TrackTunnel& t : w_.tunnels) {
+      if (s > t.s_begin - margin && s < t.s_end + margin) return true;
+    }
+    if (std::fabs(s - 0.72f * length()) < margin + 20.0f) return true;  // the overpass
+    return s < lay_.grandstand[1] + margin;
+  }
+
+  // 1 in the basin (along the bridge, out to 40 % of the terrain width), 0 away from it.
+  float basin_weight(float s, float d, float width) const {
+    const TrackBridge& b = w_.bridge;
+    const float along = std::min(smoothstep(b.s_begin - 10.0f, b.s_begin + 5.0f, s),
+                                 1.0f - smoothstep(b.s_end - 5.0f, b.s_end + 10.0f, s));
+    return along * (1.0f - smoothstep(0.4f * width, 0.6f * width, d));
+  }
+
+  // The water: one strip following the road over the basin, barrier to 50 % of the terrain width
+  // on each side, a little below the basin's rim so its edge is under the ground.
+  void water() {
+    const TrackBridge& b = w_.bridge;
+    const std::vector<float> ss = rows(b.s_begin - 5.0f, b.s_end + 5.0f);
+    std::vector<Vec3> grid;
+    const float reach = lay_.barrier + 0.5f * std::min(lay_.width_side[0], lay_.width_side[1]);
+    for (const float s : ss) {
+      const TrackFrame f = line().frame(s);
+      for (const float side : {-1.0f, 1.0f}) {
+        Vec3 p = f.position + f.flat_right * (side * reach);
+        p.y = b.water_y;
+        grid.push_back(p);
+      }
+    }
+    batches_.get("bridge/water", static_cast<std::uint32_t>(kMaterialCount))
+        .add_grid(grid, ss.size(), 2, true, 1.0f, 0.1f);
+  }
+
+  static Material water_material() {
+    Material m = make_material("water", {0.02f, 0.05f, 0.06f}, 0.05f, true);
+    m.base_color_factor.a = 0.7f;
+    m.alpha_mode = AlphaMode::blend;
+    return m;
   }
 
   // Rows from s0 to s1 (inclusive) at about sample_step_m.
@@ -518,6 +600,7 @@ class TrackBuilder {
     }
     tunnels();
     overpass();
+    if (st_.bridge_over_water) water();
   }
 
   // Everything beside the road: the start area, buildings and trees.
@@ -544,6 +627,7 @@ class TrackBuilder {
     batches_.get("road/" + tag, kAsphalt).add_grid(road, ss.size(), asphalt.size(), true, 0.25f, 0.1f);
     batches_.get("shoulders/" + tag, kShoulder).add_grid(left, ss.size(), 2, true, 1.0f, 0.1f);
     batches_.get("shoulders/" + tag, kShoulder).add_grid(right, ss.size(), 2, true, 1.0f, 0.1f);
+    if (st_.double_sided_deck) deck_under(ss, batches_.get("deck/" + tag, kBridge));
     // Barriers: one double-sided wall on each side, outside tunnels.
     for (const auto& iv : open_intervals(s0, s1)) {
       if (iv[1] - iv[0] < 0.05f) continue;
@@ -557,6 +641,48 @@ class TrackBuilder {
           wall.push_back(side > 0 ? foot + kUp * st_.barrier_height_m : foot);
         }
         batches_.get("barriers/" + tag, kBarrier).add_grid(wall, bs.size(), 2, true, 1.0f, 0.1f);
+      }
+    }
+  }
+
+  // The deck under a chunk of road: its sides, underside and end caps, wound so that with the
+  // road and shoulders on top it is one closed solid facing out (a grid's front is
+  // cross(column direction, row direction); rows run along the road).
+  void deck_under(const std::vector<float>& ss, MeshBatch& deck) {
+    const float bo = lay_.barrier, t = st_.deck_thickness_m;
+    std::vector<Vec3> left, right, bottom;
+    for (const float s : ss) {
+      const Vec3 down = line().frame(s).up * (-t);
+      const Vec3 tl = line().surface_point(s, -bo), tr = line().surface_point(s, bo);
+      left.insert(left.end(), {tl + down, tl});             // columns bottom to top: faces left
+      right.insert(right.end(), {tr, tr + down});           // top to bottom: faces right
+      bottom.insert(bottom.end(), {tr + down, tl + down});  // right to left: faces down
+    }
+    deck.add_grid(left, ss.size(), 2, true, 1.0f, 0.1f);
+    deck.add_grid(right, ss.size(), 2, true, 1.0f, 0.1f);
+    deck.add_grid(bottom, ss.size(), 2, true, 1.0f, 0.1f);
+    deck_cap(ss.front(), -1.0f, deck);
+    deck_cap(ss.back(), 1.0f, deck);
+  }
+
+  // A deck's end at arc length s, facing along the road (facing = +1) or back (-1): a fan from
+  // the bottom left corner over the road's cross-section points.
+  void deck_cap(float s, float facing, MeshBatch& deck) {
+    const float h = lay_.half_road, bo = lay_.barrier;
+    const TrackFrame f = line().frame(s);
+    const Vec3 down = f.up * (-st_.deck_thickness_m);
+    std::vector<Vec3> ring;  // bottom left, the top from left to right, bottom right
+    ring.push_back(line().surface_point(s, -bo) + down);
+    for (const float x : {-bo, -h, -0.5f * h, 0.0f, 0.5f * h, h, bo}) ring.push_back(line().surface_point(s, x));
+    ring.push_back(line().surface_point(s, bo) + down);
+    const Vec3 n = f.tangent * facing;
+    std::vector<std::uint32_t> ids;
+    for (const Vec3& p : ring) ids.push_back(deck.add_vertex(p, n, {0.0f, 0.0f}));
+    for (std::size_t i = 1; i + 1 < ids.size(); ++i) {
+      if (facing > 0.0f) {
+        deck.add_triangle(ids[0], ids[i], ids[i + 1]);
+      } else {
+        deck.add_triangle(ids[0], ids[i + 1], ids[i]);
       }
     }
   }
@@ -602,9 +728,11 @@ class TrackBuilder {
       for (const float s : ss) {
         const TrackFrame f = line().frame(s);
         const Vec3 l = f.position - f.right * t.half_width, r = f.position + f.right * t.half_width;
+        // An open tunnel's walls stand on the flat ground, through the terrain and past the road.
+        const float below = st_.open_tunnel ? f.position.y - lay_.fallback_y : 0.0f;
         left.push_back(l + kUp * t.height);
-        left.push_back(l);
-        right.push_back(r);
+        left.push_back(l - kUp * below);
+        right.push_back(r - kUp * below);
         right.push_back(r + kUp * t.height);
         roof.push_back(r + kUp * t.height);
         roof.push_back(f.position + kUp * t.height);
@@ -812,6 +940,8 @@ class TrackBuilder {
       if (s > t.s_begin - 25.0f - margin && s < t.s_end + 25.0f + margin && d < 8.0f + margin) return true;
     }
     if (std::fabs(s - w_.overpass.s) < w_.overpass.half_width + 8.0f + margin) return true;
+    if (st_.bridge_over_water && s > w_.bridge.s_begin - 15.0f - margin && s < w_.bridge.s_end + 15.0f + margin)
+      return true;
     for (const Footprint& fp : footprints_) {
       if (fp.side == side && s > fp.s0 - margin && s < fp.s1 + margin && d > fp.d0 - margin && d < fp.d1 + margin)
         return true;

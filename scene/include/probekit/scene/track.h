@@ -67,6 +67,20 @@ struct TrackSettings {
   float prop_density = 1.0f;          // scales the number of trees and buildings, 0..4
   float tunnel_height_m = 6.5f;       // road to tunnel roof
   float overpass_clearance_m = 7.5f;  // road to the bridge deck's top
+  // Hard cases for the baker, each off by default (the track is then unchanged, byte for byte):
+  //  - double_sided_deck: the road is a deck of deck_thickness_m, a closed solid (asphalt and
+  //    shoulders on top, concrete sides, underside and ends, chunk by chunk) whose materials are
+  //    all double-sided, as most exported scenes are: a probe inside it sees no back face.
+  //  - open_tunnel: the tunnel is a thin double-sided shell standing in the open (no earth
+  //    mound), its walls reaching from the flat ground to the roof, with no floor at road level:
+  //    the road passes through it. Bright open air lies a few centimetres outside its walls.
+  //  - bridge_over_water: at the lap's highest stretch the road crosses a basin on a bridge, over
+  //    a blended (BLEND) double-sided water surface; the terrain beside the road falls to the
+  //    basin's floor.
+  bool double_sided_deck = false;
+  float deck_thickness_m = 1.4f;  // 0.2..5
+  bool open_tunnel = false;
+  bool bridge_over_water = false;
 };
 
 // Checks every field (finite, in range); the Error names the field ("length_m").
@@ -89,6 +103,13 @@ struct TrackOverpass {
   float ramp_length = 0.0f;  // each ramp, from the deck's end down to the ground
   float half_width = 0.0f;   // half width of the crossing road
   Vec3 ramp_end[2]{};        // where the two ramps meet the ground (- and + direction)
+};
+
+// The bridge of bridge_over_water: the road between s_begin and s_end (no wrap) crosses water.
+struct TrackBridge {
+  float s_begin = 0.0f;
+  float s_end = 0.0f;
+  float water_y = 0.0f;  // height of the water surface
 };
 
 // A flat area beside the track (the paddock: a level concrete apron following the curve) and
@@ -129,6 +150,7 @@ struct TrackWorld {
   TrackCentreline centreline;
   std::vector<TrackTunnel> tunnels;  // at least one, sorted by s_begin
   TrackOverpass overpass;
+  TrackBridge bridge;  // all zero unless settings.bridge_over_water
   TrackPaddock paddock;
   TrackSky sky;
   TrackStats stats;
@@ -139,6 +161,8 @@ struct TrackWorld {
 
   // True when arc length s lies in a tunnel.
   bool in_tunnel(float s) const;
+  // True when arc length s lies on the bridge over water.
+  bool on_bridge(float s) const { return bridge.s_end > bridge.s_begin && s >= bridge.s_begin && s <= bridge.s_end; }
 };
 
 // Builds the world. Errors only for invalid settings (validate_track_settings). Time and memory
