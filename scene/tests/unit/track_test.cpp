@@ -132,6 +132,58 @@ TEST(Track, HasAnOverpassWithClearance) {
   EXPECT_LT(o.ramp_end[1].y, o.centre.y - 4.0f);
 }
 
+// The nearest hit of a ray from p over every mesh whose name starts with `prefix`, either side.
+float first_hit(const Scene& scene, const Vec3& p, const Vec3& d, const std::string& prefix) {
+  float best = -1.0f;
+  for (const Mesh& m : scene.meshes) {
+    if (m.name.rfind(prefix, 0) != 0) continue;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+      const float h = ray_triangle(p, d, m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]],
+                                   m.positions[m.indices[3 * t + 2]]);
+      if (h > 0.0f && (best < 0.0f || h < best)) best = h;
+    }
+  }
+  return best;
+}
+
+TEST(Track, HardCasesOnRequest) {
+  TrackSettings st = short_track();
+  st.double_sided_deck = true;
+  st.open_tunnel = true;
+  st.bridge_over_water = true;
+  const TrackWorld w = generate_track(st).value();
+  ASSERT_TRUE(validate_scene(w.scene).ok());
+  // The deck: under the asphalt, its underside deck_thickness_m down; every road material
+  // double-sided.
+  const TrackFrame f = w.centreline.frame(30.0f);
+  EXPECT_NEAR(first_hit(w.scene, f.position - f.up * 0.5f, -f.up, "deck/"), st.deck_thickness_m - 0.5f, 0.01f);
+  for (const Mesh& m : w.scene.meshes) {
+    if (m.name.rfind("road/", 0) == 0 || m.name.rfind("shoulders/", 0) == 0 || m.name.rfind("deck/", 0) == 0) {
+      EXPECT_TRUE(w.scene.materials[m.material].double_sided) << m.name;
+    }
+  }
+  // The open tunnel: no earth over its roof, walls reaching below the road.
+  const TrackTunnel& t = w.tunnels[0];
+  const TrackFrame mid = w.centreline.frame(0.5f * (t.s_begin + t.s_end));
+  const Vec3 beside = mid.position + mid.flat_right * (t.half_width + 1.0f) + Vec3{0, 1, 0};
+  EXPECT_LT(first_hit(w.scene, beside, {0, 1, 0}, "terrain"), 0.0f);
+  EXPECT_GT(first_hit(shared_world().scene, beside, {0, 1, 0}, "terrain"), 0.0f);  // the default's mound
+  const Vec3 beside_low = mid.position - Vec3{0, 0.5f, 0};
+  EXPECT_NEAR(first_hit(w.scene, beside_low, mid.flat_right, "tunnel0/"), t.half_width, 0.3f);
+  // The bridge: blended water under the road, well below it.
+  ASSERT_TRUE(w.on_bridge(0.5f * (w.bridge.s_begin + w.bridge.s_end)));
+  const TrackFrame b = w.centreline.frame(0.5f * (w.bridge.s_begin + w.bridge.s_end));
+  EXPECT_LT(w.bridge.water_y, b.position.y - 2.5f);
+  EXPECT_NEAR(first_hit(w.scene, b.position - Vec3{0, st.deck_thickness_m + 0.1f, 0}, {0, -1, 0}, "bridge/water"),
+              b.position.y - st.deck_thickness_m - 0.1f - w.bridge.water_y, 0.01f);
+  bool blend = false;
+  for (const Material& m : w.scene.materials) blend = blend || (m.alpha_mode == AlphaMode::blend && m.double_sided);
+  EXPECT_TRUE(blend);
+  // Off by default: the same world as before.
+  EXPECT_FALSE(shared_world().on_bridge(0.5f * (w.bridge.s_begin + w.bridge.s_end)));
+  for (const Mesh& m : shared_world().scene.meshes) EXPECT_NE(m.name.rfind("deck/", 0), 0u);
+}
+
 TEST(Track, MaterialsCoverTheBakersPaths) {
   const Scene& scene = shared_world().scene;
   bool mask = false, emissive = false;
