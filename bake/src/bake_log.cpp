@@ -86,6 +86,7 @@ void add_totals(ordered_json& j, const BakeReport& r, const BakeLogContext& c) {
                  {"realtime_skipped", r.realtime_lights_skipped},
                  {"emissive_triangles", r.emissive_triangles}};
   j["saturated_values"] = r.saturated_values;
+  j["closed_solids"] = r.closed_solids;
   j["memory"] = {{"estimate_bytes",
                   {{"world", r.memory.world_bytes},
                    {"cubemaps", r.memory.cubemap_bytes},

@@ -17,6 +17,7 @@
 //                "relocated", "filled", "unfilled"},
 //     "lights": {"punctual_baked", "realtime_skipped", "emissive_triangles"},
 //     "saturated_values": n,
+//     "closed_solids": n (closed solids the inside-solid test looked for, validity.h),
 //     "memory": {"estimate_bytes": {"world", "cubemaps", "embree", "workspaces", "total"},
 //                "embree_bytes": n},
 //     "volumes": [{"index"? (shards only), "name", "source", "density": [nx, ny, nz], "probes", "reach", "valid",
