@@ -103,69 +103,82 @@ struct EdgeUse {
 // Cut-outs and blended surfaces let light through their holes: they bound nothing.
 bool may_bound_solid(const scene::Material& m) { return m.alpha_mode == scene::AlphaMode::opaque; }
 
-}  // namespace
+// Every use of an edge by a triangle (over all meshes, vertices welded), grouped: the uses of
+// one undirected edge are consecutive, group e spans [group_begin[e], group_begin[e + 1]).
+struct EdgeTable {
+  std::vector<std::uint32_t> first;   // per mesh, its first triangle's global index; then the total
+  std::vector<std::uint8_t> skipped;  // per triangle: degenerate once welded, or of a cut-out material
+  std::vector<EdgeUse> uses;
+  std::vector<std::size_t> group_begin;
+  std::vector<std::array<std::uint32_t, 3>> groups_of;  // per triangle, its three edge groups
+  std::uint32_t triangles() const { return first.back(); }
+  std::size_t groups() const { return group_begin.size() - 1; }
+};
 
-ClosedSolids ClosedSolids::find(const scene::Scene& scene) {
-  ClosedSolids out;
+void collect_uses(const scene::Scene& scene, EdgeTable& table) {
   VertexWelder welder(weld_tolerance(scene));
-  std::vector<std::uint32_t> first(scene.meshes.size() + 1, 0);
+  table.first.assign(scene.meshes.size() + 1, 0);
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-    first[m + 1] = first[m] + static_cast<std::uint32_t>(scene.meshes[m].indices.size() / 3);
+    table.first[m + 1] = table.first[m] + static_cast<std::uint32_t>(scene.meshes[m].indices.size() / 3);
   }
-  const std::uint32_t triangles = first.back();
-  std::vector<EdgeUse> edges;
-  edges.reserve(static_cast<std::size_t>(triangles) * 3);
-  std::vector<std::uint8_t> degenerate(triangles, 0);
+  table.skipped.assign(table.triangles(), 0);
+  table.uses.reserve(static_cast<std::size_t>(table.triangles()) * 3);
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const scene::Mesh& mesh = scene.meshes[m];
     if (mesh.material >= scene.materials.size() || !may_bound_solid(scene.materials[mesh.material])) {
-      std::fill(degenerate.begin() + first[m], degenerate.begin() + first[m + 1], std::uint8_t{1});
+      std::fill(table.skipped.begin() + table.first[m], table.skipped.begin() + table.first[m + 1], std::uint8_t{1});
       continue;
     }
     std::vector<std::uint32_t> ids(mesh.positions.size());
     for (std::size_t v = 0; v < mesh.positions.size(); ++v) ids[v] = welder.weld(mesh.positions[v]);
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-      const std::uint32_t tri = first[m] + static_cast<std::uint32_t>(t / 3);
+      const std::uint32_t tri = table.first[m] + static_cast<std::uint32_t>(t / 3);
       const std::uint32_t a = ids[mesh.indices[t]], b = ids[mesh.indices[t + 1]], c = ids[mesh.indices[t + 2]];
       if (a == b || b == c || a == c) {
-        degenerate[tri] = 1;
+        table.skipped[tri] = 1;
         continue;
       }
       for (const auto& [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
-        edges.push_back({(static_cast<std::uint64_t>(std::min(u, v)) << 32) | std::max(u, v), tri, u < v});
+        table.uses.push_back({(static_cast<std::uint64_t>(std::min(u, v)) << 32) | std::max(u, v), tri, u < v});
       }
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const EdgeUse& x, const EdgeUse& y) {
+}
+
+EdgeTable edge_table(const scene::Scene& scene) {
+  EdgeTable table;
+  collect_uses(scene, table);
+  std::vector<EdgeUse>& uses = table.uses;
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
     return x.edge != y.edge ? x.edge < y.edge : x.triangle < y.triangle;
   });
-
-  // Edge groups: the uses of one undirected edge are consecutive.
-  std::vector<std::size_t> group_begin;  // per edge id, into `edges`; one past the last at the end
-  std::vector<std::uint32_t> edge_of_use(edges.size());
-  for (std::size_t i = 0; i < edges.size(); ++i) {
-    if (i == 0 || edges[i].edge != edges[i - 1].edge) group_begin.push_back(i);
-    edge_of_use[i] = static_cast<std::uint32_t>(group_begin.size() - 1);
+  table.groups_of.resize(table.triangles());
+  std::vector<std::uint8_t> filled(table.triangles(), 0);
+  for (std::size_t i = 0; i < uses.size(); ++i) {
+    if (i == 0 || uses[i].edge != uses[i - 1].edge) table.group_begin.push_back(i);
+    const std::uint32_t t = uses[i].triangle;
+    table.groups_of[t][filled[t]++] = static_cast<std::uint32_t>(table.group_begin.size() - 1);
   }
-  group_begin.push_back(edges.size());
-  std::vector<std::array<std::uint32_t, 3>> edges_of(triangles);
-  std::vector<std::uint8_t> filled(triangles, 0);
-  for (std::size_t i = 0; i < edges.size(); ++i)
-    edges_of[edges[i].triangle][filled[edges[i].triangle]++] = edge_of_use[i];
+  table.group_begin.push_back(uses.size());
+  return table;
+}
 
-  // Peel open sheets off: a triangle with an edge no other live triangle uses cannot be part of
-  // a closed surface. Repeated until none is left, this removes every open surface, also one
-  // standing on a solid along shared edges (a barrier on a deck's edge).
-  std::vector<std::uint32_t> uses(group_begin.size() - 1);
-  for (std::size_t e = 0; e + 1 < group_begin.size(); ++e)
-    uses[e] = static_cast<std::uint32_t>(group_begin[e + 1] - group_begin[e]);
-  std::vector<std::uint8_t> alive(triangles, 0);
-  for (std::uint32_t t = 0; t < triangles; ++t) alive[t] = degenerate[t] ? 0 : 1;
-  std::vector<std::uint32_t> peel;
+// Peels open sheets off: a triangle with an edge no other live triangle uses cannot be part of a
+// closed surface. Repeated until none is left, this removes every open surface, also one
+// standing on a solid along shared edges (a barrier on a deck's edge). Returns the live ones.
+std::vector<std::uint8_t> peel_open_sheets(const EdgeTable& table) {
+  std::vector<std::uint32_t> live_uses(table.groups());
+  for (std::size_t e = 0; e < table.groups(); ++e) {
+    live_uses[e] = static_cast<std::uint32_t>(table.group_begin[e + 1] - table.group_begin[e]);
+  }
+  std::vector<std::uint8_t> alive(table.triangles(), 0);
+  for (std::uint32_t t = 0; t < table.triangles(); ++t) alive[t] = table.skipped[t] ? 0 : 1;
   const auto is_loose = [&](std::uint32_t t) {
-    return alive[t] && (uses[edges_of[t][0]] < 2 || uses[edges_of[t][1]] < 2 || uses[edges_of[t][2]] < 2);
+    const auto& g = table.groups_of[t];
+    return alive[t] && (live_uses[g[0]] < 2 || live_uses[g[1]] < 2 || live_uses[g[2]] < 2);
   };
-  for (std::uint32_t t = 0; t < triangles; ++t) {
+  std::vector<std::uint32_t> peel;
+  for (std::uint32_t t = 0; t < table.triangles(); ++t) {
     if (is_loose(t)) peel.push_back(t);
   }
   while (!peel.empty()) {
@@ -173,40 +186,55 @@ ClosedSolids ClosedSolids::find(const scene::Scene& scene) {
     peel.pop_back();
     if (!alive[t]) continue;
     alive[t] = 0;
-    for (const std::uint32_t e : edges_of[t]) {
-      if (--uses[e] != 1) continue;
-      for (std::size_t i = group_begin[e]; i < group_begin[e + 1]; ++i) {
-        if (is_loose(edges[i].triangle)) peel.push_back(edges[i].triangle);
+    for (const std::uint32_t e : table.groups_of[t]) {
+      if (--live_uses[e] != 1) continue;
+      for (std::size_t i = table.group_begin[e]; i < table.group_begin[e + 1]; ++i) {
+        if (is_loose(table.uses[i].triangle)) peel.push_back(table.uses[i].triangle);
       }
     }
   }
+  return alive;
+}
 
-  // The live triangles sharing an edge are one set; an edge not used as often in each direction
-  // by them (neighbours wound against each other) opens its set.
-  UnionFind sets(triangles);
-  std::vector<std::uint8_t> open(triangles, 0);
+// Joins the live triangles sharing an edge into sets; marks open (in `open`, by root) every set
+// with an edge its triangles do not use as often in each direction (neighbours wound against
+// each other).
+UnionFind join_sets(const EdgeTable& table, const std::vector<std::uint8_t>& alive, std::vector<std::uint8_t>& open) {
+  UnionFind sets(table.triangles());
   std::vector<std::uint32_t> unbalanced;
-  for (std::size_t e = 0; e + 1 < group_begin.size(); ++e) {
+  for (std::size_t e = 0; e < table.groups(); ++e) {
     long balance = 0;
     std::uint32_t any = kNoSolid;
-    for (std::size_t i = group_begin[e]; i < group_begin[e + 1]; ++i) {
-      if (!alive[edges[i].triangle]) continue;
-      if (any != kNoSolid) sets.join(any, edges[i].triangle);
-      any = edges[i].triangle;
-      balance += edges[i].forward ? 1 : -1;
+    for (std::size_t i = table.group_begin[e]; i < table.group_begin[e + 1]; ++i) {
+      const EdgeUse& use = table.uses[i];
+      if (!alive[use.triangle]) continue;
+      if (any != kNoSolid) sets.join(any, use.triangle);
+      any = use.triangle;
+      balance += use.forward ? 1 : -1;
     }
     if (balance != 0 && any != kNoSolid) unbalanced.push_back(any);
   }
+  open.assign(table.triangles(), 0);
   for (const std::uint32_t t : unbalanced) open[sets.root(t)] = 1;
+  return sets;
+}
 
+}  // namespace
+
+ClosedSolids ClosedSolids::find(const scene::Scene& scene) {
+  const EdgeTable table = edge_table(scene);
+  const std::vector<std::uint8_t> alive = peel_open_sheets(table);
+  std::vector<std::uint8_t> open;
+  UnionFind sets = join_sets(table, alive, open);
   // Solid ids in the order of each set's first triangle.
-  std::vector<std::uint32_t> id_of_root(triangles, kNoSolid);
+  ClosedSolids out;
+  std::vector<std::uint32_t> id_of_root(table.triangles(), kNoSolid);
   out.solid_of_.resize(scene.meshes.size());
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     std::vector<std::uint32_t>& ids = out.solid_of_[m];
-    ids.assign(first[m + 1] - first[m], kNoSolid);
+    ids.assign(table.first[m + 1] - table.first[m], kNoSolid);
     for (std::uint32_t t = 0; t < ids.size(); ++t) {
-      const std::uint32_t tri = first[m] + t;
+      const std::uint32_t tri = table.first[m] + t;
       if (!alive[tri]) continue;
       const std::uint32_t r = sets.root(tri);
       if (open[r]) continue;

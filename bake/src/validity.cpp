@@ -45,7 +45,7 @@ float volume_reach(const ProbeVolume& volume, const ValiditySettings& settings) 
 
 float volume_enclosure(const ProbeVolume& volume, const ValiditySettings& settings) {
   const Vec3 s = cell_spacing(volume);
-  return settings.enclosure_cells * std::min({s.x, s.y, s.z});
+  return std::min(settings.enclosure_cells * std::min({s.x, s.y, s.z}), kMaxEnclosureDistance);
 }
 
 namespace {

@@ -18,10 +18,10 @@
 //    this way: a probe under a thin deck in open air is in free space (what it needs is the
 //    lookup's rule against light through surfaces, not invalidation); or
 //  - enclosed: at least enclosed_share (default 0.97) of the capture rays hit something, on
-//    either side, within enclosure_cells (default 0.5) of the volume's smallest cell spacing. A
-//    pocket smaller than a cell in every direction is a cavity inside modelled geometry (a
-//    solid whose edges do not pair up, so the survey cannot see it), never a place a player or
-//    a camera goes; or
+//    either side, within enclosure_cells (default 0.5) of the volume's smallest cell spacing and
+//    at most kMaxEnclosureDistance (1 m). A pocket that small in every direction is a cavity
+//    inside modelled geometry (a solid whose edges do not pair up, so the survey cannot see it),
+//    never a place a player or a camera goes; or
 //  - outside the world: not one ray meets a front-facing surface within `reach` metres, so the
 //    probe lights nothing a player can reach (a probe in the void beyond a track's edge, or above
 //    the sky dome of an indoor level). Reach is a distance from the probe; by default
@@ -92,6 +92,9 @@ inline constexpr std::size_t kMaxRelocationSurveys = 24;
 inline constexpr float kDefaultSolidThreshold = 0.5f;
 inline constexpr float kDefaultEnclosureCells = 0.5f;
 inline constexpr float kDefaultEnclosedShare = 0.97f;
+// The enclosure distance never exceeds this (metres): a pocket a metre across in every direction
+// may be a small room, and a sparse grid's probe in it must keep its own light.
+inline constexpr float kMaxEnclosureDistance = 1.0f;
 
 struct ValiditySettings {
   float back_face_threshold = kDefaultBackFaceThreshold;  // (0, 1]
@@ -120,7 +123,8 @@ enum class InvalidReason : std::uint8_t {
 InvalidReason classify_probe(const CaptureStats& stats, float back_face_threshold);
 InvalidReason classify_probe(const CaptureStats& stats, const ValiditySettings& settings);
 
-// The enclosure distance of a volume's probes: enclosure_cells times its smallest cell spacing.
+// The enclosure distance of a volume's probes: enclosure_cells times its smallest cell spacing,
+// at most kMaxEnclosureDistance.
 float volume_enclosure(const ProbeVolume& volume, const ValiditySettings& settings);
 
 // Distance between neighbouring probes along each local axis of a volume (metres); the whole
