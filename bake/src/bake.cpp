@@ -495,7 +495,8 @@ Status check_memory_limit(const MemoryEstimate& estimate, const BakeSettings& se
                    format_bytes(estimate.world_bytes) + ", cubemaps " + format_bytes(estimate.cubemap_bytes) +
                    ", ray-tracing structure " + format_bytes(estimate.embree_bytes) + ", per-thread scratch " +
                    format_bytes(estimate.workspace_bytes) + ", scene " + format_bytes(estimate.scene_bytes) +
-                   "), more than the limit of " + format_bytes(settings.memory_limit_bytes) +
+                   "), more than the limit of " +
+                   format_bytes(settings.memory_limit_bytes) +
                    "; raise it with --memory-limit or lower the face size, the probe count or the threads",
                ErrorKind::limit};
 }
