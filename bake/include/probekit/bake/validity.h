@@ -29,7 +29,8 @@
 //    keeps probes whose neighbourhood holds surfaces and drops those far from everything.
 // What stays undetected: a probe under open double-sided terrain, or inside a double-sided solid
 // that is not closed (T-junctions, mixed winding, a building box with no floor sunk into the
-// ground) and larger than a cell; single-sided materials there are caught by the back-face share.
+// ground) and larger than the enclosure distance; single-sided materials there are caught by the
+// back-face share.
 //
 // Repair, in this order (DDGI's relocation, Majercik et al., "Scaling Probe-Based Real-Time
 // Dynamic Global Illumination for Production", JCGT 2021):
