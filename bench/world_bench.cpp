@@ -16,6 +16,7 @@
 #include "probekit/runtime/world/batch_lighting.h"
 #include "probekit/runtime/world/gpu_pack.h"
 #include "probekit/runtime/world/lookup.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace {
 
@@ -61,6 +62,32 @@ const ProbeWorld& single_world() {
     world.global_probe = plausible_probe(rng);
     world.volumes.push_back(
         filled({{0, 10, 0}, quat_from_axis_angle({0, 1, 0}, 0.3f), {40, 10, 30}}, {16, 5, 12}, {4, 2, 4}, rng, false));
+    return world;
+  }();
+  return w;
+}
+
+// single_world() with a floor 0.5 m above its bottom layer of probes (occluder planes in the
+// probes below and above it, world/visibility.h): a quarter of the cells need the per-corner
+// visibility test, the rest keep the fast passes.
+const ProbeWorld& floored_world() {
+  static const ProbeWorld w = [] {
+    ProbeWorld world = single_world();
+    ProbeVolume& v = world.volumes[0];
+    const float diagonal = cell_diagonal(v);
+    const float spacing_y = probe_spacing(v).y;
+    v.visibility.assign(v.probe_count() * kOctantsPerProbe, kClearOctant);
+    for (std::uint32_t k = 0; k < v.density.z; ++k) {
+      for (std::uint32_t i = 0; i < v.density.x; ++i) {
+        for (int o = 0; o < kOctantsPerProbe; ++o) {
+          const bool up = (o & 2) != 0;
+          const std::uint32_t j = up ? 0 : 1;  // the layer below sees the floor above it, and the other way
+          const OccluderPlane plane{{0.0f, up ? -1.0f : 1.0f, 0.0f}, up ? 0.5f : spacing_y - 0.5f};
+          v.visibility[v.probe_index(i, j, k) * kOctantsPerProbe + static_cast<std::size_t>(o)] =
+              encode_occluder_plane(plane, diagonal);
+        }
+      }
+    }
     return world;
   }();
   return w;
@@ -205,6 +232,33 @@ void BM_SampleSingleVolumeBatch(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleSingleVolumeBatch)->Unit(benchmark::kMicrosecond);
+
+// BM_SampleSingleVolume and BM_SampleSingleVolumeBatch on floored_world(): what probe
+// visibility costs where a quarter of the cells hold a plane.
+void BM_SampleSingleVolumeFloored(benchmark::State& state) {
+  const WorldLookup lk(floored_world());
+  const std::vector<Vec3> pts = points_in(floored_world(), 4096, 3);
+  std::size_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(lk.sample_sh(pts[k++ & 4095]));
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleSingleVolumeFloored);
+
+void BM_SampleSingleVolumeFlooredBatch(benchmark::State& state) {
+  const WorldLookup lk(floored_world());
+  const std::vector<Vec3> pts = points_in(floored_world(), 4096, 3);
+  std::vector<RadianceSh> out(pts.size());
+  for (auto _ : state) {
+    lk.sample_batch(pts, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleSingleVolumeFlooredBatch)->Unit(benchmark::kMicrosecond);
 
 void BM_SampleSingleVolumeWithEnv(benchmark::State& state) {
   const WorldLookup lk(single_world());

@@ -178,13 +178,16 @@ inline bool locate(const Prepared& v, const Vec3& p, Located& out) {
 // Corner c's visibility of the point (world/visibility.h) scales its weight; the volume's weight w
 // stays what validity gives it, and only the renormalisation (k) changes. A point that no
 // corner sees (inside a wall) keeps the weights validity alone gives.
-inline void hide_occluded_corners(const Prepared& v, std::size_t base, const float* frac, const float* u, Hit& h) {
-  float hidden[8];
-  float sum = 0.0f;
+static_assert(detail::kVisibilityBandForKernels == kVisibilityBand, "the kernels' band is visibility.h's");
+
+inline void hide_occluded_corners(const Prepared& v, std::size_t base, const float* frac, const float* u, bool avx2,
+                                  Hit& h) {
+  alignas(32) float dx[8], dy[8], dz[8], visible[8];
+  alignas(32) std::uint32_t words[8];
   for (int c = 0; c < 8; ++c) {
-    const Vec3 d{(frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0],
-                 (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1],
-                 (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2]};
+    dx[c] = (frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0];
+    dy[c] = (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1];
+    dz[c] = (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2];
     // The octant facing the cell; on an axis of one slice the point may lie on either side.
     int octant = 0;
     for (int a = 0; a < 3; ++a) {
@@ -192,9 +195,21 @@ inline void hide_occluded_corners(const Prepared& v, std::size_t base, const flo
       octant |= positive ? 1 << a : 0;
     }
     const std::size_t probe = base + h.offsets[c] / 27u;
-    std::uint32_t word;
-    std::memcpy(&word, v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(octant)) * 4, 4);
-    hidden[c] = h.corner[c] * occluder_visibility(word, d, v.cell_diagonal);
+    std::memcpy(&words[c], v.visibility + (probe * kOctantsPerProbe + static_cast<std::size_t>(octant)) * 4, 4);
+  }
+#if defined(PROBEKIT_HAVE_AVX2_KERNELS)
+  if (avx2) {
+    detail::corner_visibility_avx2(words, dx, dy, dz, v.cell_diagonal, visible);
+  } else
+#endif
+  {
+    (void)avx2;
+    for (int c = 0; c < 8; ++c) visible[c] = occluder_visibility(words[c], {dx[c], dy[c], dz[c]}, v.cell_diagonal);
+  }
+  float hidden[8];
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    hidden[c] = h.corner[c] * visible[c];
     sum += hidden[c];
   }
   if (!(sum > 0.0f)) return;
@@ -204,7 +219,7 @@ inline void hide_occluded_corners(const Prepared& v, std::size_t base, const flo
 
 // Fills the 8 probes, their trilinear weights, V, w and k for a located point.
 inline void interpolate(const Prepared& v, const Located& loc, float inv_validity_fade, const std::uint8_t* cell_valid,
-                        Hit& h) {
+                        bool avx2, Hit& h) {
   std::uint32_t cell[3];
   alignas(16) float frac[4];
 #if defined(PROBEKIT_HAVE_SSE2)
@@ -265,7 +280,7 @@ inline void interpolate(const Prepared& v, const Located& loc, float inv_validit
     h.weight = loc.fade * std::min(1.0f, sum * inv_validity_fade);
     h.k = h.weight / sum;
   }
-  if (v.has_visibility && v.cell_occluded[base] != 0) hide_occluded_corners(v, base, frac, loc.u, h);
+  if (v.has_visibility && v.cell_occluded[base] != 0) hide_occluded_corners(v, base, frac, loc.u, avx2, h);
 }
 
 // A small table of environment-map weights: at most kScratch distinct maps at one point.
@@ -419,7 +434,7 @@ struct WorldLookupImpl {
       }
       if (need_light && layer_size < kMaxVolumesPerLayer) {
         Hit& h = layer[layer_size];
-        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
+        interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.use_avx2_, h);
         h.volume = vi;
         if constexpr (Rec::kEnabled) rec.volume(h);
         if (h.weight > 0.0f) {
@@ -477,7 +492,7 @@ struct WorldLookupImpl {
     }
     const Prepared& v = prepared[candidates[i]];
     Hit h;
-    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), h);
+    interpolate(v, loc, lk.inv_validity_fade_, lk.cell_valid_.data(), lk.use_avx2_, h);
     if (!(h.weight > 0.0f)) return false;  // all 8 probes invalid: what lies beneath shows through
     const bool has_map = v.environment_map != kNoEnvironmentMap;
     const bool covers = h.weight == 1.0f && (!kEnv || has_map);

@@ -725,4 +725,39 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
   }
 }
 
+// visibility.cpp's decode_occluder_plane and occluder_visibility, 8 words at once.
+void corner_visibility_avx2(const std::uint32_t* words, const float* dx, const float* dy, const float* dz,
+                            float diagonal, float* visible) {
+  const __m256i w = _mm256_load_si256(reinterpret_cast<const __m256i*>(words));
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps(), minus_one = _mm256_set1_ps(-1.0f);
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  const __m256i ten = _mm256_set1_epi32(0x3ff);
+  const __m256 normal_step = _mm256_set1_ps(2.0f / 1023.0f);
+  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(w, ten)), normal_step), one);
+  const __m256 y = _mm256_sub_ps(
+      _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(w, 10), ten)), normal_step), one);
+  const __m256 z = _mm256_sub_ps(_mm256_sub_ps(one, _mm256_and_ps(x, abs_mask)), _mm256_and_ps(y, abs_mask));
+  const __m256 t = _mm256_max_ps(_mm256_sub_ps(zero, z), zero);
+  const __m256 sx = _mm256_blendv_ps(one, minus_one, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
+  const __m256 sy = _mm256_blendv_ps(one, minus_one, _mm256_cmp_ps(y, zero, _CMP_LT_OQ));
+  const __m256 nx = _mm256_sub_ps(x, _mm256_mul_ps(t, sx));
+  const __m256 ny = _mm256_sub_ps(y, _mm256_mul_ps(t, sy));
+  const __m256 len =
+      _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), _mm256_mul_ps(z, z)));
+  const __m256 inv = _mm256_div_ps(one, len);
+  const __m256 ux = _mm256_mul_ps(nx, inv), uy = _mm256_mul_ps(ny, inv), uz = _mm256_mul_ps(z, inv);
+  const __m256 q = _mm256_cvtepi32_ps(_mm256_srli_epi32(w, 20));
+  const __m256 offset =
+      _mm256_mul_ps(_mm256_set1_ps(diagonal),
+                    _mm256_sub_ps(_mm256_mul_ps(_mm256_sub_ps(q, one), _mm256_set1_ps(2.0f / 4094.0f)), one));
+  const __m256 s = _mm256_add_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ux, _mm256_load_ps(dx)), _mm256_mul_ps(uy, _mm256_load_ps(dy))),
+                    _mm256_mul_ps(uz, _mm256_load_ps(dz))),
+      offset);
+  const __m256 band = _mm256_set1_ps(kVisibilityBandForKernels * diagonal);
+  const __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(one, _mm256_div_ps(s, band)), zero), one);
+  const __m256 clear = _mm256_castsi256_ps(_mm256_cmpeq_epi32(w, _mm256_setzero_si256()));
+  _mm256_store_ps(visible, _mm256_blendv_ps(v, one, clear));
+}
+
 }  // namespace probekit::detail

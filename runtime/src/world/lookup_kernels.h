@@ -51,6 +51,13 @@ struct LookupVolume {
   bool has_area_lights;
 };
 
+// Probe visibility (world/visibility.h) of one point from the 8 corners of its cell, one lane a
+// corner: visible[c] = occluder_visibility(words[c], (dx[c], dy[c], dz[c]), diagonal), with the
+// same float operations in the same order, so the same bits. All arrays 8 entries, 32-byte aligned.
+void corner_visibility_avx2(const std::uint32_t* words, const float* dx, const float* dy, const float* dz,
+                            float diagonal, float* visible);
+inline constexpr float kVisibilityBandForKernels = 1.0f / 32.0f;  // world/visibility.h's kVisibilityBand
+
 // acc[i] += sum_{c < 8} w[c] * base[offsets[c] + i] for i < 27; with init, acc[i] = the sum
 // (acc is not read; entries 27..31 are set to zero). acc holds 32 floats, 32-byte aligned;
 // otherwise entries 27..31 stay as they are (zero). Each base + offsets[c] points at 27

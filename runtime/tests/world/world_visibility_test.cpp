@@ -151,6 +151,35 @@ TEST(WorldVisibility, BatchesAndExplainAgreeWithSample) {
   }
 }
 
+TEST(WorldVisibility, PortableAndAvx2LookupsAgree) {
+  // Random planes through every cell of a rotated grid: every corner test runs.
+  ProbeWorld world;
+  world.global_probe = constant_probe(2.0f);
+  Rng rng(21);
+  ProbeVolume v = make_probe_volume({{0, 1, 0}, rng.rotation(), {3, 2, 4}}, {4, 3, 5}, {0.5f, 0.5f, 0.5f});
+  for (auto& p : v.probes) p = test::affine_probe(rng.vec(-1, 1), rng.uniform(0, 3));
+  const float diagonal = cell_diagonal(v);
+  v.visibility.resize(v.probe_count() * kOctantsPerProbe);
+  for (std::uint32_t& word : v.visibility) {
+    word = rng.next() % 4 == 0
+               ? kClearOctant
+               : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(-0.2f, 0.6f) * diagonal}, diagonal);
+  }
+  world.volumes.push_back(std::move(v));
+  const WorldLookup portable(world, {}, KernelChoice::portable), fast(world, {}, KernelChoice::automatic);
+  std::vector<Vec3> points;
+  for (int k = 0; k < 2000; ++k) points.push_back(at_local(world, rng.vec(-3.2f, 3.2f)));
+  std::vector<RadianceSh> batch(points.size());
+  fast.sample_batch(points, batch);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    // The AVX2 kernels sum in another order (world_lookup_simd_test's tolerance); one lookup's
+    // point and batch paths give the same bits.
+    const RadianceSh a = portable.sample_sh(points[k]), b = fast.sample_sh(points[k]);
+    ASSERT_LT(test::max_abs_diff(a, b), 2e-6f * std::max(1.0f, test::max_abs(b))) << k;
+    ASSERT_EQ(std::memcmp(&b, &batch[k], sizeof(b)), 0) << k;
+  }
+}
+
 TEST(WorldVisibility, WrongLengthsAreRefused) {
   ProbeWorld world = wall_world(1.0f, 1.0f, true);
   world.volumes[0].visibility.pop_back();
