@@ -1,6 +1,7 @@
 // AVX2/FMA kernels of the world lookup: the weighted sum of 8 probes (27 floats each), the inner
 // loop of every sample (runtime/src/world/lookup_kernels.h).
 #include <bit>
+#include <cstring>
 
 #include <immintrin.h>
 
@@ -87,6 +88,38 @@ PROBEKIT_FORCEINLINE void corners_to(float* out, const float* base, const std::u
   store_sums(out, corner_sums<kStride>(base, offsets, w), g, g_scale);
 }
 
+// lookup.cpp's hide_occluded_corners for one point (frac: its fractional cell position, u: its
+// unit coordinates, 4 floats each): each corner's weight times its visibility of the point and
+// k = weight / their sum, the same operations in the same order; nothing changes where no
+// corner sees the point.
+void hide_corners(const LookupVolume& v, std::size_t base, const float* frac, const float* u, float weight,
+                  float* corner, float& k) {
+  alignas(32) float dx[8], dy[8], dz[8], visible[8];
+  alignas(32) std::uint32_t words[8];
+  for (int c = 0; c < 8; ++c) {
+    dx[c] = (frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0];
+    dy[c] = (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1];
+    dz[c] = (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2];
+    int octant = 0;
+    for (int a = 0; a < 3; ++a) {
+      const bool positive = v.single_h[a] > 0.0f ? u[a] >= 0.0f : ((c >> a) & 1) == 0;
+      octant |= positive ? 1 << a : 0;
+    }
+    const std::size_t probe = base + v.corner_offset[c] / 27u;
+    std::memcpy(&words[c], v.visibility + (probe * 8 + static_cast<std::size_t>(octant)) * 4, 4);
+  }
+  corner_visibility_avx2(words, dx, dy, dz, v.cell_diagonal, visible);
+  float hidden[8];
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    hidden[c] = corner[c] * visible[c];
+    sum += hidden[c];
+  }
+  if (!(sum > 0.0f)) return;
+  std::memcpy(corner, hidden, sizeof(hidden));
+  k = weight / sum;
+}
+
 // runtime/src/world/lookup.cpp's interpolate() for a located point: the corner weights (invalid corners 0),
 // the cell's first probe, the volume's weight w and k = w / V. False where w is 0 (all 8
 // invalid, or underflow).
@@ -109,27 +142,32 @@ inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_
   _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
   const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
   base_out = v.probes + base * 27;
-  // A cell where an occluder plane may hide a corner: the general rule weighs its corners.
-  if (v.has_visibility && v.cell_occluded[base] != 0) return false;
   // All 8 valid: V = 1, w = k = f. Otherwise invalid corners weigh 0 and the rest are
   // renormalised.
   const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
   if (mask == 0xffu) {
     weight_out = f;
     k_out = f;
-    return true;
+  } else {
+    float sum = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
+      sum += corner[c];
+    }
+    if (!(sum > 0.0f)) return false;
+    const float vs = sum * inv_validity_fade;
+    const float weight = f * (vs < 1.0f ? vs : 1.0f);
+    weight_out = weight;
+    k_out = weight / sum;
+    if (!(weight > 0.0f)) return false;
   }
-  float sum = 0.0f;
-  for (int c = 0; c < 8; ++c) {
-    corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
-    sum += corner[c];
+  if (v.has_visibility && v.cell_occluded[base] != 0) {
+    alignas(16) float frac[4], unit[4];
+    _mm_store_ps(frac, fr);
+    _mm_store_ps(unit, u);
+    hide_corners(v, base, frac, unit, weight_out, corner, k_out);
   }
-  if (!(sum > 0.0f)) return false;
-  const float vs = sum * inv_validity_fade;
-  const float weight = f * (vs < 1.0f ? vs : 1.0f);
-  weight_out = weight;
-  k_out = weight / sum;
-  return weight > 0.0f;
+  return true;
 }
 
 }  // namespace
@@ -369,6 +407,35 @@ struct Interp8 {
   unsigned located;
 };
 
+// interpolate8's lanes whose cell holds an occluder plane: hide_corners lane by lane, with the
+// lane's own fraction, unit coordinates, weight and corners.
+void hide_occluded_lanes(const LookupVolume& v, const __m256* u, const __m256* frac, Interp8& r) {
+  unsigned occluded = 0;
+  for (int j = 0; j < 8; ++j) {
+    if ((r.ok >> j) & 1u && v.cell_occluded[r.base_at[j]] != 0) occluded |= 1u << j;
+  }
+  if (occluded == 0) return;
+  alignas(32) float uu[3][8], ff[3][8], corner[8][8], k[8], weight[8];
+  for (int a = 0; a < 3; ++a) {
+    _mm256_store_ps(uu[a], u[a]);
+    _mm256_store_ps(ff[a], frac[a]);
+  }
+  for (int c = 0; c < 8; ++c) _mm256_store_ps(corner[c], r.corner[c]);
+  _mm256_store_ps(k, r.k);
+  _mm256_store_ps(weight, r.weight);
+  for (int j = 0; j < 8; ++j) {
+    if (((occluded >> j) & 1u) == 0) continue;
+    const float lane_frac[4] = {ff[0][j], ff[1][j], ff[2][j], 0.0f};
+    const float lane_u[4] = {uu[0][j], uu[1][j], uu[2][j], 0.0f};
+    float lane_corner[8];
+    for (int c = 0; c < 8; ++c) lane_corner[c] = corner[c][j];
+    hide_corners(v, r.base_at[j], lane_frac, lane_u, weight[j], lane_corner, k[j]);
+    for (int c = 0; c < 8; ++c) corner[c][j] = lane_corner[c];
+  }
+  for (int c = 0; c < 8; ++c) r.corner[c] = _mm256_load_ps(corner[c]);
+  r.k = _mm256_load_ps(k);
+}
+
 PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
                                        const std::uint8_t* cell_valid, Interp8& r) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
@@ -445,12 +512,7 @@ PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 
     const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(r.weight, zero, _CMP_GT_OQ));
     r.ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
   }
-  if (v.has_visibility) {
-    // Cells where an occluder plane may hide a corner go to the general rule.
-    for (int j = 0; j < 8; ++j) {
-      if ((located >> j) & 1u && v.cell_occluded[r.base_at[j]] != 0) r.ok &= ~(1u << j);
-    }
-  }
+  if (v.has_visibility) hide_occluded_lanes(v, u, hi, r);
 }
 
 // A volume's corner weights times sk (lane-wise), transposed: w[j] gets lane j's 8 weights.
