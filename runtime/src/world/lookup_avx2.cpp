@@ -1,6 +1,7 @@
 // AVX2/FMA kernels of the world lookup: the weighted sum of 8 probes (27 floats each), the inner
 // loop of every sample (runtime/src/world/lookup_kernels.h).
 #include <bit>
+#include <cstring>
 
 #include <immintrin.h>
 
@@ -87,6 +88,38 @@ PROBEKIT_FORCEINLINE void corners_to(float* out, const float* base, const std::u
   store_sums(out, corner_sums<kStride>(base, offsets, w), g, g_scale);
 }
 
+// lookup.cpp's hide_occluded_corners for one point (frac: its fractional cell position, u: its
+// unit coordinates, 4 floats each): each corner's weight times its visibility of the point and
+// k = weight / their sum, the same operations in the same order; nothing changes where no
+// corner sees the point.
+void hide_corners(const LookupVolume& v, std::size_t base, const float* frac, const float* u, float weight,
+                  float* corner, float& k) {
+  alignas(32) float dx[8], dy[8], dz[8], visible[8];
+  alignas(32) std::uint32_t words[8];
+  for (int c = 0; c < 8; ++c) {
+    dx[c] = (frac[0] - static_cast<float>(c & 1)) * v.spacing[0] + u[0] * v.single_h[0];
+    dy[c] = (frac[1] - static_cast<float>((c >> 1) & 1)) * v.spacing[1] + u[1] * v.single_h[1];
+    dz[c] = (frac[2] - static_cast<float>((c >> 2) & 1)) * v.spacing[2] + u[2] * v.single_h[2];
+    int octant = 0;
+    for (int a = 0; a < 3; ++a) {
+      const bool positive = v.single_h[a] > 0.0f ? u[a] >= 0.0f : ((c >> a) & 1) == 0;
+      octant |= positive ? 1 << a : 0;
+    }
+    const std::size_t probe = base + v.corner_offset[c] / 27u;
+    std::memcpy(&words[c], v.visibility + (probe * 8 + static_cast<std::size_t>(octant)) * 4, 4);
+  }
+  corner_visibility_avx2(words, dx, dy, dz, v.cell_diagonal, visible);
+  float hidden[8];
+  float sum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    hidden[c] = corner[c] * visible[c];
+    sum += hidden[c];
+  }
+  if (!(sum > 0.0f)) return;
+  std::memcpy(corner, hidden, sizeof(hidden));
+  k = weight / sum;
+}
+
 // runtime/src/world/lookup.cpp's interpolate() for a located point: the corner weights (invalid corners 0),
 // the cell's first probe, the volume's weight w and k = w / V. False where w is 0 (all 8
 // invalid, or underflow).
@@ -109,27 +142,32 @@ inline bool interpolate_box(const LookupVolume& v, __m128 u, float f, float inv_
   _mm_store_ps(corner + 4, _mm_mul_ps(wxy, _mm_shuffle_ps(r, r, _MM_SHUFFLE(1, 1, 1, 1))));
   const std::size_t base = cx + std::size_t{cy} * v.step[1] + std::size_t{cz} * v.step[2];
   base_out = v.probes + base * 27;
-  // A cell where an occluder plane may hide a corner: the general rule weighs its corners.
-  if (v.has_visibility && v.cell_occluded[base] != 0) return false;
   // All 8 valid: V = 1, w = k = f. Otherwise invalid corners weigh 0 and the rest are
   // renormalised.
   const unsigned mask = v.all_valid ? 0xffu : cell_valid[v.cell_valid_offset + base];
   if (mask == 0xffu) {
     weight_out = f;
     k_out = f;
-    return true;
+  } else {
+    float sum = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
+      sum += corner[c];
+    }
+    if (!(sum > 0.0f)) return false;
+    const float vs = sum * inv_validity_fade;
+    const float weight = f * (vs < 1.0f ? vs : 1.0f);
+    weight_out = weight;
+    k_out = weight / sum;
+    if (!(weight > 0.0f)) return false;
   }
-  float sum = 0.0f;
-  for (int c = 0; c < 8; ++c) {
-    corner[c] = (mask >> c) & 1u ? corner[c] : 0.0f;
-    sum += corner[c];
+  if (v.has_visibility && v.cell_occluded[base] != 0) {
+    alignas(16) float frac[4], unit[4];
+    _mm_store_ps(frac, fr);
+    _mm_store_ps(unit, u);
+    hide_corners(v, base, frac, unit, weight_out, corner, k_out);
   }
-  if (!(sum > 0.0f)) return false;
-  const float vs = sum * inv_validity_fade;
-  const float weight = f * (vs < 1.0f ? vs : 1.0f);
-  weight_out = weight;
-  k_out = weight / sum;
-  return weight > 0.0f;
+  return true;
 }
 
 }  // namespace
@@ -369,6 +407,35 @@ struct Interp8 {
   unsigned located;
 };
 
+// interpolate8's lanes whose cell holds an occluder plane: hide_corners lane by lane, with the
+// lane's own fraction, unit coordinates, weight and corners.
+void hide_occluded_lanes(const LookupVolume& v, const __m256* u, const __m256* frac, Interp8& r) {
+  unsigned occluded = 0;
+  for (int j = 0; j < 8; ++j) {
+    if ((r.ok >> j) & 1u && v.cell_occluded[r.base_at[j]] != 0) occluded |= 1u << j;
+  }
+  if (occluded == 0) return;
+  alignas(32) float uu[3][8], ff[3][8], corner[8][8], k[8], weight[8];
+  for (int a = 0; a < 3; ++a) {
+    _mm256_store_ps(uu[a], u[a]);
+    _mm256_store_ps(ff[a], frac[a]);
+  }
+  for (int c = 0; c < 8; ++c) _mm256_store_ps(corner[c], r.corner[c]);
+  _mm256_store_ps(k, r.k);
+  _mm256_store_ps(weight, r.weight);
+  for (int j = 0; j < 8; ++j) {
+    if (((occluded >> j) & 1u) == 0) continue;
+    const float lane_frac[4] = {ff[0][j], ff[1][j], ff[2][j], 0.0f};
+    const float lane_u[4] = {uu[0][j], uu[1][j], uu[2][j], 0.0f};
+    float lane_corner[8];
+    for (int c = 0; c < 8; ++c) lane_corner[c] = corner[c][j];
+    hide_corners(v, r.base_at[j], lane_frac, lane_u, weight[j], lane_corner, k[j]);
+    for (int c = 0; c < 8; ++c) corner[c][j] = lane_corner[c];
+  }
+  for (int c = 0; c < 8; ++c) r.corner[c] = _mm256_load_ps(corner[c]);
+  r.k = _mm256_load_ps(k);
+}
+
 PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 py, __m256 pz, float inv_validity_fade,
                                        const std::uint8_t* cell_valid, Interp8& r) {
   const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
@@ -445,12 +512,7 @@ PROBEKIT_FORCEINLINE void interpolate8(const LookupVolume& v, __m256 px, __m256 
     const __m256 live = _mm256_and_ps(_mm256_cmp_ps(sum, zero, _CMP_GT_OQ), _mm256_cmp_ps(r.weight, zero, _CMP_GT_OQ));
     r.ok &= static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(full, live)));
   }
-  if (v.has_visibility) {
-    // Cells where an occluder plane may hide a corner go to the general rule.
-    for (int j = 0; j < 8; ++j) {
-      if ((located >> j) & 1u && v.cell_occluded[r.base_at[j]] != 0) r.ok &= ~(1u << j);
-    }
-  }
+  if (v.has_visibility) hide_occluded_lanes(v, u, hi, r);
 }
 
 // A volume's corner weights times sk (lane-wise), transposed: w[j] gets lane j's 8 weights.
@@ -723,6 +785,41 @@ void sample_two_volumes_run_avx2(const LookupVolume& a, const LookupVolume& b, b
       store_sums(o, acc, global, global_at[j]);
     }
   }
+}
+
+// visibility.cpp's decode_occluder_plane and occluder_visibility, 8 words at once.
+void corner_visibility_avx2(const std::uint32_t* words, const float* dx, const float* dy, const float* dz,
+                            float diagonal, float* visible) {
+  const __m256i w = _mm256_load_si256(reinterpret_cast<const __m256i*>(words));
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps(), minus_one = _mm256_set1_ps(-1.0f);
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  const __m256i ten = _mm256_set1_epi32(0x3ff);
+  const __m256 normal_step = _mm256_set1_ps(2.0f / 1023.0f);
+  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(w, ten)), normal_step), one);
+  const __m256 y = _mm256_sub_ps(
+      _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(w, 10), ten)), normal_step), one);
+  const __m256 z = _mm256_sub_ps(_mm256_sub_ps(one, _mm256_and_ps(x, abs_mask)), _mm256_and_ps(y, abs_mask));
+  const __m256 t = _mm256_max_ps(_mm256_sub_ps(zero, z), zero);
+  const __m256 sx = _mm256_blendv_ps(one, minus_one, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
+  const __m256 sy = _mm256_blendv_ps(one, minus_one, _mm256_cmp_ps(y, zero, _CMP_LT_OQ));
+  const __m256 nx = _mm256_sub_ps(x, _mm256_mul_ps(t, sx));
+  const __m256 ny = _mm256_sub_ps(y, _mm256_mul_ps(t, sy));
+  const __m256 len =
+      _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), _mm256_mul_ps(z, z)));
+  const __m256 inv = _mm256_div_ps(one, len);
+  const __m256 ux = _mm256_mul_ps(nx, inv), uy = _mm256_mul_ps(ny, inv), uz = _mm256_mul_ps(z, inv);
+  const __m256 q = _mm256_cvtepi32_ps(_mm256_srli_epi32(w, 20));
+  const __m256 offset =
+      _mm256_mul_ps(_mm256_set1_ps(diagonal),
+                    _mm256_sub_ps(_mm256_mul_ps(_mm256_sub_ps(q, one), _mm256_set1_ps(2.0f / 4094.0f)), one));
+  const __m256 s = _mm256_add_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ux, _mm256_load_ps(dx)), _mm256_mul_ps(uy, _mm256_load_ps(dy))),
+                    _mm256_mul_ps(uz, _mm256_load_ps(dz))),
+      offset);
+  const __m256 band = _mm256_set1_ps(kVisibilityBandForKernels * diagonal);
+  const __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(one, _mm256_div_ps(s, band)), zero), one);
+  const __m256 clear = _mm256_castsi256_ps(_mm256_cmpeq_epi32(w, _mm256_setzero_si256()));
+  _mm256_store_ps(visible, _mm256_blendv_ps(v, one, clear));
 }
 
 }  // namespace probekit::detail
