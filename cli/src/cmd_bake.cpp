@@ -21,6 +21,7 @@
 
 #include <unistd.h>
 
+#include "auto_volumes_cli.h"
 #include "cancel_signals.h"
 #include "cli_args.h"
 #include "command_registry.h"
@@ -333,7 +334,10 @@ OutputPaths output_paths(const BakeOptions& o) {
   }
   const std::string rig = o.global.rfind("rig:", 0) == 0 ? o.global.substr(4) : std::string();
   check_outputs({{"-o", p.world.string()}, {"--log", p.log.string()}, {"--part", p.part.string()}},
-                {{"the scene", o.scene}, {"--volumes", o.volumes}, {"--sky", sky_file(o.sky)}, {"--global rig", rig}});
+                {{"the scene", o.scene},
+                 {"--volumes", o.volumes == "auto" ? "" : o.volumes},
+                 {"--sky", sky_file(o.sky)},
+                 {"--global rig", rig}});
   return p;
 }
 
@@ -447,7 +451,10 @@ bake::BakeInputs bake_inputs(const BakeOptions& o, const scene::Scene& scene) {
   bake::BakeInputs inputs;
   inputs.scene = &scene;
   if (!o.no_scene_volumes) inputs.volumes = scene.volumes;
-  if (!o.volumes.empty()) {
+  if (o.volumes == "auto") {
+    std::vector<scene::VolumeDescription> placed = run_auto_placement(scene, {}).volumes;
+    inputs.volumes.insert(inputs.volumes.end(), placed.begin(), placed.end());
+  } else if (!o.volumes.empty()) {
     std::vector<scene::VolumeDescription> extra = value_or_throw(scene::read_volumes_json(o.volumes));
     inputs.volumes.insert(inputs.volumes.end(), extra.begin(), extra.end());
   }
@@ -754,7 +761,9 @@ int run_bake(const BakeOptions& o) {
 void add_input_options(CLI::App& cmd, BakeOptions& o) {
   cmd.add_option("scene", o.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
   cmd.add_option("-o,--output", o.output, "world file to write (.probes)")->required();
-  cmd.add_option("--volumes", o.volumes, "JSON sidecar of probe volumes, added after the scene's own (default: none)");
+  cmd.add_option("--volumes", o.volumes,
+                 "JSON sidecar of probe volumes, added after the scene's own, or 'auto': placed automatically "
+                 "(probekit volumes auto with its defaults; a file named auto: ./auto) (default: none)");
   cmd.add_flag("--no-scene-volumes", o.no_scene_volumes, "ignore the volumes authored in the scene");
   cmd.add_flag("--lenient", o.lenient, "repair glTF specification violations with warnings instead of failing");
   cmd.add_flag("-v,--verbose", o.verbose,

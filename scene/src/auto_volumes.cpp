@@ -303,11 +303,14 @@ class Placer {
       }
       return;
     }
-    place_leaf(std::move(floors), whole);
+    // Open flat ground: the spacing grows with the tile kept whole (light varies slowly there).
+    const float open =
+        whole ? st_.open_spacing_factor * std::sqrt(static_cast<float>(size) / static_cast<float>(tile)) : 1.0f;
+    place_leaf(std::move(floors), open);
   }
 
   // Groups a leaf's floors by roofed/open and by height gaps, one box stack per group.
-  void place_leaf(std::vector<CellFloor> floors, bool open_flat) {
+  void place_leaf(std::vector<CellFloor> floors, float open_factor) {
     std::stable_sort(floors.begin(), floors.end(),
                      [](const CellFloor& a, const CellFloor& b) { return a.floor->y < b.floor->y; });
     for (const bool roofed : {false, true}) {
@@ -316,17 +319,17 @@ class Placer {
       for (const CellFloor& f : floors) {
         if (f.floor->roofed(st_.roof_reach_m) != roofed) continue;
         if (!group.empty() && f.floor->y - last > st_.agent_height_m) {
-          place_group(group, roofed, open_flat);
+          place_group(group, roofed, open_factor);
           group.clear();
         }
         group.push_back(f);
         last = f.floor->y;
       }
-      if (!group.empty()) place_group(group, roofed, open_flat);
+      if (!group.empty()) place_group(group, roofed, open_factor);
     }
   }
 
-  void place_group(const std::vector<CellFloor>& group, bool roofed, bool open_flat) {
+  void place_group(const std::vector<CellFloor>& group, bool roofed, float open_factor) {
     int x0 = hf_.nx, x1 = -1, z0 = hf_.nz, z1 = -1;
     float y_lo = 1e30f, y_hi = -1e30f, top = -1e30f, cap = 1e30f;
     std::vector<float> clearance;
@@ -355,7 +358,7 @@ class Placer {
       add_aligned(wx0, wx1, wz0, wz1, bottom, top, AutoVolumeKind::interior, {s, s, s});
       return;
     }
-    const float s = st_.spacing_m * scale_ * (open_flat ? st_.open_spacing_factor : 1.0f);
+    const float s = st_.spacing_m * scale_ * open_factor;
     const float up = st_.spacing_up_m * scale_;
     const float near_top = y_hi + st_.near_height_m + slack_y_;
     if (top > near_top + 2.0f * st_.fade_up_m) {
@@ -769,7 +772,7 @@ Result<AutoVolumePlacement> auto_place_volumes(const Scene& scene, const AutoVol
                 ErrorKind::invalid_argument);
   }
   if (!scene.has_geometry()) return fail("the scene has no geometry to place volumes over", ErrorKind::malformed);
-  const float cell = detail::choose_cell_size(scene, st);
+  const float cell = detail::choose_cell_size(detail::placement_extent(scene, st, followed), st);
   const Heightfield hf = detail::build_heightfield(scene, st, followed, !st.follow.empty(), cell);
   float scale = 1.0f;
   AutoVolumePlacement placed = place_at_scale(hf, st, scale);

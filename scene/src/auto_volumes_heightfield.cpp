@@ -211,13 +211,25 @@ bool walkable_normal(const Vec3& normal, bool double_sided, float cos_max_slope)
   return (double_sided ? std::fabs(normal.y) : normal.y) >= cos_max_slope;
 }
 
-float choose_cell_size(const Scene& scene, const AutoVolumeSettings& st) {
-  if (st.cell_m > 0.0f) return st.cell_m;
+Aabb placement_extent(const Scene& scene, const AutoVolumeSettings& st, const std::vector<bool>& followed) {
   Aabb b = scene.bounds;
+  if (!st.follow.empty() && st.path.empty()) {
+    b = Aabb{{1e30f, 1e30f, 1e30f}, {-1e30f, -1e30f, -1e30f}};
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      if (!followed[m]) continue;
+      b.min = min(b.min, scene.meshes[m].bounds.min);
+      b.max = max(b.max, scene.meshes[m].bounds.max);
+    }
+  }
   if (st.region) {
     b.min = max(b.min, st.region->min);
     b.max = min(b.max, st.region->max);
   }
+  return b;
+}
+
+float choose_cell_size(const Aabb& b, const AutoVolumeSettings& st) {
+  if (st.cell_m > 0.0f) return st.cell_m;
   const double w = std::max(0.0f, b.max.x - b.min.x), d = std::max(0.0f, b.max.z - b.min.z);
   float cell = 0.5f;
   while ((w / static_cast<double>(cell) + 1.0) * (d / static_cast<double>(cell) + 1.0) > static_cast<double>(kMaxCells))
@@ -228,11 +240,7 @@ float choose_cell_size(const Scene& scene, const AutoVolumeSettings& st) {
 Heightfield build_heightfield(const Scene& scene, const AutoVolumeSettings& st, const std::vector<bool>& followed,
                               bool follow_only, float cell) {
   Heightfield hf;
-  Aabb b = scene.bounds;
-  if (st.region) {
-    b.min = max(b.min, st.region->min);
-    b.max = min(b.max, st.region->max);
-  }
+  const Aabb b = placement_extent(scene, st, followed);
   hf.cell = cell;
   hf.min_x = b.min.x;
   hf.min_z = b.min.z;

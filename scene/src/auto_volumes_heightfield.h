@@ -56,7 +56,11 @@ bool walkable_normal(const Vec3& normal, bool double_sided, float cos_max_slope)
 Heightfield build_heightfield(const Scene& scene, const AutoVolumeSettings& settings, const std::vector<bool>& followed,
                               bool follow_only, float cell);
 
-// The cell size for a scene: settings.cell_m, or 0.5 m grown until the grid has at most 4M cells.
-float choose_cell_size(const Scene& scene, const AutoVolumeSettings& settings);
+// The part of the scene the heightfield covers: the scene's bounds, or the followed meshes'
+// (with follow names and no path), cut to the region.
+Aabb placement_extent(const Scene& scene, const AutoVolumeSettings& settings, const std::vector<bool>& followed);
+
+// The cell size for an extent: settings.cell_m, or 0.5 m grown until the grid has at most 4M cells.
+float choose_cell_size(const Aabb& extent, const AutoVolumeSettings& settings);
 
 }  // namespace probekit::scene::detail

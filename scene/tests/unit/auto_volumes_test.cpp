@@ -191,12 +191,12 @@ TEST(AutoVolumes, BoxesAlongAPath) {
 TEST(AutoVolumes, ABudgetGrowsTheSpacingUntilTheCountFits) {
   const Scene scene = scene_of({flat("ground", -100, -100, 100, 100, 0)});
   const AutoVolumePlacement free = place(scene);
-  ASSERT_GT(free.probe_count(), 2000u);
+  ASSERT_GT(free.probe_count(), 800u);
   AutoVolumeSettings settings;
-  settings.probe_budget = 2000;
+  settings.probe_budget = 800;
   const AutoVolumePlacement p = place(scene, settings);
-  EXPECT_LE(p.probe_count(), 2000u);
-  EXPECT_GT(p.probe_count(), 500u);
+  EXPECT_LE(p.probe_count(), 800u);
+  EXPECT_GT(p.probe_count(), 200u);
   EXPECT_GT(p.report.spacing_scale, 1.0f);
   EXPECT_GT(p.report.coverage(), 0.999);
   settings.probe_budget = 3;

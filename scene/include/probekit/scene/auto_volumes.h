@@ -26,11 +26,13 @@
 //     direction (tilted to its mean slope), x across, y the normal of that. Along a path:
 //     pieces of the polyline of segment_length_m, each box path_half_width_m to either side and
 //     the height band above the surface under the path.
-//  4. Probe density: open flat ground tiles use open_spacing_factor times spacing_m; groups
-//     taller than near_height_m + band_low_m are split into a fine layer near the surface
-//     (spacing_m across, spacing_up_m up) and a coarser one above it (twice both); roofed groups
-//     use clearance / 3 (at least 0.5 m, at most spacing_m). A probe budget multiplies every
-//     spacing by 1.1 until the count fits.
+//  4. Probe density: open flat ground tiles kept whole use spacing_m times open_spacing_factor
+//     times sqrt(tile size / tile_m) (x2 at tile_m, x5.7 at 8 tile_m: light varies slowly far
+//     from geometry); a group whose layer reaches higher than near_height_m above its highest
+//     floor is split into a fine layer near the surface (spacing_m across, spacing_up_m up)
+//     and a coarser one above it (twice both); roofed groups use clearance / 3 (at least 0.5 m,
+//     at most spacing_m). A probe budget grows every spacing (by the square root of the excess,
+//     5 % to 2x a step) until the count fits.
 //  5. Fades: each box as fitted is the INNER box (full weight); the volume adds fade_m on the
 //     horizontal faces and fade_up_m on the top and bottom, so neighbours cross-fade where they
 //     meet (as the track's chain does, volume_placement.h).
@@ -78,7 +80,7 @@ struct AutoVolumeSettings {
   // Spacing, metres between probes.
   float spacing_m = 2.0f;            // across and along near geometry, 0.25..100
   float spacing_up_m = 1.25f;        // upwards in the fine layer, 0.25..100
-  float open_spacing_factor = 2.0f;  // open flat ground tiles: spacing times this, 1..16
+  float open_spacing_factor = 2.0f;  // open flat ground tiles: spacing times this (and more, see 4.), 1..16
   // Box sizes and fades.
   float tile_m = 16.0f;            // smallest ground tile, 2..1000 (largest: 8 times this)
   float segment_length_m = 24.0f;  // length of a road or path piece, 2..1000
