@@ -643,13 +643,15 @@ void measure_surface(const Scene& scene, const Heightfield& hf, const AutoVolume
 void measure_path(const Heightfield& hf, const AutoVolumeSettings& st, const InnerBoxIndex& index,
                   AutoVolumeReport& report) {
   const Polyline line(st.path);
-  for (float s = 0.0f; s <= line.length_m(); s += 0.25f) {
-    const Vec3 q = line.at(s);
+  const auto n = static_cast<int>(std::ceil(line.length_m() / 0.25f));
+  const double piece = static_cast<double>(line.length_m()) / n;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 q = line.at(line.length_m() * (static_cast<float>(i) + 0.5f) / static_cast<float>(n));
     if (!in_region(st.region, q)) continue;
     float ground = 0.0f, ceiling = 0.0f;
     path_ground(hf, q, ground, ceiling);
-    report.target_area_m2 += 0.25;
-    if (index.covered({q.x, ground, q.z})) report.covered_area_m2 += 0.25;
+    report.target_area_m2 += piece;
+    if (index.covered({q.x, ground, q.z})) report.covered_area_m2 += piece;
   }
 }
 
