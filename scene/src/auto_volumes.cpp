@@ -400,7 +400,13 @@ void Placer::place_followed() {
     for (const std::uint32_t m : piece) dist[m] = -1.0f;
     piece.clear();
     distances_from(g, end, dist, piece);
-    for (const std::uint32_t m : piece) keys[m] = static_cast<std::int64_t>(dist[m] * hf_.cell / st_.segment_length_m);
+    // Equal pieces of about segment_length_m, so that no sliver is left at the far end.
+    const float longest = dist[piece.back()];  // Dijkstra reaches the nodes in order of distance
+    const float count = std::max(1.0f, std::round(longest * hf_.cell / st_.segment_length_m));
+    for (const std::uint32_t m : piece) {
+      keys[m] =
+          longest > 0.0f ? static_cast<std::int64_t>(std::min(count - 1.0f, std::floor(dist[m] / longest * count))) : 0;
+    }
   }
   std::vector<bool> seen(n, false);
   for (std::uint32_t start = 0; start < n; ++start) {

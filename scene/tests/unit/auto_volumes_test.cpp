@@ -138,6 +138,47 @@ TEST(AutoVolumes, ARoofedRoomGetsAnInteriorVolumeUnderItsCeiling) {
   EXPECT_GT(p.report.coverage(), 0.99);
 }
 
+TEST(AutoVolumes, ABridgeDeckGivesALayerOnItAndAnInteriorUnderIt) {
+  // A 10 m wide double-sided deck at 5 m across a 40 m field: the field under it is roofed.
+  Scene scene = scene_of({flat("field", -20, -20, 20, 20, 0), flat("deck", -5, -20, 5, 20, 5.0f)});
+  scene.materials[0].double_sided = true;
+  const AutoVolumePlacement p = place(scene);
+  bool interior = false, on_deck = false;
+  for (std::size_t i = 0; i < p.volumes.size(); ++i) {
+    const VolumeDescription& v = p.volumes[i];
+    if (p.kinds[i] == AutoVolumeKind::interior) {
+      interior = true;
+      EXPECT_LE(inner_top(v), 4.9f + 1e-3f);
+    } else if (inner_bottom(v) > 3.5f) {
+      on_deck = on_deck || inner_top(v) >= 9.0f;
+    }
+  }
+  EXPECT_TRUE(interior);
+  EXPECT_TRUE(on_deck);
+  EXPECT_TRUE(covered(p, {0.0f, 4.0f, 0.0f}));
+  EXPECT_TRUE(covered(p, {0.0f, 8.5f, 0.0f}));
+  EXPECT_GT(p.report.coverage(), 0.99);
+}
+
+TEST(AutoVolumes, RoofedRoadPiecesAreTunnels) {
+  Scene scene = scene_of({flat("road", -60, -4, 60, 4, 0), flat("tunnel roof", -30, -6, 30, 6, 5.0f, false)});
+  AutoVolumeSettings settings;
+  settings.follow = {"road"};
+  const AutoVolumePlacement p = place(scene, settings);
+  ASSERT_GT(p.count(AutoVolumeKind::tunnel), 0u);
+  ASSERT_GT(p.count(AutoVolumeKind::road), 0u);
+  for (std::size_t i = 0; i < p.volumes.size(); ++i) {
+    const VolumeDescription& v = p.volumes[i];
+    EXPECT_GT(std::fabs(to_mat3(v.box.rotation).column(2).x), 0.99f) << v.name;
+    if (p.kinds[i] != AutoVolumeKind::tunnel) continue;
+    EXPECT_EQ(v.name.rfind("auto-tunnel-", 0), 0u);
+    EXPECT_EQ(v.priority, 1);
+    EXPECT_LE(inner_top(v), 4.9f + 1e-3f);
+  }
+  EXPECT_TRUE(covered(p, {0.0f, 3.9f, 0.0f}));
+  EXPECT_GT(p.report.coverage(), 0.999);
+}
+
 TEST(AutoVolumes, FollowedRoadGetsBoxesOrientedAlongIt) {
   // A field with a road 8 m wide and 90 m long running diagonally, 5 cm above it.
   const Vec3 along = normalize(Vec3{1.0f, 0.0f, 1.0f}), across = normalize(Vec3{1.0f, 0.0f, -1.0f});

@@ -20,10 +20,11 @@
 //     ground and a deck above it) and by roofed/open; each group gets an axis-aligned box over
 //     its cells from band_low_m under its lowest floor to band_high_m above its highest (roofed:
 //     capped ceiling_margin_m under the ceilings). With hints (follow): the followed floors are
-//     cut into pieces of about segment_length_m of walking distance from one end (a breadth-
-//     first distance over connected floors; pieces at the same distance but apart are kept
-//     apart), and each piece gets a box rotated to it: local z along the piece's principal
-//     direction (tilted to its mean slope), x across, y the normal of that. Along a path:
+//     cut into equal pieces of about segment_length_m of walking distance from one end (a
+//     Dijkstra distance over connected floors of 8-neighbour cells; pieces at the same distance
+//     but apart are kept apart), and each piece gets a box rotated to it: local z along the
+//     piece's principal direction (for short, wide pieces the direction the distance grows
+//     in), tilted to its mean slope, x across, y the normal of that. Along a path:
 //     pieces of the polyline of segment_length_m, each box path_half_width_m to either side and
 //     the height band above the surface under the path.
 //  4. Probe density: open flat ground tiles kept whole use spacing_m times open_spacing_factor
