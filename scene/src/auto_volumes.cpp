@@ -771,6 +771,11 @@ Result<AutoVolumePlacement> auto_place_volumes(const Scene& scene, const AutoVol
     return e;
   }
   auto fail = [&](const std::string& message, ErrorKind kind) { return Error{scene.source, "", message, kind}; };
+  if (Status s = validate_scene(scene); !s.ok()) {
+    Error e = s.error();
+    e.file = scene.source;
+    return e;
+  }
   const std::vector<bool> followed = detail::followed_meshes(scene, st.follow);
   const auto followed_count = static_cast<std::size_t>(std::count(followed.begin(), followed.end(), true));
   if (!st.follow.empty() && followed_count == 0) {

@@ -312,6 +312,11 @@ TEST(AutoVolumes, ErrorsNameWhatIsWrong) {
   r = auto_place_volumes(scene, settings);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("no walkable surface"), std::string::npos);
+  Scene broken = scene;
+  broken.meshes[0].material = 7;
+  r = auto_place_volumes(broken, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().element, "meshes[0].material");
   settings = {};
   settings.band_high_m = -1.0f;
   EXPECT_EQ(auto_place_volumes(scene, settings).error().element, "band_high_m");

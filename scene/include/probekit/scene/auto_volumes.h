@@ -123,9 +123,9 @@ struct AutoVolumePlacement {
 };
 
 // Places the volumes. Errors: invalid settings (kind invalid_argument, file "auto volume
-// settings"), follow names that match no mesh or material (the Error lists some names), a
-// scene without a surface to cover, more than kMaxVolumes volumes, or a budget that even 50 m
-// spacing cannot meet. The Error's file is scene.source.
+// settings"), a scene that breaks its invariants (validate_scene), follow names that match no mesh or material (the
+// Error lists some names), a scene without a surface to cover, more than kMaxVolumes volumes, or a budget that even 50
+// m spacing cannot meet. The Error's file is scene.source.
 Result<AutoVolumePlacement> auto_place_volumes(const Scene& scene, const AutoVolumeSettings& settings = {});
 
 // A path file: {"points": [[x, y, z], ...]} or a bare array of points, at least 2, each within
