@@ -496,7 +496,8 @@ void Placer::place_path(const std::vector<Vec3>& path) {
   for (int k = 0; k < pieces; ++k) {
     const float s0 = line.length_m() * static_cast<float>(k) / static_cast<float>(pieces);
     const float s1 = line.length_m() * static_cast<float>(k + 1) / static_cast<float>(pieces);
-    const Vec3 az = normalize(line.at(s1) - line.at(s0));
+    const Vec3 chord = line.at(s1) - line.at(s0);
+    const Vec3 az = length(chord) > 1e-4f ? normalize(chord) : Vec3{0.0f, 0.0f, 1.0f};  // a piece that comes back
     Vec3 ax = cross(kUp, az);
     ax = length(ax) > 1e-3f ? normalize(ax) : Vec3{1.0f, 0.0f, 0.0f};
     const Vec3 ay = cross(az, ax);
@@ -813,6 +814,13 @@ Result<AutoVolumePlacement> auto_place_volumes(const Scene& scene, const AutoVol
     return fail(std::to_string(placed.volumes.size()) + " volumes, more than the limit of " +
                     std::to_string(kMaxVolumes) + ": give a region, or larger tiles or pieces",
                 ErrorKind::limit);
+  }
+  for (const VolumeDescription& v : placed.volumes) {
+    if (v.density.count() > kMaxProbesPerVolume) {
+      return fail(v.name + " would hold " + std::to_string(v.density.count()) + " probes, more than the limit of " +
+                      std::to_string(kMaxProbesPerVolume) + " a volume: raise the spacing or shorten the pieces",
+                  ErrorKind::limit);
+    }
   }
   AutoVolumeReport& report = placed.report;
   report.cell_m = cell;

@@ -312,6 +312,15 @@ TEST(AutoVolumes, ErrorsNameWhatIsWrong) {
   r = auto_place_volumes(scene, settings);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("no walkable surface"), std::string::npos);
+  settings = {};
+  settings.path = {{-450, 1, 0}, {450, 1, 0}};
+  settings.segment_length_m = 1000.0f;
+  settings.path_half_width_m = 500.0f;
+  settings.spacing_m = 0.25f;
+  r = auto_place_volumes(scene, settings);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, ErrorKind::limit);
+  EXPECT_NE(r.error().message.find("auto-path-0000 would hold"), std::string::npos) << r.error().message;
   Scene broken = scene;
   broken.meshes[0].material = 7;
   r = auto_place_volumes(broken, {});
