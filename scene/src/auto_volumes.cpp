@@ -204,12 +204,17 @@ Vec3 tilted(const Vec3& a, const std::vector<Vec3>& points, float max_slope_deg)
   return normalize(a + kUp * grade);
 }
 
+// Vertical slack for the slope inside one cell: a floor's height is its cell centre's, and a
+// surface at the walkable limit rises this much towards the cell's corners.
+float slope_slack(float cell, float max_slope_deg) {
+  return std::min(2.0f, 0.71f * cell * std::tan(std::min(max_slope_deg, 80.0f) * kPi / 180.0f));
+}
+
+// Places the boxes at one spacing scale; a new Placer for each scale the budget tries.
 class Placer {
  public:
-  Placer(const Heightfield& hf, const AutoVolumeSettings& st, float scale) : hf_(hf), st_(st), scale_(scale) {
-    const float tan_slope = std::tan(std::min(st.max_slope_deg, 80.0f) * kPi / 180.0f);
-    slack_y_ = std::min(2.0f, 0.71f * hf.cell * tan_slope);
-  }
+  Placer(const Heightfield& hf, const AutoVolumeSettings& st, float scale)
+      : hf_(hf), st_(st), scale_(scale), slack_y_(slope_slack(hf.cell, st.max_slope_deg)) {}
 
   AutoVolumePlacement take() { return std::move(out_); }
 
@@ -253,9 +258,6 @@ class Placer {
 
   // --- path: pieces of the polyline.
   void place_path(const std::vector<Vec3>& path);
-
-  const Heightfield& hf_;
-  const AutoVolumeSettings& st_;
 
  private:
   std::vector<CellFloor> floors_in(int x0, int z0, int size) const {
@@ -378,11 +380,12 @@ class Placer {
     add(b, kind, spacing);
   }
 
- public:
-  float slack_y_ = 0.0f;
+  const Heightfield& hf_;
+  const AutoVolumeSettings& st_;
   float scale_ = 1.0f;
+  float slack_y_ = 0.0f;
   AutoVolumePlacement out_;
-  std::size_t numbers_[5] = {};
+  std::size_t numbers_[5] = {};  // per kind, for the names
 };
 
 void Placer::place_followed() {
@@ -828,9 +831,8 @@ Result<AutoVolumePlacement> auto_place_volumes(const Scene& scene, const AutoVol
   report.followed_meshes = followed_count;
   for (const Floor& f : hf.floors) report.floors += f.accepted ? 1 : 0;
   const InnerBoxIndex index(placed.volumes, volumes_bounds(placed.volumes));
-  const Placer probe(hf, st, scale);
   if (st.path.empty()) {
-    measure_surface(scene, hf, st, followed, probe.slack_y_, index, report);
+    measure_surface(scene, hf, st, followed, slope_slack(hf.cell, st.max_slope_deg), index, report);
   } else {
     measure_path(hf, st, index, report);
   }
