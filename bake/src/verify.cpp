@@ -16,6 +16,7 @@
 
 #include "ftz_guard.h"
 #include "preview_text.h"
+#include "probekit/bake/closed_solids.h"
 #include "probekit/bake/rng.h"
 #include "probekit/bake/sampling.h"
 #include "probekit/runtime/core/assert.h"
@@ -319,6 +320,7 @@ struct PointContext {
     floor_capture.samples_per_texel = settings.floor_samples_per_texel;
     floor_capture.include_direct = settings.include_direct;
     floor_capture.reach = kInfinity;
+    if (settings.reject_solids) solids = ClosedSolids::find(tracer.tracer().scene());
   }
   std::size_t pick_volume(double pick) const {
     return static_cast<std::size_t>(
@@ -336,6 +338,7 @@ struct PointContext {
   std::vector<Vec3> base_normals;
   CaptureSettings floor_capture;
   std::vector<Aabb> draw_boxes;  // with a region: per volume, where its points are drawn
+  ClosedSolids solids;           // with reject_solids: the scene's closed solids (closed_solids.h)
 };
 
 // The samples of a placed point: its normals (the base set under a random turn), each with the
@@ -398,10 +401,11 @@ void verify_point(const PointContext& c, std::size_t i, PointWork& w, Scratch& s
       ++w.outside;
       continue;
     }
-    const CaptureStats survey =
+    CaptureStats survey =
         survey_probe(c.tracer.tracer(), p, settings.survey_face_size, c.reach[vi], hash_key({key, 1}), w.rays);
+    survey_solids(c.tracer.tracer(), c.solids, p, hash_key({key, 2}), survey, w.rays);
     const InvalidReason reason = classify_probe(survey, settings.back_face_threshold);
-    if (reason == InvalidReason::inside_geometry ||
+    if (reason == InvalidReason::inside_geometry || reason == InvalidReason::inside_solid ||
         (settings.reject_outside_world && reason == InvalidReason::outside_world)) {
       ++w.rejected;
       continue;

@@ -8,15 +8,16 @@
 //     part of what is measured). A candidate inside geometry is rejected and redrawn: its first
 //     hits (one ray per texel of a survey cube, capture.h's survey_probe) see back faces of
 //     single-sided surfaces in more than back_face_threshold of the directions, the bake's own
-//     invalid-probe test (validity.h). Points in open space far from everything are kept, unless
-//     reject_outside_world asks for the bake's other test too: no front-facing surface within
-//     the volume's reach (validity.h's volume_reach with the default settings), which keeps the
-//     measurement to where a player can be (the void behind a closed room's walls is left out).
-//     With a region, only the part of each volume inside that world box is drawn from (volumes
-//     are weighted by the part of their bounding box inside it, the point drawn there and redrawn
-//     when it falls outside the volume's oriented box); with a height band, a candidate whose
-//     height above the surface below it (a ray cast down, -Y) is outside [lo, hi], or that has no
-//     surface below, is redrawn. Both count in candidates_outside.
+//     invalid-probe test (validity.h), or (with reject_solids, the default) more than half of a
+//     closed-solid survey's rays find the back of a closed solid first, whatever the materials'
+//     sidedness (closed_solids.h: the bake's inside-solid test). Points in open space far from everything are kept,
+//     unless reject_outside_world asks for the bake's other test too: no front-facing surface within the volume's reach
+//     (validity.h's volume_reach with the default settings), which keeps the measurement to where a player can be (the
+//     void behind a closed room's walls is left out). With a region, only the part of each volume inside that world box
+//     is drawn from (volumes are weighted by the part of their bounding box inside it, the point drawn there and
+//     redrawn when it falls outside the volume's oriented box); with a height band, a candidate whose height above the
+//     surface below it (a ray cast down, -Y) is outside [lo, hi], or that has no surface below, is redrawn. Both count
+//     in candidates_outside.
 //  2. Normals: the spherical Fibonacci set of `normals` directions (Gonzalez 2010, "Measurement of
 //     areas on a sphere using Fibonacci and latitude-longitude lattices"), turned by a random
 //     rotation per point, so that many points cover every direction evenly.
@@ -79,8 +80,9 @@ struct VerifySettings {
   int floor_face_size = 16;          // the SH-floor capture (capture.h), 1..kMaxCaptureFaceSize
   int floor_samples_per_texel = 16;  // 1..kMaxSamplesPerTexel
   bool include_direct = true;        // as the bake: punctual lights' direct light in probes and reference
-  float back_face_threshold = kDefaultBackFaceThreshold;    // (0, 1]: rejects points inside geometry
-  bool reject_outside_world = false;                        // also reject points with no front face within reach
+  float back_face_threshold = kDefaultBackFaceThreshold;  // (0, 1]: rejects points inside geometry
+  bool reject_outside_world = false;                      // also reject points with no front face within reach
+  bool reject_solids = true;  // also reject points inside the scene's closed solids, any sidedness (validity.h)
   int survey_face_size = kDefaultSurveyFaceSize;            // 1..256: 6 N^2 rays per candidate
   int max_attempts = 64;                                    // candidates per point before it is given up, 1..65536
   float error_floor_fraction = kDefaultErrorFloorFraction;  // [0, 1], see "Errors"
