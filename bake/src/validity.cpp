@@ -7,6 +7,8 @@
 #include <cmath>
 #include <utility>
 
+#include "probekit/runtime/world/visibility.h"
+
 namespace probekit::bake {
 
 namespace {
@@ -28,15 +30,7 @@ InvalidReason classify_probe(const CaptureStats& stats, float back_face_threshol
   return classify_probe(stats, settings);
 }
 
-Vec3 cell_spacing(const ProbeVolume& volume) {
-  Vec3 s;
-  for (int a = 0; a < 3; ++a) {
-    const std::uint32_t n = volume.density[a];
-    const float h = volume.box.half_extents[a];
-    s[a] = n > 1 ? 2.0f * h / static_cast<float>(n - 1) : 2.0f * h;
-  }
-  return s;
-}
+Vec3 cell_spacing(const ProbeVolume& volume) { return probe_spacing(volume); }
 
 float volume_reach(const ProbeVolume& volume, const ValiditySettings& settings) {
   if (settings.reach > 0.0f) return settings.reach;

@@ -129,7 +129,7 @@ InvalidReason classify_probe(const CaptureStats& stats, const ValiditySettings& 
 float volume_enclosure(const ProbeVolume& volume, const ValiditySettings& settings);
 
 // Distance between neighbouring probes along each local axis of a volume (metres); the whole
-// box edge (2 h) along an axis with a single slice.
+// box edge (2 h) along an axis with a single slice (the runtime's probe_spacing, world/visibility.h).
 Vec3 cell_spacing(const ProbeVolume& volume);
 
 // The reach of a volume's probes: settings.reach when > 0, else kDefaultReachCells times the
