@@ -407,6 +407,7 @@ Status Baker::fit_visibility_all(const Tracer& tracer, std::span<const VolumeSet
   if (!settings_.visibility) return Ok{};
   tbb::parallel_for(
       tbb::blocked_range<std::uint64_t>(0, records.size(), 64), [&](const tbb::blocked_range<std::uint64_t>& range) {
+        const DenormalsAreZero ftz;
         for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
           if (cancelled()) return;
           ProbeRecord& rec = records[flat];

@@ -75,7 +75,9 @@ GlObject upload_visibility(const GpuVolumeAtlas& atlas) {
 Result<GpuProbeWorld> GpuProbeWorld::upload(const GpuVolumeAtlas& atlas) {
   GLint max_edge = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_edge);
-  for (const std::uint32_t edge : atlas.size) {
+  // The visibility texture is 8 slabs deep to the atlas's 7.
+  const std::uint32_t visibility_depth = atlas.visibility.empty() ? 1 : atlas.slab_depth * kOctantsPerProbe;
+  for (const std::uint32_t edge : {atlas.size[0], atlas.size[1], atlas.size[2], visibility_depth}) {
     if (edge == 0 || edge > static_cast<std::uint32_t>(max_edge)) {
       return Error{"", "probe atlas",
                    "a texture edge of " + std::to_string(edge) +

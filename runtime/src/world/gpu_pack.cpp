@@ -235,10 +235,14 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   if (!blocks) return blocks.error();
   const ShelfLayout layout = pack_shelves(*blocks, max_edge);
   const std::uint32_t depth = layout.depth;
-  if (std::uint64_t{depth} * kGpuTexelsPerProbe > max_edge) {
+  const bool any_visibility = std::any_of(world.volumes.begin(), world.volumes.end(),
+                                          [](const ProbeVolume& v) { return !v.visibility.empty(); });
+  // The visibility texture has 8 slabs to the atlas's 7: it sets the depth when there is one.
+  const std::uint64_t slabs = any_visibility ? kOctantsPerProbe : kGpuTexelsPerProbe;
+  if (std::uint64_t{depth} * slabs > max_edge) {
     return Error{"", "atlas",
-                 "the volumes need " + std::to_string(std::uint64_t{depth} * kGpuTexelsPerProbe) +
-                     " texels of depth (7 slabs of " + std::to_string(depth) + "), more than " +
+                 "the volumes need " + std::to_string(std::uint64_t{depth} * slabs) + " texels of depth (" +
+                     std::to_string(slabs) + " slabs of " + std::to_string(depth) + "), more than " +
                      std::to_string(max_edge),
                  ErrorKind::limit};
   }
@@ -249,8 +253,6 @@ Result<GpuVolumeAtlas> pack_volumes_for_gpu(const ProbeWorld& world, const GpuPa
   atlas.slab_depth = depth;
   const std::size_t texel_count = static_cast<std::size_t>(atlas.size[0]) * atlas.size[1] * atlas.size[2];
   atlas.texels.assign(texel_count * atlas.bytes_per_texel(), 0);
-  const bool any_visibility = std::any_of(world.volumes.begin(), world.volumes.end(),
-                                          [](const ProbeVolume& v) { return !v.visibility.empty(); });
   if (any_visibility) atlas.visibility.assign(texel_count / kGpuTexelsPerProbe * kOctantsPerProbe, 0u);
   atlas.blocks.assign(n, {0, 0, 0});
   atlas.volumes.assign(n, GpuVolumeConstants{});

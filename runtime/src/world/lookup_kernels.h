@@ -37,10 +37,10 @@ struct LookupVolume {
   // slice, where the probe sits at the centre).
   alignas(16) float spacing[4];        // probe spacing per axis, 0 for a single slice (pad: 0)
   alignas(16) float single_h[4];       // h_a on an axis of a single slice, else 0 (pad: 0)
-  const std::uint8_t* visibility;      // 8 little-endian u32 words a probe, or null
+  const std::uint8_t* visibility;      // 8 u32 words a probe, host order (views need a little-endian host), or null
   std::uint32_t cell_occluded_offset;  // where its cells' flags start in the lookup's occlusion array
   // Those flags (cell_occluded[b]: the cell whose first probe is b needs the per-corner test,
-  // which the AVX2 passes leave to the general rule), or null without visibility.
+  // which the AVX2 passes apply lane by lane), or null without visibility.
   const std::uint8_t* cell_occluded;
   float cell_diagonal;  // D
   std::int32_t priority;

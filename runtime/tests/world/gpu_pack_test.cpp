@@ -189,6 +189,21 @@ TEST(GpuPack, ShaderReferenceReproducesTheCpuLookupWithVisibility) {
   }
 }
 
+TEST(GpuPack, TheVisibilityTexturesEightSlabsMustFitTheDepthLimit) {
+  const ProbeWorld open = gpu_world(7, 1);
+  const ProbeWorld walled = gpu_world_with_walls(7, 1);
+  const auto big = pack_volumes_for_gpu(open);
+  ASSERT_TRUE(big.ok());
+  GpuPackSettings s;
+  s.max_texture_size = big->slab_depth * 8 - 1;  // holds 7 slabs, not 8
+  if (s.max_texture_size < std::max(big->size[0], big->size[1])) GTEST_SKIP() << "the block is wider than deep";
+  EXPECT_TRUE(pack_volumes_for_gpu(open, s).ok());
+  const auto refused = pack_volumes_for_gpu(walled, s);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().kind, ErrorKind::limit);
+  EXPECT_NE(refused.error().message.find("8 slabs"), std::string::npos) << refused.error().message;
+}
+
 TEST(GpuPack, RadianceContentAndEmptyWorld) {
   const ProbeWorld w = gpu_world(5, 3);
   GpuPackSettings s;

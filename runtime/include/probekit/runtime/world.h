@@ -44,7 +44,7 @@
 //     std::pmr resources, the default heap when null): `storage` for what it keeps, `scratch`
 //     for its build's temporaries, released before the constructor returns. With caller
 //     resources it makes no call to the global operator new (tested). What it keeps
-//     (memory_bytes() reports it): 336 bytes a volume, the index (8 bytes a cell plus 4 bytes per
+//     (memory_bytes() reports it): 400 bytes a volume, the index (8 bytes a cell plus 4 bytes per
 //     entry of each distinct candidate list; cells capped by VolumeIndexSettings::max_cells),
 //     one byte per probe of each volume that has invalid probes, one per probe of each volume
 //     with probe visibility (whose plane words it reads where they lie), and 108 bytes per probe of the

@@ -46,7 +46,7 @@
 // (asserted when asserts are on). Lookups are const, allocate nothing (except explain()), and
 // are safe from any number of threads.
 //
-// The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 336 bytes
+// The lookup's own memory, all from BuildMemory::storage (memory_bytes() reports it): 400 bytes
 // a volume, the index (world/index.h), one byte per probe of each volume that has invalid probes
 // (which of a cell's 8 probes are valid), one byte per probe of each volume with visibility
 // (whether a plane faces into its cell), and 108 bytes per probe of volumes it cannot read in

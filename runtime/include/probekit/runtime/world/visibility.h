@@ -24,8 +24,11 @@
 //     s = dot(n, d) + o            (the point's signed distance from the plane, + on the probe's side)
 //     visibility = clamp(1 + s / (kVisibilityBand D), 0, 1)
 // so the probe keeps its full weight on its own side and loses it over a thin band behind the
-// plane (a band rather than a step keeps the lighting continuous where a wall cannot be
-// resolved, for example at a point exactly on a surface). The bake (probekit bake) fits the
+// plane (a band rather than a step keeps the lighting continuous where one side of a wall is
+// resolved, for example at a point exactly on a surface). Where no valid corner sees the point
+// at all the lookup falls back to the validity weights, so the lighting jumps where the last
+// corner's visibility reaches zero: on the far side of a wall thinner than a cell with every
+// probe on the near side (no probe there has the light to give). The bake (probekit bake) fits the
 // planes from short rays in each octant; docs/probe-world.md, "Visibility", gives the method,
 // its limits (one plane an octant: a corner where two walls meet keeps the one that hides the
 // most) and its cost.
