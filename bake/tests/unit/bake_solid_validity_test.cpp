@@ -335,7 +335,8 @@ TEST(ClosedSolids, FindsClosedConsistentlyWoundSetsAcrossMeshes) {
   EXPECT_EQ(ClosedSolids::find(thick_tube()).count(), 1u);
 }
 
-// The track generator's hard cases, probed where the issue found the light wrong.
+// The track generator's hard cases, probed where real exports go wrong: under a thick double-sided deck, in a thin open
+// tunnel, over water.
 TEST(SolidValidity, TrackHardCasesAreFoundWhereTheyShouldBe) {
   scene::TrackSettings ts;
   ts.length_m = 400.0f;
