@@ -405,26 +405,26 @@ Status Baker::repair_all(const PathTracer& tracer, std::span<const VolumeSetup> 
 Status Baker::fit_visibility_all(const Tracer& tracer, std::span<const VolumeSetup> volumes,
                                  const ProbeLocator& locator, std::vector<ProbeRecord>& records) const {
   if (!settings_.visibility) return Ok{};
-  tbb::parallel_for(
-      tbb::blocked_range<std::uint64_t>(0, records.size(), 64), [&](const tbb::blocked_range<std::uint64_t>& range) {
-        const DenormalsAreZero ftz;
-        for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
-          if (cancelled()) return;
-          ProbeRecord& rec = records[flat];
-          if (rec.status != ProbeStatus::valid && rec.status != ProbeStatus::relocated) continue;
-          std::size_t v = 0;
-          std::uint64_t local = 0;
-          locator.locate(flat, v, local);
-          const ProbeVolume& vol = volumes[v].volume;
-          std::uint32_t i = 0, j = 0, k = 0;
-          grid_indices(vol, local, i, j, k);
-          RayCounts rays;
-          rec.planes =
-              fit_occluder_planes(tracer, rec.eye, vol.probe_position(i, j, k), vol.box, probe_spacing(vol), rays);
-          rec.rays += rays;
-          add_rays(rays);
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, records.size(), 64),
+                    [&](const tbb::blocked_range<std::uint64_t>& range) {
+                      const DenormalsAreZero ftz;
+                      for (std::uint64_t flat = range.begin(); flat != range.end(); ++flat) {
+                        if (cancelled()) return;
+                        ProbeRecord& rec = records[flat];
+                        if (rec.status != ProbeStatus::valid && rec.status != ProbeStatus::relocated) continue;
+                        std::size_t v = 0;
+                        std::uint64_t local = 0;
+                        locator.locate(flat, v, local);
+                        const ProbeVolume& vol = volumes[v].volume;
+                        std::uint32_t i = 0, j = 0, k = 0;
+                        grid_indices(vol, local, i, j, k);
+                        RayCounts rays;
+                        rec.planes = fit_occluder_planes(tracer, rec.eye, vol.probe_position(i, j, k), vol.box,
+                                                         octant_cell_extent(vol), cell_diagonal(vol), rays);
+                        rec.rays += rays;
+                        add_rays(rays);
+                      }
+                    });
   if (cancelled()) return cancelled_error(inputs_.scene->source, "bake");
   return Ok{};
 }

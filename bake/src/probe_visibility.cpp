@@ -9,29 +9,30 @@ namespace probekit::bake {
 namespace {
 
 struct OctantRay {
-  Vec3 direction;         // world, unit
-  float free = 0.0f;      // distance to the hit, or the ray's length when it met nothing
-  float cell_end = 0.0f;  // where it leaves the cell the octant faces (0: it never enters it)
+  Vec3 direction;           // world, unit
+  float free = 0.0f;        // distance to the hit, or the ray's length when it met nothing
+  float cell_begin = 0.0f;  // the part of the ray inside the cell the octant faces:
+  float cell_end = 0.0f;    // [cell_begin, cell_end], empty (end <= begin) when it misses the cell
   bool hit = false;
   Vec3 normal;  // the hit's surface normal, facing the probe
 };
 
-// Where a ray from `from` (box-local, relative to the grid point) along local direction d
-// leaves the box [0, extent] (each axis mirrored to the octant's signs, so extent >= 0); 0 when
-// it does not pass through it.
-float cell_exit(const Vec3& from, const Vec3& d, const Vec3& extent) {
-  float enter = 0.0f, exit = kInfinity;
+// The part [begin, end] of a ray from `from` (box-local, relative to the grid point) along
+// local direction d inside the box [0, extent] (each axis mirrored to the octant's signs, so
+// extent >= 0); end <= begin when the ray misses it. A relocated probe's rays may start outside.
+void cell_segment(const Vec3& from, const Vec3& d, const Vec3& extent, float& begin, float& end) {
+  begin = 0.0f;
+  end = kInfinity;
   for (int a = 0; a < 3; ++a) {
     if (std::fabs(d[a]) < 1e-12f) {
-      if (from[a] < 0.0f || from[a] > extent[a]) return 0.0f;
+      if (from[a] < 0.0f || from[a] > extent[a]) end = 0.0f;
       continue;
     }
     float t0 = (0.0f - from[a]) / d[a], t1 = (extent[a] - from[a]) / d[a];
     if (t0 > t1) std::swap(t0, t1);
-    enter = std::max(enter, t0);
-    exit = std::min(exit, t1);
+    begin = std::max(begin, t0);
+    end = std::min(end, t1);
   }
-  return exit > enter ? exit : 0.0f;
 }
 
 // Direction k of the octant pattern in box-local coordinates, all components >= 0: z uniform
@@ -64,8 +65,11 @@ int best_plane(const std::array<OctantRay, kVisibilityRaysPerOctant>& rays, floa
       // Only the part of a ray inside the cell matters: what the plane hides beyond the cell
       // no lookup of this probe asks about.
       const float t = plane_distance(candidate, j);
-      if (j.hit && j.free <= j.cell_end + tolerance && std::fabs(t - j.free) <= tolerance) ++explained;
-      if (t < std::min(j.free, j.cell_end) - tolerance) ++cut;
+      const float seen = std::min(j.free, j.cell_end);  // where the ray stops seeing the cell
+      if (j.hit && j.free >= j.cell_begin - tolerance && j.free <= j.cell_end + tolerance &&
+          std::fabs(t - j.free) <= tolerance)
+        ++explained;
+      if (seen > j.cell_begin && t < seen - tolerance) ++cut;
     }
     const int score = explained - 2 * cut;
     if (explained >= kMinExplainedRays && score > best_score) {
@@ -80,10 +84,9 @@ int best_plane(const std::array<OctantRay, kVisibilityRaysPerOctant>& rays, floa
 
 std::array<std::uint32_t, kOctantsPerProbe> fit_occluder_planes(const Tracer& tracer, const Vec3& eye, const Vec3& grid,
                                                                 const OrientedBox& box, const Vec3& cell,
-                                                                RayCounts& counts) {
+                                                                float cell_diagonal, RayCounts& counts) {
   const Mat3 to_world = to_mat3(box.rotation);
   const Mat3 to_local = transpose(to_world);
-  const float cell_diagonal = length(cell);
   const Vec3 eye_local = to_local * (eye - grid);
   const float range = 1.5f * cell_diagonal;
   const float tolerance = kPlaneTolerance * cell_diagonal;
@@ -95,7 +98,8 @@ std::array<std::uint32_t, kOctantsPerProbe> fit_occluder_planes(const Tracer& tr
       const Vec3 local = pattern_direction(k);
       OctantRay& r = rays[static_cast<std::size_t>(k)];
       r.direction = normalize(to_world * Vec3{local.x * sign.x, local.y * sign.y, local.z * sign.z});
-      r.cell_end = cell_exit({eye_local.x * sign.x, eye_local.y * sign.y, eye_local.z * sign.z}, local, cell);
+      cell_segment({eye_local.x * sign.x, eye_local.y * sign.y, eye_local.z * sign.z}, local, cell, r.cell_begin,
+                   r.cell_end);
       Ray ray;
       ray.origin = eye;
       ray.direction = r.direction;
@@ -118,6 +122,14 @@ std::array<std::uint32_t, kOctantsPerProbe> fit_occluder_planes(const Tracer& tr
     words[static_cast<std::size_t>(octant)] = encode_occluder_plane({to_local * r.normal, offset}, cell_diagonal);
   }
   return words;
+}
+
+Vec3 octant_cell_extent(const ProbeVolume& volume) {
+  Vec3 extent = probe_spacing(volume);
+  for (int a = 0; a < 3; ++a) {
+    if (volume.density[a] == 1) extent[a] = volume.box.half_extents[a];
+  }
+  return extent;
 }
 
 }  // namespace probekit::bake

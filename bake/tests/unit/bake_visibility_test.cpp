@@ -55,7 +55,7 @@ TEST(BakeVisibility, PlanesAreFittedToTheWallAProbeSees) {
   RayCounts rays;
   // Outside, 1 m from the room's wall at x = -1: the octants towards -x hold that wall.
   const Vec3 p{0, 1, 0};
-  const auto words = fit_occluder_planes(**t, p, p, box, cell, rays);
+  const auto words = fit_occluder_planes(**t, p, p, box, cell, diagonal, rays);
   EXPECT_EQ(rays.intersect, std::uint64_t{8 * kVisibilityRaysPerOctant});
   for (int octant = 0; octant < kOctantsPerProbe; ++octant) {
     if (octant & 1) continue;  // +x: towards the lamp, nothing close enough to hide
@@ -66,6 +66,25 @@ TEST(BakeVisibility, PlanesAreFittedToTheWallAProbeSees) {
     EXPECT_NEAR(plane.offset, 1.0f, 0.01f) << octant;
   }
   EXPECT_EQ(words[1], kClearOctant);
+}
+
+TEST(BakeVisibility, ASheetsPlanesCoverOnlyTheSlabItsLookupReads) {
+  // A sheet of probes (one slice along y, half extent 0.5 m) 0.8 m above a floor: the lookup
+  // reads at most 0.5 m below a probe, so the floor is beyond every point it asks about.
+  scene::Scene s;
+  const auto grey = add_material(s, {0.5f, 0.5f, 0.5f});
+  add_quad(s, grey, {-10, -0.8f, 10}, {20, 0, 0}, {0, 0, -20});
+  finish(s);
+  auto t = Tracer::create(s);
+  ASSERT_TRUE(t.ok());
+  ProbeVolume sheet = make_probe_volume({{0, 0, 0}, Quat{}, {2, 0.5f, 2}}, {3, 1, 3}, {0.5f, 0.25f, 0.5f});
+  const Vec3 p = sheet.probe_position(1, 0, 1);
+  RayCounts rays;
+  const auto words = fit_occluder_planes(**t, p, p, sheet.box, octant_cell_extent(sheet), cell_diagonal(sheet), rays);
+  for (int octant = 0; octant < kOctantsPerProbe; ++octant) EXPECT_EQ(words[octant], kClearOctant) << octant;
+  // Over the whole spacing (2 h) the floor would have been taken for a wall the probe stops at.
+  const auto wide = fit_occluder_planes(**t, p, p, sheet.box, probe_spacing(sheet), cell_diagonal(sheet), rays);
+  EXPECT_NE(wide[octant_index(true, false, true)], kClearOctant);
 }
 
 TEST(BakeVisibility, TheRoomBesideTheLightStaysDark) {

@@ -37,11 +37,16 @@ inline constexpr int kVisibilityRaysPerOctant = 32;
 inline constexpr float kPlaneTolerance = 0.02f;  // of the cell diagonal
 inline constexpr int kMinExplainedRays = 4;
 
-// The 8 words for a probe stored at `grid` and captured at `eye`, in a volume of box `box`
-// whose cells measure `cell` along the local axes (probe_spacing(); the cell diagonal D is its
-// length). counts.intersect grows by the rays traced (8 x 32).
+// The 8 words for a probe stored at `grid` and captured at `eye`, in a volume of box `box`:
+// `cell` is how far the cells an octant faces reach along each local axis (the probe spacing,
+// or the half extent on an axis of a single slice, where the probe sits at the centre:
+// octant_cell_extent()), `cell_diagonal` the unit of the plane offsets (world/visibility.h's
+// cell_diagonal()). counts.intersect grows by the rays traced (8 x 32).
 std::array<std::uint32_t, kOctantsPerProbe> fit_occluder_planes(const Tracer& tracer, const Vec3& eye, const Vec3& grid,
                                                                 const OrientedBox& box, const Vec3& cell,
-                                                                RayCounts& counts);
+                                                                float cell_diagonal, RayCounts& counts);
+
+// The `cell` argument above for a volume.
+Vec3 octant_cell_extent(const ProbeVolume& volume);
 
 }  // namespace probekit::bake
