@@ -177,9 +177,10 @@ std::vector<Vec3> track_objects(std::size_t count, float from_m, float span_m, s
   return out;
 }
 
-void BM_SampleSingleVolume(benchmark::State& state) {
-  const WorldLookup lk(single_world());
-  const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);
+// 4096 points of a one-volume world, one sample_sh each.
+void sample_points_one_by_one(benchmark::State& state, const ProbeWorld& world) {
+  const WorldLookup lk(world);
+  const std::vector<Vec3> pts = points_in(world, 4096, 3);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(lk.sample_sh(pts[k++ & 4095]));
@@ -188,6 +189,23 @@ void BM_SampleSingleVolume(benchmark::State& state) {
   state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+// The same 4096 points through WorldLookup::sample_batch (grouped), SH only.
+void sample_points_in_a_batch(benchmark::State& state, const ProbeWorld& world) {
+  const WorldLookup lk(world);
+  const std::vector<Vec3> pts = points_in(world, 4096, 3);
+  std::vector<RadianceSh> out(pts.size());
+  for (auto _ : state) {
+    lk.sample_batch(pts, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_SampleSingleVolume(benchmark::State& state) { sample_points_one_by_one(state, single_world()); }
 BENCHMARK(BM_SampleSingleVolume);
 
 // The same points through sample_sh_to (the result written in place, as the batch calls do).
@@ -217,47 +235,15 @@ void BM_SampleSingleVolumeHot(benchmark::State& state) {
 }
 BENCHMARK(BM_SampleSingleVolumeHot);
 
-// The same 4096 points through WorldLookup::sample_batch (grouped), SH only.
-void BM_SampleSingleVolumeBatch(benchmark::State& state) {
-  const WorldLookup lk(single_world());
-  const std::vector<Vec3> pts = points_in(single_world(), 4096, 3);
-  std::vector<RadianceSh> out(pts.size());
-  for (auto _ : state) {
-    lk.sample_batch(pts, out);
-    benchmark::DoNotOptimize(out.data());
-    benchmark::ClobberMemory();
-  }
-  state.counters["ns_per_sample"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+void BM_SampleSingleVolumeBatch(benchmark::State& state) { sample_points_in_a_batch(state, single_world()); }
 BENCHMARK(BM_SampleSingleVolumeBatch)->Unit(benchmark::kMicrosecond);
 
 // BM_SampleSingleVolume and BM_SampleSingleVolumeBatch on floored_world(): what probe
 // visibility costs where a quarter of the cells hold a plane.
-void BM_SampleSingleVolumeFloored(benchmark::State& state) {
-  const WorldLookup lk(floored_world());
-  const std::vector<Vec3> pts = points_in(floored_world(), 4096, 3);
-  std::size_t k = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(lk.sample_sh(pts[k++ & 4095]));
-  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+void BM_SampleSingleVolumeFloored(benchmark::State& state) { sample_points_one_by_one(state, floored_world()); }
 BENCHMARK(BM_SampleSingleVolumeFloored);
 
-void BM_SampleSingleVolumeFlooredBatch(benchmark::State& state) {
-  const WorldLookup lk(floored_world());
-  const std::vector<Vec3> pts = points_in(floored_world(), 4096, 3);
-  std::vector<RadianceSh> out(pts.size());
-  for (auto _ : state) {
-    lk.sample_batch(pts, out);
-    benchmark::DoNotOptimize(out.data());
-    benchmark::ClobberMemory();
-  }
-  state.counters["ns_per_sample"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pts.size()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+void BM_SampleSingleVolumeFlooredBatch(benchmark::State& state) { sample_points_in_a_batch(state, floored_world()); }
 BENCHMARK(BM_SampleSingleVolumeFlooredBatch)->Unit(benchmark::kMicrosecond);
 
 void BM_SampleSingleVolumeWithEnv(benchmark::State& state) {
