@@ -142,16 +142,7 @@ TEST(GpuPack, ShaderReferenceReproducesTheCpuLookup) {
 ProbeWorld gpu_world_with_walls(std::uint64_t seed, int volumes) {
   ProbeWorld w = gpu_world(seed, volumes);
   Rng rng(seed + 100);
-  for (std::size_t v = 0; v < w.volumes.size(); v += 2) {
-    ProbeVolume& vol = w.volumes[v];
-    const float diagonal = cell_diagonal(vol);
-    vol.visibility.resize(vol.probe_count() * kOctantsPerProbe);
-    for (std::uint32_t& word : vol.visibility) {
-      word = rng.next() % 2 == 0
-                 ? kClearOctant
-                 : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(0.0f, 0.7f) * diagonal}, diagonal);
-    }
-  }
+  for (std::size_t v = 0; v < w.volumes.size(); v += 2) test::add_random_walls(w.volumes[v], rng, 2, 0.0f, 0.7f);
   EXPECT_TRUE(validate_world(w).ok());
   return w;
 }

@@ -10,6 +10,7 @@
 #include "probekit/runtime/core/math.h"
 #include "probekit/runtime/sh/types.h"
 #include "probekit/runtime/world/probe_world.h"
+#include "probekit/runtime/world/visibility.h"
 
 namespace probekit::test {
 
@@ -114,6 +115,18 @@ inline ProbeVolume make_affine_volume(const OrientedBox& box, const ProbeGridDim
     }
   }
   return v;
+}
+
+// Random walls through a volume's cells: each octant word clear with probability 1 / clear_one_in,
+// else a plane of random normal at an offset uniform in [lo, hi] cell diagonals (world/visibility.h).
+inline void add_random_walls(ProbeVolume& v, Rng& rng, unsigned clear_one_in, float lo, float hi) {
+  const float diagonal = cell_diagonal(v);
+  v.visibility.resize(v.probe_count() * kOctantsPerProbe);
+  for (std::uint32_t& word : v.visibility) {
+    word = rng.next() % clear_one_in == 0
+               ? kClearOctant
+               : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(lo, hi) * diagonal}, diagonal);
+  }
 }
 
 inline OrientedBox axis_box(const Vec3& centre, const Vec3& half_extents) {

@@ -158,13 +158,7 @@ TEST(WorldVisibility, PortableAndAvx2LookupsAgree) {
   Rng rng(21);
   ProbeVolume v = make_probe_volume({{0, 1, 0}, rng.rotation(), {3, 2, 4}}, {4, 3, 5}, {0.5f, 0.5f, 0.5f});
   for (auto& p : v.probes) p = test::affine_probe(rng.vec(-1, 1), rng.uniform(0, 3));
-  const float diagonal = cell_diagonal(v);
-  v.visibility.resize(v.probe_count() * kOctantsPerProbe);
-  for (std::uint32_t& word : v.visibility) {
-    word = rng.next() % 4 == 0
-               ? kClearOctant
-               : encode_occluder_plane({normalize(rng.vec(-1, 1)), rng.uniform(-0.2f, 0.6f) * diagonal}, diagonal);
-  }
+  test::add_random_walls(v, rng, 4, -0.2f, 0.6f);
   world.volumes.push_back(std::move(v));
   const WorldLookup portable(world, {}, KernelChoice::portable), fast(world, {}, KernelChoice::automatic);
   std::vector<Vec3> points;
